@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.22)
+project(Colocate VERSION 0.1.0 LANGUAGES CXX)
+
+# Colocate: calibration and registration service for visual-haptic workbenches.
+# Layout: calib/ (pure mathematics: Eigen + Ceres), storage/ (SQLite), server/ (DDS service),
+# clients/ (command line, application library, simulator), tests/, deploy/.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(COLOCATE_WERROR "Treat compiler warnings as errors" ON)
+option(COLOCATE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(COLOCATE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(COLOCATE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+# Project-wide warning flags, applied to Colocate's own targets only (not to generated code).
+add_library(colocate_warnings INTERFACE)
+target_compile_options(colocate_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                                                   -Wnon-virtual-dtor)
+if(COLOCATE_WERROR)
+  target_compile_options(colocate_warnings INTERFACE -Werror)
+endif()
+
+if(COLOCATE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(calib)
+
+add_subdirectory(clients)
+
+if(COLOCATE_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,2 @@
+# clients/: file formats (io), the workbench simulator (sim) and the `colocate` command (cli).
+add_subdirectory(io)

@@ -1,0 +1,13 @@
+# The `colocate` command. Each top-level command lives in its own <name>_command.cpp and is
+# listed in main.cpp's command table.
+add_library(colocate_cli_args args.cpp)
+target_include_directories(colocate_cli_args PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(colocate_cli_args PRIVATE colocate_warnings)
+
+add_executable(colocate
+  main.cpp
+  phantom_command.cpp
+  demo_command.cpp
+)
+target_link_libraries(colocate PRIVATE colocate_cli_args colocate_io colocate_sim
+                      colocate_calib_phantom colocate_warnings)

@@ -1,0 +1,22 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace colocate::cli {
+
+// Each top-level `colocate <command>` is one function taking the arguments after the command
+// name. It returns the process exit code: 0 success, 1 a failure it reported on stderr, 2 a
+// usage error (thrown as UsageError and reported by main).
+using CommandFunction = int (*)(const std::vector<std::string>& args);
+
+struct Command {
+  const char* name;
+  CommandFunction run;
+  const char* summary;
+};
+
+int RunPhantomCommand(const std::vector<std::string>& args);
+int RunDemoCommand(const std::vector<std::string>& args);
+
+}  // namespace colocate::cli

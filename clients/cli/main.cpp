@@ -1,0 +1,58 @@
+// `colocate`: the command line of the Colocate calibration service.
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "clients/cli/args.hpp"
+#include "clients/cli/commands.hpp"
+
+namespace {
+
+using colocate::cli::Command;
+
+// One row per top-level command; keep sorted by name.
+const Command kCommands[] = {
+    {"demo", colocate::cli::RunDemoCommand,
+     "simulate a workbench, calibrate it and print the errors before and after"},
+    {"phantom", colocate::cli::RunPhantomCommand,
+     "PHANToM kinematic calibration: calibrate, predict, simulate"},
+};
+
+void PrintUsage(std::ostream& out) {
+  out << "usage: colocate <command> [options]   (colocate <command> --help for details)\n\n"
+         "Calibration and registration for visual-haptic workbenches. Units: millimetres and\n"
+         "radians inside; degrees only where a name says _deg.\n\ncommands:\n";
+  for (const auto& c : kCommands) {
+    const std::string name = c.name;
+    out << "  " << name << std::string(name.size() < 12 ? 12 - name.size() : 1, ' ') << c.summary
+        << "\n";
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    PrintUsage(argc < 2 ? std::cerr : std::cout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string name = argv[1];
+  const std::vector<std::string> args(argv + 2, argv + argc);
+  for (const auto& command : kCommands) {
+    if (name != command.name) continue;
+    try {
+      return command.run(args);
+    } catch (const colocate::cli::UsageError& e) {
+      std::cerr << "colocate " << name << ": " << e.what() << "\n"
+                << "(run 'colocate " << name << " --help' for usage)\n";
+      return 2;
+    } catch (const std::exception& e) {
+      std::cerr << "colocate " << name << ": error: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  std::cerr << "colocate: unknown command '" << name << "'\n\n";
+  PrintUsage(std::cerr);
+  return 2;
+}

@@ -1,0 +1,10 @@
+# Tests mirror the source tree: tests/<dir>/<unit>_test.cpp. Benchmarks are in tests/bench.
+
+# colocate_add_test(<name> <sources...>): a GoogleTest executable registered with ctest.
+function(colocate_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main colocate_warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(calib)

@@ -1,0 +1,4 @@
+colocate_add_test(rigid_fit_test geometry/rigid_fit_test.cpp)
+target_link_libraries(rigid_fit_test PRIVATE colocate_calib_geometry)
+colocate_add_test(rotation_test geometry/rotation_test.cpp)
+target_link_libraries(rotation_test PRIVATE colocate_calib_geometry)
