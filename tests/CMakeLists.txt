@@ -8,3 +8,6 @@ function(colocate_add_test name)
 endfunction()
 
 add_subdirectory(calib)
+if(COLOCATE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

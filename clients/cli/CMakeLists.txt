@@ -6,8 +6,5 @@ target_link_libraries(colocate_cli_args PRIVATE colocate_warnings)
 
 add_executable(colocate
   main.cpp
-  phantom_command.cpp
-  demo_command.cpp
 )
-target_link_libraries(colocate PRIVATE colocate_cli_args colocate_io colocate_sim
-                      colocate_calib_phantom colocate_warnings)
+target_link_libraries(colocate PRIVATE colocate_cli_args colocate_io colocate_warnings)

@@ -16,7 +16,4 @@ struct Command {
   const char* summary;
 };
 
-int RunPhantomCommand(const std::vector<std::string>& args);
-int RunDemoCommand(const std::vector<std::string>& args);
-
 }  // namespace colocate::cli

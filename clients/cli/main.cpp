@@ -12,12 +12,7 @@ namespace {
 using colocate::cli::Command;
 
 // One row per top-level command; keep sorted by name.
-const Command kCommands[] = {
-    {"demo", colocate::cli::RunDemoCommand,
-     "simulate a workbench, calibrate it and print the errors before and after"},
-    {"phantom", colocate::cli::RunPhantomCommand,
-     "PHANToM kinematic calibration: calibrate, predict, simulate"},
-};
+const std::vector<Command> kCommands = {};
 
 void PrintUsage(std::ostream& out) {
   out << "usage: colocate <command> [options]   (colocate <command> --help for details)\n\n"

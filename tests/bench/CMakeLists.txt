@@ -1,0 +1,9 @@
+# Benchmarks (Google Benchmark). They are built with everything else but are not ctest tests:
+# speed is measured here, never asserted in tests. Run e.g. build/tests/bench/<name>.
+find_package(benchmark REQUIRED)
+
+# colocate_add_benchmark(<name> <sources...>)
+function(colocate_add_benchmark name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE benchmark::benchmark colocate_warnings)
+endfunction()
