@@ -39,6 +39,7 @@ find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(calib)
+add_subdirectory(storage)
 
 add_subdirectory(clients)
 

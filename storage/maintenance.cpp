@@ -1,0 +1,132 @@
+#include "storage/maintenance.hpp"
+
+#include <fcntl.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <thread>
+
+#include "storage/errors.hpp"
+#include "storage/schema.hpp"
+#include "storage/sqlite.hpp"
+
+namespace colocate::storage {
+namespace {
+
+// Row counts shown by `db check`; tables of every schema version.
+constexpr const char* kCountQueries[][2] = {
+    {"workbenches", "SELECT count(*) FROM workbenches"},
+    {"devices", "SELECT count(*) FROM devices"},
+    {"users", "SELECT count(*) FROM users"},
+    {"applications", "SELECT count(*) FROM applications"},
+    {"sessions", "SELECT count(*) FROM sessions"},
+    {"phantom_grid_samples", "SELECT count(*) FROM phantom_grid_samples"},
+    {"tracker_link_samples", "SELECT count(*) FROM tracker_link_samples"},
+    {"pivot_poses", "SELECT count(*) FROM pivot_poses"},
+    {"touch_points", "SELECT count(*) FROM touch_points"},
+    {"eye_alignments", "SELECT count(*) FROM eye_alignments"},
+    {"world_points", "SELECT count(*) FROM world_points"},
+    {"screen_points", "SELECT count(*) FROM screen_points"},
+    {"results", "SELECT count(*) FROM results"},
+    {"audit_log", "SELECT count(*) FROM audit_log"},
+};
+
+void RequireFile(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) {
+    throw StorageError(path + ": no such database file");
+  }
+}
+
+void SyncPath(const std::string& path, int flags) {
+  const int fd = ::open(path.c_str(), flags);
+  if (fd < 0) throw StorageError(path + ": cannot open to sync");
+  const int rc = ::fsync(fd);
+  ::close(fd);
+  if (rc != 0) throw StorageError(path + ": fsync failed");
+}
+
+}  // namespace
+
+CheckReport CheckDatabase(const std::string& path) {
+  RequireFile(path);
+  Connection db(path, Connection::Mode::kReadOnly, 5000);
+  CheckReport report;
+  report.schema_version = ReadSchemaVersion(db);
+  report.latest_schema_version = LatestSchemaVersion();
+  report.needs_migration = report.schema_version < report.latest_schema_version;
+  {
+    Statement mode(db, "PRAGMA journal_mode");
+    if (mode.Step()) report.journal_mode = mode.Text(0);
+  }
+  report.page_size = db.QueryInt("PRAGMA page_size", "reading the page size");
+  report.page_count = db.QueryInt("PRAGMA page_count", "reading the page count");
+  {
+    Statement integrity(db, "PRAGMA integrity_check");
+    while (integrity.Step()) {
+      const std::string line = integrity.Text(0);
+      if (line != "ok") report.problems.push_back("integrity: " + line);
+    }
+  }
+  {
+    Statement foreign(db, "PRAGMA foreign_key_check");
+    while (foreign.Step()) {
+      report.problems.push_back("foreign key: table " + foreign.Text(0) + " row " +
+                                std::to_string(foreign.Int(1)) + " refers to a missing " +
+                                foreign.Text(2) + " row");
+    }
+  }
+  if (report.schema_version == 0) return report;
+  for (const auto& [table, sql] : kCountQueries) {
+    report.row_counts[table] = db.QueryInt(sql, "counting rows");
+  }
+  return report;
+}
+
+void BackupDatabase(const std::string& source, const std::string& destination) {
+  RequireFile(source);
+  std::error_code error;
+  if (std::filesystem::exists(destination, error) &&
+      std::filesystem::equivalent(source, destination, error)) {
+    throw std::invalid_argument("backup: the copy '" + destination + "' is the database itself");
+  }
+  Connection from(source, Connection::Mode::kReadOnly, 5000);
+  ReadSchemaVersion(from);  // refuse foreign, too-new and non-database files
+  const std::string temporary = destination + ".tmp-" + std::to_string(::getpid());
+  std::filesystem::remove(temporary, error);
+  try {
+    {
+      Connection to(temporary, Connection::Mode::kReadWriteCreate, 5000);
+      sqlite3_backup* backup = sqlite3_backup_init(to.handle(), "main", from.handle(), "main");
+      if (backup == nullptr) to.Fail(sqlite3_errcode(to.handle()), "starting the backup");
+      int rc;
+      // One step copies every page inside a single read transaction of the source: a consistent
+      // snapshot, and in WAL mode the writer is not blocked meanwhile.
+      while ((rc = sqlite3_backup_step(backup, -1)) == SQLITE_BUSY || rc == SQLITE_LOCKED) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+      const int finish = sqlite3_backup_finish(backup);
+      if (rc != SQLITE_DONE) to.Fail(rc, "copying pages");
+      if (finish != SQLITE_OK) to.Fail(finish, "finishing the backup");
+      Statement mode(to, "PRAGMA journal_mode = DELETE");
+      mode.Step();
+      Statement check(to, "PRAGMA quick_check");
+      if (!check.Step() || check.Text(0) != "ok") {
+        throw StorageError(destination + ": the copy failed its check: " + check.Text(0));
+      }
+    }
+    SyncPath(temporary, O_RDONLY);
+    std::filesystem::rename(temporary, destination);
+    const auto directory = std::filesystem::absolute(destination).parent_path();
+    SyncPath(directory.string(), O_RDONLY | O_DIRECTORY);
+  } catch (...) {
+    std::filesystem::remove(temporary, error);
+    throw;
+  }
+}
+
+}  // namespace colocate::storage

@@ -1,0 +1,52 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "storage/measurements.hpp"
+#include "storage/sqlite.hpp"
+
+// Internal to storage/: how each measurement kind maps to its table's columns. A row is
+// (session_id, seq, recorded_us, ints..., text?, reals...) in the order of the column names.
+namespace colocate::storage::detail {
+
+// The typed columns of one measurement, in table order after (session_id, seq, recorded_us).
+struct MeasurementRow {
+  std::vector<std::int64_t> ints;
+  std::vector<std::string> texts;
+  std::vector<double> reals;
+
+  bool operator==(const MeasurementRow& other) const {
+    return ints == other.ints && texts == other.texts && reals == other.reals;
+  }
+};
+
+// The SQL and column names of one measurement table (constant text; values are bound).
+struct MeasurementTable {
+  const char* table;
+  const char* insert_sql;          // ... ON CONFLICT DO NOTHING
+  const char* select_one_sql;      // ?1 session_id, ?2 seq
+  const char* select_session_sql;  // ?1 session_id, ordered by seq
+  const char* count_sql;           // ?1 session_id: count(*), max(seq)
+  std::vector<const char*> int_columns;
+  std::vector<const char*> text_columns;
+  std::vector<const char*> real_columns;
+};
+
+const MeasurementTable& TableOf(MeasurementKind kind);
+
+MeasurementRow ToRow(const Measurement& m);
+Measurement FromRow(MeasurementKind kind, const MeasurementRow& row);
+
+// Binds a full row (parameters 1..) for the insert statement.
+void BindRow(Statement& statement, const Sample& sample, const MeasurementRow& row);
+// Reads the typed columns of a row selected by select_one/select_session, starting at column
+// `first` (after session_id, seq, recorded_us).
+MeasurementRow ReadRow(const Statement& statement, MeasurementKind kind, int first);
+
+// Names the first column whose value differs, with both values, for conflict messages.
+std::string DescribeDifference(MeasurementKind kind, const MeasurementRow& stored,
+                               const MeasurementRow& received);
+
+}  // namespace colocate::storage::detail

@@ -1,0 +1,214 @@
+#include "storage/names.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace colocate::storage {
+namespace {
+
+template <typename Enum, std::size_t N>
+Enum ParseEnum(std::string_view text, const char* const (&names)[N], const char* category,
+               const std::string& what) {
+  std::string known;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (text == names[i]) return static_cast<Enum>(i);
+    known += (i ? ", " : "") + std::string(names[i]);
+  }
+  throw std::invalid_argument(what + ": unknown " + category + " '" + std::string(text) +
+                              "' (known: " + known + ")");
+}
+
+constexpr const char* kMeasurementKinds[] = {"phantom-grid",  "tracker-link", "pivot", "touch",
+                                             "eye-alignment", "world",        "screen"};
+constexpr const char* kResultKinds[] = {"phantom", "tracker", "pivot", "touch",
+                                        "view",    "world",   "screen"};
+constexpr const char* kScopes[] = {"device", "user", "application", "user+application"};
+constexpr const char* kStatuses[] = {"candidate", "active", "retired"};
+constexpr const char* kDeviceKinds[] = {"phantom", "tracker", "screen"};
+constexpr const char* kEyes[] = {"left", "right"};
+
+// Returns the byte offset of the first invalid UTF-8 sequence, or npos.
+std::size_t FirstInvalidUtf8(std::string_view s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    std::size_t length = 0;
+    std::uint32_t code = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      length = 2, code = c & 0x1F;
+    } else if ((c & 0xF0) == 0xE0) {
+      length = 3, code = c & 0x0F;
+    } else if ((c & 0xF8) == 0xF0) {
+      length = 4, code = c & 0x07;
+    } else {
+      return i;
+    }
+    if (i + length > s.size()) return i;
+    for (std::size_t k = 1; k < length; ++k) {
+      const auto next = static_cast<unsigned char>(s[i + k]);
+      if ((next & 0xC0) != 0x80) return i;
+      code = (code << 6) | (next & 0x3F);
+    }
+    const std::uint32_t min_code = length == 2 ? 0x80 : length == 3 ? 0x800 : 0x10000;
+    if (code < min_code || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return i;
+    i += length;
+  }
+  return std::string_view::npos;
+}
+
+void ValidateUtf8(std::string_view value, std::size_t max_bytes, bool allow_control,
+                  const std::string& what) {
+  if (value.size() > max_bytes) {
+    throw std::invalid_argument(what + ": " + std::to_string(value.size()) +
+                                " bytes exceeds the limit of " + std::to_string(max_bytes));
+  }
+  if (const auto at = FirstInvalidUtf8(value); at != std::string_view::npos) {
+    throw std::invalid_argument(what + ": not valid UTF-8 (byte " + std::to_string(at) + ")");
+  }
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    const auto c = static_cast<unsigned char>(value[i]);
+    if (c == 0 || (!allow_control && (c < 0x20 || c == 0x7F))) {
+      throw std::invalid_argument(what + ": control character " + std::to_string(c) + " at byte " +
+                                  std::to_string(i));
+    }
+  }
+}
+
+template <std::size_t N>
+void RequireFinite(const std::array<double, N>& values, const std::string& what) {
+  for (std::size_t i = 0; i < N; ++i) {
+    if (!std::isfinite(values[i])) {
+      throw std::invalid_argument(what + "[" + std::to_string(i) + "]: not a finite number");
+    }
+  }
+}
+
+void ValidatePose(const PoseRecord& pose, const std::string& what) {
+  RequireFinite(pose.p_mm, what + ".p_mm");
+  RequireFinite(pose.q_wxyz, what + ".q_wxyz");
+  const auto& q = pose.q_wxyz;
+  const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (std::abs(norm - 1.0) > 1e-3) {
+    throw std::invalid_argument(what + ".q_wxyz: quaternion is not unit (norm " +
+                                std::to_string(norm) + ")");
+  }
+}
+
+void RequireNonZero(const std::array<double, 3>& v, const std::string& what) {
+  if (v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0) {
+    throw std::invalid_argument(what + ": zero direction");
+  }
+}
+
+void RequireFiniteJson(const Json& value, const std::string& where) {
+  if (value.is_number_float() && !std::isfinite(value.get<double>())) {
+    throw std::invalid_argument(where + ": not a finite number");
+  }
+  if (value.is_object()) {
+    for (const auto& [key, member] : value.items()) RequireFiniteJson(member, where + "." + key);
+  } else if (value.is_array()) {
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      RequireFiniteJson(value[i], where + "[" + std::to_string(i) + "]");
+    }
+  }
+}
+
+}  // namespace
+
+const char* ToString(MeasurementKind kind) { return kMeasurementKinds[static_cast<int>(kind)]; }
+const char* ToString(ResultKind kind) { return kResultKinds[static_cast<int>(kind)]; }
+const char* ToString(Scope scope) { return kScopes[static_cast<int>(scope)]; }
+const char* ToString(ResultStatus status) { return kStatuses[static_cast<int>(status)]; }
+const char* ToString(DeviceKind kind) { return kDeviceKinds[static_cast<int>(kind)]; }
+const char* ToString(Eye eye) { return kEyes[static_cast<int>(eye)]; }
+
+MeasurementKind ParseMeasurementKind(std::string_view text, const std::string& what) {
+  return ParseEnum<MeasurementKind>(text, kMeasurementKinds, "measurement kind", what);
+}
+ResultKind ParseResultKind(std::string_view text, const std::string& what) {
+  return ParseEnum<ResultKind>(text, kResultKinds, "result kind", what);
+}
+Scope ParseScope(std::string_view text, const std::string& what) {
+  return ParseEnum<Scope>(text, kScopes, "scope", what);
+}
+ResultStatus ParseResultStatus(std::string_view text, const std::string& what) {
+  return ParseEnum<ResultStatus>(text, kStatuses, "status", what);
+}
+DeviceKind ParseDeviceKind(std::string_view text, const std::string& what) {
+  return ParseEnum<DeviceKind>(text, kDeviceKinds, "device kind", what);
+}
+Eye ParseEye(std::string_view text, const std::string& what) {
+  return ParseEnum<Eye>(text, kEyes, "eye", what);
+}
+
+void ValidateName(std::string_view value, const std::string& what) {
+  if (value.empty()) throw std::invalid_argument(what + ": empty name");
+  ValidateUtf8(value, kMaxNameBytes, /*allow_control=*/false, what);
+}
+
+void ValidateText(std::string_view value, const std::string& what) {
+  ValidateUtf8(value, kMaxTextBytes, /*allow_control=*/true, what);
+}
+
+void ValidateMeasurement(const Measurement& m, const std::string& what) {
+  struct Visitor {
+    const std::string& what;
+    void operator()(const PhantomGridSample& s) const {
+      if (s.grid < 1) throw std::invalid_argument(what + ".grid: must be >= 1");
+      RequireFinite(s.q_mm, what + ".q_mm");
+      RequireFinite(s.psi_rad, what + ".psi_rad");
+    }
+    void operator()(const TrackerLinkSample& s) const {
+      ValidatePose(s.X_phantom_stylus, what + ".X_phantom_stylus");
+      ValidatePose(s.X_transmitter_receiver, what + ".X_transmitter_receiver");
+    }
+    void operator()(const PivotPose& s) const {
+      ValidatePose(s.X_transmitter_receiver, what + ".X_transmitter_receiver");
+    }
+    void operator()(const TouchPoint& s) const {
+      ValidatePose(s.X_transmitter_receiver, what + ".X_transmitter_receiver");
+      RequireFinite(s.p_touched_mm, what + ".p_touched_mm");
+    }
+    void operator()(const EyeAlignment& s) const {
+      ValidatePose(s.X_frame_head, what + ".X_frame_head");
+      RequireFinite(s.p_marker_mm, what + ".p_marker_mm");
+      RequireFinite(s.p_tip_mm, what + ".p_tip_mm");
+    }
+    void operator()(const WorldPoints& s) const {
+      RequireFinite(s.p_origin_mm, what + ".p_origin_mm");
+      RequireFinite(s.x_axis, what + ".x_axis");
+      RequireFinite(s.y_axis, what + ".y_axis");
+      if (!s.axes_are_points) {
+        RequireNonZero(s.x_axis, what + ".x_axis");
+        RequireNonZero(s.y_axis, what + ".y_axis");
+      }
+    }
+    void operator()(const ScreenPoint& s) const {
+      if (s.index < 0) throw std::invalid_argument(what + ".index: must be >= 0");
+      RequireFinite(s.p_phantom_mm, what + ".p_phantom_mm");
+      RequireFinite(s.p_screen_mm, what + ".p_screen_mm");
+    }
+  };
+  std::visit(Visitor{what}, m);
+}
+
+std::string SerializeJson(const Json& value, const std::string& what) {
+  RequireFiniteJson(value, what);
+  std::string text;
+  try {
+    text = value.dump();
+  } catch (const Json::exception& e) {
+    throw std::invalid_argument(what + ": cannot be stored as JSON (" + e.what() + ")");
+  }
+  if (text.size() > kMaxJsonBytes) {
+    throw std::invalid_argument(what + ": " + std::to_string(text.size()) +
+                                " bytes of JSON exceeds the limit of " +
+                                std::to_string(kMaxJsonBytes));
+  }
+  return text;
+}
+
+}  // namespace colocate::storage

@@ -1,0 +1,47 @@
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+#include "storage/measurements.hpp"
+#include "storage/results.hpp"
+#include "storage/sessions.hpp"
+
+// Text forms of the storage enums (as stored in the database and used on the command line) and
+// the checks every string passes before it is stored.
+namespace colocate::storage {
+
+const char* ToString(MeasurementKind kind);  // "phantom-grid", "tracker-link", "pivot", ...
+const char* ToString(ResultKind kind);       // "phantom", "tracker", "pivot", "touch", ...
+const char* ToString(Scope scope);           // "device", "user", "application", "user+application"
+const char* ToString(ResultStatus status);   // "candidate", "active", "retired"
+const char* ToString(DeviceKind kind);       // "phantom", "tracker", "screen"
+const char* ToString(Eye eye);               // "left", "right"
+
+// Parsers throw std::invalid_argument "<what>: unknown ... 'x' (known: ...)".
+MeasurementKind ParseMeasurementKind(std::string_view text, const std::string& what);
+ResultKind ParseResultKind(std::string_view text, const std::string& what);
+Scope ParseScope(std::string_view text, const std::string& what);
+ResultStatus ParseResultStatus(std::string_view text, const std::string& what);
+DeviceKind ParseDeviceKind(std::string_view text, const std::string& what);
+Eye ParseEye(std::string_view text, const std::string& what);
+
+// Names (users, applications, workbenches, devices, sessions, clients, actors) are at most
+// kMaxNameBytes bytes of valid UTF-8 without control characters, and not empty.
+constexpr std::size_t kMaxNameBytes = 1024;
+// Free text (reasons) is valid UTF-8 without NUL, at most kMaxTextBytes.
+constexpr std::size_t kMaxTextBytes = 64 * 1024;
+// A JSON member of a result, serialised, is at most kMaxJsonBytes.
+constexpr std::size_t kMaxJsonBytes = 16 * 1024 * 1024;
+
+// Throw std::invalid_argument "<what>: <reason>" when the check fails.
+void ValidateName(std::string_view value, const std::string& what);
+void ValidateText(std::string_view value, const std::string& what);
+// Checks the measurement: finite numbers, unit quaternions (|1 - |q|| <= 1e-3), grid >= 1,
+// index >= 0, direction axes not zero.
+void ValidateMeasurement(const Measurement& m, const std::string& what);
+// Serialises a JSON member compactly, refusing non-finite numbers and invalid UTF-8.
+std::string SerializeJson(const Json& value, const std::string& what);
+
+}  // namespace colocate::storage

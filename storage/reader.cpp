@@ -1,0 +1,383 @@
+#include "storage/reader.hpp"
+
+#include <map>
+#include <stdexcept>
+
+#include "storage/errors.hpp"
+#include "storage/measurement_rows.hpp"
+#include "storage/names.hpp"
+#include "storage/schema.hpp"
+#include "storage/sqlite.hpp"
+
+namespace colocate::storage {
+namespace {
+
+// Columns 0..18 of every result query, read by ReadResult.
+#define COLOCATE_RESULT_SELECT                                                                   \
+  "SELECT r.id, r.kind, r.scope, w.name, d.name, u.name, a.name, r.eye, r.status, "              \
+  "r.estimate_json, r.uncertainty_json, r.metrics_json, r.solver_options_json, r.rms_mm, "       \
+  "r.sample_count, r.requested_by, r.created_us, r.status_reason, r.replaced_id FROM results r " \
+  "LEFT JOIN devices d ON d.id = r.device_id "                                                   \
+  "LEFT JOIN workbenches w ON w.id = d.workbench_id "                                            \
+  "LEFT JOIN users u ON u.id = r.user_id LEFT JOIN applications a ON a.id = r.application_id "
+
+#define COLOCATE_SESSION_SELECT                                                           \
+  "SELECT s.id, s.name, s.kind, w.name, d.name, u.name, a.name, s.client, s.started_us, " \
+  "s.ended_us FROM sessions s JOIN devices d ON d.id = s.device_id "                      \
+  "JOIN workbenches w ON w.id = d.workbench_id LEFT JOIN users u ON u.id = s.user_id "    \
+  "LEFT JOIN applications a ON a.id = s.application_id "
+
+Json ParseStoredJson(const std::string& text, std::int64_t id, const char* column) {
+  try {
+    return Json::parse(text);
+  } catch (const Json::exception& e) {
+    throw StorageError("result " + std::to_string(id) + ": stored " + column +
+                       " is not valid JSON (" + e.what() + ")");
+  }
+}
+
+// Precedence of a scope in the profile fallback chain (lower wins).
+int Precedence(Scope scope) {
+  switch (scope) {
+    case Scope::kUserApplication:
+      return 0;
+    case Scope::kUser:
+      return 1;
+    case Scope::kApplication:
+      return 2;
+    case Scope::kDevice:
+      return 3;
+  }
+  return 4;
+}
+
+// Ends every statement a public method used, so a Reader outside a snapshot never keeps an
+// implicit read transaction (and with it an old view of the data) open between calls.
+struct Finish {
+  Connection& db;
+  ~Finish() { db.ResetStatements(); }
+};
+
+}  // namespace
+
+const ProfileEntry* Profile::Find(ResultKind kind, std::optional<Eye> eye) const {
+  for (const auto& entry : entries) {
+    if (entry.result.slot.kind == kind && entry.result.slot.eye == eye) return &entry;
+  }
+  return nullptr;
+}
+
+struct Reader::Impl {
+  Connection db;
+  int version;
+  Statement result_by_id{db, COLOCATE_RESULT_SELECT "WHERE r.id = ?1"};
+  Statement result_sessions{db,
+                            "SELECT s.name FROM result_sessions rs JOIN sessions s ON "
+                            "s.id = rs.session_id WHERE rs.result_id = ?1 ORDER BY s.id"};
+  Statement history{db, COLOCATE_RESULT_SELECT
+                    "WHERE (?1 IS NULL OR u.name = ?1) AND (?2 IS NULL OR a.name = ?2) "
+                    "AND (?3 IS NULL OR d.name = ?3) AND (?4 IS NULL OR r.kind = ?4) "
+                    "AND (?5 IS NULL OR r.status = ?5) AND (?6 IS NULL OR r.created_us >= ?6) "
+                    "AND (?7 IS NULL OR r.created_us < ?7) AND (?8 IS NULL OR r.id < ?8) "
+                    "ORDER BY r.id DESC LIMIT ?9"};
+  Statement profile{db, COLOCATE_RESULT_SELECT
+                    "WHERE r.status = 'active' AND ("
+                    "(r.scope = 'user+application' AND r.user_id = ?1 AND r.application_id = ?2)"
+                    " OR (r.scope = 'user' AND r.user_id = ?1)"
+                    " OR (r.scope = 'application' AND r.application_id = ?2)"
+                    " OR (r.scope = 'device' AND (?3 IS NULL OR d.workbench_id = ?3)))"
+                    " ORDER BY r.id"};
+  Statement user_id{db, "SELECT id FROM users WHERE name = ?1"};
+  Statement application_id{db, "SELECT id FROM applications WHERE name = ?1"};
+  Statement workbench_id{db, "SELECT id FROM workbenches WHERE name = ?1"};
+  Statement audit{db,
+                  "SELECT id, at_us, actor, action, result_id, previous_result_id, reason FROM "
+                  "audit_log WHERE (?1 IS NULL OR result_id = ?1) ORDER BY id DESC LIMIT ?2"};
+  Statement sessions{db, COLOCATE_SESSION_SELECT
+                     "WHERE (?1 IS NULL OR u.name = ?1) AND (?2 IS NULL OR a.name = ?2) "
+                     "AND (?3 IS NULL OR s.name = ?3) ORDER BY s.id"};
+  Statement session_kind{db, "SELECT kind FROM sessions WHERE id = ?1"};
+  Statement users{db, "SELECT name FROM users ORDER BY name"};
+  Statement applications{db, "SELECT name FROM applications ORDER BY name"};
+  Statement devices{db,
+                    "SELECT w.name, d.name, d.kind FROM devices d JOIN workbenches w ON "
+                    "w.id = d.workbench_id ORDER BY w.name, d.name"};
+  std::vector<std::unique_ptr<Statement>> select_session_samples, count_samples;
+  std::optional<Transaction> snapshot;
+
+  Impl(const std::string& path, const ReaderOptions& options)
+      : db(path, Connection::Mode::kReadOnly, options.busy_timeout_ms), version(CheckVersion(db)) {
+    for (int k = 0; k < kMeasurementKindCount; ++k) {
+      const auto& table = detail::TableOf(static_cast<MeasurementKind>(k));
+      select_session_samples.push_back(std::make_unique<Statement>(db, table.select_session_sql));
+      count_samples.push_back(std::make_unique<Statement>(db, table.count_sql));
+    }
+  }
+
+  static int CheckVersion(Connection& db) {
+    const int version = ReadSchemaVersion(db);
+    if (version < LatestSchemaVersion()) {
+      throw StorageError(db.path() + ": schema version " + std::to_string(version) +
+                         (version == 0 ? " (an empty database)" : "") +
+                         ", this program reads version " + std::to_string(LatestSchemaVersion()) +
+                         "; run 'colocate db init'");
+    }
+    return version;
+  }
+
+  std::optional<std::int64_t> IdOf(Statement& select, const std::string& name) {
+    select.Reset();
+    select.Bind(1, std::string_view(name));
+    if (select.Step()) return select.Int(0);
+    return std::nullopt;
+  }
+
+  ResultRecord ReadResult(Statement& s) {
+    ResultRecord r;
+    r.id = s.Int(0);
+    r.slot.kind = ParseResultKind(s.Text(1), "results.kind");
+    r.slot.scope = ParseScope(s.Text(2), "results.scope");
+    r.slot.workbench = s.Text(3);
+    r.slot.device = s.Text(4);
+    r.slot.user = s.Text(5);
+    r.slot.application = s.Text(6);
+    if (!s.IsNull(7)) r.slot.eye = ParseEye(s.Text(7), "results.eye");
+    r.status = ParseResultStatus(s.Text(8), "results.status");
+    r.estimate = ParseStoredJson(s.Text(9), r.id, "estimate_json");
+    r.uncertainty = ParseStoredJson(s.Text(10), r.id, "uncertainty_json");
+    r.metrics = ParseStoredJson(s.Text(11), r.id, "metrics_json");
+    r.solver_options = ParseStoredJson(s.Text(12), r.id, "solver_options_json");
+    if (!s.IsNull(13)) r.rms_mm = s.Real(13);
+    r.sample_count = s.Int(14);
+    r.requested_by = s.Text(15);
+    r.created_us = s.Int(16);
+    r.status_reason = s.Text(17);
+    r.replaced_id = s.OptionalInt(18);
+    return r;
+  }
+
+  // Reads every row of a result query, then fills in the source sessions.
+  std::vector<ResultRecord> ReadResults(Statement& s) {
+    std::vector<ResultRecord> results;
+    while (s.Step()) results.push_back(ReadResult(s));
+    for (auto& r : results) {
+      result_sessions.Reset();
+      result_sessions.Bind(1, r.id);
+      while (result_sessions.Step()) r.source_sessions.push_back(result_sessions.Text(0));
+    }
+    return results;
+  }
+
+  std::vector<SessionInfo> ReadSessions(Statement& s) {
+    std::vector<SessionInfo> out;
+    while (s.Step()) {
+      SessionInfo info;
+      info.id = s.Int(0);
+      info.spec.name = s.Text(1);
+      info.spec.kind = ParseMeasurementKind(s.Text(2), "sessions.kind");
+      info.spec.workbench = s.Text(3);
+      info.spec.device = s.Text(4);
+      info.spec.user = s.OptionalText(5);
+      info.spec.application = s.OptionalText(6);
+      info.spec.client = s.Text(7);
+      info.spec.started_us = s.Int(8);
+      info.ended_us = s.OptionalInt(9);
+      out.push_back(std::move(info));
+    }
+    for (auto& info : out) {
+      Statement& count = *count_samples[static_cast<std::size_t>(info.spec.kind)];
+      count.Reset();
+      count.Bind(1, info.id);
+      if (count.Step()) {
+        info.sample_count = count.Int(0);
+        info.max_seq = count.OptionalInt(1);
+      }
+    }
+    return out;
+  }
+};
+
+Reader::Reader(const std::string& path, const ReaderOptions& options)
+    : impl_(std::make_unique<Impl>(path, options)) {}
+
+Reader::~Reader() = default;
+
+int Reader::schema_version() const { return impl_->version; }
+
+void Reader::BeginSnapshot() {
+  if (impl_->snapshot) throw std::logic_error("Reader::BeginSnapshot: a snapshot is open");
+  impl_->snapshot.emplace(impl_->db, Transaction::Kind::kDeferred);
+  // The snapshot starts with the first read.
+  impl_->db.QueryInt("SELECT count(*) FROM users", "starting a snapshot");
+}
+
+void Reader::EndSnapshot() {
+  if (!impl_->snapshot) return;
+  impl_->snapshot->Commit();
+  impl_->snapshot.reset();
+}
+
+Profile Reader::ActiveProfile(const ProfileQuery& query) {
+  const Finish finish{impl_->db};
+  Impl& m = *impl_;
+  ValidateName(query.user, "profile.user");
+  const auto user = m.IdOf(m.user_id, query.user);
+  if (!user) throw std::invalid_argument("profile.user: unknown user '" + query.user + "'");
+  std::optional<std::int64_t> application, workbench;
+  if (query.application) {
+    ValidateName(*query.application, "profile.application");
+    application = m.IdOf(m.application_id, *query.application);  // unknown: no app results
+  }
+  if (query.workbench) {
+    ValidateName(*query.workbench, "profile.workbench");
+    workbench = m.IdOf(m.workbench_id, *query.workbench);
+    if (!workbench) {
+      throw std::invalid_argument("profile.workbench: unknown workbench '" + *query.workbench +
+                                  "'");
+    }
+  }
+  m.profile.Reset();
+  m.profile.Bind(1, *user).Bind(2, application).Bind(3, workbench);
+  // Best candidate per (kind, eye); eye -1 none, 0 left, 1 right, so the map orders entries.
+  std::map<std::pair<int, int>, ProfileEntry> best;
+  for (auto& r : m.ReadResults(m.profile)) {
+    const std::pair<int, int> key{static_cast<int>(r.slot.kind),
+                                  r.slot.eye ? static_cast<int>(*r.slot.eye) : -1};
+    const auto it = best.find(key);
+    if (it != best.end()) {
+      const int have = Precedence(it->second.source), candidate = Precedence(r.slot.scope);
+      if (candidate > have) continue;
+      if (candidate == have) {
+        throw std::invalid_argument(
+            std::string("profile: two device defaults for ") + ToString(r.slot.kind) + " (" +
+            it->second.result.slot.workbench + "/" + it->second.result.slot.device + " and " +
+            r.slot.workbench + "/" + r.slot.device + "); name the workbench");
+      }
+    }
+    const Scope source = r.slot.scope;
+    best[key] = ProfileEntry{std::move(r), source};
+  }
+  Profile profile{query.user, query.application, {}};
+  for (auto& [key, entry] : best) profile.entries.push_back(std::move(entry));
+  return profile;
+}
+
+HistoryPage Reader::History(const HistoryFilter& f) {
+  const Finish finish{impl_->db};
+  if (f.limit < 1 || f.limit > 10000) {
+    throw std::invalid_argument("history.limit: " + std::to_string(f.limit) +
+                                " is outside 1..10000");
+  }
+  if (f.from_us && f.to_us && *f.from_us > *f.to_us) {
+    throw std::invalid_argument("history: from_us is after to_us");
+  }
+  Statement& s = impl_->history;
+  s.Reset();
+  s.Bind(1, f.user).Bind(2, f.application).Bind(3, f.device);
+  if (f.kind) s.Bind(4, std::string_view(ToString(*f.kind)));
+  if (f.status) s.Bind(5, std::string_view(ToString(*f.status)));
+  s.Bind(6, f.from_us).Bind(7, f.to_us).Bind(8, f.before_id);
+  s.Bind(9, static_cast<std::int64_t>(f.limit) + 1);
+  HistoryPage page;
+  page.results = impl_->ReadResults(s);
+  if (page.results.size() > static_cast<std::size_t>(f.limit)) {
+    page.results.resize(static_cast<std::size_t>(f.limit));
+    page.next_before_id = page.results.back().id;
+  }
+  return page;
+}
+
+std::optional<ResultRecord> Reader::GetResult(std::int64_t id) {
+  const Finish finish{impl_->db};
+  Statement& s = impl_->result_by_id;
+  s.Reset();
+  s.Bind(1, id);
+  auto results = impl_->ReadResults(s);
+  if (results.empty()) return std::nullopt;
+  return std::move(results.front());
+}
+
+std::vector<AuditEntry> Reader::AuditLog(std::optional<std::int64_t> result_id, int limit) {
+  const Finish finish{impl_->db};
+  Statement& s = impl_->audit;
+  s.Reset();
+  s.Bind(1, result_id).Bind(2, static_cast<std::int64_t>(limit));
+  std::vector<AuditEntry> out;
+  while (s.Step()) {
+    out.push_back(AuditEntry{s.Int(0), s.Int(1), s.Text(2), s.Text(3), s.Int(4), s.OptionalInt(5),
+                             s.Text(6)});
+  }
+  return out;
+}
+
+std::optional<SessionInfo> Reader::FindSession(const std::string& name) {
+  const Finish finish{impl_->db};
+  Statement& s = impl_->sessions;
+  s.Reset();
+  s.BindNull(1).BindNull(2).Bind(3, std::string_view(name));
+  auto sessions = impl_->ReadSessions(s);
+  if (sessions.empty()) return std::nullopt;
+  return std::move(sessions.front());
+}
+
+std::vector<SessionInfo> Reader::Sessions(const std::optional<std::string>& user,
+                                          const std::optional<std::string>& application) {
+  const Finish finish{impl_->db};
+  Statement& s = impl_->sessions;
+  s.Reset();
+  s.Bind(1, user).Bind(2, application).BindNull(3);
+  return impl_->ReadSessions(s);
+}
+
+std::vector<Sample> Reader::SessionSamples(std::int64_t session_id) {
+  const Finish finish{impl_->db};
+  std::optional<MeasurementKind> kind;
+  impl_->session_kind.Reset();
+  impl_->session_kind.Bind(1, session_id);
+  if (impl_->session_kind.Step()) {
+    kind = ParseMeasurementKind(impl_->session_kind.Text(0), "sessions.kind");
+  }
+  if (!kind) {
+    throw std::invalid_argument("session: unknown session id " + std::to_string(session_id));
+  }
+  Statement& s = *impl_->select_session_samples[static_cast<std::size_t>(*kind)];
+  s.Reset();
+  s.Bind(1, session_id);
+  std::vector<Sample> out;
+  while (s.Step()) {
+    out.push_back(Sample{session_id, s.Int(0), s.Int(1),
+                         detail::FromRow(*kind, detail::ReadRow(s, *kind, 2))});
+  }
+  return out;
+}
+
+std::vector<std::string> Reader::Users() {
+  const Finish finish{impl_->db};
+  Statement& s = impl_->users;
+  s.Reset();
+  std::vector<std::string> out;
+  while (s.Step()) out.push_back(s.Text(0));
+  return out;
+}
+
+std::vector<std::string> Reader::Applications() {
+  const Finish finish{impl_->db};
+  Statement& s = impl_->applications;
+  s.Reset();
+  std::vector<std::string> out;
+  while (s.Step()) out.push_back(s.Text(0));
+  return out;
+}
+
+std::vector<DeviceInfo> Reader::Devices() {
+  const Finish finish{impl_->db};
+  Statement& s = impl_->devices;
+  s.Reset();
+  std::vector<DeviceInfo> out;
+  while (s.Step()) {
+    out.push_back(DeviceInfo{s.Text(0), s.Text(1), ParseDeviceKind(s.Text(2), "devices.kind")});
+  }
+  return out;
+}
+
+}  // namespace colocate::storage

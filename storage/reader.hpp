@@ -1,0 +1,69 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "storage/measurements.hpp"
+#include "storage/results.hpp"
+#include "storage/sessions.hpp"
+
+namespace colocate::storage {
+
+// A device as registered.
+struct DeviceInfo {
+  std::string workbench;
+  std::string name;
+  DeviceKind kind = DeviceKind::kPhantom;
+};
+
+struct ReaderOptions {
+  // How long a read waits on a lock (only during WAL recovery or checkpoints). Default 5000 ms.
+  int busy_timeout_ms = 5000;
+};
+
+// A read-only connection to a Colocate database, for profile lookups, history queries and the
+// server's solves. Any number of Readers may be open next to the one Store: in WAL mode a reader
+// sees the last committed state and never blocks the writer (nor is blocked by it). One Reader
+// per thread. The file must exist and have the latest schema (run `colocate db init` to migrate).
+class Reader {
+ public:
+  explicit Reader(const std::string& path, const ReaderOptions& options = {});
+  ~Reader();
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  int schema_version() const;
+
+  // Between BeginSnapshot and EndSnapshot every query sees the same committed state (one read
+  // transaction); without them each query sees the latest state.
+  void BeginSnapshot();
+  void EndSnapshot();
+
+  // The user's active profile for an application, with the fallback documented at
+  // ProfileQuery. Throws std::invalid_argument for an unknown user or workbench.
+  Profile ActiveProfile(const ProfileQuery& query);
+  HistoryPage History(const HistoryFilter& filter);
+  std::optional<ResultRecord> GetResult(std::int64_t id);
+  // Audit entries, newest first; of one result when result_id is set.
+  std::vector<AuditEntry> AuditLog(std::optional<std::int64_t> result_id, int limit = 1000);
+
+  std::optional<SessionInfo> FindSession(const std::string& name);
+  // Sessions, oldest first, narrowed by user and application when given.
+  std::vector<SessionInfo> Sessions(const std::optional<std::string>& user,
+                                    const std::optional<std::string>& application);
+  // The stored samples of a session in sequence order.
+  std::vector<Sample> SessionSamples(std::int64_t session_id);
+
+  std::vector<std::string> Users();
+  std::vector<std::string> Applications();
+  std::vector<DeviceInfo> Devices();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace colocate::storage

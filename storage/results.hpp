@@ -1,0 +1,123 @@
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "storage/measurements.hpp"
+
+namespace colocate::storage {
+
+using Json = nlohmann::json;
+
+// What a result calibrates; names as `colocate solve --kind` spells them.
+enum class ResultKind { kPhantom, kTracker, kPivot, kTouch, kView, kWorld, kScreen };
+constexpr int kResultKindCount = 7;
+
+// Whom a result applies to. A device result is the workbench default; user results follow the
+// user into every application; application results are the application's default for everyone;
+// user+application results are the most specific.
+enum class Scope { kDevice, kUser, kApplication, kUserApplication };
+
+// Lifecycle: a result is stored as a candidate (or directly active); activation retires the
+// previously active result of the same slot; a retired result can be re-activated.
+enum class ResultStatus { kCandidate, kActive, kRetired };
+
+// The slot a result belongs to. Exactly one result per slot is active at a time (enforced by a
+// unique index in the database). Invariants, checked on store: `workbench` and `device` are set
+// exactly for Scope::kDevice; `user` for kUser and kUserApplication; `application` for
+// kApplication and kUserApplication; `eye` only for ResultKind::kView (a view result without an
+// eye is the combined head result: head frame and eye separation).
+struct ResultSlot {
+  ResultKind kind = ResultKind::kPhantom;
+  Scope scope = Scope::kDevice;
+  std::string workbench;
+  std::string device;
+  std::string user;
+  std::string application;
+  std::optional<Eye> eye;
+};
+
+// A calibration result with where it came from. The JSON members vary by kind (they are stored
+// as JSON text; every number must be finite); rms_mm and sample_count are typed columns for
+// filtering. Times are integer microseconds since the Unix epoch, UTC.
+struct ResultRecord {
+  std::int64_t id = 0;  // assigned on store
+  ResultSlot slot;
+  Json estimate = Json::object();
+  Json uncertainty = Json::object();
+  Json metrics = Json::object();
+  Json solver_options = Json::object();
+  std::optional<double> rms_mm;
+  std::int64_t sample_count = 0;
+  std::vector<std::string> source_sessions;  // session names the result was computed from
+  std::string requested_by;
+  std::int64_t created_us = 0;
+  ResultStatus status = ResultStatus::kCandidate;
+  std::string status_reason;                // why it is a candidate / was retired (schema v2)
+  std::optional<std::int64_t> replaced_id;  // the result this one replaced when last activated
+};
+
+// One administrator change (store, activate, rollback, retire), as the audit log keeps it.
+struct AuditEntry {
+  std::int64_t id = 0;
+  std::int64_t at_us = 0;
+  std::string actor;
+  std::string action;  // "store", "activate", "rollback", "retire"
+  std::int64_t result_id = 0;
+  std::optional<std::int64_t> previous_result_id;
+  std::string reason;
+};
+
+// History query: every set field narrows the result; unset fields match everything. Results
+// come newest first (by id); page with `before_id` = the previous page's next_before_id.
+struct HistoryFilter {
+  std::optional<std::string> user;
+  std::optional<std::string> application;
+  std::optional<std::string> device;  // device name (any workbench)
+  std::optional<ResultKind> kind;
+  std::optional<ResultStatus> status;
+  std::optional<std::int64_t> from_us;  // created_us >= from_us
+  std::optional<std::int64_t> to_us;    // created_us < to_us
+  std::optional<std::int64_t> before_id;
+  int limit = 100;  // 1..10000
+};
+
+struct HistoryPage {
+  std::vector<ResultRecord> results;
+  std::optional<std::int64_t> next_before_id;  // set when more results may follow
+};
+
+// Profile lookup: a user's active parameters for an application on a workbench. For every
+// (kind, eye) slot the first active result of this chain is taken:
+//   1. scope user+application (this user, this application),
+//   2. scope user (this user, application-independent),
+//   3. scope application (this application's default),
+//   4. scope device (a device of the workbench: the workbench default).
+// An unknown or absent application skips 1 and 3. View results are looked up per eye, so a user
+// with only the left eye calibrated gets that eye (and the right eye only from a default, if one
+// exists). Without a workbench, device defaults of every workbench are used, and two workbenches
+// with a default for the same slot is an error asking for the workbench.
+struct ProfileQuery {
+  std::string user;
+  std::optional<std::string> application;
+  std::optional<std::string> workbench;
+};
+
+struct ProfileEntry {
+  ResultRecord result;
+  Scope source = Scope::kDevice;  // the level of the fallback chain it came from
+};
+
+struct Profile {
+  std::string user;
+  std::optional<std::string> application;
+  std::vector<ProfileEntry> entries;  // ordered by kind, then eye (none, left, right)
+
+  // The entry for a slot, or nullptr.
+  const ProfileEntry* Find(ResultKind kind, std::optional<Eye> eye = std::nullopt) const;
+};
+
+}  // namespace colocate::storage
