@@ -1,0 +1,14 @@
+add_library(colocate_calib_phantom
+  dhh_table.cpp
+  forward_kinematics.cpp
+  phantom_model.cpp
+  error_metrics.cpp
+  observability.cpp
+  grid_point_cost.cpp
+  phantom_calibration.cpp
+  validation.cpp
+  base_pose.cpp
+)
+target_include_directories(colocate_calib_phantom PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(colocate_calib_phantom PUBLIC colocate_calib_geometry Eigen3::Eigen
+                      Ceres::ceres PRIVATE colocate_warnings)

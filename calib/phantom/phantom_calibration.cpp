@@ -1,0 +1,431 @@
+#include "calib/phantom/phantom_calibration.hpp"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "calib/geometry/rigid_fit.hpp"
+#include "calib/phantom/grid_point_cost.hpp"
+
+namespace colocate::calib {
+namespace {
+
+std::string SampleName(std::size_t index) { return "sample " + std::to_string(index); }
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return S;
+}
+
+std::map<int, std::vector<std::size_t>> SamplesByGrid(const std::vector<GridSample>& samples) {
+  std::map<int, std::vector<std::size_t>> by_grid;
+  for (std::size_t i = 0; i < samples.size(); ++i) by_grid[samples[i].grid].push_back(i);
+  return by_grid;
+}
+
+// Rigid fit of each further grid's points to the tips the table predicts: X_grid1_grid.
+std::map<int, Eigen::Isometry3d> FitGridPoses(const DhhParameters& table,
+                                              const std::vector<GridSample>& samples,
+                                              const PhantomCalibrationOptions& options) {
+  std::map<int, Eigen::Isometry3d> poses;
+  for (const auto& [grid, indices] : SamplesByGrid(samples)) {
+    if (grid == 1) {
+      poses[1] = Eigen::Isometry3d::Identity();
+      continue;
+    }
+    if (static_cast<int>(indices.size()) < options.min_points_per_extra_grid) {
+      throw std::invalid_argument("grid " + std::to_string(grid) + " has " +
+                                  std::to_string(indices.size()) + " points, at least " +
+                                  std::to_string(options.min_points_per_extra_grid) +
+                                  " are needed (3 fix its pose)");
+    }
+    std::vector<Eigen::Vector3d> tips, points;
+    for (const std::size_t i : indices) {
+      tips.push_back(TipPosition(table, samples[i].psi_rad));
+      points.push_back(samples[i].p_grid);
+    }
+    try {
+      poses[grid] = FitRigid(tips, points).X_a_b;
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("grid " + std::to_string(grid) +
+                                  ": cannot initialise its pose: " + e.what());
+    }
+  }
+  return poses;
+}
+
+void CheckOrientationSpread(const DhhParameters& table, const std::vector<GridSample>& samples,
+                            double min_spread_rad) {
+  const Eigen::Matrix3d R_first = FramePose(table, samples.front().psi_rad, 6).linear();
+  double spread = 0.0;
+  for (const auto& s : samples) {
+    spread =
+        std::max(spread, RotationAngleBetween(R_first, FramePose(table, s.psi_rad, 6).linear()));
+  }
+  if (spread < min_spread_rad) {
+    char buffer[200];
+    std::snprintf(buffer, sizeof buffer,
+                  "all probe orientations are nearly equal (spread %.2f deg, at least %.2f deg "
+                  "needed): the probe offset cannot be told from the base position",
+                  RadToDeg(spread), RadToDeg(min_spread_rad));
+    throw std::invalid_argument(buffer);
+  }
+}
+
+// Aggregate Jacobian over the estimated table entries and the further grids' poses. Grid
+// rotations are perturbations about the grid's own centroid (expressed in grid 1), which
+// decouples them from the grid translation.
+Eigen::MatrixXd AggregateJacobian(const DhhParameters& table, const ParameterMask& estimated,
+                                  const std::map<int, Eigen::Isometry3d>& grid_poses,
+                                  const std::vector<GridSample>& samples,
+                                  std::vector<std::string>* names) {
+  std::vector<int> table_columns;
+  names->clear();
+  for (int i = 0; i < kDhhParameterCount; ++i) {
+    if (estimated[i]) {
+      table_columns.push_back(i);
+      names->push_back(DhhParameterName(i));
+    }
+  }
+  std::map<int, int> grid_column;  // first column of each further grid's 6 pose columns
+  std::map<int, Eigen::Vector3d> centroid;
+  int columns = static_cast<int>(table_columns.size());
+  for (const auto& [grid, indices] : SamplesByGrid(samples)) {
+    if (grid == 1) continue;
+    grid_column[grid] = columns;
+    columns += 6;
+    for (const char* axis : {"rx", "ry", "rz", "tx", "ty", "tz"}) {
+      names->push_back("grid" + std::to_string(grid) + "." + axis);
+    }
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const std::size_t i : indices) c += grid_poses.at(grid) * samples[i].p_grid;
+    centroid[grid] = c / static_cast<double>(indices.size());
+  }
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3 * static_cast<Eigen::Index>(samples.size()), columns);
+  TipJacobian J_tip;
+  for (std::size_t s = 0; s < samples.size(); ++s) {
+    const Eigen::Index row = 3 * static_cast<Eigen::Index>(s);
+    TipPositionAndJacobian(table, samples[s].psi_rad, &J_tip);
+    for (std::size_t c = 0; c < table_columns.size(); ++c) {
+      J.block<3, 1>(row, static_cast<Eigen::Index>(c)) = -J_tip.col(table_columns[c]);
+    }
+    const int grid = samples[s].grid;
+    if (grid == 1) continue;
+    const Eigen::Vector3d p = grid_poses.at(grid) * samples[s].p_grid;
+    J.block<3, 3>(row, grid_column[grid]) = -Skew(p - centroid[grid]);
+    J.block<3, 3>(row, grid_column[grid] + 3) = Eigen::Matrix3d::Identity();
+  }
+  return J;
+}
+
+int TableIndexByName(const std::string& name) {
+  for (int i = 0; i < kDhhParameterCount; ++i) {
+    if (DhhParameterName(i) == name) return i;
+  }
+  return -1;
+}
+
+// Applies the unidentifiable-parameter policy until the scaled Jacobian has no null direction.
+void ResolveUnidentifiable(const DhhParameters& table,
+                           const std::map<int, Eigen::Isometry3d>& grid_poses,
+                           const std::vector<GridSample>& samples,
+                           const PhantomCalibrationOptions& options, ParameterMask* estimated,
+                           PhantomCalibrationSummary* summary) {
+  for (int round = 0; round < kDhhParameterCount; ++round) {
+    std::vector<std::string> names;
+    const Eigen::MatrixXd J = AggregateJacobian(table, *estimated, grid_poses, samples, &names);
+    if (J.rows() < J.cols()) {
+      throw std::invalid_argument(std::to_string(samples.size()) + " samples give " +
+                                  std::to_string(J.rows()) + " residuals for " +
+                                  std::to_string(J.cols()) + " unknowns");
+    }
+    const ObservabilityReport report = AnalyzeObservability(J, names, options.observability);
+    if (report.unidentifiable.empty()) return;
+    const UnidentifiableCombination& worst = report.unidentifiable.back();
+    if (options.on_unidentifiable == UnidentifiablePolicy::kRefuse) {
+      throw std::invalid_argument("the data cannot identify " + worst.ToString() +
+                                  "; remove one of these from the estimated entries");
+    }
+    // Fix the table entry with the largest component; a grid-pose column cannot be fixed.
+    int to_fix = -1;
+    for (const auto& name : worst.names) {
+      to_fix = TableIndexByName(name);
+      if (to_fix >= 0) break;
+    }
+    if (to_fix < 0) {
+      throw std::invalid_argument("the data cannot identify the pose of a grid: " +
+                                  worst.ToString());
+    }
+    (*estimated)[to_fix] = false;
+    summary->fixed_unidentifiable.push_back(DhhParameterName(to_fix));
+    summary->warnings.push_back("unidentifiable: " + worst.ToString() + "; fixed " +
+                                DhhParameterName(to_fix) + " at its model value");
+  }
+}
+
+ceres::LossFunction* MakeLoss(const RobustLossOptions& loss) {
+  // Ceres' losses take the residual-norm scale a and act on s = |r|^2 (quadratic for s < a^2).
+  switch (loss.type) {
+    case RobustLossType::kNone:
+      return nullptr;
+    case RobustLossType::kHuber:
+      return new ceres::HuberLoss(loss.scale_mm);
+    case RobustLossType::kCauchy:
+      return new ceres::CauchyLoss(loss.scale_mm);
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+RobustLossOptions RobustLossFromString(const std::string& text) {
+  RobustLossOptions loss;
+  if (text == "none" || text.empty()) return loss;
+  const auto colon = text.find(':');
+  const std::string kind = text.substr(0, colon);
+  if (kind == "huber") {
+    loss.type = RobustLossType::kHuber;
+  } else if (kind == "cauchy") {
+    loss.type = RobustLossType::kCauchy;
+  } else {
+    throw std::invalid_argument("unknown loss '" + text + "' (known: none, huber:S, cauchy:S)");
+  }
+  if (colon != std::string::npos) {
+    const std::string scale = text.substr(colon + 1);
+    char* end = nullptr;
+    loss.scale_mm = std::strtod(scale.c_str(), &end);
+    if (scale.empty() || end != scale.c_str() + scale.size() || !std::isfinite(loss.scale_mm) ||
+        loss.scale_mm <= 0.0) {
+      throw std::invalid_argument("loss scale '" + scale + "' must be a positive number (mm)");
+    }
+  }
+  return loss;
+}
+
+std::string ToString(const RobustLossOptions& loss) {
+  if (loss.type == RobustLossType::kNone) return "none";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%s:%g",
+                loss.type == RobustLossType::kHuber ? "huber" : "cauchy", loss.scale_mm);
+  return buffer;
+}
+
+void ValidateGridSamples(const std::vector<GridSample>& samples) {
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const GridSample& s = samples[i];
+    if (s.grid < 1) {
+      throw std::invalid_argument(SampleName(i) + ": grid " + std::to_string(s.grid) +
+                                  " is invalid (grids are numbered from 1)");
+    }
+    static const char* kAxis[] = {"qx_mm", "qy_mm", "qz_mm"};
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(s.p_grid(k))) {
+        throw std::invalid_argument(SampleName(i) + ": " + kAxis[k] + " is not finite");
+      }
+    }
+    for (int j = 0; j < kJointCount; ++j) {
+      if (!std::isfinite(s.psi_rad[j])) {
+        throw std::invalid_argument(SampleName(i) + ": psi" + std::to_string(j + 1) +
+                                    "_rad is not finite");
+      }
+    }
+  }
+}
+
+std::vector<double> PredictionDistances(const DhhParameters& table,
+                                        const std::map<int, Eigen::Isometry3d>& grid_poses,
+                                        const std::vector<GridSample>& samples) {
+  std::vector<double> distances;
+  distances.reserve(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const auto pose = grid_poses.find(samples[i].grid);
+    if (pose == grid_poses.end()) {
+      throw std::invalid_argument(SampleName(i) + ": grid " + std::to_string(samples[i].grid) +
+                                  " has no estimated pose");
+    }
+    distances.push_back(
+        (pose->second * samples[i].p_grid - TipPosition(table, samples[i].psi_rad)).norm());
+  }
+  return distances;
+}
+
+PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
+                                           const std::vector<GridSample>& samples,
+                                           const PhantomCalibrationOptions& options) {
+  if (samples.empty()) throw std::invalid_argument("no samples");
+  ValidateGridSamples(samples);
+  const auto by_grid = SamplesByGrid(samples);
+  if (by_grid.count(1) == 0) {
+    throw std::invalid_argument("no sample on grid 1, which defines the reference frame");
+  }
+  for (const double v : model.table) {
+    if (!std::isfinite(v)) throw std::invalid_argument("model table has a non-finite entry");
+  }
+  CheckOrientationSpread(model.table, samples, options.min_orientation_spread_rad);
+
+  PhantomCalibrationSummary summary;
+  summary.mode = options.mode;
+  summary.nominal_table = model.table;
+  summary.nominal_grid_poses = FitGridPoses(model.table, samples, options);
+  summary.nominal =
+      ComputeErrorMetrics(PredictionDistances(model.table, summary.nominal_grid_poses, samples));
+
+  ParameterMask estimated = EstimatedMask(model, options.mode);
+  ResolveUnidentifiable(model.table, summary.nominal_grid_poses, samples, options, &estimated,
+                        &summary);
+  summary.estimated = estimated;
+
+  // Parameter blocks: the table, and per further grid a quaternion (x, y, z, w) and translation.
+  DhhParameters table = model.table;
+  std::map<int, std::array<double, 4>> rotations;
+  std::map<int, std::array<double, 3>> translations;
+  for (const auto& [grid, X] : summary.nominal_grid_poses) {
+    if (grid == 1) continue;
+    const Eigen::Quaterniond q(X.linear());
+    rotations[grid] = {q.x(), q.y(), q.z(), q.w()};
+    translations[grid] = {X.translation().x(), X.translation().y(), X.translation().z()};
+  }
+
+  ceres::Problem problem;
+  for (const auto& s : samples) {
+    const bool has_pose = s.grid != 1;
+    ceres::CostFunction* cost = MakeGridPointCost(s, has_pose, options.automatic_differentiation);
+    if (has_pose) {
+      problem.AddResidualBlock(cost, MakeLoss(options.loss), table.data(), rotations[s.grid].data(),
+                               translations[s.grid].data());
+    } else {
+      problem.AddResidualBlock(cost, MakeLoss(options.loss), table.data());
+    }
+  }
+  std::vector<int> fixed;
+  for (int i = 0; i < kDhhParameterCount; ++i) {
+    if (!estimated[i]) fixed.push_back(i);
+  }
+  if (static_cast<int>(fixed.size()) == kDhhParameterCount) {
+    throw std::invalid_argument("no table entry is estimated in mode " + ToString(options.mode));
+  }
+  if (!fixed.empty()) {
+    problem.SetManifold(table.data(), new ceres::SubsetManifold(kDhhParameterCount, fixed));
+  }
+  for (auto& [grid, q] : rotations) {
+    problem.SetManifold(q.data(), new ceres::EigenQuaternionManifold);
+  }
+
+  ceres::Solver::Options solver_options;
+  solver_options.minimizer_type = ceres::TRUST_REGION;
+  solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.num_threads = 1;
+  solver_options.logging_type = ceres::SILENT;
+  solver_options.function_tolerance = 1e-10;
+  solver_options.parameter_tolerance = 1e-10;
+  ceres::Solver::Summary solver_summary;
+  const auto start = std::chrono::steady_clock::now();
+  ceres::Solve(solver_options, &problem, &solver_summary);
+  summary.solve_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.iterations = static_cast<int>(solver_summary.iterations.size());
+  summary.converged = solver_summary.termination_type == ceres::CONVERGENCE;
+  summary.termination = solver_summary.message;
+  if (!summary.converged) {
+    summary.warnings.push_back("solver did not converge: " + solver_summary.message);
+  }
+
+  summary.table = table;
+  summary.grid_poses[1] = Eigen::Isometry3d::Identity();
+  for (const auto& [grid, q] : rotations) {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized().toRotationMatrix();
+    X.translation() =
+        Eigen::Vector3d(translations[grid][0], translations[grid][1], translations[grid][2]);
+    summary.grid_poses[grid] = X;
+  }
+
+  // Residuals, metrics and outliers at the solution.
+  std::vector<double> distances;
+  double sum_sq = 0.0;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    SampleResidual r;
+    r.index = static_cast<int>(i);
+    r.grid = samples[i].grid;
+    r.residual_mm =
+        summary.grid_poses.at(r.grid) * samples[i].p_grid - TipPosition(table, samples[i].psi_rad);
+    r.distance_mm = r.residual_mm.norm();
+    r.outlier = options.loss.type != RobustLossType::kNone &&
+                r.distance_mm > options.outlier_factor * options.loss.scale_mm;
+    if (r.outlier) summary.outliers.push_back(r.index);
+    sum_sq += r.residual_mm.squaredNorm();
+    distances.push_back(r.distance_mm);
+    summary.residuals.push_back(r);
+  }
+  summary.calibrated = ComputeErrorMetrics(distances);
+
+  std::vector<std::string> names;
+  const Eigen::MatrixXd J =
+      AggregateJacobian(table, estimated, summary.grid_poses, samples, &names);
+  summary.observability = AnalyzeObservability(J, names, options.observability);
+  const int dof = static_cast<int>(J.rows() - J.cols());
+  summary.residual_sigma_mm = dof > 0 ? std::sqrt(sum_sq / dof) : 0.0;
+  if (summary.observability.condition_number > options.condition_warning) {
+    char buffer[200];
+    std::snprintf(buffer, sizeof buffer,
+                  "condition number %.0f is above %.0f: the estimate is not reliable; add "
+                  "samples on a second grid at an angle to the first",
+                  summary.observability.condition_number, options.condition_warning);
+    summary.warnings.push_back(buffer);
+  }
+
+  if (options.compute_covariance && dof > 0) {
+    ceres::Covariance::Options covariance_options;
+    covariance_options.algorithm_type = ceres::DENSE_SVD;
+    covariance_options.null_space_rank = -1;
+    ceres::Covariance covariance(covariance_options);
+    std::vector<std::pair<const double*, const double*>> blocks = {{table.data(), table.data()}};
+    if (covariance.Compute(blocks, &problem)) {
+      Eigen::Matrix<double, kDhhParameterCount, kDhhParameterCount, Eigen::RowMajor> C;
+      covariance.GetCovarianceBlock(table.data(), table.data(), C.data());
+      const double sigma_sq = summary.residual_sigma_mm * summary.residual_sigma_mm;
+      for (int i = 0; i < kDhhParameterCount; ++i) {
+        summary.std_dev[i] = estimated[i] ? std::sqrt(std::max(0.0, C(i, i)) * sigma_sq) : 0.0;
+      }
+      summary.covariance_available = true;
+    } else {
+      summary.warnings.push_back("covariance could not be computed");
+    }
+  }
+  return summary;
+}
+
+std::string PhantomCalibrationSummary::FullReport() const {
+  std::ostringstream out;
+  char buffer[256];
+  out << "PHANToM calibration (" << ToString(mode) << ")\n";
+  out << "  nominal:    " << nominal.ToString() << "\n";
+  out << "  calibrated: " << calibrated.ToString() << "\n";
+  std::snprintf(buffer, sizeof buffer,
+                "  estimated %zu table entries, condition number %.1f (%s scaling)\n",
+                MaskedParameterNames(estimated).size(), observability.condition_number,
+                ObservabilityReport::kScaling);
+  out << buffer;
+  std::snprintf(buffer, sizeof buffer, "  solver: %d iterations, %s, %.2f ms\n", iterations,
+                converged ? "converged" : "NOT converged", solve_time_s * 1e3);
+  out << buffer;
+  if (!outliers.empty()) {
+    out << "  outliers (sample index):";
+    for (const int i : outliers) out << " " << i;
+    out << "\n";
+  }
+  for (const auto& w : warnings) out << "  warning: " << w << "\n";
+  return out.str();
+}
+
+}  // namespace colocate::calib

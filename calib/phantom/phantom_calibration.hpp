@@ -1,0 +1,120 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "calib/geometry/rotation.hpp"
+#include "calib/phantom/error_metrics.hpp"
+#include "calib/phantom/grid_sample.hpp"
+#include "calib/phantom/observability.hpp"
+#include "calib/phantom/phantom_model.hpp"
+
+namespace colocate::calib {
+
+// Robust loss on each sample's squared 3D residual.
+enum class RobustLossType { kNone, kHuber, kCauchy };
+
+struct RobustLossOptions {
+  RobustLossType type = RobustLossType::kNone;
+  // Distance (mm) where the loss stops being quadratic. Default 1 mm.
+  double scale_mm = 1.0;
+};
+
+// Parses "none", "huber:1.0" or "cauchy:0.5" (scale in mm); throws std::invalid_argument.
+RobustLossOptions RobustLossFromString(const std::string& text);
+std::string ToString(const RobustLossOptions& loss);
+
+// What to do when the data cannot identify an estimated parameter or combination.
+enum class UnidentifiablePolicy {
+  kFix,     // keep the dominant parameter of each null direction at its model value, warn by name
+  kRefuse,  // throw std::invalid_argument naming the combination
+};
+
+// Options for CalibratePhantom. Defaults are the ones the command line uses.
+struct PhantomCalibrationOptions {
+  CalibrationMode mode = CalibrationMode::kFull;
+  RobustLossOptions loss;
+  // With a robust loss, samples whose final residual distance exceeds
+  // outlier_factor * loss.scale_mm are listed as outliers. Default 3.
+  double outlier_factor = 3.0;
+  UnidentifiablePolicy on_unidentifiable = UnidentifiablePolicy::kFix;
+  ObservabilityOptions observability;
+  // The paper's rule of thumb: a condition number well over 100 means an unreliable fit. A
+  // warning is issued above this. Default 100.
+  double condition_warning = 100.0;
+  // Refuse data whose stylus (frame 6) orientations all lie within this angle of each other:
+  // the probe offset is then indistinguishable from a base translation. Default 10 deg.
+  double min_orientation_spread_rad = DegToRad(10.0);
+  // Each grid other than grid 1 needs at least this many points: three fix its own pose, the
+  // rest inform the table. Default 4.
+  int min_points_per_extra_grid = 4;
+  // Levenberg-Marquardt iteration limit. Default 100.
+  int max_iterations = 100;
+  // Per-parameter standard deviations by ceres::Covariance (DENSE_SVD). Default true.
+  bool compute_covariance = true;
+  // Use automatic differentiation instead of the analytic Jacobian (the benchmark baseline).
+  bool automatic_differentiation = false;
+};
+
+// One sample's residual after the fit: measured grid point minus predicted tip, grid-1 frame.
+struct SampleResidual {
+  int index = 0;  // position in the input vector
+  int grid = 1;
+  Eigen::Vector3d residual_mm = Eigen::Vector3d::Zero();
+  double distance_mm = 0.0;
+  bool outlier = false;
+};
+
+// Everything a calibration produced. Angles in rad, lengths in mm.
+struct PhantomCalibrationSummary {
+  CalibrationMode mode = CalibrationMode::kFull;
+  DhhParameters nominal_table{};
+  DhhParameters table{};                             // the estimate
+  ParameterMask estimated{};                         // entries actually estimated (after fixing)
+  std::array<double, kDhhParameterCount> std_dev{};  // 0 for entries not estimated
+  bool covariance_available = false;
+  // X_grid1_grid for every grid in the data; grid 1 is the identity.
+  std::map<int, Eigen::Isometry3d> grid_poses;
+  std::map<int, Eigen::Isometry3d> nominal_grid_poses;  // rigid fits to nominal predictions
+
+  ErrorMetrics nominal;     // nominal table, nominal grid poses, on the fitted samples
+  ErrorMetrics calibrated;  // estimate, on the fitted samples
+  std::vector<SampleResidual> residuals;
+  std::vector<int> outliers;       // indices of samples flagged as outliers
+  double residual_sigma_mm = 0.0;  // sqrt(sum |r|^2 / (3 n - parameters)), per coordinate
+
+  ObservabilityReport observability;              // at the solution, over the estimated parameters
+  std::vector<std::string> fixed_unidentifiable;  // parameters fixed by the policy
+  std::vector<std::string> warnings;
+
+  int iterations = 0;
+  bool converged = false;
+  std::string termination;  // Ceres' message
+  double solve_time_s = 0.0;
+
+  // Multi-line human-readable report (metrics, condition number, warnings).
+  std::string FullReport() const;
+};
+
+// Calibrates the PHANToM table from grid samples by nonlinear least squares (equation (1)),
+// estimating the entries of `options.mode` and the pose of every grid other than grid 1.
+//
+// Throws std::invalid_argument, naming the sample index and field, for non-finite values, a
+// grid id below 1, no grid-1 sample, a grid with too few or collinear points, nearly equal probe
+// orientations, fewer residuals than unknowns, and (with kRefuse) unidentifiable parameters.
+PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
+                                           const std::vector<GridSample>& samples,
+                                           const PhantomCalibrationOptions& options = {});
+
+// Distances between each sample's grid point (mapped into the grid-1 frame by grid_poses) and
+// the tip predicted by `table`. Throws std::invalid_argument for a grid without a pose.
+std::vector<double> PredictionDistances(const DhhParameters& table,
+                                        const std::map<int, Eigen::Isometry3d>& grid_poses,
+                                        const std::vector<GridSample>& samples);
+
+// Checks samples for non-finite values and grid ids; throws naming the sample and field.
+void ValidateGridSamples(const std::vector<GridSample>& samples);
+
+}  // namespace colocate::calib

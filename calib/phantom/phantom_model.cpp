@@ -1,0 +1,71 @@
+#include "calib/phantom/phantom_model.hpp"
+
+#include <stdexcept>
+
+#include "calib/geometry/rotation.hpp"
+
+namespace colocate::calib {
+
+JointAngles ToTableJointAngles(const JointAngles& readings, Joint3Convention convention) {
+  JointAngles psi = readings;
+  if (convention == Joint3Convention::kAbsolute) psi[2] = readings[2] - readings[1];
+  return psi;
+}
+
+std::string ToString(CalibrationMode mode) {
+  return mode == CalibrationMode::kOffsets ? "offsets" : "full";
+}
+
+CalibrationMode CalibrationModeFromString(const std::string& text) {
+  if (text == "offsets") return CalibrationMode::kOffsets;
+  if (text == "full") return CalibrationMode::kFull;
+  throw std::invalid_argument("unknown calibration mode '" + text + "' (known: offsets, full)");
+}
+
+DhhParameters Phantom30LNominalJointRows() {
+  DhhParameters table{};
+  const double deg = DegToRad(1.0);
+  //               d_mm     a_mm    alpha       beta  gamma
+  SetRow(table, 1, {0.0, 0.0, -90.0 * deg, 0.0, 0.0});
+  SetRow(table, 2, {0.0, 457.2, 0.0, 0.0, 0.0});
+  SetRow(table, 3, {0.0, 0.0, -90.0 * deg, 0.0, 0.0});
+  SetRow(table, 4, {-457.2, 0.0, 90.0 * deg, 0.0, 0.0});
+  SetRow(table, 5, {0.0, 0.0, -90.0 * deg, 0.0, 90.0 * deg});
+  SetRow(table, 6, {0.0, 0.0, 180.0 * deg, 0.0, 90.0 * deg});
+  return table;
+}
+
+ParameterMask PhantomFullEstimateMask() {
+  ParameterMask mask{};
+  auto set = [&mask](int row, std::initializer_list<DhhEntry> entries) {
+    for (const DhhEntry e : entries) mask[DhhIndex(row, e)] = true;
+  };
+  using E = DhhEntry;
+  set(0, {E::kD, E::kA, E::kAlpha, E::kGamma});
+  set(1, {E::kD, E::kA, E::kAlpha, E::kGamma});
+  set(2, {E::kA, E::kAlpha, E::kBeta, E::kGamma});
+  for (int row = 3; row <= 5; ++row) set(row, {E::kD, E::kA, E::kAlpha, E::kGamma});
+  set(7, {E::kD, E::kA, E::kGamma});
+  return mask;
+}
+
+ParameterMask EstimatedMask(const PhantomModel& model, CalibrationMode mode) {
+  if (mode == CalibrationMode::kFull) return model.full_estimate;
+  ParameterMask mask{};
+  for (const DhhEntry e : {DhhEntry::kD, DhhEntry::kA, DhhEntry::kAlpha, DhhEntry::kGamma}) {
+    mask[DhhIndex(0, e)] = true;
+  }
+  mask[DhhIndex(1, DhhEntry::kD)] = true;
+  for (int joint = 1; joint <= kJointCount; ++joint) mask[DhhIndex(joint, DhhEntry::kGamma)] = true;
+  return mask;
+}
+
+std::vector<std::string> MaskedParameterNames(const ParameterMask& mask) {
+  std::vector<std::string> names;
+  for (int i = 0; i < kDhhParameterCount; ++i) {
+    if (mask[i]) names.push_back(DhhParameterName(i));
+  }
+  return names;
+}
+
+}  // namespace colocate::calib

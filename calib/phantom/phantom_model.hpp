@@ -1,0 +1,65 @@
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "calib/phantom/dhh_table.hpp"
+#include "calib/phantom/forward_kinematics.hpp"
+
+namespace colocate::calib {
+
+// How the device reports the third joint. The table wants psi_3 relative to link 2; the
+// PHANToM's third encoder is absolute (measured from the base), converted by
+// psi_3 = psi3_abs - psi_2.
+enum class Joint3Convention { kRelative, kAbsolute };
+
+// Converts device readings to the table's joint angles (psi_3 relative to link 2).
+JointAngles ToTableJointAngles(const JointAngles& readings, Joint3Convention convention);
+
+// Which table entries a calibration estimates.
+//  kOffsets: the joint angle offsets gamma1..gamma6 plus the base (row 0's d, a, alpha, gamma
+//            and d1, which together with gamma1 make the 6-dof grid-to-base pose).
+//  kFull:    every entry the model file marks as estimable (see PhantomModel::full_estimate).
+enum class CalibrationMode { kOffsets, kFull };
+
+std::string ToString(CalibrationMode mode);
+// Parses "offsets" or "full"; throws std::invalid_argument otherwise.
+CalibrationMode CalibrationModeFromString(const std::string& text);
+
+using ParameterMask = std::array<bool, kDhhParameterCount>;
+
+// A PHANToM kinematic model: the nominal table the calibration starts from, how the third joint
+// is read, and which entries a full calibration may estimate.
+// Invariant: table entries are finite; lengths in mm, angles in rad.
+struct PhantomModel {
+  DhhParameters table{};
+  Joint3Convention joint3 = Joint3Convention::kRelative;
+  // The entries `full` may estimate. PhantomFullEstimateMask() is the minimal complete set.
+  ParameterMask full_estimate{};
+};
+
+// The nominal joint rows 1..6 of the PHANToM 3.0L in the overhead configuration (Table 2).
+// Rows 0 (base) and 7 (probe) are scene-specific and left zero here.
+DhhParameters Phantom30LNominalJointRows();
+
+// The minimal complete set for six revolute joints and a position-only probe: 4 * 6 + 3 = 27.
+// In Table 2 the estimated entries are the symbolic ones and those printed with a decimal point
+// ("0.0", "-90.0", "457.2"); those printed as integers ("0", "90", "180") are fixed. The text copy
+// lost the bold face; this reading gives exactly 27 and matches the theory:
+//   row 0: d, a, alpha, gamma   (line of joint axis 1 in the grid frame; beta0 = 0 fixed)
+//   row 1: d, a, alpha, gamma   (axis 2 relative to axis 1, and joint 1's offset)
+//   row 2: a, alpha, beta, gamma (axes 2 and 3 are parallel: Hayati's beta replaces d)
+//   rows 3..5: d, a, alpha, gamma
+//   row 6: none (joint 6's offset and position along its axis merge with the probe row)
+//   row 7: d, a, gamma          (the tip point relative to joint axis 6)
+// With a7 = 0 gamma7 is unobservable; the observability check reports and fixes it.
+ParameterMask PhantomFullEstimateMask();
+
+// The entries estimated in `mode` for `model`.
+ParameterMask EstimatedMask(const PhantomModel& model, CalibrationMode mode);
+
+// Names of the entries set in a mask, in table order.
+std::vector<std::string> MaskedParameterNames(const ParameterMask& mask);
+
+}  // namespace colocate::calib

@@ -1,0 +1,4 @@
+# The simulated PHANToM 3.0L and its grid calibration scene (known truth, seeded).
+add_library(colocate_sim_phantom phantom_simulator.cpp)
+target_include_directories(colocate_sim_phantom PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(colocate_sim_phantom PUBLIC colocate_calib_phantom PRIVATE colocate_warnings)
