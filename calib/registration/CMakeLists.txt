@@ -1,0 +1,16 @@
+# Hotspot, view, world and screen calibration (paper sections 4.1 and 4.4).
+add_library(colocate_calib_registration
+  eye_calibration.cpp
+  head_frame.cpp
+  least_squares_covariance.cpp
+  pivot_calibration.cpp
+  pose_validation.cpp
+  projector_linearization.cpp
+  robust_loss.cpp
+  screen_registration.cpp
+  touch_hotspot.cpp
+  world_frame.cpp
+)
+target_include_directories(colocate_calib_registration PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(colocate_calib_registration PUBLIC colocate_calib_geometry Eigen3::Eigen
+                      PRIVATE Ceres::ceres colocate_warnings)

@@ -1,0 +1,122 @@
+#include "calib/registration/screen_registration.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "calib/geometry/rigid_fit.hpp"
+#include "calib/registration/pose_validation.hpp"
+
+namespace colocate::calib {
+
+Eigen::Vector2d ScreenCornerPosition(ScreenCorner corner, double width_mm, double height_mm) {
+  const double x = width_mm / 2.0;
+  const double y = height_mm / 2.0;
+  switch (corner) {
+    case ScreenCorner::kLowerLeft:
+      return {-x, -y};
+    case ScreenCorner::kLowerRight:
+      return {x, -y};
+    case ScreenCorner::kUpperRight:
+      return {x, y};
+    case ScreenCorner::kUpperLeft:
+      return {-x, y};
+  }
+  return {0.0, 0.0};
+}
+
+ScreenCorner ParseScreenCorner(const std::string& text) {
+  if (text == "lower_left" || text == "ll") return ScreenCorner::kLowerLeft;
+  if (text == "lower_right" || text == "lr") return ScreenCorner::kLowerRight;
+  if (text == "upper_right" || text == "ur") return ScreenCorner::kUpperRight;
+  if (text == "upper_left" || text == "ul") return ScreenCorner::kUpperLeft;
+  throw std::invalid_argument("'" + text +
+                              "' is not a screen corner (expected lower_left, lower_right, "
+                              "upper_right or upper_left)");
+}
+
+ScreenRegistration RegisterScreen(const std::vector<ScreenTouch>& touches, double width_mm,
+                                  double height_mm, const ScreenRegistrationOptions& options) {
+  if (!(std::isfinite(width_mm) && width_mm > 0.0) ||
+      !(std::isfinite(height_mm) && height_mm > 0.0)) {
+    throw std::invalid_argument("screen registration: width and height must be positive mm, got " +
+                                std::to_string(width_mm) + " x " + std::to_string(height_mm));
+  }
+  const int n = static_cast<int>(touches.size());
+  if (n < std::max(options.min_touches, 3)) {
+    throw std::invalid_argument("screen registration: " + std::to_string(n) +
+                                " touched points given, at least " +
+                                std::to_string(std::max(options.min_touches, 3)) + " needed");
+  }
+  std::vector<Eigen::Vector3d> p_screen;
+  std::vector<Eigen::Vector3d> p_phantom;
+  for (int i = 0; i < n; ++i) {
+    const std::string what = "touch " + std::to_string(i);
+    if (!touches[i].p_screen_mm.allFinite()) {
+      throw std::invalid_argument(what + " screen position: not finite");
+    }
+    RequireFinite(touches[i].p_phantom, what + " PHANToM position");
+    p_screen.emplace_back(touches[i].p_screen_mm.x(), touches[i].p_screen_mm.y(), 0.0);
+    p_phantom.push_back(touches[i].p_phantom);
+  }
+  ScreenRegistration result;
+  result.width_mm = width_mm;
+  result.height_mm = height_mm;
+  result.num_touches = n;
+  int worst_i = 0;
+  int worst_j = 0;
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      const double discrepancy =
+          std::abs((p_phantom[i] - p_phantom[j]).norm() - (p_screen[i] - p_screen[j]).norm());
+      if (discrepancy > result.max_distance_discrepancy_mm) {
+        result.max_distance_discrepancy_mm = discrepancy;
+        worst_i = i;
+        worst_j = j;
+      }
+    }
+  }
+  if (result.max_distance_discrepancy_mm > options.max_distance_discrepancy_mm) {
+    throw std::invalid_argument("screen registration: touches " + std::to_string(worst_i) +
+                                " and " + std::to_string(worst_j) + " are " +
+                                std::to_string(result.max_distance_discrepancy_mm) +
+                                " mm further apart or closer than their screen positions (limit " +
+                                std::to_string(options.max_distance_discrepancy_mm) +
+                                " mm): check the width, height and corner labels");
+  }
+  RigidFitOptions fit_options;
+  fit_options.min_conditioning = 1e-3;
+  RigidFit fit;
+  try {
+    fit = FitRigid(p_screen, p_phantom, fit_options);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("screen registration: ") + e.what());
+  }
+  result.X_screen_phantom = fit.X_a_b;
+  double sum_sq = 0.0;
+  double z_sq = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d registered = result.X_screen_phantom * p_phantom[i];
+    const double r = (registered - p_screen[i]).norm();
+    result.residuals_mm.push_back(r);
+    result.max_residual_mm = std::max(result.max_residual_mm, r);
+    sum_sq += r * r;
+    z_sq += registered.z() * registered.z();
+  }
+  result.rms_residual_mm = std::sqrt(sum_sq / n);
+  result.rms_out_of_plane_mm = std::sqrt(z_sq / n);
+  return result;
+}
+
+std::string ScreenRegistration::Report() const {
+  std::ostringstream out;
+  out << "screen registration: " << num_touches << " touches, screen " << width_mm << " x "
+      << height_mm << " mm\n"
+      << "  residual |X_screen_phantom p - s|: rms " << rms_residual_mm << " mm, max "
+      << max_residual_mm << " mm; out of plane rms " << rms_out_of_plane_mm << " mm\n"
+      << "  max pair distance discrepancy " << max_distance_discrepancy_mm << " mm\n";
+  return out.str();
+}
+
+}  // namespace colocate::calib

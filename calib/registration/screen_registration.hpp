@@ -1,0 +1,60 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+namespace colocate::calib {
+
+// The screen frame S: origin at the centre of the display surface, x to the right, y up along
+// the surface, z out of the surface toward the viewer. Points on the surface have z = 0.
+enum class ScreenCorner { kLowerLeft, kLowerRight, kUpperRight, kUpperLeft };
+
+// Position of a corner in S for a screen of the given size: (+-width/2, +-height/2).
+Eigen::Vector2d ScreenCornerPosition(ScreenCorner corner, double width_mm, double height_mm);
+// "lower_left", "lower_right", "upper_right", "upper_left" (also "ll", "lr", "ur", "ul").
+// Throws std::invalid_argument naming the text otherwise.
+ScreenCorner ParseScreenCorner(const std::string& text);
+
+// A point of known screen position (a corner or marker) touched with the calibrated PHANToM.
+struct ScreenTouch {
+  Eigen::Vector2d p_screen_mm = Eigen::Vector2d::Zero();  // (x, y) on the surface, z = 0
+  Eigen::Vector3d p_phantom = Eigen::Vector3d::Zero();    // measured, PHANToM base frame P0
+};
+
+// Options for RegisterScreen.
+struct ScreenRegistrationOptions {
+  // Touches needed at least (three non-collinear points fix the pose). Default 3.
+  int min_touches = 3;
+  // Refused when a distance between two touched points differs from the distance between their
+  // screen positions by more than this: the width, height or corner labels are wrong.
+  // Default 10 mm.
+  double max_distance_discrepancy_mm = 10.0;
+};
+
+// The pose of the PHANToM base in the screen frame, by absolute orientation (Umeyama, no scale)
+// of the touched points against their screen positions. Invariant: X_screen_phantom is rigid.
+struct ScreenRegistration {
+  Eigen::Isometry3d X_screen_phantom = Eigen::Isometry3d::Identity();
+  double width_mm = 0.0;
+  double height_mm = 0.0;
+  // residuals_mm[i] = |X_screen_phantom * p_phantom_i - (x_i, y_i, 0)|;
+  // rms_residual_mm = sqrt(mean residuals_mm^2).
+  std::vector<double> residuals_mm;
+  double rms_residual_mm = 0.0;
+  double max_residual_mm = 0.0;
+  // RMS of the registered points' z in S: how far the touches are from the surface plane.
+  double rms_out_of_plane_mm = 0.0;
+  // max over pairs |(|p_phantom_i - p_phantom_j|) - (|p_screen_i - p_screen_j|)|.
+  double max_distance_discrepancy_mm = 0.0;
+  int num_touches = 0;
+
+  std::string Report() const;
+};
+
+// Throws std::invalid_argument for non-finite values, a non-positive size, too few or
+// collinear touches, or a distance discrepancy above the option's limit.
+ScreenRegistration RegisterScreen(const std::vector<ScreenTouch>& touches, double width_mm,
+                                  double height_mm, const ScreenRegistrationOptions& options = {});
+
+}  // namespace colocate::calib

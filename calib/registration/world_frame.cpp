@@ -1,0 +1,57 @@
+#include "calib/registration/world_frame.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "calib/registration/pose_validation.hpp"
+
+namespace colocate::calib {
+
+WorldFrame ComputeWorldFrame(const Eigen::Vector3d& p_parent_origin,
+                             const Eigen::Vector3d& x_direction_parent,
+                             const Eigen::Vector3d& y_direction_parent, Handedness handedness,
+                             const WorldFrameOptions& options) {
+  RequireFinite(p_parent_origin, "world frame origin");
+  RequireFinite(x_direction_parent, "world frame x axis");
+  RequireFinite(y_direction_parent, "world frame y axis");
+  const double x_length = x_direction_parent.norm();
+  const double y_length = y_direction_parent.norm();
+  if (x_length < 1e-9) throw std::invalid_argument("world frame x axis: zero length");
+  if (y_length < 1e-9) throw std::invalid_argument("world frame y axis: zero length");
+  const Eigen::Vector3d x = x_direction_parent / x_length;
+  const Eigen::Vector3d y_given = y_direction_parent / y_length;
+  WorldFrame frame;
+  frame.handedness = handedness;
+  frame.input_axis_angle_rad = std::acos(std::clamp(x.dot(y_given), -1.0, 1.0));
+  const double from_parallel =
+      std::min(frame.input_axis_angle_rad, kPi - frame.input_axis_angle_rad);
+  if (from_parallel < options.min_axis_angle_rad) {
+    throw std::invalid_argument("world frame: the x and y axes are nearly parallel (" +
+                                std::to_string(RadToDeg(frame.input_axis_angle_rad)) +
+                                " deg apart; they must be at least " +
+                                std::to_string(RadToDeg(options.min_axis_angle_rad)) +
+                                " deg from parallel)");
+  }
+  frame.y_adjustment_rad = std::abs(frame.input_axis_angle_rad - kPi / 2.0);
+  const Eigen::Vector3d y = (y_given - x * x.dot(y_given)).normalized();
+  const Eigen::Vector3d z = handedness == Handedness::kRight ? x.cross(y) : -x.cross(y);
+  frame.X_parent_local.linear().col(0) = x;
+  frame.X_parent_local.linear().col(1) = y;
+  frame.X_parent_local.linear().col(2) = z;
+  frame.X_parent_local.translation() = p_parent_origin;
+  return frame;
+}
+
+std::string WorldFrame::Report() const {
+  std::ostringstream out;
+  out << "world frame (" << (handedness == Handedness::kRight ? "right" : "left")
+      << "-handed): origin " << origin().transpose() << " mm\n"
+      << "  x " << axis(0).transpose() << "\n  y " << axis(1).transpose() << "  (turned by "
+      << RadToDeg(y_adjustment_rad) << " deg to be perpendicular)\n  z " << axis(2).transpose()
+      << "\n";
+  return out.str();
+}
+
+}  // namespace colocate::calib

@@ -1,0 +1,44 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+
+#include "calib/geometry/rotation.hpp"
+
+namespace colocate::calib {
+
+enum class Handedness { kRight, kLeft };
+
+// Options for ComputeWorldFrame.
+struct WorldFrameOptions {
+  // The two axis directions must be at least this far from parallel (and from anti-parallel).
+  // Default 10 degrees.
+  double min_axis_angle_rad = DegToRad(10.0);
+};
+
+// An application's local reference frame L defined in a parent frame (the screen frame S, or
+// the tracker frame) by an origin, the directions of two axes and the handedness. The x axis is
+// the given x direction, the y axis the given y direction made perpendicular to x
+// (Gram-Schmidt), z = x cross y for a right-handed frame and -(x cross y) for a left-handed one.
+// Invariant: the axes are orthonormal; det of X_parent_local.linear() is +1 (right) or -1 (left).
+struct WorldFrame {
+  // Maps local coordinates into the parent frame. Not a rotation when left-handed (det -1).
+  Eigen::Affine3d X_parent_local = Eigen::Affine3d::Identity();
+  Handedness handedness = Handedness::kRight;
+  double input_axis_angle_rad = 0.0;  // angle between the given x and y directions
+  // How far the given y direction was turned to make it perpendicular to x: |angle - 90 deg|.
+  double y_adjustment_rad = 0.0;
+
+  Eigen::Vector3d origin() const { return X_parent_local.translation(); }
+  Eigen::Vector3d axis(int i) const { return X_parent_local.linear().col(i); }
+  std::string Report() const;
+};
+
+// Throws std::invalid_argument for non-finite values, a zero-length axis, or axes closer to
+// parallel than options.min_axis_angle_rad.
+WorldFrame ComputeWorldFrame(const Eigen::Vector3d& p_parent_origin,
+                             const Eigen::Vector3d& x_direction_parent,
+                             const Eigen::Vector3d& y_direction_parent, Handedness handedness,
+                             const WorldFrameOptions& options = {});
+
+}  // namespace colocate::calib

@@ -1,0 +1,2 @@
+colocate_add_test(visual_distortion_test visual_distortion_test.cpp)
+target_link_libraries(visual_distortion_test PRIVATE colocate_calib_visual)
