@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <ctime>
+#include <set>
 #include <stdexcept>
 
 #include "storage/names.hpp"
@@ -137,6 +138,7 @@ Json ExportJson(Reader& reader, const ExportFilter& filter) {
   }
   Json results = Json::array();
   Json audit = Json::array();
+  std::set<std::int64_t> audit_ids;
   HistoryFilter history;
   history.user = filter.user;
   history.application = filter.application;
@@ -145,7 +147,9 @@ Json ExportJson(Reader& reader, const ExportFilter& filter) {
     const HistoryPage page = reader.History(history);
     for (const auto& r : page.results) {
       results.push_back(ResultToJson(r));
-      for (const auto& entry : reader.AuditLog(r.id)) audit.push_back(AuditToJson(entry));
+      for (const auto& entry : reader.AuditLog(r.id)) {
+        if (audit_ids.insert(entry.id).second) audit.push_back(AuditToJson(entry));
+      }
     }
     if (!page.next_before_id) break;
     history.before_id = page.next_before_id;

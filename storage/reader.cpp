@@ -92,7 +92,8 @@ struct Reader::Impl {
   Statement workbench_id{db, "SELECT id FROM workbenches WHERE name = ?1"};
   Statement audit{db,
                   "SELECT id, at_us, actor, action, result_id, previous_result_id, reason FROM "
-                  "audit_log WHERE (?1 IS NULL OR result_id = ?1) ORDER BY id DESC LIMIT ?2"};
+                  "audit_log WHERE (?1 IS NULL OR result_id = ?1 OR previous_result_id = ?1) "
+                  "ORDER BY id DESC LIMIT ?2"};
   Statement sessions{db, COLOCATE_SESSION_SELECT
                      "WHERE (?1 IS NULL OR u.name = ?1) AND (?2 IS NULL OR a.name = ?2) "
                      "AND (?3 IS NULL OR s.name = ?3) ORDER BY s.id"};

@@ -47,7 +47,8 @@ class Reader {
   Profile ActiveProfile(const ProfileQuery& query);
   HistoryPage History(const HistoryFilter& filter);
   std::optional<ResultRecord> GetResult(std::int64_t id);
-  // Audit entries, newest first; of one result when result_id is set.
+  // Audit entries, newest first; when result_id is set, those that changed that result (as the
+  // subject or as the result it replaced).
   std::vector<AuditEntry> AuditLog(std::optional<std::int64_t> result_id, int limit = 1000);
 
   std::optional<SessionInfo> FindSession(const std::string& name);

@@ -8,6 +8,7 @@ function(colocate_add_test name)
 endfunction()
 
 add_subdirectory(calib)
+add_subdirectory(storage)
 if(COLOCATE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

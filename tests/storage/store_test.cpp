@@ -1,0 +1,196 @@
+// Ingest: sessions, group-committed batches, idempotent retransmission, validation, readers.
+#include "storage/store.hpp"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "storage/names.hpp"
+#include "storage/reader.hpp"
+#include "tests/storage/storage_test_support.hpp"
+
+namespace colocate::storage {
+namespace {
+
+using testing::AddWorkbench;
+using testing::GridSampleFor;
+using testing::Pose;
+using testing::Spec;
+using testing::TempDir;
+
+class StoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override { AddWorkbench(store_); }
+  TempDir dir_;
+  std::string path_ = dir_.File("colocate.db");
+  Store store_{path_};
+};
+
+TEST_F(StoreTest, RetransmittedSamplesAreStoredOnce) {
+  const auto session = store_.OpenSession(Spec("grid-a", MeasurementKind::kPhantomGrid));
+  std::vector<Sample> batch;
+  for (int seq = 0; seq < 50; ++seq) batch.push_back(GridSampleFor(session, seq));
+  const BatchReport first = store_.RecordBatch(batch);
+  EXPECT_EQ(first.stored, 50u);
+  EXPECT_EQ(first.duplicates, 0u);
+
+  // The client lost the acknowledgement and resends samples 40..59.
+  std::vector<Sample> resend;
+  for (int seq = 40; seq < 60; ++seq) resend.push_back(GridSampleFor(session, seq));
+  const BatchReport second = store_.RecordBatch(resend);
+  EXPECT_EQ(second.stored, 10u);
+  EXPECT_EQ(second.duplicates, 10u);
+  EXPECT_EQ(second.conflicts, 0u);
+  EXPECT_EQ(second.outcomes[0].status, SampleOutcome::Status::kDuplicate);
+  EXPECT_EQ(second.outcomes[19].status, SampleOutcome::Status::kStored);
+
+  Reader reader(path_);
+  const auto samples = reader.SessionSamples(session);
+  ASSERT_EQ(samples.size(), 60u);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_EQ(samples[i].seq, static_cast<std::int64_t>(i));
+    const auto expected = GridSampleFor(session, samples[i].seq);
+    EXPECT_EQ(samples[i].recorded_us, expected.recorded_us);
+    const Measurement& got = samples[i].data;
+    const Measurement& want = expected.data;
+    EXPECT_TRUE(testing::Same(got, want));  // bit-exact round trip of doubles
+  }
+  const auto info = reader.FindSession("grid-a");
+  ASSERT_TRUE(info.has_value());
+  EXPECT_EQ(info->sample_count, 60);
+  EXPECT_EQ(info->max_seq, 59);
+}
+
+TEST_F(StoreTest, RetransmissionWithOtherContentsIsAConflictTheCallerSees) {
+  const auto session = store_.OpenSession(Spec("grid-b", MeasurementKind::kPhantomGrid));
+  store_.RecordBatch({GridSampleFor(session, 7)});
+  Sample changed = GridSampleFor(session, 7);
+  std::get<PhantomGridSample>(changed.data).psi_rad[2] += 1e-9;
+  const BatchReport report = store_.RecordBatch({GridSampleFor(session, 8), changed});
+  EXPECT_EQ(report.stored, 1u);
+  EXPECT_EQ(report.conflicts, 1u);
+  ASSERT_EQ(report.outcomes[1].status, SampleOutcome::Status::kConflict);
+  EXPECT_NE(report.outcomes[1].message.find("psi3_rad"), std::string::npos)
+      << report.outcomes[1].message;
+  EXPECT_NE(report.outcomes[1].message.find("seq 7"), std::string::npos);
+
+  Reader reader(path_);
+  const auto samples = reader.SessionSamples(session);
+  ASSERT_EQ(samples.size(), 2u);  // 7 kept its first contents, 8 was stored
+  EXPECT_EQ(std::get<PhantomGridSample>(samples[0].data).psi_rad,
+            std::get<PhantomGridSample>(GridSampleFor(session, 7).data).psi_rad);
+}
+
+TEST_F(StoreTest, EveryKindRoundTripsThroughItsTypedColumns) {
+  const std::vector<std::pair<MeasurementKind, Measurement>> cases = {
+      {MeasurementKind::kPhantomGrid, testing::GridSample(3)},
+      {MeasurementKind::kTrackerLink, TrackerLinkSample{Pose(1), Pose(2)}},
+      {MeasurementKind::kPivot, PivotPose{Pose(3)}},
+      {MeasurementKind::kTouch, TouchPoint{Pose(4), {1.5, -2.5, 3.5}}},
+      {MeasurementKind::kEyeAlignment, EyeAlignment{Eye::kRight, Pose(5), {1, 2, 3}, {4, 5, 6}}},
+      {MeasurementKind::kWorld, WorldPoints{{1, 2, 3}, {1, 0, 0}, {0, 1, 0}, false, true}},
+      {MeasurementKind::kScreen, ScreenPoint{3, {100.25, 200.5, -3.75}, {1200.0, 900.0}}},
+  };
+  Reader reader(path_);
+  for (const auto& [kind, data] : cases) {
+    const std::string name = std::string("session-") + ToString(kind);
+    const auto session = store_.OpenSession(Spec(name, kind));
+    ASSERT_EQ(store_.RecordBatch({Sample{session, 1, 42, data}}).stored, 1u) << name;
+    // A second identical send is a duplicate for every kind.
+    ASSERT_EQ(store_.RecordBatch({Sample{session, 1, 42, data}}).duplicates, 1u) << name;
+    const auto samples = reader.SessionSamples(session);
+    ASSERT_EQ(samples.size(), 1u);
+    EXPECT_EQ(samples[0].data.index(), data.index());
+    EXPECT_EQ(samples[0].recorded_us, 42);
+    EXPECT_TRUE(testing::Same(samples[0].data, data)) << name;
+  }
+}
+
+TEST_F(StoreTest, MalformedBatchesAreRefusedBeforeAnythingIsWritten) {
+  const auto session = store_.OpenSession(Spec("grid-c", MeasurementKind::kPhantomGrid));
+  const auto pivot = store_.OpenSession(Spec("pivot-c", MeasurementKind::kPivot, "tracker-1"));
+  auto expect_refused = [&](const std::vector<Sample>& batch, const std::string& needle) {
+    try {
+      store_.RecordBatch(batch);
+      ADD_FAILURE() << "expected an error mentioning " << needle;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  Sample nan = GridSampleFor(session, 1);
+  std::get<PhantomGridSample>(nan.data).psi_rad[4] = std::numeric_limits<double>::quiet_NaN();
+  expect_refused({GridSampleFor(session, 0), nan}, "sample 1.psi_rad[4]: not a finite number");
+
+  Sample bad_quaternion{pivot, 0, 0, PivotPose{Pose(1)}};
+  std::get<PivotPose>(bad_quaternion.data).X_transmitter_receiver.q_wxyz = {1.0, 0.1, 0.0, 0.0};
+  expect_refused({bad_quaternion}, "X_transmitter_receiver.q_wxyz: quaternion is not unit");
+
+  expect_refused({Sample{pivot, 0, 0, testing::GridSample(0)}},
+                 "a phantom-grid measurement for a pivot session");
+  expect_refused({GridSampleFor(987654, 0)}, "unknown session id 987654");
+  Sample negative = GridSampleFor(session, -1);
+  expect_refused({negative}, "seq: must be >= 0");
+
+  Reader reader(path_);
+  EXPECT_TRUE(reader.SessionSamples(session).empty());  // sample 0 of the NaN batch is not kept
+  EXPECT_TRUE(reader.SessionSamples(pivot).empty());
+}
+
+TEST_F(StoreTest, ReopeningASessionIsIdempotentAndOtherAttributesAreRefused) {
+  auto spec = Spec("eye-1", MeasurementKind::kEyeAlignment, "tracker-1");
+  spec.user = "alice";
+  spec.application = "surgery";
+  const auto id = store_.OpenSession(spec);
+  EXPECT_EQ(store_.OpenSession(spec), id);  // the client resumes after a restart
+  auto other = spec;
+  other.user = "bob";
+  EXPECT_THROW(store_.OpenSession(other), std::invalid_argument);
+  other = spec;
+  other.kind = MeasurementKind::kPivot;
+  try {
+    store_.OpenSession(other);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("another kind"), std::string::npos) << e.what();
+  }
+  other = spec;
+  other.device = "no-such-device";
+  EXPECT_THROW(store_.OpenSession(other), std::invalid_argument);
+  store_.EndSession(id, 1'700'000'100'000'000);
+  Reader reader(path_);
+  const auto info = reader.FindSession("eye-1");
+  ASSERT_TRUE(info.has_value());
+  EXPECT_EQ(info->ended_us, 1'700'000'100'000'000);
+  EXPECT_EQ(info->spec.user, "alice");
+  EXPECT_EQ(reader.Users(), std::vector<std::string>{"alice"});
+}
+
+TEST_F(StoreTest, AReaderHoldingASnapshotNeverBlocksIngest) {
+  const auto session = store_.OpenSession(Spec("grid-d", MeasurementKind::kPhantomGrid));
+  store_.RecordBatch({GridSampleFor(session, 0)});
+  Reader reader(path_);
+  reader.BeginSnapshot();
+  EXPECT_EQ(reader.SessionSamples(session).size(), 1u);
+  // The writer commits (durably) while the reader's transaction is open...
+  std::vector<Sample> batch;
+  for (int seq = 1; seq < 100; ++seq) batch.push_back(GridSampleFor(session, seq));
+  EXPECT_EQ(store_.RecordBatch(batch).stored, 99u);
+  // ...the reader keeps its consistent view until it ends the snapshot, then sees the new rows.
+  EXPECT_EQ(reader.SessionSamples(session).size(), 1u);
+  reader.EndSnapshot();
+  EXPECT_EQ(reader.SessionSamples(session).size(), 100u);
+  // A second reader opened meanwhile sees the latest committed state at once.
+  Reader other(path_);
+  EXPECT_EQ(other.SessionSamples(session).size(), 100u);
+}
+
+TEST_F(StoreTest, AStoreIsDurableAcrossReopening) {
+  const auto session = store_.OpenSession(Spec("grid-e", MeasurementKind::kPhantomGrid));
+  store_.RecordBatch({GridSampleFor(session, 0), GridSampleFor(session, 1)});
+  Store reopened(path_);  // a second writer connection on the same file waits its turn
+  EXPECT_EQ(reopened.OpenSession(Spec("grid-e", MeasurementKind::kPhantomGrid)), session);
+  EXPECT_EQ(reopened.RecordBatch({GridSampleFor(session, 1)}).duplicates, 1u);
+}
+
+}  // namespace
+}  // namespace colocate::storage
