@@ -44,7 +44,7 @@ std::int64_t NowMicroseconds() {
 
 struct Store::Impl {
   Connection db;
-  bool configured;  // Configure() runs before the statements below are prepared.
+  int version_before;  // set by Configure(), which runs before the statements are prepared
   Statement insert_workbench{db, "INSERT INTO workbenches (name, created_us) VALUES (?1, ?2)"};
   Statement select_workbench{db, "SELECT id FROM workbenches WHERE name = ?1"};
   Statement insert_device{
@@ -88,7 +88,7 @@ struct Store::Impl {
   Impl(const std::string& path, const StoreOptions& options)
       : db(path, options.create ? Connection::Mode::kReadWriteCreate : Connection::Mode::kReadWrite,
            options.busy_timeout_ms),
-        configured(Configure(db, options)) {
+        version_before(Configure(db, options)) {
     for (int k = 0; k < kMeasurementKindCount; ++k) {
       const auto& table = TableOf(static_cast<MeasurementKind>(k));
       insert_sample.push_back(std::make_unique<Statement>(db, table.insert_sql));
@@ -98,7 +98,7 @@ struct Store::Impl {
 
   // Refuses foreign or too-new files before changing anything, then configures the connection
   // for durability and migrates.
-  static bool Configure(Connection& db, const StoreOptions& options) {
+  static int Configure(Connection& db, const StoreOptions& options) {
     const std::string& path = db.path();
     const int version = ReadSchemaVersion(db);
     {
@@ -117,7 +117,7 @@ struct Store::Impl {
       }
       Migrate(db);
     }
-    return true;
+    return version;
   }
 
   // Returns the id of `name` in a name registry table, inserting it when `create`.
@@ -273,6 +273,8 @@ Store::Store(const std::string& path, const StoreOptions& options)
 Store::~Store() = default;
 
 const std::string& Store::path() const { return impl_->db.path(); }
+
+int Store::opened_schema_version() const { return impl_->version_before; }
 
 std::int64_t Store::AddWorkbench(const std::string& name, std::int64_t now_us) {
   std::lock_guard lock(mutex_);

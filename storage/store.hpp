@@ -74,6 +74,9 @@ class Store {
   void Retire(std::int64_t result_id, const std::string& actor, const std::string& reason);
 
   const std::string& path() const;
+  // The schema version the file had when this Store opened it: 0 for a new file, less than
+  // LatestSchemaVersion() when it was migrated.
+  int opened_schema_version() const;
 
  private:
   struct Impl;

@@ -6,5 +6,7 @@ target_link_libraries(colocate_cli_args PRIVATE colocate_warnings)
 
 add_executable(colocate
   main.cpp
+  db_command.cpp
 )
 target_link_libraries(colocate PRIVATE colocate_cli_args colocate_io colocate_warnings)
+target_link_libraries(colocate PRIVATE colocate_storage)

@@ -16,4 +16,7 @@ struct Command {
   const char* summary;
 };
 
+// `colocate db init|check|backup|export` (db_command.cpp).
+int RunDbCommand(const std::vector<std::string>& args);
+
 }  // namespace colocate::cli

@@ -12,7 +12,10 @@ namespace {
 using colocate::cli::Command;
 
 // One row per top-level command; keep sorted by name.
-const std::vector<Command> kCommands = {};
+const std::vector<Command> kCommands = {
+    {"db", colocate::cli::RunDbCommand,
+     "the calibration database (init, check, backup, export)"},
+};
 
 void PrintUsage(std::ostream& out) {
   out << "usage: colocate <command> [options]   (colocate <command> --help for details)\n\n"
