@@ -19,4 +19,7 @@ struct Command {
 // `colocate db init|check|backup|export` (db_command.cpp).
 int RunDbCommand(const std::vector<std::string>& args);
 
+// `colocate tracker calibrate|correct|simulate` (tracker_command.cpp).
+int RunTrackerCommand(const std::vector<std::string>& args);
+
 }  // namespace colocate::cli

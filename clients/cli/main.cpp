@@ -15,6 +15,8 @@ using colocate::cli::Command;
 const std::vector<Command> kCommands = {
     {"db", colocate::cli::RunDbCommand,
      "the calibration database (init, check, backup, export)"},
+    {"tracker", colocate::cli::RunTrackerCommand,
+     "magnetic tracker registration and distortion correction (calibrate, correct, simulate)"},
 };
 
 void PrintUsage(std::ostream& out) {

@@ -1,0 +1,34 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+namespace colocate::calib {
+
+// One measurement of the rigid link between the PHANToM stylus and a tracker receiver: the
+// stylus pose from the calibrated PHANToM kinematics and the receiver pose the magnetic tracker
+// reports at the same instant. Frames (monogram notation, X_a_b maps b coordinates into a):
+//   phantom     the PHANToM base frame,
+//   stylus      the PHANToM stylus (end-effector) frame,
+//   transmitter the tracker transmitter (source) frame,
+//   receiver    the tracker receiver (sensor) frame.
+// Invariant (checked by ValidateLinkSamples): both poses finite with proper rotations.
+struct LinkSample {
+  Eigen::Isometry3d X_phantom_stylus = Eigen::Isometry3d::Identity();
+  // As the tracker reports it, i.e. including the magnetic distortion.
+  Eigen::Isometry3d X_transmitter_receiver_measured = Eigen::Isometry3d::Identity();
+};
+
+// Throws std::invalid_argument naming the sample index and the field for a non-finite entry or a
+// rotation that is not orthonormal (det +1) within 1e-6.
+void ValidateLinkSamples(const std::vector<LinkSample>& samples);
+
+// Builds a pose from a translation (mm) and a unit quaternion.
+Eigen::Isometry3d MakePose(const Eigen::Vector3d& translation_mm, const Eigen::Quaterniond& q);
+
+// exp: R^3 (rotation vector, rad) -> SO(3), and its inverse log (angle in [0, pi]).
+Eigen::Matrix3d ExpRotation(const Eigen::Vector3d& rotation_vector_rad);
+Eigen::Vector3d LogRotation(const Eigen::Matrix3d& R);
+
+}  // namespace colocate::calib

@@ -1,0 +1,239 @@
+#include "calib/tracker/registration.hpp"
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "calib/geometry/rotation.hpp"
+
+namespace colocate::calib {
+namespace {
+
+// Rotation matrix exp(w) * R0 for a rotation-vector perturbation w.
+template <typename T>
+Eigen::Matrix<T, 3, 3> PerturbedRotation(const T* w, const Eigen::Matrix3d& R0) {
+  Eigen::Matrix<T, 3, 3> E;
+  ceres::AngleAxisToRotationMatrix(w, ceres::ColumnMajorAdapter3x3(E.data()));
+  return E * R0.cast<T>();
+}
+
+// Residual of one sample: (p_predicted - p_measured) / sigma_p and
+// log(R_measured^T R_predicted) / sigma_r, where the prediction is
+// X_phantom_transmitter^-1 * X_phantom_stylus * X_stylus_receiver. Each pose is parameterised by
+// (w, t): rotation exp(w) * R0 and translation t.
+struct LinkResidual {
+  LinkResidual(const LinkSample& s, const Eigen::Matrix3d& R0_pt, const Eigen::Matrix3d& R0_sr,
+               double sigma_p, double sigma_r)
+      : sample(s),
+        R0_phantom_transmitter(R0_pt),
+        R0_stylus_receiver(R0_sr),
+        inv_sigma_p(1.0 / sigma_p),
+        inv_sigma_r(1.0 / sigma_r) {}
+
+  template <typename T>
+  bool operator()(const T* phantom_transmitter, const T* stylus_receiver, T* residual) const {
+    using M3 = Eigen::Matrix<T, 3, 3>;
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    const M3 R_pt = PerturbedRotation(phantom_transmitter, R0_phantom_transmitter);
+    const M3 R_sr = PerturbedRotation(stylus_receiver, R0_stylus_receiver);
+    const V3 t_pt(phantom_transmitter[3], phantom_transmitter[4], phantom_transmitter[5]);
+    const V3 t_sr(stylus_receiver[3], stylus_receiver[4], stylus_receiver[5]);
+    const M3 R_ps = sample.X_phantom_stylus.linear().cast<T>();
+    const V3 t_ps = sample.X_phantom_stylus.translation().cast<T>();
+    const M3 R_pred = R_pt.transpose() * R_ps * R_sr;
+    const V3 p_pred = R_pt.transpose() * (R_ps * t_sr + t_ps - t_pt);
+    const V3 p_meas = sample.X_transmitter_receiver_measured.translation().cast<T>();
+    const M3 R_err = sample.X_transmitter_receiver_measured.linear().transpose().cast<T>() * R_pred;
+    T w_err[3];
+    ceres::RotationMatrixToAngleAxis(ceres::ColumnMajorAdapter3x3(R_err.data()), w_err);
+    for (int a = 0; a < 3; ++a) {
+      residual[a] = (p_pred[a] - p_meas[a]) * T(inv_sigma_p);
+      residual[3 + a] = w_err[a] * T(inv_sigma_r);
+    }
+    return true;
+  }
+
+  LinkSample sample;
+  Eigen::Matrix3d R0_phantom_transmitter, R0_stylus_receiver;
+  double inv_sigma_p, inv_sigma_r;
+};
+
+Eigen::Isometry3d ApplyParameters(const double* x, const Eigen::Matrix3d& R0) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = ExpRotation(Eigen::Vector3d(x[0], x[1], x[2])) * R0;
+  X.translation() = Eigen::Vector3d(x[3], x[4], x[5]);
+  return X;
+}
+
+PoseErrorStats ResidualStats(const std::vector<LinkSample>& samples,
+                             const std::vector<std::size_t>& indices,
+                             const Eigen::Isometry3d& X_phantom_transmitter,
+                             const Eigen::Isometry3d& X_stylus_receiver) {
+  PoseErrorStats stats;
+  for (const std::size_t i : indices) {
+    const Eigen::Isometry3d predicted = ReceiverPoseFromStylus(
+        X_phantom_transmitter, X_stylus_receiver, samples[i].X_phantom_stylus);
+    const Eigen::Isometry3d& measured = samples[i].X_transmitter_receiver_measured;
+    stats.Add((predicted.translation() - measured.translation()).norm(),
+              RotationAngleBetween(predicted.linear(), measured.linear()));
+  }
+  stats.Finish();
+  return stats;
+}
+
+void ValidateOptions(const RegistrationOptions& o) {
+  if (!(o.near_radius_mm > 0.0) || !std::isfinite(o.near_radius_mm)) {
+    throw std::invalid_argument("registration: near_radius_mm must be positive, got " +
+                                std::to_string(o.near_radius_mm));
+  }
+  if (o.min_near_samples < 3) {
+    throw std::invalid_argument("registration: min_near_samples must be at least 3");
+  }
+  if (!(o.position_sigma_mm > 0.0) || !(o.orientation_sigma_rad > 0.0)) {
+    throw std::invalid_argument("registration: the noise sigmas must be positive");
+  }
+}
+
+}  // namespace
+
+void PoseErrorStats::Add(double position_error_mm, double angle_rad) {
+  ++count;
+  position_sq_ += position_error_mm * position_error_mm;
+  angle_sq_ += angle_rad * angle_rad;
+  position_max_mm = std::max(position_max_mm, position_error_mm);
+  orientation_max_rad = std::max(orientation_max_rad, angle_rad);
+}
+
+void PoseErrorStats::Finish() {
+  if (count == 0) return;
+  position_rms_mm = std::sqrt(position_sq_ / count);
+  orientation_rms_rad = std::sqrt(angle_sq_ / count);
+}
+
+std::string PoseErrorStats::ToString() const {
+  std::ostringstream out;
+  out.precision(3);
+  out << std::fixed << "n=" << count << "  position rms " << position_rms_mm << " max "
+      << position_max_mm << " mm,  orientation rms " << RadToDeg(orientation_rms_rad) << " max "
+      << RadToDeg(orientation_max_rad) << " deg";
+  return out.str();
+}
+
+std::string Registration::ToString() const {
+  std::ostringstream out;
+  out.precision(3);
+  out << std::fixed;
+  auto pose = [&](const char* name, const Eigen::Isometry3d& X,
+                  const Eigen::Matrix<double, 6, 1>& sd) {
+    const Eigen::Vector3d w = LogRotation(X.linear());
+    out << "  " << name << ": translation_mm [" << X.translation().transpose() << "] (sd "
+        << sd.tail<3>().transpose() << "), rotation_vector_deg [" << (w * RadToDeg(1.0)).transpose()
+        << "] (sd " << (sd.head<3>() * RadToDeg(1.0)).transpose() << ")\n";
+  };
+  out << "registration from " << near_indices.size() << " near-source samples (within "
+      << near_radius_mm << " mm of the transmitter), " << iterations << " iterations\n";
+  pose("X_phantom_transmitter", X_phantom_transmitter, std_dev_phantom_transmitter);
+  pose("X_stylus_receiver", X_stylus_receiver, std_dev_stylus_receiver);
+  out << "  residuals at the closed-form guess: " << initial_residuals.ToString() << "\n";
+  out << "  residuals after the fit:            " << residuals.ToString() << "\n";
+  return out.str();
+}
+
+Eigen::Isometry3d ReceiverPoseFromStylus(const Eigen::Isometry3d& X_phantom_transmitter,
+                                         const Eigen::Isometry3d& X_stylus_receiver,
+                                         const Eigen::Isometry3d& X_phantom_stylus) {
+  return X_phantom_transmitter.inverse() * X_phantom_stylus * X_stylus_receiver;
+}
+
+Registration RegisterTracker(const std::vector<LinkSample>& samples,
+                             const RegistrationOptions& options) {
+  ValidateOptions(options);
+  ValidateLinkSamples(samples);
+  Registration reg;
+  reg.near_radius_mm = options.near_radius_mm;
+  std::vector<LinkSample> near;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (samples[i].X_transmitter_receiver_measured.translation().norm() <= options.near_radius_mm) {
+      reg.near_indices.push_back(i);
+      near.push_back(samples[i]);
+    }
+  }
+  if (static_cast<int>(near.size()) < options.min_near_samples) {
+    std::ostringstream msg;
+    msg << "too few near-source samples: " << near.size() << " of " << samples.size()
+        << " samples lie within " << options.near_radius_mm << " mm of the transmitter, at least "
+        << options.min_near_samples
+        << " are needed; take more samples close to the transmitter or raise the near radius";
+    throw std::invalid_argument(msg.str());
+  }
+  reg.initial = SolveLinkClosedForm(near, options.closed_form);
+  reg.initial_residuals = ResidualStats(
+      samples, reg.near_indices, reg.initial.X_phantom_transmitter, reg.initial.X_stylus_receiver);
+
+  Eigen::Matrix3d R0_pt = reg.initial.X_phantom_transmitter.linear();
+  Eigen::Matrix3d R0_sr = reg.initial.X_stylus_receiver.linear();
+  double x_pt[6] = {0, 0, 0, 0, 0, 0};
+  double x_sr[6] = {0, 0, 0, 0, 0, 0};
+  Eigen::Map<Eigen::Vector3d>(x_pt + 3) = reg.initial.X_phantom_transmitter.translation();
+  Eigen::Map<Eigen::Vector3d>(x_sr + 3) = reg.initial.X_stylus_receiver.translation();
+
+  // Two rounds: solve, then fold the rotation perturbations into R0 and evaluate the covariance
+  // at w = 0, where the parameterisation is exactly the documented left perturbation.
+  ceres::Solver::Summary summary;
+  for (int round = 0; round < 2; ++round) {
+    ceres::Problem problem;
+    for (const LinkSample& s : near) {
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<LinkResidual, 6, 6, 6>(new LinkResidual(
+              s, R0_pt, R0_sr, options.position_sigma_mm, options.orientation_sigma_rad)),
+          nullptr, x_pt, x_sr);
+    }
+    if (round == 0) {
+      ceres::Solver::Options solver_options;
+      solver_options.linear_solver_type = ceres::DENSE_QR;
+      solver_options.max_num_iterations = options.max_iterations;
+      solver_options.function_tolerance = 1e-12;
+      solver_options.gradient_tolerance = 1e-12;
+      solver_options.parameter_tolerance = 1e-12;
+      ceres::Solve(solver_options, &problem, &summary);
+      if (!summary.IsSolutionUsable()) {
+        throw std::runtime_error("registration: the solver failed: " + summary.BriefReport());
+      }
+      R0_pt = ExpRotation(Eigen::Vector3d(x_pt[0], x_pt[1], x_pt[2])) * R0_pt;
+      R0_sr = ExpRotation(Eigen::Vector3d(x_sr[0], x_sr[1], x_sr[2])) * R0_sr;
+      for (int a = 0; a < 3; ++a) x_pt[a] = x_sr[a] = 0.0;
+      continue;
+    }
+    double cost = 0.0;
+    problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+    const double dof = 6.0 * near.size() - 12.0;
+    const double variance_factor = dof > 0 ? 2.0 * cost / dof : 1.0;
+    ceres::Covariance::Options cov_options;
+    cov_options.algorithm_type = ceres::DENSE_SVD;
+    ceres::Covariance covariance(cov_options);
+    const std::vector<std::pair<const double*, const double*>> blocks = {{x_pt, x_pt},
+                                                                         {x_sr, x_sr}};
+    if (!covariance.Compute(blocks, &problem)) {
+      throw std::runtime_error(
+          "registration: the covariance is rank deficient; the samples do not determine both "
+          "poses (rotate the stylus about more axes)");
+    }
+    Eigen::Matrix<double, 6, 6, Eigen::RowMajor> c_pt, c_sr;
+    covariance.GetCovarianceBlock(x_pt, x_pt, c_pt.data());
+    covariance.GetCovarianceBlock(x_sr, x_sr, c_sr.data());
+    reg.std_dev_phantom_transmitter = (c_pt.diagonal() * variance_factor).cwiseSqrt();
+    reg.std_dev_stylus_receiver = (c_sr.diagonal() * variance_factor).cwiseSqrt();
+  }
+  reg.X_phantom_transmitter = ApplyParameters(x_pt, R0_pt);
+  reg.X_stylus_receiver = ApplyParameters(x_sr, R0_sr);
+  reg.iterations = static_cast<int>(summary.iterations.size());
+  reg.solver_report = summary.BriefReport();
+  reg.residuals =
+      ResidualStats(samples, reg.near_indices, reg.X_phantom_transmitter, reg.X_stylus_receiver);
+  return reg;
+}
+
+}  // namespace colocate::calib

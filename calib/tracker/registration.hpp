@@ -1,0 +1,81 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "calib/tracker/hand_eye.hpp"
+#include "calib/tracker/link_sample.hpp"
+
+namespace colocate::calib {
+
+// Options of RegisterTracker.
+struct RegistrationOptions {
+  // Samples whose reported receiver position lies within this distance of the transmitter are
+  // "near-source": there the distortion is negligible and they alone determine the
+  // registration. Default 300 mm (a Fastrak's error grows roughly with the fourth power of the
+  // distance and is well under a millimetre at 300 mm in ordinary rooms).
+  double near_radius_mm = 300.0;
+  // Fewer near-source samples than this is an error. Default 20 (12 unknowns, 6 residuals per
+  // sample, and enough spread of orientations).
+  int min_near_samples = 20;
+  // Residual weights: the expected noise of one reading, RMS of the 3D position error and of
+  // the rotation angle. Defaults 0.8 mm and 0.15 degree (the Fastrak's specification).
+  double position_sigma_mm = 0.8;
+  double orientation_sigma_rad = 0.15 * 3.14159265358979323846 / 180.0;
+  HandEyeOptions closed_form;
+  int max_iterations = 100;
+};
+
+// Statistics of pose residuals (or errors) over a set of samples.
+struct PoseErrorStats {
+  std::size_t count = 0;
+  double position_rms_mm = 0.0;
+  double position_max_mm = 0.0;
+  double orientation_rms_rad = 0.0;
+  double orientation_max_rad = 0.0;
+  // Accumulates one position error (mm) and one rotation angle (rad).
+  void Add(double position_error_mm, double angle_rad);
+  // Turns the accumulated squares into RMS values; call once after the last Add.
+  void Finish();
+  std::string ToString() const;  // "n=.. position rms .. max .. mm, orientation rms .. max .. deg"
+
+ private:
+  double position_sq_ = 0.0, angle_sq_ = 0.0;
+};
+
+// The registration of the tracker with the PHANToM and the rigid link, with uncertainties.
+// Standard deviations are of a left perturbation: X = (exp(dr), dt) * X_estimated, i.e. small
+// rotations (rad) about the parent frame's axes and translations (mm) in the parent frame,
+// ordered (rx, ry, rz, tx, ty, tz). They come from ceres::Covariance scaled by the a-posteriori
+// variance factor (weighted residual sum of squares / (residuals - 12)).
+struct Registration {
+  Eigen::Isometry3d X_phantom_transmitter = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_stylus_receiver = Eigen::Isometry3d::Identity();
+  Eigen::Matrix<double, 6, 1> std_dev_phantom_transmitter = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 1> std_dev_stylus_receiver = Eigen::Matrix<double, 6, 1>::Zero();
+  HandEyeResult initial;  // the closed-form guess the solver started from
+  double near_radius_mm = 0.0;
+  std::vector<std::size_t> near_indices;  // indices of the near-source samples used
+  PoseErrorStats residuals;               // over the near-source samples, after the fit
+  PoseErrorStats initial_residuals;       // same, at the closed-form guess
+  int iterations = 0;
+  std::string solver_report;  // ceres::Solver::Summary::BriefReport()
+  std::string ToString() const;
+};
+
+// The receiver pose in the transmitter frame that the rigid link implies for a stylus pose:
+// X_transmitter_receiver = X_phantom_transmitter^-1 * X_phantom_stylus * X_stylus_receiver.
+Eigen::Isometry3d ReceiverPoseFromStylus(const Eigen::Isometry3d& X_phantom_transmitter,
+                                         const Eigen::Isometry3d& X_stylus_receiver,
+                                         const Eigen::Isometry3d& X_phantom_stylus);
+
+// Registers the tracker: selects the near-source samples, solves the closed form
+// (SolveLinkClosedForm) and refines both poses by weighted nonlinear least squares (Ceres,
+// Levenberg-Marquardt) over the position and rotation residuals between the reported and the
+// link-implied receiver poses. Throws std::invalid_argument naming the problem for invalid
+// samples, too few near-source samples, or a degenerate link motion.
+Registration RegisterTracker(const std::vector<LinkSample>& samples,
+                             const RegistrationOptions& options = {});
+
+}  // namespace colocate::calib

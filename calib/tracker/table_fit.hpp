@@ -1,0 +1,72 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "calib/tracker/correction_table.hpp"
+
+namespace colocate::calib {
+
+// One scattered observation of the distortion, in transmitter coordinates: at the measured
+// receiver position, the correction that maps the reading onto the true pose
+// (dp_mm = p_true - p_measured, rotation_vector_rad = log(R_true * R_measured^T)).
+struct DistortionSample {
+  Eigen::Vector3d p_transmitter_measured = Eigen::Vector3d::Zero();
+  Eigen::Vector3d dp_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rotation_vector_rad = Eigen::Vector3d::Zero();
+};
+
+// Options of FitCorrectionTable.
+struct TableFitOptions {
+  // Grid spacing. Default 50 mm: the simulated and published distortion fields vary on scales of
+  // 100 mm and more, and 50 mm keeps the linear interpolation error near 0.3 mm.
+  double spacing_mm = 50.0;
+  // Region boxes (transmitter frame) the table must cover. Empty (the default): one box, the
+  // bounding box of the samples.
+  std::vector<Box3> regions;
+  // Weight of the thin-plate smoothness term relative to the data term. The data term is the sum
+  // over samples of the squared interpolation residual; the smoothness term is the sum over
+  // nodes of the squared second differences (xx, yy, zz and twice xy, yz, zx; units of the
+  // correction). It carries the fit across nodes with few samples and averages noise; affine
+  // fields are never penalised. Default 0.2 (tuned on simulated data: 50 mm spacing, ~4 samples
+  // per cell; larger values blur the metal disturbance, much smaller ones fit the noise).
+  double smoothing = 0.2;
+  // A node is supported when at least this many samples lie in the (up to eight) cells that
+  // share it. A cell is usable only when all its eight nodes are supported, so the table never
+  // reaches more than one cell beyond the samples. Default 2.
+  double min_node_support = 2.0;
+  // Tiny Tikhonov weight towards zero that keeps every unknown determined (a node whose cells
+  // hold a single sample, say).
+  double ridge = 1e-6;
+};
+
+// What the fit did, for reports.
+struct TableFitSummary {
+  std::size_t sample_count = 0;     // samples given
+  std::size_t samples_in_grid = 0;  // of which inside the grid (the others are ignored)
+  std::size_t node_count = 0;
+  std::size_t supported_node_count = 0;
+  std::size_t usable_cell_count = 0;
+  std::size_t cell_count = 0;
+  double build_seconds = 0.0;
+  std::string ToString() const;
+};
+
+// Fits a correction table to scattered samples by regularised linear least squares: the node
+// values minimise sum_i |sum_k w_ik c_k - y_i|^2 + smoothing * |D c|^2 + ridge * |c|^2, where w_ik
+// are the tetrahedral interpolation weights of sample i (the evaluator's own), D the second
+// differences, and y_i the sample's six correction components (the three rotation-vector
+// components are fitted in the tangent space at the identity, valid for the few-degree
+// corrections of a tracker). One sparse Cholesky factorisation serves all six components.
+// Only nodes with at least one sample in a cell around them are unknowns (stencils reaching
+// other nodes are dropped); the others get a zero correction and are unsupported.
+// Throws std::invalid_argument for bad options, non-finite samples, or no sample in the grid.
+CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
+                                   const TableFitOptions& options = {},
+                                   TableFitSummary* summary = nullptr);
+
+// The bounding box of the samples' measured positions. Throws for an empty list.
+Box3 BoundingBox(const std::vector<DistortionSample>& samples);
+
+}  // namespace colocate::calib

@@ -1,0 +1,212 @@
+// `colocate tracker calibrate|correct|simulate`: magnetic tracker registration and distortion
+// correction (paper section 4.3). File formats: clients/io/tracker/tracker_files.hpp.
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "calib/geometry/rotation.hpp"
+#include "calib/tracker/tracker_calibration.hpp"
+#include "clients/cli/args.hpp"
+#include "clients/cli/commands.hpp"
+#include "clients/io/tracker/tracker_files.hpp"
+#include "clients/sim/tracker/tracker_sim.hpp"
+
+namespace colocate::cli {
+namespace {
+
+const char* const kTrackerUsage = "colocate tracker calibrate|correct|simulate [options]";
+const char* const kTrackerDescription =
+    "Magnetic tracker calibration with a rigid link between the PHANToM stylus and a receiver:\n"
+    "  calibrate  registration (X_phantom_transmitter, X_stylus_receiver) from the near-source\n"
+    "             samples, then the distortion correction table -> TRACKER.json\n"
+    "  correct    applies TRACKER.json to tracker readings -> CORRECTED.csv\n"
+    "  simulate   writes a simulated LINK.csv (and its truth)\n"
+    "Run 'colocate tracker <subcommand> --help' for the options of each.";
+
+std::vector<calib::Box3> ParseRegions(const std::vector<std::string>& texts) {
+  std::vector<calib::Box3> regions;
+  for (const std::string& text : texts) {
+    const std::vector<double> v = ParseNumberList(text, 6, "--region");
+    calib::Box3 box{Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Vector3d(v[3], v[4], v[5])};
+    if ((box.min_mm.array() > box.max_mm.array()).any()) {
+      throw UsageError("--region " + text +
+                       ": expected xmin,ymin,zmin,xmax,ymax,zmax with min <= max");
+    }
+    regions.push_back(box);
+  }
+  return regions;
+}
+
+int RunCalibrate(const std::vector<std::string>& argv) {
+  const std::vector<OptionSpec> specs = {
+      {"samples", "LINK.csv", "rigid-link samples (stylus_* and tracker_* columns)"},
+      {"near-mm", "R", "near-source radius around the transmitter, mm (default 300)"},
+      {"min-near", "N", "fewest near-source samples accepted (default 20)"},
+      {"spacing-mm", "S", "correction grid spacing, mm (default 50)"},
+      {"region", "xmin,ymin,zmin,xmax,ymax,zmax",
+       "a region box of the table, transmitter frame, mm (repeatable; default: the bounding box "
+       "of the samples)",
+       true},
+      {"smoothing", "W", "thin-plate smoothing weight relative to one sample (default 0.2)"},
+      {"min-support", "W",
+       "samples a node needs in its adjacent cells to be supported (default 2)"},
+      {"out", "TRACKER.json", "the calibration file to write"},
+      {"json", "", "print the summary as JSON on stdout"},
+  };
+  const Args args(argv, specs);
+  if (args.help()) {
+    std::cout << FormatHelp(
+        "colocate tracker calibrate --samples LINK.csv [--near-mm R] [--spacing-mm S] [--region "
+        "xmin,ymin,zmin,xmax,ymax,zmax ...] --out TRACKER.json",
+        "Registers the tracker with the PHANToM (X_phantom_transmitter) and finds the rigid link\n"
+        "(X_stylus_receiver) from the samples within --near-mm of the transmitter, by Ceres\n"
+        "nonlinear least squares from a closed-form hand-eye guess; then fits the distortion\n"
+        "correction table over the region boxes. Nothing is written on error.",
+        specs);
+    return 0;
+  }
+  const std::string samples_path = args.Required("samples");
+  const std::string out_path = args.Required("out");
+  calib::TrackerCalibrationOptions options;
+  options.registration.near_radius_mm = args.Number("near-mm", options.registration.near_radius_mm);
+  options.registration.min_near_samples =
+      static_cast<int>(args.Integer("min-near", options.registration.min_near_samples));
+  options.table.spacing_mm = args.Number("spacing-mm", options.table.spacing_mm);
+  options.table.smoothing = args.Number("smoothing", options.table.smoothing);
+  options.table.min_node_support = args.Number("min-support", options.table.min_node_support);
+  options.table.regions = ParseRegions(args.All("region"));
+  if (!(options.registration.near_radius_mm > 0)) throw UsageError("--near-mm must be positive");
+  if (!(options.table.spacing_mm > 0)) throw UsageError("--spacing-mm must be positive");
+
+  const std::vector<calib::LinkSample> samples = io::ReadLinkSamplesFile(samples_path);
+  const calib::TrackerCalibration calibration = calib::CalibrateTracker(samples, options);
+  const io::Json json = io::TrackerCalibrationToJson(calibration, options);
+  io::WriteJsonFile(out_path, json);
+  if (args.Has("json")) {
+    io::Json summary = json;
+    summary["table"].erase("nodes");
+    std::cout << summary.dump(2) << "\n";
+  } else {
+    std::cout << calibration.ToString() << "wrote " << out_path << "\n";
+  }
+  return 0;
+}
+
+int RunCorrect(const std::vector<std::string>& argv) {
+  const std::vector<OptionSpec> specs = {
+      {"calibration", "TRACKER.json", "the calibration from 'colocate tracker calibrate'"},
+      {"poses", "RAW.csv", "tracker readings (tracker_x_mm..tracker_qz columns)"},
+      {"frame", "transmitter|phantom",
+       "frame of the output poses (default transmitter: X_transmitter_receiver; phantom: "
+       "X_phantom_receiver through the registration)"},
+      {"out", "CORRECTED.csv", "x_mm,y_mm,z_mm,qw,qx,qy,qz,in_table"},
+  };
+  const Args args(argv, specs);
+  if (args.help()) {
+    std::cout << FormatHelp(
+        "colocate tracker correct --calibration TRACKER.json --poses RAW.csv [--frame "
+        "transmitter|phantom] --out CORRECTED.csv",
+        "Corrects tracker readings with the distortion table by linear tetrahedral\n"
+        "interpolation. Outside the table (or in cells without sample support) a reading passes\n"
+        "through unchanged (only re-expressed with --frame phantom) and in_table is 0.",
+        specs);
+    return 0;
+  }
+  const std::string frame = args.Get("frame", "transmitter");
+  if (frame != "transmitter" && frame != "phantom") {
+    throw UsageError("--frame: expected 'transmitter' or 'phantom', got '" + frame + "'");
+  }
+  const std::string calibration_path = args.Required("calibration");
+  const std::string poses_path = args.Required("poses");
+  const std::string out_path = args.Required("out");
+  const io::LoadedTrackerCalibration cal = io::ReadTrackerCalibrationFile(calibration_path);
+  const std::vector<Eigen::Isometry3d> raw =
+      io::ReadTrackerPoses(io::CsvTable::ReadFile(poses_path));
+  const Eigen::Isometry3d X_frame_transmitter =
+      frame == "phantom" ? cal.X_phantom_transmitter : Eigen::Isometry3d::Identity();
+  const calib::CorrectionTableView view = cal.table.View();
+  std::vector<io::CorrectedRow> rows;
+  rows.reserve(raw.size());
+  std::size_t in_table = 0;
+  for (const Eigen::Isometry3d& X : raw) {
+    const calib::PhantomFramePose c = calib::CorrectToPhantomFrame(view, X_frame_transmitter, X);
+    rows.push_back({c.X_phantom_receiver, c.in_table});
+    in_table += c.in_table ? 1 : 0;
+  }
+  io::WriteCorrectedPosesFile(out_path, rows);
+  std::cout << "corrected " << in_table << " of " << raw.size() << " poses ("
+            << raw.size() - in_table << " outside the table passed through), frame " << frame
+            << "; wrote " << out_path << "\n";
+  return 0;
+}
+
+int RunSimulate(const std::vector<std::string>& argv) {
+  const std::vector<OptionSpec> specs = {
+      {"seed", "N", "seed of the simulated workbench and samples (positive integer)"},
+      {"sample-seed", "M",
+       "seed of the samples and noise only (default: derived from --seed); a new M gives "
+       "held-out data of the same workbench"},
+      {"out-samples", "LINK.csv", "the rigid-link samples to write"},
+      {"truth", "TRUTH.json", "also write the known truth"},
+      {"near-count", "N", "near-source samples (default 300)"},
+      {"interaction-count", "N", "samples in the interaction region (default 2500)"},
+      {"head-count", "N", "samples at head level (default 2500)"},
+  };
+  const Args args(argv, specs);
+  if (args.help()) {
+    std::cout << FormatHelp(
+        "colocate tracker simulate --seed N --out-samples LINK.csv [--truth TRUTH.json]",
+        "Simulates a Fastrak-like tracker (noise 0.8 mm / 0.15 deg RMS, distortion growing with\n"
+        "the fourth power of the distance plus a metal object) rigidly linked to a calibrated\n"
+        "PHANToM (residual error 0.3 mm). The CSV has a `region` column (near, interaction,\n"
+        "head) that calibrate ignores.",
+        specs);
+    return 0;
+  }
+  sim::TrackerSimOptions options;
+  const long seed = args.Integer("seed", -1);
+  if (!args.Has("seed")) throw UsageError("--seed is required");
+  if (seed <= 0 || seed > 4294967295L)
+    throw UsageError("--seed: expected a positive 32-bit integer");
+  options.seed = static_cast<std::uint32_t>(seed);
+  const long sample_seed = args.Integer("sample-seed", 0);
+  if (sample_seed < 0 || sample_seed > 4294967295L) {
+    throw UsageError("--sample-seed: expected a positive 32-bit integer");
+  }
+  options.sample_seed = static_cast<std::uint32_t>(sample_seed);
+  auto count = [&](const char* name, int fallback) {
+    const long n = args.Integer(name, fallback);
+    if (n < 0 || n > 10'000'000) throw UsageError(std::string("--") + name + ": expected 0..1e7");
+    return static_cast<int>(n);
+  };
+  options.near_samples = count("near-count", options.near_samples);
+  options.interaction_samples = count("interaction-count", options.interaction_samples);
+  options.head_samples = count("head-count", options.head_samples);
+  const std::string out_path = args.Required("out-samples");
+  const sim::TrackerSimulation simulation = sim::SimulateTracker(options);
+  io::WriteLinkSamplesFile(out_path, simulation.samples);
+  std::cout << "wrote " << simulation.samples.size() << " samples to " << out_path << "\n";
+  if (const auto truth_path = args.Optional("truth")) {
+    io::WriteJsonFile(*truth_path, io::TrackerTruthToJson(simulation.truth, options));
+    std::cout << "wrote the truth to " << *truth_path << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+int RunTrackerCommand(const std::vector<std::string>& args) {
+  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
+    (args.empty() ? std::cerr : std::cout) << "usage: " << kTrackerUsage << "\n\n"
+                                           << kTrackerDescription << "\n";
+    return args.empty() ? 2 : 0;
+  }
+  const std::vector<std::string> rest(args.begin() + 1, args.end());
+  if (args[0] == "calibrate") return RunCalibrate(rest);
+  if (args[0] == "correct") return RunCorrect(rest);
+  if (args[0] == "simulate") return RunSimulate(rest);
+  throw UsageError("unknown subcommand '" + args[0] +
+                   "' (expected calibrate, correct or simulate)");
+}
+
+}  // namespace colocate::cli

@@ -1,0 +1,113 @@
+// The correction table: usable cells, supported nodes, validation, grid covering.
+#include "calib/tracker/correction_table.hpp"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+namespace colocate::calib {
+namespace {
+
+GridGeometry SmallGrid() {
+  GridGeometry g;
+  g.origin_mm = Eigen::Vector3d(0.0, 0.0, 0.0);
+  g.spacing_mm = 10.0;
+  g.dims = {4, 3, 3};
+  return g;
+}
+
+std::vector<NodeCorrection> SupportedNodes(const GridGeometry& g) {
+  std::vector<NodeCorrection> nodes(g.NodeCount());
+  for (auto& n : nodes) {
+    n.dp_mm = Eigen::Vector3d(1.0, 2.0, 3.0);
+    n.support = 5.0;
+    n.supported = true;
+  }
+  return nodes;
+}
+
+TEST(CorrectionTableTest, ACellWithAnUnsupportedNodePassesReadingsThrough) {
+  const GridGeometry g = SmallGrid();
+  std::vector<NodeCorrection> nodes = SupportedNodes(g);
+  nodes[g.NodeIndex(3, 0, 0)].supported = false;  // corner of cell (2, 0, 0) only
+  const CorrectionTable table(g, {{g.origin_mm, g.MaxCorner()}}, nodes);
+  EXPECT_EQ(table.UsableCellCount(), g.CellCount() - 1);
+  EXPECT_FALSE(table.CellUsable(g.CellIndex(2, 0, 0)));
+  const CorrectionTableView view = table.View();
+  const Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  const CorrectedPose inside_bad_cell = view.Correct(Eigen::Vector3d(25.0, 5.0, 5.0), q);
+  EXPECT_FALSE(inside_bad_cell.in_table);
+  EXPECT_EQ(inside_bad_cell.p_transmitter_receiver, Eigen::Vector3d(25.0, 5.0, 5.0));
+  const CorrectedPose neighbour = view.Correct(Eigen::Vector3d(15.0, 5.0, 5.0), q);
+  EXPECT_TRUE(neighbour.in_table);
+  EXPECT_LT((neighbour.p_transmitter_receiver - Eigen::Vector3d(16.0, 7.0, 8.0)).norm(), 1e-5);
+}
+
+TEST(CorrectionTableTest, CellsOutsideEveryRegionBoxAreNotUsable) {
+  const GridGeometry g = SmallGrid();
+  // A region covering only x in [0, 12]: cells 0 and 1 along x overlap it, cell 2 does not.
+  const CorrectionTable table(g, {{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(12, 20, 20)}},
+                              SupportedNodes(g));
+  EXPECT_TRUE(table.CellUsable(g.CellIndex(1, 1, 1)));
+  EXPECT_FALSE(table.CellUsable(g.CellIndex(2, 1, 1)));
+  EXPECT_FALSE(
+      table.View().Correct(Eigen::Vector3d(25, 5, 5), Eigen::Quaterniond::Identity()).in_table);
+}
+
+TEST(CorrectionTableTest, RefusesMalformedTablesNamingTheProblem) {
+  const GridGeometry g = SmallGrid();
+  auto message = [&](GridGeometry grid, std::vector<Box3> regions, std::vector<NodeCorrection> n) {
+    try {
+      CorrectionTable t(grid, std::move(regions), std::move(n));
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const Box3 box{g.origin_mm, g.MaxCorner()};
+  std::vector<NodeCorrection> short_nodes = SupportedNodes(g);
+  short_nodes.pop_back();
+  EXPECT_NE(message(g, {box}, short_nodes).find("35 nodes given, the grid has 36"),
+            std::string::npos);
+  std::vector<NodeCorrection> nan_nodes = SupportedNodes(g);
+  nan_nodes[7].rotation_vector_rad.y() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(message(g, {box}, nan_nodes).find("node 7 has a non-finite value"), std::string::npos);
+  GridGeometry flat = g;
+  flat.dims[2] = 1;
+  EXPECT_NE(message(flat, {box}, SupportedNodes(flat)).find("dims[2] must be at least 2"),
+            std::string::npos);
+  GridGeometry zero = g;
+  zero.spacing_mm = 0.0;
+  EXPECT_NE(message(zero, {box}, SupportedNodes(g)).find("spacing_mm"), std::string::npos);
+  EXPECT_NE(message(g, {}, SupportedNodes(g)).find("no region box"), std::string::npos);
+  const Box3 inverted{Eigen::Vector3d(5, 0, 0), Eigen::Vector3d(1, 1, 1)};
+  EXPECT_NE(message(g, {inverted}, SupportedNodes(g)).find("region box 0"), std::string::npos);
+}
+
+TEST(CorrectionTableTest, GridCoveringSpansAllRegionBoxes) {
+  const std::vector<Box3> boxes = {
+      {Eigen::Vector3d(-300, 100, 150), Eigen::Vector3d(300, 500, 450)},
+      {Eigen::Vector3d(-250, -150, 650), Eigen::Vector3d(250, 250, 900)}};
+  const GridGeometry g = GridCovering(boxes, 50.0);
+  EXPECT_EQ(g.origin_mm, Eigen::Vector3d(-300, -150, 150));
+  EXPECT_EQ(g.dims[0], 13);  // 600 mm / 50 + 1
+  EXPECT_EQ(g.dims[1], 14);  // 650 mm / 50 + 1
+  EXPECT_EQ(g.dims[2], 16);  // 750 mm / 50 + 1
+  for (const Box3& b : boxes) {
+    EXPECT_TRUE((b.max_mm.array() <= g.MaxCorner().array()).all());
+  }
+  const GridGeometry odd = GridCovering(boxes, 70.0);
+  EXPECT_TRUE((odd.MaxCorner().array() >= Eigen::Vector3d(300, 500, 900).array()).all());
+  EXPECT_THROW(GridCovering(boxes, 0.01), std::invalid_argument);  // far too many nodes
+  EXPECT_THROW(GridCovering({}, 50.0), std::invalid_argument);
+}
+
+TEST(CorrectionTableTest, PackedNodesAreThirtyTwoBytes) {
+  EXPECT_EQ(sizeof(PackedNode), 32u);
+  const GridGeometry g = SmallGrid();
+  const CorrectionTable table(g, {{g.origin_mm, g.MaxCorner()}}, SupportedNodes(g));
+  EXPECT_EQ(table.EvaluatorBytes(), g.NodeCount() * 32 + g.CellCount());
+}
+
+}  // namespace
+}  // namespace colocate::calib

@@ -1,0 +1,158 @@
+// Fitting the correction table to scattered samples.
+#include "calib/tracker/table_fit.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace colocate::calib {
+namespace {
+
+Eigen::Matrix<double, 6, 1> AffineField(const Eigen::Vector3d& p) {
+  Eigen::Matrix<double, 6, 1> v;
+  v << 3.0 + 0.05 * p.x() - 0.02 * p.z(), -1.0 + 0.03 * p.y(), 0.01 * (p.x() + p.y() + p.z()),
+      1e-4 * p.y(), 0.002, -5e-5 * p.x();
+  return v;
+}
+
+// Smooth, with a bump: roughly what a tracker's distortion looks like.
+Eigen::Matrix<double, 6, 1> BumpyField(const Eigen::Vector3d& p) {
+  const double g =
+      std::exp(-(p - Eigen::Vector3d(100, 200, 300)).squaredNorm() / (2 * 90.0 * 90.0));
+  Eigen::Matrix<double, 6, 1> v;
+  v << 20.0 * std::pow(p.norm() / 1000.0, 4) + 6.0 * g, -4.0 * g + 0.01 * p.x(), 8.0 * g, 0.02 * g,
+      -0.03 * g + 1e-5 * p.z(), 0.015 * g;
+  return v;
+}
+
+template <typename F>
+std::vector<DistortionSample> Scatter(const Box3& box, int count, double noise_mm, F field,
+                                      std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::vector<DistortionSample> samples;
+  for (int i = 0; i < count; ++i) {
+    DistortionSample s;
+    s.p_transmitter_measured =
+        box.min_mm +
+        (box.max_mm - box.min_mm).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    const Eigen::Matrix<double, 6, 1> v = field(s.p_transmitter_measured);
+    s.dp_mm = v.head<3>() + noise_mm * Eigen::Vector3d(n(rng), n(rng), n(rng));
+    s.rotation_vector_rad = v.tail<3>() + noise_mm * 2e-3 * Eigen::Vector3d(n(rng), n(rng), n(rng));
+    samples.push_back(s);
+  }
+  return samples;
+}
+
+const Box3 kBox{Eigen::Vector3d(-200, 100, 150), Eigen::Vector3d(200, 400, 400)};
+
+TEST(TableFitTest, RecoversAnAffineFieldExactlyFromNoiseFreeSamples) {
+  const auto samples = Scatter(kBox, 1500, 0.0, AffineField, 1);
+  TableFitSummary summary;
+  const CorrectionTable table = FitCorrectionTable(samples, {}, &summary);
+  EXPECT_EQ(summary.samples_in_grid, samples.size());
+  const CorrectionTableView view = table.View();
+  const auto probes = Scatter(kBox, 500, 0.0, AffineField, 2);
+  double worst = 0.0;
+  int used = 0;
+  for (const auto& p : probes) {
+    double dp[3], w[3];
+    if (!view.Interpolate(p.p_transmitter_measured.data(), dp, w)) continue;
+    ++used;
+    worst = std::max(worst, (Eigen::Vector3d(dp[0], dp[1], dp[2]) - p.dp_mm).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(used, 450);
+  EXPECT_LT(worst, 1e-3);  // the smoothness term leaves affine fields alone
+}
+
+TEST(TableFitTest, AveragesNoiseAndFollowsABumpyField) {
+  const auto samples = Scatter(kBox, 3000, 0.8 / std::sqrt(3.0), BumpyField, 3);
+  const CorrectionTable table = FitCorrectionTable(samples);
+  const CorrectionTableView view = table.View();
+  const auto probes = Scatter(kBox, 2000, 0.0, BumpyField, 4);
+  double sum_sq = 0.0, sum_sq_rot = 0.0;
+  int used = 0;
+  for (const auto& p : probes) {
+    double dp[3], w[3];
+    if (!view.Interpolate(p.p_transmitter_measured.data(), dp, w)) continue;
+    ++used;
+    sum_sq += (Eigen::Vector3d(dp[0], dp[1], dp[2]) - p.dp_mm).squaredNorm();
+    sum_sq_rot += (Eigen::Vector3d(w[0], w[1], w[2]) - p.rotation_vector_rad).squaredNorm();
+  }
+  ASSERT_GT(used, 1800);
+  // Samples are noisy at 0.8 mm RMS; the fitted table is well below that.
+  EXPECT_LT(std::sqrt(sum_sq / used), 0.4);
+  EXPECT_LT(std::sqrt(sum_sq_rot / used), 1e-3);
+}
+
+TEST(TableFitTest, NodesWithoutSamplesAreUnsupportedAndTheirCellsPassThrough) {
+  // Samples only in the lower half of the region box: the upper half must not be used.
+  Box3 lower = kBox;
+  lower.max_mm.z() = 250.0;
+  TableFitOptions options;
+  options.regions = {kBox};
+  TableFitSummary summary;
+  const CorrectionTable table =
+      FitCorrectionTable(Scatter(lower, 1500, 0.2, BumpyField, 5), options, &summary);
+  EXPECT_LT(summary.supported_node_count, summary.node_count);
+  const CorrectionTableView view = table.View();
+  double dp[3], w[3];
+  const Eigen::Vector3d high(0.0, 250.0, 380.0), low(0.0, 250.0, 200.0);
+  EXPECT_FALSE(view.Interpolate(high.data(), dp, w));
+  EXPECT_TRUE(view.Interpolate(low.data(), dp, w));
+  int unsupported_high = 0;
+  const GridGeometry& g = table.grid();
+  for (int i = 0; i < g.dims[0]; ++i) {
+    const NodeCorrection& n = table.nodes()[g.NodeIndex(i, 2, g.dims[2] - 1)];
+    unsupported_high += n.supported ? 0 : 1;
+    EXPECT_EQ(n.support, 0.0);
+  }
+  EXPECT_EQ(unsupported_high, g.dims[0]);
+}
+
+TEST(TableFitTest, CopesWithUnevenCoverage) {
+  // Dense in one corner, sparse elsewhere: the sparse part is still fitted sensibly.
+  auto samples = Scatter(Box3{kBox.min_mm, kBox.min_mm + Eigen::Vector3d(100, 100, 100)}, 2000,
+                         0.46, BumpyField, 6);
+  const auto sparse = Scatter(kBox, 600, 0.46, BumpyField, 7);
+  samples.insert(samples.end(), sparse.begin(), sparse.end());
+  const CorrectionTable table = FitCorrectionTable(samples);
+  const CorrectionTableView view = table.View();
+  const auto probes = Scatter(kBox, 1000, 0.0, BumpyField, 8);
+  double sum_sq = 0.0;
+  int used = 0;
+  for (const auto& p : probes) {
+    double dp[3], w[3];
+    if (!view.Interpolate(p.p_transmitter_measured.data(), dp, w)) continue;
+    ++used;
+    sum_sq += (Eigen::Vector3d(dp[0], dp[1], dp[2]) - p.dp_mm).squaredNorm();
+  }
+  ASSERT_GT(used, 500);
+  EXPECT_LT(std::sqrt(sum_sq / used), 0.8);
+}
+
+TEST(TableFitTest, RefusesBadInput) {
+  auto samples = Scatter(kBox, 100, 0.0, AffineField, 9);
+  samples[42].dp_mm.x() = std::numeric_limits<double>::quiet_NaN();
+  try {
+    FitCorrectionTable(samples);
+    FAIL() << "NaN accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("distortion sample 42"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(FitCorrectionTable({}), std::invalid_argument);
+  TableFitOptions far_away;
+  far_away.regions = {{Eigen::Vector3d(5000, 5000, 5000), Eigen::Vector3d(5100, 5100, 5100)}};
+  EXPECT_THROW(FitCorrectionTable(Scatter(kBox, 100, 0.0, AffineField, 10), far_away),
+               std::invalid_argument);
+  TableFitOptions negative;
+  negative.smoothing = -1.0;
+  EXPECT_THROW(FitCorrectionTable(Scatter(kBox, 100, 0.0, AffineField, 10), negative),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace colocate::calib
