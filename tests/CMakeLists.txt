@@ -9,6 +9,7 @@ endfunction()
 
 add_subdirectory(calib)
 add_subdirectory(storage)
+add_subdirectory(clients/registration)
 if(COLOCATE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

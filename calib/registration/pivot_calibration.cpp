@@ -9,7 +9,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "calib/registration/least_squares_covariance.hpp"
 #include "calib/registration/pose_validation.hpp"
 
 namespace colocate::calib {
@@ -123,12 +122,6 @@ PivotCalibration CalibratePivot(const std::vector<Eigen::Isometry3d>& X_tracker_
   result.p_receiver_tip = Eigen::Vector3d(t[0], t[1], t[2]);
   result.p_tracker_pivot = Eigen::Vector3d(p[0], p[1], p[2]);
 
-  result.covariance_mm2 = EstimateCovariance(problem, {t, p});
-  for (int k = 0; k < 3; ++k) {
-    result.tip_stddev_mm(k) = std::sqrt(result.covariance_mm2(k, k));
-    result.pivot_stddev_mm(k) = std::sqrt(result.covariance_mm2(3 + k, 3 + k));
-  }
-
   double sum_sq = 0.0;
   double sum = 0.0;
   for (const auto& X : poses) {
@@ -156,6 +149,27 @@ PivotCalibration CalibratePivot(const std::vector<Eigen::Isometry3d>& X_tracker_
     }
   }
   result.inlier_rms_residual_mm = inliers > 0 ? std::sqrt(inlier_sum_sq / inliers) : 0.0;
+
+  // Covariance s^2 (sum_i w_i J_i^T J_i)^-1 with J_i = [R_i  -I], w_i the robust loss weight at
+  // the solution (1 for squares) and s^2 from the inliers only, so that rejected poses neither
+  // count as information nor inflate the noise estimate.
+  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int i = 0; i < n; ++i) {
+    Eigen::Matrix<double, 3, 6> J;
+    J << poses[i].linear(), -Eigen::Matrix3d::Identity();
+    information += RobustWeight(options.loss, result.residuals_mm[i]) * J.transpose() * J;
+  }
+  const int residual_dof = 3 * inliers - 6;
+  if (residual_dof <= 0) {
+    throw std::invalid_argument("pivot calibration: only " + std::to_string(inliers) +
+                                " inlier poses, too few for a variance estimate");
+  }
+  const double variance = inlier_sum_sq / residual_dof;
+  result.covariance_mm2 = variance * information.inverse();
+  for (int k = 0; k < 3; ++k) {
+    result.tip_stddev_mm(k) = std::sqrt(result.covariance_mm2(k, k));
+    result.pivot_stddev_mm(k) = std::sqrt(result.covariance_mm2(3 + k, 3 + k));
+  }
   return result;
 }
 

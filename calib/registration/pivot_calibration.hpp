@@ -32,11 +32,13 @@ struct PivotCalibrationOptions {
 // Model: R_i t + p_i = p for every pose i, with X_tracker_receiver[i] = (R_i, p_i).
 // Invariant: every per-pose vector has num_poses entries; all lengths are in mm.
 struct PivotCalibration {
-  Eigen::Vector3d p_receiver_tip = Eigen::Vector3d::Zero();          // t (the refined estimate)
-  Eigen::Vector3d p_tracker_pivot = Eigen::Vector3d::Zero();         // p (the refined estimate)
-  Eigen::Vector3d tip_stddev_mm = Eigen::Vector3d::Zero();           // sqrt(diag cov t)
-  Eigen::Vector3d pivot_stddev_mm = Eigen::Vector3d::Zero();         // sqrt(diag cov p)
-  Eigen::Matrix<double, 6, 6> covariance_mm2;                        // of [t; p], s^2 (J^T J)^-1
+  Eigen::Vector3d p_receiver_tip = Eigen::Vector3d::Zero();   // t (the refined estimate)
+  Eigen::Vector3d p_tracker_pivot = Eigen::Vector3d::Zero();  // p (the refined estimate)
+  Eigen::Vector3d tip_stddev_mm = Eigen::Vector3d::Zero();    // sqrt(diag cov t)
+  Eigen::Vector3d pivot_stddev_mm = Eigen::Vector3d::Zero();  // sqrt(diag cov p)
+  // Covariance of [t; p]: s^2 (sum_i w_i J_i^T J_i)^-1, J_i = [R_i  -I], w_i the robust weight
+  // (1 without a robust loss), s^2 = sum over inliers |r_i|^2 / (3 n_inliers - 6).
+  Eigen::Matrix<double, 6, 6> covariance_mm2 = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Vector3d linear_p_receiver_tip = Eigen::Vector3d::Zero();   // before refinement
   Eigen::Vector3d linear_p_tracker_pivot = Eigen::Vector3d::Zero();  // before refinement
 

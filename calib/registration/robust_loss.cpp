@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 namespace colocate::calib {
@@ -16,6 +18,18 @@ void CheckScale(double scale_mm, const std::string& what) {
   }
 }
 
+// Shortest decimal form that reads back as the same scale ("1", "0.75").
+std::string FormatScale(double scale_mm) {
+  std::ostringstream out;
+  out << std::setprecision(17) << scale_mm;
+  for (int precision = 1; precision < 17; ++precision) {
+    std::ostringstream shorter;
+    shorter << std::setprecision(precision) << scale_mm;
+    if (std::strtod(shorter.str().c_str(), nullptr) == scale_mm) return shorter.str();
+  }
+  return out.str();
+}
+
 }  // namespace
 
 std::string RobustLoss::ToString() const {
@@ -23,9 +37,9 @@ std::string RobustLoss::ToString() const {
     case Kind::kNone:
       return "none";
     case Kind::kHuber:
-      return "huber:" + std::to_string(scale_mm);
+      return "huber:" + FormatScale(scale_mm);
     case Kind::kCauchy:
-      return "cauchy:" + std::to_string(scale_mm);
+      return "cauchy:" + FormatScale(scale_mm);
   }
   return "none";
 }

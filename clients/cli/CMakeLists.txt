@@ -6,9 +6,17 @@ target_link_libraries(colocate_cli_args PRIVATE colocate_warnings)
 
 add_executable(colocate
   main.cpp
-  tracker_command.cpp
   db_command.cpp
+  phantom_command.cpp
+  tracker_command.cpp
+  hotspot_command.cpp
+  view_command.cpp
+  world_command.cpp
+  screen_command.cpp
 )
 target_link_libraries(colocate PRIVATE colocate_cli_args colocate_io colocate_warnings)
-target_link_libraries(colocate PRIVATE colocate_storage)
 target_link_libraries(colocate PRIVATE colocate_calib_tracker colocate_io_tracker colocate_sim_tracker)
+target_link_libraries(colocate PRIVATE colocate_io_phantom colocate_sim_phantom)
+target_link_libraries(colocate PRIVATE colocate_calib_registration colocate_calib_visual
+                      colocate_io_registration colocate_sim_registration)
+target_link_libraries(colocate PRIVATE colocate_storage)

@@ -16,10 +16,25 @@ struct Command {
   const char* summary;
 };
 
-// `colocate db init|check|backup|export` (db_command.cpp).
-int RunDbCommand(const std::vector<std::string>& args);
-
 // `colocate tracker calibrate|correct|simulate` (tracker_command.cpp).
 int RunTrackerCommand(const std::vector<std::string>& args);
+
+// `colocate phantom calibrate|predict|simulate` (phantom_command.cpp).
+int RunPhantomCommand(const std::vector<std::string>& args);
+
+// `colocate hotspot pivot|touch|simulate` (hotspot_command.cpp).
+int RunHotspotCommand(const std::vector<std::string>& args);
+
+// `colocate view eye|head|simulate|distortion-map` (view_command.cpp).
+int RunViewCommand(const std::vector<std::string>& args);
+
+// `colocate world frame` (world_command.cpp).
+int RunWorldCommand(const std::vector<std::string>& args);
+
+// `colocate screen register|linearize|simulate` (screen_command.cpp).
+int RunScreenCommand(const std::vector<std::string>& args);
+
+// `colocate db init|check|backup|export` (db_command.cpp).
+int RunDbCommand(const std::vector<std::string>& args);
 
 }  // namespace colocate::cli

@@ -15,8 +15,17 @@ using colocate::cli::Command;
 const std::vector<Command> kCommands = {
     {"db", colocate::cli::RunDbCommand,
      "the calibration database (init, check, backup, export)"},
+    {"hotspot", colocate::cli::RunHotspotCommand,
+     "interaction hotspots: stylus tip by pivoting, pinch spot by touch (pivot, touch, simulate)"},
+    {"phantom", colocate::cli::RunPhantomCommand,
+     "PHANToM kinematic calibration (calibrate, predict, simulate)"},
+    {"screen", colocate::cli::RunScreenCommand,
+     "screen frame against the PHANToM, projector linearisation (register, linearize, simulate)"},
     {"tracker", colocate::cli::RunTrackerCommand,
      "magnetic tracker registration and distortion correction (calibrate, correct, simulate)"},
+    {"view", colocate::cli::RunViewCommand,
+     "eye offsets, head frame and eye separation; distortion maps (eye, head, simulate, ...)"},
+    {"world", colocate::cli::RunWorldCommand, "an application's local frame (frame)"},
 };
 
 void PrintUsage(std::ostream& out) {

@@ -3,6 +3,7 @@ add_library(colocate_sim_registration
   noise.cpp
   pivot_simulator.cpp
   screen_simulator.cpp
+  touch_simulator.cpp
   view_simulator.cpp
 )
 target_include_directories(colocate_sim_registration PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,6 +1,6 @@
-colocate_add_test(pivot_calibration_test pivot_calibration_test.cpp)
-target_link_libraries(pivot_calibration_test PRIVATE colocate_calib_registration
-                      colocate_sim_registration)
-colocate_add_test(registration_accuracy_test registration_accuracy_test.cpp)
-target_link_libraries(registration_accuracy_test PRIVATE colocate_calib_registration
-                      colocate_sim_registration)
+foreach(unit pivot_calibration touch_hotspot eye_calibration head_frame world_frame
+        screen_registration registration_accuracy)
+  colocate_add_test(${unit}_test ${unit}_test.cpp)
+  target_link_libraries(${unit}_test PRIVATE colocate_calib_registration
+                        colocate_sim_registration)
+endforeach()

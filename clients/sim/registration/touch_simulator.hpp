@@ -1,0 +1,32 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "calib/geometry/rotation.hpp"
+#include "calib/registration/touch_hotspot.hpp"
+
+namespace colocate::sim {
+
+// Options of a simulated hotspot-by-touch calibration: a glove's receiver (R3) with the pinch
+// spot C at an unknown offset, touched to precisely measured points. Tracker noise defaults as
+// for pivoting; `target_noise_mm` is how well the user hits the point (default 0.5 mm).
+struct TouchSimulationOptions {
+  unsigned seed = 1;
+  int num_touches = 8;
+  Eigen::Vector3d p_receiver_hotspot{12.0, -38.0, 55.0};  // truth c, mm
+  double position_noise_mm = 0.8;
+  double orientation_noise_rad = calib::DegToRad(0.15);
+  double target_noise_mm = 0.5;
+};
+
+struct TouchSimulation {
+  std::vector<calib::HotspotTouch> touches;
+  Eigen::Vector3d p_receiver_hotspot = Eigen::Vector3d::Zero();  // truth
+};
+
+// Deterministic for a given seed. Targets are spread over a 400 mm cube, hands in any
+// orientation within 60 degrees of upright.
+TouchSimulation SimulateTouches(const TouchSimulationOptions& options);
+
+}  // namespace colocate::sim
