@@ -7,3 +7,6 @@ function(colocate_add_benchmark name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE benchmark::benchmark colocate_warnings)
 endfunction()
+
+colocate_add_benchmark(storage_bench storage_bench.cpp)
+target_link_libraries(storage_bench PRIVATE colocate_storage)

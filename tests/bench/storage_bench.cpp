@@ -1,0 +1,142 @@
+// Storage throughput: durable measurements per second with group commit (one transaction and
+// one fsync per batch) against one transaction per sample, in the same run; and the database
+// size per 10^5 samples. Real files on the disk under TMPDIR (or /tmp), WAL + synchronous=FULL.
+// Run with --benchmark_repetitions=5 for medians; times are wall-clock (fsync waits are the
+// cost), so every benchmark uses real time.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "storage/measurement_rows.hpp"
+#include "storage/sqlite.hpp"
+#include "storage/store.hpp"
+#include "tests/storage/storage_test_support.hpp"
+
+namespace colocate::storage {
+namespace {
+
+// A tracker rigid-link sample, the widest measurement (14 doubles).
+Sample LinkSample(std::int64_t session, std::int64_t seq) {
+  const double k = static_cast<double>(seq % 1000);
+  return Sample{session, seq, seq, TrackerLinkSample{testing::Pose(k), testing::Pose(k + 0.5)}};
+}
+
+struct Fixture {
+  testing::TempDir dir;
+  Store store{dir.File("bench.db")};
+  std::int64_t session = 0;
+  std::int64_t next_seq = 0;
+
+  Fixture() {
+    testing::AddWorkbench(store);
+    session = store.OpenSession(testing::Spec("link", MeasurementKind::kTrackerLink, "tracker-1"));
+  }
+  std::vector<Sample> Batch(std::int64_t size) {
+    std::vector<Sample> batch;
+    batch.reserve(static_cast<std::size_t>(size));
+    for (std::int64_t i = 0; i < size; ++i) batch.push_back(LinkSample(session, next_seq++));
+    return batch;
+  }
+};
+
+// Group commit: RecordBatch of `batch` samples, returning when they are durable.
+void BM_GroupCommit(benchmark::State& state) {
+  Fixture f;
+  const std::int64_t size = state.range(0);
+  for (auto _ : state) {
+    state.PauseTiming();
+    const std::vector<Sample> batch = f.Batch(size);
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(f.store.RecordBatch(batch));
+  }
+  state.SetItemsProcessed(state.iterations() * size);
+  state.counters["batch_size"] = static_cast<double>(size);
+}
+BENCHMARK(BM_GroupCommit)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// Reference: the same rows through a bare prepared INSERT in one transaction per batch on the
+// same connection settings (no validation, no duplicate detection): the floor set by SQLite.
+void BM_BareSqliteInsert(benchmark::State& state) {
+  Fixture f;
+  Connection db(f.store.path(), Connection::Mode::kReadWrite, 5000);
+  db.Execute("PRAGMA synchronous = FULL", "bench");
+  Statement insert(db, detail::TableOf(MeasurementKind::kTrackerLink).insert_sql);
+  const std::int64_t size = state.range(0);
+  for (auto _ : state) {
+    state.PauseTiming();
+    const std::vector<Sample> batch = f.Batch(size);
+    state.ResumeTiming();
+    Transaction transaction(db, Transaction::Kind::kImmediate);
+    for (const Sample& sample : batch) {
+      insert.Reset();
+      detail::BindRow(insert, sample, detail::ToRow(sample.data));
+      insert.Run();
+    }
+    transaction.Commit();
+  }
+  state.SetItemsProcessed(state.iterations() * size);
+  state.counters["batch_size"] = static_cast<double>(size);
+}
+BENCHMARK(BM_BareSqliteInsert)->Arg(1000)->Arg(10000)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// Baseline: every sample in its own durable transaction (one fsync per sample).
+void BM_OneTransactionPerSample(benchmark::State& state) {
+  Fixture f;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.store.RecordBatch(f.Batch(1)));
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["batch_size"] = 1;
+}
+BENCHMARK(BM_OneTransactionPerSample)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+// Size of the database file per 10^5 samples of a kind, after the WAL is checkpointed into it.
+template <MeasurementKind kKind>
+void BM_DatabaseSizePer100kSamples(benchmark::State& state) {
+  for (auto _ : state) {
+    testing::TempDir dir;
+    const std::string path = dir.File("size.db");
+    std::uintmax_t empty_bytes = 0;
+    {
+      Store store(path);
+      testing::AddWorkbench(store);
+      store.OpenSession(testing::Spec("s", kKind, "tracker-1"));
+      store.AddUser("probe");  // settle the file before measuring the empty size
+    }
+    empty_bytes = std::filesystem::file_size(path);
+    {
+      Store store(path);
+      const auto session = store.OpenSession(testing::Spec("s", kKind, "tracker-1"));
+      for (std::int64_t start = 0; start < 100000; start += 5000) {
+        std::vector<Sample> batch;
+        for (std::int64_t seq = start; seq < start + 5000; ++seq) {
+          batch.push_back(kKind == MeasurementKind::kTrackerLink
+                              ? LinkSample(session, seq)
+                              : testing::GridSampleFor(session, seq));
+        }
+        store.RecordBatch(batch);
+      }
+    }  // closing checkpoints the WAL into the main file
+    const auto bytes = std::filesystem::file_size(path) - empty_bytes;
+    state.counters["bytes_per_1e5_samples"] = static_cast<double>(bytes);
+    state.counters["bytes_per_sample"] = static_cast<double>(bytes) / 1e5;
+  }
+}
+BENCHMARK_TEMPLATE(BM_DatabaseSizePer100kSamples, MeasurementKind::kTrackerLink)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_DatabaseSizePer100kSamples, MeasurementKind::kPhantomGrid)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace colocate::storage
+
+BENCHMARK_MAIN();
