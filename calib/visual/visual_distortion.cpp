@@ -95,6 +95,8 @@ EyeGeometry Geometry(const EyePair& actual) {
 
 double OrientationErrorApprox(const EyePair& actual, const Eigen::Vector2d& desired,
                               double epsilon_mm) {
+  // (16) corrected: the paper prints (I_x - E_x) without absolute value; the left side is a
+  // length, and without |.| the region (17) would be a half-plane rather than a diamond.
   const EyeGeometry g = Geometry(actual);
   return std::abs(desired.y()) / std::abs(g.height) * std::abs(g.mid_x - desired.x()) /
          g.half_separation * std::abs(epsilon_mm);
@@ -109,6 +111,7 @@ Eigen::Vector2d OrientationErrorFirstOrder(const EyePair& actual, const Eigen::V
 }
 
 bool InOrientationErrorRegion(const EyePair& actual, const Eigen::Vector2d& desired, double mu) {
+  // (17) with the same correction as (16): |I_x - E_x|.
   const EyeGeometry g = Geometry(actual);
   return std::abs(desired.y()) / std::abs(g.height) * std::abs(g.mid_x - desired.x()) /
              g.half_separation <=

@@ -8,5 +8,12 @@ function(colocate_add_benchmark name)
   target_link_libraries(${name} PRIVATE benchmark::benchmark colocate_warnings)
 endfunction()
 
+colocate_add_benchmark(phantom_bench phantom_bench.cpp)
+target_link_libraries(phantom_bench PRIVATE colocate_calib_phantom colocate_sim_phantom)
+
 colocate_add_benchmark(storage_bench storage_bench.cpp)
 target_link_libraries(storage_bench PRIVATE colocate_storage)
+
+colocate_add_benchmark(registration_bench registration_bench.cpp)
+target_link_libraries(registration_bench PRIVATE colocate_calib_registration colocate_calib_visual
+                      colocate_sim_registration)
