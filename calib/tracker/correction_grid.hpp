@@ -58,7 +58,7 @@ struct TetraStencil {
 // Precomputed constants for locating points in a grid quickly (no division, no allocation).
 class GridLocator {
  public:
-  GridLocator() = default;
+  GridLocator() { FillOffsets(); }
   explicit GridLocator(const GridGeometry& grid)
       : origin_{grid.origin_mm.x(), grid.origin_mm.y(), grid.origin_mm.z()},
         inv_spacing_(1.0 / grid.spacing_mm),
@@ -67,7 +67,9 @@ class GridLocator {
         node_stride_{1, static_cast<std::size_t>(grid.dims[0]),
                      static_cast<std::size_t>(grid.dims[0]) * grid.dims[1]},
         cell_stride_{1, static_cast<std::size_t>(grid.dims[0] - 1),
-                     static_cast<std::size_t>(grid.dims[0] - 1) * (grid.dims[1] - 1)} {}
+                     static_cast<std::size_t>(grid.dims[0] - 1) * (grid.dims[1] - 1)} {
+    FillOffsets();
+  }
 
   // Finds the tetrahedron holding p (transmitter coordinates, mm). Each cube is split into six
   // tetrahedra along its main diagonal (node 000 to node 111), the form of Kasson et al. used by
@@ -89,28 +91,18 @@ class GridLocator {
       base += static_cast<std::size_t>(c) * node_stride_[a];
       cell += static_cast<std::size_t>(c) * cell_stride_[a];
     }
-    int first, second, third;
-    if (f[0] >= f[1]) {
-      if (f[1] >= f[2]) {
-        first = 0, second = 1, third = 2;
-      } else if (f[0] >= f[2]) {
-        first = 0, second = 2, third = 1;
-      } else {
-        first = 2, second = 0, third = 1;
-      }
-    } else {
-      if (f[0] >= f[2]) {
-        first = 1, second = 0, third = 2;
-      } else if (f[1] >= f[2]) {
-        first = 1, second = 2, third = 0;
-      } else {
-        first = 2, second = 1, third = 0;
-      }
-    }
+    // Which of the six tetrahedra: a table lookup on the three comparisons instead of nested
+    // branches, which random queries would mispredict. The two index combinations that no
+    // ordering can produce map to the first entry.
+    const unsigned key = static_cast<unsigned>(f[0] >= f[1]) |
+                         static_cast<unsigned>(f[0] >= f[2]) << 1 |
+                         static_cast<unsigned>(f[1] >= f[2]) << 2;
+    const Order& o = kOrders[key];
+    const int first = o.axis[0], second = o.axis[1], third = o.axis[2];
     out->cell = cell;
     out->node[0] = base;
-    out->node[1] = base + node_stride_[first];
-    out->node[2] = out->node[1] + node_stride_[second];
+    out->node[1] = base + node_offset_[key][0];
+    out->node[2] = base + node_offset_[key][1];
     out->node[3] = base + node_stride_[0] + node_stride_[1] + node_stride_[2];
     out->weight[0] = 1.0 - f[first];
     out->weight[1] = f[first] - f[second];
@@ -120,12 +112,35 @@ class GridLocator {
   }
 
  private:
+  // Axes in decreasing order of the fractional coordinate, indexed by the comparison key
+  // (bit 0: f0 >= f1, bit 1: f0 >= f2, bit 2: f1 >= f2).
+  struct Order {
+    int axis[3];
+  };
+  static constexpr Order kOrders[8] = {
+      {{2, 1, 0}},  // 000: f2 > f1 > f0
+      {{2, 0, 1}},  // 001: f2 > f0 >= f1
+      {{0, 1, 2}},  // 010: impossible
+      {{0, 2, 1}},  // 011: f0 >= f2 > f1
+      {{1, 2, 0}},  // 100: f1 >= f2 > f0
+      {{0, 1, 2}},  // 101: impossible
+      {{1, 0, 2}},  // 110: f1 > f0 >= f2
+      {{0, 1, 2}},  // 111: f0 >= f1 >= f2
+  };
+  void FillOffsets() {
+    for (unsigned key = 0; key < 8; ++key) {
+      node_offset_[key][0] = node_stride_[kOrders[key].axis[0]];
+      node_offset_[key][1] = node_offset_[key][0] + node_stride_[kOrders[key].axis[1]];
+    }
+  }
+
   double origin_[3] = {0, 0, 0};
   double inv_spacing_ = 1.0;
   double upper_[3] = {1, 1, 1};
   int last_cell_[3] = {0, 0, 0};
   std::size_t node_stride_[3] = {1, 2, 4};
   std::size_t cell_stride_[3] = {1, 1, 1};
+  std::size_t node_offset_[8][2] = {};  // offsets of the tetrahedron's nodes 1 and 2 from base
 };
 
 }  // namespace colocate::calib

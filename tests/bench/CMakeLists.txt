@@ -17,3 +17,6 @@ target_link_libraries(storage_bench PRIVATE colocate_storage)
 colocate_add_benchmark(registration_bench registration_bench.cpp)
 target_link_libraries(registration_bench PRIVATE colocate_calib_registration colocate_calib_visual
                       colocate_sim_registration)
+
+colocate_add_benchmark(tracker_bench tracker_bench.cpp)
+target_link_libraries(tracker_bench PRIVATE colocate_calib_tracker colocate_sim_tracker)
