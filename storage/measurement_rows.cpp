@@ -97,22 +97,25 @@ const std::vector<MeasurementTable>& Tables() {
 }
 
 template <std::size_t N>
-void Append(std::vector<double>& out, const std::array<double, N>& values) {
-  out.insert(out.end(), values.begin(), values.end());
+void Append(MeasurementRow& row, const std::array<double, N>& values) {
+  for (const double v : values) row.AddReal(v);
 }
 
-void Append(std::vector<double>& out, const PoseRecord& pose) {
-  Append(out, pose.p_mm);
-  Append(out, pose.q_wxyz);
+void Append(MeasurementRow& row, const PoseRecord& pose) {
+  Append(row, pose.p_mm);
+  Append(row, pose.q_wxyz);
 }
 
 // Reads values from a row in the order they were appended.
 struct RealCursor {
-  const std::vector<double>& reals;
+  const MeasurementRow& row;
   std::size_t next = 0;
   template <std::size_t N>
   void Take(std::array<double, N>& out) {
-    for (auto& v : out) v = reals.at(next++);
+    for (auto& v : out) {
+      if (next >= row.real_count) throw std::out_of_range("measurement row: too few reals");
+      v = row.reals[next++];
+    }
   }
   void Take(PoseRecord& pose) {
     Take(pose.p_mm);
@@ -131,48 +134,48 @@ MeasurementRow ToRow(const Measurement& m) {
   struct Visitor {
     MeasurementRow& row;
     void operator()(const PhantomGridSample& s) const {
-      row.ints = {s.grid};
-      Append(row.reals, s.q_mm);
-      Append(row.reals, s.psi_rad);
+      row.AddInt(s.grid);
+      Append(row, s.q_mm);
+      Append(row, s.psi_rad);
     }
     void operator()(const TrackerLinkSample& s) const {
-      Append(row.reals, s.X_phantom_stylus);
-      Append(row.reals, s.X_transmitter_receiver);
+      Append(row, s.X_phantom_stylus);
+      Append(row, s.X_transmitter_receiver);
     }
-    void operator()(const PivotPose& s) const { Append(row.reals, s.X_transmitter_receiver); }
+    void operator()(const PivotPose& s) const { Append(row, s.X_transmitter_receiver); }
     void operator()(const TouchPoint& s) const {
-      Append(row.reals, s.X_transmitter_receiver);
-      Append(row.reals, s.p_touched_mm);
+      Append(row, s.X_transmitter_receiver);
+      Append(row, s.p_touched_mm);
     }
     void operator()(const EyeAlignment& s) const {
-      row.texts = {ToString(s.eye)};
-      Append(row.reals, s.X_frame_head);
-      Append(row.reals, s.p_marker_mm);
-      Append(row.reals, s.p_tip_mm);
+      row.SetText(ToString(s.eye));
+      Append(row, s.X_frame_head);
+      Append(row, s.p_marker_mm);
+      Append(row, s.p_tip_mm);
     }
     void operator()(const WorldPoints& s) const {
-      row.ints = {s.axes_are_points ? 1 : 0, s.left_handed ? 1 : 0};
-      Append(row.reals, s.p_origin_mm);
-      Append(row.reals, s.x_axis);
-      Append(row.reals, s.y_axis);
+      row.AddInt(s.axes_are_points ? 1 : 0);
+      row.AddInt(s.left_handed ? 1 : 0);
+      Append(row, s.p_origin_mm);
+      Append(row, s.x_axis);
+      Append(row, s.y_axis);
     }
     void operator()(const ScreenPoint& s) const {
-      row.ints = {s.index};
-      Append(row.reals, s.p_phantom_mm);
-      Append(row.reals, s.p_screen_mm);
+      row.AddInt(s.index);
+      Append(row, s.p_phantom_mm);
+      Append(row, s.p_screen_mm);
     }
   };
-  row.reals.reserve(16);
   std::visit(Visitor{row}, m);
   return row;
 }
 
 Measurement FromRow(MeasurementKind kind, const MeasurementRow& row) {
-  RealCursor r{row.reals};
+  RealCursor r{row};
   switch (kind) {
     case MeasurementKind::kPhantomGrid: {
       PhantomGridSample s;
-      s.grid = row.ints.at(0);
+      s.grid = row.ints[0];
       r.Take(s.q_mm);
       r.Take(s.psi_rad);
       return s;
@@ -196,7 +199,7 @@ Measurement FromRow(MeasurementKind kind, const MeasurementRow& row) {
     }
     case MeasurementKind::kEyeAlignment: {
       EyeAlignment s;
-      s.eye = ParseEye(row.texts.at(0), "eye_alignments.eye");
+      s.eye = ParseEye(row.text, "eye_alignments.eye");
       r.Take(s.X_frame_head);
       r.Take(s.p_marker_mm);
       r.Take(s.p_tip_mm);
@@ -204,8 +207,8 @@ Measurement FromRow(MeasurementKind kind, const MeasurementRow& row) {
     }
     case MeasurementKind::kWorld: {
       WorldPoints s;
-      s.axes_are_points = row.ints.at(0) != 0;
-      s.left_handed = row.ints.at(1) != 0;
+      s.axes_are_points = row.ints[0] != 0;
+      s.left_handed = row.ints[1] != 0;
       r.Take(s.p_origin_mm);
       r.Take(s.x_axis);
       r.Take(s.y_axis);
@@ -213,7 +216,7 @@ Measurement FromRow(MeasurementKind kind, const MeasurementRow& row) {
     }
     case MeasurementKind::kScreen: {
       ScreenPoint s;
-      s.index = row.ints.at(0);
+      s.index = row.ints[0];
       r.Take(s.p_phantom_mm);
       r.Take(s.p_screen_mm);
       return s;
@@ -227,23 +230,19 @@ void BindRow(Statement& statement, const Sample& sample, const MeasurementRow& r
   statement.Bind(index++, sample.session_id);
   statement.Bind(index++, sample.seq);
   statement.Bind(index++, sample.recorded_us);
-  for (const auto v : row.ints) statement.Bind(index++, v);
-  for (const auto& v : row.texts) statement.Bind(index++, std::string_view(v));
-  for (const auto v : row.reals) statement.Bind(index++, v);
+  for (std::size_t i = 0; i < row.int_count; ++i) statement.Bind(index++, row.ints[i]);
+  if (row.has_text) statement.Bind(index++, std::string_view(row.text));
+  for (std::size_t i = 0; i < row.real_count; ++i) statement.Bind(index++, row.reals[i]);
 }
 
 MeasurementRow ReadRow(const Statement& statement, MeasurementKind kind, int first) {
   const MeasurementTable& table = TableOf(kind);
   MeasurementRow row;
   int column = first;
-  for (std::size_t i = 0; i < table.int_columns.size(); ++i) {
-    row.ints.push_back(statement.Int(column++));
-  }
-  for (std::size_t i = 0; i < table.text_columns.size(); ++i) {
-    row.texts.push_back(statement.Text(column++));
-  }
+  for (std::size_t i = 0; i < table.int_columns.size(); ++i) row.AddInt(statement.Int(column++));
+  if (!table.text_columns.empty()) row.SetText(statement.Text(column++));
   for (std::size_t i = 0; i < table.real_columns.size(); ++i) {
-    row.reals.push_back(statement.Real(column++));
+    row.AddReal(statement.Real(column++));
   }
   return row;
 }
@@ -253,22 +252,20 @@ std::string DescribeDifference(MeasurementKind kind, const MeasurementRow& store
   const MeasurementTable& table = TableOf(kind);
   std::ostringstream out;
   out.precision(17);
-  for (std::size_t i = 0; i < stored.ints.size(); ++i) {
-    if (stored.ints[i] != received.ints.at(i)) {
+  for (std::size_t i = 0; i < stored.int_count; ++i) {
+    if (stored.ints[i] != received.ints[i]) {
       out << table.int_columns[i] << ": stored " << stored.ints[i] << ", received "
           << received.ints[i];
       return out.str();
     }
   }
-  for (std::size_t i = 0; i < stored.texts.size(); ++i) {
-    if (stored.texts[i] != received.texts.at(i)) {
-      out << table.text_columns[i] << ": stored '" << stored.texts[i] << "', received '"
-          << received.texts[i] << "'";
-      return out.str();
-    }
+  if (stored.text != received.text) {
+    out << table.text_columns.at(0) << ": stored '" << stored.text << "', received '"
+        << received.text << "'";
+    return out.str();
   }
-  for (std::size_t i = 0; i < stored.reals.size(); ++i) {
-    if (stored.reals[i] != received.reals.at(i)) {
+  for (std::size_t i = 0; i < stored.real_count; ++i) {
+    if (stored.reals[i] != received.reals[i]) {
       out << table.real_columns[i] << ": stored " << stored.reals[i] << ", received "
           << received.reals[i];
       return out.str();

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -12,13 +13,33 @@
 namespace colocate::storage::detail {
 
 // The typed columns of one measurement, in table order after (session_id, seq, recorded_us).
+// Fixed capacity (no allocation per ingested sample): at most 2 integers, 1 text, 16 reals.
 struct MeasurementRow {
-  std::vector<std::int64_t> ints;
-  std::vector<std::string> texts;
-  std::vector<double> reals;
+  std::array<std::int64_t, 2> ints{};
+  std::size_t int_count = 0;
+  std::string text;  // the eye ("left"/"right"): short enough for the small-string buffer
+  bool has_text = false;
+  std::array<double, 16> reals{};
+  std::size_t real_count = 0;
 
-  bool operator==(const MeasurementRow& other) const {
-    return ints == other.ints && texts == other.texts && reals == other.reals;
+  void AddInt(std::int64_t v) { ints.at(int_count++) = v; }
+  void AddReal(double v) { reals.at(real_count++) = v; }
+  void SetText(std::string v) {
+    text = std::move(v);
+    has_text = true;
+  }
+  bool operator==(const MeasurementRow& o) const {
+    if (int_count != o.int_count || real_count != o.real_count || has_text != o.has_text ||
+        text != o.text) {
+      return false;
+    }
+    for (std::size_t i = 0; i < int_count; ++i) {
+      if (ints[i] != o.ints[i]) return false;
+    }
+    for (std::size_t i = 0; i < real_count; ++i) {
+      if (reals[i] != o.reals[i]) return false;
+    }
+    return true;
   }
 };
 

@@ -77,29 +77,32 @@ void ValidateUtf8(std::string_view value, std::size_t max_bytes, bool allow_cont
   }
 }
 
+// Measurement checks build their messages only on failure (ingest runs them for every sample);
+// the field path is relative to the measurement and prefixed by ValidateMeasurement.
 template <std::size_t N>
-void RequireFinite(const std::array<double, N>& values, const std::string& what) {
+void RequireFinite(const std::array<double, N>& values, const char* prefix, const char* field) {
   for (std::size_t i = 0; i < N; ++i) {
     if (!std::isfinite(values[i])) {
-      throw std::invalid_argument(what + "[" + std::to_string(i) + "]: not a finite number");
+      throw std::invalid_argument(std::string(prefix) + field + "[" + std::to_string(i) +
+                                  "]: not a finite number");
     }
   }
 }
 
-void ValidatePose(const PoseRecord& pose, const std::string& what) {
-  RequireFinite(pose.p_mm, what + ".p_mm");
-  RequireFinite(pose.q_wxyz, what + ".q_wxyz");
+void ValidatePose(const PoseRecord& pose, const char* name) {
+  RequireFinite(pose.p_mm, name, ".p_mm");
+  RequireFinite(pose.q_wxyz, name, ".q_wxyz");
   const auto& q = pose.q_wxyz;
   const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (std::abs(norm - 1.0) > 1e-3) {
-    throw std::invalid_argument(what + ".q_wxyz: quaternion is not unit (norm " +
+    throw std::invalid_argument(std::string(name) + ".q_wxyz: quaternion is not unit (norm " +
                                 std::to_string(norm) + ")");
   }
 }
 
-void RequireNonZero(const std::array<double, 3>& v, const std::string& what) {
+void RequireNonZero(const std::array<double, 3>& v, const char* field) {
   if (v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0) {
-    throw std::invalid_argument(what + ": zero direction");
+    throw std::invalid_argument(std::string(field) + ": zero direction");
   }
 }
 
@@ -153,46 +156,53 @@ void ValidateText(std::string_view value, const std::string& what) {
   ValidateUtf8(value, kMaxTextBytes, /*allow_control=*/true, what);
 }
 
-void ValidateMeasurement(const Measurement& m, const std::string& what) {
+void ValidateMeasurementFields(const Measurement& m) {
   struct Visitor {
-    const std::string& what;
     void operator()(const PhantomGridSample& s) const {
-      if (s.grid < 1) throw std::invalid_argument(what + ".grid: must be >= 1");
-      RequireFinite(s.q_mm, what + ".q_mm");
-      RequireFinite(s.psi_rad, what + ".psi_rad");
+      if (s.grid < 1) throw std::invalid_argument("grid: must be >= 1");
+      RequireFinite(s.q_mm, "", "q_mm");
+      RequireFinite(s.psi_rad, "", "psi_rad");
     }
     void operator()(const TrackerLinkSample& s) const {
-      ValidatePose(s.X_phantom_stylus, what + ".X_phantom_stylus");
-      ValidatePose(s.X_transmitter_receiver, what + ".X_transmitter_receiver");
+      ValidatePose(s.X_phantom_stylus, "X_phantom_stylus");
+      ValidatePose(s.X_transmitter_receiver, "X_transmitter_receiver");
     }
     void operator()(const PivotPose& s) const {
-      ValidatePose(s.X_transmitter_receiver, what + ".X_transmitter_receiver");
+      ValidatePose(s.X_transmitter_receiver, "X_transmitter_receiver");
     }
     void operator()(const TouchPoint& s) const {
-      ValidatePose(s.X_transmitter_receiver, what + ".X_transmitter_receiver");
-      RequireFinite(s.p_touched_mm, what + ".p_touched_mm");
+      ValidatePose(s.X_transmitter_receiver, "X_transmitter_receiver");
+      RequireFinite(s.p_touched_mm, "", "p_touched_mm");
     }
     void operator()(const EyeAlignment& s) const {
-      ValidatePose(s.X_frame_head, what + ".X_frame_head");
-      RequireFinite(s.p_marker_mm, what + ".p_marker_mm");
-      RequireFinite(s.p_tip_mm, what + ".p_tip_mm");
+      ValidatePose(s.X_frame_head, "X_frame_head");
+      RequireFinite(s.p_marker_mm, "", "p_marker_mm");
+      RequireFinite(s.p_tip_mm, "", "p_tip_mm");
     }
     void operator()(const WorldPoints& s) const {
-      RequireFinite(s.p_origin_mm, what + ".p_origin_mm");
-      RequireFinite(s.x_axis, what + ".x_axis");
-      RequireFinite(s.y_axis, what + ".y_axis");
+      RequireFinite(s.p_origin_mm, "", "p_origin_mm");
+      RequireFinite(s.x_axis, "", "x_axis");
+      RequireFinite(s.y_axis, "", "y_axis");
       if (!s.axes_are_points) {
-        RequireNonZero(s.x_axis, what + ".x_axis");
-        RequireNonZero(s.y_axis, what + ".y_axis");
+        RequireNonZero(s.x_axis, "x_axis");
+        RequireNonZero(s.y_axis, "y_axis");
       }
     }
     void operator()(const ScreenPoint& s) const {
-      if (s.index < 0) throw std::invalid_argument(what + ".index: must be >= 0");
-      RequireFinite(s.p_phantom_mm, what + ".p_phantom_mm");
-      RequireFinite(s.p_screen_mm, what + ".p_screen_mm");
+      if (s.index < 0) throw std::invalid_argument("index: must be >= 0");
+      RequireFinite(s.p_phantom_mm, "", "p_phantom_mm");
+      RequireFinite(s.p_screen_mm, "", "p_screen_mm");
     }
   };
-  std::visit(Visitor{what}, m);
+  std::visit(Visitor{}, m);
+}
+
+void ValidateMeasurement(const Measurement& m, const std::string& what) {
+  try {
+    ValidateMeasurementFields(m);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(what + "." + e.what());
+  }
 }
 
 std::string SerializeJson(const Json& value, const std::string& what) {

@@ -41,6 +41,9 @@ void ValidateText(std::string_view value, const std::string& what);
 // Checks the measurement: finite numbers, unit quaternions (|1 - |q|| <= 1e-3), grid >= 1,
 // index >= 0, direction axes not zero.
 void ValidateMeasurement(const Measurement& m, const std::string& what);
+// The same checks with messages relative to the measurement ("psi_rad[4]: ..."), for callers
+// that add their own prefix only when a check fails.
+void ValidateMeasurementFields(const Measurement& m);
 // Serialises a JSON member compactly, refusing non-finite numbers and invalid UTF-8.
 std::string SerializeJson(const Json& value, const std::string& what);
 

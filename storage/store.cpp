@@ -389,14 +389,19 @@ BatchReport Store::RecordBatch(const std::vector<Sample>& samples) {
   rows.reserve(samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const Sample& s = samples[i];
-    const std::string what = "sample " + std::to_string(i);
-    if (s.seq < 0) throw std::invalid_argument(what + ".seq: must be >= 0");
+    // Messages are built only on failure: this loop runs for every ingested sample.
+    auto what = [i] { return "sample " + std::to_string(i); };
+    if (s.seq < 0) throw std::invalid_argument(what() + ".seq: must be >= 0");
     const MeasurementKind kind = m.SessionKind(s.session_id, i);
     if (KindOf(s.data) != kind) {
-      throw std::invalid_argument(what + ": a " + ToString(KindOf(s.data)) + " measurement for a " +
-                                  ToString(kind) + " session");
+      throw std::invalid_argument(what() + ": a " + ToString(KindOf(s.data)) +
+                                  " measurement for a " + ToString(kind) + " session");
     }
-    ValidateMeasurement(s.data, what);
+    try {
+      ValidateMeasurementFields(s.data);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(what() + "." + e.what());
+    }
     rows.push_back(detail::ToRow(s.data));
   }
   report.outcomes.resize(samples.size());
