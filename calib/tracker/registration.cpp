@@ -71,14 +71,17 @@ Eigen::Isometry3d ApplyParameters(const double* x, const Eigen::Matrix3d& R0) {
 PoseErrorStats ResidualStats(const std::vector<LinkSample>& samples,
                              const std::vector<std::size_t>& indices,
                              const Eigen::Isometry3d& X_phantom_transmitter,
-                             const Eigen::Isometry3d& X_stylus_receiver) {
+                             const Eigen::Isometry3d& X_stylus_receiver,
+                             std::vector<Registration::SampleResidual>* per_sample = nullptr) {
   PoseErrorStats stats;
   for (const std::size_t i : indices) {
     const Eigen::Isometry3d predicted = ReceiverPoseFromStylus(
         X_phantom_transmitter, X_stylus_receiver, samples[i].X_phantom_stylus);
     const Eigen::Isometry3d& measured = samples[i].X_transmitter_receiver_measured;
-    stats.Add((predicted.translation() - measured.translation()).norm(),
-              RotationAngleBetween(predicted.linear(), measured.linear()));
+    const double position_mm = (predicted.translation() - measured.translation()).norm();
+    const double angle_rad = RotationAngleBetween(predicted.linear(), measured.linear());
+    stats.Add(position_mm, angle_rad);
+    if (per_sample != nullptr) per_sample->push_back({i, position_mm, angle_rad});
   }
   stats.Finish();
   return stats;
@@ -231,8 +234,8 @@ Registration RegisterTracker(const std::vector<LinkSample>& samples,
   reg.X_stylus_receiver = ApplyParameters(x_sr, R0_sr);
   reg.iterations = static_cast<int>(summary.iterations.size());
   reg.solver_report = summary.BriefReport();
-  reg.residuals =
-      ResidualStats(samples, reg.near_indices, reg.X_phantom_transmitter, reg.X_stylus_receiver);
+  reg.residuals = ResidualStats(samples, reg.near_indices, reg.X_phantom_transmitter,
+                                reg.X_stylus_receiver, &reg.sample_residuals);
   return reg;
 }
 

@@ -58,7 +58,15 @@ struct Registration {
   double near_radius_mm = 0.0;
   std::vector<std::size_t> near_indices;  // indices of the near-source samples used
   PoseErrorStats residuals;               // over the near-source samples, after the fit
-  PoseErrorStats initial_residuals;       // same, at the closed-form guess
+  // Per near-source sample after the fit: |p_predicted - p_measured| and the rotation angle
+  // between predicted and measured orientation, in near_indices order.
+  struct SampleResidual {
+    std::size_t sample_index = 0;  // into the samples given to RegisterTracker
+    double position_mm = 0.0;
+    double angle_rad = 0.0;
+  };
+  std::vector<SampleResidual> sample_residuals;
+  PoseErrorStats initial_residuals;  // same, at the closed-form guess
   int iterations = 0;
   std::string solver_report;  // ceres::Solver::Summary::BriefReport()
   std::string ToString() const;

@@ -122,16 +122,23 @@ int RunCorrect(const std::vector<std::string>& argv) {
   const io::LoadedTrackerCalibration cal = io::ReadTrackerCalibrationFile(calibration_path);
   const std::vector<Eigen::Isometry3d> raw =
       io::ReadTrackerPoses(io::CsvTable::ReadFile(poses_path));
-  const Eigen::Isometry3d X_frame_transmitter =
-      frame == "phantom" ? cal.X_phantom_transmitter : Eigen::Isometry3d::Identity();
   const calib::CorrectionTableView view = cal.table.View();
   std::vector<io::CorrectedRow> rows;
   rows.reserve(raw.size());
   std::size_t in_table = 0;
-  for (const Eigen::Isometry3d& X : raw) {
-    const calib::PhantomFramePose c = calib::CorrectToPhantomFrame(view, X_frame_transmitter, X);
-    rows.push_back({c.X_phantom_receiver, c.in_table});
-    in_table += c.in_table ? 1 : 0;
+  for (const Eigen::Isometry3d& X_transmitter_receiver_measured : raw) {
+    if (frame == "phantom") {
+      const calib::PhantomFramePose c = calib::CorrectToPhantomFrame(
+          view, cal.X_phantom_transmitter, X_transmitter_receiver_measured);
+      rows.push_back({c.X_phantom_receiver, c.in_table});
+    } else {
+      const calib::CorrectedPose c =
+          view.Correct(X_transmitter_receiver_measured.translation(),
+                       Eigen::Quaterniond(X_transmitter_receiver_measured.linear()));
+      rows.push_back(
+          {calib::MakePose(c.p_transmitter_receiver, c.q_transmitter_receiver), c.in_table});
+    }
+    in_table += rows.back().in_table ? 1 : 0;
   }
   io::WriteCorrectedPosesFile(out_path, rows);
   std::cout << "corrected " << in_table << " of " << raw.size() << " poses ("

@@ -131,6 +131,13 @@ Json TrackerCalibrationToJson(const calib::TrackerCalibration& cal,
       {"residuals", StatsToJson(reg.residuals)},
       {"initial_residuals", StatsToJson(reg.initial_residuals)},
       {"iterations", reg.iterations}};
+  Json per_sample = Json::array();
+  for (const auto& r : reg.sample_residuals) {
+    per_sample.push_back({{"sample", r.sample_index},
+                          {"position_mm", r.position_mm},
+                          {"orientation_deg", RadToDeg(r.angle_rad)}});
+  }
+  registration["sample_residuals"] = per_sample;
   Json regions = Json::array();
   for (const auto& b : table.regions()) regions.push_back(BoxToJson(b));
   Json nodes = Json::array();

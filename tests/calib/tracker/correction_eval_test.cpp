@@ -3,11 +3,25 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <memory>
+#include <new>
 #include <random>
 
 #include "calib/tracker/correction_table.hpp"
+
+// Counts heap allocations of this test program, to check that evaluation makes none.
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace colocate::calib {
 namespace {
@@ -186,6 +200,33 @@ TEST(CorrectionEvalTest, QuaternionFromRotationVectorMatchesAngleAxis) {
     const Eigen::Quaterniond expected(Eigen::AngleAxisd(angle, axis));
     EXPECT_LT((q.coeffs() - expected.coeffs()).cwiseAbs().maxCoeff(), 3e-9) << angle;
   }
+}
+
+TEST(CorrectionEvalTest, CorrectingMakesNoHeapAllocation) {
+  const GridGeometry g = TestGrid();
+  const CorrectionTable table = TableFrom(g, WavyField);
+  const CorrectionTableView view = table.View();
+  std::vector<Eigen::Vector3d> queries;
+  for (int i = 0; i < 1000; ++i) {
+    queries.push_back(g.origin_mm + Eigen::Vector3d(0.21 * i, 0.15 * i, 0.26 * i - 10.0));
+  }
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()));
+  double sum = 0.0;
+  int inside = 0;
+  const long before = g_allocations.load();
+  for (const Eigen::Vector3d& p : queries) {
+    const CorrectedPose c = view.Correct(p, q);
+    sum += c.p_transmitter_receiver.x() + c.q_transmitter_receiver.w();
+    inside += c.in_table ? 1 : 0;
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  // The counter is live: an allocation is seen.
+  const long probe_before = g_allocations.load();
+  auto probe = std::make_unique<std::vector<double>>(16);
+  EXPECT_GT(g_allocations.load() - probe_before, 0);
+  EXPECT_GT(inside, 500);  // the queries did exercise the table (and some fell outside)
+  EXPECT_LT(inside, 1000);
+  EXPECT_TRUE(std::isfinite(sum));
 }
 
 }  // namespace
