@@ -11,8 +11,12 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
 
 }  // namespace
 
-GridPointCost::GridPointCost(const GridSample& sample, bool has_grid_pose)
-    : p_grid_(sample.p_grid), psi_(sample.psi_rad), has_grid_pose_(has_grid_pose) {
+GridPointCost::GridPointCost(const GridSample& sample, bool has_grid_pose,
+                             const TableTrigCache* cache)
+    : p_grid_(sample.p_grid),
+      joints_(ComputeJointTrig(sample.psi_rad)),
+      has_grid_pose_(has_grid_pose),
+      cache_(cache) {
   set_num_residuals(3);
   mutable_parameter_block_sizes()->push_back(kDhhParameterCount);
   if (has_grid_pose_) {
@@ -27,8 +31,10 @@ bool GridPointCost::Evaluate(double const* const* parameters, double* residuals,
   std::copy(parameters[0], parameters[0] + kDhhParameterCount, table.begin());
   TipJacobian J_tip;
   const bool want_table_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
+  const TableTrig* cached = cache_ != nullptr ? cache_->Lookup(table) : nullptr;
+  const TableTrig trig = cached != nullptr ? *cached : ComputeTableTrig(table);
   const Eigen::Vector3d tip =
-      TipPositionAndJacobian(table, psi_, want_table_jacobian ? &J_tip : nullptr);
+      TipPositionAndJacobian(table, trig, joints_, want_table_jacobian ? &J_tip : nullptr);
 
   Eigen::Vector3d p_grid1 = p_grid_;
   Eigen::Vector3d u = Eigen::Vector3d::Zero();
@@ -66,9 +72,9 @@ bool GridPointCost::Evaluate(double const* const* parameters, double* residuals,
   return true;
 }
 
-ceres::CostFunction* MakeGridPointCost(const GridSample& sample, bool has_grid_pose,
-                                       bool automatic) {
-  if (!automatic) return new GridPointCost(sample, has_grid_pose);
+ceres::CostFunction* MakeGridPointCost(const GridSample& sample, bool has_grid_pose, bool automatic,
+                                       const TableTrigCache* cache) {
+  if (!automatic) return new GridPointCost(sample, has_grid_pose, cache);
   if (has_grid_pose) {
     return new ceres::AutoDiffCostFunction<GridPointAutoDiffResidual, 3, kDhhParameterCount, 4, 3>(
         new GridPointAutoDiffResidual(sample));

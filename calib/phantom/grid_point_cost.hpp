@@ -9,6 +9,31 @@
 
 namespace colocate::calib {
 
+// Shares the table's sines and cosines between the costs of all samples at one evaluation point
+// (a Ceres EvaluationCallback on the table block). Costs check that the cached values belong to
+// the table they are evaluated at, and compute their own otherwise, so a cost is correct with or
+// without the cache.
+class TableTrigCache final : public ceres::EvaluationCallback {
+ public:
+  explicit TableTrigCache(const double* table) : table_(table) { Update(); }
+  void PrepareForEvaluation(bool /*evaluate_jacobians*/, bool new_evaluation_point) override {
+    if (new_evaluation_point) Update();
+  }
+  // The cached trigonometry if it was computed for exactly these entries, else nullptr.
+  const TableTrig* Lookup(const DhhParameters& table) const {
+    return table == values_ ? &trig_ : nullptr;
+  }
+
+ private:
+  void Update() {
+    std::copy(table_, table_ + kDhhParameterCount, values_.begin());
+    trig_ = ComputeTableTrig(values_);
+  }
+  const double* table_;
+  DhhParameters values_{};
+  TableTrig trig_{};
+};
+
 // Residual of equation (1) for one sample: the grid point in the grid-1 frame minus the probe
 // tip predicted by the table, r = X_grid1_grid * p_grid - p_tip(table, psi), in mm.
 //
@@ -17,14 +42,16 @@ namespace colocate::calib {
 // translation (3, mm). The Jacobian is analytic (TipPositionAndJacobian).
 class GridPointCost final : public ceres::CostFunction {
  public:
-  GridPointCost(const GridSample& sample, bool has_grid_pose);
+  GridPointCost(const GridSample& sample, bool has_grid_pose,
+                const TableTrigCache* cache = nullptr);
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 
  private:
   Eigen::Vector3d p_grid_;
-  JointAngles psi_;
+  JointTrig joints_;
   bool has_grid_pose_;
+  const TableTrigCache* cache_;
 };
 
 // The same residual by automatic differentiation: the benchmark's baseline and a test oracle.
@@ -52,8 +79,9 @@ struct GridPointAutoDiffResidual {
   JointAngles psi;
 };
 
-// Creates the cost for one sample; `automatic` selects the autodiff baseline.
-ceres::CostFunction* MakeGridPointCost(const GridSample& sample, bool has_grid_pose,
-                                       bool automatic);
+// Creates the cost for one sample; `automatic` selects the autodiff baseline (which ignores
+// the cache).
+ceres::CostFunction* MakeGridPointCost(const GridSample& sample, bool has_grid_pose, bool automatic,
+                                       const TableTrigCache* cache = nullptr);
 
 }  // namespace colocate::calib

@@ -1,5 +1,6 @@
 #include "calib/phantom/observability.hpp"
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -36,11 +37,22 @@ ObservabilityReport AnalyzeObservability(const Eigen::MatrixXd& jacobian,
   ObservabilityReport report;
   report.column_names = column_names;
   Eigen::MatrixXd scaled = jacobian;
+  const double largest_norm = n > 0 ? jacobian.colwise().norm().maxCoeff() : 0.0;
   for (Eigen::Index c = 0; c < n; ++c) {
     const double norm = scaled.col(c).norm();
-    if (norm > 0.0) scaled.col(c) /= norm;
+    // A column that is zero up to rounding must stay zero: scaling its rounding noise to unit
+    // length would hide an unidentifiable parameter behind a random direction.
+    if (norm > 1e-12 * largest_norm) {
+      scaled.col(c) /= norm;
+    } else {
+      scaled.col(c).setZero();
+    }
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled, Eigen::ComputeThinV);
+  // J = Q R, and R (n x n) has the singular values and right singular vectors of J: the SVD of
+  // the small triangle is several times cheaper than that of the tall J.
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(scaled);
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(n).triangularView<Eigen::Upper>();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullV);
   const Eigen::VectorXd sigma = svd.singularValues();
   report.singular_values.assign(sigma.data(), sigma.data() + sigma.size());
   const double sigma_max = n > 0 ? sigma(0) : 0.0;

@@ -294,10 +294,14 @@ PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
     translations[grid] = {X.translation().x(), X.translation().y(), X.translation().z()};
   }
 
-  ceres::Problem problem;
+  TableTrigCache trig_cache(table.data());  // outlives the problem that calls it
+  ceres::Problem::Options problem_options;
+  if (!options.automatic_differentiation) problem_options.evaluation_callback = &trig_cache;
+  ceres::Problem problem(problem_options);
   for (const auto& s : samples) {
     const bool has_pose = s.grid != 1;
-    ceres::CostFunction* cost = MakeGridPointCost(s, has_pose, options.automatic_differentiation);
+    ceres::CostFunction* cost =
+        MakeGridPointCost(s, has_pose, options.automatic_differentiation, &trig_cache);
     if (has_pose) {
       problem.AddResidualBlock(cost, MakeLoss(options.loss), table.data(), rotations[s.grid].data(),
                                translations[s.grid].data());
@@ -376,11 +380,14 @@ PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
   const int dof = static_cast<int>(J.rows() - J.cols());
   summary.residual_sigma_mm = dof > 0 ? std::sqrt(sum_sq / dof) : 0.0;
   if (summary.observability.condition_number > options.condition_warning) {
-    char buffer[200];
+    char buffer[400];
     std::snprintf(buffer, sizeof buffer,
-                  "condition number %.0f is above %.0f: the estimate is not reliable; add "
-                  "samples on a second grid at an angle to the first",
-                  summary.observability.condition_number, options.condition_warning);
+                  "condition number %.0f is above %.0f: the estimate is not reliable (weakest "
+                  "direction: %s); %s",
+                  summary.observability.condition_number, options.condition_warning,
+                  summary.observability.weakest.ToString().c_str(),
+                  by_grid.size() == 1 ? "add samples on a second grid at an angle to the first"
+                                      : "add samples or vary the probe orientations more");
     summary.warnings.push_back(buffer);
   }
 

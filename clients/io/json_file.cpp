@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "calib/geometry/rotation.hpp"
 #include "clients/io/csv_table.hpp"
 
 namespace colocate::io {
@@ -69,5 +70,40 @@ Eigen::Vector3d RequireVector3(const Json& object, const std::string& key,
 }
 
 Json Vector3ToJson(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
+
+Json PoseToJson(const Eigen::Isometry3d& X) {
+  const Eigen::Quaterniond q(X.linear());
+  return {{"translation_mm", Vector3ToJson(X.translation())},
+          {"quaternion_wxyz", Json::array({q.w(), q.x(), q.y(), q.z()})}};
+}
+
+Eigen::Isometry3d PoseFromJson(const Json& object, const std::string& where) {
+  RejectUnknownKeys(object, {"translation_mm", "quaternion_wxyz", "std_dev"}, where);
+  const Eigen::Vector3d t = RequireVector3(object, "translation_mm", where);
+  if (!object.contains("quaternion_wxyz")) {
+    throw std::runtime_error(where + ": missing key 'quaternion_wxyz'");
+  }
+  const Json& q = object.at("quaternion_wxyz");
+  if (!q.is_array() || q.size() != 4) {
+    throw std::runtime_error(where + ".quaternion_wxyz: expected an array of four numbers");
+  }
+  double c[4];
+  for (int i = 0; i < 4; ++i) {
+    if (!q[i].is_number()) {
+      throw std::runtime_error(where + ".quaternion_wxyz[" + std::to_string(i) +
+                               "]: expected a number");
+    }
+    c[i] = q[i].get<double>();
+  }
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  try {
+    X.linear() =
+        calib::QuaternionFromWxyz(c[0], c[1], c[2], c[3], where + ".quaternion_wxyz").matrix();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
+  X.translation() = t;
+  return X;
+}
 
 }  // namespace colocate::io

@@ -6,10 +6,12 @@
 #include <string_view>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace colocate::io {
 
-using Json = nlohmann::json;
+// Insertion-ordered, so files read in the order they were written ("j" before "d_mm").
+using Json = nlohmann::ordered_json;
 
 // Reads and parses a JSON file. Throws std::runtime_error naming the file and the parse error.
 Json ReadJsonFile(const std::string& path);
@@ -28,5 +30,11 @@ std::string RequireString(const Json& object, const std::string& key, const std:
 Eigen::Vector3d RequireVector3(const Json& object, const std::string& key,
                                const std::string& where);
 Json Vector3ToJson(const Eigen::Vector3d& v);
+
+// A pose X_parent_child as {"translation_mm": [x, y, z], "quaternion_wxyz": [w, x, y, z]}.
+Json PoseToJson(const Eigen::Isometry3d& X);
+// Reads that form (an optional "std_dev" member is allowed and ignored); refuses other keys, a
+// missing member, non-numbers and a non-unit quaternion, naming `where`.
+Eigen::Isometry3d PoseFromJson(const Json& object, const std::string& where);
 
 }  // namespace colocate::io

@@ -18,8 +18,6 @@ using calib::DhhParameters;
 using calib::JointAngles;
 
 // Scene, in the PHANToM base frame P_0 (z up along joint axis 1, x towards the user).
-constexpr double kProbeLengthMm = 90.0;  // d7
-constexpr double kProbeOffsetMm = 25.0;  // a7
 constexpr double kLinkMm = 457.2;
 
 // Joint limits (table convention, rad) and the largest angle between the probe and the inward
@@ -71,8 +69,8 @@ bool WithinLimits(const JointAngles& psi) {
 calib::PhantomModel SceneNominalModel(const PhantomSimulatorOptions& options) {
   calib::PhantomModel model;
   model.table = calib::Phantom30LNominalJointRows();
-  model.table[DhhIndex(7, DhhEntry::kD)] = kProbeLengthMm;
-  model.table[DhhIndex(7, DhhEntry::kA)] = kProbeOffsetMm;
+  model.table[DhhIndex(7, DhhEntry::kD)] = options.probe_length_mm;
+  model.table[DhhIndex(7, DhhEntry::kA)] = options.probe_offset_mm;
   SetBase(BaseFromGrid1(options).inverse(), model.table);
   model.full_estimate = calib::PhantomFullEstimateMask();
   return model;
@@ -84,8 +82,8 @@ PhantomSimulator::PhantomSimulator(const PhantomSimulatorOptions& options) : opt
 
   // Truth: the nominal rows with the device's errors and the exact scene base.
   DhhParameters truth = calib::Phantom30LNominalJointRows();
-  truth[DhhIndex(7, DhhEntry::kD)] = kProbeLengthMm + options.probe_error_mm * unit(rng);
-  truth[DhhIndex(7, DhhEntry::kA)] = kProbeOffsetMm + options.probe_error_mm * unit(rng);
+  truth[DhhIndex(7, DhhEntry::kD)] = options.probe_length_mm + options.probe_error_mm * unit(rng);
+  truth[DhhIndex(7, DhhEntry::kA)] = options.probe_offset_mm + options.probe_error_mm * unit(rng);
   truth[DhhIndex(7, DhhEntry::kGamma)] = DegToRad(2.0) * unit(rng);
   for (int j = 1; j <= 6; ++j) {
     truth[DhhIndex(j, DhhEntry::kGamma)] += DegToRad(options.encoder_offset_deg) * unit(rng);
@@ -103,8 +101,8 @@ PhantomSimulator::PhantomSimulator(const PhantomSimulatorOptions& options) : opt
   // The model: nominal rows, the probe as designed, and the base as measured by hand.
   data_.model = calib::PhantomModel{};
   data_.model.table = calib::Phantom30LNominalJointRows();
-  data_.model.table[DhhIndex(7, DhhEntry::kD)] = kProbeLengthMm;
-  data_.model.table[DhhIndex(7, DhhEntry::kA)] = kProbeOffsetMm;
+  data_.model.table[DhhIndex(7, DhhEntry::kD)] = options.probe_length_mm;
+  data_.model.table[DhhIndex(7, DhhEntry::kA)] = options.probe_offset_mm;
   Eigen::Isometry3d X_guess = X_grid1_base;
   const Eigen::Vector3d axis = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
   X_guess.rotate(Eigen::AngleAxisd(DegToRad(options.base_error_deg) * unit(rng), axis));
@@ -168,7 +166,7 @@ std::optional<JointAngles> PhantomSimulator::Reach(const Eigen::Vector3d& p_grid
     JointAngles psi{};
     for (int j = 3; j < 6; ++j) psi[j] = kPsiMin[j] + (kPsiMax[j] - kPsiMin[j]) * u01(rng);
     // Initial guess: the nominal arm's wrist at the target lifted along the normal by the probe.
-    const Eigen::Vector3d w_base = X_base_grid1 * (p_grid1 + kProbeLengthMm * n_grid1);
+    const Eigen::Vector3d w_base = X_base_grid1 * (p_grid1 + options_.probe_length_mm * n_grid1);
     psi[0] = std::atan2(w_base.y(), w_base.x());
     const Eigen::Vector2d w_plane(std::hypot(w_base.x(), w_base.y()), w_base.z());
     double best = std::numeric_limits<double>::infinity();

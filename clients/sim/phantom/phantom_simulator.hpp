@@ -22,6 +22,9 @@ struct PhantomSimulatorOptions {
   double length_error_mm = 1.0;     // d and a of rows 1..5
   double angle_error_deg = 1.0;     // alpha of rows 1..6 and beta2 (z4/z5 not at a right angle)
   double probe_error_mm = 1.0;      // d7 and a7 of the probe
+  // The probe as designed: length along the stylus axis (d7) and offset from it (a7), mm.
+  double probe_length_mm = 90.0;
+  double probe_offset_mm = 25.0;
   // How far the model file's base row (a rough hand measurement) is from the true base.
   double base_error_mm = 10.0;
   double base_error_deg = 2.0;

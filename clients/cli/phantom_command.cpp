@@ -1,0 +1,300 @@
+// `colocate phantom calibrate | predict | simulate`: the PHANToM kinematic calibration.
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "calib/phantom/validation.hpp"
+#include "clients/cli/args.hpp"
+#include "clients/cli/commands.hpp"
+#include "clients/io/csv_table.hpp"
+#include "clients/io/phantom/phantom_files.hpp"
+#include "clients/sim/phantom/phantom_simulator.hpp"
+
+namespace colocate::cli {
+namespace {
+
+const char* kPhantomUsage =
+    "colocate phantom <calibrate|predict|simulate> [options]   (--help after a subcommand)";
+
+std::vector<calib::GridSample> ToTableConvention(std::vector<calib::GridSample> samples,
+                                                 calib::Joint3Convention joint3) {
+  for (auto& s : samples) s.psi_rad = calib::ToTableJointAngles(s.psi_rad, joint3);
+  return samples;
+}
+
+std::string Fixed(double value, int width = 9, int precision = 2) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%*.*f", width, precision, value);
+  return buffer;
+}
+
+// The Figure 7 comparison: nominal, offsets and full errors side by side.
+void PrintComparison(std::ostream& out, const std::vector<calib::GridSample>& samples,
+                     const calib::PhantomModel& model,
+                     const std::map<calib::CalibrationMode, calib::ValidatedCalibration>& fits,
+                     calib::CalibrationMode chosen) {
+  const auto& offsets = fits.at(calib::CalibrationMode::kOffsets);
+  const auto& full = fits.at(calib::CalibrationMode::kFull);
+  std::map<int, int> per_grid;
+  for (const auto& s : samples) ++per_grid[s.grid];
+  out << "PHANToM calibration: " << samples.size() << " samples (";
+  for (auto it = per_grid.begin(); it != per_grid.end(); ++it) {
+    out << (it == per_grid.begin() ? "" : ", ") << "grid " << it->first << ": " << it->second;
+  }
+  out << "), validation " << calib::ToString(full.validation.scheme)
+      << ", result: " << calib::ToString(chosen) << "\n\n";
+  out << "                               nominal   offsets      full\n";
+  auto line = [&out](const char* label, double a, double b, double c) {
+    out << label << Fixed(a, 10) << Fixed(b, 10) << Fixed(c, 10) << "\n";
+  };
+  line("fitted samples    rms (mm)  ", full.fit.nominal.rms_mm, offsets.fit.calibrated.rms_mm,
+       full.fit.calibrated.rms_mm);
+  line("                  mean (mm) ", full.fit.nominal.mean_mm, offsets.fit.calibrated.mean_mm,
+       full.fit.calibrated.mean_mm);
+  line("                  max (mm)  ", full.fit.nominal.max_mm, offsets.fit.calibrated.max_mm,
+       full.fit.calibrated.max_mm);
+  if (full.validation.scheme.kind != calib::ValidationScheme::Kind::kNone) {
+    line("held-out samples  rms (mm)  ", full.validation.nominal.rms_mm,
+         offsets.validation.calibrated.rms_mm, full.validation.calibrated.rms_mm);
+    line("                  mean (mm) ", full.validation.nominal.mean_mm,
+         offsets.validation.calibrated.mean_mm, full.validation.calibrated.mean_mm);
+    line("                  max (mm)  ", full.validation.nominal.max_mm,
+         offsets.validation.calibrated.max_mm, full.validation.calibrated.max_mm);
+  }
+  out << "entries estimated                      -"
+      << Fixed(static_cast<double>(calib::MaskedParameterNames(offsets.fit.estimated).size()), 10,
+               0)
+      << Fixed(static_cast<double>(calib::MaskedParameterNames(full.fit.estimated).size()), 10, 0)
+      << "\n";
+  out << "condition number                       -"
+      << Fixed(offsets.fit.observability.condition_number, 10, 1)
+      << Fixed(full.fit.observability.condition_number, 10, 1) << "\n";
+  out << "metrics: d_i = |grid point - probe tip| in the grid-1 frame (mm); rms = sqrt(mean "
+         "d^2)\ncondition number of the Jacobian with "
+      << calib::ObservabilityReport::kScaling << " column scaling\n\n";
+
+  // Per-sample errors, as in Figure 7.
+  const std::vector<double> nominal =
+      calib::PredictionDistances(model.table, full.fit.nominal_grid_poses, samples);
+  const std::vector<double> off =
+      calib::PredictionDistances(offsets.fit.table, offsets.fit.grid_poses, samples);
+  const std::vector<double> ful =
+      calib::PredictionDistances(full.fit.table, full.fit.grid_poses, samples);
+  std::vector<bool> held_out(samples.size(), false);
+  for (const int i : full.validation.held_out) held_out[static_cast<std::size_t>(i)] = true;
+  out << "sample grid   qx_mm   qy_mm   nominal   offsets      full  set\n";
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    char buffer[160];
+    std::snprintf(buffer, sizeof buffer, "%6zu %4d %7.1f %7.1f %9.2f %9.2f %9.2f  %s\n", i,
+                  samples[i].grid, samples[i].p_grid.x(), samples[i].p_grid.y(), nominal[i], off[i],
+                  ful[i], held_out[i] ? "held-out" : "fit");
+    out << buffer;
+  }
+}
+
+int Calibrate(const std::vector<std::string>& argv) {
+  const std::vector<OptionSpec> specs = {
+      {"model", "MODEL.json", "nominal kinematic model (Table 2 form, degrees and mm)"},
+      {"samples", "SAMPLES.csv", "grid samples: grid, qx_mm, qy_mm, qz_mm, psi1_rad..psi6_rad"},
+      {"mode", "offsets|full", "entries to estimate (default full)"},
+      {"validate", "every-third|kfold:K", "hold samples out for validation (default none)"},
+      {"loss", "huber:S|cauchy:S", "robust loss with scale S in mm (default none)"},
+      {"on-unidentifiable", "fix|refuse", "fix (default) or refuse unidentifiable entries"},
+      {"condition-warning", "N", "warn above this condition number (default 100)"},
+      {"out", "RESULT.json", "where to write the result (atomically)"},
+      {"json", "", "print a JSON summary on stdout instead of the table"},
+  };
+  const Args args(argv, specs);
+  if (args.help()) {
+    std::cout << FormatHelp(
+        "colocate phantom calibrate --model MODEL.json --samples SAMPLES.csv --mode offsets|full "
+        "[--validate every-third|kfold:K] [--loss huber:1.0] --out RESULT.json",
+        "Estimates the PHANToM's kinematic table by nonlinear least squares from probe tips\n"
+        "held on grid points (paper section 4.2, equation (1)). Grid 1 defines the reference\n"
+        "frame; every further grid's pose is estimated too. Prints nominal, offsets and full\n"
+        "errors side by side (Figure 7). Exit 0 on success, 1 on bad input (nothing written).",
+        specs);
+    return 0;
+  }
+  const std::string out_path = args.Required("out");
+  const calib::PhantomModel model = io::ReadPhantomModel(args.Required("model"));
+  const auto samples =
+      ToTableConvention(io::ReadGridSamples(args.Required("samples")), model.joint3);
+  calib::PhantomCalibrationOptions options;
+  options.mode = calib::CalibrationModeFromString(args.Get("mode", "full"));
+  options.loss = calib::RobustLossFromString(args.Get("loss", "none"));
+  options.condition_warning = args.Number("condition-warning", options.condition_warning);
+  const std::string policy = args.Get("on-unidentifiable", "fix");
+  if (policy != "fix" && policy != "refuse") {
+    throw UsageError("--on-unidentifiable: '" + policy + "' is not fix or refuse");
+  }
+  options.on_unidentifiable =
+      policy == "fix" ? calib::UnidentifiablePolicy::kFix : calib::UnidentifiablePolicy::kRefuse;
+  const calib::ValidationScheme scheme =
+      calib::ValidationSchemeFromString(args.Get("validate", "none"));
+
+  std::map<calib::CalibrationMode, calib::ValidatedCalibration> fits;
+  for (const auto mode : {calib::CalibrationMode::kOffsets, calib::CalibrationMode::kFull}) {
+    calib::PhantomCalibrationOptions mode_options = options;
+    mode_options.mode = mode;
+    mode_options.compute_covariance = mode == options.mode;
+    fits[mode] = calib::CalibrateAndValidate(model, samples, mode_options, scheme);
+  }
+  const calib::ValidatedCalibration& chosen = fits.at(options.mode);
+  const io::Json result = io::PhantomResultToJson(model, chosen, options);
+  io::WriteJsonFile(out_path, result);
+
+  if (args.Has("json")) {
+    io::Json summary = {{"out", out_path},
+                        {"mode", calib::ToString(options.mode)},
+                        {"samples", samples.size()},
+                        {"metrics", result.at("metrics")},
+                        {"validation", result.at("validation")},
+                        {"condition_number", chosen.fit.observability.condition_number},
+                        {"warnings", chosen.fit.warnings},
+                        {"outliers", result.at("outliers")},
+                        {"fixed_unidentifiable", chosen.fit.fixed_unidentifiable}};
+    for (const auto& [mode, fit] : fits) {
+      summary["comparison"][calib::ToString(mode)] = {
+          {"fitted", io::MetricsToJson(fit.fit.calibrated)},
+          {"held_out", io::MetricsToJson(fit.validation.calibrated)},
+          {"condition_number", fit.fit.observability.condition_number}};
+    }
+    summary["comparison"]["nominal"] = {{"fitted", io::MetricsToJson(chosen.fit.nominal)},
+                                        {"held_out", io::MetricsToJson(chosen.validation.nominal)}};
+    std::cout << summary.dump(2) << "\n";
+  } else {
+    PrintComparison(std::cout, samples, model, fits, options.mode);
+    std::cout << "\nwrote " << out_path << "\n";
+  }
+  for (const auto& w : chosen.fit.warnings) std::cerr << "warning: " << w << "\n";
+  return 0;
+}
+
+int Predict(const std::vector<std::string>& argv) {
+  const std::vector<OptionSpec> specs = {
+      {"params", "RESULT.json", "a calibration result (or a MODEL.json: grid 1 only)"},
+      {"samples", "SAMPLES.csv", "rows with grid and psi1_rad..psi6_rad (q columns ignored)"},
+      {"out", "PRED.csv", "tip of each row in its grid's frame: x_mm, y_mm, z_mm"},
+  };
+  const Args args(argv, specs);
+  if (args.help()) {
+    std::cout << FormatHelp(
+        "colocate phantom predict --params RESULT.json --samples SAMPLES.csv "
+        "--out PRED.csv",
+        "Predicts the probe tip of each row from its joint readings, in the "
+        "frame of that row's grid.",
+        specs);
+    return 0;
+  }
+  const std::string out_path = args.Required("out");
+  const io::PhantomParameters params = io::ReadPhantomParameters(args.Required("params"));
+  const std::string samples_path = args.Required("samples");
+  const io::CsvTable table = io::CsvTable::ReadFile(samples_path);
+  table.RequireColumns(
+      {"grid", "psi1_rad", "psi2_rad", "psi3_rad", "psi4_rad", "psi5_rad", "psi6_rad"});
+  io::CsvWriter writer({"x_mm", "y_mm", "z_mm"});
+  for (std::size_t row = 0; row < table.row_count(); ++row) {
+    calib::JointAngles readings;
+    for (int j = 0; j < calib::kJointCount; ++j) {
+      readings[j] = table.Number(row, "psi" + std::to_string(j + 1) + "_rad");
+    }
+    const long grid = table.Integer(row, "grid");
+    const auto pose = params.grid_poses.find(static_cast<int>(grid));
+    if (pose == params.grid_poses.end()) {
+      throw std::runtime_error(table.Where(row) + ", column 'grid': grid " + std::to_string(grid) +
+                               " has no pose in " + args.Required("params"));
+    }
+    const Eigen::Vector3d p_grid1 = calib::TipPosition(
+        params.model.table, calib::ToTableJointAngles(readings, params.model.joint3));
+    const Eigen::Vector3d p_grid = pose->second.inverse() * p_grid1;
+    writer.AddRow({p_grid.x(), p_grid.y(), p_grid.z()});
+  }
+  writer.WriteFile(out_path);
+  std::cout << "wrote " << table.row_count() << " predictions to " << out_path << "\n";
+  return 0;
+}
+
+io::Json TruthToJson(const sim::SimulatedPhantomData& data, const sim::PhantomSimulatorOptions& o) {
+  calib::PhantomModel truth = data.model;
+  truth.table = data.truth;
+  io::Json grids = io::Json::array();
+  for (const auto& [id, X] : data.true_grid_poses) {
+    grids.push_back({{"grid", id}, {"X_grid1_grid", io::PoseToJson(X)}});
+  }
+  return {{"kind", "phantom"}, {"description", "simulated truth"},
+          {"seed", o.seed},    {"model", io::PhantomModelToJson(truth)},
+          {"grids", grids},    {"unreachable_points", data.unreachable_points}};
+}
+
+int Simulate(const std::vector<std::string>& argv) {
+  const std::vector<OptionSpec> specs = {
+      {"seed", "N", "random seed (default 1)"},
+      {"out-model", "MODEL.json", "the nominal model a user would start from"},
+      {"out-samples", "SAMPLES.csv", "the simulated grid samples"},
+      {"truth", "TRUTH.json", "the true table and grid poses (a RESULT.json-like file)"},
+      {"joint3", "relative|absolute",
+       "how the simulated device reports joint 3 (default "
+       "relative)"},
+      {"bench-only", "", "leave out the second, perpendicular grid"},
+      {"noise-mean-mm", "MM", "mean probe placement error (default 0.5)"},
+      {"noise-sd-mm", "MM", "spread of the placement error (default 0.5)"},
+  };
+  const Args args(argv, specs);
+  if (args.help()) {
+    std::cout << FormatHelp(
+        "colocate phantom simulate --seed N --out-model MODEL.json --out-samples SAMPLES.csv "
+        "[--truth TRUTH.json]",
+        "Simulates a PHANToM 3.0L with seeded kinematic errors over a bench tilted by 40 deg:\n"
+        "an 8 x 5 grid at 127 mm (unreachable points left out) and a nearly perpendicular\n"
+        "grid of 20 points, random probe orientations, placement error 0.5 +- 0.5 mm.",
+        specs);
+    return 0;
+  }
+  sim::PhantomSimulatorOptions options;
+  const long seed = args.Integer("seed", 1);
+  if (seed < 0 || seed > 0xffffffffL) throw UsageError("--seed: must be 0..4294967295");
+  options.seed = static_cast<std::uint32_t>(seed);
+  options.second_grid = !args.Has("bench-only");
+  options.noise_mean_mm = args.Number("noise-mean-mm", options.noise_mean_mm);
+  options.noise_sd_mm = args.Number("noise-sd-mm", options.noise_sd_mm);
+  const std::string joint3 = args.Get("joint3", "relative");
+  if (joint3 != "relative" && joint3 != "absolute") {
+    throw UsageError("--joint3: '" + joint3 + "' is not relative or absolute");
+  }
+  options.joint3 = joint3 == "absolute" ? calib::Joint3Convention::kAbsolute
+                                        : calib::Joint3Convention::kRelative;
+  const std::string model_path = args.Required("out-model");
+  const std::string samples_path = args.Required("out-samples");
+  const sim::PhantomSimulator simulator(options);
+  const auto& data = simulator.data();
+  io::WriteJsonFile(model_path, io::PhantomModelToJson(data.model));
+  io::WriteGridSamples(samples_path, data.samples);
+  if (const auto truth = args.Optional("truth"))
+    io::WriteJsonFile(*truth, TruthToJson(data, options));
+  std::cout << "simulated " << data.samples.size() << " samples (" << data.unreachable_points
+            << " grid points unreachable) -> " << samples_path << ", model -> " << model_path
+            << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int RunPhantomCommand(const std::vector<std::string>& args) {
+  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
+    (args.empty() ? std::cerr : std::cout)
+        << "usage: " << kPhantomUsage << "\n\n"
+        << "  calibrate  estimate the kinematic table from grid samples\n"
+        << "  predict    tip positions from joint readings with a calibrated table\n"
+        << "  simulate   write a simulated data set with known truth\n";
+    return args.empty() ? 2 : 0;
+  }
+  const std::vector<std::string> rest(args.begin() + 1, args.end());
+  if (args[0] == "calibrate") return Calibrate(rest);
+  if (args[0] == "predict") return Predict(rest);
+  if (args[0] == "simulate") return Simulate(rest);
+  throw UsageError("unknown subcommand '" + args[0] + "' (calibrate, predict, simulate)");
+}
+
+}  // namespace colocate::cli

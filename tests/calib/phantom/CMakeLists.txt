@@ -1,0 +1,11 @@
+colocate_add_test(forward_kinematics_test forward_kinematics_test.cpp)
+target_link_libraries(forward_kinematics_test PRIVATE colocate_calib_phantom)
+colocate_add_test(base_pose_test base_pose_test.cpp)
+target_link_libraries(base_pose_test PRIVATE colocate_calib_phantom)
+colocate_add_test(observability_test observability_test.cpp)
+target_link_libraries(observability_test PRIVATE colocate_calib_phantom)
+colocate_add_test(grid_point_cost_test grid_point_cost_test.cpp)
+target_link_libraries(grid_point_cost_test PRIVATE colocate_calib_phantom)
+# Accuracy against the simulated device's truth.
+colocate_add_test(phantom_calibration_test phantom_calibration_test.cpp)
+target_link_libraries(phantom_calibration_test PRIVATE colocate_calib_phantom colocate_sim_phantom)
