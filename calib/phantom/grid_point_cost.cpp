@@ -1,5 +1,7 @@
 #include "calib/phantom/grid_point_cost.hpp"
 
+#include <stdexcept>
+
 namespace colocate::calib {
 namespace {
 
@@ -11,14 +13,36 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
 
 }  // namespace
 
+TableLayout::TableLayout(const DhhParameters& initial, const ParameterMask& free)
+    : fixed_values_(initial) {
+  for (int i = 0; i < kDhhParameterCount; ++i) {
+    if (free[i]) free_indices_.push_back(i);
+  }
+  if (free_indices_.empty()) throw std::invalid_argument("no table entry is free to estimate");
+}
+
+DhhParameters TableLayout::Assemble(const double* free_values) const {
+  DhhParameters table = fixed_values_;
+  for (std::size_t c = 0; c < free_indices_.size(); ++c) table[free_indices_[c]] = free_values[c];
+  return table;
+}
+
+std::vector<double> TableLayout::FreeValues(const DhhParameters& table) const {
+  std::vector<double> values;
+  values.reserve(free_indices_.size());
+  for (const int i : free_indices_) values.push_back(table[i]);
+  return values;
+}
+
 GridPointCost::GridPointCost(const GridSample& sample, bool has_grid_pose,
-                             const TableTrigCache* cache)
+                             const TableLayout& layout, const TableTrigCache* cache)
     : p_grid_(sample.p_grid),
       joints_(ComputeJointTrig(sample.psi_rad)),
       has_grid_pose_(has_grid_pose),
+      layout_(layout),
       cache_(cache) {
   set_num_residuals(3);
-  mutable_parameter_block_sizes()->push_back(kDhhParameterCount);
+  mutable_parameter_block_sizes()->push_back(layout.free_count());
   if (has_grid_pose_) {
     mutable_parameter_block_sizes()->push_back(4);
     mutable_parameter_block_sizes()->push_back(3);
@@ -27,12 +51,11 @@ GridPointCost::GridPointCost(const GridSample& sample, bool has_grid_pose,
 
 bool GridPointCost::Evaluate(double const* const* parameters, double* residuals,
                              double** jacobians) const {
-  DhhParameters table;
-  std::copy(parameters[0], parameters[0] + kDhhParameterCount, table.begin());
-  TipJacobian J_tip;
-  const bool want_table_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
+  const DhhParameters table = layout_.Assemble(parameters[0]);
   const TableTrig* cached = cache_ != nullptr ? cache_->Lookup(table) : nullptr;
   const TableTrig trig = cached != nullptr ? *cached : ComputeTableTrig(table);
+  const bool want_table_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
+  TipJacobian J_tip;
   const Eigen::Vector3d tip =
       TipPositionAndJacobian(table, trig, joints_, want_table_jacobian ? &J_tip : nullptr);
 
@@ -52,9 +75,12 @@ bool GridPointCost::Evaluate(double const* const* parameters, double* residuals,
   r = p_grid1 - tip;
   if (jacobians == nullptr) return true;
 
-  if (jacobians[0] != nullptr) {
-    Eigen::Map<Eigen::Matrix<double, 3, kDhhParameterCount, Eigen::RowMajor>> J_table(jacobians[0]);
-    J_table = -J_tip;
+  if (want_table_jacobian) {
+    const int m = layout_.free_count();
+    for (int c = 0; c < m; ++c) {
+      const int column = layout_.free_indices()[c];
+      for (int row = 0; row < 3; ++row) jacobians[0][row * m + c] = -J_tip(row, column);
+    }
   }
   if (has_grid_pose_) {
     if (jacobians[1] != nullptr) {
@@ -72,15 +98,19 @@ bool GridPointCost::Evaluate(double const* const* parameters, double* residuals,
   return true;
 }
 
-ceres::CostFunction* MakeGridPointCost(const GridSample& sample, bool has_grid_pose, bool automatic,
+ceres::CostFunction* MakeGridPointCost(const GridSample& sample, bool has_grid_pose,
+                                       const TableLayout& layout, bool automatic,
                                        const TableTrigCache* cache) {
-  if (!automatic) return new GridPointCost(sample, has_grid_pose, cache);
+  if (!automatic) return new GridPointCost(sample, has_grid_pose, layout, cache);
+  auto* cost = new ceres::DynamicAutoDiffCostFunction<GridPointAutoDiffResidual, 8>(
+      new GridPointAutoDiffResidual(sample, has_grid_pose, layout));
+  cost->AddParameterBlock(layout.free_count());
   if (has_grid_pose) {
-    return new ceres::AutoDiffCostFunction<GridPointAutoDiffResidual, 3, kDhhParameterCount, 4, 3>(
-        new GridPointAutoDiffResidual(sample));
+    cost->AddParameterBlock(4);
+    cost->AddParameterBlock(3);
   }
-  return new ceres::AutoDiffCostFunction<GridPointAutoDiffResidual, 3, kDhhParameterCount>(
-      new GridPointAutoDiffResidual(sample));
+  cost->SetNumResiduals(3);
+  return cost;
 }
 
 }  // namespace colocate::calib

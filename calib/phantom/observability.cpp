@@ -1,7 +1,6 @@
 #include "calib/phantom/observability.hpp"
 
-#include <Eigen/QR>
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -48,12 +47,17 @@ ObservabilityReport AnalyzeObservability(const Eigen::MatrixXd& jacobian,
       scaled.col(c).setZero();
     }
   }
-  // J = Q R, and R (n x n) has the singular values and right singular vectors of J: the SVD of
-  // the small triangle is several times cheaper than that of the tall J.
-  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(scaled);
-  const Eigen::MatrixXd R = qr.matrixQR().topRows(n).triangularView<Eigen::Upper>();
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullV);
-  const Eigen::VectorXd sigma = svd.singularValues();
+  // Singular values and right singular vectors from the eigen-decomposition of the scaled
+  // normal matrix Js^T Js (n x n, unit diagonal): an order of magnitude cheaper than an SVD of
+  // the tall Js, and it resolves singular values down to about 1e-8 of the largest, well below
+  // the 1e-6 default at which a direction counts as unidentifiable.
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(scaled.transpose() * scaled);
+  Eigen::VectorXd sigma(n);
+  Eigen::MatrixXd V(n, n);
+  for (Eigen::Index k = 0; k < n; ++k) {  // eigenvalues ascend; singular values descend
+    sigma(k) = std::sqrt(std::max(0.0, eigen.eigenvalues()(n - 1 - k)));
+    V.col(k) = eigen.eigenvectors().col(n - 1 - k);
+  }
   report.singular_values.assign(sigma.data(), sigma.data() + sigma.size());
   const double sigma_max = n > 0 ? sigma(0) : 0.0;
   const double sigma_min = n > 0 ? sigma(n - 1) : 0.0;
@@ -62,7 +66,7 @@ ObservabilityReport AnalyzeObservability(const Eigen::MatrixXd& jacobian,
 
   auto direction = [&](Eigen::Index k) {
     const double ratio = sigma_max > 0.0 ? sigma(k) / sigma_max : 0.0;
-    const Eigen::VectorXd v = svd.matrixV().col(k);
+    const Eigen::VectorXd v = V.col(k);
     std::vector<int> order(static_cast<std::size_t>(n));
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(),

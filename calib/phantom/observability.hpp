@@ -9,7 +9,8 @@ namespace colocate::calib {
 // Options for AnalyzeObservability.
 struct ObservabilityOptions {
   // A singular value below this fraction of the largest marks an unidentifiable parameter or
-  // combination (numerically a null direction of the scaled Jacobian). Default 1e-6.
+  // combination (numerically a null direction of the scaled Jacobian). Default 1e-6; values
+  // below 1e-7 are not meaningful (singular values are resolved to about 1e-8 of the largest).
   double unidentifiable_ratio = 1e-6;
   // Components of a null direction at least this large (in the scaled, unit-norm singular
   // vector) are named in the report. Default 0.2.

@@ -283,8 +283,13 @@ PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
                         &summary);
   summary.estimated = estimated;
 
-  // Parameter blocks: the table, and per further grid a quaternion (x, y, z, w) and translation.
-  DhhParameters table = model.table;
+  // Parameter blocks: the free table entries, and per further grid a quaternion (x, y, z, w)
+  // and a translation.
+  if (MaskedParameterNames(estimated).empty()) {
+    throw std::invalid_argument("no table entry is estimated in mode " + ToString(options.mode));
+  }
+  const TableLayout layout(model.table, estimated);
+  std::vector<double> free_values = layout.FreeValues(model.table);
   std::map<int, std::array<double, 4>> rotations;
   std::map<int, std::array<double, 3>> translations;
   for (const auto& [grid, X] : summary.nominal_grid_poses) {
@@ -294,30 +299,20 @@ PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
     translations[grid] = {X.translation().x(), X.translation().y(), X.translation().z()};
   }
 
-  TableTrigCache trig_cache(table.data());  // outlives the problem that calls it
+  TableTrigCache trig_cache(layout, free_values.data());  // outlives the problem that calls it
   ceres::Problem::Options problem_options;
   if (!options.automatic_differentiation) problem_options.evaluation_callback = &trig_cache;
   ceres::Problem problem(problem_options);
   for (const auto& s : samples) {
     const bool has_pose = s.grid != 1;
     ceres::CostFunction* cost =
-        MakeGridPointCost(s, has_pose, options.automatic_differentiation, &trig_cache);
+        MakeGridPointCost(s, has_pose, layout, options.automatic_differentiation, &trig_cache);
     if (has_pose) {
-      problem.AddResidualBlock(cost, MakeLoss(options.loss), table.data(), rotations[s.grid].data(),
-                               translations[s.grid].data());
+      problem.AddResidualBlock(cost, MakeLoss(options.loss), free_values.data(),
+                               rotations[s.grid].data(), translations[s.grid].data());
     } else {
-      problem.AddResidualBlock(cost, MakeLoss(options.loss), table.data());
+      problem.AddResidualBlock(cost, MakeLoss(options.loss), free_values.data());
     }
-  }
-  std::vector<int> fixed;
-  for (int i = 0; i < kDhhParameterCount; ++i) {
-    if (!estimated[i]) fixed.push_back(i);
-  }
-  if (static_cast<int>(fixed.size()) == kDhhParameterCount) {
-    throw std::invalid_argument("no table entry is estimated in mode " + ToString(options.mode));
-  }
-  if (!fixed.empty()) {
-    problem.SetManifold(table.data(), new ceres::SubsetManifold(kDhhParameterCount, fixed));
   }
   for (auto& [grid, q] : rotations) {
     problem.SetManifold(q.data(), new ceres::EigenQuaternionManifold);
@@ -344,6 +339,7 @@ PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
     summary.warnings.push_back("solver did not converge: " + solver_summary.message);
   }
 
+  const DhhParameters table = layout.Assemble(free_values.data());
   summary.table = table;
   summary.grid_poses[1] = Eigen::Isometry3d::Identity();
   for (const auto& [grid, q] : rotations) {
@@ -396,13 +392,15 @@ PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
     covariance_options.algorithm_type = ceres::DENSE_SVD;
     covariance_options.null_space_rank = -1;
     ceres::Covariance covariance(covariance_options);
-    std::vector<std::pair<const double*, const double*>> blocks = {{table.data(), table.data()}};
+    const double* block = free_values.data();
+    const std::vector<std::pair<const double*, const double*>> blocks = {{block, block}};
     if (covariance.Compute(blocks, &problem)) {
-      Eigen::Matrix<double, kDhhParameterCount, kDhhParameterCount, Eigen::RowMajor> C;
-      covariance.GetCovarianceBlock(table.data(), table.data(), C.data());
+      const int m = layout.free_count();
+      Eigen::MatrixXd C(m, m);
+      covariance.GetCovarianceBlock(block, block, C.data());  // symmetric: layout irrelevant
       const double sigma_sq = summary.residual_sigma_mm * summary.residual_sigma_mm;
-      for (int i = 0; i < kDhhParameterCount; ++i) {
-        summary.std_dev[i] = estimated[i] ? std::sqrt(std::max(0.0, C(i, i)) * sigma_sq) : 0.0;
+      for (int c = 0; c < m; ++c) {
+        summary.std_dev[layout.free_indices()[c]] = std::sqrt(std::max(0.0, C(c, c)) * sigma_sq);
       }
       summary.covariance_available = true;
     } else {

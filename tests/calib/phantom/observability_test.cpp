@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
 #include <random>
 
 namespace colocate::calib {
@@ -41,9 +42,22 @@ TEST(ObservabilityTest, NamesTheParametersOfANullDirection) {
   ASSERT_EQ(null.names.size(), 2u);
   EXPECT_TRUE((null.names[0] == "b" && null.names[1] == "d") ||
               (null.names[0] == "d" && null.names[1] == "b"));
-  EXPECT_LT(null.relative_singular_value, 1e-12);
+  EXPECT_LT(null.relative_singular_value, 1e-7);  // exactly zero, resolved to ~1e-8
   EXPECT_NE(null.ToString().find("b ("), std::string::npos);
-  EXPECT_GT(report.condition_number, 1e12);
+  EXPECT_GT(report.condition_number, 1e7);
+}
+
+TEST(ObservabilityTest, SingularValuesMatchAnSvdOfTheScaledJacobian) {
+  Eigen::MatrixXd J = RandomMatrix(40, 5, 4);
+  J.col(4) = J.col(0) + 1e-3 * J.col(4);  // a weak but identifiable direction
+  const ObservabilityReport report = AnalyzeObservability(J, {"a", "b", "c", "d", "e"});
+  Eigen::MatrixXd scaled = J;
+  for (int c = 0; c < 5; ++c) scaled.col(c).normalize();
+  const Eigen::VectorXd expected = Eigen::JacobiSVD<Eigen::MatrixXd>(scaled).singularValues();
+  ASSERT_EQ(report.singular_values.size(), 5u);
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR(report.singular_values[k], expected(k), 1e-9);
+  EXPECT_NEAR(report.condition_number, expected(0) / expected(4), 1e-6 * report.condition_number);
+  EXPECT_TRUE(report.unidentifiable.empty());
 }
 
 TEST(ObservabilityTest, AZeroColumnIsUnidentifiable) {
