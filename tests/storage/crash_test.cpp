@@ -22,9 +22,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Runs the helper from `first_seq`, kills it with SIGKILL after `lifetime`, and returns the
+// Runs the helper from `first_seq` and kills it with SIGKILL `lifetime` after its start, or
+// after it reported ready (database open, session open) when `after_ready`, so that the kill
+// lands during ingest even when start-up is slow (sanitizers, a loaded machine). Returns the
 // highest sequence number it acknowledged (or -1). Concurrently reads the database.
-std::int64_t RunAndKill(const std::string& db, std::int64_t first_seq,
+std::int64_t RunAndKill(const std::string& db, std::int64_t first_seq, bool after_ready,
                         std::chrono::milliseconds lifetime, int& reader_queries) {
   int fds[2];
   EXPECT_EQ(::pipe(fds), 0);
@@ -49,6 +51,11 @@ std::int64_t RunAndKill(const std::string& db, std::int64_t first_seq,
     received.append(buffer, static_cast<std::size_t>(n));
     return true;
   };
+  if (after_ready) {
+    const auto give_up = Clock::now() + std::chrono::seconds(10);
+    while (received.find("ready\n") == std::string::npos && Clock::now() < give_up) drain(10);
+    EXPECT_NE(received.find("ready\n"), std::string::npos) << "the helper never got ready";
+  }
   const auto deadline = Clock::now() + lifetime;
   while (Clock::now() < deadline) {
     drain(2);
@@ -71,6 +78,7 @@ std::int64_t RunAndKill(const std::string& db, std::int64_t first_seq,
   std::size_t start = 0;
   for (std::size_t end; (end = received.find('\n', start)) != std::string::npos; start = end + 1) {
     const std::string line = received.substr(start, end - start);
+    if (line == "ready") continue;
     EXPECT_EQ(line.rfind("ack ", 0), 0u) << line;
     const std::int64_t seq = std::stoll(line.substr(4));
     EXPECT_GT(seq, acked);
@@ -88,10 +96,13 @@ TEST(CrashTest, SigkillDuringIngestLosesNoAcknowledgedSample) {
   int reader_queries = 0;
   int rounds_with_acks = 0;
   for (int round = 0; round < 20; ++round) {
+    // Every fourth kill counts from the process start, so some land during start-up (opening,
+    // creating the schema); the others land during ingest.
+    const bool after_ready = round % 4 != 0;
     // The client resends from the first unacknowledged sample: some of those may be stored
     // already (committed but killed before the ack), and must become duplicates, not conflicts.
-    const std::int64_t got =
-        RunAndKill(db, acked + 1, std::chrono::milliseconds(lifetime_ms(rng)), reader_queries);
+    const std::int64_t got = RunAndKill(
+        db, acked + 1, after_ready, std::chrono::milliseconds(lifetime_ms(rng)), reader_queries);
     if (got > acked) {
       acked = got;
       ++rounds_with_acks;
@@ -124,7 +135,7 @@ TEST(CrashTest, SigkillDuringIngestLosesNoAcknowledgedSample) {
       "crash test: 20 SIGKILLs, %d rounds acknowledged samples, %lld acknowledged in "
       "total, %d concurrent reader queries\n",
       rounds_with_acks, static_cast<long long>(acked + 1), reader_queries);
-  EXPECT_GE(rounds_with_acks, 10);  // the kills landed mid-ingest, not only at start-up
+  EXPECT_GE(rounds_with_acks, 10);  // most kills landed mid-ingest, not only at start-up
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
-// Helper process of crash_test: ingests PHANToM grid samples in group-committed batches and
-// writes "ack <seq>\n" to stdout after each batch is durable, until it is killed.
+// Helper process of crash_test: opens the database and its session, writes "ready\n", then
+// ingests PHANToM grid samples in group-committed batches and writes "ack <seq>\n" to stdout
+// after each batch is durable, until it is killed (or its parent goes away).
 // usage: ingest_child DB SESSION FIRST_SEQ BATCH_SIZE
 #include <unistd.h>
 
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
     Store store(argv[1]);
     testing::AddWorkbench(store);
     const auto session = store.OpenSession(testing::Spec(argv[2], MeasurementKind::kPhantomGrid));
+    if (::write(STDOUT_FILENO, "ready\n", 6) != 6) return 4;
     for (std::int64_t seq = first; ::getppid() == parent; seq += batch_size) {
       std::vector<Sample> batch;
       for (std::int64_t k = 0; k < batch_size; ++k) {
