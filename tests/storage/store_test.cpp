@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <thread>
 
 #include "storage/names.hpp"
 #include "storage/reader.hpp"
@@ -182,6 +183,40 @@ TEST_F(StoreTest, AReaderHoldingASnapshotNeverBlocksIngest) {
   // A second reader opened meanwhile sees the latest committed state at once.
   Reader other(path_);
   EXPECT_EQ(other.SessionSamples(session).size(), 100u);
+}
+
+TEST_F(StoreTest, TheSameSampleTwiceInOneBatchIsStoredOnce) {
+  const auto session = store_.OpenSession(Spec("grid-f", MeasurementKind::kPhantomGrid));
+  Sample changed = GridSampleFor(session, 3);
+  std::get<PhantomGridSample>(changed.data).grid = 7;
+  const BatchReport report = store_.RecordBatch(
+      {GridSampleFor(session, 3), GridSampleFor(session, 3), changed, GridSampleFor(session, 4)});
+  EXPECT_EQ(report.stored, 2u);
+  EXPECT_EQ(report.duplicates, 1u);
+  ASSERT_EQ(report.conflicts, 1u);
+  EXPECT_NE(report.outcomes[2].message.find("grid: stored 2, received 7"), std::string::npos)
+      << report.outcomes[2].message;
+}
+
+TEST_F(StoreTest, ThreadsSharingTheStoreAreSerialised) {
+  std::vector<std::int64_t> sessions;
+  for (int t = 0; t < 4; ++t) {
+    sessions.push_back(
+        store_.OpenSession(Spec("thread-" + std::to_string(t), MeasurementKind::kPhantomGrid)));
+  }
+  std::vector<std::thread> threads;
+  for (const auto session : sessions) {
+    threads.emplace_back([this, session] {
+      for (int b = 0; b < 10; ++b) {
+        std::vector<Sample> batch;
+        for (int k = 0; k < 25; ++k) batch.push_back(GridSampleFor(session, b * 25 + k));
+        store_.RecordBatch(batch);
+      }
+    });
+  }
+  for (auto& thread : threads) thread.join();
+  Reader reader(path_);
+  for (const auto session : sessions) EXPECT_EQ(reader.SessionSamples(session).size(), 250u);
 }
 
 TEST_F(StoreTest, AStoreIsDurableAcrossReopening) {
