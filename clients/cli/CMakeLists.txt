@@ -8,6 +8,9 @@ add_executable(colocate
   main.cpp
   db_command.cpp
   phantom_command.cpp
+  phantom_report.cpp
+  demo_command.cpp
+  demo_phantom_stage.cpp
   tracker_command.cpp
   hotspot_command.cpp
   view_command.cpp
@@ -19,4 +22,5 @@ target_link_libraries(colocate PRIVATE colocate_calib_tracker colocate_io_tracke
 target_link_libraries(colocate PRIVATE colocate_io_phantom colocate_sim_phantom)
 target_link_libraries(colocate PRIVATE colocate_calib_registration colocate_calib_visual
                       colocate_io_registration colocate_sim_registration)
+target_link_libraries(colocate PRIVATE colocate_storage)
 target_link_libraries(colocate PRIVATE colocate_storage)

@@ -19,6 +19,9 @@ struct Command {
 // `colocate tracker calibrate|correct|simulate` (tracker_command.cpp).
 int RunTrackerCommand(const std::vector<std::string>& args);
 
+// `colocate demo` (demo_command.cpp): the end-to-end demo on a fresh SQLite file.
+int RunDemoCommand(const std::vector<std::string>& args);
+
 // `colocate phantom calibrate|predict|simulate` (phantom_command.cpp).
 int RunPhantomCommand(const std::vector<std::string>& args);
 

@@ -1,0 +1,62 @@
+#pragma once
+
+// Runs `colocate` as a user does, as a real process in a fresh directory of its own.
+// COLOCATE_BINARY is the path of the built command (set by CMake).
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace colocate::testing {
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = std::string(::testing::TempDir()) + "colocate_cli_" + info->test_suite_name() + "_" +
+           info->name();
+    for (char& c : dir_) {  // parameterised test names contain '/'
+      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '/' || c == '_' || c == '.')) {
+        c = '_';
+      }
+    }
+    ASSERT_EQ(std::system(("rm -rf '" + dir_ + "' && mkdir -p '" + dir_ + "'").c_str()), 0);
+  }
+  // Runs `colocate <arguments>` in the test directory; returns the exit code, stdout and
+  // stderr together in *out.
+  int Run(const std::string& arguments, std::string* out = nullptr) const {
+    const std::string command =
+        "cd '" + dir_ + "' && '" COLOCATE_BINARY "' " + arguments + " 2>&1 </dev/null";
+    FILE* pipe = popen(command.c_str(), "r");
+    std::string text;
+    char buffer[4096];
+    while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) text += buffer;
+    const int status = pipe != nullptr ? pclose(pipe) : -1;
+    if (out != nullptr) *out = text;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  bool Exists(const std::string& name) const {
+    struct stat st;
+    return stat(Path(name).c_str(), &st) == 0;
+  }
+  std::string Path(const std::string& name) const { return dir_ + "/" + name; }
+  void Write(const std::string& name, const std::string& text) const {
+    std::ofstream(Path(name)) << text;
+  }
+  std::string Read(const std::string& name) const {
+    std::ifstream in(Path(name));
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  std::string dir_;
+};
+
+}  // namespace colocate::testing
