@@ -1,0 +1,2 @@
+colocate_add_test(csv_table_test csv_table_test.cpp)
+target_link_libraries(csv_table_test PRIVATE colocate_io)

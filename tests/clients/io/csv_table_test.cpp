@@ -1,0 +1,95 @@
+#include "clients/io/csv_table.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "clients/io/json_file.hpp"
+
+namespace colocate::io {
+namespace {
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CsvTableTest, FindsColumnsByNameInAnyOrderAndIgnoresOthers) {
+  const CsvTable t = CsvTable::Parse("# comment\nb, a ,extra\n2,1,x\n\n4,3,y\n", "T.csv");
+  ASSERT_EQ(t.row_count(), 2u);
+  EXPECT_EQ(t.Number(0, "a"), 1.0);
+  EXPECT_EQ(t.Number(1, "b"), 4.0);
+  EXPECT_EQ(t.Text(1, "extra"), "y");
+  EXPECT_EQ(t.LineNumber(1), 5u);  // blank and comment lines still count
+  EXPECT_TRUE(t.HasColumn("a"));
+  EXPECT_FALSE(t.HasColumn("c"));
+}
+
+TEST(CsvTableTest, ErrorsNameTheSourceLineAndColumn) {
+  EXPECT_EQ(ErrorOf([] { CsvTable::Parse("a,b\n1,2,3\n", "T.csv"); }),
+            "T.csv line 2: 3 columns, the header has 2");
+  const CsvTable t = CsvTable::Parse("a,b\n1,nan\n1,2x\n,3\n1e999,1\n", "T.csv");
+  EXPECT_EQ(ErrorOf([&] { t.Number(0, "b"); }),
+            "T.csv line 2, column 'b': 'nan' is not a finite number");
+  EXPECT_EQ(ErrorOf([&] { t.Number(1, "b"); }), "T.csv line 3, column 'b': '2x' is not a number");
+  EXPECT_EQ(ErrorOf([&] { t.Number(2, "a"); }), "T.csv line 4, column 'a': empty cell");
+  EXPECT_EQ(ErrorOf([&] { t.Number(3, "a"); }),
+            "T.csv line 5, column 'a': '1e999' is not a finite number");
+  EXPECT_EQ(ErrorOf([&] { t.Number(0, "zz"); }), "T.csv: missing column 'zz'");
+  EXPECT_EQ(ErrorOf([&] {
+              t.RequireColumns({"a", "x", "y"});
+            }),
+            "T.csv: missing column(s) 'x', 'y'");
+  EXPECT_NE(ErrorOf([] { CsvTable::Parse("a,a\n", "T.csv"); }).find("twice"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { CsvTable::Parse("\n# only a comment\n", "T.csv"); }).find("no header"),
+            std::string::npos);
+  const CsvTable ints = CsvTable::Parse("g\n1.5\n", "G.csv");
+  EXPECT_NE(ErrorOf([&] { ints.Integer(0, "g"); }).find("not an integer"), std::string::npos);
+}
+
+TEST(CsvTableTest, WriterRoundTripsDoublesExactly) {
+  CsvWriter w({"x", "y"});
+  const double third = 1.0 / 3.0, tiny = 1e-300;
+  w.AddRow({third, tiny});
+  EXPECT_THROW(w.AddRow({1.0}), std::invalid_argument);
+  const CsvTable t = CsvTable::Parse(w.ToString(), "W");
+  EXPECT_EQ(t.Number(0, "x"), third);
+  EXPECT_EQ(t.Number(0, "y"), tiny);
+  EXPECT_EQ(FormatNumber(0.5), "0.5");
+}
+
+TEST(CsvTableTest, WritesAtomicallyAndReportsUnwritablePaths) {
+  const std::string path = std::string(::testing::TempDir()) + "csv_table_test.csv";
+  CsvWriter w({"a"});
+  w.AddRow({1.0});
+  w.WriteFile(path);
+  EXPECT_EQ(ReadWholeFile(path), "a\n1\n");
+  EXPECT_NE(ErrorOf([&] { w.WriteFile("/nonexistent-dir/x.csv"); }).find("cannot write"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { ReadWholeFile("/nonexistent-dir/x.csv"); }).find("cannot open"),
+            std::string::npos);
+}
+
+TEST(JsonFileTest, RejectsUnknownKeysAndBadPoses) {
+  const Json j = Json::parse(R"({"a": 1, "b": 2})");
+  EXPECT_EQ(ErrorOf([&] { RejectUnknownKeys(j, {"a"}, "F.json"); }),
+            "F.json: unknown key 'b' (known: a)");
+  const Json pose =
+      Json::parse(R"({"translation_mm": [1, 2, 3], "quaternion_wxyz": [1, 0, 0, 0.1]})");
+  EXPECT_NE(ErrorOf([&] { PoseFromJson(pose, "F.json.X"); }).find("not unit"), std::string::npos);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY()).matrix();
+  X.translation() = Eigen::Vector3d(1, 2, 3);
+  EXPECT_TRUE(PoseFromJson(PoseToJson(X), "X").isApprox(X, 1e-12));
+  EXPECT_NE(
+      ErrorOf([] { RequireVector3(Json::parse(R"({"v": [1, 2]})"), "v", "F"); }).find("three"),
+      std::string::npos);
+}
+
+}  // namespace
+}  // namespace colocate::io
