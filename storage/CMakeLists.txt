@@ -10,6 +10,7 @@ add_library(colocate_storage
   schema.cpp
   sqlite.cpp
   store.cpp
+  store_results.cpp
 )
 target_include_directories(colocate_storage PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(colocate_storage PUBLIC nlohmann_json::nlohmann_json

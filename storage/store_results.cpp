@@ -1,0 +1,121 @@
+// The result lifecycle of a Store: store, activate, roll back, retire; every change audited.
+#include "storage/store.hpp"
+#include "storage/store_impl.hpp"
+
+namespace colocate::storage {
+
+using detail::OrNow;
+using detail::SlotIds;
+
+std::int64_t Store::StoreResult(const ResultRecord& r, const std::string& actor) {
+  std::lock_guard lock(mutex_);
+  ValidateName(actor, "actor");
+  ValidateName(r.requested_by, "result.requested_by");
+  ValidateText(r.status_reason, "result.status_reason");
+  if (r.status == ResultStatus::kRetired) {
+    throw std::invalid_argument("result.status: a new result is a candidate or active");
+  }
+  if (r.sample_count < 0) throw std::invalid_argument("result.sample_count: must be >= 0");
+  if (r.rms_mm && !(std::isfinite(*r.rms_mm) && *r.rms_mm >= 0.0)) {
+    throw std::invalid_argument("result.rms_mm: must be finite and >= 0");
+  }
+  const std::array<std::string, 4> json = {
+      SerializeJson(r.estimate, "result.estimate"),
+      SerializeJson(r.uncertainty, "result.uncertainty"),
+      SerializeJson(r.metrics, "result.metrics"),
+      SerializeJson(r.solver_options, "result.solver_options")};
+  Impl& m = *impl_;
+  Transaction transaction(m.db, Transaction::Kind::kImmediate);
+  const SlotIds ids = m.ResolveSlot(r.slot, /*create=*/true);
+  std::vector<std::int64_t> session_ids;
+  for (const auto& name : r.source_sessions) {
+    ValidateName(name, "result.source_sessions");
+    m.select_session.Reset();
+    m.select_session.Bind(1, std::string_view(name));
+    if (!m.select_session.Step()) {
+      throw std::invalid_argument("result.source_sessions: unknown session '" + name + "'");
+    }
+    session_ids.push_back(m.select_session.Int(0));
+  }
+  Statement& s = m.insert_result;
+  s.Reset();
+  s.Bind(1, std::string_view(ids.kind))
+      .Bind(2, std::string_view(ids.scope))
+      .Bind(3, ids.device_id)
+      .Bind(4, ids.user_id)
+      .Bind(5, ids.application_id)
+      .Bind(6, ids.eye);
+  for (int i = 0; i < 4; ++i) s.Bind(7 + i, std::string_view(json[i]));
+  if (r.rms_mm) {
+    s.Bind(11, *r.rms_mm);
+  } else {
+    s.BindNull(11);
+  }
+  s.Bind(12, r.sample_count)
+      .Bind(13, std::string_view(r.requested_by))
+      .Bind(14, OrNow(r.created_us))
+      .Bind(15, std::string_view(r.status_reason));
+  s.Run();
+  const std::int64_t id = m.db.LastInsertId();
+  for (const auto session_id : session_ids) {
+    m.insert_result_session.Reset();
+    m.insert_result_session.Bind(1, id).Bind(2, session_id).Run();
+  }
+  m.Audit(actor, "store", id, std::nullopt, r.status_reason);
+  if (r.status == ResultStatus::kActive) m.ActivateLocked(id, actor, r.status_reason);
+  transaction.Commit();
+  return id;
+}
+
+void Store::Activate(std::int64_t result_id, const std::string& actor, const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  ValidateName(actor, "actor");
+  ValidateText(reason, "reason");
+  Transaction transaction(impl_->db, Transaction::Kind::kImmediate);
+  impl_->ActivateLocked(result_id, actor, reason);
+  transaction.Commit();
+}
+
+std::int64_t Store::Rollback(const ResultSlot& slot, const std::string& actor,
+                             const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  ValidateName(actor, "actor");
+  ValidateText(reason, "reason");
+  Impl& m = *impl_;
+  Transaction transaction(m.db, Transaction::Kind::kImmediate);
+  const SlotIds ids = m.ResolveSlot(slot, /*create=*/false);
+  const auto active = m.ActiveInSlot(ids);
+  if (!active) {
+    throw std::invalid_argument(std::string("rollback: no active ") + ToString(slot.kind) +
+                                " result for this " + ToString(slot.scope) + " slot");
+  }
+  std::string status;
+  std::optional<std::int64_t> replaced;
+  m.SlotOfResult(*active, status, replaced);
+  if (!replaced) {
+    throw std::invalid_argument("rollback: active result " + std::to_string(*active) +
+                                " replaced no earlier result; retire it instead");
+  }
+  m.SetStatus(*active, "retired", "rolled back: " + reason);
+  m.SetStatus(*replaced, "active", "restored by rollback: " + reason);
+  m.Audit(actor, "rollback", *replaced, *active, reason);
+  transaction.Commit();
+  return *replaced;
+}
+
+void Store::Retire(std::int64_t result_id, const std::string& actor, const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  ValidateName(actor, "actor");
+  ValidateText(reason, "reason");
+  Impl& m = *impl_;
+  Transaction transaction(m.db, Transaction::Kind::kImmediate);
+  std::string status;
+  std::optional<std::int64_t> replaced;
+  m.SlotOfResult(result_id, status, replaced);
+  if (status == "retired") return;
+  m.SetStatus(result_id, "retired", reason);
+  m.Audit(actor, "retire", result_id, std::nullopt, reason);
+  transaction.Commit();
+}
+
+}  // namespace colocate::storage
