@@ -102,6 +102,11 @@ int RunCheck(const std::vector<std::string>& argv) {
                 << count << "\n";
     }
   }
+  if (report.schema_version == 0) {
+    std::cerr << "colocate db check: " << path
+              << " is an empty SQLite file, not yet a Colocate database (run 'colocate db init')\n";
+    return 1;
+  }
   if (!report.ok()) {
     std::cerr << "colocate db check: " << path << " is damaged:\n";
     for (const auto& problem : report.problems) std::cerr << "  " << problem << "\n";

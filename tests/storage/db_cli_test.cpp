@@ -71,6 +71,12 @@ TEST_F(DbCliTest, CheckFailsClearlyOnNonSqliteForeignTooNewAndCorruptFiles) {
   EXPECT_NE(run.err.find("not an SQLite database"), std::string::npos) << run.err;
   EXPECT_EQ(Db("init --db " + text).exit_code, 1);
 
+  const std::string empty = dir_.File("empty.db");
+  std::ofstream{empty};
+  run = Db("check --db " + empty);
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("not yet a Colocate database"), std::string::npos) << run.err;
+
   const std::string foreign = dir_.File("foreign.db");
   sqlite3* handle = nullptr;
   sqlite3_open(foreign.c_str(), &handle);
