@@ -41,9 +41,12 @@ HeadFrame ComputeHeadFrame(const Eigen::Vector3d& p_receiver_left_eye,
         "head frame: the right eye is not to the right of the left eye (along the receiver's "
         "right axis): are the left and right eye offsets swapped?");
   }
+  if (!options.up_head_receiver.allFinite() || options.up_head_receiver.norm() < 1e-9) {
+    throw std::invalid_argument("head frame: the up axis must be a finite non-zero vector");
+  }
   const Eigen::Vector3d up = options.up_head_receiver.normalized();
   const double up_angle = std::acos(std::min(1.0, std::abs(up.dot(x))));
-  if (!(up.allFinite()) || up_angle < options.min_up_to_eye_axis_angle_rad) {
+  if (up_angle < options.min_up_to_eye_axis_angle_rad) {
     throw std::invalid_argument("head frame: the up axis is " + std::to_string(RadToDeg(up_angle)) +
                                 " deg from the eye axis, below the minimum " +
                                 std::to_string(RadToDeg(options.min_up_to_eye_axis_angle_rad)) +

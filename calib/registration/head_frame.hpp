@@ -4,6 +4,8 @@
 #include <optional>
 #include <string>
 
+#include "calib/geometry/rotation.hpp"
+
 namespace colocate::calib {
 
 // Options for ComputeHeadFrame. The defaults assume the head receiver is mounted with its x axis
@@ -20,7 +22,7 @@ struct HeadFrameOptions {
   double min_eye_separation_mm = 40.0;
   double max_eye_separation_mm = 90.0;
   // The up axis must be at least this far from the eye axis. Default 30 degrees.
-  double min_up_to_eye_axis_angle_rad = 30.0 * 3.14159265358979323846 / 180.0;
+  double min_up_to_eye_axis_angle_rad = DegToRad(30.0);
   // |calibrated - pupillometer| above this makes `pupillometer_consistent` false. Default 2 mm
   // (Table 1 gives 1-2 mm as the nominal accuracy of the eye separation).
   double pupillometer_tolerance_mm = 2.0;
