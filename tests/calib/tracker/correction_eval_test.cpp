@@ -13,8 +13,11 @@
 
 #include "calib/tracker/correction_table.hpp"
 
-// Counts heap allocations of this test program, to check that evaluation makes none.
+// Counts heap allocations of this test program, to check that evaluation makes none. (GCC
+// cannot see that the replaced new and delete pair malloc with free, hence the pragma.)
 static std::atomic<long> g_allocations{0};
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t size) {
   ++g_allocations;
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
@@ -22,6 +25,7 @@ void* operator new(std::size_t size) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace colocate::calib {
 namespace {
