@@ -23,4 +23,3 @@ target_link_libraries(colocate PRIVATE colocate_io_phantom colocate_sim_phantom)
 target_link_libraries(colocate PRIVATE colocate_calib_registration colocate_calib_visual
                       colocate_io_registration colocate_sim_registration)
 target_link_libraries(colocate PRIVATE colocate_storage)
-target_link_libraries(colocate PRIVATE colocate_storage)

@@ -13,9 +13,9 @@ using colocate::cli::Command;
 
 // One row per top-level command; keep sorted by name.
 const std::vector<Command> kCommands = {
+    {"db", colocate::cli::RunDbCommand, "the calibration database (init, check, backup, export)"},
     {"demo", colocate::cli::RunDemoCommand,
      "simulate a workbench, calibrate every stage, store it in SQLite, print before/after"},
-    {"db", colocate::cli::RunDbCommand, "the calibration database (init, check, backup, export)"},
     {"hotspot", colocate::cli::RunHotspotCommand,
      "interaction hotspots: stylus tip by pivoting, pinch spot by touch (pivot, touch, simulate)"},
     {"phantom", colocate::cli::RunPhantomCommand,
