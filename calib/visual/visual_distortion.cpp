@@ -130,6 +130,11 @@ DistortionMap ComputeDistortionMap(const DistortionGrid& grid, const EyePair& ac
   DistortionMap map;
   map.rows = grid.rows;
   map.columns = grid.columns;
+  const std::size_t count = static_cast<std::size_t>(grid.rows) * grid.columns;
+  map.desired.reserve(count);
+  map.perceived.reserve(count);
+  map.error_mm.reserve(count);
+  map.valid.reserve(count);
   for (int r = 0; r < grid.rows; ++r) {
     const double z = grid.rows == 1
                          ? grid.z_min_mm
