@@ -72,7 +72,8 @@ TEST_F(RegistrationCliTest, HotspotPivotRobustLossReportsOutlierLines) {
                      "--out POSES.csv --truth T.json")
                 .exit_code,
             0);
-  const CommandRun run = Colocate("hotspot pivot --poses POSES.csv --loss huber:1.0 --out HOTSPOT.json");
+  const CommandRun run =
+      Colocate("hotspot pivot --poses POSES.csv --loss huber:1.0 --out HOTSPOT.json");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const io::Json result = io::ReadJsonFile(Path("HOTSPOT.json"));
   const io::Json truth = io::ReadJsonFile(Path("T.json"));
