@@ -11,7 +11,9 @@
 #include "calib/registration/eye_calibration.hpp"
 #include "calib/registration/head_frame.hpp"
 #include "calib/registration/pivot_calibration.hpp"
+#include "calib/registration/touch_hotspot.hpp"
 #include "clients/sim/registration/pivot_simulator.hpp"
+#include "clients/sim/registration/touch_simulator.hpp"
 #include "clients/sim/registration/view_simulator.hpp"
 
 namespace colocate::calib {
@@ -119,6 +121,33 @@ TEST(RegistrationAccuracyTest, ErrorsAgainstSimulatedTruthShrinkWithSamplesAndMe
     EXPECT_LT(r.tip.normalised, 4.0) << "n = " << r.n;
     EXPECT_GT(r.eye.normalised, 0.25) << "n = " << r.n;
     EXPECT_LT(r.eye.normalised, 4.0) << "n = " << r.n;
+  }
+}
+
+TEST(RegistrationAccuracyTest, PinchSpotByTouchShrinksWithTouches) {
+  std::printf(
+      "\nPinch spot by touch, %d seeds per row (|c - c_true| in mm: median / 90th pct / "
+      "max; chi as above)\n",
+      kSeeds);
+  double previous_median = 1e9;
+  for (const int n : {2, 4, 8, 16}) {
+    std::vector<double> errors, variances;
+    for (int seed = 1; seed <= kSeeds; ++seed) {
+      sim::TouchSimulationOptions options;
+      options.seed = 3000 + seed;
+      options.num_touches = n;
+      const auto sim = sim::SimulateTouches(options);
+      const TouchHotspot result = CalibrateHotspotByTouch(sim.touches);
+      errors.push_back((result.p_receiver_hotspot - sim.p_receiver_hotspot).norm());
+      variances.push_back(result.hotspot_stddev_mm.squaredNorm());
+    }
+    const Stats s = Summarise(errors, variances);
+    std::printf("%4d | %7.3f / %7.3f / %7.3f %5.2f\n", n, s.median, s.p90, s.max, s.normalised);
+    EXPECT_LT(s.median, previous_median) << "n = " << n;
+    previous_median = s.median;
+    if (n == 8) {
+      EXPECT_LT(s.median, 1.0);
+    }
   }
 }
 
