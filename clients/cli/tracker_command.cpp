@@ -44,8 +44,8 @@ int RunCalibrate(const std::vector<std::string>& argv) {
       {"min-near", "N", "fewest near-source samples accepted (default 20)"},
       {"spacing-mm", "S", "correction grid spacing, mm (default 50)"},
       {"region", "xmin,ymin,zmin,xmax,ymax,zmax",
-       "a region box of the table, transmitter frame, mm (repeatable; default: the bounding box "
-       "of the samples)",
+       "region box(es) of the table, transmitter frame, mm (several after one --region, or "
+       "repeated; default: the bounding box of the samples)",
        true},
       {"smoothing", "W", "thin-plate smoothing weight relative to one sample (default 0.2)"},
       {"min-support", "W",
@@ -74,7 +74,13 @@ int RunCalibrate(const std::vector<std::string>& argv) {
   options.table.spacing_mm = args.Number("spacing-mm", options.table.spacing_mm);
   options.table.smoothing = args.Number("smoothing", options.table.smoothing);
   options.table.min_node_support = args.Number("min-support", options.table.min_node_support);
-  options.table.regions = ParseRegions(args.All("region"));
+  // Region boxes: "--region A --region B" and "--region A B" (the form) both work.
+  std::vector<std::string> boxes = args.All("region");
+  if (!args.positional().empty() && boxes.empty()) {
+    throw UsageError("unexpected argument '" + args.positional()[0] + "'");
+  }
+  boxes.insert(boxes.end(), args.positional().begin(), args.positional().end());
+  options.table.regions = ParseRegions(boxes);
   if (!(options.registration.near_radius_mm > 0)) throw UsageError("--near-mm must be positive");
   if (!(options.table.spacing_mm > 0)) throw UsageError("--spacing-mm must be positive");
 
@@ -111,6 +117,9 @@ int RunCorrect(const std::vector<std::string>& argv) {
         "through unchanged (only re-expressed with --frame phantom) and in_table is 0.",
         specs);
     return 0;
+  }
+  if (!args.positional().empty()) {
+    throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   }
   const std::string frame = args.Get("frame", "transmitter");
   if (frame != "transmitter" && frame != "phantom") {
@@ -169,6 +178,9 @@ int RunSimulate(const std::vector<std::string>& argv) {
         "head) that calibrate ignores.",
         specs);
     return 0;
+  }
+  if (!args.positional().empty()) {
+    throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   }
   sim::TrackerSimOptions options;
   const long seed = args.Integer("seed", -1);

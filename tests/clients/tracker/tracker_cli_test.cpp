@@ -148,6 +148,43 @@ TEST_F(TrackerCliTest, BadInputIsRefusedAndNothingIsWritten) {
   EXPECT_FALSE(Exists("C.csv"));
 }
 
+TEST_F(TrackerCliTest, RegionBoxesLimitTheTableAndReadingsElsewherePassThrough) {
+  std::string out;
+  ASSERT_EQ(Run("tracker simulate --seed 5 --out-samples LINK.csv", &out), 0) << out;
+  // Two boxes after one --region (the form): the interaction box and a head-level box.
+  ASSERT_EQ(Run("tracker calibrate --samples LINK.csv --region -300,100,150,300,500,450 "
+                "-250,-150,650,250,250,900 --out TRACKER.json",
+                &out),
+            0)
+      << out;
+  const colocate::io::Json cal = colocate::io::ReadJsonFile(Path("TRACKER.json"));
+  ASSERT_EQ(cal["table"]["regions"].size(), 2u);
+  EXPECT_EQ(cal["table"]["regions"][1]["min_mm"][2], 650.0);
+  // The repeated form gives the same table.
+  ASSERT_EQ(Run("tracker calibrate --samples LINK.csv --region -300,100,150,300,500,450 "
+                "--region -250,-150,650,250,250,900 --out TRACKER2.json",
+                &out),
+            0)
+      << out;
+  EXPECT_EQ(colocate::io::ReadJsonFile(Path("TRACKER2.json"))["table"], cal["table"]);
+  // A reading between the boxes (z = 550) and one inside the interaction box.
+  Write("RAW.csv",
+        "tracker_x_mm,tracker_y_mm,tracker_z_mm,tracker_qw,tracker_qx,tracker_qy,tracker_qz\n"
+        "0,300,550,1,0,0,0\n0,300,300,1,0,0,0\n");
+  ASSERT_EQ(Run("tracker correct --calibration TRACKER.json --poses RAW.csv --out C.csv", &out), 0)
+      << out;
+  const auto c = colocate::io::CsvTable::ReadFile(Path("C.csv"));
+  ASSERT_EQ(c.row_count(), 2u);
+  EXPECT_EQ(c.Number(0, "in_table"), 0.0);
+  EXPECT_EQ(c.Number(0, "z_mm"), 550.0);  // passed through unchanged
+  EXPECT_EQ(c.Number(0, "qw"), 1.0);
+  EXPECT_EQ(c.Number(1, "in_table"), 1.0);
+  EXPECT_NE(c.Number(1, "z_mm"), 300.0);  // corrected
+  // A stray argument is an error, not silently ignored.
+  EXPECT_EQ(Run("tracker calibrate --samples LINK.csv --out T.json extra", &out), 2);
+  EXPECT_NE(out.find("unexpected argument 'extra'"), std::string::npos) << out;
+}
+
 TEST_F(TrackerCliTest, HelpNamesTheInterfaceForms) {
   std::string out;
   ASSERT_EQ(Run("tracker calibrate --help", &out), 0);
