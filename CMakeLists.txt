@@ -37,8 +37,11 @@ find_package(Ceres REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
 
 add_subdirectory(calib)
+add_subdirectory(idl)
 add_subdirectory(storage)
 
 add_subdirectory(clients)

@@ -1,0 +1,101 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+namespace colocate::dds {
+
+// Which transports a loopback participant uses. Both stay on this host.
+//  kUdpLoopback:    UDPv4 bound to 127.0.0.1 only (the default: no state outside the process,
+//                   nothing left behind when a process is SIGKILLed).
+//  kUdpAndShm:      the same plus Fast DDS shared memory for data between local processes
+//                   (faster, but a killed process leaves segments in /dev/shm).
+enum class LoopbackTransport { kUdpLoopback, kUdpAndShm };
+
+// How to build a participant. Defaults: loopback only, as ROS 2 does with ROS_LOCALHOST_ONLY.
+// Only an XML profile (profiles_file, or FASTRTPS_DEFAULT_PROFILES_FILE in the environment when
+// use_environment_profiles) may open the network.
+struct ParticipantOptions {
+  int domain_id = 0;  // 0..232 (the RTPS port formula limits UDP domains)
+  std::string name = "colocate";
+  // A Fast DDS XML profiles file to load instead of the loopback settings. Empty: none.
+  std::string profiles_file;
+  // The participant profile of that file to use; empty: the file's default participant profile.
+  std::string profile_name;
+  // When profiles_file is empty, honour FASTRTPS_DEFAULT_PROFILES_FILE.
+  bool use_environment_profiles = true;
+  LoopbackTransport transport = LoopbackTransport::kUdpLoopback;
+  // Discovery: participant announcements at start (count, period). Defaults 10 every 50 ms:
+  // Fast DDS's 5 every 100 ms leaves a 1-3 s discovery tail on a busy host.
+  std::uint32_t initial_announcements = 10;
+  std::uint32_t announcement_period_ms = 50;
+  // How many participants per domain on this host can be reached through the initial peer
+  // 127.0.0.1 (participant ids 0..range-1). Fast DDS's default is 4; a server with 32 clients
+  // needs more.
+  std::uint32_t initial_peers_range = 64;
+};
+
+// The QoS of a loopback-only participant (see ParticipantOptions). Throws
+// std::invalid_argument for a domain id outside 0..232 or a zero announcement period.
+eprosima::fastdds::dds::DomainParticipantQos LoopbackParticipantQos(
+    const ParticipantOptions& options);
+
+// The XML profiles file the options select: options.profiles_file, else (when allowed) the
+// environment's FASTRTPS_DEFAULT_PROFILES_FILE, else empty (loopback).
+std::string SelectedProfilesFile(const ParticipantOptions& options);
+
+// A DomainParticipant with one Publisher and one Subscriber, Colocate's types registered and a
+// topic cache. Owns everything it creates: the destructor deletes every contained entity (after
+// the endpoint owners below have detached their listeners) and then the participant.
+// Invariant: get() is a valid, enabled participant for the object's lifetime.
+// Not copyable or movable (endpoints keep a reference to it).
+class Participant {
+ public:
+  // Throws std::runtime_error naming the profiles file or the domain when Fast DDS refuses.
+  explicit Participant(const ParticipantOptions& options);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  int domain_id() const { return domain_id_; }
+  // True when the participant was built from LoopbackParticipantQos (no XML profile).
+  bool loopback_only() const { return profiles_file_.empty(); }
+  const std::string& profiles_file() const { return profiles_file_; }
+
+  // The topic `name` of the type that `type` supports, created on first use. The type is
+  // registered under its own name. Throws std::runtime_error when the name is already used
+  // with another type.
+  eprosima::fastdds::dds::Topic* GetTopic(const std::string& name,
+                                          eprosima::fastdds::dds::TypeSupport type);
+
+  // A content-filtered view of topic `name` (created on first use under `filter_name`).
+  eprosima::fastdds::dds::ContentFilteredTopic* GetFilteredTopic(
+      const std::string& filter_name, const std::string& name,
+      eprosima::fastdds::dds::TypeSupport type, const std::string& expression,
+      const std::vector<std::string>& parameters);
+
+ private:
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  int domain_id_ = 0;
+  std::string profiles_file_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::map<std::string, eprosima::fastdds::dds::ContentFilteredTopic*> filtered_topics_;
+};
+
+}  // namespace colocate::dds

@@ -1,0 +1,38 @@
+# idl/: Colocate's DDS types. fastddsgen 2.3 generates the C++ types, their PubSubTypes and
+# TypeObjects (needed by content-filtered topics) into the build tree at build time; the
+# generated sources are never committed and are compiled without Colocate's warning flags.
+find_program(COLOCATE_FASTDDSGEN fastddsgen REQUIRED)
+
+set(colocate_idl_source ${CMAKE_CURRENT_SOURCE_DIR}/colocate.idl)
+set(colocate_idl_out ${CMAKE_CURRENT_BINARY_DIR}/generated/idl)
+set(colocate_idl_generated
+  ${colocate_idl_out}/colocate.h
+  ${colocate_idl_out}/colocate.cxx
+  ${colocate_idl_out}/colocatePubSubTypes.h
+  ${colocate_idl_out}/colocatePubSubTypes.cxx
+  ${colocate_idl_out}/colocateTypeObject.h
+  ${colocate_idl_out}/colocateTypeObject.cxx
+)
+
+add_custom_command(
+  OUTPUT ${colocate_idl_generated}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${colocate_idl_out}
+  COMMAND ${COLOCATE_FASTDDSGEN} -typeobject -replace -d ${colocate_idl_out} ${colocate_idl_source}
+  DEPENDS ${colocate_idl_source}
+  COMMENT "fastddsgen: generating C++ for idl/colocate.idl"
+  VERBATIM
+)
+
+add_library(colocate_idl
+  ${colocate_idl_out}/colocate.cxx
+  ${colocate_idl_out}/colocatePubSubTypes.cxx
+  ${colocate_idl_out}/colocateTypeObject.cxx
+)
+# Consumers include "idl/colocate.h", "idl/colocatePubSubTypes.h", "idl/colocateTypeObject.h";
+# the generated files include each other without a directory, hence both paths.
+target_include_directories(colocate_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated
+                           ${colocate_idl_out})
+target_link_libraries(colocate_idl PUBLIC fastrtps fastcdr)
+# Generated code is not ours to fix: no -Werror, and silence its known noise.
+target_compile_options(colocate_idl PRIVATE -w)
+set_target_properties(colocate_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
