@@ -9,6 +9,7 @@ endfunction()
 
 add_subdirectory(calib)
 add_subdirectory(storage)
+add_subdirectory(clients/demo)
 add_subdirectory(clients/io)
 add_subdirectory(clients/phantom)
 add_subdirectory(clients/registration)

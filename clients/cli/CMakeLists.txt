@@ -11,6 +11,9 @@ add_executable(colocate
   phantom_report.cpp
   demo_command.cpp
   demo_phantom_stage.cpp
+  demo_registration_stage.cpp
+  demo_support.cpp
+  demo_tracker_stage.cpp
   tracker_command.cpp
   hotspot_command.cpp
   view_command.cpp

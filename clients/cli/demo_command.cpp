@@ -15,6 +15,9 @@
 namespace colocate::cli {
 namespace {
 
+const std::vector<std::string> kDemoUsers = {"alice", "bob"};
+const std::vector<std::string> kDemoApplications = {"molecule-viewer", "surgery-trainer"};
+
 void PrintHistory(const std::string& db_path) {
   storage::Reader reader(db_path);
   storage::HistoryFilter filter;
@@ -35,6 +38,28 @@ void PrintHistory(const std::string& db_path) {
                   r.rms_mm ? Fixed(*r.rms_mm, 7, 2).c_str() : "-",
                   static_cast<long long>(r.sample_count));
     std::cout << line;
+  }
+}
+
+// What a workbench application fetches: each user's active parameters for each application,
+// with the level of the fallback chain every entry came from.
+void PrintProfiles(const std::string& db_path, const std::string& workbench) {
+  storage::Reader reader(db_path);
+  std::cout << "\nProfiles (what each application gets for each user; fallback: user+application, "
+               "user, application, device):\n";
+  std::vector<std::string> applications = kDemoApplications;
+  applications.push_back("never-seen-before");
+  for (const auto& user : kDemoUsers) {
+    for (const auto& application : applications) {
+      const storage::Profile profile = reader.ActiveProfile({user, application, workbench});
+      std::cout << "  " << user << " in " << application << ":";
+      for (const auto& entry : profile.entries) {
+        std::cout << " " << storage::ToString(entry.result.slot.kind);
+        if (entry.result.slot.eye) std::cout << "/" << storage::ToString(*entry.result.slot.eye);
+        std::cout << " #" << entry.result.id << " (" << storage::ToString(entry.source) << ")";
+      }
+      std::cout << "\n";
+    }
   }
 }
 
@@ -71,7 +96,12 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
     DemoContext context{store, dir, static_cast<std::uint32_t>(seed), "bench-1"};
     RegisterDemoWorkbench(context);
     RunPhantomStage(context);
+    RunTrackerStage(context);
+    RunHotspotStage(context);
+    RunViewStage(context, kDemoUsers);
+    RunWorldStage(context, kDemoApplications);
   }
+  PrintProfiles(db_path, "bench-1");
   PrintHistory(db_path);
   std::cout << "\nEverything above is stored in " << db_path
             << " (inspect with `colocate db export --db " << db_path << " --out FILE.json`).\n";

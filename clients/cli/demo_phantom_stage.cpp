@@ -10,8 +10,6 @@
 namespace colocate::cli {
 namespace {
 
-storage::Json ToStorageJson(const io::Json& json) { return storage::Json::parse(json.dump()); }
-
 std::vector<calib::GridSample> OnGrid(const std::vector<calib::GridSample>& samples, int grid) {
   std::vector<calib::GridSample> out;
   for (const auto& s : samples) {
@@ -21,13 +19,6 @@ std::vector<calib::GridSample> OnGrid(const std::vector<calib::GridSample>& samp
 }
 
 }  // namespace
-
-void RegisterDemoWorkbench(DemoContext& context) {
-  context.store.AddWorkbench(context.workbench);
-  context.store.AddDevice(context.workbench, storage::DeviceKind::kPhantom, kDemoPhantom);
-  context.store.AddDevice(context.workbench, storage::DeviceKind::kTracker, kDemoTracker);
-  context.store.AddDevice(context.workbench, storage::DeviceKind::kScreen, kDemoScreen);
-}
 
 void RunPhantomStage(DemoContext& context) {
   std::cout << "\n[PHANToM] kinematic calibration (paper sections 4.2 and 6)\n";
@@ -43,24 +34,18 @@ void RunPhantomStage(DemoContext& context) {
             << " on the perpendicular grid; placement error 0.5 +- 0.5 mm\n";
 
   // Record the measurements as a session, in one durable batch.
-  storage::SessionSpec session;
-  session.name = "phantom-grids";
-  session.kind = storage::MeasurementKind::kPhantomGrid;
-  session.workbench = context.workbench;
-  session.device = kDemoPhantom;
-  session.client = "colocate-demo";
-  session.started_us = storage::NowMicroseconds();
-  const std::int64_t session_id = context.store.OpenSession(session);
-  std::vector<storage::Sample> batch;
-  for (std::size_t i = 0; i < samples.size(); ++i) {
+  const std::string session = "phantom-grids";
+  std::vector<storage::Measurement> measurements;
+  for (const auto& sample : samples) {
     storage::PhantomGridSample m;
-    m.grid = samples[i].grid;
-    m.q_mm = {samples[i].p_grid.x(), samples[i].p_grid.y(), samples[i].p_grid.z()};
-    std::copy(samples[i].psi_rad.begin(), samples[i].psi_rad.end(), m.psi_rad.begin());
-    batch.push_back({session_id, static_cast<std::int64_t>(i), session.started_us, m});
+    m.grid = sample.grid;
+    m.q_mm = {sample.p_grid.x(), sample.p_grid.y(), sample.p_grid.z()};
+    std::copy(sample.psi_rad.begin(), sample.psi_rad.end(), m.psi_rad.begin());
+    measurements.push_back(m);
   }
-  const storage::BatchReport report = context.store.RecordBatch(batch);
-  context.store.EndSession(session_id, storage::NowMicroseconds());
+  const std::size_t stored =
+      RecordDemoSession(context, session, storage::MeasurementKind::kPhantomGrid, kDemoPhantom,
+                        std::nullopt, std::nullopt, measurements);
   io::WriteGridSamples((context.dir / "phantom-samples.csv").string(), samples);
   io::WriteJsonFile((context.dir / "phantom-model.json").string(),
                     io::PhantomModelToJson(data.model));
@@ -93,34 +78,27 @@ void RunPhantomStage(DemoContext& context) {
 
   // Store both results; the full calibration becomes the workbench's active PHANToM table.
   for (const auto& [mode, fit] : fits) {
-    storage::ResultRecord record;
+    const io::Json result = io::PhantomResultToJson(data.model, fit, options);
+    DemoResult record;
     record.slot.kind = storage::ResultKind::kPhantom;
     record.slot.scope = storage::Scope::kDevice;
     record.slot.workbench = context.workbench;
     record.slot.device = kDemoPhantom;
-    const io::Json result = io::PhantomResultToJson(data.model, fit, options);
-    record.estimate = ToStorageJson(result.at("model"));
-    record.uncertainty = ToStorageJson(result.at("std_dev"));
-    record.metrics =
-        ToStorageJson({{"fit", result.at("metrics")}, {"validation", result.at("validation")}});
-    record.solver_options = ToStorageJson(result.at("options"));
-    record.solver_options["mode"] = calib::ToString(mode);
+    record.estimate = result.at("model");
+    record.uncertainty = result.at("std_dev");
+    record.metrics = {{"fit", result.at("metrics")},
+                      {"validation", result.at("validation")},
+                      {"mode", calib::ToString(mode)}};
     record.rms_mm = fit.validation.calibrated.rms_mm;
     record.sample_count = static_cast<std::int64_t>(samples.size());
-    record.source_sessions = {session.name};
-    record.requested_by = "colocate-demo";
-    record.created_us = storage::NowMicroseconds();
-    record.status = mode == calib::CalibrationMode::kFull ? storage::ResultStatus::kActive
-                                                          : storage::ResultStatus::kCandidate;
-    if (mode == calib::CalibrationMode::kOffsets) {
-      record.status_reason = "kept for comparison: the full calibration is more accurate";
-    }
-    context.store.StoreResult(record, "colocate-demo");
-    if (mode == calib::CalibrationMode::kFull) {
-      io::WriteJsonFile((context.dir / "phantom-result.json").string(), result);
-    }
+    record.sessions = {session};
+    record.active = mode == calib::CalibrationMode::kFull;
+    if (!record.active)
+      record.reason = "kept for comparison: the full calibration is more accurate";
+    StoreDemoResult(context, record);
+    if (record.active) io::WriteJsonFile((context.dir / "phantom-result.json").string(), result);
   }
-  std::cout << "  stored: session '" << session.name << "' (" << report.stored
+  std::cout << "  stored: session '" << session << "' (" << stored
             << " samples), the offsets result as a candidate and the full result as active\n";
 }
 

@@ -173,4 +173,32 @@ std::vector<calib::LinkSample> ReportedSamples(const std::vector<SimulatedLinkSa
   return out;
 }
 
+std::map<TrackerRegion, RegionErrors> EvaluateAgainstTruth(const calib::TrackerCalibration& cal,
+                                                           const TrackerSimulation& heldout) {
+  std::map<TrackerRegion, RegionErrors> out;
+  const calib::CorrectionTableView view = cal.table->View();
+  const Eigen::Isometry3d& X_pt = cal.registration.X_phantom_transmitter;
+  for (const auto& s : heldout.samples) {
+    const Eigen::Isometry3d X_true =
+        heldout.truth.X_phantom_transmitter * s.X_transmitter_receiver_true;
+    const Eigen::Isometry3d X_raw = X_pt * s.sample.X_transmitter_receiver_measured;
+    const calib::PhantomFramePose c =
+        calib::CorrectToPhantomFrame(view, X_pt, s.sample.X_transmitter_receiver_measured);
+    RegionErrors& e = out[s.region];
+    if (!c.in_table) {
+      ++e.outside;
+      continue;
+    }
+    e.raw.Add((X_raw.translation() - X_true.translation()).norm(),
+              calib::RotationAngleBetween(X_raw.linear(), X_true.linear()));
+    e.corrected.Add((c.X_phantom_receiver.translation() - X_true.translation()).norm(),
+                    calib::RotationAngleBetween(c.X_phantom_receiver.linear(), X_true.linear()));
+  }
+  for (auto& [region, e] : out) {
+    e.raw.Finish();
+    e.corrected.Finish();
+  }
+  return out;
+}
+
 }  // namespace colocate::sim

@@ -5,11 +5,13 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "calib/tracker/correction_grid.hpp"
 #include "calib/tracker/link_sample.hpp"
+#include "calib/tracker/tracker_calibration.hpp"
 
 namespace colocate::sim {
 
@@ -105,5 +107,17 @@ TrackerSimulation SimulateTracker(const TrackerSimOptions& options = {});
 
 // The reported link samples of a simulation (what a calibration sees).
 std::vector<calib::LinkSample> ReportedSamples(const std::vector<SimulatedLinkSample>& samples);
+
+// Errors of one region against the truth, in the PHANToM base frame (what co-location needs):
+// the raw reading mapped by the estimated registration, and the corrected one, against the true
+// X_phantom_receiver. Readings outside the table are counted, not included.
+struct RegionErrors {
+  calib::PoseErrorStats raw, corrected;
+  std::size_t outside = 0;
+};
+
+// Evaluates a calibration on (held-out) simulated samples, per region.
+std::map<TrackerRegion, RegionErrors> EvaluateAgainstTruth(const calib::TrackerCalibration& cal,
+                                                           const TrackerSimulation& heldout);
 
 }  // namespace colocate::sim

@@ -15,41 +15,6 @@ namespace {
 
 using sim::TrackerRegion;
 
-struct RegionErrors {
-  PoseErrorStats raw, corrected;
-  std::size_t outside = 0;
-};
-
-// Errors in the PHANToM base frame, which is what co-location needs: the raw reading mapped by
-// the estimated registration, and the corrected one, against the true X_phantom_receiver.
-std::map<TrackerRegion, RegionErrors> EvaluateHeldOut(const TrackerCalibration& cal,
-                                                      const sim::TrackerSimulation& heldout) {
-  std::map<TrackerRegion, RegionErrors> out;
-  const CorrectionTableView view = cal.table->View();
-  const Eigen::Isometry3d& X_pt = cal.registration.X_phantom_transmitter;
-  for (const auto& s : heldout.samples) {
-    const Eigen::Isometry3d X_true =
-        heldout.truth.X_phantom_transmitter * s.X_transmitter_receiver_true;
-    const Eigen::Isometry3d X_raw = X_pt * s.sample.X_transmitter_receiver_measured;
-    const PhantomFramePose c =
-        CorrectToPhantomFrame(view, X_pt, s.sample.X_transmitter_receiver_measured);
-    RegionErrors& e = out[s.region];
-    if (!c.in_table) {
-      ++e.outside;
-      continue;
-    }
-    e.raw.Add((X_raw.translation() - X_true.translation()).norm(),
-              RotationAngleBetween(X_raw.linear(), X_true.linear()));
-    e.corrected.Add((c.X_phantom_receiver.translation() - X_true.translation()).norm(),
-                    RotationAngleBetween(c.X_phantom_receiver.linear(), X_true.linear()));
-  }
-  for (auto& [region, e] : out) {
-    e.raw.Finish();
-    e.corrected.Finish();
-  }
-  return out;
-}
-
 double TranslationError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return (a.translation() - b.translation()).norm();
 }
@@ -100,7 +65,7 @@ TEST_P(TrackerCalibrationTest, CorrectsHeldOutPosesWellBelowTheUncorrectedError)
       heldout_options.stylus_position_error_mm = 0.0;
       heldout_options.stylus_orientation_error_rad = 0.0;
     }
-    const auto errors = EvaluateHeldOut(cal, sim::SimulateTracker(heldout_options));
+    const auto errors = sim::EvaluateAgainstTruth(cal, sim::SimulateTracker(heldout_options));
     std::printf("  held-out, %s readings, PHANToM frame (rms / max):\n",
                 noisy ? "noisy" : "noise-free");
     for (const auto& [region, e] : errors) {

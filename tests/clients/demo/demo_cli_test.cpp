@@ -1,0 +1,59 @@
+// `colocate demo` run as README's main command is: a real process on a fresh SQLite file.
+#include <gtest/gtest.h>
+
+#include "storage/names.hpp"
+#include "storage/reader.hpp"
+#include "tests/clients/cli_test_fixture.hpp"
+
+namespace colocate {
+namespace {
+
+using DemoCliTest = testing::CliTest;
+
+TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
+  std::string out;
+  ASSERT_EQ(Run("demo --dir out --seed 1", &out), 0) << out;
+  for (const char* stage : {"[PHANToM]", "[tracker]", "[hotspot]", "[view]", "[world]", "Profiles",
+                            "Calibration history"}) {
+    EXPECT_NE(out.find(stage), std::string::npos) << stage << "\n" << out;
+  }
+  ASSERT_TRUE(Exists("out/colocate.db"));
+  EXPECT_EQ(Run("db check --db out/colocate.db", &out), 0) << out;
+
+  storage::Reader reader(Path("out/colocate.db"));
+  storage::HistoryFilter all;
+  const storage::HistoryPage history = reader.History(all);
+  EXPECT_EQ(history.results.size(), 12u);
+
+  // The active PHANToM table is the full calibration, near the noise on held-out samples.
+  storage::HistoryFilter phantom;
+  phantom.kind = storage::ResultKind::kPhantom;
+  phantom.status = storage::ResultStatus::kActive;
+  const auto active = reader.History(phantom).results;
+  ASSERT_EQ(active.size(), 1u);
+  ASSERT_TRUE(active.front().rms_mm.has_value());
+  EXPECT_LT(*active.front().rms_mm, 1.2);
+  EXPECT_EQ(active.front().source_sessions, std::vector<std::string>{"phantom-grids"});
+
+  // Every user gets both eyes in any application, and each application its own world frame.
+  for (const char* user : {"alice", "bob"}) {
+    const storage::Profile profile = reader.ActiveProfile({user, "surgery-trainer", "bench-1"});
+    EXPECT_NE(profile.Find(storage::ResultKind::kView, storage::Eye::kLeft), nullptr) << user;
+    EXPECT_NE(profile.Find(storage::ResultKind::kView, storage::Eye::kRight), nullptr) << user;
+    ASSERT_NE(profile.Find(storage::ResultKind::kWorld), nullptr);
+  }
+  const auto* world_a = reader.ActiveProfile({"alice", "molecule-viewer", "bench-1"})
+                            .Find(storage::ResultKind::kWorld);
+  const auto* world_b = reader.ActiveProfile({"alice", "surgery-trainer", "bench-1"})
+                            .Find(storage::ResultKind::kWorld);
+  ASSERT_NE(world_a, nullptr);
+  ASSERT_NE(world_b, nullptr);
+  EXPECT_NE(world_a->result.id, world_b->result.id);
+
+  // Running it again starts from a fresh file: the same twelve results, not twenty-four.
+  ASSERT_EQ(Run("demo --dir out --seed 1", &out), 0) << out;
+  EXPECT_EQ(storage::Reader(Path("out/colocate.db")).History(all).results.size(), 12u);
+}
+
+}  // namespace
+}  // namespace colocate
