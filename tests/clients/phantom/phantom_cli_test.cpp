@@ -96,8 +96,7 @@ TEST_F(PhantomCliTest, AbsoluteThirdEncoderRoundTripsThroughTheModelFile) {
   ASSERT_EQ(Run("phantom calibrate --model M.json --samples S.csv --mode full --out R.json", &out),
             0)
       << out;
-  EXPECT_LT(io::ReadJsonFile(Path("R.json"))["metrics"]["calibrated"]["rms_mm"].get<double>(),
-            1.0);
+  EXPECT_LT(io::ReadJsonFile(Path("R.json"))["metrics"]["calibrated"]["rms_mm"].get<double>(), 1.0);
 }
 
 TEST_F(PhantomCliTest, BadSamplesAreRefusedNamingLineAndColumnAndWriteNothing) {
@@ -108,17 +107,17 @@ TEST_F(PhantomCliTest, BadSamplesAreRefusedNamingLineAndColumnAndWriteNothing) {
   std::size_t line_start = 0;
   for (int line = 1; line < 4; ++line) line_start = samples.find('\n', line_start) + 1;
   const std::size_t last_comma = samples.find_last_of(',', samples.find('\n', line_start));
-  Write("NAN.csv", samples.substr(0, last_comma + 1) + "nan" +
-                       samples.substr(samples.find('\n', line_start)));
-  EXPECT_EQ(Run("phantom calibrate --model M.json --samples NAN.csv --mode full --out R.json",
-                &out),
-            1);
+  Write("NAN.csv",
+        samples.substr(0, last_comma + 1) + "nan" + samples.substr(samples.find('\n', line_start)));
+  EXPECT_EQ(
+      Run("phantom calibrate --model M.json --samples NAN.csv --mode full --out R.json", &out), 1);
   EXPECT_NE(out.find("NAN.csv line 4, column 'psi6_rad'"), std::string::npos) << out;
   EXPECT_NE(out.find("not a finite number"), std::string::npos) << out;
   EXPECT_FALSE(Exists("R.json"));
 
-  Write("SHORT.csv", "grid,qx_mm,qy_mm,qz_mm,psi1_rad,psi2_rad,psi3_rad,psi4_rad,psi5_rad,psi6_rad\n"
-                     "1,0,0,0,0.1,0.2,0.3,0.4,0.5\n");
+  Write("SHORT.csv",
+        "grid,qx_mm,qy_mm,qz_mm,psi1_rad,psi2_rad,psi3_rad,psi4_rad,psi5_rad,psi6_rad\n"
+        "1,0,0,0,0.1,0.2,0.3,0.4,0.5\n");
   EXPECT_EQ(Run("phantom calibrate --model M.json --samples SHORT.csv --out R.json", &out), 1);
   EXPECT_NE(out.find("SHORT.csv line 2: 9 columns, the header has 10"), std::string::npos) << out;
 
@@ -177,9 +176,9 @@ TEST_F(PhantomCliTest, RobustLossListsOutliersInTheResult) {
   const double qx = table.Number(5, "qx_mm") + 30.0;
   text = text.substr(0, first_comma + 1) + std::to_string(qx) + text.substr(second_comma);
   Write("S2.csv", text);
-  ASSERT_EQ(Run("phantom calibrate --model M.json --samples S2.csv --loss huber:1.0 --out R.json",
-                &out),
-            0)
+  ASSERT_EQ(
+      Run("phantom calibrate --model M.json --samples S2.csv --loss huber:1.0 --out R.json", &out),
+      0)
       << out;
   const io::Json result = io::ReadJsonFile(Path("R.json"));
   ASSERT_EQ(result["outliers"].size(), 1u) << result["outliers"].dump();
