@@ -29,8 +29,9 @@ add_library(colocate_idl
   ${colocate_idl_out}/colocateTypeObject.cxx
 )
 # Consumers include "idl/colocate.h", "idl/colocatePubSubTypes.h", "idl/colocateTypeObject.h";
-# the generated files include each other without a directory, hence both paths.
-target_include_directories(colocate_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated
+# the generated files include each other without a directory, hence both paths. SYSTEM: the
+# generated headers do not pass -Wshadow -Wpedantic -Werror of the code that includes them.
+target_include_directories(colocate_idl SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated
                            ${colocate_idl_out})
 target_link_libraries(colocate_idl PUBLIC fastrtps fastcdr)
 # Generated code is not ours to fix: no -Werror, and silence its known noise.

@@ -104,6 +104,9 @@ Participant::Participant(const ParticipantOptions& options)
                                "' (missing or malformed; Fast DDS logs the reason)");
     }
     if (options.profile_name.empty()) {
+      // Fast DDS 2.9 does not refresh the factory's default QoS when a file is loaded; setting
+      // PARTICIPANT_QOS_DEFAULT re-reads it from the XML default participant profile.
+      factory->set_default_participant_qos(fdds::PARTICIPANT_QOS_DEFAULT);
       factory->get_default_participant_qos(qos);
     } else if (factory->get_participant_qos_from_profile(options.profile_name, qos) !=
                ReturnCode_t::RETCODE_OK) {

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -8,6 +10,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <fastdds/rtps/common/SampleIdentity.h>
 #include <fastdds/rtps/common/WriteParams.h>
@@ -55,6 +58,8 @@ class ServiceClient {
                  }) {}
 
   const std::string& client_id() const { return client_id_; }
+  // Replies for other clients that got past the content filter (should stay 0).
+  std::uint64_t foreign_replies() const { return foreign_replies_.load(); }
 
   // True once a server's request reader and reply writer are both matched.
   bool WaitForServer(std::chrono::milliseconds timeout) const {
@@ -144,7 +149,10 @@ class ServiceClient {
   }
 
   void OnReply(const Reply& reply, const eprosima::fastdds::dds::SampleInfo& info) {
-    if (reply.client_id() != client_id_) return;  // the filter is the first line, this the last
+    if (reply.client_id() != client_id_) {  // the content filter should have dropped it
+      foreign_replies_.fetch_add(1);
+      return;
+    }
     {
       std::lock_guard<std::mutex> lock(mutex_);
       auto it = pending_.find(reply.request_id());
@@ -160,6 +168,7 @@ class ServiceClient {
   std::condition_variable arrived_;
   std::uint64_t next_request_id_ = 1;
   std::map<std::uint64_t, Pending> pending_;
+  std::atomic<std::uint64_t> foreign_replies_{0};
   // Declared last: destroyed first, so no callback runs into destroyed members.
   Writer<typename Service::RequestType> requests_;
   Reader<typename Service::ReplyType> replies_;

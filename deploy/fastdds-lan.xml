@@ -1,0 +1,69 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  Colocate deployment profile for a workbench LAN (Fast DDS 2.9). This OPENS THE NETWORK:
+  UDPv4 on the listed interface plus shared memory between local processes, discovery by
+  multicast on that interface. Never used by tests or the demo (they stay on loopback).
+
+  Use: colocate-server with the option profiles (two dashes) set to this file,, or
+       FASTRTPS_DEFAULT_PROFILES_FILE=/path/to/fastdds-lan.xml for every Colocate process.
+
+  Adapt before use:
+   - interfaceWhiteList: the workbench LAN address of this host (192.168.10.20 is a placeholder).
+     Remove the whitelist to use every interface (not recommended).
+   - On networks without multicast, list the server host under initialPeersList.
+   - Add DDS-Security (the dds.sec.* properties) before exposing the admin topics.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>colocate_udp_lan</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>192.168.10.20</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>colocate_shm</transport_id>
+        <type>SHM</type>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="colocate_lan" is_default_profile="true">
+      <rtps>
+        <name>colocate_lan</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>colocate_udp_lan</transport_id>
+          <transport_id>colocate_shm</transport_id>
+        </userTransports>
+        <builtin>
+          <!-- Multicast discovery on the whitelisted interface (Fast DDS's default group). -->
+          <metatrafficMulticastLocatorList>
+            <locator>
+              <udpv4>
+                <address>239.255.0.1</address>
+              </udpv4>
+            </locator>
+          </metatrafficMulticastLocatorList>
+          <!-- Without multicast: the server host here.
+          <initialPeersList>
+            <locator><udpv4><address>192.168.10.10</address></udpv4></locator>
+          </initialPeersList>
+          -->
+          <discovery_config>
+            <initialAnnouncements>
+              <count>10</count>
+              <period>
+                <nanosec>50000000</nanosec>
+              </period>
+            </initialAnnouncements>
+            <leaseDuration>
+              <sec>10</sec>
+            </leaseDuration>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>

@@ -1,0 +1,126 @@
+// Every IDL type through the generated PubSubType (CDR serialize + deserialize): every field,
+// nested ones included, comes back equal (the generated operator== compares all members).
+#include <gtest/gtest.h>
+
+#include <fastdds/rtps/common/InstanceHandle.h>
+#include <fastdds/rtps/common/SerializedPayload.h>
+
+#include "idl/colocatePubSubTypes.h"
+#include "tests/clients/dds/sample_values.hpp"
+
+namespace colocate::dds {
+namespace {
+
+using eprosima::fastrtps::rtps::InstanceHandle_t;
+using eprosima::fastrtps::rtps::SerializedPayload_t;
+
+template <class PubSubType>
+typename PubSubType::type RoundTrip(const typename PubSubType::type& in) {
+  PubSubType type;
+  auto* data = const_cast<typename PubSubType::type*>(&in);
+  SerializedPayload_t payload(type.getSerializedSizeProvider(data)());
+  EXPECT_TRUE(type.serialize(data, &payload)) << type.getName();
+  typename PubSubType::type out;
+  EXPECT_TRUE(type.deserialize(&payload, &out)) << type.getName();
+  return out;
+}
+
+template <class PubSubType, class Make>
+void ExpectRoundTrip(Make make) {
+  testing::Values values;
+  const auto in = make(values);
+  ASSERT_FALSE(in == typename PubSubType::type()) << "the sample fills no field";
+  const auto out = RoundTrip<PubSubType>(in);
+  EXPECT_TRUE(out == in) << PubSubType().getName() << " changed in the round trip";
+}
+
+TEST(IdlRoundTrip, MeasurementSamplesOfEveryKind) {
+  ExpectRoundTrip<PhantomGridSamplePubSubType>(testing::MakePhantomGridSample);
+  ExpectRoundTrip<TrackerLinkSamplePubSubType>(testing::MakeTrackerLinkSample);
+  ExpectRoundTrip<PivotPoseSamplePubSubType>(testing::MakePivotPoseSample);
+  ExpectRoundTrip<TouchPointSamplePubSubType>(testing::MakeTouchPointSample);
+  ExpectRoundTrip<EyeAlignmentSamplePubSubType>(testing::MakeEyeAlignmentSample);
+  ExpectRoundTrip<WorldPointsSamplePubSubType>(testing::MakeWorldPointsSample);
+  ExpectRoundTrip<ScreenPointSamplePubSubType>(testing::MakeScreenPointSample);
+}
+
+TEST(IdlRoundTrip, BatchAndIngestAck) {
+  ExpectRoundTrip<MeasurementBatchPubSubType>(testing::MakeMeasurementBatch);
+  ExpectRoundTrip<IngestAckPubSubType>(testing::MakeIngestAck);
+}
+
+TEST(IdlRoundTrip, SolveRequestAndReply) {
+  ExpectRoundTrip<SolveRequestPubSubType>(testing::MakeSolveRequest);
+  ExpectRoundTrip<SolveReplyPubSubType>(testing::MakeSolveReply);
+}
+
+TEST(IdlRoundTrip, StateTypes) {
+  ExpectRoundTrip<UserProfilePubSubType>(testing::MakeUserProfile);
+  ExpectRoundTrip<DeviceStatePubSubType>(testing::MakeDeviceState);
+  ExpectRoundTrip<ServerStatusPubSubType>(testing::MakeServerStatus);
+}
+
+TEST(IdlRoundTrip, AdminTypes) {
+  ExpectRoundTrip<HistoryRequestPubSubType>(testing::MakeHistoryRequest);
+  ExpectRoundTrip<HistoryReplyPubSubType>(testing::MakeHistoryReply);
+  ExpectRoundTrip<ActivateRequestPubSubType>(testing::MakeActivateRequest);
+  ExpectRoundTrip<RollbackRequestPubSubType>(testing::MakeRollbackRequest);
+  ExpectRoundTrip<AdminReplyPubSubType>(testing::MakeAdminReply);
+}
+
+TEST(IdlRoundTrip, ValuesSurviveExactly) {
+  // Spot checks of what operator== covers: doubles bit-exact, nested arrays, enums, strings.
+  testing::Values values;
+  const DeviceState in = testing::MakeDeviceState(values);
+  const DeviceState out = RoundTrip<DeviceStatePubSubType>(in);
+  EXPECT_EQ(out.phantom().rows()[7].gamma_rad(), in.phantom().rows()[7].gamma_rad());
+  EXPECT_EQ(out.tracker_correction().nodes().size(), 12u);
+  EXPECT_EQ(out.tracker_correction().nodes()[11].rotation_vector_rad()[2],
+            in.tracker_correction().nodes()[11].rotation_vector_rad()[2]);
+  EXPECT_EQ(out.screen_registration().X_screen_phantom().q_wxyz()[3], 0.5);
+  EXPECT_EQ(out.workbench(), in.workbench());
+}
+
+TEST(IdlRoundTrip, LargeCorrectionTableAndLongStringsRoundTrip) {
+  // fastddsgen sizes unbounded members for 100 elements / 255 characters; larger data must
+  // still round-trip (a real correction table has thousands of nodes).
+  testing::Values values;
+  DeviceState in = testing::MakeDeviceState(values);
+  in.tracker_correction().nodes().resize(20 * 20 * 20);
+  in.tracker_correction().nodes().back().dp_mm({1.5, -2.5, 3.5});
+  in.workbench(std::string(300, 'w'));
+  const DeviceState out = RoundTrip<DeviceStatePubSubType>(in);
+  EXPECT_TRUE(out == in);
+  EXPECT_EQ(out.workbench().size(), 300u) << "strings must not be truncated";
+}
+
+TEST(IdlRoundTrip, ProfileKeyIsUserAndApplication) {
+  UserProfilePubSubType type;
+  auto key = [&](UserProfile p) {
+    InstanceHandle_t handle;
+    EXPECT_TRUE(type.getKey(&p, &handle));
+    return handle;
+  };
+  const UserProfile a1 = testing::ProfileFor(1, 1);
+  UserProfile a1_later = testing::ProfileFor(1, 2);  // same user and app, other contents
+  UserProfile other_app = a1;
+  other_app.application("app2");
+  UserProfile other_user = a1;
+  other_user.user("user2");
+  EXPECT_EQ(key(a1), key(a1_later));
+  EXPECT_NE(key(a1), key(other_app));
+  EXPECT_NE(key(a1), key(other_user));
+
+  DeviceStatePubSubType device_type;
+  testing::Values values;
+  DeviceState d1 = testing::MakeDeviceState(values);
+  DeviceState d2 = d1;
+  d2.revision(d1.revision() + 1);
+  InstanceHandle_t h1, h2;
+  EXPECT_TRUE(device_type.getKey(&d1, &h1));
+  EXPECT_TRUE(device_type.getKey(&d2, &h2));
+  EXPECT_EQ(h1, h2) << "device state is keyed by workbench only";
+}
+
+}  // namespace
+}  // namespace colocate::dds

@@ -1,0 +1,116 @@
+// A real publish/subscribe exchange between two processes on loopback: the state QoS class
+// delivers the current value of every key to a reader that joins after the samples were
+// written (TRANSIENT_LOCAL, KEEP_LAST 1 per key).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <map>
+#include <mutex>
+
+#include "clients/dds/endpoint.hpp"
+#include "clients/dds/participant.hpp"
+#include "clients/dds/qos.hpp"
+#include "clients/dds/topics.hpp"
+#include "tests/clients/dds/dds_test_support.hpp"
+#include "tests/clients/dds/sample_values.hpp"
+
+namespace colocate::dds {
+namespace {
+
+using namespace std::chrono_literals;
+
+ParticipantOptions TestOptions(int domain) {
+  ParticipantOptions options;
+  options.domain_id = domain;
+  options.name = "pubsub_test";
+  options.use_environment_profiles = false;
+  return options;
+}
+
+// Collects profiles by key; lets the test wait for a count.
+class ProfileInbox {
+ public:
+  void Add(const UserProfile& p) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++received_;
+      latest_[p.user() + "/" + p.application()] = p;
+    }
+    changed_.notify_all();
+  }
+  bool WaitForKeys(std::size_t n, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return changed_.wait_for(lock, timeout, [&] { return latest_.size() >= n; });
+  }
+  std::map<std::string, UserProfile> latest() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return latest_;
+  }
+  int received() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return received_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::map<std::string, UserProfile> latest_;
+  int received_ = 0;
+};
+
+TEST(PubSub, LateJoinerInAnotherProcessGetsTheCurrentProfileOfEveryKey) {
+  const int domain = testing::TestDomainId();
+  constexpr int kProfiles = 5;
+  testing::ChildProcess publisher(
+      {COLOCATE_DDS_PEER, "publish-profiles", std::to_string(domain), std::to_string(kProfiles)});
+  std::string line;
+  ASSERT_TRUE(publisher.ReadLine(&line, 10s)) << "the publisher never reported";
+  ASSERT_EQ(line, "published");
+
+  // Only now does the reader exist: everything it gets comes from the writer's durable history.
+  Participant participant(TestOptions(domain));
+  ProfileInbox inbox;
+  {
+    Reader<UserProfilePubSubType> reader(participant, kUserProfileTopic, StateReaderQos(),
+                                         [&](const UserProfile& p, const auto&) { inbox.Add(p); });
+    ASSERT_TRUE(inbox.WaitForKeys(kProfiles, 8s)) << "got " << inbox.received() << " samples";
+    std::this_thread::sleep_for(200ms);  // anything beyond one sample per key would arrive now
+    const auto latest = inbox.latest();
+    ASSERT_EQ(latest.size(), static_cast<std::size_t>(kProfiles));
+    for (int i = 0; i < kProfiles; ++i) {
+      const auto it = latest.find("user" + std::to_string(i) + "/app");
+      ASSERT_NE(it, latest.end()) << "user" << i;
+      EXPECT_TRUE(it->second == testing::ProfileFor(i, 2))
+          << "user" << i << " is not the current (revision 2) profile, all fields compared";
+    }
+    EXPECT_EQ(inbox.received(), kProfiles) << "KEEP_LAST 1: the superseded revision 1 of each "
+                                              "key must not reach a late joiner";
+  }
+  publisher.CloseStdin();
+  EXPECT_EQ(publisher.WaitExit(5s), 0) << "the publisher did not shut down cleanly";
+}
+
+TEST(PubSub, WriterAndReaderInOneProcessMatchAndExchangeDeviceState) {
+  const int domain = testing::TestDomainId();
+  Participant participant(TestOptions(domain));
+  std::mutex mutex;
+  std::condition_variable arrived;
+  std::optional<DeviceState> got;
+  testing::Values values;
+  const DeviceState sent = testing::MakeDeviceState(values);
+  Writer<DeviceStatePubSubType> writer(participant, kDeviceStateTopic, StateWriterQos());
+  Reader<DeviceStatePubSubType> reader(participant, kDeviceStateTopic, StateReaderQos(),
+                                       [&](const DeviceState& d, const auto&) {
+                                         std::lock_guard<std::mutex> lock(mutex);
+                                         got = d;
+                                         arrived.notify_all();
+                                       });
+  ASSERT_TRUE(writer.WaitForReaders(1, 5s));
+  writer.Write(sent);
+  std::unique_lock<std::mutex> lock(mutex);
+  ASSERT_TRUE(arrived.wait_for(lock, 5s, [&] { return got.has_value(); }));
+  EXPECT_TRUE(*got == sent);
+}
+
+}  // namespace
+}  // namespace colocate::dds
