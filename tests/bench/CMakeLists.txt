@@ -20,3 +20,6 @@ target_link_libraries(registration_bench PRIVATE colocate_calib_registration col
 
 colocate_add_benchmark(tracker_bench tracker_bench.cpp)
 target_link_libraries(tracker_bench PRIVATE colocate_calib_tracker colocate_sim_tracker)
+
+colocate_add_benchmark(dds_bench dds_bench.cpp)
+target_link_libraries(dds_bench PRIVATE colocate_dds)

@@ -38,7 +38,9 @@ class ChildProcess {
     if (pid_ == 0) {
       ::dup2(in[0], STDIN_FILENO);
       ::dup2(out[1], STDOUT_FILENO);
-      ::close(in[0]), ::close(in[1]), ::close(out[0]), ::close(out[1]);
+      // Nothing else crosses exec: Fast DDS sockets are not close-on-exec, and a child holding
+      // the test's ports would keep them bound after the test.
+      for (int fd = 3; fd < 4096; ++fd) ::close(fd);
       std::vector<char*> args;
       for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
       args.push_back(nullptr);
