@@ -18,7 +18,9 @@ add_custom_command(
   OUTPUT ${colocate_idl_generated}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${colocate_idl_out}
   COMMAND ${COLOCATE_FASTDDSGEN} -typeobject -replace -d ${colocate_idl_out} ${colocate_idl_source}
-  DEPENDS ${colocate_idl_source}
+  COMMAND ${CMAKE_COMMAND} -DFILE=${colocate_idl_out}/colocate.cxx
+          -DFUNCTION=registercolocateTypes -P ${CMAKE_CURRENT_SOURCE_DIR}/strip_type_registration.cmake
+  DEPENDS ${colocate_idl_source} ${CMAKE_CURRENT_SOURCE_DIR}/strip_type_registration.cmake
   COMMENT "fastddsgen: generating C++ for idl/colocate.idl"
   VERBATIM
 )

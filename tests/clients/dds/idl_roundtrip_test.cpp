@@ -5,7 +5,10 @@
 #include <fastdds/rtps/common/InstanceHandle.h>
 #include <fastdds/rtps/common/SerializedPayload.h>
 
+#include <fastrtps/types/TypeObjectFactory.h>
+
 #include "idl/colocatePubSubTypes.h"
+#include "idl/colocateTypeObject.h"
 #include "tests/clients/dds/sample_values.hpp"
 
 namespace colocate::dds {
@@ -120,6 +123,25 @@ TEST(IdlRoundTrip, ProfileKeyIsUserAndApplication) {
   EXPECT_TRUE(device_type.getKey(&d1, &h1));
   EXPECT_TRUE(device_type.getKey(&d2, &h2));
   EXPECT_EQ(h1, h2) << "device state is keyed by workbench only";
+}
+
+}  // namespace
+}  // namespace colocate::dds
+
+namespace colocate::dds {
+namespace {
+
+TEST(IdlGeneratedCode, ConstructorsDoNotRegisterTypeObjects) {
+  // fastddsgen 2.3 registers every TypeObject in every constructor (tens of microseconds per
+  // object); idl/strip_type_registration.cmake removes that, Participant registers once.
+  auto* factory = eprosima::fastrtps::types::TypeObjectFactory::get_instance();
+  testing::Values values;
+  const DeviceState state = testing::MakeDeviceState(values);
+  EXPECT_EQ(factory->get_type_object("colocate::DeviceState", true), nullptr)
+      << "a generated constructor registered the TypeObjects";
+  registercolocateTypes();
+  EXPECT_NE(factory->get_type_object("colocate::DeviceState", true), nullptr);
+  EXPECT_NE(factory->get_type_object("colocate::SolveReply", true), nullptr);
 }
 
 }  // namespace
