@@ -7,6 +7,8 @@
 #include <map>
 #include <mutex>
 
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
 #include "clients/dds/endpoint.hpp"
 #include "clients/dds/participant.hpp"
 #include "clients/dds/qos.hpp"
@@ -110,6 +112,90 @@ TEST(PubSub, WriterAndReaderInOneProcessMatchAndExchangeDeviceState) {
   std::unique_lock<std::mutex> lock(mutex);
   ASSERT_TRUE(arrived.wait_for(lock, 5s, [&] { return got.has_value(); }));
   EXPECT_TRUE(*got == sent);
+}
+
+// The measurement class: KEEP_ALL with a small bound. While the reader cannot keep up the
+// writer's history fills and Write fails loudly (WriteError) instead of dropping samples; once
+// the reader drains, every sample whose Write succeeded arrives exactly once, in order.
+TEST(PubSub, MeasurementWritesFailLoudlyWhenTheBoundIsReachedAndNothingIsLost) {
+  // Intraprocess delivery would run the reader's callback inside Write on this thread; the two
+  // participants must talk over loopback UDP as two processes do.
+  using eprosima::fastrtps::xmlparser::XMLProfileManager;
+  const auto saved_settings = XMLProfileManager::library_settings();
+  auto settings = saved_settings;
+  settings.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  XMLProfileManager::library_settings(settings);
+  struct Restore {
+    eprosima::fastrtps::LibrarySettingsAttributes saved;
+    ~Restore() { XMLProfileManager::library_settings(saved); }
+  } restore{saved_settings};
+
+  const int domain = testing::TestDomainId();
+  Participant writer_side(TestOptions(domain));
+  Participant reader_side(TestOptions(domain));
+  MeasurementQosOptions bounded;
+  bounded.max_samples = 4;
+  bounded.max_blocking_time_ms = 50;
+  bounded.heartbeat_period_ms = 20;
+
+  std::mutex mutex;
+  std::condition_variable changed;
+  bool blocked = true;
+  std::vector<long long> received;
+  Reader<PhantomGridSamplePubSubType> reader(
+      reader_side, "test/Measurements", MeasurementReaderQos(bounded),
+      [&](const PhantomGridSample& s, const auto&) {
+        std::unique_lock<std::mutex> lock(mutex);
+        changed.wait_for(lock, 8s, [&] { return !blocked; });  // a stalled consumer
+        received.push_back(s.seq());
+        changed.notify_all();
+      });
+  Writer<PhantomGridSamplePubSubType> writer(writer_side, "test/Measurements",
+                                             MeasurementWriterQos(bounded));
+  ASSERT_TRUE(writer.WaitForReaders(1, 5s));
+  ASSERT_TRUE(reader.WaitForWriters(1, 5s));
+
+  testing::Values values;
+  PhantomGridSample sample = testing::MakePhantomGridSample(values);
+  std::vector<long long> written;
+  int refused = 0;
+  for (long long seq = 0; seq < 200 && refused == 0; ++seq) {
+    sample.seq(seq);
+    try {
+      writer.Write(sample);
+      written.push_back(seq);
+    } catch (const WriteError&) {
+      ++refused;
+    }
+  }
+  ASSERT_EQ(refused, 1) << "the bounded KEEP_ALL history never filled";
+  EXPECT_LT(written.size(), 200u);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    blocked = false;
+  }
+  changed.notify_all();
+  // After the stall the caller retries refused writes (as the recording client will) until the
+  // acknowledgements free the history.
+  const auto give_up = std::chrono::steady_clock::now() + 8s;
+  for (long long seq = 1000; seq < 1020; ++seq) {
+    sample.seq(seq);
+    bool sent = false;
+    while (!sent && std::chrono::steady_clock::now() < give_up) {
+      try {
+        writer.Write(sample);
+        sent = true;
+      } catch (const WriteError&) {
+        ++refused;
+      }
+    }
+    ASSERT_TRUE(sent) << "the history never drained after the stall, at seq " << seq;
+    written.push_back(seq);
+  }
+  std::unique_lock<std::mutex> lock(mutex);
+  ASSERT_TRUE(changed.wait_for(lock, 8s, [&] { return received.size() >= written.size(); }))
+      << received.size() << " of " << written.size();
+  EXPECT_EQ(received, written) << "every accepted sample exactly once, in order";
 }
 
 }  // namespace
