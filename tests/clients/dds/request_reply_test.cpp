@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <deque>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -131,6 +132,52 @@ TEST(RequestReply, RepliesAreCorrelatedByRequestInOneProcess) {
     EXPECT_EQ(reply->request_id(), ids[static_cast<std::size_t>(k)]);
     EXPECT_EQ(reply->client_id(), client.client_id());
   }
+}
+
+// The Ingest service with the measurement QoS class on its request: batches of samples go out,
+// acknowledgements listing each batch's sequence numbers come back.
+TEST(RequestReply, IngestBatchesAreAcknowledgedSampleBySample) {
+  const int domain = testing::TestDomainId();
+  Participant server_side(TestOptions(domain));
+  Participant client_side(TestOptions(domain));
+  std::unique_ptr<ServiceServer<IngestService>> server;
+  std::atomic<int> batches{0};
+  server = std::make_unique<ServiceServer<IngestService>>(
+      server_side,
+      [&](const MeasurementBatch& batch, const RequestContext& context) {
+        ++batches;
+        IngestAck ack;
+        ack.session(batch.header().session());
+        ack.status(STATUS_OK);
+        for (const auto& sample : batch.pivot_pose_samples()) {
+          ack.durable_seqs().push_back(sample.seq());
+        }
+        ack.stored_count(static_cast<std::uint32_t>(ack.durable_seqs().size()));
+        server->SendReply(context, ack);
+      },
+      MeasurementReaderQos(), ReplyWriterQos());
+  ServiceClient<IngestService> client(client_side, MakeClientId("recorder"), MeasurementWriterQos(),
+                                      ReplyReaderQos());
+  ASSERT_TRUE(client.WaitForServer(5s));
+  std::int64_t next_seq = 0;
+  for (int b = 0; b < 20; ++b) {
+    MeasurementBatch batch;
+    batch.header().session("pivot-session");
+    batch.header().kind(MEASUREMENT_PIVOT);
+    std::vector<std::int64_t> sent;
+    for (int i = 0; i < 10; ++i) {
+      PivotPoseSample sample;
+      sample.session("pivot-session");
+      sample.seq(next_seq);
+      sent.push_back(next_seq++);
+      batch.pivot_pose_samples().push_back(sample);
+    }
+    const auto ack = client.Call(batch, 3s);
+    ASSERT_TRUE(ack.has_value()) << "batch " << b;
+    EXPECT_EQ(ack->durable_seqs(), sent) << "batch " << b;
+    EXPECT_EQ(ack->session(), "pivot-session");
+  }
+  EXPECT_EQ(batches.load(), 20);
 }
 
 TEST(RequestReply, CallWithoutServerTimesOut) {
