@@ -10,5 +10,5 @@ add_library(colocate_calib_phantom
   base_pose.cpp
 )
 target_include_directories(colocate_calib_phantom PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(colocate_calib_phantom PUBLIC colocate_calib_geometry Eigen3::Eigen
+target_link_libraries(colocate_calib_phantom PUBLIC colocate_calib_geometry colocate_calib_solver Eigen3::Eigen
                       Ceres::ceres PRIVATE colocate_warnings)

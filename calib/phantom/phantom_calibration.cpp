@@ -171,52 +171,7 @@ void ResolveUnidentifiable(const DhhParameters& table,
   }
 }
 
-ceres::LossFunction* MakeLoss(const RobustLossOptions& loss) {
-  // Ceres' losses take the residual-norm scale a and act on s = |r|^2 (quadratic for s < a^2).
-  switch (loss.type) {
-    case RobustLossType::kNone:
-      return nullptr;
-    case RobustLossType::kHuber:
-      return new ceres::HuberLoss(loss.scale_mm);
-    case RobustLossType::kCauchy:
-      return new ceres::CauchyLoss(loss.scale_mm);
-  }
-  return nullptr;
-}
-
 }  // namespace
-
-RobustLossOptions RobustLossFromString(const std::string& text) {
-  RobustLossOptions loss;
-  if (text == "none" || text.empty()) return loss;
-  const auto colon = text.find(':');
-  const std::string kind = text.substr(0, colon);
-  if (kind == "huber") {
-    loss.type = RobustLossType::kHuber;
-  } else if (kind == "cauchy") {
-    loss.type = RobustLossType::kCauchy;
-  } else {
-    throw std::invalid_argument("unknown loss '" + text + "' (known: none, huber:S, cauchy:S)");
-  }
-  if (colon != std::string::npos) {
-    const std::string scale = text.substr(colon + 1);
-    char* end = nullptr;
-    loss.scale_mm = std::strtod(scale.c_str(), &end);
-    if (scale.empty() || end != scale.c_str() + scale.size() || !std::isfinite(loss.scale_mm) ||
-        loss.scale_mm <= 0.0) {
-      throw std::invalid_argument("loss scale '" + scale + "' must be a positive number (mm)");
-    }
-  }
-  return loss;
-}
-
-std::string ToString(const RobustLossOptions& loss) {
-  if (loss.type == RobustLossType::kNone) return "none";
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%s:%g",
-                loss.type == RobustLossType::kHuber ? "huber" : "cauchy", loss.scale_mm);
-  return buffer;
-}
 
 void ValidateGridSamples(const std::vector<GridSample>& samples) {
   for (std::size_t i = 0; i < samples.size(); ++i) {
@@ -308,10 +263,10 @@ PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
     ceres::CostFunction* cost =
         MakeGridPointCost(s, has_pose, layout, options.automatic_differentiation, &trig_cache);
     if (has_pose) {
-      problem.AddResidualBlock(cost, MakeLoss(options.loss), free_values.data(),
+      problem.AddResidualBlock(cost, MakeCeresLoss(options.loss).release(), free_values.data(),
                                rotations[s.grid].data(), translations[s.grid].data());
     } else {
-      problem.AddResidualBlock(cost, MakeLoss(options.loss), free_values.data());
+      problem.AddResidualBlock(cost, MakeCeresLoss(options.loss).release(), free_values.data());
     }
   }
   for (auto& [grid, q] : rotations) {
@@ -360,8 +315,8 @@ PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
     r.residual_mm =
         summary.grid_poses.at(r.grid) * samples[i].p_grid - TipPosition(table, samples[i].psi_rad);
     r.distance_mm = r.residual_mm.norm();
-    r.outlier = options.loss.type != RobustLossType::kNone &&
-                r.distance_mm > options.outlier_factor * options.loss.scale_mm;
+    r.outlier =
+        options.loss.robust() && r.distance_mm > options.outlier_factor * options.loss.scale_mm;
     if (r.outlier) summary.outliers.push_back(r.index);
     sum_sq += r.residual_mm.squaredNorm();
     distances.push_back(r.distance_mm);

@@ -10,21 +10,9 @@
 #include "calib/phantom/grid_sample.hpp"
 #include "calib/phantom/observability.hpp"
 #include "calib/phantom/phantom_model.hpp"
+#include "calib/solver/robust_loss.hpp"
 
 namespace colocate::calib {
-
-// Robust loss on each sample's squared 3D residual.
-enum class RobustLossType { kNone, kHuber, kCauchy };
-
-struct RobustLossOptions {
-  RobustLossType type = RobustLossType::kNone;
-  // Distance (mm) where the loss stops being quadratic. Default 1 mm.
-  double scale_mm = 1.0;
-};
-
-// Parses "none", "huber:1.0" or "cauchy:0.5" (scale in mm); throws std::invalid_argument.
-RobustLossOptions RobustLossFromString(const std::string& text);
-std::string ToString(const RobustLossOptions& loss);
 
 // What to do when the data cannot identify an estimated parameter or combination.
 enum class UnidentifiablePolicy {
@@ -35,7 +23,8 @@ enum class UnidentifiablePolicy {
 // Options for CalibratePhantom. Defaults are the ones the command line uses.
 struct PhantomCalibrationOptions {
   CalibrationMode mode = CalibrationMode::kFull;
-  RobustLossOptions loss;
+  // Robust loss on each sample's 3D residual (ParseRobustLoss: "huber:1.0"). Default none.
+  RobustLoss loss;
   // With a robust loss, samples whose final residual distance exceeds
   // outlier_factor * loss.scale_mm are listed as outliers. Default 3.
   double outlier_factor = 3.0;

@@ -6,11 +6,11 @@ add_library(colocate_calib_registration
   pivot_calibration.cpp
   pose_validation.cpp
   projector_linearization.cpp
-  robust_loss.cpp
   screen_registration.cpp
   touch_hotspot.cpp
   world_frame.cpp
 )
 target_include_directories(colocate_calib_registration PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(colocate_calib_registration PUBLIC colocate_calib_geometry Eigen3::Eigen
+target_link_libraries(colocate_calib_registration PUBLIC colocate_calib_geometry colocate_calib_solver
+                      Eigen3::Eigen
                       PRIVATE Ceres::ceres colocate_warnings)

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "calib/geometry/rotation.hpp"
-#include "calib/registration/robust_loss.hpp"
+#include "calib/solver/robust_loss.hpp"
 
 namespace colocate::calib {
 

@@ -12,7 +12,8 @@ namespace colocate::calib {
 TouchHotspot CalibrateHotspotByTouch(const std::vector<HotspotTouch>& touches,
                                      const TouchHotspotOptions& options) {
   const int n = static_cast<int>(touches.size());
-  const int needed = std::max(options.min_touches, 1);
+  // One touch fits exactly and would report zero uncertainty: two are the least that say anything.
+  const int needed = std::max(options.min_touches, 2);
   if (n < needed) {
     throw std::invalid_argument("hotspot by touch: " + std::to_string(n) +
                                 " touches given, at least " + std::to_string(needed) + " needed");

@@ -17,7 +17,7 @@ struct HotspotTouch {
 struct TouchHotspotOptions {
   // Touches needed at least. One determines the offset; two or more give a residual and a
   // standard deviation. Default 2.
-  int min_touches = 2;
+  int min_touches = 2;  // values below 2 count as 2
 };
 
 // The hotspot offset c in the receiver frame from R_i c + p_i = q_i (q_i the touched points).

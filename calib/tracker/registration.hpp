@@ -45,10 +45,11 @@ struct PoseErrorStats {
 };
 
 // The registration of the tracker with the PHANToM and the rigid link, with uncertainties.
-// Standard deviations are of a left perturbation: X = (exp(dr), dt) * X_estimated, i.e. small
-// rotations (rad) about the parent frame's axes and translations (mm) in the parent frame,
-// ordered (rx, ry, rz, tx, ty, tz). They come from ceres::Covariance scaled by the a-posteriori
-// variance factor (weighted residual sum of squares / (residuals - 12)).
+// Standard deviations are of the perturbation X = (exp(dr) * R_estimated, t_estimated + dt): small
+// rotations (rad) about the parent frame's axes and absolute translations (mm) in the parent
+// frame, ordered (rx, ry, rz, tx, ty, tz) -- the solver's own parameterisation. They come from
+// ceres::Covariance scaled by the a-posteriori variance factor (weighted residual sum of squares /
+// (residuals - 12)).
 struct Registration {
   Eigen::Isometry3d X_phantom_transmitter = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_stylus_receiver = Eigen::Isometry3d::Identity();

@@ -1,5 +1,6 @@
 #include "clients/cli/args.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -8,9 +9,13 @@ namespace colocate::cli {
 namespace {
 
 double ParseFiniteNumber(const std::string& text, const std::string& what) {
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value)) {
+  // std::from_chars: plain decimal or exponent forms only (no hex, no locale decimal point).
+  double value = 0.0;
+  const char* first = text.data();
+  const char* last = text.data() + text.size();
+  if (first != last && *first == '+') ++first;
+  const auto [end, error] = std::from_chars(first, last, value);
+  if (text.empty() || error != std::errc() || end != last || !std::isfinite(value)) {
     throw UsageError(what + ": '" + text + "' is not a finite number");
   }
   return value;

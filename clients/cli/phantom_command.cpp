@@ -54,7 +54,7 @@ int Calibrate(const std::vector<std::string>& argv) {
       ToTableConvention(io::ReadGridSamples(args.Required("samples")), model.joint3);
   calib::PhantomCalibrationOptions options;
   options.mode = calib::CalibrationModeFromString(args.Get("mode", "full"));
-  options.loss = calib::RobustLossFromString(args.Get("loss", "none"));
+  options.loss = calib::ParseRobustLoss(args.Get("loss", "none"));
   options.condition_warning = args.Number("condition-warning", options.condition_warning);
   const std::string policy = args.Get("on-unidentifiable", "fix");
   if (policy != "fix" && policy != "refuse") {

@@ -1,6 +1,6 @@
 #include "clients/io/csv_table.hpp"
 
-#include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -112,13 +112,19 @@ double CsvTable::Number(std::size_t row, std::string_view column) const {
   const std::string& cell = Text(row, column);
   const std::string where = Where(row) + ", column '" + std::string(column) + "'";
   if (cell.empty()) throw std::runtime_error(where + ": empty cell");
-  errno = 0;
-  char* end = nullptr;
-  const double value = std::strtod(cell.c_str(), &end);
-  if (end != cell.c_str() + cell.size()) {
+  // std::from_chars: plain decimal or exponent forms only (no hex, no locale decimal point).
+  double value = 0.0;
+  const char* first = cell.data();
+  const char* last = cell.data() + cell.size();
+  if (*first == '+') ++first;  // from_chars refuses a leading '+'
+  const auto [end, error] = std::from_chars(first, last, value);
+  if (error == std::errc::result_out_of_range) {
+    throw std::runtime_error(where + ": '" + cell + "' is not a finite number");
+  }
+  if (error != std::errc() || end != last) {
     throw std::runtime_error(where + ": '" + cell + "' is not a number");
   }
-  if (!std::isfinite(value) || errno == ERANGE) {
+  if (!std::isfinite(value)) {
     throw std::runtime_error(where + ": '" + cell + "' is not a finite number");
   }
   return value;

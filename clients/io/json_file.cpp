@@ -12,7 +12,7 @@ Json ReadJsonFile(const std::string& path) {
   const std::string text = ReadWholeFile(path);
   try {
     return Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // syntax errors and number overflow alike
     throw std::runtime_error(path + ": not valid JSON: " + e.what());
   }
 }

@@ -121,9 +121,9 @@ Json TrackerCalibrationToJson(const calib::TrackerCalibration& cal,
       {"X_stylus_receiver",
        PoseWithStdDevToJson(reg.X_stylus_receiver, reg.std_dev_stylus_receiver)},
       {"std_dev_convention",
-       "left perturbation: rotation_deg about the parent frame's axes, translation_mm in the "
-       "parent "
-       "frame; from ceres::Covariance scaled by the a-posteriori variance factor"},
+       "X = (exp(dr) R, t + dt): rotation_deg about the parent frame's axes, absolute "
+       "translation_mm in the parent frame; from ceres::Covariance scaled by the a-posteriori "
+       "variance factor"},
       {"near_source",
        {{"radius_mm", reg.near_radius_mm},
         {"sample_count", reg.near_indices.size()},

@@ -137,7 +137,7 @@ TEST(PhantomCalibrationTest, RobustLossFlagsACorruptedSampleAndResistsIt) {
   auto samples = TableConvention(simulator.data());
   samples[10].p_grid.x() += 25.0;  // the probe slipped one grid hole... partly
   PhantomCalibrationOptions robust;
-  robust.loss = RobustLossFromString("huber:1.0");
+  robust.loss = ParseRobustLoss("huber:1.0");
   const PhantomCalibrationSummary fit = CalibratePhantom(simulator.data().model, samples, robust);
   ASSERT_FALSE(fit.outliers.empty());
   EXPECT_EQ(fit.outliers.front(), 10);

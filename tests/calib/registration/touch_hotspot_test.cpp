@@ -28,6 +28,11 @@ TEST(TouchHotspotTest, RefusesTooFewTouchesNanAndNonRotations) {
   options.num_touches = 3;
   auto touches = sim::SimulateTouches(options).touches;
   EXPECT_THROW(CalibrateHotspotByTouch({touches[0]}), std::invalid_argument);
+  // A single touch fits exactly and would claim zero uncertainty: refused even when asked for.
+  TouchHotspotOptions one;
+  one.min_touches = 1;
+  EXPECT_THROW(CalibrateHotspotByTouch({touches[0]}, one), std::invalid_argument);
+  EXPECT_NO_THROW(CalibrateHotspotByTouch({touches[0], touches[1]}, one));
   auto with_nan = touches;
   with_nan[1].p_tracker_target.z() = std::nan("");
   EXPECT_THROW(CalibrateHotspotByTouch(with_nan), std::invalid_argument);

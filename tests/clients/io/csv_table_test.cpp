@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <functional>
 
 #include "clients/io/json_file.hpp"
@@ -48,6 +49,11 @@ TEST(CsvTableTest, ErrorsNameTheSourceLineAndColumn) {
   EXPECT_NE(ErrorOf([] { CsvTable::Parse("a,a\n", "T.csv"); }).find("twice"), std::string::npos);
   EXPECT_NE(ErrorOf([] { CsvTable::Parse("\n# only a comment\n", "T.csv"); }).find("no header"),
             std::string::npos);
+  // Only decimal forms: a hexadecimal cell is not silently read as 16.
+  const CsvTable hex = CsvTable::Parse("a\n0x10\n+2.5\n", "H.csv");
+  EXPECT_EQ(ErrorOf([&] { hex.Number(0, "a"); }),
+            "H.csv line 2, column 'a': '0x10' is not a number");
+  EXPECT_EQ(hex.Number(1, "a"), 2.5);
   const CsvTable ints = CsvTable::Parse("g\n1.5\n", "G.csv");
   EXPECT_NE(ErrorOf([&] { ints.Integer(0, "g"); }).find("not an integer"), std::string::npos);
 }
@@ -73,6 +79,13 @@ TEST(CsvTableTest, WritesAtomicallyAndReportsUnwritablePaths) {
             std::string::npos);
   EXPECT_NE(ErrorOf([] { ReadWholeFile("/nonexistent-dir/x.csv"); }).find("cannot open"),
             std::string::npos);
+}
+
+TEST(JsonFileTest, NumberOverflowIsAnErrorNamingTheFile) {
+  const std::string path = std::string(::testing::TempDir()) + "overflow.json";
+  { std::ofstream(path) << R"({"x": 1e999})"; }
+  const std::string error = ErrorOf([&] { ReadJsonFile(path); });
+  EXPECT_EQ(error.rfind(path + ": not valid JSON", 0), 0u) << error;
 }
 
 TEST(JsonFileTest, RejectsUnknownKeysAndBadPoses) {

@@ -1,4 +1,4 @@
-#include "calib/registration/robust_loss.hpp"
+#include "calib/solver/robust_loss.hpp"
 
 #include <ceres/loss_function.h>
 
