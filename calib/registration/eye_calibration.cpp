@@ -18,9 +18,9 @@ namespace {
 // Distance vector from the tip to the sight line through the marker and the eye:
 // r = s - w (w . s) / |w|^2 with s = tip - marker, w = eye - marker.
 struct TipToSightLine {
-  TipToSightLine(const Eigen::Isometry3d& X_world_head, const Eigen::Vector3d& marker,
+  TipToSightLine(const Eigen::Isometry3d& X_world_receiver, const Eigen::Vector3d& marker,
                  const Eigen::Vector3d& tip)
-      : R(X_world_head.linear()), p(X_world_head.translation()), m(marker), q(tip) {}
+      : R(X_world_receiver.linear()), p(X_world_receiver.translation()), m(marker), q(tip) {}
 
   template <typename T>
   bool operator()(const T* eye, T* residual) const {
@@ -58,7 +58,7 @@ EyeCalibration CalibrateEye(const std::vector<EyeAlignment>& alignments,
   Eigen::Matrix3d spread_matrix = Eigen::Matrix3d::Zero();
   for (int i = 0; i < n; ++i) {
     const std::string what = "alignment " + std::to_string(i);
-    poses.push_back(ValidatedPose(alignments[i].X_world_head, what + " head pose"));
+    poses.push_back(ValidatedPose(alignments[i].X_world_receiver, what + " head pose"));
     RequireFinite(alignments[i].p_world_marker, what + " marker");
     RequireFinite(alignments[i].p_world_tip, what + " tool tip");
     const Eigen::Vector3d s = alignments[i].p_world_tip - alignments[i].p_world_marker;
@@ -103,10 +103,10 @@ EyeCalibration CalibrateEye(const std::vector<EyeAlignment>& alignments,
   }
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
   result.condition_number = svd.singularValues()(0) / svd.singularValues()(2);
-  result.linear_p_head_eye = svd.solve(b);
+  result.linear_p_receiver_eye = svd.solve(b);
 
-  double eye[3] = {result.linear_p_head_eye.x(), result.linear_p_head_eye.y(),
-                   result.linear_p_head_eye.z()};
+  double eye[3] = {result.linear_p_receiver_eye.x(), result.linear_p_receiver_eye.y(),
+                   result.linear_p_receiver_eye.z()};
   ceres::Problem problem;
   for (int i = 0; i < n; ++i) {
     problem.AddResidualBlock(
@@ -126,7 +126,7 @@ EyeCalibration CalibrateEye(const std::vector<EyeAlignment>& alignments,
     }
     result.refinement_iterations = static_cast<int>(summary.iterations.size());
   }
-  result.p_head_eye = Eigen::Vector3d(eye[0], eye[1], eye[2]);
+  result.p_receiver_eye = Eigen::Vector3d(eye[0], eye[1], eye[2]);
   // Each 3-vector residual is perpendicular to its sight line: two independent components.
   result.covariance_mm2 = EstimateCovariance(problem, {eye}, 2 * n);
   result.eye_stddev_mm = result.covariance_mm2.diagonal().cwiseSqrt();
@@ -134,7 +134,7 @@ EyeCalibration CalibrateEye(const std::vector<EyeAlignment>& alignments,
   double eye_sq = 0.0;
   double tip_sq = 0.0;
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d p_world_eye = poses[i] * result.p_head_eye;
+    const Eigen::Vector3d p_world_eye = poses[i] * result.p_receiver_eye;
     const double eye_distance =
         DistanceToLine(p_world_eye, alignments[i].p_world_marker, directions[i]);
     const Eigen::Vector3d sight = (p_world_eye - alignments[i].p_world_marker).normalized();
@@ -155,7 +155,7 @@ std::string EyeCalibration::Report() const {
   std::ostringstream out;
   out << "view calibration: " << num_alignments << " alignments, line spread "
       << RadToDeg(line_spread_rad) << " deg, condition number " << condition_number << "\n"
-      << "  eye offset (head receiver frame) mm: " << p_head_eye.transpose() << "  (sd "
+      << "  eye offset (head receiver frame) mm: " << p_receiver_eye.transpose() << "  (sd "
       << eye_stddev_mm.transpose() << ")\n"
       << "  eye-to-line distance: rms " << rms_eye_to_line_mm << " mm, max " << max_eye_to_line_mm
       << " mm; tip-to-sight-line rms " << rms_tip_to_sight_line_mm << " mm\n";

@@ -13,7 +13,7 @@ namespace colocate::calib {
 // the line through the marker and the tip. All three are in one common frame ("world": the
 // tracker frame once tracker and PHANToM are registered).
 struct EyeAlignment {
-  Eigen::Isometry3d X_world_head = Eigen::Isometry3d::Identity();  // head receiver pose R2
+  Eigen::Isometry3d X_world_receiver = Eigen::Isometry3d::Identity();  // head receiver pose R2
   Eigen::Vector3d p_world_marker = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_world_tip = Eigen::Vector3d::Zero();
 };
@@ -37,13 +37,13 @@ struct EyeCalibrationOptions {
 // The eye offset (centre of projection) in the head receiver frame, from alignments.
 // Invariant: the per-alignment vectors have num_alignments entries; lengths in mm.
 struct EyeCalibration {
-  Eigen::Vector3d p_head_eye = Eigen::Vector3d::Zero();  // e_L or e_R (the final estimate)
+  Eigen::Vector3d p_receiver_eye = Eigen::Vector3d::Zero();  // e_L or e_R (the final estimate)
   Eigen::Vector3d eye_stddev_mm = Eigen::Vector3d::Zero();
   Eigen::Matrix3d covariance_mm2 = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d linear_p_head_eye = Eigen::Vector3d::Zero();  // linear least squares
+  Eigen::Vector3d linear_p_receiver_eye = Eigen::Vector3d::Zero();  // linear least squares
 
-  // eye_to_line_mm[i]: distance from the eye in the world, X_world_head[i] * p_head_eye, to the
-  // line through marker i and tip i. rms_eye_to_line_mm = sqrt(mean eye_to_line_mm^2).
+  // eye_to_line_mm[i]: distance from the eye in the world, X_world_receiver[i] * p_receiver_eye, to
+  // the line through marker i and tip i. rms_eye_to_line_mm = sqrt(mean eye_to_line_mm^2).
   std::vector<double> eye_to_line_mm;
   double rms_eye_to_line_mm = 0.0;
   double max_eye_to_line_mm = 0.0;

@@ -72,14 +72,14 @@ void RunViewStage(DemoContext& context, const std::vector<std::string>& users) {
       options.seed = context.seed * 100 + static_cast<unsigned>(u) * 10 + k;
       options.eye = side;
       // Each user has their own eyes: shift the simulated truth a little per user.
-      options.p_head_left_eye += Eigen::Vector3d(-1.5, 2.0, -3.0) * static_cast<double>(u);
-      options.p_head_right_eye += Eigen::Vector3d(2.0, 1.0, -2.5) * static_cast<double>(u);
+      options.p_receiver_left_eye += Eigen::Vector3d(-1.5, 2.0, -3.0) * static_cast<double>(u);
+      options.p_receiver_right_eye += Eigen::Vector3d(2.0, 1.0, -2.5) * static_cast<double>(u);
       const sim::ViewSimulation simulation = sim::SimulateViewCalibration(options);
       std::vector<storage::Measurement> measurements;
       for (const auto& a : simulation.alignments) {
         storage::EyeAlignment m;
         m.eye = k == 0 ? storage::Eye::kLeft : storage::Eye::kRight;
-        m.X_frame_head = ToRecord(a.X_world_head);
+        m.X_frame_head = ToRecord(a.X_world_receiver);
         m.p_marker_mm = ToArray(a.p_world_marker);
         m.p_tip_mm = ToArray(a.p_world_tip);
         measurements.push_back(m);
@@ -88,11 +88,11 @@ void RunViewStage(DemoContext& context, const std::vector<std::string>& users) {
       RecordDemoSession(context, session, storage::MeasurementKind::kEyeAlignment, kDemoScreen,
                         user, std::nullopt, measurements);
       eyes[k] = calib::CalibrateEye(simulation.alignments);
-      truth[k] = simulation.p_head_eye;
+      truth[k] = simulation.p_receiver_eye;
       PrintBeforeAfter(user + ": " + eye_name + " eye offset (" +
                            std::to_string(eyes[k].num_alignments) + " alignments)",
                        (TextbookEye(side) - truth[k]).norm(),
-                       (eyes[k].p_head_eye - truth[k]).norm());
+                       (eyes[k].p_receiver_eye - truth[k]).norm());
       DemoResult record;
       record.slot.kind = storage::ResultKind::kView;
       record.slot.scope = storage::Scope::kUser;
@@ -104,13 +104,14 @@ void RunViewStage(DemoContext& context, const std::vector<std::string>& users) {
       record.sessions = {session};
       StoreDemoResult(context, record);
     }
-    const calib::HeadFrame head = calib::ComputeHeadFrame(
-        eyes[0].p_head_eye, eyes[0].covariance_mm2, eyes[1].p_head_eye, eyes[1].covariance_mm2);
+    const calib::HeadFrame head =
+        calib::ComputeHeadFrame(eyes[0].p_receiver_eye, eyes[0].covariance_mm2,
+                                eyes[1].p_receiver_eye, eyes[1].covariance_mm2);
     const double true_separation = (truth[1] - truth[0]).norm();
     PrintBeforeAfter(user + ": eye separation (textbook 64 mm)", std::abs(64.0 - true_separation),
                      std::abs(head.eye_separation_mm - true_separation));
-    io::EyeOffsetFile left{"left", eyes[0].p_head_eye, eyes[0].covariance_mm2};
-    io::EyeOffsetFile right{"right", eyes[1].p_head_eye, eyes[1].covariance_mm2};
+    io::EyeOffsetFile left{"left", eyes[0].p_receiver_eye, eyes[0].covariance_mm2};
+    io::EyeOffsetFile right{"right", eyes[1].p_receiver_eye, eyes[1].covariance_mm2};
     DemoResult record;
     record.slot.kind = storage::ResultKind::kView;
     record.slot.scope = storage::Scope::kUser;

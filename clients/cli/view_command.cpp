@@ -121,7 +121,7 @@ int Head(const std::vector<std::string>& argv) {
   options.up_head_receiver = Vector3Option(args, "up", options.up_head_receiver);
   options.right_head_receiver = Vector3Option(args, "right-axis", options.right_head_receiver);
   const calib::HeadFrame head =
-      calib::ComputeHeadFrame(left.p_head_eye, left.covariance_mm2, right.p_head_eye,
+      calib::ComputeHeadFrame(left.p_receiver_eye, left.covariance_mm2, right.p_receiver_eye,
                               right.covariance_mm2, pupillometer, options);
   io::Json json = io::HeadFrameToJson(head, left, right);
   json["left_file"] = left_path;
@@ -188,10 +188,10 @@ int Simulate(const std::vector<std::string>& argv) {
     truth["kind"] = "view_truth";
     truth["seed"] = seed;
     truth["eye"] = eye;
-    truth["eye_offset_mm"] = io::Vector3ToJson(sim.p_head_eye);
-    truth["left_eye_offset_mm"] = io::Vector3ToJson(sim.p_head_left_eye);
-    truth["right_eye_offset_mm"] = io::Vector3ToJson(sim.p_head_right_eye);
-    truth["eye_separation_mm"] = (sim.p_head_right_eye - sim.p_head_left_eye).norm();
+    truth["eye_offset_mm"] = io::Vector3ToJson(sim.p_receiver_eye);
+    truth["left_eye_offset_mm"] = io::Vector3ToJson(sim.p_receiver_left_eye);
+    truth["right_eye_offset_mm"] = io::Vector3ToJson(sim.p_receiver_right_eye);
+    truth["eye_separation_mm"] = (sim.p_receiver_right_eye - sim.p_receiver_left_eye).norm();
     io::WriteJsonFile(*truth_path, truth);
     std::cout << "wrote " << *truth_path << "\n";
   }

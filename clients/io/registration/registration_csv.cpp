@@ -129,7 +129,7 @@ std::vector<calib::EyeAlignment> ReadAlignments(const CsvTable& table) {
   std::vector<calib::EyeAlignment> alignments;
   for (std::size_t row = 0; row < table.row_count(); ++row) {
     calib::EyeAlignment a;
-    a.X_world_head = PoseAt(table, row, form);
+    a.X_world_receiver = PoseAt(table, row, form);
     a.p_world_marker = PointAt(table, row, "m");
     a.p_world_tip = PointAt(table, row, "q");
     alignments.push_back(a);
@@ -148,7 +148,7 @@ void WriteAlignmentsFile(const std::string& path,
     header.emplace_back(c);
   CsvWriter writer(header);
   for (const auto& a : alignments) {
-    std::vector<double> cells = PoseCells(a.X_world_head, form);
+    std::vector<double> cells = PoseCells(a.X_world_receiver, form);
     Append(cells, a.p_world_marker);
     Append(cells, a.p_world_tip);
     writer.AddRow(cells);

@@ -98,10 +98,10 @@ Json EyeCalibrationToJson(const calib::EyeCalibration& r, const std::string& eye
   Json j;
   j["kind"] = "view_eye";
   j["eye"] = eye;
-  j["eye_offset_mm"] = Vector3ToJson(r.p_head_eye);
+  j["eye_offset_mm"] = Vector3ToJson(r.p_receiver_eye);
   j["eye_offset_stddev_mm"] = Vector3ToJson(r.eye_stddev_mm);
   j["eye_offset_covariance_mm2"] = MatrixToJson(r.covariance_mm2);
-  j["linear_eye_offset_mm"] = Vector3ToJson(r.linear_p_head_eye);
+  j["linear_eye_offset_mm"] = Vector3ToJson(r.linear_p_receiver_eye);
   j["frames"] = "eye_offset_mm in the head receiver frame";
   j["residual_metric"] =
       "rms_eye_to_line_mm = sqrt(mean over alignments of the squared distance from the eye "
@@ -121,7 +121,7 @@ EyeOffsetFile ReadEyeOffsetFile(const std::string& path) {
   const Json j = ReadJsonFile(path);
   if (!j.is_object()) throw std::runtime_error(path + ": expected a JSON object");
   EyeOffsetFile eye;
-  eye.p_head_eye = RequireVector3(j, "eye_offset_mm", path);
+  eye.p_receiver_eye = RequireVector3(j, "eye_offset_mm", path);
   if (j.contains("eye")) eye.eye = RequireString(j, "eye", path);
   if (j.contains("eye_offset_covariance_mm2")) {
     eye.covariance_mm2 = RequireMatrix(j, "eye_offset_covariance_mm2", 3, 3, path);
@@ -142,10 +142,10 @@ Json HeadFrameToJson(const calib::HeadFrame& head, const EyeOffsetFile& left,
   j["frames"] =
       "head frame H in the head receiver frame: origin at the eyes' midpoint, columns of "
       "head_rotation are H's x (toward the right eye), y (up) and z axes";
-  j["left_eye_offset_mm"] = Vector3ToJson(left.p_head_eye);
-  j["right_eye_offset_mm"] = Vector3ToJson(right.p_head_eye);
-  j["left_eye_in_head_mm"] = Vector3ToJson(head.X_receiver_head.inverse() * left.p_head_eye);
-  j["right_eye_in_head_mm"] = Vector3ToJson(head.X_receiver_head.inverse() * right.p_head_eye);
+  j["left_eye_offset_mm"] = Vector3ToJson(left.p_receiver_eye);
+  j["right_eye_offset_mm"] = Vector3ToJson(right.p_receiver_eye);
+  j["left_eye_in_head_mm"] = Vector3ToJson(head.X_receiver_head.inverse() * left.p_receiver_eye);
+  j["right_eye_in_head_mm"] = Vector3ToJson(head.X_receiver_head.inverse() * right.p_receiver_eye);
   if (head.pupillometer_mm) {
     j["pupillometer_mm"] = *head.pupillometer_mm;
     j["pupillometer_difference_mm"] = head.pupillometer_difference_mm;

@@ -34,7 +34,7 @@ Json EyeCalibrationToJson(const calib::EyeCalibration& result, const std::string
 // What `colocate view head` needs from an EYE.json.
 struct EyeOffsetFile {
   std::string eye = "unspecified";
-  Eigen::Vector3d p_head_eye = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_receiver_eye = Eigen::Vector3d::Zero();
   // From eye_offset_covariance_mm2, else diag(eye_offset_stddev_mm^2), else zero.
   Eigen::Matrix3d covariance_mm2 = Eigen::Matrix3d::Zero();
 };

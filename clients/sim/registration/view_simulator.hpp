@@ -19,8 +19,8 @@ struct ViewSimulationOptions {
   int num_alignments = 12;
   EyeSide eye = EyeSide::kLeft;
   // Truth eye offsets in the head receiver frame (x right, y up, z back), mm.
-  Eigen::Vector3d p_head_left_eye{-31.6, -42.0, 24.0};
-  Eigen::Vector3d p_head_right_eye{32.3, -41.2, 23.1};
+  Eigen::Vector3d p_receiver_left_eye{-31.6, -42.0, 24.0};
+  Eigen::Vector3d p_receiver_right_eye{32.3, -41.2, 23.1};
   // Screen in the world frame: origin, tilt about world x. Defaults: 30 deg tilt.
   Eigen::Vector3d p_world_screen_centre{0.0, 0.0, 0.0};
   double screen_tilt_rad = calib::DegToRad(30.0);
@@ -30,7 +30,7 @@ struct ViewSimulationOptions {
   int markers_x = 3;
   int markers_y = 3;
   // Nominal head receiver position in screen coordinates, and its random motion.
-  Eigen::Vector3d p_screen_head{0.0, -150.0, 620.0};
+  Eigen::Vector3d p_screen_receiver{0.0, -150.0, 620.0};
   double head_position_jitter_mm = 60.0;                    // uniform +- per axis
   double head_rotation_jitter_rad = calib::DegToRad(10.0);  // uniform +- about each axis
   // The tip is held at this fraction of the way from the marker to the eye.
@@ -42,10 +42,10 @@ struct ViewSimulationOptions {
 };
 
 struct ViewSimulation {
-  std::vector<calib::EyeAlignment> alignments;           // measured (noisy)
-  Eigen::Vector3d p_head_eye = Eigen::Vector3d::Zero();  // truth for the simulated eye
-  Eigen::Vector3d p_head_left_eye = Eigen::Vector3d::Zero();
-  Eigen::Vector3d p_head_right_eye = Eigen::Vector3d::Zero();
+  std::vector<calib::EyeAlignment> alignments;               // measured (noisy)
+  Eigen::Vector3d p_receiver_eye = Eigen::Vector3d::Zero();  // truth for the simulated eye
+  Eigen::Vector3d p_receiver_left_eye = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_receiver_right_eye = Eigen::Vector3d::Zero();
   Eigen::Isometry3d X_world_screen = Eigen::Isometry3d::Identity();
 };
 

@@ -34,8 +34,8 @@ ViewSimulationOptions Noiseless() {
 TEST(EyeCalibrationTest, NoiselessAlignmentsGiveTheEyeExactly) {
   const auto sim = SimulateViewCalibration(Noiseless());
   const EyeCalibration eye = CalibrateEye(sim.alignments);
-  EXPECT_LT((eye.p_head_eye - sim.p_head_eye).norm(), 1e-6);
-  EXPECT_LT((eye.linear_p_head_eye - sim.p_head_eye).norm(), 1e-6);
+  EXPECT_LT((eye.p_receiver_eye - sim.p_receiver_eye).norm(), 1e-6);
+  EXPECT_LT((eye.linear_p_receiver_eye - sim.p_receiver_eye).norm(), 1e-6);
   EXPECT_LT(eye.rms_eye_to_line_mm, 1e-6);
   EXPECT_GT(eye.condition_number, 1.0);
   EXPECT_EQ(eye.num_alignments, 12);
@@ -47,13 +47,13 @@ TEST(EyeCalibrationTest, NoisyDozenGivesAboutAMillimetreAndConsistentMetrics) {
   options.eye = sim::EyeSide::kRight;
   const auto sim = SimulateViewCalibration(options);
   const EyeCalibration eye = CalibrateEye(sim.alignments);
-  EXPECT_LT((eye.p_head_eye - sim.p_head_eye).norm(), 2.0);
+  EXPECT_LT((eye.p_receiver_eye - sim.p_receiver_eye).norm(), 2.0);
   // The reported RMS is exactly sqrt(mean of squared eye-to-line distances).
   double sum_sq = 0.0;
   for (std::size_t i = 0; i < sim.alignments.size(); ++i) {
     const auto& a = sim.alignments[i];
     const Eigen::Vector3d d = (a.p_world_tip - a.p_world_marker).normalized();
-    const Eigen::Vector3d v = a.X_world_head * eye.p_head_eye - a.p_world_marker;
+    const Eigen::Vector3d v = a.X_world_receiver * eye.p_receiver_eye - a.p_world_marker;
     const double distance = (v - d * d.dot(v)).norm();
     EXPECT_NEAR(eye.eye_to_line_mm[i], distance, 1e-9);
     sum_sq += distance * distance;
@@ -71,7 +71,7 @@ TEST(EyeCalibrationTest, CoplanarButNonParallelLinesStillDetermineTheEye) {
   options.head_rotation_jitter_rad = 0.0;
   const auto sim = SimulateViewCalibration(options);
   const EyeCalibration eye = CalibrateEye(sim.alignments);
-  EXPECT_LT((eye.p_head_eye - sim.p_head_eye).norm(), 1e-6);
+  EXPECT_LT((eye.p_receiver_eye - sim.p_receiver_eye).norm(), 1e-6);
 }
 
 TEST(EyeCalibrationTest, RefusesParallelLinesWithTheMinimumSpreadInTheMessage) {
@@ -92,7 +92,7 @@ TEST(EyeCalibrationTest, RefusesNanNonRotationsTipsOnMarkersAndTooFewAlignments)
   with_nan[4].p_world_tip.x() = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NE(ErrorOf(with_nan).find("alignment 4 tool tip: not finite"), std::string::npos);
   auto skewed = alignments;
-  skewed[2].X_world_head.linear() *= 1.05;
+  skewed[2].X_world_receiver.linear() *= 1.05;
   EXPECT_NE(ErrorOf(skewed).find("alignment 2 head pose: matrix is not a rotation"),
             std::string::npos);
   auto on_marker = alignments;
@@ -110,8 +110,8 @@ TEST(EyeCalibrationTest, RefinementDoesNotLoseAccuracyOverManySeeds) {
     options.seed = seed;
     const auto sim = SimulateViewCalibration(options);
     const EyeCalibration eye = CalibrateEye(sim.alignments);
-    linear_sum += (eye.linear_p_head_eye - sim.p_head_eye).norm();
-    refined_sum += (eye.p_head_eye - sim.p_head_eye).norm();
+    linear_sum += (eye.linear_p_receiver_eye - sim.p_receiver_eye).norm();
+    refined_sum += (eye.p_receiver_eye - sim.p_receiver_eye).norm();
   }
   EXPECT_LE(refined_sum, 1.05 * linear_sum);
 }

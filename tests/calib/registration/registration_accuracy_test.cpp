@@ -74,12 +74,12 @@ std::vector<Row> MeasureAccuracy() {
         view_options.eye = side == 0 ? sim::EyeSide::kLeft : sim::EyeSide::kRight;
         const auto view = sim::SimulateViewCalibration(view_options);
         eyes[side] = CalibrateEye(view.alignments);
-        truth[side] = view.p_head_eye;
-        eye_errors.push_back((eyes[side].p_head_eye - truth[side]).norm());
+        truth[side] = view.p_receiver_eye;
+        eye_errors.push_back((eyes[side].p_receiver_eye - truth[side]).norm());
         eye_variances.push_back(eyes[side].covariance_mm2.trace());
       }
-      const HeadFrame head = ComputeHeadFrame(eyes[0].p_head_eye, eyes[0].covariance_mm2,
-                                              eyes[1].p_head_eye, eyes[1].covariance_mm2);
+      const HeadFrame head = ComputeHeadFrame(eyes[0].p_receiver_eye, eyes[0].covariance_mm2,
+                                              eyes[1].p_receiver_eye, eyes[1].covariance_mm2);
       sep_errors.push_back(std::abs(head.eye_separation_mm - (truth[1] - truth[0]).norm()));
       sep_variances.push_back(head.eye_separation_stddev_mm * head.eye_separation_stddev_mm);
     }

@@ -61,7 +61,7 @@ TEST(RegistrationFilesTest, AlignmentQuaternionAndTipColumnsCoexist) {
                       "1,0,0,0,10,20,30,1,2,3,4,5,6,ann\n",
                       "ALIGN.csv"));
   ASSERT_EQ(alignments.size(), 1u);
-  EXPECT_TRUE(alignments[0].X_world_head.linear().isIdentity(1e-15));
+  EXPECT_TRUE(alignments[0].X_world_receiver.linear().isIdentity(1e-15));
   EXPECT_EQ(alignments[0].p_world_marker, Eigen::Vector3d(1, 2, 3));
   EXPECT_EQ(alignments[0].p_world_tip, Eigen::Vector3d(4, 5, 6));
 }
@@ -113,7 +113,7 @@ TEST(RegistrationFilesTest, EyeFileNeedsAThreeElementOffset) {
   WriteJsonFile(path, Json{{"eye_offset_mm", Json::array({1.0, 2.0, 3.0})},
                            {"eye_offset_stddev_mm", Json::array({0.5, 0.5, 1.0})}});
   const EyeOffsetFile eye = ReadEyeOffsetFile(path);
-  EXPECT_EQ(eye.p_head_eye, Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(eye.p_receiver_eye, Eigen::Vector3d(1, 2, 3));
   EXPECT_DOUBLE_EQ(eye.covariance_mm2(2, 2), 1.0);
 }
 
