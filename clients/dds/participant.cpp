@@ -48,6 +48,16 @@ fdds::DomainParticipantQos LoopbackParticipantQos(const ParticipantOptions& opti
   if (options.initial_peers_range == 0) {
     throw std::invalid_argument("initial_peers_range must be > 0");
   }
+  // RTPS well-known ports: 7400 + 250 * domain + 11 + 2 * participant id. The initial peers
+  // cover participant ids 0..range-1; past 65535 Fast DDS fails at run time.
+  const long highest_port = 7400L + 250L * options.domain_id + 11L +
+                            2L * (static_cast<long>(options.initial_peers_range) - 1);
+  if (highest_port > 65535) {
+    throw std::invalid_argument(
+        "domain_id " + std::to_string(options.domain_id) + " with initial_peers_range " +
+        std::to_string(options.initial_peers_range) + " needs UDP port " +
+        std::to_string(highest_port) + " > 65535; use a smaller domain id or range");
+  }
   fdds::DomainParticipantQos qos;
   qos.name(options.name);
 

@@ -27,7 +27,9 @@ enum class LoopbackTransport { kUdpLoopback, kUdpAndShm };
 // Only an XML profile (profiles_file, or FASTRTPS_DEFAULT_PROFILES_FILE in the environment when
 // use_environment_profiles) may open the network.
 struct ParticipantOptions {
-  int domain_id = 0;  // 0..232 (the RTPS port formula limits UDP domains)
+  // 0..232, and 7400 + 250 * domain_id + 11 + 2 * (initial_peers_range - 1) <= 65535 (the RTPS
+  // port formula): with the default range of 64, domains 0..231.
+  int domain_id = 0;
   std::string name = "colocate";
   // A Fast DDS XML profiles file to load instead of the loopback settings. Empty: none.
   std::string profiles_file;

@@ -105,6 +105,12 @@ fdds::DataWriterQos ReplyWriterQos(const RequestReplyQosOptions& options) {
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
   Common(qos, fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
   KeepLast(qos, options.reply_depth, 1);
+  // No writer-side content filtering (maximum 0 filters): in Fast DDS 2.9 (and up to 2.14,
+  // eProsima/Fast-DDS#4878) write() sometimes crashes evaluating a remote reader's filter while
+  // discovery updates the filters (seen here under ASan with two clients joining). The clients'
+  // filters are then evaluated on their side, which is as exact and costs only loopback traffic.
+  qos.writer_resource_limits().reader_filters_allocation =
+      eprosima::fastrtps::ResourceLimitedContainerConfig(0u, 0u, 0u);
   qos.reliable_writer_qos().times.heartbeatPeriod = Milliseconds(options.heartbeat_period_ms);
   return qos;
 }

@@ -16,15 +16,16 @@
 
 namespace colocate::dds::testing {
 
-// A domain id in 1..232 derived from the running test's name and the process id, so that tests
-// running at the same time (ctest -j, other engineers' runs) do not hear each other.
+// A domain id in 1..200 (room below the RTPS port limit for the initial peer range) derived from
+// the running test's name and the process id, so that tests running at the same time (ctest -j,
+// other engineers' runs) do not hear each other.
 inline int TestDomainId(int salt = 0) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   const std::string name = std::string(info->test_suite_name()) + "." + info->name();
   const std::size_t h = std::hash<std::string>{}(name) ^
                         (static_cast<std::size_t>(::getpid()) * 2654435761u) ^
                         static_cast<std::size_t>(salt * 7919);
-  return 1 + static_cast<int>(h % 232);
+  return 1 + static_cast<int>(h % 200);
 }
 
 // A child process (fork + exec) whose stdin and stdout are pipes to the test. The destructor

@@ -108,6 +108,10 @@ TEST(Participant, RefusesDomainIdsOutsideTheUdpRange) {
   EXPECT_THROW(LoopbackParticipantQos(options), std::invalid_argument);
   options.domain_id = -1;
   EXPECT_THROW(Participant{options}, std::invalid_argument);
+  options.domain_id = 232;  // Fast DDS's limit, but 64 initial peers would need port 65537
+  EXPECT_THROW(LoopbackParticipantQos(options), std::invalid_argument);
+  options.initial_peers_range = 4;
+  EXPECT_NO_THROW(LoopbackParticipantQos(options));
 }
 
 TEST(Participant, LoopbackXmlProfileLoadsStaysOnLoopbackAndTalksToTheCodeDefault) {
