@@ -1,15 +1,14 @@
 // End-to-end tests of `colocate hotspot | view | world | screen`: the real binary, simulated
 // measurement files with known truth, and the JSON results read back.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <fstream>
 #include <string>
 
 #include "clients/io/csv_table.hpp"
 #include "clients/io/json_file.hpp"
+#include "tests/clients/cli_test_fixture.hpp"
 
 namespace colocate {
 namespace {
@@ -19,37 +18,17 @@ struct CommandRun {
   std::string output;  // stdout and stderr
 };
 
-class RegistrationCliTest : public ::testing::Test {
+class RegistrationCliTest : public testing::CliTest {
  protected:
-  void SetUp() override {
-    dir_ = ::testing::TempDir() + "/registration_cli_" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    ASSERT_EQ(std::system(("rm -rf '" + dir_ + "' && mkdir -p '" + dir_ + "'").c_str()), 0);
-  }
-
-  std::string Path(const std::string& name) const { return dir_ + "/" + name; }
-
   CommandRun Colocate(const std::string& arguments) const {
-    const std::string command = "cd '" + dir_ + "' && '" COLOCATE_BINARY "' " + arguments + " 2>&1";
     CommandRun run;
-    FILE* pipe = popen(command.c_str(), "r");
-    if (pipe == nullptr) return run;
-    std::array<char, 4096> buffer;
-    while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) run.output += buffer.data();
-    const int status = pclose(pipe);
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    run.exit_code = Run(arguments, &run.output);
     return run;
-  }
-
-  void Write(const std::string& name, const std::string& text) const {
-    std::ofstream(Path(name)) << text;
   }
 
   static Eigen::Vector3d Vec(const io::Json& j, const std::string& key) {
     return io::RequireVector3(j, key, key);
   }
-
-  std::string dir_;
 };
 
 TEST_F(RegistrationCliTest, HotspotPivotEndToEnd) {

@@ -1,46 +1,17 @@
 // `colocate tracker ...` run as a user runs it: a real process, real files.
 #include <gtest/gtest.h>
 
-#include <sys/stat.h>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include "clients/io/csv_table.hpp"
 #include "clients/io/json_file.hpp"
+#include "tests/clients/cli_test_fixture.hpp"
 
 namespace {
 
-class TrackerCliTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = std::string(::testing::TempDir()) + "tracker_cli_" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    ASSERT_EQ(std::system(("rm -rf '" + dir_ + "' && mkdir -p '" + dir_ + "'").c_str()), 0);
-  }
-  // Runs colocate in the test directory; returns the exit code, output in *out.
-  int Run(const std::string& arguments, std::string* out = nullptr) {
-    const std::string command = "cd '" + dir_ + "' && '" COLOCATE_BINARY "' " + arguments + " 2>&1";
-    FILE* pipe = popen(command.c_str(), "r");
-    std::string text;
-    char buffer[4096];
-    while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) text += buffer;
-    const int status = pclose(pipe);
-    if (out != nullptr) *out = text;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  bool Exists(const std::string& name) const {
-    struct stat st;
-    return stat((dir_ + "/" + name).c_str(), &st) == 0;
-  }
-  std::string Path(const std::string& name) const { return dir_ + "/" + name; }
-  void Write(const std::string& name, const std::string& text) const {
-    std::ofstream(Path(name)) << text;
-  }
-  std::string dir_;
-};
+using TrackerCliTest = colocate::testing::CliTest;
 
 TEST_F(TrackerCliTest, SimulateCalibrateCorrectEndToEnd) {
   std::string out;
