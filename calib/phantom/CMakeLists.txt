@@ -2,7 +2,6 @@ add_library(colocate_calib_phantom
   dhh_table.cpp
   forward_kinematics.cpp
   phantom_model.cpp
-  error_metrics.cpp
   observability.cpp
   grid_point_cost.cpp
   phantom_calibration.cpp

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "calib/geometry/error_metrics.hpp"
 #include "calib/geometry/rotation.hpp"
-#include "calib/phantom/error_metrics.hpp"
 #include "calib/phantom/grid_sample.hpp"
 #include "calib/phantom/observability.hpp"
 #include "calib/phantom/phantom_model.hpp"

@@ -1,4 +1,4 @@
-#include "calib/phantom/error_metrics.hpp"
+#include "calib/geometry/error_metrics.hpp"
 
 #include <algorithm>
 #include <cmath>
