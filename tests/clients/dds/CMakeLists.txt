@@ -4,11 +4,11 @@ colocate_add_test(dds_idl_roundtrip_test idl_roundtrip_test.cpp)
 target_link_libraries(dds_idl_roundtrip_test PRIVATE colocate_idl)
 target_include_directories(dds_idl_roundtrip_test PRIVATE ${PROJECT_SOURCE_DIR})
 
-add_executable(dds_peer dds_peer.cpp)
+add_executable(dds_peer dds_peer.cpp asan_options.cpp)
 target_link_libraries(dds_peer PRIVATE colocate_dds colocate_warnings)
 
 foreach(unit pubsub request_reply participant)
-  colocate_add_test(dds_${unit}_test ${unit}_test.cpp)
+  colocate_add_test(dds_${unit}_test ${unit}_test.cpp asan_options.cpp)
   target_link_libraries(dds_${unit}_test PRIVATE colocate_dds)
   add_dependencies(dds_${unit}_test dds_peer)
   target_compile_definitions(dds_${unit}_test PRIVATE
