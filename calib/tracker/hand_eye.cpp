@@ -39,6 +39,8 @@ HandEyeResult SolveLinkClosedForm(const std::vector<LinkSample>& samples,
   };
   std::vector<Pair> pairs;
   std::size_t counter = 0;
+  std::size_t cross_pairs = 0;
+  constexpr double kMaxPairAngleRad = 150.0 * kPi / 180.0;
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j, ++counter) {
       if (counter % stride != 0) continue;
@@ -48,10 +50,20 @@ HandEyeResult SolveLinkClosedForm(const std::vector<LinkSample>& samples,
                                   samples[i].X_transmitter_receiver_measured;
       const Eigen::Vector3d alpha = LogRotation(A.linear());
       const Eigen::Vector3d beta = LogRotation(B.linear());
-      cross += beta * alpha.transpose();
+      // Near 180 degrees noise can flip the axis of one log and not the other's; such pairs
+      // would pull the rotation estimate the wrong way, so only the spread check uses them.
+      if (alpha.norm() < kMaxPairAngleRad && beta.norm() < kMaxPairAngleRad) {
+        cross += beta * alpha.transpose();
+        ++cross_pairs;
+      }
       scatter += alpha * alpha.transpose();
       pairs.push_back({A, B});
     }
+  }
+  if (cross_pairs == 0) {
+    throw std::invalid_argument(
+        "link motion: every pair of samples is rotated by more than 150 deg relative to the "
+        "other; sample intermediate orientations too");
   }
   HandEyeResult result;
   result.pair_count = static_cast<int>(pairs.size());

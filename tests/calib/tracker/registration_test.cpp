@@ -44,6 +44,24 @@ TEST(HandEyeTest, ClosedFormIsExactOnNoiseFreeSamples) {
   EXPECT_LT(RotDeg(r.X_stylus_receiver, sim.truth.X_stylus_receiver), 1e-8);
 }
 
+TEST(HandEyeTest, ClosedFormStaysCloseWhenTheStylusTiltsAlmostToTheHorizontal) {
+  // Tilts up to 88 degrees give pairs rotated by up to nearly 180 degrees relative to each
+  // other (the simulator's default stops at 60); the closed form must stay a good start there.
+  for (const std::uint32_t seed : {1u, 2u, 3u}) {
+    sim::TrackerSimOptions o;
+    o.seed = seed;
+    o.near_samples = 200;
+    o.interaction_samples = 0;
+    o.head_samples = 0;
+    o.max_tilt_rad = DegToRad(88.0);
+    const auto simulation = sim::SimulateTracker(o);
+    const HandEyeResult r = SolveLinkClosedForm(sim::ReportedSamples(simulation.samples));
+    EXPECT_LT(RotDeg(r.X_stylus_receiver, simulation.truth.X_stylus_receiver), 1.0) << seed;
+    EXPECT_LT(TransMm(r.X_phantom_transmitter, simulation.truth.X_phantom_transmitter), 5.0)
+        << seed;
+  }
+}
+
 TEST(RegistrationTest, RecoversTheTruthFromNoisyNearSourceSamples) {
   for (const std::uint32_t seed : {1u, 2u, 3u}) {
     SCOPED_TRACE(seed);
