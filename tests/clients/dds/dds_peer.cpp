@@ -2,6 +2,9 @@
 //   dds_peer publish-profiles DOMAIN COUNT
 //       publishes COUNT user profiles (revision 1, then 2 per key) on the state QoS class,
 //       prints "published", and keeps them available until its stdin reaches EOF.
+//   dds_peer publish-device-state DOMAIN NODES
+//       publishes one device state whose correction table has NODES nodes (LargeDeviceState),
+//       prints "published", keeps it available until stdin reaches EOF.
 //   dds_peer solve-client DOMAIN PREFIX CALLS
 //       makes CALLS Solve requests (session "<PREFIX>-<k>") and checks every reply is its own:
 //       prints "ok <calls> foreign <n>" and exits 0, or "FAIL <reason>" and exits 1.
@@ -47,6 +50,19 @@ int PublishProfiles(int domain, int count) {
   return 0;
 }
 
+int PublishDeviceState(int domain, int nodes) {
+  Participant participant(Options(domain, "dds_peer_device_state"));
+  {
+    Writer<DeviceStatePubSubType> writer(participant, kDeviceStateTopic, StateWriterQos());
+    writer.Write(testing::LargeDeviceState(nodes));
+    std::cout << "published" << std::endl;
+    std::string line;
+    while (std::getline(std::cin, line)) {
+    }
+  }
+  return 0;
+}
+
 int SolveClient(int domain, const std::string& prefix, int calls) {
   Participant participant(Options(domain, "dds_peer_" + prefix));
   ServiceClient<SolveService> client(participant, MakeClientId(prefix));
@@ -85,11 +101,14 @@ int main(int argc, char** argv) {
     if (mode == "publish-profiles" && argc == 4) {
       return colocate::dds::PublishProfiles(std::stoi(argv[2]), std::stoi(argv[3]));
     }
+    if (mode == "publish-device-state" && argc == 4) {
+      return colocate::dds::PublishDeviceState(std::stoi(argv[2]), std::stoi(argv[3]));
+    }
     if (mode == "solve-client" && argc == 5) {
       return colocate::dds::SolveClient(std::stoi(argv[2]), argv[3], std::stoi(argv[4]));
     }
-    std::cerr << "usage: dds_peer publish-profiles DOMAIN COUNT | solve-client DOMAIN PREFIX "
-                 "CALLS\n";
+    std::cerr << "usage: dds_peer publish-profiles DOMAIN COUNT | publish-device-state DOMAIN "
+                 "NODES | solve-client DOMAIN PREFIX CALLS\n";
     return 2;
   } catch (const std::exception& e) {
     std::cout << "FAIL " << e.what() << std::endl;

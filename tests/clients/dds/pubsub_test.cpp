@@ -92,6 +92,35 @@ TEST(PubSub, LateJoinerInAnotherProcessGetsTheCurrentProfileOfEveryKey) {
   EXPECT_EQ(publisher.WaitExit(5s), 0) << "the publisher did not shut down cleanly";
 }
 
+TEST(PubSub, LargeDeviceStateReachesALateJoinerInAnotherProcessIntact) {
+  // 8000 correction nodes: ~0.5 MB, far beyond one UDP datagram (fragmented and reassembled).
+  constexpr int kNodes = 8000;
+  const int domain = testing::TestDomainId();
+  testing::ChildProcess publisher(
+      {COLOCATE_DDS_PEER, "publish-device-state", std::to_string(domain), std::to_string(kNodes)});
+  std::string line;
+  ASSERT_TRUE(publisher.ReadLine(&line, 10s)) << "the publisher never reported";
+  ASSERT_EQ(line, "published");
+  Participant participant(TestOptions(domain));
+  std::mutex mutex;
+  std::condition_variable arrived;
+  std::optional<DeviceState> got;
+  {
+    Reader<DeviceStatePubSubType> reader(participant, kDeviceStateTopic, StateReaderQos(),
+                                         [&](const DeviceState& d, const auto&) {
+                                           std::lock_guard<std::mutex> lock(mutex);
+                                           got = d;
+                                           arrived.notify_all();
+                                         });
+    std::unique_lock<std::mutex> lock(mutex);
+    ASSERT_TRUE(arrived.wait_for(lock, 8s, [&] { return got.has_value(); }));
+    EXPECT_EQ(got->tracker_correction().nodes().size(), static_cast<std::size_t>(kNodes));
+    EXPECT_TRUE(*got == testing::LargeDeviceState(kNodes)) << "all fields compared";
+  }
+  publisher.CloseStdin();
+  EXPECT_EQ(publisher.WaitExit(5s), 0);
+}
+
 TEST(PubSub, WriterAndReaderInOneProcessMatchAndExchangeDeviceState) {
   const int domain = testing::TestDomainId();
   Participant participant(TestOptions(domain));

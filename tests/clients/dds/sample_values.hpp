@@ -239,6 +239,18 @@ inline DeviceState MakeDeviceState(Values& v) {
   return d;
 }
 
+// A device state whose correction table has `nodes` distinct nodes (a 20x20x20 table is 8000).
+inline DeviceState LargeDeviceState(int nodes) {
+  Values v(7.0);
+  DeviceState d = MakeDeviceState(v);
+  d.tracker_correction().nodes().resize(static_cast<std::size_t>(nodes));
+  for (auto& node : d.tracker_correction().nodes()) {
+    v.Fill(node.dp_mm());
+    v.Fill(node.rotation_vector_rad());
+  }
+  return d;
+}
+
 inline HistoryRequest MakeHistoryRequest(Values& v) {
   HistoryRequest r;
   r.request_id(static_cast<unsigned long long>(v.L())), r.client_id(v.S("client"));
