@@ -106,6 +106,24 @@ ScreenRegistration RegisterScreen(const std::vector<ScreenTouch>& touches, doubl
   }
   result.rms_residual_mm = std::sqrt(sum_sq / n);
   result.rms_out_of_plane_mm = std::sqrt(z_sq / n);
+
+  // Linearised covariance: residual r_i = R p_i + t - s_i, dr_i/d(dr) = -[R p_i]x, dr_i/d(dt) = I.
+  const int dof = 3 * n - 6;
+  if (dof > 0) {
+    Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d q = result.X_screen_phantom.linear() * p_phantom[i];
+      Eigen::Matrix<double, 3, 6> J;
+      J.leftCols<3>() << 0.0, q.z(), -q.y(), -q.z(), 0.0, q.x(), q.y(), -q.x(), 0.0;
+      J.rightCols<3>().setIdentity();
+      information += J.transpose() * J;
+    }
+    result.covariance = (sum_sq / dof) * information.inverse();
+    for (int k = 0; k < 3; ++k) {
+      result.rotation_stddev_rad(k) = std::sqrt(std::max(0.0, result.covariance(k, k)));
+      result.translation_stddev_mm(k) = std::sqrt(std::max(0.0, result.covariance(k + 3, k + 3)));
+    }
+  }
   return result;
 }
 

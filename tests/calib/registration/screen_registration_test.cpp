@@ -24,6 +24,30 @@ TEST(ScreenRegistrationTest, RecoversThePhantomBaseFromTouchedCorners) {
   EXPECT_EQ(result.num_touches, 8);
 }
 
+TEST(ScreenRegistrationTest, StandardDeviationsMatchTheActualErrors) {
+  // Over many simulated registrations the normalised squared error e^T C^-1 e (rotation and
+  // translation, 6 dof) averages 6 when the covariance is honest.
+  double sum = 0.0;
+  const int runs = 60;
+  for (int seed = 1; seed <= runs; ++seed) {
+    sim::ScreenSimulationOptions options;
+    options.seed = static_cast<unsigned>(seed);
+    options.extra_markers = 4;
+    const auto sim = sim::SimulateScreenTouches(options);
+    const ScreenRegistration r = RegisterScreen(sim.touches, 1200.0, 900.0);
+    Eigen::Matrix<double, 6, 1> e;
+    const Eigen::AngleAxisd dr(r.X_screen_phantom.linear() *
+                               sim.X_screen_phantom.linear().transpose());
+    e.head<3>() = dr.angle() * dr.axis();
+    e.tail<3>() = r.X_screen_phantom.translation() - sim.X_screen_phantom.translation();
+    ASSERT_GT(r.translation_stddev_mm.minCoeff(), 0.0);
+    sum += e.dot(r.covariance.inverse() * e);
+  }
+  RecordProperty("mean_normalised_squared_error", std::to_string(sum / runs));
+  EXPECT_GT(sum / runs, 6.0 / 2.0);
+  EXPECT_LT(sum / runs, 6.0 * 2.0);
+}
+
 TEST(ScreenRegistrationTest, NoiselessCornersGiveTheTruthExactly) {
   sim::ScreenSimulationOptions options;
   options.touch_noise_mm = 0.0;
