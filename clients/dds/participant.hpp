@@ -38,6 +38,10 @@ struct ParticipantOptions {
   // When profiles_file is empty, honour FASTRTPS_DEFAULT_PROFILES_FILE.
   bool use_environment_profiles = true;
   LoopbackTransport transport = LoopbackTransport::kUdpLoopback;
+  // The DDS partition of the participant's Publisher and Subscriber; empty: the default
+  // partition. Endpoints only match within the same partition, so tests that happen to share a
+  // domain id stay apart, and one domain can hold several isolated setups.
+  std::string partition;
   // Discovery: participant announcements at start (count, period). Defaults 10 every 50 ms:
   // Fast DDS's 5 every 100 ms leaves a 1-3 s discovery tail on a busy host.
   std::uint32_t initial_announcements = 10;

@@ -1,11 +1,11 @@
 // The other process of the DDS tests. Modes:
-//   dds_peer publish-profiles DOMAIN COUNT
+//   dds_peer publish-profiles DOMAIN PARTITION COUNT
 //       publishes COUNT user profiles (revision 1, then 2 per key) on the state QoS class,
 //       prints "published", and keeps them available until its stdin reaches EOF.
-//   dds_peer publish-device-state DOMAIN NODES
+//   dds_peer publish-device-state DOMAIN PARTITION NODES
 //       publishes one device state whose correction table has NODES nodes (LargeDeviceState),
 //       prints "published", keeps it available until stdin reaches EOF.
-//   dds_peer solve-client DOMAIN PREFIX CALLS
+//   dds_peer solve-client DOMAIN PARTITION PREFIX CALLS
 //       makes CALLS Solve requests (session "<PREFIX>-<k>") and checks every reply is its own:
 //       prints "ok <calls> foreign <n>" and exits 0, or "FAIL <reason>" and exits 1.
 // Every wait is bounded; an alarm ends a stuck helper after 20 s.
@@ -27,9 +27,12 @@ namespace {
 
 using namespace std::chrono_literals;
 
+std::string g_partition;  // the test's partition (second argument of every mode)
+
 ParticipantOptions Options(int domain, const std::string& name) {
   ParticipantOptions options;
   options.domain_id = domain;
+  options.partition = g_partition;
   options.name = name;
   options.use_environment_profiles = false;
   return options;
@@ -98,17 +101,18 @@ int main(int argc, char** argv) {
   ::alarm(20);
   try {
     const std::string mode = argc > 1 ? argv[1] : "";
-    if (mode == "publish-profiles" && argc == 4) {
-      return colocate::dds::PublishProfiles(std::stoi(argv[2]), std::stoi(argv[3]));
+    if (argc > 3) colocate::dds::g_partition = argv[3];
+    if (mode == "publish-profiles" && argc == 5) {
+      return colocate::dds::PublishProfiles(std::stoi(argv[2]), std::stoi(argv[4]));
     }
-    if (mode == "publish-device-state" && argc == 4) {
-      return colocate::dds::PublishDeviceState(std::stoi(argv[2]), std::stoi(argv[3]));
+    if (mode == "publish-device-state" && argc == 5) {
+      return colocate::dds::PublishDeviceState(std::stoi(argv[2]), std::stoi(argv[4]));
     }
-    if (mode == "solve-client" && argc == 5) {
-      return colocate::dds::SolveClient(std::stoi(argv[2]), argv[3], std::stoi(argv[4]));
+    if (mode == "solve-client" && argc == 6) {
+      return colocate::dds::SolveClient(std::stoi(argv[2]), argv[4], std::stoi(argv[5]));
     }
-    std::cerr << "usage: dds_peer publish-profiles DOMAIN COUNT | publish-device-state DOMAIN "
-                 "NODES | solve-client DOMAIN PREFIX CALLS\n";
+    std::cerr << "usage: dds_peer publish-profiles DOMAIN PARTITION COUNT | publish-device-state "
+                 "DOMAIN PARTITION NODES | solve-client DOMAIN PARTITION PREFIX CALLS\n";
     return 2;
   } catch (const std::exception& e) {
     std::cout << "FAIL " << e.what() << std::endl;

@@ -28,6 +28,14 @@ inline int TestDomainId(int salt = 0) {
   return 1 + static_cast<int>(h % 200);
 }
 
+// A DDS partition of the running test's own (name and process id): even two tests that drew
+// the same domain id never match each other's endpoints.
+inline std::string TestPartition() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return std::string(info->test_suite_name()) + "." + info->name() + "." +
+         std::to_string(::getpid());
+}
+
 // A child process (fork + exec) whose stdin and stdout are pipes to the test. The destructor
 // kills it (SIGKILL) if it is still running: every wait is bounded.
 class ChildProcess {

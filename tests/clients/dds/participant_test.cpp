@@ -12,6 +12,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
@@ -34,6 +35,7 @@ ParticipantOptions TestOptions(int domain) {
   options.domain_id = domain;
   options.name = "participant_test";
   options.use_environment_profiles = false;
+  options.partition = testing::TestPartition();
   return options;
 }
 
@@ -83,6 +85,23 @@ TEST(Participant, DefaultBindsOnlyLoopbackSockets) {
   Reader<ServerStatusPubSubType> reader(participant, kServerStatusTopic, StateReaderQos(),
                                         [](const ServerStatus&, const auto&) {});
   ExpectOnlyLoopbackSockets(OwnUdpSocketAddresses());
+}
+
+TEST(Participant, PartitionsKeepParticipantsOfOneDomainApart) {
+  const int domain = testing::TestDomainId();
+  ParticipantOptions a = TestOptions(domain), b = TestOptions(domain), c = TestOptions(domain);
+  b.partition = a.partition + ".other";
+  c.partition = a.partition;
+  Participant pa(a), pb(b), pc(c);
+  Writer<ServerStatusPubSubType> writer(pa, kServerStatusTopic, StateWriterQos());
+  Reader<ServerStatusPubSubType> other(pb, kServerStatusTopic, StateReaderQos(),
+                                       [](const ServerStatus&, const auto&) {});
+  Reader<ServerStatusPubSubType> same(pc, kServerStatusTopic, StateReaderQos(),
+                                      [](const ServerStatus&, const auto&) {});
+  ASSERT_TRUE(same.WaitForWriters(1, 5s)) << "same partition: must match";
+  std::this_thread::sleep_for(300ms);  // time for a wrong match to show up
+  EXPECT_EQ(other.matched_writers(), 0) << "another partition must never match";
+  EXPECT_EQ(writer.matched_readers(), 1);
 }
 
 TEST(Participant, LoopbackQosHasNoBuiltinTransportsAndOnlyLoopbackLocators) {

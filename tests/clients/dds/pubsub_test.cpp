@@ -26,6 +26,7 @@ ParticipantOptions TestOptions(int domain) {
   options.domain_id = domain;
   options.name = "pubsub_test";
   options.use_environment_profiles = false;
+  options.partition = testing::TestPartition();
   return options;
 }
 
@@ -63,8 +64,8 @@ class ProfileInbox {
 TEST(PubSub, LateJoinerInAnotherProcessGetsTheCurrentProfileOfEveryKey) {
   const int domain = testing::TestDomainId();
   constexpr int kProfiles = 5;
-  testing::ChildProcess publisher(
-      {COLOCATE_DDS_PEER, "publish-profiles", std::to_string(domain), std::to_string(kProfiles)});
+  testing::ChildProcess publisher({COLOCATE_DDS_PEER, "publish-profiles", std::to_string(domain),
+                                   testing::TestPartition(), std::to_string(kProfiles)});
   std::string line;
   ASSERT_TRUE(publisher.ReadLine(&line, 10s)) << "the publisher never reported";
   ASSERT_EQ(line, "published");
@@ -96,8 +97,9 @@ TEST(PubSub, LargeDeviceStateReachesALateJoinerInAnotherProcessIntact) {
   // 8000 correction nodes: ~0.5 MB, far beyond one UDP datagram (fragmented and reassembled).
   constexpr int kNodes = 8000;
   const int domain = testing::TestDomainId();
-  testing::ChildProcess publisher(
-      {COLOCATE_DDS_PEER, "publish-device-state", std::to_string(domain), std::to_string(kNodes)});
+  testing::ChildProcess publisher({COLOCATE_DDS_PEER, "publish-device-state",
+                                   std::to_string(domain), testing::TestPartition(),
+                                   std::to_string(kNodes)});
   std::string line;
   ASSERT_TRUE(publisher.ReadLine(&line, 10s)) << "the publisher never reported";
   ASSERT_EQ(line, "published");

@@ -24,6 +24,7 @@ ParticipantOptions TestOptions(int domain) {
   options.domain_id = domain;
   options.name = "request_reply_test";
   options.use_environment_profiles = false;
+  options.partition = testing::TestPartition();
   return options;
 }
 
@@ -90,10 +91,10 @@ TEST(RequestReply, TwoConcurrentClientProcessesEachGetOnlyTheirOwnReplies) {
   Participant participant(TestOptions(domain));
   EchoSolveServer server(participant);
   constexpr int kCalls = 40;
-  testing::ChildProcess alice(
-      {COLOCATE_DDS_PEER, "solve-client", std::to_string(domain), "alice", std::to_string(kCalls)});
-  testing::ChildProcess bob(
-      {COLOCATE_DDS_PEER, "solve-client", std::to_string(domain), "bob", std::to_string(kCalls)});
+  testing::ChildProcess alice({COLOCATE_DDS_PEER, "solve-client", std::to_string(domain),
+                               testing::TestPartition(), "alice", std::to_string(kCalls)});
+  testing::ChildProcess bob({COLOCATE_DDS_PEER, "solve-client", std::to_string(domain),
+                             testing::TestPartition(), "bob", std::to_string(kCalls)});
   std::string alice_line, bob_line;
   ASSERT_TRUE(alice.ReadLine(&alice_line, 9s)) << "alice never reported";
   ASSERT_TRUE(bob.ReadLine(&bob_line, 9s)) << "bob never reported";
