@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <sstream>
 
 namespace colocate::cli {
@@ -109,6 +110,27 @@ std::string FormatHelp(const std::string& usage, const std::string& description,
     }
   }
   return out.str();
+}
+
+bool PrintHelpIfAsked(const Args& args, const std::string& usage, const std::string& description,
+                      const std::vector<OptionSpec>& specs) {
+  if (!args.help()) return false;
+  std::cout << FormatHelp(usage, description, specs);
+  return true;
+}
+
+void RequireNoPositional(const Args& args) {
+  if (!args.positional().empty()) {
+    throw UsageError("unexpected argument '" + args.positional().front() + "'");
+  }
+}
+
+std::uint32_t ParseSeed(const Args& args, const std::string& name, std::uint32_t fallback) {
+  const long seed = args.Integer(name, static_cast<long>(fallback));
+  if (seed < 0 || seed > 4294967295L) {
+    throw UsageError("--" + name + ": must be an integer 0..4294967295");
+  }
+  return static_cast<std::uint32_t>(seed);
 }
 
 std::vector<double> ParseNumberList(const std::string& text, std::size_t count,

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -49,6 +50,16 @@ class Args {
 // Renders "usage: <usage>\n<description>\n\noptions:\n  --name VALUE  help" for --help.
 std::string FormatHelp(const std::string& usage, const std::string& description,
                        const std::vector<OptionSpec>& specs);
+
+// Prints FormatHelp(usage, description, specs) on stdout and returns true when --help was given.
+bool PrintHelpIfAsked(const Args& args, const std::string& usage, const std::string& description,
+                      const std::vector<OptionSpec>& specs);
+
+// UsageError naming the first positional argument, for commands that take none.
+void RequireNoPositional(const Args& args);
+
+// A random seed option: an integer 0..4294967295 (UsageError naming the option otherwise).
+std::uint32_t ParseSeed(const Args& args, const std::string& name, std::uint32_t fallback);
 
 // Parses "a,b,c" into exactly `count` finite numbers; UsageError naming `what` otherwise.
 std::vector<double> ParseNumberList(const std::string& text, std::size_t count,

@@ -81,8 +81,7 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
                             specs);
     return 0;
   }
-  const long seed = args.Integer("seed", 1);
-  if (seed < 0 || seed > 0xffffffffL) throw UsageError("--seed: must be 0..4294967295");
+  const std::uint32_t seed = ParseSeed(args, "seed", 1);
   const std::filesystem::path dir = std::filesystem::absolute(args.Get("dir", "colocate-demo"));
   std::filesystem::create_directories(dir);
   const std::string db_path = (dir / "colocate.db").string();
@@ -93,7 +92,7 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
             << "database: " << db_path << "\n";
   {
     storage::Store store(db_path);
-    DemoContext context{store, dir, static_cast<std::uint32_t>(seed), "bench-1"};
+    DemoContext context{store, dir, seed, "bench-1"};
     RegisterDemoWorkbench(context);
     RunPhantomStage(context);
     RunTrackerStage(context);

@@ -20,19 +20,6 @@ namespace {
 const char* kHotspotUsage =
     "colocate hotspot <pivot|touch|simulate> [options]   (--help after a subcommand)";
 
-bool PrintHelpIfAsked(const Args& args, const std::string& usage, const std::string& text,
-                      const std::vector<OptionSpec>& specs) {
-  if (!args.help()) return false;
-  std::cout << FormatHelp(usage, text, specs);
-  return true;
-}
-
-void RequireNoPositional(const Args& args) {
-  if (!args.positional().empty()) {
-    throw UsageError("unexpected argument '" + args.positional().front() + "'");
-  }
-}
-
 int Pivot(const std::vector<std::string>& argv) {
   const std::vector<OptionSpec> specs = {
       {"poses", "POSES.csv",
@@ -131,8 +118,7 @@ int Simulate(const std::vector<std::string>& argv) {
     return 0;
   }
   RequireNoPositional(args);
-  const long seed = args.Integer("seed", 1);
-  if (seed < 0) throw UsageError("--seed: must be >= 0");
+  const std::uint32_t seed = ParseSeed(args, "seed", 1);
   const std::string kind = args.Get("kind", "pivot");
   const std::string out_path = args.Required("out");
   io::Json truth;

@@ -178,9 +178,8 @@ int Simulate(const std::vector<std::string>& argv) {
     return 0;
   }
   sim::PhantomSimulatorOptions options;
-  const long seed = args.Integer("seed", 1);
-  if (seed < 0 || seed > 0xffffffffL) throw UsageError("--seed: must be 0..4294967295");
-  options.seed = static_cast<std::uint32_t>(seed);
+  const std::uint32_t seed = ParseSeed(args, "seed", 1);
+  options.seed = seed;
   options.second_grid = !args.Has("bench-only");
   options.noise_mean_mm = args.Number("noise-mean-mm", options.noise_mean_mm);
   options.noise_sd_mm = args.Number("noise-sd-mm", options.noise_sd_mm);

@@ -14,19 +14,6 @@
 namespace colocate::cli {
 namespace {
 
-bool PrintHelpIfAsked(const Args& args, const std::string& usage, const std::string& text,
-                      const std::vector<OptionSpec>& specs) {
-  if (!args.help()) return false;
-  std::cout << FormatHelp(usage, text, specs);
-  return true;
-}
-
-void RequireNoPositional(const Args& args) {
-  if (!args.positional().empty()) {
-    throw UsageError("unexpected argument '" + args.positional().front() + "'");
-  }
-}
-
 double PositiveNumber(const Args& args, const std::string& name) {
   const double value = args.Number(name, 0.0);
   if (!args.Has(name)) throw UsageError("--" + name + " is required");
@@ -122,8 +109,7 @@ int Simulate(const std::vector<std::string>& argv) {
     return 0;
   }
   RequireNoPositional(args);
-  const long seed = args.Integer("seed", 1);
-  if (seed < 0) throw UsageError("--seed: must be >= 0");
+  const std::uint32_t seed = ParseSeed(args, "seed", 1);
   const std::string out_path = args.Required("out");
   sim::ScreenSimulationOptions options;
   options.seed = static_cast<unsigned>(seed);

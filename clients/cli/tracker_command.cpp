@@ -118,9 +118,7 @@ int RunCorrect(const std::vector<std::string>& argv) {
         specs);
     return 0;
   }
-  if (!args.positional().empty()) {
-    throw UsageError("unexpected argument '" + args.positional()[0] + "'");
-  }
+  RequireNoPositional(args);
   const std::string frame = args.Get("frame", "transmitter");
   if (frame != "transmitter" && frame != "phantom") {
     throw UsageError("--frame: expected 'transmitter' or 'phantom', got '" + frame + "'");
@@ -179,9 +177,7 @@ int RunSimulate(const std::vector<std::string>& argv) {
         specs);
     return 0;
   }
-  if (!args.positional().empty()) {
-    throw UsageError("unexpected argument '" + args.positional()[0] + "'");
-  }
+  RequireNoPositional(args);
   sim::TrackerSimOptions options;
   const long seed = args.Integer("seed", -1);
   if (!args.Has("seed")) throw UsageError("--seed is required");

@@ -21,19 +21,6 @@ namespace {
 const char* kViewUsage =
     "colocate view <eye|head|simulate|distortion-map> [options]   (--help after a subcommand)";
 
-bool PrintHelpIfAsked(const Args& args, const std::string& usage, const std::string& text,
-                      const std::vector<OptionSpec>& specs) {
-  if (!args.help()) return false;
-  std::cout << FormatHelp(usage, text, specs);
-  return true;
-}
-
-void RequireNoPositional(const Args& args) {
-  if (!args.positional().empty()) {
-    throw UsageError("unexpected argument '" + args.positional().front() + "'");
-  }
-}
-
 std::string EyeName(const Args& args) {
   const std::string eye = args.Get("eye", "unspecified");
   if (eye != "left" && eye != "right" && eye != "unspecified") {
@@ -158,8 +145,7 @@ int Simulate(const std::vector<std::string>& argv) {
     return 0;
   }
   RequireNoPositional(args);
-  const long seed = args.Integer("seed", 1);
-  if (seed < 0) throw UsageError("--seed: must be >= 0");
+  const std::uint32_t seed = ParseSeed(args, "seed", 1);
   const std::string eye = args.Get("eye", "left");
   if (eye != "left" && eye != "right") {
     throw UsageError("--eye: expected left or right, got '" + eye + "'");
