@@ -2,6 +2,8 @@
 // nested ones included, comes back equal (the generated operator== compares all members).
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <fastdds/rtps/common/InstanceHandle.h>
 #include <fastdds/rtps/common/SerializedPayload.h>
 
@@ -95,6 +97,49 @@ TEST(IdlRoundTrip, LargeCorrectionTableAndLongStringsRoundTrip) {
   const DeviceState out = RoundTrip<DeviceStatePubSubType>(in);
   EXPECT_TRUE(out == in);
   EXPECT_EQ(out.workbench().size(), 300u) << "strings must not be truncated";
+}
+
+TEST(IdlRoundTrip, TruncatedOrInflatedPayloadsAreRefusedNotMisread) {
+  // A malformed sample must fail to deserialize (Fast DDS then drops it), never yield a
+  // half-filled value or allocate what the payload cannot hold.
+  testing::Values values;
+  MeasurementBatch in = testing::MakeMeasurementBatch(values);
+  MeasurementBatchPubSubType type;
+  SerializedPayload_t payload(type.getSerializedSizeProvider(&in)());
+  ASSERT_TRUE(type.serialize(&in, &payload));
+  const auto full_length = payload.length;
+  for (const auto cut : {full_length / 2, full_length - 1, 8u}) {
+    payload.length = cut;
+    MeasurementBatch out;
+    EXPECT_FALSE(type.deserialize(&payload, &out)) << "accepted a payload cut to " << cut;
+  }
+  // A sequence that claims a million elements in a payload of a few hundred bytes.
+  MeasurementBatch empty;
+  SerializedPayload_t small(type.getSerializedSizeProvider(&empty)());
+  ASSERT_TRUE(type.serialize(&empty, &small));
+  // The first sequence length (phantom_grid_samples) follows the header; find it as the first
+  // zero length after the strings and claim 1'000'000 there: any 4-byte zero works for the test.
+  bool refused_all = true;
+  for (std::uint32_t offset = 4; offset + 4 <= small.length; offset += 4) {
+    SerializedPayload_t inflated(small.max_size);
+    std::memcpy(inflated.data, small.data, small.length);
+    inflated.length = small.length;
+    inflated.encapsulation = small.encapsulation;
+    std::uint32_t word;
+    std::memcpy(&word, inflated.data + offset, 4);
+    if (word != 0) continue;
+    const std::uint32_t million = 1'000'000;
+    std::memcpy(inflated.data + offset, &million, 4);
+    MeasurementBatch out;
+    if (type.deserialize(&inflated, &out)) {
+      // Accepted only if the word was a number, not a length: then no sequence is that long.
+      for (std::size_t n : {out.phantom_grid_samples().size(), out.screen_point_samples().size(),
+                            out.eye_alignment_samples().size()}) {
+        refused_all = refused_all && n < million;
+      }
+    }
+  }
+  EXPECT_TRUE(refused_all) << "a million-element claim produced a million-element sequence";
 }
 
 TEST(IdlRoundTrip, ProfileKeyIsUserAndApplication) {
