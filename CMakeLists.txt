@@ -30,6 +30,11 @@ if(COLOCATE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan Eigen switches to its hand-made aligned allocator, while Debian's prebuilt
+  # libceres.a uses plain malloc: the two instantiations of the same Eigen templates (e.g.
+  # JacobiSVD<MatrixXd>) then free each other's memory wrongly. glibc and ASan both return
+  # 16-byte aligned blocks on x86_64, so keep Eigen's normal allocator.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -42,10 +42,10 @@ TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
     EXPECT_NE(profile.Find(storage::ResultKind::kView, storage::Eye::kRight), nullptr) << user;
     ASSERT_NE(profile.Find(storage::ResultKind::kWorld), nullptr);
   }
-  const auto* world_a = reader.ActiveProfile({"alice", "molecule-viewer", "bench-1"})
-                            .Find(storage::ResultKind::kWorld);
-  const auto* world_b = reader.ActiveProfile({"alice", "surgery-trainer", "bench-1"})
-                            .Find(storage::ResultKind::kWorld);
+  const storage::Profile in_viewer = reader.ActiveProfile({"alice", "molecule-viewer", "bench-1"});
+  const storage::Profile in_trainer = reader.ActiveProfile({"alice", "surgery-trainer", "bench-1"});
+  const auto* world_a = in_viewer.Find(storage::ResultKind::kWorld);
+  const auto* world_b = in_trainer.Find(storage::ResultKind::kWorld);
   ASSERT_NE(world_a, nullptr);
   ASSERT_NE(world_b, nullptr);
   EXPECT_NE(world_a->result.id, world_b->result.id);
