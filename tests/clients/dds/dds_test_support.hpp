@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "clients/dds/participant.hpp"
+
 namespace colocate::dds::testing {
 
 // A domain id in 1..200 (room below the RTPS port limit for the initial peer range) derived from
@@ -34,6 +36,17 @@ inline std::string TestPartition() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   return std::string(info->test_suite_name()) + "." + info->name() + "." +
          std::to_string(::getpid());
+}
+
+// Options of a test's participant: the given domain, the running test's own partition, and the
+// code's loopback default (an inherited FASTRTPS_DEFAULT_PROFILES_FILE is ignored).
+inline ParticipantOptions TestParticipantOptions(int domain, const std::string& name) {
+  ParticipantOptions options;
+  options.domain_id = domain;
+  options.name = name;
+  options.use_environment_profiles = false;
+  options.partition = TestPartition();
+  return options;
 }
 
 // A child process (fork + exec) whose stdin and stdout are pipes to the test. The destructor

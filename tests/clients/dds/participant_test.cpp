@@ -31,12 +31,7 @@ using namespace std::chrono_literals;
 const std::string kLoopbackXml = COLOCATE_DEPLOY_DIR "/fastdds-loopback.xml";
 
 ParticipantOptions TestOptions(int domain) {
-  ParticipantOptions options;
-  options.domain_id = domain;
-  options.name = "participant_test";
-  options.use_environment_profiles = false;
-  options.partition = testing::TestPartition();
-  return options;
+  return testing::TestParticipantOptions(domain, "participant_test");
 }
 
 // Local addresses ("0100007F:1CE8" = 127.0.0.1:7400 as /proc writes them) of this process's

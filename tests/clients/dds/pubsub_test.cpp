@@ -22,12 +22,7 @@ namespace {
 using namespace std::chrono_literals;
 
 ParticipantOptions TestOptions(int domain) {
-  ParticipantOptions options;
-  options.domain_id = domain;
-  options.name = "pubsub_test";
-  options.use_environment_profiles = false;
-  options.partition = testing::TestPartition();
-  return options;
+  return testing::TestParticipantOptions(domain, "pubsub_test");
 }
 
 // Collects profiles by key; lets the test wait for a count.

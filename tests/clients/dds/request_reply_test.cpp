@@ -20,12 +20,7 @@ namespace {
 using namespace std::chrono_literals;
 
 ParticipantOptions TestOptions(int domain) {
-  ParticipantOptions options;
-  options.domain_id = domain;
-  options.name = "request_reply_test";
-  options.use_environment_profiles = false;
-  options.partition = testing::TestPartition();
-  return options;
+  return testing::TestParticipantOptions(domain, "request_reply_test");
 }
 
 // A Solve server whose handler only queues; a worker thread replies "solved <session>".
