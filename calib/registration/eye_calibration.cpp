@@ -1,5 +1,7 @@
 #include "calib/registration/eye_calibration.hpp"
 
+#include "calib/solver/small_problem.hpp"
+
 #include <ceres/ceres.h>
 
 #include <Eigen/Eigenvalues>
@@ -115,16 +117,8 @@ EyeCalibration CalibrateEye(const std::vector<EyeAlignment>& alignments,
         nullptr, eye);
   }
   if (options.refine) {
-    ceres::Solver::Options solver_options;
-    solver_options.linear_solver_type = ceres::DENSE_QR;
-    solver_options.max_num_iterations = options.max_iterations;
-    solver_options.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver_options, &problem, &summary);
-    if (!summary.IsSolutionUsable()) {
-      throw std::runtime_error("view calibration: refinement failed: " + summary.message);
-    }
-    result.refinement_iterations = static_cast<int>(summary.iterations.size());
+    result.refinement_iterations =
+        SolveSmallProblem(problem, options.max_iterations, "view calibration");
   }
   result.p_receiver_eye = Eigen::Vector3d(eye[0], eye[1], eye[2]);
   // Each 3-vector residual is perpendicular to its sight line: two independent components.

@@ -1,5 +1,7 @@
 #include "calib/registration/pivot_calibration.hpp"
 
+#include "calib/solver/small_problem.hpp"
+
 #include <ceres/ceres.h>
 
 #include <Eigen/Eigenvalues>
@@ -109,16 +111,8 @@ PivotCalibration CalibratePivot(const std::vector<Eigen::Isometry3d>& X_tracker_
   ceres::Problem problem(problem_options);
   const std::unique_ptr<ceres::LossFunction> loss = MakeCeresLoss(options.loss);
   for (const auto& X : poses) problem.AddResidualBlock(new PivotResidual(X), loss.get(), t, p);
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
-  solver_options.max_num_iterations = options.max_iterations;
-  solver_options.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver_options, &problem, &summary);
-  if (!summary.IsSolutionUsable()) {
-    throw std::runtime_error("pivot calibration: refinement failed: " + summary.message);
-  }
-  result.refinement_iterations = static_cast<int>(summary.iterations.size());
+  result.refinement_iterations =
+      SolveSmallProblem(problem, options.max_iterations, "pivot calibration");
   result.p_receiver_tip = Eigen::Vector3d(t[0], t[1], t[2]);
   result.p_tracker_pivot = Eigen::Vector3d(p[0], p[1], p[2]);
 
