@@ -50,6 +50,7 @@ add_subdirectory(idl)
 add_subdirectory(storage)
 
 add_subdirectory(clients)
+add_subdirectory(server)
 
 if(COLOCATE_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -1,0 +1,37 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "idl/colocate.h"
+#include "storage/results.hpp"
+
+// The state the server publishes, built from what storage holds: a user's profile for an
+// application (UserProfile) and a workbench's device state (DeviceState). The estimates are
+// parsed from the JSON forms the solvers store (server/solve), so these functions are where
+// that format is read back; a stored estimate that does not parse is reported by throwing
+// std::runtime_error naming the result id and the key (the server logs it and skips the entry).
+namespace colocate::server {
+
+// The profile of `profile.user` for `profile.application` (empty key when none) on
+// `workbench`, with every slot of storage's fallback chain: eye offsets (one eye may be absent),
+// head frame and eye separation (the eye-less view result), hotspots (pivot and touch results;
+// tool = the result's device, or "stylus" for user/application scopes), the world frame, and a
+// ResultRefMsg for every entry. revision and updated_us are set by the caller's arguments.
+UserProfile ToWireProfile(const storage::Profile& profile, const std::string& workbench,
+                          std::int64_t revision, std::int64_t updated_us);
+
+// The device state of `workbench` from its active device-scope results (other results in the
+// vector are ignored): the PHANToM table (phantom), the tracker registration and correction
+// table (tracker), the screen registration (screen).
+DeviceState ToWireDeviceState(const std::string& workbench,
+                              const std::vector<storage::ResultRecord>& active_results,
+                              std::int64_t revision, std::int64_t updated_us);
+
+// True when the two messages differ in anything but revision and updated_us (the server
+// republishes a key only when it changed).
+bool SameContent(const UserProfile& a, const UserProfile& b);
+bool SameContent(const DeviceState& a, const DeviceState& b);
+
+}  // namespace colocate::server
