@@ -4,3 +4,8 @@
 #   colocate_server_publish  UserProfile / DeviceState messages from stored results
 #   colocate_server_core     the service: ingest, solves, admin, publication (DDS)
 # and the program colocate-server.
+add_subdirectory(core)
+
+add_executable(colocate-server main.cpp)
+target_link_libraries(colocate-server PRIVATE colocate_server_core colocate_cli_args
+                      colocate_warnings)

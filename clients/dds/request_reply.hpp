@@ -214,6 +214,10 @@ class ServiceServer {
   }
 
   int matched_clients() const { return requests_.matched_writers(); }
+  // Waits until every matched client acknowledged every reply written (before shutting down).
+  bool WaitForReplyAcknowledgments(std::chrono::milliseconds timeout) {
+    return replies_.WaitForAcknowledgments(timeout);
+  }
 
  private:
   Handler on_request_;

@@ -1,0 +1,159 @@
+// The admin thread: history queries, activation and rollback, in arrival order.
+#include <algorithm>
+#include <optional>
+
+#include "clients/wire/wire.hpp"
+#include "server/core/calibration_server.hpp"
+#include "storage/names.hpp"
+#include "storage/reader.hpp"
+
+namespace colocate::server {
+namespace {
+
+bool Contains(const std::vector<std::string>& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+template <class Reply>
+Reply Error(StatusCode status, const std::string& message) {
+  Reply reply;
+  reply.status(status);
+  reply.message(message.substr(0, wire::kMaxWireMessageChars));
+  return reply;
+}
+
+// The actor of an admin change: the named one, else the requesting client.
+std::string ActorOf(const std::string& actor, const std::string& client_id) {
+  wire::CheckName(actor, "actor", /*allow_empty=*/true);
+  return actor.empty() ? client_id : actor;
+}
+
+}  // namespace
+
+void CalibrationServer::AdminLoop() {
+  std::optional<storage::Reader> reader;
+  for (;;) {
+    std::optional<QueuedAdmin> item = admin_.Pop();
+    if (!item) return;
+    NoteClient(item->context.client_id.substr(0, wire::kMaxWireNameChars));
+    {
+      std::lock_guard<std::mutex> lock(counters_mutex_);
+      ++counters_.admin_requests;
+    }
+    try {
+      if (!reader) reader.emplace(options_.db_path);
+      switch (item->kind) {
+        case QueuedAdmin::Kind::kHistory:
+          history_service_->SendReply(item->context, HandleHistory(*reader, item->history));
+          break;
+        case QueuedAdmin::Kind::kActivate:
+          activate_service_->SendReply(item->context, HandleActivate(*reader, item->activate));
+          break;
+        case QueuedAdmin::Kind::kRollback:
+          rollback_service_->SendReply(item->context, HandleRollback(*reader, item->rollback));
+          break;
+      }
+    } catch (const std::exception& e) {
+      Log(std::string("admin request not answered: ") + e.what());
+      reader.reset();
+    }
+  }
+}
+
+HistoryReply CalibrationServer::HandleHistory(storage::Reader& reader,
+                                              const HistoryRequest& request) {
+  storage::HistoryFilter filter;
+  try {
+    filter = wire::FromWire(request);
+  } catch (const std::invalid_argument& e) {
+    return Error<HistoryReply>(STATUS_INVALID_ARGUMENT, e.what());
+  }
+  try {
+    if (filter.user && !Contains(reader.Users(), *filter.user)) {
+      return Error<HistoryReply>(STATUS_NOT_FOUND, "user: unknown user '" + *filter.user + "'");
+    }
+    if (filter.application && !Contains(reader.Applications(), *filter.application)) {
+      return Error<HistoryReply>(STATUS_NOT_FOUND,
+                                 "application: unknown application '" + *filter.application + "'");
+    }
+    const storage::HistoryPage page = reader.History(filter);
+    HistoryReply reply;
+    reply.status(STATUS_OK);
+    for (const auto& record : page.results) reply.results().push_back(wire::ToWireSummary(record));
+    reply.next_before_id(page.next_before_id.value_or(0));
+    return reply;
+  } catch (const std::invalid_argument& e) {
+    return Error<HistoryReply>(STATUS_INVALID_ARGUMENT, e.what());
+  }
+}
+
+AdminReply CalibrationServer::HandleActivate(storage::Reader& reader,
+                                             const ActivateRequest& request) {
+  std::string actor;
+  try {
+    if (request.result_id() <= 0) {
+      throw wire::WireError("result_id", "must be > 0, got " + std::to_string(request.result_id()));
+    }
+    actor = ActorOf(request.actor(), request.client_id());
+    wire::CheckText(request.reason(), "reason", wire::kMaxWireMessageChars);
+  } catch (const std::invalid_argument& e) {
+    return Error<AdminReply>(STATUS_INVALID_ARGUMENT, e.what());
+  }
+  const std::optional<storage::ResultRecord> result = reader.GetResult(request.result_id());
+  if (!result) {
+    return Error<AdminReply>(STATUS_NOT_FOUND,
+                             "result_id: no result " + std::to_string(request.result_id()));
+  }
+  try {
+    store_.Activate(request.result_id(), actor,
+                    request.reason().empty() ? "activated by " + actor : request.reason());
+  } catch (const std::invalid_argument& e) {
+    return Error<AdminReply>(STATUS_INVALID_ARGUMENT, e.what());
+  }
+  AdminReply reply;
+  reply.status(STATUS_OK);
+  reply.active_result_id(request.result_id());
+  if (auto after = reader.GetResult(request.result_id()); after && after->replaced_id) {
+    reply.previous_result_id(*after->replaced_id);
+  }
+  Log("activated result " + std::to_string(request.result_id()) + " (" + actor + ")");
+  Republish("an activation");
+  return reply;
+}
+
+AdminReply CalibrationServer::HandleRollback(storage::Reader& reader,
+                                             const RollbackRequest& request) {
+  storage::ResultSlot slot;
+  std::string actor;
+  try {
+    RollbackRequest filled = request;
+    if (filled.scope() == SCOPE_DEVICE && filled.workbench().empty()) {
+      filled.workbench(options_.workbench);
+    }
+    slot = wire::SlotFromWire(filled);
+    actor = ActorOf(request.actor(), request.client_id());
+    wire::CheckText(request.reason(), "reason", wire::kMaxWireMessageChars);
+  } catch (const std::invalid_argument& e) {
+    return Error<AdminReply>(STATUS_INVALID_ARGUMENT, e.what());
+  }
+  std::int64_t restored = 0;
+  try {
+    restored = store_.Rollback(
+        slot, actor, request.reason().empty() ? "rolled back by " + actor : request.reason());
+  } catch (const std::invalid_argument& e) {
+    return Error<AdminReply>(STATUS_NOT_FOUND, e.what());
+  }
+  AdminReply reply;
+  reply.status(STATUS_OK);
+  reply.active_result_id(restored);
+  const auto audit = reader.AuditLog(restored, 1);
+  if (!audit.empty() && audit.front().action == "rollback" && audit.front().previous_result_id) {
+    reply.previous_result_id(*audit.front().previous_result_id);
+  }
+  Log("rolled back " + std::string(storage::ToString(slot.kind)) + " to result " +
+      std::to_string(restored) + " (" + actor + ")");
+  Republish("a rollback");
+  return reply;
+}
+
+}  // namespace colocate::server

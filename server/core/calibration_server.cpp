@@ -1,0 +1,222 @@
+// CalibrationServer: construction, threads, shutdown and status. The request handlers are in
+// ingest_handler.cpp, solve_handler.cpp and admin_handler.cpp.
+#include "server/core/calibration_server.hpp"
+
+#include <chrono>
+#include <iostream>
+
+#include "clients/dds/qos.hpp"
+#include "clients/dds/topics.hpp"
+#include "clients/wire/wire.hpp"
+
+namespace colocate::server {
+namespace {
+
+ServerOptions Validated(ServerOptions options) {
+  if (options.db_path.empty()) throw std::invalid_argument("--db: a database file is required");
+  wire::CheckName(options.workbench, "--workbench");
+  if (options.solver_threads < 1 || options.solver_threads > 64) {
+    throw std::invalid_argument("--solver-threads: must be 1..64, got " +
+                                std::to_string(options.solver_threads));
+  }
+  if (options.max_queued_batches == 0 || options.max_queued_solves == 0 ||
+      options.max_queued_admin == 0) {
+    throw std::invalid_argument("queue capacities must be > 0");
+  }
+  if (options.server_id.empty()) options.server_id = "colocate-server/" + options.workbench;
+  return options;
+}
+
+}  // namespace
+
+CalibrationServer::CalibrationServer(ServerOptions options)
+    : options_(Validated(std::move(options))),
+      started_us_(storage::NowMicroseconds()),
+      store_(options_.db_path),
+      batches_(options_.max_queued_batches),
+      solves_(options_.max_queued_solves),
+      admin_(options_.max_queued_admin) {
+  store_.AddWorkbench(options_.workbench);
+  participant_ = std::make_unique<dds::Participant>(options_.participant);
+  status_writer_ = std::make_unique<dds::Writer<ServerStatusPubSubType>>(
+      *participant_, dds::kServerStatusTopic, dds::StateWriterQos());
+  PublishStatus(SERVER_STARTING);
+  publisher_ =
+      std::make_unique<StatePublisher>(*participant_, options_.db_path, options_.workbench);
+  const StatePublisher::RefreshReport published = publisher_->Refresh();
+
+  // Listener threads only queue; a full (or closed) queue is answered at once.
+  ingest_service_ = std::make_unique<dds::ServiceServer<dds::IngestService>>(
+      *participant_,
+      [this](const MeasurementBatch& request, const dds::RequestContext& context) {
+        if (batches_.TryPush({request, context})) return;
+        IngestAck ack;
+        ack.session(request.header().session());
+        ack.status(STATUS_BUSY);
+        ack.message(stopping_ ? "the server is stopping; resend to its successor"
+                              : "ingest queue full; resend later");
+        ack.max_durable_seq(-1);
+        if (accepting_.load(std::memory_order_acquire)) ingest_service_->SendReply(context, ack);
+      },
+      dds::MeasurementReaderQos(), dds::ReplyWriterQos());
+  solve_service_ = std::make_unique<dds::ServiceServer<dds::SolveService>>(
+      *participant_, [this](const SolveRequest& request, const dds::RequestContext& context) {
+        if (solves_.TryPush({request, context})) return;
+        SolveReply reply;
+        reply.status(STATUS_BUSY);
+        reply.message(stopping_ ? "the server is stopping" : "solve queue full; retry later");
+        if (accepting_.load(std::memory_order_acquire)) solve_service_->SendReply(context, reply);
+      });
+  auto admin_busy = [this](const dds::RequestContext& context, QueuedAdmin::Kind kind) {
+    if (!accepting_.load(std::memory_order_acquire)) return;
+    const char* message = stopping_ ? "the server is stopping" : "admin queue full; retry later";
+    if (kind == QueuedAdmin::Kind::kHistory) {
+      HistoryReply reply;
+      reply.status(STATUS_BUSY);
+      reply.message(message);
+      history_service_->SendReply(context, reply);
+    } else {
+      AdminReply reply;
+      reply.status(STATUS_BUSY);
+      reply.message(message);
+      if (kind == QueuedAdmin::Kind::kActivate) {
+        activate_service_->SendReply(context, reply);
+      } else {
+        rollback_service_->SendReply(context, reply);
+      }
+    }
+  };
+  history_service_ = std::make_unique<dds::ServiceServer<dds::HistoryService>>(
+      *participant_,
+      [this, admin_busy](const HistoryRequest& request, const dds::RequestContext& context) {
+        QueuedAdmin item{QueuedAdmin::Kind::kHistory, request, {}, {}, context};
+        if (!admin_.TryPush(std::move(item))) admin_busy(context, QueuedAdmin::Kind::kHistory);
+      });
+  activate_service_ = std::make_unique<dds::ServiceServer<dds::ActivateService>>(
+      *participant_,
+      [this, admin_busy](const ActivateRequest& request, const dds::RequestContext& context) {
+        QueuedAdmin item{QueuedAdmin::Kind::kActivate, {}, request, {}, context};
+        if (!admin_.TryPush(std::move(item))) admin_busy(context, QueuedAdmin::Kind::kActivate);
+      });
+  rollback_service_ = std::make_unique<dds::ServiceServer<dds::RollbackService>>(
+      *participant_,
+      [this, admin_busy](const RollbackRequest& request, const dds::RequestContext& context) {
+        QueuedAdmin item{QueuedAdmin::Kind::kRollback, {}, {}, request, context};
+        if (!admin_.TryPush(std::move(item))) admin_busy(context, QueuedAdmin::Kind::kRollback);
+      });
+  accepting_.store(true, std::memory_order_release);
+
+  // Threads start after every member they use exists (thread creation orders the accesses).
+  threads_.emplace_back([this] { IngestLoop(); });
+  for (int i = 0; i < options_.solver_threads; ++i) threads_.emplace_back([this] { SolveLoop(); });
+  threads_.emplace_back([this] { AdminLoop(); });
+  threads_.emplace_back([this] { StatusLoop(); });
+  PublishStatus(SERVER_READY);
+  Log("ready: workbench '" + options_.workbench + "', database " + options_.db_path +
+      ", DDS domain " + std::to_string(participant_->domain_id()) +
+      (participant_->loopback_only() ? " (loopback only)"
+                                     : " (profile " + participant_->profiles_file() + ")") +
+      ", " + std::to_string(published.profiles_total) + " profiles published");
+}
+
+CalibrationServer::~CalibrationServer() { Stop(); }
+
+void CalibrationServer::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(stop_mutex_);
+    if (stopped_) return;
+    stopped_ = true;
+  }
+  stopping_ = true;
+  PublishStatus(SERVER_STOPPING);
+  // Queued requests are still answered; new ones are refused with STATUS_BUSY.
+  batches_.Close();
+  solves_.Close();
+  admin_.Close();
+  stop_signal_.notify_all();
+  for (auto& t : threads_) t.join();
+  threads_.clear();
+  // Give the last replies a moment to be acknowledged before the writers go away.
+  ingest_service_->WaitForReplyAcknowledgments(std::chrono::milliseconds(500));
+  solve_service_->WaitForReplyAcknowledgments(std::chrono::milliseconds(500));
+  accepting_.store(false, std::memory_order_release);
+  rollback_service_.reset();
+  activate_service_.reset();
+  history_service_.reset();
+  solve_service_.reset();
+  ingest_service_.reset();
+  publisher_.reset();
+  status_writer_->WaitForAcknowledgments(std::chrono::milliseconds(200));
+  status_writer_.reset();
+  participant_.reset();
+  const ServerCounters c = counters();
+  Log("stopped: " + std::to_string(c.samples_stored) + " samples stored, " +
+      std::to_string(c.solves_completed) + " solves");
+}
+
+ServerCounters CalibrationServer::counters() const {
+  std::lock_guard<std::mutex> lock(counters_mutex_);
+  ServerCounters c = counters_;
+  c.solves_pending = static_cast<std::uint32_t>(solves_.size()) + c.solves_pending;
+  return c;
+}
+
+void CalibrationServer::StatusLoop() {
+  std::unique_lock<std::mutex> lock(stop_mutex_);
+  while (!stop_signal_.wait_for(lock, std::chrono::seconds(1), [&] { return stopping_.load(); })) {
+    if (status_dirty_.exchange(false)) {
+      lock.unlock();
+      PublishStatus(SERVER_READY);
+      lock.lock();
+    }
+  }
+}
+
+void CalibrationServer::PublishStatus(ServerStateCode state) {
+  const ServerCounters c = counters();
+  ServerStatus status;
+  status.server_id(options_.server_id);
+  status.workbench(options_.workbench);
+  status.state(state);
+  status.version(COLOCATE_VERSION);
+  status.database_path(options_.db_path);
+  status.started_us(started_us_);
+  status.updated_us(storage::NowMicroseconds());
+  status.samples_stored(c.samples_stored);
+  status.solves_completed(c.solves_completed);
+  status.solves_pending(c.solves_pending);
+  {
+    std::lock_guard<std::mutex> lock(counters_mutex_);
+    status.clients_seen(static_cast<std::uint32_t>(clients_seen_.size()));
+  }
+  try {
+    status_writer_->Write(status);
+  } catch (const std::exception& e) {
+    Log(std::string("status not published: ") + e.what());
+  }
+}
+
+void CalibrationServer::NoteClient(const std::string& client_id) {
+  std::lock_guard<std::mutex> lock(counters_mutex_);
+  if (clients_seen_.size() < 100'000) clients_seen_.insert(client_id);
+  status_dirty_ = true;
+}
+
+void CalibrationServer::Republish(const char* why) {
+  try {
+    const StatePublisher::RefreshReport r = publisher_->Refresh();
+    if (r.profiles_written > 0 || r.device_state_written) {
+      Log(std::string("republished after ") + why + ": " + std::to_string(r.profiles_written) +
+          " of " + std::to_string(r.profiles_total) + " profiles" +
+          (r.device_state_written ? ", device state" : ""));
+    }
+  } catch (const std::exception& e) {
+    Log(std::string("republishing after ") + why + " failed: " + e.what());
+  }
+}
+
+void CalibrationServer::Log(const std::string& line) const {
+  std::cerr << "colocate-server: " << line << std::endl;
+}
+
+}  // namespace colocate::server

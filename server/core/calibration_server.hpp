@@ -1,0 +1,127 @@
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "clients/dds/participant.hpp"
+#include "clients/dds/request_reply.hpp"
+#include "server/core/bounded_queue.hpp"
+#include "server/core/server_options.hpp"
+#include "server/core/state_publisher.hpp"
+#include "storage/store.hpp"
+
+namespace colocate::server {
+
+// What a running server has done, for ServerStatus and the logs.
+struct ServerCounters {
+  std::uint64_t batches_acknowledged = 0;
+  std::uint64_t samples_stored = 0;     // new samples made durable
+  std::uint64_t samples_duplicate = 0;  // retransmissions found already stored
+  std::uint64_t samples_rejected = 0;
+  std::uint64_t solves_completed = 0;  // replied, whatever the status
+  std::uint64_t admin_requests = 0;
+  std::uint64_t busy_replies = 0;
+  std::uint32_t solves_pending = 0;
+};
+
+// The Colocate calibration service on one workbench: owns the database writer (storage::Store),
+// a DDS participant, the five services (Ingest, Solve, History, Activate, Rollback) and the
+// state publications (UserProfile, DeviceState, ServerStatus).
+//
+// Threads: Fast DDS's listener threads only queue requests (a full queue is answered
+// STATUS_BUSY at once); one ingest thread makes batches durable (group commit) and acknowledges
+// them; `solver_threads` threads run solves, each with its own Reader; one admin thread answers
+// history, activation and rollback. Every change of the stored results is republished.
+//
+// Durability: an IngestAck lists a sample only after Store::RecordBatch returned (committed and
+// fsync'ed), so a SIGKILL loses nothing acknowledged; the next start publishes the same state.
+class CalibrationServer {
+ public:
+  // Opens (creates, migrates) the database, registers the workbench, publishes the current
+  // state and starts answering. Throws std::exception naming the file, the domain or the profile
+  // when any of that fails.
+  explicit CalibrationServer(ServerOptions options);
+  // Stop() if still running.
+  ~CalibrationServer();
+  CalibrationServer(const CalibrationServer&) = delete;
+  CalibrationServer& operator=(const CalibrationServer&) = delete;
+
+  // Stops accepting requests, finishes (and answers) what is queued, publishes SERVER_STOPPING
+  // and joins the threads. Idempotent.
+  void Stop();
+
+  ServerCounters counters() const;
+  const ServerOptions& options() const { return options_; }
+
+ private:
+  template <class Request>
+  struct Queued {
+    Request request;
+    dds::RequestContext context;
+  };
+  using QueuedBatch = Queued<MeasurementBatch>;
+  using QueuedSolve = Queued<SolveRequest>;
+  // One admin queue for the three admin services, so they are applied in arrival order.
+  struct QueuedAdmin {
+    enum class Kind { kHistory, kActivate, kRollback } kind;
+    HistoryRequest history;
+    ActivateRequest activate;
+    RollbackRequest rollback;
+    dds::RequestContext context;
+  };
+
+  void IngestLoop();
+  void SolveLoop();
+  void AdminLoop();
+  void StatusLoop();
+  void AcknowledgeBatches(storage::Reader& reader, std::vector<QueuedBatch>& batches);
+  SolveReply HandleSolve(storage::Reader& reader, const SolveRequest& request,
+                         const dds::RequestContext& context);
+  AdminReply HandleActivate(storage::Reader& reader, const ActivateRequest& request);
+  AdminReply HandleRollback(storage::Reader& reader, const RollbackRequest& request);
+  HistoryReply HandleHistory(storage::Reader& reader, const HistoryRequest& request);
+  void Republish(const char* why);
+  void PublishStatus(ServerStateCode state);
+  void Log(const std::string& line) const;
+  void NoteClient(const std::string& client_id);
+
+  ServerOptions options_;
+  std::int64_t started_us_ = 0;
+  storage::Store store_;
+  mutable std::mutex counters_mutex_;
+  ServerCounters counters_;
+  std::atomic<bool> stopping_{false};
+  // Set once every service exists: listener callbacks may then reply through them.
+  std::atomic<bool> accepting_{false};
+  std::set<std::string> clients_seen_;
+  std::atomic<bool> status_dirty_{true};
+
+  BoundedQueue<QueuedBatch> batches_;
+  BoundedQueue<QueuedSolve> solves_;
+  BoundedQueue<QueuedAdmin> admin_;
+
+  // DDS: the participant first (destroyed last), then the writers, then the services, whose
+  // request readers are destroyed first so no request arrives into a half-destroyed server.
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<StatePublisher> publisher_;
+  std::unique_ptr<dds::Writer<ServerStatusPubSubType>> status_writer_;
+  std::unique_ptr<dds::ServiceServer<dds::IngestService>> ingest_service_;
+  std::unique_ptr<dds::ServiceServer<dds::SolveService>> solve_service_;
+  std::unique_ptr<dds::ServiceServer<dds::HistoryService>> history_service_;
+  std::unique_ptr<dds::ServiceServer<dds::ActivateService>> activate_service_;
+  std::unique_ptr<dds::ServiceServer<dds::RollbackService>> rollback_service_;
+
+  std::vector<std::thread> threads_;
+  std::mutex stop_mutex_;
+  std::condition_variable stop_signal_;
+  bool stopped_ = false;
+};
+
+}  // namespace colocate::server

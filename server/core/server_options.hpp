@@ -1,0 +1,35 @@
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+#include "clients/dds/participant.hpp"
+#include "server/solve/solve.hpp"
+
+namespace colocate::server {
+
+// How a CalibrationServer runs. Defaults are those of `colocate-server`.
+struct ServerOptions {
+  // The SQLite database (created when missing, migrated when older). Required.
+  std::string db_path;
+  // The workbench this server serves: registered at start; sessions and solves naming another
+  // workbench are refused. Default "bench-1".
+  std::string workbench = "bench-1";
+  // The DDS participant: loopback only unless participant.profiles_file (or the environment's
+  // FASTRTPS_DEFAULT_PROFILES_FILE) names a deployment profile.
+  dds::ParticipantOptions participant;
+  // Threads running solves, each with its own database reader. Default 2 (the machines have 2
+  // cores); a slow solve never holds up ingest, administration or the other solver thread.
+  int solver_threads = 2;
+  // Requests queued beyond these are answered STATUS_BUSY at once. Defaults 256 batches
+  // (256 000 samples at most) and 64 solves.
+  std::size_t max_queued_batches = 256;
+  std::size_t max_queued_solves = 64;
+  std::size_t max_queued_admin = 64;
+  // Thresholds a result must pass to be activated (else it stays a candidate).
+  ActivationThresholds thresholds;
+  // The key of this server's ServerStatus; empty: "colocate-server/<workbench>".
+  std::string server_id;
+};
+
+}  // namespace colocate::server

@@ -1,0 +1,186 @@
+// The solver threads: a SolveRequest checked, solved against the database, its results stored
+// (active when they pass their thresholds), the state republished and the reply sent.
+#include <chrono>
+#include <optional>
+
+#include "clients/wire/wire.hpp"
+#include "server/core/calibration_server.hpp"
+#include "server/solve/solve.hpp"
+#include "storage/names.hpp"
+#include "storage/reader.hpp"
+
+namespace colocate::server {
+namespace {
+
+StatusCode ToWire(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kOk:
+      return STATUS_OK;
+    case SolveStatus::kInvalidArgument:
+      return STATUS_INVALID_ARGUMENT;
+    case SolveStatus::kNotFound:
+      return STATUS_NOT_FOUND;
+    case SolveStatus::kDegenerateData:
+      return STATUS_DEGENERATE_DATA;
+    case SolveStatus::kValidationFailed:
+      return STATUS_VALIDATION_FAILED;
+    case SolveStatus::kInternalError:
+      return STATUS_INTERNAL_ERROR;
+  }
+  return STATUS_INTERNAL_ERROR;
+}
+
+std::optional<std::string> OptionalName(const std::string& value, const std::string& field) {
+  wire::CheckName(value, field, /*allow_empty=*/true);
+  if (value.empty()) return std::nullopt;
+  return value;
+}
+
+// The job of a request, every field checked (WireError names the field).
+SolveJob DecodeSolveRequest(const SolveRequest& request, const std::string& workbench) {
+  SolveJob job;
+  job.kind = wire::FromWire(request.kind(), "kind");
+  if (request.sessions().empty()) throw wire::WireError("sessions", "at least one session");
+  if (request.sessions().size() > wire::kMaxSolveSessions) {
+    throw wire::WireError("sessions", std::to_string(request.sessions().size()) +
+                                          " sessions, at most " +
+                                          std::to_string(wire::kMaxSolveSessions));
+  }
+  for (std::size_t i = 0; i < request.sessions().size(); ++i) {
+    wire::CheckName(request.sessions()[i], "sessions[" + std::to_string(i) + "]");
+    job.sessions.push_back(request.sessions()[i]);
+  }
+  wire::CheckName(request.workbench(), "workbench", /*allow_empty=*/true);
+  job.workbench = request.workbench().empty() ? workbench : request.workbench();
+  if (job.workbench != workbench) {
+    throw wire::WireError("workbench", "this server serves workbench '" + workbench + "', not '" +
+                                           job.workbench + "'");
+  }
+  job.user = OptionalName(request.user(), "user");
+  job.application = OptionalName(request.application(), "application");
+  switch (request.mode()) {
+    case CALIBRATION_MODE_OFFSETS:
+      job.mode = "offsets";
+      break;
+    case CALIBRATION_MODE_FULL:
+      job.mode = "full";
+      break;
+    default:
+      throw wire::WireError("mode", "unknown value " + std::to_string(request.mode()));
+  }
+  wire::CheckText(request.model_json(), "model_json", wire::kMaxJsonChars);
+  wire::CheckText(request.options_json(), "options_json", wire::kMaxJsonChars);
+  job.model_json = request.model_json();
+  job.options_json = request.options_json();
+  wire::CheckName(request.requested_by(), "requested_by", /*allow_empty=*/true);
+  job.requested_by = request.requested_by().empty() ? request.client_id() : request.requested_by();
+  return job;
+}
+
+}  // namespace
+
+void CalibrationServer::SolveLoop() {
+  std::optional<storage::Reader> reader;
+  for (;;) {
+    std::optional<QueuedSolve> item = solves_.Pop();
+    if (!item) return;
+    {
+      std::lock_guard<std::mutex> lock(counters_mutex_);
+      ++counters_.solves_pending;
+    }
+    SolveReply reply;
+    try {
+      if (!reader) reader.emplace(options_.db_path);
+      reply = HandleSolve(*reader, item->request, item->context);
+    } catch (const std::exception& e) {
+      reply = SolveReply();
+      reply.status(STATUS_INTERNAL_ERROR);
+      reply.message(std::string("server: ") + e.what());
+      reader.reset();  // a fresh connection for the next job
+    }
+    {
+      std::lock_guard<std::mutex> lock(counters_mutex_);
+      --counters_.solves_pending;
+      ++counters_.solves_completed;
+    }
+    status_dirty_ = true;
+    try {
+      solve_service_->SendReply(item->context, reply);
+    } catch (const std::exception& e) {
+      Log(std::string("solve reply not sent: ") + e.what());
+    }
+  }
+}
+
+SolveReply CalibrationServer::HandleSolve(storage::Reader& reader, const SolveRequest& request,
+                                          const dds::RequestContext& context) {
+  const auto started = std::chrono::steady_clock::now();
+  NoteClient(context.client_id.substr(0, wire::kMaxWireNameChars));
+  SolveReply reply;
+  auto finish = [&](SolveReply& r) -> SolveReply& {
+    r.solve_duration_us(std::chrono::duration_cast<std::chrono::microseconds>(
+                            std::chrono::steady_clock::now() - started)
+                            .count());
+    if (r.message().size() > wire::kMaxWireMessageChars) {
+      r.message(r.message().substr(0, wire::kMaxWireMessageChars));
+    }
+    return r;
+  };
+  SolveJob job;
+  try {
+    job = DecodeSolveRequest(request, options_.workbench);
+  } catch (const std::invalid_argument& e) {
+    reply.status(STATUS_INVALID_ARGUMENT);
+    reply.message(e.what());
+    return finish(reply);
+  }
+
+  SolveOutcome outcome = Solve(reader, job, options_.thresholds);
+  reply.status(ToWire(outcome.status));
+  reply.message(outcome.message);
+  for (const auto& [name, value] : outcome.metrics) {
+    if (reply.metrics().size() >= 64) break;
+    MetricMsg metric;
+    metric.name(name);
+    metric.value(value);
+    reply.metrics().push_back(metric);
+  }
+  for (const auto& warning : outcome.warnings) {
+    if (reply.warnings().size() >= 64) break;
+    reply.warnings().push_back(warning.substr(0, wire::kMaxWireMessageChars));
+  }
+  if (outcome.status != SolveStatus::kOk && outcome.status != SolveStatus::kValidationFailed) {
+    return finish(reply);
+  }
+  if (outcome.results.empty()) {
+    reply.status(STATUS_INTERNAL_ERROR);
+    reply.message("the solve produced no result");
+    return finish(reply);
+  }
+  const std::int64_t now_us = storage::NowMicroseconds();
+  std::int64_t last_id = 0;
+  for (storage::ResultRecord& record : outcome.results) {
+    record.created_us = now_us;
+    if (record.requested_by.empty()) record.requested_by = job.requested_by;
+    try {
+      last_id = store_.StoreResult(record, job.requested_by);
+    } catch (const std::invalid_argument& e) {
+      reply.status(STATUS_INTERNAL_ERROR);
+      reply.message(std::string("storing the result: ") + e.what());
+      return finish(reply);
+    }
+  }
+  const storage::ResultRecord& primary = outcome.results.back();
+  reply.result_id(last_id);
+  reply.lifecycle(primary.status == storage::ResultStatus::kActive ? LIFECYCLE_ACTIVE
+                                                                   : LIFECYCLE_CANDIDATE);
+  reply.lifecycle_reason(primary.status_reason.substr(0, wire::kMaxWireMessageChars));
+  reply.estimate_json(primary.estimate.dump());
+  Log("solved " + std::string(storage::ToString(job.kind)) + " for " + job.requested_by +
+      ": result " + std::to_string(last_id) + " " + storage::ToString(primary.status) +
+      (primary.status_reason.empty() ? "" : " (" + primary.status_reason + ")"));
+  Republish("a solve");
+  return finish(reply);
+}
+
+}  // namespace colocate::server

@@ -1,0 +1,49 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <utility>
+
+#include "clients/dds/endpoint.hpp"
+#include "idl/colocatePubSubTypes.h"
+#include "storage/reader.hpp"
+
+namespace colocate::server {
+
+// Publishes what storage holds as DDS state: one UserProfile per (user, application) pair, the
+// application "" being the user's application-independent profile, and the workbench's
+// DeviceState. The writers are TRANSIENT_LOCAL KEEP_LAST 1 per key (dds::StateWriterQos), so a
+// late-joining application gets every current value at once. Refresh() recomputes everything
+// from the database and writes only the keys whose content changed (revision + 1 per write).
+// Thread-safe: Refresh may be called from any worker thread.
+class StatePublisher {
+ public:
+  // Opens its own Reader on `db_path` (the Store must have created the schema already).
+  StatePublisher(dds::Participant& participant, const std::string& db_path, std::string workbench);
+
+  struct RefreshReport {
+    int profiles_written = 0;
+    int profiles_total = 0;
+    bool device_state_written = false;
+  };
+  // Throws std::exception for a database failure; a stored estimate that no longer parses is
+  // logged on stderr and left out of the message rather than blocking every other profile.
+  RefreshReport Refresh();
+
+  std::uint64_t publications() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::string workbench_;
+  storage::Reader reader_;
+  dds::Writer<UserProfilePubSubType> profiles_;
+  dds::Writer<DeviceStatePubSubType> device_;
+  std::map<std::pair<std::string, std::string>, UserProfile> published_profiles_;
+  std::unique_ptr<DeviceState> published_device_;
+  std::uint64_t publications_ = 0;
+};
+
+}  // namespace colocate::server

@@ -1,0 +1,82 @@
+// colocate-server: the Colocate calibration service of one workbench.
+#include <signal.h>
+
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "clients/cli/args.hpp"
+#include "server/core/calibration_server.hpp"
+
+namespace {
+
+using colocate::cli::Args;
+using colocate::cli::OptionSpec;
+
+const std::vector<OptionSpec> kOptions = {
+    {"db", "FILE", "the SQLite database (created when missing, migrated when older); required"},
+    {"domain", "N", "DDS domain id, 0..231 (default 0)"},
+    {"workbench", "ID", "the workbench this server serves (default bench-1)"},
+    {"profiles", "FILE",
+     "Fast DDS XML profiles file (e.g. deploy/fastdds-lan.xml); default: loopback only, or "
+     "FASTRTPS_DEFAULT_PROFILES_FILE"},
+    {"partition", "NAME", "DDS partition to serve in (default: the default partition)"},
+    {"solver-threads", "N", "threads running solves (default 2)"},
+};
+
+int Run(const std::vector<std::string>& argv) {
+  const Args args(argv, kOptions);
+  if (colocate::cli::PrintHelpIfAsked(
+          args, "colocate-server --db FILE [--domain N] [--workbench ID] [--profiles XML]",
+          "Serves Colocate's calibration service on DDS: ingests measurements (acknowledged once\n"
+          "durable in SQLite), runs solves, stores every result with its inputs, activates those\n"
+          "passing their validation thresholds and publishes each user's profile and the\n"
+          "workbench's device state (TRANSIENT_LOCAL). Loopback only unless a profile opens the\n"
+          "network. Stops cleanly on SIGINT or SIGTERM; after a crash it restarts with nothing\n"
+          "acknowledged lost.",
+          kOptions)) {
+    return 0;
+  }
+  colocate::cli::RequireNoPositional(args);
+  colocate::server::ServerOptions options;
+  options.db_path = args.Required("db");
+  options.workbench = args.Get("workbench", options.workbench);
+  options.participant.domain_id = static_cast<int>(args.Integer("domain", 0));
+  options.participant.name = "colocate-server";
+  options.participant.profiles_file = args.Get("profiles", "");
+  options.participant.partition = args.Get("partition", "");
+  options.solver_threads = static_cast<int>(args.Integer("solver-threads", 2));
+
+  // Block the stop signals before any thread exists (Fast DDS's threads inherit the mask), so
+  // only sigwait below sees them.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  colocate::server::CalibrationServer server(options);
+  std::cout << "colocate-server ready: workbench " << options.workbench << ", domain "
+            << options.participant.domain_id << ", database " << options.db_path << std::endl;
+  int signal_number = 0;
+  sigwait(&stop_signals, &signal_number);
+  std::cerr << "colocate-server: " << strsignal(signal_number) << ", stopping" << std::endl;
+  server.Stop();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(std::vector<std::string>(argv + 1, argv + argc));
+  } catch (const colocate::cli::UsageError& e) {
+    std::cerr << "colocate-server: " << e.what() << "\n(run 'colocate-server --help' for usage)\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "colocate-server: " << e.what() << "\n";
+    return 1;
+  }
+}
