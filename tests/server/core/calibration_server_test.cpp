@@ -1,0 +1,328 @@
+// colocate-server as a real process on loopback, driven by DDS clients in the test process:
+// durable acknowledgements, profiles for late joiners and updates, world frames per
+// application, concurrent solves, SIGKILL during a recording, bad requests, clean stop.
+#include <atomic>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "server/publish/state_messages.hpp"
+#include "storage/reader.hpp"
+#include "tests/server/core/profile_watcher.hpp"
+#include "tests/server/core/server_test_support.hpp"
+
+namespace colocate::server::testing {
+namespace {
+
+class ServerTest : public ::testing::Test {
+ protected:
+  ServerTest()
+      : dir_(TestDir()),
+        db_((dir_ / "colocate.db").string()),
+        domain_(dds::testing::TestDomainId()),
+        server_(db_, domain_, dds::testing::TestPartition()) {}
+  ~ServerTest() override { std::filesystem::remove_all(dir_); }
+
+  dds::ParticipantOptions Options(const std::string& name) const {
+    return dds::testing::TestParticipantOptions(domain_, name);
+  }
+
+  // Records `measurements` as one batch and expects every sample acknowledged.
+  IngestAck Record(Clients& c, const SessionHeader& header,
+                   const std::vector<storage::Measurement>& measurements) {
+    auto ack = c.ingest.Call(Batch(header, measurements), 20s);
+    EXPECT_TRUE(ack.has_value()) << "no ack for " << header.session();
+    if (!ack) return IngestAck();
+    EXPECT_EQ(ack->status(), STATUS_OK) << ack->message();
+    EXPECT_EQ(ack->durable_seqs().size(), measurements.size());
+    return *ack;
+  }
+  SolveReply Solve(Clients& c, const SolveRequest& request) {
+    auto reply = c.solve.Call(request, 60s);
+    EXPECT_TRUE(reply.has_value()) << "no solve reply";
+    return reply ? *reply : SolveReply();
+  }
+
+  std::filesystem::path dir_;
+  std::string db_;
+  int domain_;
+  ServerProcess server_;
+};
+
+Eigen::Vector3d Vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+
+TEST_F(ServerTest, AcknowledgesOnlyDurableSamplesAndStoresARetransmissionOnce) {
+  server_.Start();
+  Clients c(Options("ingest"));
+  const auto pivot = PivotMeasurements(SimulatedPivot(3));
+  const SessionHeader header = Header("pivot-1", storage::MeasurementKind::kPivot, "tracker");
+
+  const IngestAck first = Record(c, header, pivot);
+  EXPECT_EQ(first.stored_count(), pivot.size());
+  EXPECT_EQ(first.max_durable_seq(), static_cast<long long>(pivot.size()) - 1);
+  {  // acknowledged means readable by another connection, i.e. committed
+    storage::Reader reader(db_);
+    const auto session = reader.FindSession("pivot-1");
+    ASSERT_TRUE(session.has_value());
+    EXPECT_EQ(session->sample_count, static_cast<std::int64_t>(pivot.size()));
+  }
+  const IngestAck again = Record(c, header, pivot);
+  EXPECT_EQ(again.stored_count(), 0u);
+  EXPECT_EQ(again.duplicate_count(), pivot.size());
+  // An empty batch asks where to resume.
+  const auto resume = c.ingest.Call(Batch(header, {}), 20s);
+  ASSERT_TRUE(resume.has_value());
+  EXPECT_EQ(resume->max_durable_seq(), static_cast<long long>(pivot.size()) - 1);
+  storage::Reader reader(db_);
+  EXPECT_EQ(reader.FindSession("pivot-1")->sample_count, static_cast<std::int64_t>(pivot.size()));
+}
+
+TEST_F(ServerTest, LateJoiningApplicationGetsTheProfileAndLaterUpdates) {
+  server_.Start();
+  Clients c(Options("measure"));
+  const auto left = SimulatedEye(11, sim::EyeSide::kLeft);
+  Record(c, Header("alice-left", storage::MeasurementKind::kEyeAlignment, "screen", "alice"),
+         EyeMeasurements(left, storage::Eye::kLeft));
+  const SolveReply solved = Solve(c, SolveOf(storage::ResultKind::kView, {"alice-left"}, "alice"));
+  ASSERT_EQ(solved.status(), STATUS_OK) << solved.message();
+  EXPECT_EQ(solved.lifecycle(), LIFECYCLE_ACTIVE);
+
+  // An application starting now, after the profile was published.
+  dds::Participant application(Options("application"));
+  ProfileWatcher watcher(application);
+  const auto profile = watcher.WaitFor({"alice", ""}, 20s);
+  ASSERT_TRUE(profile.has_value()) << "the late joiner got no profile";
+  ASSERT_TRUE(profile->left_eye().present());
+  EXPECT_FALSE(profile->right_eye().present());  // one eye calibrated so far
+  EXPECT_LT((Vec(profile->left_eye().p_receiver_eye_mm()) - left.p_receiver_eye).norm(), 2.0);
+
+  // The second eye: the subscribed application sees the update.
+  const auto right = SimulatedEye(12, sim::EyeSide::kRight);
+  Record(c, Header("alice-right", storage::MeasurementKind::kEyeAlignment, "screen", "alice"),
+         EyeMeasurements(right, storage::Eye::kRight));
+  const SolveReply second = Solve(c, SolveOf(storage::ResultKind::kView, {"alice-right"}, "alice"));
+  ASSERT_EQ(second.status(), STATUS_OK) << second.message();
+  const auto updated = watcher.WaitFor({"alice", ""}, 20s, [](const UserProfile& p) {
+    return p.right_eye().present() && p.has_head_frame();
+  });
+  ASSERT_TRUE(updated.has_value()) << "the update did not reach the subscriber";
+  EXPECT_GT(updated->revision(), profile->revision());
+  EXPECT_LT((Vec(updated->right_eye().p_receiver_eye_mm()) - right.p_receiver_eye).norm(), 2.0);
+  const double true_separation = (right.p_receiver_eye - left.p_receiver_eye).norm();
+  EXPECT_NEAR(updated->eye_separation_mm(), true_separation, 2.0);
+}
+
+TEST_F(ServerTest, TwoApplicationsSeeTheirOwnWorldFrames) {
+  server_.Start();
+  Clients c(Options("measure"));
+  Record(c, Header("alice-left", storage::MeasurementKind::kEyeAlignment, "screen", "alice"),
+         EyeMeasurements(SimulatedEye(5, sim::EyeSide::kLeft), storage::Eye::kLeft));
+  const double angle = 30.0 * M_PI / 180.0;
+  const Eigen::Vector3d origin_b(200.0, 0.0, 0.0);
+  const Eigen::Vector3d x_b(std::cos(angle), std::sin(angle), 0.0);
+  const Eigen::Vector3d y_b(-std::sin(angle), std::cos(angle), 0.0);
+  Record(c, Header("viewer-world", storage::MeasurementKind::kWorld, "screen", "", "viewer"),
+         {WorldMeasurement(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),
+                           Eigen::Vector3d::UnitY())});
+  Record(c, Header("trainer-world", storage::MeasurementKind::kWorld, "screen", "", "trainer"),
+         {WorldMeasurement(origin_b, x_b, y_b)});
+  for (const auto& [session, app] : {std::pair<std::string, std::string>{"viewer-world", "viewer"},
+                                     {"trainer-world", "trainer"}}) {
+    const SolveReply r = Solve(c, SolveOf(storage::ResultKind::kWorld, {session}, "", app));
+    ASSERT_EQ(r.status(), STATUS_OK) << r.message();
+  }
+  dds::Participant application(Options("application"));
+  ProfileWatcher watcher(application);
+  auto has_world = [](const UserProfile& p) { return p.world_frame().present(); };
+  const auto viewer = watcher.WaitFor({"alice", "viewer"}, 20s, has_world);
+  const auto trainer = watcher.WaitFor({"alice", "trainer"}, 20s, has_world);
+  ASSERT_TRUE(viewer && trainer);
+  EXPECT_LT(Vec(viewer->world_frame().p_screen_origin_mm()).norm(), 1e-9);
+  EXPECT_LT((Vec(trainer->world_frame().p_screen_origin_mm()) - origin_b).norm(), 1e-9);
+  // R_screen_local's first column is the local x axis (row-major storage).
+  const auto& R = trainer->world_frame().R_screen_local();
+  EXPECT_LT((Eigen::Vector3d(R[0], R[3], R[6]) - x_b).norm(), 1e-9);
+  EXPECT_NEAR(viewer->world_frame().R_screen_local()[0], 1.0, 1e-12);
+  // The user's own profile has no world frame: no application, no local frame.
+  const auto own = watcher.WaitFor({"alice", ""}, 20s);
+  ASSERT_TRUE(own.has_value());
+  EXPECT_FALSE(own->world_frame().present());
+}
+
+TEST_F(ServerTest, ConcurrentSolvesFromSeveralClientsEachGetTheirOwnReply) {
+  server_.Start();
+  constexpr int kClients = 4;
+  std::vector<sim::PivotSimulation> truth;
+  {
+    Clients c(Options("measure"));
+    for (int i = 0; i < kClients; ++i) {
+      truth.push_back(SimulatedPivot(100 + i));
+      // Each stylus differs: its own tip offset.
+      sim::PivotSimulationOptions options;
+      options.seed = 100 + i;
+      options.p_receiver_tip += Eigen::Vector3d(3.0 * i, -2.0 * i, 5.0 * i);
+      truth.back() = sim::SimulatePivoting(options);
+      Record(c,
+             Header("stylus-" + std::to_string(i), storage::MeasurementKind::kPivot,
+                    "stylus-" + std::to_string(i)),
+             PivotMeasurements(truth.back()));
+    }
+  }
+  std::vector<std::optional<SolveReply>> replies(kClients);
+  std::vector<std::uint64_t> foreign(kClients, 0);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kClients; ++i) {
+    threads.emplace_back([&, i] {
+      Clients c(Options("solver-" + std::to_string(i)), "solver" + std::to_string(i));
+      replies[i] =
+          c.solve.Call(SolveOf(storage::ResultKind::kPivot, {"stylus-" + std::to_string(i)}), 60s);
+      foreign[i] = c.solve.foreign_replies();
+    });
+  }
+  for (auto& t : threads) t.join();
+  std::set<long long> ids;
+  for (int i = 0; i < kClients; ++i) {
+    ASSERT_TRUE(replies[i].has_value()) << "client " << i << " got no reply";
+    ASSERT_EQ(replies[i]->status(), STATUS_OK) << replies[i]->message();
+    ids.insert(replies[i]->result_id());
+    const auto estimate = nlohmann::json::parse(replies[i]->estimate_json());
+    const auto tip = estimate.at("tip_offset_mm").get<std::array<double, 3>>();
+    EXPECT_LT((Vec(tip) - truth[i].p_receiver_tip).norm(), 2.0) << "client " << i;
+    EXPECT_EQ(foreign[i], 0u);
+  }
+  EXPECT_EQ(ids.size(), static_cast<std::size_t>(kClients));
+}
+
+TEST_F(ServerTest, SigkillDuringARecordingLosesNoAcknowledgedSampleAndRepublishesTheSameState) {
+  server_.Start();
+  Clients c(Options("measure"));
+  // Something to publish: alice's left eye.
+  Record(c, Header("alice-left", storage::MeasurementKind::kEyeAlignment, "screen", "alice"),
+         EyeMeasurements(SimulatedEye(21, sim::EyeSide::kLeft), storage::Eye::kLeft));
+  ASSERT_EQ(Solve(c, SolveOf(storage::ResultKind::kView, {"alice-left"}, "alice")).status(),
+            STATUS_OK);
+  std::map<ProfileWatcher::Key, UserProfile> before;
+  {
+    dds::Participant application(Options("before"));
+    ProfileWatcher watcher(application);
+    ASSERT_TRUE(watcher.WaitFor({"alice", ""}, 20s,
+                                [](const UserProfile& p) { return p.left_eye().present(); }));
+    before = watcher.All();
+  }
+
+  // 40 batches of 50 pivot poses; the server is killed once 500 samples are acknowledged.
+  const auto poses = PivotMeasurements(SimulatedPivot(9));
+  const SessionHeader header =
+      Header("long-recording", storage::MeasurementKind::kPivot, "tracker");
+  std::atomic<std::size_t> acked{0};
+  std::atomic<bool> killed{false};
+  std::thread killer([&] {
+    while (acked.load() < 500) std::this_thread::sleep_for(1ms);
+    server_.Kill();
+    killed = true;
+  });
+  std::set<long long> acknowledged;
+  bool restarted = false;
+  for (int b = 0; b < 40; ++b) {
+    std::vector<storage::Measurement> batch;
+    for (int i = 0; i < 50; ++i) batch.push_back(poses[(b * 50 + i) % poses.size()]);
+    for (int attempt = 0;; ++attempt) {
+      ASSERT_LT(attempt, 20) << "batch " << b << " never acknowledged";
+      const auto ack = c.ingest.Call(Batch(header, batch, b * 50), killed ? 10s : 3s);
+      if (ack && ack->status() == STATUS_OK) {
+        for (const auto seq : ack->durable_seqs()) acknowledged.insert(seq);
+        acked += ack->durable_seqs().size();
+        break;
+      }
+      if (killed && !restarted) {
+        killer.join();
+        server_.Start();
+        restarted = true;
+      }
+    }
+  }
+  if (killer.joinable()) killer.join();
+  ASSERT_TRUE(restarted) << "the server was never killed";
+  EXPECT_EQ(acknowledged.size(), 2000u);
+  storage::Reader reader(db_);
+  const auto session = reader.FindSession("long-recording");
+  ASSERT_TRUE(session.has_value());
+  EXPECT_EQ(session->sample_count, 2000);  // each stored once, none lost
+  std::set<long long> stored;
+  for (const auto& s : reader.SessionSamples(session->id)) stored.insert(s.seq);
+  for (const auto seq : acknowledged) ASSERT_TRUE(stored.count(seq)) << "lost seq " << seq;
+
+  dds::Participant application(Options("after"));
+  ProfileWatcher watcher(application);
+  for (const auto& [key, profile] : before) {
+    const auto now = watcher.WaitFor(key, 20s);
+    ASSERT_TRUE(now.has_value()) << key.first << "/" << key.second << " not republished";
+    EXPECT_TRUE(SameContent(profile, *now)) << key.first << "/" << key.second;
+  }
+}
+
+TEST_F(ServerTest, BadRequestsGetErrorRepliesAndTheServerStaysUp) {
+  server_.Start();
+  Clients c(Options("hostile"));
+  // An unknown kind (any integer can arrive in an enum field).
+  SolveRequest unknown_kind = SolveOf(storage::ResultKind::kPivot, {"x"});
+  unknown_kind.kind(static_cast<ResultKindCode>(42));
+  SolveReply r = Solve(c, unknown_kind);
+  EXPECT_EQ(r.status(), STATUS_INVALID_ARGUMENT);
+  EXPECT_NE(r.message().find("kind"), std::string::npos) << r.message();
+  // A sequence of a million elements.
+  SolveRequest huge = SolveOf(storage::ResultKind::kPivot, {});
+  huge.sessions(std::vector<std::string>(1'000'000, "s"));
+  r = Solve(c, huge);
+  EXPECT_EQ(r.status(), STATUS_INVALID_ARGUMENT);
+  EXPECT_NE(r.message().find("sessions"), std::string::npos) << r.message();
+  // An unknown session and an unknown user.
+  r = Solve(c, SolveOf(storage::ResultKind::kPivot, {"no-such-session"}));
+  EXPECT_EQ(r.status(), STATUS_NOT_FOUND);
+  EXPECT_NE(r.message().find("no-such-session"), std::string::npos) << r.message();
+  HistoryRequest history;
+  history.user("nobody");
+  history.limit(10);
+  const auto h = c.history.Call(history, 20s);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_EQ(h->status(), STATUS_NOT_FOUND);
+  EXPECT_NE(h->message().find("nobody"), std::string::npos) << h->message();
+  // Degenerate data: the stylus never rotated.
+  const auto poses = PivotMeasurements(SimulatedPivot(4));
+  std::vector<storage::Measurement> still(12, poses.front());
+  Record(c, Header("still", storage::MeasurementKind::kPivot, "tracker"), still);
+  r = Solve(c, SolveOf(storage::ResultKind::kPivot, {"still"}));
+  EXPECT_EQ(r.status(), STATUS_DEGENERATE_DATA) << r.message();
+  // NaN in one sample: that sample is refused by name, the others are stored.
+  MeasurementBatch nan_batch =
+      Batch(Header("nan", storage::MeasurementKind::kPivot, "tracker"), poses);
+  nan_batch.pivot_pose_samples()[2].record().X_transmitter_receiver().p_mm()[1] = std::nan("");
+  const auto ack = c.ingest.Call(nan_batch, 20s);
+  ASSERT_TRUE(ack.has_value());
+  EXPECT_EQ(ack->durable_seqs().size(), poses.size() - 1);
+  ASSERT_EQ(ack->rejections().size(), 1u);
+  EXPECT_EQ(ack->rejections()[0].seq(), 2);
+  EXPECT_NE(ack->rejections()[0].message().find("p_mm"), std::string::npos)
+      << ack->rejections()[0].message();
+  // A name over the 64-character contract.
+  const auto long_name = c.ingest.Call(
+      Batch(Header("x", storage::MeasurementKind::kPivot, "tracker", std::string(65, 'u')), poses),
+      20s);
+  ASSERT_TRUE(long_name.has_value());
+  EXPECT_EQ(long_name->status(), STATUS_INVALID_ARGUMENT);
+  EXPECT_NE(long_name->message().find("header.user"), std::string::npos) << long_name->message();
+
+  // Still serving everyone else.
+  ASSERT_TRUE(server_.Running());
+  Record(c, Header("good", storage::MeasurementKind::kPivot, "tracker"), poses);
+  r = Solve(c, SolveOf(storage::ResultKind::kPivot, {"good"}));
+  EXPECT_EQ(r.status(), STATUS_OK) << r.message();
+}
+
+TEST_F(ServerTest, SigtermStopsCleanly) {
+  server_.Start();
+  EXPECT_EQ(server_.Terminate(), 0);
+}
+
+}  // namespace
+}  // namespace colocate::server::testing
