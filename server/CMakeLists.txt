@@ -4,6 +4,7 @@
 #   colocate_server_publish  UserProfile / DeviceState messages from stored results
 #   colocate_server_core     the service: ingest, solves, admin, publication (DDS)
 # and the program colocate-server.
+add_subdirectory(solve)
 add_subdirectory(core)
 
 add_executable(colocate-server main.cpp)

@@ -18,7 +18,7 @@ namespace colocate::server {
 enum class SolveStatus {
   kOk,                // solved; every result passed its thresholds (stored active)
   kInvalidArgument,   // malformed job: bad options_json/model_json, a session of another kind ...
-  kNotFound,          // unknown session, or nothing to start from (no model, no other eye)
+  kNotFound,          // unknown session, or nothing to start from (no PHANToM model)
   kDegenerateData,    // the measurements do not determine the solution (calib refused them)
   kValidationFailed,  // solved, but at least one result stays a candidate (reason given)
   kInternalError,     // anything else (message says what)
@@ -26,8 +26,24 @@ enum class SolveStatus {
 const char* ToString(SolveStatus status);
 
 // What to solve. Scope of the results follows user/application: neither -> device scope (the
-// device of the sessions); user -> user; application -> application; both -> user+application.
-// phantom, tracker and screen are device-only; view needs a user; world needs an application.
+// device of the sessions, which must then all share one device); user -> user; application ->
+// application; both -> user+application. phantom, tracker and screen are device-only; view needs
+// a user; world needs an application.
+// Sessions and the job's owner: a session recorded for a user (or application) only serves
+// results of that same user (application): recorded for 'alice', it cannot become 'bob''s result
+// nor a device default (refused, naming the session and suggesting the user). A session recorded
+// without a user (application) may serve any scope. Every session must be of the workbench.
+// Options (options_json keys) per kind are documented at each kind's solve in
+// server/solve/solve_<kind>.cpp; a summary:
+//   phantom  validate ("every-third" default, "kfold:K", "none"), loss, on_unidentifiable,
+//            condition_warning, outlier_factor, max_iterations
+//   tracker  near_mm, min_near, spacing_mm, smoothing, min_support, regions,
+//            position_sigma_mm, orientation_sigma_deg
+//   pivot    loss, min_spread_deg, outlier_threshold_mm, min_poses;   touch  min_touches
+//   view     min_spread_deg, linear_only, min_alignments, min_marker_tip_distance_mm,
+//            pupillometer_mm, tolerance_mm, up, right_axis
+//   world    min_angle_deg, parent;   screen  width_mm, height_mm, max_discrepancy_mm,
+//            min_touches
 struct SolveJob {
   storage::ResultKind kind = storage::ResultKind::kPhantom;
   std::vector<std::string> sessions;  // >= 1, each of the measurement kind of `kind`
@@ -53,18 +69,22 @@ struct ActivationThresholds {
   double eye_rms_mm = 3.0;              // eye-to-line RMS
   double eye_max_stddev_mm = 3.0;       // largest eye standard deviation
   double screen_rms_mm = 2.0;           // screen registration residual RMS
+  double world_origin_rms_mm = 2.0;     // spread of repeated world-frame origins (several samples)
 };
 
 struct SolveOutcome {
   SolveStatus status = SolveStatus::kOk;
   std::string message;  // for errors: "<field or session>: <reason>"
   // The results to store, in order (for view: each eye solved, then the eye-less head result
-  // when both eyes are known). status is kActive or kCandidate (with status_reason);
+  // when both eyes are known: solved now, or the other eye's active result of the same user;
+  // with one eye only, that eye's result and a warning). status is kActive or kCandidate (with
+  // status_reason "<figure> <value> > <threshold>");
   // created_us 0 (the caller stamps it); requested_by and source_sessions filled.
   std::vector<storage::ResultRecord> results;
   // Figures of merit with the unit in the name (heldout_rms_mm, condition_number, ...).
+  // For view, per eye with the eye's name first (left_rms_eye_to_line_mm).
   std::vector<std::pair<std::string, double>> metrics;
-  std::vector<std::string> warnings;
+  std::vector<std::string> warnings;  // observability, unidentifiable parameters, outliers, ...
 };
 
 // Runs `job` against the committed state `reader` sees. Never throws for bad input or bad data

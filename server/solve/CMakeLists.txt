@@ -1,0 +1,18 @@
+# colocate_server_solve: the server's solves from stored measurements (no DDS, no writes).
+# Links clients/io for the JSON forms of results (the same forms the command line and the demo
+# write), and calib/ for the mathematics.
+add_library(colocate_server_solve
+  solve.cpp
+  solve_frames.cpp
+  solve_hotspot.cpp
+  solve_phantom.cpp
+  solve_support.cpp
+  solve_tracker.cpp
+  solve_view.cpp
+)
+target_include_directories(colocate_server_solve PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(colocate_server_solve
+  PUBLIC colocate_storage
+  PRIVATE colocate_calib_phantom colocate_calib_tracker colocate_calib_registration
+          colocate_io colocate_io_phantom colocate_io_tracker colocate_io_registration
+          colocate_warnings)

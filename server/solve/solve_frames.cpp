@@ -1,0 +1,152 @@
+// Frames as server solves (paper 4.1 and 4.4): an application's world frame from an origin and
+// two axes, and the screen frame against the PHANToM base from touched corners or markers, as
+// `colocate world frame`, `colocate screen register` and the demo run them.
+#include <cmath>
+
+#include "calib/registration/screen_registration.hpp"
+#include "calib/registration/world_frame.hpp"
+#include "clients/io/registration/registration_json.hpp"
+#include "server/solve/solve_support.hpp"
+
+namespace colocate::server::solve_detail {
+
+// Options (options_json): min_angle_deg (default 10), parent (the frame the points are in,
+// default "screen"). Each world sample is one definition (origin and two axes, as points on the
+// axes or as directions); several samples (repeated touches) are averaged: origins by their
+// mean, axes by the sum of their unit directions. All samples must agree on the handedness.
+// Activation: with several samples, the RMS distance of their origins from the mean <=
+// world_origin_rms_mm; a single definition is taken as given.
+SolveOutcome SolveWorld(const ResolvedJob& job) {
+  const JobOptions options(job.job->options_json, {"min_angle_deg", "parent"});
+  calib::WorldFrameOptions frame_options;
+  frame_options.min_axis_angle_rad = calib::DegToRad(
+      options.Number("min_angle_deg", calib::RadToDeg(frame_options.min_axis_angle_rad)));
+  if (frame_options.min_axis_angle_rad < 0.0) options.Fail("min_angle_deg", "expected >= 0");
+  const std::string parent = options.String("parent", "screen");
+  if (parent.empty()) options.Fail("parent", "expected a frame name");
+
+  const auto points = MeasurementsOf<storage::WorldPoints>(job);
+  Eigen::Vector3d origin_sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d x_sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d y_sum = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const storage::WorldPoints& m = points[i];
+    const std::string where = job.where + ", sample " + std::to_string(i);
+    if (m.left_handed != points.front().left_handed) {
+      throw SolveFailure(SolveStatus::kInvalidArgument,
+                         where + ": left_handed differs from sample 0");
+    }
+    const Eigen::Vector3d origin = ToVector(m.p_origin_mm);
+    Eigen::Vector3d x = ToVector(m.x_axis);
+    Eigen::Vector3d y = ToVector(m.y_axis);
+    if (m.axes_are_points) {
+      x -= origin;
+      y -= origin;
+    }
+    if (x.norm() == 0.0 || y.norm() == 0.0) {
+      throw SolveFailure(SolveStatus::kDegenerateData,
+                         where + ": an axis point coincides with the origin");
+    }
+    origin_sum += origin;
+    x_sum += x.normalized();
+    y_sum += y.normalized();
+  }
+  const double n = static_cast<double>(points.size());
+  const Eigen::Vector3d origin = origin_sum / n;
+  double spread_sq = 0.0;
+  for (const auto& m : points) spread_sq += (ToVector(m.p_origin_mm) - origin).squaredNorm();
+  const double origin_rms_mm = std::sqrt(spread_sq / n);
+  const calib::Handedness handedness =
+      points.front().left_handed ? calib::Handedness::kLeft : calib::Handedness::kRight;
+  const calib::WorldFrame frame = RunCalibration(job.where, [&] {
+    return calib::ComputeWorldFrame(origin, x_sum, y_sum, handedness, frame_options);
+  });
+
+  storage::ResultRecord record = NewRecord(job);
+  io::Json json = io::WorldFrameToJson(frame, parent);
+  json["sample_count"] = points.size();
+  record.estimate = ToStorageJson(json);
+  record.metrics = ToStorageJson(io::Json{{"origin_rms_mm", origin_rms_mm},
+                                          {"y_adjustment_deg", json.at("y_adjustment_deg")}});
+  record.solver_options = ToStorageJson(io::Json{
+      {"min_angle_deg", calib::RadToDeg(frame_options.min_axis_angle_rad)}, {"parent", parent}});
+  record.sample_count = static_cast<std::int64_t>(points.size());
+  if (points.size() > 1) record.rms_mm = origin_rms_mm;
+  ApplyChecks(record, {{"origin_rms_mm", origin_rms_mm, job.thresholds->world_origin_rms_mm}});
+
+  SolveOutcome outcome;
+  outcome.metrics = {{"origin_rms_mm", origin_rms_mm},
+                     {"y_adjustment_rad", frame.y_adjustment_rad},
+                     {"sample_count", n}};
+  if (frame.y_adjustment_rad > calib::DegToRad(10.0)) {
+    outcome.warnings.push_back("the y axis was turned by " +
+                               FormatFigure(calib::RadToDeg(frame.y_adjustment_rad)) +
+                               " deg to be perpendicular to x: check the axis points");
+  }
+  std::vector<storage::ResultRecord> results;
+  results.push_back(std::move(record));
+  FinishOutcome(outcome, std::move(results), "world");
+  return outcome;
+}
+
+// Options (options_json): width_mm and height_mm of the screen (default: twice the largest
+// |x| and |y| of the touched screen positions, exact when the four corners are touched),
+// max_discrepancy_mm (default 10), min_touches (default 3). Activation: rms_residual_mm <=
+// screen_rms_mm.
+SolveOutcome SolveScreen(const ResolvedJob& job) {
+  const JobOptions options(job.job->options_json,
+                           {"width_mm", "height_mm", "max_discrepancy_mm", "min_touches"});
+  calib::ScreenRegistrationOptions registration_options;
+  registration_options.max_distance_discrepancy_mm =
+      options.Positive("max_discrepancy_mm", registration_options.max_distance_discrepancy_mm);
+  registration_options.min_touches =
+      options.Integer("min_touches", registration_options.min_touches, 3);
+
+  std::vector<calib::ScreenTouch> touches;
+  double max_x = 0.0, max_y = 0.0;
+  for (const auto& m : MeasurementsOf<storage::ScreenPoint>(job)) {
+    calib::ScreenTouch touch;
+    touch.p_screen_mm = Eigen::Vector2d(m.p_screen_mm[0], m.p_screen_mm[1]);
+    touch.p_phantom = ToVector(m.p_phantom_mm);
+    max_x = std::max(max_x, std::abs(touch.p_screen_mm.x()));
+    max_y = std::max(max_y, std::abs(touch.p_screen_mm.y()));
+    touches.push_back(touch);
+  }
+  const double width_mm = options.Positive("width_mm", max_x > 0.0 ? 2.0 * max_x : 1.0);
+  const double height_mm = options.Positive("height_mm", max_y > 0.0 ? 2.0 * max_y : 1.0);
+  const calib::ScreenRegistration registration = RunCalibration(job.where, [&] {
+    return calib::RegisterScreen(touches, width_mm, height_mm, registration_options);
+  });
+
+  storage::ResultRecord record = NewRecord(job);
+  const io::Json json = io::ScreenRegistrationToJson(registration);
+  record.estimate = ToStorageJson(json);
+  record.uncertainty = ToStorageJson(json.at("std_dev"));
+  record.metrics = ToStorageJson(
+      io::Json{{"rms_residual_mm", registration.rms_residual_mm},
+               {"max_residual_mm", registration.max_residual_mm},
+               {"rms_out_of_plane_mm", registration.rms_out_of_plane_mm},
+               {"max_distance_discrepancy_mm", registration.max_distance_discrepancy_mm}});
+  record.solver_options = ToStorageJson(
+      io::Json{{"width_mm", width_mm},
+               {"height_mm", height_mm},
+               {"max_discrepancy_mm", registration_options.max_distance_discrepancy_mm},
+               {"min_touches", registration_options.min_touches}});
+  record.rms_mm = registration.rms_residual_mm;
+  record.sample_count = registration.num_touches;
+  ApplyChecks(record,
+              {{"rms_residual_mm", registration.rms_residual_mm, job.thresholds->screen_rms_mm}});
+
+  SolveOutcome outcome;
+  outcome.metrics = {{"rms_residual_mm", registration.rms_residual_mm},
+                     {"max_residual_mm", registration.max_residual_mm},
+                     {"rms_out_of_plane_mm", registration.rms_out_of_plane_mm},
+                     {"max_distance_discrepancy_mm", registration.max_distance_discrepancy_mm},
+                     {"sample_count", static_cast<double>(registration.num_touches)}};
+  std::vector<storage::ResultRecord> results;
+  results.push_back(std::move(record));
+  FinishOutcome(outcome, std::move(results), "screen");
+  return outcome;
+}
+
+}  // namespace colocate::server::solve_detail

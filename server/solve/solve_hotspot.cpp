@@ -1,0 +1,122 @@
+// Interaction hotspots as server solves (paper 4.4): the stylus tip by pivoting and a hotspot by
+// touching known points, as `colocate hotspot pivot|touch` and the demo run them.
+#include "calib/registration/pivot_calibration.hpp"
+#include "calib/registration/touch_hotspot.hpp"
+#include "clients/io/registration/registration_json.hpp"
+#include "server/solve/solve_support.hpp"
+
+namespace colocate::server::solve_detail {
+
+// Options (options_json): loss ("none", "huber:S", "cauchy:S"), min_spread_deg (default 10),
+// outlier_threshold_mm (default 0: 3 x loss scale or 3 x rms), min_poses (default 4).
+// Activation: inlier_rms_residual_mm <= hotspot_rms_mm and the largest tip standard deviation
+// <= hotspot_max_stddev_mm.
+SolveOutcome SolvePivot(const ResolvedJob& job) {
+  const JobOptions options(job.job->options_json,
+                           {"loss", "min_spread_deg", "outlier_threshold_mm", "min_poses"});
+  calib::PivotCalibrationOptions pivot_options;
+  try {
+    pivot_options.loss = calib::ParseRobustLoss(options.String("loss", "none"));
+  } catch (const std::invalid_argument& e) {
+    options.Fail("loss", e.what());
+  }
+  pivot_options.min_angular_spread_rad = calib::DegToRad(
+      options.Number("min_spread_deg", calib::RadToDeg(pivot_options.min_angular_spread_rad)));
+  if (pivot_options.min_angular_spread_rad < 0.0) options.Fail("min_spread_deg", "expected >= 0");
+  pivot_options.outlier_threshold_mm = options.Number("outlier_threshold_mm", 0.0);
+  if (pivot_options.outlier_threshold_mm < 0.0) {
+    options.Fail("outlier_threshold_mm", "expected >= 0");
+  }
+  pivot_options.min_poses = options.Integer("min_poses", pivot_options.min_poses, 3);
+
+  std::vector<Eigen::Isometry3d> poses;
+  for (const auto& m : MeasurementsOf<storage::PivotPose>(job)) {
+    poses.push_back(ToIsometry(m.X_transmitter_receiver));
+  }
+  const calib::PivotCalibration pivot =
+      RunCalibration(job.where, [&] { return calib::CalibratePivot(poses, pivot_options); });
+
+  storage::ResultRecord record = NewRecord(job);
+  const io::Json json = io::PivotCalibrationToJson(pivot);
+  record.estimate = ToStorageJson(json);
+  record.uncertainty =
+      ToStorageJson(io::Json{{"tip_offset_stddev_mm", json.at("tip_offset_stddev_mm")},
+                             {"pivot_stddev_mm", json.at("pivot_stddev_mm")},
+                             {"covariance_mm2", json.at("covariance_mm2")}});
+  record.metrics = ToStorageJson(io::Json{{"rms_residual_mm", pivot.rms_residual_mm},
+                                          {"inlier_rms_residual_mm", pivot.inlier_rms_residual_mm},
+                                          {"max_residual_mm", pivot.max_residual_mm},
+                                          {"angular_spread_deg", json.at("angular_spread_deg")},
+                                          {"outlier_count", pivot.outliers.size()}});
+  record.solver_options = ToStorageJson(
+      io::Json{{"loss", pivot_options.loss.ToString()},
+               {"min_spread_deg", calib::RadToDeg(pivot_options.min_angular_spread_rad)},
+               {"outlier_threshold_mm", pivot_options.outlier_threshold_mm},
+               {"min_poses", pivot_options.min_poses}});
+  record.rms_mm = pivot.rms_residual_mm;
+  record.sample_count = pivot.num_poses;
+  const double max_stddev = pivot.tip_stddev_mm.maxCoeff();
+  ApplyChecks(record, {{"inlier_rms_residual_mm", pivot.inlier_rms_residual_mm,
+                        job.thresholds->hotspot_rms_mm},
+                       {"tip_stddev_mm", max_stddev, job.thresholds->hotspot_max_stddev_mm}});
+
+  SolveOutcome outcome;
+  outcome.metrics = {{"rms_residual_mm", pivot.rms_residual_mm},
+                     {"inlier_rms_residual_mm", pivot.inlier_rms_residual_mm},
+                     {"max_residual_mm", pivot.max_residual_mm},
+                     {"tip_stddev_mm", max_stddev},
+                     {"angular_spread_rad", pivot.angular_spread_rad},
+                     {"outlier_count", static_cast<double>(pivot.outliers.size())},
+                     {"sample_count", static_cast<double>(pivot.num_poses)}};
+  if (!pivot.outliers.empty()) {
+    outcome.warnings.push_back(
+        std::to_string(pivot.outliers.size()) + " poses have residuals above " +
+        FormatFigure(pivot.outlier_threshold_mm) +
+        " mm (the tip slipped?); they are listed in the estimate's outliers");
+  }
+  std::vector<storage::ResultRecord> results;
+  results.push_back(std::move(record));
+  FinishOutcome(outcome, std::move(results), "pivot");
+  return outcome;
+}
+
+// Options (options_json): min_touches (default 2). Activation: rms_residual_mm <= hotspot_rms_mm
+// and the largest hotspot standard deviation <= hotspot_max_stddev_mm.
+SolveOutcome SolveTouch(const ResolvedJob& job) {
+  const JobOptions options(job.job->options_json, {"min_touches"});
+  calib::TouchHotspotOptions touch_options;
+  touch_options.min_touches = options.Integer("min_touches", touch_options.min_touches, 2);
+
+  std::vector<calib::HotspotTouch> touches;
+  for (const auto& m : MeasurementsOf<storage::TouchPoint>(job)) {
+    touches.push_back({ToIsometry(m.X_transmitter_receiver), ToVector(m.p_touched_mm)});
+  }
+  const calib::TouchHotspot hotspot = RunCalibration(
+      job.where, [&] { return calib::CalibrateHotspotByTouch(touches, touch_options); });
+
+  storage::ResultRecord record = NewRecord(job);
+  const io::Json json = io::TouchHotspotToJson(hotspot);
+  record.estimate = ToStorageJson(json);
+  record.uncertainty =
+      ToStorageJson(io::Json{{"hotspot_offset_stddev_mm", json.at("hotspot_offset_stddev_mm")}});
+  record.metrics = ToStorageJson(io::Json{{"rms_residual_mm", hotspot.rms_residual_mm},
+                                          {"max_residual_mm", hotspot.max_residual_mm}});
+  record.solver_options = ToStorageJson(io::Json{{"min_touches", touch_options.min_touches}});
+  record.rms_mm = hotspot.rms_residual_mm;
+  record.sample_count = hotspot.num_touches;
+  const double max_stddev = hotspot.hotspot_stddev_mm.maxCoeff();
+  ApplyChecks(record, {{"rms_residual_mm", hotspot.rms_residual_mm, job.thresholds->hotspot_rms_mm},
+                       {"hotspot_stddev_mm", max_stddev, job.thresholds->hotspot_max_stddev_mm}});
+
+  SolveOutcome outcome;
+  outcome.metrics = {{"rms_residual_mm", hotspot.rms_residual_mm},
+                     {"max_residual_mm", hotspot.max_residual_mm},
+                     {"hotspot_stddev_mm", max_stddev},
+                     {"sample_count", static_cast<double>(hotspot.num_touches)}};
+  std::vector<storage::ResultRecord> results;
+  results.push_back(std::move(record));
+  FinishOutcome(outcome, std::move(results), "touch");
+  return outcome;
+}
+
+}  // namespace colocate::server::solve_detail

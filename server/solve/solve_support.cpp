@@ -1,0 +1,166 @@
+// Shared parts of the server's solves: options, conversions and result building.
+#include "server/solve/solve_support.hpp"
+#include "storage/names.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace colocate::server::solve_detail {
+namespace {
+
+const std::string kOptions = "options_json";
+
+std::string KnownList(std::initializer_list<std::string_view> known) {
+  std::string list;
+  for (const auto& k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+  return list.empty() ? "none" : list;
+}
+
+}  // namespace
+
+JobOptions::JobOptions(const std::string& text, std::initializer_list<std::string_view> known) {
+  if (text.empty()) return;
+  try {
+    json_ = io::Json::parse(text);
+  } catch (const io::Json::parse_error& e) {
+    throw SolveFailure(SolveStatus::kInvalidArgument,
+                       kOptions + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  if (!json_.is_object()) {
+    throw SolveFailure(SolveStatus::kInvalidArgument, kOptions + ": expected a JSON object");
+  }
+  for (const auto& item : json_.items()) {
+    bool found = false;
+    for (const auto& k : known) found = found || item.key() == k;
+    if (!found) {
+      throw SolveFailure(SolveStatus::kInvalidArgument, kOptions + ": unknown key '" + item.key() +
+                                                            "' (known: " + KnownList(known) + ")");
+    }
+  }
+}
+
+void JobOptions::Fail(const std::string& key, const std::string& reason) const {
+  throw SolveFailure(SolveStatus::kInvalidArgument, kOptions + "." + key + ": " + reason);
+}
+
+std::optional<double> JobOptions::OptionalNumber(const std::string& key) const {
+  if (!json_.contains(key)) return std::nullopt;
+  const io::Json& v = json_.at(key);
+  if (!v.is_number()) Fail(key, "expected a number");
+  const double value = v.get<double>();
+  if (!std::isfinite(value)) Fail(key, "expected a finite number");
+  return value;
+}
+
+double JobOptions::Number(const std::string& key, double fallback) const {
+  return OptionalNumber(key).value_or(fallback);
+}
+
+double JobOptions::Positive(const std::string& key, double fallback) const {
+  const double value = Number(key, fallback);
+  if (!(value > 0.0)) Fail(key, "expected a positive number, got " + FormatFigure(value));
+  return value;
+}
+
+int JobOptions::Integer(const std::string& key, int fallback, int min_value) const {
+  if (!json_.contains(key)) return fallback;
+  const io::Json& v = json_.at(key);
+  if (!v.is_number_integer()) Fail(key, "expected an integer");
+  const auto value = v.get<std::int64_t>();
+  if (value < min_value || value > std::numeric_limits<int>::max()) {
+    Fail(key, "expected an integer of at least " + std::to_string(min_value) + ", got " +
+                  std::to_string(value));
+  }
+  return static_cast<int>(value);
+}
+
+std::string JobOptions::String(const std::string& key, const std::string& fallback) const {
+  if (!json_.contains(key)) return fallback;
+  const io::Json& v = json_.at(key);
+  if (!v.is_string()) Fail(key, "expected a string");
+  return v.get<std::string>();
+}
+
+bool JobOptions::Bool(const std::string& key, bool fallback) const {
+  if (!json_.contains(key)) return fallback;
+  const io::Json& v = json_.at(key);
+  if (!v.is_boolean()) Fail(key, "expected true or false");
+  return v.get<bool>();
+}
+
+std::optional<Eigen::Vector3d> JobOptions::Vector3(const std::string& key) const {
+  if (!json_.contains(key)) return std::nullopt;
+  try {
+    return io::RequireVector3(json_, key, kOptions);
+  } catch (const std::exception& e) {
+    throw SolveFailure(SolveStatus::kInvalidArgument, e.what());
+  }
+}
+
+Eigen::Isometry3d ToIsometry(const storage::PoseRecord& pose) {
+  Eigen::Quaterniond q(pose.q_wxyz[0], pose.q_wxyz[1], pose.q_wxyz[2], pose.q_wxyz[3]);
+  q.normalize();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = q.toRotationMatrix();
+  X.translation() = ToVector(pose.p_mm);
+  return X;
+}
+
+storage::Json ToStorageJson(const io::Json& json) { return storage::Json::parse(json.dump()); }
+io::Json ToIoJson(const storage::Json& json) { return io::Json::parse(json.dump()); }
+
+storage::ResultRecord NewRecord(const ResolvedJob& job) {
+  storage::ResultRecord record;
+  record.slot = job.slot;
+  record.source_sessions = job.job->sessions;
+  record.requested_by = job.job->requested_by;
+  record.status = storage::ResultStatus::kCandidate;
+  return record;
+}
+
+std::string FormatFigure(double value) {
+  char text[64];
+  const double magnitude = std::abs(value);
+  std::snprintf(text, sizeof text,
+                magnitude >= 100.0  ? "%.1f"
+                : magnitude >= 0.01 ? "%.2f"
+                                    : "%.3g",
+                value);
+  return text;
+}
+
+void ApplyChecks(storage::ResultRecord& record, const std::vector<Check>& checks) {
+  std::string reasons;
+  for (const Check& check : checks) {
+    if (check.value <= check.limit) continue;
+    reasons += (reasons.empty() ? "" : "; ") + check.name + " " + FormatFigure(check.value) +
+               " > " + FormatFigure(check.limit);
+  }
+  record.status =
+      reasons.empty() ? storage::ResultStatus::kActive : storage::ResultStatus::kCandidate;
+  record.status_reason = reasons;
+}
+
+void FinishOutcome(SolveOutcome& outcome, std::vector<storage::ResultRecord> results,
+                   const std::string& label) {
+  std::string message;
+  for (const auto& r : results) {
+    if (r.status == storage::ResultStatus::kActive) continue;
+    std::string name = storage::ToString(r.slot.kind);
+    if (r.slot.eye)
+      name += std::string(" ") + storage::ToString(*r.slot.eye) + " eye";
+    else if (r.slot.kind == storage::ResultKind::kView)
+      name += " head";
+    message += (message.empty() ? "" : "; ") + name + ": " + r.status_reason;
+  }
+  outcome.results = std::move(results);
+  if (message.empty()) {
+    outcome.status = SolveStatus::kOk;
+  } else {
+    outcome.status = SolveStatus::kValidationFailed;
+    outcome.message = (label.empty() ? "" : label + ": ") + "kept as a candidate: " + message;
+  }
+}
+
+}  // namespace colocate::server::solve_detail

@@ -1,0 +1,130 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <initializer_list>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "clients/io/json_file.hpp"
+#include "server/solve/solve.hpp"
+#include "storage/measurements.hpp"
+#include "storage/reader.hpp"
+
+// What the per-kind solves of server/solve share: the resolved job, the refusal type that becomes
+// an outcome, option parsing, conversions from storage records and result building. Internal to
+// server/solve (not installed, not used elsewhere).
+namespace colocate::server::solve_detail {
+
+// A refusal of the job, carried up to Solve() and turned into its outcome.
+class SolveFailure : public std::runtime_error {
+ public:
+  SolveFailure(SolveStatus status, const std::string& message)
+      : std::runtime_error(message), status_(status) {}
+  SolveStatus status() const { return status_; }
+
+ private:
+  SolveStatus status_;
+};
+
+// A job whose sessions were found and checked (kind, workbench, scope, user and application),
+// with their samples loaded in session order, then sequence order.
+struct ResolvedJob {
+  const SolveJob* job = nullptr;
+  const ActivationThresholds* thresholds = nullptr;
+  storage::Reader* reader = nullptr;
+  std::vector<storage::SessionInfo> sessions;
+  std::vector<storage::Sample> samples;
+  storage::ResultSlot slot;  // the slot of the results (eye unset; view sets it per eye)
+  // "session 'a'" or "sessions 'a', 'b'": the prefix of data errors.
+  std::string where;
+};
+
+// Solver options of a job: a JSON object whose keys each kind documents. Unknown keys, wrong
+// types and values out of range are refused as kInvalidArgument naming "options_json.<key>".
+class JobOptions {
+ public:
+  // Parses `text` (empty = no options) and refuses keys not in `known`.
+  JobOptions(const std::string& text, std::initializer_list<std::string_view> known);
+
+  double Number(const std::string& key, double fallback) const;
+  // A number > 0.
+  double Positive(const std::string& key, double fallback) const;
+  int Integer(const std::string& key, int fallback, int min_value) const;
+  std::string String(const std::string& key, const std::string& fallback) const;
+  bool Bool(const std::string& key, bool fallback) const;
+  std::optional<Eigen::Vector3d> Vector3(const std::string& key) const;
+  std::optional<double> OptionalNumber(const std::string& key) const;
+  const io::Json& json() const { return json_; }
+  bool Has(const std::string& key) const { return json_.contains(key); }
+
+  [[noreturn]] void Fail(const std::string& key, const std::string& reason) const;
+
+ private:
+  io::Json json_ = io::Json::object();
+};
+
+// Storage records to geometry. Quaternions are normalised (storage accepts |q| within 1e-3).
+Eigen::Isometry3d ToIsometry(const storage::PoseRecord& pose);
+inline Eigen::Vector3d ToVector(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
+
+// The samples' measurements of type T, in order.
+template <typename T>
+std::vector<T> MeasurementsOf(const ResolvedJob& job) {
+  std::vector<T> out;
+  out.reserve(job.samples.size());
+  for (const auto& sample : job.samples) out.push_back(std::get<T>(sample.data));
+  return out;
+}
+
+// Runs a calib/ call; its std::invalid_argument (degenerate or unusable geometry) becomes
+// kDegenerateData "<where>: <message>".
+template <typename F>
+auto RunCalibration(const std::string& where, F&& calibrate) -> decltype(calibrate()) {
+  try {
+    return calibrate();
+  } catch (const std::invalid_argument& e) {
+    throw SolveFailure(SolveStatus::kDegenerateData, where + ": " + e.what());
+  }
+}
+
+// An io:: (ordered) JSON value as a storage JSON value.
+storage::Json ToStorageJson(const io::Json& json);
+io::Json ToIoJson(const storage::Json& json);
+
+// A result of the job's slot, its requested_by and source sessions filled, status candidate.
+storage::ResultRecord NewRecord(const ResolvedJob& job);
+
+// One activation check: passes when value <= limit; else the reason "<name> <value> > <limit>".
+struct Check {
+  std::string name;
+  double value = 0.0;
+  double limit = 0.0;
+};
+// Sets record.status to kActive when every check passes, else kCandidate with the failing
+// checks' reasons joined by "; " (prefixed by `label` when not empty).
+void ApplyChecks(storage::ResultRecord& record, const std::vector<Check>& checks);
+
+// "0.84" (three significant decimals at most, no trailing zeros beyond two).
+std::string FormatFigure(double value);
+
+// Adds `results` to `outcome` and sets its status: kOk when all are active, else
+// kValidationFailed with the candidates' reasons in the message.
+void FinishOutcome(SolveOutcome& outcome, std::vector<storage::ResultRecord> results,
+                   const std::string& label = "");
+
+// The per-kind solves (solve_phantom.cpp, solve_tracker.cpp, solve_hotspot.cpp, solve_view.cpp,
+// solve_frames.cpp). Each throws SolveFailure for a refusal.
+SolveOutcome SolvePhantom(const ResolvedJob& job);
+SolveOutcome SolveTracker(const ResolvedJob& job);
+SolveOutcome SolvePivot(const ResolvedJob& job);
+SolveOutcome SolveTouch(const ResolvedJob& job);
+SolveOutcome SolveView(const ResolvedJob& job);
+SolveOutcome SolveWorld(const ResolvedJob& job);
+SolveOutcome SolveScreen(const ResolvedJob& job);
+
+}  // namespace colocate::server::solve_detail

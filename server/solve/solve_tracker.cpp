@@ -1,0 +1,131 @@
+// The magnetic tracker's registration and distortion correction table as a server solve (paper
+// 4.3), as `colocate tracker calibrate` and the demo run it.
+#include <cmath>
+
+#include "calib/geometry/rotation.hpp"
+#include "calib/tracker/tracker_calibration.hpp"
+#include "clients/io/tracker/tracker_files.hpp"
+#include "server/solve/solve_support.hpp"
+
+namespace colocate::server::solve_detail {
+namespace {
+
+// options_json.regions: [[xmin, ymin, zmin, xmax, ymax, zmax], ...] in the transmitter frame.
+std::vector<calib::Box3> ParseRegions(const JobOptions& options) {
+  std::vector<calib::Box3> regions;
+  if (!options.Has("regions")) return regions;
+  const io::Json& list = options.json().at("regions");
+  if (!list.is_array())
+    options.Fail("regions", "expected an array of [xmin,ymin,zmin,xmax,ymax,zmax]");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string key = "regions[" + std::to_string(i) + "]";
+    const io::Json& box = list[i];
+    if (!box.is_array() || box.size() != 6) options.Fail(key, "expected six numbers (mm)");
+    double v[6];
+    for (std::size_t k = 0; k < 6; ++k) {
+      if (!box[k].is_number() || !std::isfinite(box[k].get<double>())) {
+        options.Fail(key, "expected finite numbers");
+      }
+      v[k] = box[k].get<double>();
+    }
+    const calib::Box3 region{Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Vector3d(v[3], v[4], v[5])};
+    if ((region.min_mm.array() > region.max_mm.array()).any()) {
+      options.Fail(key, "expected xmin,ymin,zmin,xmax,ymax,zmax with min <= max");
+    }
+    regions.push_back(region);
+  }
+  return regions;
+}
+
+}  // namespace
+
+// Options (options_json): near_mm (default 300), min_near (20), spacing_mm (50), smoothing (0.2),
+// min_support (2), regions (default: the samples' bounding box), position_sigma_mm (0.8),
+// orientation_sigma_deg (0.15).
+SolveOutcome SolveTracker(const ResolvedJob& job) {
+  const JobOptions options(job.job->options_json,
+                           {"near_mm", "min_near", "spacing_mm", "smoothing", "min_support",
+                            "regions", "position_sigma_mm", "orientation_sigma_deg"});
+  calib::TrackerCalibrationOptions calibration_options;
+  auto& registration = calibration_options.registration;
+  auto& table = calibration_options.table;
+  registration.near_radius_mm = options.Positive("near_mm", registration.near_radius_mm);
+  registration.min_near_samples = options.Integer("min_near", registration.min_near_samples, 1);
+  registration.position_sigma_mm =
+      options.Positive("position_sigma_mm", registration.position_sigma_mm);
+  registration.orientation_sigma_rad = calib::DegToRad(options.Positive(
+      "orientation_sigma_deg", calib::RadToDeg(registration.orientation_sigma_rad)));
+  table.spacing_mm = options.Positive("spacing_mm", table.spacing_mm);
+  table.smoothing = options.Number("smoothing", table.smoothing);
+  if (table.smoothing < 0.0) options.Fail("smoothing", "expected a number >= 0");
+  table.min_node_support = options.Number("min_support", table.min_node_support);
+  if (table.min_node_support < 0.0) options.Fail("min_support", "expected a number >= 0");
+  table.regions = ParseRegions(options);
+
+  std::vector<calib::LinkSample> samples;
+  for (const auto& m : MeasurementsOf<storage::TrackerLinkSample>(job)) {
+    samples.push_back({ToIsometry(m.X_phantom_stylus), ToIsometry(m.X_transmitter_receiver)});
+  }
+  const calib::TrackerCalibration calibration = RunCalibration(
+      job.where, [&] { return calib::CalibrateTracker(samples, calibration_options); });
+  const io::Json json = io::TrackerCalibrationToJson(calibration, calibration_options);
+
+  storage::ResultRecord record = NewRecord(job);
+  record.estimate = ToStorageJson(json);
+  record.uncertainty = ToStorageJson(
+      io::Json{{"X_phantom_transmitter", json.at("registration").at("X_phantom_transmitter")},
+               {"X_stylus_receiver", json.at("registration").at("X_stylus_receiver")},
+               {"convention", json.at("registration").at("std_dev_convention")}});
+  record.metrics = ToStorageJson(io::Json{
+      {"registration_position_rms_mm", calibration.registration.residuals.position_rms_mm},
+      {"registration_orientation_rms_deg",
+       calib::RadToDeg(calibration.registration.residuals.orientation_rms_rad)},
+      {"fit_before_position_rms_mm", calibration.fit_before.position_rms_mm},
+      {"fit_after_position_rms_mm", calibration.fit_after.position_rms_mm},
+      {"fit_after_orientation_rms_deg", calib::RadToDeg(calibration.fit_after.orientation_rms_rad)},
+      {"samples_outside_table", calibration.samples_outside_table}});
+  record.solver_options = ToStorageJson(io::Json{
+      {"near_mm", registration.near_radius_mm},
+      {"min_near", registration.min_near_samples},
+      {"position_sigma_mm", registration.position_sigma_mm},
+      {"orientation_sigma_deg", calib::RadToDeg(registration.orientation_sigma_rad)},
+      {"spacing_mm", table.spacing_mm},
+      {"smoothing", table.smoothing},
+      {"min_support", table.min_node_support},
+      {"regions", options.Has("regions") ? options.json().at("regions") : io::Json::array()}});
+  record.rms_mm = calibration.fit_after.position_rms_mm;
+  record.sample_count = static_cast<std::int64_t>(samples.size());
+  ApplyChecks(record, {{"fit_after_position_rms_mm", calibration.fit_after.position_rms_mm,
+                        job.thresholds->tracker_fit_rms_mm}});
+  if (calibration.fit_after.count == 0) {
+    record.status = storage::ResultStatus::kCandidate;
+    record.status_reason = "fit_after_position_rms_mm: no sample lies in a usable table cell";
+  }
+
+  SolveOutcome outcome;
+  outcome.metrics = {
+      {"registration_position_rms_mm", calibration.registration.residuals.position_rms_mm},
+      {"registration_orientation_rms_rad", calibration.registration.residuals.orientation_rms_rad},
+      {"fit_before_position_rms_mm", calibration.fit_before.position_rms_mm},
+      {"fit_after_position_rms_mm", calibration.fit_after.position_rms_mm},
+      {"fit_after_orientation_rms_rad", calibration.fit_after.orientation_rms_rad},
+      {"near_sample_count", static_cast<double>(calibration.registration.near_indices.size())},
+      {"sample_count", static_cast<double>(samples.size())}};
+  if (calibration.samples_outside_table > 0) {
+    outcome.warnings.push_back(std::to_string(calibration.samples_outside_table) +
+                               " samples lie outside the correction table's usable cells");
+  }
+  const auto& support = calibration.table_fit;
+  if (support.usable_cell_count < support.cell_count) {
+    outcome.warnings.push_back(std::to_string(support.cell_count - support.usable_cell_count) +
+                               " of " + std::to_string(support.cell_count) +
+                               " table cells lack sample support (readings there pass "
+                               "through uncorrected)");
+  }
+  std::vector<storage::ResultRecord> results;
+  results.push_back(std::move(record));
+  FinishOutcome(outcome, std::move(results), "tracker");
+  return outcome;
+}
+
+}  // namespace colocate::server::solve_detail

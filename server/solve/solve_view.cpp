@@ -1,0 +1,245 @@
+// View calibration as a server solve (paper 4.4): each eye's offset in the head receiver frame
+// from alignments, then the head frame and eye separation once both eyes are known, as
+// `colocate view eye|head` and the demo run them.
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "calib/registration/eye_calibration.hpp"
+#include "calib/registration/head_frame.hpp"
+#include "clients/io/registration/registration_json.hpp"
+#include "server/solve/solve_support.hpp"
+#include "storage/names.hpp"
+
+namespace colocate::server::solve_detail {
+namespace {
+
+struct ViewOptions {
+  calib::EyeCalibrationOptions eye;
+  calib::HeadFrameOptions head;
+  std::optional<double> pupillometer_mm;
+};
+
+ViewOptions ParseOptions(const JobOptions& options) {
+  ViewOptions out;
+  out.eye.min_line_spread_rad = calib::DegToRad(
+      options.Number("min_spread_deg", calib::RadToDeg(out.eye.min_line_spread_rad)));
+  if (out.eye.min_line_spread_rad < 0.0) options.Fail("min_spread_deg", "expected >= 0");
+  out.eye.refine = !options.Bool("linear_only", false);
+  out.eye.min_alignments = options.Integer("min_alignments", out.eye.min_alignments, 2);
+  out.eye.min_marker_tip_distance_mm =
+      options.Positive("min_marker_tip_distance_mm", out.eye.min_marker_tip_distance_mm);
+  out.pupillometer_mm = options.OptionalNumber("pupillometer_mm");
+  if (out.pupillometer_mm && !(*out.pupillometer_mm > 0.0)) {
+    options.Fail("pupillometer_mm", "expected a positive number of mm");
+  }
+  out.head.pupillometer_tolerance_mm =
+      options.Positive("tolerance_mm", out.head.pupillometer_tolerance_mm);
+  out.head.up_head_receiver = options.Vector3("up").value_or(out.head.up_head_receiver);
+  out.head.right_head_receiver =
+      options.Vector3("right_axis").value_or(out.head.right_head_receiver);
+  if (out.head.up_head_receiver.norm() == 0.0) options.Fail("up", "expected a non-zero vector");
+  if (out.head.right_head_receiver.norm() == 0.0) {
+    options.Fail("right_axis", "expected a non-zero vector");
+  }
+  return out;
+}
+
+const char* EyeName(storage::Eye eye) { return storage::ToString(eye); }
+
+// One eye's offset, solved now or taken from the user's active result.
+struct KnownEye {
+  io::EyeOffsetFile offset;
+  bool active = false;                // solved now and passing, or an active stored result
+  std::vector<std::string> sessions;  // where it came from
+  std::int64_t sample_count = 0;
+  std::optional<std::int64_t> stored_id;
+};
+
+// The other eye of the job's user from the active results (the user's own, application-specific
+// or not; never a workbench default), or nothing.
+std::optional<KnownEye> StoredEye(const ResolvedJob& job, storage::Eye eye) {
+  storage::ProfileQuery query;
+  query.user = *job.job->user;
+  query.application = job.job->application;
+  query.workbench = job.job->workbench;
+  storage::Profile profile;
+  try {
+    profile = job.reader->ActiveProfile(query);
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;  // a user or application without any result yet
+  }
+  const storage::ProfileEntry* entry = profile.Find(storage::ResultKind::kView, eye);
+  if (entry == nullptr || (entry->source != storage::Scope::kUser &&
+                           entry->source != storage::Scope::kUserApplication)) {
+    return std::nullopt;
+  }
+  const std::string where = "result " + std::to_string(entry->result.id) + " estimate";
+  const io::Json json = ToIoJson(entry->result.estimate);
+  KnownEye known;
+  try {
+    known.offset.eye = EyeName(eye);
+    known.offset.p_receiver_eye = io::RequireVector3(json, "eye_offset_mm", where);
+    if (json.contains("eye_offset_covariance_mm2")) {
+      known.offset.covariance_mm2 =
+          io::RequireMatrix(json, "eye_offset_covariance_mm2", 3, 3, where);
+    }
+  } catch (const std::exception& e) {
+    throw SolveFailure(SolveStatus::kInternalError, std::string("the stored ") + EyeName(eye) +
+                                                        " eye does not parse: " + e.what());
+  }
+  known.active = true;
+  known.sessions = entry->result.source_sessions;
+  known.sample_count = entry->result.sample_count;
+  known.stored_id = entry->result.id;
+  return known;
+}
+
+}  // namespace
+
+// Options (options_json): min_spread_deg (default 5), linear_only (false), min_alignments (3),
+// min_marker_tip_distance_mm (20), and for the head frame pupillometer_mm (none), tolerance_mm
+// (2), up ([0,1,0]) and right_axis ([1,0,0]) in the head receiver frame.
+// Results: one per eye present in the sessions (left first), then the eye-less head result when
+// both eyes are known (the other eye solved now or the user's active result of that eye).
+// Activation: rms_eye_to_line_mm <= eye_rms_mm and the largest eye standard deviation <=
+// eye_max_stddev_mm; the head result when both its eyes are active and the pupillometer (when
+// given) agrees within tolerance_mm.
+SolveOutcome SolveView(const ResolvedJob& job) {
+  const JobOptions options(
+      job.job->options_json,
+      {"min_spread_deg", "linear_only", "min_alignments", "min_marker_tip_distance_mm",
+       "pupillometer_mm", "tolerance_mm", "up", "right_axis"});
+  const ViewOptions view_options = ParseOptions(options);
+
+  std::array<std::vector<calib::EyeAlignment>, 2> alignments;
+  for (const auto& m : MeasurementsOf<storage::EyeAlignment>(job)) {
+    alignments[m.eye == storage::Eye::kLeft ? 0 : 1].push_back(
+        {ToIsometry(m.X_frame_head), ToVector(m.p_marker_mm), ToVector(m.p_tip_mm)});
+  }
+
+  SolveOutcome outcome;
+  std::vector<storage::ResultRecord> results;
+  std::array<std::optional<KnownEye>, 2> known;
+  for (const storage::Eye eye : {storage::Eye::kLeft, storage::Eye::kRight}) {
+    const int k = eye == storage::Eye::kLeft ? 0 : 1;
+    if (alignments[k].empty()) continue;
+    const std::string name = EyeName(eye);
+    const calib::EyeCalibration calibration = RunCalibration(job.where + ", " + name + " eye", [&] {
+      return calib::CalibrateEye(alignments[k], view_options.eye);
+    });
+    storage::ResultRecord record = NewRecord(job);
+    record.slot.eye = eye;
+    const io::Json json = io::EyeCalibrationToJson(calibration, name);
+    record.estimate = ToStorageJson(json);
+    record.uncertainty = ToStorageJson(
+        io::Json{{"eye_offset_stddev_mm", json.at("eye_offset_stddev_mm")},
+                 {"eye_offset_covariance_mm2", json.at("eye_offset_covariance_mm2")}});
+    record.metrics =
+        ToStorageJson(io::Json{{"rms_eye_to_line_mm", calibration.rms_eye_to_line_mm},
+                               {"max_eye_to_line_mm", calibration.max_eye_to_line_mm},
+                               {"rms_tip_to_sight_line_mm", calibration.rms_tip_to_sight_line_mm},
+                               {"line_spread_deg", json.at("line_spread_deg")},
+                               {"condition_number", calibration.condition_number}});
+    record.solver_options = ToStorageJson(
+        io::Json{{"min_spread_deg", calib::RadToDeg(view_options.eye.min_line_spread_rad)},
+                 {"linear_only", !view_options.eye.refine},
+                 {"min_alignments", view_options.eye.min_alignments},
+                 {"min_marker_tip_distance_mm", view_options.eye.min_marker_tip_distance_mm}});
+    record.rms_mm = calibration.rms_eye_to_line_mm;
+    record.sample_count = calibration.num_alignments;
+    const double max_stddev = calibration.eye_stddev_mm.maxCoeff();
+    ApplyChecks(record,
+                {{"rms_eye_to_line_mm", calibration.rms_eye_to_line_mm, job.thresholds->eye_rms_mm},
+                 {"eye_stddev_mm", max_stddev, job.thresholds->eye_max_stddev_mm}});
+    outcome.metrics.push_back({name + "_rms_eye_to_line_mm", calibration.rms_eye_to_line_mm});
+    outcome.metrics.push_back(
+        {name + "_rms_tip_to_sight_line_mm", calibration.rms_tip_to_sight_line_mm});
+    outcome.metrics.push_back({name + "_eye_stddev_mm", max_stddev});
+    outcome.metrics.push_back({name + "_line_spread_rad", calibration.line_spread_rad});
+    outcome.metrics.push_back({name + "_sample_count", calibration.num_alignments});
+    KnownEye solved;
+    solved.offset = {name, calibration.p_receiver_eye, calibration.covariance_mm2};
+    solved.active = record.status == storage::ResultStatus::kActive;
+    solved.sessions = job.job->sessions;
+    solved.sample_count = calibration.num_alignments;
+    known[k] = solved;
+    results.push_back(std::move(record));
+  }
+
+  for (const storage::Eye eye : {storage::Eye::kLeft, storage::Eye::kRight}) {
+    const int k = eye == storage::Eye::kLeft ? 0 : 1;
+    if (!known[k]) known[k] = StoredEye(job, eye);
+  }
+  if (!known[0] || !known[1]) {
+    const char* missing = known[0] ? "right" : "left";
+    outcome.warnings.push_back(std::string("no ") + missing + " eye for user '" + *job.job->user +
+                               "' yet: the head frame and eye separation follow when it is "
+                               "solved");
+    FinishOutcome(outcome, std::move(results), "view");
+    return outcome;
+  }
+
+  const KnownEye& left = *known[0];
+  const KnownEye& right = *known[1];
+  std::string head_where = "head frame (left eye from ";
+  head_where += left.stored_id ? "result " + std::to_string(*left.stored_id) : job.where;
+  head_where += ", right eye from ";
+  head_where += right.stored_id ? "result " + std::to_string(*right.stored_id) : job.where;
+  head_where += ")";
+  const calib::HeadFrame head = RunCalibration(head_where, [&] {
+    return calib::ComputeHeadFrame(left.offset.p_receiver_eye, left.offset.covariance_mm2,
+                                   right.offset.p_receiver_eye, right.offset.covariance_mm2,
+                                   view_options.pupillometer_mm, view_options.head);
+  });
+  storage::ResultRecord record = NewRecord(job);
+  const io::Json json = io::HeadFrameToJson(head, left.offset, right.offset);
+  record.estimate = ToStorageJson(json);
+  record.uncertainty =
+      ToStorageJson(io::Json{{"eye_separation_stddev_mm", head.eye_separation_stddev_mm}});
+  record.metrics =
+      ToStorageJson(io::Json{{"eye_separation_mm", head.eye_separation_mm},
+                             {"eye_separation_stddev_mm", head.eye_separation_stddev_mm}});
+  record.solver_options = ToStorageJson(io::Json{
+      {"pupillometer_mm",
+       view_options.pupillometer_mm ? io::Json(*view_options.pupillometer_mm) : io::Json(nullptr)},
+      {"tolerance_mm", view_options.head.pupillometer_tolerance_mm},
+      {"up", io::Vector3ToJson(view_options.head.up_head_receiver)},
+      {"right_axis", io::Vector3ToJson(view_options.head.right_head_receiver)}});
+  record.source_sessions.clear();
+  for (const KnownEye* eye : {&left, &right}) {
+    for (const auto& s : eye->sessions) {
+      if (std::find(record.source_sessions.begin(), record.source_sessions.end(), s) ==
+          record.source_sessions.end()) {
+        record.source_sessions.push_back(s);
+      }
+    }
+  }
+  record.sample_count = left.sample_count + right.sample_count;
+  std::vector<Check> checks;
+  if (head.pupillometer_mm) {
+    checks.push_back({"pupillometer_difference_mm", std::abs(head.pupillometer_difference_mm),
+                      view_options.head.pupillometer_tolerance_mm});
+  }
+  ApplyChecks(record, checks);
+  std::string eye_reasons;
+  if (!left.active) eye_reasons = "the left eye is a candidate";
+  if (!right.active) {
+    eye_reasons += (eye_reasons.empty() ? "" : "; ") + std::string("the right eye is a candidate");
+  }
+  if (!eye_reasons.empty()) {
+    record.status = storage::ResultStatus::kCandidate;
+    record.status_reason =
+        record.status_reason.empty() ? eye_reasons : record.status_reason + "; " + eye_reasons;
+  }
+  outcome.metrics.push_back({"eye_separation_mm", head.eye_separation_mm});
+  outcome.metrics.push_back({"eye_separation_stddev_mm", head.eye_separation_stddev_mm});
+  if (head.pupillometer_mm) {
+    outcome.metrics.push_back({"pupillometer_difference_mm", head.pupillometer_difference_mm});
+  }
+  results.push_back(std::move(record));
+  FinishOutcome(outcome, std::move(results), "view");
+  return outcome;
+}
+
+}  // namespace colocate::server::solve_detail

@@ -1,0 +1,3 @@
+# Server tests: real SQLite files, simulated devices with fixed seeds.
+add_subdirectory(solve)
+add_subdirectory(core)

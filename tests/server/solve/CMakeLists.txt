@@ -1,0 +1,5 @@
+# The server's solves against real SQLite files with simulated measurements (fixed seeds).
+colocate_add_test(solve_test solve_test.cpp solve_registration_test.cpp solve_view_test.cpp)
+target_link_libraries(solve_test PRIVATE colocate_server_solve colocate_storage
+                      colocate_sim_phantom colocate_sim_tracker colocate_sim_registration
+                      colocate_io_phantom)

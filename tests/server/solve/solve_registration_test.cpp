@@ -1,0 +1,213 @@
+// The server's hotspot, world-frame and screen solves against simulated devices with known truth.
+#include <gtest/gtest.h>
+
+#include "calib/geometry/rotation.hpp"
+#include "clients/sim/registration/pivot_simulator.hpp"
+#include "clients/sim/registration/screen_simulator.hpp"
+#include "clients/sim/registration/touch_simulator.hpp"
+#include "tests/server/solve/solve_test_support.hpp"
+
+namespace colocate::server::testing {
+namespace {
+
+using storage::MeasurementKind;
+using storage::ResultKind;
+using storage::ResultStatus;
+
+std::vector<storage::Measurement> PivotMeasurements(const sim::PivotSimulation& simulation) {
+  std::vector<storage::Measurement> out;
+  for (const auto& X : simulation.X_tracker_receiver) {
+    out.push_back(storage::PivotPose{SolveTest::ToRecord(X)});
+  }
+  return out;
+}
+
+TEST_F(SolveTest, PivotFindsTheTipWithinAMillimetre) {
+  sim::PivotSimulationOptions options;
+  options.seed = 3;
+  const sim::PivotSimulation simulation = sim::SimulatePivoting(options);
+  Record("pivot", MeasurementKind::kPivot, kTracker, PivotMeasurements(simulation));
+  const SolveOutcome outcome = Run(Job(ResultKind::kPivot, {"pivot"}));
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  const storage::ResultRecord& result = outcome.results.at(0);
+  EXPECT_EQ(result.status, ResultStatus::kActive);
+  EXPECT_EQ(result.slot.scope, storage::Scope::kDevice);
+  EXPECT_EQ(result.slot.device, kTracker);
+  const Eigen::Vector3d tip = Vector(result.estimate.at("tip_offset_mm"));
+  std::cout << "pivot tip error " << (tip - simulation.p_receiver_tip).norm() << " mm\n";
+  EXPECT_LT((tip - simulation.p_receiver_tip).norm(), 1.0);
+  EXPECT_EQ(result.estimate.at("kind"), "hotspot_pivot");
+  EXPECT_EQ(result.sample_count, options.num_poses);
+  EXPECT_LT(Metric(outcome, "tip_stddev_mm"), 1.0);
+}
+
+TEST_F(SolveTest, PivotWithoutRotationOrWithOnePoseIsDegenerate) {
+  sim::PivotSimulationOptions options;
+  Record("one-axis", MeasurementKind::kPivot, kTracker,
+         PivotMeasurements(sim::SimulateSingleAxisPivoting(options)));
+  SolveOutcome outcome = Run(Job(ResultKind::kPivot, {"one-axis"}));
+  EXPECT_EQ(outcome.status, SolveStatus::kDegenerateData);
+  EXPECT_EQ(outcome.message.rfind("session 'one-axis': ", 0), 0u) << outcome.message;
+  EXPECT_TRUE(outcome.results.empty());
+
+  options.num_poses = 1;
+  Record("one-pose", MeasurementKind::kPivot, kTracker,
+         PivotMeasurements(sim::SimulatePivoting(options)));
+  outcome = Run(Job(ResultKind::kPivot, {"one-pose"}));
+  EXPECT_EQ(outcome.status, SolveStatus::kDegenerateData);
+  EXPECT_EQ(outcome.message.rfind("session 'one-pose': ", 0), 0u) << outcome.message;
+}
+
+TEST_F(SolveTest, NoisyPivotStaysACandidateWithItsReason) {
+  sim::PivotSimulationOptions options;
+  options.seed = 5;
+  options.position_noise_mm = 4.0;
+  Record("noisy", MeasurementKind::kPivot, kTracker,
+         PivotMeasurements(sim::SimulatePivoting(options)));
+  const SolveOutcome outcome = Run(Job(ResultKind::kPivot, {"noisy"}));
+  ASSERT_EQ(outcome.status, SolveStatus::kValidationFailed) << outcome.message;
+  const storage::ResultRecord& result = outcome.results.at(0);
+  EXPECT_EQ(result.status, ResultStatus::kCandidate);
+  EXPECT_EQ(result.status_reason.rfind("inlier_rms_residual_mm ", 0), 0u) << result.status_reason;
+  EXPECT_NE(result.status_reason.find("> 2.00"), std::string::npos) << result.status_reason;
+}
+
+TEST_F(SolveTest, PivotOptionsAreChecked) {
+  Record("pivot", MeasurementKind::kPivot, kTracker, PivotMeasurements(sim::SimulatePivoting({})));
+  SolveJob job = Job(ResultKind::kPivot, {"pivot"});
+  job.options_json = R"({"loss": "huber:-1"})";
+  SolveOutcome outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message.rfind("options_json.loss: ", 0), 0u) << outcome.message;
+  job.options_json = R"({"loss": "huber:1.5", "min_spread_deg": 5})";
+  outcome = Run(job);
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  EXPECT_EQ(outcome.results[0].solver_options.at("loss"), "huber:1.5");
+}
+
+TEST_F(SolveTest, TouchFindsTheHotspotForAUser) {
+  sim::TouchSimulationOptions options;
+  options.seed = 2;
+  options.num_touches = 12;
+  const sim::TouchSimulation simulation = sim::SimulateTouches(options);
+  std::vector<storage::Measurement> measurements;
+  for (const auto& t : simulation.touches) {
+    measurements.push_back(
+        storage::TouchPoint{ToRecord(t.X_tracker_receiver), ToArray(t.p_tracker_target)});
+  }
+  Record("pinch", MeasurementKind::kTouch, kTracker, measurements, std::string("alice"));
+  SolveJob job = Job(ResultKind::kTouch, {"pinch"});
+  job.user = "alice";
+  const SolveOutcome outcome = Run(job);
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  const storage::ResultRecord& result = outcome.results.at(0);
+  EXPECT_EQ(result.slot.scope, storage::Scope::kUser);
+  const Eigen::Vector3d hotspot = Vector(result.estimate.at("hotspot_offset_mm"));
+  std::cout << "touch hotspot error " << (hotspot - simulation.p_receiver_hotspot).norm()
+            << " mm\n";
+  EXPECT_LT((hotspot - simulation.p_receiver_hotspot).norm(), 1.0);
+
+  Record("one-touch", MeasurementKind::kTouch, kTracker, {measurements[0]});
+  const SolveOutcome one = Run(Job(ResultKind::kTouch, {"one-touch"}));
+  EXPECT_EQ(one.status, SolveStatus::kDegenerateData) << one.message;
+}
+
+storage::WorldPoints WorldDefinition(const Eigen::Vector3d& origin, double angle_rad) {
+  storage::WorldPoints m;
+  m.p_origin_mm = SolveTest::ToArray(origin);
+  // Touched points on each axis, 100 mm out; y two degrees off the right angle.
+  const Eigen::Vector3d x(std::cos(angle_rad), std::sin(angle_rad), 0.0);
+  const double y_angle = angle_rad + calib::DegToRad(92.0);
+  const Eigen::Vector3d y(std::cos(y_angle), std::sin(y_angle), 0.0);
+  m.x_axis = SolveTest::ToArray(origin + 100.0 * x);
+  m.y_axis = SolveTest::ToArray(origin + 100.0 * y);
+  m.axes_are_points = true;
+  return m;
+}
+
+TEST_F(SolveTest, WorldFramesBelongToTheirApplications) {
+  const Eigen::Vector3d origin(200.0, 10.0, -5.0);
+  const double angle = calib::DegToRad(30.0);
+  Record("surgery-world", MeasurementKind::kWorld, kScreen, {WorldDefinition(origin, angle)},
+         std::nullopt, std::string("surgery"));
+  SolveJob job = Job(ResultKind::kWorld, {"surgery-world"});
+  SolveOutcome outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message, "application: world frames need an application");
+
+  job.application = "surgery";
+  outcome = Run(job);
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  const storage::ResultRecord& result = outcome.results.at(0);
+  EXPECT_EQ(result.status, ResultStatus::kActive);
+  EXPECT_EQ(result.slot.scope, storage::Scope::kApplication);
+  EXPECT_EQ(result.slot.application, "surgery");
+  EXPECT_LT((Vector(result.estimate.at("origin_mm")) - origin).norm(), 1e-9);
+  const Eigen::Vector3d x_axis = Vector(result.estimate.at("x_axis"));
+  EXPECT_LT((x_axis - Eigen::Vector3d(std::cos(angle), std::sin(angle), 0.0)).norm(), 1e-9);
+  EXPECT_LT((Vector(result.estimate.at("z_axis")) - Eigen::Vector3d::UnitZ()).norm(), 1e-9);
+  EXPECT_NEAR(result.estimate.at("y_adjustment_deg").get<double>(), 2.0, 1e-9);
+  EXPECT_EQ(result.estimate.at("parent"), "screen");
+
+  // Repeated definitions are averaged; their spread decides activation.
+  Record("lab-world", MeasurementKind::kWorld, kScreen,
+         {WorldDefinition(Eigen::Vector3d(0, 0, 0), 0.0),
+          WorldDefinition(Eigen::Vector3d(1.0, 0, 0), 0.0)},
+         std::nullopt, std::string("lab"));
+  job = Job(ResultKind::kWorld, {"lab-world"});
+  job.application = "lab";
+  outcome = Run(job);
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  EXPECT_LT(
+      (Vector(outcome.results[0].estimate.at("origin_mm")) - Eigen::Vector3d(0.5, 0, 0)).norm(),
+      1e-9);
+  EXPECT_NEAR(Metric(outcome, "origin_rms_mm"), 0.5, 1e-9);
+
+  Record("bad-world", MeasurementKind::kWorld, kScreen,
+         {WorldDefinition(Eigen::Vector3d(0, 0, 0), 0.0)}, std::nullopt, std::string("bad"));
+  storage::WorldPoints parallel = WorldDefinition(Eigen::Vector3d(0, 0, 0), 0.0);
+  parallel.y_axis = {200.0, 3.0, 0.0};
+  Record("parallel-world", MeasurementKind::kWorld, kScreen, {parallel}, std::nullopt,
+         std::string("bad"));
+  job = Job(ResultKind::kWorld, {"parallel-world"});
+  job.application = "bad";
+  outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kDegenerateData);
+  EXPECT_EQ(outcome.message.rfind("session 'parallel-world': ", 0), 0u) << outcome.message;
+}
+
+TEST_F(SolveTest, ScreenRegistrationMatchesTheTruth) {
+  sim::ScreenSimulationOptions options;
+  options.seed = 4;
+  options.extra_markers = 6;
+  const sim::ScreenSimulation simulation = sim::SimulateScreenTouches(options);
+  std::vector<storage::Measurement> measurements;
+  for (std::size_t i = 0; i < simulation.touches.size(); ++i) {
+    const auto& t = simulation.touches[i];
+    measurements.push_back(storage::ScreenPoint{static_cast<std::int64_t>(i),
+                                                ToArray(t.p_phantom),
+                                                {t.p_screen_mm.x(), t.p_screen_mm.y()}});
+  }
+  Record("screen", MeasurementKind::kScreen, kScreen, measurements);
+  SolveJob job = Job(ResultKind::kScreen, {"screen"});
+  const SolveOutcome outcome = Run(job);
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  const storage::ResultRecord& result = outcome.results.at(0);
+  EXPECT_EQ(result.slot.device, kScreen);
+  EXPECT_NEAR(result.estimate.at("width_mm").get<double>(), options.width_mm, 1e-9);
+  EXPECT_NEAR(result.estimate.at("height_mm").get<double>(), options.height_mm, 1e-9);
+  const Eigen::Vector3d t = Vector(result.estimate.at("translation_mm"));
+  std::cout << "screen registration translation error "
+            << (t - simulation.X_screen_phantom.translation()).norm() << " mm\n";
+  EXPECT_LT((t - simulation.X_screen_phantom.translation()).norm(), 2.0);
+  EXPECT_LT(Metric(outcome, "rms_residual_mm"), 2.0);
+
+  job.user = "alice";
+  EXPECT_EQ(Run(job).status, SolveStatus::kInvalidArgument);
+  job.user.reset();
+  job.options_json = R"({"width_mm": 0})";
+  EXPECT_EQ(Run(job).message, "options_json.width_mm: expected a positive number, got 0");
+}
+
+}  // namespace
+}  // namespace colocate::server::testing

@@ -1,0 +1,328 @@
+// The server's PHANToM and tracker solves against simulated devices with known truth, and the
+// refusals every kind shares (unknown session, wrong kind, scope, malformed options).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "calib/geometry/error_metrics.hpp"
+#include "calib/tracker/tracker_calibration.hpp"
+#include "clients/io/phantom/phantom_files.hpp"
+#include "clients/io/tracker/tracker_files.hpp"
+#include "clients/sim/phantom/phantom_simulator.hpp"
+#include "clients/sim/registration/pivot_simulator.hpp"
+#include "clients/sim/tracker/tracker_sim.hpp"
+#include "tests/server/solve/solve_test_support.hpp"
+
+namespace colocate::server::testing {
+namespace {
+
+using storage::MeasurementKind;
+using storage::ResultKind;
+using storage::ResultStatus;
+
+class PhantomSolveTest : public SolveTest {
+ protected:
+  void SetUp() override {
+    SolveTest::SetUp();
+    sim::PhantomSimulatorOptions options;
+    options.seed = 1;
+    simulator_ = std::make_unique<sim::PhantomSimulator>(options);
+    std::vector<storage::Measurement> measurements;
+    for (const auto& s : simulator_->data().samples) {
+      storage::PhantomGridSample m;
+      m.grid = s.grid;
+      m.q_mm = ToArray(s.p_grid);
+      std::copy(s.psi_rad.begin(), s.psi_rad.end(), m.psi_rad.begin());
+      measurements.push_back(m);
+    }
+    Record("grids", MeasurementKind::kPhantomGrid, kPhantom, measurements);
+  }
+
+  SolveJob PhantomJob(const std::string& mode) const {
+    SolveJob job = Job(ResultKind::kPhantom, {"grids"});
+    job.mode = mode;
+    job.model_json = io::PhantomModelToJson(simulator_->data().model).dump();
+    return job;
+  }
+
+  // RMS tip error of the result's table against the simulated truth, over 200 random poses.
+  double TruthRms(const storage::ResultRecord& result) const {
+    const calib::PhantomModel model =
+        io::ParsePhantomModel(io::Json::parse(result.estimate.dump()), "estimate");
+    return calib::ComputeErrorMetrics(simulator_->TruthDistances(model.table, 200, 7)).rms_mm;
+  }
+
+  std::unique_ptr<sim::PhantomSimulator> simulator_;
+};
+
+TEST_F(PhantomSolveTest, FullCalibrationMeetsTheTargetAndIsActive) {
+  const SolveOutcome outcome = Run(PhantomJob("full"));
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  ASSERT_EQ(outcome.results.size(), 1u);
+  const storage::ResultRecord& result = outcome.results[0];
+  EXPECT_EQ(result.status, ResultStatus::kActive);
+  EXPECT_EQ(result.slot.kind, ResultKind::kPhantom);
+  EXPECT_EQ(result.slot.scope, storage::Scope::kDevice);
+  EXPECT_EQ(result.slot.workbench, kWorkbench);
+  EXPECT_EQ(result.slot.device, kPhantom);
+  EXPECT_EQ(result.source_sessions, std::vector<std::string>{"grids"});
+  EXPECT_EQ(result.requested_by, "solve-test");
+  std::cout << "PHANToM full: held-out rms " << Metric(outcome, "heldout_rms_mm") << " mm (nominal "
+            << Metric(outcome, "nominal_heldout_rms_mm") << " mm), truth rms " << TruthRms(result)
+            << " mm\n";
+  EXPECT_LT(Metric(outcome, "heldout_rms_mm"), 1.5);
+  EXPECT_LT(TruthRms(result), 1.5) << "tip error against the simulated truth";
+  EXPECT_GT(Metric(outcome, "nominal_heldout_rms_mm"), 3.0 * Metric(outcome, "heldout_rms_mm"));
+  // The demo's forms: the MODEL.json table, per-entry standard deviations, fit and validation.
+  EXPECT_TRUE(result.estimate.contains("links"));
+  EXPECT_TRUE(result.uncertainty.is_array());
+  EXPECT_EQ(result.metrics.at("mode"), "full");
+  EXPECT_EQ(result.metrics.at("validation").at("scheme"), "every-third");
+  ASSERT_TRUE(result.rms_mm.has_value());
+  EXPECT_DOUBLE_EQ(*result.rms_mm, Metric(outcome, "heldout_rms_mm"));
+  EXPECT_EQ(result.sample_count, static_cast<std::int64_t>(simulator_->data().samples.size()));
+  // The result stores as it is.
+  EXPECT_EQ(StoreAll(outcome).size(), 1u);
+}
+
+TEST_F(PhantomSolveTest, OffsetsModeStaysACandidateWithItsReason) {
+  const SolveOutcome outcome = Run(PhantomJob("offsets"));
+  ASSERT_EQ(outcome.status, SolveStatus::kValidationFailed) << outcome.message;
+  ASSERT_EQ(outcome.results.size(), 1u);
+  const storage::ResultRecord& result = outcome.results[0];
+  EXPECT_EQ(result.status, ResultStatus::kCandidate);
+  EXPECT_GT(Metric(outcome, "heldout_rms_mm"), 2.0);
+  std::cout << "PHANToM offsets: " << result.status_reason << "\n";
+  EXPECT_EQ(result.status_reason.rfind("heldout_rms_mm ", 0), 0u) << result.status_reason;
+  EXPECT_NE(result.status_reason.find("> 2.00"), std::string::npos) << result.status_reason;
+  EXPECT_NE(outcome.message.find("heldout_rms_mm"), std::string::npos) << outcome.message;
+}
+
+TEST_F(PhantomSolveTest, StartsFromTheActiveResultOrAsksForAModel) {
+  SolveJob job = PhantomJob("full");
+  job.model_json.clear();
+  const SolveOutcome none = Run(job);
+  EXPECT_EQ(none.status, SolveStatus::kNotFound);
+  EXPECT_NE(none.message.find("model"), std::string::npos) << none.message;
+
+  const SolveOutcome first = Run(PhantomJob("full"));
+  ASSERT_EQ(first.status, SolveStatus::kOk) << first.message;
+  const std::int64_t id = StoreAll(first).at(0);
+  const SolveOutcome again = Run(job);
+  ASSERT_EQ(again.status, SolveStatus::kOk) << again.message;
+  EXPECT_EQ(again.results[0].metrics.at("starting_model"), "result " + std::to_string(id));
+  EXPECT_LT(TruthRms(again.results[0]), 1.5);
+}
+
+TEST_F(PhantomSolveTest, MalformedModelOrModeNamesTheField) {
+  SolveJob job = PhantomJob("full");
+  job.model_json = "{\"joint3\": \"relative\"";
+  SolveOutcome outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message.rfind("model_json", 0), 0u) << outcome.message;
+
+  job.model_json = "{\"joint3\": \"sideways\", \"links\": []}";
+  outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_NE(outcome.message.find("model_json"), std::string::npos) << outcome.message;
+
+  job = PhantomJob("most");
+  outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message.rfind("mode: 'most'", 0), 0u) << outcome.message;
+}
+
+TEST_F(PhantomSolveTest, MalformedOptionsNameTheKey) {
+  SolveJob job = PhantomJob("full");
+  // NaN cannot reach storage; in options it is not even JSON.
+  job.options_json = "{\"condition_warning\": NaN}";
+  SolveOutcome outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message.rfind("options_json: not valid JSON", 0), 0u) << outcome.message;
+
+  job.options_json = "{\"validate\": \"every-fourth\"}";
+  outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message.rfind("options_json.validate:", 0), 0u) << outcome.message;
+
+  job.options_json = "{\"max_iterations\": \"many\"}";
+  outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message, "options_json.max_iterations: expected an integer");
+
+  job.options_json = "{\"speed\": 3}";
+  outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_NE(outcome.message.find("unknown key 'speed'"), std::string::npos) << outcome.message;
+
+  job.options_json = "[1, 2]";
+  outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message, "options_json: expected a JSON object");
+}
+
+TEST_F(PhantomSolveTest, DeviceScopeRefusesAUserOrApplication) {
+  SolveJob job = PhantomJob("full");
+  job.user = "alice";
+  SolveOutcome outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message.rfind("user: phantom results", 0), 0u) << outcome.message;
+  job.user.reset();
+  job.application = "surgery";
+  outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message.rfind("application: phantom results", 0), 0u) << outcome.message;
+}
+
+TEST_F(SolveTest, UnknownSessionIsNotFound) {
+  const SolveOutcome outcome = Run(Job(ResultKind::kPivot, {"no-such-session"}));
+  EXPECT_EQ(outcome.status, SolveStatus::kNotFound);
+  EXPECT_EQ(outcome.message, "session 'no-such-session': no such session");
+  EXPECT_TRUE(outcome.results.empty());
+}
+
+TEST_F(SolveTest, SessionOfAnotherKindIsRefused) {
+  sim::PivotSimulationOptions options;
+  std::vector<storage::Measurement> measurements;
+  for (const auto& X : sim::SimulatePivoting(options).X_tracker_receiver) {
+    measurements.push_back(storage::PivotPose{ToRecord(X)});
+  }
+  Record("pivot", MeasurementKind::kPivot, kTracker, measurements);
+  const SolveOutcome outcome = Run(Job(ResultKind::kTracker, {"pivot"}));
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message,
+            "session 'pivot': holds pivot measurements; a tracker solve needs tracker-link");
+  const SolveOutcome twice = Run(Job(ResultKind::kPivot, {"pivot", "pivot"}));
+  EXPECT_EQ(twice.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(twice.message, "session 'pivot': listed twice");
+  const SolveOutcome none = Run(Job(ResultKind::kPivot, {}));
+  EXPECT_EQ(none.status, SolveStatus::kInvalidArgument);
+}
+
+TEST_F(SolveTest, SessionsBelongToTheirWorkbenchUserAndDevice) {
+  store_->AddWorkbench("bench-2");
+  store_->AddDevice("bench-2", storage::DeviceKind::kTracker, kTracker);
+  std::vector<storage::Measurement> measurements;
+  for (const auto& X : sim::SimulatePivoting({}).X_tracker_receiver) {
+    measurements.push_back(storage::PivotPose{ToRecord(X)});
+  }
+  Record("other-bench", MeasurementKind::kPivot, kTracker, measurements, std::nullopt, std::nullopt,
+         "bench-2");
+  SolveOutcome outcome = Run(Job(ResultKind::kPivot, {"other-bench"}));
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message,
+            "session 'other-bench': belongs to workbench 'bench-2', not 'bench-1'");
+
+  Record("alice-pivot", MeasurementKind::kPivot, kTracker, measurements, std::string("alice"));
+  SolveJob job = Job(ResultKind::kPivot, {"alice-pivot"});
+  outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_NE(outcome.message.find("recorded for user 'alice'"), std::string::npos)
+      << outcome.message;
+  job.user = "bob";
+  outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message, "session 'alice-pivot': recorded for user 'alice', not 'bob'");
+  job.user = "alice";
+  outcome = Run(job);
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  EXPECT_EQ(outcome.results[0].slot.scope, storage::Scope::kUser);
+  EXPECT_EQ(outcome.results[0].slot.user, "alice");
+  EXPECT_TRUE(outcome.results[0].slot.device.empty());
+
+  Record("empty", MeasurementKind::kPivot, kTracker, {});
+  outcome = Run(Job(ResultKind::kPivot, {"empty"}));
+  EXPECT_EQ(outcome.status, SolveStatus::kDegenerateData);
+  EXPECT_EQ(outcome.message, "session 'empty': holds no samples");
+}
+
+class TrackerSolveTest : public SolveTest {
+ protected:
+  void SetUp() override {
+    SolveTest::SetUp();
+    sim::TrackerSimOptions options;
+    options.seed = 1;
+    simulation_ = sim::SimulateTracker(options);
+    std::vector<storage::Measurement> measurements;
+    for (const auto& s : sim::ReportedSamples(simulation_.samples)) {
+      measurements.push_back(storage::TrackerLinkSample{
+          ToRecord(s.X_phantom_stylus), ToRecord(s.X_transmitter_receiver_measured)});
+    }
+    Record("link", MeasurementKind::kTrackerLink, kTracker, measurements);
+  }
+  sim::TrackerSimulation simulation_;
+};
+
+TEST_F(TrackerSolveTest, RegistrationAndTableCorrectHeldOutReadings) {
+  const SolveOutcome outcome = Run(Job(ResultKind::kTracker, {"link"}));
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  ASSERT_EQ(outcome.results.size(), 1u);
+  const storage::ResultRecord& result = outcome.results[0];
+  EXPECT_EQ(result.status, ResultStatus::kActive);
+  EXPECT_EQ(result.slot.device, kTracker);
+  EXPECT_LT(Metric(outcome, "fit_after_position_rms_mm"), 2.0);
+
+  // The stored TRACKER.json form reads back, and corrects fresh readings of the same workbench.
+  const io::LoadedTrackerCalibration loaded =
+      io::TrackerCalibrationFromJson(io::Json::parse(result.estimate.dump()), "estimate");
+  EXPECT_LT((loaded.X_phantom_transmitter.translation() -
+             simulation_.truth.X_phantom_transmitter.translation())
+                .norm(),
+            1.0);
+  EXPECT_LT(
+      (loaded.X_stylus_receiver.translation() - simulation_.truth.X_stylus_receiver.translation())
+          .norm(),
+      1.0);
+  sim::TrackerSimOptions heldout_options;
+  heldout_options.seed = 1;
+  heldout_options.sample_seed = 1001;
+  const sim::TrackerSimulation heldout = sim::SimulateTracker(heldout_options);
+  double raw_sq = 0.0, corrected_sq = 0.0;
+  int count = 0;
+  for (const auto& s : heldout.samples) {
+    if (s.region != sim::TrackerRegion::kInteraction) continue;
+    const auto corrected =
+        calib::CorrectToPhantomFrame(loaded.table.View(), loaded.X_phantom_transmitter,
+                                     s.sample.X_transmitter_receiver_measured);
+    if (!corrected.in_table) continue;
+    const Eigen::Vector3d truth =
+        (simulation_.truth.X_phantom_transmitter * s.X_transmitter_receiver_true).translation();
+    raw_sq +=
+        ((loaded.X_phantom_transmitter * s.sample.X_transmitter_receiver_measured).translation() -
+         truth)
+            .squaredNorm();
+    corrected_sq += (corrected.X_phantom_receiver.translation() - truth).squaredNorm();
+    ++count;
+  }
+  ASSERT_GT(count, 1000);
+  const double raw_rms = std::sqrt(raw_sq / count), corrected_rms = std::sqrt(corrected_sq / count);
+  std::cout << "tracker held-out interaction readings: raw " << raw_rms << " mm -> corrected "
+            << corrected_rms << " mm (n = " << count << ")\n";
+  EXPECT_LT(corrected_rms, 2.0);
+  EXPECT_LT(corrected_rms, 0.5 * raw_rms);
+}
+
+TEST_F(TrackerSolveTest, TightThresholdKeepsACandidateAndBadOptionsAreRefused) {
+  ActivationThresholds strict;
+  strict.tracker_fit_rms_mm = 0.1;
+  const SolveOutcome outcome = Run(Job(ResultKind::kTracker, {"link"}), strict);
+  ASSERT_EQ(outcome.status, SolveStatus::kValidationFailed) << outcome.message;
+  EXPECT_EQ(outcome.results[0].status, ResultStatus::kCandidate);
+  EXPECT_EQ(outcome.results[0].status_reason.rfind("fit_after_position_rms_mm ", 0), 0u);
+  EXPECT_NE(outcome.results[0].status_reason.find("> 0.10"), std::string::npos);
+
+  SolveJob job = Job(ResultKind::kTracker, {"link"});
+  job.options_json = R"({"regions": [[0, 0, 0, -1, 1, 1]]})";
+  const SolveOutcome bad = Run(job);
+  EXPECT_EQ(bad.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(bad.message.rfind("options_json.regions[0]:", 0), 0u) << bad.message;
+  job.options_json = R"({"near_mm": -3})";
+  EXPECT_EQ(Run(job).message, "options_json.near_mm: expected a positive number, got -3.00");
+  job.options_json = R"({"near_mm": 50})";
+  const SolveOutcome degenerate = Run(job);
+  EXPECT_EQ(degenerate.status, SolveStatus::kDegenerateData) << degenerate.message;
+  EXPECT_EQ(degenerate.message.rfind("session 'link': ", 0), 0u) << degenerate.message;
+}
+
+}  // namespace
+}  // namespace colocate::server::testing
