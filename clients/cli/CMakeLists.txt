@@ -9,6 +9,7 @@ add_executable(colocate
   db_command.cpp
   phantom_command.cpp
   phantom_report.cpp
+  child_process.cpp
   demo_command.cpp
   demo_phantom_stage.cpp
   demo_registration_stage.cpp
@@ -19,6 +20,12 @@ add_executable(colocate
   view_command.cpp
   world_command.cpp
   screen_command.cpp
+  record_command.cpp
+  record_samples.cpp
+  service_options.cpp
+  solve_command.cpp
+  profile_command.cpp
+  admin_command.cpp
 )
 target_link_libraries(colocate PRIVATE colocate_cli_args colocate_io colocate_warnings)
 target_link_libraries(colocate PRIVATE colocate_calib_tracker colocate_io_tracker colocate_sim_tracker)
@@ -26,3 +33,11 @@ target_link_libraries(colocate PRIVATE colocate_io_phantom colocate_sim_phantom)
 target_link_libraries(colocate PRIVATE colocate_calib_registration colocate_calib_visual
                       colocate_io_registration colocate_sim_registration)
 target_link_libraries(colocate PRIVATE colocate_storage)
+# The demo runs colocate-server (and itself, as the application processes): installed they
+# are siblings in bin/; in the build tree the server is found by its build path.
+target_link_libraries(colocate PRIVATE colocate_client colocate_wire)
+add_dependencies(colocate colocate-server)
+target_compile_definitions(colocate PRIVATE
+  COLOCATE_SERVER_BUILD_PATH="$<TARGET_FILE:colocate-server>")
+# The DDS service's client commands (record, solve, profile, history, activate, rollback).
+target_link_libraries(colocate PRIVATE colocate_client colocate_wire colocate_storage_types)

@@ -1,16 +1,22 @@
-// `colocate demo`: a simulated Visual Haptic Workbench calibrated end to end, every measurement
-// and result stored in a fresh SQLite file, then the history an administrator would query.
+// `colocate demo`: a simulated Visual Haptic Workbench calibrated end to end over DDS. A
+// colocate-server runs on a fresh SQLite file; this process records every stage's measurements
+// and asks for the solves, as a measurement client would; then separate application processes
+// fetch each user's profile and an administrator query lists the history.
+#include <signal.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <random>
 
 #include "clients/cli/args.hpp"
+#include "clients/cli/child_process.hpp"
 #include "clients/cli/commands.hpp"
 #include "clients/cli/demo_stages.hpp"
 #include "clients/cli/phantom_report.hpp"
+#include "clients/lib/admin_client.hpp"
 #include "storage/names.hpp"
-#include "storage/reader.hpp"
-#include "storage/store.hpp"
 
 namespace colocate::cli {
 namespace {
@@ -18,47 +24,66 @@ namespace {
 const std::vector<std::string> kDemoUsers = {"alice", "bob"};
 const std::vector<std::string> kDemoApplications = {"molecule-viewer", "surgery-trainer"};
 
-void PrintHistory(const std::string& db_path) {
-  storage::Reader reader(db_path);
-  storage::HistoryFilter filter;
-  filter.limit = 1000;
-  const storage::HistoryPage page = reader.History(filter);
-  std::cout << "\nCalibration history (what `colocate history` will show an administrator):\n"
+const char* ResultKindName(ResultKindCode code) {
+  static const char* names[] = {"phantom", "tracker", "pivot", "touch", "view", "world", "screen"};
+  const int i = static_cast<int>(code);
+  return i >= 0 && i < 7 ? names[i] : "?";
+}
+
+void PrintHistory(client::Connection& connection) {
+  client::AdminClient admin(connection, "colocate-demo-admin");
+  client::HistoryQuery query;
+  query.limit = 1000;
+  const client::HistoryOutcome history = admin.History(query, kDemoTimeout);
+  if (!history.ok()) throw std::runtime_error("history refused: " + history.message);
+  std::cout << "\nCalibration history (the administrator's `colocate history`, over DDS):\n"
             << "   id  kind      scope             user/app              status     rms_mm  "
                "samples\n";
-  for (auto it = page.results.rbegin(); it != page.results.rend(); ++it) {
-    const storage::ResultRecord& r = *it;
-    std::string who = r.slot.user.empty() ? "-" : r.slot.user;
-    if (!r.slot.application.empty()) who += "/" + r.slot.application;
-    if (r.slot.eye) who += r.slot.eye == storage::Eye::kLeft ? " (left)" : " (right)";
+  static const char* scopes[] = {"device", "user", "application", "user+application"};
+  static const char* lifecycles[] = {"candidate", "active", "retired"};
+  for (auto it = history.results.rbegin(); it != history.results.rend(); ++it) {
+    const ResultSummaryMsg& r = *it;
+    std::string who = r.user().empty() ? "-" : r.user();
+    if (!r.application().empty()) who += "/" + r.application();
+    if (r.has_eye()) who += r.eye() == EYE_LEFT ? " (left)" : " (right)";
     char line[200];
     std::snprintf(line, sizeof line, "  %3lld  %-8s  %-16s  %-20s  %-9s  %7s  %7lld\n",
-                  static_cast<long long>(r.id), storage::ToString(r.slot.kind),
-                  storage::ToString(r.slot.scope), who.c_str(), storage::ToString(r.status),
-                  r.rms_mm ? Fixed(*r.rms_mm, 7, 2).c_str() : "-",
-                  static_cast<long long>(r.sample_count));
+                  static_cast<long long>(r.result_id()), ResultKindName(r.kind()),
+                  scopes[std::min<int>(r.scope(), 3)], who.c_str(),
+                  lifecycles[std::min<int>(r.lifecycle(), 2)],
+                  r.has_rms() ? Fixed(r.rms_mm(), 7, 2).c_str() : "-",
+                  static_cast<long long>(r.sample_count()));
     std::cout << line;
   }
 }
 
-// What a workbench application fetches: each user's active parameters for each application,
-// with the level of the fallback chain every entry came from.
-void PrintProfiles(const std::string& db_path, const std::string& workbench) {
-  storage::Reader reader(db_path);
-  std::cout << "\nProfiles (what each application gets for each user; fallback: user+application, "
-               "user, application, device):\n";
+// Each user's profile as a separate application process fetches it (`colocate profile get`).
+void FetchProfilesInApplications(const std::vector<std::string>& connection_args,
+                                 const std::string& log) {
+  std::cout << "\nProfiles, each fetched by a separate application process (fallback: "
+               "user+application, user,\napplication, device):\n";
   std::vector<std::string> applications = kDemoApplications;
   applications.push_back("never-seen-before");
   for (const auto& user : kDemoUsers) {
     for (const auto& application : applications) {
-      const storage::Profile profile = reader.ActiveProfile({user, application, workbench});
-      std::cout << "  " << user << " in " << application << ":";
-      for (const auto& entry : profile.entries) {
-        std::cout << " " << storage::ToString(entry.result.slot.kind);
-        if (entry.result.slot.eye) std::cout << "/" << storage::ToString(*entry.result.slot.eye);
-        std::cout << " #" << entry.result.id << " (" << storage::ToString(entry.source) << ")";
+      std::vector<std::string> argv = {
+          SiblingProgram("colocate"), "profile", "get", "--user", user, "--app", application};
+      argv.insert(argv.end(), connection_args.begin(), connection_args.end());
+      ChildProcess app(argv, log);
+      const std::string out = app.ReadAll(std::chrono::seconds(60));
+      const int code = app.WaitExit(std::chrono::seconds(30));
+      std::cout << "  $ colocate profile get --user " << user << " --app " << application << "\n";
+      std::size_t start = 0;
+      while (start < out.size()) {
+        const std::size_t end = out.find('\n', start);
+        std::cout << "    " << out.substr(start, end - start) << "\n";
+        if (end == std::string::npos) break;
+        start = end + 1;
       }
-      std::cout << "\n";
+      if (code != 0) {
+        throw std::runtime_error("the application process for " + user + "/" + application +
+                                 " exited with " + std::to_string(code) + " (see " + log + ")");
+      }
     }
   }
 }
@@ -67,43 +92,84 @@ void PrintProfiles(const std::string& db_path, const std::string& workbench) {
 
 int RunDemoCommand(const std::vector<std::string>& argv) {
   const std::vector<OptionSpec> specs = {
-      {"dir", "DIR", "where the database and files go (default ./colocate-demo, recreated)"},
+      {"dir", "DIR", "where the database, logs and files go (default ./colocate-demo, recreated)"},
       {"seed", "N", "seed of the simulated workbench (default 1)"},
+      {"domain", "N", "DDS domain id for the demo's server and clients, 0..231 (default 0)"},
+      {"partition", "NAME",
+       "DDS partition of the demo (default colocate-demo-<pid>: two demos never meet)"},
+      {"server", "PATH", "the colocate-server program (default: next to this program)"},
   };
   const Args args(argv, specs);
-  if (args.help()) {
-    std::cout << FormatHelp("colocate demo [--dir DIR] [--seed N]",
-                            "Simulates a Visual Haptic Workbench with known errors, runs the "
-                            "calibration procedure of\nthe paper on it, stores every measurement "
-                            "and result in a fresh SQLite file and prints\neach stage's error "
-                            "before and after against the simulated truth. No hardware, no\n"
-                            "network.",
-                            specs);
+  if (PrintHelpIfAsked(args, "colocate demo [--dir DIR] [--seed N] [--domain N]",
+                       "Starts a colocate-server on a fresh SQLite file and drives a simulated "
+                       "Visual Haptic\nWorkbench through the paper's whole procedure over DDS "
+                       "(loopback only): PHANToM grids,\ntracker link samples, stylus pivot, two "
+                       "users' eye alignments, two applications' world\nframes. Prints each "
+                       "stage's error before and after against the simulated truth, then\n"
+                       "separate application processes fetch each user's profile and an "
+                       "administrator query\nlists the history. No hardware, no network.",
+                       specs)) {
     return 0;
   }
+  RequireNoPositional(args);
   const std::uint32_t seed = ParseSeed(args, "seed", 1);
+  const int domain = static_cast<int>(args.Integer("domain", 0));
+  const std::string partition =
+      args.Get("partition", "colocate-demo-" + std::to_string(::getpid()));
   const std::filesystem::path dir = std::filesystem::absolute(args.Get("dir", "colocate-demo"));
   std::filesystem::create_directories(dir);
   const std::string db_path = (dir / "colocate.db").string();
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db_path + suffix);
+  const std::string server_log = (dir / "server.log").string();
+  const std::string apps_log = (dir / "applications.log").string();
+  std::filesystem::remove(server_log);
+  std::filesystem::remove(apps_log);
 
-  std::cout << "Colocate demo: a simulated Visual Haptic Workbench, calibrated end to end (seed "
+  std::cout << "Colocate demo: a simulated Visual Haptic Workbench, calibrated end to end over "
+               "DDS (seed "
             << seed << ")\n"
             << "database: " << db_path << "\n";
+  const std::string workbench = "bench-1";
+  const std::vector<std::string> connection_args = {
+      "--domain", std::to_string(domain), "--partition", partition, "--timeout-s", "60"};
+  ChildProcess server(
+      {args.Get("server", SiblingProgram("colocate-server")), "--db", db_path, "--domain",
+       std::to_string(domain), "--partition", partition, "--workbench", workbench},
+      server_log);
+  std::string ready;
+  if (!server.ReadLine(&ready, std::chrono::seconds(60))) {
+    throw std::runtime_error("colocate-server did not start (see " + server_log + ")");
+  }
+  std::cout << "server: pid " << server.pid() << ", DDS domain " << domain << " partition '"
+            << partition << "', loopback only; log " << server_log << "\n";
   {
-    storage::Store store(db_path);
-    DemoContext context{store, dir, seed, "bench-1"};
-    RegisterDemoWorkbench(context);
+    client::ConnectionOptions connection_options;
+    connection_options.domain_id = domain;
+    connection_options.partition = partition;
+    connection_options.use_environment_profiles = false;
+    connection_options.name = "colocate-demo";
+    connection_options.client_id_prefix = "demo";
+    client::Connection connection(connection_options);
+    client::RecorderOptions recorder_options;
+    recorder_options.server_timeout = std::chrono::seconds(60);
+    client::Recorder recorder(connection, recorder_options);
+    client::SolveClient solver(connection);
+    DemoContext context{connection, recorder, solver, dir, seed, workbench};
     RunPhantomStage(context);
     RunTrackerStage(context);
     RunHotspotStage(context);
     RunViewStage(context, kDemoUsers);
     RunWorldStage(context, kDemoApplications);
+    FetchProfilesInApplications(connection_args, apps_log);
+    PrintHistory(connection);
   }
-  PrintProfiles(db_path, "bench-1");
-  PrintHistory(db_path);
-  std::cout << "\nEverything above is stored in " << db_path
-            << " (inspect with `colocate db export --db " << db_path << " --out FILE.json`).\n";
+  const int code = server.Stop(SIGTERM, std::chrono::seconds(30));
+  if (code != 0) {
+    throw std::runtime_error("colocate-server did not stop cleanly (exit " + std::to_string(code) +
+                             "; see " + server_log + ")");
+  }
+  std::cout << "\nServer stopped cleanly. Everything above is stored in " << db_path
+            << "\n(inspect with `colocate db export --db " << db_path << " --out FILE.json`).\n";
   return 0;
 }
 

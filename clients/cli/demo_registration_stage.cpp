@@ -1,13 +1,12 @@
-// Stages 3-5 of `colocate demo`: stylus hotspot, users' eyes and applications' world frames.
+// Stages 3-5 of `colocate demo`: stylus hotspot, users' eyes and applications' world frames,
+// each recorded and solved over DDS and checked on what the server publishes.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
-#include "calib/registration/eye_calibration.hpp"
-#include "calib/registration/head_frame.hpp"
-#include "calib/registration/pivot_calibration.hpp"
-#include "calib/registration/world_frame.hpp"
+#include "calib/geometry/rotation.hpp"
 #include "clients/cli/demo_stages.hpp"
-#include "clients/io/registration/registration_json.hpp"
+#include "clients/lib/profile_subscription.hpp"
 #include "clients/sim/registration/pivot_simulator.hpp"
 #include "clients/sim/registration/view_simulator.hpp"
 
@@ -21,6 +20,11 @@ storage::PoseRecord ToRecord(const Eigen::Isometry3d& X) {
 }
 
 std::array<double, 3> ToArray(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+Eigen::Vector3d Vector3(const io::Json& json, const std::string& key) {
+  const auto a = json.at(key).get<std::array<double, 3>>();
+  return {a[0], a[1], a[2]};
+}
 
 // A user's eye before calibration: a textbook offset of the eyes from a head receiver worn on
 // the glasses' bridge (mirrored for the right eye).
@@ -39,31 +43,23 @@ void RunHotspotStage(DemoContext& context) {
   for (const auto& X : simulation.X_tracker_receiver) {
     measurements.push_back(storage::PivotPose{ToRecord(X)});
   }
-  const std::string session = "stylus-pivot";
-  RecordDemoSession(context, session, storage::MeasurementKind::kPivot, kDemoTracker, std::nullopt,
-                    std::nullopt, measurements);
-  const calib::PivotCalibration pivot = calib::CalibratePivot(simulation.X_tracker_receiver);
+  RecordDemoSession(context, "stylus-pivot", storage::MeasurementKind::kPivot, kDemoTracker, "", "",
+                    measurements);
+  client::SolveSpec spec;
+  spec.kind = storage::ResultKind::kPivot;
+  spec.sessions = {"stylus-pivot"};
+  const client::SolveOutcome outcome = SolveDemo(context, spec, "the stylus tip");
+  const Eigen::Vector3d tip = Vector3(io::Json::parse(outcome.estimate_json), "tip_offset_mm");
   const Eigen::Vector3d designed(0.0, 0.0, 150.0);  // the stylus drawing's tip offset
-  PrintBeforeAfter("tip offset from its receiver (" + std::to_string(pivot.num_poses) + " poses)",
-                   (designed - simulation.p_receiver_tip).norm(),
-                   (pivot.p_receiver_tip - simulation.p_receiver_tip).norm());
-  DemoResult record;
-  record.slot.kind = storage::ResultKind::kPivot;
-  record.slot.scope = storage::Scope::kDevice;
-  record.slot.workbench = context.workbench;
-  record.slot.device = kDemoTracker;
-  record.estimate = io::PivotCalibrationToJson(pivot);
-  record.rms_mm = pivot.rms_residual_mm;
-  record.sample_count = pivot.num_poses;
-  record.sessions = {session};
-  StoreDemoResult(context, record);
+  PrintBeforeAfter(
+      "tip offset from its receiver (" + std::to_string(measurements.size()) + " poses)",
+      (designed - simulation.p_receiver_tip).norm(), (tip - simulation.p_receiver_tip).norm());
 }
 
 void RunViewStage(DemoContext& context, const std::vector<std::string>& users) {
   std::cout << "\n[view] eye offsets, head frame and eye separation per user (paper 4.4)\n";
   for (std::size_t u = 0; u < users.size(); ++u) {
     const std::string& user = users[u];
-    calib::EyeCalibration eyes[2];
     Eigen::Vector3d truth[2];
     for (const sim::EyeSide side : {sim::EyeSide::kLeft, sim::EyeSide::kRight}) {
       const int k = side == sim::EyeSide::kLeft ? 0 : 1;
@@ -75,6 +71,7 @@ void RunViewStage(DemoContext& context, const std::vector<std::string>& users) {
       options.p_receiver_left_eye += Eigen::Vector3d(-1.5, 2.0, -3.0) * static_cast<double>(u);
       options.p_receiver_right_eye += Eigen::Vector3d(2.0, 1.0, -2.5) * static_cast<double>(u);
       const sim::ViewSimulation simulation = sim::SimulateViewCalibration(options);
+      truth[k] = simulation.p_receiver_eye;
       std::vector<storage::Measurement> measurements;
       for (const auto& a : simulation.alignments) {
         storage::EyeAlignment m;
@@ -86,40 +83,33 @@ void RunViewStage(DemoContext& context, const std::vector<std::string>& users) {
       }
       const std::string session = user + "-" + eye_name + "-eye";
       RecordDemoSession(context, session, storage::MeasurementKind::kEyeAlignment, kDemoScreen,
-                        user, std::nullopt, measurements);
-      eyes[k] = calib::CalibrateEye(simulation.alignments);
-      truth[k] = simulation.p_receiver_eye;
-      PrintBeforeAfter(user + ": " + eye_name + " eye offset (" +
-                           std::to_string(eyes[k].num_alignments) + " alignments)",
-                       (TextbookEye(side) - truth[k]).norm(),
-                       (eyes[k].p_receiver_eye - truth[k]).norm());
-      DemoResult record;
-      record.slot.kind = storage::ResultKind::kView;
-      record.slot.scope = storage::Scope::kUser;
-      record.slot.user = user;
-      record.slot.eye = k == 0 ? storage::Eye::kLeft : storage::Eye::kRight;
-      record.estimate = io::EyeCalibrationToJson(eyes[k], eye_name);
-      record.rms_mm = eyes[k].rms_eye_to_line_mm;
-      record.sample_count = eyes[k].num_alignments;
-      record.sessions = {session};
-      StoreDemoResult(context, record);
+                        user, "", measurements);
+      client::SolveSpec spec;
+      spec.kind = storage::ResultKind::kView;
+      spec.sessions = {session};
+      spec.user = user;
+      SolveDemo(context, spec, user + "'s " + eye_name + " eye");
     }
-    const calib::HeadFrame head =
-        calib::ComputeHeadFrame(eyes[0].p_receiver_eye, eyes[0].covariance_mm2,
-                                eyes[1].p_receiver_eye, eyes[1].covariance_mm2);
+    // What every application gets for this user: the published profile.
+    client::ProfileSubscription subscription(context.connection, user, "");
+    std::optional<client::Profile> profile = subscription.WaitFor(kDemoTimeout);
+    const auto deadline = std::chrono::steady_clock::now() + kDemoTimeout;
+    while (profile && !profile->eye_separation_mm && std::chrono::steady_clock::now() < deadline) {
+      profile = subscription.WaitForChange(*profile, std::chrono::seconds(5));
+    }
+    if (!profile || !profile->left_eye || !profile->right_eye || !profile->eye_separation_mm) {
+      throw std::runtime_error("the server did not publish both of " + user + "'s eyes");
+    }
+    const client::EyeOffset* eyes[2] = {&*profile->left_eye, &*profile->right_eye};
+    for (int k = 0; k < 2; ++k) {
+      const sim::EyeSide side = k == 0 ? sim::EyeSide::kLeft : sim::EyeSide::kRight;
+      PrintBeforeAfter(user + ": " + (k == 0 ? "left" : "right") + " eye offset (published)",
+                       (TextbookEye(side) - truth[k]).norm(),
+                       (eyes[k]->p_receiver_eye - truth[k]).norm());
+    }
     const double true_separation = (truth[1] - truth[0]).norm();
     PrintBeforeAfter(user + ": eye separation (textbook 64 mm)", std::abs(64.0 - true_separation),
-                     std::abs(head.eye_separation_mm - true_separation));
-    io::EyeOffsetFile left{"left", eyes[0].p_receiver_eye, eyes[0].covariance_mm2};
-    io::EyeOffsetFile right{"right", eyes[1].p_receiver_eye, eyes[1].covariance_mm2};
-    DemoResult record;
-    record.slot.kind = storage::ResultKind::kView;
-    record.slot.scope = storage::Scope::kUser;
-    record.slot.user = user;
-    record.estimate = io::HeadFrameToJson(head, left, right);
-    record.sample_count = eyes[0].num_alignments + eyes[1].num_alignments;
-    record.sessions = {user + "-left-eye", user + "-right-eye"};
-    StoreDemoResult(context, record);
+                     std::abs(*profile->eye_separation_mm - true_separation));
   }
 }
 
@@ -134,27 +124,30 @@ void RunWorldStage(DemoContext& context, const std::vector<std::string>& applica
     // The y axis as a person points it: 2 degrees off a right angle to x.
     const Eigen::Vector3d y(-std::sin(angle + calib::DegToRad(2.0)),
                             std::cos(angle + calib::DegToRad(2.0)), 0.0);
-    const calib::WorldFrame frame =
-        calib::ComputeWorldFrame(origin, x, y, calib::Handedness::kRight);
     storage::WorldPoints m;
     m.p_origin_mm = ToArray(origin);
     m.x_axis = ToArray(x);
     m.y_axis = ToArray(y);
     m.axes_are_points = false;
     const std::string session = applications[a] + "-world";
-    RecordDemoSession(context, session, storage::MeasurementKind::kWorld, kDemoScreen, std::nullopt,
+    RecordDemoSession(context, session, storage::MeasurementKind::kWorld, kDemoScreen, "",
                       applications[a], {m});
-    std::cout << "  " << applications[a] << ": origin (" << origin.x() << ", " << origin.y() << ", "
-              << origin.z() << ") mm in the screen frame, y axis adjusted by "
-              << calib::RadToDeg(frame.y_adjustment_rad) << " deg to be orthogonal\n";
-    DemoResult record;
-    record.slot.kind = storage::ResultKind::kWorld;
-    record.slot.scope = storage::Scope::kApplication;
-    record.slot.application = applications[a];
-    record.estimate = io::WorldFrameToJson(frame, "screen");
-    record.sample_count = 1;
-    record.sessions = {session};
-    StoreDemoResult(context, record);
+    client::SolveSpec spec;
+    spec.kind = storage::ResultKind::kWorld;
+    spec.sessions = {session};
+    spec.application = applications[a];
+    const client::SolveOutcome outcome =
+        SolveDemo(context, spec, applications[a] + "'s local frame");
+    const io::Json estimate = io::Json::parse(outcome.estimate_json);
+    const Eigen::Vector3d solved_x = Vector3(estimate, "x_axis");
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "  %s: origin (%.0f, %.0f, %.0f) mm in the screen frame, x axis off by %.3f "
+                  "deg, y axis adjusted by %.2f deg to be orthogonal\n",
+                  applications[a].c_str(), origin.x(), origin.y(), origin.z(),
+                  calib::RadToDeg(std::acos(std::min(1.0, solved_x.dot(x)))),
+                  estimate.value("y_adjustment_deg", 0.0));
+    std::cout << line;
   }
 }
 

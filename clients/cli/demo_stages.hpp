@@ -7,61 +7,63 @@
 #include <vector>
 
 #include "clients/io/json_file.hpp"
-#include "storage/store.hpp"
+#include "clients/lib/connection.hpp"
+#include "clients/lib/recorder.hpp"
+#include "clients/lib/solve_client.hpp"
+#include "storage/measurements.hpp"
+#include "storage/results.hpp"
 
 namespace colocate::cli {
 
-// What every stage of `colocate demo` works with: the database it records into, the directory
-// for files, the seed of the simulated workbench and the workbench's name.
+// What every stage of `colocate demo` works with: the connection to the demo's server, a
+// recorder and a solve client on it, the directory for files, the seed of the simulated
+// workbench and the workbench's name. Stages record over DDS, ask the server to solve, and
+// compare what comes back (and what the server publishes) with the simulated truth.
 struct DemoContext {
-  storage::Store& store;
+  client::Connection& connection;
+  client::Recorder& recorder;
+  client::SolveClient& solver;
   std::filesystem::path dir;
   std::uint32_t seed = 1;
   std::string workbench;
 };
+
+// How long the demo waits for one acknowledgement, solve or publication.
+inline constexpr std::chrono::seconds kDemoTimeout{120};
 
 // Device names of the simulated workbench.
 inline constexpr const char* kDemoPhantom = "phantom-3.0L";
 inline constexpr const char* kDemoTracker = "fastrak";
 inline constexpr const char* kDemoScreen = "screen";
 
-void RegisterDemoWorkbench(DemoContext& context);
-
-// Opens a session named `name` of `kind`, records `measurements` in one durable batch (sequence
-// numbers 0, 1, ...), ends it and returns how many were stored.
+// Records `measurements` (sequence numbers 0, 1, ...) as session `name` over DDS and returns how
+// many the server acknowledged as durable. Throws std::runtime_error unless all of them were.
 std::size_t RecordDemoSession(DemoContext& context, const std::string& name,
                               storage::MeasurementKind kind, const std::string& device,
-                              const std::optional<std::string>& user,
-                              const std::optional<std::string>& application,
+                              const std::string& user, const std::string& application,
                               const std::vector<storage::Measurement>& measurements);
 
-// What a demo stage stores for one result.
-struct DemoResult {
-  storage::ResultSlot slot;
-  io::Json estimate;
-  io::Json uncertainty = io::Json::object();
-  io::Json metrics = io::Json::object();
-  std::optional<double> rms_mm;
-  std::int64_t sample_count = 0;
-  std::vector<std::string> sessions;
-  bool active = true;
-  std::string reason;
-};
-std::int64_t StoreDemoResult(DemoContext& context, const DemoResult& result);
+// Asks the server to solve and prints one line: "  solved <what>: result 7 active (0.61 s)".
+// Throws std::runtime_error with the server's message when it refuses.
+client::SolveOutcome SolveDemo(DemoContext& context, const client::SolveSpec& spec,
+                               const std::string& what);
+// The named metric of a reply, if the server reported it.
+std::optional<double> Metric(const client::SolveOutcome& outcome, const std::string& name);
 
 // The errors of a stage against the simulated truth, as one printed line:
 // "  <label>: before 3.42 mm -> after 0.61 mm".
 void PrintBeforeAfter(const std::string& label, double before_mm, double after_mm);
 
 // Stage 1: PHANToM kinematic calibration (paper 4.2 and 6): grid samples recorded, offsets and
-// full calibrations stored (full active), the Figure 7 comparison and the truth errors printed.
+// full calibrations solved by the server, the truth errors printed.
 void RunPhantomStage(DemoContext& context);
-
-// Tracker registration and distortion correction table (paper 4.3): device scope.
+// Tracker registration and distortion correction table (paper 4.3): device scope; the held-out
+// check uses the device state the server publishes, as an application would.
 void RunTrackerStage(DemoContext& context);
 // Stylus hotspot by pivoting (paper 4.4): device scope.
 void RunHotspotStage(DemoContext& context);
-// Two users' eye offsets, head frames and eye separations (paper 4.4): user scope.
+// Two users' eye offsets, head frames and eye separations (paper 4.4): user scope; checked on
+// the profiles the server publishes.
 void RunViewStage(DemoContext& context, const std::vector<std::string>& users);
 // World frames of two applications (paper 4.4): application scope.
 void RunWorldStage(DemoContext& context, const std::vector<std::string>& applications);

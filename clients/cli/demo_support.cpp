@@ -1,64 +1,74 @@
-// Recording and storing for the stages of `colocate demo`.
+// Recording and solving over DDS for the stages of `colocate demo`.
 #include <cstdio>
 #include <iostream>
+#include <stdexcept>
 
 #include "clients/cli/demo_stages.hpp"
+#include "clients/wire/wire.hpp"
+#include "storage/names.hpp"
 
 namespace colocate::cli {
 
-void RegisterDemoWorkbench(DemoContext& context) {
-  context.store.AddWorkbench(context.workbench);
-  context.store.AddDevice(context.workbench, storage::DeviceKind::kPhantom, kDemoPhantom);
-  context.store.AddDevice(context.workbench, storage::DeviceKind::kTracker, kDemoTracker);
-  context.store.AddDevice(context.workbench, storage::DeviceKind::kScreen, kDemoScreen);
-}
-
 std::size_t RecordDemoSession(DemoContext& context, const std::string& name,
                               storage::MeasurementKind kind, const std::string& device,
-                              const std::optional<std::string>& user,
-                              const std::optional<std::string>& application,
+                              const std::string& user, const std::string& application,
                               const std::vector<storage::Measurement>& measurements) {
-  storage::SessionSpec spec;
-  spec.name = name;
-  spec.kind = kind;
-  spec.workbench = context.workbench;
-  spec.device = device;
-  spec.user = user;
-  spec.application = application;
-  spec.client = "colocate-demo";
-  spec.started_us = storage::NowMicroseconds();
-  const std::int64_t id = context.store.OpenSession(spec);
-  std::vector<storage::Sample> batch;
-  batch.reserve(measurements.size());
+  client::RecordSession session;
+  session.session = name;
+  session.kind = kind;
+  session.workbench = context.workbench;
+  session.device = device;
+  session.user = user;
+  session.application = application;
+  session.client = "colocate-demo";
+  std::vector<wire::WireSample> samples;
+  samples.reserve(measurements.size());
+  const std::int64_t now_us =
+      static_cast<std::int64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                    std::chrono::system_clock::now().time_since_epoch())
+                                    .count());
   for (std::size_t i = 0; i < measurements.size(); ++i) {
-    batch.push_back({id, static_cast<std::int64_t>(i), spec.started_us, measurements[i]});
+    samples.push_back({static_cast<std::int64_t>(i), now_us, measurements[i]});
   }
-  const storage::BatchReport report = context.store.RecordBatch(batch);
-  context.store.EndSession(id, storage::NowMicroseconds());
-  return report.stored + report.duplicates;
+  const client::RecordReport report = context.recorder.Record(session, samples);
+  if (!report.complete()) {
+    throw std::runtime_error("recording '" + name + "' incomplete: " + report.ToString());
+  }
+  std::cout << "  recorded '" << name << "': " << report.durable << " " << storage::ToString(kind)
+            << " samples acknowledged durable (" << report.batches_sent << " batches)\n";
+  return report.durable;
 }
 
-std::int64_t StoreDemoResult(DemoContext& context, const DemoResult& result) {
-  auto to_storage = [](const io::Json& json) { return storage::Json::parse(json.dump()); };
-  storage::ResultRecord record;
-  record.slot = result.slot;
-  record.estimate = to_storage(result.estimate);
-  record.uncertainty = to_storage(result.uncertainty);
-  record.metrics = to_storage(result.metrics);
-  record.rms_mm = result.rms_mm;
-  record.sample_count = result.sample_count;
-  record.source_sessions = result.sessions;
-  record.requested_by = "colocate-demo";
-  record.created_us = storage::NowMicroseconds();
-  record.status =
-      result.active ? storage::ResultStatus::kActive : storage::ResultStatus::kCandidate;
-  record.status_reason = result.reason;
-  return context.store.StoreResult(record, "colocate-demo");
+client::SolveOutcome SolveDemo(DemoContext& context, const client::SolveSpec& spec,
+                               const std::string& what) {
+  client::SolveSpec filled = spec;
+  filled.workbench = context.workbench;
+  filled.requested_by = "colocate-demo";
+  const client::SolveOutcome outcome = context.solver.Solve(filled, kDemoTimeout);
+  if (!outcome.ok()) {
+    throw std::runtime_error("the server refused to solve " + what + ": " + outcome.message);
+  }
+  char line[300];
+  std::snprintf(line, sizeof line, "  solved %s on the server: result %lld %s%s%s (%.2f s)\n",
+                what.c_str(), static_cast<long long>(outcome.result_id),
+                outcome.lifecycle == LIFECYCLE_ACTIVE ? "active" : "kept as a candidate",
+                outcome.lifecycle_reason.empty() ? "" : ": ", outcome.lifecycle_reason.c_str(),
+                static_cast<double>(outcome.solve_duration_us) * 1e-6);
+  std::cout << line;
+  for (const auto& warning : outcome.warnings) std::cout << "    warning: " << warning << "\n";
+  return outcome;
+}
+
+std::optional<double> Metric(const client::SolveOutcome& outcome, const std::string& name) {
+  for (const auto& [metric, value] : outcome.metrics) {
+    if (metric == name) return value;
+  }
+  return std::nullopt;
 }
 
 void PrintBeforeAfter(const std::string& label, double before_mm, double after_mm) {
   char line[200];
-  std::snprintf(line, sizeof line, "  %-44s before %6.2f mm -> after %5.2f mm\n", label.c_str(),
+  std::snprintf(line, sizeof line, "  %-48s before %6.2f mm -> after %5.2f mm\n", label.c_str(),
                 before_mm, after_mm);
   std::cout << line;
 }

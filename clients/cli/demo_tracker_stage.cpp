@@ -1,10 +1,14 @@
-// Stage 2 of `colocate demo`: the magnetic tracker's registration and distortion correction.
+// Stage 2 of `colocate demo`: the magnetic tracker's registration and distortion correction,
+// solved by the server and checked on held-out readings through the published device state,
+// as a workbench application applies it.
+#include <cmath>
 #include <iostream>
+#include <map>
 
-#include "calib/tracker/tracker_calibration.hpp"
 #include "clients/cli/demo_stages.hpp"
 #include "clients/cli/phantom_report.hpp"
-#include "clients/io/tracker/tracker_files.hpp"
+#include "clients/lib/apply.hpp"
+#include "clients/lib/device_state_subscription.hpp"
 #include "clients/sim/tracker/tracker_sim.hpp"
 
 namespace colocate::cli {
@@ -23,61 +27,72 @@ void RunTrackerStage(DemoContext& context) {
   sim::TrackerSimOptions options;
   options.seed = context.seed;
   const sim::TrackerSimulation simulation = sim::SimulateTracker(options);
-  const std::vector<calib::LinkSample> samples = sim::ReportedSamples(simulation.samples);
-  std::cout << "  simulated Fastrak on the rigid link: " << samples.size()
-            << " samples near the transmitter, in the interaction region and at head level\n";
-
   std::vector<storage::Measurement> measurements;
-  measurements.reserve(samples.size());
-  for (const auto& s : samples) {
-    measurements.push_back(storage::TrackerLinkSample{ToRecord(s.X_phantom_stylus),
-                                                      ToRecord(s.X_transmitter_receiver_measured)});
+  measurements.reserve(simulation.samples.size());
+  for (const auto& s : simulation.samples) {
+    measurements.push_back(storage::TrackerLinkSample{
+        ToRecord(s.sample.X_phantom_stylus), ToRecord(s.sample.X_transmitter_receiver_measured)});
   }
-  const std::string session = "tracker-link";
-  const std::size_t stored =
-      RecordDemoSession(context, session, storage::MeasurementKind::kTrackerLink, kDemoTracker,
-                        std::nullopt, std::nullopt, measurements);
+  std::cout << "  simulated Fastrak on the rigid link: " << measurements.size()
+            << " samples near the transmitter, in the interaction region and at head level\n";
+  RecordDemoSession(context, "tracker-link", storage::MeasurementKind::kTrackerLink, kDemoTracker,
+                    "", "", measurements);
+  client::SolveSpec spec;
+  spec.kind = storage::ResultKind::kTracker;
+  spec.sessions = {"tracker-link"};
+  const client::SolveOutcome outcome =
+      SolveDemo(context, spec, "the registration and correction table");
 
-  const calib::TrackerCalibrationOptions calibration_options;
-  const calib::TrackerCalibration calibration =
-      calib::CalibrateTracker(samples, calibration_options);
-  const calib::Registration& registration = calibration.registration;
+  // What an application sees: the published device state with this result in it.
+  client::DeviceStateSubscription subscription(context.connection, context.workbench);
+  std::shared_ptr<const client::DeviceCalibration> device = subscription.WaitFor(kDemoTimeout);
+  const auto deadline = std::chrono::steady_clock::now() + kDemoTimeout;
+  while (device &&
+         (!device->tracker_registration ||
+          device->tracker_registration->result_id != outcome.result_id) &&
+         std::chrono::steady_clock::now() < deadline) {
+    device = subscription.WaitForRevisionOtherThan(device->revision, std::chrono::seconds(5));
+  }
+  if (!device || !device->tracker_registration ||
+      device->tracker_registration->result_id != outcome.result_id) {
+    throw std::runtime_error("the server did not publish the tracker calibration");
+  }
+  const Eigen::Isometry3d& X_phantom_transmitter =
+      device->tracker_registration->X_phantom_transmitter;
   std::cout << "  registration error against the truth: X_phantom_transmitter "
-            << Fixed((registration.X_phantom_transmitter.translation() -
+            << Fixed((X_phantom_transmitter.translation() -
                       simulation.truth.X_phantom_transmitter.translation())
                          .norm(),
                      0, 2)
             << " mm, X_stylus_receiver "
-            << Fixed((registration.X_stylus_receiver.translation() -
+            << Fixed((device->tracker_registration->X_stylus_receiver.translation() -
                       simulation.truth.X_stylus_receiver.translation())
                          .norm(),
                      0, 2)
             << " mm\n";
 
-  // Held-out readings of the same workbench, per region.
+  // Held-out readings of the same workbench: raw (registered only) against corrected.
   sim::TrackerSimOptions heldout_options = options;
   heldout_options.sample_seed = 1000 + context.seed;
-  const auto errors = sim::EvaluateAgainstTruth(calibration, sim::SimulateTracker(heldout_options));
-  for (const auto& [region, e] : errors) {
+  const sim::TrackerSimulation heldout = sim::SimulateTracker(heldout_options);
+  std::map<sim::TrackerRegion, std::pair<double, double>> sum_sq;
+  std::map<sim::TrackerRegion, int> count;
+  for (const auto& s : heldout.samples) {
+    const Eigen::Vector3d p_true =
+        (simulation.truth.X_phantom_transmitter * s.X_transmitter_receiver_true).translation();
+    const Eigen::Vector3d p_raw =
+        (X_phantom_transmitter * s.sample.X_transmitter_receiver_measured).translation();
+    const calib::PhantomFramePose corrected =
+        client::CorrectedReceiverPose(*device, s.sample.X_transmitter_receiver_measured);
+    sum_sq[s.region].first += (p_raw - p_true).squaredNorm();
+    sum_sq[s.region].second += (corrected.X_phantom_receiver.translation() - p_true).squaredNorm();
+    ++count[s.region];
+  }
+  for (const auto& [region, sums] : sum_sq) {
     PrintBeforeAfter(
         std::string("held-out ") + sim::TrackerRegionName(region) + " readings, rms position error",
-        e.raw.position_rms_mm, e.corrected.position_rms_mm);
+        std::sqrt(sums.first / count[region]), std::sqrt(sums.second / count[region]));
   }
-
-  const io::Json result = io::TrackerCalibrationToJson(calibration, calibration_options);
-  io::WriteJsonFile((context.dir / "tracker.json").string(), result);
-  DemoResult record;
-  record.slot.kind = storage::ResultKind::kTracker;
-  record.slot.scope = storage::Scope::kDevice;
-  record.slot.workbench = context.workbench;
-  record.slot.device = kDemoTracker;
-  record.estimate = result;
-  record.rms_mm = calibration.fit_after.position_rms_mm;
-  record.sample_count = static_cast<std::int64_t>(samples.size());
-  record.sessions = {session};
-  StoreDemoResult(context, record);
-  std::cout << "  stored: session '" << session << "' (" << stored
-            << " samples) and the registration with its correction table (active)\n";
 }
 
 }  // namespace colocate::cli

@@ -1,5 +1,10 @@
-// `colocate demo` run as README's main command is: a real process on a fresh SQLite file.
+// `colocate demo` run as README's main command is: a real process that starts a real
+// colocate-server on a fresh SQLite file and drives it over DDS (loopback), with separate
+// application processes fetching the profiles.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <functional>
 
 #include "storage/names.hpp"
 #include "storage/reader.hpp"
@@ -8,15 +13,27 @@
 namespace colocate {
 namespace {
 
-using DemoCliTest = testing::CliTest;
+class DemoCliTest : public testing::CliTest {
+ protected:
+  // A domain id of this test's own (1..200) so parallel test runs stay apart.
+  static int Domain() {
+    return 1 + static_cast<int>(std::hash<std::string>{}("demo") % 97 + ::getpid() % 100);
+  }
+};
 
 TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
   std::string out;
-  ASSERT_EQ(Run("demo --dir out --seed 1", &out), 0) << out;
+  const std::string demo = "demo --dir out --seed 1 --domain " + std::to_string(Domain());
+  ASSERT_EQ(Run(demo, &out), 0) << out;
   for (const char* stage : {"[PHANToM]", "[tracker]", "[hotspot]", "[view]", "[world]", "Profiles",
                             "Calibration history"}) {
     EXPECT_NE(out.find(stage), std::string::npos) << stage << "\n" << out;
   }
+  // The application processes got every user's profile, both eyes in every application.
+  EXPECT_NE(out.find("$ colocate profile get --user bob --app never-seen-before"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("Server stopped cleanly"), std::string::npos) << out;
   ASSERT_TRUE(Exists("out/colocate.db"));
   EXPECT_EQ(Run("db check --db out/colocate.db", &out), 0) << out;
 
@@ -51,7 +68,7 @@ TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
   EXPECT_NE(world_a->result.id, world_b->result.id);
 
   // Running it again starts from a fresh file: the same twelve results, not twenty-four.
-  ASSERT_EQ(Run("demo --dir out --seed 1", &out), 0) << out;
+  ASSERT_EQ(Run(demo, &out), 0) << out;
   EXPECT_EQ(storage::Reader(Path("out/colocate.db")).History(all).results.size(), 12u);
 }
 

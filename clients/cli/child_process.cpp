@@ -1,0 +1,130 @@
+#include "clients/cli/child_process.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
+namespace colocate::cli {
+
+ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& stderr_log) {
+  if (argv.empty()) throw std::invalid_argument("ChildProcess: empty argv");
+  int out[2];
+  if (::pipe(out) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  const int log = ::open(stderr_log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (log < 0) {
+    ::close(out[0]);
+    ::close(out[1]);
+    throw std::runtime_error(stderr_log + ": " + std::strerror(errno));
+  }
+  pid_ = ::fork();
+  if (pid_ == 0) {
+    ::dup2(out[1], STDOUT_FILENO);
+    ::dup2(log, STDERR_FILENO);
+    const int null = ::open("/dev/null", O_RDONLY);
+    if (null >= 0) ::dup2(null, STDIN_FILENO);
+    for (int fd = 3; fd < 4096; ++fd) ::close(fd);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    ::execv(args[0], args.data());
+    ::_exit(127);
+  }
+  ::close(out[1]);
+  ::close(log);
+  if (pid_ < 0) {
+    ::close(out[0]);
+    throw std::runtime_error("fork failed for " + argv[0]);
+  }
+  stdout_ = out[0];
+}
+
+ChildProcess::~ChildProcess() {
+  if (pid_ > 0 && !exited_) {
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+  }
+  if (stdout_ >= 0) ::close(stdout_);
+}
+
+bool ChildProcess::ReadLine(std::string* line, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    if (const auto end = buffer_.find('\n'); end != std::string::npos) {
+      *line = buffer_.substr(0, end);
+      buffer_.erase(0, end + 1);
+      return true;
+    }
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                          deadline - std::chrono::steady_clock::now())
+                          .count();
+    if (left <= 0) return false;
+    pollfd p{stdout_, POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(left)) <= 0) return false;
+    char chunk[4096];
+    const ssize_t n = ::read(stdout_, chunk, sizeof chunk);
+    if (n <= 0) return false;
+    buffer_.append(chunk, static_cast<std::size_t>(n));
+  }
+}
+
+std::string ChildProcess::ReadAll(std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                          deadline - std::chrono::steady_clock::now())
+                          .count();
+    if (left <= 0) break;
+    pollfd p{stdout_, POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(left)) <= 0) break;
+    char chunk[4096];
+    const ssize_t n = ::read(stdout_, chunk, sizeof chunk);
+    if (n <= 0) break;
+    buffer_.append(chunk, static_cast<std::size_t>(n));
+  }
+  std::string all = std::move(buffer_);
+  buffer_.clear();
+  return all;
+}
+
+int ChildProcess::WaitExit(std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  int status = 0;
+  while (std::chrono::steady_clock::now() < deadline) {
+    const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+    if (r == pid_) {
+      exited_ = true;
+      return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    }
+    ::usleep(5000);
+  }
+  ::kill(pid_, SIGKILL);
+  ::waitpid(pid_, nullptr, 0);
+  exited_ = true;
+  return -1;
+}
+
+int ChildProcess::Stop(int signal_number, std::chrono::milliseconds timeout) {
+  if (!exited_) ::kill(pid_, signal_number);
+  return WaitExit(timeout);
+}
+
+std::string SiblingProgram(const std::string& name) {
+  std::error_code error;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (!error && std::filesystem::exists(self.parent_path() / name)) {
+    return (self.parent_path() / name).string();
+  }
+#ifdef COLOCATE_SERVER_BUILD_PATH
+  if (name == "colocate-server") return COLOCATE_SERVER_BUILD_PATH;
+#endif
+  return name;
+}
+
+}  // namespace colocate::cli

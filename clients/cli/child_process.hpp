@@ -1,0 +1,44 @@
+#pragma once
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+namespace colocate::cli {
+
+// A program run by `colocate demo` (the server, an application): fork + exec with stdout read
+// through a pipe and stderr appended to a log file. Nothing else of this process crosses exec
+// (Fast DDS sockets are not close-on-exec). The destructor kills a child still running
+// (SIGKILL), so no demo leaves a server behind.
+class ChildProcess {
+ public:
+  // Throws std::runtime_error naming the program when it cannot be started.
+  ChildProcess(const std::vector<std::string>& argv, const std::string& stderr_log);
+  ~ChildProcess();
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  // The next stdout line (without '\n'); false at EOF or timeout.
+  bool ReadLine(std::string* line, std::chrono::milliseconds timeout);
+  // Everything left on stdout until EOF (or timeout).
+  std::string ReadAll(std::chrono::milliseconds timeout);
+  // Sends `signal_number` and waits; the exit code, or -1 when it died of a signal or did not
+  // exit in time (then it is killed).
+  int Stop(int signal_number, std::chrono::milliseconds timeout);
+  int WaitExit(std::chrono::milliseconds timeout);
+  pid_t pid() const { return pid_; }
+
+ private:
+  pid_t pid_ = -1;
+  int stdout_ = -1;
+  bool exited_ = false;
+  std::string buffer_;
+};
+
+// The path of a program next to the running binary (an install prefix's bin/), else, for
+// colocate-server, its path in the build tree; else the bare name (found on PATH).
+std::string SiblingProgram(const std::string& name);
+
+}  // namespace colocate::cli
