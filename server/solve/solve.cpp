@@ -4,6 +4,7 @@
 
 #include <new>
 #include <set>
+#include <stdexcept>
 
 #include "server/solve/solve_support.hpp"
 #include "storage/errors.hpp"
@@ -98,6 +99,15 @@ ResolvedJob Resolve(storage::Reader& reader, const SolveJob& job,
     Refuse(SolveStatus::kInvalidArgument, "application: empty");
   }
   CheckScope(job);
+  if (job.kind != storage::ResultKind::kPhantom) {
+    if (!job.mode.empty() && job.mode != "full") {
+      Refuse(SolveStatus::kInvalidArgument,
+             "mode: '" + job.mode + "' applies to PHANToM solves only");
+    }
+    if (!job.model_json.empty()) {
+      Refuse(SolveStatus::kInvalidArgument, "model_json: only PHANToM solves start from a model");
+    }
+  }
 
   const storage::MeasurementKind wanted = MeasurementKindFor(job.kind);
   std::set<std::string> seen;
@@ -196,17 +206,25 @@ SolveOutcome Solve(storage::Reader& reader, const SolveJob& job,
                    const ActivationThresholds& thresholds) {
   try {
     // One snapshot: the sessions, their samples and the results a solve starts from (the active
-    // PHANToM model, the other eye) are read from the same committed state.
-    reader.BeginSnapshot();
+    // PHANToM model, the other eye) are read from the same committed state. A caller that holds
+    // a snapshot of its own keeps it (and the solve reads within it).
+    bool own_snapshot = true;
+    try {
+      reader.BeginSnapshot();
+    } catch (const std::logic_error&) {
+      own_snapshot = false;
+    }
     struct EndSnapshot {
       storage::Reader& reader;
+      bool own;
       ~EndSnapshot() {
+        if (!own) return;
         try {
           reader.EndSnapshot();
-        } catch (...) {  // a failed read transaction end changes nothing that was read
+        } catch (...) {  // ending a read transaction cannot lose anything that was read
         }
       }
-    } end_snapshot{reader};
+    } end_snapshot{reader, own_snapshot};
     return Dispatch(Resolve(reader, job, thresholds));
   } catch (const SolveFailure& failure) {
     return Failed(failure.status(), failure.what());

@@ -42,7 +42,7 @@ const char* ToString(SolveStatus status);
 //   pivot    loss, min_spread_deg, outlier_threshold_mm, min_poses;   touch  min_touches
 //   view     min_spread_deg, linear_only, min_alignments, min_marker_tip_distance_mm,
 //            pupillometer_mm, tolerance_mm, up, right_axis
-//   world    min_angle_deg, parent;   screen  width_mm, height_mm, max_discrepancy_mm,
+//   world    min_angle_deg;   screen  width_mm, height_mm, max_discrepancy_mm,
 //            min_touches
 struct SolveJob {
   storage::ResultKind kind = storage::ResultKind::kPhantom;

@@ -10,20 +10,18 @@
 
 namespace colocate::server::solve_detail {
 
-// Options (options_json): min_angle_deg (default 10), parent (the frame the points are in,
-// default "screen"). Each world sample is one definition (origin and two axes, as points on the
-// axes or as directions); several samples (repeated touches) are averaged: origins by their
-// mean, axes by the sum of their unit directions. All samples must agree on the handedness.
-// Activation: with several samples, the RMS distance of their origins from the mean <=
-// world_origin_rms_mm; a single definition is taken as given.
+// Options (options_json): min_angle_deg (default 10). The points are in the screen frame (as
+// storage::WorldPoints defines them), so the frame's parent is "screen". Each world sample is
+// one definition (origin and two axes, as points on the axes or as directions); several samples
+// (repeated touches) are averaged: origins by their mean, axes by the sum of their unit directions.
+// All samples must agree on the handedness. Activation: with several samples, the RMS distance of
+// their origins from the mean <= world_origin_rms_mm; a single definition is taken as given.
 SolveOutcome SolveWorld(const ResolvedJob& job) {
-  const JobOptions options(job.job->options_json, {"min_angle_deg", "parent"});
+  const JobOptions options(job.job->options_json, {"min_angle_deg"});
   calib::WorldFrameOptions frame_options;
   frame_options.min_axis_angle_rad = calib::DegToRad(
       options.Number("min_angle_deg", calib::RadToDeg(frame_options.min_axis_angle_rad)));
   if (frame_options.min_axis_angle_rad < 0.0) options.Fail("min_angle_deg", "expected >= 0");
-  const std::string parent = options.String("parent", "screen");
-  if (parent.empty()) options.Fail("parent", "expected a frame name");
 
   const auto points = MeasurementsOf<storage::WorldPoints>(job);
   Eigen::Vector3d origin_sum = Eigen::Vector3d::Zero();
@@ -63,13 +61,13 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
   });
 
   storage::ResultRecord record = NewRecord(job);
-  io::Json json = io::WorldFrameToJson(frame, parent);
+  io::Json json = io::WorldFrameToJson(frame, "screen");
   json["sample_count"] = points.size();
   record.estimate = ToStorageJson(json);
   record.metrics = ToStorageJson(io::Json{{"origin_rms_mm", origin_rms_mm},
                                           {"y_adjustment_deg", json.at("y_adjustment_deg")}});
-  record.solver_options = ToStorageJson(io::Json{
-      {"min_angle_deg", calib::RadToDeg(frame_options.min_axis_angle_rad)}, {"parent", parent}});
+  record.solver_options =
+      ToStorageJson(io::Json{{"min_angle_deg", calib::RadToDeg(frame_options.min_axis_angle_rad)}});
   record.sample_count = static_cast<std::int64_t>(points.size());
   if (points.size() > 1) record.rms_mm = origin_rms_mm;
   ApplyChecks(record, {{"origin_rms_mm", origin_rms_mm, job.thresholds->world_origin_rms_mm}});

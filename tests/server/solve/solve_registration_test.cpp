@@ -79,10 +79,27 @@ TEST_F(SolveTest, PivotOptionsAreChecked) {
   SolveOutcome outcome = Run(job);
   EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
   EXPECT_EQ(outcome.message.rfind("options_json.loss: ", 0), 0u) << outcome.message;
+  job.options_json.clear();
+  job.mode = "offsets";
+  EXPECT_EQ(Run(job).message, "mode: 'offsets' applies to PHANToM solves only");
+  job.mode = "full";
+  job.model_json = "{}";
+  EXPECT_EQ(Run(job).message, "model_json: only PHANToM solves start from a model");
+  job.model_json.clear();
   job.options_json = R"({"loss": "huber:1.5", "min_spread_deg": 5})";
   outcome = Run(job);
   ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
   EXPECT_EQ(outcome.results[0].solver_options.at("loss"), "huber:1.5");
+}
+
+TEST_F(SolveTest, SolvesInsideTheCallersSnapshot) {
+  Record("pivot", MeasurementKind::kPivot, kTracker, PivotMeasurements(sim::SimulatePivoting({})));
+  reader_->BeginSnapshot();
+  const SolveOutcome outcome = Run(Job(ResultKind::kPivot, {"pivot"}));
+  reader_->EndSnapshot();
+  EXPECT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  // And opens (and closes) its own otherwise: a second solve works on the same reader.
+  EXPECT_EQ(Run(Job(ResultKind::kPivot, {"pivot"})).status, SolveStatus::kOk);
 }
 
 TEST_F(SolveTest, TouchFindsTheHotspotForAUser) {
