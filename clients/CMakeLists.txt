@@ -1,6 +1,7 @@
 # clients/: file formats (io), the workbench simulator (sim) and the `colocate` command (cli).
 add_subdirectory(io)
 add_subdirectory(dds)
+add_subdirectory(wire)
 add_subdirectory(io/phantom)
 add_subdirectory(io/registration)
 add_subdirectory(io/tracker)

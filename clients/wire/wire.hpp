@@ -63,6 +63,9 @@ storage::MeasurementKind MeasurementKindFor(storage::ResultKind kind);
 PoseMsg ToWire(const storage::PoseRecord& pose);
 storage::PoseRecord FromWire(const PoseMsg& pose);
 
+// The header of a batch for a session (user/application nullopt -> empty).
+SessionHeader ToWireHeader(const storage::SessionSpec& spec);
+
 // One sample as a client numbers it within its session.
 struct WireSample {
   std::int64_t seq = 0;
@@ -78,15 +81,20 @@ std::size_t SampleCount(const MeasurementBatch& batch);
 
 // A batch as the server receives it, checked.
 struct DecodedBatch {
-  storage::SessionSpec spec;        // from the header (user/application empty -> nullopt)
+  // From the header (user/application empty -> nullopt; client_id empty -> the batch's).
+  storage::SessionSpec spec;
   std::vector<WireSample> samples;  // the samples that passed every check, in message order
-  // Samples refused one by one (NaN, non-unit quaternion, negative seq, a session name other
-  // than the header's, a seq repeated within the batch): (seq, "field: reason").
+  // Samples refused one by one (NaN, non-unit quaternion, negative seq or recorded_us, an
+  // out-of-range eye, a session name other than the header's, a seq repeated within the batch:
+  // the first sample with a seq is kept): (seq, "<path>: <reason>"), in message order, e.g.
+  // (4, "phantom_grid_samples[3].record.psi_rad[4]: not a finite number").
   std::vector<std::pair<std::int64_t, std::string>> rejected;
 };
 // Throws WireError for a malformed batch as a whole: a bad name in the header or client_id, an
-// out-of-range kind, more than kMaxBatchSamples samples, a sequence other than the header's kind
-// non-empty. Sample-level problems go to `rejected` instead.
+// out-of-range kind, a negative header.started_us, more than kMaxBatchSamples samples, a
+// sequence other than the header's kind non-empty (sizes are checked before any sample is
+// read). Sample-level problems go to `rejected` instead. Samples are checked with
+// storage::ValidateMeasurementFields, so what passes here passes Store::RecordBatch.
 DecodedBatch DecodeBatch(const MeasurementBatch& batch);
 
 // History and administration.
