@@ -4,12 +4,18 @@ add_library(colocate_cli_args args.cpp)
 target_include_directories(colocate_cli_args PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(colocate_cli_args PRIVATE colocate_warnings)
 
+# Child processes (the demo's server and applications; the service benchmark's too).
+add_library(colocate_child_process child_process.cpp)
+target_include_directories(colocate_child_process PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(colocate_child_process PRIVATE colocate_warnings)
+target_compile_definitions(colocate_child_process PRIVATE
+  COLOCATE_SERVER_BUILD_PATH="$<TARGET_FILE:colocate-server>")
+
 add_executable(colocate
   main.cpp
   db_command.cpp
   phantom_command.cpp
   phantom_report.cpp
-  child_process.cpp
   demo_command.cpp
   demo_phantom_stage.cpp
   demo_registration_stage.cpp
@@ -35,9 +41,7 @@ target_link_libraries(colocate PRIVATE colocate_calib_registration colocate_cali
 target_link_libraries(colocate PRIVATE colocate_storage)
 # The demo runs colocate-server (and itself, as the application processes): installed they
 # are siblings in bin/; in the build tree the server is found by its build path.
-target_link_libraries(colocate PRIVATE colocate_client colocate_wire)
+target_link_libraries(colocate PRIVATE colocate_client colocate_wire colocate_child_process)
 add_dependencies(colocate colocate-server)
-target_compile_definitions(colocate PRIVATE
-  COLOCATE_SERVER_BUILD_PATH="$<TARGET_FILE:colocate-server>")
 # The DDS service's client commands (record, solve, profile, history, activate, rollback).
 target_link_libraries(colocate PRIVATE colocate_client colocate_wire colocate_storage_types)

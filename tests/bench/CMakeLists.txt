@@ -23,3 +23,11 @@ target_link_libraries(tracker_bench PRIVATE colocate_calib_tracker colocate_sim_
 
 colocate_add_benchmark(dds_bench dds_bench.cpp)
 target_link_libraries(dds_bench PRIVATE colocate_dds)
+
+# The service end to end (a real colocate-server child process) against a bare ping-pong.
+add_executable(service_bench service_bench.cpp)
+target_link_libraries(service_bench PRIVATE colocate_client colocate_wire colocate_storage
+                      colocate_sim_registration colocate_child_process colocate_warnings)
+add_dependencies(service_bench colocate-server)
+target_compile_definitions(service_bench PRIVATE
+  COLOCATE_SERVER_BUILD_PATH="$<TARGET_FILE:colocate-server>")
