@@ -65,7 +65,6 @@ void CalibrationServer::AcknowledgeBatches(storage::Reader& reader,
     NoteClient(batches[b].context.client_id.substr(0, wire::kMaxWireNameChars));
     try {
       wire::DecodedBatch decoded = wire::DecodeBatch(batch);
-      if (decoded.spec.workbench.empty()) decoded.spec.workbench = options_.workbench;
       if (decoded.spec.workbench != options_.workbench) {
         throw wire::WireError("header.workbench", "this server serves workbench '" +
                                                       options_.workbench + "', not '" +

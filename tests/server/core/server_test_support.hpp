@@ -90,6 +90,7 @@ inline SessionHeader Header(const std::string& session, storage::MeasurementKind
   SessionHeader h;
   h.session(session);
   h.kind(wire::ToWire(kind));
+  h.workbench("bench-1");
   h.device(device);
   h.user(user);
   h.application(application);
@@ -98,14 +99,17 @@ inline SessionHeader Header(const std::string& session, storage::MeasurementKind
   return h;
 }
 
+// Samples numbered first_seq, first_seq + 1, ...; recorded_us is a function of seq, so building
+// the batch again gives an identical retransmission (the server refuses a sample whose
+// (session, seq) is stored with other contents, as a conflict).
 inline MeasurementBatch Batch(const SessionHeader& header,
                               const std::vector<storage::Measurement>& measurements,
                               std::int64_t first_seq = 0) {
   MeasurementBatch batch;
   batch.header(header);
   for (std::size_t i = 0; i < measurements.size(); ++i) {
-    wire::AppendSample(batch, {first_seq + static_cast<std::int64_t>(i), storage::NowMicroseconds(),
-                               measurements[i]});
+    const std::int64_t seq = first_seq + static_cast<std::int64_t>(i);
+    wire::AppendSample(batch, {seq, 1'765'000'000'000'000 + 1000 * seq, measurements[i]});
   }
   return batch;
 }
