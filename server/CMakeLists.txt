@@ -5,6 +5,7 @@
 #   colocate_server_core     the service: ingest, solves, admin, publication (DDS)
 # and the program colocate-server.
 add_subdirectory(solve)
+add_subdirectory(publish)
 add_subdirectory(core)
 
 add_executable(colocate-server main.cpp)

@@ -1,0 +1,13 @@
+# server/publish/: the UserProfile and DeviceState messages the server publishes, built from
+# stored results. The estimates are read back with clients/io's parsers (the forms the solvers
+# store); no DDS entities and no SQL here.
+add_library(colocate_server_publish
+  device_state_message.cpp
+  estimate_parsing.cpp
+  profile_message.cpp
+)
+target_include_directories(colocate_server_publish PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(colocate_server_publish
+  PUBLIC colocate_idl colocate_storage_types
+  PRIVATE colocate_wire colocate_io colocate_io_phantom colocate_io_registration
+          colocate_io_tracker colocate_warnings)

@@ -1,0 +1,37 @@
+#include "server/publish/estimate_parsing.hpp"
+
+#include "calib/geometry/rotation.hpp"
+#include "clients/io/registration/registration_json.hpp"
+#include "storage/names.hpp"
+
+namespace colocate::server::internal {
+
+std::string EstimateWhere(const storage::ResultRecord& record) {
+  std::string slot = storage::ToString(record.slot.kind);
+  if (record.slot.eye) slot += std::string("/") + storage::ToString(*record.slot.eye);
+  return "result " + std::to_string(record.id) + " (" + slot + ") estimate";
+}
+
+PoseMsg ToPoseMsg(const Eigen::Isometry3d& X) {
+  const Eigen::Quaterniond q = Eigen::Quaterniond(X.linear()).normalized();
+  PoseMsg msg;
+  msg.p_mm(ToArray(X.translation()));
+  msg.q_wxyz({q.w(), q.x(), q.y(), q.z()});
+  return msg;
+}
+
+std::array<double, 3> ToArray(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+Eigen::Isometry3d RequireRigidMatrix(const io::Json& object, const std::string& key,
+                                     const std::string& where) {
+  const Eigen::Matrix4d m = io::RequireMatrix(object, key, 4, 4, where);
+  if (m.row(3) != Eigen::RowVector4d(0.0, 0.0, 0.0, 1.0)) {
+    throw std::runtime_error(where + "." + key + "[3]: expected [0, 0, 0, 1]");
+  }
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = calib::ValidatedRotation(m.topLeftCorner<3, 3>(), where + "." + key);
+  X.translation() = m.topRightCorner<3, 1>();
+  return X;
+}
+
+}  // namespace colocate::server::internal

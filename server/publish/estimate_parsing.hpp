@@ -1,0 +1,41 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+
+#include "clients/io/json_file.hpp"
+#include "idl/colocate.h"
+#include "storage/results.hpp"
+
+// Internal to colocate_server_publish: reading one stored estimate back with clients/io's
+// parsers, with every error naming the result and the key.
+namespace colocate::server::internal {
+
+// "result 12 (view/left) estimate": the prefix of every message about that estimate.
+std::string EstimateWhere(const storage::ResultRecord& record);
+
+// Runs `parse(json, where)` on the record's estimate (as clients/io's ordered JSON). Any failure
+// becomes std::runtime_error "<where>[.key]: <reason>", so the message names the result id and
+// the key whatever threw (clients/io, calib's rotation checks, nlohmann).
+template <typename Parse>
+auto ParseEstimate(const storage::ResultRecord& record, Parse parse) {
+  const std::string where = EstimateWhere(record);
+  try {
+    return parse(io::Json(record.estimate), where);
+  } catch (const std::exception& e) {
+    const std::string message = e.what();
+    if (message.compare(0, where.size(), where) == 0) throw std::runtime_error(message);
+    throw std::runtime_error(where + ": " + message);
+  }
+}
+
+// A pose message from a rigid transform (w-first unit quaternion).
+PoseMsg ToPoseMsg(const Eigen::Isometry3d& X);
+std::array<double, 3> ToArray(const Eigen::Vector3d& v);
+
+// A rigid transform from a 4x4 matrix stored under `key` (arrays of rows): the rotation block
+// must be a proper rotation (calib::ValidatedRotation) and the last row 0 0 0 1.
+Eigen::Isometry3d RequireRigidMatrix(const io::Json& object, const std::string& key,
+                                     const std::string& where);
+
+}  // namespace colocate::server::internal
