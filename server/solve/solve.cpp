@@ -59,8 +59,7 @@ void CheckScope(const SolveJob& job) {
   if (device_only && job.application) {
     Refuse(SolveStatus::kInvalidArgument,
            "application: " + kind +
-               " results belong to the workbench's device, not to an "
-               "application");
+               " results belong to the workbench's device, not to an application");
   }
   if (job.kind == storage::ResultKind::kView && !job.user) {
     Refuse(SolveStatus::kInvalidArgument, "user: view results (eye offsets) need a user");

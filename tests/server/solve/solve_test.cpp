@@ -230,6 +230,21 @@ TEST_F(SolveTest, SessionsBelongToTheirWorkbenchUserAndDevice) {
   EXPECT_EQ(outcome.results[0].slot.user, "alice");
   EXPECT_TRUE(outcome.results[0].slot.device.empty());
 
+  // A device result comes from one device; another scope may pool devices.
+  store_->AddDevice(kWorkbench, storage::DeviceKind::kTracker, "tracker-2");
+  Record("pivot-1", MeasurementKind::kPivot, kTracker, measurements);
+  Record("pivot-2", MeasurementKind::kPivot, "tracker-2", measurements);
+  outcome = Run(Job(ResultKind::kPivot, {"pivot-1", "pivot-2"}));
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message.rfind("session 'pivot-2': recorded with device 'tracker-2'", 0), 0u)
+      << outcome.message;
+  job = Job(ResultKind::kPivot, {"pivot-1", "pivot-2"});
+  job.application = "surgery";
+  outcome = Run(job);
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  EXPECT_EQ(outcome.results[0].sample_count, 2 * static_cast<std::int64_t>(measurements.size()));
+  EXPECT_EQ(outcome.results[0].source_sessions, (std::vector<std::string>{"pivot-1", "pivot-2"}));
+
   Record("empty", MeasurementKind::kPivot, kTracker, {});
   outcome = Run(Job(ResultKind::kPivot, {"empty"}));
   EXPECT_EQ(outcome.status, SolveStatus::kDegenerateData);
