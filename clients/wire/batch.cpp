@@ -22,9 +22,9 @@ void DecodeSamples(const std::vector<WireSampleT>& samples, const char* sequence
   out.samples.reserve(samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const WireSampleT& s = samples[i];
-    const std::string path = Element(sequence, i);
+    // Messages are built only for refused samples: ingest runs this for every sample.
     auto reject = [&](const std::string& field, const std::string& reason) {
-      out.rejected.emplace_back(s.seq(), path + "." + field + ": " + reason);
+      out.rejected.emplace_back(s.seq(), Element(sequence, i) + "." + field + ": " + reason);
     };
     if (s.session() != session) {
       reject("session",
@@ -54,7 +54,7 @@ void DecodeSamples(const std::vector<WireSampleT>& samples, const char* sequence
       storage::ValidateMeasurementFields(decoded.data);
     } catch (const std::invalid_argument& e) {
       // WireError from an enum ("eye: unknown value 7") or storage's "psi_rad[4]: ...".
-      out.rejected.emplace_back(s.seq(), path + ".record." + e.what());
+      out.rejected.emplace_back(s.seq(), Element(sequence, i) + ".record." + e.what());
       first_index.erase(s.seq());  // a refused sample does not shadow a later valid one
       continue;
     }

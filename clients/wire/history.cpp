@@ -20,18 +20,6 @@ void RequireNonNegative(std::int64_t value, const std::string& field, const char
   }
 }
 
-// The longest prefix of `text` with at most `max_chars` code points, cut on a character
-// boundary (text from storage is valid UTF-8).
-std::string Truncated(const std::string& text, std::size_t max_chars) {
-  std::size_t chars = 0;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    if ((static_cast<unsigned char>(text[i]) & 0xC0) != 0x80 && chars++ == max_chars) {
-      return text.substr(0, i);
-    }
-  }
-  return text;
-}
-
 }  // namespace
 
 storage::HistoryFilter FromWire(const HistoryRequest& request) {
@@ -72,7 +60,7 @@ ResultSummaryMsg ToWireSummary(const storage::ResultRecord& record) {
   msg.has_eye(record.slot.eye.has_value());
   msg.eye(ToWire(record.slot.eye.value_or(storage::Eye::kLeft)));
   msg.lifecycle(ToWire(record.status));
-  msg.lifecycle_reason(Truncated(record.status_reason, kMaxWireMessageChars));
+  msg.lifecycle_reason(TruncateText(record.status_reason, kMaxWireMessageChars));
   msg.has_rms(record.rms_mm.has_value());
   msg.rms_mm(record.rms_mm.value_or(0.0));
   msg.sample_count(record.sample_count);

@@ -92,6 +92,20 @@ void CheckText(const std::string& value, const std::string& field, std::size_t m
   CheckUtf8Text(value, field, max_chars, /*allow_control=*/true);
 }
 
+std::string TruncateText(const std::string& text, std::size_t max_chars) {
+  if (text.size() <= max_chars) return text;  // at most one character per byte
+  std::size_t chars = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    // A continuation byte belongs to the character before it, unless it follows nothing
+    // that starts a sequence (invalid UTF-8): then it counts on its own.
+    const bool continues = (c & 0xC0) == 0x80 && i > 0 && chars > 0 &&
+                           (static_cast<unsigned char>(text[i - 1]) & 0x80) != 0;
+    if (!continues && chars++ == max_chars) return text.substr(0, i);
+  }
+  return text;
+}
+
 // The IDL enumerations list their values in the order of storage's enums (checked by the
 // static_asserts), so the conversions are casts once the range is checked.
 static_assert(MEASUREMENT_SCREEN + 1 == storage::kMeasurementKindCount);

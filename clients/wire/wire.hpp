@@ -43,6 +43,12 @@ void CheckName(const std::string& value, const std::string& field, bool allow_em
 // Throws unless `value` is at most `max_chars` characters of valid UTF-8 without NUL.
 void CheckText(const std::string& value, const std::string& field, std::size_t max_chars);
 
+// The longest prefix of `text` with at most `max_chars` characters, cut on a character
+// boundary, so a message shortened to its IDL limit stays valid UTF-8 (a byte substr may cut
+// a character in two, which the receiver's CheckText then refuses). Text that is not valid
+// UTF-8 is cut as well, and may stay invalid.
+std::string TruncateText(const std::string& text, std::size_t max_chars);
+
 // Enumerations. The From* functions throw WireError(field, "unknown value N") for an
 // out-of-range value: a malformed message can carry any integer.
 MeasurementKindCode ToWire(storage::MeasurementKind kind);

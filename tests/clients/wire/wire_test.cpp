@@ -343,6 +343,20 @@ TEST(WireText, CheckText) {
   EXPECT_NO_THROW(CheckText(std::string(kMaxJsonChars, ' '), "model_json", kMaxJsonChars));
 }
 
+TEST(WireText, TruncateTextCutsOnCharacterBoundaries) {
+  EXPECT_EQ(TruncateText("short", 1024), "short");
+  std::string euros;  // 2000 characters of 3 bytes
+  for (int i = 0; i < 2000; ++i) euros += "\xE2\x82\xAC";
+  const std::string cut = TruncateText(euros, kMaxWireMessageChars);
+  EXPECT_EQ(cut.size(), 3u * kMaxWireMessageChars);
+  EXPECT_NO_THROW(CheckText(cut, "message", kMaxWireMessageChars));
+  // Where a byte substr would split the euro sign in two.
+  const std::string mixed = std::string(1023, 'a') + "\xE2\x82\xAC" + "tail";
+  EXPECT_EQ(TruncateText(mixed, 1024), mixed.substr(0, 1026));
+  EXPECT_THROW(CheckText(mixed.substr(0, 1024), "message", 1024), WireError);
+  EXPECT_EQ(TruncateText(std::string(3000, 'x'), 1024).size(), 1024u);
+}
+
 TEST(WireEnums, EveryValueRoundTripsAndOutOfRangeIsRefused) {
   for (int k = 0; k < storage::kMeasurementKindCount; ++k) {
     const auto kind = static_cast<storage::MeasurementKind>(k);
