@@ -2,6 +2,7 @@
 add_subdirectory(io)
 add_subdirectory(dds)
 add_subdirectory(wire)
+add_subdirectory(lib)
 add_subdirectory(io/phantom)
 add_subdirectory(io/registration)
 add_subdirectory(io/tracker)

@@ -1,0 +1,79 @@
+#include "clients/lib/apply.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace colocate::client {
+namespace {
+
+void RequireFinitePose(const Eigen::Isometry3d& X, const char* name) {
+  if (!X.matrix().allFinite()) {
+    throw std::invalid_argument(std::string(name) + " holds a value that is not finite");
+  }
+}
+
+}  // namespace
+
+EyePositions EyePositionsInWorld(const Profile& profile,
+                                 const Eigen::Isometry3d& X_world_receiver) {
+  RequireFinitePose(X_world_receiver, "X_world_receiver");
+  EyePositions out;
+  if (profile.left_eye) out.p_world_left_eye = X_world_receiver * profile.left_eye->p_receiver_eye;
+  if (profile.right_eye) {
+    out.p_world_right_eye = X_world_receiver * profile.right_eye->p_receiver_eye;
+  }
+  return out;
+}
+
+Eigen::Vector3d EyePositionInWorld(const Profile& profile, EyeCode eye,
+                                   const Eigen::Isometry3d& X_world_receiver) {
+  const std::optional<EyeOffset>& offset = eye == EYE_LEFT ? profile.left_eye : profile.right_eye;
+  if (!offset) {
+    throw std::invalid_argument(std::string("the ") + (eye == EYE_LEFT ? "left" : "right") +
+                                " eye of user '" + profile.user + "' is not calibrated");
+  }
+  RequireFinitePose(X_world_receiver, "X_world_receiver");
+  return X_world_receiver * offset->p_receiver_eye;
+}
+
+Eigen::Vector3d HotspotInWorld(const Hotspot& hotspot, const Eigen::Isometry3d& X_world_receiver) {
+  RequireFinitePose(X_world_receiver, "X_world_receiver");
+  return X_world_receiver * hotspot.p_receiver_tip;
+}
+
+calib::PhantomFramePose CorrectedReceiverPose(
+    const DeviceCalibration& device, const Eigen::Isometry3d& X_transmitter_receiver_measured) {
+  if (!device.tracker_registration) {
+    throw std::invalid_argument("workbench '" + device.workbench + "' has no tracker registration");
+  }
+  RequireFinitePose(X_transmitter_receiver_measured, "X_transmitter_receiver_measured");
+  const Eigen::Isometry3d& X_phantom_transmitter =
+      device.tracker_registration->X_phantom_transmitter;
+  if (device.tracker_correction) {
+    return calib::CorrectToPhantomFrame(device.tracker_correction->View(), X_phantom_transmitter,
+                                        X_transmitter_receiver_measured);
+  }
+  return {X_phantom_transmitter * X_transmitter_receiver_measured, false};
+}
+
+Eigen::Vector3d TipPositionFromJoints(const DeviceCalibration& device,
+                                      const calib::JointAngles& readings_rad) {
+  if (!device.phantom) {
+    throw std::invalid_argument("workbench '" + device.workbench + "' has no PHANToM table");
+  }
+  for (std::size_t i = 0; i < readings_rad.size(); ++i) {
+    if (!std::isfinite(readings_rad[i])) {
+      throw std::invalid_argument("joint reading psi" + std::to_string(i + 1) +
+                                  "_rad is not finite");
+    }
+  }
+  return calib::TipPosition(device.phantom->table,
+                            calib::ToTableJointAngles(readings_rad, device.phantom->joint3));
+}
+
+Eigen::Vector3d ScreenToLocal(const LocalFrame& frame, const Eigen::Vector3d& p_screen) {
+  return frame.X_screen_local.inverse(Eigen::Affine) * p_screen;
+}
+
+}  // namespace colocate::client

@@ -1,0 +1,47 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+
+#include "calib/phantom/forward_kinematics.hpp"
+#include "calib/tracker/tracker_calibration.hpp"
+#include "clients/lib/device_calibration.hpp"
+#include "clients/lib/profile.hpp"
+
+// Applying a profile and a device calibration at run time: what a workbench application does
+// for every tracker and PHANToM sample. Allocation-free; each function throws
+// std::invalid_argument naming the missing part (an eye not calibrated, no tracker
+// registration, no PHANToM table) or the non-finite input.
+namespace colocate::client {
+
+// Both eyes' positions in the frame of the head receiver's pose (the tracker or world frame):
+// p_world_eye = X_world_receiver * p_receiver_eye. An eye not calibrated stays nullopt.
+struct EyePositions {
+  std::optional<Eigen::Vector3d> p_world_left_eye;
+  std::optional<Eigen::Vector3d> p_world_right_eye;
+};
+EyePositions EyePositionsInWorld(const Profile& profile, const Eigen::Isometry3d& X_world_receiver);
+// One eye; throws when that eye is not calibrated in the profile.
+Eigen::Vector3d EyePositionInWorld(const Profile& profile, EyeCode eye,
+                                   const Eigen::Isometry3d& X_world_receiver);
+
+// A tool's hotspot in the frame of its receiver's pose: X_world_receiver * p_receiver_tip.
+Eigen::Vector3d HotspotInWorld(const Hotspot& hotspot, const Eigen::Isometry3d& X_world_receiver);
+
+// A tracker reading corrected by the correction table (when the device state has one; else
+// passed through) and expressed in the PHANToM frame by the registration:
+// X_phantom_receiver = X_phantom_transmitter * corrected(X_transmitter_receiver_measured).
+// in_table is false outside the table (or without a table). Throws without a registration.
+calib::PhantomFramePose CorrectedReceiverPose(
+    const DeviceCalibration& device, const Eigen::Isometry3d& X_transmitter_receiver_measured);
+
+// The probe tip in the PHANToM reference frame (the calibrated table's frame, grid 1) from the
+// joint readings as the device reports them (psi3 per the table's joint-3 convention).
+// Throws without a PHANToM table or for a non-finite reading.
+Eigen::Vector3d TipPositionFromJoints(const DeviceCalibration& device,
+                                      const calib::JointAngles& readings_rad);
+
+// A point of the screen frame in an application's local frame: X_screen_local^-1 * p_screen.
+Eigen::Vector3d ScreenToLocal(const LocalFrame& frame, const Eigen::Vector3d& p_screen);
+
+}  // namespace colocate::client

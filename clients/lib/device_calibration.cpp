@@ -1,0 +1,178 @@
+#include "clients/lib/device_calibration.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "clients/lib/message_checks.hpp"
+#include "clients/wire/wire.hpp"
+
+namespace colocate::client {
+namespace {
+
+using detail::DecodePose;
+using detail::Finite;
+using detail::FiniteVector3;
+
+calib::PhantomModel DecodePhantom(const PhantomTableMsg& msg) {
+  calib::PhantomModel model;
+  for (int j = 0; j < calib::kDhhRowCount; ++j) {
+    const auto& r = msg.rows()[static_cast<std::size_t>(j)];
+    const std::string field = "phantom.rows[" + std::to_string(j) + "]";
+    calib::DhhRow row;
+    row.d_mm = Finite(r.d_mm(), field + ".d_mm");
+    row.a_mm = Finite(r.a_mm(), field + ".a_mm");
+    row.alpha_rad = Finite(r.alpha_rad(), field + ".alpha_rad");
+    row.beta_rad = Finite(r.beta_rad(), field + ".beta_rad");
+    row.gamma_rad = Finite(r.gamma_rad(), field + ".gamma_rad");
+    calib::SetRow(model.table, j, row);
+  }
+  model.joint3 = msg.joint3_absolute() ? calib::Joint3Convention::kAbsolute
+                                       : calib::Joint3Convention::kRelative;
+  return model;
+}
+
+Eigen::Matrix<double, 6, 1> StdDev6(const std::array<double, 6>& v, const std::string& field) {
+  Eigen::Matrix<double, 6, 1> out;
+  for (int i = 0; i < 6; ++i) {
+    out[i] = Finite(v[static_cast<std::size_t>(i)], field + "[" + std::to_string(i) + "]");
+  }
+  return out;
+}
+
+calib::CorrectionTable DecodeCorrection(const CorrectionTableMsg& msg, std::size_t max_nodes) {
+  calib::GridGeometry grid;
+  grid.origin_mm = FiniteVector3(msg.origin_mm(), "tracker_correction.origin_mm");
+  grid.spacing_mm = Finite(msg.spacing_mm(), "tracker_correction.spacing_mm");
+  if (grid.spacing_mm <= 0.0) {
+    throw wire::WireError("tracker_correction.spacing_mm", "must be > 0");
+  }
+  std::size_t count = 1;
+  for (int a = 0; a < 3; ++a) {
+    const int d = msg.dims()[static_cast<std::size_t>(a)];
+    if (d < 2) {
+      throw wire::WireError("tracker_correction.dims[" + std::to_string(a) + "]",
+                            "must be >= 2, got " + std::to_string(d));
+    }
+    grid.dims[static_cast<std::size_t>(a)] = d;
+    count *= static_cast<std::size_t>(d);
+    if (count > max_nodes) {
+      throw wire::WireError("tracker_correction.dims",
+                            "more than " + std::to_string(max_nodes) + " nodes");
+    }
+  }
+  if (msg.nodes().size() != count) {
+    throw wire::WireError("tracker_correction.nodes",
+                          "holds " + std::to_string(msg.nodes().size()) + " nodes, dims give " +
+                              std::to_string(count));
+  }
+  if (msg.regions().size() > 64) {
+    throw wire::WireError("tracker_correction.regions", "more than 64 boxes");
+  }
+  std::vector<calib::Box3> regions;
+  for (std::size_t i = 0; i < msg.regions().size(); ++i) {
+    const std::string field = "tracker_correction.regions[" + std::to_string(i) + "]";
+    calib::Box3 box;
+    box.min_mm = FiniteVector3(msg.regions()[i].min_mm(), field + ".min_mm");
+    box.max_mm = FiniteVector3(msg.regions()[i].max_mm(), field + ".max_mm");
+    regions.push_back(box);
+  }
+  std::vector<calib::NodeCorrection> nodes(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const auto& n = msg.nodes()[i];
+    // Naming every node's field costs a string per node; build it only on failure.
+    auto& out = nodes[i];
+    for (int a = 0; a < 3; ++a) {
+      const auto k = static_cast<std::size_t>(a);
+      out.dp_mm[a] = n.dp_mm()[k];
+      out.rotation_vector_rad[a] = n.rotation_vector_rad()[k];
+    }
+    out.support = n.support();
+    out.supported = n.supported();
+    if (!out.dp_mm.allFinite() || !out.rotation_vector_rad.allFinite() ||
+        !std::isfinite(out.support)) {
+      throw wire::WireError("tracker_correction.nodes[" + std::to_string(i) + "]",
+                            "holds a value that is not finite");
+    }
+  }
+  try {
+    return calib::CorrectionTable(grid, std::move(regions), std::move(nodes));
+  } catch (const std::invalid_argument& e) {
+    throw wire::WireError("tracker_correction", e.what());
+  }
+}
+
+}  // namespace
+
+DeviceCalibration DecodeDeviceState(const DeviceState& message, std::size_t max_correction_nodes) {
+  wire::CheckName(message.workbench(), "workbench");
+  DeviceCalibration out;
+  out.workbench = message.workbench();
+  if (message.phantom().present()) {
+    out.phantom = DecodePhantom(message.phantom());
+    out.phantom_result_id = message.phantom().result_id();
+  }
+  if (message.tracker_registration().present()) {
+    const auto& r = message.tracker_registration();
+    TrackerRegistration reg;
+    reg.X_phantom_transmitter =
+        DecodePose(r.X_phantom_transmitter(), "tracker_registration.X_phantom_transmitter");
+    reg.X_stylus_receiver =
+        DecodePose(r.X_stylus_receiver(), "tracker_registration.X_stylus_receiver");
+    reg.std_dev_phantom_transmitter = StdDev6(r.std_dev_phantom_transmitter(),
+                                              "tracker_registration.std_dev_phantom_transmitter");
+    reg.std_dev_stylus_receiver =
+        StdDev6(r.std_dev_stylus_receiver(), "tracker_registration.std_dev_stylus_receiver");
+    reg.result_id = r.result_id();
+    out.tracker_registration = reg;
+  }
+  if (message.tracker_correction().present()) {
+    out.tracker_correction = DecodeCorrection(message.tracker_correction(), max_correction_nodes);
+    out.tracker_correction_result_id = message.tracker_correction().result_id();
+  }
+  if (message.screen_registration().present()) {
+    const auto& s = message.screen_registration();
+    ScreenCalibration screen;
+    screen.X_screen_phantom =
+        DecodePose(s.X_screen_phantom(), "screen_registration.X_screen_phantom");
+    screen.width_mm = Finite(s.width_mm(), "screen_registration.width_mm");
+    screen.height_mm = Finite(s.height_mm(), "screen_registration.height_mm");
+    if (screen.width_mm <= 0.0 || screen.height_mm <= 0.0) {
+      throw wire::WireError("screen_registration", "width_mm and height_mm must be > 0");
+    }
+    screen.result_id = s.result_id();
+    out.screen = screen;
+  }
+  out.revision = message.revision();
+  out.updated_us = message.updated_us();
+  return out;
+}
+
+std::string DeviceCalibration::ToString() const {
+  std::ostringstream out;
+  out << "device state of workbench '" << workbench << "', revision " << revision << "\n";
+  out << "  PHANToM table: "
+      << (phantom ? "result " + std::to_string(phantom_result_id) : std::string("none")) << "\n";
+  out << "  tracker registration: "
+      << (tracker_registration ? "result " + std::to_string(tracker_registration->result_id)
+                               : std::string("none"))
+      << "\n";
+  out << "  tracker correction table: ";
+  if (tracker_correction) {
+    const auto& g = tracker_correction->grid();
+    out << g.dims[0] << " x " << g.dims[1] << " x " << g.dims[2] << " nodes at " << g.spacing_mm
+        << " mm, " << tracker_correction->UsableCellCount() << " usable cells, result "
+        << tracker_correction_result_id << "\n";
+  } else {
+    out << "none\n";
+  }
+  out << "  screen registration: ";
+  if (screen) {
+    out << screen->width_mm << " x " << screen->height_mm << " mm, result " << screen->result_id
+        << "\n";
+  } else {
+    out << "none\n";
+  }
+  return out.str();
+}
+
+}  // namespace colocate::client

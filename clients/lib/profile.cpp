@@ -1,0 +1,161 @@
+#include "clients/lib/profile.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "clients/lib/message_checks.hpp"
+#include "clients/wire/wire.hpp"
+
+namespace colocate::client {
+namespace {
+
+using detail::DecodePose;
+using detail::Finite;
+using detail::FiniteVector3;
+
+// Enumerations arrive as any integer: refuse values outside the IDL's range by name.
+template <class Code>
+Code CheckedCode(Code code, int count, const std::string& field) {
+  const int value = static_cast<int>(code);
+  if (value < 0 || value >= count) {
+    throw wire::WireError(field, "unknown value " + std::to_string(value));
+  }
+  return code;
+}
+
+std::optional<EyeOffset> DecodeEye(const EyeOffsetMsg& eye, const std::string& field) {
+  if (!eye.present()) return std::nullopt;
+  EyeOffset out;
+  out.p_receiver_eye = FiniteVector3(eye.p_receiver_eye_mm(), field + ".p_receiver_eye_mm");
+  out.stddev_mm = FiniteVector3(eye.stddev_mm(), field + ".stddev_mm");
+  out.result_id = eye.result_id();
+  return out;
+}
+
+LocalFrame DecodeLocalFrame(const LocalFrameMsg& frame, const std::string& field) {
+  LocalFrame out;
+  Eigen::Matrix3d R;
+  for (int i = 0; i < 9; ++i) {
+    R(i / 3, i % 3) =
+        Finite(frame.R_screen_local()[i], field + ".R_screen_local[" + std::to_string(i) + "]");
+  }
+  if (!(R.transpose() * R - Eigen::Matrix3d::Identity()).isZero(1e-6)) {
+    throw wire::WireError(field + ".R_screen_local", "columns are not orthonormal");
+  }
+  const double det = R.determinant();
+  if ((det < 0) != frame.left_handed()) {
+    throw wire::WireError(field + ".R_screen_local", "determinant " + std::to_string(det) +
+                                                         " contradicts left_handed = " +
+                                                         (frame.left_handed() ? "true" : "false"));
+  }
+  out.X_screen_local.linear() = R;
+  out.X_screen_local.translation() =
+      FiniteVector3(frame.p_screen_origin_mm(), field + ".p_screen_origin_mm");
+  out.left_handed = frame.left_handed();
+  out.result_id = frame.result_id();
+  return out;
+}
+
+}  // namespace
+
+const Hotspot* Profile::FindHotspot(const std::string& tool) const {
+  for (const auto& h : hotspots) {
+    if (h.tool == tool) return &h;
+  }
+  return nullptr;
+}
+
+Profile DecodeProfile(const UserProfile& message) {
+  wire::CheckName(message.user(), "user");
+  wire::CheckName(message.application(), "application", /*allow_empty=*/true);
+  wire::CheckName(message.workbench(), "workbench", /*allow_empty=*/true);
+  Profile out;
+  out.user = message.user();
+  out.application = message.application();
+  out.workbench = message.workbench();
+  out.left_eye = DecodeEye(message.left_eye(), "left_eye");
+  out.right_eye = DecodeEye(message.right_eye(), "right_eye");
+  if (message.has_head_frame()) {
+    out.X_receiver_head = DecodePose(message.X_receiver_head(), "X_receiver_head");
+    const double e = Finite(message.eye_separation_mm(), "eye_separation_mm");
+    if (e <= 0.0)
+      throw wire::WireError("eye_separation_mm", "must be > 0, got " + std::to_string(e));
+    out.eye_separation_mm = e;
+  }
+  if (message.hotspots().size() > 16) {
+    throw wire::WireError("hotspots", "holds " + std::to_string(message.hotspots().size()) +
+                                          " entries, more than 16");
+  }
+  for (std::size_t i = 0; i < message.hotspots().size(); ++i) {
+    const auto& h = message.hotspots()[i];
+    const std::string field = "hotspots[" + std::to_string(i) + "]";
+    Hotspot hotspot;
+    wire::CheckName(h.tool(), field + ".tool");
+    hotspot.tool = h.tool();
+    hotspot.method = CheckedCode(h.method(), 7, field + ".method");
+    hotspot.p_receiver_tip = FiniteVector3(h.p_receiver_tip_mm(), field + ".p_receiver_tip_mm");
+    hotspot.stddev_mm = FiniteVector3(h.stddev_mm(), field + ".stddev_mm");
+    hotspot.result_id = h.result_id();
+    out.hotspots.push_back(hotspot);
+  }
+  if (message.world_frame().present()) {
+    out.world_frame = DecodeLocalFrame(message.world_frame(), "world_frame");
+  }
+  if (message.results().size() > 32) {
+    throw wire::WireError(
+        "results", "holds " + std::to_string(message.results().size()) + " entries, more than 32");
+  }
+  for (std::size_t i = 0; i < message.results().size(); ++i) {
+    const auto& r = message.results()[i];
+    const std::string field = "results[" + std::to_string(i) + "]";
+    ResultRef ref;
+    ref.kind = CheckedCode(r.kind(), 7, field + ".kind");
+    if (r.has_eye()) ref.eye = CheckedCode(r.eye(), 2, field + ".eye");
+    ref.source = CheckedCode(r.source(), 4, field + ".source");
+    ref.result_id = r.result_id();
+    ref.created_us = r.created_us();
+    out.results.push_back(ref);
+  }
+  out.revision = message.revision();
+  out.updated_us = message.updated_us();
+  return out;
+}
+
+std::string Profile::ToString() const {
+  std::ostringstream out;
+  out.precision(4);
+  out << std::fixed;
+  out << "profile of user '" << user << "' for "
+      << (application.empty() ? std::string("every application (application-independent)")
+                              : "application '" + application + "'")
+      << (workbench.empty() ? "" : " on " + workbench) << ", revision " << revision << "\n";
+  auto eye = [&](const char* name, const std::optional<EyeOffset>& e) {
+    out << "  " << name << " eye: ";
+    if (!e) {
+      out << "not calibrated\n";
+      return;
+    }
+    out << "p_receiver_eye_mm (" << e->p_receiver_eye.x() << ", " << e->p_receiver_eye.y() << ", "
+        << e->p_receiver_eye.z() << ") stddev_mm (" << e->stddev_mm.x() << ", " << e->stddev_mm.y()
+        << ", " << e->stddev_mm.z() << "), result " << e->result_id << "\n";
+  };
+  eye("left", left_eye);
+  eye("right", right_eye);
+  if (eye_separation_mm) out << "  eye separation: " << *eye_separation_mm << " mm\n";
+  for (const auto& h : hotspots) {
+    out << "  hotspot '" << h.tool << "' (" << (h.method == RESULT_TOUCH ? "touch" : "pivot")
+        << "): p_receiver_tip_mm (" << h.p_receiver_tip.x() << ", " << h.p_receiver_tip.y() << ", "
+        << h.p_receiver_tip.z() << "), result " << h.result_id << "\n";
+  }
+  if (world_frame) {
+    const Eigen::Vector3d o = world_frame->X_screen_local.translation();
+    out << "  world frame: origin_screen_mm (" << o.x() << ", " << o.y() << ", " << o.z() << ")"
+        << (world_frame->left_handed ? ", left-handed" : ", right-handed") << ", result "
+        << world_frame->result_id << "\n";
+  } else {
+    out << "  world frame: none\n";
+  }
+  return out.str();
+}
+
+}  // namespace colocate::client

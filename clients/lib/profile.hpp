@@ -1,0 +1,79 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "idl/colocate.h"
+
+// A user's calibration profile for one application as an application uses it: Eigen value
+// types decoded (and checked) from the UserProfile message the server publishes.
+namespace colocate::client {
+
+// One eye's centre of projection in the head receiver frame (paper 4.4, e_L / e_R).
+struct EyeOffset {
+  Eigen::Vector3d p_receiver_eye = Eigen::Vector3d::Zero();  // mm
+  Eigen::Vector3d stddev_mm = Eigen::Vector3d::Zero();
+  std::int64_t result_id = 0;
+};
+
+// A tool's interaction hotspot: the tip in the tool's receiver frame.
+struct Hotspot {
+  std::string tool;
+  ResultKindCode method = RESULT_PIVOT;                      // RESULT_PIVOT or RESULT_TOUCH
+  Eigen::Vector3d p_receiver_tip = Eigen::Vector3d::Zero();  // mm
+  Eigen::Vector3d stddev_mm = Eigen::Vector3d::Zero();
+  std::int64_t result_id = 0;
+};
+
+// An application's local frame L in the screen frame. X_screen_local maps local coordinates
+// into screen coordinates; its linear part is orthonormal with det +1, or det -1 when
+// left_handed (so it is an Affine3d, not an Isometry3d).
+struct LocalFrame {
+  Eigen::Affine3d X_screen_local = Eigen::Affine3d::Identity();
+  bool left_handed = false;
+  std::int64_t result_id = 0;
+};
+
+// Which stored result filled a slot and from which level of the fallback chain (user+app, user,
+// app, device).
+struct ResultRef {
+  ResultKindCode kind = RESULT_VIEW;
+  std::optional<EyeCode> eye;
+  ScopeCode source = SCOPE_DEVICE;
+  std::int64_t result_id = 0;
+  std::int64_t created_us = 0;
+};
+
+// A user's profile for an application. `application` is the key it was published under: empty
+// for the user's application-independent profile (what an application never calibrated for
+// this user gets). Either eye may be missing (a user with one eye calibrated so far); the head
+// frame and eye separation exist once both eyes are calibrated.
+struct Profile {
+  std::string user;
+  std::string application;  // "" = application-independent
+  std::string workbench;
+  std::optional<EyeOffset> left_eye;
+  std::optional<EyeOffset> right_eye;
+  std::optional<Eigen::Isometry3d> X_receiver_head;  // head frame H in the head receiver frame
+  std::optional<double> eye_separation_mm;
+  std::vector<Hotspot> hotspots;
+  std::optional<LocalFrame> world_frame;
+  std::vector<ResultRef> results;
+  std::int64_t revision = 0;  // increases with every publication of this key
+  std::int64_t updated_us = 0;
+
+  // The hotspot of `tool`, or nullptr.
+  const Hotspot* FindHotspot(const std::string& tool) const;
+  // A few lines for people: eyes, separation, hotspots, world frame, revision.
+  std::string ToString() const;
+};
+
+// Decodes and checks a published profile. Throws wire::WireError naming the field for a
+// non-finite number, a non-unit quaternion, a world frame whose axes are not orthonormal (or
+// whose determinant disagrees with left_handed), or an out-of-range enumeration.
+Profile DecodeProfile(const UserProfile& message);
+
+}  // namespace colocate::client

@@ -1,0 +1,74 @@
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "clients/dds/endpoint.hpp"
+#include "clients/lib/connection.hpp"
+#include "clients/lib/profile.hpp"
+#include "idl/colocatePubSubTypes.h"
+
+namespace colocate::client {
+
+// Follows one user's profile for one application. The server publishes profiles TRANSIENT_LOCAL
+// with one sample per (user, application) key, so a subscription created late has the current
+// profile within a discovery round trip.
+//
+// Fallback: while no profile is published for (user, application), the subscription serves the
+// user's application-independent profile, key (user, ""); once the specific key appears it
+// switches to it for good (Profile::application says which one is current).
+// Only the user's keys reach this reader (content filter `user = %0`, and a reader-side check).
+// Thread-safe. The callback runs on a Fast DDS thread, one call at a time: keep it short.
+class ProfileSubscription {
+ public:
+  using Callback = std::function<void(const Profile&)>;
+
+  // Throws std::invalid_argument for a user that is not a valid name (1..64 characters) or an
+  // application longer than 64 characters; empty application = the application-independent
+  // profile itself.
+  ProfileSubscription(Connection& connection, std::string user, std::string application,
+                      Callback on_update = {});
+  ~ProfileSubscription();
+  ProfileSubscription(const ProfileSubscription&) = delete;
+  ProfileSubscription& operator=(const ProfileSubscription&) = delete;
+
+  // The current profile, waiting up to `timeout` for the first one; nullopt when none arrived.
+  std::optional<Profile> WaitFor(std::chrono::milliseconds timeout) const;
+  // Waits until the current profile's revision or key differs from `known` (an update).
+  std::optional<Profile> WaitForChange(const Profile& known,
+                                       std::chrono::milliseconds timeout) const;
+  // The current profile without waiting.
+  std::optional<Profile> Current() const;
+  // Publications that failed to decode (a malformed message): how many, and the last error.
+  // True once a server's state writer is matched (it then delivers the current state).
+  bool WaitForServer(std::chrono::milliseconds timeout) const;
+  std::uint64_t rejected_messages() const;
+  std::string last_error() const;
+
+  const std::string& user() const { return user_; }
+  const std::string& application() const { return application_; }
+
+ private:
+  void OnSample(const UserProfile& message);
+  std::optional<Profile> CurrentLocked() const;
+
+  std::string user_;
+  std::string application_;
+  Callback on_update_;
+  mutable std::mutex mutex_;
+  mutable std::condition_variable changed_;
+  std::optional<Profile> specific_;  // key (user, application)
+  std::optional<Profile> general_;   // key (user, "")
+  std::uint64_t rejected_ = 0;
+  std::string last_error_;
+  // Declared last: destroyed first, so no callback runs into destroyed members.
+  std::unique_ptr<dds::Reader<UserProfilePubSubType>> reader_;
+};
+
+}  // namespace colocate::client
