@@ -31,3 +31,10 @@ target_link_libraries(service_bench PRIVATE colocate_client colocate_wire coloca
 add_dependencies(service_bench colocate-server)
 target_compile_definitions(service_bench PRIVATE
   COLOCATE_SERVER_BUILD_PATH="$<TARGET_FILE:colocate-server>")
+
+# Receiver-side checks (clients/wire) and published-state conversions (server/publish) against
+# the bare CDR step of the same messages.
+colocate_add_benchmark(wire_bench wire_bench.cpp)
+target_link_libraries(wire_bench PRIVATE colocate_wire colocate_server_publish colocate_io_tracker
+                      colocate_sim_tracker colocate_storage)
+target_include_directories(wire_bench PRIVATE ${PROJECT_SOURCE_DIR})
