@@ -32,6 +32,13 @@ add_dependencies(service_bench colocate-server)
 target_compile_definitions(service_bench PRIVATE
   COLOCATE_SERVER_BUILD_PATH="$<TARGET_FILE:colocate-server>")
 
+# The server's solves (SQLite read, conversions, stored JSON) against the bare calib/ calls.
+colocate_add_benchmark(solve_bench solve_bench.cpp)
+target_link_libraries(solve_bench PRIVATE colocate_server_solve colocate_storage
+                      colocate_calib_phantom colocate_calib_tracker colocate_calib_registration
+                      colocate_sim_phantom colocate_sim_tracker colocate_sim_registration
+                      colocate_io_phantom)
+
 # Receiver-side checks (clients/wire) and published-state conversions (server/publish) against
 # the bare CDR step of the same messages.
 colocate_add_benchmark(wire_bench wire_bench.cpp)
