@@ -4,7 +4,7 @@
   UDPv4 on the listed interface plus shared memory between local processes, discovery by
   multicast on that interface. Never used by tests or the demo (they stay on loopback).
 
-  Use: colocate-server with the option profiles (two dashes) set to this file,, or
+  Use: colocate-server with the option profiles (two dashes) set to this file, or
        FASTRTPS_DEFAULT_PROFILES_FILE=/path/to/fastdds-lan.xml for every Colocate process.
 
   Adapt before use:
