@@ -11,3 +11,11 @@ add_subdirectory(core)
 add_executable(colocate-server main.cpp)
 target_link_libraries(colocate-server PRIVATE colocate_server_core colocate_cli_args
                       colocate_warnings)
+
+include(GNUInstallDirs)
+install(TARGETS colocate-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Deployment files: the Fast DDS profiles and the systemd unit.
+install(FILES ${PROJECT_SOURCE_DIR}/deploy/fastdds-lan.xml
+              ${PROJECT_SOURCE_DIR}/deploy/fastdds-loopback.xml
+              ${PROJECT_SOURCE_DIR}/deploy/colocate-server.service
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/colocate)

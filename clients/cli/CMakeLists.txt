@@ -45,3 +45,5 @@ target_link_libraries(colocate PRIVATE colocate_client colocate_wire colocate_ch
 add_dependencies(colocate colocate-server)
 # The DDS service's client commands (record, solve, profile, history, activate, rollback).
 target_link_libraries(colocate PRIVATE colocate_client colocate_wire colocate_storage_types)
+include(GNUInstallDirs)
+install(TARGETS colocate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
