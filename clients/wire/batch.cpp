@@ -27,9 +27,7 @@ void DecodeSamples(const std::vector<WireSampleT>& samples, const char* sequence
       out.rejected.emplace_back(s.seq(), Element(sequence, i) + "." + field + ": " + reason);
     };
     if (s.session() != session) {
-      reject("session",
-             "differs from header.session (every sample belongs to the batch's "
-             "session)");
+      reject("session", "differs from header.session (a batch holds one session's samples)");
       continue;
     }
     if (s.seq() < 0) {
