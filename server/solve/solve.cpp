@@ -110,6 +110,7 @@ ResolvedJob Resolve(storage::Reader& reader, const SolveJob& job,
 
   const storage::MeasurementKind wanted = MeasurementKindFor(job.kind);
   std::set<std::string> seen;
+  std::int64_t total_samples = 0;
   for (const std::string& name : job.sessions) {
     const std::string where = "session '" + name + "'";
     if (!seen.insert(name).second) Refuse(SolveStatus::kInvalidArgument, where + ": listed twice");
@@ -134,6 +135,13 @@ ResolvedJob Resolve(storage::Reader& reader, const SolveJob& job,
                                                 resolved.sessions.front().spec.name + "' with '" +
                                                 resolved.sessions.front().spec.device +
                                                 "': a device result comes from one device");
+    }
+    total_samples += session->sample_count;
+    if (total_samples > MaxSolveSamples(job.kind)) {
+      Refuse(SolveStatus::kInvalidArgument, "sessions: " + std::to_string(total_samples) +
+                                                " samples, more than the " +
+                                                std::to_string(MaxSolveSamples(job.kind)) + " a " +
+                                                storage::ToString(job.kind) + " solve takes");
     }
     std::vector<storage::Sample> samples = reader.SessionSamples(session->id);
     if (samples.empty()) Refuse(SolveStatus::kDegenerateData, where + ": holds no samples");
@@ -182,6 +190,10 @@ SolveOutcome Failed(SolveStatus status, const std::string& message) {
 }
 
 }  // namespace
+
+std::int64_t MaxSolveSamples(storage::ResultKind kind) {
+  return kind == storage::ResultKind::kTracker ? 200000 : 10000;
+}
 
 const char* ToString(SolveStatus status) {
   switch (status) {

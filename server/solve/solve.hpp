@@ -59,6 +59,13 @@ struct SolveJob {
   std::string requested_by;
 };
 
+// The most samples one solve reads (all its sessions together); more is refused as
+// kInvalidArgument before anything is loaded, so a flood of recorded samples cannot exhaust the
+// server's memory (the PHANToM observability analysis holds a dense 3n x p Jacobian). PHANToM
+// 10,000 (the paper's grids have about 60 points); tracker 200,000 (a dense sweep of the
+// workbench is ~5,000); the other kinds 10,000.
+std::int64_t MaxSolveSamples(storage::ResultKind kind);
+
 // Validation thresholds for activating a result (else it stays a candidate). Defaults are the
 // product's accuracy target ("within a millimetre or two").
 struct ActivationThresholds {

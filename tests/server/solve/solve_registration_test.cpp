@@ -102,6 +102,32 @@ TEST_F(SolveTest, SolvesInsideTheCallersSnapshot) {
   EXPECT_EQ(Run(Job(ResultKind::kPivot, {"pivot"})).status, SolveStatus::kOk);
 }
 
+TEST_F(SolveTest, TooManySamplesAreRefusedBeforeLoading) {
+  const auto poses = PivotMeasurements(sim::SimulatePivoting({}));
+  std::vector<storage::Measurement> many;
+  while (many.size() <= static_cast<std::size_t>(MaxSolveSamples(ResultKind::kPivot))) {
+    many.insert(many.end(), poses.begin(), poses.end());
+  }
+  Record("flood", MeasurementKind::kPivot, kTracker, many);
+  const SolveOutcome outcome = Run(Job(ResultKind::kPivot, {"flood"}));
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_EQ(outcome.message, "sessions: " + std::to_string(many.size()) +
+                                 " samples, more than the 10000 a pivot solve takes");
+}
+
+TEST_F(SolveTest, DeviceDataServesANewUsersResult) {
+  Record("pivot", MeasurementKind::kPivot, kTracker, PivotMeasurements(sim::SimulatePivoting({})));
+  SolveJob job = Job(ResultKind::kPivot, {"pivot"});
+  job.user = "zoe";
+  const SolveOutcome outcome = Run(job);
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  EXPECT_EQ(outcome.results[0].slot.user, "zoe");
+  StoreAll(outcome);
+  storage::ProfileQuery query;
+  query.user = "zoe";
+  EXPECT_NE(reader_->ActiveProfile(query).Find(ResultKind::kPivot), nullptr);
+}
+
 TEST_F(SolveTest, TouchFindsTheHotspotForAUser) {
   sim::TouchSimulationOptions options;
   options.seed = 2;
