@@ -40,4 +40,18 @@ int RunScreenCommand(const std::vector<std::string>& args);
 // `colocate db init|check|backup|export` (db_command.cpp).
 int RunDbCommand(const std::vector<std::string>& args);
 
+// `colocate record` (record_command.cpp): a measurement session to the server over DDS.
+int RunRecordCommand(const std::vector<std::string>& args);
+
+// `colocate solve` (solve_command.cpp): a solve request and its reply.
+int RunSolveCommand(const std::vector<std::string>& args);
+
+// `colocate profile get` (profile_command.cpp): a user's published profile.
+int RunProfileCommand(const std::vector<std::string>& args);
+
+// `colocate history`, `colocate activate`, `colocate rollback` (admin_command.cpp).
+int RunHistoryCommand(const std::vector<std::string>& args);
+int RunActivateCommand(const std::vector<std::string>& args);
+int RunRollbackCommand(const std::vector<std::string>& args);
+
 }  // namespace colocate::cli

@@ -1,0 +1,255 @@
+#include "clients/cli/record_samples.hpp"
+
+#include <sys/stat.h>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "clients/io/csv_table.hpp"
+#include "clients/io/phantom/phantom_files.hpp"
+#include "clients/io/registration/registration_csv.hpp"
+#include "clients/io/tracker/tracker_files.hpp"
+#include "clients/sim/phantom/phantom_simulator.hpp"
+#include "clients/sim/registration/pivot_simulator.hpp"
+#include "clients/sim/registration/screen_simulator.hpp"
+#include "clients/sim/registration/touch_simulator.hpp"
+#include "clients/sim/registration/view_simulator.hpp"
+#include "clients/sim/tracker/tracker_sim.hpp"
+
+namespace colocate::cli {
+namespace {
+
+using storage::MeasurementKind;
+
+std::array<double, 3> Array3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+storage::PoseRecord ToRecord(const Eigen::Isometry3d& X) {
+  storage::PoseRecord pose;
+  pose.p_mm = Array3(X.translation());
+  const Eigen::Quaterniond q(X.linear());
+  pose.q_wxyz = {q.w(), q.x(), q.y(), q.z()};
+  return pose;
+}
+
+storage::Measurement FromGrid(const calib::GridSample& s) {
+  storage::PhantomGridSample out;
+  out.grid = s.grid;
+  out.q_mm = Array3(s.p_grid);
+  for (std::size_t i = 0; i < 6; ++i) out.psi_rad[i] = s.psi_rad[i];
+  return out;
+}
+
+storage::Measurement FromLink(const calib::LinkSample& s) {
+  return storage::TrackerLinkSample{ToRecord(s.X_phantom_stylus),
+                                    ToRecord(s.X_transmitter_receiver_measured)};
+}
+
+storage::Measurement FromTouch(const calib::HotspotTouch& t) {
+  return storage::TouchPoint{ToRecord(t.X_tracker_receiver), Array3(t.p_tracker_target)};
+}
+
+storage::Measurement FromAlignment(const calib::EyeAlignment& a, storage::Eye eye) {
+  return storage::EyeAlignment{eye, ToRecord(a.X_world_receiver), Array3(a.p_world_marker),
+                               Array3(a.p_world_tip)};
+}
+
+storage::Measurement FromScreen(const calib::ScreenTouch& t, std::size_t index) {
+  return storage::ScreenPoint{static_cast<std::int64_t>(index),
+                              Array3(t.p_phantom),
+                              {t.p_screen_mm.x(), t.p_screen_mm.y()}};
+}
+
+storage::Eye RequireEye(const RecordInput& input) {
+  if (!input.eye) throw std::invalid_argument("--eye left|right is required for eye-alignment");
+  return *input.eye;
+}
+
+std::vector<storage::Measurement> ReadWorld(const io::CsvTable& table) {
+  table.RequireColumns({"ox_mm", "oy_mm", "oz_mm"});
+  const bool points = table.HasColumn("xx_mm");
+  if (points) {
+    table.RequireColumns({"xx_mm", "xy_mm", "xz_mm", "yx_mm", "yy_mm", "yz_mm"});
+  } else {
+    table.RequireColumns({"xdx", "xdy", "xdz", "ydx", "ydy", "ydz"});
+  }
+  std::vector<storage::Measurement> out;
+  for (std::size_t r = 0; r < table.row_count(); ++r) {
+    storage::WorldPoints w;
+    w.p_origin_mm = {table.Number(r, "ox_mm"), table.Number(r, "oy_mm"), table.Number(r, "oz_mm")};
+    const char* x[3] = {points ? "xx_mm" : "xdx", points ? "xy_mm" : "xdy",
+                        points ? "xz_mm" : "xdz"};
+    const char* y[3] = {points ? "yx_mm" : "ydx", points ? "yy_mm" : "ydy",
+                        points ? "yz_mm" : "ydz"};
+    for (int i = 0; i < 3; ++i) {
+      w.x_axis[static_cast<std::size_t>(i)] = table.Number(r, x[i]);
+      w.y_axis[static_cast<std::size_t>(i)] = table.Number(r, y[i]);
+    }
+    w.axes_are_points = points;
+    if (table.HasColumn("left_handed")) {
+      const long handed = table.Integer(r, "left_handed");
+      if (handed != 0 && handed != 1) {
+        throw std::runtime_error(table.Where(r) + ": column left_handed: expected 0 or 1, got " +
+                                 std::to_string(handed));
+      }
+      w.left_handed = handed == 1;
+    }
+    out.push_back(w);
+  }
+  return out;
+}
+
+std::vector<wire::WireSample> Number(std::vector<storage::Measurement> data,
+                                     const std::vector<std::int64_t>& recorded_us) {
+  std::vector<wire::WireSample> out;
+  out.reserve(data.size());
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    out.push_back({static_cast<std::int64_t>(i), recorded_us[i], std::move(data[i])});
+  }
+  return out;
+}
+
+std::int64_t ModificationTimeUs(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) throw std::runtime_error(path + ": cannot stat the file");
+  return static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1'000'000 + st.st_mtim.tv_nsec / 1000;
+}
+
+}  // namespace
+
+std::vector<wire::WireSample> ReadRecordSamples(MeasurementKind kind, const std::string& path,
+                                                const RecordInput& input) {
+  const io::CsvTable table = io::CsvTable::ReadFile(path);
+  if (table.row_count() == 0) throw std::runtime_error(path + ": no data rows");
+  std::vector<storage::Measurement> data;
+  switch (kind) {
+    case MeasurementKind::kPhantomGrid:
+      for (const auto& s : io::ReadGridSamples(path)) data.push_back(FromGrid(s));
+      break;
+    case MeasurementKind::kTrackerLink:
+      for (const auto& s : io::ReadLinkSamples(table)) data.push_back(FromLink(s));
+      break;
+    case MeasurementKind::kPivot:
+      for (const auto& X : io::ReadPoses(table)) data.push_back(storage::PivotPose{ToRecord(X)});
+      break;
+    case MeasurementKind::kTouch:
+      for (const auto& t : io::ReadTouches(table)) data.push_back(FromTouch(t));
+      break;
+    case MeasurementKind::kEyeAlignment: {
+      const storage::Eye eye = RequireEye(input);
+      for (const auto& a : io::ReadAlignments(table)) data.push_back(FromAlignment(a, eye));
+      break;
+    }
+    case MeasurementKind::kWorld:
+      data = ReadWorld(table);
+      break;
+    case MeasurementKind::kScreen: {
+      bool names_corner = false;
+      if (table.HasColumn("corner")) {
+        for (std::size_t r = 0; r < table.row_count(); ++r) {
+          names_corner = names_corner || !table.Text(r, "corner").empty();
+        }
+      }
+      if (names_corner && !(input.screen_width_mm && input.screen_height_mm)) {
+        throw std::invalid_argument(path +
+                                    ": rows name corners: --width-mm and --height-mm are required");
+      }
+      const auto touches = io::ReadCorners(table, input.screen_width_mm.value_or(0.0),
+                                           input.screen_height_mm.value_or(0.0));
+      for (std::size_t i = 0; i < touches.size(); ++i) data.push_back(FromScreen(touches[i], i));
+      break;
+    }
+  }
+  std::vector<std::int64_t> recorded(data.size(), 0);
+  if (table.HasColumn("recorded_us")) {
+    for (std::size_t r = 0; r < data.size(); ++r) recorded[r] = table.Integer(r, "recorded_us");
+  } else {
+    const std::int64_t mtime = ModificationTimeUs(path);
+    for (auto& t : recorded) t = mtime;
+  }
+  return Number(std::move(data), recorded);
+}
+
+std::vector<wire::WireSample> SimulateRecordSamples(MeasurementKind kind, std::uint32_t seed,
+                                                    const RecordInput& input) {
+  std::vector<storage::Measurement> data;
+  switch (kind) {
+    case MeasurementKind::kPhantomGrid: {
+      sim::PhantomSimulatorOptions options;
+      options.seed = seed;
+      const sim::PhantomSimulator simulator(options);
+      for (const auto& s : simulator.data().samples) data.push_back(FromGrid(s));
+      break;
+    }
+    case MeasurementKind::kTrackerLink: {
+      sim::TrackerSimOptions options;
+      options.seed = seed;
+      for (const auto& s : sim::SimulateTracker(options).samples)
+        data.push_back(FromLink(s.sample));
+      break;
+    }
+    case MeasurementKind::kPivot: {
+      sim::PivotSimulationOptions options;
+      options.seed = seed;
+      const sim::PivotSimulation simulation = sim::SimulatePivoting(options);
+      for (const auto& X : simulation.X_tracker_receiver) {
+        data.push_back(storage::PivotPose{ToRecord(X)});
+      }
+      break;
+    }
+    case MeasurementKind::kTouch: {
+      sim::TouchSimulationOptions options;
+      options.seed = seed;
+      const sim::TouchSimulation simulation = sim::SimulateTouches(options);
+      for (const auto& t : simulation.touches) data.push_back(FromTouch(t));
+      break;
+    }
+    case MeasurementKind::kEyeAlignment: {
+      const storage::Eye eye = RequireEye(input);
+      sim::ViewSimulationOptions options;
+      options.seed = seed;
+      options.eye = eye == storage::Eye::kLeft ? sim::EyeSide::kLeft : sim::EyeSide::kRight;
+      const sim::ViewSimulation simulation = sim::SimulateViewCalibration(options);
+      for (const auto& a : simulation.alignments) {
+        data.push_back(FromAlignment(a, eye));
+      }
+      break;
+    }
+    case MeasurementKind::kWorld: {
+      // No simulator of its own: an application frame turned by a seeded angle on the screen,
+      // its origin and one touched point per axis with the PHANToM's 0.5 mm per axis.
+      std::mt19937 rng(seed);
+      std::normal_distribution<double> noise(0.0, 0.5);
+      const double angle = std::uniform_real_distribution<double>(-0.5, 0.5)(rng);
+      const Eigen::Vector3d origin(120.0, -80.0, 0.0);
+      const Eigen::Vector3d x(std::cos(angle), std::sin(angle), 0.0);
+      const Eigen::Vector3d y(-std::sin(angle), std::cos(angle), 0.0);
+      auto noisy = [&](const Eigen::Vector3d& p) {
+        return Array3(p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+      };
+      storage::WorldPoints w;
+      w.p_origin_mm = noisy(origin);
+      w.x_axis = noisy(origin + 300.0 * x);
+      w.y_axis = noisy(origin + 200.0 * y);
+      w.axes_are_points = true;
+      data.push_back(w);
+      break;
+    }
+    case MeasurementKind::kScreen: {
+      sim::ScreenSimulationOptions options;
+      options.seed = seed;
+      if (input.screen_width_mm) options.width_mm = *input.screen_width_mm;
+      if (input.screen_height_mm) options.height_mm = *input.screen_height_mm;
+      const auto simulation = sim::SimulateScreenTouches(options);
+      for (std::size_t i = 0; i < simulation.touches.size(); ++i) {
+        data.push_back(FromScreen(simulation.touches[i], i));
+      }
+      break;
+    }
+  }
+  std::vector<std::int64_t> recorded(data.size());
+  for (std::size_t i = 0; i < recorded.size(); ++i) recorded[i] = static_cast<std::int64_t>(i);
+  return Number(std::move(data), recorded);
+}
+
+}  // namespace colocate::cli

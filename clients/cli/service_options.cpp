@@ -1,0 +1,46 @@
+#include "clients/cli/service_options.hpp"
+
+#include <cmath>
+
+namespace colocate::cli {
+
+std::vector<OptionSpec> ServiceOptionSpecs() {
+  return {
+      {"domain", "N", "DDS domain id of the server, 0..232 (default 0)"},
+      {"timeout-s", "T", "how long to wait for the server, seconds (default 5)"},
+      {"profiles", "FILE", "Fast DDS XML profile (deploy/*.xml); default: loopback only"},
+      {"partition", "NAME", "DDS partition of the server (default: the default partition)"},
+      {"workbench", "ID", "the workbench (default bench-1)"},
+  };
+}
+
+std::vector<OptionSpec> WithServiceOptions(std::vector<OptionSpec> specs) {
+  for (auto& s : ServiceOptionSpecs()) specs.push_back(std::move(s));
+  return specs;
+}
+
+client::ConnectionOptions ConnectionOptionsFrom(const Args& args, const std::string& name) {
+  client::ConnectionOptions options;
+  const long domain = args.Integer("domain", 0);
+  if (domain < 0 || domain > 232) {
+    throw UsageError("--domain must be 0..232, got " + std::to_string(domain));
+  }
+  options.domain_id = static_cast<int>(domain);
+  options.profiles_file = args.Get("profiles", "");
+  options.partition = args.Get("partition", "");
+  options.name = "colocate-" + name;
+  options.client_id_prefix = name;
+  return options;
+}
+
+std::chrono::milliseconds TimeoutFrom(const Args& args) {
+  const double seconds = args.Number("timeout-s", 5.0);
+  if (!(seconds > 0.0) || seconds > 86400.0) {
+    throw UsageError("--timeout-s must be > 0 and at most 86400 s");
+  }
+  return std::chrono::milliseconds(static_cast<long long>(std::llround(seconds * 1000.0)));
+}
+
+std::string WorkbenchFrom(const Args& args) { return args.Get("workbench", "bench-1"); }
+
+}  // namespace colocate::cli

@@ -1,0 +1,28 @@
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "clients/cli/args.hpp"
+#include "clients/lib/connection.hpp"
+
+// The options every client command of the DDS service shares (record, solve, profile, history,
+// activate, rollback): where the server is and how long to wait for it.
+namespace colocate::cli {
+
+// --domain N, --timeout-s T, --profiles FILE, --partition NAME, --workbench ID.
+std::vector<OptionSpec> ServiceOptionSpecs();
+// The specs of a command followed by the service options.
+std::vector<OptionSpec> WithServiceOptions(std::vector<OptionSpec> specs);
+
+// The connection the options select (loopback unless --profiles or the environment's
+// FASTRTPS_DEFAULT_PROFILES_FILE names a Fast DDS XML profile). UsageError for a domain
+// outside 0..232.
+client::ConnectionOptions ConnectionOptionsFrom(const Args& args, const std::string& name);
+// --timeout-s (default 5 s); UsageError unless > 0 and at most one day.
+std::chrono::milliseconds TimeoutFrom(const Args& args);
+// --workbench (default bench-1).
+std::string WorkbenchFrom(const Args& args);
+
+}  // namespace colocate::cli
