@@ -1,0 +1,281 @@
+// Decoding published state into calib/ values and applying it, checked against the calib code
+// and against simulated truth (fixed seeds): tip positions from joint readings, corrected
+// tracker poses, eye positions from head poses, world frames; and malformed messages refused
+// naming the field.
+#include "clients/lib/apply.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "calib/registration/eye_calibration.hpp"
+#include "calib/registration/head_frame.hpp"
+#include "calib/registration/world_frame.hpp"
+#include "calib/tracker/tracker_calibration.hpp"
+#include "clients/sim/phantom/phantom_simulator.hpp"
+#include "clients/sim/registration/view_simulator.hpp"
+#include "clients/sim/tracker/tracker_sim.hpp"
+#include "clients/wire/wire.hpp"
+#include "tests/clients/lib/state_test_messages.hpp"
+
+namespace colocate::client {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The field a WireError names, or "" when `f` does not throw one.
+template <class F>
+std::string FieldOfError(F&& f) {
+  try {
+    f();
+  } catch (const wire::WireError& e) {
+    return e.field();
+  }
+  return "";
+}
+
+DeviceState DeviceMessage() {
+  DeviceState msg;
+  msg.workbench("bench-1");
+  msg.revision(3);
+  return msg;
+}
+
+TEST(ApplyTest, TipPositionFromJointsIsTheCalibratedKinematicsOnTheSimulatedArm) {
+  sim::PhantomSimulatorOptions options;
+  options.seed = 3;
+  options.joint3 = calib::Joint3Convention::kAbsolute;  // the real device's third encoder
+  const sim::PhantomSimulator simulator(options);
+  calib::PhantomModel truth = simulator.data().model;
+  truth.table = simulator.data().truth;
+  DeviceState msg = DeviceMessage();
+  msg.phantom(testing::PhantomTable(truth, 41));
+  const DeviceCalibration device = DecodeDeviceState(msg);
+  ASSERT_TRUE(device.phantom.has_value());
+  EXPECT_EQ(device.phantom->table, truth.table);
+  EXPECT_EQ(device.phantom->joint3, calib::Joint3Convention::kAbsolute);
+  EXPECT_EQ(device.phantom_result_id, 41);
+
+  double max_error_mm = 0.0;
+  int grid1 = 0;
+  for (const auto& s : simulator.data().samples) {
+    const Eigen::Vector3d tip = TipPositionFromJoints(device, s.psi_rad);
+    const Eigen::Vector3d expected = calib::TipPosition(
+        truth.table, calib::ToTableJointAngles(s.psi_rad, calib::Joint3Convention::kAbsolute));
+    EXPECT_EQ(tip, expected);
+    if (s.grid == 1) {  // grid 1 is the reference frame: the tip is on the known grid point
+      max_error_mm = std::max(max_error_mm, (tip - s.p_grid).norm());
+      ++grid1;
+    }
+  }
+  ASSERT_GT(grid1, 20);
+  // Only the simulated placement noise (|N(0.5, 0.5)| mm) separates them.
+  EXPECT_LT(max_error_mm, 3.0);
+
+  calib::JointAngles bad{};
+  bad[4] = kNaN;
+  EXPECT_THROW(TipPositionFromJoints(device, bad), std::invalid_argument);
+  EXPECT_THROW(TipPositionFromJoints(DecodeDeviceState(DeviceMessage()), bad),
+               std::invalid_argument);  // no table
+}
+
+TEST(ApplyTest, CorrectedTrackerPosesMatchTheCalibrationAndApproachTheTruth) {
+  sim::TrackerSimOptions options;
+  options.seed = 2;
+  options.interaction_samples = 1500;
+  options.head_samples = 300;
+  const sim::TrackerSimulation simulation = sim::SimulateTracker(options);
+  const calib::TrackerCalibration calibration =
+      calib::CalibrateTracker(sim::ReportedSamples(simulation.samples));
+  DeviceState msg = DeviceMessage();
+  TrackerRegistrationMsg reg;
+  reg.present(true);
+  reg.X_phantom_transmitter(testing::Pose(calibration.registration.X_phantom_transmitter));
+  reg.X_stylus_receiver(testing::Pose(calibration.registration.X_stylus_receiver));
+  reg.result_id(51);
+  msg.tracker_registration(reg);
+  msg.tracker_correction(testing::CorrectionTable(*calibration.table, 52));
+  const DeviceCalibration device = DecodeDeviceState(msg);
+  ASSERT_TRUE(device.tracker_registration && device.tracker_correction);
+  EXPECT_EQ(device.tracker_correction->nodes().size(), calibration.table->nodes().size());
+  EXPECT_EQ(device.tracker_correction_result_id, 52);
+
+  double raw_sq = 0.0, corrected_sq = 0.0;
+  int in_table = 0;
+  for (const auto& s : simulation.samples) {
+    if (s.region != sim::TrackerRegion::kInteraction) continue;
+    const auto& reading = s.sample.X_transmitter_receiver_measured;
+    const calib::PhantomFramePose got = CorrectedReceiverPose(device, reading);
+    const calib::PhantomFramePose want = calib::CorrectToPhantomFrame(
+        calibration.table->View(), calibration.registration.X_phantom_transmitter, reading);
+    EXPECT_EQ(got.in_table, want.in_table);
+    EXPECT_LT((got.X_phantom_receiver.matrix() - want.X_phantom_receiver.matrix()).norm(), 1e-9);
+    if (!got.in_table) continue;
+    ++in_table;
+    const Eigen::Vector3d p_true =
+        simulation.truth.X_phantom_transmitter * s.X_transmitter_receiver_true.translation();
+    const Eigen::Vector3d p_raw =
+        calibration.registration.X_phantom_transmitter * reading.translation();
+    raw_sq += (p_raw - p_true).squaredNorm();
+    corrected_sq += (got.X_phantom_receiver.translation() - p_true).squaredNorm();
+  }
+  ASSERT_GT(in_table, 1000);
+  const double raw_rms = std::sqrt(raw_sq / in_table);
+  const double corrected_rms = std::sqrt(corrected_sq / in_table);
+  std::cout << "interaction region, " << in_table << " readings: position rms raw " << raw_rms
+            << " mm, corrected " << corrected_rms << " mm (against the simulated truth)\n";
+  EXPECT_LT(corrected_rms, 0.5 * raw_rms);
+  EXPECT_LT(corrected_rms, 2.0);
+
+  // Without a table the reading is only re-expressed; without a registration it is an error.
+  DeviceState no_table = DeviceMessage();
+  no_table.tracker_registration(reg);
+  const auto pass = CorrectedReceiverPose(
+      DecodeDeviceState(no_table), simulation.samples[0].sample.X_transmitter_receiver_measured);
+  EXPECT_FALSE(pass.in_table);
+  EXPECT_THROW(
+      CorrectedReceiverPose(DecodeDeviceState(DeviceMessage()), Eigen::Isometry3d::Identity()),
+      std::invalid_argument);
+}
+
+TEST(ApplyTest, EyePositionsFromAHeadPoseAreTheCalibratedOffsetsCarriedByThePose) {
+  sim::ViewSimulationOptions left_options;
+  left_options.seed = 5;
+  const sim::ViewSimulation left = sim::SimulateViewCalibration(left_options);
+  sim::ViewSimulationOptions right_options = left_options;
+  right_options.eye = sim::EyeSide::kRight;
+  const sim::ViewSimulation right = sim::SimulateViewCalibration(right_options);
+  const calib::EyeCalibration left_cal = calib::CalibrateEye(left.alignments);
+  const calib::EyeCalibration right_cal = calib::CalibrateEye(right.alignments);
+  const calib::HeadFrame head =
+      calib::ComputeHeadFrame(left_cal.p_receiver_eye, left_cal.covariance_mm2,
+                              right_cal.p_receiver_eye, right_cal.covariance_mm2);
+
+  UserProfile msg = testing::ProfileMessage("alice", "", 4);
+  msg.left_eye(testing::Eye(left_cal.p_receiver_eye, 61));
+  msg.right_eye(testing::Eye(right_cal.p_receiver_eye, 62));
+  msg.has_head_frame(true);
+  msg.X_receiver_head(testing::Pose(head.X_receiver_head));
+  msg.eye_separation_mm(head.eye_separation_mm);
+  const Profile profile = DecodeProfile(msg);
+  ASSERT_TRUE(profile.left_eye && profile.right_eye && profile.X_receiver_head);
+  EXPECT_EQ(profile.left_eye->p_receiver_eye, left_cal.p_receiver_eye);
+  EXPECT_LT((profile.X_receiver_head->matrix() - head.X_receiver_head.matrix()).norm(), 1e-12);
+  EXPECT_DOUBLE_EQ(*profile.eye_separation_mm, head.eye_separation_mm);
+
+  double max_error_mm = 0.0;
+  for (const auto& a : left.alignments) {
+    const EyePositions eyes = EyePositionsInWorld(profile, a.X_world_receiver);
+    ASSERT_TRUE(eyes.p_world_left_eye && eyes.p_world_right_eye);
+    EXPECT_LT((*eyes.p_world_left_eye - a.X_world_receiver * left_cal.p_receiver_eye).norm(), 1e-9);
+    // Against the truth: the simulated eye carried by the same (noisy) head pose.
+    max_error_mm = std::max(
+        max_error_mm, (*eyes.p_world_left_eye - a.X_world_receiver * left.p_receiver_eye).norm());
+    EXPECT_EQ(EyePositionInWorld(profile, EYE_RIGHT, a.X_world_receiver), *eyes.p_world_right_eye);
+  }
+  std::cout << "left eye in the world frame: max error " << max_error_mm
+            << " mm against the simulated truth over " << left.alignments.size() << " poses\n";
+  EXPECT_LT(max_error_mm, 3.0);
+
+  // A user with one eye calibrated so far: that eye only.
+  UserProfile one_eye = testing::ProfileMessage("bob", "", 1);
+  one_eye.left_eye(testing::Eye(left_cal.p_receiver_eye, 63));
+  const Profile bob = DecodeProfile(one_eye);
+  EXPECT_TRUE(bob.left_eye.has_value());
+  EXPECT_FALSE(bob.right_eye.has_value());
+  EXPECT_FALSE(bob.X_receiver_head.has_value());
+  EXPECT_FALSE(EyePositionsInWorld(bob, Eigen::Isometry3d::Identity()).p_world_right_eye);
+  EXPECT_THROW(EyePositionInWorld(bob, EYE_RIGHT, Eigen::Isometry3d::Identity()),
+               std::invalid_argument);
+}
+
+TEST(ApplyTest, WorldFramesAndHotspotsDecodeToTheCalibValues) {
+  const calib::WorldFrame frame =
+      calib::ComputeWorldFrame(Eigen::Vector3d(100, -50, 3), Eigen::Vector3d(1, 0.2, 0),
+                               Eigen::Vector3d(-0.1, 1, 0.05), calib::Handedness::kLeft);
+  UserProfile msg = testing::ProfileMessage("alice", "sculpt", 2);
+  LocalFrameMsg local;
+  local.present(true);
+  local.p_screen_origin_mm(testing::A3(frame.origin()));
+  const Eigen::Matrix3d R = frame.X_parent_local.linear();
+  for (int i = 0; i < 9; ++i) local.R_screen_local()[static_cast<std::size_t>(i)] = R(i / 3, i % 3);
+  local.left_handed(true);
+  local.result_id(71);
+  msg.world_frame(local);
+  HotspotMsg hotspot;
+  hotspot.tool("stylus");
+  hotspot.method(RESULT_PIVOT);
+  hotspot.p_receiver_tip_mm({1.8, -2.4, 151.5});
+  msg.hotspots().push_back(hotspot);
+  const Profile profile = DecodeProfile(msg);
+  ASSERT_TRUE(profile.world_frame.has_value());
+  EXPECT_TRUE(profile.world_frame->left_handed);
+  EXPECT_LT((profile.world_frame->X_screen_local.matrix() - frame.X_parent_local.matrix()).norm(),
+            1e-12);
+  EXPECT_LT(ScreenToLocal(*profile.world_frame, frame.origin()).norm(), 1e-12);
+  const Eigen::Vector3d p_local(10, 20, 30);
+  EXPECT_LT((ScreenToLocal(*profile.world_frame, frame.X_parent_local * p_local) - p_local).norm(),
+            1e-9);
+  const Hotspot* stylus = profile.FindHotspot("stylus");
+  ASSERT_NE(stylus, nullptr);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(5, 6, 7);
+  EXPECT_LT((HotspotInWorld(*stylus, X) - Eigen::Vector3d(6.8, 3.6, 158.5)).norm(), 1e-12);
+  EXPECT_EQ(profile.FindHotspot("glove"), nullptr);
+}
+
+TEST(ApplyTest, MalformedMessagesAreRefusedNamingTheField) {
+  UserProfile p = testing::ProfileMessage("alice", "", 1);
+  p.left_eye(testing::Eye(Eigen::Vector3d(1, kNaN, 3), 1));
+  EXPECT_EQ(FieldOfError([&] { DecodeProfile(p); }), "left_eye.p_receiver_eye_mm[1]");
+
+  p = testing::ProfileMessage("alice", "", 1);
+  p.has_head_frame(true);
+  p.eye_separation_mm(64.0);
+  PoseMsg bad_pose;
+  bad_pose.q_wxyz({0.9, 0.0, 0.0, 0.0});
+  p.X_receiver_head(bad_pose);
+  EXPECT_EQ(FieldOfError([&] { DecodeProfile(p); }), "X_receiver_head.q_wxyz");
+
+  p = testing::ProfileMessage("alice", "", 1);
+  LocalFrameMsg sheared;
+  sheared.present(true);
+  sheared.R_screen_local({1, 0.3, 0, 0, 1, 0, 0, 0, 1});
+  p.world_frame(sheared);
+  EXPECT_EQ(FieldOfError([&] { DecodeProfile(p); }), "world_frame.R_screen_local");
+
+  p = testing::ProfileMessage("", "", 1);
+  EXPECT_EQ(FieldOfError([&] { DecodeProfile(p); }), "user");
+
+  p = testing::ProfileMessage("alice", "", 1);
+  ResultRefMsg ref;
+  ref.kind(static_cast<ResultKindCode>(42));
+  p.results().push_back(ref);
+  EXPECT_EQ(FieldOfError([&] { DecodeProfile(p); }), "results[0].kind");
+
+  DeviceState d = DeviceMessage();
+  CorrectionTableMsg table;
+  table.present(true);
+  table.spacing_mm(50.0);
+  table.dims({2, 2, 3});
+  table.nodes().resize(11);
+  d.tracker_correction(table);
+  EXPECT_EQ(FieldOfError([&] { DecodeDeviceState(d); }), "tracker_correction.nodes");
+  table.dims({2, 1, 3});
+  d.tracker_correction(table);
+  EXPECT_EQ(FieldOfError([&] { DecodeDeviceState(d); }), "tracker_correction.dims[1]");
+  table.dims({100000, 100000, 100000});  // a million-node claim is refused before allocating
+  d.tracker_correction(table);
+  EXPECT_EQ(FieldOfError([&] { DecodeDeviceState(d); }), "tracker_correction.dims");
+
+  d = DeviceMessage();
+  PhantomTableMsg phantom;
+  phantom.present(true);
+  phantom.rows()[3].alpha_rad(kNaN);
+  d.phantom(phantom);
+  EXPECT_EQ(FieldOfError([&] { DecodeDeviceState(d); }), "phantom.rows[3].alpha_rad");
+}
+
+}  // namespace
+}  // namespace colocate::client

@@ -1,0 +1,168 @@
+// ProfileSubscription and DeviceStateSubscription against a real state writer (StateWriterQos:
+// RELIABLE, TRANSIENT_LOCAL, one sample per key) on another participant: a late subscriber gets
+// the current profile at once, falls back to the user's application-independent profile until
+// the application's own appears, sees updates, and never sees other users or workbenches.
+#include "clients/lib/profile_subscription.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <limits>
+#include <thread>
+
+#include "clients/dds/qos.hpp"
+#include "clients/dds/topics.hpp"
+#include "clients/lib/device_state_subscription.hpp"
+#include "tests/clients/lib/service_test_support.hpp"
+#include "tests/clients/lib/state_test_messages.hpp"
+
+namespace colocate::client {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::TestConnectionOptions;
+
+// The publishing side: a participant of its own with the server's state writers.
+struct StatePublisher {
+  explicit StatePublisher(int domain)
+      : participant(dds::testing::TestParticipantOptions(domain, "state-publisher")),
+        profiles(participant, dds::kUserProfileTopic, dds::StateWriterQos()),
+        devices(participant, dds::kDeviceStateTopic, dds::StateWriterQos()) {}
+  dds::Participant participant;
+  dds::Writer<UserProfilePubSubType> profiles;
+  dds::Writer<DeviceStatePubSubType> devices;
+};
+
+UserProfile WithLeftEye(UserProfile p, double x_mm) {
+  p.left_eye(testing::Eye(Eigen::Vector3d(x_mm, -42.0, 24.0), 100 + p.revision()));
+  return p;
+}
+
+TEST(ProfileSubscriptionTest, ALateSubscriberFallsBackToTheUsersProfileThenSwitches) {
+  const int domain = dds::testing::TestDomainId();
+  StatePublisher publisher(domain);
+  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("alice", "", 1), -31.0));
+  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("bob", "", 1), -99.0));
+  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("bob", "sculpt", 1), -98.0));
+
+  Connection connection(TestConnectionOptions(domain));
+  std::mutex seen_mutex;
+  std::vector<Profile> seen;
+  ProfileSubscription subscription(connection, "alice", "sculpt", [&](const Profile& p) {
+    std::lock_guard<std::mutex> lock(seen_mutex);
+    seen.push_back(p);
+  });
+  // Published before the subscription existed: delivered at once (TRANSIENT_LOCAL).
+  const auto first = subscription.WaitFor(10s);
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(first->user, "alice");
+  EXPECT_EQ(first->application, "");  // the application-independent profile
+  EXPECT_DOUBLE_EQ(first->left_eye->p_receiver_eye.x(), -31.0);
+
+  // The application's own profile appears: the subscription switches to it.
+  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("alice", "sculpt", 1), -32.0));
+  const auto specific = subscription.WaitForChange(*first, 10s);
+  ASSERT_TRUE(specific.has_value());
+  EXPECT_EQ(specific->application, "sculpt");
+  EXPECT_DOUBLE_EQ(specific->left_eye->p_receiver_eye.x(), -32.0);
+
+  // A newer application-independent profile no longer replaces it; a newer specific one does.
+  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("alice", "", 2), -33.0));
+  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("alice", "sculpt", 2), -34.0));
+  const auto update = subscription.WaitForChange(*specific, 10s);
+  ASSERT_TRUE(update.has_value());
+  EXPECT_EQ(update->application, "sculpt");
+  EXPECT_EQ(update->revision, 2);
+  EXPECT_DOUBLE_EQ(update->left_eye->p_receiver_eye.x(), -34.0);
+
+  std::lock_guard<std::mutex> lock(seen_mutex);
+  ASSERT_EQ(seen.size(), 3u);  // fallback, switch, update: nothing for bob, nothing redundant
+  for (const auto& p : seen) EXPECT_EQ(p.user, "alice");
+  EXPECT_EQ(seen[0].application, "");
+  EXPECT_EQ(seen[1].application, "sculpt");
+  EXPECT_EQ(seen[2].revision, 2);
+}
+
+TEST(ProfileSubscriptionTest, AMalformedPublicationIsRefusedAndTheLastGoodOneKept) {
+  const int domain = dds::testing::TestDomainId();
+  StatePublisher publisher(domain);
+  Connection connection(TestConnectionOptions(domain));
+  ProfileSubscription subscription(connection, "carol", "");
+  ASSERT_TRUE(subscription.WaitForServer(10s));
+  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("carol", "", 1), -30.0));
+  const auto good = subscription.WaitFor(10s);
+  ASSERT_TRUE(good.has_value());
+  UserProfile bad = WithLeftEye(testing::ProfileMessage("carol", "", 2), -30.0);
+  bad.eye_separation_mm(std::numeric_limits<double>::infinity());
+  bad.has_head_frame(true);
+  publisher.profiles.Write(bad);
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (subscription.rejected_messages() == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(subscription.rejected_messages(), 1u);
+  EXPECT_NE(subscription.last_error().find("eye_separation_mm"), std::string::npos)
+      << subscription.last_error();
+  EXPECT_EQ(subscription.Current()->revision, 1);
+}
+
+TEST(ProfileSubscriptionTest, NoPublisherMeansNoProfileWithinTheTimeout) {
+  const int domain = dds::testing::TestDomainId();
+  Connection connection(TestConnectionOptions(domain));
+  ProfileSubscription subscription(connection, "dave", "sculpt");
+  EXPECT_FALSE(subscription.WaitForServer(200ms));
+  EXPECT_FALSE(subscription.WaitFor(100ms).has_value());
+  EXPECT_THROW(ProfileSubscription(connection, "", "sculpt"), std::invalid_argument);
+}
+
+TEST(DeviceStateSubscriptionTest, GetsItsWorkbenchOnlyDecodedIntoCalibValues) {
+  const int domain = dds::testing::TestDomainId();
+  StatePublisher publisher(domain);
+  calib::PhantomModel model;
+  model.table = calib::Phantom30LNominalJointRows();
+  DeviceState other;
+  other.workbench("bench-2");
+  other.revision(9);
+  publisher.devices.Write(other);
+  DeviceState mine;
+  mine.workbench("bench-1");
+  mine.revision(4);
+  mine.phantom(testing::PhantomTable(model, 11));
+  ScreenRegistrationMsg screen;
+  screen.present(true);
+  Eigen::Isometry3d X_screen_phantom = Eigen::Isometry3d::Identity();
+  X_screen_phantom.translation() = Eigen::Vector3d(40, 180, 650);
+  screen.X_screen_phantom(testing::Pose(X_screen_phantom));
+  screen.width_mm(1200);
+  screen.height_mm(900);
+  screen.result_id(12);
+  mine.screen_registration(screen);
+  publisher.devices.Write(mine);
+
+  Connection connection(TestConnectionOptions(domain));
+  std::atomic<int> updates{0};
+  DeviceStateSubscription subscription(connection, "bench-1", [&](const DeviceCalibration& d) {
+    EXPECT_EQ(d.workbench, "bench-1");
+    ++updates;
+  });
+  const auto state = subscription.WaitFor(10s);
+  ASSERT_NE(state, nullptr);
+  EXPECT_EQ(state->revision, 4);
+  ASSERT_TRUE(state->phantom.has_value());
+  EXPECT_EQ(state->phantom->table, model.table);
+  ASSERT_TRUE(state->screen.has_value());
+  EXPECT_LT((state->screen->X_screen_phantom.matrix() - X_screen_phantom.matrix()).norm(), 1e-12);
+  EXPECT_FALSE(state->tracker_registration.has_value());
+
+  mine.revision(5);
+  mine.screen_registration().width_mm(1300);
+  publisher.devices.Write(mine);
+  const auto next = subscription.WaitForRevisionOtherThan(4, 10s);
+  ASSERT_NE(next, nullptr);
+  EXPECT_DOUBLE_EQ(next->screen->width_mm, 1300);
+  EXPECT_DOUBLE_EQ(state->screen->width_mm, 1200);  // a snapshot stays as it was
+  EXPECT_EQ(updates.load(), 2);
+}
+
+}  // namespace
+}  // namespace colocate::client
