@@ -33,8 +33,8 @@ const char* ToString(SolveStatus status);
 // results of that same user (application): recorded for 'alice', it cannot become 'bob''s result
 // nor a device default (refused, naming the session and suggesting the user). A session recorded
 // without a user (application) may serve any scope. Every session must be of the workbench.
-// Options (options_json keys) per kind are documented at each kind's solve in
-// server/solve/solve_<kind>.cpp; a summary:
+// Options (options_json keys) per kind are documented above each kind's solve in
+// server/solve/solve_{phantom,tracker,hotspot,view,frames}.cpp; a summary:
 //   phantom  validate ("every-third" default, "kfold:K", "none"), loss, on_unidentifiable,
 //            condition_warning, outlier_factor, max_iterations
 //   tracker  near_mm, min_near, spacing_mm, smoothing, min_support, regions,
@@ -71,7 +71,7 @@ std::int64_t MaxSolveSamples(storage::ResultKind kind);
 struct ActivationThresholds {
   double phantom_heldout_rms_mm = 2.0;  // every-third held-out tip distance RMS
   double tracker_fit_rms_mm = 2.0;      // corrected position RMS after the correction table
-  double hotspot_rms_mm = 2.0;          // pivot/touch residual RMS
+  double hotspot_rms_mm = 2.0;          // pivot inlier / touch residual RMS
   double hotspot_max_stddev_mm = 1.0;   // largest tip standard deviation
   double eye_rms_mm = 3.0;              // eye-to-line RMS
   double eye_max_stddev_mm = 3.0;       // largest eye standard deviation
