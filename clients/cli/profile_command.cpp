@@ -114,6 +114,12 @@ int Get(const std::vector<std::string>& argv) {
               << "\n";
     return 1;
   }
+  if (args.Has("workbench") && !profile->workbench.empty() &&
+      profile->workbench != WorkbenchFrom(args)) {
+    std::cerr << "colocate profile get: warning: the server on domain " << connection.domain_id()
+              << " serves workbench '" << profile->workbench << "', not '" << WorkbenchFrom(args)
+              << "'\n";
+  }
   if (args.Has("json")) {
     std::cout << ProfileToJson(*profile).dump(2) << "\n";
   } else {
