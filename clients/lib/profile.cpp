@@ -116,6 +116,14 @@ Profile DecodeProfile(const UserProfile& message) {
     ref.created_us = r.created_us();
     out.results.push_back(ref);
   }
+  if (message.applications().size() > 1000) {
+    throw wire::WireError("applications", "holds " + std::to_string(message.applications().size()) +
+                                              " entries, more than 1000");
+  }
+  for (std::size_t i = 0; i < message.applications().size(); ++i) {
+    wire::CheckName(message.applications()[i], "applications[" + std::to_string(i) + "]");
+    out.applications.push_back(message.applications()[i]);
+  }
   out.revision = message.revision();
   out.updated_us = message.updated_us();
   return out;

@@ -62,6 +62,9 @@ struct Profile {
   std::vector<Hotspot> hotspots;
   std::optional<LocalFrame> world_frame;
   std::vector<ResultRef> results;
+  // The applications that have a profile of their own for this user (ProfileSubscription waits
+  // for such an application's key instead of serving the fallback).
+  std::vector<std::string> applications;
   std::int64_t revision = 0;  // increases with every publication of this key
   std::int64_t updated_us = 0;
 

@@ -1,5 +1,7 @@
 #include "clients/lib/profile_subscription.hpp"
 
+#include <algorithm>
+
 #include "clients/dds/qos.hpp"
 #include "clients/dds/topics.hpp"
 #include "clients/lib/state_filter.hpp"
@@ -63,7 +65,14 @@ std::optional<Profile> ProfileSubscription::Current() const {
 
 std::optional<Profile> ProfileSubscription::WaitFor(std::chrono::milliseconds timeout) const {
   std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait_for(lock, timeout, [&] { return specific_ || general_; });
+  // The application-independent key may arrive first; when it says this application has a key of
+  // its own, that one is on its way (TRANSIENT_LOCAL delivers every key on match).
+  changed_.wait_for(lock, timeout, [&] {
+    if (specific_) return true;
+    if (!general_) return false;
+    const auto& apps = general_->applications;
+    return application_.empty() || std::find(apps.begin(), apps.end(), application_) == apps.end();
+  });
   return CurrentLocked();
 }
 

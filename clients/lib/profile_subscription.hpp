@@ -39,6 +39,8 @@ class ProfileSubscription {
   ProfileSubscription& operator=(const ProfileSubscription&) = delete;
 
   // The current profile, waiting up to `timeout` for the first one; nullopt when none arrived.
+  // When the application-independent key arrives first and lists this application among those
+  // with a key of their own, it waits for that key (and serves the fallback only at timeout).
   std::optional<Profile> WaitFor(std::chrono::milliseconds timeout) const;
   // Waits until the current profile's revision or key differs from `known` (an update).
   std::optional<Profile> WaitForChange(const Profile& known,

@@ -23,7 +23,8 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
   const std::int64_t now_us = storage::NowMicroseconds();
   reader_.BeginSnapshot();
   try {
-    std::vector<std::string> applications = reader_.Applications();
+    const std::vector<std::string> known_applications = reader_.Applications();
+    std::vector<std::string> applications = known_applications;
     applications.insert(applications.begin(), std::string());  // the user's own profile
     for (const std::string& user : reader_.Users()) {
       for (const std::string& application : applications) {
@@ -39,6 +40,7 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
         UserProfile message;
         try {
           message = ToWireProfile(profile, workbench_, revision, now_us);
+          message.applications(known_applications);
         } catch (const std::runtime_error& e) {
           std::cerr << "colocate-server: profile of user '" << user << "' application '"
                     << application << "' not published: " << e.what() << "\n";
