@@ -18,7 +18,7 @@ template <class Reply>
 Reply Error(StatusCode status, const std::string& message) {
   Reply reply;
   reply.status(status);
-  reply.message(message.substr(0, wire::kMaxWireMessageChars));
+  reply.message(wire::TruncateText(message, wire::kMaxWireMessageChars));
   return reply;
 }
 
@@ -35,7 +35,7 @@ void CalibrationServer::AdminLoop() {
   for (;;) {
     std::optional<QueuedAdmin> item = admin_.Pop();
     if (!item) return;
-    NoteClient(item->context.client_id.substr(0, wire::kMaxWireNameChars));
+    NoteClient(wire::TruncateText(item->context.client_id, wire::kMaxWireNameChars));
     {
       std::lock_guard<std::mutex> lock(counters_mutex_);
       ++counters_.admin_requests;

@@ -39,7 +39,7 @@ struct PendingAck {
 void Reject(PendingAck& p, StatusCode status, const std::string& message) {
   p.accepted = false;
   p.ack.status(status);
-  p.ack.message(message.substr(0, wire::kMaxWireMessageChars));
+  p.ack.message(wire::TruncateText(message, wire::kMaxWireMessageChars));
 }
 
 }  // namespace
@@ -60,9 +60,9 @@ void CalibrationServer::AcknowledgeBatches(storage::Reader& reader,
   for (std::size_t b = 0; b < batches.size(); ++b) {
     const MeasurementBatch& batch = batches[b].request;
     PendingAck& p = pending[b];
-    p.ack.session(batch.header().session().substr(0, wire::kMaxWireNameChars));
+    p.ack.session(wire::TruncateText(batch.header().session(), wire::kMaxWireNameChars));
     p.ack.max_durable_seq(-1);
-    NoteClient(batches[b].context.client_id.substr(0, wire::kMaxWireNameChars));
+    NoteClient(wire::TruncateText(batches[b].context.client_id, wire::kMaxWireNameChars));
     try {
       wire::DecodedBatch decoded = wire::DecodeBatch(batch);
       if (decoded.spec.workbench != options_.workbench) {
@@ -79,7 +79,7 @@ void CalibrationServer::AcknowledgeBatches(storage::Reader& reader,
         SampleRejection r;
         r.seq(seq);
         r.status(STATUS_INVALID_ARGUMENT);
-        r.message(message.substr(0, wire::kMaxWireMessageChars));
+        r.message(wire::TruncateText(message, wire::kMaxWireMessageChars));
         p.rejections.push_back(r);
       }
       p.accepted = true;
@@ -105,7 +105,7 @@ void CalibrationServer::AcknowledgeBatches(storage::Reader& reader,
           SampleRejection r;
           r.seq(sample.seq);
           r.status(STATUS_CONFLICT);
-          r.message(outcome.message.substr(0, wire::kMaxWireMessageChars));
+          r.message(wire::TruncateText(outcome.message, wire::kMaxWireMessageChars));
           p->rejections.push_back(r);
         } else {
           p->ack.durable_seqs().push_back(sample.seq);
@@ -155,10 +155,12 @@ void CalibrationServer::AcknowledgeBatches(storage::Reader& reader,
       } else {
         const SampleRejection& first = p.rejections.front();
         p.ack.status(first.status());
-        p.ack.message(std::to_string(p.rejections.size()) + " of " +
-                      std::to_string(p.rejections.size() + p.ack.durable_seqs().size()) +
-                      " samples refused; first, seq " + std::to_string(first.seq()) + ": " +
-                      first.message());
+        p.ack.message(wire::TruncateText(
+            std::to_string(p.rejections.size()) + " of " +
+                std::to_string(p.rejections.size() + p.ack.durable_seqs().size()) +
+                " samples refused; first, seq " + std::to_string(first.seq()) + ": " +
+                first.message(),
+            wire::kMaxWireMessageChars));
       }
     }
     {

@@ -115,14 +115,14 @@ void CalibrationServer::SolveLoop() {
 SolveReply CalibrationServer::HandleSolve(storage::Reader& reader, const SolveRequest& request,
                                           const dds::RequestContext& context) {
   const auto started = std::chrono::steady_clock::now();
-  NoteClient(context.client_id.substr(0, wire::kMaxWireNameChars));
+  NoteClient(wire::TruncateText(context.client_id, wire::kMaxWireNameChars));
   SolveReply reply;
   auto finish = [&](SolveReply& r) -> SolveReply& {
     r.solve_duration_us(std::chrono::duration_cast<std::chrono::microseconds>(
                             std::chrono::steady_clock::now() - started)
                             .count());
     if (r.message().size() > wire::kMaxWireMessageChars) {
-      r.message(r.message().substr(0, wire::kMaxWireMessageChars));
+      r.message(wire::TruncateText(r.message(), wire::kMaxWireMessageChars));
     }
     return r;
   };
@@ -147,7 +147,7 @@ SolveReply CalibrationServer::HandleSolve(storage::Reader& reader, const SolveRe
   }
   for (const auto& warning : outcome.warnings) {
     if (reply.warnings().size() >= 64) break;
-    reply.warnings().push_back(warning.substr(0, wire::kMaxWireMessageChars));
+    reply.warnings().push_back(wire::TruncateText(warning, wire::kMaxWireMessageChars));
   }
   if (outcome.status != SolveStatus::kOk && outcome.status != SolveStatus::kValidationFailed) {
     return finish(reply);
@@ -174,7 +174,7 @@ SolveReply CalibrationServer::HandleSolve(storage::Reader& reader, const SolveRe
   reply.result_id(last_id);
   reply.lifecycle(primary.status == storage::ResultStatus::kActive ? LIFECYCLE_ACTIVE
                                                                    : LIFECYCLE_CANDIDATE);
-  reply.lifecycle_reason(primary.status_reason.substr(0, wire::kMaxWireMessageChars));
+  reply.lifecycle_reason(wire::TruncateText(primary.status_reason, wire::kMaxWireMessageChars));
   reply.estimate_json(primary.estimate.dump());
   Log("solved " + std::string(storage::ToString(job.kind)) + " for " + job.requested_by +
       ": result " + std::to_string(last_id) + " " + storage::ToString(primary.status) +
