@@ -75,24 +75,43 @@ void RunTrackerStage(DemoContext& context) {
   sim::TrackerSimOptions heldout_options = options;
   heldout_options.sample_seed = 1000 + context.seed;
   const sim::TrackerSimulation heldout = sim::SimulateTracker(heldout_options);
-  std::map<sim::TrackerRegion, std::pair<double, double>> sum_sq;
-  std::map<sim::TrackerRegion, int> count;
+  // Readings outside the table's usable cells pass through uncorrected (in_table false); they
+  // are counted apart, as an application would see them flagged.
+  struct Sums {
+    double raw = 0.0, corrected = 0.0;
+    int in_table = 0, outside = 0;
+  };
+  std::map<sim::TrackerRegion, Sums> sums;
   for (const auto& s : heldout.samples) {
+    const calib::PhantomFramePose corrected =
+        client::CorrectedReceiverPose(*device, s.sample.X_transmitter_receiver_measured);
+    Sums& sum = sums[s.region];
+    if (!corrected.in_table) {
+      ++sum.outside;
+      continue;
+    }
     const Eigen::Vector3d p_true =
         (simulation.truth.X_phantom_transmitter * s.X_transmitter_receiver_true).translation();
     const Eigen::Vector3d p_raw =
         (X_phantom_transmitter * s.sample.X_transmitter_receiver_measured).translation();
-    const calib::PhantomFramePose corrected =
-        client::CorrectedReceiverPose(*device, s.sample.X_transmitter_receiver_measured);
-    sum_sq[s.region].first += (p_raw - p_true).squaredNorm();
-    sum_sq[s.region].second += (corrected.X_phantom_receiver.translation() - p_true).squaredNorm();
-    ++count[s.region];
+    sum.raw += (p_raw - p_true).squaredNorm();
+    sum.corrected += (corrected.X_phantom_receiver.translation() - p_true).squaredNorm();
+    ++sum.in_table;
   }
-  for (const auto& [region, sums] : sum_sq) {
+  for (const auto& [region, sum] : sums) {
+    if (sum.in_table == 0) continue;
     PrintBeforeAfter(
         std::string("held-out ") + sim::TrackerRegionName(region) + " readings, rms position error",
-        std::sqrt(sums.first / count[region]), std::sqrt(sums.second / count[region]));
+        std::sqrt(sum.raw / sum.in_table), std::sqrt(sum.corrected / sum.in_table));
   }
+  int outside = 0, total = 0;
+  for (const auto& [region, sum] : sums) {
+    outside += sum.outside;
+    total += sum.outside + sum.in_table;
+  }
+  std::cout << "  (" << outside << " of " << total
+            << " held-out readings lie outside the table's usable cells and pass through "
+               "uncorrected, flagged)\n";
 }
 
 }  // namespace colocate::cli
