@@ -70,6 +70,8 @@ TEST(ApplyTest, TipPositionFromJointsIsTheCalibratedKinematicsOnTheSimulatedArm)
     }
   }
   ASSERT_GT(grid1, 20);
+  std::cout << "tip on " << grid1 << " grid-1 points: max distance " << max_error_mm
+            << " mm from the known grid point (simulated placement noise only)\n";
   // Only the simulated placement noise (|N(0.5, 0.5)| mm) separates them.
   EXPECT_LT(max_error_mm, 3.0);
 

@@ -113,5 +113,52 @@ TEST_F(ServiceCliTest, RecordExitsZeroOnlyWhenEverySampleIsDurable) {
   EXPECT_NE(out.find("header.workbench"), std::string::npos) << out;
 }
 
+TEST_F(ServiceCliTest, RecordReadsWorldAndScreenFiles) {
+  const int domain = dds::testing::TestDomainId();
+  testing::IngestStore store;
+  testing::TestService<dds::IngestService> server(
+      domain, [&](const MeasurementBatch& b) { return testing::IngestInto(store, b); },
+      dds::MeasurementReaderQos());
+  Write("WORLD.csv",
+        "ox_mm,oy_mm,oz_mm,xx_mm,xy_mm,xz_mm,yx_mm,yy_mm,yz_mm,left_handed\n"
+        "10,20,0,310,20,0,10,220,0,1\n");
+  std::string out;
+  ASSERT_EQ(Run("record --kind world --samples WORLD.csv --session world-1 --app sculpt" +
+                    Where(domain) + " --timeout-s 20",
+                &out),
+            0)
+      << out;
+  {
+    std::lock_guard<std::mutex> lock(store.mutex);
+    const auto& w = std::get<storage::WorldPoints>(store.samples.at({"world-1", 0}).data);
+    EXPECT_TRUE(w.axes_are_points);
+    EXPECT_TRUE(w.left_handed);
+    EXPECT_EQ(w.x_axis[0], 310.0);
+    EXPECT_EQ(w.y_axis[1], 220.0);
+  }
+  // Corner labels need the screen size; rows with explicit sx_mm,sy_mm do not.
+  Write("CORNERS.csv",
+        "corner,px_mm,py_mm,pz_mm\n"
+        "lower_left,1,2,3\nlower_right,4,5,6\nupper_right,7,8,9\n");
+  EXPECT_EQ(Run("record --kind screen --samples CORNERS.csv --session screen-1" + Where(domain) +
+                    " --timeout-s 20",
+                &out),
+            1)
+      << out;
+  EXPECT_NE(out.find("--width-mm and --height-mm are required"), std::string::npos) << out;
+  ASSERT_EQ(Run("record --kind screen --samples CORNERS.csv --session screen-1 --width-mm 1200 "
+                "--height-mm 900" +
+                    Where(domain) + " --timeout-s 20",
+                &out),
+            0)
+      << out;
+  std::lock_guard<std::mutex> lock(store.mutex);
+  const auto& p = std::get<storage::ScreenPoint>(store.samples.at({"screen-1", 1}).data);
+  EXPECT_EQ(p.index, 1);
+  EXPECT_EQ(p.p_phantom_mm[2], 6.0);
+  EXPECT_EQ(p.p_screen_mm[0], 600.0);  // lower_right: (width / 2, -height / 2), centre origin
+  EXPECT_EQ(p.p_screen_mm[1], -450.0);
+}
+
 }  // namespace
 }  // namespace colocate::client
