@@ -132,6 +132,7 @@ RecordReport Recorder::Record(const RecordSession& session,
   auto last_progress = Clock::now();
   milliseconds busy_delay = options_.retry_delay;
   int acks_without_progress = 0;
+  std::string last_refusal;  // the last BUSY / INTERNAL_ERROR answer, for the report
 
   // An empty recording still opens the session and reports where it stands.
   bool need_round = true;
@@ -142,9 +143,12 @@ RecordReport Recorder::Record(const RecordSession& session,
       if (!ever_answered && !ever_matched) {
         throw NoServerError(connection_.domain_id(), options_.server_timeout);
       }
-      report.error = "no Colocate server acknowledged on domain " +
-                     std::to_string(connection_.domain_id()) + " within " +
-                     FormatSeconds(options_.server_timeout) + " s";
+      report.error = last_refusal.empty()
+                         ? "no Colocate server acknowledged on domain " +
+                               std::to_string(connection_.domain_id()) + " within " +
+                               FormatSeconds(options_.server_timeout) + " s"
+                         : "the server kept answering " + last_refusal + " for " +
+                               FormatSeconds(options_.server_timeout) + " s";
       break;
     }
     if (!ingest_.WaitForServer(Left(deadline))) {
@@ -170,12 +174,14 @@ RecordReport Recorder::Record(const RecordSession& session,
     }
     ever_answered = true;
     if (ack->status() == STATUS_BUSY || ack->status() == STATUS_INTERNAL_ERROR) {
+      last_refusal = std::string(StatusName(ack->status())) + " (" + ack->message() + ")";
       ++report.resends;
       std::this_thread::sleep_for(busy_delay);
       busy_delay = std::min(busy_delay * 2, milliseconds(2000));
       continue;
     }
     busy_delay = options_.retry_delay;
+    last_refusal.clear();
     if (ack->status() != STATUS_OK) {
       report.error = std::string("the server refused the batch (") + StatusName(ack->status()) +
                      "): " + ack->message();

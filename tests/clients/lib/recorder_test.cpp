@@ -201,6 +201,32 @@ TEST(RecorderTest, LocalContractViolationsAreRefusedBeforeSending) {
   EXPECT_EQ(store.Count(), 0u);
 }
 
+TEST(RecorderTest, AServerThatKeepsFailingIsRetriedThenReportedWithItsMessage) {
+  const int domain = dds::testing::TestDomainId();
+  IngestServer server(
+      domain,
+      [](const MeasurementBatch& batch) -> std::optional<IngestAck> {
+        IngestAck ack;
+        ack.session(batch.header().session());
+        ack.status(STATUS_INTERNAL_ERROR);
+        ack.message("storage: disk full");
+        return ack;
+      },
+      dds::MeasurementReaderQos());
+  Connection connection(TestConnectionOptions(domain));
+  RecorderOptions options;
+  options.server_timeout = 1500ms;
+  options.retry_delay = 50ms;
+  Recorder recorder(connection, options);
+  const RecordReport report = recorder.Record(PivotSession("pivot-8"), PivotSamples(5));
+  EXPECT_FALSE(report.complete());
+  EXPECT_EQ(report.durable, 0u);
+  EXPECT_EQ(report.unacknowledged, 5u);
+  EXPECT_GE(report.resends, 2u);
+  EXPECT_NE(report.error.find("internal-error (storage: disk full)"), std::string::npos)
+      << report.error;
+}
+
 TEST(RecorderTest, NoServerIsAClearError) {
   const int domain = dds::testing::TestDomainId();
   Connection connection(TestConnectionOptions(domain));
