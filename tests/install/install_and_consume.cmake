@@ -23,8 +23,11 @@ run("install into ${prefix}" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${
 if(NOT EXISTS ${prefix}/lib/cmake/Colocate/ColocateConfig.cmake)
   message(FATAL_ERROR "no ColocateConfig.cmake under ${prefix}/lib/cmake/Colocate")
 endif()
+# CONSUMER_FLAGS: compile and link flags the installed library needs of its users (the
+# sanitizers of a COLOCATE_SANITIZE build); empty otherwise.
 run("configure the consumer" ${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${consumer_build}
-    -G ${GENERATOR} -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${prefix})
+    -G ${GENERATOR} -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${prefix}
+    "-DCMAKE_CXX_FLAGS=${CONSUMER_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${CONSUMER_FLAGS}")
 run("build the consumer" ${CMAKE_COMMAND} --build ${consumer_build})
 run("run the consumer" ${consumer_build}/colocate_consumer)
 if(NOT last_output MATCHES "consumer ok")

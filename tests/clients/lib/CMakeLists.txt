@@ -16,6 +16,10 @@ target_link_libraries(client_cli_test PRIVATE colocate_client)
 target_compile_definitions(client_cli_test PRIVATE COLOCATE_BINARY="$<TARGET_FILE:colocate>")
 add_dependencies(client_cli_test colocate)
 
+set(colocate_consumer_flags "")
+if(COLOCATE_SANITIZE)
+  set(colocate_consumer_flags "-fsanitize=address,undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1")
+endif()
 # The installed package: install this build into a temporary prefix, then configure and build
 # tests/install/consumer against it with find_package(Colocate), and run the consumer.
 add_test(NAME client_install_consumer_test
@@ -24,5 +28,12 @@ add_test(NAME client_install_consumer_test
                  -DCONSUMER_DIR=${PROJECT_SOURCE_DIR}/tests/install/consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
                  -DGENERATOR=${CMAKE_GENERATOR}
+                 "-DCONSUMER_FLAGS=${colocate_consumer_flags}"
                  -P ${PROJECT_SOURCE_DIR}/tests/install/install_and_consume.cmake)
 set_tests_properties(client_install_consumer_test PROPERTIES TIMEOUT 600)
+if(COLOCATE_SANITIZE)
+  # The installed library is instrumented: the consumer must be too, and Fast DDS's own
+  # new-delete-type-mismatch is silenced as in the DDS tests (asan_options.cpp).
+  set_tests_properties(client_install_consumer_test PROPERTIES
+                       ENVIRONMENT "ASAN_OPTIONS=new_delete_type_mismatch=0")
+endif()
