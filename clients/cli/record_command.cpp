@@ -74,6 +74,8 @@ int RunRecordCommand(const std::vector<std::string>& argv) {
       {"samples", "FILE.csv", "the measurements (format of the kind, see above)"},
       {"simulate", "", "take the samples from the simulator instead of a file"},
       {"seed", "N", "simulator seed (default 1)"},
+      {"out-model", "MODEL.json",
+       "phantom-grid --simulate: write the simulated arm's starting model (for solve --model)"},
       {"session", "NAME", "the session's name (1..64 characters): its identity on the server"},
       {"user", "U", "the user the measurements are of (eye-alignment, touch, ...)"},
       {"app", "A", "the application (world frames, application-specific results)"},
@@ -98,7 +100,12 @@ int RunRecordCommand(const std::vector<std::string>& argv) {
     throw UsageError("give exactly one of --samples FILE.csv and --simulate");
   }
   if (args.Has("seed") && !args.Has("simulate")) throw UsageError("--seed needs --simulate");
+  if (args.Has("out-model") &&
+      !(args.Has("simulate") && kind == storage::MeasurementKind::kPhantomGrid)) {
+    throw UsageError("--out-model needs --kind phantom-grid --simulate");
+  }
   RecordInput input;
+  input.simulated_model_path = args.Get("out-model", "");
   if (args.Has("eye")) {
     try {
       input.eye = storage::ParseEye(args.Required("eye"), "--eye");

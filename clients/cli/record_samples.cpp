@@ -179,6 +179,10 @@ std::vector<wire::WireSample> SimulateRecordSamples(MeasurementKind kind, std::u
       options.seed = seed;
       const sim::PhantomSimulator simulator(options);
       for (const auto& s : simulator.data().samples) data.push_back(FromGrid(s));
+      if (!input.simulated_model_path.empty()) {
+        io::WriteJsonFile(input.simulated_model_path,
+                          io::PhantomModelToJson(simulator.data().model));
+      }
       break;
     }
     case MeasurementKind::kTrackerLink: {

@@ -18,6 +18,9 @@ struct RecordInput {
   std::optional<storage::Eye> eye;        // eye-alignment: required
   std::optional<double> screen_width_mm;  // screen: for rows that name a corner
   std::optional<double> screen_height_mm;
+  // phantom-grid --simulate: where to write the simulator's starting model (MODEL.json, what
+  // `colocate solve --kind phantom --model` needs); empty: nowhere.
+  std::string simulated_model_path;
 };
 
 // Reads FILE.csv of `kind`:

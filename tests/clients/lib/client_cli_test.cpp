@@ -43,6 +43,8 @@ TEST_F(ServiceCliTest, UsageErrorsNameTheOption) {
   EXPECT_NE(out.find("--eye left|right is required"), std::string::npos) << out;
   EXPECT_EQ(Run("record --kind shoe --simulate --session s", &out), 2);
   EXPECT_NE(out.find("shoe"), std::string::npos) << out;
+  EXPECT_EQ(Run("record --kind pivot --simulate --session s --out-model MODEL.json", &out), 2);
+  EXPECT_NE(out.find("--out-model needs --kind phantom-grid --simulate"), std::string::npos) << out;
   EXPECT_EQ(Run("solve --kind view", &out), 2);
   EXPECT_NE(out.find("--session is required"), std::string::npos) << out;
   EXPECT_EQ(Run("solve --kind view --session s --mode offsets", &out), 2);
