@@ -45,6 +45,11 @@ fdds::DataWriterQos StateWriterQos(const StateQosOptions& options) {
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
   Common(qos, fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
   KeepLast(qos, 1, options.max_instances);
+  // No writer-side content filtering here either (see ReplyWriterQos, Fast-DDS#4878): the client
+  // library reads profiles and device state through `user = %0` / `workbench = %0` filters, and
+  // those are then evaluated on the readers' side.
+  qos.writer_resource_limits().reader_filters_allocation =
+      eprosima::fastrtps::ResourceLimitedContainerConfig(0u, 0u, 0u);
   return qos;
 }
 

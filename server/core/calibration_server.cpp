@@ -8,6 +8,7 @@
 #include "clients/dds/qos.hpp"
 #include "clients/dds/topics.hpp"
 #include "clients/wire/wire.hpp"
+#include "server/core/history_sentinel.hpp"
 
 namespace colocate::server {
 namespace {
@@ -40,6 +41,7 @@ CalibrationServer::CalibrationServer(ServerOptions options)
   participant_ = std::make_unique<dds::Participant>(options_.participant);
   status_writer_ = std::make_unique<dds::Writer<ServerStatusPubSubType>>(
       *participant_, dds::kServerStatusTopic, dds::StateWriterQos());
+  WriteHistorySentinel(*status_writer_);
   PublishStatus(SERVER_STARTING);
   publisher_ =
       std::make_unique<StatePublisher>(*participant_, options_.db_path, options_.workbench);

@@ -5,6 +5,7 @@
 
 #include "clients/dds/qos.hpp"
 #include "clients/dds/topics.hpp"
+#include "server/core/history_sentinel.hpp"
 #include "server/publish/state_messages.hpp"
 #include "storage/store.hpp"
 
@@ -15,7 +16,10 @@ StatePublisher::StatePublisher(dds::Participant& participant, const std::string&
     : workbench_(std::move(workbench)),
       reader_(db_path),
       profiles_(participant, dds::kUserProfileTopic, dds::StateWriterQos()),
-      device_(participant, dds::kDeviceStateTopic, dds::StateWriterQos()) {}
+      device_(participant, dds::kDeviceStateTopic, dds::StateWriterQos()) {
+  WriteHistorySentinel(profiles_);
+  WriteHistorySentinel(device_);
+}
 
 StatePublisher::RefreshReport StatePublisher::Refresh() {
   std::lock_guard<std::mutex> lock(mutex_);

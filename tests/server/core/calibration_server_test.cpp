@@ -112,6 +112,45 @@ TEST_F(ServerTest, LateJoiningApplicationGetsTheProfileAndLaterUpdates) {
   EXPECT_NEAR(updated->eye_separation_mm(), true_separation, 2.0);
 }
 
+TEST_F(ServerTest, LateJoinerGetsOnlyTheLatestRevisionOfEveryKey) {
+  server_.Start();
+  Clients c(Options("measure"));
+  for (const char* user : {"alice", "bob", "carol"}) {
+    Record(c,
+           Header(std::string(user) + "-left", storage::MeasurementKind::kEyeAlignment, "screen",
+                  user),
+           EyeMeasurements(SimulatedEye(7, sim::EyeSide::kLeft), storage::Eye::kLeft));
+  }
+  for (int i = 0; i < 3; ++i) {  // each solve replaces the device hotspot: a new revision
+    const std::string session = "stylus-" + std::to_string(i);
+    Record(c, Header(session, storage::MeasurementKind::kPivot, "tracker"),
+           PivotMeasurements(SimulatedPivot(30 + i)));
+    ASSERT_EQ(Solve(c, SolveOf(storage::ResultKind::kPivot, {session})).status(), STATUS_OK);
+  }
+  dds::Participant application(Options("application"));
+  std::mutex mutex;
+  std::map<std::string, std::vector<long long>> revisions;
+  // KEEP_ALL: every sample the server's history hands a late joiner is seen, not only the last.
+  auto qos = dds::StateReaderQos();
+  qos.history().kind = eprosima::fastdds::dds::KEEP_ALL_HISTORY_QOS;
+  qos.resource_limits().max_samples_per_instance = 100;
+  qos.resource_limits().max_instances = 100;
+  qos.resource_limits().max_samples = 10000;
+  dds::Reader<UserProfilePubSubType> reader(
+      application, dds::kUserProfileTopic, qos,
+      [&](const UserProfile& p, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (p.user().empty()) return;  // the history sentinel (server/core/history_sentinel.hpp)
+        revisions[p.user() + "/" + p.application()].push_back(p.revision());
+      });
+  std::this_thread::sleep_for(2s);
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_EQ(revisions.size(), 3u);
+  for (const auto& [key, received] : revisions) {
+    EXPECT_EQ(received, std::vector<long long>{3}) << key << ": superseded revisions delivered";
+  }
+}
+
 TEST_F(ServerTest, TwoApplicationsSeeTheirOwnWorldFrames) {
   server_.Start();
   Clients c(Options("measure"));
