@@ -80,9 +80,8 @@ class ServiceClient {
     }
     request.client_id(client_id_);
     request.request_id(id);
-    eprosima::fastrtps::rtps::WriteParams params;
     try {
-      requests_.Write(request, params);
+      Write(id, request);
     } catch (...) {
       std::lock_guard<std::mutex> lock(mutex_);
       pending_.erase(id);
@@ -90,21 +89,43 @@ class ServiceClient {
     }
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      pending_[id].identity = params.sample_identity();
-      pending_[id].sent = true;
+      pending_[id].request = std::move(request);
     }
-    arrived_.notify_all();
     return id;
   }
 
   // Waits for the reply to request `id`; nullopt on timeout (the request stays forgotten).
-  std::optional<Reply> Wait(std::uint64_t id, std::chrono::milliseconds timeout) {
+  // While no reply has come the request is sent again, with the same request id, every
+  // `resend_every`: a reply can be lost when the server's reply writer had not yet matched this
+  // client's reader and newer replies pushed it out of the writer's history. The server answers
+  // a repeated (client_id, request_id) from its cache of recent replies (or not at all while
+  // the first is being served), so a solve is not run twice.
+  std::optional<Reply> Wait(std::uint64_t id, std::chrono::milliseconds timeout,
+                            std::chrono::milliseconds resend_every = std::chrono::seconds(2)) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
     std::unique_lock<std::mutex> lock(mutex_);
     auto it = pending_.find(id);
     if (it == pending_.end()) return std::nullopt;
-    const bool got = arrived_.wait_for(lock, timeout, [&] { return Matches(it->second); });
-    std::optional<Reply> reply;
-    if (got) reply = std::move(it->second.replies.front());
+    for (;;) {
+      const auto now = std::chrono::steady_clock::now();
+      const auto until = std::min(deadline, now + resend_every);
+      if (arrived_.wait_until(lock, until, [&] { return Matches(it->second); })) break;
+      if (std::chrono::steady_clock::now() >= deadline) {
+        pending_.erase(it);
+        return std::nullopt;
+      }
+      const Request again = it->second.request;
+      lock.unlock();
+      try {
+        Write(id, again);
+      } catch (const WriteError&) {
+        // The history is full or the server is gone: try again at the next period.
+      }
+      lock.lock();
+      it = pending_.find(id);
+      if (it == pending_.end()) return std::nullopt;
+    }
+    std::optional<Reply> reply = std::move(it->second.replies.front());
     pending_.erase(it);
     return reply;
   }
@@ -121,21 +142,35 @@ class ServiceClient {
 
  private:
   struct Pending {
-    eprosima::fastrtps::rtps::SampleIdentity identity;
-    bool sent = false;
-    // Candidate replies with their related identity (checked once `identity` is known).
+    Request request;  // kept for resending
+    // The sample identity of every transmission of this request (the first, then resends).
+    std::vector<eprosima::fastrtps::rtps::SampleIdentity> identities;
+    // Candidate replies with their related identity (checked once the identities are known).
     std::vector<Reply> replies;
     std::vector<eprosima::fastrtps::rtps::SampleIdentity> related;
   };
 
-  // Keeps only the replies whose related identity is this request's (or unknown: payload
-  // correlation only); true when one remains.
+  // Writes one transmission of request `id` and records its sample identity.
+  void Write(std::uint64_t id, const Request& request) {
+    eprosima::fastrtps::rtps::WriteParams params;
+    requests_.Write(request, params);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      auto it = pending_.find(id);
+      if (it != pending_.end()) it->second.identities.push_back(params.sample_identity());
+    }
+    arrived_.notify_all();
+  }
+
+  // Keeps only the replies whose related identity is one of this request's transmissions (or
+  // unknown: payload correlation only); true when one remains.
   bool Matches(Pending& pending) {
-    if (!pending.sent) return false;
+    if (pending.identities.empty()) return false;
     for (std::size_t i = 0; i < pending.replies.size();) {
       const auto& related = pending.related[i];
       if (related == eprosima::fastrtps::rtps::SampleIdentity::unknown() ||
-          related == pending.identity) {
+          std::find(pending.identities.begin(), pending.identities.end(), related) !=
+              pending.identities.end()) {
         if (i != 0) {
           std::swap(pending.replies[0], pending.replies[i]);
           std::swap(pending.related[0], pending.related[i]);

@@ -46,15 +46,24 @@ void CalibrationServer::AdminLoop() {
         case QueuedAdmin::Kind::kHistory:
           history_service_->SendReply(item->context, HandleHistory(*reader, item->history));
           break;
-        case QueuedAdmin::Kind::kActivate:
-          activate_service_->SendReply(item->context, HandleActivate(*reader, item->activate));
+        case QueuedAdmin::Kind::kActivate: {
+          const AdminReply reply = HandleActivate(*reader, item->activate);
+          activate_replies_.Finish(item->context.client_id, item->context.request_id, reply);
+          activate_service_->SendReply(item->context, reply);
           break;
-        case QueuedAdmin::Kind::kRollback:
-          rollback_service_->SendReply(item->context, HandleRollback(*reader, item->rollback));
+        }
+        case QueuedAdmin::Kind::kRollback: {
+          const AdminReply reply = HandleRollback(*reader, item->rollback);
+          rollback_replies_.Finish(item->context.client_id, item->context.request_id, reply);
+          rollback_service_->SendReply(item->context, reply);
           break;
+        }
       }
     } catch (const std::exception& e) {
       Log(std::string("admin request not answered: ") + e.what());
+      // Not answered: a resend is served afresh.
+      activate_replies_.Abandon(item->context.client_id, item->context.request_id);
+      rollback_replies_.Abandon(item->context.client_id, item->context.request_id);
       reader.reset();
     }
   }

@@ -63,7 +63,20 @@ CalibrationServer::CalibrationServer(ServerOptions options)
       dds::MeasurementReaderQos(), dds::ReplyWriterQos());
   solve_service_ = std::make_unique<dds::ServiceServer<dds::SolveService>>(
       *participant_, [this](const SolveRequest& request, const dds::RequestContext& context) {
+        SolveReply cached;
+        switch (solve_replies_.Begin(context.client_id, context.request_id, &cached)) {
+          case ReplyCache<SolveReply>::Seen::kInProgress:
+            return;  // a resend while the first is served: its reply is on its way
+          case ReplyCache<SolveReply>::Seen::kAnswered:
+            if (accepting_.load(std::memory_order_acquire)) {
+              solve_service_->SendReply(context, cached);
+            }
+            return;
+          case ReplyCache<SolveReply>::Seen::kNew:
+            break;
+        }
         if (solves_.TryPush({request, context})) return;
+        solve_replies_.Abandon(context.client_id, context.request_id);
         SolveReply reply;
         reply.status(STATUS_BUSY);
         reply.message(stopping_ ? "the server is stopping" : "solve queue full; retry later");
@@ -97,14 +110,20 @@ CalibrationServer::CalibrationServer(ServerOptions options)
   activate_service_ = std::make_unique<dds::ServiceServer<dds::ActivateService>>(
       *participant_,
       [this, admin_busy](const ActivateRequest& request, const dds::RequestContext& context) {
+        if (!FirstTime(activate_replies_, *activate_service_, context)) return;
         QueuedAdmin item{QueuedAdmin::Kind::kActivate, {}, request, {}, context};
-        if (!admin_.TryPush(std::move(item))) admin_busy(context, QueuedAdmin::Kind::kActivate);
+        if (admin_.TryPush(std::move(item))) return;
+        activate_replies_.Abandon(context.client_id, context.request_id);
+        admin_busy(context, QueuedAdmin::Kind::kActivate);
       });
   rollback_service_ = std::make_unique<dds::ServiceServer<dds::RollbackService>>(
       *participant_,
       [this, admin_busy](const RollbackRequest& request, const dds::RequestContext& context) {
+        if (!FirstTime(rollback_replies_, *rollback_service_, context)) return;
         QueuedAdmin item{QueuedAdmin::Kind::kRollback, {}, {}, request, context};
-        if (!admin_.TryPush(std::move(item))) admin_busy(context, QueuedAdmin::Kind::kRollback);
+        if (admin_.TryPush(std::move(item))) return;
+        rollback_replies_.Abandon(context.client_id, context.request_id);
+        admin_busy(context, QueuedAdmin::Kind::kRollback);
       });
   accepting_.store(true, std::memory_order_release);
 

@@ -13,6 +13,7 @@
 #include "clients/dds/participant.hpp"
 #include "clients/dds/request_reply.hpp"
 #include "server/core/bounded_queue.hpp"
+#include "server/core/reply_cache.hpp"
 #include "server/core/server_options.hpp"
 #include "server/core/state_publisher.hpp"
 #include "storage/store.hpp"
@@ -88,6 +89,23 @@ class CalibrationServer {
   AdminReply HandleRollback(storage::Reader& reader, const RollbackRequest& request);
   HistoryReply HandleHistory(storage::Reader& reader, const HistoryRequest& request);
   void Republish(const char* why);
+  // For a state-changing admin request: true when it is new (to be served); a resend is
+  // answered from `cache` (or ignored while the first is served) and gives false.
+  template <class Service>
+  bool FirstTime(ReplyCache<AdminReply>& cache, dds::ServiceServer<Service>& service,
+                 const dds::RequestContext& context) {
+    AdminReply cached;
+    switch (cache.Begin(context.client_id, context.request_id, &cached)) {
+      case ReplyCache<AdminReply>::Seen::kNew:
+        return true;
+      case ReplyCache<AdminReply>::Seen::kAnswered:
+        if (accepting_.load(std::memory_order_acquire)) service.SendReply(context, cached);
+        return false;
+      case ReplyCache<AdminReply>::Seen::kInProgress:
+        return false;
+    }
+    return false;
+  }
   void PublishStatus(ServerStateCode state);
   void Log(const std::string& line) const;
   void NoteClient(const std::string& client_id);
@@ -106,6 +124,10 @@ class CalibrationServer {
   BoundedQueue<QueuedBatch> batches_;
   BoundedQueue<QueuedSolve> solves_;
   BoundedQueue<QueuedAdmin> admin_;
+  // At-most-once for the requests that change state: a client's resend is answered from here.
+  ReplyCache<SolveReply> solve_replies_;
+  ReplyCache<AdminReply> activate_replies_;
+  ReplyCache<AdminReply> rollback_replies_;
 
   // DDS: the participant first (destroyed last), then the writers, then the services, whose
   // request readers are destroyed first so no request arrives into a half-destroyed server.

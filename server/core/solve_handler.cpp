@@ -104,6 +104,7 @@ void CalibrationServer::SolveLoop() {
       ++counters_.solves_completed;
     }
     status_dirty_ = true;
+    solve_replies_.Finish(item->context.client_id, item->context.request_id, reply);
     try {
       solve_service_->SendReply(item->context, reply);
     } catch (const std::exception& e) {
