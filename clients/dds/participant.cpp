@@ -42,6 +42,9 @@ fdds::DomainParticipantQos LoopbackParticipantQos(const ParticipantOptions& opti
     throw std::invalid_argument("domain_id " + std::to_string(options.domain_id) +
                                 " is outside 0.." + std::to_string(kMaxUdpDomainId));
   }
+  if (options.periodic_announcement_ms == 0) {
+    throw std::invalid_argument("periodic_announcement_ms must be > 0");
+  }
   if (options.announcement_period_ms == 0) {
     throw std::invalid_argument("announcement_period_ms must be > 0");
   }
@@ -80,6 +83,9 @@ fdds::DomainParticipantQos LoopbackParticipantQos(const ParticipantOptions& opti
   builtin.discovery_config.initial_announcements.count = options.initial_announcements;
   builtin.discovery_config.initial_announcements.period =
       eprosima::fastrtps::Duration_t(0, options.announcement_period_ms * 1'000'000u);
+  builtin.discovery_config.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(
+      static_cast<std::int32_t>(options.periodic_announcement_ms / 1000),
+      (options.periodic_announcement_ms % 1000) * 1'000'000u);
   if (options.transport == LoopbackTransport::kUdpLoopback) {
     // User data on loopback UDP. (With SHM the list stays empty so that Fast DDS announces the
     // SHM locator as well as the whitelisted UDP one.)

@@ -46,6 +46,11 @@ struct ParticipantOptions {
   // Fast DDS's 5 every 100 ms leaves a 1-3 s discovery tail on a busy host.
   std::uint32_t initial_announcements = 10;
   std::uint32_t announcement_period_ms = 50;
+  // Periodic participant announcements afterwards. Default 500 ms (Fast DDS: 3 s): a
+  // participant that missed a peer's first reply would otherwise wait up to 3 s to discover it
+  // (measured: a new application's first profile took 2.7 s median behind a busy server).
+  // Loopback traffic of a few hundred bytes per participant per period.
+  std::uint32_t periodic_announcement_ms = 500;
   // How many participants per domain on this host can be reached through the initial peer
   // 127.0.0.1 (participant ids 0..range-1). Fast DDS's default is 4; a server with 32 clients
   // needs more.

@@ -45,6 +45,8 @@ fdds::DataWriterQos StateWriterQos(const StateQosOptions& options) {
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
   Common(qos, fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
   KeepLast(qos, 1, options.max_instances);
+  RequirePositive(options.heartbeat_period_ms, "heartbeat_period_ms");
+  qos.reliable_writer_qos().times.heartbeatPeriod = Milliseconds(options.heartbeat_period_ms);
   // No writer-side content filtering here either (see ReplyWriterQos, Fast-DDS#4878): the client
   // library reads profiles and device state through `user = %0` / `workbench = %0` filters, and
   // those are then evaluated on the readers' side.
