@@ -28,9 +28,10 @@ target_link_libraries(dds_bench PRIVATE colocate_dds)
 add_executable(service_bench service_bench.cpp)
 target_link_libraries(service_bench PRIVATE colocate_client colocate_wire colocate_storage
                       colocate_sim_registration colocate_child_process colocate_warnings)
-add_dependencies(service_bench colocate-server)
+add_dependencies(service_bench colocate-server colocate)
 target_compile_definitions(service_bench PRIVATE
-  COLOCATE_SERVER_BUILD_PATH="$<TARGET_FILE:colocate-server>")
+  COLOCATE_SERVER_BUILD_PATH="$<TARGET_FILE:colocate-server>"
+  COLOCATE_CLI_BUILD_PATH="$<TARGET_FILE:colocate>")
 
 # The server's solves (SQLite read, conversions, stored JSON) against the bare calib/ calls.
 colocate_add_benchmark(solve_bench solve_bench.cpp)

@@ -9,7 +9,7 @@
 // each as median and p99 in microseconds with the ratio to the ping-pong median; then
 //   - the durable ingest rate over DDS (Recorder, 1000-sample batches) against
 //     Store::RecordBatch in this process on its own file (the same fsync per batch),
-//   - the time from a new application's start (a new participant) to its first profile.
+//   - the time from a new application process's start to its first profile.
 //   build/tests/bench/service_bench [--rounds N]
 #include <signal.h>
 #include <unistd.h>
@@ -70,7 +70,8 @@ dds::ParticipantOptions Options(int domain, const std::string& partition, const 
 }
 
 // The echo process of the baseline: `clients` ping/pong topic pairs, every ping written back.
-int Echo(int domain, const std::string& partition, int clients) {
+// It never returns: the benchmark ends it with SIGKILL.
+[[noreturn]] void Echo(int domain, const std::string& partition, int clients) {
   dds::Participant participant(Options(domain, partition, "service_bench_echo"));
   std::vector<std::unique_ptr<dds::Writer<MetricMsgPubSubType>>> pongs;
   std::vector<std::unique_ptr<dds::Reader<MetricMsgPubSubType>>> pings;
@@ -82,12 +83,8 @@ int Echo(int domain, const std::string& partition, int clients) {
         participant, "bench/Ping/" + std::to_string(i), dds::RequestReaderQos(),
         [pong](const MetricMsg& m, const auto&) { pong->Write(m); }));
   }
-  char c;
-  while (::read(STDIN_FILENO, &c, 1) > 0) {
-  }
-  pings.clear();
-  pongs.clear();
-  return 0;
+  // Runs until the benchmark kills it (its stdin is /dev/null).
+  for (;;) ::pause();
 }
 
 // Runs `body(client_index, samples)` on `clients` threads at once and gathers the samples.
@@ -285,19 +282,25 @@ int Run(int rounds) {
                 total / direct_s, (report.durable / dds_s) / (total / direct_s));
   }
 
-  // A new application: participant creation, discovery and the first profile.
+  // A new application: a separate process (`colocate profile get`) from its start to the first
+  // line of the profile it prints: process start, participant, discovery, the TRANSIENT_LOCAL
+  // delivery. The first in this process's own participant for comparison.
   {
     std::vector<double> first;
     for (int k = 0; k < 20; ++k) {
       const auto start = Clock::now();
-      client::Connection connection(Connect(domain, partition));
-      client::ProfileSubscription subscription(connection, "alice", "new-app");
-      if (subscription.WaitFor(30s)) first.push_back(Us(Clock::now() - start));
+      cli::ChildProcess app(
+          {COLOCATE_CLI_BUILD_PATH, "profile", "get", "--user", "alice", "--app", "new-app",
+           "--domain", std::to_string(domain), "--partition", partition, "--timeout-s", "30"},
+          (dir / "app.log").string());
+      std::string first_line;
+      if (app.ReadLine(&first_line, 40s)) first.push_back(Us(Clock::now() - start));
+      app.WaitExit(30s);
     }
     const Stats s = Summarise(first);
     std::printf(
-        "\nnew application start to first profile: median %.1f ms, p99 %.1f ms (%zu "
-        "starts)\n",
+        "\nnew application process start to its first profile: median %.1f ms, p99 %.1f "
+        "ms (%zu starts)\n",
         s.median_us / 1000, s.p99_us / 1000, s.count);
   }
   echo.Stop(SIGKILL, 5s);
@@ -311,7 +314,7 @@ int Run(int rounds) {
 
 int main(int argc, char** argv) {
   if (argc == 5 && std::string(argv[1]) == "--echo") {
-    return colocate::bench::Echo(std::stoi(argv[2]), argv[3], std::stoi(argv[4]));
+    colocate::bench::Echo(std::stoi(argv[2]), argv[3], std::stoi(argv[4]));
   }
   int rounds = 400;
   for (int i = 1; i + 1 < argc; ++i) {
