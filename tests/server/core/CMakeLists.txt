@@ -3,7 +3,8 @@ colocate_add_test(server_calibration_server_test calibration_server_test.cpp
                   ${PROJECT_SOURCE_DIR}/tests/clients/dds/asan_options.cpp)
 target_include_directories(server_calibration_server_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(server_calibration_server_test PRIVATE colocate_dds colocate_wire
-                      colocate_server_publish colocate_storage colocate_sim_registration)
+                      colocate_server_publish colocate_storage colocate_sim_registration
+                      colocate_sim_tracker)
 add_dependencies(server_calibration_server_test colocate-server)
 target_compile_definitions(server_calibration_server_test PRIVATE
   COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")

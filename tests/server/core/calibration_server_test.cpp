@@ -6,6 +6,7 @@
 #include <set>
 #include <thread>
 
+#include "clients/sim/tracker/tracker_sim.hpp"
 #include "server/publish/state_messages.hpp"
 #include "storage/reader.hpp"
 #include "tests/server/core/profile_watcher.hpp"
@@ -230,6 +231,40 @@ TEST_F(ServerTest, ConcurrentSolvesFromSeveralClientsEachGetTheirOwnReply) {
     EXPECT_EQ(foreign[i], 0u);
   }
   EXPECT_EQ(ids.size(), static_cast<std::size_t>(kClients));
+}
+
+TEST_F(ServerTest, AResentSolveRunsOnceAndGetsTheSameReply) {
+  server_.Start();
+  Clients c(Options("impatient"));
+  // A tracker solve (5300 link samples, some 300 ms): time for many resends.
+  sim::TrackerSimOptions options;
+  options.seed = 2;
+  std::vector<storage::Measurement> link;
+  for (const auto& s : sim::SimulateTracker(options).samples) {
+    link.push_back(storage::TrackerLinkSample{ToRecord(s.sample.X_phantom_stylus),
+                                              ToRecord(s.sample.X_transmitter_receiver_measured)});
+  }
+  for (std::size_t first = 0; first < link.size(); first += 1000) {
+    const std::vector<storage::Measurement> part(
+        link.begin() + first, link.begin() + std::min(link.size(), first + 1000));
+    const auto ack =
+        c.ingest.Call(Batch(Header("link", storage::MeasurementKind::kTrackerLink, "tracker"), part,
+                            static_cast<std::int64_t>(first)),
+                      20s);
+    ASSERT_TRUE(ack && ack->status() == STATUS_OK);
+  }
+  ASSERT_TRUE(c.solve.WaitForServer(20s));
+  // Resent every 2 ms while the server solves: many copies of one (client id, request id).
+  const std::uint64_t id = c.solve.Send(SolveOf(storage::ResultKind::kTracker, {"link"}));
+  const auto reply = c.solve.Wait(id, 60s, 2ms);
+  ASSERT_TRUE(reply.has_value());
+  ASSERT_EQ(reply->status(), STATUS_OK) << reply->message();
+  HistoryRequest all;
+  all.limit(100);
+  const auto history = c.history.Call(all, 20s);
+  ASSERT_TRUE(history.has_value());
+  ASSERT_EQ(history->results().size(), 1u) << "the solve ran more than once";
+  EXPECT_EQ(history->results()[0].result_id(), reply->result_id());
 }
 
 TEST_F(ServerTest, SigkillDuringARecordingLosesNoAcknowledgedSampleAndRepublishesTheSameState) {
