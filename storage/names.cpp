@@ -221,4 +221,25 @@ std::string SerializeJson(const Json& value, const std::string& what) {
   return text;
 }
 
+MeasurementKind MeasurementKindFor(ResultKind kind) {
+  switch (kind) {
+    case ResultKind::kPhantom:
+      return MeasurementKind::kPhantomGrid;
+    case ResultKind::kTracker:
+      return MeasurementKind::kTrackerLink;
+    case ResultKind::kPivot:
+      return MeasurementKind::kPivot;
+    case ResultKind::kTouch:
+      return MeasurementKind::kTouch;
+    case ResultKind::kView:
+      return MeasurementKind::kEyeAlignment;
+    case ResultKind::kWorld:
+      return MeasurementKind::kWorld;
+    case ResultKind::kScreen:
+      return MeasurementKind::kScreen;
+  }
+  throw std::invalid_argument("MeasurementKindFor: unknown result kind " +
+                              std::to_string(static_cast<int>(kind)));
+}
+
 }  // namespace colocate::storage

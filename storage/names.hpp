@@ -27,6 +27,11 @@ ResultStatus ParseResultStatus(std::string_view text, const std::string& what);
 DeviceKind ParseDeviceKind(std::string_view text, const std::string& what);
 Eye ParseEye(std::string_view text, const std::string& what);
 
+// The measurement kind a result kind is solved from: phantom <- phantom-grid, tracker <-
+// tracker-link, view <- eye-alignment, and the others of the same name. Throws
+// std::invalid_argument for a value outside the enumeration.
+MeasurementKind MeasurementKindFor(ResultKind kind);
+
 // Names (users, applications, workbenches, devices, sessions, clients, actors) are at most
 // kMaxNameBytes bytes of valid UTF-8 without control characters, and not empty.
 constexpr std::size_t kMaxNameBytes = 1024;

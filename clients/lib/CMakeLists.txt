@@ -54,7 +54,7 @@ install(TARGETS colocate_client_shared EXPORT ColocateTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # Headers keep their paths from the source root ("clients/lib/profile.hpp"), so an application
 # includes them exactly as Colocate's own code does. calib/ is headers of value types and pure
-# mathematics; storage/ contributes the three value-type headers wire.hpp includes.
+# mathematics; storage/ contributes the value-type headers (and names.hpp) wire.hpp includes.
 set(colocate_include_dir ${CMAKE_INSTALL_INCLUDEDIR}/colocate)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/clients/lib/ DESTINATION ${colocate_include_dir}/clients/lib
         FILES_MATCHING PATTERN "*.hpp")
@@ -67,6 +67,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/clients/dds/endpoint.hpp
 install(FILES ${PROJECT_SOURCE_DIR}/clients/wire/wire.hpp
         DESTINATION ${colocate_include_dir}/clients/wire)
 install(FILES ${PROJECT_SOURCE_DIR}/storage/measurements.hpp
+              ${PROJECT_SOURCE_DIR}/storage/names.hpp
               ${PROJECT_SOURCE_DIR}/storage/results.hpp
               ${PROJECT_SOURCE_DIR}/storage/sessions.hpp
         DESTINATION ${colocate_include_dir}/storage)

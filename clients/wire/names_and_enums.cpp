@@ -2,6 +2,7 @@
 #include <string_view>
 
 #include "clients/wire/wire.hpp"
+#include "storage/names.hpp"
 
 namespace colocate::wire {
 namespace {
@@ -140,27 +141,6 @@ storage::ResultStatus FromWire(LifecycleCode code, const std::string& field) {
 }
 storage::Eye FromWire(EyeCode code, const std::string& field) {
   return static_cast<storage::Eye>(CheckedCode(code, EYE_RIGHT + 1, field));
-}
-
-storage::MeasurementKind MeasurementKindFor(storage::ResultKind kind) {
-  switch (kind) {
-    case storage::ResultKind::kPhantom:
-      return storage::MeasurementKind::kPhantomGrid;
-    case storage::ResultKind::kTracker:
-      return storage::MeasurementKind::kTrackerLink;
-    case storage::ResultKind::kPivot:
-      return storage::MeasurementKind::kPivot;
-    case storage::ResultKind::kTouch:
-      return storage::MeasurementKind::kTouch;
-    case storage::ResultKind::kView:
-      return storage::MeasurementKind::kEyeAlignment;
-    case storage::ResultKind::kWorld:
-      return storage::MeasurementKind::kWorld;
-    case storage::ResultKind::kScreen:
-      return storage::MeasurementKind::kScreen;
-  }
-  throw std::invalid_argument("MeasurementKindFor: unknown result kind " +
-                              std::to_string(static_cast<int>(kind)));
 }
 
 }  // namespace colocate::wire

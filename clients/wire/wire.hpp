@@ -7,6 +7,7 @@
 
 #include "idl/colocate.h"
 #include "storage/measurements.hpp"
+#include "storage/names.hpp"
 #include "storage/results.hpp"
 #include "storage/sessions.hpp"
 
@@ -63,7 +64,7 @@ storage::ResultStatus FromWire(LifecycleCode code, const std::string& field);
 storage::Eye FromWire(EyeCode code, const std::string& field);
 // The measurement kind a result kind is solved from (phantom <- phantom-grid, view <-
 // eye-alignment, ...).
-storage::MeasurementKind MeasurementKindFor(storage::ResultKind kind);
+using storage::MeasurementKindFor;  // storage/names.hpp
 
 // Poses.
 PoseMsg ToWire(const storage::PoseRecord& pose);

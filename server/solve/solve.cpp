@@ -20,26 +20,6 @@ using solve_detail::SolveFailure;
   throw SolveFailure(status, message);
 }
 
-storage::MeasurementKind MeasurementKindFor(storage::ResultKind kind) {
-  switch (kind) {
-    case storage::ResultKind::kPhantom:
-      return storage::MeasurementKind::kPhantomGrid;
-    case storage::ResultKind::kTracker:
-      return storage::MeasurementKind::kTrackerLink;
-    case storage::ResultKind::kPivot:
-      return storage::MeasurementKind::kPivot;
-    case storage::ResultKind::kTouch:
-      return storage::MeasurementKind::kTouch;
-    case storage::ResultKind::kView:
-      return storage::MeasurementKind::kEyeAlignment;
-    case storage::ResultKind::kWorld:
-      return storage::MeasurementKind::kWorld;
-    case storage::ResultKind::kScreen:
-      return storage::MeasurementKind::kScreen;
-  }
-  Refuse(SolveStatus::kInvalidArgument, "kind: unknown result kind");
-}
-
 storage::Scope ScopeOf(const SolveJob& job) {
   if (job.user && job.application) return storage::Scope::kUserApplication;
   if (job.user) return storage::Scope::kUser;
@@ -108,7 +88,7 @@ ResolvedJob Resolve(storage::Reader& reader, const SolveJob& job,
     }
   }
 
-  const storage::MeasurementKind wanted = MeasurementKindFor(job.kind);
+  const storage::MeasurementKind wanted = storage::MeasurementKindFor(job.kind);
   std::set<std::string> seen;
   std::int64_t total_samples = 0;
   for (const std::string& name : job.sessions) {
