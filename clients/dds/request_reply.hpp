@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -230,12 +231,18 @@ class ServiceServer {
                 const eprosima::fastdds::dds::DataWriterQos& reply_qos = ReplyWriterQos())
       : on_request_(std::move(on_request)),
         replies_(participant, ReplyTopicName<Service>(), reply_qos),
-        requests_(participant, RequestTopicName<Service>(), request_qos,
-                  [this](const Request& request, const eprosima::fastdds::dds::SampleInfo& info) {
-                    on_request_(request, RequestContext{info.sample_identity,
-                                                        std::string(request.client_id()),
-                                                        request.request_id()});
-                  }) {}
+        requests_(std::make_unique<Reader<typename Service::RequestType>>(
+            participant, RequestTopicName<Service>(), request_qos,
+            [this](const Request& request, const eprosima::fastdds::dds::SampleInfo& info) {
+              on_request_(request,
+                          RequestContext{info.sample_identity, std::string(request.client_id()),
+                                         request.request_id()});
+            })) {}
+
+  // Stops taking requests: the request reader is deleted (its listener detached first), so no
+  // handler runs afterwards. Replies can still be sent. Call before tearing down what the
+  // handler uses.
+  void Close() { requests_.reset(); }
 
   // Writes `reply` for the request of `context` (its client_id and request_id are set here).
   // Throws WriteError when Fast DDS refuses.
@@ -248,7 +255,7 @@ class ServiceServer {
     replies_.Write(reply, params);
   }
 
-  int matched_clients() const { return requests_.matched_writers(); }
+  int matched_clients() const { return requests_ ? requests_->matched_writers() : 0; }
   // Waits until every matched client acknowledged every reply written (before shutting down).
   bool WaitForReplyAcknowledgments(std::chrono::milliseconds timeout) {
     return replies_.WaitForAcknowledgments(timeout);
@@ -259,7 +266,7 @@ class ServiceServer {
   std::mutex write_mutex_;
   Writer<typename Service::ReplyType> replies_;
   // Declared last: destroyed first, so no request arrives while the reply writer goes away.
-  Reader<typename Service::RequestType> requests_;
+  std::unique_ptr<Reader<typename Service::RequestType>> requests_;
 };
 
 }  // namespace colocate::dds

@@ -157,10 +157,18 @@ void CalibrationServer::Stop() {
   stop_signal_.notify_all();
   for (auto& t : threads_) t.join();
   threads_.clear();
+  PublishStatus(SERVER_STOPPING);  // after the status thread, which may have written READY
   // Give the last replies a moment to be acknowledged before the writers go away.
   ingest_service_->WaitForReplyAcknowledgments(std::chrono::milliseconds(500));
   solve_service_->WaitForReplyAcknowledgments(std::chrono::milliseconds(500));
   accepting_.store(false, std::memory_order_release);
+  // No listener runs once every request reader is gone; only then are the services destroyed
+  // (a listener still running could otherwise reply through a pointer being reset).
+  rollback_service_->Close();
+  activate_service_->Close();
+  history_service_->Close();
+  solve_service_->Close();
+  ingest_service_->Close();
   rollback_service_.reset();
   activate_service_.reset();
   history_service_.reset();
