@@ -1,5 +1,6 @@
 // The admin thread: history queries, activation and rollback, in arrival order.
 #include <algorithm>
+#include <iostream>
 #include <optional>
 
 #include "clients/wire/wire.hpp"
@@ -28,6 +29,19 @@ std::string ActorOf(const std::string& actor, const std::string& client_id) {
   return actor.empty() ? client_id : actor;
 }
 
+// Sends a reply of a change already made and cached: a failure to send is only logged (the
+// client's resend is answered from the cache), never taken for a failure of the change.
+template <class Service>
+void SendAdminReply(dds::ServiceServer<Service>& service, const dds::RequestContext& context,
+                    const AdminReply& reply) {
+  try {
+    service.SendReply(context, reply);
+  } catch (const std::exception& e) {
+    std::cerr << "colocate-server: admin reply not sent (a resend gets it): " << e.what()
+              << std::endl;
+  }
+}
+
 }  // namespace
 
 void CalibrationServer::AdminLoop() {
@@ -49,19 +63,20 @@ void CalibrationServer::AdminLoop() {
         case QueuedAdmin::Kind::kActivate: {
           const AdminReply reply = HandleActivate(*reader, item->activate);
           activate_replies_.Finish(item->context.client_id, item->context.request_id, reply);
-          activate_service_->SendReply(item->context, reply);
+          SendAdminReply(*activate_service_, item->context, reply);
           break;
         }
         case QueuedAdmin::Kind::kRollback: {
           const AdminReply reply = HandleRollback(*reader, item->rollback);
           rollback_replies_.Finish(item->context.client_id, item->context.request_id, reply);
-          rollback_service_->SendReply(item->context, reply);
+          SendAdminReply(*rollback_service_, item->context, reply);
           break;
         }
       }
     } catch (const std::exception& e) {
       Log(std::string("admin request not answered: ") + e.what());
-      // Not answered: a resend is served afresh.
+      // Failed before any change was made (the handlers catch what follows a commit): a resend
+      // is served afresh.
       activate_replies_.Abandon(item->context.client_id, item->context.request_id);
       rollback_replies_.Abandon(item->context.client_id, item->context.request_id);
       reader.reset();
@@ -122,8 +137,12 @@ AdminReply CalibrationServer::HandleActivate(storage::Reader& reader,
   AdminReply reply;
   reply.status(STATUS_OK);
   reply.active_result_id(request.result_id());
-  if (auto after = reader.GetResult(request.result_id()); after && after->replaced_id) {
-    reply.previous_result_id(*after->replaced_id);
+  try {  // the activation is committed: a failing read only leaves previous_result_id 0
+    if (auto after = reader.GetResult(request.result_id()); after && after->replaced_id) {
+      reply.previous_result_id(*after->replaced_id);
+    }
+  } catch (const std::exception& e) {
+    Log(std::string("previous result of an activation unknown: ") + e.what());
   }
   Log("activated result " + std::to_string(request.result_id()) + " (" + actor + ")");
   Republish("an activation");
@@ -155,9 +174,13 @@ AdminReply CalibrationServer::HandleRollback(storage::Reader& reader,
   AdminReply reply;
   reply.status(STATUS_OK);
   reply.active_result_id(restored);
-  const auto audit = reader.AuditLog(restored, 1);
-  if (!audit.empty() && audit.front().action == "rollback" && audit.front().previous_result_id) {
-    reply.previous_result_id(*audit.front().previous_result_id);
+  try {  // the rollback is committed: a failing read only leaves previous_result_id 0
+    const auto audit = reader.AuditLog(restored, 1);
+    if (!audit.empty() && audit.front().action == "rollback" && audit.front().previous_result_id) {
+      reply.previous_result_id(*audit.front().previous_result_id);
+    }
+  } catch (const std::exception& e) {
+    Log(std::string("previous result of a rollback unknown: ") + e.what());
   }
   Log("rolled back " + std::string(storage::ToString(slot.kind)) + " to result " +
       std::to_string(restored) + " (" + actor + ")");

@@ -32,7 +32,13 @@ class ReplyCache {
       return Seen::kAnswered;
     }
     entries_.push_back({client_id, request_id, std::nullopt});
-    while (entries_.size() > capacity_) entries_.pop_front();
+    // Drop the oldest answered entry (an in-progress one must stay, or its resend would run the
+    // request again); only when all are in progress, the oldest.
+    while (entries_.size() > capacity_) {
+      auto victim = entries_.begin();
+      while (victim != entries_.end() && !victim->reply) ++victim;
+      entries_.erase(victim != entries_.end() ? victim : entries_.begin());
+    }
     return Seen::kNew;
   }
   // The reply of a request begun with Begin (ignored when it has been dropped meanwhile).
