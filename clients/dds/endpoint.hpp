@@ -4,6 +4,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <functional>
+#include <iostream>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -163,7 +164,15 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     Sample sample;
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) on_sample_(sample, info);
+      if (!info.valid_data) continue;
+      // An exception must not unwind into Fast DDS's thread (std::terminate): report it and
+      // go on with the next sample.
+      try {
+        on_sample_(sample, info);
+      } catch (const std::exception& e) {
+        std::cerr << "colocate: a '" << reader->get_topicdescription()->get_name()
+                  << "' sample was dropped: " << e.what() << std::endl;
+      }
     }
   }
   void on_subscription_matched(

@@ -82,7 +82,8 @@ class CalibrationServer {
   void SolveLoop();
   void AdminLoop();
   void StatusLoop();
-  void AcknowledgeBatches(storage::Reader& reader, std::vector<QueuedBatch>& batches);
+  // `reader` (may be null) gives each ack the session's max_durable_seq.
+  void AcknowledgeBatches(storage::Reader* reader, std::vector<QueuedBatch>& batches);
   SolveReply HandleSolve(storage::Reader& reader, const SolveRequest& request,
                          const dds::RequestContext& context);
   AdminReply HandleActivate(storage::Reader& reader, const ActivateRequest& request);

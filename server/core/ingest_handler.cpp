@@ -49,12 +49,18 @@ void CalibrationServer::IngestLoop() {
   for (;;) {
     std::vector<QueuedBatch> batches = batches_.PopUpTo(64);
     if (batches.empty()) return;
-    if (!reader) reader.emplace(options_.db_path);
-    AcknowledgeBatches(*reader, batches);
+    if (!reader) {
+      try {
+        reader.emplace(options_.db_path);
+      } catch (const std::exception& e) {  // acks then go without max_durable_seq
+        Log(std::string("ingest reader unavailable: ") + e.what());
+      }
+    }
+    AcknowledgeBatches(reader ? &*reader : nullptr, batches);
   }
 }
 
-void CalibrationServer::AcknowledgeBatches(storage::Reader& reader,
+void CalibrationServer::AcknowledgeBatches(storage::Reader* reader,
                                            std::vector<QueuedBatch>& batches) {
   std::vector<PendingAck> pending(batches.size());
   for (std::size_t b = 0; b < batches.size(); ++b) {
@@ -143,7 +149,7 @@ void CalibrationServer::AcknowledgeBatches(storage::Reader& reader,
     PendingAck& p = pending[b];
     if (p.accepted) {
       try {
-        if (auto session = reader.FindSession(p.ack.session())) {
+        if (auto session = reader ? reader->FindSession(p.ack.session()) : std::nullopt) {
           p.ack.max_durable_seq(session->max_seq.value_or(-1));
         }
       } catch (const std::exception& e) {

@@ -95,7 +95,8 @@ void CalibrationServer::SolveLoop() {
     } catch (const std::exception& e) {
       reply = SolveReply();
       reply.status(STATUS_INTERNAL_ERROR);
-      reply.message(std::string("server: ") + e.what());
+      reply.message(
+          wire::TruncateText(std::string("server: ") + e.what(), wire::kMaxWireMessageChars));
       reader.reset();  // a fresh connection for the next job
     }
     {
