@@ -51,6 +51,10 @@ int Run(const std::vector<std::string>& argv) {
 
   // Block the stop signals before any thread exists (Fast DDS's threads inherit the mask), so
   // only sigwait below sees them.
+  // A server started in the background of a non-interactive shell inherits SIGINT ignored:
+  // restore the default so sigwait sees it.
+  signal(SIGINT, SIG_DFL);
+  signal(SIGTERM, SIG_DFL);
   sigset_t stop_signals;
   sigemptyset(&stop_signals);
   sigaddset(&stop_signals, SIGINT);

@@ -94,19 +94,22 @@ std::string ChildProcess::ReadAll(std::chrono::milliseconds timeout) {
 }
 
 int ChildProcess::WaitExit(std::chrono::milliseconds timeout) {
+  if (exited_) return exit_code_;  // reaped: its pid may belong to another process by now
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   int status = 0;
   while (std::chrono::steady_clock::now() < deadline) {
     const pid_t r = ::waitpid(pid_, &status, WNOHANG);
     if (r == pid_) {
       exited_ = true;
-      return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      return exit_code_;
     }
     ::usleep(5000);
   }
   ::kill(pid_, SIGKILL);
   ::waitpid(pid_, nullptr, 0);
   exited_ = true;
+  exit_code_ = -1;
   return -1;
 }
 
