@@ -38,6 +38,17 @@ void KeepLast(Qos& qos, std::int32_t depth, std::int32_t max_instances) {
   qos.resource_limits().allocated_samples = std::min(depth * max_instances, 64);
 }
 
+// A writer whose readers' content filters are evaluated on the readers' side: no writer-side
+// filtering (maximum 0 filters). In Fast DDS 2.9 (and up to 2.14, eProsima/Fast-DDS#4878)
+// write() sometimes crashes evaluating a remote reader's filter while discovery updates the
+// filters (seen here under ASan with two clients joining). Reader-side evaluation is as exact
+// and costs only loopback traffic. Used by the writers that filtered readers read: replies
+// (`client_id = %0`) and state (`user = %0`, `workbench = %0`).
+void FilterOnReaderSide(fdds::DataWriterQos& qos) {
+  qos.writer_resource_limits().reader_filters_allocation =
+      eprosima::fastrtps::ResourceLimitedContainerConfig(0u, 0u, 0u);
+}
+
 }  // namespace
 
 fdds::DataWriterQos StateWriterQos(const StateQosOptions& options) {
@@ -47,11 +58,7 @@ fdds::DataWriterQos StateWriterQos(const StateQosOptions& options) {
   KeepLast(qos, 1, options.max_instances);
   RequirePositive(options.heartbeat_period_ms, "heartbeat_period_ms");
   qos.reliable_writer_qos().times.heartbeatPeriod = Milliseconds(options.heartbeat_period_ms);
-  // No writer-side content filtering here either (see ReplyWriterQos, Fast-DDS#4878): the client
-  // library reads profiles and device state through `user = %0` / `workbench = %0` filters, and
-  // those are then evaluated on the readers' side.
-  qos.writer_resource_limits().reader_filters_allocation =
-      eprosima::fastrtps::ResourceLimitedContainerConfig(0u, 0u, 0u);
+  FilterOnReaderSide(qos);
   return qos;
 }
 
@@ -112,12 +119,7 @@ fdds::DataWriterQos ReplyWriterQos(const RequestReplyQosOptions& options) {
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
   Common(qos, fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
   KeepLast(qos, options.reply_depth, 1);
-  // No writer-side content filtering (maximum 0 filters): in Fast DDS 2.9 (and up to 2.14,
-  // eProsima/Fast-DDS#4878) write() sometimes crashes evaluating a remote reader's filter while
-  // discovery updates the filters (seen here under ASan with two clients joining). The clients'
-  // filters are then evaluated on their side, which is as exact and costs only loopback traffic.
-  qos.writer_resource_limits().reader_filters_allocation =
-      eprosima::fastrtps::ResourceLimitedContainerConfig(0u, 0u, 0u);
+  FilterOnReaderSide(qos);
   qos.reliable_writer_qos().times.heartbeatPeriod = Milliseconds(options.heartbeat_period_ms);
   return qos;
 }
