@@ -6,20 +6,13 @@
 
 #include "calib/geometry/rotation.hpp"
 #include "clients/cli/demo_stages.hpp"
+#include "clients/io/pose_record.hpp"
 #include "clients/lib/profile_subscription.hpp"
 #include "clients/sim/registration/pivot_simulator.hpp"
 #include "clients/sim/registration/view_simulator.hpp"
 
 namespace colocate::cli {
 namespace {
-
-storage::PoseRecord ToRecord(const Eigen::Isometry3d& X) {
-  const Eigen::Quaterniond q(X.linear());
-  return {{X.translation().x(), X.translation().y(), X.translation().z()},
-          {q.w(), q.x(), q.y(), q.z()}};
-}
-
-std::array<double, 3> ToArray(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 Eigen::Vector3d Vector3(const io::Json& json, const std::string& key) {
   const auto a = json.at(key).get<std::array<double, 3>>();
@@ -41,7 +34,7 @@ void RunHotspotStage(DemoContext& context) {
   const sim::PivotSimulation simulation = sim::SimulatePivoting(options);
   std::vector<storage::Measurement> measurements;
   for (const auto& X : simulation.X_tracker_receiver) {
-    measurements.push_back(storage::PivotPose{ToRecord(X)});
+    measurements.push_back(storage::PivotPose{io::ToPoseRecord(X)});
   }
   RecordDemoSession(context, "stylus-pivot", storage::MeasurementKind::kPivot, kDemoTracker, "", "",
                     measurements);
@@ -76,9 +69,9 @@ void RunViewStage(DemoContext& context, const std::vector<std::string>& users) {
       for (const auto& a : simulation.alignments) {
         storage::EyeAlignment m;
         m.eye = k == 0 ? storage::Eye::kLeft : storage::Eye::kRight;
-        m.X_frame_head = ToRecord(a.X_world_receiver);
-        m.p_marker_mm = ToArray(a.p_world_marker);
-        m.p_tip_mm = ToArray(a.p_world_tip);
+        m.X_frame_head = io::ToPoseRecord(a.X_world_receiver);
+        m.p_marker_mm = io::ToArray3(a.p_world_marker);
+        m.p_tip_mm = io::ToArray3(a.p_world_tip);
         measurements.push_back(m);
       }
       const std::string session = user + "-" + eye_name + "-eye";
@@ -125,9 +118,9 @@ void RunWorldStage(DemoContext& context, const std::vector<std::string>& applica
     const Eigen::Vector3d y(-std::sin(angle + calib::DegToRad(2.0)),
                             std::cos(angle + calib::DegToRad(2.0)), 0.0);
     storage::WorldPoints m;
-    m.p_origin_mm = ToArray(origin);
-    m.x_axis = ToArray(x);
-    m.y_axis = ToArray(y);
+    m.p_origin_mm = io::ToArray3(origin);
+    m.x_axis = io::ToArray3(x);
+    m.y_axis = io::ToArray3(y);
     m.axes_are_points = false;
     const std::string session = applications[a] + "-world";
     RecordDemoSession(context, session, storage::MeasurementKind::kWorld, kDemoScreen, "",

@@ -7,20 +7,13 @@
 
 #include "clients/cli/demo_stages.hpp"
 #include "clients/cli/phantom_report.hpp"
+#include "clients/io/pose_record.hpp"
 #include "clients/lib/apply.hpp"
 #include "clients/lib/device_state_subscription.hpp"
 #include "clients/sim/tracker/tracker_sim.hpp"
 
 namespace colocate::cli {
-namespace {
-
-storage::PoseRecord ToRecord(const Eigen::Isometry3d& X) {
-  const Eigen::Quaterniond q(X.linear());
-  return {{X.translation().x(), X.translation().y(), X.translation().z()},
-          {q.w(), q.x(), q.y(), q.z()}};
-}
-
-}  // namespace
+namespace {}  // namespace
 
 void RunTrackerStage(DemoContext& context) {
   std::cout << "\n[tracker] registration and distortion correction (paper section 4.3)\n";
@@ -30,8 +23,9 @@ void RunTrackerStage(DemoContext& context) {
   std::vector<storage::Measurement> measurements;
   measurements.reserve(simulation.samples.size());
   for (const auto& s : simulation.samples) {
-    measurements.push_back(storage::TrackerLinkSample{
-        ToRecord(s.sample.X_phantom_stylus), ToRecord(s.sample.X_transmitter_receiver_measured)});
+    measurements.push_back(
+        storage::TrackerLinkSample{io::ToPoseRecord(s.sample.X_phantom_stylus),
+                                   io::ToPoseRecord(s.sample.X_transmitter_receiver_measured)});
   }
   std::cout << "  simulated Fastrak on the rigid link: " << measurements.size()
             << " samples near the transmitter, in the interaction region and at head level\n";

@@ -8,6 +8,7 @@
 
 #include "clients/io/csv_table.hpp"
 #include "clients/io/phantom/phantom_files.hpp"
+#include "clients/io/pose_record.hpp"
 #include "clients/io/registration/registration_csv.hpp"
 #include "clients/io/tracker/tracker_files.hpp"
 #include "clients/sim/phantom/phantom_simulator.hpp"
@@ -22,41 +23,32 @@ namespace {
 
 using storage::MeasurementKind;
 
-std::array<double, 3> Array3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-storage::PoseRecord ToRecord(const Eigen::Isometry3d& X) {
-  storage::PoseRecord pose;
-  pose.p_mm = Array3(X.translation());
-  const Eigen::Quaterniond q(X.linear());
-  pose.q_wxyz = {q.w(), q.x(), q.y(), q.z()};
-  return pose;
-}
-
 storage::Measurement FromGrid(const calib::GridSample& s) {
   storage::PhantomGridSample out;
   out.grid = s.grid;
-  out.q_mm = Array3(s.p_grid);
+  out.q_mm = io::ToArray3(s.p_grid);
   for (std::size_t i = 0; i < 6; ++i) out.psi_rad[i] = s.psi_rad[i];
   return out;
 }
 
 storage::Measurement FromLink(const calib::LinkSample& s) {
-  return storage::TrackerLinkSample{ToRecord(s.X_phantom_stylus),
-                                    ToRecord(s.X_transmitter_receiver_measured)};
+  return storage::TrackerLinkSample{io::ToPoseRecord(s.X_phantom_stylus),
+                                    io::ToPoseRecord(s.X_transmitter_receiver_measured)};
 }
 
 storage::Measurement FromTouch(const calib::HotspotTouch& t) {
-  return storage::TouchPoint{ToRecord(t.X_tracker_receiver), Array3(t.p_tracker_target)};
+  return storage::TouchPoint{io::ToPoseRecord(t.X_tracker_receiver),
+                             io::ToArray3(t.p_tracker_target)};
 }
 
 storage::Measurement FromAlignment(const calib::EyeAlignment& a, storage::Eye eye) {
-  return storage::EyeAlignment{eye, ToRecord(a.X_world_receiver), Array3(a.p_world_marker),
-                               Array3(a.p_world_tip)};
+  return storage::EyeAlignment{eye, io::ToPoseRecord(a.X_world_receiver),
+                               io::ToArray3(a.p_world_marker), io::ToArray3(a.p_world_tip)};
 }
 
 storage::Measurement FromScreen(const calib::ScreenTouch& t, std::size_t index) {
   return storage::ScreenPoint{static_cast<std::int64_t>(index),
-                              Array3(t.p_phantom),
+                              io::ToArray3(t.p_phantom),
                               {t.p_screen_mm.x(), t.p_screen_mm.y()}};
 }
 
@@ -130,7 +122,8 @@ std::vector<wire::WireSample> ReadRecordSamples(MeasurementKind kind, const std:
       for (const auto& s : io::ReadLinkSamples(table)) data.push_back(FromLink(s));
       break;
     case MeasurementKind::kPivot:
-      for (const auto& X : io::ReadPoses(table)) data.push_back(storage::PivotPose{ToRecord(X)});
+      for (const auto& X : io::ReadPoses(table))
+        data.push_back(storage::PivotPose{io::ToPoseRecord(X)});
       break;
     case MeasurementKind::kTouch:
       for (const auto& t : io::ReadTouches(table)) data.push_back(FromTouch(t));
@@ -197,7 +190,7 @@ std::vector<wire::WireSample> SimulateRecordSamples(MeasurementKind kind, std::u
       options.seed = seed;
       const sim::PivotSimulation simulation = sim::SimulatePivoting(options);
       for (const auto& X : simulation.X_tracker_receiver) {
-        data.push_back(storage::PivotPose{ToRecord(X)});
+        data.push_back(storage::PivotPose{io::ToPoseRecord(X)});
       }
       break;
     }
@@ -229,7 +222,7 @@ std::vector<wire::WireSample> SimulateRecordSamples(MeasurementKind kind, std::u
       const Eigen::Vector3d x(std::cos(angle), std::sin(angle), 0.0);
       const Eigen::Vector3d y(-std::sin(angle), std::cos(angle), 0.0);
       auto noisy = [&](const Eigen::Vector3d& p) {
-        return Array3(p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+        return io::ToArray3(p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
       };
       storage::WorldPoints w;
       w.p_origin_mm = noisy(origin);

@@ -15,6 +15,7 @@
 #include "calib/registration/pivot_calibration.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
 #include "clients/io/phantom/phantom_files.hpp"
+#include "clients/io/pose_record.hpp"
 #include "clients/sim/phantom/phantom_simulator.hpp"
 #include "clients/sim/registration/pivot_simulator.hpp"
 #include "clients/sim/tracker/tracker_sim.hpp"
@@ -25,12 +26,6 @@
 namespace {
 
 using namespace colocate;
-
-storage::PoseRecord ToRecord(const Eigen::Isometry3d& X) {
-  const Eigen::Quaterniond q(X.linear());
-  return {{X.translation().x(), X.translation().y(), X.translation().z()},
-          {q.w(), q.x(), q.y(), q.z()}};
-}
 
 // The simulated data and the database holding it, built once per process.
 struct BenchData {
@@ -50,7 +45,8 @@ struct BenchData {
     store.AddDevice("bench", storage::DeviceKind::kPhantom, "phantom");
     store.AddDevice("bench", storage::DeviceKind::kTracker, "tracker");
     std::vector<storage::Measurement> poses, grids, links;
-    for (const auto& X : pivot.X_tracker_receiver) poses.push_back(storage::PivotPose{ToRecord(X)});
+    for (const auto& X : pivot.X_tracker_receiver)
+      poses.push_back(storage::PivotPose{io::ToPoseRecord(X)});
     for (const auto& s : phantom.data().samples) {
       storage::PhantomGridSample m;
       m.grid = s.grid;
@@ -59,8 +55,9 @@ struct BenchData {
       grids.push_back(m);
     }
     for (const auto& s : link) {
-      links.push_back(storage::TrackerLinkSample{ToRecord(s.X_phantom_stylus),
-                                                 ToRecord(s.X_transmitter_receiver_measured)});
+      links.push_back(
+          storage::TrackerLinkSample{io::ToPoseRecord(s.X_phantom_stylus),
+                                     io::ToPoseRecord(s.X_transmitter_receiver_measured)});
     }
     Record(store, "pivot", storage::MeasurementKind::kPivot, "tracker", poses);
     Record(store, "grids", storage::MeasurementKind::kPhantomGrid, "phantom", grids);

@@ -241,8 +241,9 @@ TEST_F(ServerTest, AResentSolveRunsOnceAndGetsTheSameReply) {
   options.seed = 2;
   std::vector<storage::Measurement> link;
   for (const auto& s : sim::SimulateTracker(options).samples) {
-    link.push_back(storage::TrackerLinkSample{ToRecord(s.sample.X_phantom_stylus),
-                                              ToRecord(s.sample.X_transmitter_receiver_measured)});
+    link.push_back(
+        storage::TrackerLinkSample{io::ToPoseRecord(s.sample.X_phantom_stylus),
+                                   io::ToPoseRecord(s.sample.X_transmitter_receiver_measured)});
   }
   for (std::size_t first = 0; first < link.size(); first += 1000) {
     const std::vector<storage::Measurement> part(

@@ -14,6 +14,7 @@
 
 #include "clients/dds/qos.hpp"
 #include "clients/dds/request_reply.hpp"
+#include "clients/io/pose_record.hpp"
 #include "clients/sim/registration/pivot_simulator.hpp"
 #include "clients/sim/registration/view_simulator.hpp"
 #include "clients/wire/wire.hpp"
@@ -114,13 +115,6 @@ inline MeasurementBatch Batch(const SessionHeader& header,
   return batch;
 }
 
-inline storage::PoseRecord ToRecord(const Eigen::Isometry3d& X) {
-  const Eigen::Quaterniond q(X.linear());
-  return {{X.translation().x(), X.translation().y(), X.translation().z()},
-          {q.w(), q.x(), q.y(), q.z()}};
-}
-inline std::array<double, 3> ToArray(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
 // Pivot poses of a simulated stylus (truth in the simulation).
 inline sim::PivotSimulation SimulatedPivot(unsigned seed) {
   sim::PivotSimulationOptions options;
@@ -129,7 +123,7 @@ inline sim::PivotSimulation SimulatedPivot(unsigned seed) {
 }
 inline std::vector<storage::Measurement> PivotMeasurements(const sim::PivotSimulation& s) {
   std::vector<storage::Measurement> out;
-  for (const auto& X : s.X_tracker_receiver) out.push_back(storage::PivotPose{ToRecord(X)});
+  for (const auto& X : s.X_tracker_receiver) out.push_back(storage::PivotPose{io::ToPoseRecord(X)});
   return out;
 }
 
@@ -149,9 +143,9 @@ inline std::vector<storage::Measurement> EyeMeasurements(const sim::ViewSimulati
   for (const auto& a : s.alignments) {
     storage::EyeAlignment m;
     m.eye = eye;
-    m.X_frame_head = ToRecord(a.X_world_receiver);
-    m.p_marker_mm = ToArray(a.p_world_marker);
-    m.p_tip_mm = ToArray(a.p_world_tip);
+    m.X_frame_head = io::ToPoseRecord(a.X_world_receiver);
+    m.p_marker_mm = io::ToArray3(a.p_world_marker);
+    m.p_tip_mm = io::ToArray3(a.p_world_tip);
     out.push_back(m);
   }
   return out;
@@ -161,9 +155,9 @@ inline std::vector<storage::Measurement> EyeMeasurements(const sim::ViewSimulati
 inline storage::Measurement WorldMeasurement(const Eigen::Vector3d& origin,
                                              const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
   storage::WorldPoints m;
-  m.p_origin_mm = ToArray(origin);
-  m.x_axis = ToArray(x);
-  m.y_axis = ToArray(y);
+  m.p_origin_mm = io::ToArray3(origin);
+  m.x_axis = io::ToArray3(x);
+  m.y_axis = io::ToArray3(y);
   m.axes_are_points = false;
   return m;
 }

@@ -35,7 +35,7 @@ class SolvePublishTest : public SolveTest {
     for (const auto& s : phantom.data().samples) {
       storage::PhantomGridSample g;
       g.grid = s.grid;
-      g.q_mm = ToArray(s.p_grid);
+      g.q_mm = io::ToArray3(s.p_grid);
       std::copy(s.psi_rad.begin(), s.psi_rad.end(), g.psi_rad.begin());
       m.push_back(g);
     }
@@ -46,8 +46,8 @@ class SolvePublishTest : public SolveTest {
 
     m.clear();
     for (const auto& s : sim::ReportedSamples(sim::SimulateTracker({}).samples)) {
-      m.push_back(storage::TrackerLinkSample{ToRecord(s.X_phantom_stylus),
-                                             ToRecord(s.X_transmitter_receiver_measured)});
+      m.push_back(storage::TrackerLinkSample{io::ToPoseRecord(s.X_phantom_stylus),
+                                             io::ToPoseRecord(s.X_transmitter_receiver_measured)});
     }
     Record("link", MeasurementKind::kTrackerLink, kTracker, m);
     SolveAndStore(Job(ResultKind::kTracker, {"link"}));
@@ -57,7 +57,7 @@ class SolvePublishTest : public SolveTest {
     for (std::size_t i = 0; i < screen_.touches.size(); ++i) {
       const auto& t = screen_.touches[i];
       m.push_back(storage::ScreenPoint{static_cast<std::int64_t>(i),
-                                       ToArray(t.p_phantom),
+                                       io::ToArray3(t.p_phantom),
                                        {t.p_screen_mm.x(), t.p_screen_mm.y()}});
     }
     Record("screen", MeasurementKind::kScreen, kScreen, m);
@@ -86,14 +86,15 @@ TEST_F(SolvePublishTest, DeviceStateCarriesEveryDeviceResult) {
 TEST_F(SolvePublishTest, ProfileCarriesEyesHeadHotspotsAndWorldFrame) {
   std::vector<storage::Measurement> m;
   for (const auto& X : sim::SimulatePivoting({}).X_tracker_receiver) {
-    m.push_back(storage::PivotPose{ToRecord(X)});
+    m.push_back(storage::PivotPose{io::ToPoseRecord(X)});
   }
   Record("pivot", MeasurementKind::kPivot, kTracker, m);
   const SolveOutcome pivot = SolveAndStore(Job(ResultKind::kPivot, {"pivot"}));
 
   m.clear();
   for (const auto& t : sim::SimulateTouches({}).touches) {
-    m.push_back(storage::TouchPoint{ToRecord(t.X_tracker_receiver), ToArray(t.p_tracker_target)});
+    m.push_back(storage::TouchPoint{io::ToPoseRecord(t.X_tracker_receiver),
+                                    io::ToArray3(t.p_tracker_target)});
   }
   Record("pinch", MeasurementKind::kTouch, kTracker, m, std::string("alice"));
   SolveJob job = Job(ResultKind::kTouch, {"pinch"});
@@ -108,9 +109,9 @@ TEST_F(SolvePublishTest, ProfileCarriesEyesHeadHotspotsAndWorldFrame) {
     for (const auto& a : sim::SimulateViewCalibration(options).alignments) {
       storage::EyeAlignment e;
       e.eye = side == sim::EyeSide::kLeft ? storage::Eye::kLeft : storage::Eye::kRight;
-      e.X_frame_head = ToRecord(a.X_world_receiver);
-      e.p_marker_mm = ToArray(a.p_world_marker);
-      e.p_tip_mm = ToArray(a.p_world_tip);
+      e.X_frame_head = io::ToPoseRecord(a.X_world_receiver);
+      e.p_marker_mm = io::ToArray3(a.p_world_marker);
+      e.p_tip_mm = io::ToArray3(a.p_world_tip);
       m.push_back(e);
     }
     const std::string name = side == sim::EyeSide::kLeft ? "alice-left" : "alice-right";

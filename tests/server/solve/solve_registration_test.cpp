@@ -17,7 +17,7 @@ using storage::ResultStatus;
 std::vector<storage::Measurement> PivotMeasurements(const sim::PivotSimulation& simulation) {
   std::vector<storage::Measurement> out;
   for (const auto& X : simulation.X_tracker_receiver) {
-    out.push_back(storage::PivotPose{SolveTest::ToRecord(X)});
+    out.push_back(storage::PivotPose{io::ToPoseRecord(X)});
   }
   return out;
 }
@@ -135,8 +135,8 @@ TEST_F(SolveTest, TouchFindsTheHotspotForAUser) {
   const sim::TouchSimulation simulation = sim::SimulateTouches(options);
   std::vector<storage::Measurement> measurements;
   for (const auto& t : simulation.touches) {
-    measurements.push_back(
-        storage::TouchPoint{ToRecord(t.X_tracker_receiver), ToArray(t.p_tracker_target)});
+    measurements.push_back(storage::TouchPoint{io::ToPoseRecord(t.X_tracker_receiver),
+                                               io::ToArray3(t.p_tracker_target)});
   }
   Record("pinch", MeasurementKind::kTouch, kTracker, measurements, std::string("alice"));
   SolveJob job = Job(ResultKind::kTouch, {"pinch"});
@@ -157,13 +157,13 @@ TEST_F(SolveTest, TouchFindsTheHotspotForAUser) {
 
 storage::WorldPoints WorldDefinition(const Eigen::Vector3d& origin, double angle_rad) {
   storage::WorldPoints m;
-  m.p_origin_mm = SolveTest::ToArray(origin);
+  m.p_origin_mm = io::ToArray3(origin);
   // Touched points on each axis, 100 mm out; y two degrees off the right angle.
   const Eigen::Vector3d x(std::cos(angle_rad), std::sin(angle_rad), 0.0);
   const double y_angle = angle_rad + calib::DegToRad(92.0);
   const Eigen::Vector3d y(std::cos(y_angle), std::sin(y_angle), 0.0);
-  m.x_axis = SolveTest::ToArray(origin + 100.0 * x);
-  m.y_axis = SolveTest::ToArray(origin + 100.0 * y);
+  m.x_axis = io::ToArray3(origin + 100.0 * x);
+  m.y_axis = io::ToArray3(origin + 100.0 * y);
   m.axes_are_points = true;
   return m;
 }
@@ -228,7 +228,7 @@ TEST_F(SolveTest, ScreenRegistrationMatchesTheTruth) {
   for (std::size_t i = 0; i < simulation.touches.size(); ++i) {
     const auto& t = simulation.touches[i];
     measurements.push_back(storage::ScreenPoint{static_cast<std::int64_t>(i),
-                                                ToArray(t.p_phantom),
+                                                io::ToArray3(t.p_phantom),
                                                 {t.p_screen_mm.x(), t.p_screen_mm.y()}});
   }
   Record("screen", MeasurementKind::kScreen, kScreen, measurements);

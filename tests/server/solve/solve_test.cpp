@@ -31,7 +31,7 @@ class PhantomSolveTest : public SolveTest {
     for (const auto& s : simulator_->data().samples) {
       storage::PhantomGridSample m;
       m.grid = s.grid;
-      m.q_mm = ToArray(s.p_grid);
+      m.q_mm = io::ToArray3(s.p_grid);
       std::copy(s.psi_rad.begin(), s.psi_rad.end(), m.psi_rad.begin());
       measurements.push_back(m);
     }
@@ -185,7 +185,7 @@ TEST_F(SolveTest, SessionOfAnotherKindIsRefused) {
   sim::PivotSimulationOptions options;
   std::vector<storage::Measurement> measurements;
   for (const auto& X : sim::SimulatePivoting(options).X_tracker_receiver) {
-    measurements.push_back(storage::PivotPose{ToRecord(X)});
+    measurements.push_back(storage::PivotPose{io::ToPoseRecord(X)});
   }
   Record("pivot", MeasurementKind::kPivot, kTracker, measurements);
   const SolveOutcome outcome = Run(Job(ResultKind::kTracker, {"pivot"}));
@@ -204,7 +204,7 @@ TEST_F(SolveTest, SessionsBelongToTheirWorkbenchUserAndDevice) {
   store_->AddDevice("bench-2", storage::DeviceKind::kTracker, kTracker);
   std::vector<storage::Measurement> measurements;
   for (const auto& X : sim::SimulatePivoting({}).X_tracker_receiver) {
-    measurements.push_back(storage::PivotPose{ToRecord(X)});
+    measurements.push_back(storage::PivotPose{io::ToPoseRecord(X)});
   }
   Record("other-bench", MeasurementKind::kPivot, kTracker, measurements, std::nullopt, std::nullopt,
          "bench-2");
@@ -260,8 +260,9 @@ class TrackerSolveTest : public SolveTest {
     simulation_ = sim::SimulateTracker(options);
     std::vector<storage::Measurement> measurements;
     for (const auto& s : sim::ReportedSamples(simulation_.samples)) {
-      measurements.push_back(storage::TrackerLinkSample{
-          ToRecord(s.X_phantom_stylus), ToRecord(s.X_transmitter_receiver_measured)});
+      measurements.push_back(
+          storage::TrackerLinkSample{io::ToPoseRecord(s.X_phantom_stylus),
+                                     io::ToPoseRecord(s.X_transmitter_receiver_measured)});
     }
     Record("link", MeasurementKind::kTrackerLink, kTracker, measurements);
   }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "clients/io/pose_record.hpp"
 #include "server/solve/solve.hpp"
 #include "storage/reader.hpp"
 #include "storage/store.hpp"
@@ -22,12 +23,6 @@ namespace colocate::server::testing {
 
 class SolveTest : public ::testing::Test {
  public:
-  static storage::PoseRecord ToRecord(const Eigen::Isometry3d& X) {
-    const Eigen::Quaterniond q(X.linear());
-    return {{X.translation().x(), X.translation().y(), X.translation().z()},
-            {q.w(), q.x(), q.y(), q.z()}};
-  }
-  static std::array<double, 3> ToArray(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
   static Eigen::Vector3d Vector(const storage::Json& json) {
     return {json.at(0).get<double>(), json.at(1).get<double>(), json.at(2).get<double>()};
   }

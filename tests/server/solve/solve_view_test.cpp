@@ -28,9 +28,9 @@ class ViewSolveTest : public SolveTest {
     for (const auto& a : simulation.alignments) {
       storage::EyeAlignment m;
       m.eye = side == sim::EyeSide::kLeft ? Eye::kLeft : Eye::kRight;
-      m.X_frame_head = ToRecord(a.X_world_receiver);
-      m.p_marker_mm = ToArray(a.p_world_marker);
-      m.p_tip_mm = ToArray(a.p_world_tip);
+      m.X_frame_head = io::ToPoseRecord(a.X_world_receiver);
+      m.p_marker_mm = io::ToArray3(a.p_world_marker);
+      m.p_tip_mm = io::ToArray3(a.p_world_tip);
       measurements.push_back(m);
     }
     const std::string name = user + (side == sim::EyeSide::kLeft ? "-left" : "-right");
@@ -151,7 +151,7 @@ TEST_F(ViewSolveTest, NoisyAlignmentsStayCandidatesAndParallelLinesAreDegenerate
   // Every alignment along the same line through the eye: its depth is undetermined.
   storage::EyeAlignment a;
   a.eye = Eye::kLeft;
-  a.X_frame_head = ToRecord(Eigen::Isometry3d::Identity());
+  a.X_frame_head = io::ToPoseRecord(Eigen::Isometry3d::Identity());
   a.p_marker_mm = {0.0, 0.0, -600.0};
   a.p_tip_mm = {0.0, 0.0, -300.0};
   Record("frank-left", MeasurementKind::kEyeAlignment, kScreen, {a, a, a, a}, std::string("frank"));
