@@ -15,17 +15,20 @@ namespace {
 #define COLOCATE_LINK_COLUMNS                                                \
   "has_joints, " COLOCATE_POSE_COLUMNS("stylus") ", " COLOCATE_POSE_COLUMNS( \
       "tracker") ", psi1_rad, psi2_rad, psi3_rad, psi4_rad, psi5_rad, psi6_rad"
-#define COLOCATE_PIVOT_COLUMNS COLOCATE_POSE_COLUMNS("receiver")
+#define COLOCATE_PSI_COLUMNS "psi1_rad, psi2_rad, psi3_rad, psi4_rad, psi5_rad, psi6_rad"
+#define COLOCATE_PIVOT_COLUMNS "raw, " COLOCATE_POSE_COLUMNS("receiver")
 #define COLOCATE_TOUCH_COLUMNS \
-  COLOCATE_POSE_COLUMNS("receiver") ", touched_x_mm, touched_y_mm, touched_z_mm"
+  "raw, has_joints, " COLOCATE_POSE_COLUMNS("receiver") ", touched_x_mm, touched_y_mm, " \
+                                                        "touched_z_mm, " COLOCATE_PSI_COLUMNS
 #define COLOCATE_EYE_COLUMNS \
-  "eye, " COLOCATE_POSE_COLUMNS("head") ", marker_x_mm, marker_y_mm, marker_z_mm, " \
-                                        "tip_x_mm, tip_y_mm, tip_z_mm"
+  "raw, eye, " COLOCATE_POSE_COLUMNS("head") ", marker_x_mm, marker_y_mm, marker_z_mm, " \
+                                             "tip_x_mm, tip_y_mm, tip_z_mm, " COLOCATE_PSI_COLUMNS
 #define COLOCATE_WORLD_COLUMNS                                                                \
   "axes_are_points, left_handed, origin_x_mm, origin_y_mm, origin_z_mm, x_axis_x, x_axis_y, " \
   "x_axis_z, y_axis_x, y_axis_y, y_axis_z"
-#define COLOCATE_SCREEN_COLUMNS \
-  "point_index, phantom_x_mm, phantom_y_mm, phantom_z_mm, screen_x_mm, screen_y_mm"
+#define COLOCATE_SCREEN_COLUMNS                                                      \
+  "point_index, has_joints, phantom_x_mm, phantom_y_mm, phantom_z_mm, screen_x_mm, " \
+  "screen_y_mm, " COLOCATE_PSI_COLUMNS
 
 #define COLOCATE_TABLE_SQL(table, columns, placeholders)                                        \
   "INSERT INTO " table " (session_id, seq, recorded_us, " columns ") VALUES (" placeholders     \
@@ -44,6 +47,9 @@ const char* const kTracker[7] = {"tracker_x_mm", "tracker_y_mm", "tracker_z_mm",
                                  "tracker_qx",   "tracker_qy",   "tracker_qz"};
 const char* const kReceiver[7] = {"receiver_x_mm", "receiver_y_mm", "receiver_z_mm", "receiver_qw",
                                   "receiver_qx",   "receiver_qy",   "receiver_qz"};
+
+const std::vector<const char*> kPsi = {"psi1_rad", "psi2_rad", "psi3_rad",
+                                       "psi4_rad", "psi5_rad", "psi6_rad"};
 
 std::vector<const char*> Concat(std::vector<const char*> a, const std::vector<const char*>& b) {
   a.insert(a.end(), b.begin(), b.end());
@@ -64,25 +70,27 @@ const std::vector<MeasurementTable>& Tables() {
                           "?,?,?, ?, ?,?,?,?,?,?,?, ?,?,?,?,?,?,?, ?,?,?,?,?,?"),
        {"has_joints"},
        {},
-       Concat(Concat(PoseColumns(kStylus), PoseColumns(kTracker)),
-              {"psi1_rad", "psi2_rad", "psi3_rad", "psi4_rad", "psi5_rad", "psi6_rad"})},
+       Concat(Concat(PoseColumns(kStylus), PoseColumns(kTracker)), kPsi)},
       {"pivot_poses",
-       COLOCATE_TABLE_SQL("pivot_poses", COLOCATE_PIVOT_COLUMNS, "?,?,?, ?,?,?,?,?,?,?"),
-       {},
+       COLOCATE_TABLE_SQL("pivot_poses", COLOCATE_PIVOT_COLUMNS, "?,?,?, ?, ?,?,?,?,?,?,?"),
+       {"raw"},
        {},
        PoseColumns(kReceiver)},
       {"touch_points",
-       COLOCATE_TABLE_SQL("touch_points", COLOCATE_TOUCH_COLUMNS, "?,?,?, ?,?,?,?,?,?,?, ?,?,?"),
+       COLOCATE_TABLE_SQL("touch_points", COLOCATE_TOUCH_COLUMNS,
+                          "?,?,?, ?,?, ?,?,?,?,?,?,?, ?,?,?, ?,?,?,?,?,?"),
+       {"raw", "has_joints"},
        {},
-       {},
-       Concat(PoseColumns(kReceiver), {"touched_x_mm", "touched_y_mm", "touched_z_mm"})},
+       Concat(Concat(PoseColumns(kReceiver), {"touched_x_mm", "touched_y_mm", "touched_z_mm"}),
+              kPsi)},
       {"eye_alignments",
        COLOCATE_TABLE_SQL("eye_alignments", COLOCATE_EYE_COLUMNS,
-                          "?,?,?, ?, ?,?,?,?,?,?,?, ?,?,?, ?,?,?"),
-       {},
+                          "?,?,?, ?, ?, ?,?,?,?,?,?,?, ?,?,?, ?,?,?, ?,?,?,?,?,?"),
+       {"raw"},
        {"eye"},
-       {"head_x_mm", "head_y_mm", "head_z_mm", "head_qw", "head_qx", "head_qy", "head_qz",
-        "marker_x_mm", "marker_y_mm", "marker_z_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm"}},
+       Concat({"head_x_mm", "head_y_mm", "head_z_mm", "head_qw", "head_qx", "head_qy", "head_qz",
+               "marker_x_mm", "marker_y_mm", "marker_z_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm"},
+              kPsi)},
       {"world_points",
        COLOCATE_TABLE_SQL("world_points", COLOCATE_WORLD_COLUMNS,
                           "?,?,?, ?,?, ?,?,?, ?,?,?, ?,?,?"),
@@ -91,10 +99,12 @@ const std::vector<MeasurementTable>& Tables() {
        {"origin_x_mm", "origin_y_mm", "origin_z_mm", "x_axis_x", "x_axis_y", "x_axis_z", "y_axis_x",
         "y_axis_y", "y_axis_z"}},
       {"screen_points",
-       COLOCATE_TABLE_SQL("screen_points", COLOCATE_SCREEN_COLUMNS, "?,?,?, ?, ?,?,?, ?,?"),
-       {"point_index"},
+       COLOCATE_TABLE_SQL("screen_points", COLOCATE_SCREEN_COLUMNS,
+                          "?,?,?, ?,?, ?,?,?, ?,?, ?,?,?,?,?,?"),
+       {"point_index", "has_joints"},
        {},
-       {"phantom_x_mm", "phantom_y_mm", "phantom_z_mm", "screen_x_mm", "screen_y_mm"}},
+       Concat({"phantom_x_mm", "phantom_y_mm", "phantom_z_mm", "screen_x_mm", "screen_y_mm"},
+              kPsi)},
   };
   return tables;
 }
@@ -147,16 +157,24 @@ MeasurementRow ToRow(const Measurement& m) {
       Append(row, s.X_transmitter_receiver);
       Append(row, s.psi_rad);
     }
-    void operator()(const PivotPose& s) const { Append(row, s.X_transmitter_receiver); }
+    void operator()(const PivotPose& s) const {
+      row.AddInt(s.raw ? 1 : 0);
+      Append(row, s.X_transmitter_receiver);
+    }
     void operator()(const TouchPoint& s) const {
+      row.AddInt(s.raw ? 1 : 0);
+      row.AddInt(s.has_joints ? 1 : 0);
       Append(row, s.X_transmitter_receiver);
       Append(row, s.p_touched_mm);
+      Append(row, s.psi_rad);
     }
     void operator()(const EyeAlignment& s) const {
+      row.AddInt(s.raw ? 1 : 0);
       row.SetText(ToString(s.eye));
       Append(row, s.X_frame_head);
       Append(row, s.p_marker_mm);
       Append(row, s.p_tip_mm);
+      Append(row, s.psi_rad);
     }
     void operator()(const WorldPoints& s) const {
       row.AddInt(s.axes_are_points ? 1 : 0);
@@ -167,8 +185,10 @@ MeasurementRow ToRow(const Measurement& m) {
     }
     void operator()(const ScreenPoint& s) const {
       row.AddInt(s.index);
+      row.AddInt(s.has_joints ? 1 : 0);
       Append(row, s.p_phantom_mm);
       Append(row, s.p_screen_mm);
+      Append(row, s.psi_rad);
     }
   };
   std::visit(Visitor{row}, m);
@@ -195,21 +215,27 @@ Measurement FromRow(MeasurementKind kind, const MeasurementRow& row) {
     }
     case MeasurementKind::kPivot: {
       PivotPose s;
+      s.raw = row.ints[0] != 0;
       r.Take(s.X_transmitter_receiver);
       return s;
     }
     case MeasurementKind::kTouch: {
       TouchPoint s;
+      s.raw = row.ints[0] != 0;
+      s.has_joints = row.ints[1] != 0;
       r.Take(s.X_transmitter_receiver);
       r.Take(s.p_touched_mm);
+      r.Take(s.psi_rad);
       return s;
     }
     case MeasurementKind::kEyeAlignment: {
       EyeAlignment s;
+      s.raw = row.ints[0] != 0;
       s.eye = ParseEye(row.text, "eye_alignments.eye");
       r.Take(s.X_frame_head);
       r.Take(s.p_marker_mm);
       r.Take(s.p_tip_mm);
+      r.Take(s.psi_rad);
       return s;
     }
     case MeasurementKind::kWorld: {
@@ -224,8 +250,10 @@ Measurement FromRow(MeasurementKind kind, const MeasurementRow& row) {
     case MeasurementKind::kScreen: {
       ScreenPoint s;
       s.index = row.ints[0];
+      s.has_joints = row.ints[1] != 0;
       r.Take(s.p_phantom_mm);
       r.Take(s.p_screen_mm);
+      r.Take(s.psi_rad);
       return s;
     }
   }

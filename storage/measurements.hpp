@@ -43,26 +43,42 @@ struct TrackerLinkSample {
 };
 
 // Hotspot by pivoting (paper 4.4): one receiver pose while the tip rests on a fixed point.
+// Two forms: pre-corrected (raw false: used as given), or raw (raw true: the reading as the
+// tracker reports it; the server corrects it with the active tracker result first).
 struct PivotPose {
   PoseRecord X_transmitter_receiver;
+  bool raw = false;
 };
 
 // Hotspot by touch (paper 4.4): a receiver pose while the hotspot touches the precisely known
-// point p_touched_mm (same frame as the receiver pose's parent).
+// point p_touched_mm (same frame as the receiver pose's parent). Raw form (raw true): the
+// reading as the tracker reports it, corrected by the server with the active tracker result,
+// and the point either in the transmitter frame (p_touched_mm) or, with has_joints, as the
+// PHANToM's joint readings psi_rad with its probe tip on the point (the server computes the tip
+// with the active PHANToM result; p_touched_mm is then ignored). has_joints requires raw.
 struct TouchPoint {
   PoseRecord X_transmitter_receiver;
   std::array<double, 3> p_touched_mm{};
+  bool raw = false;
+  bool has_joints = false;
+  std::array<double, 6> psi_rad{};
 };
 
 enum class Eye { kLeft, kRight };
 
 // View calibration (paper 4.4): the user aligned the tool tip p_tip_mm with the screen marker
 // p_marker_mm for one eye while the head receiver had pose X_frame_head; all in one frame.
+// Raw form (raw true): X_frame_head is the head receiver's reading as the tracker reports it
+// (transmitter frame), p_marker_mm the marker on the screen surface (screen frame, z = 0) and
+// psi_rad the PHANToM's joint readings with its probe tip on the line of sight (p_tip_mm is
+// ignored). The server composes the active screen, tracker and PHANToM results.
 struct EyeAlignment {
   Eye eye = Eye::kLeft;
   PoseRecord X_frame_head;
   std::array<double, 3> p_marker_mm{};
   std::array<double, 3> p_tip_mm{};
+  bool raw = false;
+  std::array<double, 6> psi_rad{};
 };
 
 // World calibration (paper 4.4): an origin and two axes in the screen frame. When
@@ -76,11 +92,15 @@ struct WorldPoints {
 };
 
 // Screen registration (paper 4.1): corner or marker `index` (0-based) touched at
-// p_phantom_mm (PHANToM base frame) whose known screen coordinates are p_screen_mm (x, y).
+// p_phantom_mm (PHANToM frame) whose known screen coordinates are p_screen_mm (x, y). Raw form
+// (has_joints true): the PHANToM's joint readings psi_rad with its probe tip on the point; the
+// server computes the tip with the active PHANToM result (p_phantom_mm is then ignored).
 struct ScreenPoint {
   std::int64_t index = 0;
   std::array<double, 3> p_phantom_mm{};
   std::array<double, 2> p_screen_mm{};
+  bool has_joints = false;
+  std::array<double, 6> psi_rad{};
 };
 
 // One measurement of any kind. The alternative's index is the MeasurementKind.

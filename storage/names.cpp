@@ -192,11 +192,23 @@ void ValidateMeasurementFields(const Measurement& m) {
     void operator()(const TouchPoint& s) const {
       ValidatePose(s.X_transmitter_receiver, "X_transmitter_receiver");
       RequireFinite(s.p_touched_mm, "", "p_touched_mm");
+      RequireFinite(s.psi_rad, "psi_rad", "");
+      if (s.has_joints && !s.raw) {
+        // Joint readings put the point in the PHANToM frame; only a raw reading, which the
+        // server corrects and registers, is in a frame that can be related to it.
+        throw std::invalid_argument("has_joints: joint readings need the raw form (raw true)");
+      }
     }
     void operator()(const EyeAlignment& s) const {
       ValidatePose(s.X_frame_head, "X_frame_head");
       RequireFinite(s.p_marker_mm, "", "p_marker_mm");
       RequireFinite(s.p_tip_mm, "", "p_tip_mm");
+      RequireFinite(s.psi_rad, "psi_rad", "");
+      if (s.raw && s.p_marker_mm[2] != 0.0) {
+        throw std::invalid_argument(
+            "p_marker_mm[2]: a raw alignment's marker lies on the screen surface (z = 0), got " +
+            std::to_string(s.p_marker_mm[2]));
+      }
     }
     void operator()(const WorldPoints& s) const {
       RequireFinite(s.p_origin_mm, "", "p_origin_mm");
@@ -211,6 +223,7 @@ void ValidateMeasurementFields(const Measurement& m) {
       if (s.index < 0) throw std::invalid_argument("index: must be >= 0");
       RequireFinite(s.p_phantom_mm, "", "p_phantom_mm");
       RequireFinite(s.p_screen_mm, "", "p_screen_mm");
+      RequireFinite(s.psi_rad, "psi_rad", "");
     }
   };
   std::visit(Visitor{}, m);

@@ -214,6 +214,36 @@ ALTER TABLE tracker_link_samples ADD COLUMN psi6_rad REAL NOT NULL DEFAULT 0;
 PRAGMA user_version = 3;
 )sql";
 
+// Version 4: pivot, touch, eye-alignment and screen samples in raw form (tracker readings as
+// reported, joint readings instead of Cartesian points), which the server chains through the active
+// upstream results.
+constexpr const char* kSchemaV4 = R"sql(
+ALTER TABLE pivot_poses ADD COLUMN raw INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE touch_points ADD COLUMN raw INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE touch_points ADD COLUMN has_joints INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE touch_points ADD COLUMN psi1_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE touch_points ADD COLUMN psi2_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE touch_points ADD COLUMN psi3_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE touch_points ADD COLUMN psi4_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE touch_points ADD COLUMN psi5_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE touch_points ADD COLUMN psi6_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE eye_alignments ADD COLUMN raw INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE eye_alignments ADD COLUMN psi1_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE eye_alignments ADD COLUMN psi2_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE eye_alignments ADD COLUMN psi3_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE eye_alignments ADD COLUMN psi4_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE eye_alignments ADD COLUMN psi5_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE eye_alignments ADD COLUMN psi6_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE screen_points ADD COLUMN has_joints INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE screen_points ADD COLUMN psi1_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE screen_points ADD COLUMN psi2_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE screen_points ADD COLUMN psi3_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE screen_points ADD COLUMN psi4_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE screen_points ADD COLUMN psi5_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE screen_points ADD COLUMN psi6_rad REAL NOT NULL DEFAULT 0;
+PRAGMA user_version = 4;
+)sql";
+
 }  // namespace
 
 const std::vector<Migration>& Migrations() {
@@ -221,6 +251,7 @@ const std::vector<Migration>& Migrations() {
       {1, "base schema", kSchemaV1},
       {2, "result status reason, time and audit indexes", kSchemaV2},
       {3, "result provenance, raw tracker-link samples", kSchemaV3},
+      {4, "raw pivot, touch, eye-alignment and screen samples", kSchemaV4},
   };
   return migrations;
 }

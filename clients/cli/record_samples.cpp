@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -56,6 +57,104 @@ storage::Measurement FromScreen(const calib::ScreenTouch& t, std::size_t index) 
 storage::Eye RequireEye(const RecordInput& input) {
   if (!input.eye) throw std::invalid_argument("--eye left|right is required for eye-alignment");
   return *input.eye;
+}
+
+// Rows that name a corner are placed on the screen by the screen size given at record.
+void RequireScreenSizeForCorners(const io::CsvTable& table, const std::string& path,
+                                 const RecordInput& input) {
+  bool names_corner = false;
+  if (table.HasColumn("corner")) {
+    for (std::size_t r = 0; r < table.row_count(); ++r) {
+      names_corner = names_corner || !table.Text(r, "corner").empty();
+    }
+  }
+  if (names_corner && !(input.screen_width_mm && input.screen_height_mm)) {
+    throw std::invalid_argument(path +
+                                ": rows name corners: --width-mm and --height-mm are required");
+  }
+}
+
+// Raw forms: the receiver as the tracker reports it (tracker_* for pivot and touch, head_* for
+// eye alignments) and points as the PHANToM's joint readings (psi1_rad..psi6_rad). The server
+// chains them through the active upstream results. Where a file has both raw and Cartesian
+// columns the raw ones are used, and the choice is printed. Returns nothing for a file without
+// the raw columns.
+std::optional<std::vector<storage::Measurement>> ReadRawForm(MeasurementKind kind,
+                                                             const io::CsvTable& table,
+                                                             const std::string& path,
+                                                             const RecordInput& input) {
+  auto say = [&](const std::string& form, const char* cartesian_column) {
+    std::cerr << path << ": " << storage::ToString(kind) << " in raw form (" << form
+              << "): the server chains it through the active upstream results"
+              << (table.HasColumn(cartesian_column) ? "; the Cartesian columns are ignored" : "")
+              << "\n";
+  };
+  std::vector<storage::Measurement> data;
+  switch (kind) {
+    case MeasurementKind::kPivot:
+      if (!io::HasPoseColumns(table, "tracker_")) return std::nullopt;
+      say("tracker_* readings", "px_mm");
+      for (std::size_t r = 0; r < table.row_count(); ++r) {
+        data.push_back(
+            storage::PivotPose{io::ToPoseRecord(io::ReadPoseColumns(table, r, "tracker_")), true});
+      }
+      return data;
+    case MeasurementKind::kTouch: {
+      if (!io::HasPoseColumns(table, "tracker_")) return std::nullopt;
+      const bool joints = io::HasJointColumns(table);
+      if (!joints) table.RequireColumns({"tx_mm", "ty_mm", "tz_mm"});
+      say(joints ? "tracker_* readings, points as psi*_rad joint readings"
+                 : "tracker_* readings, points tx_mm..tz_mm in the transmitter frame",
+          "px_mm");
+      for (std::size_t r = 0; r < table.row_count(); ++r) {
+        storage::TouchPoint m;
+        m.X_transmitter_receiver = io::ToPoseRecord(io::ReadPoseColumns(table, r, "tracker_"));
+        m.raw = true;
+        m.has_joints = joints;
+        if (joints) {
+          m.psi_rad = io::ReadJointColumns(table, r);
+        } else {
+          m.p_touched_mm = io::ToArray3(io::PointAt(table, r, "t"));
+        }
+        data.push_back(m);
+      }
+      return data;
+    }
+    case MeasurementKind::kEyeAlignment: {
+      if (!io::HasPoseColumns(table, "head_")) return std::nullopt;
+      const storage::Eye eye = RequireEye(input);
+      table.RequireColumns({"marker_x_mm", "marker_y_mm", "psi1_rad", "psi2_rad", "psi3_rad",
+                            "psi4_rad", "psi5_rad", "psi6_rad"});
+      say("head_* readings, marker_x_mm,marker_y_mm on the screen, psi*_rad", "px_mm");
+      for (std::size_t r = 0; r < table.row_count(); ++r) {
+        storage::EyeAlignment m;
+        m.eye = eye;
+        m.raw = true;
+        m.X_frame_head = io::ToPoseRecord(io::ReadPoseColumns(table, r, "head_"));
+        m.p_marker_mm = {table.Number(r, "marker_x_mm"), table.Number(r, "marker_y_mm"), 0.0};
+        m.psi_rad = io::ReadJointColumns(table, r);
+        data.push_back(m);
+      }
+      return data;
+    }
+    case MeasurementKind::kScreen: {
+      if (!io::HasJointColumns(table)) return std::nullopt;
+      say("psi*_rad joint readings with the probe tip on each point", "px_mm");
+      for (std::size_t r = 0; r < table.row_count(); ++r) {
+        storage::ScreenPoint m;
+        m.index = static_cast<std::int64_t>(r);
+        const Eigen::Vector2d p_screen = io::ScreenPositionAt(
+            table, r, input.screen_width_mm.value_or(0.0), input.screen_height_mm.value_or(0.0));
+        m.p_screen_mm = {p_screen.x(), p_screen.y()};
+        m.has_joints = true;
+        m.psi_rad = io::ReadJointColumns(table, r);
+        data.push_back(m);
+      }
+      return data;
+    }
+    default:
+      return std::nullopt;
+  }
 }
 
 std::vector<storage::Measurement> ReadWorld(const io::CsvTable& table) {
@@ -115,59 +214,54 @@ std::vector<wire::WireSample> ReadRecordSamples(MeasurementKind kind, const std:
   const io::CsvTable table = io::CsvTable::ReadFile(path);
   if (table.row_count() == 0) throw std::runtime_error(path + ": no data rows");
   std::vector<storage::Measurement> data;
-  switch (kind) {
-    case MeasurementKind::kPhantomGrid:
-      for (const auto& s : io::ReadGridSamples(path)) data.push_back(FromGrid(s));
-      break;
-    case MeasurementKind::kTrackerLink:
-      if (io::HasJointColumns(table)) {
-        // Raw form: the server chains the joint readings through the active PHANToM result.
-        std::cerr << path
-                  << ": tracker-link in raw form (psi1_rad..psi6_rad with tracker_*): the "
-                     "server computes X_phantom_stylus from the active PHANToM result"
-                  << (table.HasColumn("stylus_x_mm") ? "; the stylus_* columns are ignored" : "")
-                  << "\n";
-        for (const auto& s : io::ReadRawLinkSamples(table)) {
-          storage::TrackerLinkSample raw;
-          raw.X_transmitter_receiver = io::ToPoseRecord(s.X_transmitter_receiver_measured);
-          raw.has_joints = true;
-          raw.psi_rad = s.psi_rad;
-          data.push_back(raw);
+  if (kind == MeasurementKind::kScreen) RequireScreenSizeForCorners(table, path, input);
+  if (auto raw_form = ReadRawForm(kind, table, path, input)) {
+    data = std::move(*raw_form);
+  } else {
+    switch (kind) {
+      case MeasurementKind::kPhantomGrid:
+        for (const auto& s : io::ReadGridSamples(path)) data.push_back(FromGrid(s));
+        break;
+      case MeasurementKind::kTrackerLink:
+        if (io::HasJointColumns(table)) {
+          // Raw form: the server chains the joint readings through the active PHANToM result.
+          std::cerr << path
+                    << ": tracker-link in raw form (psi1_rad..psi6_rad with tracker_*): the "
+                       "server computes X_phantom_stylus from the active PHANToM result"
+                    << (table.HasColumn("stylus_x_mm") ? "; the stylus_* columns are ignored" : "")
+                    << "\n";
+          for (const auto& s : io::ReadRawLinkSamples(table)) {
+            storage::TrackerLinkSample raw;
+            raw.X_transmitter_receiver = io::ToPoseRecord(s.X_transmitter_receiver_measured);
+            raw.has_joints = true;
+            raw.psi_rad = s.psi_rad;
+            data.push_back(raw);
+          }
+        } else {
+          for (const auto& s : io::ReadLinkSamples(table)) data.push_back(FromLink(s));
         }
-      } else {
-        for (const auto& s : io::ReadLinkSamples(table)) data.push_back(FromLink(s));
+        break;
+      case MeasurementKind::kPivot:
+        for (const auto& X : io::ReadPoses(table))
+          data.push_back(storage::PivotPose{io::ToPoseRecord(X)});
+        break;
+      case MeasurementKind::kTouch:
+        for (const auto& t : io::ReadTouches(table)) data.push_back(FromTouch(t));
+        break;
+      case MeasurementKind::kEyeAlignment: {
+        const storage::Eye eye = RequireEye(input);
+        for (const auto& a : io::ReadAlignments(table)) data.push_back(FromAlignment(a, eye));
+        break;
       }
-      break;
-    case MeasurementKind::kPivot:
-      for (const auto& X : io::ReadPoses(table))
-        data.push_back(storage::PivotPose{io::ToPoseRecord(X)});
-      break;
-    case MeasurementKind::kTouch:
-      for (const auto& t : io::ReadTouches(table)) data.push_back(FromTouch(t));
-      break;
-    case MeasurementKind::kEyeAlignment: {
-      const storage::Eye eye = RequireEye(input);
-      for (const auto& a : io::ReadAlignments(table)) data.push_back(FromAlignment(a, eye));
-      break;
-    }
-    case MeasurementKind::kWorld:
-      data = ReadWorld(table);
-      break;
-    case MeasurementKind::kScreen: {
-      bool names_corner = false;
-      if (table.HasColumn("corner")) {
-        for (std::size_t r = 0; r < table.row_count(); ++r) {
-          names_corner = names_corner || !table.Text(r, "corner").empty();
-        }
+      case MeasurementKind::kWorld:
+        data = ReadWorld(table);
+        break;
+      case MeasurementKind::kScreen: {
+        const auto touches = io::ReadCorners(table, input.screen_width_mm.value_or(0.0),
+                                             input.screen_height_mm.value_or(0.0));
+        for (std::size_t i = 0; i < touches.size(); ++i) data.push_back(FromScreen(touches[i], i));
+        break;
       }
-      if (names_corner && !(input.screen_width_mm && input.screen_height_mm)) {
-        throw std::invalid_argument(path +
-                                    ": rows name corners: --width-mm and --height-mm are required");
-      }
-      const auto touches = io::ReadCorners(table, input.screen_width_mm.value_or(0.0),
-                                           input.screen_height_mm.value_or(0.0));
-      for (std::size_t i = 0; i < touches.size(); ++i) data.push_back(FromScreen(touches[i], i));
-      break;
     }
   }
   std::vector<std::int64_t> recorded(data.size(), 0);

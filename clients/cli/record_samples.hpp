@@ -33,6 +33,17 @@ struct RecordInput {
 //                               point on each axis xx_mm,xy_mm,xz_mm / yx_mm,yy_mm,yz_mm or
 //                               directions xdx,xdy,xdz / ydx,ydy,ydz; optional left_handed 0|1
 //   screen         CORNERS.csv  px_mm,py_mm,pz_mm and `corner` and/or sx_mm,sy_mm
+// Raw forms (the server chains them through the active upstream results; where a file has both,
+// the raw columns are used and the choice is printed):
+//   tracker-link   psi1_rad..psi6_rad with tracker_x_mm..tracker_qz
+//   pivot          tracker_x_mm..tracker_qz (the reading as the tracker reports it)
+//   touch          tracker_x_mm..tracker_qz with psi1_rad..psi6_rad (the probe tip on the point)
+//                  or tx_mm,ty_mm,tz_mm (the point in the transmitter frame)
+//   eye-alignment  head_x_mm..head_qz (the head receiver's reading), marker_x_mm,marker_y_mm
+//                  (the marker on the screen, screen frame) and psi1_rad..psi6_rad (the probe
+//                  tip on the line of sight)
+//   screen         psi1_rad..psi6_rad (the probe tip on the point) with `corner` and/or
+//                  sx_mm,sy_mm
 // An optional recorded_us column gives each row's time; without it every row carries the
 // file's modification time (stable, so a re-recording is a duplicate and not a conflict).
 // Throws std::runtime_error naming the file, line and column.

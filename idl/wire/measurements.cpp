@@ -60,12 +60,16 @@ TrackerLinkRecord ToRecord(const storage::TrackerLinkSample& m) {
 PivotPoseRecord ToRecord(const storage::PivotPose& m) {
   PivotPoseRecord r;
   r.X_transmitter_receiver(ToWire(m.X_transmitter_receiver));
+  r.raw(m.raw);
   return r;
 }
 TouchPointRecord ToRecord(const storage::TouchPoint& m) {
   TouchPointRecord r;
   r.X_transmitter_receiver(ToWire(m.X_transmitter_receiver));
   r.p_touched_mm(m.p_touched_mm);
+  r.raw(m.raw);
+  r.has_joints(m.has_joints);
+  r.psi_rad(m.psi_rad);
   return r;
 }
 EyeAlignmentRecord ToRecord(const storage::EyeAlignment& m) {
@@ -74,6 +78,8 @@ EyeAlignmentRecord ToRecord(const storage::EyeAlignment& m) {
   r.X_frame_head(ToWire(m.X_frame_head));
   r.p_marker_mm(m.p_marker_mm);
   r.p_tip_mm(m.p_tip_mm);
+  r.raw(m.raw);
+  r.psi_rad(m.psi_rad);
   return r;
 }
 WorldPointsRecord ToRecord(const storage::WorldPoints& m) {
@@ -90,6 +96,8 @@ ScreenPointRecord ToRecord(const storage::ScreenPoint& m) {
   r.index(ToLong(m.index, "index"));
   r.p_phantom_mm(m.p_phantom_mm);
   r.p_screen_mm(m.p_screen_mm);
+  r.has_joints(m.has_joints);
+  r.psi_rad(m.psi_rad);
   return r;
 }
 
@@ -107,17 +115,24 @@ storage::TrackerLinkSample FromRecord(const TrackerLinkRecord& r) {
           FromWire(r.X_transmitter_receiver()), r.has_joints(), r.psi_rad()};
 }
 storage::PivotPose FromRecord(const PivotPoseRecord& r) {
-  return {FromWire(r.X_transmitter_receiver())};
+  return {FromWire(r.X_transmitter_receiver()), r.raw()};
 }
 storage::TouchPoint FromRecord(const TouchPointRecord& r) {
-  return {FromWire(r.X_transmitter_receiver()), r.p_touched_mm()};
+  // With joint readings the point is the server's to compute: what the sender left in
+  // p_touched_mm is replaced by zeros (as a raw link's stylus pose is by the identity).
+  return {FromWire(r.X_transmitter_receiver()),
+          r.has_joints() ? std::array<double, 3>{} : r.p_touched_mm(), r.raw(), r.has_joints(),
+          r.psi_rad()};
 }
 storage::EyeAlignment FromRecord(const EyeAlignmentRecord& r) {
   storage::EyeAlignment m;
   m.eye = FromWire(r.eye(), "eye");
   m.X_frame_head = FromWire(r.X_frame_head());
   m.p_marker_mm = r.p_marker_mm();
-  m.p_tip_mm = r.p_tip_mm();
+  // In raw form the tip is the server's to compute from the joint readings.
+  m.p_tip_mm = r.raw() ? std::array<double, 3>{} : r.p_tip_mm();
+  m.raw = r.raw();
+  m.psi_rad = r.psi_rad();
   return m;
 }
 storage::WorldPoints FromRecord(const WorldPointsRecord& r) {
@@ -132,8 +147,11 @@ storage::WorldPoints FromRecord(const WorldPointsRecord& r) {
 storage::ScreenPoint FromRecord(const ScreenPointRecord& r) {
   storage::ScreenPoint m;
   m.index = r.index();
-  m.p_phantom_mm = r.p_phantom_mm();
+  // In raw form the touched point is the server's to compute from the joint readings.
+  m.p_phantom_mm = r.has_joints() ? std::array<double, 3>{} : r.p_phantom_mm();
   m.p_screen_mm = r.p_screen_mm();
+  m.has_joints = r.has_joints();
+  m.psi_rad = r.psi_rad();
   return m;
 }
 

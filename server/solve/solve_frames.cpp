@@ -101,12 +101,22 @@ SolveOutcome SolveScreen(const ResolvedJob& job) {
   registration_options.min_touches =
       options.Integer("min_touches", registration_options.min_touches, 3);
 
+  // Raw points (joint readings) are the probe tip of the active PHANToM result.
+  const std::vector<storage::ScreenPoint> measurements = MeasurementsOf<storage::ScreenPoint>(job);
+  const bool raw = AllRawOrNone(
+      job, measurements, [](const auto& m) { return m.has_joints; }, "screen", "joint readings",
+      "PHANToM-frame points");
+  const Upstream upstream = raw ? LoadUpstream(job, {storage::ResultKind::kPhantom},
+                                               job.where + ": screen points are joint readings")
+                                : Upstream{};
   std::vector<calib::ScreenTouch> touches;
   double max_x = 0.0, max_y = 0.0;
-  for (const auto& m : MeasurementsOf<storage::ScreenPoint>(job)) {
+  for (std::size_t i = 0; i < measurements.size(); ++i) {
+    const storage::ScreenPoint& m = measurements[i];
+    if (raw) RefuseJointReadingsInDegrees(job, i, m.psi_rad);
     calib::ScreenTouch touch;
     touch.p_screen_mm = Eigen::Vector2d(m.p_screen_mm[0], m.p_screen_mm[1]);
-    touch.p_phantom = ToVector(m.p_phantom_mm);
+    touch.p_phantom = raw ? upstream.TipFromJoints(m.psi_rad) : ToVector(m.p_phantom_mm);
     max_x = std::max(max_x, std::abs(touch.p_screen_mm.x()));
     max_y = std::max(max_y, std::abs(touch.p_screen_mm.y()));
     touches.push_back(touch);
@@ -118,6 +128,7 @@ SolveOutcome SolveScreen(const ResolvedJob& job) {
   });
 
   storage::ResultRecord record = NewRecord(job);
+  upstream.RecordInputs(record);
   const estimates::Json json = estimates::ScreenRegistrationToJson(registration);
   record.estimate = ToStorageJson(json);
   record.uncertainty = ToStorageJson(json.at("std_dev"));

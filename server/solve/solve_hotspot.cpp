@@ -29,14 +29,25 @@ SolveOutcome SolvePivot(const ResolvedJob& job) {
   }
   pivot_options.min_poses = options.Integer("min_poses", pivot_options.min_poses, 3);
 
+  // Raw readings are corrected with the active tracker result and solved in the PHANToM frame
+  // (the tip offset in the receiver frame does not depend on the frame; the correction does).
+  const std::vector<storage::PivotPose> measurements = MeasurementsOf<storage::PivotPose>(job);
+  const bool raw = AllRawOrNone(
+      job, measurements, [](const auto& m) { return m.raw; }, "pivot", "tracker readings",
+      "corrected poses");
+  const Upstream upstream = raw ? LoadUpstream(job, {storage::ResultKind::kTracker},
+                                               job.where + ": pivot poses are raw tracker readings")
+                                : Upstream{};
   std::vector<Eigen::Isometry3d> poses;
-  for (const auto& m : MeasurementsOf<storage::PivotPose>(job)) {
-    poses.push_back(ToIsometry(m.X_transmitter_receiver));
+  for (const auto& m : measurements) {
+    poses.push_back(raw ? upstream.PhantomFromRaw(m.X_transmitter_receiver)
+                        : ToIsometry(m.X_transmitter_receiver));
   }
   const calib::PivotCalibration pivot =
       RunCalibration(job.where, [&] { return calib::CalibratePivot(poses, pivot_options); });
 
   storage::ResultRecord record = NewRecord(job);
+  upstream.RecordInputs(record);
   const estimates::Json json = estimates::PivotCalibrationToJson(pivot);
   record.estimate = ToStorageJson(json);
   record.uncertainty =
@@ -88,14 +99,41 @@ SolveOutcome SolveTouch(const ResolvedJob& job) {
   calib::TouchHotspotOptions touch_options;
   touch_options.min_touches = options.Integer("min_touches", touch_options.min_touches, 2);
 
+  // Raw readings are corrected with the active tracker result and the touches solved in the
+  // PHANToM frame: points given as joint readings are the calibrated probe tip there, points
+  // given in the transmitter frame are registered into it.
+  const std::vector<storage::TouchPoint> measurements = MeasurementsOf<storage::TouchPoint>(job);
+  const bool raw = AllRawOrNone(
+      job, measurements, [](const auto& m) { return m.raw; }, "touch", "tracker readings",
+      "corrected poses");
+  bool has_joints = false;
+  for (const auto& m : measurements) has_joints = has_joints || m.has_joints;
+  Upstream upstream;
+  if (raw && has_joints) {
+    upstream =
+        LoadUpstream(job, {storage::ResultKind::kPhantom, storage::ResultKind::kTracker},
+                     job.where + ": touch points are joint readings and raw tracker readings");
+  } else if (raw) {
+    upstream = LoadUpstream(job, {storage::ResultKind::kTracker},
+                            job.where + ": touch poses are raw tracker readings");
+  }
   std::vector<calib::HotspotTouch> touches;
-  for (const auto& m : MeasurementsOf<storage::TouchPoint>(job)) {
-    touches.push_back({ToIsometry(m.X_transmitter_receiver), ToVector(m.p_touched_mm)});
+  for (std::size_t i = 0; i < measurements.size(); ++i) {
+    const storage::TouchPoint& m = measurements[i];
+    if (!raw) {
+      touches.push_back({ToIsometry(m.X_transmitter_receiver), ToVector(m.p_touched_mm)});
+      continue;
+    }
+    if (m.has_joints) RefuseJointReadingsInDegrees(job, i, m.psi_rad);
+    touches.push_back({upstream.PhantomFromRaw(m.X_transmitter_receiver),
+                       m.has_joints ? upstream.TipFromJoints(m.psi_rad)
+                                    : upstream.X_phantom_transmitter * ToVector(m.p_touched_mm)});
   }
   const calib::TouchHotspot hotspot = RunCalibration(
       job.where, [&] { return calib::CalibrateHotspotByTouch(touches, touch_options); });
 
   storage::ResultRecord record = NewRecord(job);
+  upstream.RecordInputs(record);
   const estimates::Json json = estimates::TouchHotspotToJson(hotspot);
   record.estimate = ToStorageJson(json);
   record.uncertainty = ToStorageJson(

@@ -1,7 +1,12 @@
 // Shared parts of the server's solves: options, conversions and result building.
 #include "server/solve/solve_support.hpp"
 
+#include "calib/geometry/rotation.hpp"
+#include "calib/phantom/forward_kinematics.hpp"
+#include "calib/phantom/phantom_calibration.hpp"
+#include "calib/tracker/tracker_calibration.hpp"
 #include "idl/estimates/phantom_estimates.hpp"
+#include "idl/estimates/tracker_estimates.hpp"
 #include "storage/names.hpp"
 
 #include <cmath>
@@ -167,6 +172,77 @@ storage::ResultRecord RequireActiveUpstream(const ResolvedJob& job, storage::Res
                                                  " first (colocate solve --kind " + stage +
                                                  "): workbench '" + job.job->workbench +
                                                  "' has no active " + stage + " result");
+}
+
+Eigen::Vector3d Upstream::TipFromJoints(const std::array<double, 6>& psi_rad) const {
+  return calib::TipPosition(phantom_model.table,
+                            calib::ToTableJointAngles(psi_rad, phantom_model.joint3));
+}
+
+Eigen::Isometry3d Upstream::PhantomFromRaw(
+    const storage::PoseRecord& X_transmitter_receiver) const {
+  return calib::CorrectToPhantomFrame(correction->View(), X_phantom_transmitter,
+                                      ToIsometry(X_transmitter_receiver))
+      .X_phantom_receiver;
+}
+
+void Upstream::RecordInputs(storage::ResultRecord& record) const {
+  for (const auto* input : {&phantom, &tracker, &screen}) {
+    if (*input) record.inputs[(*input)->slot.kind] = (*input)->id;
+  }
+}
+
+void RefuseJointReadingsInDegrees(const ResolvedJob& job, std::size_t index,
+                                  const std::array<double, 6>& psi_rad) {
+  RunCalibration(job.where, [&] {
+    calib::RefuseJointReadingsInDegrees(psi_rad, "sample " + std::to_string(index));
+    return 0;
+  });
+}
+
+Upstream LoadUpstream(const ResolvedJob& job, std::initializer_list<storage::ResultKind> kinds,
+                      const std::string& why) {
+  Upstream upstream;
+  for (const storage::ResultKind kind : kinds) {
+    storage::ResultRecord result = RequireActiveUpstream(job, kind, why);
+    const std::string where = "result " + std::to_string(result.id) + " estimate";
+    const estimates::Json json = ToEstimateJson(result.estimate);
+    try {
+      estimates::RequireFormVersion(json, where);
+      switch (kind) {
+        case storage::ResultKind::kPhantom:
+          upstream.phantom_model = PhantomModelOf(result);
+          upstream.phantom = std::move(result);
+          break;
+        case storage::ResultKind::kTracker: {
+          estimates::LoadedTrackerCalibration loaded =
+              estimates::TrackerCalibrationFromJson(json, where);
+          upstream.X_phantom_transmitter = loaded.X_phantom_transmitter;
+          upstream.correction = std::move(loaded.table);
+          upstream.tracker = std::move(result);
+          break;
+        }
+        case storage::ResultKind::kScreen: {
+          const Eigen::Matrix4d m = estimates::RequireMatrix(json, "X_screen_phantom", 4, 4, where);
+          upstream.X_screen_phantom.linear() =
+              calib::ValidatedRotation(m.topLeftCorner<3, 3>(), where + ".X_screen_phantom");
+          upstream.X_screen_phantom.translation() = m.topRightCorner<3, 1>();
+          upstream.screen = std::move(result);
+          break;
+        }
+        default:
+          throw std::logic_error("LoadUpstream: " + std::string(storage::ToString(kind)) +
+                                 " is not an upstream stage");
+      }
+    } catch (const SolveFailure&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw SolveFailure(SolveStatus::kInternalError, std::string("the active ") +
+                                                          storage::ToString(kind) +
+                                                          " result does not parse: " + e.what());
+    }
+  }
+  return upstream;
 }
 
 std::string FormatFigure(double value) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "calib/phantom/phantom_model.hpp"
+#include "calib/tracker/correction_table.hpp"
 #include "idl/estimates/estimate_json.hpp"
 #include "server/solve/solve.hpp"
 #include "storage/measurements.hpp"
@@ -112,6 +113,54 @@ storage::ResultRecord RequireActiveUpstream(const ResolvedJob& job, storage::Res
 // The PHANToM model a stored PHANToM result holds; SolveFailure kInternalError naming the result
 // and the key when it does not parse.
 calib::PhantomModel PhantomModelOf(const storage::ResultRecord& result);
+
+// The active upstream results a raw measurement form composes, found and parsed once per solve.
+// Each part is set only when LoadUpstream was asked for its kind.
+struct Upstream {
+  std::optional<storage::ResultRecord> phantom;
+  calib::PhantomModel phantom_model;
+  std::optional<storage::ResultRecord> tracker;
+  Eigen::Isometry3d X_phantom_transmitter = Eigen::Isometry3d::Identity();
+  std::optional<calib::CorrectionTable> correction;  // transmitter frame
+  std::optional<storage::ResultRecord> screen;
+  Eigen::Isometry3d X_screen_phantom = Eigen::Isometry3d::Identity();
+
+  // The probe tip in the PHANToM frame from joint readings as the device reports them.
+  Eigen::Vector3d TipFromJoints(const std::array<double, 6>& psi_rad) const;
+  // A raw tracker reading corrected by the table and expressed in the PHANToM frame.
+  Eigen::Isometry3d PhantomFromRaw(const storage::PoseRecord& X_transmitter_receiver) const;
+  // Lists every loaded result as an input of `record`.
+  void RecordInputs(storage::ResultRecord& record) const;
+};
+
+// The active results of `kinds` (RequireActiveUpstream each, in the order given), parsed.
+Upstream LoadUpstream(const ResolvedJob& job, std::initializer_list<storage::ResultKind> kinds,
+                      const std::string& why);
+
+// Refuses joint readings of sample `index` that look like degrees (calib's
+// RefuseJointReadingsInDegrees) as kDegenerateData naming the job and the sample.
+void RefuseJointReadingsInDegrees(const ResolvedJob& job, std::size_t index,
+                                  const std::array<double, 6>& psi_rad);
+
+// Whether the job's samples are in raw form: true when all are, false when none is. A job mixing
+// the forms is refused (kInvalidArgument): pre-composed samples went through upstream results the
+// result could not name. The refusal reads "<where>: 3 raw (<raw_as>) and 2 pre-composed
+// (<composed_as>) <form> samples: ...".
+template <typename T, typename IsRaw>
+bool AllRawOrNone(const ResolvedJob& job, const std::vector<T>& measurements, IsRaw is_raw,
+                  const std::string& form, const std::string& raw_as,
+                  const std::string& pre_composed_as) {
+  std::size_t raw_count = 0;
+  for (const T& m : measurements) raw_count += is_raw(m) ? 1 : 0;
+  if (raw_count != 0 && raw_count != measurements.size()) {
+    throw SolveFailure(SolveStatus::kInvalidArgument,
+                       job.where + ": " + std::to_string(raw_count) + " raw (" + raw_as + ") and " +
+                           std::to_string(measurements.size() - raw_count) + " pre-composed (" +
+                           pre_composed_as + ") " + form +
+                           " samples: solve each form from sessions of its own");
+  }
+  return raw_count != 0;
+}
 
 // One activation check: passes when value <= limit; else the reason "<name> <value> > <limit>".
 struct Check {

@@ -69,36 +69,21 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
   // pose is computed with that table, and the result records it as its input.
   const std::vector<storage::TrackerLinkSample> measurements =
       MeasurementsOf<storage::TrackerLinkSample>(job);
-  std::optional<storage::ResultRecord> phantom;
-  calib::PhantomModel phantom_model;
-  for (const auto& m : measurements) {
-    if (!m.has_joints) continue;
-    phantom = RequireActiveUpstream(job, storage::ResultKind::kPhantom,
-                                    job.where + ": tracker-link samples hold joint readings");
-    phantom_model = PhantomModelOf(*phantom);
-    break;
-  }
-  std::size_t raw_count = 0;
-  for (std::size_t i = 0; i < measurements.size(); ++i) {
-    if (!measurements[i].has_joints) continue;
-    ++raw_count;
-    RunCalibration(job.where, [&] {
-      calib::RefuseJointReadingsInDegrees(measurements[i].psi_rad, "sample " + std::to_string(i));
-      return 0;
-    });
-  }
-  if (raw_count != 0 && raw_count != measurements.size()) {
-    // Pre-composed stylus poses came from some earlier PHANToM table the result cannot name.
-    throw SolveFailure(SolveStatus::kInvalidArgument,
-                       job.where + ": " + std::to_string(raw_count) + " raw (joint readings) and " +
-                           std::to_string(measurements.size() - raw_count) +
-                           " pre-composed (stylus pose) tracker-link samples: solve each form "
-                           "from sessions of its own");
+  const bool raw = AllRawOrNone(
+      job, measurements, [](const auto& m) { return m.has_joints; }, "tracker-link",
+      "joint readings", "stylus pose");
+  Upstream upstream;
+  if (raw) {
+    upstream = LoadUpstream(job, {storage::ResultKind::kPhantom},
+                            job.where + ": tracker-link samples hold joint readings");
+    for (std::size_t i = 0; i < measurements.size(); ++i) {
+      RefuseJointReadingsInDegrees(job, i, measurements[i].psi_rad);
+    }
   }
   std::vector<calib::LinkSample> samples;
   for (const auto& m : measurements) {
     const Eigen::Isometry3d X_phantom_stylus =
-        m.has_joints ? calib::StylusPose(phantom_model, m.psi_rad) : ToIsometry(m.X_phantom_stylus);
+        raw ? calib::StylusPose(upstream.phantom_model, m.psi_rad) : ToIsometry(m.X_phantom_stylus);
     samples.push_back({X_phantom_stylus, ToIsometry(m.X_transmitter_receiver)});
   }
   const calib::TrackerCalibration calibration = RunCalibration(
@@ -107,7 +92,7 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       estimates::TrackerCalibrationToJson(calibration, calibration_options);
 
   storage::ResultRecord record = NewRecord(job);
-  if (phantom) record.inputs[storage::ResultKind::kPhantom] = phantom->id;
+  upstream.RecordInputs(record);
   record.estimate = ToStorageJson(json);
   record.uncertainty = ToStorageJson(estimates::Json{
       {"X_phantom_transmitter", json.at("registration").at("X_phantom_transmitter")},

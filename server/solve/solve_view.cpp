@@ -108,10 +108,34 @@ SolveOutcome SolveView(const ResolvedJob& job) {
        "pupillometer_mm", "tolerance_mm", "up", "right_axis"});
   const ViewOptions view_options = ParseOptions(options);
 
+  // Raw alignments are composed into the screen frame with the active results: the head
+  // reading corrected and registered (tracker), the probe tip from the joint readings (PHANToM),
+  // both through X_screen_phantom (screen); the marker is already on the screen.
+  const std::vector<storage::EyeAlignment> measurements =
+      MeasurementsOf<storage::EyeAlignment>(job);
+  const bool raw = AllRawOrNone(
+      job, measurements, [](const auto& m) { return m.raw; }, "eye-alignment",
+      "head readings and joint readings", "one frame");
+  const Upstream upstream =
+      raw ? LoadUpstream(job,
+                         {storage::ResultKind::kPhantom, storage::ResultKind::kScreen,
+                          storage::ResultKind::kTracker},
+                         job.where + ": eye alignments are raw readings")
+          : Upstream{};
   std::array<std::vector<calib::EyeAlignment>, 2> alignments;
-  for (const auto& m : MeasurementsOf<storage::EyeAlignment>(job)) {
-    alignments[m.eye == storage::Eye::kLeft ? 0 : 1].push_back(
-        {ToIsometry(m.X_frame_head), ToVector(m.p_marker_mm), ToVector(m.p_tip_mm)});
+  for (std::size_t i = 0; i < measurements.size(); ++i) {
+    const storage::EyeAlignment& m = measurements[i];
+    auto& eye_alignments = alignments[m.eye == storage::Eye::kLeft ? 0 : 1];
+    if (!raw) {
+      eye_alignments.push_back(
+          {ToIsometry(m.X_frame_head), ToVector(m.p_marker_mm), ToVector(m.p_tip_mm)});
+      continue;
+    }
+    RefuseJointReadingsInDegrees(job, i, m.psi_rad);
+    const Eigen::Isometry3d& X_screen_phantom = upstream.X_screen_phantom;
+    eye_alignments.push_back({X_screen_phantom * upstream.PhantomFromRaw(m.X_frame_head),
+                              ToVector(m.p_marker_mm),
+                              X_screen_phantom * upstream.TipFromJoints(m.psi_rad)});
   }
 
   SolveOutcome outcome;
@@ -125,6 +149,7 @@ SolveOutcome SolveView(const ResolvedJob& job) {
       return calib::CalibrateEye(alignments[k], view_options.eye);
     });
     storage::ResultRecord record = NewRecord(job);
+    upstream.RecordInputs(record);
     record.slot.eye = eye;
     const estimates::Json json = estimates::EyeCalibrationToJson(calibration, name);
     record.estimate = ToStorageJson(json);
@@ -189,6 +214,7 @@ SolveOutcome SolveView(const ResolvedJob& job) {
                                    view_options.pupillometer_mm, view_options.head);
   });
   storage::ResultRecord record = NewRecord(job);
+  upstream.RecordInputs(record);
   const estimates::Json json = estimates::HeadFrameToJson(head, left.offset, right.offset);
   record.estimate = ToStorageJson(json);
   record.uncertainty =

@@ -119,13 +119,22 @@ TEST(SchemaTest, AVersionTwoFileKeepsItsLinkSamplesPreComposedAndItsResultsCurre
              "  VALUES ('link', 'tracker-link', 1, 'old', 1);"
              "INSERT INTO tracker_link_samples VALUES (1, 0, 5, 1, 2, 3, 1, 0, 0, 0, "
              "  4, 5, 6, 1, 0, 0, 0);"
+             "INSERT INTO sessions (name, kind, device_id, client, started_us) "
+             "  VALUES ('pivot', 'pivot', 1, 'old', 1);"
+             "INSERT INTO pivot_poses VALUES (2, 0, 5, 7, 8, 9, 1, 0, 0, 0);"
              "INSERT INTO results (kind, scope, device_id, status, estimate_json, "
              "  uncertainty_json, metrics_json, solver_options_json, rms_mm, sample_count, "
              "  requested_by, created_us, status_reason) VALUES ('tracker', 'device', 1, "
              "  'active', '{}', '{}', '{}', '{}', 0.8, 1, 'lead', 1000, '');");
   { Store store(path); }  // migrates
   Reader reader(path);
-  EXPECT_EQ(reader.schema_version(), 3);
+  EXPECT_EQ(reader.schema_version(), LatestSchemaVersion());
+  // Version 4's raw forms: an older pivot pose reads as the pre-corrected form it was.
+  const std::vector<Sample> pivots = reader.SessionSamples(2);
+  ASSERT_EQ(pivots.size(), 1u);
+  EXPECT_FALSE(std::get<PivotPose>(pivots[0].data).raw);
+  EXPECT_EQ(std::get<PivotPose>(pivots[0].data).X_transmitter_receiver.p_mm,
+            (std::array<double, 3>{7, 8, 9}));
   const std::vector<Sample> samples = reader.SessionSamples(1);
   ASSERT_EQ(samples.size(), 1u);
   const auto& link = std::get<TrackerLinkSample>(samples[0].data);

@@ -97,17 +97,20 @@ inline bool Same(const Measurement& a, const Measurement& b) {
            x->has_joints == y.has_joints && x->psi_rad == y.psi_rad;
   }
   if (const auto* x = std::get_if<PivotPose>(&a)) {
-    return Same(x->X_transmitter_receiver, std::get<PivotPose>(b).X_transmitter_receiver);
+    const auto& y = std::get<PivotPose>(b);
+    return Same(x->X_transmitter_receiver, y.X_transmitter_receiver) && x->raw == y.raw;
   }
   if (const auto* x = std::get_if<TouchPoint>(&a)) {
     const auto& y = std::get<TouchPoint>(b);
     return Same(x->X_transmitter_receiver, y.X_transmitter_receiver) &&
-           x->p_touched_mm == y.p_touched_mm;
+           x->p_touched_mm == y.p_touched_mm && x->raw == y.raw && x->has_joints == y.has_joints &&
+           x->psi_rad == y.psi_rad;
   }
   if (const auto* x = std::get_if<EyeAlignment>(&a)) {
     const auto& y = std::get<EyeAlignment>(b);
     return x->eye == y.eye && Same(x->X_frame_head, y.X_frame_head) &&
-           x->p_marker_mm == y.p_marker_mm && x->p_tip_mm == y.p_tip_mm;
+           x->p_marker_mm == y.p_marker_mm && x->p_tip_mm == y.p_tip_mm && x->raw == y.raw &&
+           x->psi_rad == y.psi_rad;
   }
   if (const auto* x = std::get_if<WorldPoints>(&a)) {
     const auto& y = std::get<WorldPoints>(b);
@@ -116,7 +119,8 @@ inline bool Same(const Measurement& a, const Measurement& b) {
   }
   const auto& x = std::get<ScreenPoint>(a);
   const auto& y = std::get<ScreenPoint>(b);
-  return x.index == y.index && x.p_phantom_mm == y.p_phantom_mm && x.p_screen_mm == y.p_screen_mm;
+  return x.index == y.index && x.p_phantom_mm == y.p_phantom_mm && x.p_screen_mm == y.p_screen_mm &&
+         x.has_joints == y.has_joints && x.psi_rad == y.psi_rad;
 }
 
 }  // namespace colocate::storage::testing

@@ -99,6 +99,19 @@ TEST_F(StoreTest, EveryKindRoundTripsThroughItsTypedColumns) {
       {MeasurementKind::kPivot, PivotPose{Pose(3)}},
       {MeasurementKind::kTouch, TouchPoint{Pose(4), {1.5, -2.5, 3.5}}},
       {MeasurementKind::kEyeAlignment, EyeAlignment{Eye::kRight, Pose(5), {1, 2, 3}, {4, 5, 6}}},
+      // Raw forms: readings as the tracker reports them, points as joint readings.
+      {MeasurementKind::kPivot, PivotPose{Pose(3), true}},
+      {MeasurementKind::kTouch,
+       TouchPoint{Pose(4), {0, 0, 0}, true, true, {0.6, -0.5, 0.4, -0.3, 0.2, -0.1}}},
+      {MeasurementKind::kTouch, TouchPoint{Pose(4), {7.5, 8.25, -9.0}, true, false, {}}},
+      {MeasurementKind::kEyeAlignment, EyeAlignment{Eye::kLeft,
+                                                    Pose(5),
+                                                    {-120.5, 80.25, 0.0},
+                                                    {0, 0, 0},
+                                                    true,
+                                                    {0.1, 0.2, 0.3, 0.4, 0.5, 0.6}}},
+      {MeasurementKind::kScreen,
+       ScreenPoint{2, {0, 0, 0}, {-200.0, 150.0}, true, {0.3, 0.2, 0.1, -0.1, -0.2, -0.3}}},
       {MeasurementKind::kWorld, WorldPoints{{1, 2, 3}, {1, 0, 0}, {0, 1, 0}, false, true}},
       {MeasurementKind::kScreen, ScreenPoint{3, {100.25, 200.5, -3.75}, {1200.0, 900.0}}},
   };
@@ -142,6 +155,14 @@ TEST_F(StoreTest, MalformedBatchesAreRefusedBeforeAnythingIsWritten) {
   expect_refused({GridSampleFor(987654, 0)}, "unknown session id 987654");
   Sample negative = GridSampleFor(session, -1);
   expect_refused({negative}, "seq: must be >= 0");
+
+  const auto touch = store_.OpenSession(Spec("touch-c", MeasurementKind::kTouch, "tracker-1"));
+  Sample joints_without_raw{touch, 0, 0, TouchPoint{Pose(1), {}, false, true, {}}};
+  expect_refused({joints_without_raw}, "has_joints: joint readings need the raw form");
+  const auto eye = store_.OpenSession(Spec("eye-c", MeasurementKind::kEyeAlignment, "tracker-1"));
+  Sample marker_off_screen{eye, 0, 0, EyeAlignment{Eye::kLeft, Pose(1), {1, 2, 3}, {}, true, {}}};
+  expect_refused({marker_off_screen},
+                 "p_marker_mm[2]: a raw alignment's marker lies on the screen");
 
   Reader reader(path_);
   EXPECT_TRUE(reader.SessionSamples(session).empty());  // sample 0 of the NaN batch is not kept

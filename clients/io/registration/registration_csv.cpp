@@ -185,9 +185,8 @@ void WriteTouchesFile(const std::string& path, const std::vector<calib::HotspotT
   writer.WriteFile(path);
 }
 
-std::vector<calib::ScreenTouch> ReadCorners(const CsvTable& table, double width_mm,
-                                            double height_mm) {
-  table.RequireColumns({"px_mm", "py_mm", "pz_mm"});
+Eigen::Vector2d ScreenPositionAt(const CsvTable& table, std::size_t row, double width_mm,
+                                 double height_mm) {
   const bool has_corner = table.HasColumn("corner");
   const bool has_screen = table.HasColumn("sx_mm") && table.HasColumn("sy_mm");
   if (!has_corner && !has_screen) {
@@ -195,24 +194,27 @@ std::vector<calib::ScreenTouch> ReadCorners(const CsvTable& table, double width_
                              ": needs a 'corner' column or 'sx_mm' and 'sy_mm' columns to say "
                              "where each touched point is on the screen");
   }
+  const std::string corner = has_corner ? table.Text(row, "corner") : std::string();
+  if (!corner.empty()) {
+    try {
+      return calib::ScreenCornerPosition(calib::ParseScreenCorner(corner), width_mm, height_mm);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(table.Where(row) + ", column 'corner': " + e.what());
+    }
+  }
+  if (has_screen) return Eigen::Vector2d(table.Number(row, "sx_mm"), table.Number(row, "sy_mm"));
+  throw std::runtime_error(table.Where(row) +
+                           ", column 'corner': empty, and there are no sx_mm,sy_mm columns");
+}
+
+std::vector<calib::ScreenTouch> ReadCorners(const CsvTable& table, double width_mm,
+                                            double height_mm) {
+  table.RequireColumns({"px_mm", "py_mm", "pz_mm"});
   std::vector<calib::ScreenTouch> touches;
   for (std::size_t row = 0; row < table.row_count(); ++row) {
     calib::ScreenTouch t;
     t.p_phantom = PointAt(table, row, "p");
-    const std::string corner = has_corner ? table.Text(row, "corner") : std::string();
-    if (!corner.empty()) {
-      try {
-        t.p_screen_mm =
-            calib::ScreenCornerPosition(calib::ParseScreenCorner(corner), width_mm, height_mm);
-      } catch (const std::invalid_argument& e) {
-        throw std::runtime_error(table.Where(row) + ", column 'corner': " + e.what());
-      }
-    } else if (has_screen) {
-      t.p_screen_mm = Eigen::Vector2d(table.Number(row, "sx_mm"), table.Number(row, "sy_mm"));
-    } else {
-      throw std::runtime_error(table.Where(row) +
-                               ", column 'corner': empty, and there are no sx_mm,sy_mm columns");
-    }
+    t.p_screen_mm = ScreenPositionAt(table, row, width_mm, height_mm);
     touches.push_back(t);
   }
   return touches;

@@ -50,6 +50,10 @@ void WriteTouchesFile(const std::string& path, const std::vector<calib::HotspotT
 // the width and height) and/or sx_mm,sy_mm (screen frame, used where `corner` is empty or absent).
 std::vector<calib::ScreenTouch> ReadCorners(const CsvTable& table, double width_mm,
                                             double height_mm);
+// Where row `row` of a CORNERS.csv is on the screen: its `corner` (from the width and height) or
+// sx_mm,sy_mm.
+Eigen::Vector2d ScreenPositionAt(const CsvTable& table, std::size_t row, double width_mm,
+                                 double height_mm);
 std::vector<calib::ScreenTouch> ReadCornersFile(const std::string& path, double width_mm,
                                                 double height_mm);
 void WriteCornersFile(const std::string& path, const std::vector<std::string>& labels,

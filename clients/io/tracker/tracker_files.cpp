@@ -48,6 +48,19 @@ bool HasJointColumns(const CsvTable& table) {
   return true;
 }
 
+std::array<double, 6> ReadJointColumns(const CsvTable& table, std::size_t row) {
+  std::array<double, 6> psi_rad{};
+  for (std::size_t j = 0; j < 6; ++j) psi_rad[j] = table.Number(row, kPsiColumns[j]);
+  return psi_rad;
+}
+
+bool HasPoseColumns(const CsvTable& table, const std::string& prefix) {
+  for (const char* suffix : {"x_mm", "y_mm", "z_mm", "qw", "qx", "qy", "qz"}) {
+    if (!table.HasColumn(prefix + suffix)) return false;
+  }
+  return true;
+}
+
 std::vector<RawLinkReading> ReadRawLinkSamples(const CsvTable& table) {
   table.RequireColumns({"psi1_rad", "psi2_rad", "psi3_rad", "psi4_rad", "psi5_rad", "psi6_rad",
                         "tracker_x_mm", "tracker_y_mm", "tracker_z_mm", "tracker_qw", "tracker_qx",
@@ -55,7 +68,7 @@ std::vector<RawLinkReading> ReadRawLinkSamples(const CsvTable& table) {
   if (table.row_count() == 0) throw std::runtime_error(table.source() + ": no samples");
   std::vector<RawLinkReading> out(table.row_count());
   for (std::size_t r = 0; r < table.row_count(); ++r) {
-    for (std::size_t j = 0; j < 6; ++j) out[r].psi_rad[j] = table.Number(r, kPsiColumns[j]);
+    out[r].psi_rad = ReadJointColumns(table, r);
     out[r].X_transmitter_receiver_measured = ReadPoseColumns(table, r, "tracker_");
   }
   return out;

@@ -43,6 +43,10 @@ struct RawLinkReading {
   Eigen::Isometry3d X_transmitter_receiver_measured = Eigen::Isometry3d::Identity();
 };
 bool HasJointColumns(const CsvTable& table);
+// psi1_rad..psi6_rad of one row (finite, else an error naming the line and column).
+std::array<double, 6> ReadJointColumns(const CsvTable& table, std::size_t row);
+// Whether all seven columns <prefix>x_mm..<prefix>qz are present.
+bool HasPoseColumns(const CsvTable& table, const std::string& prefix);
 std::vector<RawLinkReading> ReadRawLinkSamples(const CsvTable& table);
 
 // RAW.csv: X_transmitter_receiver as reported, one per row.

@@ -31,9 +31,9 @@ storage::Measurement MeasurementOf(storage::MeasurementKind kind, double k) {
     case storage::MeasurementKind::kTrackerLink:
       return storage::TrackerLinkSample{Pose(k), Pose(k + 0.5)};
     case storage::MeasurementKind::kPivot:
-      return storage::PivotPose{Pose(k)};
+      return storage::PivotPose{Pose(k), static_cast<int>(k) % 2 == 1};
     case storage::MeasurementKind::kTouch:
-      return storage::TouchPoint{Pose(k), v};
+      return storage::TouchPoint{Pose(k), v, static_cast<int>(k) % 2 == 1};
     case storage::MeasurementKind::kEyeAlignment:
       return storage::EyeAlignment{
           static_cast<int>(k) % 2 ? storage::Eye::kRight : storage::Eye::kLeft,

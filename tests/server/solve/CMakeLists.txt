@@ -15,3 +15,8 @@ target_link_libraries(solve_publish_test PRIVATE colocate_server_solve colocate_
 colocate_add_test(solve_chain_test solve_chain_test.cpp)
 target_link_libraries(solve_chain_test PRIVATE colocate_server_solve colocate_storage
                       colocate_sim_raw_link colocate_io colocate_estimates)
+
+# The stages after the tracker in raw form (screen, pivot, eyes) through their upstream results.
+colocate_add_test(solve_raw_stages_test solve_raw_stages_test.cpp)
+target_link_libraries(solve_raw_stages_test PRIVATE colocate_server_solve colocate_storage
+                      colocate_sim_raw_link colocate_sim_workbench colocate_io colocate_estimates)

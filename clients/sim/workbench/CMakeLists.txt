@@ -1,0 +1,6 @@
+# Raw hotspot and view stages of one simulated workbench (tracker readings as reported, joint
+# readings), with their truth.
+add_library(colocate_sim_workbench raw_stage_sim.cpp)
+target_include_directories(colocate_sim_workbench PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(colocate_sim_workbench PUBLIC colocate_sim_tracker colocate_sim_phantom
+                      colocate_calib_phantom PRIVATE colocate_warnings)

@@ -1,0 +1,109 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+#include "calib/geometry/rotation.hpp"
+#include "calib/phantom/forward_kinematics.hpp"
+#include "clients/sim/phantom/phantom_simulator.hpp"
+#include "clients/sim/tracker/tracker_sim.hpp"
+
+// The hotspot and view stages as a workbench produces them: tracker readings as the tracker
+// reports them (distorted, noisy, transmitter frame) and the PHANToM's joint readings; nothing is
+// pre-composed into one frame. The truth comes from the simulated devices' true parameters (the
+// PHANToM's true table via PhantomSimulator::Reach and calib::FramePose, whose kinematics is
+// pinned by independent numbers in tests/calib/phantom; the tracker's distortion field), never
+// from the calibration under test.
+namespace colocate::sim {
+
+// One consistent workbench the stages share: the devices' true placement.
+struct RawWorkbenchTruth {
+  Eigen::Isometry3d X_phantom_transmitter = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_phantom_screen = Eigen::Isometry3d::Identity();
+  TrackerDistortionParams distortion;
+  // Fastrak noise: RMS of the 3D position error and of the rotation angle.
+  double position_noise_mm = 0.8;
+  double orientation_noise_rad = calib::DegToRad(0.15);
+};
+
+// The screen of the simulated bench: centred on the bench grid (grid-1 frame, the PHANToM
+// frame), its surface the grid plane, x along the grid's columns, turned by yaw_rad about z.
+Eigen::Isometry3d BenchScreenPose(const PhantomSimulatorOptions& phantom_options,
+                                  double yaw_rad = calib::DegToRad(1.5));
+
+// A raw reading of a receiver truly at X_transmitter_receiver: distorted, then noise.
+Eigen::Isometry3d RawReading(const RawWorkbenchTruth& truth,
+                             const Eigen::Isometry3d& X_transmitter_receiver, std::mt19937& rng);
+
+// Screen registration: the PHANToM's probe tip touches markers_x by markers_y markers over the
+// marker area (screen frame, centred), within touch_noise_mm (RMS, 3D) of each.
+struct RawScreenSimOptions {
+  std::uint32_t seed = 1;
+  double marker_area_width_mm = 600.0;
+  double marker_area_height_mm = 400.0;
+  int markers_x = 4;
+  int markers_y = 3;
+  double touch_noise_mm = 0.5;
+};
+struct RawScreenTouch {
+  Eigen::Vector2d p_screen_mm = Eigen::Vector2d::Zero();
+  calib::JointAngles psi_rad{};  // as the device reports them
+};
+// Throws std::invalid_argument when the arm cannot reach a marker.
+std::vector<RawScreenTouch> SimulateRawScreen(const PhantomSimulator& phantom,
+                                              const RawWorkbenchTruth& truth,
+                                              const RawScreenSimOptions& options = {});
+
+// Pivot calibration of a tool receiver: the tool tip rests in a divot at p_phantom_pivot_mm while
+// the tool turns about it (up to max_tilt_rad from the vertical, any heading).
+struct RawPivotSimOptions {
+  std::uint32_t seed = 1;
+  int poses = 40;
+  Eigen::Vector3d p_receiver_tip_mm = Eigen::Vector3d(1.5, -2.0, 148.0);
+  Eigen::Vector3d p_phantom_pivot_mm = Eigen::Vector3d(444.5, 254.0, 60.0);
+  double max_tilt_rad = calib::DegToRad(35.0);
+};
+struct RawPivotSimulation {
+  std::vector<Eigen::Isometry3d> X_transmitter_receiver_measured;
+  std::vector<Eigen::Isometry3d> X_transmitter_receiver_true;
+};
+RawPivotSimulation SimulateRawPivot(const RawWorkbenchTruth& truth,
+                                    const RawPivotSimOptions& options = {});
+
+// View calibration of one eye: the user holds the PHANToM's probe tip on the line of sight from
+// the eye through a physical marker on the screen (markers_x by markers_y over the marker area,
+// screen frame) while the head receiver is read. alignment_noise_mm is how far (RMS, 3D) the
+// tip is from that line.
+struct RawViewSimOptions {
+  std::uint32_t seed = 1;
+  int alignments = 12;
+  Eigen::Vector3d p_head_eye_mm = Eigen::Vector3d(-31.6, -42.0, 24.0);
+  double marker_area_width_mm = 400.0;
+  double marker_area_height_mm = 300.0;
+  int markers_x = 3;
+  int markers_y = 3;
+  Eigen::Vector3d p_screen_head_mm = Eigen::Vector3d(0.0, -150.0, 620.0);
+  double head_position_jitter_mm = 60.0;                    // uniform +- per axis
+  double head_rotation_jitter_rad = calib::DegToRad(10.0);  // uniform +- about each axis
+  // The tip is held this fraction of the way from the marker to the eye (the arm reaches about
+  // 300 mm above the bench).
+  double min_tip_fraction = 0.2;
+  double max_tip_fraction = 0.45;
+  double alignment_noise_mm = 0.5;
+};
+struct RawViewAlignment {
+  Eigen::Isometry3d X_transmitter_head_measured = Eigen::Isometry3d::Identity();
+  Eigen::Vector2d p_screen_marker_mm = Eigen::Vector2d::Zero();
+  calib::JointAngles psi_rad{};  // as the device reports them (the model's joint3 convention)
+  // Truth.
+  Eigen::Isometry3d X_screen_head_true = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d p_screen_tip_true = Eigen::Vector3d::Zero();
+};
+// Throws std::invalid_argument for no alignments or markers, or when the arm cannot reach
+// enough of the lines of sight.
+std::vector<RawViewAlignment> SimulateRawView(const PhantomSimulator& phantom,
+                                              const RawWorkbenchTruth& truth,
+                                              const RawViewSimOptions& options = {});
+
+}  // namespace colocate::sim

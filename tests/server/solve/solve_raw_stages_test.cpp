@@ -1,0 +1,239 @@
+// The stages after the tracker in raw form through the server's solves: screen points as joint
+// readings, pivot poses and eye alignments as the tracker reports them. Each is chained through
+// the active upstream results (screen: PHANToM; pivot: tracker; eyes: PHANToM, screen and
+// tracker), records them as its inputs, and is refused naming the stage that is missing.
+//
+// One simulated workbench (clients/sim/workbench) gives every stage's readings. Its tracker's
+// far-field distortion is weak (5 mm at 1 m): the correction table only covers where the arm
+// carries the receiver (the interaction region), so head readings pass through it uncorrected,
+// and what this test checks is the chain, not head-level correction (open on issue 11).
+#include <iostream>
+
+#include "clients/sim/workbench/raw_stage_sim.hpp"
+#include "storage/names.hpp"
+#include "tests/server/solve/chain_test_support.hpp"
+
+namespace colocate::server::testing {
+namespace {
+
+using storage::MeasurementKind;
+using storage::ResultKind;
+
+class RawStagesTest : public ChainSolveTest {
+ protected:
+  void SetUp() override {
+    link_options_.distortion.far_position_mm = 5.0;
+    link_options_.distortion.far_orientation_rad = calib::DegToRad(0.5);
+    link_options_.samples = kLinkSamples;
+    ChainSolveTest::SetUp();
+    truth_.X_phantom_transmitter = link_.truth.X_phantom_transmitter;
+    truth_.X_phantom_screen = sim::BenchScreenPose(phantom_options_);
+    truth_.distortion = link_options_.distortion;
+    truth_.position_noise_mm = link_options_.position_noise_mm;
+    truth_.orientation_noise_rad = link_options_.orientation_noise_rad;
+
+    std::vector<storage::Measurement> screen;
+    for (const auto& t : sim::SimulateRawScreen(*phantom_, truth_)) {
+      storage::ScreenPoint m;
+      m.index = static_cast<std::int64_t>(screen.size());
+      m.p_screen_mm = {t.p_screen_mm.x(), t.p_screen_mm.y()};
+      m.has_joints = true;
+      m.psi_rad = t.psi_rad;
+      screen.push_back(m);
+    }
+    Record("raw-screen", MeasurementKind::kScreen, kScreen, screen);
+  }
+
+  // Solves and stores a stage whose sessions are recorded; returns the first result's id.
+  std::int64_t Calibrate(ResultKind kind, const std::vector<std::string>& sessions,
+                         const std::string& options_json = "") {
+    SolveJob job = Job(kind, sessions);
+    job.options_json = options_json;
+    const SolveOutcome outcome = Run(job);
+    EXPECT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+    return StoreAll(outcome).at(0);
+  }
+
+  // X_screen_phantom's translation error of a screen result against the truth, mm.
+  double ScreenTranslationError(const storage::ResultRecord& screen) const {
+    return (Vector(screen.estimate.at("translation_mm")) -
+            truth_.X_phantom_screen.inverse().translation())
+        .norm();
+  }
+
+  // Enough link samples for the table's cells around the divot to be supported.
+  static constexpr int kLinkSamples = 4000;
+  static constexpr const char* kTrackerOptions = R"({"spacing_mm": 75})";
+  sim::RawWorkbenchTruth truth_;
+};
+
+TEST_F(RawStagesTest, RawScreenPointsAreTheCalibratedProbeTip) {
+  SolveOutcome outcome = Run(Job(ResultKind::kScreen, {"raw-screen"}));
+  EXPECT_EQ(outcome.status, SolveStatus::kNotFound);
+  EXPECT_NE(outcome.message.find("screen points are joint readings: calibrate the PHANToM first"),
+            std::string::npos)
+      << outcome.message;
+
+  const std::int64_t phantom_id = CalibratePhantom();
+  outcome = Run(Job(ResultKind::kScreen, {"raw-screen"}));
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  const storage::ResultRecord& screen = outcome.results.at(0);
+  EXPECT_EQ(screen.inputs,
+            (std::map<ResultKind, std::int64_t>{{ResultKind::kPhantom, phantom_id}}));
+  const double calibrated_mm = ScreenTranslationError(screen);
+
+  StorePhantomTable(phantom_->data().model);  // the uncalibrated table
+  SolveJob nominal_job = Job(ResultKind::kScreen, {"raw-screen"});
+  // Its touches disagree with the screen's distances by ~35 mm, which the registration refuses
+  // by default; measured here all the same.
+  nominal_job.options_json = R"({"max_discrepancy_mm": 1000})";
+  const SolveOutcome nominal = Run(nominal_job);
+  ASSERT_FALSE(nominal.results.empty()) << nominal.message;
+  const double nominal_mm = ScreenTranslationError(nominal.results.at(0));
+  std::cout << "raw screen registration: X_screen_phantom translation error " << calibrated_mm
+            << " mm through the calibrated PHANToM, " << nominal_mm << " mm through the nominal\n";
+  // The touches' noise (0.5 mm) and the calibrated PHANToM's residual (~0.3 mm) over 12 markers.
+  const double sigma_mm = Vector(screen.uncertainty.at("translation_mm")).norm();
+  EXPECT_LT(calibrated_mm, 4.0 * std::max(sigma_mm, 0.3)) << "reported sigma " << sigma_mm;
+  EXPECT_GT(nominal_mm, 5.0 * calibrated_mm);
+}
+
+TEST_F(RawStagesTest, RawPivotReadingsAreCorrectedByTheActiveTrackerTable) {
+  // The divot under the metal object, so that the receiver turns in the skirt of its distortion
+  // (~80 mm below its centre, 5-7 mm of error), well inside the region the link samples cover
+  // (their receivers reach 360 mm above the transmitter; the metal is at 330 mm).
+  sim::RawPivotSimOptions pivot_options;
+  pivot_options.p_phantom_pivot_mm =
+      truth_.X_phantom_transmitter *
+      (truth_.distortion.metal_center_mm - Eigen::Vector3d(0, 0, 215.0));
+  const sim::RawPivotSimulation pivot = sim::SimulateRawPivot(truth_, pivot_options);
+  std::vector<storage::Measurement> raw, as_given;
+  for (const auto& X : pivot.X_transmitter_receiver_measured) {
+    raw.push_back(storage::PivotPose{io::ToPoseRecord(X), true});
+    as_given.push_back(storage::PivotPose{io::ToPoseRecord(X), false});
+  }
+  Record("raw-pivot", MeasurementKind::kPivot, kTracker, raw);
+  Record("uncorrected-pivot", MeasurementKind::kPivot, kTracker, as_given);
+
+  SolveOutcome outcome = Run(Job(ResultKind::kPivot, {"raw-pivot"}));
+  EXPECT_EQ(outcome.status, SolveStatus::kNotFound);
+  EXPECT_NE(outcome.message.find("pivot poses are raw tracker readings: calibrate the tracker "
+                                 "first (colocate solve --kind tracker)"),
+            std::string::npos)
+      << outcome.message;
+  outcome = Run(Job(ResultKind::kPivot, {"raw-pivot", "uncorrected-pivot"}));
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
+  EXPECT_NE(outcome.message.find("40 raw (tracker readings) and 40 pre-composed"),
+            std::string::npos)
+      << outcome.message;
+
+  CalibratePhantom();
+  const std::int64_t tracker_id = Calibrate(ResultKind::kTracker, {"raw-link"}, kTrackerOptions);
+  const estimates::LoadedTrackerCalibration table = estimates::TrackerCalibrationFromJson(
+      estimates::Json::parse(Result(tracker_id).estimate.dump()), "estimate");
+  int in_table = 0;
+  calib::ErrorAccumulator corrected_receiver, uncorrected_receiver;
+  for (std::size_t i = 0; i < pivot.X_transmitter_receiver_measured.size(); ++i) {
+    const calib::PhantomFramePose corrected =
+        calib::CorrectToPhantomFrame(table.table.View(), table.X_phantom_transmitter,
+                                     pivot.X_transmitter_receiver_measured[i]);
+    in_table += corrected.in_table ? 1 : 0;
+    const Eigen::Vector3d p_phantom_true =
+        truth_.X_phantom_transmitter * pivot.X_transmitter_receiver_true[i].translation();
+    corrected_receiver.Add((corrected.X_phantom_receiver.translation() - p_phantom_true).norm());
+    uncorrected_receiver.Add(
+        (table.X_phantom_transmitter * pivot.X_transmitter_receiver_measured[i].translation() -
+         p_phantom_true)
+            .norm());
+  }
+  std::cout << "raw pivot: " << in_table << " of 40 readings in the table; receivers "
+            << corrected_receiver.Rms() << " mm RMS from the truth corrected, "
+            << uncorrected_receiver.Rms() << " mm uncorrected\n";
+  // The divot's readings are where the table corrects, and the correction is what the solve used.
+  EXPECT_EQ(in_table, 40);
+  EXPECT_LT(corrected_receiver.Rms(), uncorrected_receiver.Rms() / 2.0);
+  outcome = Run(Job(ResultKind::kPivot, {"raw-pivot"}));
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  const storage::ResultRecord& result = outcome.results.at(0);
+  EXPECT_EQ(result.inputs,
+            (std::map<ResultKind, std::int64_t>{{ResultKind::kTracker, tracker_id}}));
+  const double corrected_mm =
+      (Vector(result.estimate.at("tip_offset_mm")) - pivot_options.p_receiver_tip_mm).norm();
+  // Raw form: the pivot is in the PHANToM frame.
+  const double pivot_mm =
+      (Vector(result.estimate.at("pivot_mm")) - pivot_options.p_phantom_pivot_mm).norm();
+
+  const SolveOutcome uncorrected = Run(Job(ResultKind::kPivot, {"uncorrected-pivot"}));
+  ASSERT_FALSE(uncorrected.results.empty()) << uncorrected.message;
+  EXPECT_TRUE(uncorrected.results.at(0).inputs.empty());
+  const double uncorrected_mm = (Vector(uncorrected.results.at(0).estimate.at("tip_offset_mm")) -
+                                 pivot_options.p_receiver_tip_mm)
+                                    .norm();
+  std::cout << "raw pivot: tip offset error " << corrected_mm << " mm corrected, " << uncorrected_mm
+            << " mm uncorrected; pivot point error " << pivot_mm << " mm (PHANToM frame)\n";
+  const Eigen::Vector3d sigma = Vector(result.estimate.at("tip_offset_stddev_mm"));
+  EXPECT_LT(corrected_mm, 4.0 * sigma.norm() + 0.5) << "reported sigma " << sigma.transpose();
+  EXPECT_LT(pivot_mm, 4.0 * Vector(result.estimate.at("pivot_stddev_mm")).norm() + 1.0);
+}
+
+TEST_F(RawStagesTest, RawEyeAlignmentsComposeScreenTrackerAndPhantom) {
+  sim::RawViewSimOptions view_options;
+  view_options.seed = 3;
+  const std::vector<sim::RawViewAlignment> alignments =
+      sim::SimulateRawView(*phantom_, truth_, view_options);
+  std::vector<storage::Measurement> raw;
+  for (const auto& a : alignments) {
+    storage::EyeAlignment m;
+    m.eye = storage::Eye::kLeft;
+    m.raw = true;
+    m.X_frame_head = io::ToPoseRecord(a.X_transmitter_head_measured);
+    m.p_marker_mm = {a.p_screen_marker_mm.x(), a.p_screen_marker_mm.y(), 0.0};
+    m.psi_rad = a.psi_rad;
+    raw.push_back(m);
+  }
+  Record("alice-left", MeasurementKind::kEyeAlignment, kScreen, raw, std::string("alice"));
+  SolveJob job = Job(ResultKind::kView, {"alice-left"});
+  job.user = "alice";
+
+  SolveOutcome outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kNotFound);
+  EXPECT_NE(outcome.message.find("eye alignments are raw readings: calibrate the PHANToM first"),
+            std::string::npos)
+      << outcome.message;
+  const std::int64_t phantom_id = CalibratePhantom();
+  outcome = Run(job);
+  EXPECT_NE(outcome.message.find("calibrate the screen first"), std::string::npos)
+      << outcome.message;
+  const std::int64_t screen_id = Calibrate(ResultKind::kScreen, {"raw-screen"});
+  outcome = Run(job);
+  EXPECT_NE(outcome.message.find("calibrate the tracker first"), std::string::npos)
+      << outcome.message;
+  const std::int64_t tracker_id = Calibrate(ResultKind::kTracker, {"raw-link"});
+
+  outcome = Run(job);
+  ASSERT_FALSE(outcome.results.empty()) << outcome.message;
+  const storage::ResultRecord& eye = outcome.results.at(0);
+  EXPECT_EQ(eye.inputs, (std::map<ResultKind, std::int64_t>{{ResultKind::kPhantom, phantom_id},
+                                                            {ResultKind::kScreen, screen_id},
+                                                            {ResultKind::kTracker, tracker_id}}));
+  const double error_mm =
+      (Vector(eye.estimate.at("eye_offset_mm")) - view_options.p_head_eye_mm).norm();
+  const Eigen::Vector3d sigma = Vector(eye.estimate.at("eye_offset_stddev_mm"));
+  std::cout << "raw eye alignment: eye offset error " << error_mm << " mm (reported sigma "
+            << sigma.transpose() << " mm, status " << storage::ToString(eye.status) << ")\n";
+  // Noise (alignment 0.5 mm, head 0.8 mm / 0.15 deg) as the solve reports it, plus the head-level
+  // distortion the table does not cover (~2 mm) and the upstream stages' residuals (~1 mm).
+  EXPECT_LT(error_mm, 4.0 * sigma.norm() + 3.0);
+
+  // Re-calibrating the PHANToM makes the eye stale, with the screen and tracker it went through.
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  const std::int64_t eye_id = StoreAll(outcome).at(0);
+  EXPECT_FALSE(Result(eye_id).stale);
+  StorePhantomTable(phantom_->data().model);
+  EXPECT_TRUE(Result(eye_id).stale);
+  EXPECT_TRUE(Result(screen_id).stale);
+  EXPECT_TRUE(Result(tracker_id).stale);
+}
+
+}  // namespace
+}  // namespace colocate::server::testing
