@@ -134,9 +134,8 @@ TEST_F(RawStagesTest, RawPivotReadingsAreCorrectedByTheActiveTrackerTable) {
   int in_table = 0;
   calib::ErrorAccumulator corrected_receiver, uncorrected_receiver;
   for (std::size_t i = 0; i < pivot.X_transmitter_receiver_measured.size(); ++i) {
-    const calib::PhantomFramePose corrected =
-        calib::CorrectToPhantomFrame(table.table.View(), table.X_phantom_transmitter,
-                                     pivot.X_transmitter_receiver_measured[i]);
+    const calib::PhantomFramePose corrected = calib::CorrectToPhantomFrame(
+        table.table.View(), table.X_phantom_transmitter, pivot.X_transmitter_receiver_measured[i]);
     in_table += corrected.in_table ? 1 : 0;
     const Eigen::Vector3d p_phantom_true =
         truth_.X_phantom_transmitter * pivot.X_transmitter_receiver_true[i].translation();
