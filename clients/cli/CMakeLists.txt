@@ -24,6 +24,7 @@ add_executable(colocate
   screen_command.cpp
   record_command.cpp
   record_samples.cpp
+  apply_command.cpp
   service_options.cpp
   solve_command.cpp
   profile_command.cpp

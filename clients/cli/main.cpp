@@ -15,6 +15,8 @@ using colocate::cli::Command;
 const std::vector<Command> kCommands = {
     {"activate", colocate::cli::RunActivateCommand,
      "make a stored result the active one of its slot (over DDS)"},
+    {"apply", colocate::cli::RunApplyCommand,
+     "raw readings through the published calibration chain into the screen frame (over DDS)"},
     {"chain", colocate::cli::RunChainCommand,
      "each calibration stage's active result, its inputs, current or stale (over DDS)"},
     {"db", colocate::cli::RunDbCommand, "the calibration database (init, check, backup, export)"},

@@ -13,6 +13,13 @@ void RequireFinitePose(const Eigen::Isometry3d& X, const char* name) {
   }
 }
 
+const Eigen::Isometry3d& ScreenPoseOf(const DeviceCalibration& device) {
+  if (!device.screen) {
+    throw std::invalid_argument("workbench '" + device.workbench + "' has no screen registration");
+  }
+  return device.screen->X_screen_phantom;
+}
+
 }  // namespace
 
 EyePositions EyePositionsInWorld(const Profile& profile,
@@ -70,6 +77,28 @@ Eigen::Vector3d TipPositionFromJoints(const DeviceCalibration& device,
   }
   return calib::TipPosition(device.phantom->table,
                             calib::ToTableJointAngles(readings_rad, device.phantom->joint3));
+}
+
+ScreenEyes EyesInScreen(const Profile& profile, const DeviceCalibration& device,
+                        const Eigen::Isometry3d& X_transmitter_head_measured) {
+  const Eigen::Isometry3d& X_screen_phantom = ScreenPoseOf(device);
+  const calib::PhantomFramePose head = CorrectedReceiverPose(device, X_transmitter_head_measured);
+  const EyePositions eyes =
+      EyePositionsInWorld(profile, X_screen_phantom * head.X_phantom_receiver);
+  return {eyes.p_world_left_eye, eyes.p_world_right_eye, head.in_table};
+}
+
+Eigen::Vector3d PhantomTipInScreen(const DeviceCalibration& device,
+                                   const calib::JointAngles& readings_rad) {
+  const Eigen::Isometry3d& X_screen_phantom = ScreenPoseOf(device);
+  return X_screen_phantom * TipPositionFromJoints(device, readings_rad);
+}
+
+ScreenToolTip ToolTipInScreen(const Hotspot& hotspot, const DeviceCalibration& device,
+                              const Eigen::Isometry3d& X_transmitter_tool_measured) {
+  const Eigen::Isometry3d& X_screen_phantom = ScreenPoseOf(device);
+  const calib::PhantomFramePose tool = CorrectedReceiverPose(device, X_transmitter_tool_measured);
+  return {HotspotInWorld(hotspot, X_screen_phantom * tool.X_phantom_receiver), tool.in_table};
 }
 
 Eigen::Vector3d ScreenToLocal(const LocalFrame& frame, const Eigen::Vector3d& p_screen) {

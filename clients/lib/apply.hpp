@@ -44,4 +44,31 @@ Eigen::Vector3d TipPositionFromJoints(const DeviceCalibration& device,
 // A point of the screen frame in an application's local frame: X_screen_local^-1 * p_screen.
 Eigen::Vector3d ScreenToLocal(const LocalFrame& frame, const Eigen::Vector3d& p_screen);
 
+// The whole chain, from readings as the devices report them to the screen frame: what an
+// application draws with (one call per tracker frame or PHANToM sample). Each throws
+// std::invalid_argument naming the stage the workbench lacks (no screen registration, tracker
+// registration or PHANToM table) or the non-finite reading.
+
+// Both eyes in the screen frame from a raw head reading (corrected, registered, through
+// X_screen_phantom); in_table as CorrectedReceiverPose. An eye not calibrated stays nullopt.
+struct ScreenEyes {
+  std::optional<Eigen::Vector3d> p_screen_left_eye;
+  std::optional<Eigen::Vector3d> p_screen_right_eye;
+  bool in_table = false;
+};
+ScreenEyes EyesInScreen(const Profile& profile, const DeviceCalibration& device,
+                        const Eigen::Isometry3d& X_transmitter_head_measured);
+
+// The PHANToM's probe tip in the screen frame from joint readings as the device reports them.
+Eigen::Vector3d PhantomTipInScreen(const DeviceCalibration& device,
+                                   const calib::JointAngles& readings_rad);
+
+// A tracked tool's hotspot in the screen frame from its receiver's raw reading.
+struct ScreenToolTip {
+  Eigen::Vector3d p_screen_tip = Eigen::Vector3d::Zero();
+  bool in_table = false;
+};
+ScreenToolTip ToolTipInScreen(const Hotspot& hotspot, const DeviceCalibration& device,
+                              const Eigen::Isometry3d& X_transmitter_tool_measured);
+
 }  // namespace colocate::client

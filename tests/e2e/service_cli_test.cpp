@@ -7,50 +7,13 @@
 
 #include "clients/io/csv_table.hpp"
 #include "clients/sim/tracker/raw_link_sim.hpp"
-#include "tests/clients/cli/cli_test_fixture.hpp"
-#include "tests/server/core/server_test_support.hpp"
+#include "tests/e2e/service_cli_fixture.hpp"
 
 namespace colocate {
 namespace {
 
 using nlohmann::json;
 using namespace std::chrono_literals;
-
-class ServiceCliTest : public testing::CliTest {
- protected:
-  void SetUp() override {
-    CliTest::SetUp();
-    domain_ = dds::testing::TestDomainId();
-    partition_ = dds::testing::TestPartition();
-    server_ =
-        std::make_unique<server::testing::ServerProcess>(Path("colocate.db"), domain_, partition_);
-    server_->Start();
-  }
-  // `colocate <command> <arguments>` against this test's server.
-  int Client(const std::string& arguments, std::string* out) const {
-    return Run(arguments + " --domain " + std::to_string(domain_) + " --partition " + partition_ +
-                   " --timeout-s 20",
-               out);
-  }
-  json ClientJson(const std::string& arguments) const {
-    std::string out;
-    EXPECT_EQ(Client(arguments + " --json", &out), 0) << arguments << "\n" << out;
-    try {
-      return json::parse(out);
-    } catch (const std::exception& e) {
-      ADD_FAILURE() << arguments << ": not JSON: " << e.what() << "\n" << out;
-      return json();
-    }
-  }
-  void Record(const std::string& arguments) const {
-    std::string out;
-    ASSERT_EQ(Client("record " + arguments, &out), 0) << arguments << "\n" << out;
-  }
-
-  int domain_ = 0;
-  std::string partition_;
-  std::unique_ptr<server::testing::ServerProcess> server_;
-};
 
 TEST_F(ServiceCliTest, RecordSolveFetchAndAdministerFromSeparateProcesses) {
   // Two users' eyes and a stylus, each recorded by its own process.

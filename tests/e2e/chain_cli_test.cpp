@@ -1,0 +1,196 @@
+// The calibration chain as a workbench runs it, every step a separate `colocate` process against
+// a real server: raw readings for every stage up to the eyes (PHANToM grids, screen markers as
+// joint readings, the tracker link, eye alignments as raw head readings with joint readings),
+// then `colocate apply` turns fresh raw readings into eye and probe-tip positions in the screen
+// frame, checked against the simulated workbench's truth.
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+#include "calib/geometry/error_metrics.hpp"
+#include "clients/io/csv_table.hpp"
+#include "clients/sim/tracker/raw_link_sim.hpp"
+#include "clients/sim/workbench/raw_stage_sim.hpp"
+#include "tests/e2e/service_cli_fixture.hpp"
+
+namespace colocate {
+namespace {
+
+using nlohmann::json;
+
+std::vector<double> PoseCells(const Eigen::Isometry3d& X) {
+  const Eigen::Quaterniond q(X.linear());
+  return {
+      X.translation().x(), X.translation().y(), X.translation().z(), q.w(), q.x(), q.y(), q.z()};
+}
+
+std::vector<std::string> PoseHeader(const std::string& prefix) {
+  std::vector<std::string> out;
+  for (const char* s : {"x_mm", "y_mm", "z_mm", "qw", "qx", "qy", "qz"}) out.push_back(prefix + s);
+  return out;
+}
+
+const std::vector<std::string> kJoints = {"psi1_rad", "psi2_rad", "psi3_rad",
+                                          "psi4_rad", "psi5_rad", "psi6_rad"};
+
+template <typename... Parts>
+std::vector<std::string> Header(Parts... parts) {
+  std::vector<std::string> out;
+  for (const std::vector<std::string>& part : {parts...})
+    out.insert(out.end(), part.begin(), part.end());
+  return out;
+}
+
+class ChainCliTest : public ServiceCliTest {
+ protected:
+  void SetUp() override {
+    ServiceCliTest::SetUp();
+    phantom_options_.seed = 1;  // what `record --kind phantom-grid --simulate --seed 1` records
+    phantom_ = std::make_unique<sim::PhantomSimulator>(phantom_options_);
+    // A tracker whose far-field distortion is weak: the table covers only where the arm carries
+    // the receiver, not head level (open on issue 11).
+    link_options_.distortion.far_position_mm = 5.0;
+    link_options_.distortion.far_orientation_rad = calib::DegToRad(0.5);
+    link_ = sim::SimulateRawLink(*phantom_, phantom_options_, link_options_);
+    truth_.X_phantom_transmitter = link_.truth.X_phantom_transmitter;
+    truth_.X_phantom_screen = sim::BenchScreenPose(phantom_options_);
+    truth_.distortion = link_options_.distortion;
+  }
+
+  sim::PhantomSimulatorOptions phantom_options_;
+  std::unique_ptr<sim::PhantomSimulator> phantom_;
+  sim::RawLinkSimOptions link_options_;
+  sim::RawLinkSimulation link_;
+  sim::RawWorkbenchTruth truth_;
+};
+
+TEST_F(ChainCliTest, EveryStageInRawFormThenApplyMeetsTheTruth) {
+  std::string out;
+  // Eyes before their upstream stages: refused naming the first stage to calibrate.
+  sim::RawViewSimOptions view_options;
+  for (const char* eye : {"left", "right"}) {
+    view_options.seed = std::string(eye) == "left" ? 3 : 4;
+    view_options.p_head_eye_mm = std::string(eye) == "left" ? Eigen::Vector3d(-31.6, -42.0, 24.0)
+                                                            : Eigen::Vector3d(32.3, -41.2, 23.1);
+    io::CsvWriter csv(Header(PoseHeader("head_"),
+                             std::vector<std::string>{"marker_x_mm", "marker_y_mm"}, kJoints));
+    for (const auto& a : sim::SimulateRawView(*phantom_, truth_, view_options)) {
+      std::vector<double> row = PoseCells(a.X_transmitter_head_measured);
+      row.push_back(a.p_screen_marker_mm.x());
+      row.push_back(a.p_screen_marker_mm.y());
+      row.insert(row.end(), a.psi_rad.begin(), a.psi_rad.end());
+      csv.AddRow(row);
+    }
+    const std::string file = Path(std::string("ALIGN-") + eye + ".csv");
+    csv.WriteFile(file);
+    ASSERT_EQ(Client(std::string("record --kind eye-alignment --user alice --eye ") + eye +
+                         " --samples " + file + " --session alice-" + eye,
+                     &out),
+              0)
+        << out;
+    EXPECT_NE(out.find("eye-alignment in raw form"), std::string::npos) << out;
+  }
+  const std::string solve_view =
+      "solve --kind view --user alice --session alice-left --session alice-right";
+  EXPECT_EQ(Client(solve_view, &out), 1) << out;
+  EXPECT_NE(out.find("calibrate the PHANToM first"), std::string::npos) << out;
+
+  Record("--kind phantom-grid --simulate --seed 1 --session grids --out-model " +
+         Path("MODEL.json"));
+  ASSERT_EQ(
+      ClientJson("solve --kind phantom --session grids --mode full --model " + Path("MODEL.json"))
+          .value("status", ""),
+      "ok");
+
+  io::CsvWriter screen(Header(std::vector<std::string>{"sx_mm", "sy_mm"}, kJoints));
+  for (const auto& t : sim::SimulateRawScreen(*phantom_, truth_)) {
+    std::vector<double> row = {t.p_screen_mm.x(), t.p_screen_mm.y()};
+    row.insert(row.end(), t.psi_rad.begin(), t.psi_rad.end());
+    screen.AddRow(row);
+  }
+  screen.WriteFile(Path("SCREEN.csv"));
+  Record("--kind screen --samples " + Path("SCREEN.csv") + " --session screen");
+  ASSERT_EQ(ClientJson("solve --kind screen --session screen").value("status", ""), "ok");
+
+  io::CsvWriter link(Header(kJoints, PoseHeader("tracker_")));
+  for (const auto& s : link_.samples) {
+    std::vector<double> row(s.psi_rad.begin(), s.psi_rad.end());
+    for (const double v : PoseCells(s.X_transmitter_receiver_measured)) row.push_back(v);
+    link.AddRow(row);
+  }
+  link.WriteFile(Path("LINK.csv"));
+  Record("--kind tracker-link --samples " + Path("LINK.csv") + " --session link");
+  ASSERT_EQ(ClientJson("solve --kind tracker --session link").value("status", ""), "ok");
+
+  const json view = ClientJson(solve_view);
+  ASSERT_EQ(view.value("status", ""), "ok") << view;
+
+  // Fresh readings of the same workbench: a head pose and the probe tip somewhere in front of
+  // the user, as an application would read them.
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  io::CsvWriter readings(Header(PoseHeader("head_"), kJoints));
+  std::vector<Eigen::Vector3d> true_left, true_right, true_tip;
+  const Eigen::Isometry3d X_transmitter_screen =
+      truth_.X_phantom_transmitter.inverse() * truth_.X_phantom_screen;
+  while (true_tip.size() < 20) {
+    const Eigen::Vector3d p_screen_tip(150.0 * u(rng), 100.0 * u(rng), 120.0 + 80.0 * u(rng));
+    const auto psi = phantom_->Reach(truth_.X_phantom_screen * p_screen_tip,
+                                     truth_.X_phantom_screen.linear().col(2), rng);
+    if (!psi) continue;
+    calib::JointAngles reported = *psi;
+    if (phantom_->data().model.joint3 == calib::Joint3Convention::kAbsolute) {
+      reported[2] += reported[1];
+    }
+    Eigen::Isometry3d X_screen_head = Eigen::Isometry3d::Identity();
+    X_screen_head.linear() =
+        Eigen::AngleAxisd(calib::DegToRad(8.0) * u(rng), Eigen::Vector3d::UnitY()).matrix();
+    X_screen_head.translation() = Eigen::Vector3d(40.0 * u(rng), -150.0, 620.0);
+    std::vector<double> row =
+        PoseCells(sim::RawReading(truth_, X_transmitter_screen * X_screen_head, rng));
+    row.insert(row.end(), reported.begin(), reported.end());
+    readings.AddRow(row);
+    true_left.push_back(X_screen_head * Eigen::Vector3d(-31.6, -42.0, 24.0));
+    true_right.push_back(X_screen_head * Eigen::Vector3d(32.3, -41.2, 23.1));
+    true_tip.push_back(p_screen_tip);
+  }
+  // A row without readings: its cells stay empty.
+  readings.AddTextRow(std::vector<std::string>(13, ""));
+  readings.WriteFile(Path("READINGS.csv"));
+  ASSERT_EQ(
+      Client("apply --user alice --readings " + Path("READINGS.csv") + " --out " + Path("OUT.csv"),
+             &out),
+      0)
+      << out;
+  const io::CsvTable applied = io::CsvTable::ReadFile(Path("OUT.csv"));
+  ASSERT_EQ(applied.row_count(), true_tip.size() + 1);
+  for (const char* column : {"left_eye_x_mm", "right_eye_z_mm", "phantom_tip_y_mm", "tool_tip_x_mm",
+                             "head_in_table", "tool_in_table"}) {
+    EXPECT_TRUE(applied.HasColumn(column)) << column;
+  }
+  EXPECT_FALSE(applied.HasColumn("head_x_mm"));  // inputs are not echoed
+  calib::ErrorAccumulator eye_errors, tip_errors;
+  auto point = [&](std::size_t r, const std::string& prefix) {
+    return Eigen::Vector3d(applied.Number(r, prefix + "x_mm"), applied.Number(r, prefix + "y_mm"),
+                           applied.Number(r, prefix + "z_mm"));
+  };
+  for (std::size_t r = 0; r < true_tip.size(); ++r) {
+    eye_errors.Add((point(r, "left_eye_") - true_left[r]).norm());
+    eye_errors.Add((point(r, "right_eye_") - true_right[r]).norm());
+    tip_errors.Add((point(r, "phantom_tip_") - true_tip[r]).norm());
+    EXPECT_EQ(applied.Text(r, "tool_tip_x_mm"), "");  // no tool readings
+  }
+  const std::size_t last = true_tip.size();
+  EXPECT_EQ(applied.Text(last, "left_eye_x_mm"), "");
+  EXPECT_EQ(applied.Text(last, "phantom_tip_x_mm"), "");
+  std::cout << "colocate apply against the truth (screen frame): eyes " << eye_errors.Rms()
+            << " mm RMS (max " << eye_errors.Max() << "), PHANToM tip " << tip_errors.Rms()
+            << " mm RMS (max " << tip_errors.Max() << ")\n";
+  // The calibrated PHANToM (~0.3 mm) through the screen registration (~0.6 mm); the eyes as
+  // solved (~2.8 mm, head readings outside the table) plus the head reading's noise.
+  EXPECT_LT(tip_errors.Rms(), 1.5);
+  EXPECT_LT(eye_errors.Rms(), 5.0);
+}
+
+}  // namespace
+}  // namespace colocate
