@@ -1,2 +1,4 @@
 colocate_add_test(visual_distortion_test visual_distortion_test.cpp)
 target_link_libraries(visual_distortion_test PRIVATE colocate_calib_visual)
+colocate_add_test(colocation_test colocation_test.cpp)
+target_link_libraries(colocation_test PRIVATE colocate_calib_visual)
