@@ -292,7 +292,14 @@ int RunRederiveCommand(const std::vector<std::string>& argv) {
 
   int exit_code = 0;
   nlohmann::json report = nlohmann::json::array();
+  // One solve can store several results (a view solve: both eyes and the head frame); they go
+  // stale together and one re-solve replaces them all.
+  std::set<std::string> solved;
   for (const ResultSummaryMsg* r : stale) {
+    std::string job_key = std::string(client::ResultKindName(r->kind())) + "|" + r->user() + "|" +
+                          r->application() + "|" + r->workbench();
+    for (const auto& s : r->source_sessions()) job_key += "|" + s;
+    if (!solved.insert(job_key).second) continue;
     client::SolveSpec spec;
     spec.kind = storage::ParseResultKind(client::ResultKindName(r->kind()), "kind");
     spec.sessions = r->source_sessions();

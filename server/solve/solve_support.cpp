@@ -46,6 +46,11 @@ JobOptions::JobOptions(const std::string& text, std::initializer_list<std::strin
                                                             "' (known: " + KnownList(known) + ")");
     }
   }
+  // A stored result records an option that was not given as null (pupillometer_mm of a head
+  // frame): re-solving with the stored options must mean the same as not giving it.
+  for (auto it = json_.begin(); it != json_.end();) {
+    it = it->is_null() ? json_.erase(it) : std::next(it);
+  }
 }
 
 void JobOptions::Fail(const std::string& key, const std::string& reason) const {

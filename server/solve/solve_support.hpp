@@ -48,6 +48,8 @@ struct ResolvedJob {
 
 // Solver options of a job: a JSON object whose keys each kind documents. Unknown keys, wrong
 // types and values out of range are refused as kInvalidArgument naming "options_json.<key>".
+// A known key whose value is null is as if absent (what a stored result's solver_options
+// records for an option not given).
 class JobOptions {
  public:
   // Parses `text` (empty = no options) and refuses keys not in `known`.

@@ -13,7 +13,8 @@ target_compile_definitions(e2e_service_cli_test PRIVATE
 colocate_add_test(e2e_chain_cli_test chain_cli_test.cpp ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
 target_include_directories(e2e_chain_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(e2e_chain_cli_test PRIVATE colocate_dds colocate_wire colocate_storage
-                      colocate_sim_raw_link colocate_sim_workbench colocate_io colocate_calib_geometry)
+                      colocate_sim_raw_link colocate_sim_workbench colocate_io colocate_calib_geometry
+                      colocate_calib_visual)
 add_dependencies(e2e_chain_cli_test colocate colocate-server)
 target_compile_definitions(e2e_chain_cli_test PRIVATE
   COLOCATE_BINARY="$<TARGET_FILE:colocate>"

@@ -5,9 +5,11 @@
 // frame, checked against the simulated workbench's truth.
 #include <Eigen/Geometry>
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "calib/geometry/error_metrics.hpp"
+#include "calib/visual/colocation.hpp"
 #include "clients/io/csv_table.hpp"
 #include "clients/sim/tracker/raw_link_sim.hpp"
 #include "clients/sim/workbench/raw_stage_sim.hpp"
@@ -157,39 +159,85 @@ TEST_F(ChainCliTest, EveryStageInRawFormThenApplyMeetsTheTruth) {
   // A row without readings: its cells stay empty.
   readings.AddTextRow(std::vector<std::string>(13, ""));
   readings.WriteFile(Path("READINGS.csv"));
-  ASSERT_EQ(
-      Client("apply --user alice --readings " + Path("READINGS.csv") + " --out " + Path("OUT.csv"),
-             &out),
-      0)
-      << out;
-  const io::CsvTable applied = io::CsvTable::ReadFile(Path("OUT.csv"));
-  ASSERT_EQ(applied.row_count(), true_tip.size() + 1);
-  for (const char* column : {"left_eye_x_mm", "right_eye_z_mm", "phantom_tip_y_mm", "tool_tip_x_mm",
-                             "head_in_table", "tool_in_table"}) {
-    EXPECT_TRUE(applied.HasColumn(column)) << column;
-  }
-  EXPECT_FALSE(applied.HasColumn("head_x_mm"));  // inputs are not echoed
-  calib::ErrorAccumulator eye_errors, tip_errors;
-  auto point = [&](std::size_t r, const std::string& prefix) {
-    return Eigen::Vector3d(applied.Number(r, prefix + "x_mm"), applied.Number(r, prefix + "y_mm"),
-                           applied.Number(r, prefix + "z_mm"));
+  struct Applied {
+    double eye_rms_mm = 0.0, tip_rms_mm = 0.0;
+    calib::ColocationSummary colocation;
   };
-  for (std::size_t r = 0; r < true_tip.size(); ++r) {
-    eye_errors.Add((point(r, "left_eye_") - true_left[r]).norm());
-    eye_errors.Add((point(r, "right_eye_") - true_right[r]).norm());
-    tip_errors.Add((point(r, "phantom_tip_") - true_tip[r]).norm());
-    EXPECT_EQ(applied.Text(r, "tool_tip_x_mm"), "");  // no tool readings
-  }
-  const std::size_t last = true_tip.size();
-  EXPECT_EQ(applied.Text(last, "left_eye_x_mm"), "");
-  EXPECT_EQ(applied.Text(last, "phantom_tip_x_mm"), "");
-  std::cout << "colocate apply against the truth (screen frame): eyes " << eye_errors.Rms()
-            << " mm RMS (max " << eye_errors.Max() << "), PHANToM tip " << tip_errors.Rms()
-            << " mm RMS (max " << tip_errors.Max() << ")\n";
+  auto apply = [&](const std::string& name) {
+    Applied result;
+    std::string output;
+    EXPECT_EQ(
+        Client("apply --user alice --readings " + Path("READINGS.csv") + " --out " + Path(name),
+               &output),
+        0)
+        << output;
+    const io::CsvTable applied = io::CsvTable::ReadFile(Path(name));
+    EXPECT_EQ(applied.row_count(), true_tip.size() + 1);
+    for (const char* column : {"left_eye_x_mm", "right_eye_z_mm", "phantom_tip_y_mm",
+                               "tool_tip_x_mm", "head_in_table", "tool_in_table"}) {
+      EXPECT_TRUE(applied.HasColumn(column)) << column;
+    }
+    EXPECT_FALSE(applied.HasColumn("head_x_mm"));  // inputs are not echoed
+    calib::ErrorAccumulator eye_errors, tip_errors;
+    std::vector<double> colocation;
+    auto point = [&](std::size_t r, const std::string& prefix) {
+      return Eigen::Vector3d(applied.Number(r, prefix + "x_mm"), applied.Number(r, prefix + "y_mm"),
+                             applied.Number(r, prefix + "z_mm"));
+    };
+    for (std::size_t r = 0; r < true_tip.size() && r < applied.row_count(); ++r) {
+      const calib::StereoEyes modelled{point(r, "left_eye_"), point(r, "right_eye_")};
+      eye_errors.Add((modelled.p_screen_left - true_left[r]).norm());
+      eye_errors.Add((modelled.p_screen_right - true_right[r]).norm());
+      const Eigen::Vector3d drawn = point(r, "phantom_tip_");
+      tip_errors.Add((drawn - true_tip[r]).norm());
+      colocation.push_back(
+          calib::ColocationError({true_left[r], true_right[r]}, modelled, drawn, true_tip[r]));
+      EXPECT_EQ(applied.Text(r, "tool_tip_x_mm"), "");  // no tool readings
+    }
+    const std::size_t last = true_tip.size();
+    EXPECT_EQ(applied.Text(last, "left_eye_x_mm"), "");
+    EXPECT_EQ(applied.Text(last, "phantom_tip_x_mm"), "");
+    result.eye_rms_mm = eye_errors.Rms();
+    result.tip_rms_mm = tip_errors.Rms();
+    result.colocation = calib::SummarizeColocation(colocation);
+    std::cout << name << ": eyes " << eye_errors.Rms() << " mm RMS (max " << eye_errors.Max()
+              << "), PHANToM tip " << tip_errors.Rms() << " mm RMS (max " << tip_errors.Max()
+              << "), colocation error " << result.colocation.ToString() << "\n";
+    return result;
+  };
+  const Applied first = apply("OUT.csv");
   // The calibrated PHANToM (~0.3 mm) through the screen registration (~0.6 mm); the eyes as
-  // solved (~2.8 mm, head readings outside the table) plus the head reading's noise.
-  EXPECT_LT(tip_errors.Rms(), 1.5);
-  EXPECT_LT(eye_errors.Rms(), 5.0);
+  // solved (~2.8 mm, head readings outside the table) plus the head reading's noise; the
+  // perceived tip is displaced by less than the eyes are (equation 8: E_z / A_z < 1).
+  EXPECT_LT(first.tip_rms_mm, 1.5);
+  EXPECT_LT(first.eye_rms_mm, 5.0);
+  EXPECT_LT(first.colocation.metrics.rms_mm, first.tip_rms_mm + first.eye_rms_mm);
+
+  // A new PHANToM calibration: everything computed through the old one is stale, and rederive
+  // makes it current again with the same accuracy.
+  const json again =
+      ClientJson("solve --kind phantom --session grids --mode full --model " + Path("MODEL.json"));
+  ASSERT_EQ(again.value("status", ""), "ok") << again;
+  auto states = [&] {
+    std::map<std::string, std::string> state_of;
+    const json chain_json = ClientJson("chain --user alice");
+    for (const auto& stage : chain_json.at("stages")) {
+      state_of[stage.at("stage").get<std::string>()] = stage.value("state", "");
+    }
+    return state_of;
+  };
+  const char* const downstream[] = {"screen", "tracker", "view/left", "view/right", "view/head"};
+  std::map<std::string, std::string> chain = states();
+  EXPECT_EQ(chain["phantom"], "current");
+  for (const char* stage : downstream) EXPECT_EQ(chain[stage], "stale") << stage;
+  ASSERT_EQ(Client("rederive", &out), 0) << out;
+  // One re-solve per stale solve: the view's three results came from one.
+  EXPECT_EQ(out.find("view result 5"), std::string::npos) << out;
+  chain = states();
+  for (const char* stage : downstream) EXPECT_EQ(chain[stage], "current") << stage << ": " << out;
+  const Applied rederived = apply("OUT-REDERIVED.csv");
+  EXPECT_NEAR(rederived.tip_rms_mm, first.tip_rms_mm, 0.2);
+  EXPECT_NEAR(rederived.eye_rms_mm, first.eye_rms_mm, 0.5);
 }
 
 }  // namespace
