@@ -13,6 +13,7 @@ add_executable(colocate
   phantom_command.cpp
   phantom_report.cpp
   demo_command.cpp
+  demo_colocation_stage.cpp
   demo_phantom_stage.cpp
   demo_registration_stage.cpp
   demo_support.cpp
@@ -25,6 +26,7 @@ add_executable(colocate
   record_command.cpp
   record_samples.cpp
   apply_command.cpp
+  workbench_command.cpp
   service_options.cpp
   solve_command.cpp
   profile_command.cpp
@@ -38,6 +40,7 @@ target_link_libraries(colocate PRIVATE colocate_io_phantom colocate_sim_phantom)
 target_link_libraries(colocate PRIVATE colocate_calib_registration colocate_calib_visual
                       colocate_io_registration colocate_sim_registration)
 target_link_libraries(colocate PRIVATE colocate_storage)
+target_link_libraries(colocate PRIVATE colocate_sim_workbench_files)
 # The demo runs colocate-server (and itself, as the application processes): installed they
 # are siblings in bin/; in the build tree the server is found by its build path.
 target_link_libraries(colocate PRIVATE colocate_client colocate_wire colocate_child_process)

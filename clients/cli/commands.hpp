@@ -51,6 +51,8 @@ int RunProfileCommand(const std::vector<std::string>& args);
 
 // `colocate history`, `colocate activate`, `colocate rollback` (admin_command.cpp).
 int RunHistoryCommand(const std::vector<std::string>& args);
+// `colocate workbench simulate | evaluate` (workbench_command.cpp).
+int RunWorkbenchCommand(const std::vector<std::string>& args);
 // `colocate apply` (apply_command.cpp): raw readings through the published chain.
 int RunApplyCommand(const std::vector<std::string>& args);
 // `colocate chain` (chain_command.cpp): the stages in the paper's order, current or stale.

@@ -15,6 +15,7 @@
 #include "clients/cli/demo_stages.hpp"
 #include "clients/cli/phantom_report.hpp"
 #include "clients/lib/admin_client.hpp"
+#include "clients/sim/workbench/workbench_files.hpp"
 #include "idl/cli/args.hpp"
 #include "storage/names.hpp"
 
@@ -101,13 +102,16 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
   };
   const Args args(argv, specs);
   if (PrintHelpIfAsked(args, "colocate demo [--dir DIR] [--seed N] [--domain N]",
-                       "Starts a colocate-server on a fresh SQLite file and drives a simulated "
-                       "Visual Haptic\nWorkbench through the paper's whole procedure over DDS "
-                       "(loopback only): PHANToM grids,\ntracker link samples, stylus pivot, two "
-                       "users' eye alignments, two applications' world\nframes. Prints each "
-                       "stage's error before and after against the simulated truth, then\n"
-                       "separate application processes fetch each user's profile and an "
-                       "administrator query\nlists the history. No hardware, no network.",
+                       "Starts a colocate-server on a fresh SQLite file and drives one simulated "
+                       "Visual Haptic\nWorkbench (`colocate workbench simulate`, files in "
+                       "DIR/workbench) through the paper's\nprocedure over DDS (loopback only), "
+                       "every stage from raw readings chained through the\nones before it: "
+                       "PHANToM grids, screen markers, tracker link, stylus pivot, two users'\n"
+                       "eye alignments, two applications' world frames. Prints each stage's "
+                       "error before and\nafter against the truth, then the colocation error "
+                       "(nominal vs calibrated, and what\neach stage still contributes); "
+                       "separate application processes fetch each user's\nprofile and an "
+                       "administrator query lists the history. No hardware, no network.",
                        specs)) {
     return 0;
   }
@@ -154,12 +158,24 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
     recorder_options.server_timeout = std::chrono::seconds(60);
     client::Recorder recorder(connection, recorder_options);
     client::SolveClient solver(connection);
-    DemoContext context{connection, recorder, solver, dir, seed, workbench};
+    // One simulated workbench gives every stage's raw readings (its files in DIR/workbench, as
+    // `colocate workbench simulate` writes them) and the truth they are checked against.
+    sim::WorkbenchSimOptions workbench_options;
+    workbench_options.seed = seed;
+    workbench_options.users = kDemoUsers;
+    const sim::SimulatedWorkbench simulated = sim::SimulateWorkbench(workbench_options);
+    const std::filesystem::path files_dir = dir / "workbench";
+    sim::WriteWorkbenchFiles(simulated, workbench_options, files_dir.string());
+    std::cout << "simulated workbench: raw files of every stage and TRUTH.json in " << files_dir
+              << "\n";
+    DemoContext context{connection, recorder, solver, dir, seed, workbench, &simulated, files_dir};
     RunPhantomStage(context);
+    RunScreenStage(context);
     RunTrackerStage(context);
     RunHotspotStage(context);
-    RunViewStage(context, kDemoUsers);
+    RunViewStage(context);
     RunWorldStage(context, kDemoApplications);
+    RunColocationStage(context);
     FetchProfilesInApplications(connection_args, apps_log);
     PrintHistory(connection);
   }

@@ -10,6 +10,7 @@
 #include "clients/lib/connection.hpp"
 #include "clients/lib/recorder.hpp"
 #include "clients/lib/solve_client.hpp"
+#include "clients/sim/workbench/workbench_sim.hpp"
 #include "storage/measurements.hpp"
 #include "storage/results.hpp"
 
@@ -26,6 +27,10 @@ struct DemoContext {
   std::filesystem::path dir;
   std::uint32_t seed = 1;
   std::string workbench;
+  // The simulated workbench (sim::SimulateWorkbench(seed)) whose raw files, in files_dir, the
+  // stages after the PHANToM record: the truth their results are checked against.
+  const sim::SimulatedWorkbench* simulated = nullptr;
+  std::filesystem::path files_dir;
 };
 
 // How long the demo waits for one acknowledgement, solve or publication.
@@ -35,6 +40,13 @@ inline constexpr std::chrono::seconds kDemoTimeout{120};
 inline constexpr const char* kDemoPhantom = "phantom-3.0L";
 inline constexpr const char* kDemoTracker = "fastrak";
 inline constexpr const char* kDemoScreen = "screen";
+
+// Records the raw file `file` (in files_dir) of `kind` as session `name`, read as `colocate
+// record --samples` reads it.
+std::size_t RecordDemoFile(DemoContext& context, const std::string& name,
+                           storage::MeasurementKind kind, const std::string& device,
+                           const std::string& user, const std::string& file,
+                           const std::optional<storage::Eye>& eye = std::nullopt);
 
 // Records `measurements` (sequence numbers 0, 1, ...) as session `name` over DDS and returns how
 // many the server acknowledged as durable. Throws std::runtime_error unless all of them were.
@@ -57,14 +69,25 @@ void PrintBeforeAfter(const std::string& label, double before_mm, double after_m
 // Stage 1: PHANToM kinematic calibration (paper 4.2 and 6): grid samples recorded, offsets and
 // full calibrations solved by the server, the truth errors printed.
 void RunPhantomStage(DemoContext& context);
-// Tracker registration and distortion correction table (paper 4.3): device scope; the held-out
-// check uses the device state the server publishes, as an application would.
+// A user's eye before calibration (head receiver frame): the textbook offset from a receiver
+// worn on the glasses' bridge.
+Eigen::Vector3d TextbookEye(bool left);
+
+// Screen registration from markers touched with the probe (paper 4.1), as joint readings chained
+// through the active PHANToM result.
+void RunScreenStage(DemoContext& context);
+// Tracker registration and distortion correction table (paper 4.3) from the raw link (joint
+// readings chained through the PHANToM); the held-out check uses the device state the server
+// publishes, as an application would.
 void RunTrackerStage(DemoContext& context);
-// Stylus hotspot by pivoting (paper 4.4): device scope.
+// Stylus hotspot by pivoting (paper 4.4) from raw tracker readings, corrected by the server.
 void RunHotspotStage(DemoContext& context);
-// Two users' eye offsets, head frames and eye separations (paper 4.4): user scope; checked on
-// the profiles the server publishes.
-void RunViewStage(DemoContext& context, const std::vector<std::string>& users);
+// The simulated workbench's users' eye offsets, head frames and eye separations (paper 4.4) from
+// raw alignments composed through screen, tracker and PHANToM; checked on the published profiles.
+void RunViewStage(DemoContext& context);
+// The end product: the colocation error of held-out readings through the published chain,
+// nominal against calibrated, and what each stage still contributes (demo_colocation_stage.cpp).
+void RunColocationStage(DemoContext& context);
 // World frames of two applications (paper 4.4): application scope.
 void RunWorldStage(DemoContext& context, const std::vector<std::string>& applications);
 

@@ -4,10 +4,24 @@
 #include <stdexcept>
 
 #include "clients/cli/demo_stages.hpp"
+#include "clients/cli/record_samples.hpp"
 #include "idl/wire/wire.hpp"
 #include "storage/names.hpp"
 
 namespace colocate::cli {
+
+std::size_t RecordDemoFile(DemoContext& context, const std::string& name,
+                           storage::MeasurementKind kind, const std::string& device,
+                           const std::string& user, const std::string& file,
+                           const std::optional<storage::Eye>& eye) {
+  RecordInput input;
+  input.eye = eye;
+  std::vector<storage::Measurement> measurements;
+  for (auto& s : ReadRecordSamples(kind, (context.files_dir / file).string(), input)) {
+    measurements.push_back(std::move(s.data));
+  }
+  return RecordDemoSession(context, name, kind, device, user, "", measurements);
+}
 
 std::size_t RecordDemoSession(DemoContext& context, const std::string& name,
                               storage::MeasurementKind kind, const std::string& device,

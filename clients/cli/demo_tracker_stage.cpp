@@ -1,111 +1,124 @@
-// Stage 2 of `colocate demo`: the magnetic tracker's registration and distortion correction,
-// solved by the server and checked on held-out readings through the published device state,
-// as a workbench application applies it.
+// Stages 2 and 3 of `colocate demo`: the screen registration and the magnetic tracker's
+// registration and distortion correction, both from raw readings (joint readings chained
+// through the active PHANToM result), solved by the server and checked against the simulated
+// workbench through the device state it publishes, as a workbench application applies it.
 #include <cmath>
 #include <iostream>
-#include <map>
 
 #include "calib/geometry/error_metrics.hpp"
+#include "calib/geometry/rotation.hpp"
 #include "clients/cli/demo_stages.hpp"
 #include "clients/cli/phantom_report.hpp"
-#include "clients/io/pose_record.hpp"
 #include "clients/lib/apply.hpp"
 #include "clients/lib/device_state_subscription.hpp"
-#include "clients/sim/tracker/tracker_sim.hpp"
+#include "clients/sim/tracker/raw_link_sim.hpp"
 
 namespace colocate::cli {
-namespace {}  // namespace
+namespace {
 
-void RunTrackerStage(DemoContext& context) {
-  std::cout << "\n[tracker] registration and distortion correction (paper section 4.3)\n";
-  sim::TrackerSimOptions options;
-  options.seed = context.seed;
-  const sim::TrackerSimulation simulation = sim::SimulateTracker(options);
-  std::vector<storage::Measurement> measurements;
-  measurements.reserve(simulation.samples.size());
-  for (const auto& s : simulation.samples) {
-    measurements.push_back(
-        storage::TrackerLinkSample{io::ToPoseRecord(s.sample.X_phantom_stylus),
-                                   io::ToPoseRecord(s.sample.X_transmitter_receiver_measured)});
-  }
-  std::cout << "  simulated Fastrak on the rigid link: " << measurements.size()
-            << " samples near the transmitter, in the interaction region and at head level\n";
-  RecordDemoSession(context, "tracker-link", storage::MeasurementKind::kTrackerLink, kDemoTracker,
-                    "", "", measurements);
-  client::SolveSpec spec;
-  spec.kind = storage::ResultKind::kTracker;
-  spec.sessions = {"tracker-link"};
-  const client::SolveOutcome outcome =
-      SolveDemo(context, spec, "the registration and correction table");
-
-  // What an application sees: the published device state with this result in it.
+// The published device state once it holds `ready` (a result of the stage just solved).
+template <typename Ready>
+std::shared_ptr<const client::DeviceCalibration> PublishedDeviceState(DemoContext& context,
+                                                                      Ready ready) {
   client::DeviceStateSubscription subscription(context.connection, context.workbench);
   std::shared_ptr<const client::DeviceCalibration> device = subscription.WaitFor(kDemoTimeout);
   const auto deadline = std::chrono::steady_clock::now() + kDemoTimeout;
-  while (device &&
-         (!device->tracker_registration ||
-          device->tracker_registration->result_id != outcome.result_id) &&
-         std::chrono::steady_clock::now() < deadline) {
+  while (device && !ready(*device) && std::chrono::steady_clock::now() < deadline) {
     device = subscription.WaitForRevisionOtherThan(device->revision, std::chrono::seconds(5));
   }
-  if (!device || !device->tracker_registration ||
-      device->tracker_registration->result_id != outcome.result_id) {
-    throw std::runtime_error("the server did not publish the tracker calibration");
+  if (!device || !ready(*device)) throw std::runtime_error("the server did not publish the stage");
+  return device;
+}
+
+}  // namespace
+
+void RunScreenStage(DemoContext& context) {
+  std::cout << "\n[screen] the screen against the PHANToM (paper section 4.1)\n";
+  const sim::SimulatedWorkbench& wb = *context.simulated;
+  RecordDemoFile(context, "screen-markers", storage::MeasurementKind::kScreen, kDemoScreen, "",
+                 "SCREEN.csv");
+  client::SolveSpec spec;
+  spec.kind = storage::ResultKind::kScreen;
+  spec.sessions = {"screen-markers"};
+  const client::SolveOutcome outcome =
+      SolveDemo(context, spec, "X_screen_phantom from 12 markers touched with the probe");
+  const auto device = PublishedDeviceState(context, [&](const client::DeviceCalibration& d) {
+    return d.screen && d.screen->result_id == outcome.result_id;
+  });
+  // Before: the bench's drawing (the screen centred on the grid, square to it).
+  const Eigen::Isometry3d X_screen_phantom_true = wb.truth.X_phantom_screen.inverse();
+  const Eigen::Isometry3d X_screen_phantom_drawing =
+      sim::BenchScreenPose(wb.phantom_options, 0.0).inverse();
+  // The error where it matters: at the PHANToM's tips over the screen (the bench grid's points).
+  calib::ErrorAccumulator before, after;
+  for (const auto& t : wb.screen) {
+    const Eigen::Vector3d p_phantom =
+        wb.truth.X_phantom_screen * Eigen::Vector3d(t.p_screen_mm.x(), t.p_screen_mm.y(), 0.0);
+    const Eigen::Vector3d p_true = X_screen_phantom_true * p_phantom;
+    before.Add((X_screen_phantom_drawing * p_phantom - p_true).norm());
+    after.Add((device->screen->X_screen_phantom * p_phantom - p_true).norm());
   }
+  PrintBeforeAfter("PHANToM points in the screen frame, rms (drawing vs registered)", before.Rms(),
+                   after.Rms());
+}
+
+void RunTrackerStage(DemoContext& context) {
+  std::cout << "\n[tracker] registration and distortion correction (paper section 4.3)\n";
+  const sim::SimulatedWorkbench& wb = *context.simulated;
+  std::cout << "  the Fastrak receiver on the PHANToM's stylus: " << wb.link.samples.size()
+            << " raw samples (joint readings, tracker reports) over the interaction region\n";
+  RecordDemoFile(context, "tracker-link", storage::MeasurementKind::kTrackerLink, kDemoTracker, "",
+                 "LINK.csv");
+  client::SolveSpec spec;
+  spec.kind = storage::ResultKind::kTracker;
+  spec.sessions = {"tracker-link"};
+  // Cells of 75 mm: each holds enough of the samples to be supported.
+  spec.options_json = R"({"spacing_mm": 75})";
+  const client::SolveOutcome outcome =
+      SolveDemo(context, spec, "the registration and correction table");
+  const auto device = PublishedDeviceState(context, [&](const client::DeviceCalibration& d) {
+    return d.tracker_registration && d.tracker_registration->result_id == outcome.result_id;
+  });
   const Eigen::Isometry3d& X_phantom_transmitter =
       device->tracker_registration->X_phantom_transmitter;
   std::cout << "  registration error against the truth: X_phantom_transmitter "
             << Fixed((X_phantom_transmitter.translation() -
-                      simulation.truth.X_phantom_transmitter.translation())
+                      wb.truth.X_phantom_transmitter.translation())
                          .norm(),
                      0, 2)
             << " mm, X_stylus_receiver "
             << Fixed((device->tracker_registration->X_stylus_receiver.translation() -
-                      simulation.truth.X_stylus_receiver.translation())
+                      wb.link.truth.X_stylus_receiver.translation())
                          .norm(),
                      0, 2)
             << " mm\n";
 
-  // Held-out readings of the same workbench: raw (registered only) against corrected.
-  sim::TrackerSimOptions heldout_options = options;
+  // Held-out readings of the same workbench: registered only against corrected.
+  sim::RawLinkSimOptions heldout_options = wb.link_options;
+  heldout_options.samples = 1000;
   heldout_options.sample_seed = 1000 + context.seed;
-  const sim::TrackerSimulation heldout = sim::SimulateTracker(heldout_options);
-  // Readings outside the table's usable cells pass through uncorrected (in_table false); they
-  // are counted apart, as an application would see them flagged.
-  struct Sums {
-    calib::ErrorAccumulator raw, corrected;
-    int outside = 0;
-  };
-  std::map<sim::TrackerRegion, Sums> sums;
+  const sim::RawLinkSimulation heldout =
+      sim::SimulateRawLink(wb.phantom, wb.phantom_options, heldout_options);
+  calib::ErrorAccumulator raw, corrected;
+  int outside = 0;
   for (const auto& s : heldout.samples) {
-    const calib::PhantomFramePose corrected =
-        client::CorrectedReceiverPose(*device, s.sample.X_transmitter_receiver_measured);
-    Sums& sum = sums[s.region];
-    if (!corrected.in_table) {
-      ++sum.outside;
+    const calib::PhantomFramePose pose =
+        client::CorrectedReceiverPose(*device, s.X_transmitter_receiver_measured);
+    if (!pose.in_table) {
+      ++outside;
       continue;
     }
     const Eigen::Vector3d p_true =
-        (simulation.truth.X_phantom_transmitter * s.X_transmitter_receiver_true).translation();
-    const Eigen::Vector3d p_raw =
-        (X_phantom_transmitter * s.sample.X_transmitter_receiver_measured).translation();
-    sum.raw.Add((p_raw - p_true).norm());
-    sum.corrected.Add((corrected.X_phantom_receiver.translation() - p_true).norm());
+        (wb.truth.X_phantom_transmitter * s.X_transmitter_receiver_true).translation();
+    raw.Add(((X_phantom_transmitter * s.X_transmitter_receiver_measured).translation() - p_true)
+                .norm());
+    corrected.Add((pose.X_phantom_receiver.translation() - p_true).norm());
   }
-  for (const auto& [region, sum] : sums) {
-    if (sum.raw.count() == 0) continue;
-    PrintBeforeAfter(
-        std::string("held-out ") + sim::TrackerRegionName(region) + " readings, rms position error",
-        sum.raw.Rms(), sum.corrected.Rms());
-  }
-  int outside = 0, total = 0;
-  for (const auto& [region, sum] : sums) {
-    outside += sum.outside;
-    total += sum.outside + sum.raw.count();
-  }
-  std::cout << "  (" << outside << " of " << total
+  PrintBeforeAfter("held-out interaction readings, rms position error", raw.Rms(), corrected.Rms());
+  std::cout << "  (" << outside << " of " << heldout.samples.size()
             << " held-out readings lie outside the table's usable cells and pass through "
-               "uncorrected, flagged)\n";
+               "uncorrected, flagged; the table does not reach head level, see "
+               "clients/sim/workbench/README.md)\n";
 }
 
 }  // namespace colocate::cli

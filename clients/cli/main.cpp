@@ -44,6 +44,8 @@ const std::vector<Command> kCommands = {
      "magnetic tracker registration and distortion correction (calibrate, correct, simulate)"},
     {"view", colocate::cli::RunViewCommand,
      "eye offsets, head frame and eye separation; distortion maps (eye, head, simulate, ...)"},
+    {"workbench", colocate::cli::RunWorkbenchCommand,
+     "one simulated workbench's raw readings for every stage, and colocation against its truth"},
     {"world", colocate::cli::RunWorldCommand, "an application's local frame (frame)"},
 };
 

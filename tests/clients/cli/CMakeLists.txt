@@ -7,6 +7,8 @@ foreach(unit phantom registration tracker)
 endforeach()
 
 colocate_add_test(demo_cli_test demo_cli_test.cpp)
+colocate_add_test(workbench_cli_test workbench_cli_test.cpp)
+target_link_libraries(workbench_cli_test PRIVATE colocate_io Eigen3::Eigen)
 target_link_libraries(demo_cli_test PRIVATE colocate_storage)
 
 colocate_add_test(client_cli_test client_cli_test.cpp
@@ -14,7 +16,7 @@ colocate_add_test(client_cli_test client_cli_test.cpp
 target_link_libraries(client_cli_test PRIVATE colocate_client)
 
 foreach(target phantom_cli_test registration_cli_test tracker_cli_test demo_cli_test
-               client_cli_test)
+               client_cli_test workbench_cli_test)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE COLOCATE_BINARY="$<TARGET_FILE:colocate>")
   add_dependencies(${target} colocate)

@@ -25,10 +25,28 @@ TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
   std::string out;
   const std::string demo = "demo --dir out --seed 1 --domain " + std::to_string(Domain());
   ASSERT_EQ(Run(demo, &out), 0) << out;
-  for (const char* stage : {"[PHANToM]", "[tracker]", "[hotspot]", "[view]", "[world]", "Profiles",
-                            "Calibration history"}) {
+  for (const char* stage : {"[PHANToM]", "[screen]", "[tracker]", "[hotspot]", "[view]", "[world]",
+                            "[colocation]", "Profiles", "Calibration history"}) {
     EXPECT_NE(out.find(stage), std::string::npos) << stage << "\n" << out;
   }
+  // The end product, per user: the published chain puts the tip where the user sees it far
+  // better than the uncalibrated one (nominal: tens of mm).
+  auto rms_after = [&](const std::string& label, std::size_t from) {
+    const std::size_t at = out.find(label, from);
+    EXPECT_NE(at, std::string::npos) << label << "\n" << out;
+    return at == std::string::npos
+               ? std::make_pair(0.0, at)
+               : std::make_pair(std::stod(out.substr(out.find("rms", at) + 3)), at + 1);
+  };
+  std::size_t from = out.find("[colocation]");
+  for (int user = 0; user < 2 && from != std::string::npos; ++user) {
+    const auto nominal = rms_after("nominal (no calibration)", from);
+    const auto calibrated = rms_after("calibrated (the published chain)", nominal.second);
+    EXPECT_LT(calibrated.first, nominal.first / 10.0) << out;
+    from = calibrated.second;
+  }
+  EXPECT_TRUE(Exists("out/workbench/TRUTH.json"));
+  EXPECT_TRUE(Exists("out/workbench/ALIGN-bob-right.csv"));
   // The application processes got every user's profile, both eyes in every application.
   EXPECT_NE(out.find("$ colocate profile get --user bob --app never-seen-before"),
             std::string::npos)
@@ -40,7 +58,7 @@ TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
   storage::Reader reader(Path("out/colocate.db"));
   storage::HistoryFilter all;
   const storage::HistoryPage history = reader.History(all);
-  EXPECT_EQ(history.results.size(), 12u);
+  EXPECT_EQ(history.results.size(), 13u);
 
   // The active PHANToM table is the full calibration, near the noise on held-out samples.
   storage::HistoryFilter phantom;
@@ -67,9 +85,9 @@ TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
   ASSERT_NE(world_b, nullptr);
   EXPECT_NE(world_a->result.id, world_b->result.id);
 
-  // Running it again starts from a fresh file: the same twelve results, not twenty-four.
+  // Running it again starts from a fresh file: the same thirteen results, not twenty-six.
   ASSERT_EQ(Run(demo, &out), 0) << out;
-  EXPECT_EQ(storage::Reader(Path("out/colocate.db")).History(all).results.size(), 12u);
+  EXPECT_EQ(storage::Reader(Path("out/colocate.db")).History(all).results.size(), 13u);
 }
 
 }  // namespace

@@ -1,0 +1,134 @@
+// The last stage of `colocate demo`: colocation, the paper's end product. Held-out readings of
+// each user (a raw head reading and the PHANToM's joint readings) go through the chain the
+// server publishes, and the point the user perceives (paper section 5 in three dimensions,
+// calib/visual/colocation.hpp) is compared with the true tip: nominal chain against calibrated,
+// and what each stage still contributes (the calibrated chain with that stage made perfect).
+#include <cstdio>
+#include <iostream>
+
+#include "calib/phantom/forward_kinematics.hpp"
+#include "calib/tracker/tracker_calibration.hpp"
+#include "calib/visual/colocation.hpp"
+#include "clients/cli/demo_stages.hpp"
+#include "clients/lib/device_state_subscription.hpp"
+#include "clients/lib/profile_subscription.hpp"
+
+namespace colocate::cli {
+namespace {
+
+// One way of composing the chain: each part calibrated, nominal (what a user has without
+// calibration) or true.
+struct Chain {
+  calib::PhantomModel phantom;
+  Eigen::Isometry3d X_screen_phantom = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_phantom_transmitter = Eigen::Isometry3d::Identity();
+  const calib::CorrectionTable* table = nullptr;  // none: readings are only registered
+  bool true_head = false;  // a perfect tracker: the head receiver where it truly is
+  Eigen::Vector3d p_head_left_eye = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_head_right_eye = Eigen::Vector3d::Zero();
+};
+
+calib::ColocationSummary Colocation(const Chain& chain, const sim::SimulatedWorkbench& wb,
+                                    const std::vector<sim::HeldOutReading>& readings) {
+  std::vector<double> errors;
+  errors.reserve(readings.size());
+  for (const sim::HeldOutReading& r : readings) {
+    Eigen::Isometry3d X_phantom_head;
+    if (chain.true_head) {
+      X_phantom_head = wb.truth.X_phantom_screen * r.X_screen_head;
+    } else if (chain.table != nullptr) {
+      X_phantom_head =
+          calib::CorrectToPhantomFrame(chain.table->View(), chain.X_phantom_transmitter,
+                                       r.X_transmitter_head_measured)
+              .X_phantom_receiver;
+    } else {
+      X_phantom_head = chain.X_phantom_transmitter * r.X_transmitter_head_measured;
+    }
+    const Eigen::Isometry3d X_screen_head = chain.X_screen_phantom * X_phantom_head;
+    const calib::StereoEyes modelled{X_screen_head * chain.p_head_left_eye,
+                                     X_screen_head * chain.p_head_right_eye};
+    const Eigen::Vector3d p_screen_drawn =
+        chain.X_screen_phantom *
+        calib::TipPosition(chain.phantom.table,
+                           calib::ToTableJointAngles(r.psi_rad, chain.phantom.joint3));
+    errors.push_back(calib::ColocationError({r.p_screen_left_eye, r.p_screen_right_eye}, modelled,
+                                            p_screen_drawn, r.p_screen_tip));
+  }
+  return calib::SummarizeColocation(errors);
+}
+
+// The transmitter's placement as measured by hand: 14 mm and 2 degrees off (the paper's
+// Table 1 gives 10-50 mm for Tracker-to-PHANToM without calibration).
+Eigen::Isometry3d ByHand(const Eigen::Isometry3d& X) {
+  Eigen::Isometry3d out = X;
+  out.translation() += Eigen::Vector3d(8.0, -6.0, 10.0);
+  out.linear() =
+      Eigen::AngleAxisd(calib::DegToRad(2.0), Eigen::Vector3d(1, 1, 0).normalized()) * X.linear();
+  return out;
+}
+
+void PrintRow(const std::string& label, const calib::ColocationSummary& s) {
+  char line[200];
+  std::snprintf(line, sizeof line, "  %-44s rms %6.2f  median %6.2f  max %6.2f mm\n", label.c_str(),
+                s.metrics.rms_mm, s.median_mm, s.metrics.max_mm);
+  std::cout << line;
+}
+
+}  // namespace
+
+void RunColocationStage(DemoContext& context) {
+  std::cout << "\n[colocation] the PHANToM tip and the image the user sees of it (paper 1, 5)\n";
+  const sim::SimulatedWorkbench& wb = *context.simulated;
+  client::DeviceStateSubscription devices(context.connection, context.workbench);
+  const auto device = devices.WaitFor(kDemoTimeout);
+  if (!device || !device->phantom || !device->screen || !device->tracker_registration) {
+    throw std::runtime_error("the server publishes no complete device state");
+  }
+  for (std::size_t k = 0; k < wb.users.size(); ++k) {
+    const sim::SimulatedEyeUser& user = wb.users[k];
+    client::ProfileSubscription profiles(context.connection, user.name, "");
+    const std::optional<client::Profile> profile = profiles.WaitFor(kDemoTimeout);
+    if (!profile || !profile->left_eye || !profile->right_eye) {
+      throw std::runtime_error("the server publishes no eyes for " + user.name);
+    }
+    Chain calibrated;
+    calibrated.phantom = *device->phantom;
+    calibrated.X_screen_phantom = device->screen->X_screen_phantom;
+    calibrated.X_phantom_transmitter = device->tracker_registration->X_phantom_transmitter;
+    calibrated.table = device->tracker_correction ? &*device->tracker_correction : nullptr;
+    calibrated.p_head_left_eye = profile->left_eye->p_receiver_eye;
+    calibrated.p_head_right_eye = profile->right_eye->p_receiver_eye;
+
+    Chain nominal;
+    nominal.phantom = wb.phantom.data().model;  // MODEL.json: nominal rows, a rough base
+    nominal.X_screen_phantom = sim::BenchScreenPose(wb.phantom_options, 0.0).inverse();
+    nominal.X_phantom_transmitter = ByHand(wb.truth.X_phantom_transmitter);
+    nominal.p_head_left_eye = TextbookEye(true);
+    nominal.p_head_right_eye = TextbookEye(false);
+
+    const std::vector<sim::HeldOutReading>& readings = wb.readings[k];
+    std::cout << "  " << user.name << ": " << readings.size()
+              << " held-out frames (random true tips in front of the screen, random head poses)\n";
+    const calib::ColocationSummary calibrated_error = Colocation(calibrated, wb, readings);
+    PrintRow("nominal (no calibration)", Colocation(nominal, wb, readings));
+    PrintRow("calibrated (the published chain)", calibrated_error);
+    // What each stage still contributes: the calibrated chain with that stage perfect.
+    Chain perfect = calibrated;
+    calib::PhantomModel true_model = calibrated.phantom;
+    true_model.table = wb.phantom.data().truth;
+    perfect.phantom = true_model;
+    PrintRow("  with a perfect PHANToM table", Colocation(perfect, wb, readings));
+    perfect = calibrated;
+    perfect.X_screen_phantom = wb.truth.X_phantom_screen.inverse();
+    PrintRow("  with a perfect screen registration", Colocation(perfect, wb, readings));
+    perfect = calibrated;
+    perfect.true_head = true;
+    PrintRow("  with a perfect tracker (head pose)", Colocation(perfect, wb, readings));
+    perfect = calibrated;
+    perfect.p_head_left_eye = user.p_head_left_eye;
+    perfect.p_head_right_eye = user.p_head_right_eye;
+    PrintRow("  with perfect eye offsets", Colocation(perfect, wb, readings));
+  }
+}
+
+}  // namespace colocate::cli

@@ -1,0 +1,156 @@
+#include "clients/sim/workbench/workbench_files.hpp"
+
+#include <filesystem>
+
+#include "clients/io/csv_table.hpp"
+#include "clients/io/json_file.hpp"
+#include "clients/io/phantom/phantom_files.hpp"
+#include "idl/estimates/phantom_estimates.hpp"
+
+namespace colocate::sim {
+namespace {
+
+const std::vector<std::string> kJoints = {"psi1_rad", "psi2_rad", "psi3_rad",
+                                          "psi4_rad", "psi5_rad", "psi6_rad"};
+
+std::vector<std::string> PoseColumns(const std::string& prefix) {
+  std::vector<std::string> out;
+  for (const char* s : {"x_mm", "y_mm", "z_mm", "qw", "qx", "qy", "qz"}) out.push_back(prefix + s);
+  return out;
+}
+
+template <typename... Parts>
+std::vector<std::string> Columns(const Parts&... parts) {
+  std::vector<std::string> out;
+  for (const std::vector<std::string>& part : {parts...}) {
+    out.insert(out.end(), part.begin(), part.end());
+  }
+  return out;
+}
+
+void AppendPose(std::vector<double>& row, const Eigen::Isometry3d& X) {
+  const Eigen::Quaterniond q(X.linear());
+  for (const double v : {X.translation().x(), X.translation().y(), X.translation().z(), q.w(),
+                         q.x(), q.y(), q.z()}) {
+    row.push_back(v);
+  }
+}
+
+void AppendPoint(std::vector<double>& row, const Eigen::Vector3d& p) {
+  row.insert(row.end(), {p.x(), p.y(), p.z()});
+}
+
+void AppendJoints(std::vector<double>& row, const calib::JointAngles& psi) {
+  row.insert(row.end(), psi.begin(), psi.end());
+}
+
+}  // namespace
+
+estimates::Json WorkbenchTruthToJson(const SimulatedWorkbench& wb,
+                                     const WorkbenchSimOptions& options) {
+  calib::PhantomModel true_model = wb.phantom.data().model;
+  true_model.table = wb.phantom.data().truth;
+  const TrackerDistortionParams& d = wb.truth.distortion;
+  estimates::Json users = estimates::Json::array();
+  for (const auto& user : wb.users) {
+    users.push_back({{"name", user.name},
+                     {"p_head_left_eye_mm", estimates::Vector3ToJson(user.p_head_left_eye)},
+                     {"p_head_right_eye_mm", estimates::Vector3ToJson(user.p_head_right_eye)}});
+  }
+  return {
+      {"version", 1},
+      {"kind", "simulated_workbench"},
+      {"seed", options.seed},
+      {"phantom_true_model", estimates::PhantomModelToJson(true_model)},
+      {"X_phantom_transmitter", estimates::PoseToJson(wb.truth.X_phantom_transmitter)},
+      {"X_stylus_receiver", estimates::PoseToJson(wb.link.truth.X_stylus_receiver)},
+      {"X_phantom_screen", estimates::PoseToJson(wb.truth.X_phantom_screen)},
+      {"X_screen_phantom", estimates::PoseToJson(wb.truth.X_phantom_screen.inverse())},
+      {"tracker_distortion",
+       {{"far_position_mm", d.far_position_mm},
+        {"far_orientation_deg", calib::RadToDeg(d.far_orientation_rad)},
+        {"reference_distance_mm", d.reference_distance_mm},
+        {"metal_center_transmitter_mm", estimates::Vector3ToJson(d.metal_center_mm)},
+        {"metal_radius_mm", d.metal_radius_mm},
+        {"metal_position_error_mm", estimates::Vector3ToJson(d.metal_position_error_mm)},
+        {"metal_rotation_error_rad", estimates::Vector3ToJson(d.metal_rotation_error_rad)}}},
+      {"tracker_noise",
+       {{"position_mm", wb.truth.position_noise_mm},
+        {"orientation_deg", calib::RadToDeg(wb.truth.orientation_noise_rad)}}},
+      {"stylus_tool",
+       {{"p_receiver_tip_mm", estimates::Vector3ToJson(wb.pivot_options.p_receiver_tip_mm)},
+        {"p_phantom_pivot_mm", estimates::Vector3ToJson(wb.pivot_options.p_phantom_pivot_mm)}}},
+      {"users", users},
+  };
+}
+
+void WriteWorkbenchFiles(const SimulatedWorkbench& wb, const WorkbenchSimOptions& options,
+                         const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path base(dir);
+  auto path = [&](const std::string& name) { return (base / name).string(); };
+
+  io::WriteGridSamples(path("GRIDS.csv"), wb.phantom.data().samples);
+  io::WriteJsonFile(path("MODEL.json"), estimates::PhantomModelToJson(wb.phantom.data().model));
+
+  io::CsvWriter screen(Columns(std::vector<std::string>{"sx_mm", "sy_mm"}, kJoints));
+  for (const auto& t : wb.screen) {
+    std::vector<double> row = {t.p_screen_mm.x(), t.p_screen_mm.y()};
+    AppendJoints(row, t.psi_rad);
+    screen.AddRow(row);
+  }
+  screen.WriteFile(path("SCREEN.csv"));
+
+  io::CsvWriter link(Columns(kJoints, PoseColumns("tracker_")));
+  for (const auto& s : wb.link.samples) {
+    std::vector<double> row;
+    AppendJoints(row, s.psi_rad);
+    AppendPose(row, s.X_transmitter_receiver_measured);
+    link.AddRow(row);
+  }
+  link.WriteFile(path("LINK.csv"));
+
+  io::CsvWriter pivot(PoseColumns("tracker_"));
+  for (const auto& X : wb.pivot.X_transmitter_receiver_measured) {
+    std::vector<double> row;
+    AppendPose(row, X);
+    pivot.AddRow(row);
+  }
+  pivot.WriteFile(path("PIVOT.csv"));
+
+  for (std::size_t k = 0; k < wb.users.size(); ++k) {
+    const SimulatedEyeUser& user = wb.users[k];
+    for (const auto* eye : {&user.left, &user.right}) {
+      io::CsvWriter align(Columns(PoseColumns("head_"),
+                                  std::vector<std::string>{"marker_x_mm", "marker_y_mm"}, kJoints));
+      for (const auto& a : *eye) {
+        std::vector<double> row;
+        AppendPose(row, a.X_transmitter_head_measured);
+        row.insert(row.end(), {a.p_screen_marker_mm.x(), a.p_screen_marker_mm.y()});
+        AppendJoints(row, a.psi_rad);
+        align.AddRow(row);
+      }
+      align.WriteFile(
+          path("ALIGN-" + user.name + (eye == &user.left ? "-left" : "-right") + ".csv"));
+    }
+    io::CsvWriter readings(Columns(PoseColumns("head_"), kJoints));
+    io::CsvWriter truth({"left_eye_x_mm", "left_eye_y_mm", "left_eye_z_mm", "right_eye_x_mm",
+                         "right_eye_y_mm", "right_eye_z_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm"});
+    for (const auto& r : wb.readings[k]) {
+      std::vector<double> row;
+      AppendPose(row, r.X_transmitter_head_measured);
+      AppendJoints(row, r.psi_rad);
+      readings.AddRow(row);
+      std::vector<double> truth_row;
+      AppendPoint(truth_row, r.p_screen_left_eye);
+      AppendPoint(truth_row, r.p_screen_right_eye);
+      AppendPoint(truth_row, r.p_screen_tip);
+      truth.AddRow(truth_row);
+    }
+    readings.WriteFile(path("READINGS-" + user.name + ".csv"));
+    truth.WriteFile(path("READINGS-" + user.name + "-TRUTH.csv"));
+  }
+  io::WriteJsonFile(path("TRUTH.json"), WorkbenchTruthToJson(wb, options));
+}
+
+}  // namespace colocate::sim

@@ -1,0 +1,123 @@
+#include "clients/sim/workbench/workbench_sim.hpp"
+
+#include <random>
+#include <stdexcept>
+
+namespace colocate::sim {
+
+TrackerDistortionParams WorkbenchSimOptions::WeakFarFieldDistortion() {
+  TrackerDistortionParams params;
+  params.far_position_mm = 5.0;
+  params.far_orientation_rad = calib::DegToRad(0.5);
+  return params;
+}
+
+namespace {
+
+PhantomSimulatorOptions PhantomOptions(std::uint32_t seed) {
+  PhantomSimulatorOptions options;
+  options.seed = seed;
+  return options;
+}
+
+// Users' eyes: a typical head receiver mount with per-user variation (mm).
+SimulatedEyeUser MakeUser(const std::string& name, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  SimulatedEyeUser user;
+  user.name = name;
+  const double half_separation = 31.0 + 2.5 * u(rng);
+  const Eigen::Vector3d middle(3.0 * u(rng), -42.0 + 4.0 * u(rng), 24.0 + 4.0 * u(rng));
+  user.p_head_left_eye = middle - Eigen::Vector3d(half_separation, 0.0, 0.0);
+  user.p_head_right_eye = middle + Eigen::Vector3d(half_separation, 0.0, 0.0);
+  return user;
+}
+
+}  // namespace
+
+SimulatedWorkbench SimulateWorkbench(const WorkbenchSimOptions& options) {
+  if (options.users.empty()) throw std::invalid_argument("workbench simulation: no users");
+  SimulatedWorkbench wb{PhantomOptions(options.seed),
+                        PhantomSimulator(PhantomOptions(options.seed)),
+                        {},
+                        {},
+                        {},
+                        {},
+                        {},
+                        {},
+                        {},
+                        {}};
+  wb.link_options.seed = options.seed;
+  wb.link_options.samples = 4000;
+  wb.link_options.distortion = options.distortion;
+  wb.link = SimulateRawLink(wb.phantom, wb.phantom_options, wb.link_options);
+  wb.truth.X_phantom_transmitter = wb.link.truth.X_phantom_transmitter;
+  wb.truth.X_phantom_screen = BenchScreenPose(wb.phantom_options);
+  wb.truth.distortion = options.distortion;
+  wb.truth.position_noise_mm = wb.link_options.position_noise_mm;
+  wb.truth.orientation_noise_rad = wb.link_options.orientation_noise_rad;
+
+  RawScreenSimOptions screen_options;
+  screen_options.seed = options.seed;
+  wb.screen = SimulateRawScreen(wb.phantom, wb.truth, screen_options);
+
+  // The stylus divot under the metal object, inside the region the link samples cover.
+  wb.pivot_options.seed = options.seed;
+  wb.pivot_options.p_phantom_pivot_mm =
+      wb.truth.X_phantom_transmitter *
+      (options.distortion.metal_center_mm - Eigen::Vector3d(0.0, 0.0, 215.0));
+  wb.pivot = SimulateRawPivot(wb.truth, wb.pivot_options);
+
+  std::mt19937 rng(options.seed * 2654435761u + 17u);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Eigen::Isometry3d X_transmitter_screen =
+      wb.truth.X_phantom_transmitter.inverse() * wb.truth.X_phantom_screen;
+  for (std::size_t k = 0; k < options.users.size(); ++k) {
+    SimulatedEyeUser user = MakeUser(options.users[k], rng);
+    RawViewSimOptions view;
+    view.seed = options.seed * 100u + static_cast<std::uint32_t>(2 * k);
+    view.p_head_eye_mm = user.p_head_left_eye;
+    user.left = SimulateRawView(wb.phantom, wb.truth, view);
+    view.seed += 1;
+    view.p_head_eye_mm = user.p_head_right_eye;
+    user.right = SimulateRawView(wb.phantom, wb.truth, view);
+
+    std::vector<HeldOutReading> readings;
+    for (int tries = 0; static_cast<int>(readings.size()) < options.readings_per_user &&
+                        tries < 20 * options.readings_per_user;
+         ++tries) {
+      // A tip in the workspace in front of the user, the head where users sit.
+      const Eigen::Vector3d p_screen_tip(200.0 * u(rng), 140.0 * u(rng), 130.0 + 100.0 * u(rng));
+      const auto psi = wb.phantom.Reach(wb.truth.X_phantom_screen * p_screen_tip,
+                                        wb.truth.X_phantom_screen.linear().col(2), rng);
+      if (!psi) continue;
+      HeldOutReading r;
+      r.psi_rad = *psi;
+      if (wb.phantom.data().model.joint3 == calib::Joint3Convention::kAbsolute) {
+        r.psi_rad[2] += r.psi_rad[1];
+      }
+      Eigen::Isometry3d X_screen_head = Eigen::Isometry3d::Identity();
+      X_screen_head.linear() =
+          (Eigen::AngleAxisd(calib::DegToRad(10.0) * u(rng), Eigen::Vector3d::UnitX()) *
+           Eigen::AngleAxisd(calib::DegToRad(10.0) * u(rng), Eigen::Vector3d::UnitY()))
+              .matrix();
+      X_screen_head.translation() =
+          Eigen::Vector3d(60.0 * u(rng), -150.0 + 60.0 * u(rng), 620.0 + 60.0 * u(rng));
+      r.X_transmitter_head_measured =
+          RawReading(wb.truth, X_transmitter_screen * X_screen_head, rng);
+      r.X_screen_head = X_screen_head;
+      r.p_screen_left_eye = X_screen_head * user.p_head_left_eye;
+      r.p_screen_right_eye = X_screen_head * user.p_head_right_eye;
+      r.p_screen_tip = p_screen_tip;
+      readings.push_back(r);
+    }
+    if (static_cast<int>(readings.size()) < options.readings_per_user) {
+      throw std::invalid_argument("workbench simulation: the arm reached only " +
+                                  std::to_string(readings.size()) + " held-out tip positions");
+    }
+    wb.users.push_back(std::move(user));
+    wb.readings.push_back(std::move(readings));
+  }
+  return wb;
+}
+
+}  // namespace colocate::sim

@@ -1,0 +1,66 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "clients/sim/phantom/phantom_simulator.hpp"
+#include "clients/sim/tracker/raw_link_sim.hpp"
+#include "clients/sim/workbench/raw_stage_sim.hpp"
+
+// One simulated workbench and everything its calibration records, from one truth: the PHANToM
+// (its true table), the tracker (transmitter placement, stylus link, distortion), the screen's
+// placement, a stylus tool and the users' eyes. Every stage's readings are raw (joint readings,
+// tracker reports); nothing is pre-composed with the truth or with any calibration.
+namespace colocate::sim {
+
+struct WorkbenchSimOptions {
+  std::uint32_t seed = 1;
+  std::vector<std::string> users = {"alice", "bob"};
+  // Held-out readings per user for the colocation error: random true tips in the workspace,
+  // random true head poses.
+  int readings_per_user = 1000;
+  // The tracker's distortion. The far field is weak by default: the correction table covers only
+  // where the arm carries the receiver (the interaction region), not head level, so head
+  // readings pass through it uncorrected (see clients/sim/workbench/README.md).
+  TrackerDistortionParams distortion = WeakFarFieldDistortion();
+  static TrackerDistortionParams WeakFarFieldDistortion();
+};
+
+struct SimulatedEyeUser {
+  std::string name;
+  Eigen::Vector3d p_head_left_eye = Eigen::Vector3d::Zero();  // truth, head receiver frame
+  Eigen::Vector3d p_head_right_eye = Eigen::Vector3d::Zero();
+  std::vector<RawViewAlignment> left, right;  // the view calibration's alignments
+};
+
+// One held-out application frame: the raw readings and the truth they come from.
+struct HeldOutReading {
+  Eigen::Isometry3d X_transmitter_head_measured = Eigen::Isometry3d::Identity();
+  calib::JointAngles psi_rad{};  // as the device reports them
+  // Truth, screen frame.
+  Eigen::Isometry3d X_screen_head = Eigen::Isometry3d::Identity();  // the head receiver
+  Eigen::Vector3d p_screen_left_eye = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_screen_right_eye = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_screen_tip = Eigen::Vector3d::Zero();
+};
+
+struct SimulatedWorkbench {
+  PhantomSimulatorOptions phantom_options;
+  PhantomSimulator phantom;
+  RawLinkSimOptions link_options;
+  RawLinkSimulation link;  // includes X_phantom_transmitter and X_stylus_receiver
+  RawWorkbenchTruth truth;
+  std::vector<RawScreenTouch> screen;
+  RawPivotSimOptions pivot_options;  // includes the tool's true tip offset
+  RawPivotSimulation pivot;
+  std::vector<SimulatedEyeUser> users;
+  std::vector<std::vector<HeldOutReading>> readings;  // per user, in users' order
+};
+
+// Deterministic for a given seed. Throws std::invalid_argument when a stage cannot be simulated
+// (the arm cannot reach its points) or for no users.
+SimulatedWorkbench SimulateWorkbench(const WorkbenchSimOptions& options = {});
+
+}  // namespace colocate::sim
