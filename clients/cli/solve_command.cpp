@@ -25,8 +25,9 @@ const char* kDescription =
     "activated (its validation passed the thresholds of its kind) or kept as a candidate, and\n"
     "why. Scope: neither --user nor --app -> the device's default; --user -> the user's\n"
     "result in every application; --app -> the application's; both -> the most specific.\n"
-    "Exit code 0 when the result is stored (with --require-active: only when it is active),\n"
-    "1 with the server's message when it refuses.";
+    "Exit codes: 0 stored and active; 3 stored only as a candidate (the reason is printed);\n"
+    "1 the server refused the solve (its message is printed), or with --require-active a\n"
+    "candidate; 2 a usage error.";
 
 nlohmann::json OutcomeToJson(const client::SolveOutcome& o) {
   nlohmann::json metrics = nlohmann::json::object();
@@ -59,7 +60,7 @@ int RunSolveCommand(const std::vector<std::string>& argv) {
       {"mode", "offsets|full", "phantom: which table entries to estimate (default full)"},
       {"options", "OPTIONS.json", "solver options overriding the server's defaults"},
       {"requested-by", "NAME", "who asks, for the history (default: this client's id)"},
-      {"require-active", "", "exit 1 unless the result was activated"},
+      {"require-active", "", "exit 1 (not 3) when the result is kept as a candidate"},
       {"json", "", "print the reply as JSON"},
   });
   const Args args(argv, specs);
@@ -102,10 +103,10 @@ int RunSolveCommand(const std::vector<std::string>& argv) {
               << client::StatusName(outcome.status) << "): " << outcome.message << "\n";
     return 1;
   }
-  if (args.Has("require-active") && outcome.lifecycle != LIFECYCLE_ACTIVE) {
+  if (outcome.lifecycle != LIFECYCLE_ACTIVE) {
     std::cerr << "colocate solve: result " << outcome.result_id
               << " was kept as a candidate: " << outcome.lifecycle_reason << "\n";
-    return 1;
+    return args.Has("require-active") ? 1 : 3;
   }
   return 0;
 }

@@ -202,3 +202,26 @@ TEST_F(ServiceCliTest, NoServerOnTheDomainIsAClearError) {
 
 }  // namespace
 }  // namespace colocate
+
+namespace colocate {
+namespace {
+
+// Exit codes of a solve: 0 active, 3 stored only as a candidate (the reason printed), 1 with
+// --require-active, the candidate still stored.
+TEST_F(ServiceCliTest, ACandidateExitsThreeWithItsReason) {
+  Record("--kind phantom-grid --simulate --seed 1 --session grids --out-model " +
+         Path("MODEL.json"));
+  const std::string offsets =
+      "solve --kind phantom --session grids --mode offsets --model " + Path("MODEL.json");
+  std::string out;
+  EXPECT_EQ(Client(offsets, &out), 3) << out;
+  EXPECT_NE(out.find("was kept as a candidate: heldout_rms_mm"), std::string::npos) << out;
+  EXPECT_EQ(Client(offsets + " --require-active", &out), 1) << out;
+  EXPECT_EQ(Client("solve --kind phantom --session grids --mode full --model " + Path("MODEL.json"),
+                   &out),
+            0)
+      << out;
+}
+
+}  // namespace
+}  // namespace colocate
