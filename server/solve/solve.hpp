@@ -75,8 +75,14 @@ struct ActivationThresholds {
   double hotspot_max_stddev_mm = 1.0;   // largest tip standard deviation
   double eye_rms_mm = 3.0;              // eye-to-line RMS
   double eye_max_stddev_mm = 3.0;       // largest eye standard deviation
-  double screen_rms_mm = 2.0;           // screen registration residual RMS
-  double world_origin_rms_mm = 2.0;     // spread of repeated world-frame origins (several samples)
+  // Plausibility: an eye lies within a head's reach of the head receiver (a receiver on the
+  // glasses or the head band: ~50-120 mm), a tip within a tool's reach of its receiver. Beyond
+  // them the measurements were not what the solve assumed (unchained alignments, a pivot in
+  // inches, pooled landmarks).
+  double eye_max_offset_mm = 150.0;  // |p_receiver_eye|
+  double tip_max_offset_mm = 400.0;  // |p_receiver_tip| of a pivot or touch hotspot
+  double screen_rms_mm = 2.0;        // screen registration residual RMS
+  double world_origin_rms_mm = 2.0;  // spread of repeated world-frame origins (several samples)
 };
 
 struct SolveOutcome {

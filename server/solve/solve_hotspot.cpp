@@ -9,8 +9,8 @@ namespace colocate::server::solve_detail {
 
 // Options (options_json): loss ("none", "huber:S", "cauchy:S"), min_spread_deg (default 10),
 // outlier_threshold_mm (default 0: 3 x loss scale or 3 x rms), min_poses (default 4).
-// Activation: inlier_rms_residual_mm <= hotspot_rms_mm and the largest tip standard deviation
-// <= hotspot_max_stddev_mm.
+// Activation: inlier_rms_residual_mm <= hotspot_rms_mm, the largest tip standard deviation
+// <= hotspot_max_stddev_mm and the tip within tip_max_offset_mm of the receiver.
 SolveOutcome SolvePivot(const ResolvedJob& job) {
   const JobOptions options(job.job->options_json,
                            {"loss", "min_spread_deg", "outlier_threshold_mm", "min_poses"});
@@ -68,9 +68,11 @@ SolveOutcome SolvePivot(const ResolvedJob& job) {
   record.rms_mm = pivot.rms_residual_mm;
   record.sample_count = pivot.num_poses;
   const double max_stddev = pivot.tip_stddev_mm.maxCoeff();
-  ApplyChecks(record, {{"inlier_rms_residual_mm", pivot.inlier_rms_residual_mm,
-                        job.thresholds->hotspot_rms_mm},
-                       {"tip_stddev_mm", max_stddev, job.thresholds->hotspot_max_stddev_mm}});
+  ApplyChecks(
+      record,
+      {{"inlier_rms_residual_mm", pivot.inlier_rms_residual_mm, job.thresholds->hotspot_rms_mm},
+       {"tip_stddev_mm", max_stddev, job.thresholds->hotspot_max_stddev_mm},
+       {"tip_offset_mm", pivot.p_receiver_tip.norm(), job.thresholds->tip_max_offset_mm}});
 
   SolveOutcome outcome;
   outcome.metrics = {{"rms_residual_mm", pivot.rms_residual_mm},
@@ -92,8 +94,9 @@ SolveOutcome SolvePivot(const ResolvedJob& job) {
   return outcome;
 }
 
-// Options (options_json): min_touches (default 2). Activation: rms_residual_mm <= hotspot_rms_mm
-// and the largest hotspot standard deviation <= hotspot_max_stddev_mm.
+// Options (options_json): min_touches (default 2). Activation: rms_residual_mm <= hotspot_rms_mm,
+// the largest hotspot standard deviation <= hotspot_max_stddev_mm and the hotspot within
+// tip_max_offset_mm of the receiver.
 SolveOutcome SolveTouch(const ResolvedJob& job) {
   const JobOptions options(job.job->options_json, {"min_touches"});
   calib::TouchHotspotOptions touch_options;
@@ -146,7 +149,9 @@ SolveOutcome SolveTouch(const ResolvedJob& job) {
   record.sample_count = hotspot.num_touches;
   const double max_stddev = hotspot.hotspot_stddev_mm.maxCoeff();
   ApplyChecks(record, {{"rms_residual_mm", hotspot.rms_residual_mm, job.thresholds->hotspot_rms_mm},
-                       {"hotspot_stddev_mm", max_stddev, job.thresholds->hotspot_max_stddev_mm}});
+                       {"hotspot_stddev_mm", max_stddev, job.thresholds->hotspot_max_stddev_mm},
+                       {"hotspot_offset_mm", hotspot.p_receiver_hotspot.norm(),
+                        job.thresholds->tip_max_offset_mm}});
 
   SolveOutcome outcome;
   outcome.metrics = {{"rms_residual_mm", hotspot.rms_residual_mm},

@@ -98,9 +98,9 @@ std::optional<KnownEye> StoredEye(const ResolvedJob& job, storage::Eye eye) {
 // (2), up ([0,1,0]) and right_axis ([1,0,0]) in the head receiver frame.
 // Results: one per eye present in the sessions (left first), then the eye-less head result when
 // both eyes are known (the other eye solved now or the user's active result of that eye).
-// Activation: rms_eye_to_line_mm <= eye_rms_mm and the largest eye standard deviation <=
-// eye_max_stddev_mm; the head result when both its eyes are active and the pupillometer (when
-// given) agrees within tolerance_mm.
+// Activation: rms_eye_to_line_mm <= eye_rms_mm, the largest eye standard deviation <=
+// eye_max_stddev_mm and the eye within eye_max_offset_mm of the receiver; the head result when both
+// its eyes are active and the pupillometer (when given) agrees within tolerance_mm.
 SolveOutcome SolveView(const ResolvedJob& job) {
   const JobOptions options(
       job.job->options_json,
@@ -170,9 +170,11 @@ SolveOutcome SolveView(const ResolvedJob& job) {
     record.rms_mm = calibration.rms_eye_to_line_mm;
     record.sample_count = calibration.num_alignments;
     const double max_stddev = calibration.eye_stddev_mm.maxCoeff();
-    ApplyChecks(record,
-                {{"rms_eye_to_line_mm", calibration.rms_eye_to_line_mm, job.thresholds->eye_rms_mm},
-                 {"eye_stddev_mm", max_stddev, job.thresholds->eye_max_stddev_mm}});
+    ApplyChecks(
+        record,
+        {{"rms_eye_to_line_mm", calibration.rms_eye_to_line_mm, job.thresholds->eye_rms_mm},
+         {"eye_stddev_mm", max_stddev, job.thresholds->eye_max_stddev_mm},
+         {"eye_offset_mm", calibration.p_receiver_eye.norm(), job.thresholds->eye_max_offset_mm}});
     outcome.metrics.push_back({name + "_rms_eye_to_line_mm", calibration.rms_eye_to_line_mm});
     outcome.metrics.push_back(
         {name + "_rms_tip_to_sight_line_mm", calibration.rms_tip_to_sight_line_mm});

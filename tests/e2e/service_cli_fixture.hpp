@@ -21,6 +21,11 @@ class ServiceCliTest : public testing::CliTest {
         std::make_unique<server::testing::ServerProcess>(Path("colocate.db"), domain_, partition_);
     server_->Start();
   }
+  // The server stops before its directory goes.
+  void TearDown() override {
+    server_.reset();
+    CliTest::TearDown();
+  }
   // `colocate <command> <arguments>` against this test's server.
   int Client(const std::string& arguments, std::string* out) const {
     return Run(arguments + " --domain " + std::to_string(domain_) + " --partition " + partition_ +

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cctype>
 #include <cstdio>
@@ -19,14 +20,20 @@ class CliTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    // The process id too: two test runs on one machine (a developer's and CI's) must not share
+    // a directory that one of them removes.
     dir_ = std::string(::testing::TempDir()) + "colocate_cli_" + info->test_suite_name() + "_" +
-           info->name();
+           info->name() + "_" + std::to_string(::getpid());
     for (char& c : dir_) {  // parameterised test names contain '/'
       if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '/' || c == '_' || c == '.')) {
         c = '_';
       }
     }
     ASSERT_EQ(std::system(("rm -rf '" + dir_ + "' && mkdir -p '" + dir_ + "'").c_str()), 0);
+  }
+  // A passing test's directory is removed; a failing one's is kept to look at.
+  void TearDown() override {
+    if (!HasFailure()) std::system(("rm -rf '" + dir_ + "'").c_str());
   }
   // Runs `colocate <arguments>` in the test directory; returns the exit code, stdout and
   // stderr together in *out.

@@ -236,3 +236,35 @@ TEST_F(RawStagesTest, RawEyeAlignmentsComposeScreenTrackerAndPhantom) {
 
 }  // namespace
 }  // namespace colocate::server::testing
+
+namespace colocate::server::testing {
+namespace {
+
+// Issue 12's "unchained eye alignments": the head as the tracker reports it, the marker in the
+// screen frame and the tip in the PHANToM frame, given as if they were one frame. The eye comes
+// out far beyond a head's reach of its receiver, and the result is kept as a candidate saying so.
+TEST_F(RawStagesTest, UnchainedEyeAlignmentsAreKeptAsImplausibleCandidates) {
+  sim::RawViewSimOptions view_options;
+  view_options.seed = 3;
+  std::vector<storage::Measurement> unchained;
+  for (const auto& a : sim::SimulateRawView(*phantom_, truth_, view_options)) {
+    storage::EyeAlignment m;
+    m.eye = storage::Eye::kLeft;
+    m.X_frame_head = io::ToPoseRecord(a.X_transmitter_head_measured);
+    m.p_marker_mm = {a.p_screen_marker_mm.x(), a.p_screen_marker_mm.y(), 0.0};
+    m.p_tip_mm = io::ToArray3(truth_.X_phantom_screen * a.p_screen_tip_true);
+    unchained.push_back(m);
+  }
+  Record("unchained", MeasurementKind::kEyeAlignment, kScreen, unchained, std::string("carol"));
+  SolveJob job = Job(ResultKind::kView, {"unchained"});
+  job.user = "carol";
+  const SolveOutcome outcome = Run(job);
+  ASSERT_FALSE(outcome.results.empty()) << outcome.message;
+  EXPECT_EQ(outcome.results.at(0).status, storage::ResultStatus::kCandidate);
+  EXPECT_NE(outcome.results.at(0).status_reason.find("eye_offset_mm"), std::string::npos)
+      << outcome.results.at(0).status_reason;
+  std::cout << "unchained alignments: " << outcome.results.at(0).status_reason << "\n";
+}
+
+}  // namespace
+}  // namespace colocate::server::testing
