@@ -74,10 +74,19 @@ struct Reader::Impl {
   Statement result_sessions{db,
                             "SELECT s.name FROM result_sessions rs JOIN sessions s ON "
                             "s.id = rs.session_id WHERE rs.result_id = ?1 ORDER BY s.id"};
-  Statement result_inputs{
-      db,
-      "SELECT ri.input_kind, ri.input_result_id, r.status FROM result_inputs ri "
-      "JOIN results r ON r.id = ri.input_result_id WHERE ri.result_id = ?1"};
+  Statement result_inputs{db,
+                          "SELECT ri.input_kind, ri.input_result_id FROM result_inputs ri "
+                          "JOIN results r ON r.id = ri.input_result_id WHERE ri.result_id = ?1"};
+  // Whether any upstream result, direct or through the inputs' own inputs, is no longer active:
+  // a pivot computed with a tracker result that was itself computed with a replaced PHANToM is
+  // stale too. Inputs are earlier stages (Store checks it), so the recursion ends.
+  Statement result_stale{db,
+                         "WITH RECURSIVE upstream(id) AS ("
+                         "  SELECT input_result_id FROM result_inputs WHERE result_id = ?1"
+                         "  UNION SELECT ri.input_result_id FROM result_inputs ri JOIN upstream u"
+                         "  ON ri.result_id = u.id) "
+                         "SELECT EXISTS (SELECT 1 FROM upstream u JOIN results r ON r.id = u.id "
+                         "WHERE r.status != 'active')"};
   Statement history{db, COLOCATE_RESULT_SELECT
                     "WHERE (?1 IS NULL OR u.name = ?1) AND (?2 IS NULL OR a.name = ?2) "
                     "AND (?3 IS NULL OR d.name = ?3) AND (?4 IS NULL OR r.kind = ?4) "
@@ -175,9 +184,11 @@ struct Reader::Impl {
       while (result_inputs.Step()) {
         r.inputs[ParseResultKind(result_inputs.Text(0), "result_inputs.input_kind")] =
             result_inputs.Int(1);
-        r.stale = r.stale || ParseResultStatus(result_inputs.Text(2), "results.status") !=
-                                 ResultStatus::kActive;
       }
+      if (r.inputs.empty()) continue;
+      result_stale.Reset();
+      result_stale.Bind(1, r.id);
+      r.stale = result_stale.Step() && result_stale.Int(0) != 0;
     }
     return results;
   }

@@ -63,8 +63,9 @@ struct ResultRecord {
   // tracker result from raw joint readings: {phantom: 12}). Empty for a result from
   // pre-composed measurements, which is never stale.
   std::map<ResultKind, std::int64_t> inputs;
-  // Derived when read, never stored: some input is no longer active (an upstream stage was
-  // re-calibrated or rolled back since), so this result was computed with a superseded one.
+  // Derived when read, never stored: some upstream result, an input or an input's input, is no
+  // longer active (an upstream stage was re-calibrated or rolled back since), so this result was
+  // computed with a superseded one, directly or through a stage that was.
   bool stale = false;
 };
 

@@ -53,6 +53,7 @@ class ChainCliTest : public ServiceCliTest {
     // the receiver, not head level (open on issue 11).
     link_options_.distortion.far_position_mm = 5.0;
     link_options_.distortion.far_orientation_rad = calib::DegToRad(0.5);
+    link_options_.samples = 4000;  // enough for 75 mm cells around the stylus's divot
     link_ = sim::SimulateRawLink(*phantom_, phantom_options_, link_options_);
     truth_.X_phantom_transmitter = link_.truth.X_phantom_transmitter;
     truth_.X_phantom_screen = sim::BenchScreenPose(phantom_options_);
@@ -122,7 +123,23 @@ TEST_F(ChainCliTest, EveryStageInRawFormThenApplyMeetsTheTruth) {
   }
   link.WriteFile(Path("LINK.csv"));
   Record("--kind tracker-link --samples " + Path("LINK.csv") + " --session link");
-  ASSERT_EQ(ClientJson("solve --kind tracker --session link").value("status", ""), "ok");
+  Write("TRACKER-OPTIONS.json", R"({"spacing_mm": 75})");
+  ASSERT_EQ(
+      ClientJson("solve --kind tracker --session link --options " + Path("TRACKER-OPTIONS.json"))
+          .value("status", ""),
+      "ok");
+
+  // The stylus: pivoting in a divot under the metal object, read raw, corrected by the server.
+  sim::RawPivotSimOptions pivot_options;
+  pivot_options.p_phantom_pivot_mm =
+      truth_.X_phantom_transmitter *
+      (truth_.distortion.metal_center_mm - Eigen::Vector3d(0.0, 0.0, 215.0));
+  const sim::RawPivotSimulation pivot = sim::SimulateRawPivot(truth_, pivot_options);
+  io::CsvWriter pivot_csv(PoseHeader("tracker_"));
+  for (const auto& X : pivot.X_transmitter_receiver_measured) pivot_csv.AddRow(PoseCells(X));
+  pivot_csv.WriteFile(Path("PIVOT.csv"));
+  Record("--kind pivot --samples " + Path("PIVOT.csv") + " --session stylus");
+  ASSERT_EQ(ClientJson("solve --kind pivot --session stylus").value("status", ""), "ok");
 
   const json view = ClientJson(solve_view);
   ASSERT_EQ(view.value("status", ""), "ok") << view;
@@ -131,8 +148,8 @@ TEST_F(ChainCliTest, EveryStageInRawFormThenApplyMeetsTheTruth) {
   // the user, as an application would read them.
   std::mt19937 rng(77);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  io::CsvWriter readings(Header(PoseHeader("head_"), kJoints));
-  std::vector<Eigen::Vector3d> true_left, true_right, true_tip;
+  io::CsvWriter readings(Header(PoseHeader("head_"), kJoints, PoseHeader("tool_")));
+  std::vector<Eigen::Vector3d> true_left, true_right, true_tip, true_tool_tip;
   const Eigen::Isometry3d X_transmitter_screen =
       truth_.X_phantom_transmitter.inverse() * truth_.X_phantom_screen;
   while (true_tip.size() < 20) {
@@ -151,16 +168,25 @@ TEST_F(ChainCliTest, EveryStageInRawFormThenApplyMeetsTheTruth) {
     std::vector<double> row =
         PoseCells(sim::RawReading(truth_, X_transmitter_screen * X_screen_head, rng));
     row.insert(row.end(), reported.begin(), reported.end());
+    // The stylus held in one of its pivoting poses (inside the corrected region).
+    const Eigen::Isometry3d& X_transmitter_tool =
+        pivot.X_transmitter_receiver_true[true_tip.size() %
+                                          pivot.X_transmitter_receiver_true.size()];
+    for (const double v : PoseCells(sim::RawReading(truth_, X_transmitter_tool, rng))) {
+      row.push_back(v);
+    }
+    true_tool_tip.push_back(X_transmitter_screen.inverse() * X_transmitter_tool *
+                            pivot_options.p_receiver_tip_mm);
     readings.AddRow(row);
     true_left.push_back(X_screen_head * Eigen::Vector3d(-31.6, -42.0, 24.0));
     true_right.push_back(X_screen_head * Eigen::Vector3d(32.3, -41.2, 23.1));
     true_tip.push_back(p_screen_tip);
   }
   // A row without readings: its cells stay empty.
-  readings.AddTextRow(std::vector<std::string>(13, ""));
+  readings.AddTextRow(std::vector<std::string>(20, ""));
   readings.WriteFile(Path("READINGS.csv"));
   struct Applied {
-    double eye_rms_mm = 0.0, tip_rms_mm = 0.0;
+    double eye_rms_mm = 0.0, tip_rms_mm = 0.0, tool_rms_mm = 0.0;
     calib::ColocationSummary colocation;
   };
   auto apply = [&](const std::string& name) {
@@ -178,7 +204,7 @@ TEST_F(ChainCliTest, EveryStageInRawFormThenApplyMeetsTheTruth) {
       EXPECT_TRUE(applied.HasColumn(column)) << column;
     }
     EXPECT_FALSE(applied.HasColumn("head_x_mm"));  // inputs are not echoed
-    calib::ErrorAccumulator eye_errors, tip_errors;
+    calib::ErrorAccumulator eye_errors, tip_errors, tool_errors;
     std::vector<double> colocation;
     auto point = [&](std::size_t r, const std::string& prefix) {
       return Eigen::Vector3d(applied.Number(r, prefix + "x_mm"), applied.Number(r, prefix + "y_mm"),
@@ -192,17 +218,23 @@ TEST_F(ChainCliTest, EveryStageInRawFormThenApplyMeetsTheTruth) {
       tip_errors.Add((drawn - true_tip[r]).norm());
       colocation.push_back(
           calib::ColocationError({true_left[r], true_right[r]}, modelled, drawn, true_tip[r]));
-      EXPECT_EQ(applied.Text(r, "tool_tip_x_mm"), "");  // no tool readings
+      tool_errors.Add((point(r, "tool_tip_") - true_tool_tip[r]).norm());
+      EXPECT_EQ(applied.Text(r, "tool_in_table"), "1");
+      EXPECT_EQ(applied.Text(r, "head_in_table"), "0");  // head level: outside the table
     }
     const std::size_t last = true_tip.size();
     EXPECT_EQ(applied.Text(last, "left_eye_x_mm"), "");
     EXPECT_EQ(applied.Text(last, "phantom_tip_x_mm"), "");
+    EXPECT_EQ(applied.Text(last, "tool_tip_x_mm"), "");
+    EXPECT_EQ(applied.Text(last, "tool_in_table"), "");
+    result.tool_rms_mm = tool_errors.Rms();
     result.eye_rms_mm = eye_errors.Rms();
     result.tip_rms_mm = tip_errors.Rms();
     result.colocation = calib::SummarizeColocation(colocation);
     std::cout << name << ": eyes " << eye_errors.Rms() << " mm RMS (max " << eye_errors.Max()
               << "), PHANToM tip " << tip_errors.Rms() << " mm RMS (max " << tip_errors.Max()
-              << "), colocation error " << result.colocation.ToString() << "\n";
+              << "), tool tip " << tool_errors.Rms() << " mm RMS, colocation error "
+              << result.colocation.ToString() << "\n";
     return result;
   };
   const Applied first = apply("OUT.csv");
@@ -212,6 +244,9 @@ TEST_F(ChainCliTest, EveryStageInRawFormThenApplyMeetsTheTruth) {
   EXPECT_LT(first.tip_rms_mm, 1.5);
   EXPECT_LT(first.eye_rms_mm, 5.0);
   EXPECT_LT(first.colocation.metrics.rms_mm, first.tip_rms_mm + first.eye_rms_mm);
+  // The tracked stylus: its corrected reading (~1.7 mm RMS in the pivot region, noise 0.8 mm)
+  // and its calibrated tip, through the screen registration.
+  EXPECT_LT(first.tool_rms_mm, 3.0);
 
   // A new PHANToM calibration: everything computed through the old one is stale, and rederive
   // makes it current again with the same accuracy.
@@ -226,7 +261,8 @@ TEST_F(ChainCliTest, EveryStageInRawFormThenApplyMeetsTheTruth) {
     }
     return state_of;
   };
-  const char* const downstream[] = {"screen", "tracker", "view/left", "view/right", "view/head"};
+  const char* const downstream[] = {"screen",    "tracker",    "pivot",
+                                    "view/left", "view/right", "view/head"};
   std::map<std::string, std::string> chain = states();
   EXPECT_EQ(chain["phantom"], "current");
   for (const char* stage : downstream) EXPECT_EQ(chain[stage], "stale") << stage;
@@ -238,6 +274,7 @@ TEST_F(ChainCliTest, EveryStageInRawFormThenApplyMeetsTheTruth) {
   const Applied rederived = apply("OUT-REDERIVED.csv");
   EXPECT_NEAR(rederived.tip_rms_mm, first.tip_rms_mm, 0.2);
   EXPECT_NEAR(rederived.eye_rms_mm, first.eye_rms_mm, 0.5);
+  EXPECT_NEAR(rederived.tool_rms_mm, first.tool_rms_mm, 0.5);
 }
 
 }  // namespace

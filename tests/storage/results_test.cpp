@@ -262,3 +262,37 @@ TEST_F(ResultsTest, ResultsAreValidatedNamingTheField) {
 
 }  // namespace
 }  // namespace colocate::storage
+
+namespace colocate::storage {
+namespace {
+
+// Staleness follows the chain: a pivot computed with a tracker result that was computed with a
+// PHANToM result goes stale when that PHANToM result is replaced, although its own input (the
+// tracker) is still active; re-deriving the tracker leaves the pivot stale until it is re-derived.
+TEST_F(ResultsTest, StalenessFollowsTheChainThroughStaleInputs) {
+  const auto phantom =
+      store_.StoreResult(Result(DeviceSlot(ResultKind::kPhantom, "phantom-1"), 1), "lab");
+  ResultRecord tracker = Result(DeviceSlot(ResultKind::kTracker, "tracker-1"), 2);
+  tracker.inputs[ResultKind::kPhantom] = phantom;
+  const auto tracker_id = store_.StoreResult(tracker, "lab");
+  ResultRecord pivot = Result(DeviceSlot(ResultKind::kPivot, "tracker-1"), 3);
+  pivot.inputs[ResultKind::kTracker] = tracker_id;
+  const auto pivot_id = store_.StoreResult(pivot, "lab");
+  Reader reader(path_);
+  EXPECT_FALSE(reader.GetResult(tracker_id)->stale);
+  EXPECT_FALSE(reader.GetResult(pivot_id)->stale);
+
+  const auto phantom_2 =
+      store_.StoreResult(Result(DeviceSlot(ResultKind::kPhantom, "phantom-1"), 4), "lab");
+  EXPECT_TRUE(reader.GetResult(tracker_id)->stale);
+  EXPECT_TRUE(reader.GetResult(pivot_id)->stale);  // through the tracker
+
+  ResultRecord tracker_2 = Result(DeviceSlot(ResultKind::kTracker, "tracker-1"), 5);
+  tracker_2.inputs[ResultKind::kPhantom] = phantom_2;
+  const auto tracker_2_id = store_.StoreResult(tracker_2, "lab");
+  EXPECT_FALSE(reader.GetResult(tracker_2_id)->stale);
+  EXPECT_TRUE(reader.GetResult(pivot_id)->stale);  // its tracker is now replaced
+}
+
+}  // namespace
+}  // namespace colocate::storage
