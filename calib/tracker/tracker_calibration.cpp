@@ -1,6 +1,8 @@
 #include "calib/tracker/tracker_calibration.hpp"
 
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "calib/geometry/rotation.hpp"
 
@@ -19,8 +21,42 @@ DistortionSample DistortionOf(const LinkSample& sample,
   return d;
 }
 
+namespace {
+
+// The errors of samples `which` against their link-implied poses, raw and corrected by `view`
+// (samples outside its usable cells are counted in *outside, not in the errors).
+template <typename Which>
+void EvaluateCorrection(const CorrectionTableView& view, const Registration& reg,
+                        const std::vector<LinkSample>& samples, Which which, PoseErrorStats* before,
+                        PoseErrorStats* after, std::size_t* outside) {
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (!which(i)) continue;
+    const LinkSample& s = samples[i];
+    const Eigen::Isometry3d X_true = ReceiverPoseFromStylus(
+        reg.X_phantom_transmitter, reg.X_stylus_receiver, s.X_phantom_stylus);
+    const Eigen::Isometry3d& X_meas = s.X_transmitter_receiver_measured;
+    const CorrectedPose c = view.Correct(X_meas.translation(), Eigen::Quaterniond(X_meas.linear()));
+    if (!c.in_table) {
+      ++*outside;
+      continue;
+    }
+    before->Add((X_meas.translation() - X_true.translation()).norm(),
+                RotationAngleBetween(X_meas.linear(), X_true.linear()));
+    after->Add((c.p_transmitter_receiver - X_true.translation()).norm(),
+               RotationAngleBetween(c.q_transmitter_receiver.toRotationMatrix(), X_true.linear()));
+  }
+  before->Finish();
+  after->Finish();
+}
+
+}  // namespace
+
 TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
                                     const TrackerCalibrationOptions& options) {
+  if (options.holdout_every < 0 || options.holdout_every == 1) {
+    throw std::invalid_argument("holdout_every: expected 0 (no held-out check) or >= 2, got " +
+                                std::to_string(options.holdout_every));
+  }
   TrackerCalibration result;
   result.registration = RegisterTracker(samples, options.registration);
   const Registration& reg = result.registration;
@@ -30,24 +66,27 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
     distortion.push_back(DistortionOf(s, reg.X_phantom_transmitter, reg.X_stylus_receiver));
   }
   result.table = FitCorrectionTable(distortion, options.table, &result.table_fit);
-  const CorrectionTableView view = result.table->View();
-  for (const LinkSample& s : samples) {
-    const Eigen::Isometry3d X_true = ReceiverPoseFromStylus(
-        reg.X_phantom_transmitter, reg.X_stylus_receiver, s.X_phantom_stylus);
-    const Eigen::Isometry3d& X_meas = s.X_transmitter_receiver_measured;
-    const CorrectedPose c = view.Correct(X_meas.translation(), Eigen::Quaterniond(X_meas.linear()));
-    if (!c.in_table) {
-      ++result.samples_outside_table;
-      continue;
+  EvaluateCorrection(
+      result.table->View(), reg, samples, [](std::size_t) { return true; }, &result.fit_before,
+      &result.fit_after, &result.samples_outside_table);
+
+  if (options.holdout_every > 0) {
+    const std::size_t k = static_cast<std::size_t>(options.holdout_every);
+    auto held_out = [k](std::size_t i) { return i % k == k - 1; };
+    std::vector<DistortionSample> training;
+    for (std::size_t i = 0; i < distortion.size(); ++i) {
+      if (!held_out(i)) training.push_back(distortion[i]);
     }
-    result.fit_before.Add((X_meas.translation() - X_true.translation()).norm(),
-                          RotationAngleBetween(X_meas.linear(), X_true.linear()));
-    result.fit_after.Add(
-        (c.p_transmitter_receiver - X_true.translation()).norm(),
-        RotationAngleBetween(c.q_transmitter_receiver.toRotationMatrix(), X_true.linear()));
+    // The same grid: the regions are those of the full fit (the samples' box by default), so
+    // held-out samples near its edge are not pushed outside by a smaller training box.
+    TableFitOptions training_options = options.table;
+    training_options.regions = result.table->regions();
+    TableFitSummary training_fit;
+    const CorrectionTable training_table =
+        FitCorrectionTable(training, training_options, &training_fit);
+    EvaluateCorrection(training_table.View(), reg, samples, held_out, &result.heldout_before,
+                       &result.heldout_after, &result.heldout_outside_table);
   }
-  result.fit_before.Finish();
-  result.fit_after.Finish();
   return result;
 }
 
@@ -56,7 +95,9 @@ std::string TrackerCalibration::ToString() const {
   out << registration.ToString() << table_fit.ToString() << "\n"
       << "  fit samples in usable cells, raw:       " << fit_before.ToString() << "\n"
       << "  fit samples in usable cells, corrected: " << fit_after.ToString() << "\n"
-      << "  samples outside the usable table: " << samples_outside_table << "\n";
+      << "  samples outside the usable table: " << samples_outside_table << "\n"
+      << "  held-out samples in usable cells, corrected by the table fitted without them: "
+      << heldout_after.ToString() << " (" << heldout_outside_table << " outside)\n";
   return out.str();
 }
 

@@ -11,10 +11,15 @@
 
 namespace colocate::calib {
 
-// Options of CalibrateTracker: the two stages' own options.
+// Options of CalibrateTracker: the two stages' own options, and the held-out check.
 struct TrackerCalibrationOptions {
   RegistrationOptions registration;
   TableFitOptions table;
+  // Every holdout_every-th sample (0-based index % holdout_every == holdout_every - 1) is held
+  // out of a second table fit, and the samples held out are corrected by that table: the
+  // figure a table that only fits its own samples (no smoothing, cells smaller than the sample
+  // spacing) cannot pass. Default 3; 0 turns the check off. 1 is refused (nothing to fit).
+  int holdout_every = 3;
 };
 
 // The result of a tracker calibration: the registration, the correction table and how well the
@@ -28,6 +33,11 @@ struct TrackerCalibration {
   PoseErrorStats fit_before;  // raw readings of the samples in usable cells
   PoseErrorStats fit_after;   // the same readings corrected
   std::size_t samples_outside_table = 0;
+  // The held-out check (holdout_every > 0): the held-out samples in usable cells of the table
+  // fitted without them, raw and corrected by it, and how many fell outside its usable cells.
+  PoseErrorStats heldout_before;
+  PoseErrorStats heldout_after;
+  std::size_t heldout_outside_table = 0;
   std::string ToString() const;
 };
 

@@ -70,7 +70,7 @@ std::int64_t MaxSolveSamples(storage::ResultKind kind);
 // product's accuracy target ("within a millimetre or two").
 struct ActivationThresholds {
   double phantom_heldout_rms_mm = 2.0;  // every-third held-out tip distance RMS
-  double tracker_fit_rms_mm = 2.0;      // corrected position RMS after the correction table
+  double tracker_fit_rms_mm = 2.0;      // held-out corrected position RMS (in-sample if no hold-out)
   double hotspot_rms_mm = 2.0;          // pivot inlier / touch residual RMS
   double hotspot_max_stddev_mm = 1.0;   // largest tip standard deviation
   double eye_rms_mm = 3.0;              // eye-to-line RMS

@@ -44,11 +44,15 @@ std::vector<calib::Box3> ParseRegions(const JobOptions& options) {
 
 // Options (options_json): near_mm (default 300), min_near (20), spacing_mm (50), smoothing (0.2),
 // min_support (2), regions (default: the samples' bounding box), position_sigma_mm (0.8),
-// orientation_sigma_deg (0.15).
+// orientation_sigma_deg (0.15), holdout_every (3; 0 = no held-out check).
+// Activation: the held-out samples' corrected position RMS (every third sample held out of a
+// second table fit, corrected by it) <= tracker_fit_rms_mm; with holdout_every 0 the in-sample
+// fit's. Never the in-sample figure when a held-out one exists: a table that only reproduces its
+// own samples (smoothing 0, small cells) passes that one.
 SolveOutcome SolveTracker(const ResolvedJob& job) {
-  const JobOptions options(job.job->options_json,
-                           {"near_mm", "min_near", "spacing_mm", "smoothing", "min_support",
-                            "regions", "position_sigma_mm", "orientation_sigma_deg"});
+  const JobOptions options(job.job->options_json, {"near_mm", "min_near", "spacing_mm", "smoothing",
+                                                   "min_support", "regions", "position_sigma_mm",
+                                                   "orientation_sigma_deg", "holdout_every"});
   calib::TrackerCalibrationOptions calibration_options;
   auto& registration = calibration_options.registration;
   auto& table = calibration_options.table;
@@ -64,6 +68,11 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
   table.min_node_support = options.Number("min_support", table.min_node_support);
   if (table.min_node_support < 0.0) options.Fail("min_support", "expected a number >= 0");
   table.regions = ParseRegions(options);
+  calibration_options.holdout_every =
+      options.Integer("holdout_every", calibration_options.holdout_every, 0);
+  if (calibration_options.holdout_every == 1) {
+    options.Fail("holdout_every", "expected 0 (no held-out check) or >= 2");
+  }
 
   // Raw samples (joint readings) are chained through the active PHANToM result: the stylus
   // pose is computed with that table, and the result records it as its input.
@@ -105,7 +114,11 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"fit_before_position_rms_mm", calibration.fit_before.position_rms_mm},
       {"fit_after_position_rms_mm", calibration.fit_after.position_rms_mm},
       {"fit_after_orientation_rms_deg", calib::RadToDeg(calibration.fit_after.orientation_rms_rad)},
-      {"samples_outside_table", calibration.samples_outside_table}});
+      {"samples_outside_table", calibration.samples_outside_table},
+      {"heldout_before_position_rms_mm", calibration.heldout_before.position_rms_mm},
+      {"heldout_position_rms_mm", calibration.heldout_after.position_rms_mm},
+      {"heldout_count", calibration.heldout_after.count},
+      {"heldout_outside_table", calibration.heldout_outside_table}});
   record.solver_options = ToStorageJson(estimates::Json{
       {"near_mm", registration.near_radius_mm},
       {"min_near", registration.min_near_samples},
@@ -114,15 +127,19 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"spacing_mm", table.spacing_mm},
       {"smoothing", table.smoothing},
       {"min_support", table.min_node_support},
+      {"holdout_every", calibration_options.holdout_every},
       {"regions",
        options.Has("regions") ? options.json().at("regions") : estimates::Json::array()}});
   record.rms_mm = calibration.fit_after.position_rms_mm;
   record.sample_count = static_cast<std::int64_t>(samples.size());
-  ApplyChecks(record, {{"fit_after_position_rms_mm", calibration.fit_after.position_rms_mm,
-                        job.thresholds->tracker_fit_rms_mm}});
-  if (calibration.fit_after.count == 0) {
+  const bool heldout = calibration_options.holdout_every > 0;
+  const calib::PoseErrorStats& gated = heldout ? calibration.heldout_after : calibration.fit_after;
+  const std::string gated_name = heldout ? "heldout_position_rms_mm" : "fit_after_position_rms_mm";
+  ApplyChecks(record, {{gated_name, gated.position_rms_mm, job.thresholds->tracker_fit_rms_mm}});
+  if (gated.count == 0) {
     record.status = storage::ResultStatus::kCandidate;
-    record.status_reason = "fit_after_position_rms_mm: no sample lies in a usable table cell";
+    record.status_reason =
+        gated_name + ": no " + (heldout ? "held-out " : "") + "sample lies in a usable table cell";
   }
 
   SolveOutcome outcome;
@@ -132,6 +149,7 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"fit_before_position_rms_mm", calibration.fit_before.position_rms_mm},
       {"fit_after_position_rms_mm", calibration.fit_after.position_rms_mm},
       {"fit_after_orientation_rms_rad", calibration.fit_after.orientation_rms_rad},
+      {"heldout_position_rms_mm", calibration.heldout_after.position_rms_mm},
       {"near_sample_count", static_cast<double>(calibration.registration.near_indices.size())},
       {"sample_count", static_cast<double>(samples.size())}};
   if (calibration.samples_outside_table > 0) {

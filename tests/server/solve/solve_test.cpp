@@ -270,6 +270,7 @@ TEST_F(TrackerSolveTest, RegistrationAndTableCorrectHeldOutReadings) {
   EXPECT_EQ(result.status, ResultStatus::kActive);
   EXPECT_EQ(result.slot.device, kTracker);
   EXPECT_LT(Metric(outcome, "fit_after_position_rms_mm"), 2.0);
+  EXPECT_LT(Metric(outcome, "heldout_position_rms_mm"), 2.0);
 
   // The stored TRACKER.json form reads back, and corrects fresh readings of the same workbench.
   const estimates::LoadedTrackerCalibration loaded =
@@ -311,13 +312,32 @@ TEST_F(TrackerSolveTest, RegistrationAndTableCorrectHeldOutReadings) {
   EXPECT_LT(corrected_rms, 0.5 * raw_rms);
 }
 
+// Issue 12: a table that only reproduces its own samples (no smoothing, cells smaller than the
+// samples' spacing) fits them to hundredths of a millimetre; its held-out samples show what it
+// is, and the gate is on them.
+TEST_F(TrackerSolveTest, AnOverfittedTableIsHeldBackByItsHeldOutSamples) {
+  SolveJob job = Job(ResultKind::kTracker, {"link"});
+  job.options_json = R"({"smoothing": 0, "spacing_mm": 25})";
+  const SolveOutcome overfit = Run(job);
+  ASSERT_FALSE(overfit.results.empty()) << overfit.message;
+  std::cout << "overfitted table: in-sample " << Metric(overfit, "fit_after_position_rms_mm")
+            << " mm, held out " << Metric(overfit, "heldout_position_rms_mm") << " mm\n";
+  EXPECT_LT(Metric(overfit, "fit_after_position_rms_mm"), 2.0);  // what used to activate it
+  EXPECT_EQ(overfit.results[0].status, ResultStatus::kCandidate);
+  EXPECT_EQ(overfit.results[0].status_reason.rfind("heldout_position_rms_mm ", 0), 0u)
+      << overfit.results[0].status_reason;
+  job.options_json = R"({"holdout_every": 1})";
+  EXPECT_EQ(Run(job).message, "options_json.holdout_every: expected 0 (no held-out check) or >= 2");
+}
+
 TEST_F(TrackerSolveTest, TightThresholdKeepsACandidateAndBadOptionsAreRefused) {
   ActivationThresholds strict;
   strict.tracker_fit_rms_mm = 0.1;
   const SolveOutcome outcome = Run(Job(ResultKind::kTracker, {"link"}), strict);
   ASSERT_EQ(outcome.status, SolveStatus::kValidationFailed) << outcome.message;
   EXPECT_EQ(outcome.results[0].status, ResultStatus::kCandidate);
-  EXPECT_EQ(outcome.results[0].status_reason.rfind("fit_after_position_rms_mm ", 0), 0u);
+  EXPECT_EQ(outcome.results[0].status_reason.rfind("heldout_position_rms_mm ", 0), 0u)
+      << outcome.results[0].status_reason;
   EXPECT_NE(outcome.results[0].status_reason.find("> 0.10"), std::string::npos);
 
   SolveJob job = Job(ResultKind::kTracker, {"link"});
