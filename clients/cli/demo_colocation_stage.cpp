@@ -3,6 +3,7 @@
 // server publishes, and the point the user perceives (paper section 5 in three dimensions,
 // calib/visual/colocation.hpp) is compared with the true tip: nominal chain against calibrated,
 // and what each stage still contributes (the calibrated chain with that stage made perfect).
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -10,6 +11,7 @@
 #include "calib/tracker/tracker_calibration.hpp"
 #include "calib/visual/colocation.hpp"
 #include "clients/cli/demo_stages.hpp"
+#include "clients/lib/apply.hpp"
 #include "clients/lib/device_state_subscription.hpp"
 #include "clients/lib/profile_subscription.hpp"
 
@@ -67,6 +69,23 @@ Eigen::Isometry3d ByHand(const Eigen::Isometry3d& X) {
   return out;
 }
 
+// The published chain exactly as an application applies it (the client library's calls).
+calib::ColocationSummary PublishedColocation(const client::Profile& profile,
+                                             const client::DeviceCalibration& device,
+                                             const std::vector<sim::HeldOutReading>& readings) {
+  std::vector<double> errors;
+  errors.reserve(readings.size());
+  for (const sim::HeldOutReading& r : readings) {
+    const client::ScreenEyes eyes =
+        client::EyesInScreen(profile, device, r.X_transmitter_head_measured);
+    const Eigen::Vector3d drawn = client::PhantomTipInScreen(device, r.psi_rad);
+    errors.push_back(calib::ColocationError({r.p_screen_left_eye, r.p_screen_right_eye},
+                                            {*eyes.p_screen_left_eye, *eyes.p_screen_right_eye},
+                                            drawn, r.p_screen_tip));
+  }
+  return calib::SummarizeColocation(errors);
+}
+
 void PrintRow(const std::string& label, const calib::ColocationSummary& s) {
   char line[200];
   std::snprintf(line, sizeof line, "  %-44s rms %6.2f  median %6.2f  max %6.2f mm\n", label.c_str(),
@@ -109,9 +128,15 @@ void RunColocationStage(DemoContext& context) {
     const std::vector<sim::HeldOutReading>& readings = wb.readings[k];
     std::cout << "  " << user.name << ": " << readings.size()
               << " held-out frames (random true tips in front of the screen, random head poses)\n";
-    const calib::ColocationSummary calibrated_error = Colocation(calibrated, wb, readings);
+    // The calibrated row is what an application gets; the budget rows recompose the same
+    // chain with one part replaced, and must agree with it when nothing is replaced.
+    const calib::ColocationSummary published = PublishedColocation(*profile, *device, readings);
+    const calib::ColocationSummary recomposed = Colocation(calibrated, wb, readings);
+    if (std::abs(published.metrics.rms_mm - recomposed.metrics.rms_mm) > 1e-9) {
+      throw std::logic_error("the demo's recomposed chain disagrees with the client library");
+    }
     PrintRow("nominal (no calibration)", Colocation(nominal, wb, readings));
-    PrintRow("calibrated (the published chain)", calibrated_error);
+    PrintRow("calibrated (the published chain)", published);
     // What each stage still contributes: the calibrated chain with that stage perfect.
     Chain perfect = calibrated;
     calib::PhantomModel true_model = calibrated.phantom;
