@@ -23,9 +23,12 @@ namespace {
 #define COLOCATE_EYE_COLUMNS \
   "raw, eye, " COLOCATE_POSE_COLUMNS("head") ", marker_x_mm, marker_y_mm, marker_z_mm, " \
                                              "tip_x_mm, tip_y_mm, tip_z_mm, " COLOCATE_PSI_COLUMNS
-#define COLOCATE_WORLD_COLUMNS                                                                \
-  "axes_are_points, left_handed, origin_x_mm, origin_y_mm, origin_z_mm, x_axis_x, x_axis_y, " \
-  "x_axis_z, y_axis_x, y_axis_y, y_axis_z"
+#define COLOCATE_PSI_OF(p) \
+  p "_psi1_rad, " p "_psi2_rad, " p "_psi3_rad, " p "_psi4_rad, " p "_psi5_rad, " p "_psi6_rad"
+#define COLOCATE_WORLD_COLUMNS                                                                  \
+  "axes_are_points, left_handed, has_joints, origin_x_mm, origin_y_mm, origin_z_mm, x_axis_x, " \
+  "x_axis_y, x_axis_z, y_axis_x, y_axis_y, y_axis_z, " COLOCATE_PSI_OF(                         \
+      "origin") ", " COLOCATE_PSI_OF("x") ", " COLOCATE_PSI_OF("y")
 #define COLOCATE_SCREEN_COLUMNS                                                      \
   "point_index, has_joints, phantom_x_mm, phantom_y_mm, phantom_z_mm, screen_x_mm, " \
   "screen_y_mm, " COLOCATE_PSI_COLUMNS
@@ -50,6 +53,14 @@ const char* const kReceiver[7] = {"receiver_x_mm", "receiver_y_mm", "receiver_z_
 
 const std::vector<const char*> kPsi = {"psi1_rad", "psi2_rad", "psi3_rad",
                                        "psi4_rad", "psi5_rad", "psi6_rad"};
+
+const std::vector<const char*> kOriginPsi = {"origin_psi1_rad", "origin_psi2_rad",
+                                             "origin_psi3_rad", "origin_psi4_rad",
+                                             "origin_psi5_rad", "origin_psi6_rad"};
+const std::vector<const char*> kXPsi = {"x_psi1_rad", "x_psi2_rad", "x_psi3_rad",
+                                        "x_psi4_rad", "x_psi5_rad", "x_psi6_rad"};
+const std::vector<const char*> kYPsi = {"y_psi1_rad", "y_psi2_rad", "y_psi3_rad",
+                                        "y_psi4_rad", "y_psi5_rad", "y_psi6_rad"};
 
 std::vector<const char*> Concat(std::vector<const char*> a, const std::vector<const char*>& b) {
   a.insert(a.end(), b.begin(), b.end());
@@ -92,12 +103,16 @@ const std::vector<MeasurementTable>& Tables() {
                "marker_x_mm", "marker_y_mm", "marker_z_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm"},
               kPsi)},
       {"world_points",
-       COLOCATE_TABLE_SQL("world_points", COLOCATE_WORLD_COLUMNS,
-                          "?,?,?, ?,?, ?,?,?, ?,?,?, ?,?,?"),
-       {"axes_are_points", "left_handed"},
+       COLOCATE_TABLE_SQL(
+           "world_points", COLOCATE_WORLD_COLUMNS,
+           "?,?,?, ?,?,?, ?,?,?, ?,?,?, ?,?,?, ?,?,?,?,?,?, ?,?,?,?,?,?, ?,?,?,?,?,?"),
+       {"axes_are_points", "left_handed", "has_joints"},
        {},
-       {"origin_x_mm", "origin_y_mm", "origin_z_mm", "x_axis_x", "x_axis_y", "x_axis_z", "y_axis_x",
-        "y_axis_y", "y_axis_z"}},
+       Concat(Concat(Concat({"origin_x_mm", "origin_y_mm", "origin_z_mm", "x_axis_x", "x_axis_y",
+                             "x_axis_z", "y_axis_x", "y_axis_y", "y_axis_z"},
+                            kOriginPsi),
+                     kXPsi),
+              kYPsi)},
       {"screen_points",
        COLOCATE_TABLE_SQL("screen_points", COLOCATE_SCREEN_COLUMNS,
                           "?,?,?, ?,?, ?,?,?, ?,?, ?,?,?,?,?,?"),
@@ -179,9 +194,13 @@ MeasurementRow ToRow(const Measurement& m) {
     void operator()(const WorldPoints& s) const {
       row.AddInt(s.axes_are_points ? 1 : 0);
       row.AddInt(s.left_handed ? 1 : 0);
+      row.AddInt(s.has_joints ? 1 : 0);
       Append(row, s.p_origin_mm);
       Append(row, s.x_axis);
       Append(row, s.y_axis);
+      Append(row, s.psi_origin_rad);
+      Append(row, s.psi_x_rad);
+      Append(row, s.psi_y_rad);
     }
     void operator()(const ScreenPoint& s) const {
       row.AddInt(s.index);
@@ -242,9 +261,13 @@ Measurement FromRow(MeasurementKind kind, const MeasurementRow& row) {
       WorldPoints s;
       s.axes_are_points = row.ints[0] != 0;
       s.left_handed = row.ints[1] != 0;
+      s.has_joints = row.ints[2] != 0;
       r.Take(s.p_origin_mm);
       r.Take(s.x_axis);
       r.Take(s.y_axis);
+      r.Take(s.psi_origin_rad);
+      r.Take(s.psi_x_rad);
+      r.Take(s.psi_y_rad);
       return s;
     }
     case MeasurementKind::kScreen: {

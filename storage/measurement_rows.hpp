@@ -13,13 +13,13 @@
 namespace colocate::storage::detail {
 
 // The typed columns of one measurement, in table order after (session_id, seq, recorded_us).
-// Fixed capacity (no allocation per ingested sample): at most 2 integers, 1 text, 20 reals.
+// Fixed capacity (no allocation per ingested sample): at most 3 integers, 1 text, 32 reals.
 struct MeasurementRow {
-  std::array<std::int64_t, 2> ints{};
+  std::array<std::int64_t, 3> ints{};
   std::size_t int_count = 0;
   std::string text;  // the eye ("left"/"right"): short enough for the small-string buffer
   bool has_text = false;
-  std::array<double, 20> reals{};
+  std::array<double, 32> reals{};
   std::size_t real_count = 0;
 
   void AddInt(std::int64_t v) { ints.at(int_count++) = v; }

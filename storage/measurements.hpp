@@ -83,12 +83,19 @@ struct EyeAlignment {
 
 // World calibration (paper 4.4): an origin and two axes in the screen frame. When
 // axes_are_points the axes are touched points on each axis (mm), else direction vectors.
+// Raw form (has_joints true): the three points touched with the PHANToM's probe, as its joint
+// readings psi_origin_rad, psi_x_rad, psi_y_rad (axes_are_points must be true; the Cartesian
+// fields are then ignored); the server computes them with the active PHANToM and screen results.
 struct WorldPoints {
   std::array<double, 3> p_origin_mm{};
   std::array<double, 3> x_axis{};
   std::array<double, 3> y_axis{};
   bool axes_are_points = true;
   bool left_handed = false;
+  bool has_joints = false;
+  std::array<double, 6> psi_origin_rad{};
+  std::array<double, 6> psi_x_rad{};
+  std::array<double, 6> psi_y_rad{};
 };
 
 // Screen registration (paper 4.1): corner or marker `index` (0-based) touched at

@@ -214,6 +214,13 @@ void ValidateMeasurementFields(const Measurement& m) {
       RequireFinite(s.p_origin_mm, "", "p_origin_mm");
       RequireFinite(s.x_axis, "", "x_axis");
       RequireFinite(s.y_axis, "", "y_axis");
+      RequireFinite(s.psi_origin_rad, "psi_origin_rad", "");
+      RequireFinite(s.psi_x_rad, "psi_x_rad", "");
+      RequireFinite(s.psi_y_rad, "psi_y_rad", "");
+      if (s.has_joints && !s.axes_are_points) {
+        throw std::invalid_argument(
+            "has_joints: joint readings are touched points: axes_are_points must be true");
+      }
       if (!s.axes_are_points) {
         RequireNonZero(s.x_axis, "x_axis");
         RequireNonZero(s.y_axis, "y_axis");

@@ -74,9 +74,8 @@ struct Reader::Impl {
   Statement result_sessions{db,
                             "SELECT s.name FROM result_sessions rs JOIN sessions s ON "
                             "s.id = rs.session_id WHERE rs.result_id = ?1 ORDER BY s.id"};
-  Statement result_inputs{db,
-                          "SELECT ri.input_kind, ri.input_result_id FROM result_inputs ri "
-                          "JOIN results r ON r.id = ri.input_result_id WHERE ri.result_id = ?1"};
+  Statement result_inputs{
+      db, "SELECT input_kind, input_result_id FROM result_inputs WHERE result_id = ?1"};
   // Whether any upstream result, direct or through the inputs' own inputs, is no longer active:
   // a pivot computed with a tracker result that was itself computed with a replaced PHANToM is
   // stale too. Inputs are earlier stages (Store checks it), so the recursion ends.

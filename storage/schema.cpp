@@ -244,6 +244,30 @@ ALTER TABLE screen_points ADD COLUMN psi6_rad REAL NOT NULL DEFAULT 0;
 PRAGMA user_version = 4;
 )sql";
 
+// Version 5: world points in raw form (the three touched points as joint readings).
+constexpr const char* kSchemaV5 = R"sql(
+ALTER TABLE world_points ADD COLUMN has_joints INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN origin_psi1_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN origin_psi2_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN origin_psi3_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN origin_psi4_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN origin_psi5_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN origin_psi6_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN x_psi1_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN x_psi2_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN x_psi3_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN x_psi4_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN x_psi5_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN x_psi6_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN y_psi1_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN y_psi2_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN y_psi3_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN y_psi4_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN y_psi5_rad REAL NOT NULL DEFAULT 0;
+ALTER TABLE world_points ADD COLUMN y_psi6_rad REAL NOT NULL DEFAULT 0;
+PRAGMA user_version = 5;
+)sql";
+
 }  // namespace
 
 const std::vector<Migration>& Migrations() {
@@ -252,6 +276,7 @@ const std::vector<Migration>& Migrations() {
       {2, "result status reason, time and audit indexes", kSchemaV2},
       {3, "result provenance, raw tracker-link samples", kSchemaV3},
       {4, "raw pivot, touch, eye-alignment and screen samples", kSchemaV4},
+      {5, "raw world points", kSchemaV5},
   };
   return migrations;
 }

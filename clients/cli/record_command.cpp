@@ -36,6 +36,7 @@ const char* kDescription =
     "  pivot          tracker_x_mm..tracker_qz as the tracker reports it       (tracker)\n"
     "  touch          tracker_* with psi1_rad..psi6_rad or tx_mm..tz_mm       (tracker, PHANToM)\n"
     "  eye-alignment  head_x_mm..head_qz, marker_x_mm,marker_y_mm, psi*_rad   (all three)\n"
+    "  world          origin_psi1_rad.., x_psi1_rad.., y_psi1_rad..            (PHANToM, screen)\n"
     "Exit code 0 only when the server acknowledged every sample as durable; 1 otherwise\n"
     "(rejected samples are listed with the server's reason).";
 

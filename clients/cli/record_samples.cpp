@@ -59,6 +59,17 @@ storage::Eye RequireEye(const RecordInput& input) {
   return *input.eye;
 }
 
+// The optional left_handed column: 0 or 1 (absent: 0).
+bool LeftHandedAt(const io::CsvTable& table, std::size_t r) {
+  if (!table.HasColumn("left_handed")) return false;
+  const long handed = table.Integer(r, "left_handed");
+  if (handed != 0 && handed != 1) {
+    throw std::runtime_error(table.Where(r) + ": column left_handed: expected 0 or 1, got " +
+                             std::to_string(handed));
+  }
+  return handed == 1;
+}
+
 // Rows that name a corner are placed on the screen by the screen size given at record.
 void RequireScreenSizeForCorners(const io::CsvTable& table, const std::string& path,
                                  const RecordInput& input) {
@@ -91,6 +102,18 @@ std::optional<std::vector<storage::Measurement>> ReadRawForm(MeasurementKind kin
   };
   std::vector<storage::Measurement> data;
   switch (kind) {
+    case MeasurementKind::kTrackerLink:
+      if (!io::HasJointColumns(table)) return std::nullopt;
+      say("psi1_rad..psi6_rad with tracker_*: X_phantom_stylus from the active PHANToM",
+          "stylus_x_mm");
+      for (const auto& s : io::ReadRawLinkSamples(table)) {
+        storage::TrackerLinkSample m;
+        m.X_transmitter_receiver = io::ToPoseRecord(s.X_transmitter_receiver_measured);
+        m.has_joints = true;
+        m.psi_rad = s.psi_rad;
+        data.push_back(m);
+      }
+      return data;
     case MeasurementKind::kPivot:
       if (!io::HasPoseColumns(table, "tracker_")) return std::nullopt;
       say("tracker_* readings", "px_mm");
@@ -157,7 +180,31 @@ std::optional<std::vector<storage::Measurement>> ReadRawForm(MeasurementKind kin
   }
 }
 
+// The raw form: origin_psi1_rad.., x_psi1_rad.., y_psi1_rad.. (the origin and a point on each
+// axis touched with the probe), optional left_handed 0|1.
+std::vector<storage::Measurement> ReadRawWorld(const io::CsvTable& table) {
+  for (const char* prefix : {"origin_", "x_", "y_"}) {
+    if (!io::HasJointColumns(table, prefix)) {
+      throw std::runtime_error(table.source() + ": raw world points need " + prefix + "psi1_rad.." +
+                               prefix + "psi6_rad");
+    }
+  }
+  std::vector<storage::Measurement> out;
+  for (std::size_t r = 0; r < table.row_count(); ++r) {
+    storage::WorldPoints w;
+    w.has_joints = true;
+    w.axes_are_points = true;
+    w.psi_origin_rad = io::ReadJointColumns(table, r, "origin_");
+    w.psi_x_rad = io::ReadJointColumns(table, r, "x_");
+    w.psi_y_rad = io::ReadJointColumns(table, r, "y_");
+    w.left_handed = LeftHandedAt(table, r);
+    out.push_back(w);
+  }
+  return out;
+}
+
 std::vector<storage::Measurement> ReadWorld(const io::CsvTable& table) {
+  if (table.HasColumn("origin_psi1_rad")) return ReadRawWorld(table);
   table.RequireColumns({"ox_mm", "oy_mm", "oz_mm"});
   const bool points = table.HasColumn("xx_mm");
   if (points) {
@@ -178,14 +225,7 @@ std::vector<storage::Measurement> ReadWorld(const io::CsvTable& table) {
       w.y_axis[static_cast<std::size_t>(i)] = table.Number(r, y[i]);
     }
     w.axes_are_points = points;
-    if (table.HasColumn("left_handed")) {
-      const long handed = table.Integer(r, "left_handed");
-      if (handed != 0 && handed != 1) {
-        throw std::runtime_error(table.Where(r) + ": column left_handed: expected 0 or 1, got " +
-                                 std::to_string(handed));
-      }
-      w.left_handed = handed == 1;
-    }
+    w.left_handed = LeftHandedAt(table, r);
     out.push_back(w);
   }
   return out;
@@ -223,23 +263,7 @@ std::vector<wire::WireSample> ReadRecordSamples(MeasurementKind kind, const std:
         for (const auto& s : io::ReadGridSamples(path)) data.push_back(FromGrid(s));
         break;
       case MeasurementKind::kTrackerLink:
-        if (io::HasJointColumns(table)) {
-          // Raw form: the server chains the joint readings through the active PHANToM result.
-          std::cerr << path
-                    << ": tracker-link in raw form (psi1_rad..psi6_rad with tracker_*): the "
-                       "server computes X_phantom_stylus from the active PHANToM result"
-                    << (table.HasColumn("stylus_x_mm") ? "; the stylus_* columns are ignored" : "")
-                    << "\n";
-          for (const auto& s : io::ReadRawLinkSamples(table)) {
-            storage::TrackerLinkSample raw;
-            raw.X_transmitter_receiver = io::ToPoseRecord(s.X_transmitter_receiver_measured);
-            raw.has_joints = true;
-            raw.psi_rad = s.psi_rad;
-            data.push_back(raw);
-          }
-        } else {
-          for (const auto& s : io::ReadLinkSamples(table)) data.push_back(FromLink(s));
-        }
+        for (const auto& s : io::ReadLinkSamples(table)) data.push_back(FromLink(s));
         break;
       case MeasurementKind::kPivot:
         for (const auto& X : io::ReadPoses(table))

@@ -44,6 +44,8 @@ struct RecordInput {
 //                  tip on the line of sight)
 //   screen         psi1_rad..psi6_rad (the probe tip on the point) with `corner` and/or
 //                  sx_mm,sy_mm
+//   world          origin_psi1_rad.., x_psi1_rad.., y_psi1_rad.. (the origin and a point on each
+//                  axis touched with the probe), optional left_handed
 // An optional recorded_us column gives each row's time; without it every row carries the
 // file's modification time (stable, so a re-recording is a duplicate and not a conflict).
 // Throws std::runtime_error naming the file, line and column.

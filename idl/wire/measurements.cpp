@@ -89,6 +89,10 @@ WorldPointsRecord ToRecord(const storage::WorldPoints& m) {
   r.y_axis(m.y_axis);
   r.axes_are_points(m.axes_are_points);
   r.left_handed(m.left_handed);
+  r.has_joints(m.has_joints);
+  r.psi_origin_rad(m.psi_origin_rad);
+  r.psi_x_rad(m.psi_x_rad);
+  r.psi_y_rad(m.psi_y_rad);
   return r;
 }
 ScreenPointRecord ToRecord(const storage::ScreenPoint& m) {
@@ -142,6 +146,15 @@ storage::WorldPoints FromRecord(const WorldPointsRecord& r) {
   m.y_axis = r.y_axis();
   m.axes_are_points = r.axes_are_points();
   m.left_handed = r.left_handed();
+  m.has_joints = r.has_joints();
+  m.psi_origin_rad = r.psi_origin_rad();
+  m.psi_x_rad = r.psi_x_rad();
+  m.psi_y_rad = r.psi_y_rad();
+  if (m.has_joints) {  // the points are the server's to compute
+    m.p_origin_mm = {};
+    m.x_axis = {};
+    m.y_axis = {};
+  }
   return m;
 }
 storage::ScreenPoint FromRecord(const ScreenPointRecord& r) {

@@ -24,7 +24,27 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
       options.Number("min_angle_deg", calib::RadToDeg(frame_options.min_axis_angle_rad)));
   if (frame_options.min_axis_angle_rad < 0.0) options.Fail("min_angle_deg", "expected >= 0");
 
-  const auto points = MeasurementsOf<storage::WorldPoints>(job);
+  // Raw samples: the three touched points as joint readings, through the active PHANToM table
+  // and X_screen_phantom into the screen frame.
+  std::vector<storage::WorldPoints> points = MeasurementsOf<storage::WorldPoints>(job);
+  const bool raw = AllRawOrNone(
+      job, points, [](const auto& m) { return m.has_joints; }, "world", "joint readings",
+      "screen-frame points");
+  const Upstream upstream =
+      raw ? LoadUpstream(job, {storage::ResultKind::kPhantom, storage::ResultKind::kScreen},
+                         job.where + ": world points are joint readings")
+          : Upstream{};
+  for (std::size_t i = 0; raw && i < points.size(); ++i) {
+    storage::WorldPoints& m = points[i];
+    auto in_screen = [&](const std::array<double, 6>& psi_rad) {
+      RefuseJointReadingsInDegrees(job, i, psi_rad);
+      const Eigen::Vector3d p = upstream.X_screen_phantom * upstream.TipFromJoints(psi_rad);
+      return std::array<double, 3>{p.x(), p.y(), p.z()};
+    };
+    m.p_origin_mm = in_screen(m.psi_origin_rad);
+    m.x_axis = in_screen(m.psi_x_rad);
+    m.y_axis = in_screen(m.psi_y_rad);
+  }
   Eigen::Vector3d origin_sum = Eigen::Vector3d::Zero();
   Eigen::Vector3d x_sum = Eigen::Vector3d::Zero();
   Eigen::Vector3d y_sum = Eigen::Vector3d::Zero();
@@ -62,6 +82,7 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
   });
 
   storage::ResultRecord record = NewRecord(job);
+  upstream.RecordInputs(record);
   estimates::Json json = estimates::WorldFrameToJson(frame, "screen");
   json["sample_count"] = points.size();
   record.estimate = ToStorageJson(json);

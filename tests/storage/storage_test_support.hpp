@@ -115,7 +115,9 @@ inline bool Same(const Measurement& a, const Measurement& b) {
   if (const auto* x = std::get_if<WorldPoints>(&a)) {
     const auto& y = std::get<WorldPoints>(b);
     return x->p_origin_mm == y.p_origin_mm && x->x_axis == y.x_axis && x->y_axis == y.y_axis &&
-           x->axes_are_points == y.axes_are_points && x->left_handed == y.left_handed;
+           x->axes_are_points == y.axes_are_points && x->left_handed == y.left_handed &&
+           x->has_joints == y.has_joints && x->psi_origin_rad == y.psi_origin_rad &&
+           x->psi_x_rad == y.psi_x_rad && x->psi_y_rad == y.psi_y_rad;
   }
   const auto& x = std::get<ScreenPoint>(a);
   const auto& y = std::get<ScreenPoint>(b);

@@ -113,6 +113,15 @@ TEST_F(StoreTest, EveryKindRoundTripsThroughItsTypedColumns) {
       {MeasurementKind::kScreen,
        ScreenPoint{2, {0, 0, 0}, {-200.0, 150.0}, true, {0.3, 0.2, 0.1, -0.1, -0.2, -0.3}}},
       {MeasurementKind::kWorld, WorldPoints{{1, 2, 3}, {1, 0, 0}, {0, 1, 0}, false, true}},
+      {MeasurementKind::kWorld, WorldPoints{{0, 0, 0},
+                                            {0, 0, 0},
+                                            {0, 0, 0},
+                                            true,
+                                            false,
+                                            true,
+                                            {0.1, 0.2, 0.3, 0.4, 0.5, 0.6},
+                                            {0.7, 0.8, 0.9, 1.0, 1.1, 1.2},
+                                            {-0.1, -0.2, -0.3, -0.4, -0.5, -0.6}}},
       {MeasurementKind::kScreen, ScreenPoint{3, {100.25, 200.5, -3.75}, {1200.0, 900.0}}},
   };
   Reader reader(path_);

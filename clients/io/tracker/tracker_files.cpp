@@ -41,16 +41,17 @@ std::vector<calib::LinkSample> ReadLinkSamplesFile(const std::string& path) {
   return ReadLinkSamples(CsvTable::ReadFile(path));
 }
 
-bool HasJointColumns(const CsvTable& table) {
+bool HasJointColumns(const CsvTable& table, const std::string& prefix) {
   for (const char* c : kPsiColumns) {
-    if (!table.HasColumn(c)) return false;
+    if (!table.HasColumn(prefix + c)) return false;
   }
   return true;
 }
 
-std::array<double, 6> ReadJointColumns(const CsvTable& table, std::size_t row) {
+std::array<double, 6> ReadJointColumns(const CsvTable& table, std::size_t row,
+                                       const std::string& prefix) {
   std::array<double, 6> psi_rad{};
-  for (std::size_t j = 0; j < 6; ++j) psi_rad[j] = table.Number(row, kPsiColumns[j]);
+  for (std::size_t j = 0; j < 6; ++j) psi_rad[j] = table.Number(row, prefix + kPsiColumns[j]);
   return psi_rad;
 }
 

@@ -42,9 +42,12 @@ struct RawLinkReading {
   std::array<double, 6> psi_rad{};
   Eigen::Isometry3d X_transmitter_receiver_measured = Eigen::Isometry3d::Identity();
 };
-bool HasJointColumns(const CsvTable& table);
-// psi1_rad..psi6_rad of one row (finite, else an error naming the line and column).
-std::array<double, 6> ReadJointColumns(const CsvTable& table, std::size_t row);
+// Whether all of <prefix>psi1_rad..<prefix>psi6_rad are present.
+bool HasJointColumns(const CsvTable& table, const std::string& prefix = "");
+// <prefix>psi1_rad..<prefix>psi6_rad of one row (finite, else an error naming the line and
+// column).
+std::array<double, 6> ReadJointColumns(const CsvTable& table, std::size_t row,
+                                       const std::string& prefix = "");
 // Whether all seven columns <prefix>x_mm..<prefix>qz are present.
 bool HasPoseColumns(const CsvTable& table, const std::string& prefix);
 std::vector<RawLinkReading> ReadRawLinkSamples(const CsvTable& table);
