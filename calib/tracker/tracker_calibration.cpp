@@ -82,10 +82,16 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
     TableFitOptions training_options = options.table;
     training_options.regions = result.table->regions();
     TableFitSummary training_fit;
-    const CorrectionTable training_table =
-        FitCorrectionTable(training, training_options, &training_fit);
-    EvaluateCorrection(training_table.View(), reg, samples, held_out, &result.heldout_before,
-                       &result.heldout_after, &result.heldout_outside_table);
+    try {
+      const CorrectionTable training_table =
+          FitCorrectionTable(training, training_options, &training_fit);
+      EvaluateCorrection(training_table.View(), reg, samples, held_out, &result.heldout_before,
+                         &result.heldout_after, &result.heldout_outside_table);
+    } catch (const std::invalid_argument& e) {
+      // The full fit stands; only its check could not be made (too few samples without the
+      // held-out ones), which the caller must not take for a pass.
+      result.heldout_unavailable = e.what();
+    }
   }
   return result;
 }

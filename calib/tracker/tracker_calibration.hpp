@@ -38,6 +38,8 @@ struct TrackerCalibration {
   PoseErrorStats heldout_before;
   PoseErrorStats heldout_after;
   std::size_t heldout_outside_table = 0;
+  // Why the held-out check could not be made (its table fit was refused); empty when it was.
+  std::string heldout_unavailable;
   std::string ToString() const;
 };
 

@@ -29,7 +29,8 @@ struct PerceivedPoint3 {
 
 // F for `drawn` (screen frame) drawn for `modelled` eyes and seen by `actual` eyes. Throws
 // std::domain_error naming the eye when a modelled eye is level with the drawn point (its ray
-// never meets the screen), an eye is on the screen, or the seen rays are parallel (F at infinity).
+// never meets the screen), an actual eye is on the screen, or the seen rays are parallel (F at
+// infinity).
 PerceivedPoint3 PerceivedPointOnScreen(const StereoEyes& actual, const StereoEyes& modelled,
                                        const Eigen::Vector3d& p_screen_drawn);
 

@@ -88,7 +88,9 @@ int Apply(const std::vector<std::string>& argv) {
       {"out", "OUT.csv", "where to write the chained positions (written atomically)"},
       {"frame", "screen|world", "the output frame (default screen; world: the application's)"},
       {"tool", "NAME", "the tool of the tool_* readings (default: the profile's only hotspot)"},
-      {"refuse-stale", "", "exit 3 without writing when a result used is stale"},
+      {"refuse-stale", "",
+       "exit 3 without writing when the user's profile holds a stale result (the device "
+       "state's staleness: colocate chain)"},
   });
   const Args args(argv, specs);
   if (PrintHelpIfAsked(
@@ -162,6 +164,8 @@ int Apply(const std::vector<std::string>& argv) {
   const std::vector<std::string> head = PoseColumns("head_"), tool = PoseColumns("tool_");
   const std::vector<std::string> joints = {"psi1_rad", "psi2_rad", "psi3_rad",
                                            "psi4_rad", "psi5_rad", "psi6_rad"};
+  const bool has_tool = table.HasColumn("tool_x_mm");
+  const client::Hotspot* tool_hotspot = has_tool ? &ToolOf(*profile, args) : nullptr;
   io::CsvWriter writer(kOutputColumns);
   for (std::size_t r = 0; r < table.row_count(); ++r) {
     std::vector<std::string> cells(kOutputColumns.size());
@@ -171,15 +175,16 @@ int Apply(const std::vector<std::string>& argv) {
             client::EyesInScreen(*profile, *device, io::ReadPoseColumns(table, r, "head_"));
         if (eyes.p_screen_left_eye) PutPoint(cells, 0, to_frame(*eyes.p_screen_left_eye));
         if (eyes.p_screen_right_eye) PutPoint(cells, 3, to_frame(*eyes.p_screen_right_eye));
+        // (An eye the user has not calibrated leaves its cells empty.)
         cells[12] = eyes.in_table ? "1" : "0";
       }
       if (RowHas(table, r, joints)) {
         PutPoint(cells, 6,
                  to_frame(client::PhantomTipInScreen(*device, io::ReadJointColumns(table, r))));
       }
-      if (RowHas(table, r, tool)) {
-        const client::ScreenToolTip tip = client::ToolTipInScreen(
-            ToolOf(*profile, args), *device, io::ReadPoseColumns(table, r, "tool_"));
+      if (has_tool && RowHas(table, r, tool)) {
+        const client::ScreenToolTip tip =
+            client::ToolTipInScreen(*tool_hotspot, *device, io::ReadPoseColumns(table, r, "tool_"));
         PutPoint(cells, 9, to_frame(tip.p_screen_tip));
         cells[13] = tip.in_table ? "1" : "0";
       }

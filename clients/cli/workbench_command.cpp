@@ -8,6 +8,7 @@
 #include "calib/visual/colocation.hpp"
 #include "clients/cli/commands.hpp"
 #include "clients/io/csv_table.hpp"
+#include "clients/io/registration/registration_csv.hpp"
 #include "clients/sim/workbench/workbench_files.hpp"
 #include "idl/cli/args.hpp"
 
@@ -51,11 +52,6 @@ int Simulate(const std::vector<std::string>& argv) {
   return 0;
 }
 
-Eigen::Vector3d Point(const io::CsvTable& table, std::size_t row, const std::string& prefix) {
-  return {table.Number(row, prefix + "x_mm"), table.Number(row, prefix + "y_mm"),
-          table.Number(row, prefix + "z_mm")};
-}
-
 int Evaluate(const std::vector<std::string>& argv) {
   const std::vector<OptionSpec> specs = {
       {"truth", "FILE", "READINGS-<user>-TRUTH.csv of colocate workbench simulate"},
@@ -84,10 +80,12 @@ int Evaluate(const std::vector<std::string>& argv) {
   std::vector<double> colocation;
   calib::ErrorAccumulator eyes, tips;
   for (std::size_t r = 0; r < truth.row_count(); ++r) {
-    const calib::StereoEyes actual{Point(truth, r, "left_eye_"), Point(truth, r, "right_eye_")};
-    const calib::StereoEyes modelled{Point(applied, r, "left_eye_"),
-                                     Point(applied, r, "right_eye_")};
-    const Eigen::Vector3d tip = Point(truth, r, "tip_"), drawn = Point(applied, r, "phantom_tip_");
+    const calib::StereoEyes actual{io::PointAt(truth, r, "left_eye_"),
+                                   io::PointAt(truth, r, "right_eye_")};
+    const calib::StereoEyes modelled{io::PointAt(applied, r, "left_eye_"),
+                                     io::PointAt(applied, r, "right_eye_")};
+    const Eigen::Vector3d tip = io::PointAt(truth, r, "tip_"),
+                          drawn = io::PointAt(applied, r, "phantom_tip_");
     eyes.Add((modelled.p_screen_left - actual.p_screen_left).norm());
     eyes.Add((modelled.p_screen_right - actual.p_screen_right).norm());
     tips.Add((drawn - tip).norm());

@@ -146,4 +146,16 @@ Eigen::MatrixXd RequireMatrix(const Json& object, const std::string& key, int ro
   return m;
 }
 
+Eigen::Isometry3d RequireRigidMatrix(const Json& object, const std::string& key,
+                                     const std::string& where) {
+  const Eigen::Matrix4d m = RequireMatrix(object, key, 4, 4, where);
+  if (m.row(3) != Eigen::RowVector4d(0.0, 0.0, 0.0, 1.0)) {
+    throw std::runtime_error(where + "." + key + "[3]: expected [0, 0, 0, 1]");
+  }
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = calib::ValidatedRotation(m.topLeftCorner<3, 3>(), where + "." + key);
+  X.translation() = m.topRightCorner<3, 1>();
+  return X;
+}
+
 }  // namespace colocate::estimates

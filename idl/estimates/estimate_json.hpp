@@ -50,5 +50,10 @@ Json MatrixToJson(const Eigen::MatrixXd& m);
 // An array of `rows` arrays of `cols` finite numbers; errors name "<where>.key".
 Eigen::MatrixXd RequireMatrix(const Json& object, const std::string& key, int rows, int cols,
                               const std::string& where);
+// A rigid transform from a 4x4 matrix under `key` (rows): the rotation block a proper rotation
+// (calib::ValidatedRotation), the last row 0 0 0 1. Throws std::runtime_error naming
+// "<where>.<key>".
+Eigen::Isometry3d RequireRigidMatrix(const Json& object, const std::string& key,
+                                     const std::string& where);
 
 }  // namespace colocate::estimates

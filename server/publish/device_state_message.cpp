@@ -116,7 +116,7 @@ ScreenRegistrationMsg ScreenFrom(const storage::ResultRecord& record) {
   return ParseEstimate(record, [&](const estimates::Json& j, const std::string& where) {
     ScreenRegistrationMsg msg;
     msg.present(true);
-    msg.X_screen_phantom(ToPoseMsg(internal::RequireRigidMatrix(j, "X_screen_phantom", where)));
+    msg.X_screen_phantom(ToPoseMsg(estimates::RequireRigidMatrix(j, "X_screen_phantom", where)));
     const double width_mm = estimates::RequireNumber(j, "width_mm", where);
     const double height_mm = estimates::RequireNumber(j, "height_mm", where);
     if (!(width_mm > 0.0)) throw std::runtime_error(where + ".width_mm: must be positive");

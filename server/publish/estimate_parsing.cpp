@@ -22,16 +22,4 @@ PoseMsg ToPoseMsg(const Eigen::Isometry3d& X) {
 
 std::array<double, 3> ToArray(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-Eigen::Isometry3d RequireRigidMatrix(const estimates::Json& object, const std::string& key,
-                                     const std::string& where) {
-  const Eigen::Matrix4d m = estimates::RequireMatrix(object, key, 4, 4, where);
-  if (m.row(3) != Eigen::RowVector4d(0.0, 0.0, 0.0, 1.0)) {
-    throw std::runtime_error(where + "." + key + "[3]: expected [0, 0, 0, 1]");
-  }
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = calib::ValidatedRotation(m.topLeftCorner<3, 3>(), where + "." + key);
-  X.translation() = m.topRightCorner<3, 1>();
-  return X;
-}
-
 }  // namespace colocate::server::internal

@@ -36,9 +36,4 @@ auto ParseEstimate(const storage::ResultRecord& record, Parse parse) {
 PoseMsg ToPoseMsg(const Eigen::Isometry3d& X);
 std::array<double, 3> ToArray(const Eigen::Vector3d& v);
 
-// A rigid transform from a 4x4 matrix stored under `key` (arrays of rows): the rotation block
-// must be a proper rotation (calib::ValidatedRotation) and the last row 0 0 0 1.
-Eigen::Isometry3d RequireRigidMatrix(const estimates::Json& object, const std::string& key,
-                                     const std::string& where);
-
 }  // namespace colocate::server::internal

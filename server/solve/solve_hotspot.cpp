@@ -48,7 +48,12 @@ SolveOutcome SolvePivot(const ResolvedJob& job) {
 
   storage::ResultRecord record = NewRecord(job);
   upstream.RecordInputs(record);
-  const estimates::Json json = estimates::PivotCalibrationToJson(pivot);
+  estimates::Json json = estimates::PivotCalibrationToJson(pivot);
+  if (raw) {
+    json["frames"] =
+        "tip_offset_mm in the stylus receiver frame, pivot_mm in the PHANToM frame (raw readings "
+        "corrected and registered with the input tracker result)";
+  }
   record.estimate = ToStorageJson(json);
   record.uncertainty =
       ToStorageJson(estimates::Json{{"tip_offset_stddev_mm", json.at("tip_offset_stddev_mm")},

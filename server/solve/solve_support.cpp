@@ -209,7 +209,21 @@ Upstream LoadUpstream(const ResolvedJob& job, std::initializer_list<storage::Res
                       const std::string& why) {
   Upstream upstream;
   for (const storage::ResultKind kind : kinds) {
+    if (kind != storage::ResultKind::kPhantom && kind != storage::ResultKind::kTracker &&
+        kind != storage::ResultKind::kScreen) {
+      throw std::logic_error(std::string("LoadUpstream: ") + storage::ToString(kind) +
+                             " is not an upstream stage");
+    }
     storage::ResultRecord result = RequireActiveUpstream(job, kind, why);
+    if (result.stale) {
+      // A result computed through it would be stale the moment it is stored.
+      throw SolveFailure(SolveStatus::kInvalidArgument,
+                         why + ": the active " + storage::ToString(kind) + " result " +
+                             std::to_string(result.id) +
+                             " is stale (computed with an upstream result that was replaced): "
+                             "colocate rederive --kind " +
+                             storage::ToString(kind) + " first");
+    }
     const std::string where = "result " + std::to_string(result.id) + " estimate";
     const estimates::Json json = ToEstimateJson(result.estimate);
     try {
@@ -228,16 +242,13 @@ Upstream LoadUpstream(const ResolvedJob& job, std::initializer_list<storage::Res
           break;
         }
         case storage::ResultKind::kScreen: {
-          const Eigen::Matrix4d m = estimates::RequireMatrix(json, "X_screen_phantom", 4, 4, where);
-          upstream.X_screen_phantom.linear() =
-              calib::ValidatedRotation(m.topLeftCorner<3, 3>(), where + ".X_screen_phantom");
-          upstream.X_screen_phantom.translation() = m.topRightCorner<3, 1>();
+          upstream.X_screen_phantom =
+              estimates::RequireRigidMatrix(json, "X_screen_phantom", where);
           upstream.screen = std::move(result);
           break;
         }
         default:
-          throw std::logic_error("LoadUpstream: " + std::string(storage::ToString(kind)) +
-                                 " is not an upstream stage");
+          break;  // refused above
       }
     } catch (const SolveFailure&) {
       throw;

@@ -107,7 +107,8 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"X_phantom_transmitter", json.at("registration").at("X_phantom_transmitter")},
       {"X_stylus_receiver", json.at("registration").at("X_stylus_receiver")},
       {"convention", json.at("registration").at("std_dev_convention")}});
-  record.metrics = ToStorageJson(estimates::Json{
+  const bool heldout = calibration_options.holdout_every > 0;
+  estimates::Json metrics = estimates::Json{
       {"registration_position_rms_mm", calibration.registration.residuals.position_rms_mm},
       {"registration_orientation_rms_deg",
        calib::RadToDeg(calibration.registration.residuals.orientation_rms_rad)},
@@ -118,7 +119,14 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"heldout_before_position_rms_mm", calibration.heldout_before.position_rms_mm},
       {"heldout_position_rms_mm", calibration.heldout_after.position_rms_mm},
       {"heldout_count", calibration.heldout_after.count},
-      {"heldout_outside_table", calibration.heldout_outside_table}});
+      {"heldout_outside_table", calibration.heldout_outside_table}};
+  if (!heldout) {  // no held-out check: no held-out figures (zeros would read as perfect)
+    for (const char* key : {"heldout_before_position_rms_mm", "heldout_position_rms_mm",
+                            "heldout_count", "heldout_outside_table"}) {
+      metrics.erase(key);
+    }
+  }
+  record.metrics = ToStorageJson(metrics);
   record.solver_options = ToStorageJson(estimates::Json{
       {"near_mm", registration.near_radius_mm},
       {"min_near", registration.min_near_samples},
@@ -130,13 +138,16 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"holdout_every", calibration_options.holdout_every},
       {"regions",
        options.Has("regions") ? options.json().at("regions") : estimates::Json::array()}});
-  record.rms_mm = calibration.fit_after.position_rms_mm;
   record.sample_count = static_cast<std::int64_t>(samples.size());
-  const bool heldout = calibration_options.holdout_every > 0;
   const calib::PoseErrorStats& gated = heldout ? calibration.heldout_after : calibration.fit_after;
   const std::string gated_name = heldout ? "heldout_position_rms_mm" : "fit_after_position_rms_mm";
+  record.rms_mm = gated.position_rms_mm;  // the figure that decided activation
   ApplyChecks(record, {{gated_name, gated.position_rms_mm, job.thresholds->tracker_fit_rms_mm}});
-  if (gated.count == 0) {
+  if (heldout && !calibration.heldout_unavailable.empty()) {
+    record.status = storage::ResultStatus::kCandidate;
+    record.status_reason =
+        gated_name + ": the held-out check was not possible: " + calibration.heldout_unavailable;
+  } else if (gated.count == 0) {
     record.status = storage::ResultStatus::kCandidate;
     record.status_reason =
         gated_name + ": no " + (heldout ? "held-out " : "") + "sample lies in a usable table cell";
@@ -149,9 +160,12 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"fit_before_position_rms_mm", calibration.fit_before.position_rms_mm},
       {"fit_after_position_rms_mm", calibration.fit_after.position_rms_mm},
       {"fit_after_orientation_rms_rad", calibration.fit_after.orientation_rms_rad},
-      {"heldout_position_rms_mm", calibration.heldout_after.position_rms_mm},
       {"near_sample_count", static_cast<double>(calibration.registration.near_indices.size())},
       {"sample_count", static_cast<double>(samples.size())}};
+  if (heldout) {
+    outcome.metrics.push_back(
+        {"heldout_position_rms_mm", calibration.heldout_after.position_rms_mm});
+  }
   if (calibration.samples_outside_table > 0) {
     outcome.warnings.push_back(std::to_string(calibration.samples_outside_table) +
                                " samples lie outside the correction table's usable cells");

@@ -7,7 +7,9 @@
 // far-field distortion is weak (5 mm at 1 m): the correction table only covers where the arm
 // carries the receiver (the interaction region), so head readings pass through it uncorrected,
 // and what this test checks is the chain, not head-level correction (open on issue 11).
+#include <cmath>
 #include <iostream>
+#include <random>
 
 #include "clients/sim/workbench/raw_stage_sim.hpp"
 #include "storage/names.hpp"
@@ -173,6 +175,17 @@ TEST_F(RawStagesTest, RawPivotReadingsAreCorrectedByTheActiveTrackerTable) {
   const Eigen::Vector3d sigma = Vector(result.estimate.at("tip_offset_stddev_mm"));
   EXPECT_LT(corrected_mm, 4.0 * sigma.norm() + 0.5) << "reported sigma " << sigma.transpose();
   EXPECT_LT(pivot_mm, 4.0 * Vector(result.estimate.at("pivot_stddev_mm")).norm() + 1.0);
+  EXPECT_NE(result.estimate.at("frames").get<std::string>().find("pivot_mm in the PHANToM frame"),
+            std::string::npos);
+
+  // A new PHANToM table makes the tracker stale; a pivot through it would be stale when stored.
+  StorePhantomTable(phantom_->data().model);
+  const SolveOutcome through_stale = Run(Job(ResultKind::kPivot, {"raw-pivot"}));
+  EXPECT_EQ(through_stale.status, SolveStatus::kInvalidArgument);
+  EXPECT_NE(through_stale.message.find("is stale (computed with an upstream result that was "
+                                       "replaced): colocate rederive --kind tracker first"),
+            std::string::npos)
+      << through_stale.message;
 }
 
 TEST_F(RawStagesTest, RawEyeAlignmentsComposeScreenTrackerAndPhantom) {
@@ -264,6 +277,62 @@ TEST_F(RawStagesTest, UnchainedEyeAlignmentsAreKeptAsImplausibleCandidates) {
   EXPECT_NE(outcome.results.at(0).status_reason.find("eye_offset_mm"), std::string::npos)
       << outcome.results.at(0).status_reason;
   std::cout << "unchained alignments: " << outcome.results.at(0).status_reason << "\n";
+}
+
+}  // namespace
+}  // namespace colocate::server::testing
+
+namespace colocate::server::testing {
+namespace {
+
+// A world frame from three points touched with the probe (its origin and a point on each axis),
+// as joint readings through the PHANToM table and the screen registration.
+TEST_F(RawStagesTest, RawWorldPointsAreTouchedThroughThePhantomAndTheScreen) {
+  const double angle = calib::DegToRad(30.0);
+  const Eigen::Vector3d origin(100.0, -50.0, 0.0);
+  const Eigen::Vector3d x_axis(std::cos(angle), std::sin(angle), 0.0);
+  const Eigen::Vector3d y_axis(-std::sin(angle), std::cos(angle), 0.0);
+  std::mt19937 rng(5);
+  auto touch = [&](const Eigen::Vector3d& p_screen) {
+    const auto psi = phantom_->Reach(truth_.X_phantom_screen * p_screen,
+                                     truth_.X_phantom_screen.linear().col(2), rng);
+    EXPECT_TRUE(psi.has_value()) << p_screen.transpose();
+    calib::JointAngles reported = psi.value_or(calib::JointAngles{});
+    if (phantom_->data().model.joint3 == calib::Joint3Convention::kAbsolute) {
+      reported[2] += reported[1];
+    }
+    return reported;
+  };
+  storage::WorldPoints m;
+  m.has_joints = true;
+  m.axes_are_points = true;
+  m.psi_origin_rad = touch(origin);
+  m.psi_x_rad = touch(origin + 150.0 * x_axis);
+  m.psi_y_rad = touch(origin + 120.0 * y_axis);
+  Record("raw-world", MeasurementKind::kWorld, kScreen, {m}, std::nullopt, std::string("lab"));
+  SolveJob job = Job(ResultKind::kWorld, {"raw-world"});
+  job.application = "lab";
+
+  SolveOutcome outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kNotFound);
+  EXPECT_NE(outcome.message.find("world points are joint readings: calibrate the PHANToM first"),
+            std::string::npos)
+      << outcome.message;
+  const std::int64_t phantom_id = CalibratePhantom();
+  const std::int64_t screen_id = Calibrate(ResultKind::kScreen, {"raw-screen"});
+  outcome = Run(job);
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  const storage::ResultRecord& world = outcome.results.at(0);
+  EXPECT_EQ(world.inputs, (std::map<ResultKind, std::int64_t>{{ResultKind::kPhantom, phantom_id},
+                                                              {ResultKind::kScreen, screen_id}}));
+  const double origin_mm = (Vector(world.estimate.at("origin_mm")) - origin).norm();
+  const double x_deg =
+      calib::RadToDeg(std::acos(std::min(1.0, Vector(world.estimate.at("x_axis")).dot(x_axis))));
+  std::cout << "raw world frame: origin " << origin_mm << " mm, x axis " << x_deg
+            << " deg from the truth\n";
+  // The screen registration (~0.6 mm) and the PHANToM (~0.3 mm) at each touched point.
+  EXPECT_LT(origin_mm, 2.0);
+  EXPECT_LT(x_deg, 1.0);
 }
 
 }  // namespace
