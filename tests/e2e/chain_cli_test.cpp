@@ -157,10 +157,7 @@ TEST_F(ChainCliTest, EveryStageInRawFormThenApplyMeetsTheTruth) {
     const auto psi = phantom_->Reach(truth_.X_phantom_screen * p_screen_tip,
                                      truth_.X_phantom_screen.linear().col(2), rng);
     if (!psi) continue;
-    calib::JointAngles reported = *psi;
-    if (phantom_->data().model.joint3 == calib::Joint3Convention::kAbsolute) {
-      reported[2] += reported[1];
-    }
+    const calib::JointAngles reported = phantom_->DeviceReadings(*psi);
     Eigen::Isometry3d X_screen_head = Eigen::Isometry3d::Identity();
     X_screen_head.linear() =
         Eigen::AngleAxisd(calib::DegToRad(8.0) * u(rng), Eigen::Vector3d::UnitY()).matrix();

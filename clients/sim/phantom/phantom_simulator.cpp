@@ -143,16 +143,19 @@ PhantomSimulator::PhantomSimulator(const PhantomSimulatorOptions& options) : opt
         calib::GridSample sample;
         sample.grid = grid;
         sample.p_grid = p_grid;
-        sample.psi_rad = *psi;
-        if (options.joint3 == calib::Joint3Convention::kAbsolute) {
-          sample.psi_rad[2] = (*psi)[2] + (*psi)[1];  // the device's absolute third encoder
-        }
+        sample.psi_rad = DeviceReadings(*psi);
         data_.samples.push_back(sample);
       }
     }
   };
   add_grid(1, options.bench_columns, options.bench_rows, 0.0);
   if (options.second_grid) add_grid(2, options.second_columns, options.second_rows, 30.0);
+}
+
+JointAngles PhantomSimulator::DeviceReadings(JointAngles table_angles) const {
+  // The device's absolute third encoder reads psi3 + psi2.
+  if (data_.model.joint3 == calib::Joint3Convention::kAbsolute) table_angles[2] += table_angles[1];
+  return table_angles;
 }
 
 std::optional<JointAngles> PhantomSimulator::Reach(const Eigen::Vector3d& p_grid1,

@@ -73,6 +73,9 @@ class PhantomSimulator {
   // nothing when unreachable.
   std::optional<calib::JointAngles> Reach(const Eigen::Vector3d& p_grid1,
                                           const Eigen::Vector3d& n_grid1, std::mt19937& rng) const;
+  // Joint angles in the table convention as this device reports them (its joint-3 convention:
+  // absolute devices report psi3 + psi2).
+  calib::JointAngles DeviceReadings(calib::JointAngles table_angles) const;
 
   // Noise-free accuracy check: the distances between the tips that `table` predicts and the true
   // tips, over `count` random reachable configurations with the tip in the region the grids span

@@ -20,7 +20,6 @@ RawLinkSimulation SimulateRawLink(const PhantomSimulator& phantom,
   const Eigen::Isometry3d X_transmitter_phantom = sim.truth.X_phantom_transmitter.inverse();
   const TrackerDistortionField field(options.distortion);
   const calib::DhhParameters& truth = phantom.data().truth;
-  const calib::Joint3Convention joint3 = phantom.data().model.joint3;
   std::mt19937 rng(options.sample_seed == 0 ? options.seed * 104729u + 3u : options.sample_seed);
   std::uniform_real_distribution<double> along_x(
       0.0, (phantom_options.bench_columns - 1) * phantom_options.spacing_mm),
@@ -33,8 +32,7 @@ RawLinkSimulation SimulateRawLink(const PhantomSimulator& phantom,
                                    Eigen::Vector3d::UnitZ(), rng);
     if (!psi) continue;
     SimulatedRawLinkSample s;
-    s.psi_rad = *psi;  // table convention; the device reports joint 3 per the model
-    if (joint3 == calib::Joint3Convention::kAbsolute) s.psi_rad[2] = (*psi)[2] + (*psi)[1];
+    s.psi_rad = phantom.DeviceReadings(*psi);
     s.X_phantom_stylus_true = calib::FramePose(truth, *psi, 7);
     s.X_transmitter_receiver_true =
         X_transmitter_phantom * s.X_phantom_stylus_true * sim.truth.X_stylus_receiver;

@@ -28,12 +28,6 @@ Eigen::Isometry3d RawReading(const RawWorkbenchTruth& truth,
 
 namespace {
 
-// Joint readings as the device reports them from the table convention's angles.
-calib::JointAngles DeviceReadings(const PhantomSimulator& phantom, calib::JointAngles psi) {
-  if (phantom.data().model.joint3 == calib::Joint3Convention::kAbsolute) psi[2] += psi[1];
-  return psi;
-}
-
 double GridCoordinate(int index, int count, double extent) {
   return count == 1 ? 0.0 : -extent / 2.0 + extent * index / (count - 1);
 }
@@ -64,7 +58,7 @@ std::vector<RawScreenTouch> SimulateRawScreen(const PhantomSimulator& phantom,
                                     std::to_string(t.p_screen_mm.x()) + ", " +
                                     std::to_string(t.p_screen_mm.y()) + ") mm");
       }
-      t.psi_rad = DeviceReadings(phantom, *psi);
+      t.psi_rad = phantom.DeviceReadings(*psi);
       out.push_back(t);
     }
   }
@@ -135,7 +129,7 @@ std::vector<RawViewAlignment> SimulateRawView(const PhantomSimulator& phantom,
     const auto psi = phantom.Reach(truth.X_phantom_screen * a.p_screen_tip_true,
                                    truth.X_phantom_screen.linear().col(2), rng);
     if (!psi) continue;
-    a.psi_rad = DeviceReadings(phantom, *psi);
+    a.psi_rad = phantom.DeviceReadings(*psi);
     a.X_transmitter_head_measured =
         RawReading(truth, X_transmitter_screen * a.X_screen_head_true, rng);
     out.push_back(a);

@@ -91,10 +91,7 @@ SimulatedWorkbench SimulateWorkbench(const WorkbenchSimOptions& options) {
                                         wb.truth.X_phantom_screen.linear().col(2), rng);
       if (!psi) continue;
       HeldOutReading r;
-      r.psi_rad = *psi;
-      if (wb.phantom.data().model.joint3 == calib::Joint3Convention::kAbsolute) {
-        r.psi_rad[2] += r.psi_rad[1];
-      }
+      r.psi_rad = wb.phantom.DeviceReadings(*psi);
       Eigen::Isometry3d X_screen_head = Eigen::Isometry3d::Identity();
       X_screen_head.linear() =
           (Eigen::AngleAxisd(calib::DegToRad(10.0) * u(rng), Eigen::Vector3d::UnitX()) *

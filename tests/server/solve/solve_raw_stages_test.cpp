@@ -297,11 +297,7 @@ TEST_F(RawStagesTest, RawWorldPointsAreTouchedThroughThePhantomAndTheScreen) {
     const auto psi = phantom_->Reach(truth_.X_phantom_screen * p_screen,
                                      truth_.X_phantom_screen.linear().col(2), rng);
     EXPECT_TRUE(psi.has_value()) << p_screen.transpose();
-    calib::JointAngles reported = psi.value_or(calib::JointAngles{});
-    if (phantom_->data().model.joint3 == calib::Joint3Convention::kAbsolute) {
-      reported[2] += reported[1];
-    }
-    return reported;
+    return phantom_->DeviceReadings(psi.value_or(calib::JointAngles{}));
   };
   storage::WorldPoints m;
   m.has_joints = true;
