@@ -10,9 +10,9 @@ namespace colocate::cli {
 
 void RunPhantomStage(DemoContext& context) {
   std::cout << "\n[PHANToM] kinematic calibration (paper sections 4.2 and 6)\n";
-  sim::PhantomSimulatorOptions sim_options;
-  sim_options.seed = context.seed;
-  const sim::PhantomSimulator simulator(sim_options);
+  // The simulated workbench's PHANToM: its GRIDS.csv and MODEL.json, and its truth.
+  const sim::PhantomSimulatorOptions& sim_options = context.simulated->phantom_options;
+  const sim::PhantomSimulator& simulator = context.simulated->phantom;
   const sim::SimulatedPhantomData& data = simulator.data();
   std::size_t bench = 0;
   for (const auto& s : data.samples) bench += s.grid == 1 ? 1 : 0;
@@ -21,19 +21,10 @@ void RunPhantomStage(DemoContext& context) {
             << " bench grid points reachable, " << data.samples.size() - bench
             << " on the perpendicular grid; placement error 0.5 +- 0.5 mm\n";
 
-  std::vector<storage::Measurement> measurements;
-  for (const auto& sample : data.samples) {
-    storage::PhantomGridSample m;
-    m.grid = sample.grid;
-    m.q_mm = {sample.p_grid.x(), sample.p_grid.y(), sample.p_grid.z()};
-    std::copy(sample.psi_rad.begin(), sample.psi_rad.end(), m.psi_rad.begin());
-    measurements.push_back(m);
-  }
   const std::string session = "phantom-grids";
-  RecordDemoSession(context, session, storage::MeasurementKind::kPhantomGrid, kDemoPhantom, "", "",
-                    measurements);
-  const io::Json model = estimates::PhantomModelToJson(data.model);
-  io::WriteJsonFile((context.dir / "phantom-model.json").string(), model);
+  RecordDemoFile(context, session, storage::MeasurementKind::kPhantomGrid, kDemoPhantom, "",
+                 "GRIDS.csv");
+  const io::Json model = io::ReadJsonFile((context.files_dir / "MODEL.json").string());
 
   const int truth_poses = 200;
   auto truth_rms = [&](const calib::DhhParameters& table) {
