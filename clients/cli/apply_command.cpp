@@ -164,11 +164,14 @@ int Apply(const std::vector<std::string>& argv) {
   const std::vector<std::string> head = PoseColumns("head_"), tool = PoseColumns("tool_");
   const std::vector<std::string> joints = {"psi1_rad", "psi2_rad", "psi3_rad",
                                            "psi4_rad", "psi5_rad", "psi6_rad"};
-  const bool has_tool = table.HasColumn("tool_x_mm");
-  const client::Hotspot* tool_hotspot = has_tool ? &ToolOf(*profile, args) : nullptr;
+  // The tool is resolved at its first reading, once: a file whose tool cells are all empty needs
+  // no hotspot, and a bad --tool is reported as such, not as a line's error.
+  const client::Hotspot* tool_hotspot = nullptr;
   io::CsvWriter writer(kOutputColumns);
   for (std::size_t r = 0; r < table.row_count(); ++r) {
     std::vector<std::string> cells(kOutputColumns.size());
+    const bool has_tool = RowHas(table, r, tool);
+    if (has_tool && tool_hotspot == nullptr) tool_hotspot = &ToolOf(*profile, args);
     try {
       if (RowHas(table, r, head)) {
         const client::ScreenEyes eyes =
@@ -182,7 +185,7 @@ int Apply(const std::vector<std::string>& argv) {
         PutPoint(cells, 6,
                  to_frame(client::PhantomTipInScreen(*device, io::ReadJointColumns(table, r))));
       }
-      if (has_tool && RowHas(table, r, tool)) {
+      if (has_tool) {
         const client::ScreenToolTip tip =
             client::ToolTipInScreen(*tool_hotspot, *device, io::ReadPoseColumns(table, r, "tool_"));
         PutPoint(cells, 9, to_frame(tip.p_screen_tip));

@@ -245,6 +245,51 @@ TEST_F(ChainCliTest, EveryStageInRawFormThenApplyMeetsTheTruth) {
   // and its calibrated tip, through the screen registration.
   EXPECT_LT(first.tool_rms_mm, 3.0);
 
+  // An application's world frame, touched with the probe (raw world points through colocate
+  // record), and the same readings in that frame.
+  const double angle = calib::DegToRad(30.0);
+  const Eigen::Vector3d origin(100.0, -50.0, 0.0), x_axis(std::cos(angle), std::sin(angle), 0.0),
+      y_axis(-std::sin(angle), std::cos(angle), 0.0);
+  std::vector<std::string> world_header;
+  for (const char* prefix : {"origin_", "x_", "y_"}) {
+    for (const auto& j : kJoints) world_header.push_back(prefix + j);
+  }
+  io::CsvWriter world(world_header);
+  std::vector<double> world_row;
+  for (const Eigen::Vector3d& p : {origin, Eigen::Vector3d(origin + 150.0 * x_axis),
+                                   Eigen::Vector3d(origin + 120.0 * y_axis)}) {
+    const auto psi =
+        phantom_->Reach(truth_.X_phantom_screen * p, truth_.X_phantom_screen.linear().col(2), rng);
+    ASSERT_TRUE(psi.has_value()) << p.transpose();
+    const calib::JointAngles reported = phantom_->DeviceReadings(*psi);
+    world_row.insert(world_row.end(), reported.begin(), reported.end());
+  }
+  world.AddRow(world_row);
+  world.WriteFile(Path("WORLD.csv"));
+  Record("--kind world --app lab --samples " + Path("WORLD.csv") + " --session lab-world");
+  ASSERT_EQ(ClientJson("solve --kind world --app lab --session lab-world").value("status", ""),
+            "ok");
+  ASSERT_EQ(Client("apply --user alice --app lab --frame world --readings " + Path("READINGS.csv") +
+                       " --out " + Path("OUT-WORLD.csv"),
+                   &out),
+            0)
+      << out;
+  const io::CsvTable in_world = io::CsvTable::ReadFile(Path("OUT-WORLD.csv"));
+  calib::ErrorAccumulator world_tip;
+  Eigen::Matrix3d R_screen_world;
+  R_screen_world << x_axis, y_axis, x_axis.cross(y_axis);
+  for (std::size_t r = 0; r < true_tip.size(); ++r) {
+    const Eigen::Vector3d p_world_true = R_screen_world.transpose() * (true_tip[r] - origin);
+    world_tip.Add((Eigen::Vector3d(in_world.Number(r, "phantom_tip_x_mm"),
+                                   in_world.Number(r, "phantom_tip_y_mm"),
+                                   in_world.Number(r, "phantom_tip_z_mm")) -
+                   p_world_true)
+                      .norm());
+  }
+  std::cout << "apply --frame world: PHANToM tip " << world_tip.Rms() << " mm RMS in 'lab'\n";
+  // The tip's own error (~0.3 mm) and the frame's, touched through the same chain (~0.5 mm).
+  EXPECT_LT(world_tip.Rms(), 2.0);
+
   // A new PHANToM calibration: everything computed through the old one is stale, and rederive
   // makes it current again with the same accuracy.
   const json again =
