@@ -111,7 +111,7 @@ CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
   if (samples.empty()) throw std::invalid_argument("table fit: no samples");
   const std::vector<Box3> regions =
       options.regions.empty() ? std::vector<Box3>{BoundingBox(samples)} : options.regions;
-  const GridGeometry grid = GridCovering(regions, options.spacing_mm);
+  const GridGeometry grid = GridCovering(regions, options.spacing_mm, options.max_nodes);
   const GridLocator locator(grid);
   const std::size_t stride[3] = {1, static_cast<std::size_t>(grid.dims[0]),
                                  static_cast<std::size_t>(grid.dims[0]) * grid.dims[1]};

@@ -39,6 +39,10 @@ struct TableFitOptions {
   // Tiny Tikhonov weight towards zero that keeps every unknown determined (a node whose cells
   // hold a single sample, say).
   double ridge = 1e-6;
+  // The most grid nodes the regions may need at spacing_mm; more is refused before anything is
+  // allocated (naming the spacing). Default 20 million (GridCovering's); a caller that stores
+  // the table sets what its store can hold.
+  std::size_t max_nodes = 20'000'000;
 };
 
 // What the fit did, for reports.

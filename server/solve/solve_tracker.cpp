@@ -9,9 +9,12 @@
 #include "calib/tracker/tracker_calibration.hpp"
 #include "idl/estimates/tracker_estimates.hpp"
 #include "server/solve/solve_support.hpp"
+#include "storage/names.hpp"
 
 namespace colocate::server::solve_detail {
 namespace {
+
+constexpr std::size_t kStoredBytesPerNode = 160;  // checked by solve_test
 
 // options_json.regions: [[xmin, ymin, zmin, xmax, ymax, zmax], ...] in the transmitter frame.
 std::vector<calib::Box3> ParseRegions(const JobOptions& options) {
@@ -68,6 +71,9 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
   table.min_node_support = options.Number("min_support", table.min_node_support);
   if (table.min_node_support < 0.0) options.Fail("min_support", "expected a number >= 0");
   table.regions = ParseRegions(options);
+  // The stored form takes up to ~160 bytes a node (six corrections, support, flag); a table
+  // that could not be stored is refused before it is fitted (minutes and gigabytes otherwise).
+  table.max_nodes = storage::kMaxJsonBytes / kStoredBytesPerNode;
   calibration_options.holdout_every =
       options.Integer("holdout_every", calibration_options.holdout_every, 0);
   if (calibration_options.holdout_every == 1) {

@@ -330,6 +330,26 @@ TEST_F(TrackerSolveTest, AnOverfittedTableIsHeldBackByItsHeldOutSamples) {
   EXPECT_EQ(Run(job).message, "options_json.holdout_every: expected 0 (no held-out check) or >= 2");
 }
 
+// Issue 12: spacing_mm 5 needed 4.3 million nodes, 47 s and 8.6 GB before the store refused the
+// result; the table is now refused before it is fitted, naming the spacing, within what the
+// store holds.
+TEST_F(TrackerSolveTest, ATableTooLargeToStoreIsRefusedBeforeItIsFitted) {
+  SolveJob job = Job(ResultKind::kTracker, {"link"});
+  job.options_json = R"({"spacing_mm": 5})";
+  const SolveOutcome outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kDegenerateData);
+  EXPECT_NE(outcome.message.find("a grid of spacing 5.000000 mm over the region boxes needs"),
+            std::string::npos)
+      << outcome.message;
+  EXPECT_NE(outcome.message.find("choose a larger spacing"), std::string::npos) << outcome.message;
+  // The bound holds: the default table's stored form takes fewer bytes a node than it assumes.
+  const SolveOutcome fine = Run(Job(ResultKind::kTracker, {"link"}));
+  ASSERT_FALSE(fine.results.empty()) << fine.message;
+  const std::size_t nodes = fine.results[0].estimate.at("table").at("nodes").size();
+  ASSERT_GT(nodes, 0u);
+  EXPECT_LT(fine.results[0].estimate.dump().size() / nodes, 160u);
+}
+
 TEST_F(TrackerSolveTest, TightThresholdKeepsACandidateAndBadOptionsAreRefused) {
   ActivationThresholds strict;
   strict.tracker_fit_rms_mm = 0.1;
