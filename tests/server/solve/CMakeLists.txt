@@ -19,4 +19,5 @@ target_link_libraries(solve_chain_test PRIVATE colocate_server_solve colocate_st
 # The stages after the tracker in raw form (screen, pivot, eyes) through their upstream results.
 colocate_add_test(solve_raw_stages_test solve_raw_stages_test.cpp)
 target_link_libraries(solve_raw_stages_test PRIVATE colocate_server_solve colocate_storage
-                      colocate_sim_raw_link colocate_sim_workbench colocate_io colocate_estimates)
+                      colocate_sim_raw_link colocate_sim_workbench colocate_io colocate_estimates
+                      colocate_calib_registration)

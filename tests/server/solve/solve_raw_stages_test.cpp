@@ -11,6 +11,7 @@
 #include <iostream>
 #include <random>
 
+#include "calib/registration/touch_hotspot.hpp"
 #include "clients/sim/workbench/raw_stage_sim.hpp"
 #include "storage/names.hpp"
 #include "tests/server/solve/chain_test_support.hpp"
@@ -329,6 +330,78 @@ TEST_F(RawStagesTest, RawWorldPointsAreTouchedThroughThePhantomAndTheScreen) {
   // The screen registration (~0.6 mm) and the PHANToM (~0.3 mm) at each touched point.
   EXPECT_LT(origin_mm, 2.0);
   EXPECT_LT(x_deg, 1.0);
+}
+
+}  // namespace
+}  // namespace colocate::server::testing
+
+namespace colocate::server::testing {
+namespace {
+
+// Touch: a tool's hotspot held on points the PHANToM's probe touched first (joint readings),
+// the tool's receiver read raw. The server corrects the readings, computes the points with the
+// calibrated PHANToM, and solves the hotspot in the PHANToM frame.
+TEST_F(RawStagesTest, RawTouchesUseTheCorrectedReadingsAndTheCalibratedProbe) {
+  const Eigen::Vector3d p_receiver_hotspot(12.0, -8.0, 95.0);
+  // Points around the stylus's divot region (inside the table), on the bench.
+  const Eigen::Vector3d centre = truth_.X_phantom_transmitter * (truth_.distortion.metal_center_mm -
+                                                                 Eigen::Vector3d(0.0, 0.0, 215.0));
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<storage::Measurement> touches;
+  std::vector<calib::HotspotTouch> uncorrected;  // the same readings, registered only (truth)
+  while (touches.size() < 8) {
+    const Eigen::Vector3d p_phantom = centre + Eigen::Vector3d(60.0 * u(rng), 60.0 * u(rng), 0.0);
+    const auto psi = phantom_->Reach(p_phantom, Eigen::Vector3d::UnitZ(), rng);
+    if (!psi) continue;
+    Eigen::Isometry3d X_phantom_receiver = Eigen::Isometry3d::Identity();
+    X_phantom_receiver.linear() =
+        (Eigen::AngleAxisd(3.14159265358979323846 * u(rng), Eigen::Vector3d::UnitZ()) *
+         Eigen::AngleAxisd(calib::DegToRad(30.0) * u(rng), Eigen::Vector3d::UnitX()) *
+         Eigen::AngleAxisd(3.14159265358979323846, Eigen::Vector3d::UnitX()))
+            .matrix();
+    X_phantom_receiver.translation() = p_phantom - X_phantom_receiver.linear() * p_receiver_hotspot;
+    storage::TouchPoint m;
+    m.raw = true;
+    m.has_joints = true;
+    m.psi_rad = phantom_->DeviceReadings(*psi);
+    const Eigen::Isometry3d reading =
+        sim::RawReading(truth_, truth_.X_phantom_transmitter.inverse() * X_phantom_receiver, rng);
+    m.X_transmitter_receiver = io::ToPoseRecord(reading);
+    touches.push_back(m);
+    uncorrected.push_back({truth_.X_phantom_transmitter * reading, p_phantom});
+  }
+  Record("raw-touch", MeasurementKind::kTouch, kTracker, touches, std::string("ana"));
+  SolveJob job = Job(ResultKind::kTouch, {"raw-touch"});
+  job.user = "ana";
+  SolveOutcome outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kNotFound);
+  EXPECT_NE(outcome.message.find("calibrate the PHANToM first"), std::string::npos)
+      << outcome.message;
+
+  const std::int64_t phantom_id = CalibratePhantom();
+  const std::int64_t tracker_id = Calibrate(ResultKind::kTracker, {"raw-link"}, kTrackerOptions);
+  outcome = Run(job);
+  ASSERT_FALSE(outcome.results.empty()) << outcome.message;
+  const storage::ResultRecord& touch = outcome.results.at(0);
+  EXPECT_EQ(touch.inputs, (std::map<ResultKind, std::int64_t>{{ResultKind::kPhantom, phantom_id},
+                                                              {ResultKind::kTracker, tracker_id}}));
+  const double error_mm =
+      (Vector(touch.estimate.at("hotspot_offset_mm")) - p_receiver_hotspot).norm();
+  const Eigen::Vector3d sigma = Vector(touch.estimate.at("hotspot_offset_stddev_mm"));
+  std::cout << "raw touch: hotspot error " << error_mm << " mm (reported sigma "
+            << sigma.transpose() << " mm)\n";
+  // The corrected readings (~1.7 mm here), the probe (~0.3 mm), over 8 touches. (The reported
+  // sigma leaves out the correction's own error, so it is smaller than the error: issue 12.)
+  EXPECT_LT(error_mm, 4.0 * sigma.norm() + 1.0);
+  // Without the correction, even with the true registration and the true points, the same
+  // readings put the hotspot several millimetres off: the table is what makes it right.
+  const double uncorrected_mm =
+      (calib::CalibrateHotspotByTouch(uncorrected, {}).p_receiver_hotspot - p_receiver_hotspot)
+          .norm();
+  std::cout << "raw touch without the correction (true registration, true points): "
+            << uncorrected_mm << " mm\n";
+  EXPECT_LT(error_mm, uncorrected_mm / 2.0);
 }
 
 }  // namespace
