@@ -44,12 +44,6 @@ bool RowHas(const io::CsvTable& table, std::size_t row, const std::vector<std::s
   return filled == columns.size();
 }
 
-std::vector<std::string> PoseColumns(const std::string& prefix) {
-  std::vector<std::string> out;
-  for (const char* s : {"x_mm", "y_mm", "z_mm", "qw", "qx", "qy", "qz"}) out.push_back(prefix + s);
-  return out;
-}
-
 std::string Cell(double v) {
   char text[32];
   std::snprintf(text, sizeof text, "%.4f", v);
@@ -161,9 +155,9 @@ int Apply(const std::vector<std::string>& argv) {
     return frame == "world" ? client::ScreenToLocal(*profile->world_frame, p_screen) : p_screen;
   };
 
-  const std::vector<std::string> head = PoseColumns("head_"), tool = PoseColumns("tool_");
-  const std::vector<std::string> joints = {"psi1_rad", "psi2_rad", "psi3_rad",
-                                           "psi4_rad", "psi5_rad", "psi6_rad"};
+  const std::vector<std::string> head = io::PoseColumnNames("head_"),
+                                 tool = io::PoseColumnNames("tool_"),
+                                 joints = io::JointColumnNames();
   // The tool is resolved at its first reading, once: a file whose tool cells are all empty needs
   // no hotspot, and a bad --tool is reported as such, not as a line's error.
   const client::Hotspot* tool_hotspot = nullptr;

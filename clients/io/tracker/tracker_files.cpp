@@ -55,9 +55,23 @@ std::array<double, 6> ReadJointColumns(const CsvTable& table, std::size_t row,
   return psi_rad;
 }
 
-bool HasPoseColumns(const CsvTable& table, const std::string& prefix) {
+std::vector<std::string> PoseColumnNames(const std::string& prefix) {
+  std::vector<std::string> names;
   for (const char* suffix : {"x_mm", "y_mm", "z_mm", "qw", "qx", "qy", "qz"}) {
-    if (!table.HasColumn(prefix + suffix)) return false;
+    names.push_back(prefix + suffix);
+  }
+  return names;
+}
+
+std::vector<std::string> JointColumnNames(const std::string& prefix) {
+  std::vector<std::string> names;
+  for (const char* c : kPsiColumns) names.push_back(prefix + c);
+  return names;
+}
+
+bool HasPoseColumns(const CsvTable& table, const std::string& prefix) {
+  for (const std::string& name : PoseColumnNames(prefix)) {
+    if (!table.HasColumn(name)) return false;
   }
   return true;
 }

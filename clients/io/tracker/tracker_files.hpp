@@ -50,6 +50,10 @@ std::array<double, 6> ReadJointColumns(const CsvTable& table, std::size_t row,
                                        const std::string& prefix = "");
 // Whether all seven columns <prefix>x_mm..<prefix>qz are present.
 bool HasPoseColumns(const CsvTable& table, const std::string& prefix);
+// The names of those seven columns, and of <prefix>psi1_rad..<prefix>psi6_rad, in that order
+// (for writers and for checking rows).
+std::vector<std::string> PoseColumnNames(const std::string& prefix);
+std::vector<std::string> JointColumnNames(const std::string& prefix = "");
 std::vector<RawLinkReading> ReadRawLinkSamples(const CsvTable& table);
 
 // RAW.csv: X_transmitter_receiver as reported, one per row.

@@ -9,4 +9,4 @@ target_link_libraries(colocate_sim_workbench PUBLIC colocate_sim_tracker colocat
 add_library(colocate_sim_workbench_files workbench_files.cpp)
 target_include_directories(colocate_sim_workbench_files PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(colocate_sim_workbench_files PUBLIC colocate_sim_workbench colocate_estimates
-                      PRIVATE colocate_io colocate_io_phantom colocate_warnings)
+                      PRIVATE colocate_io colocate_io_phantom colocate_io_tracker colocate_warnings)

@@ -5,19 +5,11 @@
 #include "clients/io/csv_table.hpp"
 #include "clients/io/json_file.hpp"
 #include "clients/io/phantom/phantom_files.hpp"
+#include "clients/io/tracker/tracker_files.hpp"
 #include "idl/estimates/phantom_estimates.hpp"
 
 namespace colocate::sim {
 namespace {
-
-const std::vector<std::string> kJoints = {"psi1_rad", "psi2_rad", "psi3_rad",
-                                          "psi4_rad", "psi5_rad", "psi6_rad"};
-
-std::vector<std::string> PoseColumns(const std::string& prefix) {
-  std::vector<std::string> out;
-  for (const char* s : {"x_mm", "y_mm", "z_mm", "qw", "qx", "qy", "qz"}) out.push_back(prefix + s);
-  return out;
-}
 
 template <typename... Parts>
 std::vector<std::string> Columns(const Parts&... parts) {
@@ -93,7 +85,7 @@ void WriteWorkbenchFiles(const SimulatedWorkbench& wb, const WorkbenchSimOptions
   io::WriteGridSamples(path("GRIDS.csv"), wb.phantom.data().samples);
   io::WriteJsonFile(path("MODEL.json"), estimates::PhantomModelToJson(wb.phantom.data().model));
 
-  io::CsvWriter screen(Columns(std::vector<std::string>{"sx_mm", "sy_mm"}, kJoints));
+  io::CsvWriter screen(Columns(std::vector<std::string>{"sx_mm", "sy_mm"}, io::JointColumnNames()));
   for (const auto& t : wb.screen) {
     std::vector<double> row = {t.p_screen_mm.x(), t.p_screen_mm.y()};
     AppendJoints(row, t.psi_rad);
@@ -101,7 +93,7 @@ void WriteWorkbenchFiles(const SimulatedWorkbench& wb, const WorkbenchSimOptions
   }
   screen.WriteFile(path("SCREEN.csv"));
 
-  io::CsvWriter link(Columns(kJoints, PoseColumns("tracker_")));
+  io::CsvWriter link(Columns(io::JointColumnNames(), io::PoseColumnNames("tracker_")));
   for (const auto& s : wb.link.samples) {
     std::vector<double> row;
     AppendJoints(row, s.psi_rad);
@@ -110,7 +102,7 @@ void WriteWorkbenchFiles(const SimulatedWorkbench& wb, const WorkbenchSimOptions
   }
   link.WriteFile(path("LINK.csv"));
 
-  io::CsvWriter pivot(PoseColumns("tracker_"));
+  io::CsvWriter pivot(io::PoseColumnNames("tracker_"));
   for (const auto& X : wb.pivot.X_transmitter_receiver_measured) {
     std::vector<double> row;
     AppendPose(row, X);
@@ -121,8 +113,9 @@ void WriteWorkbenchFiles(const SimulatedWorkbench& wb, const WorkbenchSimOptions
   for (std::size_t k = 0; k < wb.users.size(); ++k) {
     const SimulatedEyeUser& user = wb.users[k];
     for (const auto* eye : {&user.left, &user.right}) {
-      io::CsvWriter align(Columns(PoseColumns("head_"),
-                                  std::vector<std::string>{"marker_x_mm", "marker_y_mm"}, kJoints));
+      io::CsvWriter align(Columns(io::PoseColumnNames("head_"),
+                                  std::vector<std::string>{"marker_x_mm", "marker_y_mm"},
+                                  io::JointColumnNames()));
       for (const auto& a : *eye) {
         std::vector<double> row;
         AppendPose(row, a.X_transmitter_head_measured);
@@ -133,7 +126,7 @@ void WriteWorkbenchFiles(const SimulatedWorkbench& wb, const WorkbenchSimOptions
       align.WriteFile(
           path("ALIGN-" + user.name + (eye == &user.left ? "-left" : "-right") + ".csv"));
     }
-    io::CsvWriter readings(Columns(PoseColumns("head_"), kJoints));
+    io::CsvWriter readings(Columns(io::PoseColumnNames("head_"), io::JointColumnNames()));
     io::CsvWriter truth({"left_eye_x_mm", "left_eye_y_mm", "left_eye_z_mm", "right_eye_x_mm",
                          "right_eye_y_mm", "right_eye_z_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm"});
     for (const auto& r : wb.readings[k]) {
