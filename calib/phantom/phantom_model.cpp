@@ -72,4 +72,8 @@ Eigen::Isometry3d StylusPose(const PhantomModel& model, const JointAngles& readi
   return FramePose(model.table, ToTableJointAngles(readings, model.joint3), 7);
 }
 
+Eigen::Vector3d TipPositionFromReadings(const PhantomModel& model, const JointAngles& readings) {
+  return TipPosition(model.table, ToTableJointAngles(readings, model.joint3));
+}
+
 }  // namespace colocate::calib

@@ -44,6 +44,9 @@ struct PhantomModel {
 // reports them (converted per model.joint3). What the rigid link of the tracker calibration
 // needs from the calibrated PHANToM.
 Eigen::Isometry3d StylusPose(const PhantomModel& model, const JointAngles& readings);
+// p_phantom of the probe tip from joint readings as the device reports them (TipPosition of the
+// table after model.joint3's conversion): what screen, touch, eye and world points need.
+Eigen::Vector3d TipPositionFromReadings(const PhantomModel& model, const JointAngles& readings);
 
 // The nominal joint rows 1..6 of the PHANToM 3.0L in the overhead configuration (Table 2).
 // Rows 0 (base) and 7 (probe) are scene-specific and left zero here.

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <iostream>
 
-#include "calib/phantom/forward_kinematics.hpp"
+#include "calib/phantom/phantom_model.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
 #include "calib/visual/colocation.hpp"
 #include "clients/cli/demo_stages.hpp"
@@ -50,9 +50,7 @@ calib::ColocationSummary Colocation(const Chain& chain, const sim::SimulatedWork
     const calib::StereoEyes modelled{X_screen_head * chain.p_head_left_eye,
                                      X_screen_head * chain.p_head_right_eye};
     const Eigen::Vector3d p_screen_drawn =
-        chain.X_screen_phantom *
-        calib::TipPosition(chain.phantom.table,
-                           calib::ToTableJointAngles(r.psi_rad, chain.phantom.joint3));
+        chain.X_screen_phantom * calib::TipPositionFromReadings(chain.phantom, r.psi_rad);
     errors.push_back(calib::ColocationError({r.p_screen_left_eye, r.p_screen_right_eye}, modelled,
                                             p_screen_drawn, r.p_screen_tip));
   }

@@ -75,8 +75,7 @@ Eigen::Vector3d TipPositionFromJoints(const DeviceCalibration& device,
                                   "_rad is not finite");
     }
   }
-  return calib::TipPosition(device.phantom->table,
-                            calib::ToTableJointAngles(readings_rad, device.phantom->joint3));
+  return calib::TipPositionFromReadings(*device.phantom, readings_rad);
 }
 
 ScreenEyes EyesInScreen(const Profile& profile, const DeviceCalibration& device,

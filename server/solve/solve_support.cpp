@@ -2,7 +2,6 @@
 #include "server/solve/solve_support.hpp"
 
 #include "calib/geometry/rotation.hpp"
-#include "calib/phantom/forward_kinematics.hpp"
 #include "calib/phantom/phantom_calibration.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
 #include "idl/estimates/phantom_estimates.hpp"
@@ -180,8 +179,7 @@ storage::ResultRecord RequireActiveUpstream(const ResolvedJob& job, storage::Res
 }
 
 Eigen::Vector3d Upstream::TipFromJoints(const std::array<double, 6>& psi_rad) const {
-  return calib::TipPosition(phantom_model.table,
-                            calib::ToTableJointAngles(psi_rad, phantom_model.joint3));
+  return calib::TipPositionFromReadings(phantom_model, psi_rad);
 }
 
 Eigen::Isometry3d Upstream::PhantomFromRaw(
