@@ -42,7 +42,7 @@ constexpr std::size_t kMaxNameBytes = 1024;
 // Free text (reasons) is valid UTF-8 without NUL, at most kMaxTextBytes.
 constexpr std::size_t kMaxTextBytes = 64 * 1024;
 // A JSON member of a result, serialised, is at most kMaxJsonBytes.
-constexpr std::size_t kMaxJsonBytes = 16 * 1024 * 1024;
+constexpr std::size_t kMaxJsonBytes = 32 * 1024 * 1024;
 
 // | ||q|| - 1 | above this refuses a stored pose's quaternion: calib::kRotationTolerance, the
 // project's one rotation tolerance (storage cannot include calib/; idl/wire asserts they agree).

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "calib/tracker/correction_grid.hpp"
 
@@ -15,20 +16,41 @@ namespace colocate::calib {
 // One node of the packed table, in single precision (the tracker's own noise is ~0.8 mm, so
 // float's ~1e-5 mm resolution is ample) and padded to 32 bytes so that a node never straddles a
 // cache line: the position correction (mm) and the orientation correction as a rotation vector
-// (rad), both in transmitter coordinates.
+// (rad), both in transmitter coordinates, and the predicted position error of a reading
+// corrected at that node (mm).
 struct alignas(32) PackedNode {
   float dp_mm[3];
   float rotation_vector_rad[3];
-  float unused[2];
+  float predicted_error_mm;
+  float unused;
 };
 
-// A corrected receiver pose in the transmitter frame. in_table is false when the reading lies
-// outside the table or in a cell without full support: then the pose is the reading unchanged
-// (the documented pass-through policy).
+// A corrected receiver pose in the transmitter frame.
+// - in_table: the reading lies inside the sampled regions or within the table's margin of them
+//   (continuous tables), or in a usable cell (legacy tables).
+// - predicted_error_mm: the predicted position error (RMS, mm) of the corrected reading,
+//   interpolated like the correction; outside the grid the table's far_error_mm (the
+//   uncorrected error level of its samples); NaN for legacy tables, which do not predict it.
+// Outside the grid (and, for legacy tables, outside usable cells) the pose is the reading
+// unchanged.
 struct CorrectedPose {
   Eigen::Vector3d p_transmitter_receiver;
   Eigen::Quaterniond q_transmitter_receiver;
   bool in_table;
+  double predicted_error_mm;
+};
+
+// How a table is evaluated away from its samples (see CorrectionTable).
+struct TableTrust {
+  // true (every table FitCorrectionTable makes): the correction is interpolated everywhere in
+  // the grid (it fades to zero at the grid's edge, so it is continuous everywhere) and in_table
+  // means "within margin_mm of a region box". false: a table of the earlier form, whose cells
+  // are usable only when all eight nodes are supported; elsewhere readings pass through.
+  bool continuous = true;
+  // How far beyond the region boxes readings count as in_table (mm, >= 0).
+  double margin_mm = 0.0;
+  // The predicted error of a reading outside the grid (mm, >= 0): the uncorrected error level.
+  double far_error_mm = 0.0;
 };
 
 // The unit quaternion of exp(rotation vector w). A short series for the small angles a
@@ -52,13 +74,20 @@ inline Eigen::Quaterniond QuaternionFromRotationVector(double wx, double wy, dou
 class CorrectionTableView {
  public:
   CorrectionTableView(const GridGeometry& grid, const PackedNode* nodes,
-                      const std::uint8_t* cell_usable) noexcept
-      : locator_(grid), nodes_(nodes), cell_usable_(cell_usable) {}
+                      const std::uint8_t* cell_usable, const Box3* regions,
+                      std::size_t region_count, const TableTrust& trust) noexcept
+      : locator_(grid),
+        nodes_(nodes),
+        cell_usable_(cell_usable),
+        regions_(regions),
+        region_count_(region_count),
+        trust_(trust) {}
 
-  // The interpolated correction at p_transmitter (mm): dp_mm and rotation_vector_rad. Returns
-  // false (outputs untouched) outside the grid or in a cell that is not usable.
-  bool Interpolate(const double p_transmitter[3], double dp_mm[3],
-                   double rotation_vector_rad[3]) const noexcept {
+  // The interpolated correction at p_transmitter (mm): dp_mm and rotation_vector_rad, and (when
+  // predicted_error_mm is not null) the predicted error. Returns false (outputs untouched)
+  // outside the grid or, for legacy tables, in a cell that is not usable.
+  bool Interpolate(const double p_transmitter[3], double dp_mm[3], double rotation_vector_rad[3],
+                   double* predicted_error_mm = nullptr) const noexcept {
     TetraStencil s;
     if (!locator_.Locate(p_transmitter, &s) || cell_usable_[s.cell] == 0) return false;
     const PackedNode& n0 = nodes_[s.node[0]];
@@ -72,25 +101,51 @@ class CorrectionTableView {
           s.weight[0] * n0.rotation_vector_rad[a] + s.weight[1] * n1.rotation_vector_rad[a] +
           s.weight[2] * n2.rotation_vector_rad[a] + s.weight[3] * n3.rotation_vector_rad[a];
     }
+    if (predicted_error_mm != nullptr) {
+      *predicted_error_mm =
+          s.weight[0] * n0.predicted_error_mm + s.weight[1] * n1.predicted_error_mm +
+          s.weight[2] * n2.predicted_error_mm + s.weight[3] * n3.predicted_error_mm;
+    }
     return true;
+  }
+
+  // Whether p_transmitter lies within the margin of a region box (continuous tables only).
+  bool NearRegion(const Eigen::Vector3d& p_transmitter) const noexcept {
+    const double margin2 = trust_.margin_mm * trust_.margin_mm;
+    for (std::size_t r = 0; r < region_count_; ++r) {
+      const Eigen::Vector3d outside = (regions_[r].min_mm - p_transmitter)
+                                          .cwiseMax(p_transmitter - regions_[r].max_mm)
+                                          .cwiseMax(0.0);
+      if (outside.squaredNorm() <= margin2) return true;
+    }
+    return false;
   }
 
   // Corrects a reading: p = p_measured + dp, R = exp(w) * R_measured (the orientation
   // correction acts on the rotation group, left-multiplied in transmitter coordinates).
   CorrectedPose Correct(const Eigen::Vector3d& p_transmitter_measured,
                         const Eigen::Quaterniond& q_transmitter_measured) const noexcept {
-    double dp[3], w[3];
-    if (!Interpolate(p_transmitter_measured.data(), dp, w)) {
-      return {p_transmitter_measured, q_transmitter_measured, false};
+    constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
+    double dp[3], w[3], error = kUnknown;
+    if (!Interpolate(p_transmitter_measured.data(), dp, w, &error)) {
+      return {p_transmitter_measured, q_transmitter_measured, false,
+              trust_.continuous ? trust_.far_error_mm : kUnknown};
     }
+    const bool in_table = !trust_.continuous || NearRegion(p_transmitter_measured);
     return {p_transmitter_measured + Eigen::Vector3d(dp[0], dp[1], dp[2]),
-            QuaternionFromRotationVector(w[0], w[1], w[2]) * q_transmitter_measured, true};
+            QuaternionFromRotationVector(w[0], w[1], w[2]) * q_transmitter_measured, in_table,
+            trust_.continuous ? error : kUnknown};
   }
+
+  const TableTrust& trust() const noexcept { return trust_; }
 
  private:
   GridLocator locator_;
   const PackedNode* nodes_;
   const std::uint8_t* cell_usable_;
+  const Box3* regions_;
+  std::size_t region_count_;
+  TableTrust trust_;
 };
 
 }  // namespace colocate::calib

@@ -41,9 +41,17 @@ bool CellOverlapsBox(const GridGeometry& grid, int i, int j, int k, const Box3& 
 }  // namespace
 
 CorrectionTable::CorrectionTable(const GridGeometry& grid, std::vector<Box3> regions,
-                                 std::vector<NodeCorrection> nodes)
-    : grid_(grid), regions_(std::move(regions)), nodes_(std::move(nodes)) {
+                                 std::vector<NodeCorrection> nodes, const TableTrust& trust)
+    : grid_(grid), regions_(std::move(regions)), nodes_(std::move(nodes)), trust_(trust) {
   ValidateGrid(grid_);
+  if (!(trust_.margin_mm >= 0.0) || !std::isfinite(trust_.margin_mm)) {
+    throw std::invalid_argument("correction table: margin_mm must be finite and >= 0, got " +
+                                std::to_string(trust_.margin_mm));
+  }
+  if (!(trust_.far_error_mm >= 0.0) || !std::isfinite(trust_.far_error_mm)) {
+    throw std::invalid_argument("correction table: far_error_mm must be finite and >= 0, got " +
+                                std::to_string(trust_.far_error_mm));
+  }
   if (regions_.empty()) throw std::invalid_argument("correction table: no region box");
   for (std::size_t r = 0; r < regions_.size(); ++r) ValidateBox(regions_[r], r);
   if (nodes_.size() != grid_.NodeCount()) {
@@ -58,11 +66,20 @@ CorrectionTable::CorrectionTable(const GridGeometry& grid, std::vector<Box3> reg
       throw std::invalid_argument("correction table: node " + std::to_string(n) +
                                   " has a non-finite value");
     }
+    if (!(node.predicted_error_mm >= 0.0) || !std::isfinite(node.predicted_error_mm)) {
+      throw std::invalid_argument("correction table: node " + std::to_string(n) +
+                                  " has a predicted_error_mm that is not finite and >= 0");
+    }
     for (int a = 0; a < 3; ++a) {
       packed_[n].dp_mm[a] = static_cast<float>(node.dp_mm[a]);
       packed_[n].rotation_vector_rad[a] = static_cast<float>(node.rotation_vector_rad[a]);
     }
-    packed_[n].unused[0] = packed_[n].unused[1] = 0.0f;
+    packed_[n].predicted_error_mm = static_cast<float>(node.predicted_error_mm);
+    packed_[n].unused = 0.0f;
+  }
+  if (trust_.continuous) {
+    cell_usable_.assign(grid_.CellCount(), 1);
+    return;
   }
   cell_usable_.assign(grid_.CellCount(), 0);
   for (int k = 0; k + 1 < grid_.dims[2]; ++k) {

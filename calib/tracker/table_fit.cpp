@@ -2,8 +2,10 @@
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -13,7 +15,7 @@ namespace {
 using Triplets = std::vector<Eigen::Triplet<double>>;
 
 // Maps grid node indices to unknowns; -1 for nodes without any sample nearby, which are left
-// out of the solve (they can only belong to unusable cells).
+// out of the solve (the grid's outermost layer, whose fade weight is 0).
 using UnknownIndex = std::vector<int>;
 
 // Adds weight * (sum_t coeff_t c_{node_t})^2 to the normal matrix, if every node is an unknown.
@@ -64,7 +66,210 @@ void AddSmoothness(const GridGeometry& g, double weight, const UnknownIndex& unk
   }
 }
 
+Box3 Grown(const Box3& box, double by_mm) {
+  return {box.min_mm.array() - by_mm, box.max_mm.array() + by_mm};
+}
+
+double DistanceToRegions(const Eigen::Vector3d& p, const std::vector<Box3>& regions) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Box3& b : regions) {
+    best = std::min(best, (b.min_mm - p).cwiseMax(p - b.max_mm).cwiseMax(0.0).norm());
+  }
+  return best;
+}
+
+// Chamfer distance (mm) from every node to the nearest seed node, over the 26-neighbourhood with
+// Euclidean step lengths: within about 8% of the Euclidean distance. Infinity without seeds.
+std::vector<double> DistanceFromSeeds(const GridGeometry& g, const std::vector<char>& seed) {
+  std::vector<double> d(g.NodeCount(), std::numeric_limits<double>::infinity());
+  for (std::size_t n = 0; n < d.size(); ++n) {
+    if (seed[n]) d[n] = 0.0;
+  }
+  auto relax = [&](int i, int j, int k, int sign) {
+    double& here = d[g.NodeIndex(i, j, k)];
+    for (int dk = -1; dk <= 1; ++dk) {
+      for (int dj = -1; dj <= 1; ++dj) {
+        for (int di = -1; di <= 1; ++di) {
+          // Only neighbours already visited in this pass's order (the lexicographic "before").
+          const int order = dk != 0 ? dk : (dj != 0 ? dj : di);
+          if (order != -sign) continue;
+          const int a = i + di, b = j + dj, c = k + dk;
+          if (a < 0 || b < 0 || c < 0 || a >= g.dims[0] || b >= g.dims[1] || c >= g.dims[2]) {
+            continue;
+          }
+          const double step = g.spacing_mm * std::sqrt(double(di * di + dj * dj + dk * dk));
+          here = std::min(here, d[g.NodeIndex(a, b, c)] + step);
+        }
+      }
+    }
+  };
+  for (int k = 0; k < g.dims[2]; ++k) {
+    for (int j = 0; j < g.dims[1]; ++j) {
+      for (int i = 0; i < g.dims[0]; ++i) relax(i, j, k, +1);
+    }
+  }
+  for (int k = g.dims[2] - 1; k >= 0; --k) {
+    for (int j = g.dims[1] - 1; j >= 0; --j) {
+      for (int i = g.dims[0] - 1; i >= 0; --i) relax(i, j, k, -1);
+    }
+  }
+  return d;
+}
+
+// RMS over the supported nodes of |second difference of the position correction| / h^2 along
+// each axis (1/mm): how fast the field bends where the data are.
+double CurvaturePerMm(const GridGeometry& g, const Eigen::MatrixXd& values,
+                      const UnknownIndex& unknown, const std::vector<char>& supported) {
+  double sum = 0.0;
+  std::size_t count = 0;
+  const int step[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (int k = 0; k < g.dims[2]; ++k) {
+    for (int j = 0; j < g.dims[1]; ++j) {
+      for (int i = 0; i < g.dims[0]; ++i) {
+        if (!supported[g.NodeIndex(i, j, k)]) continue;
+        const int at[3] = {i, j, k};
+        for (int a = 0; a < 3; ++a) {
+          if (at[a] < 1 || at[a] + 1 >= g.dims[a]) continue;
+          const int u[3] = {unknown[g.NodeIndex(i - step[a][0], j - step[a][1], k - step[a][2])],
+                            unknown[g.NodeIndex(i, j, k)],
+                            unknown[g.NodeIndex(i + step[a][0], j + step[a][1], k + step[a][2])]};
+          if (u[0] < 0 || u[1] < 0 || u[2] < 0) continue;
+          const Eigen::Vector3d second =
+              (values.row(u[0]) - 2.0 * values.row(u[1]) + values.row(u[2])).head<3>().transpose();
+          sum += second.squaredNorm();
+          ++count;
+        }
+      }
+    }
+  }
+  return count == 0 ? 0.0 : std::sqrt(sum / count) / (g.spacing_mm * g.spacing_mm);
+}
+
+// The unknowns: nodes of fade weight above 0 with samples in a cell around them, numbered in
+// grid order; -1 for the others.
+UnknownIndex Supported(const std::vector<double>& support, const std::vector<double>& fade) {
+  UnknownIndex unknown(support.size(), -1);
+  int n = 0;
+  for (std::size_t k = 0; k < support.size(); ++k) {
+    if (support[k] > 0.0 && fade[k] > 0.0) unknown[k] = n++;
+  }
+  return unknown;
+}
+
+// Every node's six correction components: the fitted unknowns as solved, the others filled
+// from them. The first layer around the fit continues its trend (linear extrapolation along each
+// axis from the two fitted nodes behind it, averaged over the axes that have them: what the
+// thin-plate term would do, and what the margin needs where the distortion grows fast). Beyond,
+// the nearest filled value (a breadth-first sweep), smoothed by Gauss-Seidel sweeps of the
+// six-neighbour average with the fitted and extrapolated nodes held fixed (a discrete harmonic
+// fill: bounded, no overshoot). Node values of any kind give a continuous interpolant; the fill
+// makes holes and the fade smooth.
+Eigen::MatrixXd FillFromFit(const GridGeometry& g, const Eigen::MatrixXd& values,
+                            const UnknownIndex& unknown) {
+  const std::size_t count = g.NodeCount();
+  // Row-major, six values a node: the sweeps below touch a node's six values together.
+  std::vector<double> f(count * 6, 0.0);
+  std::vector<char> known(count, 0);
+  std::vector<std::size_t> frontier;
+  for (std::size_t k = 0; k < count; ++k) {
+    if (unknown[k] < 0) continue;
+    for (int c = 0; c < 6; ++c) f[k * 6 + c] = values(unknown[k], c);
+    known[k] = 1;
+    frontier.push_back(k);
+  }
+  const std::size_t nx = static_cast<std::size_t>(g.dims[0]);
+  const std::size_t ny = static_cast<std::size_t>(g.dims[1]);
+  const std::size_t nz = static_cast<std::size_t>(g.dims[2]);
+  const std::size_t nxy = nx * ny;
+  auto neighbours = [&](std::size_t k, std::size_t* out) {
+    const std::size_t i = k % nx, j = (k / nx) % ny, l = k / nxy;
+    int m = 0;
+    if (i > 0) out[m++] = k - 1;
+    if (i + 1 < nx) out[m++] = k + 1;
+    if (j > 0) out[m++] = k - nx;
+    if (j + 1 < ny) out[m++] = k + nx;
+    if (l > 0) out[m++] = k - nxy;
+    if (l + 1 < nz) out[m++] = k + nxy;
+    return m;
+  };
+  // The extrapolated layer.
+  const std::size_t stride[3] = {1, nx, nxy};
+  const std::size_t dim[3] = {nx, ny, nz};
+  std::vector<std::size_t> layer;
+  for (std::size_t k = 0; k < count; ++k) {
+    if (known[k]) continue;
+    const std::size_t at[3] = {k % nx, (k / nx) % ny, k / nxy};
+    double sum[6] = {0, 0, 0, 0, 0, 0};
+    int axes = 0;
+    for (int a = 0; a < 3; ++a) {
+      for (const int dir : {-1, 1}) {
+        // Nodes k + dir and k + 2 dir along axis a, both fitted.
+        if (dir < 0 ? at[a] < 2 : at[a] + 2 >= dim[a]) continue;
+        const std::size_t k1 = dir < 0 ? k - stride[a] : k + stride[a];
+        const std::size_t k2 = dir < 0 ? k1 - stride[a] : k1 + stride[a];
+        if (!known[k1] || !known[k2]) continue;
+        for (int c = 0; c < 6; ++c) sum[c] += 2.0 * f[k1 * 6 + c] - f[k2 * 6 + c];
+        ++axes;
+      }
+    }
+    if (axes == 0) continue;
+    for (int c = 0; c < 6; ++c) f[k * 6 + c] = sum[c] / axes;
+    layer.push_back(k);
+  }
+  for (const std::size_t k : layer) {
+    known[k] = 1;
+    frontier.push_back(k);
+  }
+  std::vector<char> filled = known;
+  std::size_t nb[6];
+  for (std::size_t head = 0; head < frontier.size(); ++head) {
+    const std::size_t k = frontier[head];
+    const int m = neighbours(k, nb);
+    for (int a = 0; a < m; ++a) {
+      if (filled[nb[a]]) continue;
+      filled[nb[a]] = 1;
+      std::copy(&f[k * 6], &f[k * 6] + 6, &f[nb[a] * 6]);
+      frontier.push_back(nb[a]);
+    }
+  }
+  std::vector<std::size_t> free_nodes;
+  for (std::size_t k = 0; k < count; ++k) {
+    if (!known[k]) free_nodes.push_back(k);
+  }
+  constexpr int kSweeps = 30;
+  for (int sweep = 0; sweep < kSweeps; ++sweep) {
+    for (const std::size_t k : free_nodes) {
+      const int m = neighbours(k, nb);
+      double sum[6] = {0, 0, 0, 0, 0, 0};
+      for (int a = 0; a < m; ++a) {
+        const double* v = &f[nb[a] * 6];
+        for (int c = 0; c < 6; ++c) sum[c] += v[c];
+      }
+      for (int c = 0; c < 6; ++c) f[k * 6 + c] = sum[c] / m;
+    }
+  }
+  Eigen::MatrixXd field(static_cast<Eigen::Index>(count), 6);
+  for (std::size_t k = 0; k < count; ++k) {
+    for (int c = 0; c < 6; ++c) field(static_cast<Eigen::Index>(k), c) = f[k * 6 + c];
+  }
+  return field;
+}
+
 void ValidateOptions(const TableFitOptions& o) {
+  if (!(o.margin_mm >= 0.0) || !std::isfinite(o.margin_mm)) {
+    throw std::invalid_argument("table fit: margin_mm must be finite and >= 0, got " +
+                                std::to_string(o.margin_mm));
+  }
+  if (!(o.fade_mm > 0.0) || !std::isfinite(o.fade_mm)) {
+    throw std::invalid_argument(
+        "table fit: fade_mm must be finite and > 0 (a zero fade is a "
+        "jump), got " +
+        std::to_string(o.fade_mm));
+  }
+  if (!(o.base_error_mm >= 0.0) || !std::isfinite(o.base_error_mm)) {
+    throw std::invalid_argument("table fit: base_error_mm must be finite and >= 0, got " +
+                                std::to_string(o.base_error_mm));
+  }
   if (!(o.smoothing >= 0.0) || !std::isfinite(o.smoothing)) {
     throw std::invalid_argument("table fit: smoothing must be finite and >= 0");
   }
@@ -82,7 +287,10 @@ std::string TableFitSummary::ToString() const {
   std::ostringstream out;
   out << "correction table: " << node_count << " nodes (" << supported_node_count << " supported), "
       << usable_cell_count << " of " << cell_count << " cells usable; " << samples_in_grid << " of "
-      << sample_count << " samples inside the grid; built in " << build_seconds * 1e3 << " ms";
+      << sample_count << " samples inside the grid; built in " << build_seconds * 1e3 << " ms\n"
+      << "  " << trusted_node_count << " nodes within the margin; predicted error " << base_error_mm
+      << " mm next to the data, " << far_error_mm << " mm far from it (curvature "
+      << curvature_per_mm << " /mm)";
   return out.str();
 }
 
@@ -111,18 +319,44 @@ CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
   if (samples.empty()) throw std::invalid_argument("table fit: no samples");
   const std::vector<Box3> regions =
       options.regions.empty() ? std::vector<Box3>{BoundingBox(samples)} : options.regions;
-  const GridGeometry grid = GridCovering(regions, options.spacing_mm, options.max_nodes);
+  std::vector<Box3> grown;
+  for (std::size_t r = 0; r < regions.size(); ++r) {
+    if (!regions[r].min_mm.allFinite() || !regions[r].max_mm.allFinite() ||
+        (regions[r].min_mm.array() > regions[r].max_mm.array()).any()) {
+      throw std::invalid_argument("region box " + std::to_string(r) +
+                                  ": min_mm must be finite and <= max_mm on every axis");
+    }
+    grown.push_back(Grown(regions[r], options.margin_mm + options.fade_mm));
+  }
+  const GridGeometry grid = GridCovering(grown, options.spacing_mm, options.max_nodes);
   const GridLocator locator(grid);
+
+  // The fade weight of every node: 1 within the margin, linear to 0 over fade_mm.
+  std::vector<double> fade(grid.NodeCount(), 0.0);
+  for (int k = 0; k < grid.dims[2]; ++k) {
+    for (int j = 0; j < grid.dims[1]; ++j) {
+      for (int i = 0; i < grid.dims[0]; ++i) {
+        const double d = DistanceToRegions(grid.NodePosition(i, j, k), regions);
+        fade[grid.NodeIndex(i, j, k)] =
+            std::clamp(1.0 - (d - options.margin_mm) / options.fade_mm, 0.0, 1.0);
+      }
+    }
+  }
   const std::size_t stride[3] = {1, static_cast<std::size_t>(grid.dims[0]),
                                  static_cast<std::size_t>(grid.dims[0]) * grid.dims[1]};
 
-  // Pass 1: locate the samples and count, per node, the samples in the cells sharing it.
+  // Pass 1: locate the samples and count, per node, the samples in the cells sharing it. A
+  // sample whose tetrahedron reaches a node of fade weight 0 (the grid's outermost layer) is
+  // left out.
   std::vector<TetraStencil> stencils(samples.size());
   std::vector<char> located(samples.size(), 0);
   std::vector<double> support(grid.NodeCount(), 0.0);
   std::size_t in_grid = 0;
   for (std::size_t i = 0; i < samples.size(); ++i) {
     if (!locator.Locate(samples[i].p_transmitter_measured.data(), &stencils[i])) continue;
+    bool fitted = true;
+    for (int a = 0; a < 4; ++a) fitted = fitted && fade[stencils[i].node[a]] > 0.0;
+    if (!fitted) continue;
     located[i] = 1;
     ++in_grid;
     for (int c = 0; c < 8; ++c) {
@@ -131,11 +365,11 @@ CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
     }
   }
   if (in_grid == 0) throw std::invalid_argument("table fit: no sample lies inside the grid");
-  UnknownIndex unknown(grid.NodeCount(), -1);
-  int n = 0;
-  for (std::size_t k = 0; k < grid.NodeCount(); ++k) {
-    if (support[k] > 0.0) unknown[k] = n++;
-  }
+  // The unknowns of the least-squares fit: the nodes with samples around them. The others are
+  // filled by FillFromFit; a joint solve over the whole grid would cost 100 times more.
+  const UnknownIndex unknown = Supported(support, fade);
+  const int n =
+      static_cast<int>(std::count_if(unknown.begin(), unknown.end(), [](int u) { return u >= 0; }));
 
   // Pass 2: normal equations of data + smoothness + ridge over the unknowns.
   Triplets triplets;
@@ -168,17 +402,58 @@ CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
     throw std::runtime_error("table fit: the solve failed");
   }
 
+  const Eigen::MatrixXd field = FillFromFit(grid, values, unknown);
   std::vector<NodeCorrection> nodes(grid.NodeCount());
+  std::vector<char> supported(grid.NodeCount(), 0);
   for (std::size_t k = 0; k < grid.NodeCount(); ++k) {
     NodeCorrection& node = nodes[k];
     node.support = support[k];
-    if (unknown[k] < 0) continue;  // no sample nearby: zero correction, unsupported
-    node.dp_mm = values.row(unknown[k]).head<3>().transpose();
-    node.rotation_vector_rad = values.row(unknown[k]).tail<3>().transpose();
-    node.supported = support[k] >= options.min_node_support;
+    node.supported = support[k] > 0.0 && support[k] >= options.min_node_support;
+    supported[k] = node.supported ? 1 : 0;
+    node.dp_mm = fade[k] * field.row(static_cast<Eigen::Index>(k)).head<3>().transpose();
+    node.rotation_vector_rad =
+        fade[k] * field.row(static_cast<Eigen::Index>(k)).tail<3>().transpose();
   }
-  CorrectionTable table(grid, regions, std::move(nodes));
+
+  // The predicted error (see the header): base error next to the data, growing with the
+  // distance from it, and the uncorrected level where the correction has faded out.
+  double residual2 = 0.0, raw2 = 0.0;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (!located[i]) continue;
+    const TetraStencil& st = stencils[i];
+    Eigen::Vector3d fitted = Eigen::Vector3d::Zero();
+    for (int a = 0; a < 4; ++a) fitted += st.weight[a] * nodes[st.node[a]].dp_mm;
+    residual2 += (fitted - samples[i].dp_mm).squaredNorm();
+    raw2 += samples[i].dp_mm.squaredNorm();
+  }
+  const double base_error =
+      options.base_error_mm > 0.0 ? options.base_error_mm : std::sqrt(residual2 / in_grid);
+  const double far_error = std::max(base_error, std::sqrt(raw2 / in_grid));
+  const double kappa = CurvaturePerMm(grid, values, unknown, supported);
+  const std::vector<double> distance = DistanceFromSeeds(grid, supported);
+  for (std::size_t k = 0; k < grid.NodeCount(); ++k) {
+    NodeCorrection& node = nodes[k];
+    if (fade[k] <= 0.0) {
+      node.predicted_error_mm = far_error;
+      continue;
+    }
+    const double d = std::isfinite(distance[k]) ? distance[k] : 1e6;
+    const double extrapolation = 0.5 * kappa * d * d;
+    const double left_out = (1.0 - fade[k]) / fade[k] * node.dp_mm.norm();
+    node.predicted_error_mm =
+        std::sqrt(base_error * base_error + extrapolation * extrapolation + left_out * left_out);
+  }
+  TableTrust trust;
+  trust.continuous = true;
+  trust.margin_mm = options.margin_mm;
+  trust.far_error_mm = far_error;
+  CorrectionTable table(grid, regions, std::move(nodes), trust);
   if (summary != nullptr) {
+    summary->trusted_node_count = static_cast<std::size_t>(
+        std::count_if(fade.begin(), fade.end(), [](double f) { return f >= 1.0; }));
+    summary->base_error_mm = base_error;
+    summary->far_error_mm = far_error;
+    summary->curvature_per_mm = kappa;
     summary->sample_count = samples.size();
     summary->samples_in_grid = in_grid;
     summary->node_count = grid.NodeCount();

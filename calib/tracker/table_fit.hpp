@@ -22,9 +22,20 @@ struct TableFitOptions {
   // Grid spacing. Default 50 mm: the simulated and published distortion fields vary on scales of
   // 100 mm and more, and 50 mm keeps the linear interpolation error near 0.3 mm.
   double spacing_mm = 50.0;
-  // Region boxes (transmitter frame) the table must cover. Empty (the default): one box, the
-  // bounding box of the samples.
+  // Region boxes (transmitter frame) the table must cover: the sampled regions. Empty (the
+  // default): one box, the bounding box of the samples.
   std::vector<Box3> regions;
+  // The trusted margin around the region boxes: readings within margin_mm of a box get the full
+  // correction and count as in_table. Default 50 mm (one default cell).
+  double margin_mm = 50.0;
+  // Beyond the margin the correction fades linearly to zero (the registration-only answer) over
+  // fade_mm, and the grid ends there, so the correction is continuous everywhere. Default
+  // 100 mm. Must be > 0 (a zero fade would be a jump).
+  double fade_mm = 100.0;
+  // The predicted error of a corrected reading next to the data (mm, RMS). 0 (the default): the
+  // RMS position residual of the samples after the fit. CalibrateTracker sets it to the
+  // held-out figure, which also counts the error of interpolating between samples.
+  double base_error_mm = 0.0;
   // Weight of the thin-plate smoothness term relative to the data term. The data term is the sum
   // over samples of the squared interpolation residual; the smoothness term is the sum over
   // nodes of the squared second differences (xx, yy, zz and twice xy, yz, zx; units of the
@@ -32,9 +43,9 @@ struct TableFitOptions {
   // fields are never penalised. Default 0.2 (tuned on simulated data: 50 mm spacing, ~4 samples
   // per cell; larger values blur the metal disturbance, much smaller ones fit the noise).
   double smoothing = 0.2;
-  // A node is supported when at least this many samples lie in the (up to eight) cells that
-  // share it. A cell is usable only when all its eight nodes are supported, so the table never
-  // reaches more than one cell beyond the samples. Default 2.
+  // A node is supported (anchored by data) when at least this many samples lie in the (up to
+  // eight) cells that share it. The predicted error grows with the distance from the nearest
+  // supported node. Default 2.
   double min_node_support = 2.0;
   // Tiny Tikhonov weight towards zero that keeps every unknown determined (a node whose cells
   // hold a single sample, say).
@@ -53,6 +64,10 @@ struct TableFitSummary {
   std::size_t supported_node_count = 0;
   std::size_t usable_cell_count = 0;
   std::size_t cell_count = 0;
+  std::size_t trusted_node_count = 0;  // nodes within the margin: full correction
+  double base_error_mm = 0.0;          // the predicted error next to the data
+  double far_error_mm = 0.0;           // the samples' RMS position correction (uncorrected level)
+  double curvature_per_mm = 0.0;       // RMS second derivative of the fitted position correction
   double build_seconds = 0.0;
   std::string ToString() const;
 };
@@ -63,8 +78,14 @@ struct TableFitSummary {
 // differences, and y_i the sample's six correction components (the three rotation-vector
 // components are fitted in the tangent space at the identity, valid for the few-degree
 // corrections of a tracker). One sparse Cholesky factorisation serves all six components.
-// Only nodes with at least one sample in a cell around them are unknowns (stencils reaching
-// other nodes are dropped); the others get a zero correction and are unsupported.
+// The grid covers the region boxes grown by margin_mm + fade_mm; every node inside that fades
+// less than fully is an unknown, so the smoothness term carries the fit across holes between
+// samples and a little beyond them. Node values are then multiplied by the fade weight (1 within
+// the margin, linear to 0 over fade_mm), so the correction is continuous everywhere.
+// The predicted error of a node is sqrt(e0^2 + (kappa d^2 / 2)^2 + ((1 - fade) |dp|)^2): e0 the
+// base error, d the distance from the nearest supported node, kappa the RMS curvature of the
+// fitted field (the error of extrapolating it linearly over d), and the part of the correction
+// the fade leaves out; nodes with fade 0 predict far_error_mm, the samples' uncorrected level.
 // Throws std::invalid_argument for bad options, non-finite samples, or no sample in the grid.
 CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
                                    const TableFitOptions& options = {},

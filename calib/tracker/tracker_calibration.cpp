@@ -24,7 +24,8 @@ DistortionSample DistortionOf(const LinkSample& sample,
 namespace {
 
 // The errors of samples `which` against their link-implied poses, raw and corrected by `view`
-// (samples outside its usable cells are counted in *outside, not in the errors).
+// (samples beyond its regions and margin, in_table false, are counted in *outside, not in the
+// errors).
 template <typename Which>
 void EvaluateCorrection(const CorrectionTableView& view, const Registration& reg,
                         const std::vector<LinkSample>& samples, Which which, PoseErrorStats* before,
@@ -65,11 +66,13 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
   for (const LinkSample& s : samples) {
     distortion.push_back(DistortionOf(s, reg.X_phantom_transmitter, reg.X_stylus_receiver));
   }
-  result.table = FitCorrectionTable(distortion, options.table, &result.table_fit);
-  EvaluateCorrection(
-      result.table->View(), reg, samples, [](std::size_t) { return true; }, &result.fit_before,
-      &result.fit_after, &result.samples_outside_table);
+  // The regions of the full fit (the samples' box by default) serve the held-out fit too, so
+  // held-out samples near its edge are not pushed outside by a smaller training box.
+  TableFitOptions table_options = options.table;
+  if (table_options.regions.empty()) table_options.regions = {BoundingBox(distortion)};
 
+  // The held-out check first: its corrected RMS is the base of the full table's predicted
+  // error, the figure that also counts the error of interpolating between samples.
   if (options.holdout_every > 0) {
     const std::size_t k = static_cast<std::size_t>(options.holdout_every);
     auto held_out = [k](std::size_t i) { return i % k == k - 1; };
@@ -77,14 +80,10 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
     for (std::size_t i = 0; i < distortion.size(); ++i) {
       if (!held_out(i)) training.push_back(distortion[i]);
     }
-    // The same grid: the regions are those of the full fit (the samples' box by default), so
-    // held-out samples near its edge are not pushed outside by a smaller training box.
-    TableFitOptions training_options = options.table;
-    training_options.regions = result.table->regions();
     TableFitSummary training_fit;
     try {
       const CorrectionTable training_table =
-          FitCorrectionTable(training, training_options, &training_fit);
+          FitCorrectionTable(training, table_options, &training_fit);
       EvaluateCorrection(training_table.View(), reg, samples, held_out, &result.heldout_before,
                          &result.heldout_after, &result.heldout_outside_table);
     } catch (const std::invalid_argument& e) {
@@ -93,16 +92,24 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
       result.heldout_unavailable = e.what();
     }
   }
+  if (result.heldout_unavailable.empty() && result.heldout_after.count > 0 &&
+      table_options.base_error_mm == 0.0) {
+    table_options.base_error_mm = result.heldout_after.position_rms_mm;
+  }
+  result.table = FitCorrectionTable(distortion, table_options, &result.table_fit);
+  EvaluateCorrection(
+      result.table->View(), reg, samples, [](std::size_t) { return true; }, &result.fit_before,
+      &result.fit_after, &result.samples_outside_table);
   return result;
 }
 
 std::string TrackerCalibration::ToString() const {
   std::ostringstream out;
   out << registration.ToString() << table_fit.ToString() << "\n"
-      << "  fit samples in usable cells, raw:       " << fit_before.ToString() << "\n"
-      << "  fit samples in usable cells, corrected: " << fit_after.ToString() << "\n"
+      << "  fit samples in the trusted region, raw:       " << fit_before.ToString() << "\n"
+      << "  fit samples in the trusted region, corrected: " << fit_after.ToString() << "\n"
       << "  samples outside the usable table: " << samples_outside_table << "\n"
-      << "  held-out samples in usable cells, corrected by the table fitted without them: "
+      << "  held-out samples in the trusted region, corrected by the table fitted without them: "
       << heldout_after.ToString() << " (" << heldout_outside_table << " outside)\n";
   return out.str();
 }
@@ -116,7 +123,7 @@ PhantomFramePose CorrectToPhantomFrame(const CorrectionTableView& table,
   Eigen::Isometry3d X_transmitter_receiver = Eigen::Isometry3d::Identity();
   X_transmitter_receiver.linear() = c.q_transmitter_receiver.normalized().toRotationMatrix();
   X_transmitter_receiver.translation() = c.p_transmitter_receiver;
-  return {X_phantom_transmitter * X_transmitter_receiver, c.in_table};
+  return {X_phantom_transmitter * X_transmitter_receiver, c.in_table, c.predicted_error_mm};
 }
 
 }  // namespace colocate::calib

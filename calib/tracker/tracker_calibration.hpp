@@ -23,18 +23,18 @@ struct TrackerCalibrationOptions {
 };
 
 // The result of a tracker calibration: the registration, the correction table and how well the
-// table fits the samples it was built from (pose errors of the samples inside usable cells,
-// against the link-implied poses, before and after correction).
+// table fits the samples it was built from (pose errors of the samples in the trusted region,
+// in_table, against the link-implied poses, before and after correction).
 // Invariant: table covers table_fit_options.regions (or the samples' bounding box).
 struct TrackerCalibration {
   Registration registration;
   std::optional<CorrectionTable> table;  // always set by CalibrateTracker
   TableFitSummary table_fit;
-  PoseErrorStats fit_before;  // raw readings of the samples in usable cells
+  PoseErrorStats fit_before;  // raw readings of the samples in the trusted region
   PoseErrorStats fit_after;   // the same readings corrected
   std::size_t samples_outside_table = 0;
-  // The held-out check (holdout_every > 0): the held-out samples in usable cells of the table
-  // fitted without them, raw and corrected by it, and how many fell outside its usable cells.
+  // The held-out check (holdout_every > 0): the held-out samples in the trusted region of the
+  // table fitted without them, raw and corrected by it, and how many fell beyond it.
   PoseErrorStats heldout_before;
   PoseErrorStats heldout_after;
   std::size_t heldout_outside_table = 0;
@@ -56,10 +56,12 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
 
 // Corrects a reading and expresses it in the PHANToM base frame:
 // X_phantom_receiver = X_phantom_transmitter * corrected X_transmitter_receiver. in_table as in
-// CorrectionTableView::Correct (outside the table the reading is only re-expressed).
+// CorrectionTableView::Correct (outside the table the reading is only re-expressed), and so is
+// predicted_error_mm (the predicted position error of the corrected reading, mm).
 struct PhantomFramePose {
   Eigen::Isometry3d X_phantom_receiver;
   bool in_table;
+  double predicted_error_mm;
 };
 PhantomFramePose CorrectToPhantomFrame(const CorrectionTableView& table,
                                        const Eigen::Isometry3d& X_phantom_transmitter,

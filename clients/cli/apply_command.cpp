@@ -3,6 +3,7 @@
 // application's world frame: what a workbench application draws with.
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -25,9 +26,11 @@ const char* kUsage =
     "       [--tool NAME] [--refuse-stale] [--domain N] [--timeout-s T] [--profiles FILE]";
 
 const std::vector<std::string> kOutputColumns = {
-    "left_eye_x_mm",  "left_eye_y_mm",    "left_eye_z_mm",    "right_eye_x_mm",   "right_eye_y_mm",
+    "left_eye_x_mm", "left_eye_y_mm", "left_eye_z_mm", "right_eye_x_mm", "right_eye_y_mm",
     "right_eye_z_mm", "phantom_tip_x_mm", "phantom_tip_y_mm", "phantom_tip_z_mm", "tool_tip_x_mm",
-    "tool_tip_y_mm",  "tool_tip_z_mm",    "head_in_table",    "tool_in_table"};
+    "tool_tip_y_mm", "tool_tip_z_mm", "head_in_table", "tool_in_table",
+    // Appended after the columns, so that their positions stay as they were.
+    "head_predicted_error_mm", "tool_predicted_error_mm"};
 
 // Whether row `row` carries the input whose columns are `columns`: all present and non-empty.
 // Some but not all filled is an error naming the line.
@@ -48,6 +51,11 @@ std::string Cell(double v) {
   char text[32];
   std::snprintf(text, sizeof text, "%.4f", v);
   return text;
+}
+
+// A predicted error cell: empty when the table predicts none (no table, or a legacy one).
+std::string ErrorCell(double predicted_error_mm) {
+  return std::isfinite(predicted_error_mm) ? Cell(predicted_error_mm) : std::string();
 }
 
 void PutPoint(std::vector<std::string>& cells, std::size_t first,
@@ -91,12 +99,13 @@ int Apply(const std::vector<std::string>& argv) {
           args, kUsage,
           "For each row of IN.csv, from whichever readings it has, writes to OUT.csv:\n"
           "  head_x_mm..head_qz (the head receiver as the tracker reports it, transmitter frame)\n"
-          "    -> left_eye_x_mm..right_eye_z_mm, and head_in_table (1 inside the corrected "
-          "region)\n"
+          "    -> left_eye_x_mm..right_eye_z_mm, head_in_table (1 inside the sampled regions\n"
+          "       and their margin) and head_predicted_error_mm (the correction table's predicted\n"
+          "       position error of the head receiver; empty without a table that predicts it)\n"
           "  psi1_rad..psi6_rad (the PHANToM's joint readings as the device reports them)\n"
           "    -> phantom_tip_x_mm..phantom_tip_z_mm\n"
           "  tool_x_mm..tool_qz (a tracked tool's receiver as the tracker reports it)\n"
-          "    -> tool_tip_x_mm..tool_tip_z_mm, and tool_in_table\n"
+          "    -> tool_tip_x_mm..tool_tip_z_mm, tool_in_table and tool_predicted_error_mm\n"
           "in the screen frame (mm; x right, y up, z toward the viewer) or the application's\n"
           "world frame. Every output column is always present; a row without an input leaves\n"
           "those cells empty; input columns are not echoed. The chain is the one the server\n"
@@ -174,6 +183,7 @@ int Apply(const std::vector<std::string>& argv) {
         if (eyes.p_screen_right_eye) PutPoint(cells, 3, to_frame(*eyes.p_screen_right_eye));
         // (An eye the user has not calibrated leaves its cells empty.)
         cells[12] = eyes.in_table ? "1" : "0";
+        cells[14] = ErrorCell(eyes.predicted_error_mm);
       }
       if (RowHas(table, r, joints)) {
         PutPoint(cells, 6,
@@ -184,6 +194,7 @@ int Apply(const std::vector<std::string>& argv) {
             client::ToolTipInScreen(*tool_hotspot, *device, io::ReadPoseColumns(table, r, "tool_"));
         PutPoint(cells, 9, to_frame(tip.p_screen_tip));
         cells[13] = tip.in_table ? "1" : "0";
+        cells[15] = ErrorCell(tip.predicted_error_mm);
       }
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(table.Where(r) + ": " + e.what());

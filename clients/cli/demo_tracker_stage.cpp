@@ -99,15 +99,14 @@ void RunTrackerStage(DemoContext& context) {
   heldout_options.sample_seed = 1000 + context.seed;
   const sim::RawLinkSimulation heldout =
       sim::SimulateRawLink(wb.phantom, wb.phantom_options, heldout_options);
+  // Every held-out reading counts: the correction is continuous, so a reading beyond the
+  // trusted region is still corrected (fading out), only flagged.
   calib::ErrorAccumulator raw, corrected;
   int outside = 0;
   for (const auto& s : heldout.samples) {
     const calib::PhantomFramePose pose =
         client::CorrectedReceiverPose(*device, s.X_transmitter_receiver_measured);
-    if (!pose.in_table) {
-      ++outside;
-      continue;
-    }
+    if (!pose.in_table) ++outside;
     const Eigen::Vector3d p_true =
         (wb.truth.X_phantom_transmitter * s.X_transmitter_receiver_true).translation();
     raw.Add(((X_phantom_transmitter * s.X_transmitter_receiver_measured).translation() - p_true)
@@ -115,9 +114,9 @@ void RunTrackerStage(DemoContext& context) {
     corrected.Add((pose.X_phantom_receiver.translation() - p_true).norm());
   }
   PrintBeforeAfter("held-out interaction readings, rms position error", raw.Rms(), corrected.Rms());
-  std::cout << "  (" << outside << " of " << heldout.samples.size()
-            << " held-out readings lie outside the table's usable cells and pass through "
-               "uncorrected, flagged; the table does not reach head level, see "
+  std::cout << "  (all " << heldout.samples.size() << " held-out readings; " << outside
+            << " of them lie beyond the table's regions and margin, corrected by its fade and "
+               "flagged; the table does not reach head level, see "
                "clients/sim/workbench/README.md)\n";
 }
 

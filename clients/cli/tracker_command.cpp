@@ -50,7 +50,12 @@ int RunCalibrate(const std::vector<std::string>& argv) {
        true},
       {"smoothing", "W", "thin-plate smoothing weight relative to one sample (default 0.2)"},
       {"min-support", "W",
-       "samples a node needs in its adjacent cells to be supported (default 2)"},
+       "samples a node needs in its adjacent cells to be anchored by data (default 2); the "
+       "predicted error grows with the distance from such nodes"},
+      {"margin-mm", "M",
+       "margin around the region boxes with the full correction, in_table 1 (default 50)"},
+      {"fade-mm", "F",
+       "width beyond the margin over which the correction fades to none (default 100, > 0)"},
       {"out", "TRACKER.json", "the calibration file to write"},
       {"json", "", "print the summary as JSON on stdout"},
   };
@@ -75,6 +80,8 @@ int RunCalibrate(const std::vector<std::string>& argv) {
   options.table.spacing_mm = args.Number("spacing-mm", options.table.spacing_mm);
   options.table.smoothing = args.Number("smoothing", options.table.smoothing);
   options.table.min_node_support = args.Number("min-support", options.table.min_node_support);
+  options.table.margin_mm = args.Number("margin-mm", options.table.margin_mm);
+  options.table.fade_mm = args.Number("fade-mm", options.table.fade_mm);
   // Region boxes: "--region A --region B" and "--region A B" (the form) both work.
   std::vector<std::string> boxes = args.All("region");
   if (!args.positional().empty() && boxes.empty()) {
@@ -106,7 +113,7 @@ int RunCorrect(const std::vector<std::string>& argv) {
       {"frame", "transmitter|phantom",
        "frame of the output poses (default transmitter: X_transmitter_receiver; phantom: "
        "X_phantom_receiver through the registration)"},
-      {"out", "CORRECTED.csv", "x_mm,y_mm,z_mm,qw,qx,qy,qz,in_table"},
+      {"out", "CORRECTED.csv", "x_mm,y_mm,z_mm,qw,qx,qy,qz,in_table,predicted_error_mm"},
   };
   const Args args(argv, specs);
   if (args.help()) {
@@ -114,8 +121,10 @@ int RunCorrect(const std::vector<std::string>& argv) {
         "colocate tracker correct --calibration TRACKER.json --poses RAW.csv [--frame "
         "transmitter|phantom] --out CORRECTED.csv",
         "Corrects tracker readings with the distortion table by linear tetrahedral\n"
-        "interpolation. Outside the table (or in cells without sample support) a reading passes\n"
-        "through unchanged (only re-expressed with --frame phantom) and in_table is 0.",
+        "interpolation. The correction is continuous: full within the table's margin of its\n"
+        "region boxes (in_table 1), fading to none beyond it (in_table 0); outside the grid a\n"
+        "reading passes through unchanged (only re-expressed with --frame phantom).\n"
+        "predicted_error_mm is the table's predicted position error of the corrected reading.",
         specs);
     return 0;
   }
@@ -138,19 +147,19 @@ int RunCorrect(const std::vector<std::string>& argv) {
     if (frame == "phantom") {
       const calib::PhantomFramePose c = calib::CorrectToPhantomFrame(
           view, cal.X_phantom_transmitter, X_transmitter_receiver_measured);
-      rows.push_back({c.X_phantom_receiver, c.in_table});
+      rows.push_back({c.X_phantom_receiver, c.in_table, c.predicted_error_mm});
     } else {
       const calib::CorrectedPose c =
           view.Correct(X_transmitter_receiver_measured.translation(),
                        Eigen::Quaterniond(X_transmitter_receiver_measured.linear()));
-      rows.push_back(
-          {calib::MakePose(c.p_transmitter_receiver, c.q_transmitter_receiver), c.in_table});
+      rows.push_back({calib::MakePose(c.p_transmitter_receiver, c.q_transmitter_receiver),
+                      c.in_table, c.predicted_error_mm});
     }
     in_table += rows.back().in_table ? 1 : 0;
   }
   io::WriteCorrectedPosesFile(out_path, rows);
   std::cout << "corrected " << in_table << " of " << raw.size() << " poses ("
-            << raw.size() - in_table << " outside the table passed through), frame " << frame
+            << raw.size() - in_table << " beyond its regions and margin), frame " << frame
             << "; wrote " << out_path << "\n";
   return 0;
 }

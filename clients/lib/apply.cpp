@@ -1,6 +1,7 @@
 #include "clients/lib/apply.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -61,7 +62,8 @@ calib::PhantomFramePose CorrectedReceiverPose(
     return calib::CorrectToPhantomFrame(device.tracker_correction->View(), X_phantom_transmitter,
                                         X_transmitter_receiver_measured);
   }
-  return {X_phantom_transmitter * X_transmitter_receiver_measured, false};
+  return {X_phantom_transmitter * X_transmitter_receiver_measured, false,
+          std::numeric_limits<double>::quiet_NaN()};
 }
 
 Eigen::Vector3d TipPositionFromJoints(const DeviceCalibration& device,
@@ -84,7 +86,7 @@ ScreenEyes EyesInScreen(const Profile& profile, const DeviceCalibration& device,
   const calib::PhantomFramePose head = CorrectedReceiverPose(device, X_transmitter_head_measured);
   const EyePositions eyes =
       EyePositionsInWorld(profile, X_screen_phantom * head.X_phantom_receiver);
-  return {eyes.p_world_left_eye, eyes.p_world_right_eye, head.in_table};
+  return {eyes.p_world_left_eye, eyes.p_world_right_eye, head.in_table, head.predicted_error_mm};
 }
 
 Eigen::Vector3d PhantomTipInScreen(const DeviceCalibration& device,
@@ -97,7 +99,8 @@ ScreenToolTip ToolTipInScreen(const Hotspot& hotspot, const DeviceCalibration& d
                               const Eigen::Isometry3d& X_transmitter_tool_measured) {
   const Eigen::Isometry3d& X_screen_phantom = ScreenPoseOf(device);
   const calib::PhantomFramePose tool = CorrectedReceiverPose(device, X_transmitter_tool_measured);
-  return {HotspotInWorld(hotspot, X_screen_phantom * tool.X_phantom_receiver), tool.in_table};
+  return {HotspotInWorld(hotspot, X_screen_phantom * tool.X_phantom_receiver), tool.in_table,
+          tool.predicted_error_mm};
 }
 
 Eigen::Vector3d ScreenToLocal(const LocalFrame& frame, const Eigen::Vector3d& p_screen) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <limits>
 #include <optional>
 
 #include "calib/phantom/forward_kinematics.hpp"
@@ -31,7 +32,9 @@ Eigen::Vector3d HotspotInWorld(const Hotspot& hotspot, const Eigen::Isometry3d& 
 // A tracker reading corrected by the correction table (when the device state has one; else
 // passed through) and expressed in the PHANToM frame by the registration:
 // X_phantom_receiver = X_phantom_transmitter * corrected(X_transmitter_receiver_measured).
-// in_table is false outside the table (or without a table). Throws without a registration.
+// in_table is false beyond the table's regions and margin (or without a table);
+// predicted_error_mm is the table's predicted position error of the corrected receiver (NaN
+// without a table or with a legacy one). Throws without a registration.
 calib::PhantomFramePose CorrectedReceiverPose(
     const DeviceCalibration& device, const Eigen::Isometry3d& X_transmitter_receiver_measured);
 
@@ -50,11 +53,14 @@ Eigen::Vector3d ScreenToLocal(const LocalFrame& frame, const Eigen::Vector3d& p_
 // registration or PHANToM table) or the non-finite reading.
 
 // Both eyes in the screen frame from a raw head reading (corrected, registered, through
-// X_screen_phantom); in_table as CorrectedReceiverPose. An eye not calibrated stays nullopt.
+// X_screen_phantom); in_table and predicted_error_mm (of the head receiver's position, not
+// counting the lever arm to the eyes) as CorrectedReceiverPose. An eye not calibrated stays
+// nullopt.
 struct ScreenEyes {
   std::optional<Eigen::Vector3d> p_screen_left_eye;
   std::optional<Eigen::Vector3d> p_screen_right_eye;
   bool in_table = false;
+  double predicted_error_mm = std::numeric_limits<double>::quiet_NaN();
 };
 ScreenEyes EyesInScreen(const Profile& profile, const DeviceCalibration& device,
                         const Eigen::Isometry3d& X_transmitter_head_measured);
@@ -64,9 +70,11 @@ Eigen::Vector3d PhantomTipInScreen(const DeviceCalibration& device,
                                    const calib::JointAngles& readings_rad);
 
 // A tracked tool's hotspot in the screen frame from its receiver's raw reading.
+// in_table and predicted_error_mm (of the tool receiver's position) as CorrectedReceiverPose.
 struct ScreenToolTip {
   Eigen::Vector3d p_screen_tip = Eigen::Vector3d::Zero();
   bool in_table = false;
+  double predicted_error_mm = std::numeric_limits<double>::quiet_NaN();
 };
 ScreenToolTip ToolTipInScreen(const Hotspot& hotspot, const DeviceCalibration& device,
                               const Eigen::Isometry3d& X_transmitter_tool_measured);

@@ -88,14 +88,19 @@ calib::CorrectionTable DecodeCorrection(const CorrectionTableMsg& msg, std::size
     }
     out.support = n.support();
     out.supported = n.supported();
+    out.predicted_error_mm = n.predicted_error_mm();
     if (!out.dp_mm.allFinite() || !out.rotation_vector_rad.allFinite() ||
-        !std::isfinite(out.support)) {
+        !std::isfinite(out.support) || !std::isfinite(out.predicted_error_mm)) {
       throw wire::WireError("tracker_correction.nodes[" + std::to_string(i) + "]",
                             "holds a value that is not finite");
     }
   }
+  calib::TableTrust trust;
+  trust.continuous = msg.continuous();
+  trust.margin_mm = msg.margin_mm();
+  trust.far_error_mm = msg.far_error_mm();
   try {
-    return calib::CorrectionTable(grid, std::move(regions), std::move(nodes));
+    return calib::CorrectionTable(grid, std::move(regions), std::move(nodes), trust);
   } catch (const std::invalid_argument& e) {
     throw wire::WireError("tracker_correction", e.what());
   }
@@ -160,8 +165,12 @@ std::string DeviceCalibration::ToString() const {
   if (tracker_correction) {
     const auto& g = tracker_correction->grid();
     out << g.dims[0] << " x " << g.dims[1] << " x " << g.dims[2] << " nodes at " << g.spacing_mm
-        << " mm, " << tracker_correction->UsableCellCount() << " usable cells, result "
-        << tracker_correction_result_id << "\n";
+        << " mm, "
+        << (tracker_correction->trust().continuous
+                ? "continuous, margin " + std::to_string(tracker_correction->trust().margin_mm) +
+                      " mm"
+                : std::to_string(tracker_correction->UsableCellCount()) + " usable cells")
+        << ", result " << tracker_correction_result_id << "\n";
   } else {
     out << "none\n";
   }

@@ -71,7 +71,8 @@ Json TrackerCalibrationToJson(const calib::TrackerCalibration& cal,
     nodes.push_back({{"dp_mm", Vector3ToJson(n.dp_mm)},
                      {"rotation_vector_rad", Vector3ToJson(n.rotation_vector_rad)},
                      {"support", n.support},
-                     {"supported", n.supported}});
+                     {"supported", n.supported},
+                     {"predicted_error_mm", n.predicted_error_mm}});
   }
   const calib::GridGeometry& g = table.grid();
   Json table_json = {{"frame", "transmitter"},
@@ -82,6 +83,10 @@ Json TrackerCalibrationToJson(const calib::TrackerCalibration& cal,
                      {"regions", regions},
                      {"smoothing", options.table.smoothing},
                      {"min_node_support", options.table.min_node_support},
+                     {"continuous", table.trust().continuous},
+                     {"margin_mm", table.trust().margin_mm},
+                     {"fade_mm", options.table.fade_mm},
+                     {"far_error_mm", table.trust().far_error_mm},
                      {"nodes", nodes}};
   const calib::TableFitSummary& f = cal.table_fit;
   Json fit = {{"sample_count", f.sample_count},
@@ -92,6 +97,9 @@ Json TrackerCalibrationToJson(const calib::TrackerCalibration& cal,
               {"usable_cell_count", f.usable_cell_count},
               {"cell_count", f.cell_count},
               {"build_ms", f.build_seconds * 1e3},
+              {"trusted_node_count", f.trusted_node_count},
+              {"base_error_mm", f.base_error_mm},
+              {"curvature_per_mm", f.curvature_per_mm},
               {"raw_error_in_table", StatsToJson(cal.fit_before)},
               {"corrected_error_in_table", StatsToJson(cal.fit_after)}};
   return {{"format", "colocate-tracker-calibration"},
@@ -116,10 +124,24 @@ LoadedTrackerCalibration TrackerCalibrationFromJson(const Json& json, const std:
 
   const std::string tw = where + ".table";
   const Json& t = RequireKey(json, "table", where);
-  RejectUnknownKeys(t,
-                    {"frame", "origin_mm", "spacing_mm", "dims", "node_order", "regions",
-                     "smoothing", "min_node_support", "nodes"},
-                    tw);
+  RejectUnknownKeys(
+      t,
+      {"frame", "origin_mm", "spacing_mm", "dims", "node_order", "regions", "smoothing",
+       "min_node_support", "continuous", "margin_mm", "fade_mm", "far_error_mm", "nodes"},
+      tw);
+  // A table without "continuous" is of the earlier form: cells without full support pass
+  // readings through, and it predicts no error.
+  calib::TableTrust trust;
+  trust.continuous = false;
+  if (t.contains("continuous")) {
+    const Json& c = t.at("continuous");
+    if (!c.is_boolean()) throw std::runtime_error(tw + ".continuous: expected true or false");
+    trust.continuous = c.get<bool>();
+  }
+  if (trust.continuous) {
+    trust.margin_mm = RequireNumber(t, "margin_mm", tw);
+    trust.far_error_mm = RequireNumber(t, "far_error_mm", tw);
+  }
   if (RequireString(t, "frame", tw) != "transmitter") {
     throw std::runtime_error(tw + ".frame: expected 'transmitter'");
   }
@@ -153,16 +175,19 @@ LoadedTrackerCalibration TrackerCalibrationFromJson(const Json& json, const std:
   std::vector<calib::NodeCorrection> nodes(nj.size());
   for (std::size_t n = 0; n < nj.size(); ++n) {
     const std::string nw = tw + ".nodes[" + std::to_string(n) + "]";
-    RejectUnknownKeys(nj[n], {"dp_mm", "rotation_vector_rad", "support", "supported"}, nw);
+    RejectUnknownKeys(
+        nj[n], {"dp_mm", "rotation_vector_rad", "support", "supported", "predicted_error_mm"}, nw);
     nodes[n].dp_mm = RequireVector3(nj[n], "dp_mm", nw);
     nodes[n].rotation_vector_rad = RequireVector3(nj[n], "rotation_vector_rad", nw);
     nodes[n].support = RequireNumber(nj[n], "support", nw);
     const Json& s = RequireKey(nj[n], "supported", nw);
     if (!s.is_boolean()) throw std::runtime_error(nw + ".supported: expected true or false");
     nodes[n].supported = s.get<bool>();
+    if (trust.continuous)
+      nodes[n].predicted_error_mm = RequireNumber(nj[n], "predicted_error_mm", nw);
   }
   try {
-    return {X_pt, X_sr, calib::CorrectionTable(grid, std::move(regions), std::move(nodes))};
+    return {X_pt, X_sr, calib::CorrectionTable(grid, std::move(regions), std::move(nodes), trust)};
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(tw + ": " + e.what());
   }

@@ -101,9 +101,13 @@ void SetTracker(const storage::ResultRecord& record, DeviceState& state) {
       n.rotation_vector_rad(ToArray(node.rotation_vector_rad));
       n.support(node.support);
       n.supported(node.supported);
+      n.predicted_error_mm(node.predicted_error_mm);
       msg.nodes().push_back(n);
     }
     msg.result_id(record.id);
+    msg.continuous(table.trust().continuous);
+    msg.margin_mm(table.trust().margin_mm);
+    msg.far_error_mm(table.trust().far_error_mm);
 
     state.tracker_registration(std::move(reg));
     state.tracker_correction(std::move(msg));

@@ -14,7 +14,7 @@
 namespace colocate::server::solve_detail {
 namespace {
 
-constexpr std::size_t kStoredBytesPerNode = 160;  // checked by solve_test
+constexpr std::size_t kStoredBytesPerNode = 240;  // checked by solve_test
 
 // options_json.regions: [[xmin, ymin, zmin, xmax, ymax, zmax], ...] in the transmitter frame.
 std::vector<calib::Box3> ParseRegions(const JobOptions& options) {
@@ -53,9 +53,10 @@ std::vector<calib::Box3> ParseRegions(const JobOptions& options) {
 // fit's. Never the in-sample figure when a held-out one exists: a table that only reproduces its
 // own samples (smoothing 0, small cells) passes that one.
 SolveOutcome SolveTracker(const ResolvedJob& job) {
-  const JobOptions options(job.job->options_json, {"near_mm", "min_near", "spacing_mm", "smoothing",
-                                                   "min_support", "regions", "position_sigma_mm",
-                                                   "orientation_sigma_deg", "holdout_every"});
+  const JobOptions options(
+      job.job->options_json,
+      {"near_mm", "min_near", "spacing_mm", "smoothing", "min_support", "regions",
+       "position_sigma_mm", "orientation_sigma_deg", "holdout_every", "margin_mm", "fade_mm"});
   calib::TrackerCalibrationOptions calibration_options;
   auto& registration = calibration_options.registration;
   auto& table = calibration_options.table;
@@ -71,7 +72,11 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
   table.min_node_support = options.Number("min_support", table.min_node_support);
   if (table.min_node_support < 0.0) options.Fail("min_support", "expected a number >= 0");
   table.regions = ParseRegions(options);
-  // The stored form takes up to ~160 bytes a node (six corrections, support, flag); a table
+  table.margin_mm = options.Number("margin_mm", table.margin_mm);
+  if (table.margin_mm < 0.0) options.Fail("margin_mm", "expected a number >= 0");
+  table.fade_mm = options.Positive("fade_mm", table.fade_mm);
+  // The stored form takes up to ~240 bytes a node (six corrections, support, flag, predicted
+  // error); a table
   // that could not be stored is refused before it is fitted (minutes and gigabytes otherwise).
   table.max_nodes = storage::kMaxJsonBytes / kStoredBytesPerNode;
   calibration_options.holdout_every =
@@ -141,6 +146,8 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"spacing_mm", table.spacing_mm},
       {"smoothing", table.smoothing},
       {"min_support", table.min_node_support},
+      {"margin_mm", table.margin_mm},
+      {"fade_mm", table.fade_mm},
       {"holdout_every", calibration_options.holdout_every},
       {"regions",
        options.Has("regions") ? options.json().at("regions") : estimates::Json::array()}});
@@ -155,8 +162,8 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
         gated_name + ": the held-out check was not possible: " + calibration.heldout_unavailable;
   } else if (gated.count == 0) {
     record.status = storage::ResultStatus::kCandidate;
-    record.status_reason =
-        gated_name + ": no " + (heldout ? "held-out " : "") + "sample lies in a usable table cell";
+    record.status_reason = gated_name + ": no " + (heldout ? "held-out " : "") +
+                           "sample lies within the correction table's regions and margin";
   }
 
   SolveOutcome outcome;
@@ -174,14 +181,7 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
   }
   if (calibration.samples_outside_table > 0) {
     outcome.warnings.push_back(std::to_string(calibration.samples_outside_table) +
-                               " samples lie outside the correction table's usable cells");
-  }
-  const auto& support = calibration.table_fit;
-  if (support.usable_cell_count < support.cell_count) {
-    outcome.warnings.push_back(std::to_string(support.cell_count - support.usable_cell_count) +
-                               " of " + std::to_string(support.cell_count) +
-                               " table cells lack sample support (readings there pass "
-                               "through uncorrected)");
+                               " samples lie beyond the correction table's regions and margin");
   }
   std::vector<storage::ResultRecord> results;
   results.push_back(std::move(record));

@@ -62,11 +62,11 @@ calib::CorrectedPose CorrectTrilinear(const calib::CorrectionTable& table, const
   int c[3];
   Eigen::Vector3d f;
   for (int a = 0; a < 3; ++a) {
-    if (!(u[a] >= 0.0 && u[a] <= g.dims[a] - 1)) return {p, q, false};
+    if (!(u[a] >= 0.0 && u[a] <= g.dims[a] - 1)) return {p, q, false, 0.0};
     c[a] = std::min(static_cast<int>(std::floor(u[a])), g.dims[a] - 2);
     f[a] = u[a] - c[a];
   }
-  if (!table.CellUsable(g.CellIndex(c[0], c[1], c[2]))) return {p, q, false};
+  if (!table.CellUsable(g.CellIndex(c[0], c[1], c[2]))) return {p, q, false, 0.0};
   Eigen::Vector3d dp = Eigen::Vector3d::Zero(), w = Eigen::Vector3d::Zero();
   for (int corner = 0; corner < 8; ++corner) {
     const int i = corner & 1, j = (corner >> 1) & 1, k = (corner >> 2) & 1;
@@ -75,7 +75,7 @@ calib::CorrectedPose CorrectTrilinear(const calib::CorrectionTable& table, const
     dp += weight * n.dp_mm;
     w += weight * n.rotation_vector_rad;
   }
-  return {p + dp, Eigen::Quaterniond(calib::ExpRotation(w)) * q, true};
+  return {p + dp, Eigen::Quaterniond(calib::ExpRotation(w)) * q, true, 0.0};
 }
 
 void BM_CorrectTetrahedral(benchmark::State& state) {

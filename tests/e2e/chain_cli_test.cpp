@@ -196,8 +196,9 @@ TEST_F(ChainCliTest, EveryStageInRawFormThenApplyMeetsTheTruth) {
         << output;
     const io::CsvTable applied = io::CsvTable::ReadFile(Path(name));
     EXPECT_EQ(applied.row_count(), true_tip.size() + 1);
-    for (const char* column : {"left_eye_x_mm", "right_eye_z_mm", "phantom_tip_y_mm",
-                               "tool_tip_x_mm", "head_in_table", "tool_in_table"}) {
+    for (const char* column :
+         {"left_eye_x_mm", "right_eye_z_mm", "phantom_tip_y_mm", "tool_tip_x_mm", "head_in_table",
+          "tool_in_table", "head_predicted_error_mm", "tool_predicted_error_mm"}) {
       EXPECT_TRUE(applied.HasColumn(column)) << column;
     }
     EXPECT_FALSE(applied.HasColumn("head_x_mm"));  // inputs are not echoed
@@ -218,12 +219,19 @@ TEST_F(ChainCliTest, EveryStageInRawFormThenApplyMeetsTheTruth) {
       tool_errors.Add((point(r, "tool_tip_") - true_tool_tip[r]).norm());
       EXPECT_EQ(applied.Text(r, "tool_in_table"), "1");
       EXPECT_EQ(applied.Text(r, "head_in_table"), "0");  // head level: outside the table
+      // The table's prediction: about its held-out error where the tool is, the uncorrected
+      // level at head level beyond it.
+      EXPECT_GT(applied.Number(r, "tool_predicted_error_mm"), 0.3);
+      EXPECT_LT(applied.Number(r, "tool_predicted_error_mm"), 3.0);
+      EXPECT_GT(applied.Number(r, "head_predicted_error_mm"),
+                applied.Number(r, "tool_predicted_error_mm"));
     }
     const std::size_t last = true_tip.size();
     EXPECT_EQ(applied.Text(last, "left_eye_x_mm"), "");
     EXPECT_EQ(applied.Text(last, "phantom_tip_x_mm"), "");
     EXPECT_EQ(applied.Text(last, "tool_tip_x_mm"), "");
     EXPECT_EQ(applied.Text(last, "tool_in_table"), "");
+    EXPECT_EQ(applied.Text(last, "tool_predicted_error_mm"), "");
     result.tool_rms_mm = tool_errors.Rms();
     result.eye_rms_mm = eye_errors.Rms();
     result.tip_rms_mm = tip_errors.Rms();

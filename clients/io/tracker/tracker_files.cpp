@@ -1,5 +1,7 @@
 #include "clients/io/tracker/tracker_files.hpp"
 
+#include <cmath>
+
 #include <stdexcept>
 
 #include "calib/geometry/rotation.hpp"
@@ -101,11 +103,20 @@ std::vector<Eigen::Isometry3d> ReadTrackerPoses(const CsvTable& table) {
 }
 
 void WriteCorrectedPosesFile(const std::string& path, const std::vector<CorrectedRow>& rows) {
-  CsvWriter writer({"x_mm", "y_mm", "z_mm", "qw", "qx", "qy", "qz", "in_table"});
+  CsvWriter writer(
+      {"x_mm", "y_mm", "z_mm", "qw", "qx", "qy", "qz", "in_table", "predicted_error_mm"});
   for (const CorrectedRow& row : rows) {
     const Eigen::Quaterniond q(row.X.linear());
     const Eigen::Vector3d& p = row.X.translation();
-    writer.AddRow({p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(), row.in_table ? 1.0 : 0.0});
+    std::vector<std::string> cells;
+    for (const double v : {p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z()}) {
+      cells.push_back(FormatNumber(v));
+    }
+    cells.push_back(row.in_table ? "1" : "0");
+    // Empty when the table predicts no error (a table of the earlier form).
+    cells.push_back(std::isfinite(row.predicted_error_mm) ? FormatNumber(row.predicted_error_mm)
+                                                          : std::string());
+    writer.AddTextRow(cells);
   }
   writer.WriteFile(path);
 }

@@ -5,7 +5,7 @@
 //                  (X_phantom_stylus) and tracker_x_mm,...,tracker_qz (X_transmitter_receiver as
 //                  reported); the simulator adds a text column `region` (clients/sim/tracker).
 //   RAW.csv        the tracker_* columns.
-//   CORRECTED.csv  x_mm,y_mm,z_mm,qw,qx,qy,qz,in_table.
+//   CORRECTED.csv  x_mm,y_mm,z_mm,qw,qx,qy,qz,in_table,predicted_error_mm.
 //   TRACKER.json   registration (with standard deviations), near-source choice, the correction
 //                  table and fit metrics.
 // Columns are found by header name, unknown columns are ignored, quaternions are w-first and must
@@ -63,6 +63,7 @@ std::vector<Eigen::Isometry3d> ReadTrackerPoses(const CsvTable& table);
 struct CorrectedRow {
   Eigen::Isometry3d X;  // in the frame the command was asked for
   bool in_table;
+  double predicted_error_mm;  // NaN: not predicted (written as an empty cell)
 };
 void WriteCorrectedPosesFile(const std::string& path, const std::vector<CorrectedRow>& rows);
 

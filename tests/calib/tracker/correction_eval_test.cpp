@@ -56,7 +56,7 @@ CorrectionTable TableFrom(const GridGeometry& g, F field) {
       }
     }
   }
-  return CorrectionTable(g, {WholeGrid(g)}, std::move(nodes));
+  return CorrectionTable(g, {WholeGrid(g)}, std::move(nodes), TableTrust{});
 }
 
 Eigen::Matrix<double, 6, 1> LinearField(const Eigen::Vector3d& p) {

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -94,8 +96,10 @@ TEST(TableFitTest, AveragesNoiseAndFollowsABumpyField) {
   EXPECT_LT(std::sqrt(sum_sq_rot / used), 1e-3);
 }
 
-TEST(TableFitTest, NodesWithoutSamplesAreUnsupportedAndTheirCellsPassThrough) {
-  // Samples only in the lower half of the region box: the upper half must not be used.
+// Issue 12: a hole in the data inside a region box is corrected (the smoothness term carries
+// the fit across it), with a predicted error that grows with the distance from the data.
+TEST(TableFitTest, AHoleInTheDataIsCorrectedWithALargerPredictedError) {
+  // Samples only in the lower half of the region box.
   Box3 lower = kBox;
   lower.max_mm.z() = 250.0;
   TableFitOptions options;
@@ -105,18 +109,94 @@ TEST(TableFitTest, NodesWithoutSamplesAreUnsupportedAndTheirCellsPassThrough) {
       FitCorrectionTable(Scatter(lower, 1500, 0.2, BumpyField, 5), options, &summary);
   EXPECT_LT(summary.supported_node_count, summary.node_count);
   const CorrectionTableView view = table.View();
-  double dp[3], w[3];
+  const Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
   const Eigen::Vector3d high(0.0, 250.0, 380.0), low(0.0, 250.0, 200.0);
-  EXPECT_FALSE(view.Interpolate(high.data(), dp, w));
-  EXPECT_TRUE(view.Interpolate(low.data(), dp, w));
-  int unsupported_high = 0;
+  const CorrectedPose at_high = view.Correct(high, q), at_low = view.Correct(low, q);
+  EXPECT_TRUE(at_high.in_table);  // inside the region box: corrected and flagged so
+  EXPECT_TRUE(at_low.in_table);
+  EXPECT_NE(at_high.p_transmitter_receiver, high);
+  std::printf("predicted error: %.2f mm among the samples, %.2f mm 130 mm above them\n",
+              at_low.predicted_error_mm, at_high.predicted_error_mm);
+  EXPECT_GT(at_high.predicted_error_mm, at_low.predicted_error_mm);
+  // The truth there: the fit extrapolates the field's trend, not zero.
+  const Eigen::Vector3d truth_high = BumpyField(high).head<3>();
+  EXPECT_LT((at_high.p_transmitter_receiver - high - truth_high).norm(), truth_high.norm());
+  // The nodes above the data hold no samples and are not anchored.
   const GridGeometry& g = table.grid();
+  const int top = static_cast<int>(std::lround((kBox.max_mm.z() - g.origin_mm.z()) / g.spacing_mm));
   for (int i = 0; i < g.dims[0]; ++i) {
-    const NodeCorrection& n = table.nodes()[g.NodeIndex(i, 2, g.dims[2] - 1)];
-    unsupported_high += n.supported ? 0 : 1;
+    const NodeCorrection& n = table.nodes()[g.NodeIndex(i, g.dims[1] / 2, top)];
+    EXPECT_FALSE(n.supported);
     EXPECT_EQ(n.support, 0.0);
   }
-  EXPECT_EQ(unsupported_high, g.dims[0]);
+}
+
+// Issue 12: no tears. The correction is continuous along any path through and out of the
+// grid; it is full within the margin, fades out beyond it, and is zero past the grid's edge.
+TEST(TableFitTest, TheCorrectionIsContinuousEverywhereAndFadesOutBeyondTheMargin) {
+  // Sparse on purpose: about one sample per cell, so many nodes have little support.
+  const auto samples = Scatter(kBox, 250, 0.46, BumpyField, 11);
+  TableFitOptions options;
+  options.regions = {kBox};
+  const CorrectionTable table = FitCorrectionTable(samples, options);
+  const CorrectionTableView view = table.View();
+  // The largest change of the node corrections between neighbouring nodes, per mm.
+  const GridGeometry& g = table.grid();
+  double slope = 0.0;
+  for (int k = 0; k + 1 < g.dims[2]; ++k) {
+    for (int j = 0; j + 1 < g.dims[1]; ++j) {
+      for (int i = 0; i + 1 < g.dims[0]; ++i) {
+        const Eigen::Vector3d& c = table.nodes()[g.NodeIndex(i, j, k)].dp_mm;
+        for (const std::size_t n : {g.NodeIndex(i + 1, j, k), g.NodeIndex(i, j + 1, k),
+                                    g.NodeIndex(i, j, k + 1), g.NodeIndex(i + 1, j + 1, k + 1)}) {
+          slope = std::max(slope, (table.nodes()[n].dp_mm - c).norm() / g.spacing_mm);
+        }
+      }
+    }
+  }
+  // Straight lines through the region and out of the grid on every side, in 0.5 mm steps: no
+  // step changes the correction by more than the steepest node slope allows (a tear would
+  // change it by the whole correction, many millimetres, in one step).
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Eigen::Vector3d centre = 0.5 * (kBox.min_mm + kBox.max_mm);
+  double worst_step = 0.0, largest = 0.0;
+  int corrected_in_region = 0, in_region = 0;
+  for (int line = 0; line < 60; ++line) {
+    const Eigen::Vector3d direction = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+    for (double t = 0.0; t <= 700.0; t += 0.5) {
+      const Eigen::Vector3d p = centre + t * direction;
+      double dp[3] = {0, 0, 0}, w[3];
+      view.Interpolate(p.data(), dp, w);  // outside the grid: zero (the reading unchanged)
+      const Eigen::Vector3d now(dp[0], dp[1], dp[2]);
+      if (t > 0.0) worst_step = std::max(worst_step, (now - previous).norm());
+      largest = std::max(largest, now.norm());
+      previous = now;
+      if (kBox.Contains(p)) {
+        ++in_region;
+        corrected_in_region += view.Correct(p, Eigen::Quaterniond::Identity()).in_table ? 1 : 0;
+      }
+    }
+    EXPECT_EQ(previous, Eigen::Vector3d::Zero()) << "line " << line << " ends outside the grid";
+  }
+  std::printf("largest correction %.2f mm, largest change in a 0.5 mm step %.4f mm (bound %.4f)\n",
+              largest, worst_step, 0.5 * std::sqrt(3.0) * slope);
+  EXPECT_GT(largest, 5.0);  // there is a correction to tear
+  EXPECT_LE(worst_step, 0.5 * std::sqrt(3.0) * slope + 1e-9);
+  EXPECT_LT(worst_step, 0.1);
+  EXPECT_EQ(corrected_in_region, in_region);  // every reading in the region is in_table
+  // The fade: within the margin full, at its end none.
+  const Eigen::Vector3d edge = kBox.max_mm + Eigen::Vector3d(0, 0, options.margin_mm);
+  const Eigen::Vector3d beyond = edge + Eigen::Vector3d(0, 0, options.fade_mm + g.spacing_mm);
+  EXPECT_TRUE(
+      view.Correct(edge - Eigen::Vector3d(0, 0, 1), Eigen::Quaterniond::Identity()).in_table);
+  EXPECT_FALSE(
+      view.Correct(edge + Eigen::Vector3d(0, 0, 1), Eigen::Quaterniond::Identity()).in_table);
+  double dp[3] = {1, 1, 1}, w[3];
+  if (view.Interpolate(beyond.data(), dp, w)) {
+    EXPECT_EQ(Eigen::Vector3d(dp[0], dp[1], dp[2]), Eigen::Vector3d::Zero());
+  }
 }
 
 TEST(TableFitTest, CopesWithUnevenCoverage) {
@@ -151,6 +231,14 @@ TEST(TableFitTest, RefusesBadInput) {
   negative.smoothing = -1.0;
   EXPECT_THROW(FitCorrectionTable(Scatter(kBox, 100, 0.0, AffineField, 10), negative),
                std::invalid_argument);
+  TableFitOptions no_fade;
+  no_fade.fade_mm = 0.0;  // a jump at the margin's edge
+  try {
+    FitCorrectionTable(Scatter(kBox, 100, 0.0, AffineField, 10), no_fade);
+    ADD_FAILURE() << "fade_mm 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("fade_mm"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

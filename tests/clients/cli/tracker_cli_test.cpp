@@ -119,7 +119,7 @@ TEST_F(TrackerCliTest, BadInputIsRefusedAndNothingIsWritten) {
   EXPECT_FALSE(Exists("C.csv"));
 }
 
-TEST_F(TrackerCliTest, RegionBoxesLimitTheTableAndReadingsElsewherePassThrough) {
+TEST_F(TrackerCliTest, RegionBoxesBoundTheTrustedTableAndReadingsFarAwayPassThrough) {
   std::string out;
   ASSERT_EQ(Run("tracker simulate --seed 5 --out-samples LINK.csv", &out), 0) << out;
   // Two boxes after one --region (the form): the interaction box and a head-level box.
@@ -138,19 +138,27 @@ TEST_F(TrackerCliTest, RegionBoxesLimitTheTableAndReadingsElsewherePassThrough) 
             0)
       << out;
   EXPECT_EQ(colocate::io::ReadJsonFile(Path("TRACKER2.json"))["table"], cal["table"]);
-  // A reading between the boxes (z = 550) and one inside the interaction box.
+  // A reading between the boxes (z = 550: 100 mm from both, beyond the 50 mm margin, inside
+  // the 100 mm fade), one inside the interaction box, and one far above every box.
   Write("RAW.csv",
         "tracker_x_mm,tracker_y_mm,tracker_z_mm,tracker_qw,tracker_qx,tracker_qy,tracker_qz\n"
-        "0,300,550,1,0,0,0\n0,300,300,1,0,0,0\n");
+        "0,300,550,1,0,0,0\n0,300,300,1,0,0,0\n0,300,2000,1,0,0,0\n");
   ASSERT_EQ(Run("tracker correct --calibration TRACKER.json --poses RAW.csv --out C.csv", &out), 0)
       << out;
   const auto c = colocate::io::CsvTable::ReadFile(Path("C.csv"));
-  ASSERT_EQ(c.row_count(), 2u);
+  ASSERT_EQ(c.row_count(), 3u);
+  c.RequireColumns({"in_table", "predicted_error_mm"});
   EXPECT_EQ(c.Number(0, "in_table"), 0.0);
-  EXPECT_EQ(c.Number(0, "z_mm"), 550.0);  // passed through unchanged
-  EXPECT_EQ(c.Number(0, "qw"), 1.0);
+  EXPECT_NE(c.Number(0, "z_mm"), 550.0);  // corrected, fading: no jump at the margin
   EXPECT_EQ(c.Number(1, "in_table"), 1.0);
   EXPECT_NE(c.Number(1, "z_mm"), 300.0);  // corrected
+  // The prediction knows where the data are: between the boxes it is worse than inside one.
+  EXPECT_GT(c.Number(0, "predicted_error_mm"), c.Number(1, "predicted_error_mm"));
+  EXPECT_GT(c.Number(1, "predicted_error_mm"), 0.0);
+  EXPECT_EQ(c.Number(2, "in_table"), 0.0);
+  EXPECT_EQ(c.Number(2, "z_mm"), 2000.0);  // outside the grid: passed through unchanged
+  EXPECT_EQ(c.Number(2, "qw"), 1.0);
+  EXPECT_GE(c.Number(2, "predicted_error_mm"), c.Number(0, "predicted_error_mm"));
   // A stray argument is an error, not silently ignored.
   EXPECT_EQ(Run("tracker calibrate --samples LINK.csv --out T.json extra", &out), 2);
   EXPECT_NE(out.find("unexpected argument 'extra'"), std::string::npos) << out;

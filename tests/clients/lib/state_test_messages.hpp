@@ -79,9 +79,13 @@ inline CorrectionTableMsg CorrectionTable(const calib::CorrectionTable& table,
     node.rotation_vector_rad(A3(n.rotation_vector_rad));
     node.support(n.support);
     node.supported(n.supported);
+    node.predicted_error_mm(n.predicted_error_mm);
     msg.nodes().push_back(node);
   }
   msg.result_id(result_id);
+  msg.continuous(table.trust().continuous);
+  msg.margin_mm(table.trust().margin_mm);
+  msg.far_error_mm(table.trust().far_error_mm);
   return msg;
 }
 

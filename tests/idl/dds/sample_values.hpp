@@ -228,10 +228,11 @@ inline DeviceState MakeDeviceState(Values& v) {
     CorrectionNodeMsg node;
     v.Fill(node.dp_mm());
     v.Fill(node.rotation_vector_rad());
-    node.support(v.D()), node.supported(n % 2 == 0);
+    node.support(v.D()), node.supported(n % 2 == 0), node.predicted_error_mm(v.D());
     table.nodes().push_back(node);
   }
   table.result_id(v.L());
+  table.continuous(true), table.margin_mm(v.D()), table.far_error_mm(v.D());
   auto& screen = d.screen_registration();
   screen.present(true), screen.X_screen_phantom(Pose(v)), screen.width_mm(v.D());
   screen.height_mm(v.D()), screen.result_id(v.L());

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <string>
 
 #include "clients/sim/tracker/tracker_sim.hpp"
@@ -61,7 +63,29 @@ TEST(TrackerEstimatesTest, TrackerJsonRoundTripsTheRegistrationAndTheTable) {
     const auto cb = b.Correct(X.translation(), Eigen::Quaterniond(X.linear()));
     ASSERT_EQ(ca.in_table, cb.in_table);
     EXPECT_EQ(ca.p_transmitter_receiver, cb.p_transmitter_receiver);
+    EXPECT_EQ(ca.predicted_error_mm, cb.predicted_error_mm);
   }
+  EXPECT_TRUE(loaded.table.trust().continuous);
+  EXPECT_EQ(loaded.table.trust().margin_mm, cal.table->trust().margin_mm);
+  EXPECT_EQ(loaded.table.trust().far_error_mm, cal.table->trust().far_error_mm);
+}
+
+// A table stored before the continuous form (no "continuous", no predicted errors) still reads,
+// with its own policy: unsupported cells pass readings through, and no error is predicted.
+TEST(TrackerEstimatesTest, ATableOfTheEarlierFormReadsWithItsPassThroughPolicy) {
+  const calib::TrackerCalibrationOptions options;
+  Json j = TrackerCalibrationToJson(SmallCalibration(4, options), options);
+  for (const char* key : {"continuous", "margin_mm", "fade_mm", "far_error_mm"}) {
+    j["table"].erase(key);
+  }
+  for (Json& node : j["table"]["nodes"]) node.erase("predicted_error_mm");
+  const LoadedTrackerCalibration legacy = TrackerCalibrationFromJson(j, "OLD.json");
+  EXPECT_FALSE(legacy.table.trust().continuous);
+  EXPECT_LT(legacy.table.UsableCellCount(), legacy.table.grid().CellCount());
+  const auto c =
+      legacy.table.View().Correct(legacy.table.grid().origin_mm, Eigen::Quaterniond::Identity());
+  EXPECT_FALSE(c.in_table);  // the grid's corner: no support there
+  EXPECT_TRUE(std::isnan(c.predicted_error_mm));
 }
 
 TEST(TrackerEstimatesTest, MalformedTrackerJsonIsRefusedNamingTheKey) {

@@ -218,10 +218,16 @@ TEST(DeviceStateMessage, CarriesTheCalibratedTablesAndRegistrations) {
     const calib::NodeCorrection& want = expected.nodes()[n];
     mismatches += Vec(node.dp_mm()) != want.dp_mm ||
                   Vec(node.rotation_vector_rad()) != want.rotation_vector_rad ||
-                  node.support() != want.support || node.supported() != want.supported;
+                  node.support() != want.support || node.supported() != want.supported ||
+                  node.predicted_error_mm() != want.predicted_error_mm;
     supported += node.supported();
   }
   EXPECT_EQ(mismatches, 0u) << "nodes differ from the calibrated table";
+  // The evaluation policy travels with it: continuous, its margin and its far-field error.
+  EXPECT_TRUE(correction.continuous());
+  EXPECT_EQ(correction.margin_mm(), expected.trust().margin_mm);
+  EXPECT_EQ(correction.far_error_mm(), expected.trust().far_error_mm);
+  EXPECT_GT(correction.far_error_mm(), 0.0);
   EXPECT_EQ(supported, expected.SupportedNodeCount());
   EXPECT_GT(supported, 0u);
 
