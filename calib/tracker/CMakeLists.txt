@@ -5,6 +5,7 @@ add_library(colocate_calib_tracker
   correction_table.cpp
   hand_eye.cpp
   link_sample.cpp
+  polynomial_correction.cpp
   registration.cpp
   table_fit.cpp
   tracker_calibration.cpp

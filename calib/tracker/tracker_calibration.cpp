@@ -1,12 +1,17 @@
 #include "calib/tracker/tracker_calibration.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "calib/geometry/error_metrics.hpp"
 #include "calib/geometry/rotation.hpp"
 
 namespace colocate::calib {
+
+std::vector<double> DefaultSmoothingCandidates() { return {0.01, 0.03, 0.1, 0.3, 1.0, 3.0}; }
 
 DistortionSample DistortionOf(const LinkSample& sample,
                               const Eigen::Isometry3d& X_phantom_transmitter,
@@ -50,6 +55,38 @@ void EvaluateCorrection(const CorrectionTableView& view, const Registration& reg
   after->Finish();
 }
 
+// Cross-validates the smoothing weight on `training` (every k-th held out) and returns the
+// trials; the chosen weight is the one of smallest held-out position RMS.
+std::vector<SmoothingTrial> CrossValidateSmoothing(const std::vector<DistortionSample>& training,
+                                                   const TableFitOptions& table_options,
+                                                   const std::vector<double>& candidates,
+                                                   std::size_t k) {
+  std::vector<DistortionSample> fit, check;
+  for (std::size_t i = 0; i < training.size(); ++i) {
+    (i % k == k - 1 ? check : fit).push_back(training[i]);
+  }
+  std::vector<SmoothingTrial> trials;
+  for (const double smoothing : candidates) {
+    TableFitOptions o = table_options;
+    o.smoothing = smoothing;
+    try {
+      const CorrectionTable table = FitCorrectionTable(fit, o);
+      const CorrectionTableView view = table.View();
+      ErrorAccumulator errors;
+      for (const DistortionSample& s : check) {
+        const CorrectedPose c =
+            view.Correct(s.p_transmitter_measured, Eigen::Quaterniond::Identity());
+        if (!c.in_table) continue;
+        errors.Add((c.p_transmitter_receiver - s.p_transmitter_measured - s.dp_mm).norm());
+      }
+      if (errors.count() > 0) trials.push_back({smoothing, errors.Rms(), errors.count()});
+    } catch (const std::invalid_argument&) {
+      // Too few samples for this split: no trial.
+    }
+  }
+  return trials;
+}
+
 }  // namespace
 
 TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
@@ -70,6 +107,36 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
   // held-out samples near its edge are not pushed outside by a smaller training box.
   TableFitOptions table_options = options.table;
   if (table_options.regions.empty()) table_options.regions = {BoundingBox(distortion)};
+
+  // The smoothing weight, from the samples the gate does not hold out.
+  if (options.choose_smoothing) {
+    if (options.smoothing_candidates.empty()) {
+      throw std::invalid_argument("smoothing_candidates: empty (give at least one weight)");
+    }
+    for (const double w : options.smoothing_candidates) {
+      if (!(w >= 0.0) || !std::isfinite(w)) {
+        throw std::invalid_argument("smoothing_candidates: " + std::to_string(w) +
+                                    " is not a finite weight >= 0");
+      }
+    }
+    const std::size_t k =
+        static_cast<std::size_t>(options.holdout_every > 0 ? options.holdout_every : 3);
+    std::vector<DistortionSample> training;
+    for (std::size_t i = 0; i < distortion.size(); ++i) {
+      if (options.holdout_every == 0 || i % k != k - 1) training.push_back(distortion[i]);
+    }
+    result.smoothing_trials =
+        CrossValidateSmoothing(training, table_options, options.smoothing_candidates, k);
+    if (!result.smoothing_trials.empty()) {
+      table_options.smoothing =
+          std::min_element(result.smoothing_trials.begin(), result.smoothing_trials.end(),
+                           [](const SmoothingTrial& a, const SmoothingTrial& b) {
+                             return a.heldout_rms_mm < b.heldout_rms_mm;
+                           })
+              ->smoothing;
+    }
+  }
+  result.smoothing = table_options.smoothing;
 
   // The held-out check first: its corrected RMS is the base of the full table's predicted
   // error, the figure that also counts the error of interpolating between samples.
@@ -103,12 +170,22 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
   return result;
 }
 
+TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples) {
+  return CalibrateTracker(samples, TrackerCalibrationOptions());
+}
+
 std::string TrackerCalibration::ToString() const {
   std::ostringstream out;
   out << registration.ToString() << table_fit.ToString() << "\n"
       << "  fit samples in the trusted region, raw:       " << fit_before.ToString() << "\n"
       << "  fit samples in the trusted region, corrected: " << fit_after.ToString() << "\n"
-      << "  samples outside the usable table: " << samples_outside_table << "\n"
+      << "  samples beyond the regions and margin: " << samples_outside_table << "\n"
+      << "  smoothing " << smoothing
+      << (smoothing_trials.empty() ? " (given)" : " (chosen by cross-validation:");
+  for (const SmoothingTrial& t : smoothing_trials) {
+    out << " " << t.smoothing << " -> " << t.heldout_rms_mm << " mm;";
+  }
+  out << (smoothing_trials.empty() ? "" : ")") << "\n"
       << "  held-out samples in the trusted region, corrected by the table fitted without them: "
       << heldout_after.ToString() << " (" << heldout_outside_table << " outside)\n";
   return out.str();

@@ -11,6 +11,10 @@
 
 namespace colocate::calib {
 
+// 0.01, 0.03, 0.1, 0.3, 1 and 3: a decade either way of the earlier fixed 0.2, in half-decade
+// steps.
+std::vector<double> DefaultSmoothingCandidates();
+
 // Options of CalibrateTracker: the two stages' own options, and the held-out check.
 struct TrackerCalibrationOptions {
   RegistrationOptions registration;
@@ -20,6 +24,23 @@ struct TrackerCalibrationOptions {
   // figure a table that only fits its own samples (no smoothing, cells smaller than the sample
   // spacing) cannot pass. Default 3; 0 turns the check off. 1 is refused (nothing to fit).
   int holdout_every = 3;
+  // Whether the table's smoothing weight is chosen from the data (the default) or taken from
+  // table.smoothing as given. Chosen by cross-validation inside the training samples (every
+  // holdout_every-th of them held out, or every third when holdout_every is 0): the candidate
+  // with the smallest held-out position RMS. The gate's held-out samples take no part in the
+  // choice, so the gate stays an honest figure.
+  bool choose_smoothing = true;
+  // The candidates, each >= 0; must not be empty when choose_smoothing. Default
+  // DefaultSmoothingCandidates().
+  std::vector<double> smoothing_candidates = DefaultSmoothingCandidates();
+};
+
+// One candidate of the smoothing choice: its cross-validated position RMS (mm) over `count`
+// held-out training samples.
+struct SmoothingTrial {
+  double smoothing = 0.0;
+  double heldout_rms_mm = 0.0;
+  int count = 0;
 };
 
 // The result of a tracker calibration: the registration, the correction table and how well the
@@ -40,6 +61,9 @@ struct TrackerCalibration {
   std::size_t heldout_outside_table = 0;
   // Why the held-out check could not be made (its table fit was refused); empty when it was.
   std::string heldout_unavailable;
+  // The smoothing weight the table was fitted with, and how it was chosen (empty when given).
+  double smoothing = 0.0;
+  std::vector<SmoothingTrial> smoothing_trials;
   std::string ToString() const;
 };
 
@@ -52,7 +76,10 @@ DistortionSample DistortionOf(const LinkSample& sample,
 // registration and fits the correction table (FitCorrectionTable). Throws std::invalid_argument
 // naming the problem for bad samples or options.
 TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
-                                    const TrackerCalibrationOptions& options = {});
+                                    const TrackerCalibrationOptions& options);
+// With the default options. (An overload, not a default argument: GCC 12 warns falsely about
+// the temporary's vectors when it is built in the caller.)
+TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples);
 
 // Corrects a reading and expresses it in the PHANToM base frame:
 // X_phantom_receiver = X_phantom_transmitter * corrected X_transmitter_receiver. in_table as in

@@ -48,7 +48,9 @@ int RunCalibrate(const std::vector<std::string>& argv) {
        "region box(es) of the table, transmitter frame, mm (several after one --region, or "
        "repeated; default: the bounding box of the samples)",
        true},
-      {"smoothing", "W", "thin-plate smoothing weight relative to one sample (default 0.2)"},
+      {"smoothing", "W",
+       "thin-plate smoothing weight relative to one sample (default: chosen by cross-validation "
+       "among 0.01, 0.03, 0.1, 0.3, 1 and 3)"},
       {"min-support", "W",
        "samples a node needs in its adjacent cells to be anchored by data (default 2); the "
        "predicted error grows with the distance from such nodes"},
@@ -78,6 +80,7 @@ int RunCalibrate(const std::vector<std::string>& argv) {
   options.registration.min_near_samples =
       static_cast<int>(args.Integer("min-near", options.registration.min_near_samples));
   options.table.spacing_mm = args.Number("spacing-mm", options.table.spacing_mm);
+  options.choose_smoothing = !args.Has("smoothing");
   options.table.smoothing = args.Number("smoothing", options.table.smoothing);
   options.table.min_node_support = args.Number("min-support", options.table.min_node_support);
   options.table.margin_mm = args.Number("margin-mm", options.table.margin_mm);

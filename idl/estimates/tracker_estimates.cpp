@@ -31,6 +31,16 @@ const Json& RequireKey(const Json& object, const std::string& key, const std::st
   return object.at(key);
 }
 
+Json SmoothingTrialsToJson(const std::vector<calib::SmoothingTrial>& trials) {
+  Json out = Json::array();
+  for (const auto& t : trials) {
+    out.push_back({{"smoothing", t.smoothing},
+                   {"heldout_position_rms_mm", t.heldout_rms_mm},
+                   {"count", t.count}});
+  }
+  return out;
+}
+
 }  // namespace
 
 Json BoxToJson(const calib::Box3& b) {
@@ -75,19 +85,21 @@ Json TrackerCalibrationToJson(const calib::TrackerCalibration& cal,
                      {"predicted_error_mm", n.predicted_error_mm}});
   }
   const calib::GridGeometry& g = table.grid();
-  Json table_json = {{"frame", "transmitter"},
-                     {"origin_mm", Vector3ToJson(g.origin_mm)},
-                     {"spacing_mm", g.spacing_mm},
-                     {"dims", Json::array({g.dims[0], g.dims[1], g.dims[2]})},
-                     {"node_order", "x fastest, then y, then z"},
-                     {"regions", regions},
-                     {"smoothing", options.table.smoothing},
-                     {"min_node_support", options.table.min_node_support},
-                     {"continuous", table.trust().continuous},
-                     {"margin_mm", table.trust().margin_mm},
-                     {"fade_mm", options.table.fade_mm},
-                     {"far_error_mm", table.trust().far_error_mm},
-                     {"nodes", nodes}};
+  Json table_json = {
+      {"frame", "transmitter"},
+      {"origin_mm", Vector3ToJson(g.origin_mm)},
+      {"spacing_mm", g.spacing_mm},
+      {"dims", Json::array({g.dims[0], g.dims[1], g.dims[2]})},
+      {"node_order", "x fastest, then y, then z"},
+      {"regions", regions},
+      {"smoothing", cal.smoothing},
+      {"smoothing_chosen_by", cal.smoothing_trials.empty() ? "given" : "cross-validation"},
+      {"min_node_support", options.table.min_node_support},
+      {"continuous", table.trust().continuous},
+      {"margin_mm", table.trust().margin_mm},
+      {"fade_mm", options.table.fade_mm},
+      {"far_error_mm", table.trust().far_error_mm},
+      {"nodes", nodes}};
   const calib::TableFitSummary& f = cal.table_fit;
   Json fit = {{"sample_count", f.sample_count},
               {"samples_in_grid", f.samples_in_grid},
@@ -98,6 +110,7 @@ Json TrackerCalibrationToJson(const calib::TrackerCalibration& cal,
               {"cell_count", f.cell_count},
               {"build_ms", f.build_seconds * 1e3},
               {"trusted_node_count", f.trusted_node_count},
+              {"smoothing_trials", SmoothingTrialsToJson(cal.smoothing_trials)},
               {"base_error_mm", f.base_error_mm},
               {"curvature_per_mm", f.curvature_per_mm},
               {"raw_error_in_table", StatsToJson(cal.fit_before)},
@@ -124,11 +137,11 @@ LoadedTrackerCalibration TrackerCalibrationFromJson(const Json& json, const std:
 
   const std::string tw = where + ".table";
   const Json& t = RequireKey(json, "table", where);
-  RejectUnknownKeys(
-      t,
-      {"frame", "origin_mm", "spacing_mm", "dims", "node_order", "regions", "smoothing",
-       "min_node_support", "continuous", "margin_mm", "fade_mm", "far_error_mm", "nodes"},
-      tw);
+  RejectUnknownKeys(t,
+                    {"frame", "origin_mm", "spacing_mm", "dims", "node_order", "regions",
+                     "smoothing", "smoothing_chosen_by", "min_node_support", "continuous",
+                     "margin_mm", "fade_mm", "far_error_mm", "nodes"},
+                    tw);
   // A table without "continuous" is of the earlier form: cells without full support pass
   // readings through, and it predicts no error.
   calib::TableTrust trust;

@@ -67,6 +67,8 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
   registration.orientation_sigma_rad = calib::DegToRad(options.Positive(
       "orientation_sigma_deg", calib::RadToDeg(registration.orientation_sigma_rad)));
   table.spacing_mm = options.Positive("spacing_mm", table.spacing_mm);
+  // Given, the smoothing weight is used as it is; not given, it is chosen by cross-validation.
+  calibration_options.choose_smoothing = !options.Has("smoothing");
   table.smoothing = options.Number("smoothing", table.smoothing);
   if (table.smoothing < 0.0) options.Fail("smoothing", "expected a number >= 0");
   table.min_node_support = options.Number("min_support", table.min_node_support);
@@ -126,6 +128,7 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"fit_before_position_rms_mm", calibration.fit_before.position_rms_mm},
       {"fit_after_position_rms_mm", calibration.fit_after.position_rms_mm},
       {"fit_after_orientation_rms_deg", calib::RadToDeg(calibration.fit_after.orientation_rms_rad)},
+      {"smoothing", calibration.smoothing},
       {"samples_outside_table", calibration.samples_outside_table},
       {"heldout_before_position_rms_mm", calibration.heldout_before.position_rms_mm},
       {"heldout_position_rms_mm", calibration.heldout_after.position_rms_mm},
@@ -144,7 +147,9 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"position_sigma_mm", registration.position_sigma_mm},
       {"orientation_sigma_deg", calib::RadToDeg(registration.orientation_sigma_rad)},
       {"spacing_mm", table.spacing_mm},
-      {"smoothing", table.smoothing},
+      // null when chosen from the data: a re-solve chooses again.
+      {"smoothing",
+       calibration_options.choose_smoothing ? estimates::Json() : estimates::Json(table.smoothing)},
       {"min_support", table.min_node_support},
       {"margin_mm", table.margin_mm},
       {"fade_mm", table.fade_mm},

@@ -1,6 +1,8 @@
 // Tracker distortion correction: ns per corrected pose (the six-tetrahedra evaluator against a
 // straightforward trilinear baseline, same table, same queries, same run), the time to build a
-// table from ~5,300 samples, and the memory of the table.
+// table from ~5,300 samples against a cubic polynomial fitted to the same samples (the classic
+// baseline; held-out accuracy of both as counters), the cost of choosing the smoothing weight
+// by cross-validation, and the memory of the table.
 //
 // Run: build-*/tests/bench/tracker_bench --benchmark_repetitions=9
 //        --benchmark_report_aggregates_only=true
@@ -9,7 +11,9 @@
 #include <cmath>
 #include <random>
 
+#include "calib/geometry/error_metrics.hpp"
 #include "calib/geometry/rotation.hpp"
+#include "calib/tracker/polynomial_correction.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
 #include "clients/sim/tracker/tracker_sim.hpp"
 
@@ -38,6 +42,7 @@ struct Fixture {
     for (const auto& s : sim::SimulateTracker(heldout).samples) {
       positions.push_back(s.sample.X_transmitter_receiver_measured.translation());
       orientations.emplace_back(s.sample.X_transmitter_receiver_measured.linear());
+      true_positions.push_back(s.X_transmitter_receiver_true.translation());
     }
   }
   std::vector<calib::LinkSample> samples;
@@ -45,7 +50,18 @@ struct Fixture {
   calib::TrackerCalibration calibration;
   std::vector<Eigen::Vector3d> positions;
   std::vector<Eigen::Quaterniond> orientations;
+  std::vector<Eigen::Vector3d> true_positions;  // transmitter frame
 };
+
+// The held-out RMS position error (mm, transmitter frame) of a correction dp(p_measured).
+template <typename Correction>
+double HeldOutRms(const Fixture& f, Correction dp) {
+  calib::ErrorAccumulator e;
+  for (std::size_t i = 0; i < f.positions.size(); ++i) {
+    e.Add((f.positions[i] + dp(f.positions[i]) - f.true_positions[i]).norm());
+  }
+  return e.Rms();
+}
 
 const Fixture& GetFixture() {
   static const Fixture fixture;
@@ -127,8 +143,27 @@ void BM_BuildTable(benchmark::State& state) {
   state.counters["supported_nodes"] = static_cast<double>(supported);
   state.counters["evaluator_KiB"] = evaluator_bytes / 1024.0;
   state.counters["table_total_KiB"] = total_bytes / 1024.0;
+  const calib::CorrectionTableView view = f.calibration.table->View();
+  state.counters["heldout_rms_mm"] = HeldOutRms(f, [&](const Eigen::Vector3d& p) {
+    double dp[3] = {0.0, 0.0, 0.0}, w[3] = {0.0, 0.0, 0.0};
+    view.Interpolate(p.data(), dp, w);  // outside the grid: no correction
+    return Eigen::Vector3d(dp[0], dp[1], dp[2]);
+  });
 }
 BENCHMARK(BM_BuildTable)->Unit(benchmark::kMillisecond);
+
+// The baseline: a cubic polynomial per component over the same samples.
+void BM_FitCubicPolynomial(benchmark::State& state) {
+  const Fixture& f = GetFixture();
+  for (auto _ : state) {
+    const calib::PolynomialCorrection cubic = calib::FitPolynomialCorrection(f.distortion, 3);
+    benchmark::DoNotOptimize(&cubic);
+  }
+  const calib::PolynomialCorrection cubic = calib::FitPolynomialCorrection(f.distortion, 3);
+  state.counters["heldout_rms_mm"] = HeldOutRms(
+      f, [&](const Eigen::Vector3d& p) { return Eigen::Vector3d(cubic.Evaluate(p).head<3>()); });
+}
+BENCHMARK(BM_FitCubicPolynomial)->Unit(benchmark::kMillisecond);
 
 // The whole calibration: near-source selection, closed form, Ceres refinement with covariance,
 // distortion of every sample, table fit and fit metrics.
@@ -141,6 +176,18 @@ void BM_CalibrateTracker(benchmark::State& state) {
   state.counters["samples"] = static_cast<double>(f.samples.size());
 }
 BENCHMARK(BM_CalibrateTracker)->Unit(benchmark::kMillisecond);
+
+// The same with the smoothing weight given (no cross-validation): the choice's cost.
+void BM_CalibrateTrackerGivenSmoothing(benchmark::State& state) {
+  const Fixture& f = GetFixture();
+  calib::TrackerCalibrationOptions options;
+  options.choose_smoothing = false;
+  for (auto _ : state) {
+    const calib::TrackerCalibration c = calib::CalibrateTracker(f.samples, options);
+    benchmark::DoNotOptimize(c.table->nodes().data());
+  }
+}
+BENCHMARK(BM_CalibrateTrackerGivenSmoothing)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
