@@ -5,6 +5,7 @@ add_library(colocate_calib_registration
   least_squares_covariance.cpp
   pivot_calibration.cpp
   projector_linearization.cpp
+  residual_tests.cpp
   screen_registration.cpp
   touch_hotspot.cpp
   world_frame.cpp

@@ -1,6 +1,9 @@
 // Interaction hotspots as server solves (paper 4.4): the stylus tip by pivoting and a hotspot by
 // touching known points, as `colocate hotspot pivot|touch` and the demo run them.
+#include <algorithm>
+
 #include "calib/registration/pivot_calibration.hpp"
+#include "calib/registration/residual_tests.hpp"
 #include "calib/registration/touch_hotspot.hpp"
 #include "idl/estimates/registration_estimates.hpp"
 #include "server/solve/solve_support.hpp"
@@ -8,12 +11,14 @@
 namespace colocate::server::solve_detail {
 
 // Options (options_json): loss ("none", "huber:S", "cauchy:S"), min_spread_deg (default 10),
-// outlier_threshold_mm (default 0: 3 x loss scale or 3 x rms), min_poses (default 4).
-// Activation: inlier_rms_residual_mm <= hotspot_rms_mm, the largest tip standard deviation
+// outlier_threshold_mm (default 0: 3 x loss scale or 3 x rms), min_poses (default 4), noise
+// (ParseNoise). Activation: the residuals consistent with the noise model (chi-square, over the
+// inliers with a robust loss) and not far below it, the largest tip standard deviation
 // <= hotspot_max_stddev_mm and the tip within tip_max_offset_mm of the receiver.
 SolveOutcome SolvePivot(const ResolvedJob& job) {
-  const JobOptions options(job.job->options_json,
-                           {"loss", "min_spread_deg", "outlier_threshold_mm", "min_poses"});
+  const JobOptions options(job.job->options_json, {"loss", "min_spread_deg", "outlier_threshold_mm",
+                                                   "min_poses", "noise"});
+  const calib::NoiseModel noise = ParseNoise(options);
   calib::PivotCalibrationOptions pivot_options;
   try {
     pivot_options.loss = calib::ParseRobustLoss(options.String("loss", "none"));
@@ -69,18 +74,34 @@ SolveOutcome SolvePivot(const ResolvedJob& job) {
       estimates::Json{{"loss", pivot_options.loss.ToString()},
                       {"min_spread_deg", calib::RadToDeg(pivot_options.min_angular_spread_rad)},
                       {"outlier_threshold_mm", pivot_options.outlier_threshold_mm},
-                      {"min_poses", pivot_options.min_poses}});
+                      {"min_poses", pivot_options.min_poses},
+                      {"noise", NoiseToJson(noise)}});
   record.rms_mm = pivot.rms_residual_mm;
   record.sample_count = pivot.num_poses;
   const double max_stddev = pivot.tip_stddev_mm.maxCoeff();
-  ApplyChecks(
-      record,
-      {{"inlier_rms_residual_mm", pivot.inlier_rms_residual_mm, job.thresholds->hotspot_rms_mm},
-       {"tip_stddev_mm", max_stddev, job.thresholds->hotspot_max_stddev_mm},
-       {"tip_offset_mm", pivot.p_receiver_tip.norm(), job.thresholds->tip_max_offset_mm}});
+  // With a robust loss the outliers are down-weighted on purpose: the test is of the inliers.
+  calib::PivotCalibration tested = pivot;
+  if (pivot_options.loss.robust()) {
+    tested.residuals_mm.clear();
+    for (std::size_t i = 0; i < pivot.residuals_mm.size(); ++i) {
+      const bool outlier = std::find(pivot.outliers.begin(), pivot.outliers.end(),
+                                     static_cast<int>(i)) != pivot.outliers.end();
+      if (!outlier) tested.residuals_mm.push_back(pivot.residuals_mm[i]);
+    }
+  }
+  const calib::ResidualTest test =
+      RunCalibration(job.where, [&] { return calib::TestPivotResiduals(tested, noise); });
+  ApplyChecks(record,
+              {{"tip_stddev_mm", max_stddev, job.thresholds->hotspot_max_stddev_mm},
+               {"tip_offset_mm", pivot.p_receiver_tip.norm(), job.thresholds->tip_max_offset_mm}});
+  ApplyResidualTest(record, "chi2_per_dof", test, /*tracker=*/true);
+  record.metrics["chi2_per_dof"] = test.chi2_per_dof;
+  record.metrics["chi2_critical_per_dof"] = test.critical_per_dof;
 
   SolveOutcome outcome;
   outcome.metrics = {{"rms_residual_mm", pivot.rms_residual_mm},
+                     {"chi2_per_dof", test.chi2_per_dof},
+                     {"chi2_critical_per_dof", test.critical_per_dof},
                      {"inlier_rms_residual_mm", pivot.inlier_rms_residual_mm},
                      {"max_residual_mm", pivot.max_residual_mm},
                      {"tip_stddev_mm", max_stddev},
@@ -99,11 +120,14 @@ SolveOutcome SolvePivot(const ResolvedJob& job) {
   return outcome;
 }
 
-// Options (options_json): min_touches (default 2). Activation: rms_residual_mm <= hotspot_rms_mm,
-// the largest hotspot standard deviation <= hotspot_max_stddev_mm and the hotspot within
-// tip_max_offset_mm of the receiver.
+// Options (options_json): min_touches (default 2), noise (ParseNoise). Activation: the residuals
+// consistent with the noise model (chi-square; the touched points as precise as the calibrated
+// PHANToM tip, or as a marker when given as coordinates) and not far below it, the largest
+// hotspot standard deviation <= hotspot_max_stddev_mm and the hotspot within tip_max_offset_mm
+// of the receiver.
 SolveOutcome SolveTouch(const ResolvedJob& job) {
-  const JobOptions options(job.job->options_json, {"min_touches"});
+  const JobOptions options(job.job->options_json, {"min_touches", "noise"});
+  const calib::NoiseModel noise = ParseNoise(options);
   calib::TouchHotspotOptions touch_options;
   touch_options.min_touches = options.Integer("min_touches", touch_options.min_touches, 2);
 
@@ -148,18 +172,26 @@ SolveOutcome SolveTouch(const ResolvedJob& job) {
       estimates::Json{{"hotspot_offset_stddev_mm", json.at("hotspot_offset_stddev_mm")}});
   record.metrics = ToStorageJson(estimates::Json{{"rms_residual_mm", hotspot.rms_residual_mm},
                                                  {"max_residual_mm", hotspot.max_residual_mm}});
-  record.solver_options =
-      ToStorageJson(estimates::Json{{"min_touches", touch_options.min_touches}});
+  record.solver_options = ToStorageJson(
+      estimates::Json{{"min_touches", touch_options.min_touches}, {"noise", NoiseToJson(noise)}});
   record.rms_mm = hotspot.rms_residual_mm;
   record.sample_count = hotspot.num_touches;
   const double max_stddev = hotspot.hotspot_stddev_mm.maxCoeff();
-  ApplyChecks(record, {{"rms_residual_mm", hotspot.rms_residual_mm, job.thresholds->hotspot_rms_mm},
-                       {"hotspot_stddev_mm", max_stddev, job.thresholds->hotspot_max_stddev_mm},
+  const calib::ResidualTest test = RunCalibration(job.where, [&] {
+    return calib::TestTouchResiduals(hotspot, noise,
+                                     has_joints ? noise.phantom_tip_mm : noise.marker_mm);
+  });
+  ApplyChecks(record, {{"hotspot_stddev_mm", max_stddev, job.thresholds->hotspot_max_stddev_mm},
                        {"hotspot_offset_mm", hotspot.p_receiver_hotspot.norm(),
                         job.thresholds->tip_max_offset_mm}});
+  ApplyResidualTest(record, "chi2_per_dof", test, /*tracker=*/true);
+  record.metrics["chi2_per_dof"] = test.chi2_per_dof;
+  record.metrics["chi2_critical_per_dof"] = test.critical_per_dof;
 
   SolveOutcome outcome;
   outcome.metrics = {{"rms_residual_mm", hotspot.rms_residual_mm},
+                     {"chi2_per_dof", test.chi2_per_dof},
+                     {"chi2_critical_per_dof", test.critical_per_dof},
                      {"max_residual_mm", hotspot.max_residual_mm},
                      {"hotspot_stddev_mm", max_stddev},
                      {"sample_count", static_cast<double>(hotspot.num_touches)}};

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "calib/phantom/phantom_model.hpp"
+#include "calib/solver/noise_model.hpp"
 #include "calib/tracker/correction_table.hpp"
 #include "idl/estimates/estimate_json.hpp"
 #include "server/solve/solve.hpp"
@@ -71,6 +72,19 @@ class JobOptions {
  private:
   estimates::Json json_ = estimates::Json::object();
 };
+
+// The declared noise model of a solve: options_json.noise, an object of any of
+// tracker_position_mm, tracker_orientation_deg, phantom_tip_mm, tip_placement_mm, marker_mm and
+// alignment_angle_deg (per-axis standard deviations; the others keep calib::NoiseModel's
+// defaults). Refuses unknown keys and invalid values as options_json.noise.<key>.
+calib::NoiseModel ParseNoise(const JobOptions& options);
+// The model as the result's solver_options record it (every field, degrees at the edge).
+estimates::Json NoiseToJson(const calib::NoiseModel& noise);
+// The checks of a residual test: consistent with the noise model (chi2/dof at most its
+// critical value) and, unless the residuals are expected to be tiny, not far below it (a unit
+// mistake: the message names inches, the Fastrak's default unit, when `tracker` is true).
+void ApplyResidualTest(storage::ResultRecord& record, const std::string& name,
+                       const calib::ResidualTest& test, bool tracker);
 
 // Storage records to geometry. Quaternions are normalised (storage accepts |q| within 1e-3).
 Eigen::Isometry3d ToIsometry(const storage::PoseRecord& pose);

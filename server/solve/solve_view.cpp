@@ -7,6 +7,7 @@
 
 #include "calib/registration/eye_calibration.hpp"
 #include "calib/registration/head_frame.hpp"
+#include "calib/registration/residual_tests.hpp"
 #include "idl/estimates/registration_estimates.hpp"
 #include "server/solve/solve_support.hpp"
 #include "storage/names.hpp"
@@ -98,14 +99,17 @@ std::optional<KnownEye> StoredEye(const ResolvedJob& job, storage::Eye eye) {
 // (2), up ([0,1,0]) and right_axis ([1,0,0]) in the head receiver frame.
 // Results: one per eye present in the sessions (left first), then the eye-less head result when
 // both eyes are known (the other eye solved now or the user's active result of that eye).
-// Activation: rms_eye_to_line_mm <= eye_rms_mm, the largest eye standard deviation <=
+// noise (ParseNoise). Activation: the tip-to-sight-line residuals consistent with the noise model
+// (chi-square, per alignment; the eye-to-line distance grows with the eye's distance from the
+// markers and is reported only) and not far below it, the largest eye standard deviation <=
 // eye_max_stddev_mm and the eye within eye_max_offset_mm of the receiver; the head result when both
 // its eyes are active and the pupillometer (when given) agrees within tolerance_mm.
 SolveOutcome SolveView(const ResolvedJob& job) {
   const JobOptions options(
       job.job->options_json,
       {"min_spread_deg", "linear_only", "min_alignments", "min_marker_tip_distance_mm",
-       "pupillometer_mm", "tolerance_mm", "up", "right_axis"});
+       "pupillometer_mm", "tolerance_mm", "up", "right_axis", "noise"});
+  const calib::NoiseModel noise = ParseNoise(options);
   const ViewOptions view_options = ParseOptions(options);
 
   // Raw alignments are composed into the screen frame with the active results: the head
@@ -162,19 +166,25 @@ SolveOutcome SolveView(const ResolvedJob& job) {
                         {"rms_tip_to_sight_line_mm", calibration.rms_tip_to_sight_line_mm},
                         {"line_spread_deg", json.at("line_spread_deg")},
                         {"condition_number", calibration.condition_number}});
-    record.solver_options = ToStorageJson(estimates::Json{
-        {"min_spread_deg", calib::RadToDeg(view_options.eye.min_line_spread_rad)},
-        {"linear_only", !view_options.eye.refine},
-        {"min_alignments", view_options.eye.min_alignments},
-        {"min_marker_tip_distance_mm", view_options.eye.min_marker_tip_distance_mm}});
+    record.solver_options = ToStorageJson(
+        estimates::Json{{"min_spread_deg", calib::RadToDeg(view_options.eye.min_line_spread_rad)},
+                        {"linear_only", !view_options.eye.refine},
+                        {"min_alignments", view_options.eye.min_alignments},
+                        {"min_marker_tip_distance_mm", view_options.eye.min_marker_tip_distance_mm},
+                        {"noise", NoiseToJson(noise)}});
     record.rms_mm = calibration.rms_eye_to_line_mm;
     record.sample_count = calibration.num_alignments;
     const double max_stddev = calibration.eye_stddev_mm.maxCoeff();
-    ApplyChecks(
-        record,
-        {{"rms_eye_to_line_mm", calibration.rms_eye_to_line_mm, job.thresholds->eye_rms_mm},
-         {"eye_stddev_mm", max_stddev, job.thresholds->eye_max_stddev_mm},
-         {"eye_offset_mm", calibration.p_receiver_eye.norm(), job.thresholds->eye_max_offset_mm}});
+    const calib::ResidualTest test = RunCalibration(job.where + ", " + name + " eye", [&] {
+      return calib::TestEyeResiduals(calibration, alignments[k], noise);
+    });
+    ApplyChecks(record, {{"eye_stddev_mm", max_stddev, job.thresholds->eye_max_stddev_mm},
+                         {"eye_offset_mm", calibration.p_receiver_eye.norm(),
+                          job.thresholds->eye_max_offset_mm}});
+    ApplyResidualTest(record, "chi2_per_dof", test, /*tracker=*/false);
+    record.metrics["chi2_per_dof"] = test.chi2_per_dof;
+    record.metrics["chi2_critical_per_dof"] = test.critical_per_dof;
+    outcome.metrics.push_back({name + "_chi2_per_dof", test.chi2_per_dof});
     outcome.metrics.push_back({name + "_rms_eye_to_line_mm", calibration.rms_eye_to_line_mm});
     outcome.metrics.push_back(
         {name + "_rms_tip_to_sight_line_mm", calibration.rms_tip_to_sight_line_mm});

@@ -68,8 +68,56 @@ TEST_F(SolveTest, NoisyPivotStaysACandidateWithItsReason) {
   ASSERT_EQ(outcome.status, SolveStatus::kValidationFailed) << outcome.message;
   const storage::ResultRecord& result = outcome.results.at(0);
   EXPECT_EQ(result.status, ResultStatus::kCandidate);
-  EXPECT_EQ(result.status_reason.rfind("inlier_rms_residual_mm ", 0), 0u) << result.status_reason;
-  EXPECT_NE(result.status_reason.find("> 2.00"), std::string::npos) << result.status_reason;
+  // Noise five times the declared tracker noise: the chi-square test names it.
+  EXPECT_NE(result.status_reason.find("chi2_per_dof "), std::string::npos) << result.status_reason;
+  EXPECT_NE(result.status_reason.find("larger than the noise model allows"), std::string::npos)
+      << result.status_reason;
+  // Declared as that noisy, the residuals are consistent, and the tip's uncertainty is what
+  // keeps it a candidate.
+  SolveJob declared = Job(ResultKind::kPivot, {"noisy"});
+  declared.options_json = R"({"noise": {"tracker_position_mm": 4.0}})";
+  const SolveOutcome honest = Run(declared);
+  ASSERT_FALSE(honest.results.empty()) << honest.message;
+  EXPECT_EQ(honest.results[0].status_reason.find("chi2_per_dof"), std::string::npos)
+      << honest.results[0].status_reason;
+  EXPECT_EQ(honest.results[0].status_reason.rfind("tip_stddev_mm ", 0), 0u)
+      << honest.results[0].status_reason;
+  EXPECT_EQ(honest.results[0].solver_options.at("noise").at("tracker_position_mm"), 4.0);
+}
+
+// Issue 12: a pivot whose residual RMS exceeds the old fixed 2 mm gate, from a tracker as noisy
+// as declared (far from its transmitter), is activated; the same data in inches is not.
+TEST_F(SolveTest, APivotIsAcceptedByItsNoiseModelAndInchesAreNamed) {
+  sim::PivotSimulationOptions options;
+  options.seed = 3;
+  options.num_poses = 40;
+  options.position_noise_mm = 1.4;
+  const sim::PivotSimulation data = sim::SimulatePivoting(options);
+  Record("far", MeasurementKind::kPivot, kTracker, PivotMeasurements(data));
+  SolveJob job = Job(ResultKind::kPivot, {"far"});
+  job.options_json = R"({"noise": {"tracker_position_mm": 1.4}})";
+  const SolveOutcome outcome = Run(job);
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  EXPECT_GT(outcome.results[0].rms_mm, 2.0);
+  EXPECT_EQ(outcome.results[0].status, ResultStatus::kActive);
+
+  sim::PivotSimulation inches = data;
+  for (auto& X : inches.X_tracker_receiver) X.translation() /= 25.4;
+  Record("inches", MeasurementKind::kPivot, kTracker, PivotMeasurements(inches));
+  SolveJob in_inches = Job(ResultKind::kPivot, {"inches"});
+  in_inches.options_json = R"({"min_spread_deg": 0})";
+  const SolveOutcome refused = Run(in_inches);
+  ASSERT_FALSE(refused.results.empty()) << refused.message;
+  EXPECT_EQ(refused.results[0].status, ResultStatus::kCandidate);
+  EXPECT_NE(refused.results[0].status_reason.find("positions look like inches"), std::string::npos)
+      << refused.results[0].status_reason;
+  // Bad noise figures are refused naming the key.
+  job.options_json = R"({"noise": {"tracker_position_mm": -1}})";
+  EXPECT_EQ(Run(job).message,
+            "options_json.noise.tracker_position_mm: expected a finite number >= 0");
+  job.options_json = R"({"noise": {"tracker_position_inch": 1}})";
+  EXPECT_EQ(Run(job).message.rfind("options_json.noise.tracker_position_inch: unknown key", 0), 0u)
+      << Run(job).message;
 }
 
 TEST_F(SolveTest, PivotOptionsAreChecked) {

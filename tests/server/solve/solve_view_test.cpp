@@ -2,6 +2,9 @@
 // once both eyes of the user are known (solved together, or one after the other).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <iostream>
+
 #include "clients/sim/registration/view_simulator.hpp"
 #include "tests/server/solve/solve_test_support.hpp"
 
@@ -18,11 +21,13 @@ class ViewSolveTest : public SolveTest {
   // Records one eye's simulated alignments as session "<user>-<eye>" and returns the truth.
   sim::ViewSimulation RecordEye(const std::string& user, sim::EyeSide side, unsigned seed,
                                 const std::optional<std::string>& application = std::nullopt,
-                                double tip_noise_mm = 0.5) {
+                                double tip_noise_mm = 0.5, double max_tip_fraction = 0.6) {
     sim::ViewSimulationOptions options;
     options.seed = seed;
     options.eye = side;
     options.tip_noise_mm = tip_noise_mm;
+    options.max_tip_fraction = max_tip_fraction;
+    options.min_tip_fraction = std::min(options.min_tip_fraction, 0.5 * max_tip_fraction);
     const sim::ViewSimulation simulation = sim::SimulateViewCalibration(options);
     std::vector<storage::Measurement> measurements;
     for (const auto& a : simulation.alignments) {
@@ -145,7 +150,7 @@ TEST_F(ViewSolveTest, NoisyAlignmentsStayCandidatesAndParallelLinesAreDegenerate
   const SolveOutcome noisy = Run(ViewJob("erin", {"erin-left"}));
   ASSERT_EQ(noisy.status, SolveStatus::kValidationFailed) << noisy.message;
   EXPECT_EQ(noisy.results[0].status, ResultStatus::kCandidate);
-  EXPECT_NE(noisy.results[0].status_reason.find(" > 3.00"), std::string::npos)
+  EXPECT_NE(noisy.results[0].status_reason.find("chi2_per_dof "), std::string::npos)
       << noisy.results[0].status_reason;
 
   // Every alignment along the same line through the eye: its depth is undetermined.
@@ -164,6 +169,27 @@ TEST_F(ViewSolveTest, NoisyAlignmentsStayCandidatesAndParallelLinesAreDegenerate
   const SolveOutcome bad = Run(job);
   EXPECT_EQ(bad.status, SolveStatus::kInvalidArgument);
   EXPECT_NE(bad.message.find("options_json.up"), std::string::npos) << bad.message;
+}
+
+// Issue 12: the eye-to-line distance grows with the eye's distance from the markers over the
+// tip's, not with the eye's error. Tips held close to the markers: eye-to-line RMS above the old
+// fixed 3 mm gate, an eye within a few millimetres of the truth, and the result is activated by
+// its chi-square test.
+TEST_F(ViewSolveTest, AnAccurateEyeWithTipsNearTheMarkersIsActivated) {
+  const sim::ViewSimulation truth =
+      RecordEye("gina", sim::EyeSide::kLeft, 61, std::nullopt, 0.5, /*max_tip_fraction=*/0.25);
+  const SolveOutcome outcome = Run(ViewJob("gina", {"gina-left"}));
+  ASSERT_FALSE(outcome.results.empty()) << outcome.message;
+  const storage::ResultRecord& eye = outcome.results[0];
+  const auto& offset = eye.estimate.at("eye_offset_mm");
+  const Eigen::Vector3d p(offset[0].get<double>(), offset[1].get<double>(),
+                          offset[2].get<double>());
+  std::cout << "eye-to-line rms " << eye.metrics.at("rms_eye_to_line_mm") << " mm, eye error "
+            << (p - truth.p_receiver_eye).norm() << " mm, chi2/dof "
+            << eye.metrics.at("chi2_per_dof") << "\n";
+  EXPECT_GT(eye.metrics.at("rms_eye_to_line_mm").get<double>(), 3.0);
+  EXPECT_LT((p - truth.p_receiver_eye).norm(), 5.0);
+  EXPECT_EQ(eye.status, ResultStatus::kActive) << eye.status_reason;
 }
 
 }  // namespace

@@ -1,0 +1,63 @@
+#include "calib/registration/residual_tests.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace colocate::calib {
+
+double TrackedPointVariance(const NoiseModel& noise, double lever_mm) {
+  const double swept = noise.tracker_orientation_rad * lever_mm;
+  return noise.tracker_position_mm * noise.tracker_position_mm + (2.0 / 3.0) * swept * swept;
+}
+
+ResidualTest TestPivotResiduals(const PivotCalibration& pivot, const NoiseModel& noise,
+                                const ResidualTestOptions& options) {
+  const double variance = TrackedPointVariance(noise, pivot.p_receiver_tip.norm()) +
+                          noise.tip_placement_mm * noise.tip_placement_mm;
+  if (!(variance > 0.0)) throw std::invalid_argument("pivot test: the noise model predicts 0");
+  double chi2 = 0.0;
+  for (const double r : pivot.residuals_mm) chi2 += r * r / variance;
+  return TestResiduals(chi2, 3 * static_cast<int>(pivot.residuals_mm.size()) - 6, options);
+}
+
+ResidualTest TestTouchResiduals(const TouchHotspot& hotspot, const NoiseModel& noise,
+                                double target_mm, const ResidualTestOptions& options) {
+  const double variance = TrackedPointVariance(noise, hotspot.p_receiver_hotspot.norm()) +
+                          noise.tip_placement_mm * noise.tip_placement_mm + target_mm * target_mm;
+  if (!(variance > 0.0)) throw std::invalid_argument("touch test: the noise model predicts 0");
+  double chi2 = 0.0;
+  for (const double r : hotspot.residuals_mm) chi2 += r * r / variance;
+  return TestResiduals(chi2, 3 * static_cast<int>(hotspot.residuals_mm.size()) - 3, options);
+}
+
+ResidualTest TestEyeResiduals(const EyeCalibration& eye,
+                              const std::vector<EyeAlignment>& alignments, const NoiseModel& noise,
+                              const ResidualTestOptions& options) {
+  if (alignments.size() != eye.tip_to_sight_line_mm.size()) {
+    throw std::invalid_argument("eye test: " + std::to_string(alignments.size()) +
+                                " alignments for " +
+                                std::to_string(eye.tip_to_sight_line_mm.size()) + " residuals");
+  }
+  const double head = TrackedPointVariance(noise, eye.p_receiver_eye.norm());
+  const double tip = noise.phantom_tip_mm * noise.phantom_tip_mm;
+  const double marker = noise.marker_mm * noise.marker_mm;
+  double chi2 = 0.0;
+  for (std::size_t i = 0; i < alignments.size(); ++i) {
+    const EyeAlignment& a = alignments[i];
+    const Eigen::Vector3d p_eye = a.X_world_receiver * eye.p_receiver_eye;
+    const double D = (p_eye - a.p_world_marker).norm();
+    const double d = (a.p_world_tip - a.p_world_marker).norm();
+    if (!(D > 0.0))
+      throw std::invalid_argument("eye test: alignment " + std::to_string(i) +
+                                  " has the eye on its marker");
+    const double f = d / D;
+    const double aim = noise.alignment_angle_rad * (D - d);
+    const double variance = tip + marker * (1.0 - f) * (1.0 - f) + head * f * f + aim * aim;
+    if (!(variance > 0.0)) throw std::invalid_argument("eye test: the noise model predicts 0");
+    const double r = eye.tip_to_sight_line_mm[i];
+    chi2 += r * r / variance;
+  }
+  return TestResiduals(chi2, 2 * static_cast<int>(alignments.size()) - 3, options);
+}
+
+}  // namespace colocate::calib

@@ -1,0 +1,44 @@
+#pragma once
+
+// The chi-square tests of the registration solves against the declared noise model: what each
+// residual should be, given the devices that produced it, and whether the observed residuals
+// are consistent with that (calib/solver/noise_model.hpp).
+
+#include <vector>
+
+#include "calib/registration/eye_calibration.hpp"
+#include "calib/registration/pivot_calibration.hpp"
+#include "calib/registration/touch_hotspot.hpp"
+#include "calib/solver/noise_model.hpp"
+
+namespace colocate::calib {
+
+// The expected per-axis variance (mm^2) of a tracked point at lever `lever_mm` from its
+// receiver: the position noise plus the orientation noise swept over the lever (a rotation
+// vector error of s per axis moves the point by s |lever| sqrt(2) in 3D, sqrt(2/3) per axis).
+double TrackedPointVariance(const NoiseModel& noise, double lever_mm);
+
+// Pivot: r_i = R_i t + p_i - p, three components each of variance
+// TrackedPointVariance(|t|) + tip_placement^2; dof = 3 n - 6. Throws std::invalid_argument
+// without degrees of freedom.
+ResidualTest TestPivotResiduals(const PivotCalibration& pivot, const NoiseModel& noise,
+                                const ResidualTestOptions& options = {});
+
+// Touch: r_i = R_i c + p_i - q_i, per-axis variance TrackedPointVariance(|c|) +
+// tip_placement^2 + target_mm^2 (target_mm: the per-axis error of the touched points, the
+// calibrated PHANToM tip or the given coordinates); dof = 3 n - 3.
+ResidualTest TestTouchResiduals(const TouchHotspot& hotspot, const NoiseModel& noise,
+                                double target_mm, const ResidualTestOptions& options = {});
+
+// Eye alignment i: the tip's distance from the sight line through marker M_i and the eye E_i
+// (the refined objective, two components). With D = |E_i - M_i| and d = |P_i - M_i|, the
+// per-axis variance across the line is
+//   phantom_tip^2 + marker^2 (1 - d/D)^2 + head^2 (d/D)^2 + (aim (D - d))^2,
+// head^2 = TrackedPointVariance(|e|): the tip's own error, the marker's and the eye's carried
+// to the tip, and the user's aim. dof = 2 n - 3. The eye-to-line distance grows with D/d; this
+// does not, which is why it is the figure tested.
+ResidualTest TestEyeResiduals(const EyeCalibration& eye,
+                              const std::vector<EyeAlignment>& alignments, const NoiseModel& noise,
+                              const ResidualTestOptions& options = {});
+
+}  // namespace colocate::calib
