@@ -150,6 +150,12 @@ PivotCalibration CalibratePivot(const std::vector<Eigen::Isometry3d>& X_tracker_
     J << poses[i].linear(), -Eigen::Matrix3d::Identity();
     information += RobustWeight(options.loss, result.residuals_mm[i]) * J.transpose() * J;
   }
+  if (!(options.model_error_mm >= 0.0) || !std::isfinite(options.model_error_mm) ||
+      !(options.model_error_length_mm > 0.0) || !std::isfinite(options.model_error_length_mm)) {
+    throw std::invalid_argument(
+        "pivot calibration: model_error_mm must be >= 0 and "
+        "model_error_length_mm > 0, both finite");
+  }
   if (3 * inliers - 6 <= 0) {
     throw std::invalid_argument("pivot calibration: only " + std::to_string(inliers) +
                                 " inlier poses, too few for a variance estimate");
@@ -159,6 +165,30 @@ PivotCalibration CalibratePivot(const std::vector<Eigen::Isometry3d>& X_tracker_
       VarianceOfUnitWeight(inlier_sum_sq, 3 * inliers, 6, "pivot calibration covariance");
   result.covariance_mm2 =
       CovarianceFromInformation(information, variance, "pivot calibration covariance");
+  if (options.model_error_mm > 0.0) {
+    // The correlated error b_i of the receiver positions moves the estimate by
+    // -(J^T W J)^-1 J^T W b: its covariance is the sandwich over the kernel of b.
+    const Eigen::Matrix<double, 6, 6> inverse =
+        CovarianceFromInformation(information, 1.0, "pivot calibration covariance");
+    Eigen::Matrix<double, 6, 6> middle = Eigen::Matrix<double, 6, 6>::Zero();
+    const double e2 = options.model_error_mm * options.model_error_mm;
+    const double l2 = options.model_error_length_mm * options.model_error_length_mm;
+    for (int i = 0; i < n; ++i) {
+      Eigen::Matrix<double, 3, 6> Ji;
+      Ji << poses[i].linear(), -Eigen::Matrix3d::Identity();
+      Ji *= RobustWeight(options.loss, result.residuals_mm[i]);
+      for (int j = 0; j < n; ++j) {
+        const double r2 = (poses[i].translation() - poses[j].translation()).squaredNorm();
+        const double k = e2 * std::exp(-r2 / (2.0 * l2));
+        if (k < 1e-12 * e2) continue;
+        Eigen::Matrix<double, 3, 6> Jj;
+        Jj << poses[j].linear(), -Eigen::Matrix3d::Identity();
+        Jj *= RobustWeight(options.loss, result.residuals_mm[j]);
+        middle += k * Ji.transpose() * Jj;
+      }
+    }
+    result.covariance_mm2 += inverse * middle * inverse;
+  }
   for (int k = 0; k < 3; ++k) {
     result.tip_stddev_mm(k) = std::sqrt(result.covariance_mm2(k, k));
     result.pivot_stddev_mm(k) = std::sqrt(result.covariance_mm2(3 + k, 3 + k));

@@ -25,6 +25,13 @@ struct PivotCalibrationOptions {
   double outlier_threshold_mm = 0.0;
   // Levenberg-Marquardt iterations of the refinement. Default 50.
   int max_iterations = 50;
+  // Model error the residuals cannot show: the tracker distortion left after correction,
+  // smooth over the sweep, so correlated between poses (per-axis RMS, mm, and the distance over
+  // which it decorrelates, a Gaussian kernel, mm). Added to the covariance by the sandwich
+  // (J^T J)^-1 J^T C J (J^T J)^-1, C_ij = e^2 exp(-|p_i - p_j|^2 / (2 l^2)) I. Default 0 (none):
+  // the reported covariance is then the white-noise one, which real data shows 2-4x too small.
+  double model_error_mm = 0.0;
+  double model_error_length_mm = 80.0;
 };
 
 // Result of pivot calibration: the stylus tip T in its receiver frame and the fixed pivot point
@@ -37,7 +44,8 @@ struct PivotCalibration {
   Eigen::Vector3d tip_stddev_mm = Eigen::Vector3d::Zero();    // sqrt(diag cov t)
   Eigen::Vector3d pivot_stddev_mm = Eigen::Vector3d::Zero();  // sqrt(diag cov p)
   // Covariance of [t; p]: s^2 (sum_i w_i J_i^T J_i)^-1, J_i = [R_i  -I], w_i the robust weight
-  // (1 without a robust loss), s^2 = sum over inliers |r_i|^2 / (3 n_inliers - 6).
+  // (1 without a robust loss), s^2 = sum over inliers |r_i|^2 / (3 n_inliers - 6), plus the
+  // model error's sandwich term when PivotCalibrationOptions::model_error_mm > 0.
   Eigen::Matrix<double, 6, 6> covariance_mm2 = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Vector3d linear_p_receiver_tip = Eigen::Vector3d::Zero();   // before refinement
   Eigen::Vector3d linear_p_tracker_pivot = Eigen::Vector3d::Zero();  // before refinement

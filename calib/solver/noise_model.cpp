@@ -49,7 +49,8 @@ bool NoiseModel::IsValid(std::string* error) const {
       !Check(phantom_tip_mm, "phantom_tip_mm", error) ||
       !Check(tip_placement_mm, "tip_placement_mm", error) ||
       !Check(marker_mm, "marker_mm", error) ||
-      !Check(alignment_angle_rad, "alignment_angle_rad", error)) {
+      !Check(alignment_angle_rad, "alignment_angle_rad", error) ||
+      !Check(residual_distortion_mm, "residual_distortion_mm", error)) {
     return false;
   }
   if (tracker_position_mm + tracker_orientation_rad + phantom_tip_mm + tip_placement_mm +

@@ -29,6 +29,11 @@ struct NoiseModel {
   // A user's aim when covering a marker with the probe tip, the angle at the eye per axis
   // (rad). Default 0.0005 (about 1.7 arcmin, a little above visual acuity).
   double alignment_angle_rad = 0.0005;
+  // The tracker distortion left after correction (mm): smooth, so correlated between readings
+  // a few centimetres apart, and invisible in a solve's residuals. Default 0 (not declared);
+  // the tracker stage's held-out figure bounds it. Pivot solves add it to their covariance
+  // (PivotCalibrationOptions::model_error_mm).
+  double residual_distortion_mm = 0.0;
 
   // Ceres-style validation: false with *error naming the field when a value is negative or
   // not finite, or when every value is zero (nothing to normalise by).

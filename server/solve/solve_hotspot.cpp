@@ -20,6 +20,7 @@ SolveOutcome SolvePivot(const ResolvedJob& job) {
                                                    "min_poses", "noise"});
   const calib::NoiseModel noise = ParseNoise(options);
   calib::PivotCalibrationOptions pivot_options;
+  pivot_options.model_error_mm = noise.residual_distortion_mm;
   try {
     pivot_options.loss = calib::ParseRobustLoss(options.String("loss", "none"));
   } catch (const std::invalid_argument& e) {

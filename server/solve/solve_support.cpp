@@ -287,10 +287,12 @@ calib::NoiseModel ParseNoise(const JobOptions& options) {
   if (!options.Has("noise")) return noise;
   const estimates::Json& j = options.json().at("noise");
   if (!j.is_object()) options.Fail("noise", "expected an object of per-axis standard deviations");
-  const std::pair<const char*, double*> mm[] = {{"tracker_position_mm", &noise.tracker_position_mm},
-                                                {"phantom_tip_mm", &noise.phantom_tip_mm},
-                                                {"tip_placement_mm", &noise.tip_placement_mm},
-                                                {"marker_mm", &noise.marker_mm}};
+  const std::pair<const char*, double*> mm[] = {
+      {"tracker_position_mm", &noise.tracker_position_mm},
+      {"phantom_tip_mm", &noise.phantom_tip_mm},
+      {"tip_placement_mm", &noise.tip_placement_mm},
+      {"marker_mm", &noise.marker_mm},
+      {"residual_distortion_mm", &noise.residual_distortion_mm}};
   const std::pair<const char*, double*> deg[] = {
       {"tracker_orientation_deg", &noise.tracker_orientation_rad},
       {"alignment_angle_deg", &noise.alignment_angle_rad}};
@@ -301,7 +303,8 @@ calib::NoiseModel ParseNoise(const JobOptions& options) {
     if (!known) {
       options.Fail("noise." + item.key(),
                    "unknown key (known: tracker_position_mm, tracker_orientation_deg, "
-                   "phantom_tip_mm, tip_placement_mm, marker_mm, alignment_angle_deg)");
+                   "phantom_tip_mm, tip_placement_mm, marker_mm, alignment_angle_deg, "
+                   "residual_distortion_mm)");
     }
     if (!item.value().is_number() || !std::isfinite(item.value().get<double>()) ||
         item.value().get<double>() < 0.0) {
@@ -325,7 +328,8 @@ estimates::Json NoiseToJson(const calib::NoiseModel& noise) {
           {"phantom_tip_mm", noise.phantom_tip_mm},
           {"tip_placement_mm", noise.tip_placement_mm},
           {"marker_mm", noise.marker_mm},
-          {"alignment_angle_deg", calib::RadToDeg(noise.alignment_angle_rad)}};
+          {"alignment_angle_deg", calib::RadToDeg(noise.alignment_angle_rad)},
+          {"residual_distortion_mm", noise.residual_distortion_mm}};
 }
 
 void ApplyResidualTest(storage::ResultRecord& record, const std::string& name,

@@ -25,6 +25,12 @@ struct PivotSimulationOptions {
   // size. Defaults 0 and 15 mm.
   double outlier_fraction = 0.0;
   double outlier_magnitude_mm = 15.0;
+  // What real pivot data has beyond white tracker noise (both default 0, off):
+  // the tip's wobble in the divot, per pose, standard deviation per axis (mm); and the tracker
+  // distortion left after correction, a smooth field over the receiver positions, sum of three
+  // seeded sinusoids of 300 mm wavelength with this amplitude per axis (mm).
+  double tip_placement_mm = 0.0;
+  double residual_distortion_mm = 0.0;
 };
 
 // The simulated measurements and which poses were made outliers.

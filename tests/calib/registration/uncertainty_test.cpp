@@ -1,0 +1,100 @@
+// Issue 12: reported standard deviations must match observed errors. Over 50 seeded simulations
+// per stage, the mean normalised estimation error squared (NEES / dimension, using the reported
+// covariance) must lie in [0.7, 1.4]. The simulations include what real data has beyond white
+// tracker noise: the tip's wobble in the divot and the distortion left after correction.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "calib/registration/eye_calibration.hpp"
+#include "calib/registration/pivot_calibration.hpp"
+#include "clients/sim/registration/pivot_simulator.hpp"
+#include "clients/sim/registration/view_simulator.hpp"
+
+namespace colocate::calib {
+namespace {
+
+constexpr int kRuns = 50;
+
+double Nees(const Eigen::Vector3d& error, const Eigen::Matrix3d& covariance) {
+  return error.dot(covariance.ldlt().solve(error)) / 3.0;
+}
+
+struct PivotCase {
+  const char* name;
+  double tip_placement_mm;
+  double residual_distortion_mm;
+};
+
+class PivotUncertaintyTest : public ::testing::TestWithParam<PivotCase> {};
+
+TEST_P(PivotUncertaintyTest, TheTipCovarianceMatchesTheObservedErrors) {
+  const PivotCase c = GetParam();
+  double sum = 0.0;
+  for (int seed = 1; seed <= kRuns; ++seed) {
+    sim::PivotSimulationOptions o;
+    o.seed = static_cast<unsigned>(100 + seed);
+    o.num_poses = 30;
+    o.tip_placement_mm = c.tip_placement_mm;
+    o.residual_distortion_mm = c.residual_distortion_mm;
+    const sim::PivotSimulation data = sim::SimulatePivoting(o);
+    // The distortion left after correction is declared: the covariance includes it.
+    PivotCalibrationOptions options;
+    options.model_error_mm = c.residual_distortion_mm;
+    const PivotCalibration pivot = CalibratePivot(data.X_tracker_receiver, options);
+    sum += Nees(pivot.p_receiver_tip - data.p_receiver_tip,
+                pivot.covariance_mm2.topLeftCorner<3, 3>());
+  }
+  const double mean = sum / kRuns;
+  std::printf("pivot, %s: mean NEES/3 over %d seeds %.2f\n", c.name, kRuns, mean);
+  EXPECT_GE(mean, 0.7);
+  EXPECT_LE(mean, 1.4);
+}
+
+INSTANTIATE_TEST_SUITE_P(RealDataEffects, PivotUncertaintyTest,
+                         ::testing::Values(PivotCase{"white noise only", 0.0, 0.0},
+                                           PivotCase{"with divot wobble 0.3 mm", 0.3, 0.0},
+                                           PivotCase{"with wobble and 0.5 mm residual distortion",
+                                                     0.3, 0.5}),
+                         [](const auto& param_info) {
+                           return std::string(param_info.index == 0   ? "WhiteNoise"
+                                              : param_info.index == 1 ? "DivotWobble"
+                                                                      : "ResidualDistortion");
+                         });
+
+// Undeclared, the distortion left after correction makes the white-noise covariance too small:
+// the effect the model error term is there for.
+TEST(PivotModelErrorTest, UndeclaredModelErrorMakesTheCovarianceTooSmall) {
+  double sum = 0.0;
+  for (int seed = 1; seed <= kRuns; ++seed) {
+    sim::PivotSimulationOptions o;
+    o.seed = static_cast<unsigned>(100 + seed);
+    o.num_poses = 30;
+    o.tip_placement_mm = 0.3;
+    o.residual_distortion_mm = 0.5;
+    const sim::PivotSimulation data = sim::SimulatePivoting(o);
+    const PivotCalibration pivot = CalibratePivot(data.X_tracker_receiver);
+    sum += Nees(pivot.p_receiver_tip - data.p_receiver_tip,
+                pivot.covariance_mm2.topLeftCorner<3, 3>());
+  }
+  std::printf("pivot with undeclared residual distortion: mean NEES/3 %.2f\n", sum / kRuns);
+  EXPECT_GT(sum / kRuns, 1.4);
+}
+
+TEST(EyeUncertaintyTest, TheEyeCovarianceMatchesTheObservedErrors) {
+  double sum = 0.0;
+  for (int seed = 1; seed <= kRuns; ++seed) {
+    sim::ViewSimulationOptions o;
+    o.seed = static_cast<unsigned>(200 + seed);
+    const sim::ViewSimulation data = sim::SimulateViewCalibration(o);
+    const EyeCalibration eye = CalibrateEye(data.alignments);
+    sum += Nees(eye.p_receiver_eye - data.p_receiver_eye, eye.covariance_mm2);
+  }
+  const double mean = sum / kRuns;
+  std::printf("eye: mean NEES/3 over %d seeds %.2f\n", kRuns, mean);
+  EXPECT_GE(mean, 0.7);
+  EXPECT_LE(mean, 1.4);
+}
+
+}  // namespace
+}  // namespace colocate::calib
