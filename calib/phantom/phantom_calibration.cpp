@@ -1,5 +1,6 @@
 #include "calib/phantom/phantom_calibration.hpp"
 #include "calib/geometry/rotation.hpp"
+#include "calib/solver/small_problem.hpp"
 
 #include <ceres/ceres.h>
 
@@ -315,6 +316,7 @@ PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
   solver_options.max_num_iterations = options.max_iterations;
   solver_options.num_threads = 1;
   solver_options.logging_type = ceres::SILENT;
+  solver_options.max_solver_time_in_seconds = kSolveDeadlineSeconds;
   solver_options.function_tolerance = 1e-10;
   solver_options.parameter_tolerance = 1e-10;
   ceres::Solver::Summary solver_summary;
@@ -326,7 +328,13 @@ PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
   summary.converged = solver_summary.termination_type == ceres::CONVERGENCE;
   summary.termination = solver_summary.message;
   if (!summary.converged) {
-    summary.warnings.push_back("solver did not converge: " + solver_summary.message);
+    // A solver that stops early gives no result (issue 12): the parameters are wherever the
+    // iterations left them.
+    throw std::invalid_argument(
+        "PHANToM calibration: the solver stopped without converging after " +
+        std::to_string(summary.iterations - 1) + " iterations (" + solver_summary.message +
+        "); raise max_iterations or check the "
+        "samples");
   }
 
   const DhhParameters table = layout.Assemble(free_values.data());

@@ -1,5 +1,7 @@
 #include "calib/tracker/registration.hpp"
 
+#include "calib/solver/small_problem.hpp"
+
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
@@ -296,9 +298,16 @@ Registration RegisterTracker(const std::vector<LinkSample>& given,
       solver_options.function_tolerance = 1e-12;
       solver_options.gradient_tolerance = 1e-12;
       solver_options.parameter_tolerance = 1e-12;
+      solver_options.max_solver_time_in_seconds = kSolveDeadlineSeconds;
       ceres::Solve(solver_options, &problem, &summary);
       if (!summary.IsSolutionUsable()) {
         throw std::runtime_error("registration: the solver failed: " + summary.BriefReport());
+      }
+      if (summary.termination_type != ceres::CONVERGENCE) {
+        throw std::invalid_argument("registration: the solver stopped without converging after " +
+                                    std::to_string(summary.iterations.size() - 1) +
+                                    " iterations (" + summary.message +
+                                    "); raise max_iterations or check the samples");
       }
       R0_pt = ExpRotation(Eigen::Vector3d(x_pt[0], x_pt[1], x_pt[2])) * R0_pt;
       R0_sr = ExpRotation(Eigen::Vector3d(x_sr[0], x_sr[1], x_sr[2])) * R0_sr;

@@ -125,6 +125,19 @@ TEST_F(PhantomSolveTest, MalformedModelOrModeNamesTheField) {
   EXPECT_EQ(outcome.message.rfind("mode: 'most'", 0), 0u) << outcome.message;
 }
 
+// Issue 12: a solver that stops without converging gives an error, not a result.
+TEST_F(PhantomSolveTest, ASolverThatStopsWithoutConvergingStoresNothing) {
+  SolveJob job = PhantomJob("full");
+  job.options_json = "{\"max_iterations\": 1}";
+  const SolveOutcome outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kDegenerateData) << outcome.message;
+  EXPECT_NE(outcome.message.find("the solver stopped without converging after 1 iterations "
+                                 "(Maximum number of iterations reached"),
+            std::string::npos)
+      << outcome.message;
+  EXPECT_TRUE(outcome.results.empty());
+}
+
 TEST_F(PhantomSolveTest, MalformedOptionsNameTheKey) {
   SolveJob job = PhantomJob("full");
   // NaN cannot reach storage; in options it is not even JSON.
