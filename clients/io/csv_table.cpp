@@ -1,12 +1,19 @@
 #include "clients/io/csv_table.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_set>
 
 namespace colocate::io {
 namespace {
@@ -16,6 +23,13 @@ std::string Trim(std::string_view s) {
   if (begin == std::string_view::npos) return {};
   const auto end = s.find_last_not_of(" \t\r");
   return std::string(s.substr(begin, end - begin + 1));
+}
+
+// A cell as an error message quotes it: whole when short, else its start and its length.
+std::string Quoted(const std::string& cell) {
+  constexpr std::size_t kShown = 40;
+  if (cell.size() <= kShown) return "'" + cell + "'";
+  return "'" + cell.substr(0, kShown) + "...' (" + std::to_string(cell.size()) + " bytes)";
 }
 
 std::vector<std::string> SplitCells(std::string_view line) {
@@ -46,20 +60,29 @@ CsvTable CsvTable::Parse(std::string_view text, const std::string& source) {
         text.substr(pos, newline == std::string_view::npos ? text.npos : newline - pos);
     pos = newline == std::string_view::npos ? text.size() + 1 : newline + 1;
     ++line_number;
+    if (line.size() > kMaxLineBytes) {
+      throw std::runtime_error(source + " line " + std::to_string(line_number) + ": " +
+                               std::to_string(line.size()) + " bytes, longer than a line may be (" +
+                               std::to_string(kMaxLineBytes) + ")");
+    }
     const std::string trimmed = Trim(line);
     if (trimmed.empty() || trimmed[0] == '#') continue;
     std::vector<std::string> cells = SplitCells(trimmed);
     if (table.header_.empty()) {
+      if (cells.size() > kMaxColumns) {
+        throw std::runtime_error(source + " line " + std::to_string(line_number) + ": header of " +
+                                 std::to_string(cells.size()) + " columns (at most " +
+                                 std::to_string(kMaxColumns) + ")");
+      }
+      std::unordered_set<std::string> seen;
       for (std::size_t i = 0; i < cells.size(); ++i) {
         if (cells[i].empty()) {
           throw std::runtime_error(source + " line " + std::to_string(line_number) +
                                    ": header column " + std::to_string(i + 1) + " is empty");
         }
-        for (std::size_t j = 0; j < i; ++j) {
-          if (cells[j] == cells[i]) {
-            throw std::runtime_error(source + " line " + std::to_string(line_number) +
-                                     ": header names column '" + cells[i] + "' twice");
-          }
+        if (!seen.insert(cells[i]).second) {
+          throw std::runtime_error(source + " line " + std::to_string(line_number) +
+                                   ": header names column " + Quoted(cells[i]) + " twice");
         }
       }
       table.header_ = std::move(cells);
@@ -118,14 +141,20 @@ double CsvTable::Number(std::size_t row, std::string_view column) const {
   const char* last = cell.data() + cell.size();
   if (*first == '+') ++first;  // from_chars refuses a leading '+'
   const auto [end, error] = std::from_chars(first, last, value);
-  if (error == std::errc::result_out_of_range) {
-    throw std::runtime_error(where + ": '" + cell + "' is not a finite number");
+  if (error == std::errc::result_out_of_range && end == last) {
+    // Too large, or too small to be told from zero: say which.
+    const double rough = std::strtod(cell.c_str(), nullptr);
+    const bool tiny = std::abs(rough) < 1.0;
+    throw std::runtime_error(
+        where + ": " + Quoted(cell) +
+        (tiny ? " is too small to represent (its magnitude is below 1e-308; write 0)"
+              : " is too large to represent (its magnitude is above 1.8e308)"));
   }
   if (error != std::errc() || end != last) {
-    throw std::runtime_error(where + ": '" + cell + "' is not a number");
+    throw std::runtime_error(where + ": " + Quoted(cell) + " is not a number");
   }
   if (!std::isfinite(value)) {
-    throw std::runtime_error(where + ": '" + cell + "' is not a finite number");
+    throw std::runtime_error(where + ": " + Quoted(cell) + " is not a finite number");
   }
   return value;
 }
@@ -133,8 +162,8 @@ double CsvTable::Number(std::size_t row, std::string_view column) const {
 long CsvTable::Integer(std::size_t row, std::string_view column) const {
   const double value = Number(row, column);
   if (value != std::floor(value) || std::abs(value) > 1e15) {
-    throw std::runtime_error(Where(row) + ", column '" + std::string(column) + "': '" +
-                             Text(row, column) + "' is not an integer");
+    throw std::runtime_error(Where(row) + ", column '" + std::string(column) +
+                             "': " + Quoted(Text(row, column)) + " is not an integer");
   }
   return static_cast<long>(value);
 }
@@ -169,28 +198,120 @@ std::string CsvWriter::ToString() const {
 
 void CsvWriter::WriteFile(const std::string& path) const { WriteFileAtomically(path, ToString()); }
 
-void WriteFileAtomically(const std::string& path, const std::string& contents) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + temporary);
-    out << contents;
-    out.flush();
-    if (!out) throw std::runtime_error("write failed for " + temporary);
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    std::remove(temporary.c_str());
-    throw std::runtime_error("cannot rename " + temporary + " to " + path);
+namespace {
+
+void WriteAll(int fd, const std::string& contents, const std::string& path) {
+  std::size_t done = 0;
+  while (done < contents.size()) {
+    const ssize_t n = ::write(fd, contents.data() + done, contents.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw std::runtime_error("write failed for " + path + ": " + std::strerror(errno));
+    done += static_cast<std::size_t>(n);
   }
 }
 
-std::string ReadWholeFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open " + path);
-  std::ostringstream contents;
-  contents << in.rdbuf();
-  if (in.bad()) throw std::runtime_error("read failed for " + path);
-  return contents.str();
+std::string DirectoryOf(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  if (slash == std::string::npos) return ".";
+  return slash == 0 ? "/" : path.substr(0, slash);
+}
+
+}  // namespace
+
+void WriteFileAtomically(const std::string& path, const std::string& contents) {
+  std::string target = path;
+  struct stat info {};
+  if (::lstat(path.c_str(), &info) == 0 && S_ISLNK(info.st_mode)) {
+    // Replace what the link points at, keep the link.
+    char* resolved = ::realpath(path.c_str(), nullptr);
+    if (resolved == nullptr) {
+      throw std::runtime_error("cannot write " + path + ": a link to a missing file");
+    }
+    target = resolved;
+    std::free(resolved);
+  }
+  if (::stat(target.c_str(), &info) == 0) {
+    if (S_ISDIR(info.st_mode)) throw std::runtime_error("cannot write " + path + ": a directory");
+    if (!S_ISREG(info.st_mode)) {
+      // A device or a pipe: written as it is, never replaced by a regular file.
+      const int fd = ::open(target.c_str(), O_WRONLY | O_CLOEXEC);
+      if (fd < 0) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+      try {
+        WriteAll(fd, contents, path);
+      } catch (...) {
+        ::close(fd);
+        throw;
+      }
+      ::close(fd);
+      return;
+    }
+  }
+  std::string temporary = target + ".tmp.XXXXXX";
+  const int fd = ::mkstemp(temporary.data());
+  if (fd < 0) throw std::runtime_error("cannot write " + temporary + ": " + std::strerror(errno));
+  try {
+    WriteAll(fd, contents, temporary);
+    if (::fsync(fd) != 0) {
+      throw std::runtime_error("cannot sync " + temporary + ": " + std::strerror(errno));
+    }
+    // mkstemp makes the file 0600; a written file gets the usual 0666 less the umask.
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    ::fchmod(fd, 0666 & ~mask);
+  } catch (...) {
+    ::close(fd);
+    ::unlink(temporary.c_str());
+    throw;
+  }
+  ::close(fd);
+  if (std::rename(temporary.c_str(), target.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(temporary.c_str());
+    throw std::runtime_error("cannot rename " + temporary + " to " + target + ": " +
+                             std::strerror(e));
+  }
+  // The rename itself is durable only once the directory is.
+  const int dir = ::open(DirectoryOf(target).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir >= 0) {
+    ::fsync(dir);
+    ::close(dir);
+  }
+}
+
+std::string ReadWholeFile(const std::string& path, std::size_t max_bytes) {
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0) {
+    throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+  }
+  if (S_ISDIR(info.st_mode)) throw std::runtime_error("cannot read " + path + ": a directory");
+  if (S_ISREG(info.st_mode) && static_cast<std::size_t>(info.st_size) > max_bytes) {
+    throw std::runtime_error("cannot read " + path + ": " + std::to_string(info.st_size) +
+                             " bytes, more than an input may be (" + std::to_string(max_bytes) +
+                             ")");
+  }
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+  // Streams (/dev/zero, a pipe) have no size: read in chunks up to the bound.
+  std::string contents;
+  std::vector<char> chunk(1 << 20);
+  while (true) {
+    const ssize_t n = ::read(fd, chunk.data(), chunk.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int e = errno;
+      ::close(fd);
+      throw std::runtime_error("read failed for " + path + ": " + std::strerror(e));
+    }
+    if (n == 0) break;
+    contents.append(chunk.data(), static_cast<std::size_t>(n));
+    if (contents.size() > max_bytes) {
+      ::close(fd);
+      throw std::runtime_error("cannot read " + path + ": more than an input may be (" +
+                               std::to_string(max_bytes) + " bytes)");
+    }
+  }
+  ::close(fd);
+  return contents;
 }
 
 std::string FormatNumber(double value) {

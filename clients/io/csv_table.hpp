@@ -71,12 +71,24 @@ class CsvWriter {
   std::vector<std::vector<std::string>> rows_;
 };
 
-// Writes `contents` to `path` atomically (temporary file in the same directory, then rename).
-// Throws std::runtime_error naming the path on failure.
+// Bounds on what the readers accept, so that a wrong input (/dev/zero, a binary file, a header
+// of 200,000 columns) is refused quickly instead of filling memory.
+inline constexpr std::size_t kMaxInputBytes = 256u << 20;  // a whole input file
+inline constexpr std::size_t kMaxLineBytes = 64u << 10;    // one CSV line
+inline constexpr std::size_t kMaxColumns = 1024;           // CSV header columns
+
+// Writes `contents` to `path` so that a crash leaves either the old file or the new one, whole:
+// a unique temporary file in the target's directory, fsync, rename over the target, fsync of
+// the directory. A symbolic link is followed (its target is replaced, the link kept). A target
+// that exists and is not a regular file (a device such as /dev/null, a pipe) is written
+// directly, never renamed over; a directory is refused. Throws std::runtime_error naming the
+// path on failure.
 void WriteFileAtomically(const std::string& path, const std::string& contents);
 
-// Reads a whole file; throws std::runtime_error naming the path on failure.
-std::string ReadWholeFile(const std::string& path);
+// Reads a whole file of at most max_bytes (default kMaxInputBytes). Throws std::runtime_error
+// naming the path for a missing or unreadable file, a directory, or a file (or stream, such as
+// /dev/zero) larger than the bound.
+std::string ReadWholeFile(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
 
 // Formats a double so that it parses back to the same value ("%.17g", trimmed).
 std::string FormatNumber(double value);

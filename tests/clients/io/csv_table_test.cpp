@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -40,7 +44,8 @@ TEST(CsvTableTest, ErrorsNameTheSourceLineAndColumn) {
   EXPECT_EQ(ErrorOf([&] { t.Number(1, "b"); }), "T.csv line 3, column 'b': '2x' is not a number");
   EXPECT_EQ(ErrorOf([&] { t.Number(2, "a"); }), "T.csv line 4, column 'a': empty cell");
   EXPECT_EQ(ErrorOf([&] { t.Number(3, "a"); }),
-            "T.csv line 5, column 'a': '1e999' is not a finite number");
+            "T.csv line 5, column 'a': '1e999' is too large to represent (its magnitude is "
+            "above 1.8e308)");
   EXPECT_EQ(ErrorOf([&] { t.Number(0, "zz"); }), "T.csv: missing column 'zz'");
   EXPECT_EQ(ErrorOf([&] {
               t.RequireColumns({"a", "x", "y"});
@@ -79,6 +84,73 @@ TEST(CsvTableTest, WritesAtomicallyAndReportsUnwritablePaths) {
             std::string::npos);
   EXPECT_NE(ErrorOf([] { ReadWholeFile("/nonexistent-dir/x.csv"); }).find("cannot open"),
             std::string::npos);
+}
+
+// Issue 13: `--out /dev/null` replaced the device with a regular file. A target that is not a
+// regular file is written directly (shown with a pipe, which a test may create safely); a link
+// keeps being a link; a directory is refused; no temporary file is left behind.
+TEST(CsvTableTest, NeverRenamesOverADeviceALinkOrADirectory) {
+  const std::string dir = std::string(::testing::TempDir()) + "atomic_" + std::to_string(getpid());
+  ASSERT_EQ(::mkdir(dir.c_str(), 0755), 0);
+  const std::string fifo = dir + "/pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  // Held open read-write (Linux allows it without a peer), non-blocking: the write cannot block,
+  // and a writer that renamed over the pipe leaves nothing to read instead of hanging the test.
+  const int held = ::open(fifo.c_str(), O_RDWR | O_NONBLOCK);
+  ASSERT_GE(held, 0);
+  WriteFileAtomically(fifo, "through the pipe\n");
+  char buffer[64] = {};
+  const ssize_t got = ::read(held, buffer, sizeof buffer);
+  ::close(held);
+  const std::string received = got > 0 ? std::string(buffer, static_cast<std::size_t>(got)) : "";
+  struct stat info {};
+  ASSERT_EQ(::lstat(fifo.c_str(), &info), 0);
+  EXPECT_TRUE(S_ISFIFO(info.st_mode)) << "the pipe was replaced";
+  EXPECT_EQ(received, "through the pipe\n");
+
+  const std::string file = dir + "/real.csv", link = dir + "/link.csv";
+  WriteFileAtomically(file, "old\n");
+  ASSERT_EQ(::symlink(file.c_str(), link.c_str()), 0);
+  WriteFileAtomically(link, "new\n");
+  ASSERT_EQ(::lstat(link.c_str(), &info), 0);
+  EXPECT_TRUE(S_ISLNK(info.st_mode)) << "the link was replaced";
+  EXPECT_EQ(ReadWholeFile(file), "new\n");
+
+  EXPECT_NE(ErrorOf([&] { WriteFileAtomically(dir, "x"); }).find(": a directory"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ReadWholeFile(dir); }).find(": a directory"), std::string::npos);
+  // Only the files written are there: no temporary left over.
+  std::size_t entries = 0;
+  for (const char* name : {"/pipe", "/real.csv", "/link.csv"}) {
+    entries += ::access((dir + name).c_str(), F_OK) == 0 ? 1 : 0;
+  }
+  EXPECT_EQ(entries, 3u);
+  EXPECT_EQ(std::system(("test $(ls -A " + dir + " | wc -l) -eq 3").c_str()), 0);
+}
+
+// Issue 13: inputs that are not what they should be are refused quickly and say what was wrong.
+TEST(CsvTableTest, BoundsAndMessagesForWrongInputs) {
+  // (A 1 MiB bound for the test; the default is kMaxInputBytes.)
+  EXPECT_NE(ErrorOf([] { ReadWholeFile("/dev/zero", 1u << 20); }).find("more than an input may be"),
+            std::string::npos);
+  std::string wide;
+  for (int i = 0; i < 200000; ++i) wide += (i ? ",c" : "c") + std::to_string(i);
+  EXPECT_NE(ErrorOf([&] { CsvTable::Parse(wide, "W"); }).find("longer than a line may be"),
+            std::string::npos);
+  std::string many;
+  for (int i = 0; i < 2000; ++i) many += (i ? ",c" : "c") + std::to_string(i);
+  EXPECT_NE(
+      ErrorOf([&] { CsvTable::Parse(many, "W"); }).find("header of 2000 columns (at most 1024)"),
+      std::string::npos);
+  const CsvTable t = CsvTable::Parse("x,y,z\n1e-400,1e400," + std::string(10000, '7') + "q\n", "N");
+  EXPECT_NE(ErrorOf([&] { t.Number(0, "x"); }).find("'1e-400' is too small to represent"),
+            std::string::npos)
+      << ErrorOf([&] { t.Number(0, "x"); });
+  EXPECT_NE(ErrorOf([&] { t.Number(0, "y"); }).find("'1e400' is too large to represent"),
+            std::string::npos);
+  const std::string long_cell = ErrorOf([&] { t.Number(0, "z"); });
+  EXPECT_NE(long_cell.find("...' (10001 bytes) is not a number"), std::string::npos) << long_cell;
+  EXPECT_LT(long_cell.size(), 200u);  // not echoed whole
 }
 
 TEST(JsonFileTest, NumberOverflowIsAnErrorNamingTheFile) {
