@@ -1,5 +1,6 @@
 #include "calib/phantom/phantom_calibration.hpp"
 #include "calib/geometry/rotation.hpp"
+#include "calib/solver/option_checks.hpp"
 #include "calib/solver/small_problem.hpp"
 
 #include <ceres/ceres.h>
@@ -248,9 +249,25 @@ std::vector<double> PredictionDistances(const DhhParameters& table,
   return distances;
 }
 
+bool PhantomCalibrationOptions::IsValid(std::string* error) const {
+  namespace c = option_checks;
+  return (!loss.robust() || c::Positive(loss.scale_mm, "loss.scale_mm", error)) &&
+         c::Positive(outlier_factor, "outlier_factor", error) &&
+         c::Positive(condition_warning, "condition_warning", error) &&
+         c::NonNegative(min_orientation_spread_rad, "min_orientation_spread_rad", error) &&
+         c::AtLeast(min_points_per_extra_grid, 3, "min_points_per_extra_grid", error) &&
+         c::AtLeast(max_iterations, 1, "max_iterations", error) &&
+         c::Within(observability.unidentifiable_ratio, 1e-12, 1.0,
+                   "observability.unidentifiable_ratio", error) &&
+         c::Within(observability.report_component, 0.0, 1.0, "observability.report_component",
+                   error);
+}
+
 PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
                                            const std::vector<GridSample>& samples,
                                            const PhantomCalibrationOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("PHANToM calibration: " + why);
   if (samples.empty()) throw std::invalid_argument("no samples");
   ValidateGridSamples(samples);
   const auto by_grid = SamplesByGrid(samples);

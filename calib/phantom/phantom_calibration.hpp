@@ -45,6 +45,11 @@ struct PhantomCalibrationOptions {
   bool compute_covariance = true;
   // Use automatic differentiation instead of the analytic Jacobian (the benchmark baseline).
   bool automatic_differentiation = false;
+
+  // False with *error naming the field: a loss scale that is not positive, a non-positive
+  // outlier factor or condition threshold, a negative spread, fewer than 3 points per extra
+  // grid, fewer than 1 iteration, observability ratios outside (0, 1).
+  bool IsValid(std::string* error) const;
 };
 
 // One sample's residual after the fit: measured grid point minus predicted tip, grid-1 frame.

@@ -1,5 +1,7 @@
 #include "calib/registration/eye_calibration.hpp"
+
 #include "calib/geometry/error_metrics.hpp"
+#include "calib/solver/option_checks.hpp"
 
 #include "calib/solver/small_problem.hpp"
 
@@ -47,8 +49,18 @@ double DistanceToLine(const Eigen::Vector3d& point, const Eigen::Vector3d& on_li
 
 }  // namespace
 
+bool EyeCalibrationOptions::IsValid(std::string* error) const {
+  namespace c = option_checks;
+  return c::AtLeast(min_alignments, 2, "min_alignments", error) &&
+         c::NonNegative(min_line_spread_rad, "min_line_spread_rad", error) &&
+         c::NonNegative(min_marker_tip_distance_mm, "min_marker_tip_distance_mm", error) &&
+         c::AtLeast(max_iterations, 1, "max_iterations", error);
+}
+
 EyeCalibration CalibrateEye(const std::vector<EyeAlignment>& alignments,
                             const EyeCalibrationOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("eye calibration: " + why);
   const int n = static_cast<int>(alignments.size());
   const int needed = std::max(options.min_alignments, 2);
   if (n < needed) {

@@ -32,6 +32,10 @@ struct EyeCalibrationOptions {
   bool refine = true;
   // Levenberg-Marquardt iterations of the refinement. Default 50.
   int max_iterations = 50;
+
+  // False with *error naming the field: min_alignments < 2, a negative spread or distance,
+  // fewer than 1 iteration.
+  bool IsValid(std::string* error) const;
 };
 
 // The eye offset (centre of projection) in the head receiver frame, from alignments.

@@ -1,6 +1,7 @@
 #include "calib/registration/pivot_calibration.hpp"
 #include "calib/geometry/covariance.hpp"
 #include "calib/geometry/error_metrics.hpp"
+#include "calib/solver/option_checks.hpp"
 
 #include "calib/solver/small_problem.hpp"
 
@@ -62,8 +63,21 @@ double RotationSpread(const std::vector<Eigen::Matrix3d>& rotations) {
   return std::sqrt(std::max(0.0, eigen.eigenvalues()(0)));
 }
 
+bool PivotCalibrationOptions::IsValid(std::string* error) const {
+  namespace c = option_checks;
+  return c::AtLeast(min_poses, 3, "min_poses", error) &&
+         c::NonNegative(min_angular_spread_rad, "min_angular_spread_rad", error) &&
+         (!loss.robust() || c::Positive(loss.scale_mm, "loss.scale_mm", error)) &&
+         c::NonNegative(outlier_threshold_mm, "outlier_threshold_mm", error) &&
+         c::AtLeast(max_iterations, 1, "max_iterations", error) &&
+         c::NonNegative(model_error_mm, "model_error_mm", error) &&
+         c::Positive(model_error_length_mm, "model_error_length_mm", error);
+}
+
 PivotCalibration CalibratePivot(const std::vector<Eigen::Isometry3d>& X_tracker_receiver,
                                 const PivotCalibrationOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("pivot calibration: " + why);
   const int n = static_cast<int>(X_tracker_receiver.size());
   if (n < std::max(options.min_poses, 3)) {
     throw std::invalid_argument("pivot calibration: " + std::to_string(n) +

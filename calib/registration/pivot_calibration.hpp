@@ -32,6 +32,11 @@ struct PivotCalibrationOptions {
   // the reported covariance is then the white-noise one, which real data shows 2-4x too small.
   double model_error_mm = 0.0;
   double model_error_length_mm = 80.0;
+
+  // False with *error naming the field: min_poses < 3, a negative spread or threshold, a loss
+  // scale that is not positive, fewer than 1 iteration, a negative model error or a
+  // non-positive correlation length.
+  bool IsValid(std::string* error) const;
 };
 
 // Result of pivot calibration: the stylus tip T in its receiver frame and the fixed pivot point

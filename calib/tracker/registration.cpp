@@ -1,5 +1,7 @@
 #include "calib/tracker/registration.hpp"
 
+#include "calib/solver/option_checks.hpp"
+
 #include "calib/solver/small_problem.hpp"
 
 #include <ceres/ceres.h>
@@ -15,6 +17,18 @@
 #include "calib/geometry/rotation.hpp"
 
 namespace colocate::calib {
+
+bool RegistrationOptions::IsValid(std::string* error) const {
+  namespace c = option_checks;
+  return c::Positive(near_radius_mm, "near_radius_mm", error) &&
+         c::AtLeast(min_near_samples, 3, "min_near_samples", error) &&
+         c::Positive(position_sigma_mm, "position_sigma_mm", error) &&
+         c::Positive(orientation_sigma_rad, "orientation_sigma_rad", error) &&
+         c::NonNegative(closed_form.min_rotation_spread_rad, "closed_form.min_rotation_spread_rad",
+                        error) &&
+         c::AtLeast(closed_form.max_pairs, 2, "closed_form.max_pairs", error) &&
+         c::AtLeast(max_iterations, 1, "max_iterations", error);
+}
 namespace {
 
 // Rotation matrix exp(w) * R0 for a rotation-vector perturbation w.
@@ -90,19 +104,6 @@ PoseErrorStats ResidualStats(const std::vector<LinkSample>& samples,
   }
   stats.Finish();
   return stats;
-}
-
-void ValidateOptions(const RegistrationOptions& o) {
-  if (!(o.near_radius_mm > 0.0) || !std::isfinite(o.near_radius_mm)) {
-    throw std::invalid_argument("registration: near_radius_mm must be positive, got " +
-                                std::to_string(o.near_radius_mm));
-  }
-  if (o.min_near_samples < 3) {
-    throw std::invalid_argument("registration: min_near_samples must be at least 3");
-  }
-  if (!(o.position_sigma_mm > 0.0) || !(o.orientation_sigma_rad > 0.0)) {
-    throw std::invalid_argument("registration: the noise sigmas must be positive");
-  }
 }
 
 // A rotation whose quaternion was read w-first from a file that holds x, y, z, w (ROS, Unity,
@@ -248,7 +249,8 @@ void RefuseLikelyUnitMistakes(const std::vector<LinkSample>& samples) {
 
 Registration RegisterTracker(const std::vector<LinkSample>& given,
                              const RegistrationOptions& options) {
-  ValidateOptions(options);
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("registration: " + why);
   const std::vector<LinkSample> samples = ValidatedLinkSamples(given);
   RefuseLikelyUnitMistakes(samples);
   Registration reg;

@@ -26,6 +26,10 @@ struct RegistrationOptions {
   double orientation_sigma_rad = 0.15 * 3.14159265358979323846 / 180.0;
   HandEyeOptions closed_form;
   int max_iterations = 100;
+
+  // False with *error naming the field for a radius, sigma or spread out of range, fewer than
+  // 2 near samples or pairs, or fewer than 1 iteration.
+  bool IsValid(std::string* error) const;
 };
 
 // Statistics of pose residuals (or errors) over a set of samples.

@@ -1,5 +1,7 @@
 #include "calib/tracker/table_fit.hpp"
 
+#include "calib/solver/option_checks.hpp"
+
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <algorithm>
@@ -255,33 +257,32 @@ Eigen::MatrixXd FillFromFit(const GridGeometry& g, const Eigen::MatrixXd& values
   return field;
 }
 
-void ValidateOptions(const TableFitOptions& o) {
-  if (!(o.margin_mm >= 0.0) || !std::isfinite(o.margin_mm)) {
-    throw std::invalid_argument("table fit: margin_mm must be finite and >= 0, got " +
-                                std::to_string(o.margin_mm));
-  }
-  if (!(o.fade_mm > 0.0) || !std::isfinite(o.fade_mm)) {
-    throw std::invalid_argument(
-        "table fit: fade_mm must be finite and > 0 (a zero fade is a "
-        "jump), got " +
-        std::to_string(o.fade_mm));
-  }
-  if (!(o.base_error_mm >= 0.0) || !std::isfinite(o.base_error_mm)) {
-    throw std::invalid_argument("table fit: base_error_mm must be finite and >= 0, got " +
-                                std::to_string(o.base_error_mm));
-  }
-  if (!(o.smoothing >= 0.0) || !std::isfinite(o.smoothing)) {
-    throw std::invalid_argument("table fit: smoothing must be finite and >= 0");
-  }
-  if (!(o.min_node_support >= 0.0) || !std::isfinite(o.min_node_support)) {
-    throw std::invalid_argument("table fit: min_node_support must be finite and >= 0");
-  }
-  if (!(o.ridge > 0.0) || !std::isfinite(o.ridge)) {
-    throw std::invalid_argument("table fit: ridge must be finite and > 0");
-  }
-}
-
 }  // namespace
+
+bool TableFitOptions::IsValid(std::string* error) const {
+  namespace c = option_checks;
+  if (!c::Positive(spacing_mm, "spacing_mm", error) ||
+      !c::NonNegative(margin_mm, "margin_mm", error) ||
+      !c::Positive(fade_mm, "fade_mm (a zero fade is a jump)", error) ||
+      !c::NonNegative(base_error_mm, "base_error_mm", error) ||
+      !c::NonNegative(smoothing, "smoothing", error) ||
+      !c::NonNegative(min_node_support, "min_node_support", error) ||
+      !c::Positive(ridge, "ridge", error) ||
+      !c::AtLeast(static_cast<long>(std::min<std::size_t>(max_nodes, 1L << 40)), 8, "max_nodes",
+                  error)) {
+    return false;
+  }
+  for (std::size_t r = 0; r < regions.size(); ++r) {
+    if (!regions[r].min_mm.allFinite() || !regions[r].max_mm.allFinite() ||
+        (regions[r].min_mm.array() > regions[r].max_mm.array()).any()) {
+      return c::Fail(
+          "regions",
+          "box " + std::to_string(r) + ": min_mm must be finite and <= max_mm on every axis",
+          error);
+    }
+  }
+  return true;
+}
 
 std::string TableFitSummary::ToString() const {
   std::ostringstream out;
@@ -307,7 +308,8 @@ Box3 BoundingBox(const std::vector<DistortionSample>& samples) {
 CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
                                    const TableFitOptions& options, TableFitSummary* summary) {
   const auto start = std::chrono::steady_clock::now();
-  ValidateOptions(options);
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("table fit: " + why);
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const DistortionSample& s = samples[i];
     if (!s.p_transmitter_measured.allFinite() || !s.dp_mm.allFinite() ||

@@ -54,6 +54,10 @@ struct TableFitOptions {
   // allocated (naming the spacing). Default 20 million (GridCovering's); a caller that stores
   // the table sets what its store can hold.
   std::size_t max_nodes = 20'000'000;
+
+  // False with *error naming the field for a spacing, margin, base error, smoothing, support or
+  // ridge out of range, a zero fade (a jump), a zero max_nodes, or an inverted region box.
+  bool IsValid(std::string* error) const;
 };
 
 // What the fit did, for reports.

@@ -8,10 +8,31 @@
 
 #include "calib/geometry/error_metrics.hpp"
 #include "calib/geometry/rotation.hpp"
+#include "calib/solver/option_checks.hpp"
 
 namespace colocate::calib {
 
 std::vector<double> DefaultSmoothingCandidates() { return {0.01, 0.03, 0.1, 0.3, 1.0, 3.0}; }
+
+bool TrackerCalibrationOptions::IsValid(std::string* error) const {
+  std::string why;
+  if (!registration.IsValid(&why)) return option_checks::Fail("registration", why, error);
+  if (!table.IsValid(&why)) return option_checks::Fail("table", why, error);
+  if (holdout_every < 0 || holdout_every == 1) {
+    return option_checks::Fail(
+        "holdout_every",
+        "expected 0 (no held-out check) or >= 2, got " + std::to_string(holdout_every), error);
+  }
+  if (choose_smoothing) {
+    if (smoothing_candidates.empty()) {
+      return option_checks::Fail("smoothing_candidates", "empty (give at least one weight)", error);
+    }
+    for (const double w : smoothing_candidates) {
+      if (!option_checks::NonNegative(w, "smoothing_candidates", error)) return false;
+    }
+  }
+  return true;
+}
 
 DistortionSample DistortionOf(const LinkSample& sample,
                               const Eigen::Isometry3d& X_phantom_transmitter,
@@ -91,10 +112,8 @@ std::vector<SmoothingTrial> CrossValidateSmoothing(const std::vector<DistortionS
 
 TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
                                     const TrackerCalibrationOptions& options) {
-  if (options.holdout_every < 0 || options.holdout_every == 1) {
-    throw std::invalid_argument("holdout_every: expected 0 (no held-out check) or >= 2, got " +
-                                std::to_string(options.holdout_every));
-  }
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument(why);
   TrackerCalibration result;
   result.registration = RegisterTracker(samples, options.registration);
   const Registration& reg = result.registration;
@@ -110,15 +129,6 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
 
   // The smoothing weight, from the samples the gate does not hold out.
   if (options.choose_smoothing) {
-    if (options.smoothing_candidates.empty()) {
-      throw std::invalid_argument("smoothing_candidates: empty (give at least one weight)");
-    }
-    for (const double w : options.smoothing_candidates) {
-      if (!(w >= 0.0) || !std::isfinite(w)) {
-        throw std::invalid_argument("smoothing_candidates: " + std::to_string(w) +
-                                    " is not a finite weight >= 0");
-      }
-    }
     const std::size_t k =
         static_cast<std::size_t>(options.holdout_every > 0 ? options.holdout_every : 3);
     std::vector<DistortionSample> training;

@@ -33,6 +33,10 @@ struct TrackerCalibrationOptions {
   // The candidates, each >= 0; must not be empty when choose_smoothing. Default
   // DefaultSmoothingCandidates().
   std::vector<double> smoothing_candidates = DefaultSmoothingCandidates();
+
+  // The stages' own IsValid, holdout_every 0 or >= 2, and (when choosing the smoothing) at
+  // least one candidate, each finite and >= 0. False with *error naming the field.
+  bool IsValid(std::string* error) const;
 };
 
 // One candidate of the smoothing choice: its cross-validated position RMS (mm) over `count`

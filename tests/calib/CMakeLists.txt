@@ -10,3 +10,7 @@ add_subdirectory(tracker)
 add_subdirectory(registration)
 add_subdirectory(visual)
 add_subdirectory(phantom)
+# Every solve's Options validates itself (issue 12).
+colocate_add_test(options_validation_test options_validation_test.cpp)
+target_link_libraries(options_validation_test PRIVATE colocate_calib_phantom colocate_calib_registration
+                      colocate_calib_tracker)
