@@ -62,6 +62,7 @@ PolynomialCorrection FitPolynomialCorrection(const std::vector<DistortionSample>
                                 " samples for " + std::to_string(terms) +
                                 " terms; at least twice as many are needed");
   }
+  RequireFiniteSamples(samples);
   const Box3 box = BoundingBox(samples);
   const Eigen::Vector3d centre = 0.5 * (box.min_mm + box.max_mm);
   const double scale = std::max(1.0, 0.5 * (box.max_mm - box.min_mm).maxCoeff());
@@ -69,11 +70,6 @@ PolynomialCorrection FitPolynomialCorrection(const std::vector<DistortionSample>
   Eigen::MatrixXd y(static_cast<Eigen::Index>(samples.size()), 6);
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const DistortionSample& s = samples[i];
-    if (!s.p_transmitter_measured.allFinite() || !s.dp_mm.allFinite() ||
-        !s.rotation_vector_rad.allFinite()) {
-      throw std::invalid_argument("distortion sample " + std::to_string(i) +
-                                  " has a non-finite value");
-    }
     double row[84];
     Monomials(degree, (s.p_transmitter_measured - centre) / scale, row);
     const auto r = static_cast<Eigen::Index>(i);

@@ -295,6 +295,17 @@ std::string TableFitSummary::ToString() const {
   return out.str();
 }
 
+void RequireFiniteSamples(const std::vector<DistortionSample>& samples) {
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const DistortionSample& s = samples[i];
+    if (!s.p_transmitter_measured.allFinite() || !s.dp_mm.allFinite() ||
+        !s.rotation_vector_rad.allFinite()) {
+      throw std::invalid_argument("distortion sample " + std::to_string(i) +
+                                  " has a non-finite value");
+    }
+  }
+}
+
 Box3 BoundingBox(const std::vector<DistortionSample>& samples) {
   if (samples.empty()) throw std::invalid_argument("bounding box of no samples");
   Box3 box{samples[0].p_transmitter_measured, samples[0].p_transmitter_measured};
@@ -310,14 +321,7 @@ CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
   const auto start = std::chrono::steady_clock::now();
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("table fit: " + why);
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const DistortionSample& s = samples[i];
-    if (!s.p_transmitter_measured.allFinite() || !s.dp_mm.allFinite() ||
-        !s.rotation_vector_rad.allFinite()) {
-      throw std::invalid_argument("distortion sample " + std::to_string(i) +
-                                  " has a non-finite value");
-    }
-  }
+  RequireFiniteSamples(samples);
   if (samples.empty()) throw std::invalid_argument("table fit: no samples");
   const std::vector<Box3> regions =
       options.regions.empty() ? std::vector<Box3>{BoundingBox(samples)} : options.regions;
@@ -439,11 +443,18 @@ CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
       node.predicted_error_mm = far_error;
       continue;
     }
-    const double d = std::isfinite(distance[k]) ? distance[k] : 1e6;
+    if (!std::isfinite(distance[k])) {  // no node is anchored by data at all
+      node.predicted_error_mm = far_error;
+      continue;
+    }
+    const double d = distance[k];
     const double extrapolation = 0.5 * kappa * d * d;
     const double left_out = (1.0 - fade[k]) / fade[k] * node.dp_mm.norm();
-    node.predicted_error_mm =
-        std::sqrt(base_error * base_error + extrapolation * extrapolation + left_out * left_out);
+    // At most the uncorrected level: a prediction that rose above it in the fade would fall
+    // back to it at the grid's edge.
+    node.predicted_error_mm = std::min(
+        far_error,
+        std::sqrt(base_error * base_error + extrapolation * extrapolation + left_out * left_out));
   }
   TableTrust trust;
   trust.continuous = true;

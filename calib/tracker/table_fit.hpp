@@ -89,11 +89,16 @@ struct TableFitSummary {
 // The predicted error of a node is sqrt(e0^2 + (kappa d^2 / 2)^2 + ((1 - fade) |dp|)^2): e0 the
 // base error, d the distance from the nearest supported node, kappa the RMS curvature of the
 // fitted field (the error of extrapolating it linearly over d), and the part of the correction
-// the fade leaves out; nodes with fade 0 predict far_error_mm, the samples' uncorrected level.
+// the fade leaves out, at most far_error_mm (the samples' uncorrected level), which nodes with
+// fade 0, and every node when none is supported, predict.
 // Throws std::invalid_argument for bad options, non-finite samples, or no sample in the grid.
 CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
                                    const TableFitOptions& options = {},
                                    TableFitSummary* summary = nullptr);
+
+// Throws std::invalid_argument "distortion sample <i> has a non-finite value" for the first
+// sample with a NaN or infinite position or correction.
+void RequireFiniteSamples(const std::vector<DistortionSample>& samples);
 
 // The bounding box of the samples' measured positions. Throws for an empty list.
 Box3 BoundingBox(const std::vector<DistortionSample>& samples);

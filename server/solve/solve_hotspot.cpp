@@ -96,8 +96,6 @@ SolveOutcome SolvePivot(const ResolvedJob& job) {
               {{"tip_stddev_mm", max_stddev, job.thresholds->hotspot_max_stddev_mm},
                {"tip_offset_mm", pivot.p_receiver_tip.norm(), job.thresholds->tip_max_offset_mm}});
   ApplyResidualTest(record, "chi2_per_dof", test, /*tracker=*/true);
-  record.metrics["chi2_per_dof"] = test.chi2_per_dof;
-  record.metrics["chi2_critical_per_dof"] = test.critical_per_dof;
 
   SolveOutcome outcome;
   outcome.metrics = {{"rms_residual_mm", pivot.rms_residual_mm},
@@ -186,8 +184,6 @@ SolveOutcome SolveTouch(const ResolvedJob& job) {
                        {"hotspot_offset_mm", hotspot.p_receiver_hotspot.norm(),
                         job.thresholds->tip_max_offset_mm}});
   ApplyResidualTest(record, "chi2_per_dof", test, /*tracker=*/true);
-  record.metrics["chi2_per_dof"] = test.chi2_per_dof;
-  record.metrics["chi2_critical_per_dof"] = test.critical_per_dof;
 
   SolveOutcome outcome;
   outcome.metrics = {{"rms_residual_mm", hotspot.rms_residual_mm},

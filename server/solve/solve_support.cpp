@@ -334,6 +334,8 @@ estimates::Json NoiseToJson(const calib::NoiseModel& noise) {
 
 void ApplyResidualTest(storage::ResultRecord& record, const std::string& name,
                        const calib::ResidualTest& test, bool tracker) {
+  record.metrics["chi2_per_dof"] = test.chi2_per_dof;
+  record.metrics["chi2_critical_per_dof"] = test.critical_per_dof;
   std::string reason;
   if (!test.consistent) {
     reason = name + " " + FormatFigure(test.chi2_per_dof) + " > " +

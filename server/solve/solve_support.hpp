@@ -81,8 +81,10 @@ calib::NoiseModel ParseNoise(const JobOptions& options);
 // The model as the result's solver_options record it (every field, degrees at the edge).
 estimates::Json NoiseToJson(const calib::NoiseModel& noise);
 // The checks of a residual test: consistent with the noise model (chi2/dof at most its
-// critical value) and, unless the residuals are expected to be tiny, not far below it (a unit
-// mistake: the message names inches, the Fastrak's default unit, when `tracker` is true).
+// critical value) and not far below it (a unit mistake: the message names inches, the
+// Fastrak's default unit, when `tracker` is true; a tracker better than the default model is
+// declared with the solve's `noise` option).
+// Records chi2_per_dof and chi2_critical_per_dof in the result's metrics.
 void ApplyResidualTest(storage::ResultRecord& record, const std::string& name,
                        const calib::ResidualTest& test, bool tracker);
 

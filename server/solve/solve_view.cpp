@@ -182,8 +182,6 @@ SolveOutcome SolveView(const ResolvedJob& job) {
                          {"eye_offset_mm", calibration.p_receiver_eye.norm(),
                           job.thresholds->eye_max_offset_mm}});
     ApplyResidualTest(record, "chi2_per_dof", test, /*tracker=*/false);
-    record.metrics["chi2_per_dof"] = test.chi2_per_dof;
-    record.metrics["chi2_critical_per_dof"] = test.critical_per_dof;
     outcome.metrics.push_back({name + "_chi2_per_dof", test.chi2_per_dof});
     outcome.metrics.push_back({name + "_rms_eye_to_line_mm", calibration.rms_eye_to_line_mm});
     outcome.metrics.push_back(
