@@ -41,7 +41,8 @@ struct NoiseModel {
 };
 
 // The upper p-quantile of the chi-square distribution with dof degrees of freedom
-// (Wilson-Hilferty: within 1% of the exact value for dof >= 3 and p in [1e-4, 0.5]).
+// (Wilson-Hilferty: at p = 0.001 about 1.7% above the exact value for 3 dof, less for more; a
+// slightly lenient test).
 // Throws std::invalid_argument for dof < 1 or p outside (0, 1).
 double ChiSquareUpperQuantile(double p, int dof);
 

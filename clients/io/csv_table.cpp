@@ -216,9 +216,51 @@ std::string DirectoryOf(const std::string& path) {
   return slash == 0 ? "/" : path.substr(0, slash);
 }
 
+// The descriptor a path names when it is one of the process's own streams: /dev/stdout,
+// /dev/stderr, /dev/fd/N, /proc/self/fd/N. Written to as they are (a pipe, or a file opened
+// with >> whose appended contents a rename would lose); -1 for any other path.
+int OwnDescriptor(const std::string& path) {
+  if (path == "/dev/stdout") return 1;
+  if (path == "/dev/stderr") return 2;
+  for (const std::string prefix : {"/dev/fd/", "/proc/self/fd/"}) {
+    if (path.rfind(prefix, 0) != 0 || path.size() == prefix.size()) continue;
+    const std::string digits = path.substr(prefix.size());
+    if (digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9) return -1;
+    return std::stoi(digits);
+  }
+  return -1;
+}
+
+// The process's umask, read without changing it (umask(2) would, for every thread).
+mode_t CurrentUmask() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("Umask:", 0) == 0)
+      return static_cast<mode_t>(std::stoul(line.substr(6), nullptr, 8));
+  }
+  return 022;
+}
+
+void WriteToOpened(const std::string& path, int flags, const std::string& contents) {
+  const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+  try {
+    WriteAll(fd, contents, path);
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+}
+
 }  // namespace
 
 void WriteFileAtomically(const std::string& path, const std::string& contents) {
+  if (const int own = OwnDescriptor(path); own >= 0) {
+    WriteAll(own, contents, path);
+    return;
+  }
   std::string target = path;
   struct stat info {};
   if (::lstat(path.c_str(), &info) == 0 && S_ISLNK(info.st_mode)) {
@@ -230,34 +272,30 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
     target = resolved;
     std::free(resolved);
   }
+  bool existed = false;
+  mode_t mode = 0666 & ~CurrentUmask();
   if (::stat(target.c_str(), &info) == 0) {
     if (S_ISDIR(info.st_mode)) throw std::runtime_error("cannot write " + path + ": a directory");
     if (!S_ISREG(info.st_mode)) {
       // A device or a pipe: written as it is, never replaced by a regular file.
-      const int fd = ::open(target.c_str(), O_WRONLY | O_CLOEXEC);
-      if (fd < 0) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
-      try {
-        WriteAll(fd, contents, path);
-      } catch (...) {
-        ::close(fd);
-        throw;
-      }
-      ::close(fd);
+      WriteToOpened(target, O_WRONLY, contents);
       return;
     }
+    existed = true;
+    mode = info.st_mode & 07777;  // the file keeps its permissions
   }
   std::string temporary = target + ".tmp.XXXXXX";
   const int fd = ::mkstemp(temporary.data());
   if (fd < 0) throw std::runtime_error("cannot write " + temporary + ": " + std::strerror(errno));
   try {
     WriteAll(fd, contents, temporary);
+    // mkstemp makes the file 0600: give it the target's mode, or the usual 0666 less the umask.
+    if (::fchmod(fd, mode) != 0 && existed) {
+      throw std::runtime_error("cannot set the mode of " + temporary + ": " + std::strerror(errno));
+    }
     if (::fsync(fd) != 0) {
       throw std::runtime_error("cannot sync " + temporary + ": " + std::strerror(errno));
     }
-    // mkstemp makes the file 0600; a written file gets the usual 0666 less the umask.
-    const mode_t mask = ::umask(0);
-    ::umask(mask);
-    ::fchmod(fd, 0666 & ~mask);
   } catch (...) {
     ::close(fd);
     ::unlink(temporary.c_str());
@@ -270,11 +308,15 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
     throw std::runtime_error("cannot rename " + temporary + " to " + target + ": " +
                              std::strerror(e));
   }
-  // The rename itself is durable only once the directory is.
+  // The rename itself is durable only once the directory is (some file systems cannot sync a
+  // directory: EINVAL, and there nothing more can be done).
   const int dir = ::open(DirectoryOf(target).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir >= 0) {
-    ::fsync(dir);
-    ::close(dir);
+  if (dir < 0) throw std::runtime_error("cannot open the directory of " + target);
+  const int synced = ::fsync(dir);
+  const int e = errno;
+  ::close(dir);
+  if (synced != 0 && e != EINVAL) {
+    throw std::runtime_error("cannot sync the directory of " + target + ": " + std::strerror(e));
   }
 }
 

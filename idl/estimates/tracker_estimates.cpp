@@ -93,7 +93,10 @@ Json TrackerCalibrationToJson(const calib::TrackerCalibration& cal,
       {"node_order", "x fastest, then y, then z"},
       {"regions", regions},
       {"smoothing", cal.smoothing},
-      {"smoothing_chosen_by", cal.smoothing_trials.empty() ? "given" : "cross-validation"},
+      {"smoothing_chosen_by", !cal.smoothing_trials.empty() ? "cross-validation"
+                              : options.choose_smoothing
+                                  ? "default (no cross-validation trial could be fitted)"
+                                  : "given"},
       {"min_node_support", options.table.min_node_support},
       {"continuous", table.trust().continuous},
       {"margin_mm", table.trust().margin_mm},

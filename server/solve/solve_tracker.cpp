@@ -14,7 +14,7 @@
 namespace colocate::server::solve_detail {
 namespace {
 
-constexpr std::size_t kStoredBytesPerNode = 240;  // checked by solve_test
+constexpr std::size_t kStoredBytesPerNode = 280;  // checked by solve_test
 
 // options_json.regions: [[xmin, ymin, zmin, xmax, ymax, zmax], ...] in the transmitter frame.
 std::vector<calib::Box3> ParseRegions(const JobOptions& options) {
@@ -77,9 +77,9 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
   table.margin_mm = options.Number("margin_mm", table.margin_mm);
   if (table.margin_mm < 0.0) options.Fail("margin_mm", "expected a number >= 0");
   table.fade_mm = options.Positive("fade_mm", table.fade_mm);
-  // The stored form takes up to ~240 bytes a node (six corrections, support, flag, predicted
-  // error); a table
-  // that could not be stored is refused before it is fitted (minutes and gigabytes otherwise).
+  // The stored form takes up to ~260 bytes a node (a full-precision one; zeros take less) (six
+  // corrections, support, flag, predicted error); a table that could not be stored is refused
+  // before it is fitted (minutes and gigabytes otherwise).
   table.max_nodes = storage::kMaxJsonBytes / kStoredBytesPerNode;
   calibration_options.holdout_every =
       options.Integer("holdout_every", calibration_options.holdout_every, 0);

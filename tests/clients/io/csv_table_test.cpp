@@ -116,16 +116,31 @@ TEST(CsvTableTest, NeverRenamesOverADeviceALinkOrADirectory) {
   EXPECT_TRUE(S_ISLNK(info.st_mode)) << "the link was replaced";
   EXPECT_EQ(ReadWholeFile(file), "new\n");
 
+  // A file keeps its permissions when rewritten.
+  ASSERT_EQ(::chmod(file.c_str(), 0640), 0);
+  WriteFileAtomically(file, "again\n");
+  ASSERT_EQ(::stat(file.c_str(), &info), 0);
+  EXPECT_EQ(info.st_mode & 07777, 0640u);
+  // The process's own streams (/dev/stdout, /dev/fd/N) are written to as they are: a file
+  // opened for appending (>> log.csv) keeps what it had.
+  const std::string log = dir + "/log.csv";
+  WriteFileAtomically(log, "old\n");
+  const int appending = ::open(log.c_str(), O_WRONLY | O_APPEND);
+  ASSERT_GE(appending, 0);
+  WriteFileAtomically("/dev/fd/" + std::to_string(appending), "new\n");
+  ::close(appending);
+  EXPECT_EQ(ReadWholeFile(log), "old\nnew\n");
+
   EXPECT_NE(ErrorOf([&] { WriteFileAtomically(dir, "x"); }).find(": a directory"),
             std::string::npos);
   EXPECT_NE(ErrorOf([&] { ReadWholeFile(dir); }).find(": a directory"), std::string::npos);
   // Only the files written are there: no temporary left over.
   std::size_t entries = 0;
-  for (const char* name : {"/pipe", "/real.csv", "/link.csv"}) {
+  for (const char* name : {"/pipe", "/real.csv", "/link.csv", "/log.csv"}) {
     entries += ::access((dir + name).c_str(), F_OK) == 0 ? 1 : 0;
   }
-  EXPECT_EQ(entries, 3u);
-  EXPECT_EQ(std::system(("test $(ls -A " + dir + " | wc -l) -eq 3").c_str()), 0);
+  EXPECT_EQ(entries, 4u);
+  EXPECT_EQ(std::system(("test $(ls -A " + dir + " | wc -l) -eq 4").c_str()), 0);
 }
 
 // Issue 13: inputs that are not what they should be are refused quickly and say what was wrong.

@@ -360,7 +360,7 @@ TEST_F(TrackerSolveTest, ATableTooLargeToStoreIsRefusedBeforeItIsFitted) {
   ASSERT_FALSE(fine.results.empty()) << fine.message;
   const std::size_t nodes = fine.results[0].estimate.at("table").at("nodes").size();
   ASSERT_GT(nodes, 0u);
-  EXPECT_LT(fine.results[0].estimate.dump().size() / nodes, 240u);  // kStoredBytesPerNode
+  EXPECT_LT(fine.results[0].estimate.dump().size() / nodes, 280u);  // kStoredBytesPerNode
 }
 
 TEST_F(TrackerSolveTest, TightThresholdKeepsACandidateAndBadOptionsAreRefused) {
