@@ -76,10 +76,13 @@ void CalibrationServer::AcknowledgeBatches(storage::Reader* reader,
                                                       options_.workbench + "', not '" +
                                                       decoded.spec.workbench + "'");
       }
-      store_.AddDevice(options_.workbench, DeviceKindFor(decoded.spec.kind), decoded.spec.device);
-      const std::int64_t session_id = store_.OpenSession(decoded.spec);
-      for (const auto& s : decoded.samples) {
-        p.samples.push_back({session_id, s.seq, s.recorded_us, s.data});
+      // A batch whose every sample is refused leaves no trace: no device, no empty session.
+      if (!decoded.samples.empty()) {
+        store_.AddDevice(options_.workbench, DeviceKindFor(decoded.spec.kind), decoded.spec.device);
+        const std::int64_t session_id = store_.OpenSession(decoded.spec);
+        for (const auto& s : decoded.samples) {
+          p.samples.push_back({session_id, s.seq, s.recorded_us, s.data});
+        }
       }
       for (const auto& [seq, message] : decoded.rejected) {
         SampleRejection r;

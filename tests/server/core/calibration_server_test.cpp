@@ -379,6 +379,19 @@ TEST_F(ServerTest, BadRequestsGetErrorRepliesAndTheServerStaysUp) {
   EXPECT_EQ(ack->rejections()[0].seq(), 2);
   EXPECT_NE(ack->rejections()[0].message().find("p_mm"), std::string::npos)
       << ack->rejections()[0].message();
+  // Issue 13: a batch whose every sample is refused creates no session (it was an empty row).
+  MeasurementBatch all_bad =
+      Batch(Header("all-bad", storage::MeasurementKind::kPivot, "tracker"), poses);
+  for (auto& sample : all_bad.pivot_pose_samples()) {
+    sample.record().X_transmitter_receiver().p_mm()[0] = std::nan("");
+  }
+  const auto refused = c.ingest.Call(all_bad, 20s);
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_EQ(refused->durable_seqs().size(), 0u);
+  EXPECT_EQ(refused->rejections().size(), poses.size());
+  r = Solve(c, SolveOf(storage::ResultKind::kPivot, {"all-bad"}));
+  EXPECT_EQ(r.status(), STATUS_NOT_FOUND) << r.message();
+  EXPECT_NE(r.message().find("all-bad"), std::string::npos) << r.message();
   // A name over the 64-character contract.
   const auto long_name = c.ingest.Call(
       Batch(Header("x", storage::MeasurementKind::kPivot, "tracker", std::string(65, 'u')), poses),
