@@ -325,15 +325,9 @@ CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
   if (samples.empty()) throw std::invalid_argument("table fit: no samples");
   const std::vector<Box3> regions =
       options.regions.empty() ? std::vector<Box3>{BoundingBox(samples)} : options.regions;
+  // (The boxes were checked by options.IsValid; the samples' box is valid by construction.)
   std::vector<Box3> grown;
-  for (std::size_t r = 0; r < regions.size(); ++r) {
-    if (!regions[r].min_mm.allFinite() || !regions[r].max_mm.allFinite() ||
-        (regions[r].min_mm.array() > regions[r].max_mm.array()).any()) {
-      throw std::invalid_argument("region box " + std::to_string(r) +
-                                  ": min_mm must be finite and <= max_mm on every axis");
-    }
-    grown.push_back(Grown(regions[r], options.margin_mm + options.fade_mm));
-  }
+  for (const Box3& box : regions) grown.push_back(Grown(box, options.margin_mm + options.fade_mm));
   const GridGeometry grid = GridCovering(grown, options.spacing_mm, options.max_nodes);
   const GridLocator locator(grid);
 

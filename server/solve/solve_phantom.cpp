@@ -166,9 +166,6 @@ SolveOutcome SolvePhantom(const ResolvedJob& job) {
       outcome.warnings.push_back(warning);
     }
   }
-  if (!fit.fit.converged) {
-    outcome.warnings.push_back("the solver did not converge: " + fit.fit.termination);
-  }
   std::vector<storage::ResultRecord> results;
   results.push_back(std::move(record));
   FinishOutcome(outcome, std::move(results), "phantom");
