@@ -35,6 +35,10 @@ void DeviceStateSubscription::OnSample(const DeviceState& message) {
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (current_ && decoded->revision < current_->revision &&
+        decoded->updated_us <= current_->updated_us) {
+      return;  // a superseded revision delivered late (a restarted server's is newer)
+    }
     current_ = decoded;
   }
   changed_.notify_all();

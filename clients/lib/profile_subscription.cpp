@@ -36,6 +36,10 @@ void ProfileSubscription::OnSample(const UserProfile& message) {
   try {
     Profile decoded = DecodeProfile(message);
     std::lock_guard<std::mutex> lock(mutex_);
+    const std::optional<Profile>& held = is_specific ? specific_ : general_;
+    if (held && decoded.revision < held->revision && decoded.updated_us <= held->updated_us) {
+      return;  // a superseded revision delivered late (a restarted server's is newer)
+    }
     const std::optional<Profile> before = CurrentLocked();
     (is_specific ? specific_ : general_) = std::move(decoded);
     now = CurrentLocked();

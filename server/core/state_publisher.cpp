@@ -21,12 +21,42 @@ StatePublisher::StatePublisher(dds::Participant& participant, const std::string&
   WriteHistorySentinel(device_);
 }
 
+namespace {
+
+// Empties a state writer's history. Fast DDS 2.9's keyed KEEP_LAST 1 history sometimes keeps a
+// superseded sample next to its key's newer one (the very first change a writer writes, and
+// others: `colocate demo` showed revision 2 of alice's application-independent profile, without
+// an application in its list, delivered to late-joining applications with revision 3, which
+// then settled for it; tests/clients/lib ALateJoinerAfterAnEarlierReaderLeftGetsTheNewestRevisions
+// reproduces it without any reader matched). Clearing and rewriting the current samples leaves
+// exactly one per key. Readers still matched receive the rewritten samples again, with their
+// revisions unchanged (the client library treats them as nothing new).
+template <class PubSubType>
+void ClearHistory(dds::Writer<PubSubType>& writer, const char* what) {
+  std::size_t removed = 0;
+  if (writer.get()->clear_history(&removed) !=
+      eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(std::string("clearing the ") + what + " writer's history failed");
+  }
+  WriteHistorySentinel(writer);
+}
+
+}  // namespace
+
+void StatePublisher::ReplaceProfileHistory() {
+  profile_history_incomplete_ = true;  // until every key is written again
+  ClearHistory(profiles_, "profile");
+  for (const auto& [key, message] : published_profiles_) profiles_.Write(message);
+  profile_history_incomplete_ = false;
+}
+
 StatePublisher::RefreshReport StatePublisher::Refresh() {
   std::lock_guard<std::mutex> lock(mutex_);
   RefreshReport report;
   const std::int64_t now_us = storage::NowMicroseconds();
   reader_.BeginSnapshot();
   try {
+    std::vector<std::pair<std::pair<std::string, std::string>, UserProfile>> changed;
     const std::vector<std::string> known_applications = reader_.Applications();
     std::vector<std::string> applications = known_applications;
     applications.insert(applications.begin(), std::string());  // the user's own profile
@@ -52,12 +82,13 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
         }
         ++report.profiles_total;
         if (it != published_profiles_.end() && SameContent(it->second, message)) continue;
-        profiles_.Write(message);
-        published_profiles_[key] = std::move(message);
+        changed.emplace_back(key, std::move(message));  // written below, with every other key
         ++report.profiles_written;
         ++publications_;
       }
     }
+    for (auto& [key, message] : changed) published_profiles_[key] = std::move(message);
+    if (!changed.empty() || profile_history_incomplete_) ReplaceProfileHistory();
     storage::HistoryFilter filter;
     filter.status = storage::ResultStatus::kActive;
     filter.limit = 10'000;
@@ -70,6 +101,7 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
     const std::int64_t revision = published_device_ ? published_device_->revision() + 1 : 1;
     DeviceState state = ToWireDeviceState(workbench_, device_results, revision, now_us);
     if (!published_device_ || !SameContent(*published_device_, state)) {
+      ClearHistory(device_, "device state");  // one key: the sentinel and the current state
       device_.Write(state);
       published_device_ = std::make_unique<DeviceState>(std::move(state));
       report.device_state_written = true;

@@ -18,6 +18,9 @@ namespace colocate::server {
 // DeviceState. The writers are TRANSIENT_LOCAL KEEP_LAST 1 per key (dds::StateWriterQos), so a
 // late-joining application gets every current value at once. Refresh() recomputes everything
 // from the database and writes only the keys whose content changed (revision + 1 per write).
+// Fast DDS 2.9 does not always drop a key's superseded sample from such a writer's history (see
+// ReplaceHistory in state_publisher.cpp), so a refresh that wrote anything then replaces the
+// writer's whole history by the current sample of every key: a late joiner gets exactly those.
 // Thread-safe: Refresh may be called from any worker thread.
 class StatePublisher {
  public:
@@ -36,6 +39,8 @@ class StatePublisher {
   std::uint64_t publications() const;
 
  private:
+  void ReplaceProfileHistory();
+
   mutable std::mutex mutex_;
   std::string workbench_;
   storage::Reader reader_;
@@ -43,6 +48,7 @@ class StatePublisher {
   dds::Writer<DeviceStatePubSubType> device_;
   std::map<std::pair<std::string, std::string>, UserProfile> published_profiles_;
   std::unique_ptr<DeviceState> published_device_;
+  bool profile_history_incomplete_ = false;  // a replacement of the history failed midway
   std::uint64_t publications_ = 0;
 };
 

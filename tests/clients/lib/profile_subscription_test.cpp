@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <limits>
+#include <map>
 #include <thread>
 
 #include "clients/lib/device_state_subscription.hpp"
@@ -81,6 +82,35 @@ TEST(ProfileSubscriptionTest, ALateSubscriberFallsBackToTheUsersProfileThenSwitc
   EXPECT_EQ(seen[0].application, "");
   EXPECT_EQ(seen[1].application, "sculpt");
   EXPECT_EQ(seen[2].revision, 2);
+}
+
+// A superseded sample that arrives after its key's newer one (Fast DDS 2.9 can deliver a
+// writer's superseded history to late joiners: server/core/state_publisher.cpp) does not
+// replace it; a sample of a restarted server (revisions from 1 again, but newer) does.
+TEST(ProfileSubscriptionTest, ASupersededRevisionArrivingLateIsIgnoredARestartedServersIsNot) {
+  const int domain = dds::testing::TestDomainId();
+  StatePublisher publisher(domain);
+  Connection connection(TestConnectionOptions(domain));
+  ProfileSubscription subscription(connection, "erin", "");
+  ASSERT_TRUE(subscription.WaitForServer(10s));
+  UserProfile newer = WithLeftEye(testing::ProfileMessage("erin", "", 3), -33.0);
+  UserProfile older = WithLeftEye(testing::ProfileMessage("erin", "", 2), -32.0);
+  ASSERT_LT(older.updated_us(), newer.updated_us());
+  publisher.profiles.Write(newer);
+  const auto first = subscription.WaitFor(10s);
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(first->revision, 3);
+  publisher.profiles.Write(older);
+  ASSERT_TRUE(publisher.profiles.WaitForAcknowledgments(10s));  // the subscriber has it
+  EXPECT_EQ(subscription.Current()->revision, 3);
+  UserProfile restarted = WithLeftEye(testing::ProfileMessage("erin", "", 1), -34.0);
+  restarted.updated_us(newer.updated_us() + 1'000'000);
+  publisher.profiles.Write(restarted);
+  const auto after = subscription.WaitForChange(*first, 10s);
+  ASSERT_TRUE(after.has_value());
+  EXPECT_EQ(after->revision, 1) << "the restarted server's profile";
+  EXPECT_DOUBLE_EQ(after->left_eye->p_receiver_eye.x(), -34.0);
+  EXPECT_EQ(subscription.rejected_messages(), 0u);
 }
 
 TEST(ProfileSubscriptionTest, AMalformedPublicationIsRefusedAndTheLastGoodOneKept) {

@@ -152,6 +152,63 @@ TEST_F(ServerTest, LateJoinerGetsOnlyTheLatestRevisionOfEveryKey) {
   }
 }
 
+// The demo's order of publications (found by `colocate demo`: alice's late-joining application
+// processes got a superseded revision of her application-independent profile, without the
+// application in its list, and settled for it): users' eyes, then two applications' world
+// frames, each republishing every key. Fast DDS 2.9 keeps some superseded samples in such a
+// writer's history; the server replaces the history, so a late joiner gets exactly the newest
+// revision of every key.
+TEST_F(ServerTest, ALateJoinerAfterManyRepublicationsGetsOnlyTheNewestOfEveryKey) {
+  server_.Start();
+  Clients c(Options("measure"));
+  for (const char* user : {"alice", "bob"}) {
+    for (const auto side : {sim::EyeSide::kLeft, sim::EyeSide::kRight}) {
+      const bool left = side == sim::EyeSide::kLeft;
+      const std::string session = std::string(user) + (left ? "-left" : "-right");
+      Record(c, Header(session, storage::MeasurementKind::kEyeAlignment, "screen", user),
+             EyeMeasurements(SimulatedEye(left ? 3 : 4, side),
+                             left ? storage::Eye::kLeft : storage::Eye::kRight));
+    }
+    const SolveReply r =
+        Solve(c, SolveOf(storage::ResultKind::kView,
+                         {std::string(user) + "-left", std::string(user) + "-right"}, user));
+    ASSERT_EQ(r.status(), STATUS_OK) << r.message();
+  }
+  for (const char* app : {"viewer", "trainer"}) {
+    const std::string session = std::string(app) + "-world";
+    Record(c, Header(session, storage::MeasurementKind::kWorld, "screen", "", app),
+           {WorldMeasurement(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),
+                             Eigen::Vector3d::UnitY())});
+    const SolveReply r = Solve(c, SolveOf(storage::ResultKind::kWorld, {session}, "", app));
+    ASSERT_EQ(r.status(), STATUS_OK) << r.message();
+  }
+  dds::Participant application(Options("application"));
+  std::mutex mutex;
+  std::map<std::string, std::vector<long long>> revisions;
+  auto qos = dds::StateReaderQos();
+  qos.history().kind = eprosima::fastdds::dds::KEEP_ALL_HISTORY_QOS;
+  qos.resource_limits().max_samples_per_instance = 100;
+  qos.resource_limits().max_instances = 100;
+  qos.resource_limits().max_samples = 10000;
+  dds::Reader<UserProfilePubSubType> reader(
+      application, dds::kUserProfileTopic, qos,
+      [&](const UserProfile& p, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (p.user().empty()) return;  // the history sentinel
+        revisions[p.user() + "/" + p.application()].push_back(p.revision());
+      });
+  std::this_thread::sleep_for(2s);
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_EQ(revisions.size(), 6u);  // two users, each alone and in two applications
+  for (const auto& [key, received] : revisions) {
+    EXPECT_EQ(received.size(), 1u) << key << ": superseded revisions delivered";
+  }
+  // Every user's own profile was republished for each new application: revision 3 (eyes,
+  // viewer, trainer), listing both applications.
+  EXPECT_EQ(revisions["alice/"], std::vector<long long>{3});
+  EXPECT_EQ(revisions["bob/"], std::vector<long long>{3});
+}
+
 TEST_F(ServerTest, TwoApplicationsSeeTheirOwnWorldFrames) {
   server_.Start();
   Clients c(Options("measure"));
