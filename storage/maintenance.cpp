@@ -35,6 +35,16 @@ constexpr const char* kCountQueries[][2] = {
     {"audit_log", "SELECT count(*) FROM audit_log"},
 };
 
+// Tables that later versions added, with the version that added them.
+struct LaterTable {
+  int since_version;
+  const char* table;
+  const char* sql;
+};
+constexpr LaterTable kLaterCountQueries[] = {
+    {6, "projector_grid_points", "SELECT count(*) FROM projector_grid_points"},
+};
+
 void RequireFile(const std::string& path) {
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) {
@@ -83,6 +93,11 @@ CheckReport CheckDatabase(const std::string& path) {
   if (report.schema_version == 0) return report;
   for (const auto& [table, sql] : kCountQueries) {
     report.row_counts[table] = db.QueryInt(sql, "counting rows");
+  }
+  for (const LaterTable& later : kLaterCountQueries) {
+    if (report.schema_version >= later.since_version) {
+      report.row_counts[later.table] = db.QueryInt(later.sql, "counting rows");
+    }
   }
   return report;
 }

@@ -31,7 +31,9 @@ namespace {
       "origin") ", " COLOCATE_PSI_OF("x") ", " COLOCATE_PSI_OF("y")
 #define COLOCATE_SCREEN_COLUMNS                                                      \
   "point_index, has_joints, phantom_x_mm, phantom_y_mm, phantom_z_mm, screen_x_mm, " \
-  "screen_y_mm, " COLOCATE_PSI_COLUMNS
+  "screen_y_mm, " COLOCATE_PSI_COLUMNS ", screen_width_mm, screen_height_mm"
+
+#define COLOCATE_PROJECTOR_COLUMNS "measured_x_mm, measured_y_mm, ideal_x_mm, ideal_y_mm"
 
 #define COLOCATE_TABLE_SQL(table, columns, placeholders)                                        \
   "INSERT INTO " table " (session_id, seq, recorded_us, " columns ") VALUES (" placeholders     \
@@ -115,11 +117,17 @@ const std::vector<MeasurementTable>& Tables() {
               kYPsi)},
       {"screen_points",
        COLOCATE_TABLE_SQL("screen_points", COLOCATE_SCREEN_COLUMNS,
-                          "?,?,?, ?,?, ?,?,?, ?,?, ?,?,?,?,?,?"),
+                          "?,?,?, ?,?, ?,?,?, ?,?, ?,?,?,?,?,?, ?,?"),
        {"point_index", "has_joints"},
        {},
-       Concat({"phantom_x_mm", "phantom_y_mm", "phantom_z_mm", "screen_x_mm", "screen_y_mm"},
-              kPsi)},
+       Concat(Concat({"phantom_x_mm", "phantom_y_mm", "phantom_z_mm", "screen_x_mm", "screen_y_mm"},
+                     kPsi),
+              {"screen_width_mm", "screen_height_mm"})},
+      {"projector_grid_points",
+       COLOCATE_TABLE_SQL("projector_grid_points", COLOCATE_PROJECTOR_COLUMNS, "?,?,?, ?,?,?,?"),
+       {},
+       {},
+       {"measured_x_mm", "measured_y_mm", "ideal_x_mm", "ideal_y_mm"}},
   };
   return tables;
 }
@@ -208,6 +216,11 @@ MeasurementRow ToRow(const Measurement& m) {
       Append(row, s.p_phantom_mm);
       Append(row, s.p_screen_mm);
       Append(row, s.psi_rad);
+      Append(row, s.screen_size_mm);
+    }
+    void operator()(const ProjectorGridPoint& s) const {
+      Append(row, s.p_measured_mm);
+      Append(row, s.p_ideal_mm);
     }
   };
   std::visit(Visitor{row}, m);
@@ -277,6 +290,13 @@ Measurement FromRow(MeasurementKind kind, const MeasurementRow& row) {
       r.Take(s.p_phantom_mm);
       r.Take(s.p_screen_mm);
       r.Take(s.psi_rad);
+      r.Take(s.screen_size_mm);
+      return s;
+    }
+    case MeasurementKind::kProjectorGrid: {
+      ProjectorGridPoint s;
+      r.Take(s.p_measured_mm);
+      r.Take(s.p_ideal_mm);
       return s;
     }
   }

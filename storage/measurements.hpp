@@ -102,17 +102,31 @@ struct WorldPoints {
 // p_phantom_mm (PHANToM frame) whose known screen coordinates are p_screen_mm (x, y). Raw form
 // (has_joints true): the PHANToM's joint readings psi_rad with its probe tip on the point; the
 // server computes the tip with the active PHANToM result (p_phantom_mm is then ignored).
+// screen_size_mm: the screen's width and height as measured when recording (`colocate record
+// --width-mm/--height-mm`), which the solve publishes; {0, 0} when not given (the solve then
+// takes its width_mm/height_mm options, or the touched points' extent).
 struct ScreenPoint {
   std::int64_t index = 0;
   std::array<double, 3> p_phantom_mm{};
   std::array<double, 2> p_screen_mm{};
   bool has_joints = false;
   std::array<double, 6> psi_rad{};
+  std::array<double, 2> screen_size_mm{};
+};
+
+// Projector linearisation (paper 4.1), one intersection of the projected grid with a transparent
+// sheet of precise grid lines lying on the screen: p_ideal_mm is where the projector was told to
+// draw it (the sheet's intersection, screen frame x, y) and p_measured_mm where it appeared
+// (screen frame). The stage fits the map measured -> ideal, through which an application
+// pre-distorts what it draws.
+struct ProjectorGridPoint {
+  std::array<double, 2> p_measured_mm{};
+  std::array<double, 2> p_ideal_mm{};
 };
 
 // One measurement of any kind. The alternative's index is the MeasurementKind.
 using Measurement = std::variant<PhantomGridSample, TrackerLinkSample, PivotPose, TouchPoint,
-                                 EyeAlignment, WorldPoints, ScreenPoint>;
+                                 EyeAlignment, WorldPoints, ScreenPoint, ProjectorGridPoint>;
 
 // The kind of a measurement session; names as on the command line (`phantom-grid`, ...).
 enum class MeasurementKind {
@@ -122,9 +136,10 @@ enum class MeasurementKind {
   kTouch,
   kEyeAlignment,
   kWorld,
-  kScreen
+  kScreen,
+  kProjectorGrid
 };
-constexpr int kMeasurementKindCount = 7;
+constexpr int kMeasurementKindCount = 8;
 
 inline MeasurementKind KindOf(const Measurement& m) {
   return static_cast<MeasurementKind>(m.index());

@@ -18,13 +18,14 @@ Enum ParseEnum(std::string_view text, const char* const (&names)[N], const char*
                               "' (known: " + known + ")");
 }
 
-constexpr const char* kMeasurementKinds[] = {"phantom-grid",  "tracker-link", "pivot", "touch",
-                                             "eye-alignment", "world",        "screen"};
-constexpr const char* kResultKinds[] = {"phantom", "tracker", "pivot", "touch",
-                                        "view",    "world",   "screen"};
+constexpr const char* kMeasurementKinds[] = {"phantom-grid", "tracker-link",  "pivot",
+                                             "touch",        "eye-alignment", "world",
+                                             "screen",       "projector-grid"};
+constexpr const char* kResultKinds[] = {"phantom", "tracker", "pivot",  "touch",
+                                        "view",    "world",   "screen", "projector"};
 constexpr const char* kScopes[] = {"device", "user", "application", "user+application"};
 constexpr const char* kStatuses[] = {"candidate", "active", "retired"};
-constexpr const char* kDeviceKinds[] = {"phantom", "tracker", "screen"};
+constexpr const char* kDeviceKinds[] = {"phantom", "tracker", "screen", "projector"};
 constexpr const char* kEyes[] = {"left", "right"};
 
 void ValidateUtf8(std::string_view value, std::size_t max_bytes, bool allow_control,
@@ -91,19 +92,21 @@ void RequireFiniteJson(const Json& value, const std::string& where) {
 
 int ChainOrder(ResultKind kind) {
   switch (kind) {
-    case ResultKind::kPhantom:
+    case ResultKind::kProjector:
       return 0;
-    case ResultKind::kScreen:
+    case ResultKind::kPhantom:
       return 1;
-    case ResultKind::kTracker:
+    case ResultKind::kScreen:
       return 2;
+    case ResultKind::kTracker:
+      return 3;
     case ResultKind::kPivot:
     case ResultKind::kTouch:
-      return 3;
-    case ResultKind::kView:
       return 4;
-    case ResultKind::kWorld:
+    case ResultKind::kView:
       return 5;
+    case ResultKind::kWorld:
+      return 6;
   }
   throw std::invalid_argument("ChainOrder: a result kind outside the enumeration");
 }
@@ -231,6 +234,16 @@ void ValidateMeasurementFields(const Measurement& m) {
       RequireFinite(s.p_phantom_mm, "", "p_phantom_mm");
       RequireFinite(s.p_screen_mm, "", "p_screen_mm");
       RequireFinite(s.psi_rad, "psi_rad", "");
+      RequireFinite(s.screen_size_mm, "", "screen_size_mm");
+      const bool none = s.screen_size_mm[0] == 0.0 && s.screen_size_mm[1] == 0.0;
+      if (!none && !(s.screen_size_mm[0] > 0.0 && s.screen_size_mm[1] > 0.0)) {
+        throw std::invalid_argument(
+            "screen_size_mm: width and height must both be positive, or both 0 (not given)");
+      }
+    }
+    void operator()(const ProjectorGridPoint& s) const {
+      RequireFinite(s.p_measured_mm, "", "p_measured_mm");
+      RequireFinite(s.p_ideal_mm, "", "p_ideal_mm");
     }
   };
   std::visit(Visitor{}, m);
@@ -276,6 +289,8 @@ MeasurementKind MeasurementKindFor(ResultKind kind) {
       return MeasurementKind::kWorld;
     case ResultKind::kScreen:
       return MeasurementKind::kScreen;
+    case ResultKind::kProjector:
+      return MeasurementKind::kProjectorGrid;
   }
   throw std::invalid_argument("MeasurementKindFor: unknown result kind " +
                               std::to_string(static_cast<int>(kind)));

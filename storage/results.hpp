@@ -14,8 +14,8 @@ namespace colocate::storage {
 using Json = nlohmann::json;
 
 // What a result calibrates; names as `colocate solve --kind` spells them.
-enum class ResultKind { kPhantom, kTracker, kPivot, kTouch, kView, kWorld, kScreen };
-constexpr int kResultKindCount = 7;
+enum class ResultKind { kPhantom, kTracker, kPivot, kTouch, kView, kWorld, kScreen, kProjector };
+constexpr int kResultKindCount = 8;
 
 // Whom a result applies to. A device result is the workbench default; user results follow the
 // user into every application; application results are the application's default for everyone;

@@ -1,5 +1,7 @@
 #include "storage/schema.hpp"
 
+#include <sqlite3.h>
+
 #include <string>
 
 #include "storage/errors.hpp"
@@ -268,6 +270,72 @@ ALTER TABLE world_points ADD COLUMN y_psi6_rad REAL NOT NULL DEFAULT 0;
 PRAGMA user_version = 5;
 )sql";
 
+// Version 6: projector linearisation as a stage (record kind projector-grid, result kind
+// projector, device kind projector); the CHECKs of devices, sessions and results are widened
+// by WidenKindChecksForProjector first. Screen points carry the screen's size as measured when
+// recording (0 when not given).
+constexpr const char* kSchemaV6 = R"sql(
+CREATE TABLE projector_grid_points (
+  session_id INTEGER NOT NULL REFERENCES sessions (id),
+  seq INTEGER NOT NULL CHECK (seq >= 0),
+  recorded_us INTEGER NOT NULL,
+  measured_x_mm REAL NOT NULL, measured_y_mm REAL NOT NULL,
+  ideal_x_mm REAL NOT NULL, ideal_y_mm REAL NOT NULL,
+  PRIMARY KEY (session_id, seq)
+) WITHOUT ROWID;
+ALTER TABLE screen_points ADD COLUMN screen_width_mm REAL NOT NULL DEFAULT 0;
+ALTER TABLE screen_points ADD COLUMN screen_height_mm REAL NOT NULL DEFAULT 0;
+PRAGMA user_version = 6;
+)sql";
+
+// SQLite cannot ALTER a CHECK constraint. Adding a name to an IN list only relaxes it (every
+// stored row still satisfies it), the kind of change SQLite documents as safe to make by editing
+// the table's text in sqlite_schema and bumping schema_version
+// (https://sqlite.org/lang_altertable.html#otheralter); copying the tables instead would have to
+// drop tables that others reference by foreign key. Runs inside the migration's transaction.
+void WidenKindChecksForProjector(Connection& connection) {
+  struct Edit {
+    const char* table;
+    const char* before;
+    const char* after;
+  };
+  const Edit edits[] = {
+      {"devices", "'screen'))", "'screen', 'projector'))"},
+      {"sessions", "'screen'))", "'screen', 'projector-grid'))"},
+      {"results", "'screen'))", "'screen', 'projector'))"},
+  };
+  const std::int64_t schema_version =
+      connection.QueryInt("PRAGMA schema_version", "reading the schema cookie");
+  // The connection is defensive (no writable schema) except for the length of this edit.
+  struct DefensiveOff {
+    sqlite3* db;
+    explicit DefensiveOff(sqlite3* handle) : db(handle) {
+      sqlite3_db_config(db, SQLITE_DBCONFIG_DEFENSIVE, 0, nullptr);
+    }
+    ~DefensiveOff() {
+      sqlite3_exec(db, "PRAGMA writable_schema = OFF", nullptr, nullptr, nullptr);
+      sqlite3_db_config(db, SQLITE_DBCONFIG_DEFENSIVE, 1, nullptr);
+    }
+  } defensive_off(connection.handle());
+  connection.Execute("PRAGMA writable_schema = ON", "allowing the kind constraints to be widened");
+  for (const Edit& edit : edits) {
+    Statement update(connection,
+                     "UPDATE sqlite_schema SET sql = replace(sql, ?1, ?2) "
+                     "WHERE type = 'table' AND name = ?3 AND instr(sql, ?1) > 0");
+    update.Bind(1, std::string_view(edit.before))
+        .Bind(2, std::string_view(edit.after))
+        .Bind(3, std::string_view(edit.table));
+    update.Run();
+    if (sqlite3_changes(connection.handle()) != 1) {
+      throw StorageError(connection.path() + ": table " + edit.table +
+                         ": its kind constraint is not the one schema version 5 defines; "
+                         "refusing to edit it");
+    }
+  }
+  const std::string bump = "PRAGMA schema_version = " + std::to_string(schema_version + 1);
+  connection.Execute(bump.c_str(), "bumping the schema cookie");
+}
+
 }  // namespace
 
 const std::vector<Migration>& Migrations() {
@@ -277,6 +345,7 @@ const std::vector<Migration>& Migrations() {
       {3, "result provenance, raw tracker-link samples", kSchemaV3},
       {4, "raw pivot, touch, eye-alignment and screen samples", kSchemaV4},
       {5, "raw world points", kSchemaV5},
+      {6, "projector linearisation stage", kSchemaV6, WidenKindChecksForProjector},
   };
   return migrations;
 }
@@ -322,6 +391,7 @@ int Migrate(Connection& connection, int target_version) {
     if (ReadSchemaVersion(connection) >= migration.version) continue;
     const std::string context = "applying migration " + std::to_string(migration.version) + " (" +
                                 migration.description + ")";
+    if (migration.prepare != nullptr) migration.prepare(connection);
     connection.Execute(migration.sql, context.c_str());
     if (connection.QueryInt("PRAGMA user_version", "checking the migration") != migration.version) {
       throw StorageError(connection.path() + ": " + context + " did not set the version");

@@ -13,11 +13,13 @@ namespace colocate::storage {
 // "CoLo" in ASCII.
 constexpr std::int32_t kApplicationId = 0x436F4C6F;
 
-// One step of the schema: applying `sql` to a version-(version - 1) database gives `version`.
+// One step of the schema: applying `prepare` (when set) and then `sql` to a version-(version - 1)
+// database gives `version`. `prepare` is for what SQL alone cannot say (widening a CHECK).
 struct Migration {
   int version;
   const char* description;
   const char* sql;
+  void (*prepare)(Connection&) = nullptr;
 };
 
 // Every migration, in order, numbered 1..LatestSchemaVersion(). Published migrations are

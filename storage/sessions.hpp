@@ -9,7 +9,7 @@
 namespace colocate::storage {
 
 // The devices of a workbench that calibration results and sessions refer to.
-enum class DeviceKind { kPhantom, kTracker, kScreen };
+enum class DeviceKind { kPhantom, kTracker, kScreen, kProjector };
 
 // A measurement session: a named run of one client recording one kind of measurement with one
 // device, for a user and an application where they apply. The name is the session's identity

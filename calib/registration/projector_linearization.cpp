@@ -11,15 +11,10 @@
 namespace colocate::calib {
 namespace {
 
-int TermCount(int degree) { return degree <= 0 ? 0 : (degree + 1) * (degree + 2) / 2; }
+int TermCount(int degree) { return ProjectorTermCount(degree); }
 
 Eigen::VectorXd Monomials(const Eigen::Vector2d& u, int degree) {
-  Eigen::VectorXd terms(TermCount(degree));
-  int k = 0;
-  for (int total = 0; total <= degree; ++total) {
-    for (int i = total; i >= 0; --i) terms(k++) = std::pow(u.x(), i) * std::pow(u.y(), total - i);
-  }
-  return terms;
+  return ProjectorMonomials(u, degree);
 }
 
 Eigen::Vector2d ApplyHomography(const Eigen::Matrix3d& H, const Eigen::Vector2d& p) {
@@ -105,13 +100,6 @@ ErrorMetrics CorrectionErrors(const std::vector<GridCorrespondence>& grid,
 }
 
 }  // namespace
-
-Eigen::Vector2d ProjectorCorrection::Apply(const Eigen::Vector2d& measured_mm) const {
-  const Eigen::Vector2d projected = ApplyHomography(homography, measured_mm);
-  if (polynomial_degree <= 0 || coefficients.cols() == 0) return projected;
-  return projected +
-         coefficients * Monomials((projected - centre_mm) / scale_mm, polynomial_degree);
-}
 
 Eigen::Matrix3d FitHomography(const std::vector<GridCorrespondence>& grid) {
   CheckGrid(grid, 4);

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "calib/registration/projector_correction.hpp"
+
 namespace colocate::calib {
 
 // One grid intersection of projector linearisation (paper section 4.1): a transparent sheet with
@@ -23,24 +25,6 @@ struct ProjectorLinearizationOptions {
   int polynomial_degree = 3;
   // Leave-one-out cross-validation (n refits) for an honest error estimate. Default true.
   bool cross_validate = true;
-};
-
-// The 2D correction from measured to ideal screen points: ideal = P(H(measured)), H a
-// projective map (keystone of a tilted projector or mirror is exactly projective) and P = id +
-// a polynomial of total degree d in normalised coordinates (the analogue raster's pincushion,
-// barrel and S-shaped bends). Rendering through it pre-distorts each point so that it appears
-// where it should. A few smooth parameters average the noise of the grid readings instead of
-// interpolating it, as a per-cell bilinear or thin-plate map would.
-// Invariant: coefficients has 2 rows and (d+1)(d+2)/2 columns (0 columns for d = 0).
-struct ProjectorCorrection {
-  Eigen::Matrix3d homography = Eigen::Matrix3d::Identity();  // measured -> projective-corrected
-  int polynomial_degree = 0;
-  Eigen::Vector2d centre_mm = Eigen::Vector2d::Zero();  // normalisation of the polynomial input
-  double scale_mm = 1.0;
-  Eigen::MatrixXd coefficients;  // row 0: x correction, row 1: y correction (mm)
-
-  // Maps a measured screen point to its ideal position, in mm.
-  Eigen::Vector2d Apply(const Eigen::Vector2d& measured_mm) const;
 };
 
 // Result of the fit. Distances are |corrected - ideal| in mm over the grid points.

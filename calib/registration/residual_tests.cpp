@@ -1,5 +1,6 @@
 #include "calib/registration/residual_tests.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -58,6 +59,29 @@ ResidualTest TestEyeResiduals(const EyeCalibration& eye,
     chi2 += r * r / variance;
   }
   return TestResiduals(chi2, 2 * static_cast<int>(alignments.size()) - 3, options);
+}
+
+ResidualTest TestProjectorResiduals(const std::vector<GridCorrespondence>& grid,
+                                    const ProjectorCorrection& correction, double reading_mm,
+                                    const ResidualTestOptions& options) {
+  if (!(reading_mm > 0.0) || !std::isfinite(reading_mm)) {
+    throw std::invalid_argument("projector test: reading_mm must be a positive number, got " +
+                                std::to_string(reading_mm));
+  }
+  const int degree = correction.polynomial_degree;
+  const int terms = degree <= 0 ? 0 : (degree + 1) * (degree + 2) / 2;
+  const int dof = 2 * static_cast<int>(grid.size()) - (8 + 2 * terms);
+  if (dof < 1) {
+    throw std::invalid_argument("projector test: " + std::to_string(grid.size()) +
+                                " grid points leave no degrees of freedom for a degree-" +
+                                std::to_string(degree) + " correction");
+  }
+  double chi2 = 0.0;
+  for (const GridCorrespondence& g : grid) {
+    chi2 +=
+        (correction.Apply(g.measured_mm) - g.ideal_mm).squaredNorm() / (reading_mm * reading_mm);
+  }
+  return TestResiduals(chi2, dof, options);
 }
 
 }  // namespace colocate::calib

@@ -8,6 +8,7 @@
 
 #include "calib/registration/eye_calibration.hpp"
 #include "calib/registration/pivot_calibration.hpp"
+#include "calib/registration/projector_linearization.hpp"
 #include "calib/registration/touch_hotspot.hpp"
 #include "calib/solver/noise_model.hpp"
 
@@ -40,5 +41,16 @@ ResidualTest TestTouchResiduals(const TouchHotspot& hotspot, const NoiseModel& n
 ResidualTest TestEyeResiduals(const EyeCalibration& eye,
                               const std::vector<EyeAlignment>& alignments, const NoiseModel& noise,
                               const ResidualTestOptions& options = {});
+
+// Projector linearisation: r_i = C(m_i) - ideal_i, two components each of variance
+// reading_mm^2 (the per-axis error of reading intersection i against the sheet, whose lines are
+// taken as exact; C's Jacobian is within a few percent of the identity for a projector, so the
+// reading error carries through unscaled); dof = 2 n - (8 + 2 (d+1)(d+2)/2), the projective map's
+// eight parameters and the polynomial's. A degree too low for the raster's bends leaves residuals
+// the reading noise cannot explain. Throws std::invalid_argument without degrees of freedom or
+// for reading_mm <= 0.
+ResidualTest TestProjectorResiduals(const std::vector<GridCorrespondence>& grid,
+                                    const ProjectorCorrection& correction, double reading_mm,
+                                    const ResidualTestOptions& options = {});
 
 }  // namespace colocate::calib

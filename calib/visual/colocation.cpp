@@ -25,9 +25,17 @@ Eigen::Vector3d ScreenImage(const Eigen::Vector3d& eye, const Eigen::Vector3d& p
 }  // namespace
 
 PerceivedPoint3 PerceivedPointOnScreen(const StereoEyes& actual, const StereoEyes& modelled,
-                                       const Eigen::Vector3d& p_screen_drawn) {
-  const Eigen::Vector3d G = ScreenImage(modelled.p_screen_left, p_screen_drawn, "left");
-  const Eigen::Vector3d H = ScreenImage(modelled.p_screen_right, p_screen_drawn, "right");
+                                       const Eigen::Vector3d& p_screen_drawn,
+                                       const DisplayMap& display) {
+  Eigen::Vector3d G = ScreenImage(modelled.p_screen_left, p_screen_drawn, "left");
+  Eigen::Vector3d H = ScreenImage(modelled.p_screen_right, p_screen_drawn, "right");
+  if (display) {
+    G << display(G.head<2>()), 0.0;
+    H << display(H.head<2>()), 0.0;
+    if (!G.allFinite() || !H.allFinite()) {
+      throw std::domain_error("the display map put an image at a point that is not finite");
+    }
+  }
   const Eigen::Vector3d& A = actual.p_screen_left;
   const Eigen::Vector3d& D = actual.p_screen_right;
   if (A.z() == 0.0 || D.z() == 0.0) {
@@ -46,11 +54,23 @@ PerceivedPoint3 PerceivedPointOnScreen(const StereoEyes& actual, const StereoEye
   return {(on_left + on_right) / 2.0, (on_left - on_right).norm()};
 }
 
+PerceivedPoint3 PerceivedPointOnScreen(const StereoEyes& actual, const StereoEyes& modelled,
+                                       const Eigen::Vector3d& p_screen_drawn) {
+  return PerceivedPointOnScreen(actual, modelled, p_screen_drawn, DisplayMap());
+}
+
+double ColocationError(const StereoEyes& actual, const StereoEyes& modelled,
+                       const Eigen::Vector3d& p_screen_tip_drawn,
+                       const Eigen::Vector3d& p_screen_tip_true, const DisplayMap& display) {
+  return (PerceivedPointOnScreen(actual, modelled, p_screen_tip_drawn, display).p_screen -
+          p_screen_tip_true)
+      .norm();
+}
+
 double ColocationError(const StereoEyes& actual, const StereoEyes& modelled,
                        const Eigen::Vector3d& p_screen_tip_drawn,
                        const Eigen::Vector3d& p_screen_tip_true) {
-  return (PerceivedPointOnScreen(actual, modelled, p_screen_tip_drawn).p_screen - p_screen_tip_true)
-      .norm();
+  return ColocationError(actual, modelled, p_screen_tip_drawn, p_screen_tip_true, DisplayMap());
 }
 
 std::string ColocationSummary::ToString() const {

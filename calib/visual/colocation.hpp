@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,12 +35,26 @@ struct PerceivedPoint3 {
 PerceivedPoint3 PerceivedPointOnScreen(const StereoEyes& actual, const StereoEyes& modelled,
                                        const Eigen::Vector3d& p_screen_drawn);
 
+// The display between what the application draws and what the user sees: where an image meant
+// for screen point p (x, y, mm) appears on the screen. The identity is a perfect display; a
+// projector's uncorrected distortion, or its residual after linearisation, is not.
+using DisplayMap = std::function<Eigen::Vector2d(const Eigen::Vector2d&)>;
+
+// As above, the two images displaced by `display` before the actual eyes see them.
+PerceivedPoint3 PerceivedPointOnScreen(const StereoEyes& actual, const StereoEyes& modelled,
+                                       const Eigen::Vector3d& p_screen_drawn,
+                                       const DisplayMap& display);
+
 // The colocation error of one tip position: the distance between the point the user perceives
 // (the tip drawn where the calibrated chain puts it, for the modelled eyes, seen by the actual
 // eyes) and the true tip, mm.
 double ColocationError(const StereoEyes& actual, const StereoEyes& modelled,
                        const Eigen::Vector3d& p_screen_tip_drawn,
                        const Eigen::Vector3d& p_screen_tip_true);
+// With the images displaced by `display`.
+double ColocationError(const StereoEyes& actual, const StereoEyes& modelled,
+                       const Eigen::Vector3d& p_screen_tip_drawn,
+                       const Eigen::Vector3d& p_screen_tip_true, const DisplayMap& display);
 
 // Colocation errors summarised: RMS, mean and max as every stage reports them (ErrorMetrics), and
 // the median. Throws std::invalid_argument for no errors or a non-finite one.

@@ -23,6 +23,7 @@ add_executable(colocate
   view_command.cpp
   world_command.cpp
   screen_command.cpp
+  projector_command.cpp
   record_command.cpp
   record_samples.cpp
   apply_command.cpp

@@ -238,7 +238,8 @@ int RunRollbackCommand(const std::vector<std::string>& argv) {
                                              k == storage::ResultKind::kPivot ||
                                              k == storage::ResultKind::kTouch
                                          ? "tracker"
-                                         : "screen");
+                                     : k == storage::ResultKind::kProjector ? "projector"
+                                                                            : "screen");
   }
   spec.reason = args.Get("reason", "");
   const auto timeout = TimeoutFrom(args);

@@ -29,15 +29,16 @@ struct Stage {
   const char* name;
 };
 
-// The paper's order: the PHANToM first (everything is expressed through it), then the screen
-// against it, the tracker against it, the hotspots and the eyes in the tracker's receivers, and
-// the applications' world frames last.
+// The paper's order: the projector's linearisation first (on the screen surface, it needs
+// nothing), the PHANToM (everything is expressed through it), then the screen against it, the
+// tracker against it, the hotspots and the eyes in the tracker's receivers, and the
+// applications' world frames last.
 const Stage kStages[] = {
-    {RESULT_PHANTOM, std::nullopt, "phantom"}, {RESULT_SCREEN, std::nullopt, "screen"},
-    {RESULT_TRACKER, std::nullopt, "tracker"}, {RESULT_PIVOT, std::nullopt, "pivot"},
-    {RESULT_TOUCH, std::nullopt, "touch"},     {RESULT_VIEW, EYE_LEFT, "view/left"},
-    {RESULT_VIEW, EYE_RIGHT, "view/right"},    {RESULT_VIEW, std::nullopt, "view/head"},
-    {RESULT_WORLD, std::nullopt, "world"},
+    {RESULT_PROJECTOR, std::nullopt, "projector"}, {RESULT_PHANTOM, std::nullopt, "phantom"},
+    {RESULT_SCREEN, std::nullopt, "screen"},       {RESULT_TRACKER, std::nullopt, "tracker"},
+    {RESULT_PIVOT, std::nullopt, "pivot"},         {RESULT_TOUCH, std::nullopt, "touch"},
+    {RESULT_VIEW, EYE_LEFT, "view/left"},          {RESULT_VIEW, EYE_RIGHT, "view/right"},
+    {RESULT_VIEW, std::nullopt, "view/head"},      {RESULT_WORLD, std::nullopt, "world"},
 };
 
 // The level of the profile's fallback chain a result serves `user` and `application` from

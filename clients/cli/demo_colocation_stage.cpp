@@ -28,12 +28,29 @@ struct Chain {
   bool true_head = false;  // a perfect tracker: the head receiver where it truly is
   Eigen::Vector3d p_head_left_eye = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_head_right_eye = Eigen::Vector3d::Zero();
+  // The projector: the linearisation the application draws through (none: drawn as meant), and
+  // whether the display is perfect (images appear where commanded, not where the true
+  // projector distortion puts them).
+  const calib::ProjectorCorrection* projector = nullptr;
+  bool perfect_display = false;
 };
+
+// Where an image meant for a screen point appears: drawn through the chain's correction, shown
+// by the true projector.
+calib::DisplayMap DisplayOf(const Chain& chain, const sim::SimulatedWorkbench& wb) {
+  if (chain.perfect_display) return {};
+  return [&chain, &wb](const Eigen::Vector2d& p_screen_intended) {
+    const Eigen::Vector2d commanded =
+        chain.projector != nullptr ? chain.projector->Apply(p_screen_intended) : p_screen_intended;
+    return wb.projector.distortion.Apply(commanded);
+  };
+}
 
 calib::ColocationSummary Colocation(const Chain& chain, const sim::SimulatedWorkbench& wb,
                                     const std::vector<sim::HeldOutReading>& readings) {
   std::vector<double> errors;
   errors.reserve(readings.size());
+  const calib::DisplayMap display = DisplayOf(chain, wb);
   for (const sim::HeldOutReading& r : readings) {
     Eigen::Isometry3d X_phantom_head;
     if (chain.true_head) {
@@ -52,7 +69,7 @@ calib::ColocationSummary Colocation(const Chain& chain, const sim::SimulatedWork
     const Eigen::Vector3d p_screen_drawn =
         chain.X_screen_phantom * calib::TipPositionFromReadings(chain.phantom, r.psi_rad);
     errors.push_back(calib::ColocationError({r.p_screen_left_eye, r.p_screen_right_eye}, modelled,
-                                            p_screen_drawn, r.p_screen_tip));
+                                            p_screen_drawn, r.p_screen_tip, display));
   }
   return calib::SummarizeColocation(errors);
 }
@@ -70,7 +87,14 @@ Eigen::Isometry3d ByHand(const Eigen::Isometry3d& X) {
 // The published chain exactly as an application applies it (the client library's calls).
 calib::ColocationSummary PublishedColocation(const client::Profile& profile,
                                              const client::DeviceCalibration& device,
+                                             const sim::SimulatedWorkbench& wb,
                                              const std::vector<sim::HeldOutReading>& readings) {
+  // The application draws each image through the client library's projector correction; the
+  // true projector shows it.
+  const calib::DisplayMap display = [&](const Eigen::Vector2d& p_screen_intended) {
+    return wb.projector.distortion.Apply(
+        client::PredistortForProjector(device, p_screen_intended).p_screen_commanded_mm);
+  };
   std::vector<double> errors;
   errors.reserve(readings.size());
   for (const sim::HeldOutReading& r : readings) {
@@ -79,7 +103,7 @@ calib::ColocationSummary PublishedColocation(const client::Profile& profile,
     const Eigen::Vector3d drawn = client::PhantomTipInScreen(device, r.psi_rad);
     errors.push_back(calib::ColocationError({r.p_screen_left_eye, r.p_screen_right_eye},
                                             {*eyes.p_screen_left_eye, *eyes.p_screen_right_eye},
-                                            drawn, r.p_screen_tip));
+                                            drawn, r.p_screen_tip, display));
   }
   return calib::SummarizeColocation(errors);
 }
@@ -98,7 +122,8 @@ void RunColocationStage(DemoContext& context) {
   const sim::SimulatedWorkbench& wb = *context.simulated;
   client::DeviceStateSubscription devices(context.connection, context.workbench);
   const auto device = devices.WaitFor(kDemoTimeout);
-  if (!device || !device->phantom || !device->screen || !device->tracker_registration) {
+  if (!device || !device->phantom || !device->screen || !device->tracker_registration ||
+      !device->projector) {
     throw std::runtime_error("the server publishes no complete device state");
   }
   for (std::size_t k = 0; k < wb.users.size(); ++k) {
@@ -115,6 +140,7 @@ void RunColocationStage(DemoContext& context) {
     calibrated.table = device->tracker_correction ? &*device->tracker_correction : nullptr;
     calibrated.p_head_left_eye = profile->left_eye->p_receiver_eye;
     calibrated.p_head_right_eye = profile->right_eye->p_receiver_eye;
+    calibrated.projector = &device->projector->correction;
 
     Chain nominal;
     nominal.phantom = wb.phantom.data().model;  // MODEL.json: nominal rows, a rough base
@@ -128,7 +154,7 @@ void RunColocationStage(DemoContext& context) {
               << " held-out frames (random true tips in front of the screen, random head poses)\n";
     // The calibrated row is what an application gets; the budget rows recompose the same
     // chain with one part replaced, and must agree with it when nothing is replaced.
-    const calib::ColocationSummary published = PublishedColocation(*profile, *device, readings);
+    const calib::ColocationSummary published = PublishedColocation(*profile, *device, wb, readings);
     const calib::ColocationSummary recomposed = Colocation(calibrated, wb, readings);
     if (std::abs(published.metrics.rms_mm - recomposed.metrics.rms_mm) > 1e-9) {
       throw std::logic_error("the demo's recomposed chain disagrees with the client library");
@@ -147,6 +173,9 @@ void RunColocationStage(DemoContext& context) {
     perfect = calibrated;
     perfect.true_head = true;
     PrintRow("  with a perfect tracker (head pose)", Colocation(perfect, wb, readings));
+    perfect = calibrated;
+    perfect.perfect_display = true;
+    PrintRow("  with a perfect projector linearisation", Colocation(perfect, wb, readings));
     perfect = calibrated;
     perfect.p_head_left_eye = user.p_head_left_eye;
     perfect.p_head_right_eye = user.p_head_right_eye;

@@ -26,9 +26,10 @@ const std::vector<std::string> kDemoUsers = {"alice", "bob"};
 const std::vector<std::string> kDemoApplications = {"molecule-viewer", "surgery-trainer"};
 
 const char* ResultKindName(ResultKindCode code) {
-  static const char* names[] = {"phantom", "tracker", "pivot", "touch", "view", "world", "screen"};
+  static const char* names[] = {"phantom", "tracker", "pivot",  "touch",
+                                "view",    "world",   "screen", "projector"};
   const int i = static_cast<int>(code);
-  return i >= 0 && i < 7 ? names[i] : "?";
+  return i >= 0 && i < 8 ? names[i] : "?";
 }
 
 void PrintHistory(client::Connection& connection) {
@@ -101,18 +102,20 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
       {"server", "PATH", "the colocate-server program (default: next to this program)"},
   };
   const Args args(argv, specs);
-  if (PrintHelpIfAsked(args, "colocate demo [--dir DIR] [--seed N] [--domain N]",
-                       "Starts a colocate-server on a fresh SQLite file and drives one simulated "
-                       "Visual Haptic\nWorkbench (`colocate workbench simulate`, files in "
-                       "DIR/workbench) through the paper's\nprocedure over DDS (loopback only), "
-                       "every stage from raw readings chained through the\nones before it: "
-                       "PHANToM grids, screen markers, tracker link, stylus pivot, two users'\n"
-                       "eye alignments, two applications' world frames. Prints each stage's "
-                       "error before and\nafter against the truth, then the colocation error "
-                       "(nominal vs calibrated, and what\neach stage still contributes); "
-                       "separate application processes fetch each user's\nprofile and an "
-                       "administrator query lists the history. No hardware, no network.",
-                       specs)) {
+  if (PrintHelpIfAsked(
+          args, "colocate demo [--dir DIR] [--seed N] [--domain N]",
+          "Starts a colocate-server on a fresh SQLite file and drives one simulated "
+          "Visual Haptic\nWorkbench (`colocate workbench simulate`, files in "
+          "DIR/workbench) through the paper's\nprocedure over DDS (loopback only), "
+          "every stage from raw readings chained through the\nones before it: "
+          "projector grid, PHANToM grids, screen markers, tracker link, stylus pivot,\n"
+          "two users' "
+          "eye alignments, two applications' world frames. Prints each stage's "
+          "error before and\nafter against the truth, then the colocation error "
+          "(nominal vs calibrated, and what\neach stage still contributes); "
+          "separate application processes fetch each user's\nprofile and an "
+          "administrator query lists the history. No hardware, no network.",
+          specs)) {
     return 0;
   }
   RequireNoPositional(args);
@@ -163,18 +166,20 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
     sim::WorkbenchSimOptions workbench_options;
     workbench_options.seed = seed;
     workbench_options.users = kDemoUsers;
+    workbench_options.applications = kDemoApplications;
     const sim::SimulatedWorkbench simulated = sim::SimulateWorkbench(workbench_options);
     const std::filesystem::path files_dir = dir / "workbench";
     sim::WriteWorkbenchFiles(simulated, workbench_options, files_dir.string());
     std::cout << "simulated workbench: raw files of every stage and TRUTH.json in " << files_dir
               << "\n";
     DemoContext context{connection, recorder, solver, dir, seed, workbench, &simulated, files_dir};
+    RunProjectorStage(context);
     RunPhantomStage(context);
     RunScreenStage(context);
     RunTrackerStage(context);
     RunHotspotStage(context);
     RunViewStage(context);
-    RunWorldStage(context, kDemoApplications);
+    RunWorldStage(context);
     RunColocationStage(context);
     FetchProfilesInApplications(connection_args, apps_log);
     PrintHistory(connection);

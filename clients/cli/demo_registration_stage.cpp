@@ -39,6 +39,26 @@ void RunHotspotStage(DemoContext& context) {
   const Eigen::Vector3d& truth = wb.pivot_options.p_receiver_tip_mm;
   PrintBeforeAfter("tip offset from its receiver (" + std::to_string(poses) + " poses)",
                    (designed - truth).norm(), (tip - truth).norm());
+
+  std::cout << "  each user's pinch glove by touch: the glove's hotspot on the probe tip\n";
+  for (const sim::SimulatedEyeUser& user : wb.users) {
+    const std::string session = user.name + "-glove";
+    const std::size_t touches =
+        RecordDemoFile(context, session, storage::MeasurementKind::kTouch, kDemoGlove, user.name,
+                       "TOUCH-" + user.name + ".csv");
+    client::SolveSpec touch;
+    touch.kind = storage::ResultKind::kTouch;
+    touch.sessions = {session};
+    touch.user = user.name;
+    const client::SolveOutcome solved = SolveDemo(
+        context, touch, user.name + "'s glove hotspot (raw readings, joint-reading points)");
+    const Eigen::Vector3d hotspot =
+        Vector3(io::Json::parse(solved.estimate_json), "hotspot_offset_mm");
+    const Eigen::Vector3d& glove_truth = user.glove_options.p_receiver_hotspot_mm;
+    const Eigen::Vector3d glove_drawing(0.0, -60.0, -20.0);  // the glove's drawing
+    PrintBeforeAfter(user.name + ": glove hotspot (" + std::to_string(touches) + " touches)",
+                     (glove_drawing - glove_truth).norm(), (hotspot - glove_truth).norm());
+  }
 }
 
 void RunViewStage(DemoContext& context) {
@@ -50,9 +70,10 @@ void RunViewStage(DemoContext& context) {
     spec.user = user.name;
     for (const char* eye : {"left", "right"}) {
       const std::string session = user.name + "-" + eye + "-eye";
+      RecordInput input;
+      input.eye = std::string(eye) == "left" ? storage::Eye::kLeft : storage::Eye::kRight;
       RecordDemoFile(context, session, storage::MeasurementKind::kEyeAlignment, kDemoScreen,
-                     user.name, "ALIGN-" + user.name + "-" + eye + ".csv",
-                     std::string(eye) == "left" ? storage::Eye::kLeft : storage::Eye::kRight);
+                     user.name, "ALIGN-" + user.name + "-" + eye + ".csv", input);
       spec.sessions.push_back(session);
     }
     SolveDemo(context, spec, user.name + "'s eyes and head frame");
@@ -64,7 +85,12 @@ void RunViewStage(DemoContext& context) {
       profile = subscription.WaitForChange(*profile, std::chrono::seconds(5));
     }
     if (!profile || !profile->left_eye || !profile->right_eye || !profile->eye_separation_mm) {
-      throw std::runtime_error("the server did not publish both of " + user.name + "'s eyes");
+      throw std::runtime_error(
+          "the server did not publish both of " + user.name + "'s eyes" +
+          (subscription.rejected_messages() > 0
+               ? " (this client refused " + std::to_string(subscription.rejected_messages()) +
+                     " profile messages, the last: " + subscription.last_error() + ")"
+               : std::string()));
     }
     const Eigen::Vector3d truth[2] = {user.p_head_left_eye, user.p_head_right_eye};
     const client::EyeOffset* eyes[2] = {&*profile->left_eye, &*profile->right_eye};
@@ -80,40 +106,30 @@ void RunViewStage(DemoContext& context) {
   }
 }
 
-void RunWorldStage(DemoContext& context, const std::vector<std::string>& applications) {
-  std::cout << "\n[world] each application's local frame (paper 4.4)\n";
-  for (std::size_t a = 0; a < applications.size(); ++a) {
-    // One application puts its origin at the screen centre with the screen's axes, the other
-    // 200 mm to the right, turned by 30 degrees about the screen normal.
-    const double angle = a == 0 ? 0.0 : calib::DegToRad(30.0);
-    const Eigen::Vector3d origin(a == 0 ? 0.0 : 200.0, 0.0, 0.0);
-    const Eigen::Vector3d x(std::cos(angle), std::sin(angle), 0.0);
-    // The y axis as a person points it: 2 degrees off a right angle to x.
-    const Eigen::Vector3d y(-std::sin(angle + calib::DegToRad(2.0)),
-                            std::cos(angle + calib::DegToRad(2.0)), 0.0);
-    storage::WorldPoints m;
-    m.p_origin_mm = io::ToArray3(origin);
-    m.x_axis = io::ToArray3(x);
-    m.y_axis = io::ToArray3(y);
-    m.axes_are_points = false;
-    const std::string session = applications[a] + "-world";
-    RecordDemoSession(context, session, storage::MeasurementKind::kWorld, kDemoScreen, "",
-                      applications[a], {m});
+void RunWorldStage(DemoContext& context) {
+  std::cout << "\n[world] each application's local frame (paper 4.4), touched with the probe\n";
+  for (const sim::SimulatedApplication& app : context.simulated->applications) {
+    const std::string session = app.name + "-world";
+    RecordDemoFile(context, session, storage::MeasurementKind::kWorld, kDemoScreen, "",
+                   "WORLD-" + app.name + ".csv", {}, app.name);
     client::SolveSpec spec;
     spec.kind = storage::ResultKind::kWorld;
     spec.sessions = {session};
-    spec.application = applications[a];
+    spec.application = app.name;
     const client::SolveOutcome outcome =
-        SolveDemo(context, spec, applications[a] + "'s local frame");
+        SolveDemo(context, spec, app.name + "'s local frame (joint readings)");
     const io::Json estimate = io::Json::parse(outcome.estimate_json);
-    const Eigen::Vector3d solved_x = Vector3(estimate, "x_axis");
-    char line[200];
+    const Eigen::Vector3d origin = Vector3(estimate, "origin_mm");
+    const Eigen::Vector3d x = Vector3(estimate, "x_axis");
+    const Eigen::Vector3d true_x = app.X_screen_world.linear().col(0);
+    char line[240];
     std::snprintf(line, sizeof line,
-                  "  %s: origin (%.0f, %.0f, %.0f) mm in the screen frame, x axis off by %.3f "
-                  "deg, y axis adjusted by %.2f deg to be orthogonal\n",
-                  applications[a].c_str(), origin.x(), origin.y(), origin.z(),
-                  calib::RadToDeg(std::acos(std::min(1.0, solved_x.dot(x)))),
-                  estimate.value("y_adjustment_deg", 0.0));
+                  "  %s: origin off by %.2f mm from the true (%.0f, %.0f, %.0f) mm, x axis by "
+                  "%.3f deg\n",
+                  app.name.c_str(), (origin - app.X_screen_world.translation()).norm(),
+                  app.X_screen_world.translation().x(), app.X_screen_world.translation().y(),
+                  app.X_screen_world.translation().z(),
+                  calib::RadToDeg(std::acos(std::min(1.0, x.normalized().dot(true_x)))));
     std::cout << line;
   }
 }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "clients/cli/record_samples.hpp"
 #include "clients/io/json_file.hpp"
 #include "clients/lib/connection.hpp"
 #include "clients/lib/recorder.hpp"
@@ -40,13 +41,16 @@ inline constexpr std::chrono::seconds kDemoTimeout{120};
 inline constexpr const char* kDemoPhantom = "phantom-3.0L";
 inline constexpr const char* kDemoTracker = "fastrak";
 inline constexpr const char* kDemoScreen = "screen";
+inline constexpr const char* kDemoProjector = "projector";
+inline constexpr const char* kDemoGlove = "glove";  // the pinch glove's receiver (a tracker)
 
-// Records the raw file `file` (in files_dir) of `kind` as session `name`, read as `colocate
-// record --samples` reads it.
+// Records the raw file `file` (in files_dir) of `kind` as session `name` (for `user` and
+// `application` when not empty), read as `colocate record --samples` reads it with `input`
+// (the eye, the screen's size).
 std::size_t RecordDemoFile(DemoContext& context, const std::string& name,
                            storage::MeasurementKind kind, const std::string& device,
                            const std::string& user, const std::string& file,
-                           const std::optional<storage::Eye>& eye = std::nullopt);
+                           const RecordInput& input = {}, const std::string& application = "");
 
 // Records `measurements` (sequence numbers 0, 1, ...) as session `name` over DDS and returns how
 // many the server acknowledged as durable. Throws std::runtime_error unless all of them were.
@@ -73,6 +77,9 @@ void RunPhantomStage(DemoContext& context);
 // worn on the glasses' bridge.
 Eigen::Vector3d TextbookEye(bool left);
 
+// Projector linearisation (paper 4.1), the first stage: grid intersections read against a sheet
+// on the screen; the held-out check draws through the published correction.
+void RunProjectorStage(DemoContext& context);
 // Screen registration from markers touched with the probe (paper 4.1), as joint readings chained
 // through the active PHANToM result.
 void RunScreenStage(DemoContext& context);
@@ -80,7 +87,8 @@ void RunScreenStage(DemoContext& context);
 // readings chained through the PHANToM); the held-out check uses the device state the server
 // publishes, as an application would.
 void RunTrackerStage(DemoContext& context);
-// Stylus hotspot by pivoting (paper 4.4) from raw tracker readings, corrected by the server.
+// Stylus hotspot by pivoting (paper 4.4) from raw tracker readings, corrected by the server; each
+// user's pinch-glove hotspot by touching the probe tip (raw readings, points as joint readings).
 void RunHotspotStage(DemoContext& context);
 // The simulated workbench's users' eye offsets, head frames and eye separations (paper 4.4) from
 // raw alignments composed through screen, tracker and PHANToM; checked on the published profiles.
@@ -88,7 +96,8 @@ void RunViewStage(DemoContext& context);
 // The end product: the colocation error of held-out readings through the published chain,
 // nominal against calibrated, and what each stage still contributes (demo_colocation_stage.cpp).
 void RunColocationStage(DemoContext& context);
-// World frames of two applications (paper 4.4): application scope.
-void RunWorldStage(DemoContext& context, const std::vector<std::string>& applications);
+// The simulated workbench's applications' world frames (paper 4.4), application scope: origin
+// and axis points touched with the probe (joint readings, through PHANToM and screen).
+void RunWorldStage(DemoContext& context);
 
 }  // namespace colocate::cli

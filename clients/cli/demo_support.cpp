@@ -13,14 +13,12 @@ namespace colocate::cli {
 std::size_t RecordDemoFile(DemoContext& context, const std::string& name,
                            storage::MeasurementKind kind, const std::string& device,
                            const std::string& user, const std::string& file,
-                           const std::optional<storage::Eye>& eye) {
-  RecordInput input;
-  input.eye = eye;
+                           const RecordInput& input, const std::string& application) {
   std::vector<storage::Measurement> measurements;
   for (auto& s : ReadRecordSamples(kind, (context.files_dir / file).string(), input)) {
     measurements.push_back(std::move(s.data));
   }
-  return RecordDemoSession(context, name, kind, device, user, "", measurements);
+  return RecordDemoSession(context, name, kind, device, user, application, measurements);
 }
 
 std::size_t RecordDemoSession(DemoContext& context, const std::string& name,

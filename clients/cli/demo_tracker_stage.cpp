@@ -1,9 +1,11 @@
-// Stages 2 and 3 of `colocate demo`: the screen registration and the magnetic tracker's
-// registration and distortion correction, both from raw readings (joint readings chained
-// through the active PHANToM result), solved by the server and checked against the simulated
-// workbench through the device state it publishes, as a workbench application applies it.
+// The device stages of `colocate demo` besides the PHANToM: the projector's linearisation (on
+// the screen surface, first), the screen registration and the magnetic tracker's registration
+// and distortion correction, the last two from raw readings (joint readings chained through the
+// active PHANToM result), solved by the server and checked against the simulated workbench
+// through the device state it publishes, as a workbench application applies it.
 #include <cmath>
 #include <iostream>
+#include <random>
 
 #include "calib/geometry/error_metrics.hpp"
 #include "calib/geometry/rotation.hpp"
@@ -32,11 +34,49 @@ std::shared_ptr<const client::DeviceCalibration> PublishedDeviceState(DemoContex
 
 }  // namespace
 
+void RunProjectorStage(DemoContext& context) {
+  std::cout << "\n[projector] linearisation of the projected image (paper section 4.1)\n";
+  const sim::SimulatedWorkbench& wb = *context.simulated;
+  RecordDemoFile(context, "projector-grid", storage::MeasurementKind::kProjectorGrid,
+                 kDemoProjector, "", "PROJECTOR.csv");
+  client::SolveSpec spec;
+  spec.kind = storage::ResultKind::kProjector;
+  spec.sessions = {"projector-grid"};
+  const client::SolveOutcome outcome =
+      SolveDemo(context, spec,
+                "keystone and raster bends from " + std::to_string(wb.projector.grid.size()) +
+                    " grid intersections read against the sheet");
+  const auto device = PublishedDeviceState(context, [&](const client::DeviceCalibration& d) {
+    return d.projector && d.projector->result_id == outcome.result_id;
+  });
+  // Held out: points the grid did not hold, anywhere on the projected image. Where each appears
+  // when drawn as meant, and when drawn through the published correction.
+  std::mt19937 rng(context.seed * 7919u + 3u);
+  std::uniform_real_distribution<double> x(-0.5 * wb.projector_options.width_mm,
+                                           0.5 * wb.projector_options.width_mm);
+  std::uniform_real_distribution<double> y(-0.5 * wb.projector_options.height_mm,
+                                           0.5 * wb.projector_options.height_mm);
+  calib::ErrorAccumulator before, after;
+  for (int i = 0; i < 1000; ++i) {
+    const Eigen::Vector2d intended(x(rng), y(rng));
+    before.Add((wb.projector.distortion.Apply(intended) - intended).norm());
+    const Eigen::Vector2d commanded =
+        client::PredistortForProjector(*device, intended).p_screen_commanded_mm;
+    after.Add((wb.projector.distortion.Apply(commanded) - intended).norm());
+  }
+  PrintBeforeAfter("where 1000 held-out points appear vs where they are meant, rms", before.Rms(),
+                   after.Rms());
+}
+
 void RunScreenStage(DemoContext& context) {
   std::cout << "\n[screen] the screen against the PHANToM (paper section 4.1)\n";
   const sim::SimulatedWorkbench& wb = *context.simulated;
+  // The screen measured with a tape: the size the projected image fills (the projector's grid).
+  RecordInput screen_size;
+  screen_size.screen_width_mm = wb.projector_options.width_mm;
+  screen_size.screen_height_mm = wb.projector_options.height_mm;
   RecordDemoFile(context, "screen-markers", storage::MeasurementKind::kScreen, kDemoScreen, "",
-                 "SCREEN.csv");
+                 "SCREEN.csv", screen_size);
   client::SolveSpec spec;
   spec.kind = storage::ResultKind::kScreen;
   spec.sessions = {"screen-markers"};

@@ -30,6 +30,8 @@ const std::vector<Command> kCommands = {
      "PHANToM kinematic calibration (calibrate, predict, simulate)"},
     {"profile", colocate::cli::RunProfileCommand,
      "a user's published profile for an application (get)"},
+    {"projector", colocate::cli::RunProjectorCommand,
+     "the projector's linearisation exported as a warp grid (warp; over DDS or from a file)"},
     {"record", colocate::cli::RunRecordCommand,
      "send a measurement session to the server; waits until every sample is durable"},
     {"rederive", colocate::cli::RunRederiveCommand,

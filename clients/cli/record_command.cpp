@@ -15,7 +15,8 @@ namespace colocate::cli {
 namespace {
 
 const char* kUsage =
-    "colocate record --kind phantom-grid|tracker-link|pivot|touch|eye-alignment|world|screen\n"
+    "colocate record --kind phantom-grid|tracker-link|pivot|touch|eye-alignment|world|screen|"
+    "projector-grid\n"
     "       (--samples FILE.csv | --simulate [--seed N]) --session NAME [--user U] [--app A]\n"
     "       [--eye left|right] [--device NAME] [--domain N] [--timeout-s T] [--profiles FILE]";
 
@@ -28,7 +29,10 @@ const char* kDescription =
     "Files (columns by header name): phantom-grid SAMPLES.csv, tracker-link LINK.csv,\n"
     "pivot POSES.csv, touch TOUCHES.csv, eye-alignment ALIGN.csv, screen CORNERS.csv, and\n"
     "world WORLD.csv: ox_mm,oy_mm,oz_mm plus axis points xx_mm..yz_mm or directions\n"
-    "xdx..ydz, optional left_handed 0|1. An optional recorded_us column is honoured.\n"
+    "xdx..ydz, optional left_handed 0|1; projector-grid GRID.csv: mx_mm,my_mm (where a\n"
+    "grid intersection appeared on the screen) and ix_mm,iy_mm (where it was meant to be: the\n"
+    "sheet's intersection), screen frame, as `colocate screen linearize` reads it; it needs no\n"
+    "upstream stage. An optional recorded_us column is honoured.\n"
     "Raw forms, chained by the server through the active upstream results (a file with both\n"
     "raw and Cartesian columns is read raw, and says so):\n"
     "  tracker-link   psi1_rad..psi6_rad with tracker_x_mm..tracker_qz        (PHANToM)\n"
@@ -49,6 +53,8 @@ std::string DefaultDevice(storage::MeasurementKind kind) {
     case storage::MeasurementKind::kPivot:
     case storage::MeasurementKind::kTouch:
       return "tracker";
+    case storage::MeasurementKind::kProjectorGrid:
+      return "projector";
     default:
       return "screen";
   }
@@ -78,7 +84,9 @@ nlohmann::json ReportToJson(const client::RecordReport& r, const std::string& se
 
 int RunRecordCommand(const std::vector<std::string>& argv) {
   const std::vector<OptionSpec> specs = WithServiceOptions({
-      {"kind", "KIND", "phantom-grid, tracker-link, pivot, touch, eye-alignment, world, screen"},
+      {"kind", "KIND",
+       "phantom-grid, tracker-link, pivot, touch, eye-alignment, world, screen, "
+       "projector-grid"},
       {"samples", "FILE.csv", "the measurements (format of the kind, see above)"},
       {"simulate", "", "take the samples from the simulator instead of a file"},
       {"seed", "N", "simulator seed (default 1)"},
@@ -88,9 +96,12 @@ int RunRecordCommand(const std::vector<std::string>& argv) {
       {"user", "U", "the user the measurements are of (eye-alignment, touch, ...)"},
       {"app", "A", "the application (world frames, application-specific results)"},
       {"eye", "left|right", "eye-alignment: which eye"},
-      {"device", "NAME", "the measuring device (default phantom, tracker or screen by kind)"},
-      {"width-mm", "MM", "screen: width, for rows that name a corner"},
-      {"height-mm", "MM", "screen: height, for rows that name a corner"},
+      {"device", "NAME",
+       "the measuring device (default phantom, tracker, screen or projector by kind)"},
+      {"width-mm", "MM",
+       "screen: the screen's measured width (needed for rows that name a corner; the solve "
+       "publishes it)"},
+      {"height-mm", "MM", "screen: the screen's measured height"},
       {"batch-size", "N", "samples per batch, 1..1000 (default 500)"},
       {"client", "NAME", "the recording client as the session stores it (default colocate-record)"},
       {"json", "", "print the report as JSON"},
@@ -129,6 +140,13 @@ int RunRecordCommand(const std::vector<std::string>& argv) {
   }
   if (args.Has("width-mm")) input.screen_width_mm = args.Number("width-mm", 0.0);
   if (args.Has("height-mm")) input.screen_height_mm = args.Number("height-mm", 0.0);
+  if (args.Has("width-mm") != args.Has("height-mm")) {
+    throw UsageError("--width-mm and --height-mm go together");
+  }
+  for (const auto& size : {input.screen_width_mm, input.screen_height_mm}) {
+    if (size && !(*size > 0.0))
+      throw UsageError("--width-mm/--height-mm: expected a positive number of mm");
+  }
   const long batch_size = args.Integer("batch-size", 500);
   if (batch_size < 1 || batch_size > 1000) {
     throw UsageError("--batch-size must be 1..1000, got " + std::to_string(batch_size));

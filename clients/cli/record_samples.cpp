@@ -54,6 +54,21 @@ storage::Measurement FromScreen(const calib::ScreenTouch& t, std::size_t index) 
                               {t.p_screen_mm.x(), t.p_screen_mm.y()}};
 }
 
+storage::Measurement FromGridPoint(const calib::GridCorrespondence& g) {
+  return storage::ProjectorGridPoint{{g.measured_mm.x(), g.measured_mm.y()},
+                                     {g.ideal_mm.x(), g.ideal_mm.y()}};
+}
+
+// Screen points carry the screen's size when it was given at recording: the solve publishes it.
+void SetScreenSize(std::vector<storage::Measurement>& data, const RecordInput& input) {
+  if (!input.screen_width_mm || !input.screen_height_mm) return;
+  for (auto& m : data) {
+    if (auto* point = std::get_if<storage::ScreenPoint>(&m)) {
+      point->screen_size_mm = {*input.screen_width_mm, *input.screen_height_mm};
+    }
+  }
+}
+
 storage::Eye RequireEye(const RecordInput& input) {
   if (!input.eye) throw std::invalid_argument("--eye left|right is required for eye-alignment");
   return *input.eye;
@@ -286,8 +301,12 @@ std::vector<wire::WireSample> ReadRecordSamples(MeasurementKind kind, const std:
         for (std::size_t i = 0; i < touches.size(); ++i) data.push_back(FromScreen(touches[i], i));
         break;
       }
+      case MeasurementKind::kProjectorGrid:
+        for (const auto& g : io::ReadGrid(table)) data.push_back(FromGridPoint(g));
+        break;
     }
   }
+  SetScreenSize(data, input);
   std::vector<std::int64_t> recorded(data.size(), 0);
   if (table.HasColumn("recorded_us")) {
     for (std::size_t r = 0; r < data.size(); ++r) recorded[r] = table.Integer(r, "recorded_us");
@@ -378,7 +397,18 @@ std::vector<wire::WireSample> SimulateRecordSamples(MeasurementKind kind, std::u
       }
       break;
     }
+    case MeasurementKind::kProjectorGrid: {
+      sim::ProjectorGridOptions options;
+      options.seed = seed;
+      if (input.screen_width_mm) options.width_mm = *input.screen_width_mm;
+      if (input.screen_height_mm) options.height_mm = *input.screen_height_mm;
+      for (const auto& g : sim::SimulateProjectorGrid(options).grid) {
+        data.push_back(FromGridPoint(g));
+      }
+      break;
+    }
   }
+  SetScreenSize(data, input);
   std::vector<std::int64_t> recorded(data.size());
   for (std::size_t i = 0; i < recorded.size(); ++i) recorded[i] = static_cast<std::int64_t>(i);
   return Number(std::move(data), recorded);

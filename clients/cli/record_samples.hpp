@@ -16,7 +16,7 @@ namespace colocate::cli {
 
 struct RecordInput {
   std::optional<storage::Eye> eye;        // eye-alignment: required
-  std::optional<double> screen_width_mm;  // screen: for rows that name a corner
+  std::optional<double> screen_width_mm;  // screen: the measured size (needed for corners)
   std::optional<double> screen_height_mm;
   // phantom-grid --simulate: where to write the simulator's starting model (MODEL.json, what
   // `colocate solve --kind phantom --model` needs); empty: nowhere.

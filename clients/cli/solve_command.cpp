@@ -15,7 +15,7 @@ namespace colocate::cli {
 namespace {
 
 const char* kUsage =
-    "colocate solve --kind phantom|tracker|pivot|touch|view|world|screen --session NAME\n"
+    "colocate solve --kind phantom|tracker|pivot|touch|view|world|screen|projector --session NAME\n"
     "       [--session NAME2 ...] [--user U] [--app A] [--model MODEL.json] [--mode offsets|full]\n"
     "       [--json] [--domain N] [--timeout-s T] [--profiles FILE]";
 
@@ -52,7 +52,7 @@ nlohmann::json OutcomeToJson(const client::SolveOutcome& o) {
 
 int RunSolveCommand(const std::vector<std::string>& argv) {
   const std::vector<OptionSpec> specs = WithServiceOptions({
-      {"kind", "KIND", "phantom, tracker, pivot, touch, view, world or screen"},
+      {"kind", "KIND", "phantom, tracker, pivot, touch, view, world, screen or projector"},
       {"session", "NAME", "a recorded session to solve from (repeat for several, up to 32)", true},
       {"user", "U", "the user the result is for"},
       {"app", "A", "the application the result is for"},

@@ -29,10 +29,13 @@ int Simulate(const std::vector<std::string>& argv) {
           args, "colocate workbench simulate --seed N --out DIR [--readings N]",
           "Simulates one workbench (PHANToM, Fastrak, screen, a stylus, users alice and bob) and\n"
           "writes every stage's readings in raw form, one file per record kind, plus the truth:\n"
+          "  PROJECTOR.csv                projector-grid: mx_mm,my_mm (appeared), ix_mm,iy_mm\n"
           "  GRIDS.csv, MODEL.json        phantom-grid samples, the starting model\n"
           "  SCREEN.csv                   screen markers (sx_mm,sy_mm) as joint readings\n"
           "  LINK.csv                     tracker-link: joint readings with tracker reports\n"
           "  PIVOT.csv                    pivot: the stylus receiver as the tracker reports it\n"
+          "  TOUCH-<user>.csv             touch: the glove receiver's reports, joint readings\n"
+          "  WORLD-<application>.csv      world: origin and axis points as joint readings\n"
           "  ALIGN-<user>-<eye>.csv       eye-alignment: head reading, marker, joint readings\n"
           "  READINGS-<user>.csv          held-out head and joint readings for colocate apply\n"
           "  READINGS-<user>-TRUTH.csv    their true eyes and tips (screen frame)\n"
@@ -65,7 +68,9 @@ int Evaluate(const std::vector<std::string>& argv) {
           "puts it (phantom_tip_*), for the eyes where it puts them (left_eye_*, right_eye_*),\n"
           "as the user's true eyes perceive it (paper section 5, equations 2-5, in 3D: the\n"
           "midpoint of the shortest segment between the two seen rays), against the true tip.\n"
-          "Prints its RMS, median and max, and the eye and tip errors behind it (mm).",
+          "Prints its RMS, median and max, and the eye and tip errors behind it (mm). The\n"
+          "display is taken as perfect here (images appear where they are drawn); the demo's\n"
+          "figure also carries the projector's distortion left after linearisation.",
           specs)) {
     return 0;
   }

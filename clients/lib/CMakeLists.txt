@@ -21,7 +21,7 @@ set(colocate_client_sources
   status_names.cpp
 )
 set(colocate_client_internal_libs colocate_dds colocate_wire colocate_calib_phantom
-    colocate_calib_tracker colocate_calib_geometry)
+    colocate_calib_tracker colocate_calib_geometry colocate_calib_projector_correction)
 
 add_library(colocate_client STATIC ${colocate_client_sources})
 target_include_directories(colocate_client PUBLIC ${PROJECT_SOURCE_DIR})
@@ -31,7 +31,7 @@ target_link_libraries(colocate_client PUBLIC ${colocate_client_internal_libs} Ei
 # The shared build links the static libraries into itself: they must be position independent.
 set_property(TARGET colocate_dds colocate_wire colocate_storage_types colocate_calib_phantom
              colocate_calib_tracker colocate_calib_geometry colocate_calib_solver
-             PROPERTY POSITION_INDEPENDENT_CODE ON)
+             colocate_calib_projector_correction PROPERTY POSITION_INDEPENDENT_CODE ON)
 add_library(colocate_client_shared SHARED ${colocate_client_sources})
 set_target_properties(colocate_client_shared PROPERTIES
   OUTPUT_NAME colocate_client

@@ -107,4 +107,38 @@ Eigen::Vector3d ScreenToLocal(const LocalFrame& frame, const Eigen::Vector3d& p_
   return frame.X_screen_local.inverse(Eigen::Affine) * p_screen;
 }
 
+ProjectorPoint PredistortForProjector(const DeviceCalibration& device,
+                                      const Eigen::Vector2d& p_screen_intended_mm) {
+  if (!p_screen_intended_mm.allFinite()) {
+    throw std::invalid_argument("p_screen_intended_mm holds a value that is not finite");
+  }
+  if (!device.projector) return {p_screen_intended_mm, false};
+  return {device.projector->correction.Apply(p_screen_intended_mm), true};
+}
+
+Eigen::Vector2d ScreenToPixel(const DeviceCalibration& device,
+                              const Eigen::Vector2d& p_screen_commanded_mm, int width_px,
+                              int height_px) {
+  if (!device.screen) {
+    throw std::invalid_argument("workbench '" + device.workbench + "' has no screen registration");
+  }
+  if (width_px <= 0 || height_px <= 0) {
+    throw std::invalid_argument("width_px and height_px must be > 0, got " +
+                                std::to_string(width_px) + " x " + std::to_string(height_px));
+  }
+  if (!p_screen_commanded_mm.allFinite()) {
+    throw std::invalid_argument("p_screen_commanded_mm holds a value that is not finite");
+  }
+  return {(p_screen_commanded_mm.x() / device.screen->width_mm + 0.5) * width_px,
+          (0.5 - p_screen_commanded_mm.y() / device.screen->height_mm) * height_px};
+}
+
+Eigen::Vector2d IntendedScreenPointToPixel(const DeviceCalibration& device,
+                                           const Eigen::Vector2d& p_screen_intended_mm,
+                                           int width_px, int height_px) {
+  return ScreenToPixel(device,
+                       PredistortForProjector(device, p_screen_intended_mm).p_screen_commanded_mm,
+                       width_px, height_px);
+}
+
 }  // namespace colocate::client

@@ -79,4 +79,28 @@ struct ScreenToolTip {
 ScreenToolTip ToolTipInScreen(const Hotspot& hotspot, const DeviceCalibration& device,
                               const Eigen::Isometry3d& X_transmitter_tool_measured);
 
+// Where to draw so that a point appears at p_screen_intended_mm (screen frame x, y, mm): through
+// the projector's linearisation when the device state has one (corrected true), else the point
+// itself. Throws for a non-finite point.
+struct ProjectorPoint {
+  Eigen::Vector2d p_screen_commanded_mm = Eigen::Vector2d::Zero();
+  bool corrected = false;
+};
+ProjectorPoint PredistortForProjector(const DeviceCalibration& device,
+                                      const Eigen::Vector2d& p_screen_intended_mm);
+
+// The image position of a commanded screen point, in continuous pixel coordinates of a
+// width_px x height_px image filling the registered screen: origin at the image's upper left
+// corner, u right, v down, pixel (i, j) covering [i, i+1) x [j, j+1):
+//   u_px = (x_mm / width_mm + 1/2) width_px,  v_px = (1/2 - y_mm / height_mm) height_px.
+// Throws without a screen registration, for sizes <= 0 or a non-finite point.
+Eigen::Vector2d ScreenToPixel(const DeviceCalibration& device,
+                              const Eigen::Vector2d& p_screen_commanded_mm, int width_px,
+                              int height_px);
+
+// Both: the pixel to draw at so that the point appears at p_screen_intended_mm.
+Eigen::Vector2d IntendedScreenPointToPixel(const DeviceCalibration& device,
+                                           const Eigen::Vector2d& p_screen_intended_mm,
+                                           int width_px, int height_px);
+
 }  // namespace colocate::client

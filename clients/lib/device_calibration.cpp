@@ -106,6 +106,43 @@ calib::CorrectionTable DecodeCorrection(const CorrectionTableMsg& msg, std::size
   }
 }
 
+ProjectorCalibration DecodeProjector(const ProjectorCorrectionMsg& msg) {
+  ProjectorCalibration out;
+  calib::ProjectorCorrection& c = out.correction;
+  for (int i = 0; i < 9; ++i) {
+    c.homography(i / 3, i % 3) = Finite(msg.homography()[static_cast<std::size_t>(i)],
+                                        "projector.homography[" + std::to_string(i) + "]");
+  }
+  if (!(std::abs(c.homography.determinant()) > 1e-12)) {
+    throw wire::WireError("projector.homography", "singular projective map");
+  }
+  const int degree = msg.polynomial_degree();
+  if (degree < 0 || degree > 5) {
+    throw wire::WireError("projector.polynomial_degree",
+                          "expected 0..5, got " + std::to_string(degree));
+  }
+  c.polynomial_degree = degree;
+  c.centre_mm = Eigen::Vector2d(Finite(msg.centre_mm()[0], "projector.centre_mm[0]"),
+                                Finite(msg.centre_mm()[1], "projector.centre_mm[1]"));
+  c.scale_mm = Finite(msg.scale_mm(), "projector.scale_mm");
+  if (!(c.scale_mm > 0.0)) throw wire::WireError("projector.scale_mm", "must be > 0");
+  const int terms = calib::ProjectorTermCount(degree);
+  if (msg.coefficients().size() != static_cast<std::size_t>(2 * terms)) {
+    throw wire::WireError("projector.coefficients",
+                          std::to_string(msg.coefficients().size()) + " values for degree " +
+                              std::to_string(degree) + ", expected " + std::to_string(2 * terms));
+  }
+  c.coefficients.resize(2, terms);
+  for (int i = 0; i < 2 * terms; ++i) {
+    c.coefficients(i / terms, i % terms) =
+        Finite(msg.coefficients()[static_cast<std::size_t>(i)],
+               "projector.coefficients[" + std::to_string(i) + "]");
+  }
+  out.rms_mm = Finite(msg.rms_mm(), "projector.rms_mm");
+  out.result_id = msg.result_id();
+  return out;
+}
+
 }  // namespace
 
 DeviceCalibration DecodeDeviceState(const DeviceState& message, std::size_t max_correction_nodes) {
@@ -147,6 +184,7 @@ DeviceCalibration DecodeDeviceState(const DeviceState& message, std::size_t max_
     screen.result_id = s.result_id();
     out.screen = screen;
   }
+  if (message.projector().present()) out.projector = DecodeProjector(message.projector());
   out.revision = message.revision();
   out.updated_us = message.updated_us();
   return out;
@@ -178,6 +216,14 @@ std::string DeviceCalibration::ToString() const {
   if (screen) {
     out << screen->width_mm << " x " << screen->height_mm << " mm, result " << screen->result_id
         << "\n";
+  } else {
+    out << "none\n";
+  }
+  out << "  projector linearisation: ";
+  if (projector) {
+    out << "projective + degree " << projector->correction.polynomial_degree
+        << " polynomial, leave-one-out " << projector->rms_mm << " mm, result "
+        << projector->result_id << "\n";
   } else {
     out << "none\n";
   }

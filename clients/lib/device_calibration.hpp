@@ -6,6 +6,7 @@
 #include <string>
 
 #include "calib/phantom/phantom_model.hpp"
+#include "calib/registration/projector_correction.hpp"
 #include "calib/tracker/correction_table.hpp"
 #include "idl/colocate.h"
 
@@ -31,6 +32,14 @@ struct ScreenCalibration {
   std::int64_t result_id = 0;
 };
 
+// The projector's linearisation (paper 4.1), screen frame: a point drawn at
+// correction.Apply(p) appears at p, to within rms_mm (the fit's leave-one-out figure).
+struct ProjectorCalibration {
+  calib::ProjectorCorrection correction;
+  double rms_mm = 0.0;
+  std::int64_t result_id = 0;
+};
+
 // Every part is optional: a workbench is calibrated stage by stage.
 struct DeviceCalibration {
   std::string workbench;
@@ -42,6 +51,7 @@ struct DeviceCalibration {
   std::optional<calib::CorrectionTable> tracker_correction;
   std::int64_t tracker_correction_result_id = 0;
   std::optional<ScreenCalibration> screen;
+  std::optional<ProjectorCalibration> projector;
   std::int64_t revision = 0;
   std::int64_t updated_us = 0;
 
@@ -50,7 +60,9 @@ struct DeviceCalibration {
 
 // Decodes and checks a published device state. Throws wire::WireError naming the field for a
 // non-finite number, a non-unit quaternion, a correction table whose node count is not
-// dims[0] * dims[1] * dims[2] (or more than max_correction_nodes), a spacing <= 0 or dims < 2.
+// dims[0] * dims[1] * dims[2] (or more than max_correction_nodes), a spacing <= 0 or dims < 2,
+// a projector correction whose degree is outside 0..5, whose coefficients are not 2 x
+// (d+1)(d+2)/2, whose scale is not > 0 or whose projective map is singular.
 DeviceCalibration DecodeDeviceState(const DeviceState& message,
                                     std::size_t max_correction_nodes = 20'000'000);
 

@@ -100,7 +100,11 @@ Profile DecodeProfile(const UserProfile& message) {
     Hotspot hotspot;
     wire::CheckName(h.tool(), field + ".tool");
     hotspot.tool = h.tool();
-    hotspot.method = CheckedCode(h.method(), 7, field + ".method");
+    if (h.method() != RESULT_PIVOT && h.method() != RESULT_TOUCH) {
+      throw wire::WireError(field + ".method", "expected pivot or touch, got " +
+                                                   std::to_string(static_cast<int>(h.method())));
+    }
+    hotspot.method = h.method();
     hotspot.p_receiver_tip = FiniteVector3(h.p_receiver_tip_mm(), field + ".p_receiver_tip_mm");
     hotspot.stddev_mm = FiniteVector3(h.stddev_mm(), field + ".stddev_mm");
     hotspot.result_id = h.result_id();
@@ -117,7 +121,7 @@ Profile DecodeProfile(const UserProfile& message) {
     const auto& r = message.results()[i];
     const std::string field = "results[" + std::to_string(i) + "]";
     ResultRef ref;
-    ref.kind = CheckedCode(r.kind(), 7, field + ".kind");
+    ref.kind = CheckedCode(r.kind(), RESULT_PROJECTOR + 1, field + ".kind");
     if (r.has_eye()) ref.eye = CheckedCode(r.eye(), 2, field + ".eye");
     ref.source = CheckedCode(r.source(), 4, field + ".source");
     ref.result_id = r.result_id();

@@ -28,8 +28,8 @@ const char* ScopeName(ScopeCode scope) {
 }
 
 const char* ResultKindName(ResultKindCode kind) {
-  static const char* const kNames[] = {"phantom", "tracker", "pivot", "touch",
-                                       "view",    "world",   "screen"};
+  static const char* const kNames[] = {"phantom", "tracker", "pivot",  "touch",
+                                       "view",    "world",   "screen", "projector"};
   return NameOf(kNames, static_cast<int>(kind));
 }
 

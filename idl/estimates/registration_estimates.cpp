@@ -188,6 +188,12 @@ calib::ProjectorCorrection ProjectorCorrectionFromJson(const Json& j, const std:
   if (degree < 0 || degree != std::floor(degree)) {
     throw std::runtime_error(where + ".polynomial_degree: expected a non-negative integer");
   }
+  if (degree > 5) {
+    throw std::runtime_error(where +
+                             ".polynomial_degree: at most 5 (the device state carries "
+                             "21 terms per axis), got " +
+                             std::to_string(degree));
+  }
   c.polynomial_degree = static_cast<int>(degree);
   if (c.polynomial_degree > 0) {
     const int terms = (c.polynomial_degree + 1) * (c.polynomial_degree + 2) / 2;
@@ -199,6 +205,7 @@ calib::ProjectorCorrection ProjectorCorrectionFromJson(const Json& j, const std:
     c.centre_mm =
         Eigen::Vector2d(j.at("centre_mm")[0].get<double>(), j.at("centre_mm")[1].get<double>());
     c.scale_mm = RequireNumber(j, "scale_mm", where);
+    if (!(c.scale_mm > 0.0)) throw std::runtime_error(where + ".scale_mm: must be positive");
     c.coefficients = RequireMatrix(j, "coefficients_mm", 2, terms, where);
   }
   return c;

@@ -128,6 +128,9 @@ DecodedBatch DecodeBatch(const MeasurementBatch& batch) {
     case storage::MeasurementKind::kScreen:
       DecodeSamples(batch.screen_point_samples(), sequence, session, out);
       break;
+    case storage::MeasurementKind::kProjectorGrid:
+      DecodeSamples(batch.projector_grid_samples(), sequence, session, out);
+      break;
   }
   return out;
 }

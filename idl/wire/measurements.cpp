@@ -39,7 +39,7 @@ std::array<std::size_t, storage::kMeasurementKindCount> SequenceSizes(const Meas
   return {b.phantom_grid_samples().size(),  b.tracker_link_samples().size(),
           b.pivot_pose_samples().size(),    b.touch_point_samples().size(),
           b.eye_alignment_samples().size(), b.world_points_samples().size(),
-          b.screen_point_samples().size()};
+          b.screen_point_samples().size(),  b.projector_grid_samples().size()};
 }
 
 PhantomGridRecord ToRecord(const storage::PhantomGridSample& m) {
@@ -102,6 +102,13 @@ ScreenPointRecord ToRecord(const storage::ScreenPoint& m) {
   r.p_screen_mm(m.p_screen_mm);
   r.has_joints(m.has_joints);
   r.psi_rad(m.psi_rad);
+  r.screen_size_mm(m.screen_size_mm);
+  return r;
+}
+ProjectorGridRecord ToRecord(const storage::ProjectorGridPoint& m) {
+  ProjectorGridRecord r;
+  r.p_screen_measured_mm(m.p_measured_mm);
+  r.p_screen_ideal_mm(m.p_ideal_mm);
   return r;
 }
 
@@ -165,7 +172,11 @@ storage::ScreenPoint FromRecord(const ScreenPointRecord& r) {
   m.p_screen_mm = r.p_screen_mm();
   m.has_joints = r.has_joints();
   m.psi_rad = r.psi_rad();
+  m.screen_size_mm = r.screen_size_mm();
   return m;
+}
+storage::ProjectorGridPoint FromRecord(const ProjectorGridRecord& r) {
+  return {r.p_screen_measured_mm(), r.p_screen_ideal_mm()};
 }
 
 }  // namespace internal
@@ -219,9 +230,11 @@ void AppendSample(MeasurementBatch& batch, const WireSample& sample) {
           internal::Append(batch.eye_alignment_samples(), session, sample, m);
         } else if constexpr (std::is_same_v<T, storage::WorldPoints>) {
           internal::Append(batch.world_points_samples(), session, sample, m);
-        } else {
-          static_assert(std::is_same_v<T, storage::ScreenPoint>);
+        } else if constexpr (std::is_same_v<T, storage::ScreenPoint>) {
           internal::Append(batch.screen_point_samples(), session, sample, m);
+        } else {
+          static_assert(std::is_same_v<T, storage::ProjectorGridPoint>);
+          internal::Append(batch.projector_grid_samples(), session, sample, m);
         }
       },
       sample.data);

@@ -74,10 +74,10 @@ std::string TruncateText(const std::string& text, std::size_t max_chars) {
 
 // The IDL enumerations list their values in the order of storage's enums (checked by the
 // static_asserts), so the conversions are casts once the range is checked.
-static_assert(MEASUREMENT_SCREEN + 1 == storage::kMeasurementKindCount);
+static_assert(MEASUREMENT_PROJECTOR_GRID + 1 == storage::kMeasurementKindCount);
 static_assert(MEASUREMENT_EYE_ALIGNMENT ==
               static_cast<int>(storage::MeasurementKind::kEyeAlignment));
-static_assert(RESULT_SCREEN + 1 == storage::kResultKindCount);
+static_assert(RESULT_PROJECTOR + 1 == storage::kResultKindCount);
 static_assert(RESULT_VIEW == static_cast<int>(storage::ResultKind::kView));
 static_assert(SCOPE_USER_APPLICATION == static_cast<int>(storage::Scope::kUserApplication));
 static_assert(LIFECYCLE_RETIRED == static_cast<int>(storage::ResultStatus::kRetired));

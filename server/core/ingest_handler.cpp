@@ -24,6 +24,8 @@ storage::DeviceKind DeviceKindFor(storage::MeasurementKind kind) {
     case storage::MeasurementKind::kWorld:
     case storage::MeasurementKind::kScreen:
       return storage::DeviceKind::kScreen;
+    case storage::MeasurementKind::kProjectorGrid:
+      return storage::DeviceKind::kProjector;
   }
   return storage::DeviceKind::kTracker;
 }

@@ -1,5 +1,5 @@
 // ToWireDeviceState: a workbench's PHANToM table, tracker registration and correction table,
-// and screen registration, from its active device-scope results.
+// screen registration and projector linearisation, from its active device-scope results.
 #include <map>
 
 #include "calib/geometry/rotation.hpp"
@@ -132,6 +132,34 @@ ScreenRegistrationMsg ScreenFrom(const storage::ResultRecord& record) {
   });
 }
 
+// The projector result (ProjectorLinearizationToJson), read by
+// estimates::ProjectorCorrectionFromJson (degree at most 5: the message's 42 coefficients).
+ProjectorCorrectionMsg ProjectorFrom(const storage::ResultRecord& record) {
+  return ParseEstimate(record, [&](const estimates::Json& j, const std::string& where) {
+    const calib::ProjectorCorrection c = estimates::ProjectorCorrectionFromJson(j, where);
+    ProjectorCorrectionMsg msg;
+    msg.present(true);
+    std::array<double, 9> h{};
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) h[static_cast<std::size_t>(3 * r + k)] = c.homography(r, k);
+    }
+    msg.homography(h);
+    msg.polynomial_degree(c.polynomial_degree);
+    msg.centre_mm({c.centre_mm.x(), c.centre_mm.y()});
+    msg.scale_mm(c.scale_mm);
+    for (Eigen::Index r = 0; r < c.coefficients.rows(); ++r) {
+      for (Eigen::Index k = 0; k < c.coefficients.cols(); ++k) {
+        msg.coefficients().push_back(c.coefficients(r, k));
+      }
+    }
+    msg.rms_mm(j.contains("leave_one_out_rms_mm") && j.at("leave_one_out_rms_mm").is_number()
+                   ? j.at("leave_one_out_rms_mm").get<double>()
+                   : 0.0);
+    msg.result_id(record.id);
+    return msg;
+  });
+}
+
 }  // namespace
 
 DeviceState ToWireDeviceState(const std::string& workbench,
@@ -160,6 +188,9 @@ DeviceState ToWireDeviceState(const std::string& workbench,
         break;
       case storage::ResultKind::kScreen:
         state.screen_registration(ScreenFrom(*record));
+        break;
+      case storage::ResultKind::kProjector:
+        state.projector(ProjectorFrom(*record));
         break;
       default:
         break;  // hotspots, views and world frames belong to profiles

@@ -145,6 +145,7 @@ UserProfile ToWireProfile(const storage::Profile& profile, const std::string& wo
       case storage::ResultKind::kPhantom:
       case storage::ResultKind::kTracker:
       case storage::ResultKind::kScreen:
+      case storage::ResultKind::kProjector:
         break;  // device state (ToWireDeviceState), listed in `results` only
     }
     msg.results().push_back(RefFor(entry));

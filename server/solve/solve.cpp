@@ -29,9 +29,9 @@ storage::Scope ScopeOf(const SolveJob& job) {
 
 void CheckScope(const SolveJob& job) {
   const std::string kind = storage::ToString(job.kind);
-  const bool device_only = job.kind == storage::ResultKind::kPhantom ||
-                           job.kind == storage::ResultKind::kTracker ||
-                           job.kind == storage::ResultKind::kScreen;
+  const bool device_only =
+      job.kind == storage::ResultKind::kPhantom || job.kind == storage::ResultKind::kTracker ||
+      job.kind == storage::ResultKind::kScreen || job.kind == storage::ResultKind::kProjector;
   if (device_only && job.user) {
     Refuse(SolveStatus::kInvalidArgument,
            "user: " + kind + " results belong to the workbench's device, not to a user");
@@ -158,6 +158,8 @@ SolveOutcome Dispatch(const ResolvedJob& job) {
       return solve_detail::SolveWorld(job);
     case storage::ResultKind::kScreen:
       return solve_detail::SolveScreen(job);
+    case storage::ResultKind::kProjector:
+      return solve_detail::SolveProjector(job);
   }
   Refuse(SolveStatus::kInvalidArgument, "kind: unknown result kind");
 }

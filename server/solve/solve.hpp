@@ -27,14 +27,13 @@ const char* ToString(SolveStatus status);
 
 // What to solve. Scope of the results follows user/application: neither -> device scope (the
 // device of the sessions, which must then all share one device); user -> user; application ->
-// application; both -> user+application. phantom, tracker and screen are device-only; view needs
-// a user; world needs an application.
-// Sessions and the job's owner: a session recorded for a user (or application) only serves
-// results of that same user (application): recorded for 'alice', it cannot become 'bob''s result
-// nor a device default (refused, naming the session and suggesting the user). A session recorded
-// without a user (application) may serve any scope. Every session must be of the workbench.
-// Options (options_json keys) per kind are documented above each kind's solve in
-// server/solve/solve_{phantom,tracker,hotspot,view,frames}.cpp; a summary:
+// application; both -> user+application. phantom, tracker, screen and projector are device-only;
+// view needs a user; world needs an application. Sessions and the job's owner: a session recorded
+// for a user (or application) only serves results of that same user (application): recorded for
+// 'alice', it cannot become 'bob''s result nor a device default (refused, naming the session and
+// suggesting the user). A session recorded without a user (application) may serve any scope. Every
+// session must be of the workbench. Options (options_json keys) per kind are documented above each
+// kind's solve in server/solve/solve_{phantom,tracker,hotspot,view,frames}.cpp; a summary:
 //   phantom  validate ("every-third" default, "kfold:K", "none"), loss, on_unidentifiable,
 //            condition_warning, outlier_factor, max_iterations
 //   tracker  near_mm, min_near, spacing_mm, smoothing, min_support, regions,
@@ -43,7 +42,7 @@ const char* ToString(SolveStatus status);
 //   view     min_spread_deg, linear_only, min_alignments, min_marker_tip_distance_mm,
 //            pupillometer_mm, tolerance_mm, up, right_axis
 //   world    min_angle_deg;   screen  width_mm, height_mm, max_discrepancy_mm,
-//            min_touches
+//            min_touches;   projector  degree, noise
 struct SolveJob {
   storage::ResultKind kind = storage::ResultKind::kPhantom;
   std::vector<std::string> sessions;  // >= 1, each of the measurement kind of `kind`

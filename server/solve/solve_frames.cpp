@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "calib/geometry/error_metrics.hpp"
+#include "calib/registration/projector_linearization.hpp"
+#include "calib/registration/residual_tests.hpp"
 #include "calib/registration/screen_registration.hpp"
 #include "calib/registration/world_frame.hpp"
 #include "idl/estimates/registration_estimates.hpp"
@@ -109,7 +111,8 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
   return outcome;
 }
 
-// Options (options_json): width_mm and height_mm of the screen (default: twice the largest
+// Options (options_json): width_mm and height_mm of the screen (default: the size the samples
+// were recorded with, `colocate record --width-mm/--height-mm`; without one, twice the largest
 // |x| and |y| of the touched screen positions, exact when the four corners are touched),
 // max_discrepancy_mm (default 10), min_touches (default 3). Activation: rms_residual_mm <=
 // screen_rms_mm.
@@ -142,8 +145,27 @@ SolveOutcome SolveScreen(const ResolvedJob& job) {
     max_y = std::max(max_y, std::abs(touch.p_screen_mm.y()));
     touches.push_back(touch);
   }
-  const double width_mm = options.Positive("width_mm", max_x > 0.0 ? 2.0 * max_x : 1.0);
-  const double height_mm = options.Positive("height_mm", max_y > 0.0 ? 2.0 * max_y : 1.0);
+  // The size measured at recording: every sample that carries one must carry the same.
+  std::optional<std::array<double, 2>> recorded_size;
+  for (std::size_t i = 0; i < measurements.size(); ++i) {
+    const std::array<double, 2>& size = measurements[i].screen_size_mm;
+    if (size[0] == 0.0 && size[1] == 0.0) continue;
+    if (recorded_size && *recorded_size != size) {
+      throw SolveFailure(SolveStatus::kInvalidArgument,
+                         job.where + ": sample " + std::to_string(i) + " was recorded with a " +
+                             FormatFigure(size[0]) + " x " + FormatFigure(size[1]) +
+                             " mm screen, an earlier one with " +
+                             FormatFigure((*recorded_size)[0]) + " x " +
+                             FormatFigure((*recorded_size)[1]) + " mm");
+    }
+    recorded_size = size;
+  }
+  const double width_mm = options.Positive("width_mm", recorded_size ? (*recorded_size)[0]
+                                                       : max_x > 0.0 ? 2.0 * max_x
+                                                                     : 1.0);
+  const double height_mm = options.Positive("height_mm", recorded_size ? (*recorded_size)[1]
+                                                         : max_y > 0.0 ? 2.0 * max_y
+                                                                       : 1.0);
   const calib::ScreenRegistration registration = RunCalibration(job.where, [&] {
     return calib::RegisterScreen(touches, width_mm, height_mm, registration_options);
   });
@@ -177,6 +199,72 @@ SolveOutcome SolveScreen(const ResolvedJob& job) {
   std::vector<storage::ResultRecord> results;
   results.push_back(std::move(record));
   FinishOutcome(outcome, std::move(results), "screen");
+  return outcome;
+}
+
+// The most polynomial degree a projector result may have: the device state carries up to 21
+// terms per axis (ProjectorCorrectionMsg.coefficients, 42 values).
+constexpr int kMaxProjectorDegree = 5;
+
+// Options (options_json): degree (of the polynomial after the projective map, 0..5, default 3)
+// and noise (ParseNoise; its marker_mm is the per-axis error of reading an intersection against
+// the sheet). The stage has no upstream: the grid is read on the screen surface itself.
+// Activation: the fit's residuals consistent with marker_mm (chi-square, 2 n - parameters dof)
+// and not far below it. rms_mm is the leave-one-out figure, the error at a point the fit did not
+// see.
+SolveOutcome SolveProjector(const ResolvedJob& job) {
+  const JobOptions options(job.job->options_json, {"degree", "noise"});
+  const calib::NoiseModel noise = ParseNoise(options);
+  if (!(noise.marker_mm > 0.0)) {
+    options.Fail("noise", "marker_mm must be > 0: it is the projector grid's reading error");
+  }
+  calib::ProjectorLinearizationOptions fit_options;
+  fit_options.polynomial_degree = options.Integer("degree", fit_options.polynomial_degree, 0);
+  if (fit_options.polynomial_degree > kMaxProjectorDegree) {
+    options.Fail("degree", "at most " + std::to_string(kMaxProjectorDegree) + ", got " +
+                               std::to_string(fit_options.polynomial_degree));
+  }
+  std::vector<calib::GridCorrespondence> grid;
+  for (const auto& m : MeasurementsOf<storage::ProjectorGridPoint>(job)) {
+    calib::GridCorrespondence g;
+    g.measured_mm = Eigen::Vector2d(m.p_measured_mm[0], m.p_measured_mm[1]);
+    g.ideal_mm = Eigen::Vector2d(m.p_ideal_mm[0], m.p_ideal_mm[1]);
+    grid.push_back(g);
+  }
+  const calib::ProjectorLinearization fit =
+      RunCalibration(job.where, [&] { return calib::FitProjectorCorrection(grid, fit_options); });
+  const calib::ResidualTest test = RunCalibration(job.where, [&] {
+    return calib::TestProjectorResiduals(grid, fit.correction, noise.marker_mm);
+  });
+
+  storage::ResultRecord record = NewRecord(job);
+  record.estimate = ToStorageJson(estimates::ProjectorLinearizationToJson(fit));
+  record.uncertainty =
+      ToStorageJson(estimates::Json{{"leave_one_out_rms_mm", fit.leave_one_out_rms_mm}});
+  record.metrics =
+      ToStorageJson(estimates::Json{{"rms_uncorrected_mm", fit.rms_uncorrected_mm},
+                                    {"rms_projective_mm", fit.rms_projective_mm},
+                                    {"rms_corrected_mm", fit.rms_corrected_mm},
+                                    {"max_corrected_mm", fit.max_corrected_mm},
+                                    {"leave_one_out_rms_mm", fit.leave_one_out_rms_mm}});
+  record.solver_options = ToStorageJson(
+      estimates::Json{{"degree", fit_options.polynomial_degree}, {"noise", NoiseToJson(noise)}});
+  record.rms_mm = fit.leave_one_out_rms_mm;
+  record.sample_count = fit.num_points;
+  ApplyChecks(record, {});
+  ApplyResidualTest(record, "chi2_per_dof", test, /*tracker=*/false);
+
+  SolveOutcome outcome;
+  outcome.metrics = {{"rms_uncorrected_mm", fit.rms_uncorrected_mm},
+                     {"rms_corrected_mm", fit.rms_corrected_mm},
+                     {"leave_one_out_rms_mm", fit.leave_one_out_rms_mm},
+                     {"max_corrected_mm", fit.max_corrected_mm},
+                     {"chi2_per_dof", test.chi2_per_dof},
+                     {"chi2_critical_per_dof", test.critical_per_dof},
+                     {"sample_count", static_cast<double>(fit.num_points)}};
+  std::vector<storage::ResultRecord> results;
+  results.push_back(std::move(record));
+  FinishOutcome(outcome, std::move(results), "projector");
   return outcome;
 }
 

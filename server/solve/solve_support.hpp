@@ -207,5 +207,6 @@ SolveOutcome SolveTouch(const ResolvedJob& job);
 SolveOutcome SolveView(const ResolvedJob& job);
 SolveOutcome SolveWorld(const ResolvedJob& job);
 SolveOutcome SolveScreen(const ResolvedJob& job);
+SolveOutcome SolveProjector(const ResolvedJob& job);
 
 }  // namespace colocate::server::solve_detail

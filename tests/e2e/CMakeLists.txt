@@ -19,3 +19,15 @@ add_dependencies(e2e_chain_cli_test colocate colocate-server)
 target_compile_definitions(e2e_chain_cli_test PRIVATE
   COLOCATE_BINARY="$<TARGET_FILE:colocate>"
   COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
+
+# The projector stage through separate processes: record, solve, chain, warp export.
+colocate_add_test(e2e_projector_cli_test projector_cli_test.cpp
+                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+target_include_directories(e2e_projector_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(e2e_projector_cli_test PRIVATE colocate_dds colocate_wire colocate_storage
+                      colocate_sim_registration colocate_io colocate_io_registration
+                      colocate_calib_geometry)
+add_dependencies(e2e_projector_cli_test colocate colocate-server)
+target_compile_definitions(e2e_projector_cli_test PRIVATE
+  COLOCATE_BINARY="$<TARGET_FILE:colocate>"
+  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")

@@ -149,6 +149,74 @@ TEST(SchemaTest, AVersionTwoFileKeepsItsLinkSamplesPreComposedAndItsResultsCurre
   EXPECT_TRUE(CheckDatabase(path).ok());
 }
 
+// Version 6 (the projector stage) widens three CHECK constraints by editing their text: a
+// version-5 file refuses a projector device, keeps its data through the migration, then takes
+// projector devices, sessions, samples and results, still refuses a kind nobody knows, and
+// passes SQLite's integrity check.
+TEST(SchemaTest, AVersionFiveFileTakesTheProjectorStageAndKeepsItsConstraints) {
+  TempDir dir;
+  const std::string path = dir.File("v5.db");
+  {
+    Connection db(path, Connection::Mode::kReadWriteCreate, 1000);
+    EXPECT_EQ(Migrate(db, 5), 0);
+  }
+  RawExecute(path,
+             "INSERT INTO workbenches (name, created_us) VALUES ('bench-1', 1);"
+             "INSERT INTO devices (workbench_id, kind, name, created_us) "
+             "  VALUES (1, 'screen', 'screen-1', 1);"
+             "INSERT INTO results (kind, scope, device_id, status, estimate_json, "
+             "  uncertainty_json, metrics_json, solver_options_json, rms_mm, sample_count, "
+             "  requested_by, created_us, status_reason) VALUES ('screen', 'device', 1, "
+             "  'active', '{\"w\": 1200}', '{}', '{}', '{}', 0.4, 12, 'lead', 1000, '');");
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+    EXPECT_EQ(sqlite3_exec(db,
+                           "INSERT INTO devices (workbench_id, kind, name, created_us) "
+                           "VALUES (1, 'projector', 'projector-1', 1)",
+                           nullptr, nullptr, nullptr),
+              SQLITE_CONSTRAINT)
+        << "version 5 knows no projector";
+    sqlite3_close(db);
+  }
+  {
+    Store store(path);  // migrates
+    store.AddDevice("bench-1", DeviceKind::kProjector, "projector-1");
+    SessionSpec spec = testing::Spec("grid", MeasurementKind::kProjectorGrid);
+    spec.device = "projector-1";
+    const std::int64_t session = store.OpenSession(spec);
+    store.RecordBatch({{session, 0, 5, ProjectorGridPoint{{1.5, -2.0}, {1.0, -2.5}}}});
+  }
+  Reader reader(path);
+  EXPECT_EQ(reader.schema_version(), 6);
+  const auto screen = reader.GetResult(1);
+  ASSERT_TRUE(screen.has_value());
+  EXPECT_EQ(screen->estimate["w"], 1200);
+  const std::vector<Sample> samples = reader.SessionSamples(1);
+  ASSERT_EQ(samples.size(), 1u);
+  EXPECT_EQ(std::get<ProjectorGridPoint>(samples[0].data).p_ideal_mm,
+            (std::array<double, 2>{1.0, -2.5}));
+  const CheckReport report = CheckDatabase(path);
+  EXPECT_TRUE(report.ok()) << (report.problems.empty() ? "" : report.problems.front());
+  EXPECT_EQ(report.row_counts.at("projector_grid_points"), 1);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  EXPECT_EQ(sqlite3_exec(db,
+                         "INSERT INTO results (kind, scope, device_id, status, estimate_json, "
+                         "uncertainty_json, metrics_json, solver_options_json, sample_count, "
+                         "requested_by, created_us) VALUES ('projector', 'device', 2, "
+                         "'candidate', '{}', '{}', '{}', '{}', 1, 'lead', 2)",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  for (const char* sql : {"INSERT INTO devices (workbench_id, kind, name, created_us) "
+                          "VALUES (1, 'laser', 'laser-1', 1)",
+                          "INSERT INTO sessions (name, kind, device_id, client, started_us) "
+                          "VALUES ('s', 'projector', 2, 'c', 1)"}) {
+    EXPECT_EQ(sqlite3_exec(db, sql, nullptr, nullptr, nullptr), SQLITE_CONSTRAINT) << sql;
+  }
+  sqlite3_close(db);
+}
+
 TEST(SchemaTest, ANewerFileIsRefusedClearlyAndLeftAlone) {
   TempDir dir;
   const std::string path = dir.File("newer.db");

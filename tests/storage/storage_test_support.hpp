@@ -119,10 +119,15 @@ inline bool Same(const Measurement& a, const Measurement& b) {
            x->has_joints == y.has_joints && x->psi_origin_rad == y.psi_origin_rad &&
            x->psi_x_rad == y.psi_x_rad && x->psi_y_rad == y.psi_y_rad;
   }
+  if (const auto* x = std::get_if<ProjectorGridPoint>(&a)) {
+    const auto& y = std::get<ProjectorGridPoint>(b);
+    return x->p_measured_mm == y.p_measured_mm && x->p_ideal_mm == y.p_ideal_mm;
+  }
   const auto& x = std::get<ScreenPoint>(a);
   const auto& y = std::get<ScreenPoint>(b);
   return x.index == y.index && x.p_phantom_mm == y.p_phantom_mm && x.p_screen_mm == y.p_screen_mm &&
-         x.has_joints == y.has_joints && x.psi_rad == y.psi_rad;
+         x.has_joints == y.has_joints && x.psi_rad == y.psi_rad &&
+         x.screen_size_mm == y.screen_size_mm;
 }
 
 }  // namespace colocate::storage::testing

@@ -123,6 +123,9 @@ TEST_F(StoreTest, EveryKindRoundTripsThroughItsTypedColumns) {
                                             {0.7, 0.8, 0.9, 1.0, 1.1, 1.2},
                                             {-0.1, -0.2, -0.3, -0.4, -0.5, -0.6}}},
       {MeasurementKind::kScreen, ScreenPoint{3, {100.25, 200.5, -3.75}, {1200.0, 900.0}}},
+      {MeasurementKind::kScreen,
+       ScreenPoint{4, {1.0, 2.0, 3.0}, {-10.0, 20.0}, false, {}, {1210.5, 905.25}}},
+      {MeasurementKind::kProjectorGrid, ProjectorGridPoint{{-599.5, 449.75}, {-600.0, 450.0}}},
   };
   Reader reader(path_);
   int index = 0;
@@ -172,6 +175,17 @@ TEST_F(StoreTest, MalformedBatchesAreRefusedBeforeAnythingIsWritten) {
   Sample marker_off_screen{eye, 0, 0, EyeAlignment{Eye::kLeft, Pose(1), {1, 2, 3}, {}, true, {}}};
   expect_refused({marker_off_screen},
                  "p_marker_mm[2]: a raw alignment's marker lies on the screen");
+  const auto screen = store_.OpenSession(Spec("screen-c", MeasurementKind::kScreen, "screen-1"));
+  ScreenPoint half_a_size{0, {}, {}};
+  half_a_size.screen_size_mm = {1200.0, 0.0};
+  expect_refused({Sample{screen, 0, 0, half_a_size}},
+                 "screen_size_mm: width and height must both be positive, or both 0");
+  const auto projector =
+      store_.OpenSession(Spec("projector-c", MeasurementKind::kProjectorGrid, "screen-1"));
+  Sample grid_nan{projector, 0, 0, ProjectorGridPoint{{0.0, 1.0}, {2.0, 0.0}}};
+  std::get<ProjectorGridPoint>(grid_nan.data).p_ideal_mm[1] =
+      std::numeric_limits<double>::quiet_NaN();
+  expect_refused({grid_nan}, "p_ideal_mm[1]: not a finite number");
 
   Reader reader(path_);
   EXPECT_TRUE(reader.SessionSamples(session).empty());  // sample 0 of the NaN batch is not kept

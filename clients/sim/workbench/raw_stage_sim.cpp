@@ -142,4 +142,67 @@ std::vector<RawViewAlignment> SimulateRawView(const PhantomSimulator& phantom,
   return out;
 }
 
+std::vector<RawTouch> SimulateRawTouch(const PhantomSimulator& phantom,
+                                       const RawWorkbenchTruth& truth,
+                                       const RawTouchSimOptions& options) {
+  if (options.touches < 1)
+    throw std::invalid_argument("raw touch simulation: touches must be >= 1");
+  std::mt19937 rng(options.seed * 4253u + 19u);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Eigen::Isometry3d X_transmitter_phantom = truth.X_phantom_transmitter.inverse();
+  std::vector<RawTouch> out;
+  for (int tries = 0;
+       static_cast<int>(out.size()) < options.touches && tries < 100 * options.touches; ++tries) {
+    RawTouch t;
+    t.p_screen_point_true = Eigen::Vector3d(150.0 * u(rng), 100.0 * u(rng), 100.0 + 50.0 * u(rng));
+    const Eigen::Vector3d p_phantom_tip = truth.X_phantom_screen * t.p_screen_point_true;
+    const auto psi = phantom.Reach(p_phantom_tip, truth.X_phantom_screen.linear().col(2), rng);
+    if (!psi) continue;
+    t.psi_rad = phantom.DeviceReadings(*psi);
+    // The hand over the screen (receiver z up, the palm toward the screen), turned; the hotspot
+    // on the tip within the touch noise.
+    const double a = options.max_rotation_rad;
+    Eigen::Isometry3d X_phantom_receiver = Eigen::Isometry3d::Identity();
+    X_phantom_receiver.linear() = truth.X_phantom_screen.linear() *
+                                  (Eigen::AngleAxisd(a * u(rng), Eigen::Vector3d::UnitX()) *
+                                   Eigen::AngleAxisd(a * u(rng), Eigen::Vector3d::UnitY()) *
+                                   Eigen::AngleAxisd(3.0 * a * u(rng), Eigen::Vector3d::UnitZ()))
+                                      .matrix();
+    const Eigen::Vector3d p_phantom_hotspot =
+        p_phantom_tip + GaussianVector(rng, options.touch_noise_mm);
+    X_phantom_receiver.translation() =
+        p_phantom_hotspot - X_phantom_receiver.linear() * options.p_receiver_hotspot_mm;
+    t.X_transmitter_receiver_measured =
+        RawReading(truth, X_transmitter_phantom * X_phantom_receiver, rng);
+    out.push_back(t);
+  }
+  if (static_cast<int>(out.size()) < options.touches) {
+    throw std::invalid_argument("raw touch simulation: the arm reached only " +
+                                std::to_string(out.size()) + " of " +
+                                std::to_string(options.touches) + " touch points");
+  }
+  return out;
+}
+
+RawWorldTouches SimulateRawWorld(const PhantomSimulator& phantom, const RawWorkbenchTruth& truth,
+                                 const RawWorldSimOptions& options) {
+  std::mt19937 rng(options.seed * 5003u + 23u);
+  auto touch = [&](const Eigen::Vector3d& p_world, const char* which) {
+    const Eigen::Vector3d p_screen =
+        options.X_screen_world * p_world + GaussianVector(rng, options.touch_noise_mm);
+    const auto psi = phantom.Reach(truth.X_phantom_screen * p_screen,
+                                   truth.X_phantom_screen.linear().col(2), rng);
+    if (!psi) {
+      throw std::invalid_argument(std::string("raw world simulation: the arm cannot reach the ") +
+                                  which + " point");
+    }
+    return phantom.DeviceReadings(*psi);
+  };
+  RawWorldTouches out;
+  out.psi_origin_rad = touch(Eigen::Vector3d::Zero(), "origin");
+  out.psi_x_rad = touch(Eigen::Vector3d(options.axis_length_mm, 0.0, 0.0), "x axis");
+  out.psi_y_rad = touch(Eigen::Vector3d(0.0, options.axis_length_mm, 0.0), "y axis");
+  return out;
+}
+
 }  // namespace colocate::sim

@@ -106,4 +106,43 @@ std::vector<RawViewAlignment> SimulateRawView(const PhantomSimulator& phantom,
                                               const RawWorkbenchTruth& truth,
                                               const RawViewSimOptions& options = {});
 
+// Touch calibration of a hand-worn receiver (the pinch glove, paper 4.4): the user touches the
+// PHANToM's probe tip with the glove's hotspot at `touches` places above the screen, the hand
+// turned differently each time; each touch is the probe's joint readings and the glove
+// receiver's raw reading. touch_noise_mm (RMS, 3D) is how far the hotspot is from the tip.
+struct RawTouchSimOptions {
+  std::uint32_t seed = 1;
+  int touches = 12;
+  Eigen::Vector3d p_receiver_hotspot_mm = Eigen::Vector3d(4.0, -62.0, -18.0);
+  double max_rotation_rad = calib::DegToRad(40.0);  // the hand's turn about each axis, +-
+  double touch_noise_mm = 0.5;
+};
+struct RawTouch {
+  Eigen::Isometry3d X_transmitter_receiver_measured = Eigen::Isometry3d::Identity();
+  calib::JointAngles psi_rad{};                                   // as the device reports them
+  Eigen::Vector3d p_screen_point_true = Eigen::Vector3d::Zero();  // the probe tip (truth)
+};
+// Throws std::invalid_argument for no touches or when the arm cannot reach enough points.
+std::vector<RawTouch> SimulateRawTouch(const PhantomSimulator& phantom,
+                                       const RawWorkbenchTruth& truth,
+                                       const RawTouchSimOptions& options = {});
+
+// World calibration of an application (paper 4.4): the PHANToM's probe touches the application
+// frame's origin and a point on each of its x and y axes (axis_length_mm along them), all on the
+// screen surface, within touch_noise_mm (RMS, 3D).
+struct RawWorldSimOptions {
+  std::uint32_t seed = 1;
+  Eigen::Isometry3d X_screen_world = Eigen::Isometry3d::Identity();  // truth; z along the normal
+  double axis_length_mm = 150.0;
+  double touch_noise_mm = 0.5;
+};
+struct RawWorldTouches {
+  calib::JointAngles psi_origin_rad{};  // as the device reports them
+  calib::JointAngles psi_x_rad{};
+  calib::JointAngles psi_y_rad{};
+};
+// Throws std::invalid_argument when the arm cannot reach one of the points.
+RawWorldTouches SimulateRawWorld(const PhantomSimulator& phantom, const RawWorkbenchTruth& truth,
+                                 const RawWorldSimOptions& options = {});
+
 }  // namespace colocate::sim

@@ -5,6 +5,7 @@
 #include "clients/io/csv_table.hpp"
 #include "clients/io/json_file.hpp"
 #include "clients/io/phantom/phantom_files.hpp"
+#include "clients/io/registration/registration_csv.hpp"
 #include "clients/io/tracker/tracker_files.hpp"
 #include "idl/estimates/phantom_estimates.hpp"
 
@@ -47,7 +48,14 @@ estimates::Json WorkbenchTruthToJson(const SimulatedWorkbench& wb,
   for (const auto& user : wb.users) {
     users.push_back({{"name", user.name},
                      {"p_head_left_eye_mm", estimates::Vector3ToJson(user.p_head_left_eye)},
-                     {"p_head_right_eye_mm", estimates::Vector3ToJson(user.p_head_right_eye)}});
+                     {"p_head_right_eye_mm", estimates::Vector3ToJson(user.p_head_right_eye)},
+                     {"p_glove_hotspot_mm",
+                      estimates::Vector3ToJson(user.glove_options.p_receiver_hotspot_mm)}});
+  }
+  estimates::Json applications = estimates::Json::array();
+  for (const auto& app : wb.applications) {
+    applications.push_back(
+        {{"name", app.name}, {"X_screen_world", estimates::PoseToJson(app.X_screen_world)}});
   }
   return {
       {"version", 1},
@@ -73,6 +81,14 @@ estimates::Json WorkbenchTruthToJson(const SimulatedWorkbench& wb,
        {{"p_receiver_tip_mm", estimates::Vector3ToJson(wb.pivot_options.p_receiver_tip_mm)},
         {"p_phantom_pivot_mm", estimates::Vector3ToJson(wb.pivot_options.p_phantom_pivot_mm)}}},
       {"users", users},
+      {"applications", applications},
+      {"projector_distortion",
+       {{"model",
+         "appears = q (1 + k |q|^2), q = K(ideal): keystone K (projective, 3x3 on [x, y, 1]), "
+         "radial k; screen frame, mm"},
+        {"keystone", estimates::MatrixToJson(wb.projector.distortion.keystone)},
+        {"radial_k_per_mm2", wb.projector.distortion.radial_k_per_mm2},
+        {"reading_noise_mm", wb.projector_options.reading_noise_mm}}},
   };
 }
 
@@ -82,6 +98,7 @@ void WriteWorkbenchFiles(const SimulatedWorkbench& wb, const WorkbenchSimOptions
   const std::filesystem::path base(dir);
   auto path = [&](const std::string& name) { return (base / name).string(); };
 
+  io::WriteGridFile(path("PROJECTOR.csv"), wb.projector.grid);
   io::WriteGridSamples(path("GRIDS.csv"), wb.phantom.data().samples);
   io::WriteJsonFile(path("MODEL.json"), estimates::PhantomModelToJson(wb.phantom.data().model));
 
@@ -126,6 +143,14 @@ void WriteWorkbenchFiles(const SimulatedWorkbench& wb, const WorkbenchSimOptions
       align.WriteFile(
           path("ALIGN-" + user.name + (eye == &user.left ? "-left" : "-right") + ".csv"));
     }
+    io::CsvWriter glove(Columns(io::PoseColumnNames("tracker_"), io::JointColumnNames()));
+    for (const auto& t : user.glove) {
+      std::vector<double> row;
+      AppendPose(row, t.X_transmitter_receiver_measured);
+      AppendJoints(row, t.psi_rad);
+      glove.AddRow(row);
+    }
+    glove.WriteFile(path("TOUCH-" + user.name + ".csv"));
     io::CsvWriter readings(Columns(io::PoseColumnNames("head_"), io::JointColumnNames()));
     io::CsvWriter truth({"left_eye_x_mm", "left_eye_y_mm", "left_eye_z_mm", "right_eye_x_mm",
                          "right_eye_y_mm", "right_eye_z_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm"});
@@ -142,6 +167,16 @@ void WriteWorkbenchFiles(const SimulatedWorkbench& wb, const WorkbenchSimOptions
     }
     readings.WriteFile(path("READINGS-" + user.name + ".csv"));
     truth.WriteFile(path("READINGS-" + user.name + "-TRUTH.csv"));
+  }
+  for (const auto& app : wb.applications) {
+    io::CsvWriter world(Columns(io::JointColumnNames("origin_"), io::JointColumnNames("x_"),
+                                io::JointColumnNames("y_")));
+    std::vector<double> row;
+    AppendJoints(row, app.touches.psi_origin_rad);
+    AppendJoints(row, app.touches.psi_x_rad);
+    AppendJoints(row, app.touches.psi_y_rad);
+    world.AddRow(row);
+    world.WriteFile(path("WORLD-" + app.name + ".csv"));
   }
   io::WriteJsonFile(path("TRUTH.json"), WorkbenchTruthToJson(wb, options));
 }

@@ -45,6 +45,9 @@ SimulatedWorkbench SimulateWorkbench(const WorkbenchSimOptions& options) {
                         {},
                         {},
                         {},
+                        {},
+                        {},
+                        {},
                         {}};
   wb.link_options.seed = options.seed;
   wb.link_options.samples = 4000;
@@ -55,6 +58,9 @@ SimulatedWorkbench SimulateWorkbench(const WorkbenchSimOptions& options) {
   wb.truth.distortion = options.distortion;
   wb.truth.position_noise_mm = wb.link_options.position_noise_mm;
   wb.truth.orientation_noise_rad = wb.link_options.orientation_noise_rad;
+
+  wb.projector_options.seed = options.seed;
+  wb.projector = SimulateProjectorGrid(wb.projector_options);
 
   RawScreenSimOptions screen_options;
   screen_options.seed = options.seed;
@@ -80,6 +86,12 @@ SimulatedWorkbench SimulateWorkbench(const WorkbenchSimOptions& options) {
     view.seed += 1;
     view.p_head_eye_mm = user.p_head_right_eye;
     user.right = SimulateRawView(wb.phantom, wb.truth, view);
+    // Each user's glove sits a little differently on the hand.
+    user.glove_options.seed = options.seed * 100u + 50u + static_cast<std::uint32_t>(k);
+    std::mt19937 glove_rng(user.glove_options.seed);  // apart: the other draws stay as they were
+    user.glove_options.p_receiver_hotspot_mm +=
+        Eigen::Vector3d(3.0 * u(glove_rng), 4.0 * u(glove_rng), 3.0 * u(glove_rng));
+    user.glove = SimulateRawTouch(wb.phantom, wb.truth, user.glove_options);
 
     std::vector<HeldOutReading> readings;
     for (int tries = 0; static_cast<int>(readings.size()) < options.readings_per_user &&
@@ -113,6 +125,19 @@ SimulatedWorkbench SimulateWorkbench(const WorkbenchSimOptions& options) {
     }
     wb.users.push_back(std::move(user));
     wb.readings.push_back(std::move(readings));
+  }
+  for (std::size_t a = 0; a < options.applications.size(); ++a) {
+    SimulatedApplication app;
+    app.name = options.applications[a];
+    app.X_screen_world.linear() =
+        Eigen::AngleAxisd(calib::DegToRad(30.0) * static_cast<double>(a), Eigen::Vector3d::UnitZ())
+            .matrix();
+    app.X_screen_world.translation() = Eigen::Vector3d(200.0 * static_cast<double>(a), 0.0, 0.0);
+    RawWorldSimOptions world;
+    world.seed = options.seed * 100u + 80u + static_cast<std::uint32_t>(a);
+    world.X_screen_world = app.X_screen_world;
+    app.touches = SimulateRawWorld(wb.phantom, wb.truth, world);
+    wb.applications.push_back(std::move(app));
   }
   return wb;
 }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "clients/sim/phantom/phantom_simulator.hpp"
+#include "clients/sim/registration/screen_simulator.hpp"
 #include "clients/sim/tracker/raw_link_sim.hpp"
 #include "clients/sim/workbench/raw_stage_sim.hpp"
 
@@ -18,6 +19,9 @@ namespace colocate::sim {
 struct WorkbenchSimOptions {
   std::uint32_t seed = 1;
   std::vector<std::string> users = {"alice", "bob"};
+  // Applications whose world frames are touched: the first at the screen's centre with its axes,
+  // each next one 200 mm further right and turned 30 degrees more about the screen normal.
+  std::vector<std::string> applications = {"molecule-viewer", "surgery-trainer"};
   // Held-out readings per user for the colocation error: random true tips in the workspace,
   // random true head poses.
   int readings_per_user = 1000;
@@ -33,6 +37,14 @@ struct SimulatedEyeUser {
   Eigen::Vector3d p_head_left_eye = Eigen::Vector3d::Zero();  // truth, head receiver frame
   Eigen::Vector3d p_head_right_eye = Eigen::Vector3d::Zero();
   std::vector<RawViewAlignment> left, right;  // the view calibration's alignments
+  RawTouchSimOptions glove_options;           // includes the glove's true hotspot
+  std::vector<RawTouch> glove;                // the pinch glove's touches (touch calibration)
+};
+
+struct SimulatedApplication {
+  std::string name;
+  Eigen::Isometry3d X_screen_world = Eigen::Isometry3d::Identity();  // truth
+  RawWorldTouches touches;
 };
 
 // One held-out application frame: the raw readings and the truth they come from.
@@ -57,6 +69,11 @@ struct SimulatedWorkbench {
   RawPivotSimulation pivot;
   std::vector<SimulatedEyeUser> users;
   std::vector<std::vector<HeldOutReading>> readings;  // per user, in users' order
+  // The projector: its true distortion (keystone and radial bend; where an image meant for a
+  // screen point appears) and the linearisation grid read against the sheet.
+  ProjectorGridOptions projector_options;
+  ProjectorGridSimulation projector;
+  std::vector<SimulatedApplication> applications;  // in options.applications' order
 };
 
 // Deterministic for a given seed. Throws std::invalid_argument when a stage cannot be simulated

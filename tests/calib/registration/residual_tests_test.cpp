@@ -10,6 +10,7 @@
 #include "calib/registration/eye_calibration.hpp"
 #include "calib/registration/pivot_calibration.hpp"
 #include "clients/sim/registration/pivot_simulator.hpp"
+#include "clients/sim/registration/screen_simulator.hpp"
 #include "clients/sim/registration/view_simulator.hpp"
 
 namespace colocate::calib {
@@ -133,6 +134,50 @@ TEST(EyeResidualTest, SimulatedAlignmentsPassAndTheFigureDoesNotGrowWithDistance
   EXPECT_GT(over_old_gate, 0);  // the cases the old gate held back
   EXPECT_GT(sum / runs, 0.5);
   EXPECT_LT(sum / runs, 1.3);
+}
+
+// Projector grids: 50 seeds read with the declared 0.3 mm pass with the default cubic; the
+// projective map alone leaves the raster's bend, which fails; too few intersections leave no
+// degrees of freedom and are refused.
+TEST(ProjectorResidualTest, GridsWithTheDeclaredNoisePassAndAnUnmodelledBendFails) {
+  int consistent = 0, projective_consistent = 0;
+  const int runs = 50;
+  double sum = 0.0;
+  for (int seed = 1; seed <= runs; ++seed) {
+    sim::ProjectorGridOptions o;
+    o.seed = static_cast<unsigned>(seed);
+    const sim::ProjectorGridSimulation data = sim::SimulateProjectorGrid(o);
+    const ProjectorLinearization fit = FitProjectorCorrection(data.grid);
+    const ResidualTest t = TestProjectorResiduals(data.grid, fit.correction, o.reading_noise_mm);
+    consistent += t.consistent && !t.far_below ? 1 : 0;
+    sum += t.chi2_per_dof;
+    ProjectorLinearizationOptions projective;
+    projective.polynomial_degree = 0;
+    const ProjectorLinearization keystone_only = FitProjectorCorrection(data.grid, projective);
+    projective_consistent +=
+        TestProjectorResiduals(data.grid, keystone_only.correction, o.reading_noise_mm).consistent
+            ? 1
+            : 0;
+  }
+  std::printf("projector: %d of %d consistent, mean chi2/dof %.3f; projective only: %d\n",
+              consistent, runs, sum / runs, projective_consistent);
+  EXPECT_GE(consistent, runs - 1);
+  EXPECT_GT(sum / runs, 0.7);
+  EXPECT_LT(sum / runs, 1.3);
+  EXPECT_EQ(projective_consistent, 0);
+
+  sim::ProjectorGridOptions small;
+  small.columns = 3;
+  small.rows = 3;
+  const sim::ProjectorGridSimulation data = sim::SimulateProjectorGrid(small);
+  ProjectorLinearizationOptions projective;
+  projective.polynomial_degree = 0;
+  const ProjectorCorrection c = FitProjectorCorrection(data.grid, projective).correction;
+  EXPECT_NO_THROW(TestProjectorResiduals(data.grid, c, 0.3));  // 18 - 8 dof
+  ProjectorCorrection cubic = c;
+  cubic.polynomial_degree = 3;  // 28 parameters for 18 residual components
+  EXPECT_THROW(TestProjectorResiduals(data.grid, cubic, 0.3), std::invalid_argument);
+  EXPECT_THROW(TestProjectorResiduals(data.grid, c, 0.0), std::invalid_argument);
 }
 
 }  // namespace

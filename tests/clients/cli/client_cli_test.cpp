@@ -19,8 +19,10 @@ std::string Where(int domain) {
 
 TEST_F(ServiceCliTest, EveryCommandHasHelpWithItsForm) {
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"record --help", "--kind phantom-grid|tracker-link|pivot|touch|eye-alignment|world|screen"},
-      {"solve --help", "--kind phantom|tracker|pivot|touch|view|world|screen --session NAME"},
+      {"record --help",
+       "--kind phantom-grid|tracker-link|pivot|touch|eye-alignment|world|screen|projector-grid"},
+      {"solve --help",
+       "--kind phantom|tracker|pivot|touch|view|world|screen|projector --session NAME"},
       {"profile get --help", "colocate profile get --user U --app A"},
       {"history --help", "colocate history [--user U] [--app A] [--kind K] [--json]"},
       {"activate --help", "colocate activate RESULT_ID"},

@@ -25,8 +25,9 @@ TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
   std::string out;
   const std::string demo = "demo --dir out --seed 1 --domain " + std::to_string(Domain());
   ASSERT_EQ(Run(demo, &out), 0) << out;
-  for (const char* stage : {"[PHANToM]", "[screen]", "[tracker]", "[hotspot]", "[view]", "[world]",
-                            "[colocation]", "Profiles", "Calibration history"}) {
+  for (const char* stage :
+       {"[projector]", "[PHANToM]", "[screen]", "[tracker]", "[hotspot]", "[view]", "[world]",
+        "[colocation]", "Profiles", "Calibration history"}) {
     EXPECT_NE(out.find(stage), std::string::npos) << stage << "\n" << out;
   }
   // The end product, per user: the published chain puts the tip where the user sees it far
@@ -46,11 +47,27 @@ TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
     from = calibrated.second;
   }
   EXPECT_TRUE(Exists("out/workbench/TRUTH.json"));
-  EXPECT_TRUE(Exists("out/workbench/ALIGN-bob-right.csv"));
-  // The application processes got every user's profile, both eyes in every application.
+  for (const char* file :
+       {"ALIGN-bob-right.csv", "PROJECTOR.csv", "TOUCH-alice.csv", "WORLD-surgery-trainer.csv"}) {
+    EXPECT_TRUE(Exists(std::string("out/workbench/") + file)) << file;
+  }
+  // The application processes got every user's profile, both eyes in every application, and
+  // each known application its own (with its world frame), never a superseded fallback.
   EXPECT_NE(out.find("$ colocate profile get --user bob --app never-seen-before"),
             std::string::npos)
       << out;
+  for (const char* user : {"alice", "bob"}) {
+    for (const char* app : {"molecule-viewer", "surgery-trainer"}) {
+      const std::string asked =
+          std::string("$ colocate profile get --user ") + user + " --app " + app + "\n";
+      const std::size_t at = out.find(asked);
+      ASSERT_NE(at, std::string::npos) << asked << out;
+      const std::string got =
+          out.substr(at + asked.size(), out.find('\n', at + asked.size()) - (at + asked.size()));
+      EXPECT_NE(got.find(std::string("for application '") + app + "'"), std::string::npos)
+          << asked << got;
+    }
+  }
   EXPECT_NE(out.find("Server stopped cleanly"), std::string::npos) << out;
   ASSERT_TRUE(Exists("out/colocate.db"));
   EXPECT_EQ(Run("db check --db out/colocate.db", &out), 0) << out;
@@ -58,7 +75,7 @@ TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
   storage::Reader reader(Path("out/colocate.db"));
   storage::HistoryFilter all;
   const storage::HistoryPage history = reader.History(all);
-  EXPECT_EQ(history.results.size(), 13u);
+  EXPECT_EQ(history.results.size(), 16u);
 
   // The active PHANToM table is the full calibration, near the noise on held-out samples.
   storage::HistoryFilter phantom;
@@ -85,9 +102,9 @@ TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
   ASSERT_NE(world_b, nullptr);
   EXPECT_NE(world_a->result.id, world_b->result.id);
 
-  // Running it again starts from a fresh file: the same thirteen results, not twenty-six.
+  // Running it again starts from a fresh file: the same sixteen results, not thirty-two.
   ASSERT_EQ(Run(demo, &out), 0) << out;
-  EXPECT_EQ(storage::Reader(Path("out/colocate.db")).History(all).results.size(), 13u);
+  EXPECT_EQ(storage::Reader(Path("out/colocate.db")).History(all).results.size(), 16u);
 }
 
 }  // namespace

@@ -9,6 +9,11 @@ foreach(unit apply profile_subscription recorder solve_client)
 endforeach()
 target_link_libraries(client_apply_test PRIVATE colocate_sim_phantom colocate_sim_tracker
                       colocate_sim_registration colocate_calib_registration)
+# The projector's correction as an application draws through it.
+colocate_add_test(client_projector_apply_test projector_apply_test.cpp
+                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+target_link_libraries(client_projector_apply_test PRIVATE colocate_client colocate_sim_registration
+                      colocate_calib_registration)
 
 set(colocate_consumer_flags "")
 if(COLOCATE_SANITIZE)

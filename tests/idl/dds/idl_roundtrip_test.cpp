@@ -47,6 +47,7 @@ TEST(IdlRoundTrip, MeasurementSamplesOfEveryKind) {
   ExpectRoundTrip<EyeAlignmentSamplePubSubType>(testing::MakeEyeAlignmentSample);
   ExpectRoundTrip<WorldPointsSamplePubSubType>(testing::MakeWorldPointsSample);
   ExpectRoundTrip<ScreenPointSamplePubSubType>(testing::MakeScreenPointSample);
+  ExpectRoundTrip<ProjectorGridSamplePubSubType>(testing::MakeProjectorGridSample);
 }
 
 TEST(IdlRoundTrip, BatchAndIngestAck) {

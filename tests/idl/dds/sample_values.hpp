@@ -89,6 +89,14 @@ inline ScreenPointSample MakeScreenPointSample(Values& v) {
   return s;
 }
 
+inline ProjectorGridSample MakeProjectorGridSample(Values& v) {
+  ProjectorGridSample s;
+  s.session(v.S("projector")), s.seq(v.L()), s.recorded_us(v.L());
+  v.Fill(s.record().p_screen_measured_mm());
+  v.Fill(s.record().p_screen_ideal_mm());
+  return s;
+}
+
 inline MeasurementBatch MakeMeasurementBatch(Values& v) {
   MeasurementBatch b;
   b.request_id(static_cast<unsigned long long>(v.L()));
@@ -109,6 +117,7 @@ inline MeasurementBatch MakeMeasurementBatch(Values& v) {
     b.eye_alignment_samples().push_back(MakeEyeAlignmentSample(v));
     b.world_points_samples().push_back(MakeWorldPointsSample(v));
     b.screen_point_samples().push_back(MakeScreenPointSample(v));
+    b.projector_grid_samples().push_back(MakeProjectorGridSample(v));
   }
   return b;
 }

@@ -44,6 +44,8 @@ storage::Measurement MeasurementOf(storage::MeasurementKind kind, double k) {
       return storage::WorldPoints{v, {1.0, 0.1 * k, 0.0}, {0.0, 1.0, 0.2}, false, k > 1.0};
     case storage::MeasurementKind::kScreen:
       return storage::ScreenPoint{static_cast<std::int64_t>(k), v, {v[0], v[1]}};
+    case storage::MeasurementKind::kProjectorGrid:
+      return storage::ProjectorGridPoint{{v[0], v[1]}, {v[1] + 0.5, v[0] - 0.25}};
   }
   throw std::logic_error("unknown kind");
 }
@@ -98,7 +100,8 @@ const storage::MeasurementKind kAllKinds[] = {
     storage::MeasurementKind::kPhantomGrid,  storage::MeasurementKind::kTrackerLink,
     storage::MeasurementKind::kPivot,        storage::MeasurementKind::kTouch,
     storage::MeasurementKind::kEyeAlignment, storage::MeasurementKind::kWorld,
-    storage::MeasurementKind::kScreen};
+    storage::MeasurementKind::kScreen,       storage::MeasurementKind::kProjectorGrid};
+static_assert(std::size(kAllKinds) == storage::kMeasurementKindCount);
 
 TEST(WireBatch, EveryKindRoundTripsThroughCdr) {
   for (const auto kind : kAllKinds) {
@@ -222,7 +225,8 @@ TEST(WireBatchRefusal, NameLimitCountsCharactersNotBytes) {
 }
 
 TEST(WireBatchRefusal, OutOfRangeKindFromAHostilePeer) {
-  for (const std::uint32_t value : {7u, 99u, 0xFFFFFFFFu}) {
+  for (const std::uint32_t value :
+       {static_cast<std::uint32_t>(storage::kMeasurementKindCount), 99u, 0xFFFFFFFFu}) {
     MeasurementBatch batch = BatchOf(storage::MeasurementKind::kPivot, 0);
     batch.header().kind(static_cast<MeasurementKindCode>(value));
     const WireError e = DecodeError(ThroughCdr(batch));
@@ -375,7 +379,7 @@ TEST(WireEnums, EveryValueRoundTripsAndOutOfRangeIsRefused) {
     EXPECT_EQ(FromWire(ToWire(status), "lifecycle"), status);
   }
   EXPECT_EQ(FromWire(ToWire(storage::Eye::kRight), "eye"), storage::Eye::kRight);
-  EXPECT_THROW(FromWire(static_cast<ResultKindCode>(7), "kind"), WireError);
+  EXPECT_THROW(FromWire(static_cast<ResultKindCode>(storage::kResultKindCount), "kind"), WireError);
   EXPECT_THROW(FromWire(static_cast<ScopeCode>(4), "scope"), WireError);
   EXPECT_THROW(FromWire(static_cast<LifecycleCode>(3), "lifecycle"), WireError);
   EXPECT_THROW(FromWire(static_cast<EyeCode>(2), "eye"), WireError);

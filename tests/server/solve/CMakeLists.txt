@@ -21,3 +21,8 @@ colocate_add_test(solve_raw_stages_test solve_raw_stages_test.cpp)
 target_link_libraries(solve_raw_stages_test PRIVATE colocate_server_solve colocate_storage
                       colocate_sim_raw_link colocate_sim_workbench colocate_io colocate_estimates
                       colocate_calib_registration)
+
+# The projector stage: solved, accepted by its residuals, published.
+colocate_add_test(solve_projector_test solve_projector_test.cpp)
+target_link_libraries(solve_projector_test PRIVATE colocate_server_solve colocate_server_publish
+                      colocate_storage colocate_sim_registration colocate_estimates)

@@ -300,5 +300,35 @@ TEST_F(SolveTest, ScreenRegistrationMatchesTheTruth) {
   EXPECT_EQ(Run(job).message, "options_json.width_mm: expected a positive number, got 0");
 }
 
+// The size measured when recording (`colocate record --width-mm/--height-mm`) is the one the
+// result publishes, not the touched markers' extent; samples recorded with two sizes are refused.
+TEST_F(SolveTest, ScreenRegistrationPublishesTheSizeMeasuredAtRecording) {
+  sim::ScreenSimulationOptions options;
+  options.seed = 5;
+  options.extra_markers = 6;
+  const sim::ScreenSimulation simulation = sim::SimulateScreenTouches(options);
+  std::vector<storage::Measurement> measurements;
+  for (std::size_t i = 4; i < simulation.touches.size(); ++i) {  // markers only, no corners
+    const auto& t = simulation.touches[i];
+    storage::ScreenPoint m{static_cast<std::int64_t>(i),
+                           io::ToArray3(t.p_phantom),
+                           {t.p_screen_mm.x(), t.p_screen_mm.y()}};
+    m.screen_size_mm = {options.width_mm, options.height_mm};
+    measurements.push_back(m);
+  }
+  Record("markers", MeasurementKind::kScreen, kScreen, measurements);
+  const SolveOutcome outcome = Run(Job(ResultKind::kScreen, {"markers"}));
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  EXPECT_EQ(outcome.results[0].estimate.at("width_mm").get<double>(), options.width_mm);
+  EXPECT_EQ(outcome.results[0].estimate.at("height_mm").get<double>(), options.height_mm);
+
+  std::get<storage::ScreenPoint>(measurements.back()).screen_size_mm = {1000.0, 900.0};
+  Record("mixed", MeasurementKind::kScreen, kScreen, measurements);
+  const SolveOutcome mixed = Run(Job(ResultKind::kScreen, {"mixed"}));
+  EXPECT_EQ(mixed.status, SolveStatus::kInvalidArgument);
+  EXPECT_NE(mixed.message.find("was recorded with a 1000.0 x 900.0 mm screen"), std::string::npos)
+      << mixed.message;
+}
+
 }  // namespace
 }  // namespace colocate::server::testing
