@@ -14,6 +14,7 @@
 #include "clients/cli/commands.hpp"
 #include "clients/cli/demo_stages.hpp"
 #include "clients/cli/phantom_report.hpp"
+#include "clients/io/csv_table.hpp"
 #include "clients/lib/admin_client.hpp"
 #include "clients/sim/workbench/workbench_files.hpp"
 #include "idl/cli/args.hpp"
@@ -100,10 +101,12 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
       {"partition", "NAME",
        "DDS partition of the demo (default colocate-demo-<pid>: two demos never meet)"},
       {"server", "PATH", "the colocate-server program (default: next to this program)"},
+      {"force", "",
+       "replace DIR/colocate.db even when an earlier demo did not make it (default: refuse)"},
   };
   const Args args(argv, specs);
   if (PrintHelpIfAsked(
-          args, "colocate demo [--dir DIR] [--seed N] [--domain N]",
+          args, "colocate demo [--dir DIR] [--seed N] [--domain N] [--force]",
           "Starts a colocate-server on a fresh SQLite file and drives one simulated "
           "Visual Haptic\nWorkbench (`colocate workbench simulate`, files in "
           "DIR/workbench) through the paper's\nprocedure over DDS (loopback only), "
@@ -126,7 +129,17 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
   const std::filesystem::path dir = std::filesystem::absolute(args.Get("dir", "colocate-demo"));
   std::filesystem::create_directories(dir);
   const std::string db_path = (dir / "colocate.db").string();
+  // The demo starts from a fresh database and so replaces its own; one it did not make (a
+  // workbench's real history, say) is left alone unless --force.
+  const std::filesystem::path stamp = dir / ".colocate-demo";
+  if (std::filesystem::exists(db_path) && !std::filesystem::exists(stamp) && !args.Has("force")) {
+    throw std::runtime_error(db_path +
+                             " exists and was not made by colocate demo, which would replace it: "
+                             "give --force to replace it anyway, or another --dir");
+  }
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db_path + suffix);
+  io::WriteFileAtomically(
+      stamp.string(), "Made by colocate demo: its colocate.db is replaced by the next demo run.\n");
   const std::string server_log = (dir / "server.log").string();
   const std::string apps_log = (dir / "applications.log").string();
   std::filesystem::remove(server_log);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <functional>
 
 #include "storage/names.hpp"
@@ -20,6 +21,20 @@ class DemoCliTest : public testing::CliTest {
     return 1 + static_cast<int>(std::hash<std::string>{}("demo") % 97 + ::getpid() % 100);
   }
 };
+
+// A database the demo did not make is not replaced without --force: it may be a workbench's
+// history. The demo's own is (the test below runs it twice).
+TEST_F(DemoCliTest, LeavesADatabaseItDidNotMakeAloneWithoutForce) {
+  std::string out;
+  std::filesystem::create_directories(Path("mine"));
+  ASSERT_EQ(Run("db init --db mine/colocate.db", &out), 0) << out;
+  const auto before = std::filesystem::file_size(Path("mine/colocate.db"));
+  EXPECT_EQ(Run("demo --dir mine --domain " + std::to_string(Domain()), &out), 1) << out;
+  EXPECT_NE(out.find("was not made by colocate demo"), std::string::npos) << out;
+  EXPECT_NE(out.find("--force"), std::string::npos) << out;
+  EXPECT_EQ(std::filesystem::file_size(Path("mine/colocate.db")), before);
+  EXPECT_EQ(Run("db check --db mine/colocate.db", &out), 0) << out;
+}
 
 TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
   std::string out;
