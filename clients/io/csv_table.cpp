@@ -53,12 +53,20 @@ CsvTable CsvTable::Parse(std::string_view text, const std::string& source) {
   CsvTable table;
   table.source_ = source;
   std::size_t line_number = 0;
-  std::size_t pos = 0;
+  // A UTF-8 byte-order mark (what some spreadsheet programs write first) is not part of the
+  // first column's name.
+  constexpr std::string_view kByteOrderMark = "\xEF\xBB\xBF";
+  std::size_t pos =
+      text.substr(0, kByteOrderMark.size()) == kByteOrderMark ? kByteOrderMark.size() : 0;
   while (pos <= text.size()) {
-    const auto newline = text.find('\n', pos);
+    // Lines end with LF, CR LF or a lone CR (old Mac files).
+    const auto newline = text.find_first_of("\r\n", pos);
     const std::string_view line =
         text.substr(pos, newline == std::string_view::npos ? text.npos : newline - pos);
-    pos = newline == std::string_view::npos ? text.size() + 1 : newline + 1;
+    pos = newline == std::string_view::npos ? text.size() + 1
+          : text[newline] == '\r' && newline + 1 < text.size() && text[newline + 1] == '\n'
+              ? newline + 2
+              : newline + 1;
     ++line_number;
     if (line.size() > kMaxLineBytes) {
       throw std::runtime_error(source + " line " + std::to_string(line_number) + ": " +

@@ -35,6 +35,20 @@ TEST(CsvTableTest, FindsColumnsByNameInAnyOrderAndIgnoresOthers) {
   EXPECT_FALSE(t.HasColumn("c"));
 }
 
+// What spreadsheet programs and old editors write: a UTF-8 byte-order mark before the header,
+// CR LF or lone CR (old Mac) line ends. Read as the same table, line numbers as an editor shows.
+TEST(CsvTableTest, AByteOrderMarkAndEveryLineEndReadAsTheSameTable) {
+  for (const char* text : {"\xEF\xBB\xBFqw,qx\n1,2\n\n3,4\n", "qw,qx\r\n1,2\r\n\r\n3,4\r\n",
+                           "\xEF\xBB\xBFqw,qx\r1,2\r\r3,4\r", "qw,qx\r1,2\n\r\n3,4"}) {
+    const CsvTable t = CsvTable::Parse(text, "T.csv");
+    ASSERT_TRUE(t.HasColumn("qw")) << "the first column keeps its name";
+    ASSERT_EQ(t.row_count(), 2u);
+    EXPECT_EQ(t.Number(0, "qw"), 1.0);
+    EXPECT_EQ(t.Number(1, "qx"), 4.0);
+    EXPECT_EQ(t.LineNumber(1), 4u);
+  }
+}
+
 TEST(CsvTableTest, ErrorsNameTheSourceLineAndColumn) {
   EXPECT_EQ(ErrorOf([] { CsvTable::Parse("a,b\n1,2,3\n", "T.csv"); }),
             "T.csv line 2: 3 columns, the header has 2");
