@@ -9,6 +9,7 @@ add_subdirectory(publish)
 add_subdirectory(core)
 
 add_executable(colocate-server main.cpp)
+target_compile_definitions(colocate-server PRIVATE COLOCATE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(colocate-server PRIVATE colocate_server_core colocate_cli_args
                       colocate_warnings)
 

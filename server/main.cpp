@@ -27,9 +27,15 @@ const std::vector<OptionSpec> kOptions = {
 };
 
 int Run(const std::vector<std::string>& argv) {
+  if (argv.size() == 1 && argv[0] == "--version") {
+    std::cout << "colocate-server " << COLOCATE_VERSION << "\n";
+    return 0;
+  }
   const Args args(argv, kOptions);
   if (colocate::cli::PrintHelpIfAsked(
-          args, "colocate-server --db FILE [--domain N] [--workbench ID] [--profiles XML]",
+          args,
+          "colocate-server --db FILE [--domain N] [--workbench ID] [--profiles XML]\n"
+          "       colocate-server --version",
           "Serves Colocate's calibration service on DDS: ingests measurements (acknowledged once\n"
           "durable in SQLite), runs solves, stores every result with its inputs, activates those\n"
           "passing their validation thresholds and publishes each user's profile and the\n"

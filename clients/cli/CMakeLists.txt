@@ -35,6 +35,7 @@ add_executable(colocate
   chain_command.cpp
 )
 target_link_libraries(colocate PRIVATE colocate_cli_args colocate_io colocate_warnings)
+target_compile_definitions(colocate PRIVATE COLOCATE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(colocate PRIVATE colocate_calib_tracker colocate_io_tracker colocate_sim_tracker
                       colocate_sim_tracker_files)
 target_link_libraries(colocate PRIVATE colocate_io_phantom colocate_sim_phantom)

@@ -52,7 +52,8 @@ const std::vector<Command> kCommands = {
 };
 
 void PrintUsage(std::ostream& out) {
-  out << "usage: colocate <command> [options]   (colocate <command> --help for details)\n\n"
+  out << "usage: colocate <command> [options]   (colocate <command> --help for details;\n"
+         "       colocate --version)\n\n"
          "Calibration and registration for visual-haptic workbenches. Units: millimetres and\n"
          "radians inside; degrees only where a name says _deg.\n\ncommands:\n";
   for (const auto& c : kCommands) {
@@ -65,6 +66,10 @@ void PrintUsage(std::ostream& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::string(argv[1]) == "--version") {
+    std::cout << "colocate " << COLOCATE_VERSION << "\n";
+    return 0;
+  }
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
     PrintUsage(argc < 2 ? std::cerr : std::cout);
     return argc < 2 ? 2 : 0;

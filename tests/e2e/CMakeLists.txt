@@ -7,7 +7,8 @@ target_link_libraries(e2e_service_cli_test PRIVATE colocate_dds colocate_wire co
 add_dependencies(e2e_service_cli_test colocate colocate-server)
 target_compile_definitions(e2e_service_cli_test PRIVATE
   COLOCATE_BINARY="$<TARGET_FILE:colocate>"
-  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
+  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>"
+  COLOCATE_VERSION="${PROJECT_VERSION}")
 
 # The chain in raw form through separate processes, then `colocate apply` against the truth.
 colocate_add_test(e2e_chain_cli_test chain_cli_test.cpp ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)

@@ -1,6 +1,7 @@
 // The whole service as its users run it: a real colocate-server process and every client a
 // separate `colocate` process (record, solve, profile get, history, activate, rollback), on
 // loopback with a domain and partition of the test's own.
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
@@ -186,6 +187,20 @@ TEST_F(ServiceCliTest, RawTrackerLinkIsChainedThroughThePhantomAndGoesStaleWithI
             << rederived_fit << " mm\n";
   EXPECT_NEAR(rederived_fit, first_fit, 0.1 * first_fit);
   EXPECT_EQ(ClientJson("rederive").at("rederived").size(), 0u);  // nothing left stale
+}
+
+// Both programs say which version they are (the project's), and exit 0.
+TEST(VersionTest, BothProgramsPrintTheProjectVersion) {
+  for (const std::string program : {COLOCATE_BINARY, COLOCATE_SERVER_BINARY}) {
+    FILE* pipe = popen(("'" + program + "' --version 2>&1").c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    char buffer[256] = {};
+    const std::string line = std::fgets(buffer, sizeof buffer, pipe) ? buffer : "";
+    const int status = pclose(pipe);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << program;
+    const std::string name = program.substr(program.rfind('/') + 1);
+    EXPECT_EQ(line, name + " " + COLOCATE_VERSION + "\n") << program;
+  }
 }
 
 TEST_F(ServiceCliTest, NoServerOnTheDomainIsAClearError) {
