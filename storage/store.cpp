@@ -174,18 +174,16 @@ BatchReport Store::RecordBatch(const std::vector<Sample>& samples) {
     if (!select.Step()) throw StorageError(m.db.path() + ": insert ignored but no row found");
     const MeasurementRow stored = detail::ReadRow(select, KindOf(s.data), 1);
     SampleOutcome& outcome = report.outcomes[i];
-    if (select.Int(0) == s.recorded_us && stored == rows[i]) {
+    // The measurement is the sample's content; when it was taken is not (a file recorded again
+    // from a copy carries the copy's time): the same content is a duplicate, its first time kept.
+    if (stored == rows[i]) {
       outcome.status = SampleOutcome::Status::kDuplicate;
       ++report.duplicates;
     } else {
       outcome.status = SampleOutcome::Status::kConflict;
       outcome.message = "session " + std::to_string(s.session_id) + " seq " +
                         std::to_string(s.seq) + ": retransmitted with different contents (" +
-                        (select.Int(0) != s.recorded_us
-                             ? "recorded_us: stored " + std::to_string(select.Int(0)) +
-                                   ", received " + std::to_string(s.recorded_us)
-                             : detail::DescribeDifference(KindOf(s.data), stored, rows[i])) +
-                        ")";
+                        detail::DescribeDifference(KindOf(s.data), stored, rows[i]) + ")";
       ++report.conflicts;
     }
   }

@@ -189,6 +189,24 @@ TEST_F(ServiceCliTest, RawTrackerLinkIsChainedThroughThePhantomAndGoesStaleWithI
   EXPECT_EQ(ClientJson("rederive").at("rederived").size(), 0u);  // nothing left stale
 }
 
+// A file recorded again from a copy (another modification time, so other recorded_us) into the
+// same session is the same samples: acknowledged as duplicates, exit 0 (issue 15).
+TEST_F(ServiceCliTest, RecordingACopiedFileAgainIsAResumeNotAConflict) {
+  std::string out;
+  ASSERT_EQ(Run("workbench simulate --seed 2 --readings 1 --out wb", &out), 0) << out;
+  Record("--kind pivot --samples " + Path("wb/PIVOT.csv") + " --session copied");
+  ASSERT_EQ(std::system(("cp '" + Path("wb/PIVOT.csv") + "' '" + Path("COPY.csv") +
+                         "' && touch -d '2020-01-01 00:00' '" + Path("COPY.csv") + "'")
+                            .c_str()),
+            0);
+  ASSERT_EQ(Client("record --kind pivot --samples " + Path("COPY.csv") + " --session copied", &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("40 durable (0 newly stored, 40 already stored), 0 rejected"),
+            std::string::npos)
+      << out;
+}
+
 // Both programs say which version they are (the project's), and exit 0.
 TEST(VersionTest, BothProgramsPrintTheProjectVersion) {
   for (const std::string program : {COLOCATE_BINARY, COLOCATE_SERVER_BINARY}) {

@@ -69,6 +69,20 @@ TEST_F(StoreTest, RetransmittedSamplesAreStoredOnce) {
   EXPECT_EQ(info->max_seq, 59);
 }
 
+// The same measurement taken at another time (a file recorded again from a copy, whose
+// modification time is the recorded time) is the same sample: a duplicate, its first time kept.
+TEST_F(StoreTest, TheSameContentWithAnotherRecordedTimeIsADuplicate) {
+  const auto session = store_.OpenSession(Spec("grid-t", MeasurementKind::kPhantomGrid));
+  store_.RecordBatch({GridSampleFor(session, 3)});
+  Sample later = GridSampleFor(session, 3);
+  later.recorded_us += 86'400'000'000;
+  const BatchReport report = store_.RecordBatch({later});
+  EXPECT_EQ(report.duplicates, 1u);
+  EXPECT_EQ(report.conflicts, 0u);
+  EXPECT_EQ(Reader(path_).SessionSamples(session).at(0).recorded_us,
+            GridSampleFor(session, 3).recorded_us);
+}
+
 TEST_F(StoreTest, RetransmissionWithOtherContentsIsAConflictTheCallerSees) {
   const auto session = store_.OpenSession(Spec("grid-b", MeasurementKind::kPhantomGrid));
   store_.RecordBatch({GridSampleFor(session, 7)});
