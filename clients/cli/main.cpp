@@ -51,6 +51,15 @@ const std::vector<Command> kCommands = {
     {"world", colocate::cli::RunWorldCommand, "an application's local frame (frame)"},
 };
 
+// The commands whose first argument names a subcommand (`colocate tracker correct ...`).
+bool HasSubcommands(const std::string& name) {
+  for (const char* with : {"db", "hotspot", "phantom", "profile", "projector", "screen", "tracker",
+                           "view", "workbench", "world"}) {
+    if (name == with) return true;
+  }
+  return false;
+}
+
 void PrintUsage(std::ostream& out) {
   out << "usage: colocate <command> [options]   (colocate <command> --help for details;\n"
          "       colocate --version)\n\n"
@@ -81,8 +90,11 @@ int main(int argc, char** argv) {
     try {
       return command.run(args);
     } catch (const colocate::cli::UsageError& e) {
+      // Point to the help of what was run: the subcommand's, for commands that have them.
+      const bool subcommand = HasSubcommands(name) && !args.empty() && args[0].rfind("-", 0) != 0;
       std::cerr << "colocate " << name << ": " << e.what() << "\n"
-                << "(run 'colocate " << name << " --help' for usage)\n";
+                << "(run 'colocate " << name << (subcommand ? " " + args[0] : std::string())
+                << " --help' for usage)\n";
       return 2;
     } catch (const std::exception& e) {
       std::cerr << "colocate " << name << ": error: " << e.what() << "\n";

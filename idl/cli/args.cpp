@@ -58,6 +58,13 @@ Args::Args(const std::vector<std::string>& argv, const std::vector<OptionSpec>& 
       values_[name].push_back(*inline_value);
     } else {
       if (i + 1 >= argv.size()) throw UsageError("--" + name + " needs a value");
+      // `--samples --out X` forgot the file: refuse a value that looks like an option rather
+      // than take "--out" as a file name. A lone "-" and negative numbers are values; a value
+      // that does start with "--" can be given inline (--name=--odd).
+      if (argv[i + 1].rfind("--", 0) == 0) {
+        throw UsageError("--" + name + " needs a value, got the option " + argv[i + 1] +
+                         " (write --" + name + "=" + argv[i + 1] + " if that is the value)");
+      }
       values_[name].push_back(argv[++i]);
     }
   }

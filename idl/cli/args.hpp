@@ -23,7 +23,8 @@ struct OptionSpec {
 };
 
 // Parsed `--name value` options and flags of one command. Positional arguments are kept in
-// order. Unknown options are a UsageError naming the option.
+// order. Unknown options are a UsageError naming the option, and so is a value that looks like
+// an option (`--samples --out X`; `--name=--value` says it is meant).
 class Args {
  public:
   Args(const std::vector<std::string>& argv, const std::vector<OptionSpec>& specs);

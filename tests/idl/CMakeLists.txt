@@ -2,3 +2,4 @@
 add_subdirectory(dds)
 add_subdirectory(wire)
 add_subdirectory(estimates)
+add_subdirectory(cli)

@@ -31,6 +31,22 @@ class RegistrationCliTest : public testing::CliTest {
   }
 };
 
+// A usage error points to the help of what was run: the subcommand's where there is one.
+TEST_F(RegistrationCliTest, UsageErrorsPointToTheSubcommandsHelp) {
+  CommandRun run = Colocate("view eye --bogus");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("(run 'colocate view eye --help' for usage)"), std::string::npos)
+      << run.output;
+  run = Colocate("screen linearize --grid --out X.json");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("--grid needs a value, got the option --out"), std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("'colocate screen linearize --help'"), std::string::npos) << run.output;
+  run = Colocate("record --bogus");
+  EXPECT_NE(run.output.find("(run 'colocate record --help' for usage)"), std::string::npos)
+      << run.output;
+}
+
 TEST_F(RegistrationCliTest, HotspotPivotEndToEnd) {
   ASSERT_EQ(Colocate("hotspot simulate --seed 4 --out POSES.csv --truth T.json").exit_code, 0);
   const CommandRun run = Colocate("hotspot pivot --poses POSES.csv --out HOTSPOT.json");
