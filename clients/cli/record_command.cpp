@@ -87,7 +87,8 @@ int RunRecordCommand(const std::vector<std::string>& argv) {
       {"kind", "KIND",
        "phantom-grid, tracker-link, pivot, touch, eye-alignment, world, screen, "
        "projector-grid"},
-      {"samples", "FILE.csv", "the measurements (format of the kind, see above)"},
+      {"samples", "FILE.csv",
+       "the measurements (format of the kind, see above; - for standard input)"},
       {"simulate", "", "take the samples from the simulator instead of a file"},
       {"seed", "N", "simulator seed (default 1)"},
       {"out-model", "MODEL.json",

@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <optional>
@@ -257,6 +258,11 @@ std::vector<wire::WireSample> Number(std::vector<storage::Measurement> data,
 }
 
 std::int64_t ModificationTimeUs(const std::string& path) {
+  if (path == "-") {  // standard input: taken now
+    return std::chrono::duration_cast<std::chrono::microseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  }
   struct stat st;
   if (::stat(path.c_str(), &st) != 0) throw std::runtime_error(path + ": cannot stat the file");
   return static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1'000'000 + st.st_mtim.tv_nsec / 1000;

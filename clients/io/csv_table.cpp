@@ -329,18 +329,28 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
 }
 
 std::string ReadWholeFile(const std::string& path, std::size_t max_bytes) {
+  const bool standard_input = path == "-";
   struct stat info {};
-  if (::stat(path.c_str(), &info) != 0) {
+  if (!standard_input && ::stat(path.c_str(), &info) != 0) {
     throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
   }
-  if (S_ISDIR(info.st_mode)) throw std::runtime_error("cannot read " + path + ": a directory");
-  if (S_ISREG(info.st_mode) && static_cast<std::size_t>(info.st_size) > max_bytes) {
+  if (!standard_input && S_ISDIR(info.st_mode)) {
+    throw std::runtime_error("cannot read " + path + ": a directory");
+  }
+  if (!standard_input && S_ISREG(info.st_mode) &&
+      static_cast<std::size_t>(info.st_size) > max_bytes) {
     throw std::runtime_error("cannot read " + path + ": " + std::to_string(info.st_size) +
                              " bytes, more than an input may be (" + std::to_string(max_bytes) +
                              ")");
   }
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+  // "-" is standard input (a duplicate, so that closing it leaves the process's own open).
+  const int fd = standard_input ? ::fcntl(STDIN_FILENO, F_DUPFD_CLOEXEC, 0)
+                                : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    throw std::runtime_error("cannot open " +
+                             (standard_input ? std::string("standard input") : path) + ": " +
+                             std::strerror(errno));
+  }
   // Streams (/dev/zero, a pipe) have no size: read in chunks up to the bound.
   std::string contents;
   std::vector<char> chunk(1 << 20);

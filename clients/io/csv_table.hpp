@@ -85,9 +85,9 @@ inline constexpr std::size_t kMaxColumns = 1024;           // CSV header columns
 // path on failure.
 void WriteFileAtomically(const std::string& path, const std::string& contents);
 
-// Reads a whole file of at most max_bytes (default kMaxInputBytes). Throws std::runtime_error
-// naming the path for a missing or unreadable file, a directory, or a file (or stream, such as
-// /dev/zero) larger than the bound.
+// Reads a whole file of at most max_bytes (default kMaxInputBytes); "-" reads standard input.
+// Throws std::runtime_error naming the path for a missing or unreadable file, a directory, or a
+// file (or stream, such as /dev/zero) larger than the bound.
 std::string ReadWholeFile(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
 
 // Formats a double so that it parses back to the same value ("%.17g", trimmed).

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 
@@ -45,6 +46,21 @@ TEST_F(RegistrationCliTest, UsageErrorsPointToTheSubcommandsHelp) {
   run = Colocate("record --bogus");
   EXPECT_NE(run.output.find("(run 'colocate record --help' for usage)"), std::string::npos)
       << run.output;
+}
+
+// "-" reads standard input (issue 15): the same result as from the file.
+TEST_F(RegistrationCliTest, AnInputOfDashIsStandardInput) {
+  ASSERT_EQ(Colocate("screen simulate --seed 2 --out CORNERS.csv --grid-out GRID.csv").exit_code,
+            0);
+  ASSERT_EQ(Colocate("screen linearize --grid GRID.csv --out FROM-FILE.json").exit_code, 0);
+  const std::string command = "cd '" + Path(".") +
+                              "' && '" COLOCATE_BINARY
+                              "' screen linearize --grid - --out FROM-STDIN.json < GRID.csv";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  const io::Json from_file = io::ReadJsonFile(Path("FROM-FILE.json"));
+  const io::Json from_stdin = io::ReadJsonFile(Path("FROM-STDIN.json"));
+  EXPECT_EQ(from_stdin.at("homography"), from_file.at("homography"));
+  EXPECT_EQ(from_stdin.at("grid_file"), "-");
 }
 
 TEST_F(RegistrationCliTest, HotspotPivotEndToEnd) {
