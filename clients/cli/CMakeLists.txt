@@ -24,6 +24,7 @@ add_executable(colocate
   world_command.cpp
   screen_command.cpp
   projector_command.cpp
+  state_command.cpp
   record_command.cpp
   record_samples.cpp
   apply_command.cpp

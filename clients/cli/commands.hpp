@@ -37,6 +37,8 @@ int RunWorldCommand(const std::vector<std::string>& args);
 // `colocate screen register|linearize|simulate` (screen_command.cpp).
 int RunScreenCommand(const std::vector<std::string>& args);
 int RunProjectorCommand(const std::vector<std::string>& args);
+// `colocate state` (state_command.cpp): the published device state.
+int RunStateCommand(const std::vector<std::string>& args);
 
 // `colocate db init|check|backup|export` (db_command.cpp).
 int RunDbCommand(const std::vector<std::string>& args);

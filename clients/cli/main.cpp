@@ -42,6 +42,8 @@ const std::vector<Command> kCommands = {
      "screen frame against the PHANToM, projector linearisation (register, linearize, simulate)"},
     {"solve", colocate::cli::RunSolveCommand,
      "ask the server to solve a calibration from recorded sessions"},
+    {"state", colocate::cli::RunStateCommand,
+     "the device state the workbench's server publishes, as applications receive it (over DDS)"},
     {"tracker", colocate::cli::RunTrackerCommand,
      "magnetic tracker registration and distortion correction (calibrate, correct, simulate)"},
     {"view", colocate::cli::RunViewCommand,

@@ -30,6 +30,13 @@ TEST_F(ProjectorCliTest, AGridRecordedAndSolvedIsExportedAsAWarpThatLandsWhereMe
   const nlohmann::json solved = ClientJson("solve --kind projector --session projector-grid");
   ASSERT_EQ(solved.value("status", ""), "ok") << solved.dump(2);
 
+  // The published device state says so (`colocate state`).
+  const nlohmann::json state = ClientJson("state");
+  ASSERT_TRUE(state.contains("projector")) << state.dump(2);
+  EXPECT_EQ(state["projector"].value("result_id", 0), solved.value("result_id", -1));
+  EXPECT_EQ(state["projector"].value("polynomial_degree", -1), 3);
+  EXPECT_TRUE(state["screen"].is_null());
+
   const nlohmann::json chain = ClientJson("chain");
   ASSERT_TRUE(chain.contains("stages")) << chain.dump(2);
   EXPECT_EQ(chain["stages"][0].value("stage", ""), "projector");

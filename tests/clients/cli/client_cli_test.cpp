@@ -24,6 +24,8 @@ TEST_F(ServiceCliTest, EveryCommandHasHelpWithItsForm) {
       {"solve --help",
        "--kind phantom|tracker|pivot|touch|view|world|screen|projector --session NAME"},
       {"profile get --help", "colocate profile get --user U --app A"},
+      {"state --help", "colocate state [--json]"},
+      {"projector warp --help", "colocate projector warp --out WARP.csv"},
       {"history --help", "colocate history [--user U] [--app A] [--kind K] [--json]"},
       {"activate --help", "colocate activate RESULT_ID"},
       {"rollback --help", "colocate rollback --kind K [--user U] [--app A] [--eye left|right]"},
