@@ -24,16 +24,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// The field a WireError names, or "" when `f` does not throw one.
-template <class F>
-std::string FieldOfError(F&& f) {
-  try {
-    f();
-  } catch (const wire::WireError& e) {
-    return e.field();
-  }
-  return "";
-}
+using testing::FieldOfError;
 
 DeviceState DeviceMessage() {
   DeviceState msg;

@@ -13,30 +13,13 @@
 #include "clients/lib/apply.hpp"
 #include "clients/sim/registration/screen_simulator.hpp"
 #include "idl/wire/wire.hpp"
+#include "tests/clients/lib/state_test_messages.hpp"
 
 namespace colocate::client {
 namespace {
 
-// The message the server would publish for `correction` (server/publish builds it the same
-// way from the stored estimate; tests/server/solve checks that side).
-ProjectorCorrectionMsg MessageOf(const calib::ProjectorCorrection& c, std::int64_t id) {
-  ProjectorCorrectionMsg msg;
-  msg.present(true);
-  std::array<double, 9> h{};
-  for (int i = 0; i < 9; ++i) h[static_cast<std::size_t>(i)] = c.homography(i / 3, i % 3);
-  msg.homography(h);
-  msg.polynomial_degree(c.polynomial_degree);
-  msg.centre_mm({c.centre_mm.x(), c.centre_mm.y()});
-  msg.scale_mm(c.scale_mm);
-  for (Eigen::Index r = 0; r < c.coefficients.rows(); ++r) {
-    for (Eigen::Index k = 0; k < c.coefficients.cols(); ++k) {
-      msg.coefficients().push_back(c.coefficients(r, k));
-    }
-  }
-  msg.rms_mm(0.12);
-  msg.result_id(id);
-  return msg;
-}
+using testing::FieldOfError;
+using testing::ProjectorCorrection;
 
 DeviceState StateWith(const ProjectorCorrectionMsg& projector) {
   DeviceState state;
@@ -52,16 +35,6 @@ DeviceState StateWith(const ProjectorCorrectionMsg& projector) {
   return state;
 }
 
-template <class F>
-std::string FieldOfError(F&& f) {
-  try {
-    f();
-  } catch (const wire::WireError& e) {
-    return e.field();
-  }
-  return "";
-}
-
 class ProjectorApplyTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -75,7 +48,8 @@ class ProjectorApplyTest : public ::testing::Test {
 };
 
 TEST_F(ProjectorApplyTest, PointsDrawnThroughThePublishedCorrectionAppearWhereMeant) {
-  const DeviceCalibration device = DecodeDeviceState(StateWith(MessageOf(fit_.correction, 17)));
+  const DeviceCalibration device =
+      DecodeDeviceState(StateWith(ProjectorCorrection(fit_.correction, 17)));
   ASSERT_TRUE(device.projector.has_value());
   EXPECT_EQ(device.projector->result_id, 17);
   EXPECT_EQ(device.projector->correction.polynomial_degree, 3);
@@ -96,7 +70,7 @@ TEST_F(ProjectorApplyTest, PointsDrawnThroughThePublishedCorrectionAppearWhereMe
   EXPECT_LT(corrected.Rms(), 0.3 * std::sqrt(2.0));  // better than one grid reading
 
   // Without a projector result the point is drawn as meant, and says so.
-  DeviceState bare = StateWith(MessageOf(fit_.correction, 17));
+  DeviceState bare = StateWith(ProjectorCorrection(fit_.correction, 17));
   bare.projector().present(false);
   const ProjectorPoint same = PredistortForProjector(DecodeDeviceState(bare), {10.0, -20.0});
   EXPECT_FALSE(same.corrected);
@@ -105,7 +79,8 @@ TEST_F(ProjectorApplyTest, PointsDrawnThroughThePublishedCorrectionAppearWhereMe
 }
 
 TEST_F(ProjectorApplyTest, ScreenPointsMapToPixelsWithTheDocumentedConvention) {
-  const DeviceCalibration device = DecodeDeviceState(StateWith(MessageOf(fit_.correction, 1)));
+  const DeviceCalibration device =
+      DecodeDeviceState(StateWith(ProjectorCorrection(fit_.correction, 1)));
   const auto px = [&](double x, double y) { return ScreenToPixel(device, {x, y}, 1920, 1440); };
   EXPECT_TRUE(px(-600.0, 450.0).isApprox(Eigen::Vector2d(0.0, 0.0)));  // upper left corner
   EXPECT_TRUE(px(600.0, -450.0).isApprox(Eigen::Vector2d(1920.0, 1440.0)));
@@ -114,27 +89,27 @@ TEST_F(ProjectorApplyTest, ScreenPointsMapToPixelsWithTheDocumentedConvention) {
   EXPECT_EQ(IntendedScreenPointToPixel(device, {100.0, 50.0}, 1920, 1440),
             ScreenToPixel(device, fit_.correction.Apply({100.0, 50.0}), 1920, 1440));
   EXPECT_THROW(ScreenToPixel(device, {0.0, 0.0}, 0, 1440), std::invalid_argument);
-  DeviceState no_screen = StateWith(MessageOf(fit_.correction, 1));
+  DeviceState no_screen = StateWith(ProjectorCorrection(fit_.correction, 1));
   no_screen.screen_registration().present(false);
   EXPECT_THROW(ScreenToPixel(DecodeDeviceState(no_screen), {0.0, 0.0}, 1920, 1440),
                std::invalid_argument);
 }
 
 TEST_F(ProjectorApplyTest, MalformedCorrectionsAreRefusedNamingTheField) {
-  ProjectorCorrectionMsg msg = MessageOf(fit_.correction, 1);
+  ProjectorCorrectionMsg msg = ProjectorCorrection(fit_.correction, 1);
   msg.coefficients().pop_back();
   EXPECT_EQ(FieldOfError([&] { DecodeDeviceState(StateWith(msg)); }), "projector.coefficients");
-  msg = MessageOf(fit_.correction, 1);
+  msg = ProjectorCorrection(fit_.correction, 1);
   msg.polynomial_degree(7);
   EXPECT_EQ(FieldOfError([&] { DecodeDeviceState(StateWith(msg)); }),
             "projector.polynomial_degree");
-  msg = MessageOf(fit_.correction, 1);
+  msg = ProjectorCorrection(fit_.correction, 1);
   msg.homography()[4] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(FieldOfError([&] { DecodeDeviceState(StateWith(msg)); }), "projector.homography[4]");
-  msg = MessageOf(fit_.correction, 1);
+  msg = ProjectorCorrection(fit_.correction, 1);
   msg.homography({0, 0, 0, 0, 0, 0, 0, 0, 1});
   EXPECT_EQ(FieldOfError([&] { DecodeDeviceState(StateWith(msg)); }), "projector.homography");
-  msg = MessageOf(fit_.correction, 1);
+  msg = ProjectorCorrection(fit_.correction, 1);
   msg.scale_mm(0.0);
   EXPECT_EQ(FieldOfError([&] { DecodeDeviceState(StateWith(msg)); }), "projector.scale_mm");
 }

@@ -5,11 +5,48 @@
 // values they came from.
 #include <Eigen/Geometry>
 
+#include <string>
+
 #include "calib/phantom/phantom_model.hpp"
+#include "calib/registration/projector_correction.hpp"
 #include "calib/tracker/correction_table.hpp"
 #include "idl/colocate.h"
+#include "idl/wire/wire.hpp"
 
 namespace colocate::client::testing {
+
+// The field a WireError names, or "" when `f` does not throw one.
+template <class F>
+std::string FieldOfError(F&& f) {
+  try {
+    f();
+  } catch (const wire::WireError& e) {
+    return e.field();
+  }
+  return "";
+}
+
+// The message the server publishes for `c` (server/publish builds it the same way from the
+// stored estimate; tests/server/solve checks that side).
+inline ProjectorCorrectionMsg ProjectorCorrection(const calib::ProjectorCorrection& c,
+                                                  std::int64_t result_id) {
+  ProjectorCorrectionMsg msg;
+  msg.present(true);
+  std::array<double, 9> h{};
+  for (int i = 0; i < 9; ++i) h[static_cast<std::size_t>(i)] = c.homography(i / 3, i % 3);
+  msg.homography(h);
+  msg.polynomial_degree(c.polynomial_degree);
+  msg.centre_mm({c.centre_mm.x(), c.centre_mm.y()});
+  msg.scale_mm(c.scale_mm);
+  for (Eigen::Index r = 0; r < c.coefficients.rows(); ++r) {
+    for (Eigen::Index k = 0; k < c.coefficients.cols(); ++k) {
+      msg.coefficients().push_back(c.coefficients(r, k));
+    }
+  }
+  msg.rms_mm(0.12);
+  msg.result_id(result_id);
+  return msg;
+}
 
 inline std::array<double, 3> A3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 

@@ -113,6 +113,30 @@ TEST_F(ServerTest, LateJoiningApplicationGetsTheProfileAndLaterUpdates) {
   EXPECT_NEAR(updated->eye_separation_mm(), true_separation, 2.0);
 }
 
+// Every profile revision a late-joining participant receives within 2 s, by "user/application".
+// KEEP_ALL: every sample the server's history hands a late joiner is seen, not only the last.
+std::map<std::string, std::vector<long long>> RevisionsALateJoinerGets(
+    const dds::ParticipantOptions& options) {
+  dds::Participant application(options);
+  std::mutex mutex;
+  std::map<std::string, std::vector<long long>> revisions;
+  auto qos = dds::StateReaderQos();
+  qos.history().kind = eprosima::fastdds::dds::KEEP_ALL_HISTORY_QOS;
+  qos.resource_limits().max_samples_per_instance = 100;
+  qos.resource_limits().max_instances = 100;
+  qos.resource_limits().max_samples = 10000;
+  dds::Reader<UserProfilePubSubType> reader(
+      application, dds::kUserProfileTopic, qos,
+      [&](const UserProfile& p, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (p.user().empty()) return;  // the history sentinel (server/core/history_sentinel.hpp)
+        revisions[p.user() + "/" + p.application()].push_back(p.revision());
+      });
+  std::this_thread::sleep_for(2s);
+  std::lock_guard<std::mutex> lock(mutex);
+  return revisions;
+}
+
 TEST_F(ServerTest, LateJoinerGetsOnlyTheLatestRevisionOfEveryKey) {
   server_.Start();
   Clients c(Options("measure"));
@@ -128,24 +152,7 @@ TEST_F(ServerTest, LateJoinerGetsOnlyTheLatestRevisionOfEveryKey) {
            PivotMeasurements(SimulatedPivot(30 + i)));
     ASSERT_EQ(Solve(c, SolveOf(storage::ResultKind::kPivot, {session})).status(), STATUS_OK);
   }
-  dds::Participant application(Options("application"));
-  std::mutex mutex;
-  std::map<std::string, std::vector<long long>> revisions;
-  // KEEP_ALL: every sample the server's history hands a late joiner is seen, not only the last.
-  auto qos = dds::StateReaderQos();
-  qos.history().kind = eprosima::fastdds::dds::KEEP_ALL_HISTORY_QOS;
-  qos.resource_limits().max_samples_per_instance = 100;
-  qos.resource_limits().max_instances = 100;
-  qos.resource_limits().max_samples = 10000;
-  dds::Reader<UserProfilePubSubType> reader(
-      application, dds::kUserProfileTopic, qos,
-      [&](const UserProfile& p, const eprosima::fastdds::dds::SampleInfo&) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (p.user().empty()) return;  // the history sentinel (server/core/history_sentinel.hpp)
-        revisions[p.user() + "/" + p.application()].push_back(p.revision());
-      });
-  std::this_thread::sleep_for(2s);
-  std::lock_guard<std::mutex> lock(mutex);
+  const auto revisions = RevisionsALateJoinerGets(Options("application"));
   ASSERT_EQ(revisions.size(), 3u);
   for (const auto& [key, received] : revisions) {
     EXPECT_EQ(received, std::vector<long long>{3}) << key << ": superseded revisions delivered";
@@ -182,23 +189,7 @@ TEST_F(ServerTest, ALateJoinerAfterManyRepublicationsGetsOnlyTheNewestOfEveryKey
     const SolveReply r = Solve(c, SolveOf(storage::ResultKind::kWorld, {session}, "", app));
     ASSERT_EQ(r.status(), STATUS_OK) << r.message();
   }
-  dds::Participant application(Options("application"));
-  std::mutex mutex;
-  std::map<std::string, std::vector<long long>> revisions;
-  auto qos = dds::StateReaderQos();
-  qos.history().kind = eprosima::fastdds::dds::KEEP_ALL_HISTORY_QOS;
-  qos.resource_limits().max_samples_per_instance = 100;
-  qos.resource_limits().max_instances = 100;
-  qos.resource_limits().max_samples = 10000;
-  dds::Reader<UserProfilePubSubType> reader(
-      application, dds::kUserProfileTopic, qos,
-      [&](const UserProfile& p, const eprosima::fastdds::dds::SampleInfo&) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (p.user().empty()) return;  // the history sentinel
-        revisions[p.user() + "/" + p.application()].push_back(p.revision());
-      });
-  std::this_thread::sleep_for(2s);
-  std::lock_guard<std::mutex> lock(mutex);
+  auto revisions = RevisionsALateJoinerGets(Options("application"));
   ASSERT_EQ(revisions.size(), 6u);  // two users, each alone and in two applications
   for (const auto& [key, received] : revisions) {
     EXPECT_EQ(received.size(), 1u) << key << ": superseded revisions delivered";
