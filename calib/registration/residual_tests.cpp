@@ -69,8 +69,11 @@ ResidualTest TestProjectorResiduals(const std::vector<GridCorrespondence>& grid,
                                 std::to_string(reading_mm));
   }
   const int degree = correction.polynomial_degree;
-  const int terms = degree <= 0 ? 0 : (degree + 1) * (degree + 2) / 2;
-  const int dof = 2 * static_cast<int>(grid.size()) - (8 + 2 * terms);
+  // The polynomial's constant and linear terms are an affine map of their own, which the
+  // projective map's six affine parameters then add nothing to: with a polynomial the model
+  // has 2 (the projective part) + 2 T parameters, without one the projective map's 8.
+  const int parameters = degree <= 0 ? 8 : 2 + 2 * ProjectorTermCount(degree);
+  const int dof = 2 * static_cast<int>(grid.size()) - parameters;
   if (dof < 1) {
     throw std::invalid_argument("projector test: " + std::to_string(grid.size()) +
                                 " grid points leave no degrees of freedom for a degree-" +

@@ -45,10 +45,11 @@ ResidualTest TestEyeResiduals(const EyeCalibration& eye,
 // Projector linearisation: r_i = C(m_i) - ideal_i, two components each of variance
 // reading_mm^2 (the per-axis error of reading intersection i against the sheet, whose lines are
 // taken as exact; C's Jacobian is within a few percent of the identity for a projector, so the
-// reading error carries through unscaled); dof = 2 n - (8 + 2 (d+1)(d+2)/2), the projective map's
-// eight parameters and the polynomial's. A degree too low for the raster's bends leaves residuals
-// the reading noise cannot explain. Throws std::invalid_argument without degrees of freedom or
-// for reading_mm <= 0.
+// reading error carries through unscaled); dof = 2 n - 8 for the projective map alone, else
+// 2 n - (2 + 2 T), T = (d+1)(d+2)/2: the polynomial's constant and linear terms are an affine map
+// already, so of the projective map only its two projective parameters add to the polynomial's. A
+// degree too low for the raster's bends leaves residuals the reading noise cannot explain. Throws
+// std::invalid_argument without degrees of freedom or for reading_mm <= 0.
 ResidualTest TestProjectorResiduals(const std::vector<GridCorrespondence>& grid,
                                     const ProjectorCorrection& correction, double reading_mm,
                                     const ResidualTestOptions& options = {});

@@ -196,7 +196,7 @@ calib::ProjectorCorrection ProjectorCorrectionFromJson(const Json& j, const std:
   }
   c.polynomial_degree = static_cast<int>(degree);
   if (c.polynomial_degree > 0) {
-    const int terms = (c.polynomial_degree + 1) * (c.polynomial_degree + 2) / 2;
+    const int terms = calib::ProjectorTermCount(c.polynomial_degree);
     if (!j.contains("centre_mm") || !j.at("centre_mm").is_array() ||
         j.at("centre_mm").size() != 2 || !j.at("centre_mm")[0].is_number() ||
         !j.at("centre_mm")[1].is_number()) {
