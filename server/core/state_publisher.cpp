@@ -27,10 +27,11 @@ namespace {
 // superseded sample next to its key's newer one (the very first change a writer writes, and
 // others: `colocate demo` showed revision 2 of alice's application-independent profile, without
 // an application in its list, delivered to late-joining applications with revision 3, which
-// then settled for it; tests/clients/lib ALateJoinerAfterAnEarlierReaderLeftGetsTheNewestRevisions
-// reproduces it without any reader matched). Clearing and rewriting the current samples leaves
-// exactly one per key. Readers still matched receive the rewritten samples again, with their
-// revisions unchanged (the client library treats them as nothing new).
+// then settled for it; tests/server/core
+// ALateJoinerAfterManyRepublicationsGetsOnlyTheNewestOfEveryKey fails without this). Clearing and
+// rewriting the current samples leaves exactly one per key. Readers still matched receive the
+// rewritten samples again, with their revisions unchanged (the client library treats them as
+// nothing new).
 template <class PubSubType>
 void ClearHistory(dds::Writer<PubSubType>& writer, const char* what) {
   std::size_t removed = 0;
@@ -83,12 +84,12 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
         ++report.profiles_total;
         if (it != published_profiles_.end() && SameContent(it->second, message)) continue;
         changed.emplace_back(key, std::move(message));  // written below, with every other key
-        ++report.profiles_written;
-        ++publications_;
       }
     }
     for (auto& [key, message] : changed) published_profiles_[key] = std::move(message);
     if (!changed.empty() || profile_history_incomplete_) ReplaceProfileHistory();
+    report.profiles_written = static_cast<int>(changed.size());
+    publications_ += changed.size();
     storage::HistoryFilter filter;
     filter.status = storage::ResultStatus::kActive;
     filter.limit = 10'000;
@@ -100,9 +101,12 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
     }
     const std::int64_t revision = published_device_ ? published_device_->revision() + 1 : 1;
     DeviceState state = ToWireDeviceState(workbench_, device_results, revision, now_us);
-    if (!published_device_ || !SameContent(*published_device_, state)) {
+    if (!published_device_ || !SameContent(*published_device_, state) ||
+        device_history_incomplete_) {
+      device_history_incomplete_ = true;      // until the current state is written again
       ClearHistory(device_, "device state");  // one key: the sentinel and the current state
       device_.Write(state);
+      device_history_incomplete_ = false;
       published_device_ = std::make_unique<DeviceState>(std::move(state));
       report.device_state_written = true;
       ++publications_;

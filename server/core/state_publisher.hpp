@@ -19,7 +19,7 @@ namespace colocate::server {
 // late-joining application gets every current value at once. Refresh() recomputes everything
 // from the database and writes only the keys whose content changed (revision + 1 per write).
 // Fast DDS 2.9 does not always drop a key's superseded sample from such a writer's history (see
-// ReplaceHistory in state_publisher.cpp), so a refresh that wrote anything then replaces the
+// ClearHistory in state_publisher.cpp), so a refresh that wrote anything then replaces the
 // writer's whole history by the current sample of every key: a late joiner gets exactly those.
 // Thread-safe: Refresh may be called from any worker thread.
 class StatePublisher {
@@ -49,6 +49,7 @@ class StatePublisher {
   std::map<std::pair<std::string, std::string>, UserProfile> published_profiles_;
   std::unique_ptr<DeviceState> published_device_;
   bool profile_history_incomplete_ = false;  // a replacement of the history failed midway
+  bool device_history_incomplete_ = false;
   std::uint64_t publications_ = 0;
 };
 
