@@ -3,6 +3,7 @@
 // and asks for the solves, as a measurement client would; then separate application processes
 // fetch each user's profile and an administrator query lists the history.
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include "clients/cli/phantom_report.hpp"
 #include "clients/io/csv_table.hpp"
 #include "clients/lib/admin_client.hpp"
+#include "clients/lib/status_names.hpp"
 #include "clients/sim/workbench/workbench_files.hpp"
 #include "idl/cli/args.hpp"
 #include "storage/names.hpp"
@@ -26,11 +28,17 @@ namespace {
 const std::vector<std::string> kDemoUsers = {"alice", "bob"};
 const std::vector<std::string> kDemoApplications = {"molecule-viewer", "surgery-trainer"};
 
-const char* ResultKindName(ResultKindCode code) {
-  static const char* names[] = {"phantom", "tracker", "pivot",  "touch",
-                                "view",    "world",   "screen", "projector"};
-  const int i = static_cast<int>(code);
-  return i >= 0 && i < 8 ? names[i] : "?";
+using client::ResultKindName;
+
+// What identifies the database a demo run left behind: its file (device and inode) and its
+// state when the run ended (size, modification time). A copy, a replaced file or one a server
+// kept using afterwards differs.
+std::string DatabaseIdentity(const std::string& db_path) {
+  struct stat st {};
+  if (::stat(db_path.c_str(), &st) != 0) return "";
+  return std::to_string(st.st_dev) + " " + std::to_string(st.st_ino) + " " +
+         std::to_string(st.st_size) + " " + std::to_string(st.st_mtim.tv_sec) + "." +
+         std::to_string(st.st_mtim.tv_nsec);
 }
 
 void PrintHistory(client::Connection& connection) {
@@ -129,17 +137,23 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
   const std::filesystem::path dir = std::filesystem::absolute(args.Get("dir", "colocate-demo"));
   std::filesystem::create_directories(dir);
   const std::string db_path = (dir / "colocate.db").string();
-  // The demo starts from a fresh database and so replaces its own; one it did not make (a
-  // workbench's real history, say) is left alone unless --force.
+  // The demo starts from a fresh database and so replaces the one its last run left, as that
+  // run left it (the stamp says which); any other (a workbench's real history, a copy, the
+  // demo's own after a server kept using it) is left alone unless --force. A run that did not
+  // finish leaves "unfinished": its database is the demo's to replace.
   const std::filesystem::path stamp = dir / ".colocate-demo";
-  if (std::filesystem::exists(db_path) && !std::filesystem::exists(stamp) && !args.Has("force")) {
-    throw std::runtime_error(db_path +
-                             " exists and was not made by colocate demo, which would replace it: "
-                             "give --force to replace it anyway, or another --dir");
+  if (std::filesystem::exists(db_path) && !args.Has("force")) {
+    std::string left;
+    if (std::filesystem::exists(stamp)) left = io::ReadWholeFile(stamp.string());
+    if (left != "unfinished\n" && left != DatabaseIdentity(db_path) + "\n") {
+      throw std::runtime_error(db_path +
+                               " exists and is not the database an earlier colocate demo left "
+                               "there, and the demo would replace it: give --force to replace "
+                               "it anyway, or another --dir");
+    }
   }
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db_path + suffix);
-  io::WriteFileAtomically(
-      stamp.string(), "Made by colocate demo: its colocate.db is replaced by the next demo run.\n");
+  io::WriteFileAtomically(stamp.string(), "unfinished\n");
   const std::string server_log = (dir / "server.log").string();
   const std::string apps_log = (dir / "applications.log").string();
   std::filesystem::remove(server_log);
@@ -202,6 +216,7 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
     throw std::runtime_error("colocate-server did not stop cleanly (exit " + std::to_string(code) +
                              "; see " + server_log + ")");
   }
+  io::WriteFileAtomically(stamp.string(), DatabaseIdentity(db_path) + "\n");
   std::cout << "\nServer stopped cleanly. Everything above is stored in " << db_path
             << "\n(inspect with `colocate db export --db " << db_path << " --out FILE.json`).\n";
   return 0;

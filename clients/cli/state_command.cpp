@@ -8,18 +8,13 @@
 #include "clients/cli/service_options.hpp"
 #include "clients/lib/device_state_subscription.hpp"
 #include "idl/cli/args.hpp"
+#include "idl/estimates/estimate_json.hpp"
 
 namespace colocate::cli {
 namespace {
 
 const char* kUsage =
     "colocate state [--json] [--workbench ID] [--domain N] [--timeout-s T] [--profiles FILE]";
-
-nlohmann::json Pose(const Eigen::Isometry3d& X) {
-  const Eigen::Quaterniond q(X.linear());
-  return {{"p_mm", {X.translation().x(), X.translation().y(), X.translation().z()}},
-          {"q_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
-}
 
 nlohmann::json StateToJson(const client::DeviceCalibration& d) {
   nlohmann::json out = {
@@ -33,8 +28,9 @@ nlohmann::json StateToJson(const client::DeviceCalibration& d) {
       d.tracker_registration
           ? nlohmann::json{{"result_id", d.tracker_registration->result_id},
                            {"X_phantom_transmitter",
-                            Pose(d.tracker_registration->X_phantom_transmitter)},
-                           {"X_stylus_receiver", Pose(d.tracker_registration->X_stylus_receiver)}}
+                            estimates::PoseToJson(d.tracker_registration->X_phantom_transmitter)},
+                           {"X_stylus_receiver",
+                            estimates::PoseToJson(d.tracker_registration->X_stylus_receiver)}}
           : nlohmann::json(nullptr);
   if (d.tracker_correction) {
     const calib::GridGeometry& g = d.tracker_correction->grid();
@@ -46,11 +42,13 @@ nlohmann::json StateToJson(const client::DeviceCalibration& d) {
   } else {
     out["tracker_correction"] = nullptr;
   }
-  out["screen"] = d.screen ? nlohmann::json{{"result_id", d.screen->result_id},
-                                            {"X_screen_phantom", Pose(d.screen->X_screen_phantom)},
-                                            {"width_mm", d.screen->width_mm},
-                                            {"height_mm", d.screen->height_mm}}
-                           : nlohmann::json(nullptr);
+  out["screen"] =
+      d.screen
+          ? nlohmann::json{{"result_id", d.screen->result_id},
+                           {"X_screen_phantom", estimates::PoseToJson(d.screen->X_screen_phantom)},
+                           {"width_mm", d.screen->width_mm},
+                           {"height_mm", d.screen->height_mm}}
+          : nlohmann::json(nullptr);
   out["projector"] =
       d.projector ? nlohmann::json{{"result_id", d.projector->result_id},
                                    {"polynomial_degree", d.projector->correction.polynomial_degree},

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 
@@ -30,7 +31,8 @@ TEST_F(DemoCliTest, LeavesADatabaseItDidNotMakeAloneWithoutForce) {
   ASSERT_EQ(Run("db init --db mine/colocate.db", &out), 0) << out;
   const auto before = std::filesystem::file_size(Path("mine/colocate.db"));
   EXPECT_EQ(Run("demo --dir mine --domain " + std::to_string(Domain()), &out), 1) << out;
-  EXPECT_NE(out.find("was not made by colocate demo"), std::string::npos) << out;
+  EXPECT_NE(out.find("is not the database an earlier colocate demo left there"), std::string::npos)
+      << out;
   EXPECT_NE(out.find("--force"), std::string::npos) << out;
   EXPECT_EQ(std::filesystem::file_size(Path("mine/colocate.db")), before);
   EXPECT_EQ(Run("db check --db mine/colocate.db", &out), 0) << out;
@@ -120,6 +122,12 @@ TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
   // Running it again starts from a fresh file: the same sixteen results, not thirty-two.
   ASSERT_EQ(Run(demo, &out), 0) << out;
   EXPECT_EQ(storage::Reader(Path("out/colocate.db")).History(all).results.size(), 16u);
+  // A copy put in its place is not the database the demo left: not replaced without --force.
+  ASSERT_EQ(Run("db backup --db out/colocate.db --out copy.db", &out), 0) << out;
+  ASSERT_EQ(std::system(("cp '" + Path("copy.db") + "' '" + Path("out/colocate.db") + "'").c_str()),
+            0);
+  EXPECT_EQ(Run(demo, &out), 1) << out;
+  EXPECT_NE(out.find("--force"), std::string::npos) << out;
 }
 
 }  // namespace
