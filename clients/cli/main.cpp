@@ -93,7 +93,8 @@ int main(int argc, char** argv) {
       return command.run(args);
     } catch (const colocate::cli::UsageError& e) {
       // Point to the help of what was run: the subcommand's, for commands that have them.
-      const bool subcommand = HasSubcommands(name) && !args.empty() && args[0].rfind("-", 0) != 0;
+      const bool subcommand = HasSubcommands(name) && !args.empty() && args[0].rfind("-", 0) != 0 &&
+                              std::string(e.what()).rfind("unknown subcommand", 0) != 0;
       std::cerr << "colocate " << name << ": " << e.what() << "\n"
                 << "(run 'colocate " << name << (subcommand ? " " + args[0] : std::string())
                 << " --help' for usage)\n";

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -47,7 +48,9 @@ std::vector<std::string> SplitCells(std::string_view line) {
 
 }  // namespace
 
-CsvTable CsvTable::ReadFile(const std::string& path) { return Parse(ReadWholeFile(path), path); }
+CsvTable CsvTable::ReadFile(const std::string& path) {
+  return Parse(ReadWholeFile(path), path == "-" ? "standard input" : path);
+}
 
 CsvTable CsvTable::Parse(std::string_view text, const std::string& source) {
   CsvTable table;
@@ -343,7 +346,13 @@ std::string ReadWholeFile(const std::string& path, std::size_t max_bytes) {
                              " bytes, more than an input may be (" + std::to_string(max_bytes) +
                              ")");
   }
-  // "-" is standard input (a duplicate, so that closing it leaves the process's own open).
+  // "-" is standard input (a duplicate, so that closing it leaves the process's own open),
+  // which one process can read only once.
+  static std::atomic<bool> standard_input_read{false};
+  if (standard_input && standard_input_read.exchange(true)) {
+    throw std::runtime_error(
+        "standard input (-) was already read for another input of this command: give a file");
+  }
   const int fd = standard_input ? ::fcntl(STDIN_FILENO, F_DUPFD_CLOEXEC, 0)
                                 : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {

@@ -151,10 +151,14 @@ SolveOutcome SolveScreen(const ResolvedJob& job) {
     const std::array<double, 2>& size = measurements[i].screen_size_mm;
     if (size[0] == 0.0 && size[1] == 0.0) continue;
     if (recorded_size && *recorded_size != size) {
+      std::string session;
+      for (const auto& s : job.sessions) {
+        if (s.id == job.samples[i].session_id) session = s.spec.name;
+      }
       throw SolveFailure(SolveStatus::kInvalidArgument,
-                         job.where + ": sample " + std::to_string(i) + " was recorded with a " +
-                             FormatFigure(size[0]) + " x " + FormatFigure(size[1]) +
-                             " mm screen, an earlier one with " +
+                         "session '" + session + "' seq " + std::to_string(job.samples[i].seq) +
+                             ": recorded with a " + FormatFigure(size[0]) + " x " +
+                             FormatFigure(size[1]) + " mm screen, an earlier sample with " +
                              FormatFigure((*recorded_size)[0]) + " x " +
                              FormatFigure((*recorded_size)[1]) + " mm");
     }

@@ -43,6 +43,9 @@ TEST_F(RegistrationCliTest, UsageErrorsPointToTheSubcommandsHelp) {
   EXPECT_NE(run.output.find("--grid needs a value, got the option --out"), std::string::npos)
       << run.output;
   EXPECT_NE(run.output.find("'colocate screen linearize --help'"), std::string::npos) << run.output;
+  run = Colocate("tracker bogus");  // no such subcommand: the command's own help
+  EXPECT_NE(run.output.find("(run 'colocate tracker --help' for usage)"), std::string::npos)
+      << run.output;
   run = Colocate("record --bogus");
   EXPECT_NE(run.output.find("(run 'colocate record --help' for usage)"), std::string::npos)
       << run.output;
@@ -61,6 +64,19 @@ TEST_F(RegistrationCliTest, AnInputOfDashIsStandardInput) {
   const io::Json from_stdin = io::ReadJsonFile(Path("FROM-STDIN.json"));
   EXPECT_EQ(from_stdin.at("homography"), from_file.at("homography"));
   EXPECT_EQ(from_stdin.at("grid_file"), "-");
+  // One standard input serves one input: a second "-" is refused, not read as empty.
+  ASSERT_EQ(
+      Colocate("phantom simulate --seed 1 --out-model M.json --out-samples S.csv --truth T.json")
+          .exit_code,
+      0);
+  const std::string twice = "cd '" + Path(".") +
+                            "' && '" COLOCATE_BINARY
+                            "' phantom calibrate --model - --samples - --out R.json < M.json "
+                            "> TWICE.txt 2>&1";
+  EXPECT_NE(std::system(twice.c_str()), 0);
+  std::ifstream in(Path("TWICE.txt"));
+  const std::string said((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(said.find("standard input (-) was already read"), std::string::npos) << said;
 }
 
 TEST_F(RegistrationCliTest, HotspotPivotEndToEnd) {

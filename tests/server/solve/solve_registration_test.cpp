@@ -326,7 +326,9 @@ TEST_F(SolveTest, ScreenRegistrationPublishesTheSizeMeasuredAtRecording) {
   Record("mixed", MeasurementKind::kScreen, kScreen, measurements);
   const SolveOutcome mixed = Run(Job(ResultKind::kScreen, {"mixed"}));
   EXPECT_EQ(mixed.status, SolveStatus::kInvalidArgument);
-  EXPECT_NE(mixed.message.find("was recorded with a 1000.0 x 900.0 mm screen"), std::string::npos)
+  EXPECT_NE(mixed.message.find("session 'mixed' seq " + std::to_string(measurements.size() - 1) +
+                               ": recorded with a 1000.0 x 900.0 mm screen"),
+            std::string::npos)
       << mixed.message;
 }
 
