@@ -46,3 +46,7 @@ colocate_add_benchmark(wire_bench wire_bench.cpp)
 target_link_libraries(wire_bench PRIVATE colocate_wire colocate_server_publish colocate_io_tracker
                       colocate_sim_tracker colocate_storage)
 target_include_directories(wire_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+# The profile publication's history replacement against writing only the changed key.
+colocate_add_benchmark(state_history_bench state_history_bench.cpp)
+target_link_libraries(state_history_bench PRIVATE colocate_dds)
