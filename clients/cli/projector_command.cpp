@@ -77,15 +77,10 @@ client::DeviceCalibration WarpSource(const Args& args) {
                                "projector-grid, then colocate solve --kind projector");
     }
   }
-  const bool has_width = args.Has("width-mm"), has_height = args.Has("height-mm");
-  if (has_width != has_height) throw UsageError("--width-mm and --height-mm go together");
-  if (has_width) {
+  if (const auto size = OptionalPositivePair(args, "width-mm", "height-mm")) {
     client::ScreenCalibration screen;
-    screen.width_mm = args.Number("width-mm", 0.0);
-    screen.height_mm = args.Number("height-mm", 0.0);
-    if (!(screen.width_mm > 0.0) || !(screen.height_mm > 0.0)) {
-      throw UsageError("--width-mm and --height-mm must be positive numbers of mm");
-    }
+    screen.width_mm = size->first;
+    screen.height_mm = size->second;
     if (device.screen) screen.X_screen_phantom = device.screen->X_screen_phantom;
     device.screen = screen;
   }

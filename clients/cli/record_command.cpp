@@ -139,14 +139,9 @@ int RunRecordCommand(const std::vector<std::string>& argv) {
   if (kind != storage::MeasurementKind::kEyeAlignment && input.eye) {
     throw UsageError("--eye applies to --kind eye-alignment only");
   }
-  if (args.Has("width-mm")) input.screen_width_mm = args.Number("width-mm", 0.0);
-  if (args.Has("height-mm")) input.screen_height_mm = args.Number("height-mm", 0.0);
-  if (args.Has("width-mm") != args.Has("height-mm")) {
-    throw UsageError("--width-mm and --height-mm go together");
-  }
-  for (const auto& size : {input.screen_width_mm, input.screen_height_mm}) {
-    if (size && !(*size > 0.0))
-      throw UsageError("--width-mm/--height-mm: expected a positive number of mm");
+  if (const auto size = OptionalPositivePair(args, "width-mm", "height-mm")) {
+    input.screen_width_mm = size->first;
+    input.screen_height_mm = size->second;
   }
   const long batch_size = args.Integer("batch-size", 500);
   if (batch_size < 1 || batch_size > 1000) {

@@ -140,6 +140,20 @@ std::uint32_t ParseSeed(const Args& args, const std::string& name, std::uint32_t
   return static_cast<std::uint32_t>(seed);
 }
 
+std::optional<std::pair<double, double>> OptionalPositivePair(const Args& args,
+                                                              const std::string& first,
+                                                              const std::string& second) {
+  if (args.Has(first) != args.Has(second)) {
+    throw UsageError("--" + first + " and --" + second + " go together");
+  }
+  if (!args.Has(first)) return std::nullopt;
+  const double a = args.Number(first, 0.0), b = args.Number(second, 0.0);
+  if (!(a > 0.0) || !(b > 0.0)) {
+    throw UsageError("--" + first + " and --" + second + " must be positive numbers");
+  }
+  return std::make_pair(a, b);
+}
+
 std::vector<double> ParseNumberList(const std::string& text, std::size_t count,
                                     const std::string& what) {
   std::vector<double> values;

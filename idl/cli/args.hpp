@@ -5,6 +5,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace colocate::cli {
@@ -61,6 +62,12 @@ void RequireNoPositional(const Args& args);
 
 // A random seed option: an integer 0..4294967295 (UsageError naming the option otherwise).
 std::uint32_t ParseSeed(const Args& args, const std::string& name, std::uint32_t fallback);
+
+// Two options that go together, such as --width-mm and --height-mm: both absent (nullopt) or
+// both positive numbers; UsageError naming them otherwise.
+std::optional<std::pair<double, double>> OptionalPositivePair(const Args& args,
+                                                              const std::string& first,
+                                                              const std::string& second);
 
 // Parses "a,b,c" into exactly `count` finite numbers; UsageError naming `what` otherwise.
 std::vector<double> ParseNumberList(const std::string& text, std::size_t count,

@@ -13,6 +13,8 @@ const std::vector<OptionSpec> kSpecs = {
     {"offset-mm", "MM", "a signed number"},
     {"session", "NAME", "repeatable", true},
     {"json", "", "a flag"},
+    {"width-mm", "MM", "paired"},
+    {"height-mm", "MM", "paired"},
 };
 
 std::string UsageMessage(const std::vector<std::string>& argv) {
@@ -54,6 +56,24 @@ TEST(ArgsTest, MistakesAreUsageErrorsNamingTheOption) {
     ADD_FAILURE() << "a decimal comma was accepted";
   } catch (const UsageError& e) {
     EXPECT_EQ(std::string(e.what()), "--offset-mm: '1,5' is not a finite number");
+  }
+}
+
+TEST(ArgsTest, PairedOptionsComeTogetherAndPositive) {
+  EXPECT_FALSE(OptionalPositivePair(Args({}, kSpecs), "width-mm", "height-mm").has_value());
+  const auto size = OptionalPositivePair(Args({"--width-mm", "1200", "--height-mm", "900"}, kSpecs),
+                                         "width-mm", "height-mm");
+  ASSERT_TRUE(size.has_value());
+  EXPECT_EQ(*size, std::make_pair(1200.0, 900.0));
+  for (const std::vector<std::string>& argv :
+       {std::vector<std::string>{"--width-mm", "1200"},
+        std::vector<std::string>{"--width-mm", "0", "--height-mm", "900"}}) {
+    try {
+      OptionalPositivePair(Args(argv, kSpecs), "width-mm", "height-mm");
+      ADD_FAILURE() << argv.size() << " arguments accepted";
+    } catch (const UsageError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("--width-mm and --height-mm ", 0), 0u) << e.what();
+    }
   }
 }
 
