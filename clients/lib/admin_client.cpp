@@ -8,6 +8,7 @@ AdminClient::AdminClient(Connection& connection, std::string actor)
     : connection_(connection),
       actor_(actor.empty() ? connection.client_id() : std::move(actor)),
       history_(connection.participant(), connection.client_id()),
+      result_get_(connection.participant(), connection.client_id()),
       activate_(connection.participant(), connection.client_id()),
       rollback_(connection.participant(), connection.client_id()) {
   wire::CheckText(actor_, "actor", wire::kMaxWireMessageChars);
@@ -58,6 +59,20 @@ HistoryOutcome AdminClient::History(const HistoryQuery& query, std::chrono::mill
   out.message = reply.message();
   out.results = reply.results();
   out.next_before_id = reply.next_before_id();
+  return out;
+}
+
+ResultGetOutcome AdminClient::GetResult(std::int64_t result_id, std::chrono::milliseconds timeout) {
+  if (result_id <= 0) {
+    throw std::invalid_argument("result id must be > 0, got " + std::to_string(result_id));
+  }
+  ResultGetRequest request;
+  request.result_id(result_id);
+  const ResultGetReply reply = Call(result_get_, std::move(request), timeout, "result");
+  ResultGetOutcome out;
+  out.status = reply.status();
+  out.message = reply.message();
+  if (out.ok()) out.result = wire::FromWire(reply);
   return out;
 }
 

@@ -8,6 +8,7 @@
 
 #include "clients/lib/connection.hpp"
 #include "idl/dds/request_reply.hpp"
+#include "idl/wire/wire.hpp"
 #include "storage/results.hpp"
 
 namespace colocate::client {
@@ -33,6 +34,14 @@ struct HistoryOutcome {
   bool ok() const { return status == STATUS_OK; }
 };
 
+// One stored result whole: its record (estimate and uncertainty included) and audit entries.
+struct ResultGetOutcome {
+  StatusCode status = STATUS_INTERNAL_ERROR;
+  std::string message;
+  wire::FullResult result;  // set when ok()
+  bool ok() const { return status == STATUS_OK; }
+};
+
 // A slot to roll back: re-activate the result its active one replaced.
 struct RollbackSpec {
   storage::ResultKind kind = storage::ResultKind::kView;
@@ -53,16 +62,19 @@ struct AdminOutcome {
   bool ok() const { return status == STATUS_OK; }
 };
 
-// Administration over its own services (History, Activate, Rollback), so that access control
-// can guard them. Every call throws NoServerError when no server matched within `timeout` and
-// RequestTimeoutError when the matched server did not answer in time; refusals come back as
-// a status and message.
+// Administration over its own services (History, ResultGet, Activate, Rollback), so that access
+// control can guard them. Every call throws NoServerError when no server matched within `timeout`
+// and RequestTimeoutError when the matched server did not answer in time; refusals come back as a
+// status and message.
 class AdminClient {
  public:
   // `actor` is recorded in the audit log; empty: the connection's client id.
   explicit AdminClient(Connection& connection, std::string actor = "");
 
   HistoryOutcome History(const HistoryQuery& query, std::chrono::milliseconds timeout);
+  // One stored result with its estimate, uncertainty and audit entries (service ResultGet).
+  // A reply that breaks the wire contract throws wire::WireError naming the field.
+  ResultGetOutcome GetResult(std::int64_t result_id, std::chrono::milliseconds timeout);
   AdminOutcome Activate(std::int64_t result_id, const std::string& reason,
                         std::chrono::milliseconds timeout);
   AdminOutcome Rollback(const RollbackSpec& spec, std::chrono::milliseconds timeout);
@@ -76,6 +88,7 @@ class AdminClient {
   Connection& connection_;
   std::string actor_;
   dds::ServiceClient<dds::HistoryService> history_;
+  dds::ServiceClient<dds::ResultGetService> result_get_;
   dds::ServiceClient<dds::ActivateService> activate_;
   dds::ServiceClient<dds::RollbackService> rollback_;
 };

@@ -40,6 +40,10 @@ struct RollbackService : ServiceTraits<RollbackRequestPubSubType, AdminReplyPubS
   static constexpr const char* kName = "Rollback";
 };
 
+struct ResultGetService : ServiceTraits<ResultGetRequestPubSubType, ResultGetReplyPubSubType> {
+  static constexpr const char* kName = "ResultGet";
+};
+
 template <class Service>
 std::string RequestTopicName() {
   return std::string("rq/") + Service::kName + "Request";

@@ -6,6 +6,7 @@ add_library(colocate_wire
   history.cpp
   measurements.cpp
   names_and_enums.cpp
+  result_get.cpp
 )
 target_include_directories(colocate_wire PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(colocate_wire PUBLIC colocate_idl colocate_storage_types

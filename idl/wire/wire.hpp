@@ -37,6 +37,7 @@ inline constexpr std::size_t kMaxBatchSamples = 1000;      // per MeasurementBat
 inline constexpr std::size_t kMaxSolveSessions = 32;       // SolveRequest.sessions
 inline constexpr std::size_t kMaxJsonChars = 1 << 20;      // model_json, options_json
 inline constexpr std::int32_t kMaxHistoryLimit = 1000;
+inline constexpr std::size_t kMaxAuditEntries = 1000;  // ResultGetReply.audit
 
 // Throws WireError(field, ...) unless `value` is 1..64 characters of valid UTF-8 without
 // control characters (or empty when `allow_empty`).
@@ -111,5 +112,20 @@ ResultSummaryMsg ToWireSummary(const storage::ResultRecord& record);
 // The slot of a rollback request; throws WireError when the fields do not form a valid slot
 // (e.g. scope device without workbench/device, eye for a kind other than view).
 storage::ResultSlot SlotFromWire(const RollbackRequest& request);
+
+// One stored result whole (service ResultGet).
+struct FullResult {
+  storage::ResultRecord record;            // estimate and uncertainty included
+  std::vector<storage::AuditEntry> audit;  // the changes of this result, newest first
+};
+// A reply with status OK carrying `record` and its first kMaxAuditEntries audit entries.
+ResultGetReply ToWireResult(const storage::ResultRecord& record,
+                            const std::vector<storage::AuditEntry>& audit);
+// A summary as a record (estimate and uncertainty left empty); throws WireError naming the
+// field (enum ranges, names, non-finite rms, metrics/options JSON that is not an object).
+storage::ResultRecord RecordFromWire(const ResultSummaryMsg& msg);
+// The result of a ResultGet reply with status OK, checked as RecordFromWire does, plus the
+// estimate (a JSON object), the uncertainty (any JSON) and each audit entry's action.
+FullResult FromWire(const ResultGetReply& reply);
 
 }  // namespace colocate::wire

@@ -1,4 +1,4 @@
-// The admin thread: history queries, activation and rollback, in arrival order.
+// The admin thread: history queries, result reads, activation and rollback, in arrival order.
 #include <algorithm>
 #include <iostream>
 #include <optional>
@@ -60,6 +60,9 @@ void CalibrationServer::AdminLoop() {
         case QueuedAdmin::Kind::kHistory:
           history_service_->SendReply(item->context, HandleHistory(*reader, item->history));
           break;
+        case QueuedAdmin::Kind::kResultGet:
+          result_get_service_->SendReply(item->context, HandleResultGet(*reader, item->result_get));
+          break;
         case QueuedAdmin::Kind::kActivate: {
           const AdminReply reply = HandleActivate(*reader, item->activate);
           activate_replies_.Finish(item->context.client_id, item->context.request_id, reply);
@@ -109,6 +112,36 @@ HistoryReply CalibrationServer::HandleHistory(storage::Reader& reader,
   } catch (const std::invalid_argument& e) {
     return Error<HistoryReply>(STATUS_INVALID_ARGUMENT, e.what());
   }
+}
+
+ResultGetReply CalibrationServer::HandleResultGet(storage::Reader& reader,
+                                                  const ResultGetRequest& request) {
+  try {
+    wire::CheckName(request.client_id(), "client_id");
+    if (request.result_id() <= 0) {
+      throw wire::WireError("result_id", "must be > 0, got " + std::to_string(request.result_id()));
+    }
+  } catch (const std::invalid_argument& e) {
+    return Error<ResultGetReply>(STATUS_INVALID_ARGUMENT, e.what());
+  }
+  // Both reads in one snapshot, so the audit matches the record's lifecycle.
+  reader.BeginSnapshot();
+  std::optional<storage::ResultRecord> result;
+  std::vector<storage::AuditEntry> audit;
+  try {
+    result = reader.GetResult(request.result_id());
+    if (result)
+      audit = reader.AuditLog(request.result_id(), static_cast<int>(wire::kMaxAuditEntries));
+  } catch (...) {
+    reader.EndSnapshot();
+    throw;
+  }
+  reader.EndSnapshot();
+  if (!result) {
+    return Error<ResultGetReply>(STATUS_NOT_FOUND,
+                                 "result_id: no result " + std::to_string(request.result_id()));
+  }
+  return wire::ToWireResult(*result, audit);
 }
 
 AdminReply CalibrationServer::HandleActivate(storage::Reader& reader,

@@ -90,6 +90,11 @@ CalibrationServer::CalibrationServer(ServerOptions options)
       reply.status(STATUS_BUSY);
       reply.message(message);
       history_service_->SendReply(context, reply);
+    } else if (kind == QueuedAdmin::Kind::kResultGet) {
+      ResultGetReply reply;
+      reply.status(STATUS_BUSY);
+      reply.message(message);
+      result_get_service_->SendReply(context, reply);
     } else {
       AdminReply reply;
       reply.status(STATUS_BUSY);
@@ -104,14 +109,20 @@ CalibrationServer::CalibrationServer(ServerOptions options)
   history_service_ = std::make_unique<dds::ServiceServer<dds::HistoryService>>(
       *participant_,
       [this, admin_busy](const HistoryRequest& request, const dds::RequestContext& context) {
-        QueuedAdmin item{QueuedAdmin::Kind::kHistory, request, {}, {}, context};
+        QueuedAdmin item{QueuedAdmin::Kind::kHistory, request, {}, {}, context, {}};
         if (!admin_.TryPush(std::move(item))) admin_busy(context, QueuedAdmin::Kind::kHistory);
+      });
+  result_get_service_ = std::make_unique<dds::ServiceServer<dds::ResultGetService>>(
+      *participant_,
+      [this, admin_busy](const ResultGetRequest& request, const dds::RequestContext& context) {
+        QueuedAdmin item{QueuedAdmin::Kind::kResultGet, {}, {}, {}, context, request};
+        if (!admin_.TryPush(std::move(item))) admin_busy(context, QueuedAdmin::Kind::kResultGet);
       });
   activate_service_ = std::make_unique<dds::ServiceServer<dds::ActivateService>>(
       *participant_,
       [this, admin_busy](const ActivateRequest& request, const dds::RequestContext& context) {
         if (!FirstTime(activate_replies_, *activate_service_, context)) return;
-        QueuedAdmin item{QueuedAdmin::Kind::kActivate, {}, request, {}, context};
+        QueuedAdmin item{QueuedAdmin::Kind::kActivate, {}, request, {}, context, {}};
         if (admin_.TryPush(std::move(item))) return;
         activate_replies_.Abandon(context.client_id, context.request_id);
         admin_busy(context, QueuedAdmin::Kind::kActivate);
@@ -120,7 +131,7 @@ CalibrationServer::CalibrationServer(ServerOptions options)
       *participant_,
       [this, admin_busy](const RollbackRequest& request, const dds::RequestContext& context) {
         if (!FirstTime(rollback_replies_, *rollback_service_, context)) return;
-        QueuedAdmin item{QueuedAdmin::Kind::kRollback, {}, {}, request, context};
+        QueuedAdmin item{QueuedAdmin::Kind::kRollback, {}, {}, request, context, {}};
         if (admin_.TryPush(std::move(item))) return;
         rollback_replies_.Abandon(context.client_id, context.request_id);
         admin_busy(context, QueuedAdmin::Kind::kRollback);
@@ -166,11 +177,13 @@ void CalibrationServer::Stop() {
   // (a listener still running could otherwise reply through a pointer being reset).
   rollback_service_->Close();
   activate_service_->Close();
+  result_get_service_->Close();
   history_service_->Close();
   solve_service_->Close();
   ingest_service_->Close();
   rollback_service_.reset();
   activate_service_.reset();
+  result_get_service_.reset();
   history_service_.reset();
   solve_service_.reset();
   ingest_service_.reset();

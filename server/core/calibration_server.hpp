@@ -69,13 +69,14 @@ class CalibrationServer {
   };
   using QueuedBatch = Queued<MeasurementBatch>;
   using QueuedSolve = Queued<SolveRequest>;
-  // One admin queue for the three admin services, so they are applied in arrival order.
+  // One admin queue for the four admin services, so they are applied in arrival order.
   struct QueuedAdmin {
-    enum class Kind { kHistory, kActivate, kRollback } kind;
+    enum class Kind { kHistory, kActivate, kRollback, kResultGet } kind;
     HistoryRequest history;
     ActivateRequest activate;
     RollbackRequest rollback;
     dds::RequestContext context;
+    ResultGetRequest result_get;
   };
 
   void IngestLoop();
@@ -89,6 +90,7 @@ class CalibrationServer {
   AdminReply HandleActivate(storage::Reader& reader, const ActivateRequest& request);
   AdminReply HandleRollback(storage::Reader& reader, const RollbackRequest& request);
   HistoryReply HandleHistory(storage::Reader& reader, const HistoryRequest& request);
+  ResultGetReply HandleResultGet(storage::Reader& reader, const ResultGetRequest& request);
   void Republish(const char* why);
   // For a state-changing admin request: true when it is new (to be served); a resend is
   // answered from `cache` (or ignored while the first is served) and gives false.
@@ -138,6 +140,7 @@ class CalibrationServer {
   std::unique_ptr<dds::ServiceServer<dds::IngestService>> ingest_service_;
   std::unique_ptr<dds::ServiceServer<dds::SolveService>> solve_service_;
   std::unique_ptr<dds::ServiceServer<dds::HistoryService>> history_service_;
+  std::unique_ptr<dds::ServiceServer<dds::ResultGetService>> result_get_service_;
   std::unique_ptr<dds::ServiceServer<dds::ActivateService>> activate_service_;
   std::unique_ptr<dds::ServiceServer<dds::RollbackService>> rollback_service_;
 
