@@ -99,6 +99,7 @@ ValidatedCalibration CalibrateAndValidate(const PhantomModel& model,
       out.fit = std::move(r.fit);
       out.validation.held_out = held_out;
       out.validation.distances_mm = r.calibrated_distances;
+      out.validation.nominal_distances_mm = r.nominal_distances;
       out.validation.nominal = ComputeErrorMetrics(r.nominal_distances);
       out.validation.calibrated = ComputeErrorMetrics(r.calibrated_distances);
       return out;
@@ -121,6 +122,7 @@ ValidatedCalibration CalibrateAndValidate(const PhantomModel& model,
                           r.calibrated_distances.end());
       }
       out.validation.distances_mm = calibrated;
+      out.validation.nominal_distances_mm = nominal;
       out.validation.nominal = ComputeErrorMetrics(nominal);
       out.validation.calibrated = ComputeErrorMetrics(calibrated);
       out.fit = CalibratePhantom(model, samples, options);

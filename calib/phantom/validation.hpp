@@ -28,9 +28,10 @@ struct ValidationReport {
   ValidationScheme scheme;
   ErrorMetrics nominal;       // nominal table; grid poses fitted rigidly on the training samples
   ErrorMetrics calibrated;    // the fit(s) to the training samples
-  std::vector<int> held_out;  // sample indices in the held-out set(s)
-  std::vector<double> distances_mm;    // calibrated distance of each held-out sample
-  std::vector<ErrorMetrics> per_fold;  // kKFold: one entry per fold
+  std::vector<int> held_out;  // sample indices in the held-out set(s), order of distances_mm
+  std::vector<double> distances_mm;          // calibrated distance of each held-out sample
+  std::vector<double> nominal_distances_mm;  // the nominal table's, same order (Figure 7)
+  std::vector<ErrorMetrics> per_fold;        // kKFold: one entry per fold
 };
 
 // A calibration together with its validation.

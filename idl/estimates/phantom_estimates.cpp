@@ -166,6 +166,10 @@ Json PhantomResultToJson(const calib::PhantomModel& model,
     validation["held_out_count"] = result.validation.held_out.size();
     validation["nominal"] = MetricsToJson(result.validation.nominal);
     validation["calibrated"] = MetricsToJson(result.validation.calibrated);
+    // Figure 7: each held-out sample's deviation under the nominal and the calibrated table.
+    validation["per_sample"] = {{"index", result.validation.held_out},
+                                {"nominal_mm", result.validation.nominal_distances_mm},
+                                {"calibrated_mm", result.validation.distances_mm}};
     Json folds = Json::array();
     for (const auto& m : result.validation.per_fold) folds.push_back(MetricsToJson(m));
     if (!folds.empty()) validation["folds"] = folds;
