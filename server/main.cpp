@@ -49,7 +49,13 @@ int Run(const std::vector<std::string>& argv) {
   colocate::server::ServerOptions options;
   options.db_path = args.Required("db");
   options.workbench = args.Get("workbench", options.workbench);
-  options.participant.domain_id = static_cast<int>(args.Integer("domain", 0));
+  const long domain = args.Integer("domain", 0);
+  if (domain < 0 || domain > colocate::dds::MaxDomainId()) {
+    throw colocate::cli::UsageError(
+        "--domain must be 0.." + std::to_string(colocate::dds::MaxDomainId()) +
+        " (the RTPS ports of higher domains exceed 65535), got " + std::to_string(domain));
+  }
+  options.participant.domain_id = static_cast<int>(domain);
   options.participant.name = "colocate-server";
   options.participant.profiles_file = args.Get("profiles", "");
   options.participant.partition = args.Get("partition", "");

@@ -6,7 +6,7 @@ namespace colocate::cli {
 
 std::vector<OptionSpec> ServiceOptionSpecs() {
   return {
-      {"domain", "N", "DDS domain id of the server, 0..232 (default 0)"},
+      {"domain", "N", "DDS domain id of the server, 0..231 (default 0)"},
       {"timeout-s", "T", "how long to wait for the server, seconds (default 5)"},
       {"profiles", "FILE", "Fast DDS XML profile (deploy/*.xml); default: loopback only"},
       {"partition", "NAME", "DDS partition of the server (default: the default partition)"},
@@ -22,8 +22,10 @@ std::vector<OptionSpec> WithServiceOptions(std::vector<OptionSpec> specs) {
 client::ConnectionOptions ConnectionOptionsFrom(const Args& args, const std::string& name) {
   client::ConnectionOptions options;
   const long domain = args.Integer("domain", 0);
-  if (domain < 0 || domain > 232) {
-    throw UsageError("--domain must be 0..232, got " + std::to_string(domain));
+  if (domain < 0 || domain > dds::MaxDomainId()) {
+    throw UsageError("--domain must be 0.." + std::to_string(dds::MaxDomainId()) +
+                     " (the RTPS ports of higher domains exceed 65535), got " +
+                     std::to_string(domain));
   }
   options.domain_id = static_cast<int>(domain);
   options.profiles_file = args.Get("profiles", "");

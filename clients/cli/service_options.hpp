@@ -18,7 +18,7 @@ std::vector<OptionSpec> WithServiceOptions(std::vector<OptionSpec> specs);
 
 // The connection the options select (loopback unless --profiles or the environment's
 // FASTRTPS_DEFAULT_PROFILES_FILE names a Fast DDS XML profile). UsageError for a domain
-// outside 0..232.
+// outside 0..dds::MaxDomainId() (231).
 client::ConnectionOptions ConnectionOptionsFrom(const Args& args, const std::string& name);
 // --timeout-s (default 5 s); UsageError unless > 0 and at most one day.
 std::chrono::milliseconds TimeoutFrom(const Args& args);

@@ -57,6 +57,16 @@ struct ParticipantOptions {
   std::uint32_t initial_peers_range = 64;
 };
 
+// The largest domain id whose RTPS ports (7400 + 250 * domain + 11 + 2 * (range - 1)) stay
+// within 65535 with `initial_peers_range` initial peers, and at most Fast DDS's 232: 231 for
+// the default range of 64.
+constexpr int MaxDomainId(
+    std::uint32_t initial_peers_range = ParticipantOptions{}.initial_peers_range) {
+  const long by_ports =
+      (65535L - 7400L - 11L - 2L * (static_cast<long>(initial_peers_range) - 1)) / 250L;
+  return static_cast<int>(by_ports < 232 ? by_ports : 232);
+}
+
 // The QoS of a loopback-only participant (see ParticipantOptions). Throws
 // std::invalid_argument for a domain id outside 0..232 or a zero announcement period.
 eprosima::fastdds::dds::DomainParticipantQos LoopbackParticipantQos(

@@ -221,6 +221,19 @@ TEST(VersionTest, BothProgramsPrintTheProjectVersion) {
   }
 }
 
+// The server's domain range is the clients': 232 is a usage error, not a failed start.
+TEST(ServerUsageTest, ADomainWhosePortsDoNotFitIsAUsageError) {
+  FILE* pipe =
+      popen(("'" COLOCATE_SERVER_BINARY "' --db /nonexistent/x.db --domain 232 2>&1"), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string text;
+  char buffer[512];
+  while (std::fgets(buffer, sizeof buffer, pipe)) text += buffer;
+  const int status = pclose(pipe);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << text;
+  EXPECT_NE(text.find("--domain must be 0..231"), std::string::npos) << text;
+}
+
 TEST_F(ServiceCliTest, NoServerOnTheDomainIsAClearError) {
   std::string out;
   const int other = (domain_ + 101) % 200 + 1;

@@ -56,6 +56,12 @@ TEST_F(ServiceCliTest, UsageErrorsNameTheOption) {
   EXPECT_NE(out.find("RESULT_ID must be a positive integer"), std::string::npos) << out;
   EXPECT_EQ(Run("history --timeout-s -1", &out), 2);
   EXPECT_NE(out.find("--timeout-s"), std::string::npos) << out;
+  // The domain range in --help is the one that works: 232's RTPS ports exceed 65535.
+  EXPECT_EQ(Run("profile get --help", &out), 0);
+  EXPECT_NE(out.find("0..231"), std::string::npos) << out;
+  EXPECT_EQ(Run("profile get --user a --app b --domain 232", &out), 2) << out;
+  EXPECT_NE(out.find("--domain must be 0..231"), std::string::npos) << out;
+  EXPECT_EQ(Run("history --domain 231 --timeout-s 0.2", &out), 1) << out;  // valid: no server
 }
 
 TEST_F(ServiceCliTest, NoServerIsAClearErrorWithinTheTimeout) {

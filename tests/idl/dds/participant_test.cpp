@@ -126,6 +126,13 @@ TEST(Participant, RefusesDomainIdsOutsideTheUdpRange) {
   EXPECT_THROW(LoopbackParticipantQos(options), std::invalid_argument);
   options.initial_peers_range = 4;
   EXPECT_NO_THROW(LoopbackParticipantQos(options));
+  // MaxDomainId is what the command lines offer: the largest id that builds a participant.
+  EXPECT_EQ(MaxDomainId(), 231);
+  EXPECT_EQ(MaxDomainId(4), 232);
+  options = TestOptions(MaxDomainId());
+  EXPECT_NO_THROW(LoopbackParticipantQos(options));
+  options.domain_id = MaxDomainId() + 1;
+  EXPECT_THROW(LoopbackParticipantQos(options), std::invalid_argument);
 }
 
 TEST(Participant, LoopbackXmlProfileLoadsStaysOnLoopbackAndTalksToTheCodeDefault) {
