@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   openssl libssl-dev clang-format
+  chromium  # the report's browser test (tests/e2e/report_cli_test.cpp), headless
 )
 
 missing=()

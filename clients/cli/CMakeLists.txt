@@ -34,6 +34,9 @@ add_executable(colocate
   profile_command.cpp
   admin_command.cpp
   chain_command.cpp
+  report_command.cpp
+  stored_results_db.cpp
+  stored_results_dds.cpp
 )
 target_link_libraries(colocate PRIVATE colocate_cli_args colocate_io colocate_warnings)
 target_compile_definitions(colocate PRIVATE COLOCATE_VERSION="${PROJECT_VERSION}")
@@ -43,7 +46,7 @@ target_link_libraries(colocate PRIVATE colocate_io_phantom colocate_sim_phantom)
 target_link_libraries(colocate PRIVATE colocate_calib_registration colocate_calib_visual
                       colocate_io_registration colocate_sim_registration)
 target_link_libraries(colocate PRIVATE colocate_storage)
-target_link_libraries(colocate PRIVATE colocate_sim_workbench_files)
+target_link_libraries(colocate PRIVATE colocate_sim_workbench_files colocate_report)
 # The demo runs colocate-server (and itself, as the application processes): installed they
 # are siblings in bin/; in the build tree the server is found by its build path.
 target_link_libraries(colocate PRIVATE colocate_client colocate_wire colocate_child_process)

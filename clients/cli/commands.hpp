@@ -62,6 +62,9 @@ int RunApplyCommand(const std::vector<std::string>& args);
 int RunChainCommand(const std::vector<std::string>& args);
 // `colocate rederive` (chain_command.cpp): re-solves the stale results.
 int RunRederiveCommand(const std::vector<std::string>& args);
+// `colocate report` and `colocate result get` (report_command.cpp).
+int RunReportCommand(const std::vector<std::string>& args);
+int RunResultCommand(const std::vector<std::string>& args);
 int RunActivateCommand(const std::vector<std::string>& args);
 int RunRollbackCommand(const std::vector<std::string>& args);
 

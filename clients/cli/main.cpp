@@ -36,6 +36,10 @@ const std::vector<Command> kCommands = {
      "send a measurement session to the server; waits until every sample is durable"},
     {"rederive", colocate::cli::RunRederiveCommand,
      "re-solve every stale result from its sessions with the active upstream (over DDS)"},
+    {"report", colocate::cli::RunReportCommand,
+     "an HTML calibration report with plots, from the database or over DDS"},
+    {"result", colocate::cli::RunResultCommand,
+     "one stored result whole, or its estimate in file form (get; from the database or over DDS)"},
     {"rollback", colocate::cli::RunRollbackCommand,
      "re-activate the result a slot's active result replaced (over DDS)"},
     {"screen", colocate::cli::RunScreenCommand,
@@ -55,8 +59,8 @@ const std::vector<Command> kCommands = {
 
 // The commands whose first argument names a subcommand (`colocate tracker correct ...`).
 bool HasSubcommands(const std::string& name) {
-  for (const char* with : {"db", "hotspot", "phantom", "profile", "projector", "screen", "tracker",
-                           "view", "workbench", "world"}) {
+  for (const char* with : {"db", "hotspot", "phantom", "profile", "projector", "result", "screen",
+                           "tracker", "view", "workbench", "world"}) {
     if (name == with) return true;
   }
   return false;

@@ -32,3 +32,15 @@ add_dependencies(e2e_projector_cli_test colocate colocate-server)
 target_compile_definitions(e2e_projector_cli_test PRIVATE
   COLOCATE_BINARY="$<TARGET_FILE:colocate>"
   COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
+
+# The HTML report and `result get` on the demo's database, from the file and over DDS, and the
+# report opened in headless Chromium (its screenshot kept in test-artifacts/).
+colocate_add_test(e2e_report_cli_test report_cli_test.cpp ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+target_include_directories(e2e_report_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(e2e_report_cli_test PRIVATE colocate_dds colocate_wire colocate_storage colocate_io
+                      nlohmann_json::nlohmann_json)
+add_dependencies(e2e_report_cli_test colocate colocate-server)
+target_compile_definitions(e2e_report_cli_test PRIVATE
+  COLOCATE_BINARY="$<TARGET_FILE:colocate>"
+  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>"
+  COLOCATE_ARTIFACT_DIR="${CMAKE_BINARY_DIR}/test-artifacts")

@@ -7,7 +7,8 @@
 #             includes the standard library only.
 #   server/   idl/, calib/, storage/ and server/; never clients/.
 #   clients/  idl/, calib/, storage's vocabulary and clients/; never server/. The CLI's `db`
-#             commands (clients/cli/db_command.cpp) may use the store itself.
+#             commands (clients/cli/db_command.cpp) may use the store itself, and the stored
+#             results the report reads with --db (clients/cli/stored_results_db.cpp) a Reader.
 # And in CMake: nothing under idl/ or server/ links a clients/ library (colocate_io*,
 # colocate_sim*, colocate_client, colocate_child_process), so colocate-server links no
 # simulator and no file-format code.
@@ -118,9 +119,12 @@ check_layer(server "server/ may include idl/, calib/, storage/ and server/ only"
 check_layer(clients "clients/ may include idl/, calib/, storage's vocabulary and clients/"
             QUOTED idl/ calib/ clients/ ${storage_vocabulary}
             ANGLE_FORBIDDEN "${sqlite_headers}"
-            EXCEPT "^clients/cli/db_command\\.cpp$")
+            EXCEPT "^clients/cli/(db_command|stored_results_db)\\.cpp$")
 check_layer(clients/cli/db_command.cpp
             "the CLI's db commands may use the store, never server/"
+            QUOTED idl/ calib/ clients/ storage/)
+check_layer(clients/cli/stored_results_db.cpp
+            "the report's database reads may use the store, never server/"
             QUOTED idl/ calib/ clients/ storage/)
 
 # CMake: idl/ and server/ link no clients/ library.
