@@ -3,44 +3,55 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
+#include <vector>
+
+extern char** environ;
 
 namespace colocate::cli {
 
 ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& stderr_log) {
   if (argv.empty()) throw std::invalid_argument("ChildProcess: empty argv");
+  // Everything the child needs is prepared here: posix_spawn runs no code of ours between the
+  // fork and the exec (a multi-threaded parent must not allocate there).
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
   int out[2];
-  if (::pipe(out) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  if (::pipe2(out, O_CLOEXEC) != 0) {
+    throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  }
   const int log = ::open(stderr_log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (log < 0) {
     ::close(out[0]);
     ::close(out[1]);
     throw std::runtime_error(stderr_log + ": " + std::strerror(errno));
   }
-  pid_ = ::fork();
-  if (pid_ == 0) {
-    ::dup2(out[1], STDOUT_FILENO);
-    ::dup2(log, STDERR_FILENO);
-    const int null = ::open("/dev/null", O_RDONLY);
-    if (null >= 0) ::dup2(null, STDIN_FILENO);
-    for (int fd = 3; fd < 4096; ++fd) ::close(fd);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, log, STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addclosefrom_np(&actions, 3);
+  // A bare name is looked up on PATH (as a shell would); a path is used as it is.
+  const bool search = argv[0].find('/') == std::string::npos;
+  const int rc = search ? ::posix_spawnp(&pid_, args[0], &actions, nullptr, args.data(), environ)
+                        : ::posix_spawn(&pid_, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
   ::close(out[1]);
   ::close(log);
-  if (pid_ < 0) {
+  if (rc != 0) {
     ::close(out[0]);
-    throw std::runtime_error("fork failed for " + argv[0]);
+    pid_ = -1;
+    throw std::runtime_error("cannot start " + argv[0] + ": " + std::strerror(rc));
   }
   stdout_ = out[0];
 }
@@ -102,6 +113,10 @@ int ChildProcess::WaitExit(std::chrono::milliseconds timeout) {
     if (r == pid_) {
       exited_ = true;
       exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      exit_description_ = WIFEXITED(status)
+                              ? "exited with code " + std::to_string(WEXITSTATUS(status))
+                              : "was killed by signal " + std::to_string(WTERMSIG(status)) + " (" +
+                                    strsignal(WTERMSIG(status)) + ")";
       return exit_code_;
     }
     ::usleep(5000);
@@ -110,7 +125,20 @@ int ChildProcess::WaitExit(std::chrono::milliseconds timeout) {
   ::waitpid(pid_, nullptr, 0);
   exited_ = true;
   exit_code_ = -1;
+  exit_description_ = "was still running and was stopped (SIGKILL)";
   return -1;
+}
+
+std::string LogTail(const std::string& path, std::size_t lines) {
+  std::ifstream in(path);
+  std::vector<std::string> kept;
+  for (std::string line; std::getline(in, line);) {
+    kept.push_back(line);
+    if (kept.size() > lines) kept.erase(kept.begin());
+  }
+  std::string tail;
+  for (const auto& line : kept) tail += line + "\n";
+  return tail;
 }
 
 int ChildProcess::Stop(int signal_number, std::chrono::milliseconds timeout) {

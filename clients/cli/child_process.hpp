@@ -14,7 +14,9 @@ namespace colocate::cli {
 // (SIGKILL), so no demo leaves a server behind.
 class ChildProcess {
  public:
-  // Throws std::runtime_error naming the program when it cannot be started.
+  // Starts argv[0] (a path) with posix_spawn: stdout a pipe to us, stderr appended to
+  // stderr_log, stdin /dev/null, no other descriptor inherited. Throws std::runtime_error naming
+  // the program and the OS reason when it cannot be started.
   ChildProcess(const std::vector<std::string>& argv, const std::string& stderr_log);
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
@@ -29,6 +31,9 @@ class ChildProcess {
   int Stop(int signal_number, std::chrono::milliseconds timeout);
   int WaitExit(std::chrono::milliseconds timeout);
   pid_t pid() const { return pid_; }
+  // How it ended, once waited for: "exited with code 1", "was killed by signal 11
+  // (Segmentation fault)", "was still running and was stopped (SIGKILL)"; empty before.
+  const std::string& exit_description() const { return exit_description_; }
 
  private:
   pid_t pid_ = -1;
@@ -36,7 +41,11 @@ class ChildProcess {
   bool exited_ = false;
   int exit_code_ = -1;
   std::string buffer_;
+  std::string exit_description_;
 };
+
+// The last `lines` lines of a text file (empty when it is empty or unreadable).
+std::string LogTail(const std::string& path, std::size_t lines);
 
 // The path of a program next to the running binary (an install prefix's bin/), else, for
 // colocate-server, its path in the build tree; else the bare name (found on PATH).

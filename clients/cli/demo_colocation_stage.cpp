@@ -108,11 +108,21 @@ calib::ColocationSummary PublishedColocation(const client::Profile& profile,
   return calib::SummarizeColocation(errors);
 }
 
-void PrintRow(const std::string& label, const calib::ColocationSummary& s) {
+void PrintRow(DemoContext& context, const std::string& user, const std::string& label,
+              const calib::ColocationSummary& s) {
   char line[200];
   std::snprintf(line, sizeof line, "  %-44s rms %6.2f  median %6.2f  max %6.2f mm\n", label.c_str(),
                 s.metrics.rms_mm, s.median_mm, s.metrics.max_mm);
   std::cout << line;
+  if (context.summary) {
+    std::string name = label;
+    name.erase(0, name.find_first_not_of(' '));
+    context.summary->colocation.push_back({{"user", user},
+                                           {"chain", name},
+                                           {"rms_mm", s.metrics.rms_mm},
+                                           {"median_mm", s.median_mm},
+                                           {"max_mm", s.metrics.max_mm}});
+  }
 }
 
 }  // namespace
@@ -159,27 +169,31 @@ void RunColocationStage(DemoContext& context) {
     if (std::abs(published.metrics.rms_mm - recomposed.metrics.rms_mm) > 1e-9) {
       throw std::logic_error("the demo's recomposed chain disagrees with the client library");
     }
-    PrintRow("nominal (no calibration)", Colocation(nominal, wb, readings));
-    PrintRow("calibrated (the published chain)", published);
+    PrintRow(context, user.name, "nominal (no calibration)", Colocation(nominal, wb, readings));
+    PrintRow(context, user.name, "calibrated (the published chain)", published);
     // What each stage still contributes: the calibrated chain with that stage perfect.
     Chain perfect = calibrated;
     calib::PhantomModel true_model = calibrated.phantom;
     true_model.table = wb.phantom.data().truth;
     perfect.phantom = true_model;
-    PrintRow("  with a perfect PHANToM table", Colocation(perfect, wb, readings));
+    PrintRow(context, user.name, "  with a perfect PHANToM table",
+             Colocation(perfect, wb, readings));
     perfect = calibrated;
     perfect.X_screen_phantom = wb.truth.X_phantom_screen.inverse();
-    PrintRow("  with a perfect screen registration", Colocation(perfect, wb, readings));
+    PrintRow(context, user.name, "  with a perfect screen registration",
+             Colocation(perfect, wb, readings));
     perfect = calibrated;
     perfect.true_head = true;
-    PrintRow("  with a perfect tracker (head pose)", Colocation(perfect, wb, readings));
+    PrintRow(context, user.name, "  with a perfect tracker (head pose)",
+             Colocation(perfect, wb, readings));
     perfect = calibrated;
     perfect.perfect_display = true;
-    PrintRow("  with a perfect projector linearisation", Colocation(perfect, wb, readings));
+    PrintRow(context, user.name, "  with a perfect projector linearisation",
+             Colocation(perfect, wb, readings));
     perfect = calibrated;
     perfect.p_head_left_eye = user.p_head_left_eye;
     perfect.p_head_right_eye = user.p_head_right_eye;
-    PrintRow("  with perfect eye offsets", Colocation(perfect, wb, readings));
+    PrintRow(context, user.name, "  with perfect eye offsets", Colocation(perfect, wb, readings));
   }
 }
 

@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 
 #include "clients/cli/child_process.hpp"
@@ -20,6 +22,7 @@
 #include "clients/lib/status_names.hpp"
 #include "clients/sim/workbench/workbench_files.hpp"
 #include "idl/cli/args.hpp"
+#include "idl/dds/participant.hpp"
 #include "storage/names.hpp"
 
 namespace colocate::cli {
@@ -41,7 +44,19 @@ std::string DatabaseIdentity(const std::string& db_path) {
          std::to_string(st.st_mtim.tv_nsec);
 }
 
-void PrintHistory(client::Connection& connection) {
+// Sends std::cout to standard error while it lives (restored on every way out).
+class ProgressToStderr {
+ public:
+  ProgressToStderr() : saved_(std::cout.rdbuf(std::cerr.rdbuf())) {}
+  ~ProgressToStderr() { std::cout.rdbuf(saved_); }
+  ProgressToStderr(const ProgressToStderr&) = delete;
+  ProgressToStderr& operator=(const ProgressToStderr&) = delete;
+
+ private:
+  std::streambuf* saved_;
+};
+
+void PrintHistory(client::Connection& connection, DemoSummary* summary) {
   client::AdminClient admin(connection, "colocate-demo-admin");
   client::HistoryQuery query;
   query.limit = 1000;
@@ -65,6 +80,18 @@ void PrintHistory(client::Connection& connection) {
                   r.has_rms() ? Fixed(r.rms_mm(), 7, 2).c_str() : "-",
                   static_cast<long long>(r.sample_count()));
     std::cout << line;
+    if (summary) {
+      summary->results.push_back(
+          {{"result_id", r.result_id()},
+           {"kind", ResultKindName(r.kind())},
+           {"scope", scopes[std::min<int>(r.scope(), 3)]},
+           {"user", r.user()},
+           {"application", r.application()},
+           {"eye", r.has_eye() ? nlohmann::json(r.eye() == EYE_LEFT ? "left" : "right") : nullptr},
+           {"lifecycle", lifecycles[std::min<int>(r.lifecycle(), 2)]},
+           {"rms_mm", r.has_rms() ? nlohmann::json(r.rms_mm()) : nullptr},
+           {"sample_count", r.sample_count()}});
+    }
   }
 }
 
@@ -111,10 +138,13 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
       {"server", "PATH", "the colocate-server program (default: next to this program)"},
       {"force", "",
        "replace DIR/colocate.db even when an earlier demo did not make it (default: refuse)"},
+      {"json", "",
+       "print the measured figures as JSON on standard output (the progress goes to standard "
+       "error)"},
   };
   const Args args(argv, specs);
   if (PrintHelpIfAsked(
-          args, "colocate demo [--dir DIR] [--seed N] [--domain N] [--force]",
+          args, "colocate demo [--dir DIR] [--seed N] [--domain N] [--force] [--json]",
           "Starts a colocate-server on a fresh SQLite file and drives one simulated "
           "Visual Haptic\nWorkbench (`colocate workbench simulate`, files in "
           "DIR/workbench) through the paper's\nprocedure over DDS (loopback only), "
@@ -131,7 +161,16 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
   }
   RequireNoPositional(args);
   const std::uint32_t seed = ParseSeed(args, "seed", 1);
-  const int domain = static_cast<int>(args.Integer("domain", 0));
+  const long domain_arg = args.Integer("domain", 0);
+  if (domain_arg < 0 || domain_arg > dds::MaxDomainId()) {
+    throw UsageError("--domain must be 0.." + std::to_string(dds::MaxDomainId()) + ", got " +
+                     std::to_string(domain_arg));
+  }
+  const int domain = static_cast<int>(domain_arg);
+  // --json: the progress text goes to standard error, the figures to standard output.
+  DemoSummary summary;
+  std::optional<ProgressToStderr> progress_to_stderr;
+  if (args.Has("json")) progress_to_stderr.emplace();
   const std::string partition =
       args.Get("partition", "colocate-demo-" + std::to_string(::getpid()));
   const std::filesystem::path dir = std::filesystem::absolute(args.Get("dir", "colocate-demo"));
@@ -172,7 +211,13 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
       server_log);
   std::string ready;
   if (!server.ReadLine(&ready, std::chrono::seconds(60))) {
-    throw std::runtime_error("colocate-server did not start (see " + server_log + ")");
+    // Say why: how it ended and what it logged (an empty log is worth saying too).
+    server.WaitExit(std::chrono::milliseconds(500));
+    const std::string tail = LogTail(server_log, 8);
+    throw std::runtime_error("colocate-server did not start: it " + server.exit_description() +
+                             " before saying it was ready; " +
+                             (tail.empty() ? "its log " + server_log + " is empty"
+                                           : "the end of its log " + server_log + ":\n" + tail));
   }
   std::cout << "server: pid " << server.pid() << ", DDS domain " << domain << " partition '"
             << partition << "', loopback only; log " << server_log << "\n";
@@ -199,7 +244,9 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
     sim::WriteWorkbenchFiles(simulated, workbench_options, files_dir.string());
     std::cout << "simulated workbench: raw files of every stage and TRUTH.json in " << files_dir
               << "\n";
-    DemoContext context{connection, recorder, solver, dir, seed, workbench, &simulated, files_dir};
+    DemoContext context{connection, recorder,  solver,
+                        dir,        seed,      workbench,
+                        &simulated, files_dir, args.Has("json") ? &summary : nullptr};
     RunProjectorStage(context);
     RunPhantomStage(context);
     RunScreenStage(context);
@@ -209,7 +256,7 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
     RunWorldStage(context);
     RunColocationStage(context);
     FetchProfilesInApplications(connection_args, apps_log);
-    PrintHistory(connection);
+    PrintHistory(connection, context.summary);
   }
   const int code = server.Stop(SIGTERM, std::chrono::seconds(30));
   if (code != 0) {
@@ -219,6 +266,17 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
   io::WriteFileAtomically(stamp.string(), DatabaseIdentity(db_path) + "\n");
   std::cout << "\nServer stopped cleanly. Everything above is stored in " << db_path
             << "\n(inspect with `colocate db export --db " << db_path << " --out FILE.json`).\n";
+  if (progress_to_stderr) {
+    progress_to_stderr.reset();
+    std::cout << nlohmann::json{{"seed", seed},
+                                {"dir", dir.string()},
+                                {"database", db_path},
+                                {"stages", summary.stages},
+                                {"colocation", summary.colocation},
+                                {"results", summary.results}}
+                     .dump(2)
+              << "\n";
+  }
   return 0;
 }
 

@@ -37,7 +37,7 @@ void RunHotspotStage(DemoContext& context) {
   const Eigen::Vector3d tip = Vector3(io::Json::parse(outcome.estimate_json), "tip_offset_mm");
   const Eigen::Vector3d designed(0.0, 0.0, 150.0);  // the stylus drawing's tip offset
   const Eigen::Vector3d& truth = wb.pivot_options.p_receiver_tip_mm;
-  PrintBeforeAfter("tip offset from its receiver (" + std::to_string(poses) + " poses)",
+  PrintBeforeAfter(context, "tip offset from its receiver (" + std::to_string(poses) + " poses)",
                    (designed - truth).norm(), (tip - truth).norm());
 
   std::cout << "  each user's pinch glove by touch: the glove's hotspot on the probe tip\n";
@@ -56,7 +56,8 @@ void RunHotspotStage(DemoContext& context) {
         Vector3(io::Json::parse(solved.estimate_json), "hotspot_offset_mm");
     const Eigen::Vector3d& glove_truth = user.glove_options.p_receiver_hotspot_mm;
     const Eigen::Vector3d glove_drawing(0.0, -60.0, -20.0);  // the glove's drawing
-    PrintBeforeAfter(user.name + ": glove hotspot (" + std::to_string(touches) + " touches)",
+    PrintBeforeAfter(context,
+                     user.name + ": glove hotspot (" + std::to_string(touches) + " touches)",
                      (glove_drawing - glove_truth).norm(), (hotspot - glove_truth).norm());
   }
 }
@@ -95,12 +96,12 @@ void RunViewStage(DemoContext& context) {
     const Eigen::Vector3d truth[2] = {user.p_head_left_eye, user.p_head_right_eye};
     const client::EyeOffset* eyes[2] = {&*profile->left_eye, &*profile->right_eye};
     for (int k = 0; k < 2; ++k) {
-      PrintBeforeAfter(user.name + ": " + (k == 0 ? "left" : "right") + " eye offset (published)",
-                       (TextbookEye(k == 0) - truth[k]).norm(),
-                       (eyes[k]->p_receiver_eye - truth[k]).norm());
+      PrintBeforeAfter(
+          context, user.name + ": " + (k == 0 ? "left" : "right") + " eye offset (published)",
+          (TextbookEye(k == 0) - truth[k]).norm(), (eyes[k]->p_receiver_eye - truth[k]).norm());
     }
     const double true_separation = (truth[1] - truth[0]).norm();
-    PrintBeforeAfter(user.name + ": eye separation (textbook 64 mm)",
+    PrintBeforeAfter(context, user.name + ": eye separation (textbook 64 mm)",
                      std::abs(64.0 - true_separation),
                      std::abs(*profile->eye_separation_mm - true_separation));
   }

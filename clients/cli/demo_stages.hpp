@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,6 +22,15 @@ namespace colocate::cli {
 // recorder and a solve client on it, the directory for files, the seed of the simulated
 // workbench and the workbench's name. Stages record over DDS, ask the server to solve, and
 // compare what comes back (and what the server publishes) with the simulated truth.
+// The measured figures of a demo run in print order, for `colocate demo --json`: each stage's
+// error against the truth before and after calibration, the colocation rows per user, and the
+// stored results.
+struct DemoSummary {
+  nlohmann::json stages = nlohmann::json::array();
+  nlohmann::json colocation = nlohmann::json::array();
+  nlohmann::json results = nlohmann::json::array();
+};
+
 struct DemoContext {
   client::Connection& connection;
   client::Recorder& recorder;
@@ -32,6 +42,7 @@ struct DemoContext {
   // stages after the PHANToM record: the truth their results are checked against.
   const sim::SimulatedWorkbench* simulated = nullptr;
   std::filesystem::path files_dir;
+  DemoSummary* summary = nullptr;  // filled when not null (--json)
 };
 
 // How long the demo waits for one acknowledgement, solve or publication.
@@ -68,7 +79,8 @@ std::optional<double> Metric(const client::SolveOutcome& outcome, const std::str
 
 // The errors of a stage against the simulated truth, as one printed line:
 // "  <label>: before 3.42 mm -> after 0.61 mm".
-void PrintBeforeAfter(const std::string& label, double before_mm, double after_mm);
+void PrintBeforeAfter(DemoContext& context, const std::string& label, double before_mm,
+                      double after_mm);
 
 // Stage 1: PHANToM kinematic calibration (paper 4.2 and 6): grid samples recorded, offsets and
 // full calibrations solved by the server, the truth errors printed.

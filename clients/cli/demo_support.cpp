@@ -78,11 +78,16 @@ std::optional<double> Metric(const client::SolveOutcome& outcome, const std::str
   return std::nullopt;
 }
 
-void PrintBeforeAfter(const std::string& label, double before_mm, double after_mm) {
+void PrintBeforeAfter(DemoContext& context, const std::string& label, double before_mm,
+                      double after_mm) {
   char line[200];
   std::snprintf(line, sizeof line, "  %-48s before %6.2f mm -> after %5.2f mm\n", label.c_str(),
                 before_mm, after_mm);
   std::cout << line;
+  if (context.summary) {
+    context.summary->stages.push_back(
+        {{"figure", label}, {"before_mm", before_mm}, {"after_mm", after_mm}});
+  }
 }
 
 }  // namespace colocate::cli

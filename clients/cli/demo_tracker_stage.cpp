@@ -64,8 +64,8 @@ void RunProjectorStage(DemoContext& context) {
         client::PredistortForProjector(*device, intended).p_screen_commanded_mm;
     after.Add((wb.projector.distortion.Apply(commanded) - intended).norm());
   }
-  PrintBeforeAfter("where 1000 held-out points appear vs where they are meant, rms", before.Rms(),
-                   after.Rms());
+  PrintBeforeAfter(context, "where 1000 held-out points appear vs where they are meant, rms",
+                   before.Rms(), after.Rms());
 }
 
 void RunScreenStage(DemoContext& context) {
@@ -98,8 +98,8 @@ void RunScreenStage(DemoContext& context) {
     before.Add((X_screen_phantom_drawing * p_phantom - p_true).norm());
     after.Add((device->screen->X_screen_phantom * p_phantom - p_true).norm());
   }
-  PrintBeforeAfter("PHANToM points in the screen frame, rms (drawing vs registered)", before.Rms(),
-                   after.Rms());
+  PrintBeforeAfter(context, "PHANToM points in the screen frame, rms (drawing vs registered)",
+                   before.Rms(), after.Rms());
 }
 
 void RunTrackerStage(DemoContext& context) {
@@ -153,7 +153,8 @@ void RunTrackerStage(DemoContext& context) {
                 .norm());
     corrected.Add((pose.X_phantom_receiver.translation() - p_true).norm());
   }
-  PrintBeforeAfter("held-out interaction readings, rms position error", raw.Rms(), corrected.Rms());
+  PrintBeforeAfter(context, "held-out interaction readings, rms position error", raw.Rms(),
+                   corrected.Rms());
   std::cout << "  (all " << heldout.samples.size() << " held-out readings; " << outside
             << " of them lie beyond the table's regions and margin, corrected by its fade and "
                "flagged; the table does not reach head level, see "

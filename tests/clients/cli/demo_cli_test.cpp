@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
 
 #include "storage/names.hpp"
 #include "storage/reader.hpp"
@@ -36,6 +38,64 @@ TEST_F(DemoCliTest, LeavesADatabaseItDidNotMakeAloneWithoutForce) {
   EXPECT_NE(out.find("--force"), std::string::npos) << out;
   EXPECT_EQ(std::filesystem::file_size(Path("mine/colocate.db")), before);
   EXPECT_EQ(Run("db check --db mine/colocate.db", &out), 0) << out;
+}
+
+// A server that does not come up is explained: how it ended and what it logged, or that the
+// program cannot be started at all.
+TEST_F(DemoCliTest, SaysWhyTheServerDidNotStart) {
+  std::string out;
+  const std::string domain = " --domain " + std::to_string(Domain());
+  EXPECT_EQ(Run("demo --dir a --server /bin/false" + domain, &out), 1) << out;
+  EXPECT_NE(out.find("colocate-server did not start: it exited with code 1 before saying it was "
+                     "ready; its log " +
+                     Path("a/server.log") + " is empty"),
+            std::string::npos)
+      << out;
+  Write("noisy.sh", "#!/bin/sh\necho 'colocate-server: error: database is locked' >&2\nexit 1\n");
+  ASSERT_EQ(std::system(("chmod +x '" + Path("noisy.sh") + "'").c_str()), 0);
+  EXPECT_EQ(Run("demo --dir b --server ./noisy.sh" + domain, &out), 1) << out;
+  EXPECT_NE(out.find("the end of its log " + Path("b/server.log") +
+                     ":\ncolocate-server: error: database is locked"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(Run("demo --dir c --server /nonexistent/colocate-server" + domain, &out), 1) << out;
+  EXPECT_NE(out.find("cannot start /nonexistent/colocate-server: No such file or directory"),
+            std::string::npos)
+      << out;
+}
+
+// --json: the measured figures for scripts on standard output, the progress on standard error.
+TEST_F(DemoCliTest, JsonGivesTheMeasuredFiguresAlone) {
+  const std::string command = "cd '" + dir_ + "' && '" COLOCATE_BINARY "' demo --dir j --domain " +
+                              std::to_string(Domain()) + " --json > demo.json 2> progress.txt";
+  ASSERT_EQ(std::system(command.c_str()), 0) << Read("progress.txt");
+  const nlohmann::json demo = nlohmann::json::parse(Read("demo.json"));
+  EXPECT_NE(Read("progress.txt").find("[colocation]"), std::string::npos);
+  EXPECT_EQ(demo.at("seed"), 1);
+  EXPECT_EQ(demo.at("results").size(), 16u);
+  // One entry per before/after line of the progress text, with both figures.
+  const std::string progress = Read("progress.txt");
+  std::size_t lines = 0;
+  for (auto at = progress.find(" -> after "); at != std::string::npos;
+       at = progress.find(" -> after ", at + 1)) {
+    ++lines;
+  }
+  EXPECT_EQ(demo.at("stages").size(), lines);
+  for (const auto& stage : demo.at("stages")) {
+    EXPECT_GE(stage.at("before_mm").get<double>(), 0.0) << stage;
+    EXPECT_GE(stage.at("after_mm").get<double>(), 0.0) << stage;
+  }
+  // Per user: the published chain colocates far better than the nominal one.
+  std::map<std::string, std::map<std::string, double>> rms;
+  for (const auto& row : demo.at("colocation")) {
+    rms[row.at("user")][row.at("chain")] = row.at("rms_mm").get<double>();
+  }
+  ASSERT_EQ(rms.size(), 2u);
+  for (auto& [user, chains] : rms) {
+    EXPECT_LT(chains.at("calibrated (the published chain)"),
+              chains.at("nominal (no calibration)") / 5.0)
+        << user;
+  }
 }
 
 TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
