@@ -156,13 +156,28 @@ int RunHistoryCommand(const std::vector<std::string>& argv) {
   return 0;
 }
 
+namespace {
+
+// An activation's or rollback's outcome for scripts: which result is active now and which one
+// it replaced (null: none).
+nlohmann::json OutcomeToJson(const char* action, const client::AdminOutcome& o) {
+  return {{"action", action},
+          {"active_result_id", o.active_result_id},
+          {"previous_result_id",
+           o.previous_result_id != 0 ? nlohmann::json(o.previous_result_id) : nullptr}};
+}
+
+}  // namespace
+
 int RunActivateCommand(const std::vector<std::string>& argv) {
   const std::vector<OptionSpec> specs = WithServiceOptions({
       {"reason", "TEXT", "why, for the audit log"},
       {"actor", "NAME", "who, for the audit log (default: this client's id)"},
+      {"json", "", "print the outcome as JSON: active_result_id, previous_result_id"},
   });
   const Args args(argv, specs);
-  if (PrintHelpIfAsked(args, "colocate activate RESULT_ID [--reason TEXT] [--domain N] ...",
+  if (PrintHelpIfAsked(args,
+                       "colocate activate RESULT_ID [--reason TEXT] [--json] [--domain N] ...",
                        "Makes a stored result the active one of its slot (the previously active\n"
                        "one is retired); the server republishes the profiles it changes.",
                        specs)) {
@@ -183,6 +198,10 @@ int RunActivateCommand(const std::vector<std::string>& argv) {
   client::AdminClient admin(connection, args.Get("actor", ""));
   const client::AdminOutcome o = admin.Activate(id, args.Get("reason", ""), timeout);
   if (!o.ok()) return Refused("activate", o);
+  if (args.Has("json")) {
+    std::cout << OutcomeToJson("activate", o).dump(2) << "\n";
+    return 0;
+  }
   std::cout << "result " << o.active_result_id << " is active"
             << (o.previous_result_id != 0
                     ? " (replacing result " + std::to_string(o.previous_result_id) + ")"
@@ -200,11 +219,12 @@ int RunRollbackCommand(const std::vector<std::string>& argv) {
       {"device", "NAME", "device scope: the device (default phantom, tracker or screen by kind)"},
       {"reason", "TEXT", "why, for the audit log"},
       {"actor", "NAME", "who, for the audit log (default: this client's id)"},
+      {"json", "", "print the outcome as JSON: active_result_id, previous_result_id"},
   });
   const Args args(argv, specs);
   if (PrintHelpIfAsked(args,
                        "colocate rollback --kind K [--user U] [--app A] [--eye left|right] "
-                       "[--domain N] ...",
+                       "[--json] [--domain N] ...",
                        "Re-activates the result that the slot's active result replaced. The slot\n"
                        "is given by kind and scope: neither --user nor --app -> the device\n"
                        "default of --workbench/--device; --user, --app or both -> that scope.",
@@ -247,6 +267,10 @@ int RunRollbackCommand(const std::vector<std::string>& argv) {
   client::AdminClient admin(connection, args.Get("actor", ""));
   const client::AdminOutcome o = admin.Rollback(spec, timeout);
   if (!o.ok()) return Refused("rollback", o);
+  if (args.Has("json")) {
+    std::cout << OutcomeToJson("rollback", o).dump(2) << "\n";
+    return 0;
+  }
   std::cout << "result " << o.active_result_id << " is active again"
             << (o.previous_result_id != 0
                     ? " (result " + std::to_string(o.previous_result_id) + " retired)"

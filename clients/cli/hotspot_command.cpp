@@ -6,6 +6,7 @@
 #include "calib/registration/pivot_calibration.hpp"
 #include "calib/registration/touch_hotspot.hpp"
 #include "clients/cli/commands.hpp"
+#include "clients/cli/result_output.hpp"
 #include "clients/io/csv_table.hpp"
 #include "clients/io/json_file.hpp"
 #include "clients/io/registration/registration_csv.hpp"
@@ -29,6 +30,7 @@ int Pivot(const std::vector<std::string>& argv) {
       {"outlier-threshold-mm", "MM",
        "report poses with |R_i t + p_i - p| above this (default 3 x loss scale, or 3 x rms)"},
       {"out", "HOTSPOT.json", "result: tip_offset_mm, pivot_mm, sd, residuals"},
+      JsonResultOption(),
   };
   const Args args(argv, specs);
   if (PrintHelpIfAsked(
@@ -60,12 +62,12 @@ int Pivot(const std::vector<std::string>& argv) {
   json["outlier_lines"] = lines;
   json["poses_file"] = poses_path;
   io::WriteJsonFile(out_path, json);
-  std::cout << result.Report();
+  std::string report = result.Report();
   for (const int i : result.outliers) {
-    std::cout << "  outlier: " << table.Where(static_cast<std::size_t>(i)) << ", residual "
-              << result.residuals_mm[static_cast<std::size_t>(i)] << " mm\n";
+    report += "  outlier: " + table.Where(static_cast<std::size_t>(i)) + ", residual " +
+              std::to_string(result.residuals_mm[static_cast<std::size_t>(i)]) + " mm\n";
   }
-  std::cout << "wrote " << out_path << "\n";
+  PrintResult(args, json, report, out_path);
   return 0;
 }
 
@@ -75,6 +77,7 @@ int Touch(const std::vector<std::string>& argv) {
        "receiver pose (R00..R22 or qw..qz, px_mm..pz_mm) and touched point tx_mm,ty_mm,tz_mm"},
       {"min-touches", "N", "touches needed at least (default 2)"},
       {"out", "HOTSPOT.json", "result: hotspot_offset_mm, sd, residuals"},
+      JsonResultOption(),
   };
   const Args args(argv, specs);
   if (PrintHelpIfAsked(args, "colocate hotspot touch --touches TOUCHES.csv --out HOTSPOT.json",
@@ -94,7 +97,7 @@ int Touch(const std::vector<std::string>& argv) {
   io::Json json = estimates::TouchHotspotToJson(result);
   json["touches_file"] = touches_path;
   io::WriteJsonFile(out_path, json);
-  std::cout << result.Report() << "wrote " << out_path << "\n";
+  PrintResult(args, json, result.Report(), out_path);
   return 0;
 }
 

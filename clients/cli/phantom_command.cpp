@@ -103,6 +103,7 @@ int Predict(const std::vector<std::string>& argv) {
       {"params", "RESULT.json", "a calibration result (or a MODEL.json: grid 1 only)"},
       {"samples", "SAMPLES.csv", "rows with grid and psi1_rad..psi6_rad (q columns ignored)"},
       {"out", "PRED.csv", "tip of each row in its grid's frame: x_mm, y_mm, z_mm"},
+      {"json", "", "print the predictions as JSON too (grid and tip_mm of each row)"},
   };
   const Args args(argv, specs);
   if (args.help()) {
@@ -121,6 +122,7 @@ int Predict(const std::vector<std::string>& argv) {
   table.RequireColumns(
       {"grid", "psi1_rad", "psi2_rad", "psi3_rad", "psi4_rad", "psi5_rad", "psi6_rad"});
   io::CsvWriter writer({"x_mm", "y_mm", "z_mm"});
+  io::Json predictions = io::Json::array();
   for (std::size_t row = 0; row < table.row_count(); ++row) {
     calib::JointAngles readings;
     for (int j = 0; j < calib::kJointCount; ++j) {
@@ -136,9 +138,16 @@ int Predict(const std::vector<std::string>& argv) {
         params.model.table, calib::ToTableJointAngles(readings, params.model.joint3));
     const Eigen::Vector3d p_grid = pose->second.inverse() * p_grid1;
     writer.AddRow({p_grid.x(), p_grid.y(), p_grid.z()});
+    predictions.push_back({{"line", table.LineNumber(row)},
+                           {"grid", grid},
+                           {"tip_mm", {p_grid.x(), p_grid.y(), p_grid.z()}}});
   }
   writer.WriteFile(out_path);
-  std::cout << "wrote " << table.row_count() << " predictions to " << out_path << "\n";
+  if (args.Has("json")) {
+    std::cout << io::Json{{"out", out_path}, {"predictions", predictions}}.dump(2) << "\n";
+  } else {
+    std::cout << "wrote " << table.row_count() << " predictions to " << out_path << "\n";
+  }
   return 0;
 }
 

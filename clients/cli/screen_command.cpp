@@ -5,6 +5,7 @@
 #include "calib/registration/projector_linearization.hpp"
 #include "calib/registration/screen_registration.hpp"
 #include "clients/cli/commands.hpp"
+#include "clients/cli/result_output.hpp"
 #include "clients/io/json_file.hpp"
 #include "clients/io/registration/registration_csv.hpp"
 #include "clients/io/registration/registration_json.hpp"
@@ -31,6 +32,7 @@ int Register(const std::vector<std::string>& argv) {
       {"max-discrepancy-mm", "MM",
        "refuse when touched distances differ from screen distances by more (default 10)"},
       {"out", "SCREEN.json", "result: X_screen_phantom, residuals"},
+      JsonResultOption(),
   };
   const Args args(argv, specs);
   if (PrintHelpIfAsked(args,
@@ -55,7 +57,7 @@ int Register(const std::vector<std::string>& argv) {
   io::Json json = estimates::ScreenRegistrationToJson(result);
   json["corners_file"] = path;
   io::WriteJsonFile(out_path, json);
-  std::cout << result.Report() << "wrote " << out_path << "\n";
+  PrintResult(args, json, result.Report(), out_path);
   return 0;
 }
 
@@ -64,6 +66,7 @@ int Linearize(const std::vector<std::string>& argv) {
       {"grid", "GRID.csv", "grid intersections: measured mx_mm,my_mm and ideal ix_mm,iy_mm"},
       {"degree", "D", "polynomial degree after the projective map, 0..5 (default 3)"},
       {"out", "LINEARIZATION.json", "result: the correction and its residuals"},
+      JsonResultOption(),
   };
   const Args args(argv, specs);
   if (PrintHelpIfAsked(args, "colocate screen linearize --grid GRID.csv --out LINEARIZATION.json",
@@ -85,7 +88,7 @@ int Linearize(const std::vector<std::string>& argv) {
   io::Json json = estimates::ProjectorLinearizationToJson(result);
   json["grid_file"] = path;
   io::WriteJsonFile(out_path, json);
-  std::cout << result.Report() << "wrote " << out_path << "\n";
+  PrintResult(args, json, result.Report(), out_path);
   return 0;
 }
 

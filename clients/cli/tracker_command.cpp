@@ -117,6 +117,7 @@ int RunCorrect(const std::vector<std::string>& argv) {
        "frame of the output poses (default transmitter: X_transmitter_receiver; phantom: "
        "X_phantom_receiver through the registration)"},
       {"out", "CORRECTED.csv", "x_mm,y_mm,z_mm,qw,qx,qy,qz,in_table,predicted_error_mm"},
+      {"json", "", "print a summary as JSON (poses, in_table, frame, largest predicted error)"},
   };
   const Args args(argv, specs);
   if (args.help()) {
@@ -161,6 +162,22 @@ int RunCorrect(const std::vector<std::string>& argv) {
     in_table += rows.back().in_table ? 1 : 0;
   }
   io::WriteCorrectedPosesFile(out_path, rows);
+  if (args.Has("json")) {
+    double largest = 0.0;
+    for (const auto& row : rows) {
+      if (std::isfinite(row.predicted_error_mm))
+        largest = std::max(largest, row.predicted_error_mm);
+    }
+    std::cout << io::Json{{"out", out_path},
+                          {"frame", frame},
+                          {"poses", raw.size()},
+                          {"in_table", in_table},
+                          {"beyond_table", raw.size() - in_table},
+                          {"max_predicted_error_mm", largest}}
+                     .dump(2)
+              << "\n";
+    return 0;
+  }
   std::cout << "corrected " << in_table << " of " << raw.size() << " poses ("
             << raw.size() - in_table << " beyond its regions and margin), frame " << frame
             << "; wrote " << out_path << "\n";

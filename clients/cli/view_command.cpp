@@ -8,6 +8,7 @@
 #include "calib/registration/head_frame.hpp"
 #include "calib/visual/visual_distortion.hpp"
 #include "clients/cli/commands.hpp"
+#include "clients/cli/result_output.hpp"
 #include "clients/io/csv_table.hpp"
 #include "clients/io/json_file.hpp"
 #include "clients/io/registration/registration_csv.hpp"
@@ -46,6 +47,7 @@ int Eye(const std::vector<std::string>& argv) {
       {"min-spread-deg", "DEG", "refuse line sets spreading less than this (default 5)"},
       {"linear-only", "", "skip the nonlinear (tip-to-sight-line) refinement"},
       {"out", "EYE.json", "result: eye_offset_mm, sd, covariance, residuals"},
+      JsonResultOption(),
   };
   const Args args(argv, specs);
   if (PrintHelpIfAsked(args, "colocate view eye --alignments ALIGN.csv --out EYE.json",
@@ -68,7 +70,7 @@ int Eye(const std::vector<std::string>& argv) {
   io::Json json = estimates::EyeCalibrationToJson(result, eye);
   json["alignments_file"] = path;
   io::WriteJsonFile(out_path, json);
-  std::cout << result.Report() << "wrote " << out_path << "\n";
+  PrintResult(args, json, result.Report(), out_path);
   return 0;
 }
 
@@ -81,6 +83,7 @@ int Head(const std::vector<std::string>& argv) {
       {"up", "x,y,z", "the wearer's up direction in the receiver frame (default 0,1,0)"},
       {"right-axis", "x,y,z", "the wearer's right in the receiver frame (default 1,0,0)"},
       {"out", "HEAD.json", "result: head frame H, eye separation and its sd"},
+      JsonResultOption(),
   };
   const Args args(argv, specs);
   if (PrintHelpIfAsked(args,
@@ -114,7 +117,7 @@ int Head(const std::vector<std::string>& argv) {
   json["left_file"] = left_path;
   json["right_file"] = right_path;
   io::WriteJsonFile(out_path, json);
-  std::cout << head.Report() << "wrote " << out_path << "\n";
+  PrintResult(args, json, head.Report(), out_path);
   if (!head.pupillometer_consistent) {
     std::cerr << "colocate view head: warning: the calibrated eye separation differs from the "
                  "pupillometer by "

@@ -4,6 +4,7 @@
 #include "calib/geometry/rotation.hpp"
 #include "calib/registration/world_frame.hpp"
 #include "clients/cli/commands.hpp"
+#include "clients/cli/result_output.hpp"
 #include "clients/io/json_file.hpp"
 #include "clients/io/registration/registration_json.hpp"
 #include "idl/cli/args.hpp"
@@ -25,6 +26,7 @@ int Frame(const std::vector<std::string>& argv) {
       {"parent", "NAME", "the frame the inputs are in (default screen)"},
       {"min-angle-deg", "DEG", "refuse axes closer to parallel than this (default 10)"},
       {"out", "WORLD.json", "result: origin, unit axes, 4x4 matrix local -> parent"},
+      JsonResultOption(),
   };
   const Args args(argv, specs);
   if (args.help()) {
@@ -48,8 +50,9 @@ int Frame(const std::vector<std::string>& argv) {
   const calib::WorldFrame frame = calib::ComputeWorldFrame(
       origin, x_axis, y_axis,
       args.Has("left-handed") ? calib::Handedness::kLeft : calib::Handedness::kRight, options);
-  io::WriteJsonFile(out_path, estimates::WorldFrameToJson(frame, args.Get("parent", "screen")));
-  std::cout << frame.Report() << "wrote " << out_path << "\n";
+  const io::Json json = estimates::WorldFrameToJson(frame, args.Get("parent", "screen"));
+  io::WriteJsonFile(out_path, json);
+  PrintResult(args, json, frame.Report(), out_path);
   return 0;
 }
 

@@ -69,15 +69,32 @@ TEST_F(ServiceCliTest, RecordSolveFetchAndAdministerFromSeparateProcesses) {
   ASSERT_TRUE(history.is_object() || history.is_array()) << history;
   const json& results = history.is_array() ? history : history.at("results");
   EXPECT_EQ(results.size(), 4u) << history;
-  const long long first = *ids.begin();
-  std::string out;
-  ASSERT_EQ(Client("activate " + std::to_string(first), &out), 0) << out;
-  ASSERT_EQ(Client("rollback --kind pivot", &out), 0) << out;
-  const json after = ClientJson("history --kind pivot");
-  const json& after_results = after.is_array() ? after : after.at("results");
-  int active = 0;
-  for (const auto& r : after_results) active += r.at("lifecycle") == "active" ? 1 : 0;
-  EXPECT_EQ(active, 1) << after;
+  // Which result is active, by the history (exactly one).
+  auto active_pivot = [&]() {
+    const json now = ClientJson("history --kind pivot");
+    long long active = 0;
+    int count = 0;
+    for (const auto& r : now.at("results")) {
+      if (r.at("lifecycle") != "active") continue;
+      active = r.at("result_id").get<long long>();
+      ++count;
+    }
+    EXPECT_EQ(count, 1) << now;
+    return active;
+  };
+  const long long before = active_pivot();
+  ASSERT_TRUE(ids.count(before)) << before;
+  const long long other = *ids.begin() != before ? *ids.begin() : *ids.rbegin();
+  // Activation makes the named result active and says which one it replaced...
+  const json activated = ClientJson("activate " + std::to_string(other));
+  EXPECT_EQ(activated.at("active_result_id"), other) << activated;
+  EXPECT_EQ(activated.at("previous_result_id"), before) << activated;
+  EXPECT_EQ(active_pivot(), other);
+  // ...and the rollback goes back to exactly that one.
+  const json rolled_back = ClientJson("rollback --kind pivot");
+  EXPECT_EQ(rolled_back.at("active_result_id"), before) << rolled_back;
+  EXPECT_EQ(rolled_back.at("previous_result_id"), other) << rolled_back;
+  EXPECT_EQ(active_pivot(), before);
 }
 
 TEST_F(ServiceCliTest, RefusalsExitNonZeroWithTheServersReason) {

@@ -56,6 +56,17 @@ TEST_F(PhantomCliTest, SimulateCalibratePredictEndToEnd) {
   };
   const double calibrated = rms_to_grid_points("PRED.csv");
   EXPECT_LT(calibrated, 1.2);
+  // --json: the same predictions, each with its line and grid, on standard output.
+  ASSERT_EQ(Run("phantom predict --params RESULT.json --samples SAMPLES.csv --out PRED2.csv --json",
+                &out),
+            0)
+      << out;
+  const io::Json predicted = io::Json::parse(out);
+  ASSERT_EQ(predicted["predictions"].size(), samples.row_count());
+  const io::CsvTable written = io::CsvTable::ReadFile(Path("PRED2.csv"));
+  EXPECT_NEAR(predicted["predictions"][3]["tip_mm"][1].get<double>(), written.Number(3, "y_mm"),
+              1e-6);
+  EXPECT_EQ(predicted["predictions"][3]["line"], samples.LineNumber(3));
 
   // The true table (TRUTH.json reads as parameters too) is as far from the grid points as the
   // placement noise; the calibrated one is not much closer, so it did not fit the noise.

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "clients/io/csv_table.hpp"
 #include "clients/io/json_file.hpp"
@@ -213,6 +215,40 @@ TEST_F(RegistrationCliTest, WorldFrameAndItsRefusals) {
   run = Colocate("world frame --origin 0,0 --x-axis 1,0,0 --y-axis 0,1,0 --out W3.json");
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.output.find("--origin"), std::string::npos) << run.output;
+}
+
+// --json prints the very result --out wrote, for scripts, instead of the human report.
+TEST_F(RegistrationCliTest, JsonPrintsTheResultItWrote) {
+  ASSERT_EQ(Colocate("hotspot simulate --seed 4 --out POSES.csv").exit_code, 0);
+  ASSERT_EQ(
+      Colocate("hotspot simulate --kind touch --seed 2 --count 10 --out TOUCHES.csv").exit_code, 0);
+  ASSERT_EQ(Colocate("view simulate --seed 5 --eye left --out AL.csv").exit_code, 0);
+  ASSERT_EQ(Colocate("view simulate --seed 6 --eye right --out AR.csv").exit_code, 0);
+  ASSERT_EQ(Colocate("screen simulate --seed 2 --markers 3 --out CORNERS.csv --grid-out GRID.csv")
+                .exit_code,
+            0);
+  const std::vector<std::pair<std::string, std::string>> commands = {
+      {"hotspot pivot --poses POSES.csv", "P.json"},
+      {"hotspot touch --touches TOUCHES.csv", "T.json"},
+      {"view eye --alignments AL.csv --eye left", "EYE_L.json"},
+      {"view eye --alignments AR.csv --eye right", "EYE_R.json"},
+      {"view head --left EYE_L.json --right EYE_R.json", "HEAD.json"},
+      {"world frame --origin 10,20,30 --x-axis 1,0,0 --y-axis 0,1,0", "W.json"},
+      {"screen register --corners CORNERS.csv --width-mm 1200 --height-mm 900", "S.json"},
+      {"screen linearize --grid GRID.csv", "LIN.json"},
+  };
+  for (const auto& [command, out] : commands) {
+    const CommandRun run = Colocate(command + " --out " + out + " --json");
+    ASSERT_EQ(run.exit_code, 0) << command << "\n" << run.output;
+    io::Json printed;
+    try {
+      printed = io::Json::parse(run.output);
+    } catch (const std::exception& e) {
+      FAIL() << command << ": stdout is not JSON alone: " << e.what() << "\n" << run.output;
+    }
+    EXPECT_EQ(printed, io::ReadJsonFile(Path(out))) << command;
+  }
+  EXPECT_EQ(Colocate("hotspot pivot --poses POSES.csv --out P.json --json yes").exit_code, 2);
 }
 
 TEST_F(RegistrationCliTest, ScreenRegisterAndLinearizeEndToEnd) {

@@ -67,6 +67,20 @@ TEST_F(TrackerCliTest, SimulateCalibrateCorrectEndToEnd) {
   }
   EXPECT_GT(in_table, 720u);
   EXPECT_LT(std::sqrt(sum_sq / in_table), 1.5);
+
+  // --json: the same correction summarised for scripts.
+  ASSERT_EQ(Run("tracker correct --calibration TRACKER.json --poses HELD.csv --frame phantom "
+                "--out CORRECTED2.csv --json",
+                &out),
+            0)
+      << out;
+  const colocate::io::Json summary = colocate::io::Json::parse(out);
+  EXPECT_EQ(summary["poses"], 800);
+  EXPECT_EQ(summary["in_table"], in_table);
+  EXPECT_EQ(summary["beyond_table"], 800 - in_table);
+  EXPECT_EQ(summary["frame"], "phantom");
+  EXPECT_GT(summary["max_predicted_error_mm"].get<double>(), 0.0);
+  EXPECT_EQ(Read("CORRECTED2.csv"), Read("CORRECTED.csv"));
 }
 
 TEST_F(TrackerCliTest, BadInputIsRefusedAndNothingIsWritten) {
