@@ -49,12 +49,24 @@ int Calibrate(const std::vector<std::string>& argv) {
     return 0;
   }
   const std::string out_path = args.Required("out");
+  // Options first: a bad value is a usage error (exit 2) whatever the files hold.
+  calib::PhantomCalibrationOptions options;
+  calib::ValidationScheme scheme;
+  auto usage = [](const char* option, auto parse) {
+    try {
+      return parse();
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--") + option + ": " + e.what());
+    }
+  };
+  options.mode =
+      usage("mode", [&] { return calib::CalibrationModeFromString(args.Get("mode", "full")); });
+  options.loss = usage("loss", [&] { return calib::ParseRobustLoss(args.Get("loss", "none")); });
+  scheme = usage("validate",
+                 [&] { return calib::ValidationSchemeFromString(args.Get("validate", "none")); });
   const calib::PhantomModel model = io::ReadPhantomModel(args.Required("model"));
   const auto samples =
       ToTableConvention(io::ReadGridSamples(args.Required("samples")), model.joint3);
-  calib::PhantomCalibrationOptions options;
-  options.mode = calib::CalibrationModeFromString(args.Get("mode", "full"));
-  options.loss = calib::ParseRobustLoss(args.Get("loss", "none"));
   options.condition_warning = args.Number("condition-warning", options.condition_warning);
   const std::string policy = args.Get("on-unidentifiable", "fix");
   if (policy != "fix" && policy != "refuse") {
@@ -62,8 +74,6 @@ int Calibrate(const std::vector<std::string>& argv) {
   }
   options.on_unidentifiable =
       policy == "fix" ? calib::UnidentifiablePolicy::kFix : calib::UnidentifiablePolicy::kRefuse;
-  const calib::ValidationScheme scheme =
-      calib::ValidationSchemeFromString(args.Get("validate", "none"));
 
   const auto fits = CalibrateBothModes(model, samples, options, scheme);
   const calib::ValidatedCalibration& chosen = fits.at(options.mode);

@@ -171,7 +171,22 @@ TEST_F(PhantomCliTest, UsageErrorsExitTwoWithHelp) {
   EXPECT_EQ(Run("phantom calibrate --help", &out), 0);
   EXPECT_NE(out.find("--validate every-third|kfold:K"), std::string::npos) << out;
   EXPECT_EQ(Run("phantom calibrate --model M.json --samples S.csv --mode fast --out R.json", &out),
-            1);
+            2);  // the option is checked before the (missing) files are read
+  EXPECT_NE(out.find("--mode: unknown calibration mode 'fast'"), std::string::npos) << out;
+  // A bad option value is a usage error like an unknown option, whatever the files hold.
+  ASSERT_EQ(Run("phantom simulate --seed 1 --out-model UM.json --out-samples US.csv", &out), 0);
+  for (const char* bad : {"--mode bogus", "--validate kfold:x", "--loss bogus"}) {
+    EXPECT_EQ(
+        Run(std::string("phantom calibrate --model UM.json --samples US.csv --out UR.json ") + bad,
+            &out),
+        2)
+        << bad << "\n"
+        << out;
+    EXPECT_NE(out.find(std::string(bad).substr(0, std::string(bad).find(' ')) + ":"),
+              std::string::npos)
+        << out;
+  }
+  EXPECT_FALSE(Exists("UR.json"));
 }
 
 TEST_F(PhantomCliTest, RobustLossListsOutliersInTheResult) {
