@@ -14,4 +14,11 @@ class StorageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A request whose (requester, request_id, service) is already recorded (RequestMark): it was
+// served before, so the change is not made again. The caller answers from the record.
+class DuplicateRequestError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
 }  // namespace colocate::storage

@@ -71,6 +71,9 @@ struct Reader::Impl {
   Connection db;
   int version;
   Statement result_by_id{db, COLOCATE_RESULT_SELECT "WHERE r.id = ?1"};
+  Statement request{db,
+                    "SELECT at_us, result_ids_json, previous_result_id, outcome_json FROM "
+                    "request_log WHERE requester = ?1 AND request_id = ?2 AND service = ?3"};
   Statement result_sessions{db,
                             "SELECT s.name FROM result_sessions rs JOIN sessions s ON "
                             "s.id = rs.session_id WHERE rs.result_id = ?1 ORDER BY s.id"};
@@ -332,6 +335,32 @@ std::vector<AuditEntry> Reader::AuditLog(std::optional<std::int64_t> result_id, 
                              s.Text(6)});
   }
   return out;
+}
+
+std::optional<RequestRecord> Reader::FindRequest(const std::string& requester,
+                                                 std::int64_t request_id,
+                                                 const std::string& service) {
+  const Finish finish{impl_->db};
+  Statement& s = impl_->request;
+  s.Reset();
+  s.Bind(1, std::string_view(requester)).Bind(2, request_id).Bind(3, std::string_view(service));
+  if (!s.Step()) return std::nullopt;
+  RequestRecord record;
+  record.mark.requester = requester;
+  record.mark.request_id = request_id;
+  record.mark.service = service;
+  record.at_us = s.Int(0);
+  const std::string where = "request " + std::to_string(request_id) + " of '" + requester + "'";
+  try {
+    for (const Json& id : Json::parse(s.Text(1)))
+      record.result_ids.push_back(id.get<std::int64_t>());
+    record.mark.outcome = Json::parse(s.Text(3));
+  } catch (const Json::exception& e) {
+    throw StorageError(impl_->db.path() + ": " + where + ": stored record is not valid (" +
+                       e.what() + ")");
+  }
+  record.previous_result_id = s.OptionalInt(2);
+  return record;
 }
 
 std::optional<SessionInfo> Reader::FindSession(const std::string& name) {

@@ -51,6 +51,11 @@ class Reader {
   // subject or as the result it replaced).
   std::vector<AuditEntry> AuditLog(std::optional<std::int64_t> result_id, int limit = 1000);
 
+  // The record of a request served before (RequestMark), if it is still kept (for
+  // kRequestRetentionUs).
+  std::optional<RequestRecord> FindRequest(const std::string& requester, std::int64_t request_id,
+                                           const std::string& service);
+
   std::optional<SessionInfo> FindSession(const std::string& name);
   // Sessions, oldest first, narrowed by user and application when given.
   std::vector<SessionInfo> Sessions(const std::optional<std::string>& user,

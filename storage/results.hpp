@@ -80,6 +80,29 @@ struct AuditEntry {
   std::string reason;
 };
 
+// A state-changing request (a solve, an activation, a rollback) as its requester numbered it.
+// Stored in the same transaction as the change it made, so that a resend, even after the server
+// crashed or restarted before its reply got out, is answered from the record and never run
+// again: at-most-once across restarts. Invariant: requester is a valid name, request_id > 0,
+// service one of "solve", "activate", "rollback"; outcome is a JSON object (what the reply said
+// besides the result ids; storage keeps it as given). Records are kept kRequestRetentionUs.
+struct RequestMark {
+  std::string requester;  // the client id (the authenticated identity once DDS-Security is on)
+  std::int64_t request_id = 0;
+  std::string service;
+  Json outcome = Json::object();
+};
+inline constexpr std::int64_t kRequestRetentionUs = 24LL * 3600 * 1000000;  // one day
+
+// What a recorded request did.
+struct RequestRecord {
+  RequestMark mark;
+  std::int64_t at_us = 0;
+  // The results it stored (solve, in order) or made active (activate, rollback).
+  std::vector<std::int64_t> result_ids;
+  std::optional<std::int64_t> previous_result_id;  // the one it retired (activate, rollback)
+};
+
 // History query: every set field narrows the result; unset fields match everything. Results
 // come newest first (by id); page with `before_id` = the previous page's next_before_id.
 struct HistoryFilter {

@@ -288,6 +288,27 @@ ALTER TABLE screen_points ADD COLUMN screen_height_mm REAL NOT NULL DEFAULT 0;
 PRAGMA user_version = 6;
 )sql";
 
+// Version 7: the record of every state-changing request, written in the transaction of its
+// change (at-most-once across restarts), and durable counters (the server's publication epoch).
+constexpr const char* kSchemaV7 = R"sql(
+CREATE TABLE request_log (
+  requester TEXT NOT NULL,
+  request_id INTEGER NOT NULL CHECK (request_id > 0),
+  service TEXT NOT NULL CHECK (service IN ('solve', 'activate', 'rollback')),
+  at_us INTEGER NOT NULL,
+  result_ids_json TEXT NOT NULL,
+  previous_result_id INTEGER,
+  outcome_json TEXT NOT NULL,
+  PRIMARY KEY (requester, request_id, service)
+) WITHOUT ROWID;
+CREATE INDEX request_log_by_time ON request_log (at_us);
+CREATE TABLE counters (
+  name TEXT PRIMARY KEY,
+  value INTEGER NOT NULL
+) WITHOUT ROWID;
+PRAGMA user_version = 7;
+)sql";
+
 // SQLite cannot ALTER a CHECK constraint. Adding a name to an IN list only relaxes it (every
 // stored row still satisfies it), the kind of change SQLite documents as safe to make by editing
 // the table's text in sqlite_schema and bumping schema_version
@@ -346,6 +367,7 @@ const std::vector<Migration>& Migrations() {
       {4, "raw pivot, touch, eye-alignment and screen samples", kSchemaV4},
       {5, "raw world points", kSchemaV5},
       {6, "projector linearisation stage", kSchemaV6, WidenKindChecksForProjector},
+      {7, "request log (at-most-once across restarts), counters", kSchemaV7},
   };
   return migrations;
 }

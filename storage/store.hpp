@@ -62,14 +62,27 @@ class Store {
   // Stores a result with the sessions it came from and returns its id. Status must be
   // kCandidate or kActive (then activated at once, as Activate does). Audited as "store".
   std::int64_t StoreResult(const ResultRecord& result, const std::string& actor);
+  // Stores the results of one solve (an eye and its head frame) in one transaction, in order,
+  // and returns their ids; with `request`, records it (RequestMark) in the same transaction.
+  // Throws DuplicateRequestError, storing nothing, when that request is already recorded.
+  std::vector<std::int64_t> StoreResults(const std::vector<ResultRecord>& results,
+                                         const std::string& actor,
+                                         const std::optional<RequestMark>& request = std::nullopt);
   // Makes the result the active one of its slot, retiring the previously active result in the
-  // same transaction (which is remembered as this result's replaced_id). Audited.
-  void Activate(std::int64_t result_id, const std::string& actor, const std::string& reason);
+  // same transaction (which is remembered as this result's replaced_id); returns that previous
+  // one. With `request`, records it as StoreResults does. Audited.
+  std::optional<std::int64_t> Activate(std::int64_t result_id, const std::string& actor,
+                                       const std::string& reason,
+                                       const std::optional<RequestMark>& request = std::nullopt);
   // Retires the active result of the slot and re-activates the one it replaced; returns the
   // re-activated id. Throws std::invalid_argument when the slot has no active result or the
-  // active result replaced none. Audited.
-  std::int64_t Rollback(const ResultSlot& slot, const std::string& actor,
-                        const std::string& reason);
+  // active result replaced none. With `request`, records it as StoreResults does. Audited.
+  std::int64_t Rollback(const ResultSlot& slot, const std::string& actor, const std::string& reason,
+                        const std::optional<RequestMark>& request = std::nullopt);
+  // Advances the named counter by one, durably, and returns its new value (1 for a new name).
+  // The server takes a new publication epoch at every start, so revisions keep growing across
+  // restarts.
+  std::int64_t NextCounter(const std::string& name);
   // Retires a result (candidate or active; an active slot then has no active result). Audited.
   void Retire(std::int64_t result_id, const std::string& actor, const std::string& reason);
 

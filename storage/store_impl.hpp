@@ -98,6 +98,16 @@ struct Store::Impl {
   Statement insert_audit{db,
                          "INSERT INTO audit_log (at_us, actor, action, result_id, "
                          "previous_result_id, reason) VALUES (?1, ?2, ?3, ?4, ?5, ?6)"};
+  Statement insert_request{db,
+                           "INSERT INTO request_log (requester, request_id, service, at_us, "
+                           "result_ids_json, previous_result_id, outcome_json) VALUES "
+                           "(?1, ?2, ?3, ?4, ?5, ?6, ?7)"};
+  Statement select_request{
+      db, "SELECT 1 FROM request_log WHERE requester = ?1 AND request_id = ?2 AND service = ?3"};
+  Statement prune_requests{db, "DELETE FROM request_log WHERE at_us < ?1"};
+  Statement bump_counter{db,
+                         "INSERT INTO counters (name, value) VALUES (?1, 1) "
+                         "ON CONFLICT (name) DO UPDATE SET value = value + 1 RETURNING value"};
   std::vector<std::unique_ptr<Statement>> insert_sample, select_sample;
   std::unordered_map<std::int64_t, MeasurementKind> session_kinds;
 
@@ -257,12 +267,62 @@ struct Store::Impl {
     insert_audit.Run();
   }
 
+  // Inside an open transaction (store_results.cpp).
+  std::int64_t InsertResult(const ResultRecord& r, const std::string& actor);
+
+  // Refuses a request already recorded (before anything is changed): DuplicateRequestError.
+  void RefuseRecordedRequest(const std::optional<RequestMark>& request) {
+    if (!request) return;
+    ValidateName(request->requester, "request.requester");
+    if (request->request_id <= 0) throw std::invalid_argument("request.request_id: must be > 0");
+    if (request->service != "solve" && request->service != "activate" &&
+        request->service != "rollback") {
+      throw std::invalid_argument("request.service: unknown service '" + request->service + "'");
+    }
+    if (!request->outcome.is_object()) {
+      throw std::invalid_argument("request.outcome: must be a JSON object");
+    }
+    select_request.Reset();
+    select_request.Bind(1, std::string_view(request->requester))
+        .Bind(2, request->request_id)
+        .Bind(3, std::string_view(request->service));
+    if (select_request.Step()) {
+      throw DuplicateRequestError("request " + std::to_string(request->request_id) + " of '" +
+                                  request->requester + "' (" + request->service +
+                                  ") was served already");
+    }
+  }
+
+  // Records a request with what it did, inside the transaction of its change; forgets requests
+  // older than kRequestRetentionUs.
+  void RecordRequest(const std::optional<RequestMark>& request,
+                     const std::vector<std::int64_t>& result_ids,
+                     std::optional<std::int64_t> previous_result_id) {
+    if (!request) return;
+    const std::int64_t now_us = NowMicroseconds();
+    prune_requests.Reset();
+    prune_requests.Bind(1, now_us - kRequestRetentionUs).Run();
+    const std::string ids = Json(result_ids).dump();
+    const std::string outcome = SerializeJson(request->outcome, "request.outcome");
+    insert_request.Reset();
+    insert_request.Bind(1, std::string_view(request->requester))
+        .Bind(2, request->request_id)
+        .Bind(3, std::string_view(request->service))
+        .Bind(4, now_us)
+        .Bind(5, std::string_view(ids))
+        .Bind(6, previous_result_id)
+        .Bind(7, std::string_view(outcome));
+    insert_request.Run();
+  }
+
   // Activation inside an open transaction: retire the slot's active result, activate this one.
-  void ActivateLocked(std::int64_t result_id, const std::string& actor, const std::string& reason) {
+  // Returns the result it retired.
+  std::optional<std::int64_t> ActivateLocked(std::int64_t result_id, const std::string& actor,
+                                             const std::string& reason) {
     std::string status;
     std::optional<std::int64_t> replaced;
     const detail::SlotIds ids = SlotOfResult(result_id, status, replaced);
-    if (status == "active") return;
+    if (status == "active") return std::nullopt;
     const auto previous = ActiveInSlot(ids);
     if (previous)
       SetStatus(*previous, "retired", "replaced by result " + std::to_string(result_id));
@@ -270,6 +330,7 @@ struct Store::Impl {
     set_active.Bind(1, result_id).Bind(2, previous).Bind(3, std::string_view(reason));
     set_active.Run();
     Audit(actor, "activate", result_id, previous, reason);
+    return previous;
   }
 
   MeasurementKind SessionKind(std::int64_t session_id, std::size_t index) {

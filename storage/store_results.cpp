@@ -7,8 +7,10 @@ namespace colocate::storage {
 using detail::OrNow;
 using detail::SlotIds;
 
-std::int64_t Store::StoreResult(const ResultRecord& r, const std::string& actor) {
-  std::lock_guard lock(mutex_);
+namespace {
+
+// The checks of a result that need no database, made before any transaction.
+void ValidateResult(const ResultRecord& r, const std::string& actor) {
   ValidateName(actor, "actor");
   ValidateName(r.requested_by, "result.requested_by");
   ValidateText(r.status_reason, "result.status_reason");
@@ -19,13 +21,18 @@ std::int64_t Store::StoreResult(const ResultRecord& r, const std::string& actor)
   if (r.rms_mm && !(std::isfinite(*r.rms_mm) && *r.rms_mm >= 0.0)) {
     throw std::invalid_argument("result.rms_mm: must be finite and >= 0");
   }
+}
+
+}  // namespace
+
+// Inside an open transaction: the result, its sessions and inputs, audited, activated when asked.
+std::int64_t Store::Impl::InsertResult(const ResultRecord& r, const std::string& actor) {
   const std::array<std::string, 4> json = {
       SerializeJson(r.estimate, "result.estimate"),
       SerializeJson(r.uncertainty, "result.uncertainty"),
       SerializeJson(r.metrics, "result.metrics"),
       SerializeJson(r.solver_options, "result.solver_options")};
-  Impl& m = *impl_;
-  Transaction transaction(m.db, Transaction::Kind::kImmediate);
+  Impl& m = *this;
   const SlotIds ids = m.ResolveSlot(r.slot, /*create=*/true);
   std::vector<std::int64_t> session_ids;
   for (const auto& name : r.source_sessions) {
@@ -100,26 +107,51 @@ std::int64_t Store::StoreResult(const ResultRecord& r, const std::string& actor)
   }
   m.Audit(actor, "store", id, std::nullopt, status_reason);
   if (activate) m.ActivateLocked(id, actor, status_reason);
-  transaction.Commit();
   return id;
 }
 
-void Store::Activate(std::int64_t result_id, const std::string& actor, const std::string& reason) {
+std::int64_t Store::StoreResult(const ResultRecord& r, const std::string& actor) {
+  return StoreResults({r}, actor).front();
+}
+
+std::vector<std::int64_t> Store::StoreResults(const std::vector<ResultRecord>& results,
+                                              const std::string& actor,
+                                              const std::optional<RequestMark>& request) {
+  std::lock_guard lock(mutex_);
+  if (results.empty()) throw std::invalid_argument("results: nothing to store");
+  for (const ResultRecord& r : results) ValidateResult(r, actor);
+  Impl& m = *impl_;
+  Transaction transaction(m.db, Transaction::Kind::kImmediate);
+  m.RefuseRecordedRequest(request);
+  std::vector<std::int64_t> ids;
+  for (const ResultRecord& r : results) ids.push_back(m.InsertResult(r, actor));
+  m.RecordRequest(request, ids, std::nullopt);
+  transaction.Commit();
+  return ids;
+}
+
+std::optional<std::int64_t> Store::Activate(std::int64_t result_id, const std::string& actor,
+                                            const std::string& reason,
+                                            const std::optional<RequestMark>& request) {
   std::lock_guard lock(mutex_);
   ValidateName(actor, "actor");
   ValidateText(reason, "reason");
   Transaction transaction(impl_->db, Transaction::Kind::kImmediate);
-  impl_->ActivateLocked(result_id, actor, reason);
+  impl_->RefuseRecordedRequest(request);
+  const std::optional<std::int64_t> previous = impl_->ActivateLocked(result_id, actor, reason);
+  impl_->RecordRequest(request, {result_id}, previous);
   transaction.Commit();
+  return previous;
 }
 
 std::int64_t Store::Rollback(const ResultSlot& slot, const std::string& actor,
-                             const std::string& reason) {
+                             const std::string& reason, const std::optional<RequestMark>& request) {
   std::lock_guard lock(mutex_);
   ValidateName(actor, "actor");
   ValidateText(reason, "reason");
   Impl& m = *impl_;
   Transaction transaction(m.db, Transaction::Kind::kImmediate);
+  m.RefuseRecordedRequest(request);
   const SlotIds ids = m.ResolveSlot(slot, /*create=*/false);
   const auto active = m.ActiveInSlot(ids);
   if (!active) {
@@ -136,8 +168,23 @@ std::int64_t Store::Rollback(const ResultSlot& slot, const std::string& actor,
   m.SetStatus(*active, "retired", "rolled back: " + reason);
   m.SetStatus(*replaced, "active", "restored by rollback: " + reason);
   m.Audit(actor, "rollback", *replaced, *active, reason);
+  m.RecordRequest(request, {*replaced}, *active);
   transaction.Commit();
   return *replaced;
+}
+
+std::int64_t Store::NextCounter(const std::string& name) {
+  std::lock_guard lock(mutex_);
+  ValidateName(name, "counter");
+  Impl& m = *impl_;
+  Transaction transaction(m.db, Transaction::Kind::kImmediate);
+  m.bump_counter.Reset();
+  m.bump_counter.Bind(1, std::string_view(name));
+  if (!m.bump_counter.Step()) throw StorageError(m.db.path() + ": counter '" + name + "' not set");
+  const std::int64_t value = m.bump_counter.Int(0);
+  m.bump_counter.Reset();
+  transaction.Commit();
+  return value;
 }
 
 void Store::Retire(std::int64_t result_id, const std::string& actor, const std::string& reason) {

@@ -188,7 +188,7 @@ TEST(SchemaTest, AVersionFiveFileTakesTheProjectorStageAndKeepsItsConstraints) {
     store.RecordBatch({{session, 0, 5, ProjectorGridPoint{{1.5, -2.0}, {1.0, -2.5}}}});
   }
   Reader reader(path);
-  EXPECT_EQ(reader.schema_version(), 6);
+  EXPECT_EQ(reader.schema_version(), LatestSchemaVersion());
   const auto screen = reader.GetResult(1);
   ASSERT_TRUE(screen.has_value());
   EXPECT_EQ(screen->estimate["w"], 1200);
