@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "clients/lib/message_checks.hpp"
+#include "clients/lib/profile.hpp"
 #include "idl/wire/wire.hpp"
 
 namespace colocate::client {
@@ -192,7 +193,8 @@ DeviceCalibration DecodeDeviceState(const DeviceState& message, std::size_t max_
 
 std::string DeviceCalibration::ToString() const {
   std::ostringstream out;
-  out << "device state of workbench '" << workbench << "', revision " << revision << "\n";
+  out << "device state of workbench '" << workbench << "', revision " << RevisionText(revision)
+      << "\n";
   out << "  PHANToM table: "
       << (phantom ? "result " + std::to_string(phantom_result_id) : std::string("none")) << "\n";
   out << "  tracker registration: "

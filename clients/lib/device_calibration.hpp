@@ -52,7 +52,8 @@ struct DeviceCalibration {
   std::int64_t tracker_correction_result_id = 0;
   std::optional<ScreenCalibration> screen;
   std::optional<ProjectorCalibration> projector;
-  std::int64_t revision = 0;
+  std::int64_t revision = 0;  // as Profile::revision
+
   std::int64_t updated_us = 0;
 
   std::string ToString() const;

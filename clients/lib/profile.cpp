@@ -149,6 +149,10 @@ bool Profile::HasStale() const {
   return false;
 }
 
+std::string RevisionText(std::int64_t revision) {
+  return std::to_string(revision >> 32) + ":" + std::to_string(revision & 0xffffffffLL);
+}
+
 std::string Profile::ToString() const {
   std::ostringstream out;
   out.precision(4);
@@ -156,7 +160,8 @@ std::string Profile::ToString() const {
   out << "profile of user '" << user << "' for "
       << (application.empty() ? std::string("every application (application-independent)")
                               : "application '" + application + "'")
-      << (workbench.empty() ? "" : " on " + workbench) << ", revision " << revision << "\n";
+      << (workbench.empty() ? "" : " on " + workbench) << ", revision " << RevisionText(revision)
+      << "\n";
   auto eye = [&](const char* name, const std::optional<EyeOffset>& e) {
     out << "  " << name << " eye: ";
     if (!e) {

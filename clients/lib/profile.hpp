@@ -71,7 +71,10 @@ struct Profile {
   // The applications that have a profile of their own for this user (ProfileSubscription waits
   // for such an application's key instead of serving the fallback).
   std::vector<std::string> applications;
-  std::int64_t revision = 0;  // increases with every publication of this key
+  // Increases with every publication of this key, across server restarts too: the server's
+  // start count (epoch) in the high 32 bits, its change count in the low ones. Printed as
+  // "epoch:change" (RevisionText).
+  std::int64_t revision = 0;
   std::int64_t updated_us = 0;
 
   // The hotspot of `tool`, or nullptr.
@@ -84,5 +87,8 @@ struct Profile {
 // non-finite number, a non-unit quaternion, a world frame whose axes are not orthonormal (or
 // whose determinant disagrees with left_handed), or an out-of-range enumeration.
 Profile DecodeProfile(const UserProfile& message);
+
+// A revision for people: "epoch:change" (the server's start count and its change count).
+std::string RevisionText(std::int64_t revision);
 
 }  // namespace colocate::client

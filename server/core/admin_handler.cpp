@@ -5,6 +5,7 @@
 
 #include "idl/wire/wire.hpp"
 #include "server/core/calibration_server.hpp"
+#include "storage/errors.hpp"
 #include "storage/names.hpp"
 #include "storage/reader.hpp"
 
@@ -42,6 +43,23 @@ void SendAdminReply(dds::ServiceServer<Service>& service, const dds::RequestCont
   }
 }
 
+// The durable record of an activation or rollback (its reply is rebuilt from the result ids).
+storage::RequestMark AdminMark(const dds::RequestContext& context, const char* service) {
+  storage::RequestMark mark;
+  mark.requester = context.client_id;
+  mark.request_id = static_cast<std::int64_t>(context.request_id);
+  mark.service = service;
+  return mark;
+}
+
+AdminReply ReplayedAdmin(const storage::RequestRecord& record) {
+  AdminReply reply;
+  reply.status(STATUS_OK);
+  reply.active_result_id(record.result_ids.empty() ? 0 : record.result_ids.front());
+  reply.previous_result_id(record.previous_result_id.value_or(0));
+  return reply;
+}
+
 }  // namespace
 
 void CalibrationServer::AdminLoop() {
@@ -64,13 +82,13 @@ void CalibrationServer::AdminLoop() {
           result_get_service_->SendReply(item->context, HandleResultGet(*reader, item->result_get));
           break;
         case QueuedAdmin::Kind::kActivate: {
-          const AdminReply reply = HandleActivate(*reader, item->activate);
+          const AdminReply reply = HandleActivate(*reader, item->activate, item->context);
           activate_replies_.Finish(item->context.client_id, item->context.request_id, reply);
           SendAdminReply(*activate_service_, item->context, reply);
           break;
         }
         case QueuedAdmin::Kind::kRollback: {
-          const AdminReply reply = HandleRollback(*reader, item->rollback);
+          const AdminReply reply = HandleRollback(*reader, item->rollback, item->context);
           rollback_replies_.Finish(item->context.client_id, item->context.request_id, reply);
           SendAdminReply(*rollback_service_, item->context, reply);
           break;
@@ -145,7 +163,12 @@ ResultGetReply CalibrationServer::HandleResultGet(storage::Reader& reader,
 }
 
 AdminReply CalibrationServer::HandleActivate(storage::Reader& reader,
-                                             const ActivateRequest& request) {
+                                             const ActivateRequest& request,
+                                             const dds::RequestContext& context) {
+  if (auto served = reader.FindRequest(context.client_id,
+                                       static_cast<std::int64_t>(context.request_id), "activate")) {
+    return ReplayedAdmin(*served);  // served before a restart: never run twice
+  }
   std::string actor;
   try {
     if (request.result_id() <= 0) {
@@ -161,29 +184,37 @@ AdminReply CalibrationServer::HandleActivate(storage::Reader& reader,
     return Error<AdminReply>(STATUS_NOT_FOUND,
                              "result_id: no result " + std::to_string(request.result_id()));
   }
+  std::optional<std::int64_t> previous;
   try {
-    store_.Activate(request.result_id(), actor,
-                    request.reason().empty() ? "activated by " + actor : request.reason());
+    previous =
+        store_.Activate(request.result_id(), actor,
+                        request.reason().empty() ? "activated by " + actor : request.reason(),
+                        AdminMark(context, "activate"));
+  } catch (const storage::DuplicateRequestError&) {
+    if (auto served = reader.FindRequest(
+            context.client_id, static_cast<std::int64_t>(context.request_id), "activate")) {
+      return ReplayedAdmin(*served);
+    }
+    throw;
   } catch (const std::invalid_argument& e) {
     return Error<AdminReply>(STATUS_INVALID_ARGUMENT, e.what());
   }
   AdminReply reply;
   reply.status(STATUS_OK);
   reply.active_result_id(request.result_id());
-  try {  // the activation is committed: a failing read only leaves previous_result_id 0
-    if (auto after = reader.GetResult(request.result_id()); after && after->replaced_id) {
-      reply.previous_result_id(*after->replaced_id);
-    }
-  } catch (const std::exception& e) {
-    Log(std::string("previous result of an activation unknown: ") + e.what());
-  }
+  reply.previous_result_id(previous.value_or(0));
   Log("activated result " + std::to_string(request.result_id()) + " (" + actor + ")");
   Republish("an activation");
   return reply;
 }
 
 AdminReply CalibrationServer::HandleRollback(storage::Reader& reader,
-                                             const RollbackRequest& request) {
+                                             const RollbackRequest& request,
+                                             const dds::RequestContext& context) {
+  if (auto served = reader.FindRequest(context.client_id,
+                                       static_cast<std::int64_t>(context.request_id), "rollback")) {
+    return ReplayedAdmin(*served);  // served before a restart: never run twice
+  }
   storage::ResultSlot slot;
   std::string actor;
   try {
@@ -200,7 +231,14 @@ AdminReply CalibrationServer::HandleRollback(storage::Reader& reader,
   std::int64_t restored = 0;
   try {
     restored = store_.Rollback(
-        slot, actor, request.reason().empty() ? "rolled back by " + actor : request.reason());
+        slot, actor, request.reason().empty() ? "rolled back by " + actor : request.reason(),
+        AdminMark(context, "rollback"));
+  } catch (const storage::DuplicateRequestError&) {
+    if (auto served = reader.FindRequest(
+            context.client_id, static_cast<std::int64_t>(context.request_id), "rollback")) {
+      return ReplayedAdmin(*served);
+    }
+    throw;
   } catch (const std::invalid_argument& e) {
     return Error<AdminReply>(STATUS_NOT_FOUND, e.what());
   }
@@ -208,9 +246,9 @@ AdminReply CalibrationServer::HandleRollback(storage::Reader& reader,
   reply.status(STATUS_OK);
   reply.active_result_id(restored);
   try {  // the rollback is committed: a failing read only leaves previous_result_id 0
-    const auto audit = reader.AuditLog(restored, 1);
-    if (!audit.empty() && audit.front().action == "rollback" && audit.front().previous_result_id) {
-      reply.previous_result_id(*audit.front().previous_result_id);
+    if (auto served = reader.FindRequest(
+            context.client_id, static_cast<std::int64_t>(context.request_id), "rollback")) {
+      reply.previous_result_id(served->previous_result_id.value_or(0));
     }
   } catch (const std::exception& e) {
     Log(std::string("previous result of a rollback unknown: ") + e.what());

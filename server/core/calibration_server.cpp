@@ -43,8 +43,11 @@ CalibrationServer::CalibrationServer(ServerOptions options)
       *participant_, dds::kServerStatusTopic, dds::StateWriterQos());
   WriteHistorySentinel(*status_writer_);
   PublishStatus(SERVER_STARTING);
+  // A new publication epoch per start (a durable write: a read-only database fails here, before
+  // the server reports ready).
+  const std::int64_t epoch = store_.NextCounter("publication_epoch");
   publisher_ =
-      std::make_unique<StatePublisher>(*participant_, options_.db_path, options_.workbench);
+      std::make_unique<StatePublisher>(*participant_, options_.db_path, options_.workbench, epoch);
   const StatePublisher::RefreshReport published = publisher_->Refresh();
 
   // Listener threads only queue; a full (or closed) queue is answered at once.

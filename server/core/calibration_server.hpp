@@ -87,8 +87,11 @@ class CalibrationServer {
   void AcknowledgeBatches(storage::Reader* reader, std::vector<QueuedBatch>& batches);
   SolveReply HandleSolve(storage::Reader& reader, const SolveRequest& request,
                          const dds::RequestContext& context);
-  AdminReply HandleActivate(storage::Reader& reader, const ActivateRequest& request);
-  AdminReply HandleRollback(storage::Reader& reader, const RollbackRequest& request);
+  // A request served before (even before a restart) is answered from its durable record.
+  AdminReply HandleActivate(storage::Reader& reader, const ActivateRequest& request,
+                            const dds::RequestContext& context);
+  AdminReply HandleRollback(storage::Reader& reader, const RollbackRequest& request,
+                            const dds::RequestContext& context);
   HistoryReply HandleHistory(storage::Reader& reader, const HistoryRequest& request);
   ResultGetReply HandleResultGet(storage::Reader& reader, const ResultGetRequest& request);
   void Republish(const char* why);

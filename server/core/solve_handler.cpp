@@ -6,6 +6,7 @@
 #include "idl/wire/wire.hpp"
 #include "server/core/calibration_server.hpp"
 #include "server/solve/solve.hpp"
+#include "storage/errors.hpp"
 #include "storage/names.hpp"
 #include "storage/reader.hpp"
 
@@ -77,6 +78,51 @@ SolveJob DecodeSolveRequest(const SolveRequest& request, const std::string& work
   return job;
 }
 
+// The record of this solve request: what its reply says besides the result ids.
+storage::RequestMark SolveMark(const dds::RequestContext& context, const SolveReply& reply) {
+  storage::RequestMark mark;
+  mark.requester = context.client_id;
+  mark.request_id = static_cast<std::int64_t>(context.request_id);
+  mark.service = "solve";
+  storage::Json metrics = storage::Json::array();
+  for (const auto& m : reply.metrics()) metrics.push_back({m.name(), m.value()});
+  mark.outcome = {{"status", static_cast<int>(reply.status())},
+                  {"message", reply.message()},
+                  {"metrics", metrics},
+                  {"warnings", reply.warnings()}};
+  return mark;
+}
+
+// The lifecycle of a stored result as the reply names it.
+void SetLifecycle(SolveReply& reply, const storage::ResultRecord& stored) {
+  reply.lifecycle(wire::ToWire(stored.status));
+  reply.lifecycle_reason(wire::TruncateText(stored.status_reason, wire::kMaxWireMessageChars));
+  reply.estimate_json(stored.estimate.dump());
+}
+
+// The reply of a solve served before (also before a restart), from its record: the same status,
+// message, metrics and result; the result's lifecycle as it is now.
+SolveReply ReplayedSolve(storage::Reader& reader, const storage::RequestRecord& record) {
+  SolveReply reply;
+  const storage::Json& o = record.mark.outcome;
+  reply.status(static_cast<StatusCode>(o.value("status", static_cast<int>(STATUS_OK))));
+  reply.message(o.value("message", std::string()));
+  for (const auto& m : o.value("metrics", storage::Json::array())) {
+    MetricMsg metric;
+    metric.name(m.at(0).get<std::string>());
+    metric.value(m.at(1).get<double>());
+    reply.metrics().push_back(metric);
+  }
+  for (const auto& w : o.value("warnings", storage::Json::array())) {
+    reply.warnings().push_back(w.get<std::string>());
+  }
+  if (!record.result_ids.empty()) {
+    reply.result_id(record.result_ids.back());
+    if (auto stored = reader.GetResult(record.result_ids.back())) SetLifecycle(reply, *stored);
+  }
+  return reply;
+}
+
 }  // namespace
 
 void CalibrationServer::SolveLoop() {
@@ -91,7 +137,11 @@ void CalibrationServer::SolveLoop() {
     SolveReply reply;
     try {
       if (!reader) reader.emplace(options_.db_path);
-      reply = HandleSolve(*reader, item->request, item->context);
+      // A resend of a request served before a restart is answered from its durable record.
+      const auto served = reader->FindRequest(
+          item->context.client_id, static_cast<std::int64_t>(item->context.request_id), "solve");
+      reply = served ? ReplayedSolve(*reader, *served)
+                     : HandleSolve(*reader, item->request, item->context);
     } catch (const std::exception& e) {
       reply = SolveReply();
       reply.status(STATUS_INTERNAL_ERROR);
@@ -160,27 +210,36 @@ SolveReply CalibrationServer::HandleSolve(storage::Reader& reader, const SolveRe
     return finish(reply);
   }
   const std::int64_t now_us = storage::NowMicroseconds();
-  std::int64_t last_id = 0;
   for (storage::ResultRecord& record : outcome.results) {
     record.created_us = now_us;
     if (record.requested_by.empty()) record.requested_by = job.requested_by;
-    try {
-      last_id = store_.StoreResult(record, job.requested_by);
-    } catch (const std::invalid_argument& e) {
-      reply.status(STATUS_INTERNAL_ERROR);
-      reply.message(std::string("storing the result: ") + e.what());
-      return finish(reply);
-    }
   }
-  const storage::ResultRecord& primary = outcome.results.back();
+  // Every result of the solve and the record of this request in one transaction: a crash
+  // leaves all or nothing, and a resend after it is answered from the record.
+  std::vector<std::int64_t> ids;
+  try {
+    ids = store_.StoreResults(outcome.results, job.requested_by, SolveMark(context, reply));
+  } catch (const storage::DuplicateRequestError&) {
+    if (auto served = reader.FindRequest(context.client_id,
+                                         static_cast<std::int64_t>(context.request_id), "solve")) {
+      return ReplayedSolve(reader, *served);
+    }
+    throw;
+  } catch (const std::invalid_argument& e) {
+    reply.status(STATUS_INTERNAL_ERROR);
+    reply.message(std::string("storing the result: ") + e.what());
+    return finish(reply);
+  }
+  const std::int64_t last_id = ids.back();
   reply.result_id(last_id);
-  reply.lifecycle(primary.status == storage::ResultStatus::kActive ? LIFECYCLE_ACTIVE
-                                                                   : LIFECYCLE_CANDIDATE);
-  reply.lifecycle_reason(wire::TruncateText(primary.status_reason, wire::kMaxWireMessageChars));
-  reply.estimate_json(primary.estimate.dump());
+  // The lifecycle as stored: the store keeps a result a candidate when an input was superseded
+  // while it was solved.
+  const std::optional<storage::ResultRecord> stored = reader.GetResult(last_id);
+  if (stored) SetLifecycle(reply, *stored);
   Log("solved " + std::string(storage::ToString(job.kind)) + " for " + job.requested_by +
-      ": result " + std::to_string(last_id) + " " + storage::ToString(primary.status) +
-      (primary.status_reason.empty() ? "" : " (" + primary.status_reason + ")"));
+      ": result " + std::to_string(last_id) + " " +
+      (stored ? storage::ToString(stored->status) : "stored") +
+      (stored && !stored->status_reason.empty() ? " (" + stored->status_reason + ")" : ""));
   Republish("a solve");
   return finish(reply);
 }

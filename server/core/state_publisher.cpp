@@ -12,11 +12,15 @@
 namespace colocate::server {
 
 StatePublisher::StatePublisher(dds::Participant& participant, const std::string& db_path,
-                               std::string workbench)
+                               std::string workbench, std::int64_t epoch)
     : workbench_(std::move(workbench)),
       reader_(db_path),
       profiles_(participant, dds::kUserProfileTopic, dds::StateWriterQos()),
       device_(participant, dds::kDeviceStateTopic, dds::StateWriterQos()) {
+  if (epoch < 0 || epoch >= (std::int64_t{1} << 30)) {
+    throw std::invalid_argument("epoch must be 0..2^30-1, got " + std::to_string(epoch));
+  }
+  first_revision_ = (epoch << 32) + 1;
   WriteHistorySentinel(profiles_);
   WriteHistorySentinel(device_);
 }
@@ -71,7 +75,7 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
         auto key = std::make_pair(user, application);
         auto it = published_profiles_.find(key);
         const std::int64_t revision =
-            it == published_profiles_.end() ? 1 : it->second.revision() + 1;
+            it == published_profiles_.end() ? first_revision_ : it->second.revision() + 1;
         UserProfile message;
         try {
           message = ToWireProfile(profile, workbench_, revision, now_us);
@@ -99,7 +103,8 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
         device_results.push_back(std::move(r));
       }
     }
-    const std::int64_t revision = published_device_ ? published_device_->revision() + 1 : 1;
+    const std::int64_t revision =
+        published_device_ ? published_device_->revision() + 1 : first_revision_;
     DeviceState state = ToWireDeviceState(workbench_, device_results, revision, now_us);
     if (!published_device_ || !SameContent(*published_device_, state) ||
         device_history_incomplete_) {

@@ -25,7 +25,11 @@ namespace colocate::server {
 class StatePublisher {
  public:
   // Opens its own Reader on `db_path` (the Store must have created the schema already).
-  StatePublisher(dds::Participant& participant, const std::string& db_path, std::string workbench);
+  // Revisions start above `epoch` << 32: a server takes a new epoch at every start
+  // (Store::NextCounter), so a restarted server's revisions exceed every earlier one and an
+  // application waiting for a newer revision never misses a change.
+  StatePublisher(dds::Participant& participant, const std::string& db_path, std::string workbench,
+                 std::int64_t epoch = 0);
 
   struct RefreshReport {
     int profiles_written = 0;
@@ -51,6 +55,7 @@ class StatePublisher {
   bool profile_history_incomplete_ = false;  // a replacement of the history failed midway
   bool device_history_incomplete_ = false;
   std::uint64_t publications_ = 0;
+  std::int64_t first_revision_ = 1;
 };
 
 }  // namespace colocate::server

@@ -12,3 +12,13 @@ target_compile_definitions(server_calibration_server_test PRIVATE
 colocate_add_test(server_reply_cache_test reply_cache_test.cpp)
 target_include_directories(server_reply_cache_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(server_reply_cache_test PRIVATE Threads::Threads)
+# At-most-once across a crash: requests committed before a SIGKILL are answered after the restart
+# from their durable record, never run again.
+colocate_add_test(server_at_most_once_test at_most_once_test.cpp
+                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+target_include_directories(server_at_most_once_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(server_at_most_once_test PRIVATE colocate_dds colocate_wire colocate_storage
+                      colocate_sim_registration)
+add_dependencies(server_at_most_once_test colocate-server)
+target_compile_definitions(server_at_most_once_test PRIVATE
+  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")

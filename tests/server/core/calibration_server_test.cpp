@@ -52,6 +52,10 @@ class ServerTest : public ::testing::Test {
 
 Eigen::Vector3d Vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 
+// The n-th revision of a key published by the first start of a server on a fresh database:
+// the start count (1) in the high 32 bits.
+constexpr long long FirstStartRevision(long long n) { return (1LL << 32) + n; }
+
 TEST_F(ServerTest, AcknowledgesOnlyDurableSamplesAndStoresARetransmissionOnce) {
   server_.Start();
   Clients c(Options("ingest"));
@@ -155,7 +159,8 @@ TEST_F(ServerTest, LateJoinerGetsOnlyTheLatestRevisionOfEveryKey) {
   const auto revisions = RevisionsALateJoinerGets(Options("application"));
   ASSERT_EQ(revisions.size(), 3u);
   for (const auto& [key, received] : revisions) {
-    EXPECT_EQ(received, std::vector<long long>{3}) << key << ": superseded revisions delivered";
+    EXPECT_EQ(received, std::vector<long long>{FirstStartRevision(3)})
+        << key << ": superseded revisions delivered";
   }
 }
 
@@ -196,8 +201,31 @@ TEST_F(ServerTest, ALateJoinerAfterManyRepublicationsGetsOnlyTheNewestOfEveryKey
   }
   // Every user's own profile was republished for each new application: revision 3 (eyes,
   // viewer, trainer), listing both applications.
-  EXPECT_EQ(revisions["alice/"], std::vector<long long>{3});
-  EXPECT_EQ(revisions["bob/"], std::vector<long long>{3});
+  EXPECT_EQ(revisions["alice/"], std::vector<long long>{FirstStartRevision(3)});
+  EXPECT_EQ(revisions["bob/"], std::vector<long long>{FirstStartRevision(3)});
+}
+
+// A restarted server's revisions exceed every earlier one (its start count is the high half), so
+// an application waiting for a revision newer than the one it holds never misses a change.
+TEST_F(ServerTest, RevisionsKeepGrowingAcrossARestart) {
+  server_.Start();
+  Clients c(Options("measure"));
+  Record(c, Header("dana-left", storage::MeasurementKind::kEyeAlignment, "screen", "dana"),
+         EyeMeasurements(SimulatedEye(7, sim::EyeSide::kLeft), storage::Eye::kLeft));
+  for (int i = 0; i < 3; ++i) {
+    const std::string session = "stylus-" + std::to_string(i);
+    Record(c, Header(session, storage::MeasurementKind::kPivot, "tracker"),
+           PivotMeasurements(SimulatedPivot(40 + i)));
+    ASSERT_EQ(Solve(c, SolveOf(storage::ResultKind::kPivot, {session})).status(), STATUS_OK);
+  }
+  const auto before = RevisionsALateJoinerGets(Options("application"));
+  ASSERT_EQ(before.at("dana/"), std::vector<long long>{FirstStartRevision(3)});
+  ASSERT_EQ(server_.Terminate(), 0);
+  server_.Start();
+  const auto after = RevisionsALateJoinerGets(Options("application-2"));
+  ASSERT_EQ(after.at("dana/").size(), 1u);
+  EXPECT_GT(after.at("dana/").front(), before.at("dana/").front());
+  EXPECT_EQ(after.at("dana/").front(), (2LL << 32) + 1) << "the second start's first revision";
 }
 
 TEST_F(ServerTest, TwoApplicationsSeeTheirOwnWorldFrames) {
