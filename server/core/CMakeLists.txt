@@ -3,6 +3,7 @@ add_library(colocate_server_core
   admin_handler.cpp
   calibration_server.cpp
   ingest_handler.cpp
+  instance_lock.cpp
   solve_handler.cpp
   state_publisher.cpp
 )

@@ -33,7 +33,8 @@ ServerOptions Validated(ServerOptions options) {
 CalibrationServer::CalibrationServer(ServerOptions options)
     : options_(Validated(std::move(options))),
       started_us_(storage::NowMicroseconds()),
-      store_(options_.db_path),
+      instance_lock_(options_.db_path),
+      store_(IntactDatabase(options_.db_path)),
       batches_(options_.max_queued_batches),
       solves_(options_.max_queued_solves),
       admin_(options_.max_queued_admin) {

@@ -13,6 +13,7 @@
 #include "idl/dds/participant.hpp"
 #include "idl/dds/request_reply.hpp"
 #include "server/core/bounded_queue.hpp"
+#include "server/core/instance_lock.hpp"
 #include "server/core/reply_cache.hpp"
 #include "server/core/server_options.hpp"
 #include "server/core/state_publisher.hpp"
@@ -118,6 +119,7 @@ class CalibrationServer {
 
   ServerOptions options_;
   std::int64_t started_us_ = 0;
+  InstanceLock instance_lock_;  // before the Store: no second server opens, let alone migrates
   storage::Store store_;
   mutable std::mutex counters_mutex_;
   ServerCounters counters_;

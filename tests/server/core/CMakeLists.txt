@@ -22,3 +22,12 @@ target_link_libraries(server_at_most_once_test PRIVATE colocate_dds colocate_wir
 add_dependencies(server_at_most_once_test colocate-server)
 target_compile_definitions(server_at_most_once_test PRIVATE
   COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
+# Start-up refusals: a second server on one file, a corrupt file, a file it cannot write.
+colocate_add_test(server_startup_checks_test startup_checks_test.cpp
+                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+target_include_directories(server_startup_checks_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(server_startup_checks_test PRIVATE colocate_dds colocate_wire colocate_storage
+                      colocate_sim_registration SQLite::SQLite3)
+add_dependencies(server_startup_checks_test colocate-server)
+target_compile_definitions(server_startup_checks_test PRIVATE
+  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
