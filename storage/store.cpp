@@ -41,6 +41,16 @@ std::int64_t Store::AddDevice(const std::string& workbench, DeviceKind kind,
   std::lock_guard lock(mutex_);
   ValidateName(workbench, "workbench");
   ValidateName(name, "device");
+  // The kinds' default names ("phantom", "tracker", ...) belong to their kinds: a tracker session
+  // recorded with --device phantom must not register "phantom" as a tracker for good.
+  for (const DeviceKind other :
+       {DeviceKind::kPhantom, DeviceKind::kTracker, DeviceKind::kScreen, DeviceKind::kProjector}) {
+    if (other != kind && name == ToString(other)) {
+      throw std::invalid_argument("device '" + name + "': the default name of the " + name +
+                                  " cannot name a " + ToString(kind) + " (use '" + ToString(kind) +
+                                  "' or the " + ToString(kind) + "'s own name)");
+    }
+  }
   Impl& m = *impl_;
   Transaction transaction(m.db, Transaction::Kind::kImmediate);
   const auto bench = m.Lookup(m.select_workbench, nullptr, workbench, 0);

@@ -27,6 +27,27 @@ class StoreTest : public ::testing::Test {
   Store store_{path_};
 };
 
+// A kind's default device name cannot be taken by another kind: one tracker-link session
+// recorded with --device phantom used to register "phantom" as a tracker for good, and every
+// PHANToM recording failed after it.
+TEST_F(StoreTest, AKindsDefaultDeviceNameCannotBeSquattedByAnotherKind) {
+  try {
+    store_.AddDevice("bench-1", DeviceKind::kTracker, "phantom");
+    FAIL() << "a tracker named 'phantom' was registered";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("device 'phantom': the default name of the phantom"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(store_.AddDevice("bench-1", DeviceKind::kPhantom, "phantom"));
+  EXPECT_NO_THROW(store_.AddDevice("bench-1", DeviceKind::kTracker, "tracker"));
+  EXPECT_THROW(store_.AddDevice("bench-1", DeviceKind::kScreen, "projector"),
+               std::invalid_argument);
+  // Own names are free to choose; once chosen, the kind sticks.
+  EXPECT_NO_THROW(store_.AddDevice("bench-1", DeviceKind::kTracker, "fastrak"));
+  EXPECT_THROW(store_.AddDevice("bench-1", DeviceKind::kPhantom, "fastrak"), std::invalid_argument);
+}
+
 // "Durable" rests on these two settings: read back from SQLite on the open connection.
 TEST_F(StoreTest, TheConnectionJournalsInWalAndSyncsEveryCommit) {
   const Store::Durability durability = store_.durability();
