@@ -40,7 +40,8 @@ namespace {
   ") ON CONFLICT DO NOTHING",                                                                   \
       "SELECT recorded_us, " columns " FROM " table " WHERE session_id = ?1 AND seq = ?2",      \
       "SELECT seq, recorded_us, " columns " FROM " table " WHERE session_id = ?1 ORDER BY seq", \
-      "SELECT count(*), max(seq) FROM " table " WHERE session_id = ?1"
+      "SELECT count(*), max(seq) FROM " table " WHERE session_id = ?1",                         \
+      "SELECT max(seq) FROM " table " WHERE session_id = ?1"
 
 std::vector<const char*> PoseColumns(const char* const (&names)[7]) {
   return {std::begin(names), std::end(names)};

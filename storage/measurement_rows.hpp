@@ -49,7 +49,8 @@ struct MeasurementTable {
   const char* insert_sql;          // ... ON CONFLICT DO NOTHING
   const char* select_one_sql;      // ?1 session_id, ?2 seq
   const char* select_session_sql;  // ?1 session_id, ordered by seq
-  const char* count_sql;           // ?1 session_id: count(*), max(seq)
+  const char* count_sql;           // ?1 session_id: count(*), max(seq); O(rows)
+  const char* max_seq_sql;         // ?1 session_id: max(seq); O(log rows) by the primary key
   std::vector<const char*> int_columns;
   std::vector<const char*> text_columns;
   std::vector<const char*> real_columns;

@@ -118,7 +118,8 @@ struct Reader::Impl {
   Statement devices{db,
                     "SELECT w.name, d.name, d.kind FROM devices d JOIN workbenches w ON "
                     "w.id = d.workbench_id ORDER BY w.name, d.name"};
-  std::vector<std::unique_ptr<Statement>> select_session_samples, count_samples;
+  std::vector<std::unique_ptr<Statement>> select_session_samples, count_samples, max_seq;
+  Statement session_by_name{db, "SELECT id, kind FROM sessions WHERE name = ?1"};
   std::optional<Transaction> snapshot;
 
   Impl(const std::string& path, const ReaderOptions& options)
@@ -127,6 +128,7 @@ struct Reader::Impl {
       const auto& table = detail::TableOf(static_cast<MeasurementKind>(k));
       select_session_samples.push_back(std::make_unique<Statement>(db, table.select_session_sql));
       count_samples.push_back(std::make_unique<Statement>(db, table.count_sql));
+      max_seq.push_back(std::make_unique<Statement>(db, table.max_seq_sql));
     }
   }
 
@@ -361,6 +363,20 @@ std::optional<RequestRecord> Reader::FindRequest(const std::string& requester,
   }
   record.previous_result_id = s.OptionalInt(2);
   return record;
+}
+
+std::optional<std::int64_t> Reader::MaxSeq(const std::string& session) {
+  const Finish finish{impl_->db};
+  Statement& s = impl_->session_by_name;
+  s.Reset();
+  s.Bind(1, std::string_view(session));
+  if (!s.Step()) return std::nullopt;
+  const std::int64_t id = s.Int(0);
+  const MeasurementKind kind = ParseMeasurementKind(s.Text(1), "sessions.kind");
+  Statement& max = *impl_->max_seq[static_cast<std::size_t>(kind)];
+  max.Reset();
+  max.Bind(1, id);
+  return max.Step() ? max.OptionalInt(0) : std::nullopt;
 }
 
 std::optional<SessionInfo> Reader::FindSession(const std::string& name) {

@@ -56,7 +56,11 @@ class Reader {
   std::optional<RequestRecord> FindRequest(const std::string& requester, std::int64_t request_id,
                                            const std::string& service);
 
+  // The session with its sample count: counting is O(samples of the session).
   std::optional<SessionInfo> FindSession(const std::string& name);
+  // The highest stored sequence number of a session (nullopt: no such session or no sample), in
+  // O(log samples): what every ingest acknowledgement reports.
+  std::optional<std::int64_t> MaxSeq(const std::string& session);
   // Sessions, oldest first, narrowed by user and application when given.
   std::vector<SessionInfo> Sessions(const std::optional<std::string>& user,
                                     const std::optional<std::string>& application);

@@ -154,9 +154,8 @@ void CalibrationServer::AcknowledgeBatches(storage::Reader* reader,
     PendingAck& p = pending[b];
     if (p.accepted) {
       try {
-        if (auto session = reader ? reader->FindSession(p.ack.session()) : std::nullopt) {
-          p.ack.max_durable_seq(session->max_seq.value_or(-1));
-        }
+        // max(seq) by the primary key: a count over the session per batch made ingest quadratic.
+        if (reader) p.ack.max_durable_seq(reader->MaxSeq(p.ack.session()).value_or(-1));
       } catch (const std::exception& e) {
         Log(std::string("max_durable_seq unavailable: ") + e.what());
       }

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "storage/measurement_rows.hpp"
+#include "storage/reader.hpp"
 #include "storage/sqlite.hpp"
 #include "storage/store.hpp"
 #include "tests/storage/storage_test_support.hpp"
@@ -132,6 +133,52 @@ BENCHMARK_TEMPLATE(BM_DatabaseSizePer100kSamples, MeasurementKind::kTrackerLink)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_DatabaseSizePer100kSamples, MeasurementKind::kPhantomGrid)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// One session ingested as the server does it: batches of 1000 samples, each acknowledged with
+// the session's highest durable sequence number read back. kMaxSeq is the server's query (max
+// by the primary key); kCount the one it used before (FindSession counts the session's rows),
+// which made ingest quadratic. Time per 1000 samples stays flat for kMaxSeq as the session grows;
+// the ratio of the 300k to the 100k run is ~3 when linear, ~9 when quadratic.
+enum class AckQuery { kMaxSeq, kCount };
+template <AckQuery kQuery>
+void BM_IngestSessionWithAcks(benchmark::State& state) {
+  const std::int64_t rows = state.range(0);
+  for (auto _ : state) {
+    testing::TempDir dir;
+    const std::string path = dir.File("ingest.db");
+    Store store(path);
+    testing::AddWorkbench(store);
+    const auto session =
+        store.OpenSession(testing::Spec("s", MeasurementKind::kTrackerLink, "tracker-1"));
+    Reader reader(path);
+    std::int64_t acked = -1;
+    for (std::int64_t start = 0; start < rows; start += 1000) {
+      std::vector<Sample> batch;
+      for (std::int64_t seq = start; seq < start + 1000; ++seq)
+        batch.push_back(LinkSample(session, seq));
+      store.RecordBatch(batch);
+      acked = kQuery == AckQuery::kMaxSeq ? reader.MaxSeq("s").value_or(-1)
+                                          : reader.FindSession("s")->max_seq.value_or(-1);
+    }
+    if (acked != rows - 1) state.SkipWithError("acknowledged the wrong sequence number");
+  }
+  state.counters["rows"] = static_cast<double>(rows);
+  state.SetItemsProcessed(state.iterations() * rows);
+}
+BENCHMARK_TEMPLATE(BM_IngestSessionWithAcks, AckQuery::kMaxSeq)
+    ->Arg(30000)
+    ->Arg(100000)
+    ->Arg(300000)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_IngestSessionWithAcks, AckQuery::kCount)
+    ->Arg(30000)
+    ->Arg(100000)
+    ->Arg(300000)
     ->Iterations(1)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
