@@ -95,6 +95,9 @@ struct Reader::Impl {
                     "AND (?5 IS NULL OR r.status = ?5) AND (?6 IS NULL OR r.created_us >= ?6) "
                     "AND (?7 IS NULL OR r.created_us < ?7) AND (?8 IS NULL OR r.id < ?8) "
                     "ORDER BY r.id DESC LIMIT ?9"};
+  Statement active_device{db, COLOCATE_RESULT_SELECT
+                          "WHERE r.status = 'active' AND r.scope = 'device' AND w.name = ?1 "
+                          "ORDER BY r.id DESC"};
   Statement profile{db, COLOCATE_RESULT_SELECT
                     "WHERE r.status = 'active' AND ("
                     "(r.scope = 'user+application' AND r.user_id = ?1 AND r.application_id = ?2)"
@@ -314,6 +317,14 @@ HistoryPage Reader::History(const HistoryFilter& f) {
     page.next_before_id = page.results.back().id;
   }
   return page;
+}
+
+std::vector<ResultRecord> Reader::ActiveDeviceResults(const std::string& workbench) {
+  const Finish finish{impl_->db};
+  Statement& s = impl_->active_device;
+  s.Reset();
+  s.Bind(1, std::string_view(workbench));
+  return impl_->ReadResults(s);
 }
 
 std::optional<ResultRecord> Reader::GetResult(std::int64_t id) {

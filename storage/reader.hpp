@@ -47,6 +47,9 @@ class Reader {
   Profile ActiveProfile(const ProfileQuery& query);
   HistoryPage History(const HistoryFilter& filter);
   std::optional<ResultRecord> GetResult(std::int64_t id);
+  // Every active device-scope result of a workbench (one per device and kind), newest first,
+  // however many user and application results exist: what the device state is made of.
+  std::vector<ResultRecord> ActiveDeviceResults(const std::string& workbench);
   // Audit entries, newest first; when result_id is set, those that changed that result (as the
   // subject or as the result it replaced).
   std::vector<AuditEntry> AuditLog(std::optional<std::int64_t> result_id, int limit = 1000);

@@ -94,15 +94,9 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
     if (!changed.empty() || profile_history_incomplete_) ReplaceProfileHistory();
     report.profiles_written = static_cast<int>(changed.size());
     publications_ += changed.size();
-    storage::HistoryFilter filter;
-    filter.status = storage::ResultStatus::kActive;
-    filter.limit = 10'000;
-    std::vector<storage::ResultRecord> device_results;
-    for (auto& r : reader_.History(filter).results) {
-      if (r.slot.scope == storage::Scope::kDevice && r.slot.workbench == workbench_) {
-        device_results.push_back(std::move(r));
-      }
-    }
+    // Every active device result of the workbench (the newest 10,000 active results of any
+    // scope, as before, left old device results out once users and applications had more).
+    std::vector<storage::ResultRecord> device_results = reader_.ActiveDeviceResults(workbench_);
     const std::int64_t revision =
         published_device_ ? published_device_->revision() + 1 : first_revision_;
     DeviceState state = ToWireDeviceState(workbench_, device_results, revision, now_us);

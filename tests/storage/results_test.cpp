@@ -296,3 +296,26 @@ TEST_F(ResultsTest, StalenessFollowsTheChainThroughStaleInputs) {
 
 }  // namespace
 }  // namespace colocate::storage
+
+namespace colocate::storage {
+namespace {
+
+// The device state is made of every active device result, however many user results came after
+// (the newest 10,000 active results of any scope left an old PHANToM table out).
+TEST_F(ResultsTest, ActiveDeviceResultsIgnoreHowManyUserResultsCameLater) {
+  const auto phantom =
+      store_.StoreResult(Result(DeviceSlot(ResultKind::kPhantom, "phantom-1"), 1), "server");
+  std::vector<ResultRecord> later;
+  for (int i = 0; i < 10'050; ++i) {
+    later.push_back(Result(UserSlot(ResultKind::kTouch, "user-" + std::to_string(i)), 2));
+  }
+  store_.StoreResults(later, "server");  // one transaction
+  Reader reader(path_);
+  const auto device = reader.ActiveDeviceResults("bench-1");
+  ASSERT_EQ(device.size(), 1u);
+  EXPECT_EQ(device.front().id, phantom);
+  EXPECT_TRUE(reader.ActiveDeviceResults("bench-2").empty());
+}
+
+}  // namespace
+}  // namespace colocate::storage
