@@ -161,18 +161,23 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
 
  private:
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
-    Sample sample;
-    eprosima::fastdds::dds::SampleInfo info;
-    while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      // An exception must not unwind into Fast DDS's thread (std::terminate): report it and
-      // go on with the next sample.
-      try {
-        on_sample_(sample, info);
-      } catch (const std::exception& e) {
-        std::cerr << "colocate: a '" << reader->get_topicdescription()->get_name()
-                  << "' sample was dropped: " << e.what() << std::endl;
+    // Nothing thrown may unwind into Fast DDS's thread (std::terminate): not by the callback,
+    // nor by take_next_sample's deserialisation (std::bad_alloc for an absurd length field).
+    try {
+      Sample sample;
+      eprosima::fastdds::dds::SampleInfo info;
+      while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        try {
+          on_sample_(sample, info);
+        } catch (const std::exception& e) {
+          std::cerr << "colocate: a '" << reader->get_topicdescription()->get_name()
+                    << "' sample was dropped: " << e.what() << std::endl;
+        }
       }
+    } catch (const std::exception& e) {
+      std::cerr << "colocate: taking a '" << reader->get_topicdescription()->get_name()
+                << "' sample failed: " << e.what() << std::endl;
     }
   }
   void on_subscription_matched(

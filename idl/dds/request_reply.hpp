@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -234,6 +235,13 @@ class ServiceServer {
         requests_(std::make_unique<Reader<typename Service::RequestType>>(
             participant, RequestTopicName<Service>(), request_qos,
             [this](const Request& request, const eprosima::fastdds::dds::SampleInfo& info) {
+              // No client id: oversized (BoundedPubSubType) or malformed; nobody to answer.
+              if (request.client_id().empty()) {
+                std::cerr << "colocate: a '" << RequestTopicName<Service>()
+                          << "' request without a client id (oversized or malformed) was dropped"
+                          << std::endl;
+                return;
+              }
               on_request_(request,
                           RequestContext{info.sample_identity, std::string(request.client_id()),
                                          request.request_id()});

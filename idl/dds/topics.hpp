@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "idl/colocatePubSubTypes.h"
@@ -14,6 +15,30 @@ inline constexpr const char* kUserProfileTopic = "colocate/UserProfile";
 inline constexpr const char* kDeviceStateTopic = "colocate/DeviceState";
 inline constexpr const char* kServerStatusTopic = "colocate/ServerStatus";
 
+// A request type whose samples are refused by size before they are deserialised: a payload
+// above kMaxBytes becomes a default sample (no client id, which every server refuses and cannot
+// answer), so a crafted sequence length can make the deserialiser allocate at most about
+// kMaxBytes elements (Fast CDR bounds a sequence's length by the bytes left), never the
+// gigabytes the length field claims.
+template <class Base, std::uint32_t kMaxBytes>
+class BoundedPubSubType : public Base {
+ public:
+  static constexpr std::uint32_t kMaxSerializedBytes = kMaxBytes;
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    if (payload->length > kMaxBytes) {
+      *static_cast<typename Base::type*>(data) = typename Base::type();
+      return true;
+    }
+    return Base::deserialize(payload, data);
+  }
+};
+
+// The largest request each service takes: a full batch (1,000 samples of the widest kind) is
+// about 0.25 MiB, a solve request at most two 1 MiB JSON texts; the admin requests are small.
+inline constexpr std::uint32_t kMaxBatchBytes = 1u << 20;
+inline constexpr std::uint32_t kMaxSolveRequestBytes = 3u << 20;
+inline constexpr std::uint32_t kMaxAdminRequestBytes = 64u << 10;
+
 // A service: its name and the generated PubSubTypes of its request and reply. Every request
 // and reply type carries `request_id` (unsigned long long) and `client_id` (string).
 template <class RequestPubSub, class ReplyPubSub>
@@ -24,23 +49,34 @@ struct ServiceTraits {
 
 // Measurement ingest: a batch of one session's samples; the ack is sent once they are durable.
 // Its request uses the measurement QoS class (KEEP_ALL, bounded, short heartbeat).
-struct IngestService : ServiceTraits<MeasurementBatchPubSubType, IngestAckPubSubType> {
+struct IngestService : ServiceTraits<BoundedPubSubType<MeasurementBatchPubSubType, kMaxBatchBytes>,
+                                     IngestAckPubSubType> {
   static constexpr const char* kName = "Ingest";
 };
-struct SolveService : ServiceTraits<SolveRequestPubSubType, SolveReplyPubSubType> {
+struct SolveService
+    : ServiceTraits<BoundedPubSubType<SolveRequestPubSubType, kMaxSolveRequestBytes>,
+                    SolveReplyPubSubType> {
   static constexpr const char* kName = "Solve";
 };
-struct HistoryService : ServiceTraits<HistoryRequestPubSubType, HistoryReplyPubSubType> {
+struct HistoryService
+    : ServiceTraits<BoundedPubSubType<HistoryRequestPubSubType, kMaxAdminRequestBytes>,
+                    HistoryReplyPubSubType> {
   static constexpr const char* kName = "History";
 };
-struct ActivateService : ServiceTraits<ActivateRequestPubSubType, AdminReplyPubSubType> {
+struct ActivateService
+    : ServiceTraits<BoundedPubSubType<ActivateRequestPubSubType, kMaxAdminRequestBytes>,
+                    AdminReplyPubSubType> {
   static constexpr const char* kName = "Activate";
 };
-struct RollbackService : ServiceTraits<RollbackRequestPubSubType, AdminReplyPubSubType> {
+struct RollbackService
+    : ServiceTraits<BoundedPubSubType<RollbackRequestPubSubType, kMaxAdminRequestBytes>,
+                    AdminReplyPubSubType> {
   static constexpr const char* kName = "Rollback";
 };
 
-struct ResultGetService : ServiceTraits<ResultGetRequestPubSubType, ResultGetReplyPubSubType> {
+struct ResultGetService
+    : ServiceTraits<BoundedPubSubType<ResultGetRequestPubSubType, kMaxAdminRequestBytes>,
+                    ResultGetReplyPubSubType> {
   static constexpr const char* kName = "ResultGet";
 };
 

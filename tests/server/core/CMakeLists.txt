@@ -31,3 +31,12 @@ target_link_libraries(server_startup_checks_test PRIVATE colocate_dds colocate_w
 add_dependencies(server_startup_checks_test colocate-server)
 target_compile_definitions(server_startup_checks_test PRIVATE
   COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
+# Requests bounded by bytes before deserialisation; an oversized one is dropped, the server serves on.
+colocate_add_test(server_message_bounds_test message_bounds_test.cpp
+                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+target_include_directories(server_message_bounds_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(server_message_bounds_test PRIVATE colocate_dds colocate_wire colocate_storage
+                      colocate_sim_registration)
+add_dependencies(server_message_bounds_test colocate-server)
+target_compile_definitions(server_message_bounds_test PRIVATE
+  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")

@@ -421,10 +421,15 @@ TEST_F(ServerTest, BadRequestsGetErrorRepliesAndTheServerStaysUp) {
   SolveReply r = Solve(c, unknown_kind);
   EXPECT_EQ(r.status(), STATUS_INVALID_ARGUMENT);
   EXPECT_NE(r.message().find("kind"), std::string::npos) << r.message();
-  // A sequence of a million elements.
+  // A sequence of a million elements (6 MB, above the solve request's byte bound): dropped
+  // before it is deserialised, unanswered; the server serves on (the requests below).
   SolveRequest huge = SolveOf(storage::ResultKind::kPivot, {});
   huge.sessions(std::vector<std::string>(1'000'000, "s"));
-  r = Solve(c, huge);
+  EXPECT_FALSE(c.solve.Call(huge, 3s).has_value()) << "an oversized request was deserialised";
+  // Over the IDL's bound (32 sessions) but within the byte bound: refused naming the field.
+  SolveRequest many = SolveOf(storage::ResultKind::kPivot, {});
+  many.sessions(std::vector<std::string>(1000, "s"));
+  r = Solve(c, many);
   EXPECT_EQ(r.status(), STATUS_INVALID_ARGUMENT);
   EXPECT_NE(r.message().find("sessions"), std::string::npos) << r.message();
   // An unknown session and an unknown user.
