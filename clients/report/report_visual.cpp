@@ -64,6 +64,23 @@ double Gain(const calib::DistortionMap& map, double span_mm) {
   return largest > 0 ? std::max(1.0, std::floor(0.05 * span_mm / largest)) : 1.0;
 }
 
+// A section-5 figure: the true and the perceived grid of `map` in the (x, z) plane, the eyes.
+Plot DistortionPlot(const std::string& id, const std::string& title,
+                    const calib::DistortionMap& map, double gain, const calib::EyePair& actual,
+                    const calib::EyePair& modelled) {
+  Plot plot;
+  plot.id = id;
+  plot.title = title;
+  plot.x.label = "x along the screen (mm)";
+  plot.y.label = "z from the screen (mm)";
+  plot.equal_aspect = true;
+  plot.width_px = 520;
+  plot.height_px = 520;
+  DrawGrids(plot, map, gain);
+  AddEyes(plot, actual, modelled);
+  return plot;
+}
+
 double Largest(const calib::DistortionMap& map) {
   double largest = 0;
   for (std::size_t k = 0; k < map.error_mm.size(); ++k) {
@@ -114,17 +131,11 @@ void AddDistortionSection(const ResultSet& set, SectionList& out,
     const calib::DistortionMap position = calib::PositionErrorMap(grid, actual, epsilon);
     const double span = grid.x_max_mm - grid.x_min_mm;
     const double gain5 = Gain(position, span);
-    Plot fig5;
-    fig5.id = "figure5-" + std::to_string(head->id);
-    fig5.title = "Figure 5, " + who + ": position error " + Fixed(sigma_mm) + " mm (x" +
-                 Fixed(gain5, 0) + ")";
-    fig5.x.label = "x along the screen (mm)";
-    fig5.y.label = "z from the screen (mm)";
-    fig5.equal_aspect = true;
-    fig5.width_px = 520;
-    fig5.height_px = 520;
-    DrawGrids(fig5, position, gain5);
-    AddEyes(fig5, actual, calib::ModelledEyesForPositionError(actual, epsilon));
+    const Plot fig5 = DistortionPlot("figure5-" + std::to_string(head->id),
+                                     "Figure 5, " + who + ": position error " + Fixed(sigma_mm) +
+                                         " mm (x" + Fixed(gain5, 0) + ")",
+                                     position, gain5, actual,
+                                     calib::ModelledEyesForPositionError(actual, epsilon));
     const Eigen::Vector2d front(0.0, grid.z_max_mm);
     section.AddFigure(
         fig5, KeyValueTable({{"eye separation (mm)", Fixed(*e)},
@@ -139,18 +150,12 @@ void AddDistortionSection(const ResultSet& set, SectionList& out,
     const double angle_rad = head_orientation_deg * kDegToRad;
     const calib::DistortionMap orientation = calib::OrientationErrorMap(grid, actual, angle_rad);
     const double gain6 = Gain(orientation, span);
-    Plot fig6;
-    fig6.id = "figure6-" + std::to_string(head->id);
-    fig6.title = "Figure 6, " + who + ": orientation error " + Fixed(head_orientation_deg, 3) +
-                 " deg (x" + Fixed(gain6, 0) + ")";
-    fig6.x.label = "x along the screen (mm)";
-    fig6.y.label = "z from the screen (mm)";
-    fig6.equal_aspect = true;
-    fig6.width_px = 520;
-    fig6.height_px = 520;
-    DrawGrids(fig6, orientation, gain6);
     const double eps_mm = calib::OrientationEpsilon(*e, angle_rad);
-    AddEyes(fig6, actual, calib::ModelledEyesForOrientationError(actual, eps_mm));
+    Plot fig6 = DistortionPlot(
+        "figure6-" + std::to_string(head->id),
+        "Figure 6, " + who + ": orientation error " + Fixed(head_orientation_deg, 3) + " deg (x" +
+            Fixed(gain6, 0) + ")",
+        orientation, gain6, actual, calib::ModelledEyesForOrientationError(actual, eps_mm));
     // The diamond of (17) with mu = 1: where the distortion is at most the eyes' displacement.
     // Its boundary |E_z| |E_x - I_x| = mu A_z e / 2 (I_x = 0), four hyperbola branches.
     const double mu = 1.0, k = mu * kViewingDistanceMm * *e / 2.0;

@@ -165,8 +165,7 @@ ResultGetReply CalibrationServer::HandleResultGet(storage::Reader& reader,
 AdminReply CalibrationServer::HandleActivate(storage::Reader& reader,
                                              const ActivateRequest& request,
                                              const dds::RequestContext& context) {
-  if (auto served = reader.FindRequest(context.client_id,
-                                       static_cast<std::int64_t>(context.request_id), "activate")) {
+  if (auto served = Served(reader, context, "activate")) {
     return ReplayedAdmin(*served);  // served before a restart: never run twice
   }
   std::string actor;
@@ -191,8 +190,7 @@ AdminReply CalibrationServer::HandleActivate(storage::Reader& reader,
                         request.reason().empty() ? "activated by " + actor : request.reason(),
                         AdminMark(context, "activate"));
   } catch (const storage::DuplicateRequestError&) {
-    if (auto served = reader.FindRequest(
-            context.client_id, static_cast<std::int64_t>(context.request_id), "activate")) {
+    if (auto served = Served(reader, context, "activate")) {
       return ReplayedAdmin(*served);
     }
     throw;
@@ -211,8 +209,7 @@ AdminReply CalibrationServer::HandleActivate(storage::Reader& reader,
 AdminReply CalibrationServer::HandleRollback(storage::Reader& reader,
                                              const RollbackRequest& request,
                                              const dds::RequestContext& context) {
-  if (auto served = reader.FindRequest(context.client_id,
-                                       static_cast<std::int64_t>(context.request_id), "rollback")) {
+  if (auto served = Served(reader, context, "rollback")) {
     return ReplayedAdmin(*served);  // served before a restart: never run twice
   }
   storage::ResultSlot slot;
@@ -234,8 +231,7 @@ AdminReply CalibrationServer::HandleRollback(storage::Reader& reader,
         slot, actor, request.reason().empty() ? "rolled back by " + actor : request.reason(),
         AdminMark(context, "rollback"));
   } catch (const storage::DuplicateRequestError&) {
-    if (auto served = reader.FindRequest(
-            context.client_id, static_cast<std::int64_t>(context.request_id), "rollback")) {
+    if (auto served = Served(reader, context, "rollback")) {
       return ReplayedAdmin(*served);
     }
     throw;
@@ -246,8 +242,7 @@ AdminReply CalibrationServer::HandleRollback(storage::Reader& reader,
   reply.status(STATUS_OK);
   reply.active_result_id(restored);
   try {  // the rollback is committed: a failing read only leaves previous_result_id 0
-    if (auto served = reader.FindRequest(
-            context.client_id, static_cast<std::int64_t>(context.request_id), "rollback")) {
+    if (auto served = Served(reader, context, "rollback")) {
       reply.previous_result_id(served->previous_result_id.value_or(0));
     }
   } catch (const std::exception& e) {

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -17,9 +18,19 @@
 #include "server/core/reply_cache.hpp"
 #include "server/core/server_options.hpp"
 #include "server/core/state_publisher.hpp"
+#include "storage/reader.hpp"
 #include "storage/store.hpp"
 
 namespace colocate::server {
+
+// The durable record of a request `context` names, if it was served before (also before a
+// restart): storage's request log keyed by (client id, request id, service).
+inline std::optional<storage::RequestRecord> Served(storage::Reader& reader,
+                                                    const dds::RequestContext& context,
+                                                    const char* service) {
+  return reader.FindRequest(context.client_id, static_cast<std::int64_t>(context.request_id),
+                            service);
+}
 
 // What a running server has done, for ServerStatus and the logs.
 struct ServerCounters {

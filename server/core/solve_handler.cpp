@@ -138,8 +138,7 @@ void CalibrationServer::SolveLoop() {
     try {
       if (!reader) reader.emplace(options_.db_path);
       // A resend of a request served before a restart is answered from its durable record.
-      const auto served = reader->FindRequest(
-          item->context.client_id, static_cast<std::int64_t>(item->context.request_id), "solve");
+      const auto served = Served(*reader, item->context, "solve");
       reply = served ? ReplayedSolve(*reader, *served)
                      : HandleSolve(*reader, item->request, item->context);
     } catch (const std::exception& e) {
@@ -220,8 +219,7 @@ SolveReply CalibrationServer::HandleSolve(storage::Reader& reader, const SolveRe
   try {
     ids = store_.StoreResults(outcome.results, job.requested_by, SolveMark(context, reply));
   } catch (const storage::DuplicateRequestError&) {
-    if (auto served = reader.FindRequest(context.client_id,
-                                         static_cast<std::int64_t>(context.request_id), "solve")) {
+    if (auto served = Served(reader, context, "solve")) {
       return ReplayedSolve(reader, *served);
     }
     throw;

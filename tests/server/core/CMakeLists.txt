@@ -12,31 +12,18 @@ target_compile_definitions(server_calibration_server_test PRIVATE
 colocate_add_test(server_reply_cache_test reply_cache_test.cpp)
 target_include_directories(server_reply_cache_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(server_reply_cache_test PRIVATE Threads::Threads)
-# At-most-once across a crash: requests committed before a SIGKILL are answered after the restart
-# from their durable record, never run again.
-colocate_add_test(server_at_most_once_test at_most_once_test.cpp
-                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
-target_include_directories(server_at_most_once_test PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(server_at_most_once_test PRIVATE colocate_dds colocate_wire colocate_storage
-                      colocate_sim_registration)
-add_dependencies(server_at_most_once_test colocate-server)
-target_compile_definitions(server_at_most_once_test PRIVATE
-  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
-# Start-up refusals: a second server on one file, a corrupt file, a file it cannot write.
-colocate_add_test(server_startup_checks_test startup_checks_test.cpp
-                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
-target_include_directories(server_startup_checks_test PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(server_startup_checks_test PRIVATE colocate_dds colocate_wire colocate_storage
-                      colocate_sim_registration SQLite::SQLite3)
-add_dependencies(server_startup_checks_test colocate-server)
-target_compile_definitions(server_startup_checks_test PRIVATE
-  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
-# Requests bounded by bytes before deserialisation; an oversized one is dropped, the server serves on.
-colocate_add_test(server_message_bounds_test message_bounds_test.cpp
-                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
-target_include_directories(server_message_bounds_test PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(server_message_bounds_test PRIVATE colocate_dds colocate_wire colocate_storage
-                      colocate_sim_registration)
-add_dependencies(server_message_bounds_test colocate-server)
-target_compile_definitions(server_message_bounds_test PRIVATE
-  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
+# Server processes driven by tests in this process:
+#   at_most_once     requests committed before a SIGKILL are answered after the restart from
+#                    their durable record, never run again;
+#   startup_checks   a second server on one file, a corrupt file, a file it cannot write;
+#   message_bounds   requests bounded by bytes before deserialisation; an oversized one dropped.
+foreach(unit at_most_once startup_checks message_bounds)
+  colocate_add_test(server_${unit}_test ${unit}_test.cpp
+                    ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+  target_include_directories(server_${unit}_test PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(server_${unit}_test PRIVATE colocate_dds colocate_wire colocate_storage
+                        colocate_sim_registration SQLite::SQLite3)
+  add_dependencies(server_${unit}_test colocate-server)
+  target_compile_definitions(server_${unit}_test PRIVATE
+    COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
+endforeach()
