@@ -71,7 +71,7 @@ TEST(MessageBoundsTest, TheServerDropsAnOversizedBatchAndServesOn) {
   ASSERT_TRUE(c.ingest.WaitForServer(20s));
   MeasurementBatch big = Batch(Header("big", storage::MeasurementKind::kPivot, "tracker"),
                                PivotMeasurements(SimulatedPivot(6)));
-  big.header().user(std::string(2 * dds::kMaxBatchBytes, 'u'));
+  big.header().user(std::string(dds::kMaxBatchBytes + dds::kMaxBatchBytes / 4, 'u'));
   const auto id = c.ingest.Send(big);
   EXPECT_FALSE(c.ingest.Wait(id, 3s).has_value()) << "an oversized batch was answered";
   const auto ack = c.ingest.Call(Batch(Header("fine", storage::MeasurementKind::kPivot, "tracker"),
