@@ -70,7 +70,8 @@ class Store {
                                          const std::optional<RequestMark>& request = std::nullopt);
   // Makes the result the active one of its slot, retiring the previously active result in the
   // same transaction (which is remembered as this result's replaced_id); returns that previous
-  // one. With `request`, records it as StoreResults does. Audited.
+  // one (for a result already active, nothing changes and it returns the one it replaced then).
+  // With `request`, records it as StoreResults does. Audited.
   std::optional<std::int64_t> Activate(std::int64_t result_id, const std::string& actor,
                                        const std::string& reason,
                                        const std::optional<RequestMark>& request = std::nullopt);

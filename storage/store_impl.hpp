@@ -322,7 +322,7 @@ struct Store::Impl {
     std::string status;
     std::optional<std::int64_t> replaced;
     const detail::SlotIds ids = SlotOfResult(result_id, status, replaced);
-    if (status == "active") return std::nullopt;
+    if (status == "active") return replaced;  // nothing changes: the one it replaced back then
     const auto previous = ActiveInSlot(ids);
     if (previous)
       SetStatus(*previous, "retired", "replaced by result " + std::to_string(result_id));

@@ -38,8 +38,8 @@ struct ReportSummary {
 };
 
 // The report as an HTML document. Throws std::invalid_argument when `result_id` names no
-// result of `input.results`, or a stored form is malformed (the message names the result and
-// the field).
+// result of `input.results`. A section whose stored forms are malformed is left out and listed
+// in `omitted` with the result and the field; the other sections are drawn.
 std::string RenderHtml(const ReportInput& input, ReportSummary* summary = nullptr);
 
 }  // namespace colocate::report

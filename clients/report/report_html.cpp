@@ -257,15 +257,24 @@ std::string RenderHtml(const ReportInput& input, ReportSummary* summary) {
   const ResultSet set(input);
   SectionList sections;
   std::vector<std::string> omitted;
-  AddChainSection(set, sections, omitted);
-  AddProjectorSection(set, sections, omitted);
-  AddPhantomSection(set, sections, omitted);
-  AddTrackerSection(set, sections, omitted);
-  AddScreenWorldSection(set, sections, omitted);
-  AddHotspotSection(set, sections, omitted);
-  AddEyeSection(set, sections, omitted);
-  AddDistortionSection(set, sections, omitted);
-  AddHistorySection(set, sections, omitted);
+  // A stored form one section cannot read leaves that section out, saying why; the rest is drawn.
+  using Adder = void (*)(const ResultSet&, SectionList&, std::vector<std::string>&);
+  const std::pair<const char*, Adder> adders[] = {{"the chain", AddChainSection},
+                                                  {"projector", AddProjectorSection},
+                                                  {"PHANToM", AddPhantomSection},
+                                                  {"tracker", AddTrackerSection},
+                                                  {"screen and world", AddScreenWorldSection},
+                                                  {"hotspots", AddHotspotSection},
+                                                  {"eyes", AddEyeSection},
+                                                  {"visual distortion", AddDistortionSection},
+                                                  {"history", AddHistorySection}};
+  for (const auto& [name, add] : adders) {
+    try {
+      add(set, sections, omitted);
+    } catch (const std::exception& e) {
+      omitted.push_back(std::string(name) + " (" + e.what() + ")");
+    }
+  }
 
   std::string selection = "every user and application";
   if (input.result_id) {

@@ -104,9 +104,11 @@ void AddFigure7(Section& section, const ResultSet& set, const ResultRecord& show
   const int slots = 1 + static_cast<int>(by_mode.size());
   int slot = 0;
   Series nominal{"nominal", Series::Style::kBars, {}, {}, {}, kNominalColour, 1.5, slot++, slots};
+  // The axis is logarithmic: a deviation of exactly 0 is drawn as no bar (its number is kept).
+  auto positive = [](double v) { return v > 0 ? v : NAN; };
   for (std::size_t k = 0; k < indices.size(); ++k) {
     nominal.x.push_back(static_cast<double>(k));
-    nominal.y.push_back(base.nominal_mm.at(indices[k]));
+    nominal.y.push_back(positive(base.nominal_mm.at(indices[k])));
   }
   plot.series.push_back(nominal);
   for (const auto& [mode, r] : by_mode) {
@@ -120,7 +122,7 @@ void AddFigure7(Section& section, const ResultSet& set, const ResultRecord& show
     for (std::size_t k = 0; k < indices.size(); ++k) {
       const auto it = held.calibrated_mm.find(indices[k]);
       s.x.push_back(static_cast<double>(k));
-      s.y.push_back(it == held.calibrated_mm.end() ? NAN : it->second);
+      s.y.push_back(it == held.calibrated_mm.end() ? NAN : positive(it->second));
     }
     plot.series.push_back(s);
     metrics_row(name, *r, "calibrated");
@@ -146,7 +148,10 @@ void AddObservability(Section& section, const ResultRecord& r) {
   plot.y.label = "singular value (unit column norm)";
   plot.y.log = true;
   Series s{"", Series::Style::kLinePoints, {}, values, {}, kFullColour, 1.5};
-  for (std::size_t i = 0; i < values.size(); ++i) s.x.push_back(static_cast<double>(i + 1));
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    s.x.push_back(static_cast<double>(i + 1));
+    if (!(s.y[i] > 0)) s.y[i] = NAN;  // a log axis: a zero singular value is a gap (and rank loss)
+  }
   plot.series.push_back(s);
   const std::optional<double> condition = NumberAt(*o, "condition_number");
   const double limit = NumberAt(r.solver_options, "condition_warning").value_or(100.0);

@@ -170,7 +170,9 @@ void AddScreenWorldSection(const ResultSet& set, SectionList& out,
     for (const ResultRecord* r : worlds) {
       rows.push_back({std::to_string(r->id), SlotText(*r), storage::ToString(r->status),
                       Vector(r->estimate, "origin_mm", *r),
-                      r->estimate.value("handedness", std::string("-")),
+                      r->estimate.contains("handedness") && r->estimate["handedness"].is_string()
+                          ? r->estimate["handedness"].get<std::string>()
+                          : std::string("-"),
                       Fixed(NumberAt(r->estimate, "y_adjustment_deg")),
                       Fixed(NumberAt(r->metrics, "origin_rms_mm"))});
     }
@@ -267,11 +269,20 @@ void AddEyeSection(const ResultSet& set, SectionList& out, std::vector<std::stri
                              {},
                              colour,
                              3.0});
-      if (r->estimate.contains("eye_offset_covariance_mm2")) {
-        const Json& c = r->estimate["eye_offset_covariance_mm2"];
+      // The ellipse needs a 3x3 covariance of numbers; without one the eye is drawn alone.
+      const Json* c = r->estimate.contains("eye_offset_covariance_mm2")
+                          ? &r->estimate["eye_offset_covariance_mm2"]
+                          : nullptr;
+      auto entry = [&](std::size_t i, std::size_t j) -> std::optional<double> {
+        if (!c || !c->is_array() || c->size() != 3 || !(*c)[i].is_array() || (*c)[i].size() != 3 ||
+            !(*c)[i][j].is_number()) {
+          return std::nullopt;
+        }
+        return (*c)[i][j].get<double>();
+      };
+      if (entry(0, 0) && entry(0, 2) && entry(2, 0) && entry(2, 2)) {
         Eigen::Matrix2d cov;
-        cov << c[0][0].get<double>(), c[0][2].get<double>(), c[2][0].get<double>(),
-            c[2][2].get<double>();
+        cov << *entry(0, 0), *entry(0, 2), *entry(2, 0), *entry(2, 2);
         AddEllipse(plot, Eigen::Vector2d(p[0], p[2]), cov, colour);
       }
       numbers.push_back({eye + " eye (mm)", Vector(r->estimate, "eye_offset_mm", *r) + " ± " +

@@ -30,6 +30,12 @@ double Norm(const Json& v) {
   return std::sqrt(sum);
 }
 
+// A node's "supported" flag; a node of any other shape counts as unsupported.
+bool Supported(const Json& node) {
+  return node.is_object() && node.contains("supported") && node["supported"].is_boolean() &&
+         node["supported"].get<bool>();
+}
+
 std::optional<Slice> LayerWithMostSupport(const ResultRecord& r) {
   const Json* table = r.estimate.contains("table") ? &r.estimate["table"] : nullptr;
   if (!table || !table->is_object()) return std::nullopt;
@@ -40,21 +46,27 @@ std::optional<Slice> LayerWithMostSupport(const ResultRecord& r) {
   if (dims.size() != 3 || origin.size() != 3 || !spacing || !table->contains("nodes")) {
     throw std::invalid_argument(where + ": needs dims[3], origin_mm[3], spacing_mm and nodes");
   }
+  for (double d : dims) {
+    if (!(d >= 1 && d <= 1e6) || d != std::floor(d)) {
+      throw std::invalid_argument(where + ".dims: expected whole numbers 1..1e6");
+    }
+  }
   const int nx = static_cast<int>(dims[0]), ny = static_cast<int>(dims[1]),
             nz = static_cast<int>(dims[2]);
+  const std::size_t count =
+      static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz);
   const Json& nodes = (*table)["nodes"];
-  if (!nodes.is_array() || nodes.size() != static_cast<std::size_t>(nx) * ny * nz) {
-    throw std::invalid_argument(where + ".nodes: expected dims[0]*dims[1]*dims[2] = " +
-                                std::to_string(nx * ny * nz) + " nodes");
+  if (!nodes.is_array() || nodes.size() != count) {
+    throw std::invalid_argument(
+        where + ".nodes: expected dims[0]*dims[1]*dims[2] = " + std::to_string(count) + " nodes");
   }
   int best = 0, best_count = -1;
   for (int k = 0; k < nz; ++k) {
-    int count = 0;
+    int supported = 0;
     for (int i = 0; i < nx * ny; ++i) {
-      const Json& n = nodes[static_cast<std::size_t>(k) * nx * ny + i];
-      count += n.value("supported", false) ? 1 : 0;
+      supported += Supported(nodes[static_cast<std::size_t>(k) * nx * ny + i]) ? 1 : 0;
     }
-    if (count > best_count) best = k, best_count = count;
+    if (supported > best_count) best = k, best_count = supported;
   }
   Slice s;
   s.nx = nx, s.ny = ny, s.z_index = best;
@@ -62,11 +74,13 @@ std::optional<Slice> LayerWithMostSupport(const ResultRecord& r) {
   for (int i = 0; i < nx * ny; ++i) {
     const Json& n = nodes[static_cast<std::size_t>(best) * nx * ny + i];
     Node node;
-    node.dp_mm = Norm(n.value("dp_mm", Json::array()));
-    node.rotation_deg = Norm(n.value("rotation_vector_rad", Json::array())) * kDegPerRad;
+    node.dp_mm = n.is_object() && n.contains("dp_mm") ? Norm(n["dp_mm"]) : NAN;
+    node.rotation_deg = n.is_object() && n.contains("rotation_vector_rad")
+                            ? Norm(n["rotation_vector_rad"]) * kDegPerRad
+                            : NAN;
     node.predicted_mm = NumberAt(n, "predicted_error_mm").value_or(NAN);
     node.support = NumberAt(n, "support").value_or(0.0);
-    node.supported = n.value("supported", false);
+    node.supported = Supported(n);
     s.nodes.push_back(node);
   }
   return s;
@@ -140,7 +154,7 @@ void AddSmoothingCurve(Section& section, const ResultRecord& r) {
   for (const Json& t : (*fit)["smoothing_trials"]) {
     const std::optional<double> lambda = NumberAt(t, "smoothing");
     const std::optional<double> rms = NumberAt(t, "heldout_position_rms_mm");
-    if (!lambda || !rms || *lambda <= 0) continue;
+    if (!lambda || !rms || *lambda <= 0 || *rms <= 0) continue;  // a log axis: positive only
     s.x.push_back(*lambda);
     s.y.push_back(*rms);
     rows.push_back({Fixed(lambda, 3), Fixed(rms, 3), Fixed(NumberAt(t, "count"), 0)});

@@ -163,21 +163,28 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     // Nothing thrown may unwind into Fast DDS's thread (std::terminate): not by the callback,
     // nor by take_next_sample's deserialisation (std::bad_alloc for an absurd length field).
-    try {
+    // A failed take is skipped and taking goes on (samples behind it would otherwise wait for
+    // the next arrival), a bounded number of times in a row in case the same one keeps failing.
+    int failures = 0;
+    while (failures < 16) {
       Sample sample;
       eprosima::fastdds::dds::SampleInfo info;
-      while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-        if (!info.valid_data) continue;
-        try {
-          on_sample_(sample, info);
-        } catch (const std::exception& e) {
-          std::cerr << "colocate: a '" << reader->get_topicdescription()->get_name()
-                    << "' sample was dropped: " << e.what() << std::endl;
-        }
+      try {
+        if (reader->take_next_sample(&sample, &info) != ReturnCode_t::RETCODE_OK) break;
+      } catch (const std::exception& e) {
+        ++failures;
+        std::cerr << "colocate: taking a '" << reader->get_topicdescription()->get_name()
+                  << "' sample failed: " << e.what() << std::endl;
+        continue;
       }
-    } catch (const std::exception& e) {
-      std::cerr << "colocate: taking a '" << reader->get_topicdescription()->get_name()
-                << "' sample failed: " << e.what() << std::endl;
+      failures = 0;
+      if (!info.valid_data) continue;
+      try {
+        on_sample_(sample, info);
+      } catch (const std::exception& e) {
+        std::cerr << "colocate: a '" << reader->get_topicdescription()->get_name()
+                  << "' sample was dropped: " << e.what() << std::endl;
+      }
     }
   }
   void on_subscription_matched(

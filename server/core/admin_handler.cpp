@@ -98,8 +98,12 @@ void CalibrationServer::AdminLoop() {
       Log(std::string("admin request not answered: ") + e.what());
       // Failed before any change was made (the handlers catch what follows a commit): a resend
       // is served afresh.
-      activate_replies_.Abandon(item->context.client_id, item->context.request_id);
-      rollback_replies_.Abandon(item->context.client_id, item->context.request_id);
+      // Request ids are numbered per service: only this request's own cache entry goes.
+      if (item->kind == QueuedAdmin::Kind::kActivate) {
+        activate_replies_.Abandon(item->context.client_id, item->context.request_id);
+      } else if (item->kind == QueuedAdmin::Kind::kRollback) {
+        rollback_replies_.Abandon(item->context.client_id, item->context.request_id);
+      }
       reader.reset();
     }
   }
@@ -165,6 +169,11 @@ ResultGetReply CalibrationServer::HandleResultGet(storage::Reader& reader,
 AdminReply CalibrationServer::HandleActivate(storage::Reader& reader,
                                              const ActivateRequest& request,
                                              const dds::RequestContext& context) {
+  try {
+    RequireRecordableRequestId(context.request_id);
+  } catch (const std::invalid_argument& e) {
+    return Error<AdminReply>(STATUS_INVALID_ARGUMENT, e.what());
+  }
   if (auto served = Served(reader, context, "activate")) {
     return ReplayedAdmin(*served);  // served before a restart: never run twice
   }
@@ -209,6 +218,11 @@ AdminReply CalibrationServer::HandleActivate(storage::Reader& reader,
 AdminReply CalibrationServer::HandleRollback(storage::Reader& reader,
                                              const RollbackRequest& request,
                                              const dds::RequestContext& context) {
+  try {
+    RequireRecordableRequestId(context.request_id);
+  } catch (const std::invalid_argument& e) {
+    return Error<AdminReply>(STATUS_INVALID_ARGUMENT, e.what());
+  }
   if (auto served = Served(reader, context, "rollback")) {
     return ReplayedAdmin(*served);  // served before a restart: never run twice
   }

@@ -13,6 +13,7 @@
 
 #include "idl/dds/participant.hpp"
 #include "idl/dds/request_reply.hpp"
+#include "idl/wire/wire.hpp"
 #include "server/core/bounded_queue.hpp"
 #include "server/core/instance_lock.hpp"
 #include "server/core/reply_cache.hpp"
@@ -22,6 +23,14 @@
 #include "storage/store.hpp"
 
 namespace colocate::server {
+
+// A request id the request log can hold (1..2^63-1); throws wire::WireError("request_id").
+inline void RequireRecordableRequestId(std::uint64_t request_id) {
+  if (request_id == 0 || request_id > static_cast<std::uint64_t>(INT64_MAX)) {
+    throw wire::WireError("request_id", "must be 1.." + std::to_string(INT64_MAX) + ", got " +
+                                            std::to_string(request_id));
+  }
+}
 
 // The durable record of a request `context` names, if it was served before (also before a
 // restart): storage's request log keyed by (client id, request id, service).

@@ -106,7 +106,7 @@ SolveReply ReplayedSolve(storage::Reader& reader, const storage::RequestRecord& 
   SolveReply reply;
   const storage::Json& o = record.mark.outcome;
   reply.status(static_cast<StatusCode>(o.value("status", static_cast<int>(STATUS_OK))));
-  reply.message(o.value("message", std::string()));
+  reply.message(wire::TruncateText(o.value("message", std::string()), wire::kMaxWireMessageChars));
   for (const auto& m : o.value("metrics", storage::Json::array())) {
     MetricMsg metric;
     metric.name(m.at(0).get<std::string>());
@@ -179,6 +179,7 @@ SolveReply CalibrationServer::HandleSolve(storage::Reader& reader, const SolveRe
   };
   SolveJob job;
   try {
+    RequireRecordableRequestId(context.request_id);
     job = DecodeSolveRequest(request, options_.workbench);
   } catch (const std::invalid_argument& e) {
     reply.status(STATUS_INVALID_ARGUMENT);
@@ -231,9 +232,15 @@ SolveReply CalibrationServer::HandleSolve(storage::Reader& reader, const SolveRe
   const std::int64_t last_id = ids.back();
   reply.result_id(last_id);
   // The lifecycle as stored: the store keeps a result a candidate when an input was superseded
-  // while it was solved.
-  const std::optional<storage::ResultRecord> stored = reader.GetResult(last_id);
-  if (stored) SetLifecycle(reply, *stored);
+  // while it was solved. The results are committed: a failing read must not turn the reply into
+  // an error (a resend would be told so from the cache), so it falls back to the solve's own.
+  std::optional<storage::ResultRecord> stored;
+  try {
+    stored = reader.GetResult(last_id);
+  } catch (const std::exception& e) {
+    Log(std::string("lifecycle of a stored result unknown: ") + e.what());
+  }
+  SetLifecycle(reply, stored ? *stored : outcome.results.back());
   Log("solved " + std::string(storage::ToString(job.kind)) + " for " + job.requested_by +
       ": result " + std::to_string(last_id) + " " +
       (stored ? storage::ToString(stored->status) : "stored") +

@@ -107,7 +107,7 @@ TEST(ReportTest, EscapesNamesItPrints) {
   EXPECT_NE(html.find("&lt;b&gt;eve&lt;/b&gt;"), std::string::npos);
 }
 
-TEST(ReportTest, RefusesAnUnknownResultAndAMalformedFormByName) {
+TEST(ReportTest, RefusesAnUnknownResultAndLeavesOutAMalformedFormByName) {
   ReportInput input = Input();
   input.result_id = 99;
   try {
@@ -116,17 +116,16 @@ TEST(ReportTest, RefusesAnUnknownResultAndAMalformedFormByName) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "result_id: no result 99");
   }
+  // A malformed stored form leaves its section out, naming result and field; the rest is drawn.
   ReportInput bad = Input();
   bad.results[0].metrics["validation"]["per_sample"]["nominal_mm"] = {"thirty", 50.0};
-  try {
-    RenderHtml(bad);
-    FAIL() << "accepted a per-sample deviation that is not a number";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(
-                  "result 1 metrics.validation.per_sample.nominal_mm[0]: not a number"),
-              std::string::npos)
-        << e.what();
-  }
+  ReportSummary summary;
+  RenderHtml(bad, &summary);
+  EXPECT_TRUE(std::find(summary.omitted.begin(), summary.omitted.end(),
+                        "PHANToM (result 1 metrics.validation.per_sample.nominal_mm[0]: not a "
+                        "number)") != summary.omitted.end())
+      << ::testing::PrintToString(summary.omitted);
+  EXPECT_TRUE(Has(summary.figures, "eyes-alice-2")) << "the other sections were not drawn";
 }
 
 }  // namespace
