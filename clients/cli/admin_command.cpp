@@ -184,15 +184,7 @@ int RunActivateCommand(const std::vector<std::string>& argv) {
     return 0;
   }
   if (args.positional().size() != 1) throw UsageError("exactly one RESULT_ID is required");
-  const std::string& text = args.positional().front();
-  std::int64_t id = 0;
-  try {
-    std::size_t used = 0;
-    id = std::stoll(text, &used);
-    if (used != text.size() || id <= 0) throw std::invalid_argument("");
-  } catch (const std::exception&) {
-    throw UsageError("RESULT_ID must be a positive integer, got '" + text + "'");
-  }
+  const std::int64_t id = ParseResultId(args.positional().front(), "RESULT_ID");
   const auto timeout = TimeoutFrom(args);
   client::Connection connection(ConnectionOptionsFrom(args, "activate"));
   client::AdminClient admin(connection, args.Get("actor", ""));

@@ -47,20 +47,6 @@ std::optional<std::string> CheckedName(const Args& args, const char* option) {
   return value;
 }
 
-std::int64_t ResultIdFrom(const std::string& text, const std::string& what) {
-  std::size_t used = 0;
-  long long id = 0;
-  try {
-    id = std::stoll(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || id <= 0) {
-    throw UsageError(what + " must be a result id (a positive integer), got '" + text + "'");
-  }
-  return id;
-}
-
 std::int64_t NowUs() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
              std::chrono::system_clock::now().time_since_epoch())
@@ -99,7 +85,7 @@ int RunReportCommand(const std::vector<std::string>& argv) {
   report::ReportInput input;
   input.user = CheckedName(args, "user");
   input.application = CheckedName(args, "app");
-  if (args.Has("result")) input.result_id = ResultIdFrom(args.Required("result"), "--result");
+  if (args.Has("result")) input.result_id = ParseResultId(args.Required("result"), "--result");
   const long limit = args.Integer("limit", 1000);
   if (limit < 1 || limit > 100000) throw UsageError("--limit must be 1..100000");
   StoredResults stored;
@@ -192,7 +178,7 @@ int RunResultCommand(const std::vector<std::string>& argv) {
                          : "result get: unexpected argument '" + positional[2] + "'");
   }
   RefuseServiceOptionsWithDb(args);
-  const std::int64_t id = ResultIdFrom(positional[1], "the result id");
+  const std::int64_t id = ParseResultId(positional[1], "the result id");
   std::optional<wire::FullResult> found;
   if (args.Has("db")) {
     found = ReadResultFromDb(args.Required("db"), id);

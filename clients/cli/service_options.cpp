@@ -45,4 +45,18 @@ std::chrono::milliseconds TimeoutFrom(const Args& args) {
 
 std::string WorkbenchFrom(const Args& args) { return args.Get("workbench", "bench-1"); }
 
+std::int64_t ParseResultId(const std::string& text, const std::string& what) {
+  std::size_t used = 0;
+  long long id = 0;
+  try {
+    id = std::stoll(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || id <= 0) {
+    throw UsageError(what + " must be a positive integer, got '" + text + "'");
+  }
+  return id;
+}
+
 }  // namespace colocate::cli

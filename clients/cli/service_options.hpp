@@ -1,6 +1,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -24,5 +25,7 @@ client::ConnectionOptions ConnectionOptionsFrom(const Args& args, const std::str
 std::chrono::milliseconds TimeoutFrom(const Args& args);
 // --workbench (default bench-1).
 std::string WorkbenchFrom(const Args& args);
+// A result id as the user typed it: UsageError "<what> must be a positive integer, got '...'".
+std::int64_t ParseResultId(const std::string& text, const std::string& what);
 
 }  // namespace colocate::cli
