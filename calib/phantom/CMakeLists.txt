@@ -6,6 +6,7 @@ add_library(colocate_calib_phantom
   grid_point_cost.cpp
   phantom_calibration.cpp
   validation.cpp
+  acceptance.cpp
   base_pose.cpp
 )
 target_include_directories(colocate_calib_phantom PUBLIC ${PROJECT_SOURCE_DIR})

@@ -378,7 +378,9 @@ PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
     r.outlier =
         options.loss.robust() && r.distance_mm > options.outlier_factor * options.loss.scale_mm;
     if (r.outlier) summary.outliers.push_back(r.index);
-    sum_sq += r.residual_mm.squaredNorm();
+    // The a-posteriori noise is the inliers': an outlier the loss set aside would otherwise
+    // inflate every standard deviation (a 30 mm slip tripled the tip's).
+    if (!r.outlier) sum_sq += r.residual_mm.squaredNorm();
     distances.push_back(r.distance_mm);
     summary.residuals.push_back(r);
   }
@@ -388,7 +390,8 @@ PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
   const Eigen::MatrixXd J =
       AggregateJacobian(table, estimated, summary.grid_poses, samples, &names);
   summary.observability = AnalyzeObservability(J, names, options.observability);
-  const int dof = static_cast<int>(J.rows() - J.cols());
+  const int dof =
+      static_cast<int>(J.rows() - J.cols()) - 3 * static_cast<int>(summary.outliers.size());
   summary.residual_sigma_mm = dof > 0 ? std::sqrt(sum_sq / dof) : 0.0;
   if (summary.observability.condition_number > options.condition_warning) {
     char buffer[400];
@@ -417,12 +420,27 @@ PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
       for (int c = 0; c < m; ++c) {
         summary.std_dev[layout.free_indices()[c]] = std::sqrt(std::max(0.0, C(c, c)) * sigma_sq);
       }
+      summary.covariance_indices = layout.free_indices();
+      summary.covariance = C * sigma_sq;
       summary.covariance_available = true;
     } else {
       summary.warnings.push_back("covariance could not be computed");
     }
   }
   return summary;
+}
+
+Eigen::Matrix3d TipCovariance(const PhantomCalibrationSummary& summary, const JointAngles& psi) {
+  const auto m = static_cast<Eigen::Index>(summary.covariance_indices.size());
+  if (!summary.covariance_available || summary.covariance.rows() != m ||
+      summary.covariance.cols() != m) {
+    throw std::invalid_argument("TipCovariance: the calibration has no covariance");
+  }
+  TipJacobian full;
+  TipPositionAndJacobian(summary.table, psi, &full);
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, m);
+  for (Eigen::Index c = 0; c < m; ++c) J.col(c) = full.col(summary.covariance_indices[c]);
+  return J * summary.covariance * J.transpose();
 }
 
 std::string PhantomCalibrationSummary::FullReport() const {

@@ -69,6 +69,12 @@ struct PhantomCalibrationSummary {
   ParameterMask estimated{};                         // entries actually estimated (after fixing)
   std::array<double, kDhhParameterCount> std_dev{};  // 0 for entries not estimated
   bool covariance_available = false;
+  // The covariance of the estimated entries (mm^2, mm rad, rad^2), scaled by
+  // residual_sigma_mm^2 (the a-posteriori noise, which includes model error where there is
+  // some); rows and columns in the order of covariance_indices (table indices, ascending).
+  // Marginal over the grid poses. Empty when covariance_available is false.
+  std::vector<int> covariance_indices;
+  Eigen::MatrixXd covariance;
   // X_grid1_grid for every grid in the data; grid 1 is the identity.
   std::map<int, Eigen::Isometry3d> grid_poses;
   std::map<int, Eigen::Isometry3d> nominal_grid_poses;  // rigid fits to nominal predictions
@@ -77,7 +83,7 @@ struct PhantomCalibrationSummary {
   ErrorMetrics calibrated;  // estimate, on the fitted samples
   std::vector<SampleResidual> residuals;
   std::vector<int> outliers;       // indices of samples flagged as outliers
-  double residual_sigma_mm = 0.0;  // sqrt(sum |r|^2 / (3 n - parameters)), per coordinate
+  double residual_sigma_mm = 0.0;  // sqrt(sum|r|^2 / (3 n - parameters)) per coordinate, inliers
 
   ObservabilityReport observability;              // at the solution, over the estimated parameters
   std::vector<std::string> fixed_unidentifiable;  // parameters fixed by the policy
@@ -101,6 +107,11 @@ struct PhantomCalibrationSummary {
 PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,
                                            const std::vector<GridSample>& samples,
                                            const PhantomCalibrationOptions& options = {});
+
+// The covariance (mm^2, grid-1 frame) of the tip the estimate predicts for joint angles `psi`
+// (table convention): J C J^T with J the tip's Jacobian over the estimated entries. Throws
+// std::invalid_argument when the summary has no covariance.
+Eigen::Matrix3d TipCovariance(const PhantomCalibrationSummary& summary, const JointAngles& psi);
 
 // Distances between each sample's grid point (mapped into the grid-1 frame by grid_poses) and
 // the tip predicted by `table`. Throws std::invalid_argument for a grid without a pose.

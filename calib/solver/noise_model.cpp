@@ -48,13 +48,14 @@ bool NoiseModel::IsValid(std::string* error) const {
       !Check(tracker_orientation_rad, "tracker_orientation_rad", error) ||
       !Check(phantom_tip_mm, "phantom_tip_mm", error) ||
       !Check(tip_placement_mm, "tip_placement_mm", error) ||
+      !Check(grid_placement_mm, "grid_placement_mm", error) ||
       !Check(marker_mm, "marker_mm", error) ||
       !Check(alignment_angle_rad, "alignment_angle_rad", error) ||
       !Check(residual_distortion_mm, "residual_distortion_mm", error)) {
     return false;
   }
   if (tracker_position_mm + tracker_orientation_rad + phantom_tip_mm + tip_placement_mm +
-          marker_mm + alignment_angle_rad ==
+          grid_placement_mm + marker_mm + alignment_angle_rad ==
       0.0) {
     if (error != nullptr) *error = "noise model: every figure is zero";
     return false;

@@ -21,6 +21,10 @@ struct NoiseModel {
   // The calibrated PHANToM's probe tip on a target (mm). Default 0.6: the paper's "about 1 mm"
   // after calibration (section 6) as a 3D figure.
   double phantom_tip_mm = 0.6;
+  // The PHANToM's probe placed on a grid point of the calibration grid (mm). Default 0.41: the
+  // paper's apparatus, 0.5 +- 0.5 mm in 3D (a random direction, |N(0.5, 0.5)| long: a mean
+  // square of 0.5 mm^2, a third of it per axis).
+  double grid_placement_mm = 0.41;
   // A stylus tip resting in a pivot divot or on a touched point: its wobble (mm). Default 0.2.
   double tip_placement_mm = 0.2;
   // A marker on the screen, printed or projected (mm). Default 0.3: the paper's measurement

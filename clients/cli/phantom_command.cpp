@@ -33,6 +33,10 @@ int Calibrate(const std::vector<std::string>& argv) {
       {"loss", "huber:S|cauchy:S", "robust loss with scale S in mm (default none)"},
       {"on-unidentifiable", "fix|refuse", "fix (default) or refuse unidentifiable entries"},
       {"condition-warning", "N", "warn above this condition number (default 100)"},
+      {"condition-limit", "N", "a candidate above this condition number (default 200)"},
+      {"grid-placement-mm", "MM", "per-axis noise of the probe on a grid point (default 0.41)"},
+      {"max-tip-std-dev-mm", "MM",
+       "a candidate when the predicted tip sigma over the sampled poses exceeds this (default 1)"},
       {"out", "RESULT.json", "where to write the result (atomically)"},
       {"json", "", "print a JSON summary on stdout instead of the table"},
   };
@@ -44,7 +48,13 @@ int Calibrate(const std::vector<std::string>& argv) {
         "Estimates the PHANToM's kinematic table by nonlinear least squares from probe tips\n"
         "held on grid points (paper section 4.2, equation (1)). Grid 1 defines the reference\n"
         "frame; every further grid's pose is estimated too. Prints nominal, offsets and full\n"
-        "errors side by side (Figure 7). Exit 0 on success, 1 on bad input (nothing written).",
+        "errors side by side (Figure 7). The result is accepted as the server would accept it\n"
+        "(calib/phantom/acceptance.hpp): held-out residuals consistent with the placement\n"
+        "noise, held-out RMS within 2 mm, the predicted tip uncertainty, the condition number\n"
+        "and plausible lengths and twists; RESULT.json says \"lifecycle\": \"active\" or\n"
+        "\"candidate\" with the reasons. Exit 0 accepted, 3 written only as a candidate (the\n"
+        "reasons on stderr; always without --validate: nothing was held out), 1 bad input\n"
+        "(nothing written), 2 usage error.",
         specs);
     return 0;
   }
@@ -75,9 +85,26 @@ int Calibrate(const std::vector<std::string>& argv) {
   options.on_unidentifiable =
       policy == "fix" ? calib::UnidentifiablePolicy::kFix : calib::UnidentifiablePolicy::kRefuse;
 
+  calib::PhantomAcceptanceOptions acceptance_options;
+  acceptance_options.condition_limit =
+      args.Number("condition-limit", acceptance_options.condition_limit);
+  acceptance_options.grid_placement_mm =
+      args.Number("grid-placement-mm", acceptance_options.grid_placement_mm);
+  acceptance_options.max_tip_std_dev_mm =
+      args.Number("max-tip-std-dev-mm", acceptance_options.max_tip_std_dev_mm);
+  if (options.loss.robust()) {
+    acceptance_options.outlier_distance_mm = options.outlier_factor * options.loss.scale_mm;
+  }
+  std::string why;
+  if (!acceptance_options.IsValid(&why)) throw UsageError(why);
+
   const auto fits = CalibrateBothModes(model, samples, options, scheme);
   const calib::ValidatedCalibration& chosen = fits.at(options.mode);
-  const io::Json result = estimates::PhantomResultToJson(model, chosen, options);
+  const calib::PhantomAcceptance acceptance =
+      calib::AcceptPhantomCalibration(model, samples, chosen, acceptance_options);
+  io::Json result = estimates::PhantomResultToJson(model, chosen, options);
+  result["lifecycle"] = acceptance.accepted() ? "active" : "candidate";
+  result["acceptance"] = estimates::PhantomAcceptanceToJson(acceptance);
   io::WriteJsonFile(out_path, result);
 
   if (args.Has("json")) {
@@ -89,7 +116,9 @@ int Calibrate(const std::vector<std::string>& argv) {
                         {"condition_number", chosen.fit.observability.condition_number},
                         {"warnings", chosen.fit.warnings},
                         {"outliers", result.at("outliers")},
-                        {"fixed_unidentifiable", chosen.fit.fixed_unidentifiable}};
+                        {"fixed_unidentifiable", chosen.fit.fixed_unidentifiable},
+                        {"lifecycle", result.at("lifecycle")},
+                        {"acceptance", result.at("acceptance")}};
     for (const auto& [mode, fit] : fits) {
       summary["comparison"][calib::ToString(mode)] = {
           {"fitted", estimates::MetricsToJson(fit.fit.calibrated)},
@@ -102,9 +131,17 @@ int Calibrate(const std::vector<std::string>& argv) {
     std::cout << summary.dump(2) << "\n";
   } else {
     PrintPhantomComparison(std::cout, samples, model, fits, options.mode);
-    std::cout << "\nwrote " << out_path << "\n";
+    std::printf("\n%s residuals %s; tip sigma over the sampled poses %.2f mm\n",
+                acceptance.heldout ? "held-out" : "fitted",
+                acceptance.residual_test.ToString().c_str(), acceptance.tip_std_dev_mm);
+    std::cout << "wrote " << out_path << " (" << (acceptance.accepted() ? "active" : "candidate")
+              << ")\n";
   }
   for (const auto& w : chosen.fit.warnings) std::cerr << "warning: " << w << "\n";
+  if (!acceptance.accepted()) {
+    std::cerr << "candidate: " << acceptance.Reasons() << "\n";
+    return 3;
+  }
   return 0;
 }
 

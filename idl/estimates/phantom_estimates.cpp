@@ -128,6 +128,26 @@ PhantomParameters PhantomParametersFromJson(const Json& json, const std::string&
   return out;
 }
 
+Json PhantomAcceptanceToJson(const calib::PhantomAcceptance& acceptance) {
+  Json checks = Json::array();
+  for (const auto& check : acceptance.checks) {
+    checks.push_back({{"name", check.name},
+                      {"value", check.value},
+                      {"limit", check.limit},
+                      {"passed", check.passed},
+                      {"reason", check.reason}});
+  }
+  return {{"accepted", acceptance.accepted()},
+          {"heldout", acceptance.heldout},
+          {"outliers", acceptance.outliers},
+          {"chi2_per_dof", acceptance.residual_test.chi2_per_dof},
+          {"chi2_critical_per_dof", acceptance.residual_test.critical_per_dof},
+          {"dof", acceptance.residual_test.dof},
+          {"tip_std_dev_mm", acceptance.tip_std_dev_mm},
+          {"tip_std_dev_max_mm", acceptance.tip_std_dev_max_mm},
+          {"checks", checks}};
+}
+
 Json MetricsToJson(const calib::ErrorMetrics& m) {
   return {{"count", m.count}, {"rms_mm", m.rms_mm}, {"mean_mm", m.mean_mm}, {"max_mm", m.max_mm}};
 }

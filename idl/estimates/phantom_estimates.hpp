@@ -3,6 +3,7 @@
 #include <map>
 #include <string>
 
+#include "calib/phantom/acceptance.hpp"
 #include "calib/phantom/phantom_model.hpp"
 #include "calib/phantom/validation.hpp"
 #include "idl/estimates/estimate_json.hpp"
@@ -36,5 +37,11 @@ Json PhantomResultToJson(const calib::PhantomModel& model,
                          const calib::PhantomCalibrationOptions& options);
 
 Json MetricsToJson(const calib::ErrorMetrics& metrics);
+
+// The acceptance verdict (calib/phantom/acceptance.hpp) as stored with a result and written to
+// RESULT.json: {"accepted", "heldout", "chi2_per_dof", "chi2_critical_per_dof", "dof",
+// "tip_std_dev_mm", "tip_std_dev_max_mm", "checks": [{"name", "value", "limit", "passed",
+// "reason"}]}.
+Json PhantomAcceptanceToJson(const calib::PhantomAcceptance& acceptance);
 
 }  // namespace colocate::estimates

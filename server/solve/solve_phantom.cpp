@@ -80,15 +80,42 @@ calib::PhantomCalibrationOptions ParseOptions(const ResolvedJob& job, const JobO
 
 }  // namespace
 
+// The acceptance options: the noise model's grid_placement_mm, the stage's held-out requirement
+// and the gates' limits (calib/phantom/acceptance.hpp for their defaults).
+calib::PhantomAcceptanceOptions ParseAcceptance(const ResolvedJob& job, const JobOptions& options,
+                                                const calib::NoiseModel& noise) {
+  calib::PhantomAcceptanceOptions out;
+  out.grid_placement_mm = noise.grid_placement_mm;
+  if (!(out.grid_placement_mm > 0.0))
+    options.Fail("noise.grid_placement_mm", "must be > 0 for a PHANToM solve");
+  out.heldout_rms_mm = job.thresholds->phantom_heldout_rms_mm;
+  out.condition_limit = options.Positive("condition_limit", out.condition_limit);
+  out.max_tip_std_dev_mm = options.Positive("max_tip_std_dev_mm", out.max_tip_std_dev_mm);
+  out.length_tolerance_mm = options.Positive("length_tolerance_mm", out.length_tolerance_mm);
+  out.angle_tolerance_rad = calib::DegToRad(
+      options.Positive("angle_tolerance_deg", calib::RadToDeg(out.angle_tolerance_rad)));
+  return out;
+}
+
 // Options (options_json): validate ("every-third" (default), "kfold:K" or "none"), loss
 // ("none", "huber:S", "cauchy:S"), on_unidentifiable ("fix" or "refuse"), condition_warning
-// (default 100), outlier_factor (default 3), max_iterations (default 100).
+// (default 100), outlier_factor (default 3), max_iterations (default 100), noise (ParseNoise;
+// grid_placement_mm is the one a PHANToM solve uses), and the acceptance limits
+// condition_limit (default 200), max_tip_std_dev_mm (1.0), length_tolerance_mm (10),
+// angle_tolerance_deg (10). Activation: calib::AcceptPhantomCalibration.
 SolveOutcome SolvePhantom(const ResolvedJob& job) {
   const JobOptions options(job.job->options_json,
                            {"validate", "loss", "on_unidentifiable", "condition_warning",
-                            "outlier_factor", "max_iterations"});
+                            "outlier_factor", "max_iterations", "noise", "condition_limit",
+                            "max_tip_std_dev_mm", "length_tolerance_mm", "angle_tolerance_deg"});
   calib::ValidationScheme scheme;
   const calib::PhantomCalibrationOptions calibration_options = ParseOptions(job, options, &scheme);
+  const calib::NoiseModel noise = ParseNoise(options);
+  calib::PhantomAcceptanceOptions acceptance_options = ParseAcceptance(job, options, noise);
+  if (calibration_options.loss.robust()) {
+    acceptance_options.outlier_distance_mm =
+        calibration_options.outlier_factor * calibration_options.loss.scale_mm;
+  }
   std::string model_source;
   const calib::PhantomModel model = StartingModel(job, &model_source);
 
@@ -112,18 +139,24 @@ SolveOutcome SolvePhantom(const ResolvedJob& job) {
     return calib::CalibrateAndValidate(model, samples, calibration_options, scheme);
   });
   const estimates::Json result = estimates::PhantomResultToJson(model, fit, calibration_options);
+  const calib::PhantomAcceptance acceptance = RunCalibration(job.where, [&] {
+    return calib::AcceptPhantomCalibration(model, samples, fit, acceptance_options);
+  });
 
   storage::ResultRecord record = NewRecord(job);
   record.estimate = ToStorageJson(result.at("model"));
   record.uncertainty = ToStorageJson(result.at("std_dev"));
-  record.metrics =
-      ToStorageJson(estimates::Json{{"fit", result.at("metrics")},
-                                    {"validation", result.at("validation")},
-                                    {"mode", calib::ToString(fit.fit.mode)},
-                                    {"observability", result.at("observability")},
-                                    {"fixed_unidentifiable", result.at("fixed_unidentifiable")},
-                                    {"warnings", fit.fit.warnings},
-                                    {"starting_model", model_source}});
+  record.metrics = ToStorageJson(
+      estimates::Json{{"fit", result.at("metrics")},
+                      {"validation", result.at("validation")},
+                      {"mode", calib::ToString(fit.fit.mode)},
+                      {"observability", result.at("observability")},
+                      {"fixed_unidentifiable", result.at("fixed_unidentifiable")},
+                      {"warnings", fit.fit.warnings},
+                      {"starting_model", model_source},
+                      {"acceptance", estimates::PhantomAcceptanceToJson(acceptance)},
+                      {"chi2_per_dof", acceptance.residual_test.chi2_per_dof},
+                      {"chi2_critical_per_dof", acceptance.residual_test.critical_per_dof}});
   record.solver_options = ToStorageJson(estimates::Json{
       {"mode", calib::ToString(calibration_options.mode)},
       {"validate", calib::ToString(scheme)},
@@ -134,24 +167,30 @@ SolveOutcome SolvePhantom(const ResolvedJob& job) {
       {"condition_warning", calibration_options.condition_warning},
       {"outlier_factor", calibration_options.outlier_factor},
       {"max_iterations", calibration_options.max_iterations},
-      {"starting_model", model_source}});
+      {"starting_model", model_source},
+      {"noise", NoiseToJson(noise)},
+      {"condition_limit", acceptance_options.condition_limit},
+      {"max_tip_std_dev_mm", acceptance_options.max_tip_std_dev_mm},
+      {"length_tolerance_mm", acceptance_options.length_tolerance_mm},
+      {"angle_tolerance_deg", calib::RadToDeg(acceptance_options.angle_tolerance_rad)}});
   record.sample_count = static_cast<std::int64_t>(samples.size());
 
   SolveOutcome outcome;
   const bool validated = scheme.kind != calib::ValidationScheme::Kind::kNone;
+  record.status =
+      acceptance.accepted() ? storage::ResultStatus::kActive : storage::ResultStatus::kCandidate;
+  record.status_reason = acceptance.Reasons();
   if (validated) {
     record.rms_mm = fit.validation.calibrated.rms_mm;
-    ApplyChecks(record, {{"heldout_rms_mm", fit.validation.calibrated.rms_mm,
-                          job.thresholds->phantom_heldout_rms_mm}});
     outcome.metrics = {{"heldout_rms_mm", fit.validation.calibrated.rms_mm},
                        {"heldout_mean_mm", fit.validation.calibrated.mean_mm},
                        {"heldout_max_mm", fit.validation.calibrated.max_mm},
                        {"nominal_heldout_rms_mm", fit.validation.nominal.rms_mm}};
   } else {
     record.rms_mm = fit.fit.calibrated.rms_mm;
-    record.status = storage::ResultStatus::kCandidate;
-    record.status_reason = "heldout_rms_mm: not validated (validate none)";
   }
+  outcome.metrics.push_back({"chi2_per_dof", acceptance.residual_test.chi2_per_dof});
+  outcome.metrics.push_back({"tip_std_dev_mm", acceptance.tip_std_dev_mm});
   outcome.metrics.push_back({"fit_rms_mm", fit.fit.calibrated.rms_mm});
   outcome.metrics.push_back({"nominal_fit_rms_mm", fit.fit.nominal.rms_mm});
   outcome.metrics.push_back({"residual_sigma_mm", fit.fit.residual_sigma_mm});

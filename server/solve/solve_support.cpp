@@ -291,6 +291,7 @@ calib::NoiseModel ParseNoise(const JobOptions& options) {
       {"tracker_position_mm", &noise.tracker_position_mm},
       {"phantom_tip_mm", &noise.phantom_tip_mm},
       {"tip_placement_mm", &noise.tip_placement_mm},
+      {"grid_placement_mm", &noise.grid_placement_mm},
       {"marker_mm", &noise.marker_mm},
       {"residual_distortion_mm", &noise.residual_distortion_mm}};
   const std::pair<const char*, double*> deg[] = {
@@ -303,7 +304,8 @@ calib::NoiseModel ParseNoise(const JobOptions& options) {
     if (!known) {
       options.Fail("noise." + item.key(),
                    "unknown key (known: tracker_position_mm, tracker_orientation_deg, "
-                   "phantom_tip_mm, tip_placement_mm, marker_mm, alignment_angle_deg, "
+                   "phantom_tip_mm, tip_placement_mm, grid_placement_mm, marker_mm, "
+                   "alignment_angle_deg, "
                    "residual_distortion_mm)");
     }
     if (!item.value().is_number() || !std::isfinite(item.value().get<double>()) ||
@@ -327,6 +329,7 @@ estimates::Json NoiseToJson(const calib::NoiseModel& noise) {
           {"tracker_orientation_deg", calib::RadToDeg(noise.tracker_orientation_rad)},
           {"phantom_tip_mm", noise.phantom_tip_mm},
           {"tip_placement_mm", noise.tip_placement_mm},
+          {"grid_placement_mm", noise.grid_placement_mm},
           {"marker_mm", noise.marker_mm},
           {"alignment_angle_deg", calib::RadToDeg(noise.alignment_angle_rad)},
           {"residual_distortion_mm", noise.residual_distortion_mm}};

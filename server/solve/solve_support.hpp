@@ -74,9 +74,10 @@ class JobOptions {
 };
 
 // The declared noise model of a solve: options_json.noise, an object of any of
-// tracker_position_mm, tracker_orientation_deg, phantom_tip_mm, tip_placement_mm, marker_mm and
-// alignment_angle_deg (per-axis standard deviations; the others keep calib::NoiseModel's
-// defaults). Refuses unknown keys and invalid values as options_json.noise.<key>.
+// tracker_position_mm, tracker_orientation_deg, phantom_tip_mm, tip_placement_mm,
+// grid_placement_mm, marker_mm, alignment_angle_deg and residual_distortion_mm (per-axis standard
+// deviations; the others keep calib::NoiseModel's defaults). Refuses unknown keys and invalid
+// values as options_json.noise.<key>.
 calib::NoiseModel ParseNoise(const JobOptions& options);
 // The model as the result's solver_options record it (every field, degrees at the edge).
 estimates::Json NoiseToJson(const calib::NoiseModel& noise);

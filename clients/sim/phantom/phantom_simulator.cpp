@@ -14,6 +14,7 @@ namespace {
 using calib::DegToRad;
 using calib::DhhEntry;
 using calib::DhhIndex;
+
 using calib::DhhParameters;
 using calib::JointAngles;
 
@@ -62,6 +63,28 @@ bool WithinLimits(const JointAngles& psi) {
     if (psi[j] < kPsiMin[j] || psi[j] > kPsiMax[j]) return false;
   }
   return true;
+}
+
+// The simulated arm's own forward model, written from the DHH convention as the paper states it
+// (one homogeneous transform per row, Rot_z(gamma + psi) Trans_z(d) Trans_x(a) Rot_x(alpha)
+// Rot_y(beta), multiplied in order) and independent of calib's analytic chain, which is under
+// test: a convention error there cannot hide in the truth (issue 13). Frame 0 is row 0 (the
+// base), frame 7 the probe tip.
+Eigen::Isometry3d TrueFramePose(const DhhParameters& table, const JointAngles& psi, int frame) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  for (int row = 0; row <= frame; ++row) {
+    const double joint = (row >= 1 && row <= 6) ? psi[row - 1] : 0.0;
+    const auto at = [&](DhhEntry entry) { return table[DhhIndex(row, entry)]; };
+    X = X * Eigen::AngleAxisd(at(DhhEntry::kGamma) + joint, Eigen::Vector3d::UnitZ()) *
+        Eigen::Translation3d(at(DhhEntry::kA), 0.0, at(DhhEntry::kD)) *
+        Eigen::AngleAxisd(at(DhhEntry::kAlpha), Eigen::Vector3d::UnitX()) *
+        Eigen::AngleAxisd(at(DhhEntry::kBeta), Eigen::Vector3d::UnitY());
+  }
+  return X;
+}
+
+Eigen::Vector3d TrueTip(const DhhParameters& table, const JointAngles& psi) {
+  return TrueFramePose(table, psi, 7).translation();
 }
 
 }  // namespace
@@ -163,7 +186,7 @@ std::optional<JointAngles> PhantomSimulator::Reach(const Eigen::Vector3d& p_grid
                                                    std::mt19937& rng) const {
   const DhhParameters& truth = data_.truth;
   const Eigen::Isometry3d X_base_grid1 =
-      calib::FramePose(truth, JointAngles{}, 0).inverse();  // frame 0 at psi = 0 is the base
+      TrueFramePose(truth, JointAngles{}, 0).inverse();  // frame 0 at psi = 0 is the base
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (int attempt = 0; attempt < 100; ++attempt) {
     JointAngles psi{};
@@ -186,19 +209,22 @@ std::optional<JointAngles> PhantomSimulator::Reach(const Eigen::Vector3d& p_grid
     // Newton on the true table for psi_1..psi_3 (a joint reading enters like its gamma).
     bool converged = false;
     for (int iteration = 0; iteration < 50 && !converged; ++iteration) {
-      calib::TipJacobian J;
-      DhhParameters shifted = truth;
-      const Eigen::Vector3d tip = calib::TipPositionAndJacobian(shifted, psi, &J);
+      const Eigen::Vector3d tip = TrueTip(truth, psi);
       const Eigen::Vector3d error = p_grid1 - tip;
       converged = error.norm() < 1e-9;
+      // Joint j turns about the z axis of frame j-1 (through its origin) of the simulator's own
+      // model: the tip moves by z x (tip - o).
       Eigen::Matrix3d J_arm;
-      for (int j = 0; j < 3; ++j) J_arm.col(j) = J.col(DhhIndex(j + 1, DhhEntry::kGamma));
+      for (int j = 0; j < 3; ++j) {
+        const Eigen::Isometry3d X_joint = TrueFramePose(truth, psi, j);
+        J_arm.col(j) = X_joint.linear().col(2).cross(tip - X_joint.translation());
+      }
       const Eigen::Vector3d step = J_arm.fullPivLu().solve(error);
       if (!step.allFinite()) break;
       for (int j = 0; j < 3; ++j) psi[j] += std::clamp(step(j), -0.2, 0.2);
     }
     if (!converged || !WithinLimits(psi)) continue;
-    const Eigen::Vector3d wrist = calib::FramePose(truth, psi, 6).translation();
+    const Eigen::Vector3d wrist = TrueFramePose(truth, psi, 6).translation();
     const Eigen::Vector3d probe = (p_grid1 - wrist).normalized();
     if (std::acos(std::clamp(probe.dot(-n_grid1), -1.0, 1.0)) > kMaxApproachRad) continue;
     return psi;

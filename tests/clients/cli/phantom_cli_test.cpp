@@ -82,13 +82,17 @@ TEST_F(PhantomCliTest, SimulateCalibratePredictEndToEnd) {
 TEST_F(PhantomCliTest, JsonSummaryForScripts) {
   std::string out;
   ASSERT_EQ(Run("phantom simulate --seed 1 --out-model M.json --out-samples S.csv", &out), 0);
+  // Offsets alone miss held-out points by ~4.5 mm: written, but only as a candidate (exit 3).
   ASSERT_EQ(Run("phantom calibrate --model M.json --samples S.csv --mode offsets --json "
                 "--validate kfold:4 --out R.json",
                 &out),
-            0)
+            3)
       << out;
   const io::Json summary = io::Json::parse(out.substr(0, out.rfind('}') + 1));
   EXPECT_EQ(summary["mode"], "offsets");
+  EXPECT_EQ(summary["lifecycle"], "candidate");
+  EXPECT_EQ(io::ReadJsonFile(Path("R.json"))["lifecycle"], "candidate");
+  EXPECT_NE(out.find("candidate: heldout_rms_mm "), std::string::npos) << out;
   EXPECT_EQ(summary["samples"], 57);
   EXPECT_GT(summary["comparison"]["nominal"]["fitted"]["rms_mm"].get<double>(),
             summary["comparison"]["offsets"]["fitted"]["rms_mm"].get<double>());
@@ -104,10 +108,15 @@ TEST_F(PhantomCliTest, AbsoluteThirdEncoderRoundTripsThroughTheModelFile) {
                 &out),
             0);
   EXPECT_EQ(io::ReadJsonFile(Path("M.json"))["joint3"], "absolute");
-  ASSERT_EQ(Run("phantom calibrate --model M.json --samples S.csv --mode full --out R.json", &out),
+  ASSERT_EQ(Run("phantom calibrate --model M.json --samples S.csv --mode full --validate "
+                "every-third --out R.json",
+                &out),
             0)
       << out;
-  EXPECT_LT(io::ReadJsonFile(Path("R.json"))["metrics"]["calibrated"]["rms_mm"].get<double>(), 1.0);
+  const io::Json result = io::ReadJsonFile(Path("R.json"));
+  EXPECT_LT(result["metrics"]["calibrated"]["rms_mm"].get<double>(), 1.0);
+  EXPECT_EQ(result["lifecycle"], "active");
+  EXPECT_TRUE(result["acceptance"]["accepted"].get<bool>()) << result["acceptance"].dump();
 }
 
 TEST_F(PhantomCliTest, BadSamplesAreRefusedNamingLineAndColumnAndWriteNothing) {
@@ -202,11 +211,16 @@ TEST_F(PhantomCliTest, RobustLossListsOutliersInTheResult) {
   const double qx = table.Number(5, "qx_mm") + 30.0;
   text = text.substr(0, first_comma + 1) + std::to_string(qx) + text.substr(second_comma);
   Write("S2.csv", text);
+  // Nothing held out: written, but only as a candidate (exit 3), with the reason; the slipped
+  // sample is set aside by the loss and out of the residuals' test.
   ASSERT_EQ(
       Run("phantom calibrate --model M.json --samples S2.csv --loss huber:1.0 --out R.json", &out),
-      0)
+      3)
       << out;
+  EXPECT_NE(out.find("candidate: not validated (validate none)"), std::string::npos) << out;
   const io::Json result = io::ReadJsonFile(Path("R.json"));
+  EXPECT_EQ(result["lifecycle"], "candidate");
+  EXPECT_EQ(result["acceptance"]["outliers"], 1);
   ASSERT_EQ(result["outliers"].size(), 1u) << result["outliers"].dump();
   EXPECT_EQ(result["outliers"][0], 5);
   EXPECT_EQ(result["options"]["loss"], "huber:1");
