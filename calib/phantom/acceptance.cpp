@@ -10,25 +10,6 @@
 namespace colocate::calib {
 namespace {
 
-// The server's figure format (server/solve FormatFigure): "4.53", "143.3", "0.00512".
-std::string Figure(double value) {
-  char buffer[64];
-  const double magnitude = std::abs(value);
-  std::snprintf(buffer, sizeof buffer,
-                magnitude >= 100.0  ? "%.1f"
-                : magnitude >= 0.01 ? "%.2f"
-                                    : "%.3g",
-                value);
-  return buffer;
-}
-
-AcceptanceCheck AtMost(const std::string& name, double value, double limit,
-                       const std::string& why) {
-  AcceptanceCheck check{name, value, limit, value <= limit, ""};
-  if (!check.passed) check.reason = name + " " + Figure(value) + " > " + Figure(limit) + ": " + why;
-  return check;
-}
-
 // The largest per-axis standard deviation of a 3 x 3 covariance: sqrt of its largest eigenvalue.
 double WorstAxisStdDev(const Eigen::Matrix3d& covariance) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance, Eigen::EigenvaluesOnly);
@@ -58,9 +39,10 @@ void CheckPlausibility(const PhantomModel& model, const PhantomCalibrationSummar
     check.name = name + (angle ? "_change_rad" : "_change_mm");
     check.value = change;
     check.limit = limit;
-    check.reason = name + " moved " + Figure(angle ? RadToDeg(change) : change) +
+    check.reason = name + " moved " + FormatAcceptanceFigure(angle ? RadToDeg(change) : change) +
                    (angle ? " deg" : " mm") + " from the starting model (allowed " +
-                   Figure(angle ? RadToDeg(limit) : limit) + (angle ? " deg" : " mm") +
+                   FormatAcceptanceFigure(angle ? RadToDeg(limit) : limit) +
+                   (angle ? " deg" : " mm") +
                    "): not a machining tolerance; check the model file's rows, the joint-3 "
                    "convention and the grid ids";
     checks->push_back(check);
@@ -82,21 +64,6 @@ bool PhantomAcceptanceOptions::IsValid(std::string* error) const {
     return false;
   }
   return true;
-}
-
-bool PhantomAcceptance::accepted() const {
-  for (const auto& check : checks) {
-    if (!check.passed) return false;
-  }
-  return true;
-}
-
-std::string PhantomAcceptance::Reasons() const {
-  std::string reasons;
-  for (const auto& check : checks) {
-    if (!check.passed) reasons += (reasons.empty() ? "" : "; ") + check.reason;
-  }
-  return reasons;
 }
 
 PhantomAcceptance AcceptPhantomCalibration(const PhantomModel& model,
@@ -179,36 +146,38 @@ PhantomAcceptance AcceptPhantomCalibration(const PhantomModel& model,
     out.residual_test = TestResiduals(sum_sq / s2, dof, options.residual_test);
   }
   if (out.heldout) {
-    out.checks.push_back(AtMost("heldout_rms_mm", validation.calibrated.rms_mm,
-                                options.heldout_rms_mm,
-                                "the calibrated arm misses held-out grid points by more than the "
-                                "stage's requirement"));
+    out.checks.push_back(
+        CheckAtMost("heldout_rms_mm", validation.calibrated.rms_mm, options.heldout_rms_mm,
+                    "the calibrated arm misses held-out grid points by more than the "
+                    "stage's requirement"));
   } else {
     out.checks.push_back({"validated", 0.0, 1.0, false,
                           "not validated (validate none): nothing was held out to judge the "
                           "estimate by"});
   }
   const std::string figure = out.heldout ? "heldout_chi2_per_dof" : "fit_chi2_per_dof";
-  const std::string noise = "grid_placement_mm " + Figure(options.grid_placement_mm);
-  out.checks.push_back(AtMost(figure, out.residual_test.chi2_per_dof,
-                              out.residual_test.critical_per_dof,
-                              "the residuals are larger than the placement noise (" + noise +
-                                  ") and the estimate's uncertainty explain: a probe that slipped, "
-                                  "a sample on the wrong grid, or a noise model set too low"));
+  const std::string noise =
+      "grid_placement_mm " + FormatAcceptanceFigure(options.grid_placement_mm);
+  out.checks.push_back(
+      CheckAtMost(figure, out.residual_test.chi2_per_dof, out.residual_test.critical_per_dof,
+                  "the residuals are larger than the placement noise (" + noise +
+                      ") and the estimate's uncertainty explain: a probe that slipped, "
+                      "a sample on the wrong grid, or a noise model set too low"));
   AcceptanceCheck below{figure + "_min", out.residual_test.chi2_per_dof,
                         options.residual_test.far_below_ratio, !out.residual_test.far_below, ""};
   if (!below.passed) {
-    below.reason = figure + " " + Figure(below.value) + " < " + Figure(below.limit) +
+    below.reason = figure + " " + FormatAcceptanceFigure(below.value) + " < " +
+                   FormatAcceptanceFigure(below.limit) +
                    ": the residuals are far smaller than the placement noise (" + noise +
                    ") predicts: a noise model set too high, or grid points in other units";
   }
   out.checks.push_back(below);
 
-  out.checks.push_back(AtMost("tip_std_dev_mm", out.tip_std_dev_mm, options.max_tip_std_dev_mm,
-                              "the data leave the tip uncertain somewhere in the sampled "
-                              "workspace; add samples there or on a second grid"));
+  out.checks.push_back(CheckAtMost("tip_std_dev_mm", out.tip_std_dev_mm, options.max_tip_std_dev_mm,
+                                   "the data leave the tip uncertain somewhere in the sampled "
+                                   "workspace; add samples there or on a second grid"));
   const ObservabilityReport& observability = fit.observability;
-  out.checks.push_back(AtMost(
+  out.checks.push_back(CheckAtMost(
       "condition_number", observability.condition_number, options.condition_limit,
       "the samples do not determine the table (weakest direction: " +
           observability.weakest.ToString() + "); " +

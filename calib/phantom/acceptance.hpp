@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "calib/phantom/validation.hpp"
+#include "calib/solver/acceptance.hpp"
 #include "calib/solver/noise_model.hpp"
 
 namespace colocate::calib {
@@ -53,30 +54,14 @@ struct PhantomAcceptanceOptions {
   bool IsValid(std::string* error) const;
 };
 
-// One acceptance check: a figure against its limit.
-struct AcceptanceCheck {
-  std::string name;    // "heldout_chi2_per_dof", "tip_std_dev_mm", ...
-  double value = 0.0;  // in the unit of the name
-  double limit = 0.0;
-  bool passed = false;
-  std::string reason;  // why it failed, naming the likely cause; empty when passed
-};
-
-// The verdict on one calibration.
-struct PhantomAcceptance {
-  // The held-out residuals against what the noise and the estimate's own uncertainty predict:
-  // chi2 = sum_i d_i^2 / (s^2 + tr(C_tip,i) / 3), 3 dof per held-out sample (the fit's residuals,
-  // 3 n - p dof, when nothing was held out).
-  ResidualTest residual_test;
+// The verdict on one calibration. residual_test: the held-out residuals against what the noise
+// and the estimate's own uncertainty predict, chi2 = sum_i d_i^2 / (s^2 + tr(C_tip,i) / 3), 3 dof
+// per held-out sample (the fit's residuals, 3 n - p dof, when nothing was held out).
+struct PhantomAcceptance : AcceptanceVerdict {
   bool heldout = false;         // residual_test is over held-out samples
   int outliers = 0;             // residuals left out of the test as outliers (outlier_distance_mm)
   double tip_std_dev_mm = 0.0;  // 3D, RMS over the sampled poses (the gated figure)
   double tip_std_dev_max_mm = 0.0;  // the worst axis at the worst sampled pose (reported)
-  std::vector<AcceptanceCheck> checks;
-
-  bool accepted() const;
-  // The failing checks' reasons joined by "; " (empty when accepted).
-  std::string Reasons() const;
 };
 
 // Decides on `calibration` of `samples` (joint angles in the table convention, the order

@@ -12,6 +12,7 @@ add_library(colocate_calib_registration
   pivot_calibration.cpp
   projector_linearization.cpp
   residual_tests.cpp
+  acceptance.cpp
   screen_registration.cpp
   touch_hotspot.cpp
   world_frame.cpp

@@ -3,8 +3,10 @@
 #include <iostream>
 
 #include "calib/geometry/rotation.hpp"
+#include "calib/registration/acceptance.hpp"
 #include "calib/registration/pivot_calibration.hpp"
 #include "calib/registration/touch_hotspot.hpp"
+#include "clients/cli/acceptance_output.hpp"
 #include "clients/cli/commands.hpp"
 #include "clients/cli/result_output.hpp"
 #include "clients/io/csv_table.hpp"
@@ -22,7 +24,7 @@ const char* kHotspotUsage =
     "colocate hotspot <pivot|touch|simulate> [options]   (--help after a subcommand)";
 
 int Pivot(const std::vector<std::string>& argv) {
-  const std::vector<OptionSpec> specs = {
+  std::vector<OptionSpec> specs = {
       {"poses", "POSES.csv",
        "receiver poses: R00..R22 or qw,qx,qy,qz, and px_mm,py_mm,pz_mm (tracker frame)"},
       {"loss", "KIND:SCALE_MM", "robust loss: none (default), huber:1.0 or cauchy:1.0"},
@@ -32,13 +34,18 @@ int Pivot(const std::vector<std::string>& argv) {
       {"out", "HOTSPOT.json", "result: tip_offset_mm, pivot_mm, sd, residuals"},
       JsonResultOption(),
   };
+  for (auto& spec : NoiseOptions(/*eye=*/false)) specs.push_back(spec);
   const Args args(argv, specs);
   if (PrintHelpIfAsked(
           args, "colocate hotspot pivot --poses POSES.csv [--loss huber:1.0] --out HOTSPOT.json",
           "Finds the stylus tip offset t (receiver frame) and the pivot p (tracker\n"
           "frame) from poses taken while the tip rests in a divot: linear least\n"
           "squares of R_i t + p_i = p, then a Ceres refinement (optionally robust).\n"
-          "Residual metric: rms = sqrt(mean_i |R_i t + p_i - p|^2), in mm.",
+          "Residual metric: rms = sqrt(mean_i |R_i t + p_i - p|^2), in mm.\n"
+          "Accepted as the server would (calib/registration/acceptance.hpp): residuals\n"
+          "consistent with the declared noise, tip sd <= 1 mm, tip within 400 mm of the\n"
+          "receiver; HOTSPOT.json says \"lifecycle\": \"active\" or \"candidate\".\n"
+          "Exit 0 active, 3 written as a candidate (reasons on stderr), 1 bad input, 2 usage.",
           specs)) {
     return 0;
   }
@@ -53,6 +60,7 @@ int Pivot(const std::vector<std::string>& argv) {
   }
   options.min_angular_spread_rad = calib::DegToRad(args.Number("min-spread-deg", 10.0));
   options.outlier_threshold_mm = args.Number("outlier-threshold-mm", 0.0);
+  const calib::NoiseModel noise = NoiseFromArgs(args);
   const io::CsvTable table = io::CsvTable::ReadFile(poses_path);
   const calib::PivotCalibration result = calib::CalibratePivot(io::ReadPoses(table), options);
   io::Json json = estimates::PivotCalibrationToJson(result);
@@ -61,6 +69,8 @@ int Pivot(const std::vector<std::string>& argv) {
     lines.push_back(table.LineNumber(static_cast<std::size_t>(i)));
   json["outlier_lines"] = lines;
   json["poses_file"] = poses_path;
+  const calib::AcceptanceVerdict verdict = calib::AcceptPivot(result, options.loss.robust(), noise);
+  MarkLifecycle(json, verdict);
   io::WriteJsonFile(out_path, json);
   std::string report = result.Report();
   for (const int i : result.outliers) {
@@ -68,22 +78,25 @@ int Pivot(const std::vector<std::string>& argv) {
               std::to_string(result.residuals_mm[static_cast<std::size_t>(i)]) + " mm\n";
   }
   PrintResult(args, json, report, out_path);
-  return 0;
+  return ExitCodeFor(verdict);
 }
 
 int Touch(const std::vector<std::string>& argv) {
-  const std::vector<OptionSpec> specs = {
+  std::vector<OptionSpec> specs = {
       {"touches", "TOUCHES.csv",
        "receiver pose (R00..R22 or qw..qz, px_mm..pz_mm) and touched point tx_mm,ty_mm,tz_mm"},
       {"min-touches", "N", "touches needed at least (default 2)"},
       {"out", "HOTSPOT.json", "result: hotspot_offset_mm, sd, residuals"},
       JsonResultOption(),
   };
+  for (auto& spec : NoiseOptions(/*eye=*/false)) specs.push_back(spec);
   const Args args(argv, specs);
   if (PrintHelpIfAsked(args, "colocate hotspot touch --touches TOUCHES.csv --out HOTSPOT.json",
                        "Finds a hotspot offset c (e.g. the pinch spot) in its receiver frame from\n"
                        "touches of precisely measured points q_i: least squares of R_i c + p_i =\n"
-                       "q_i. Residual metric: rms = sqrt(mean_i |R_i c + p_i - q_i|^2), in mm.",
+                       "q_i. Residual metric: rms = sqrt(mean_i |R_i c + p_i - q_i|^2), in mm.\n"
+                       "Accepted as the server would; exit 0 active, 3 written as a candidate\n"
+                       "(reasons on stderr, \"lifecycle\" in HOTSPOT.json), 1 bad input, 2 usage.",
                        specs)) {
     return 0;
   }
@@ -92,13 +105,17 @@ int Touch(const std::vector<std::string>& argv) {
   const std::string out_path = args.Required("out");
   calib::TouchHotspotOptions options;
   options.min_touches = static_cast<int>(args.Integer("min-touches", 2));
+  const calib::NoiseModel noise = NoiseFromArgs(args);
   const calib::TouchHotspot result =
       calib::CalibrateHotspotByTouch(io::ReadTouchesFile(touches_path), options);
   io::Json json = estimates::TouchHotspotToJson(result);
   json["touches_file"] = touches_path;
+  // The touched points are given as coordinates: as precise as a marker.
+  const calib::AcceptanceVerdict verdict = calib::AcceptTouch(result, noise, noise.marker_mm);
+  MarkLifecycle(json, verdict);
   io::WriteJsonFile(out_path, json);
   PrintResult(args, json, result.Report(), out_path);
-  return 0;
+  return ExitCodeFor(verdict);
 }
 
 int Simulate(const std::vector<std::string>& argv) {

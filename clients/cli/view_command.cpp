@@ -4,9 +4,11 @@
 #include <optional>
 
 #include "calib/geometry/rotation.hpp"
+#include "calib/registration/acceptance.hpp"
 #include "calib/registration/eye_calibration.hpp"
 #include "calib/registration/head_frame.hpp"
 #include "calib/visual/visual_distortion.hpp"
+#include "clients/cli/acceptance_output.hpp"
 #include "clients/cli/commands.hpp"
 #include "clients/cli/result_output.hpp"
 #include "clients/io/csv_table.hpp"
@@ -39,7 +41,7 @@ Eigen::Vector3d Vector3Option(const Args& args, const std::string& name,
 }
 
 int Eye(const std::vector<std::string>& argv) {
-  const std::vector<OptionSpec> specs = {
+  std::vector<OptionSpec> specs = {
       {"alignments", "ALIGN.csv",
        "head receiver pose (R00..R22 or qw..qz, px_mm..pz_mm), marker mx_mm..mz_mm, tool tip "
        "qx_mm..qz_mm"},
@@ -49,14 +51,20 @@ int Eye(const std::vector<std::string>& argv) {
       {"out", "EYE.json", "result: eye_offset_mm, sd, covariance, residuals"},
       JsonResultOption(),
   };
+  for (auto& spec : NoiseOptions(/*eye=*/true)) specs.push_back(spec);
   const Args args(argv, specs);
-  if (PrintHelpIfAsked(args, "colocate view eye --alignments ALIGN.csv --out EYE.json",
-                       "Finds one eye's offset in the head receiver frame from alignments of the\n"
-                       "PHANToM tool tip with screen markers: the eye is on the line through\n"
-                       "marker and tip (two linear constraints per alignment). Linear least\n"
-                       "squares, then refinement of the tip-to-sight-line distances. Metric:\n"
-                       "rms_eye_to_line_mm = sqrt(mean_i dist(eye_i, line_i)^2).",
-                       specs)) {
+  if (PrintHelpIfAsked(
+          args, "colocate view eye --alignments ALIGN.csv --out EYE.json",
+          "Finds one eye's offset in the head receiver frame from alignments of the\n"
+          "PHANToM tool tip with screen markers: the eye is on the line through\n"
+          "marker and tip (two linear constraints per alignment). Linear least\n"
+          "squares, then refinement of the tip-to-sight-line distances. Metric:\n"
+          "rms_eye_to_line_mm = sqrt(mean_i dist(eye_i, line_i)^2).\n"
+          "Accepted as the server would (tip-to-sight-line chi-square against the\n"
+          "declared noise, eye sd <= 3 mm, eye within 150 mm of the receiver); exit 0\n"
+          "active, 3 written as a candidate (reasons on stderr, \"lifecycle\" in\n"
+          "EYE.json), 1 bad input, 2 usage.",
+          specs)) {
     return 0;
   }
   RequireNoPositional(args);
@@ -66,12 +74,16 @@ int Eye(const std::vector<std::string>& argv) {
   calib::EyeCalibrationOptions options;
   options.min_line_spread_rad = calib::DegToRad(args.Number("min-spread-deg", 5.0));
   options.refine = !args.Has("linear-only");
-  const calib::EyeCalibration result = calib::CalibrateEye(io::ReadAlignmentsFile(path), options);
+  const calib::NoiseModel noise = NoiseFromArgs(args);
+  const std::vector<calib::EyeAlignment> alignments = io::ReadAlignmentsFile(path);
+  const calib::EyeCalibration result = calib::CalibrateEye(alignments, options);
   io::Json json = estimates::EyeCalibrationToJson(result, eye);
   json["alignments_file"] = path;
+  const calib::AcceptanceVerdict verdict = calib::AcceptEye(result, alignments, noise);
+  MarkLifecycle(json, verdict);
   io::WriteJsonFile(out_path, json);
   PrintResult(args, json, result.Report(), out_path);
-  return 0;
+  return ExitCodeFor(verdict);
 }
 
 int Head(const std::vector<std::string>& argv) {

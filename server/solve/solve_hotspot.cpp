@@ -81,21 +81,11 @@ SolveOutcome SolvePivot(const ResolvedJob& job) {
   record.sample_count = pivot.num_poses;
   const double max_stddev = pivot.tip_stddev_mm.maxCoeff();
   // With a robust loss the outliers are down-weighted on purpose: the test is of the inliers.
-  calib::PivotCalibration tested = pivot;
-  if (pivot_options.loss.robust()) {
-    tested.residuals_mm.clear();
-    for (std::size_t i = 0; i < pivot.residuals_mm.size(); ++i) {
-      const bool outlier = std::find(pivot.outliers.begin(), pivot.outliers.end(),
-                                     static_cast<int>(i)) != pivot.outliers.end();
-      if (!outlier) tested.residuals_mm.push_back(pivot.residuals_mm[i]);
-    }
-  }
-  const calib::ResidualTest test =
-      RunCalibration(job.where, [&] { return calib::TestPivotResiduals(tested, noise); });
-  ApplyChecks(record,
-              {{"tip_stddev_mm", max_stddev, job.thresholds->hotspot_max_stddev_mm},
-               {"tip_offset_mm", pivot.p_receiver_tip.norm(), job.thresholds->tip_max_offset_mm}});
-  ApplyResidualTest(record, "chi2_per_dof", test, /*tracker=*/true);
+  const calib::AcceptanceVerdict verdict = RunCalibration(job.where, [&] {
+    return calib::AcceptPivot(pivot, pivot_options.loss.robust(), noise, Limits(job));
+  });
+  ApplyVerdict(record, verdict);
+  const calib::ResidualTest& test = verdict.residual_test;
 
   SolveOutcome outcome;
   outcome.metrics = {{"rms_residual_mm", pivot.rms_residual_mm},
@@ -176,14 +166,12 @@ SolveOutcome SolveTouch(const ResolvedJob& job) {
   record.rms_mm = hotspot.rms_residual_mm;
   record.sample_count = hotspot.num_touches;
   const double max_stddev = hotspot.hotspot_stddev_mm.maxCoeff();
-  const calib::ResidualTest test = RunCalibration(job.where, [&] {
-    return calib::TestTouchResiduals(hotspot, noise,
-                                     has_joints ? noise.phantom_tip_mm : noise.marker_mm);
+  const calib::AcceptanceVerdict verdict = RunCalibration(job.where, [&] {
+    return calib::AcceptTouch(hotspot, noise, has_joints ? noise.phantom_tip_mm : noise.marker_mm,
+                              Limits(job));
   });
-  ApplyChecks(record, {{"hotspot_stddev_mm", max_stddev, job.thresholds->hotspot_max_stddev_mm},
-                       {"hotspot_offset_mm", hotspot.p_receiver_hotspot.norm(),
-                        job.thresholds->tip_max_offset_mm}});
-  ApplyResidualTest(record, "chi2_per_dof", test, /*tracker=*/true);
+  ApplyVerdict(record, verdict);
+  const calib::ResidualTest& test = verdict.residual_test;
 
   SolveOutcome outcome;
   outcome.metrics = {{"rms_residual_mm", hotspot.rms_residual_mm},

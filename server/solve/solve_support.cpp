@@ -335,6 +335,23 @@ estimates::Json NoiseToJson(const calib::NoiseModel& noise) {
           {"residual_distortion_mm", noise.residual_distortion_mm}};
 }
 
+calib::RegistrationAcceptanceLimits Limits(const ResolvedJob& job) {
+  calib::RegistrationAcceptanceLimits limits;
+  limits.max_tip_stddev_mm = job.thresholds->hotspot_max_stddev_mm;
+  limits.max_tip_offset_mm = job.thresholds->tip_max_offset_mm;
+  limits.max_eye_stddev_mm = job.thresholds->eye_max_stddev_mm;
+  limits.max_eye_offset_mm = job.thresholds->eye_max_offset_mm;
+  return limits;
+}
+
+void ApplyVerdict(storage::ResultRecord& record, const calib::AcceptanceVerdict& verdict) {
+  record.metrics["chi2_per_dof"] = verdict.residual_test.chi2_per_dof;
+  record.metrics["chi2_critical_per_dof"] = verdict.residual_test.critical_per_dof;
+  record.status =
+      verdict.accepted() ? storage::ResultStatus::kActive : storage::ResultStatus::kCandidate;
+  record.status_reason = verdict.Reasons();
+}
+
 void ApplyResidualTest(storage::ResultRecord& record, const std::string& name,
                        const calib::ResidualTest& test, bool tracker) {
   record.metrics["chi2_per_dof"] = test.chi2_per_dof;

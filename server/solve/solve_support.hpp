@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "calib/phantom/phantom_model.hpp"
+#include "calib/registration/acceptance.hpp"
 #include "calib/solver/noise_model.hpp"
 #include "calib/tracker/correction_table.hpp"
 #include "idl/estimates/estimate_json.hpp"
@@ -190,6 +191,13 @@ struct Check {
 // Sets record.status to kActive when every check passes, else kCandidate with the failing
 // checks' reasons joined by "; " (prefixed by `label` when not empty).
 void ApplyChecks(storage::ResultRecord& record, const std::vector<Check>& checks);
+
+// The registration stages' limits from the server's ActivationThresholds.
+calib::RegistrationAcceptanceLimits Limits(const ResolvedJob& job);
+
+// Sets record.status and status_reason from a stage's verdict (calib/solver/acceptance.hpp),
+// and stores the residual test's chi2_per_dof and chi2_critical_per_dof in its metrics.
+void ApplyVerdict(storage::ResultRecord& record, const calib::AcceptanceVerdict& verdict);
 
 // "0.84" (three significant decimals at most, no trailing zeros beyond two).
 std::string FormatFigure(double value);

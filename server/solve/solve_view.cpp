@@ -175,13 +175,11 @@ SolveOutcome SolveView(const ResolvedJob& job) {
     record.rms_mm = calibration.rms_eye_to_line_mm;
     record.sample_count = calibration.num_alignments;
     const double max_stddev = calibration.eye_stddev_mm.maxCoeff();
-    const calib::ResidualTest test = RunCalibration(job.where + ", " + name + " eye", [&] {
-      return calib::TestEyeResiduals(calibration, alignments[k], noise);
+    const calib::AcceptanceVerdict verdict = RunCalibration(job.where + ", " + name + " eye", [&] {
+      return calib::AcceptEye(calibration, alignments[k], noise, Limits(job));
     });
-    ApplyChecks(record, {{"eye_stddev_mm", max_stddev, job.thresholds->eye_max_stddev_mm},
-                         {"eye_offset_mm", calibration.p_receiver_eye.norm(),
-                          job.thresholds->eye_max_offset_mm}});
-    ApplyResidualTest(record, "chi2_per_dof", test, /*tracker=*/false);
+    ApplyVerdict(record, verdict);
+    const calib::ResidualTest& test = verdict.residual_test;
     outcome.metrics.push_back({name + "_chi2_per_dof", test.chi2_per_dof});
     outcome.metrics.push_back({name + "_rms_eye_to_line_mm", calibration.rms_eye_to_line_mm});
     outcome.metrics.push_back(

@@ -94,6 +94,30 @@ TEST_F(RegistrationCliTest, HotspotPivotEndToEnd) {
   for (const char* key : {"tip_offset_stddev_mm", "pivot_stddev_mm"}) Vec(result, key);
   EXPECT_GT(result.at("rms_residual_mm").get<double>(),
             result.at("mean_residual_mm").get<double>());
+  EXPECT_EQ(result.at("lifecycle"), "active");
+  EXPECT_TRUE(result.at("acceptance").at("accepted").get<bool>());
+}
+
+// Issue 12: the Fastrak left in inches, its default. The fit finds a 25 times shorter tip and
+// residuals far below the declared noise: written, but only as a candidate (exit 3), named so.
+TEST_F(RegistrationCliTest, APivotInInchesIsWrittenOnlyAsACandidate) {
+  ASSERT_EQ(Colocate("hotspot simulate --seed 4 --out POSES.csv").exit_code, 0);
+  const io::CsvTable mm = io::CsvTable::ReadFile(Path("POSES.csv"));
+  std::string inches = "qw,qx,qy,qz,px_mm,py_mm,pz_mm\n";
+  for (std::size_t row = 0; row < mm.row_count(); ++row) {
+    for (const char* column : {"qw", "qx", "qy", "qz"}) {
+      inches += std::to_string(mm.Number(row, column)) + ",";
+    }
+    inches += std::to_string(mm.Number(row, "px_mm") / 25.4) + "," +
+              std::to_string(mm.Number(row, "py_mm") / 25.4) + "," +
+              std::to_string(mm.Number(row, "pz_mm") / 25.4) + "\n";
+  }
+  Write("INCHES.csv", inches);
+  const CommandRun run = Colocate("hotspot pivot --poses INCHES.csv --out HOTSPOT.json");
+  EXPECT_EQ(run.exit_code, 3) << run.output;
+  EXPECT_NE(run.output.find("candidate: chi2_per_dof"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("positions look like inches"), std::string::npos) << run.output;
+  EXPECT_EQ(io::ReadJsonFile(Path("HOTSPOT.json")).at("lifecycle"), "candidate");
 }
 
 TEST_F(RegistrationCliTest, HotspotPivotRobustLossReportsOutlierLines) {

@@ -1,0 +1,85 @@
+#pragma once
+
+// How the offline calibrate commands act on a stage's verdict (issue 12): the file they write
+// says "lifecycle": "active" or "candidate" with the checks, and the exit code says it too
+// (0 active, 3 written only as a candidate with the reasons on stderr), exactly as the server
+// would activate or keep the same result.
+
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "calib/geometry/rotation.hpp"
+#include "calib/solver/acceptance.hpp"
+#include "calib/solver/noise_model.hpp"
+#include "idl/cli/args.hpp"
+#include "idl/estimates/estimate_json.hpp"
+
+namespace colocate::cli {
+
+// The declared noise a command's acceptance tests against; defaults as calib::NoiseModel.
+inline std::vector<OptionSpec> NoiseOptions(bool eye) {
+  std::vector<OptionSpec> specs = {
+      {"tracker-position-mm", "MM", "declared tracker position noise per axis (default 0.76)"},
+      {"tracker-orientation-deg", "DEG",
+       "declared tracker orientation noise per axis (default 0.15)"},
+  };
+  if (eye) {
+    specs.push_back({"phantom-tip-mm", "MM", "declared PHANToM tip noise per axis (default 0.6)"});
+    specs.push_back({"marker-mm", "MM", "declared screen marker noise per axis (default 0.3)"});
+    specs.push_back(
+        {"alignment-angle-deg", "DEG", "declared aim of the eye per axis (default 0.029)"});
+  } else {
+    specs.push_back(
+        {"tip-placement-mm", "MM", "declared tip wobble in the divot per axis (default 0.2)"});
+    specs.push_back(
+        {"marker-mm", "MM", "declared error of a touched point per axis (default 0.3)"});
+  }
+  return specs;
+}
+
+inline calib::NoiseModel NoiseFromArgs(const Args& args) {
+  calib::NoiseModel noise;
+  noise.tracker_position_mm = args.Number("tracker-position-mm", noise.tracker_position_mm);
+  noise.tracker_orientation_rad = calib::DegToRad(
+      args.Number("tracker-orientation-deg", calib::RadToDeg(noise.tracker_orientation_rad)));
+  noise.tip_placement_mm = args.Number("tip-placement-mm", noise.tip_placement_mm);
+  noise.phantom_tip_mm = args.Number("phantom-tip-mm", noise.phantom_tip_mm);
+  noise.marker_mm = args.Number("marker-mm", noise.marker_mm);
+  noise.alignment_angle_rad = calib::DegToRad(
+      args.Number("alignment-angle-deg", calib::RadToDeg(noise.alignment_angle_rad)));
+  std::string why;
+  if (!noise.IsValid(&why)) throw UsageError("noise: " + why);
+  return noise;
+}
+
+inline estimates::Json VerdictToJson(const calib::AcceptanceVerdict& verdict) {
+  estimates::Json checks = estimates::Json::array();
+  for (const auto& check : verdict.checks) {
+    checks.push_back({{"name", check.name},
+                      {"value", check.value},
+                      {"limit", check.limit},
+                      {"passed", check.passed},
+                      {"reason", check.reason}});
+  }
+  return {{"accepted", verdict.accepted()},
+          {"chi2_per_dof", verdict.residual_test.chi2_per_dof},
+          {"chi2_critical_per_dof", verdict.residual_test.critical_per_dof},
+          {"dof", verdict.residual_test.dof},
+          {"checks", checks}};
+}
+
+// Adds "lifecycle" and "acceptance" to the result form.
+inline void MarkLifecycle(estimates::Json& result, const calib::AcceptanceVerdict& verdict) {
+  result["lifecycle"] = verdict.accepted() ? "active" : "candidate";
+  result["acceptance"] = VerdictToJson(verdict);
+}
+
+// 0 when accepted; else prints "candidate: <reasons>" on stderr and returns 3.
+inline int ExitCodeFor(const calib::AcceptanceVerdict& verdict) {
+  if (verdict.accepted()) return 0;
+  std::cerr << "candidate: " << verdict.Reasons() << "\n";
+  return 3;
+}
+
+}  // namespace colocate::cli
