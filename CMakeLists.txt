@@ -17,6 +17,7 @@ option(COLOCATE_WERROR "Treat compiler warnings as errors" ON)
 option(COLOCATE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(COLOCATE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(COLOCATE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(COLOCATE_FUZZ "Build the libFuzzer targets (tests/fuzz; clang only)" OFF)
 
 # Project-wide warning flags, applied to Colocate's own targets only (not to generated code).
 add_library(colocate_warnings INTERFACE)
@@ -35,6 +36,17 @@ if(COLOCATE_SANITIZE)
   # JacobiSVD<MatrixXd>) then free each other's memory wrongly. glibc and ASan both return
   # 16-byte aligned blocks on x86_64, so keep Eigen's normal allocator.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+
+if(COLOCATE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "COLOCATE_FUZZ needs clang (CXX=clang++): libFuzzer is clang's")
+  endif()
+  # Coverage feedback for libFuzzer in every library a fuzz target links; the targets
+  # themselves link -fsanitize=fuzzer (tests/fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  # Without ASan's runtime the coverage callbacks need the fuzzer runtime at link time.
+  add_link_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -10,6 +10,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   openssl libssl-dev clang-format
   chromium  # the report's browser test (tests/e2e/report_cli_test.cpp), headless
+  clang libclang-rt-14-dev  # the sanitizer job and libFuzzer (deploy/sanitize.sh)
 )
 
 missing=()

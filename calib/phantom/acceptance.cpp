@@ -73,11 +73,6 @@ PhantomAcceptance AcceptPhantomCalibration(const PhantomModel& model,
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("phantom acceptance: " + why);
   const PhantomCalibrationSummary& fit = calibration.fit;
-  if (!fit.covariance_available) {
-    throw std::invalid_argument(
-        "phantom acceptance: the calibration has no covariance (compute_covariance off, or it "
-        "could not be computed)");
-  }
   const ValidationReport& validation = calibration.validation;
   if (validation.held_out.size() != validation.distances_mm.size()) {
     throw std::invalid_argument(
@@ -88,9 +83,13 @@ PhantomAcceptance AcceptPhantomCalibration(const PhantomModel& model,
 
   // The tip's predicted uncertainty over the poses the user sampled: what the workspace asks of
   // the estimate.
+  // Without a covariance (Ceres could not compute one) nothing bounds the tip: a candidate.
+  const auto tip_covariance = [&](const JointAngles& psi) -> Eigen::Matrix3d {
+    return fit.covariance_available ? TipCovariance(fit, psi) : Eigen::Matrix3d::Zero();
+  };
   double sum_trace = 0.0;
   for (const GridSample& sample : samples) {
-    const Eigen::Matrix3d covariance = TipCovariance(fit, sample.psi_rad);
+    const Eigen::Matrix3d covariance = tip_covariance(sample.psi_rad);
     out.tip_std_dev_max_mm = std::max(out.tip_std_dev_max_mm, WorstAxisStdDev(covariance));
     sum_trace += covariance.trace();
   }
@@ -99,9 +98,7 @@ PhantomAcceptance AcceptPhantomCalibration(const PhantomModel& model,
   // Residuals against the noise: held out where there is a hold-out (the estimate did not see
   // them, so its own uncertainty adds to the placement noise), else the fit's.
   const double s2 = options.grid_placement_mm * options.grid_placement_mm;
-  const auto outlier = [&](double distance_mm) {
-    return options.outlier_distance_mm > 0.0 && distance_mm > options.outlier_distance_mm;
-  };
+
   out.heldout = validation.scheme.kind != ValidationScheme::Kind::kNone;
   if (out.heldout) {
     // k-fold: each fold's fit saw (K-1)/K of the samples; its covariance is the full fit's
@@ -109,6 +106,8 @@ PhantomAcceptance AcceptPhantomCalibration(const PhantomModel& model,
     const double scale = validation.scheme.kind == ValidationScheme::Kind::kKFold
                              ? validation.scheme.folds / (validation.scheme.folds - 1.0)
                              : 1.0;
+    // Every held-out residual counts: no loss saw them, so none was set aside, and a probe that
+    // slipped on a held-out point is exactly what this test is for.
     double chi2 = 0.0;
     int tested = 0;
     for (std::size_t k = 0; k < validation.held_out.size(); ++k) {
@@ -119,11 +118,7 @@ PhantomAcceptance AcceptPhantomCalibration(const PhantomModel& model,
                                     " samples");
       }
       const double d = validation.distances_mm[k];
-      if (outlier(d)) {
-        ++out.outliers;
-        continue;
-      }
-      const double tip_variance = scale * TipCovariance(fit, samples[index].psi_rad).trace() / 3.0;
+      const double tip_variance = scale * tip_covariance(samples[index].psi_rad).trace() / 3.0;
       chi2 += d * d / (s2 + tip_variance);
       ++tested;
     }
@@ -133,7 +128,7 @@ PhantomAcceptance AcceptPhantomCalibration(const PhantomModel& model,
     double sum_sq = 0.0;
     int tested = 0;
     for (const SampleResidual& r : fit.residuals) {
-      if (outlier(r.distance_mm)) {
+      if (r.outlier) {  // set aside by the robust loss on purpose
         ++out.outliers;
         continue;
       }
@@ -173,6 +168,11 @@ PhantomAcceptance AcceptPhantomCalibration(const PhantomModel& model,
   }
   out.checks.push_back(below);
 
+  if (!fit.covariance_available) {
+    out.checks.push_back({"covariance", 0.0, 1.0, false,
+                          "covariance: the fit gave none (compute_covariance off, or Ceres could "
+                          "not compute it): the tip's uncertainty is unknown"});
+  }
   out.checks.push_back(CheckAtMost("tip_std_dev_mm", out.tip_std_dev_mm, options.max_tip_std_dev_mm,
                                    "the data leave the tip uncertain somewhere in the sampled "
                                    "workspace; add samples there or on a second grid"));

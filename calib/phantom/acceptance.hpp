@@ -21,10 +21,6 @@ struct PhantomAcceptanceOptions {
   double grid_placement_mm = NoiseModel{}.grid_placement_mm;
   // The chi-square test's significance and lower bound (ResidualTestOptions' defaults).
   ResidualTestOptions residual_test;
-  // With a robust loss: residual distances beyond this (mm) are outliers the loss set aside,
-  // left out of the chi-square and counted in PhantomAcceptance::outliers. Default 0: none (no
-  // robust loss; the server and the command line set it to outlier_factor x the loss scale).
-  double outlier_distance_mm = 0.0;
   // The stage's requirement on the held-out tip distance RMS (mm). Default 2.0: the
   // workbench's "within a millimetre or two".
   double heldout_rms_mm = 2.0;
@@ -36,8 +32,8 @@ struct PhantomAcceptanceOptions {
   // The condition number of the scaled Jacobian (ObservabilityReport) above which the data do
   // not determine the table. Default 200. The paper rejected its bench-only grid at "larger
   // than 150" and accepted both grids at 70; with this project's Jacobi scaling and the grid
-  // poses among the columns the same two arrangements measure 175-325 and 115-165 in the
-  // simulated workbench (tilts 40-70 deg, seeds 1-3), so the paper's 100 is the warning
+  // poses among the columns the same two arrangements measure 175-340 and 115-165 in the
+  // simulated workbench (tilts 40-70 deg, seeds 1-8), so the paper's 100 is the warning
   // (PhantomCalibrationOptions::condition_warning) and 200 the refusal.
   double condition_limit = 200.0;
   // Plausibility against the starting model (Table 2's rows and the probe as designed): an
@@ -58,15 +54,16 @@ struct PhantomAcceptanceOptions {
 // and the estimate's own uncertainty predict, chi2 = sum_i d_i^2 / (s^2 + tr(C_tip,i) / 3), 3 dof
 // per held-out sample (the fit's residuals, 3 n - p dof, when nothing was held out).
 struct PhantomAcceptance : AcceptanceVerdict {
-  bool heldout = false;         // residual_test is over held-out samples
-  int outliers = 0;             // residuals left out of the test as outliers (outlier_distance_mm)
-  double tip_std_dev_mm = 0.0;  // 3D, RMS over the sampled poses (the gated figure)
+  bool heldout = false;             // residual_test is over held-out samples
+  int outliers = 0;                 // fitted residuals a robust loss set aside (no hold-out only)
+  double tip_std_dev_mm = 0.0;      // 3D, RMS over the sampled poses (the gated figure)
   double tip_std_dev_max_mm = 0.0;  // the worst axis at the worst sampled pose (reported)
 };
 
 // Decides on `calibration` of `samples` (joint angles in the table convention, the order
 // CalibrateAndValidate was given) started from `model`. Throws std::invalid_argument for invalid
-// options, a sample count that does not match the validation, or no covariance.
+// options or a validation that does not match the samples. A fit without a covariance is a
+// candidate (check "covariance"), not an error.
 PhantomAcceptance AcceptPhantomCalibration(const PhantomModel& model,
                                            const std::vector<GridSample>& samples,
                                            const ValidatedCalibration& calibration,

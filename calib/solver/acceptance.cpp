@@ -43,7 +43,7 @@ AcceptanceCheck CheckAtMost(const std::string& name, double value, double limit,
 }
 
 std::vector<AcceptanceCheck> ResidualChecks(const std::string& name, const ResidualTest& test,
-                                            bool tracker) {
+                                            bool tracker, double far_below_ratio) {
   AcceptanceCheck above{name, test.chi2_per_dof, test.critical_per_dof, test.consistent, ""};
   if (!above.passed) {
     above.reason = name + " " + FormatAcceptanceFigure(test.chi2_per_dof) + " > " +
@@ -51,7 +51,7 @@ std::vector<AcceptanceCheck> ResidualChecks(const std::string& name, const Resid
                    " (residuals larger than the noise model allows: a slip, an outlier, data of "
                    "another stage, or a noise model set too low)";
   }
-  AcceptanceCheck below{name + "_min", test.chi2_per_dof, 0.0, !test.far_below, ""};
+  AcceptanceCheck below{name + "_min", test.chi2_per_dof, far_below_ratio, !test.far_below, ""};
   if (!below.passed) {
     below.reason =
         name + " " + FormatAcceptanceFigure(test.chi2_per_dof) +

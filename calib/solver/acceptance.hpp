@@ -42,7 +42,9 @@ AcceptanceCheck CheckAtMost(const std::string& name, double value, double limit,
 // <critical> (residuals larger than the noise model allows: ...)" and "<name> <chi2/dof> far
 // below 1 (residuals a fifth of the declared noise or less: ...)", the latter naming inches when
 // `tracker` (a tracker left in the Fastrak's default unit).
-std::vector<AcceptanceCheck> ResidualChecks(const std::string& name, const ResidualTest& test,
-                                            bool tracker);
+// far_below_ratio is the test's (ResidualTestOptions), recorded as the lower check's limit.
+std::vector<AcceptanceCheck> ResidualChecks(
+    const std::string& name, const ResidualTest& test, bool tracker,
+    double far_below_ratio = ResidualTestOptions{}.far_below_ratio);
 
 }  // namespace colocate::calib

@@ -60,13 +60,14 @@ client::SolveOutcome SolveDemo(DemoContext& context, const client::SolveSpec& sp
   if (!outcome.ok()) {
     throw std::runtime_error("the server refused to solve " + what + ": " + outcome.message);
   }
-  char line[300];
-  std::snprintf(line, sizeof line, "  solved %s on the server: result %lld %s%s%s (%.2f s)\n",
-                what.c_str(), static_cast<long long>(outcome.result_id),
-                outcome.lifecycle == LIFECYCLE_ACTIVE ? "active" : "kept as a candidate",
-                outcome.lifecycle_reason.empty() ? "" : ": ", outcome.lifecycle_reason.c_str(),
+  // A candidate's reasons can run to several hundred characters: no fixed-size buffer.
+  char seconds[32];
+  std::snprintf(seconds, sizeof seconds, "%.2f s",
                 static_cast<double>(outcome.solve_duration_us) * 1e-6);
-  std::cout << line;
+  std::cout << "  solved " << what << " on the server: result " << outcome.result_id << " "
+            << (outcome.lifecycle == LIFECYCLE_ACTIVE ? "active" : "kept as a candidate")
+            << (outcome.lifecycle_reason.empty() ? "" : ": ") << outcome.lifecycle_reason << " ("
+            << seconds << ")\n";
   for (const auto& warning : outcome.warnings) std::cout << "    warning: " << warning << "\n";
   return outcome;
 }

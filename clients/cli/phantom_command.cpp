@@ -1,4 +1,5 @@
 // `colocate phantom calibrate | predict | simulate`: the PHANToM kinematic calibration.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -74,6 +75,21 @@ int Calibrate(const std::vector<std::string>& argv) {
   options.loss = usage("loss", [&] { return calib::ParseRobustLoss(args.Get("loss", "none")); });
   scheme = usage("validate",
                  [&] { return calib::ValidationSchemeFromString(args.Get("validate", "none")); });
+  calib::PhantomAcceptanceOptions acceptance_options;
+  acceptance_options.condition_limit =
+      args.Number("condition-limit", acceptance_options.condition_limit);
+  acceptance_options.grid_placement_mm =
+      args.Number("grid-placement-mm", acceptance_options.grid_placement_mm);
+  acceptance_options.max_tip_std_dev_mm =
+      args.Number("max-tip-std-dev-mm", acceptance_options.max_tip_std_dev_mm);
+  std::string why;
+  if (!acceptance_options.IsValid(&why)) {
+    // The option as the user typed it: grid_placement_mm -> --grid-placement-mm.
+    std::string option = why.substr(0, why.find(':'));
+    std::replace(option.begin(), option.end(), '_', '-');
+    throw UsageError("--" + option + why.substr(why.find(':')));
+  }
+
   const calib::PhantomModel model = io::ReadPhantomModel(args.Required("model"));
   const auto samples =
       ToTableConvention(io::ReadGridSamples(args.Required("samples")), model.joint3);
@@ -84,19 +100,6 @@ int Calibrate(const std::vector<std::string>& argv) {
   }
   options.on_unidentifiable =
       policy == "fix" ? calib::UnidentifiablePolicy::kFix : calib::UnidentifiablePolicy::kRefuse;
-
-  calib::PhantomAcceptanceOptions acceptance_options;
-  acceptance_options.condition_limit =
-      args.Number("condition-limit", acceptance_options.condition_limit);
-  acceptance_options.grid_placement_mm =
-      args.Number("grid-placement-mm", acceptance_options.grid_placement_mm);
-  acceptance_options.max_tip_std_dev_mm =
-      args.Number("max-tip-std-dev-mm", acceptance_options.max_tip_std_dev_mm);
-  if (options.loss.robust()) {
-    acceptance_options.outlier_distance_mm = options.outlier_factor * options.loss.scale_mm;
-  }
-  std::string why;
-  if (!acceptance_options.IsValid(&why)) throw UsageError(why);
 
   const auto fits = CalibrateBothModes(model, samples, options, scheme);
   const calib::ValidatedCalibration& chosen = fits.at(options.mode);

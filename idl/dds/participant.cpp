@@ -163,6 +163,11 @@ Participant::~Participant() {
 }
 
 fdds::Topic* Participant::GetTopic(const std::string& name, fdds::TypeSupport type) {
+  const std::lock_guard<std::mutex> lock(topics_mutex_);
+  return GetTopicLocked(name, type);
+}
+
+fdds::Topic* Participant::GetTopicLocked(const std::string& name, fdds::TypeSupport type) {
   if (auto it = topics_.find(name); it != topics_.end()) {
     if (it->second->get_type_name() != type.get_type_name()) {
       throw std::runtime_error("topic '" + name + "' already exists with type " +
@@ -186,10 +191,11 @@ fdds::Topic* Participant::GetTopic(const std::string& name, fdds::TypeSupport ty
 fdds::ContentFilteredTopic* Participant::GetFilteredTopic(
     const std::string& filter_name, const std::string& name, fdds::TypeSupport type,
     const std::string& expression, const std::vector<std::string>& parameters) {
+  const std::lock_guard<std::mutex> lock(topics_mutex_);
   if (auto it = filtered_topics_.find(filter_name); it != filtered_topics_.end()) {
     return it->second;
   }
-  fdds::Topic* topic = GetTopic(name, type);
+  fdds::Topic* topic = GetTopicLocked(name, type);
   fdds::ContentFilteredTopic* filtered =
       participant_->create_contentfilteredtopic(filter_name, topic, expression, parameters);
   if (filtered == nullptr) {

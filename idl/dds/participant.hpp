@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -99,22 +100,27 @@ class Participant {
 
   // The topic `name` of the type that `type` supports, created on first use. The type is
   // registered under its own name. Throws std::runtime_error when the name is already used
-  // with another type.
+  // with another type. Thread-safe: threads asking for one name at once get the one topic.
   eprosima::fastdds::dds::Topic* GetTopic(const std::string& name,
                                           eprosima::fastdds::dds::TypeSupport type);
 
   // A content-filtered view of topic `name` (created on first use under `filter_name`).
+  // Thread-safe, as GetTopic.
   eprosima::fastdds::dds::ContentFilteredTopic* GetFilteredTopic(
       const std::string& filter_name, const std::string& name,
       eprosima::fastdds::dds::TypeSupport type, const std::string& expression,
       const std::vector<std::string>& parameters);
 
  private:
+  eprosima::fastdds::dds::Topic* GetTopicLocked(const std::string& name,
+                                                eprosima::fastdds::dds::TypeSupport type);
+
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   int domain_id_ = 0;
   std::string profiles_file_;
+  std::mutex topics_mutex_;  // guards topics_ and filtered_topics_
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::map<std::string, eprosima::fastdds::dds::ContentFilteredTopic*> filtered_topics_;
 };

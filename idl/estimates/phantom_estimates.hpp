@@ -39,7 +39,7 @@ Json PhantomResultToJson(const calib::PhantomModel& model,
 Json MetricsToJson(const calib::ErrorMetrics& metrics);
 
 // The acceptance verdict (calib/phantom/acceptance.hpp) as stored with a result and written to
-// RESULT.json: {"accepted", "heldout", "chi2_per_dof", "chi2_critical_per_dof", "dof",
+// RESULT.json: {"accepted", "heldout", "outliers", "chi2_per_dof", "chi2_critical_per_dof", "dof",
 // "tip_std_dev_mm", "tip_std_dev_max_mm", "checks": [{"name", "value", "limit", "passed",
 // "reason"}]}.
 Json PhantomAcceptanceToJson(const calib::PhantomAcceptance& acceptance);

@@ -78,8 +78,6 @@ calib::PhantomCalibrationOptions ParseOptions(const ResolvedJob& job, const JobO
   return out;
 }
 
-}  // namespace
-
 // The acceptance options: the noise model's grid_placement_mm, the stage's held-out requirement
 // and the gates' limits (calib/phantom/acceptance.hpp for their defaults).
 calib::PhantomAcceptanceOptions ParseAcceptance(const ResolvedJob& job, const JobOptions& options,
@@ -97,6 +95,8 @@ calib::PhantomAcceptanceOptions ParseAcceptance(const ResolvedJob& job, const Jo
   return out;
 }
 
+}  // namespace
+
 // Options (options_json): validate ("every-third" (default), "kfold:K" or "none"), loss
 // ("none", "huber:S", "cauchy:S"), on_unidentifiable ("fix" or "refuse"), condition_warning
 // (default 100), outlier_factor (default 3), max_iterations (default 100), noise (ParseNoise;
@@ -112,10 +112,6 @@ SolveOutcome SolvePhantom(const ResolvedJob& job) {
   const calib::PhantomCalibrationOptions calibration_options = ParseOptions(job, options, &scheme);
   const calib::NoiseModel noise = ParseNoise(options);
   calib::PhantomAcceptanceOptions acceptance_options = ParseAcceptance(job, options, noise);
-  if (calibration_options.loss.robust()) {
-    acceptance_options.outlier_distance_mm =
-        calibration_options.outlier_factor * calibration_options.loss.scale_mm;
-  }
   std::string model_source;
   const calib::PhantomModel model = StartingModel(job, &model_source);
 

@@ -356,22 +356,11 @@ void ApplyResidualTest(storage::ResultRecord& record, const std::string& name,
                        const calib::ResidualTest& test, bool tracker) {
   record.metrics["chi2_per_dof"] = test.chi2_per_dof;
   record.metrics["chi2_critical_per_dof"] = test.critical_per_dof;
-  std::string reason;
-  if (!test.consistent) {
-    reason = name + " " + FormatFigure(test.chi2_per_dof) + " > " +
-             FormatFigure(test.critical_per_dof) +
-             " (residuals larger than the noise model allows: a slip, an outlier, data of "
-             "another stage, or a noise model set too low)";
-  } else if (test.far_below) {
-    reason = name + " " + FormatFigure(test.chi2_per_dof) +
-             " far below 1 (residuals a fifth of the declared noise or less: " +
-             (tracker ? std::string("positions look like inches, the Fastrak's default unit; ")
-                      : std::string()) +
-             "or the noise model is set too high)";
+  for (const calib::AcceptanceCheck& check : calib::ResidualChecks(name, test, tracker)) {
+    if (check.passed) continue;
+    record.status = storage::ResultStatus::kCandidate;
+    record.status_reason += (record.status_reason.empty() ? "" : "; ") + check.reason;
   }
-  if (reason.empty()) return;
-  record.status = storage::ResultStatus::kCandidate;
-  record.status_reason += (record.status_reason.empty() ? "" : "; ") + reason;
 }
 
 void FinishOutcome(SolveOutcome& outcome, std::vector<storage::ResultRecord> results,

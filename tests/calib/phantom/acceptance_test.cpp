@@ -149,6 +149,34 @@ TEST(PhantomAcceptanceTest, AnUnvalidatedCalibrationIsACandidate) {
   EXPECT_FALSE(Fails(acceptance, "fit_chi2_per_dof")) << acceptance.residual_test.ToString();
 }
 
+// Without a covariance nothing bounds the tip: a candidate saying so, not an error.
+TEST(PhantomAcceptanceTest, AFitWithoutACovarianceIsACandidate) {
+  const sim::PhantomSimulator simulator(sim::PhantomSimulatorOptions{});
+  const std::vector<GridSample> samples = TableConvention(simulator.data());
+  PhantomCalibrationOptions options;
+  options.compute_covariance = false;
+  const ValidatedCalibration fit = CalibrateAndValidate(simulator.data().model, samples, options,
+                                                        ValidationSchemeFromString("every-third"));
+  const PhantomAcceptance acceptance =
+      AcceptPhantomCalibration(simulator.data().model, samples, fit);
+  EXPECT_TRUE(Fails(acceptance, "covariance"));
+  EXPECT_NE(acceptance.Reasons().find("the tip's uncertainty is unknown"), std::string::npos);
+}
+
+// A robust loss does not hide a slip on a held-out point: no loss saw it.
+TEST(PhantomAcceptanceTest, ARobustLossDoesNotHideAHeldOutSlip) {
+  const sim::PhantomSimulator simulator(sim::PhantomSimulatorOptions{});
+  std::vector<GridSample> samples = TableConvention(simulator.data());
+  samples[2].p_grid.x() += 4.0;  // held out
+  PhantomCalibrationOptions options;
+  options.loss = ParseRobustLoss("huber:1.0");
+  const ValidatedCalibration fit = CalibrateAndValidate(simulator.data().model, samples, options,
+                                                        ValidationSchemeFromString("every-third"));
+  const PhantomAcceptance acceptance =
+      AcceptPhantomCalibration(simulator.data().model, samples, fit);
+  EXPECT_TRUE(Fails(acceptance, "heldout_chi2_per_dof")) << acceptance.residual_test.ToString();
+}
+
 TEST(PhantomAcceptanceTest, InvalidOptionsAreNamed) {
   PhantomAcceptanceOptions options;
   std::string why;

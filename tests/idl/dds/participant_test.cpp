@@ -82,6 +82,40 @@ TEST(Participant, DefaultBindsOnlyLoopbackSockets) {
   ExpectOnlyLoopbackSockets(OwnUdpSocketAddresses());
 }
 
+// GetTopic is called from the server's solve threads and its listeners at once: threads asking
+// for one name get the one topic (unguarded, two create_topic calls for one name made the second
+// fail with "Fast DDS could not create topic").
+TEST(Participant, GetTopicFromManyThreadsGivesOneTopicPerName) {
+  Participant participant(TestOptions(testing::TestDomainId()));
+  constexpr int kNames = 100;
+  constexpr int kThreads = 4;
+  std::vector<std::vector<eprosima::fastdds::dds::Topic*>> seen(
+      kThreads, std::vector<eprosima::fastdds::dds::Topic*>(kNames, nullptr));
+  std::vector<std::string> errors(kThreads);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      try {
+        for (int i = 0; i < kNames; ++i) {
+          seen[t][i] = participant.GetTopic(
+              "colocate/test/topic" + std::to_string(i),
+              eprosima::fastdds::dds::TypeSupport(new ServerStatusPubSubType()));
+        }
+      } catch (const std::exception& e) {
+        errors[t] = e.what();
+      }
+    });
+  }
+  for (auto& thread : threads) thread.join();
+  for (int t = 0; t < kThreads; ++t) {
+    EXPECT_EQ(errors[t], "") << "thread " << t;
+    for (int i = 0; i < kNames; ++i) {
+      EXPECT_NE(seen[t][i], nullptr);
+      EXPECT_EQ(seen[t][i], seen[0][i]) << "thread " << t << ", topic " << i;
+    }
+  }
+}
+
 TEST(Participant, PartitionsKeepParticipantsOfOneDomainApart) {
   const int domain = testing::TestDomainId();
   ParticipantOptions a = TestOptions(domain), b = TestOptions(domain), c = TestOptions(domain);

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# The sanitizer job (issue 13): builds Colocate with clang in Debug (-O1) with AddressSanitizer,
+# UndefinedBehaviorSanitizer and libFuzzer coverage into ${COLOCATE_SANITIZE_DIR:-build-sanitize},
+# runs the unit tests (labels calib, idl, storage: the mathematics, the wire checks and DDS
+# participants, the store and its crash tests; the CLI, server and end-to-end suites, which build
+# the whole tree again and spend their time in uninstrumented Fast DDS, run in the Release job),
+# replays each fuzz target's seeds, then fuzzes each target for a bounded time.
+#
+#   deploy/sanitize.sh                       # what CI runs: unit tests + 30 s per fuzz target
+#   deploy/sanitize.sh --fuzz-seconds 600    # a longer fuzzing run
+#   deploy/sanitize.sh --fuzz-only           # skip the unit tests
+#
+# Findings (crash-*, leak-*, timeout-* files) are left in $build/fuzz-findings/<target>/; the
+# corpus grown by a run in $build/fuzz-corpus/<target>/ (start a later run from it).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${COLOCATE_SANITIZE_DIR:-$root/build-sanitize}"
+fuzz_seconds=30
+unit_tests=1
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --fuzz-seconds)
+      [ $# -ge 2 ] || { echo "sanitize.sh: --fuzz-seconds needs a number of seconds" >&2; exit 2; }
+      fuzz_seconds="$2"; shift 2 ;;
+    --fuzz-only) unit_tests=0; shift ;;
+    -h|--help) sed -n '2,14p' "${BASH_SOURCE[0]}"; exit 0 ;;
+    *) echo "sanitize.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+# libFuzzer reads -max_total_time=0 as "forever".
+case "$fuzz_seconds" in ''|*[!0-9]*|0) echo "sanitize.sh: --fuzz-seconds takes a whole number > 0" >&2; exit 2 ;; esac
+
+"$root/deploy/install-deps.sh"
+CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+  "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" -DCOLOCATE_SANITIZE=ON -DCOLOCATE_FUZZ=ON \
+  -DCOLOCATE_BUILD_BENCHMARKS=OFF -DCOLOCATE_WERROR=ON >/dev/null
+
+# Every report is an error; leaks included. Fast DDS keeps process-wide singletons alive until
+# exit, which LeakSanitizer would report from tests that create participants.
+# new_delete_type_mismatch=0: Debian's libfastrtps 2.9 deletes a reader of its own with a mismatched
+# size (tests/idl/dds/asan_options.cpp); the programs the tests spawn link no such default.
+export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:new_delete_type_mismatch=0"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export LSAN_OPTIONS="suppressions=$root/deploy/lsan-fastdds.supp"
+
+start=$(date +%s)
+# The instrumented build costs about twice the Release one: only what these suites run is built.
+if [ "$unit_tests" -eq 1 ]; then
+  cmake --build "$build" -j "$(nproc)" --target colocate_tests_calib colocate_tests_idl \
+    colocate_tests_storage colocate_fuzzers
+  (cd "$build" && ctest --output-on-failure -j "$(nproc)" --timeout 900 -L '^(calib|idl|storage|fuzz)$')
+else
+  cmake --build "$build" -j "$(nproc)" --target colocate_fuzzers
+fi
+echo "sanitize: build and unit tests $(( $(date +%s) - start )) s"
+
+mkdir -p "$build/fuzz-corpus/wire_messages"
+"$build/tests/fuzz/wire_seeds" "$build/fuzz-corpus/wire_messages"
+for target in csv_readers estimate_parsers wire_messages; do
+  corpus="$build/fuzz-corpus/$target"
+  findings="$build/fuzz-findings/$target"
+  mkdir -p "$corpus" "$findings"
+  seeds=()
+  if [ -d "$root/tests/fuzz/corpus/$target" ]; then seeds=("$root/tests/fuzz/corpus/$target"); fi
+  # -malloc_limit_mb: a decoder that allocates far beyond its input is a finding, not a pause.
+  "$build/tests/fuzz/${target}_fuzz" -max_total_time="$fuzz_seconds" -timeout=10 \
+    -malloc_limit_mb=512 -rss_limit_mb=2048 -print_final_stats=1 \
+    -artifact_prefix="$findings/" "$corpus" "${seeds[@]}" 2>"$findings/log.txt" || {
+      echo "sanitize: $target found a fault; its input is in $findings/" >&2
+      tail -40 "$findings/log.txt" >&2
+      exit 1
+    }
+  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$findings/log.txt" | grep -o '[0-9]*$' || echo "?")
+  echo "sanitize: fuzzed $target for ${fuzz_seconds} s: $runs executions, no finding"
+done
+echo "sanitize: done in $(( $(date +%s) - start )) s"

@@ -1,0 +1,29 @@
+// libFuzzer target: JSON text and the parsers of stored estimates and result files (MODEL.json
+// and RESULT.json, EYE.json, the projector correction, the tracker calibration, poses).
+#include <cstdint>
+
+#include "idl/estimates/phantom_estimates.hpp"
+#include "idl/estimates/registration_estimates.hpp"
+#include "idl/estimates/tracker_estimates.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace colocate;
+  // JSON text errors are nlohmann's parse_error; the parsers refuse with
+  // std::invalid_argument, which the server's solves turn into a refusal (stored estimates) and
+  // the commands into exit 1.
+  estimates::Json json;
+  try {
+    json = estimates::Json::parse(fuzz::Text(data, size));
+  } catch (const estimates::Json::parse_error&) {
+    return 0;
+  }
+  using Refusal = std::invalid_argument;
+  fuzz::Refusable<Refusal>([&] { estimates::ParsePhantomModel(json, "fuzz"); });
+  fuzz::Refusable<Refusal>([&] { estimates::PhantomParametersFromJson(json, "fuzz"); });
+  fuzz::Refusable<Refusal>([&] { estimates::EyeOffsetFromJson(json, "fuzz"); });
+  fuzz::Refusable<Refusal>([&] { estimates::ProjectorCorrectionFromJson(json, "fuzz"); });
+  fuzz::Refusable<Refusal>([&] { estimates::TrackerCalibrationFromJson(json, "fuzz"); });
+  fuzz::Refusable<Refusal>([&] { estimates::PoseFromJson(json, "fuzz"); });
+  return 0;
+}
