@@ -4,14 +4,16 @@
 
 namespace colocate::client {
 
-AdminClient::AdminClient(Connection& connection, std::string actor)
+AdminClient::AdminClient(Connection& connection, std::string actor, std::string workbench)
     : connection_(connection),
       actor_(actor.empty() ? connection.client_id() : std::move(actor)),
+      workbench_(std::move(workbench)),
       history_(connection.participant(), connection.client_id()),
       result_get_(connection.participant(), connection.client_id()),
       activate_(connection.participant(), connection.client_id()),
       rollback_(connection.participant(), connection.client_id()) {
   wire::CheckText(actor_, "actor", wire::kMaxWireMessageChars);
+  wire::CheckName(workbench_, "workbench", /*allow_empty=*/true);
 }
 
 template <class Service>
@@ -26,9 +28,11 @@ typename Service::ReplyType::type AdminClient::Call(dds::ServiceClient<Service>&
       deadline - std::chrono::steady_clock::now());
   auto reply = client.Wait(id, std::max(left, std::chrono::milliseconds(0)));
   if (!reply) {
-    throw RequestTimeoutError("the Colocate server on domain " +
-                              std::to_string(connection_.domain_id()) + " did not answer the " +
-                              what + " request within " + FormatSeconds(timeout) + " s");
+    throw RequestTimeoutError(
+        "the Colocate server on domain " + std::to_string(connection_.domain_id()) +
+        (workbench_.empty() ? "" : " serving workbench '" + workbench_ + "'") +
+        " did not answer the " + what + " request within " + FormatSeconds(timeout) +
+        " s (a server of another workbench does not answer: is the workbench right?)");
   }
   return std::move(*reply);
 }
@@ -53,6 +57,7 @@ HistoryOutcome AdminClient::History(const HistoryQuery& query, std::chrono::mill
   request.to_us(query.to_us);
   request.before_id(query.before_id);
   request.limit(query.limit);
+  request.server_workbench(workbench_);
   const HistoryReply reply = Call(history_, std::move(request), timeout, "history");
   HistoryOutcome out;
   out.status = reply.status();
@@ -68,6 +73,7 @@ ResultGetOutcome AdminClient::GetResult(std::int64_t result_id, std::chrono::mil
   }
   ResultGetRequest request;
   request.result_id(result_id);
+  request.server_workbench(workbench_);
   const ResultGetReply reply = Call(result_get_, std::move(request), timeout, "result");
   ResultGetOutcome out;
   out.status = reply.status();
@@ -96,6 +102,7 @@ AdminOutcome AdminClient::Activate(std::int64_t result_id, const std::string& re
   }
   wire::CheckText(reason, "reason", wire::kMaxWireMessageChars);
   ActivateRequest request;
+  request.server_workbench(workbench_);
   request.result_id(result_id);
   request.actor(actor_);
   request.reason(reason);
@@ -109,6 +116,7 @@ AdminOutcome AdminClient::Rollback(const RollbackSpec& spec, std::chrono::millis
   wire::CheckName(spec.application, "application", /*allow_empty=*/true);
   wire::CheckText(spec.reason, "reason", wire::kMaxWireMessageChars);
   RollbackRequest request;
+  request.server_workbench(workbench_);
   request.kind(wire::ToWire(spec.kind));
   request.scope(wire::ToWire(spec.scope));
   request.workbench(spec.workbench);

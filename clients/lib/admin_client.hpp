@@ -68,8 +68,11 @@ struct AdminOutcome {
 // status and message.
 class AdminClient {
  public:
-  // `actor` is recorded in the audit log; empty: the connection's client id.
-  explicit AdminClient(Connection& connection, std::string actor = "");
+  // `actor` is recorded in the audit log; empty: the connection's client id. `workbench` names
+  // the workbench whose server is to answer (every request's server_workbench); empty: any
+  // server, for a domain and partition with one workbench. With two workbenches on one domain,
+  // name it: the other's server stays silent. Throws std::invalid_argument for a bad name.
+  explicit AdminClient(Connection& connection, std::string actor = "", std::string workbench = "");
 
   HistoryOutcome History(const HistoryQuery& query, std::chrono::milliseconds timeout);
   // One stored result with its estimate, uncertainty and audit entries (service ResultGet).
@@ -87,6 +90,7 @@ class AdminClient {
 
   Connection& connection_;
   std::string actor_;
+  std::string workbench_;
   dds::ServiceClient<dds::HistoryService> history_;
   dds::ServiceClient<dds::ResultGetService> result_get_;
   dds::ServiceClient<dds::ActivateService> activate_;

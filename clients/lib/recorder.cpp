@@ -101,9 +101,12 @@ std::int64_t Recorder::MaxDurableSeq(const RecordSession& session) {
     return ack->max_durable_seq();
   }
   if (!matched) throw NoServerError(connection_.domain_id(), options_.server_timeout);
-  throw RequestTimeoutError(
-      "the Colocate server on domain " + std::to_string(connection_.domain_id()) +
-      " did not acknowledge within " + FormatSeconds(options_.server_timeout) + " s");
+  throw RequestTimeoutError("the Colocate server on domain " +
+                            std::to_string(connection_.domain_id()) + " serving workbench '" +
+                            session.workbench + "' did not acknowledge within " +
+                            FormatSeconds(options_.server_timeout) +
+                            " s (a server of another workbench does not answer: is the workbench "
+                            "right?)");
 }
 
 RecordReport Recorder::Record(const RecordSession& session,

@@ -59,8 +59,11 @@ SolveOutcome SolveClient::Solve(const SolveSpec& spec, std::chrono::milliseconds
   const auto reply = solve_.Wait(id, std::max(left, std::chrono::milliseconds(0)));
   if (!reply) {
     throw RequestTimeoutError("the Colocate server on domain " +
-                              std::to_string(connection_.domain_id()) +
-                              " did not answer the solve within " + FormatSeconds(timeout) + " s");
+                              std::to_string(connection_.domain_id()) + " serving workbench '" +
+                              spec.workbench + "' did not answer the solve within " +
+                              FormatSeconds(timeout) +
+                              " s (a server of another workbench does not answer: is the "
+                              "workbench right?)");
   }
   SolveOutcome out;
   out.status = reply->status();

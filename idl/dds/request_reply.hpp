@@ -64,11 +64,14 @@ class ServiceClient {
   std::uint64_t foreign_replies() const { return foreign_replies_.load(); }
 
   // True once a server's request reader and reply writer are both matched.
-  bool WaitForServer(std::chrono::milliseconds timeout) const {
+  bool WaitForServer(std::chrono::milliseconds timeout) const { return WaitForServers(1, timeout); }
+  // True once `count` servers' endpoints are matched (servers of several workbenches may share a
+  // domain and partition; each answers only its own workbench's requests).
+  bool WaitForServers(int count, std::chrono::milliseconds timeout) const {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
-    return requests_.WaitForReaders(1, timeout) &&
-           replies_.WaitForWriters(1, std::chrono::duration_cast<std::chrono::milliseconds>(
-                                          deadline - std::chrono::steady_clock::now()));
+    return requests_.WaitForReaders(count, timeout) &&
+           replies_.WaitForWriters(count, std::chrono::duration_cast<std::chrono::milliseconds>(
+                                              deadline - std::chrono::steady_clock::now()));
   }
 
   // Sends `request` (its client_id and request_id are set here) and returns its request id.

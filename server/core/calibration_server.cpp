@@ -55,6 +55,7 @@ CalibrationServer::CalibrationServer(ServerOptions options)
   ingest_service_ = std::make_unique<dds::ServiceServer<dds::IngestService>>(
       *participant_,
       [this](const MeasurementBatch& request, const dds::RequestContext& context) {
+        if (!AddressedHere(request.header().workbench())) return;
         if (batches_.TryPush({request, context})) return;
         IngestAck ack;
         ack.session(request.header().session());
@@ -67,6 +68,7 @@ CalibrationServer::CalibrationServer(ServerOptions options)
       dds::MeasurementReaderQos(), dds::ReplyWriterQos());
   solve_service_ = std::make_unique<dds::ServiceServer<dds::SolveService>>(
       *participant_, [this](const SolveRequest& request, const dds::RequestContext& context) {
+        if (!AddressedHere(request.workbench())) return;
         SolveReply cached;
         switch (solve_replies_.Begin(context.client_id, context.request_id, &cached)) {
           case ReplyCache<SolveReply>::Seen::kInProgress:
@@ -113,18 +115,21 @@ CalibrationServer::CalibrationServer(ServerOptions options)
   history_service_ = std::make_unique<dds::ServiceServer<dds::HistoryService>>(
       *participant_,
       [this, admin_busy](const HistoryRequest& request, const dds::RequestContext& context) {
+        if (!AddressedHere(request.server_workbench())) return;
         QueuedAdmin item{QueuedAdmin::Kind::kHistory, request, {}, {}, context, {}};
         if (!admin_.TryPush(std::move(item))) admin_busy(context, QueuedAdmin::Kind::kHistory);
       });
   result_get_service_ = std::make_unique<dds::ServiceServer<dds::ResultGetService>>(
       *participant_,
       [this, admin_busy](const ResultGetRequest& request, const dds::RequestContext& context) {
+        if (!AddressedHere(request.server_workbench())) return;
         QueuedAdmin item{QueuedAdmin::Kind::kResultGet, {}, {}, {}, context, request};
         if (!admin_.TryPush(std::move(item))) admin_busy(context, QueuedAdmin::Kind::kResultGet);
       });
   activate_service_ = std::make_unique<dds::ServiceServer<dds::ActivateService>>(
       *participant_,
       [this, admin_busy](const ActivateRequest& request, const dds::RequestContext& context) {
+        if (!AddressedHere(request.server_workbench())) return;
         if (!FirstTime(activate_replies_, *activate_service_, context)) return;
         QueuedAdmin item{QueuedAdmin::Kind::kActivate, {}, request, {}, context, {}};
         if (admin_.TryPush(std::move(item))) return;
@@ -134,6 +139,13 @@ CalibrationServer::CalibrationServer(ServerOptions options)
   rollback_service_ = std::make_unique<dds::ServiceServer<dds::RollbackService>>(
       *participant_,
       [this, admin_busy](const RollbackRequest& request, const dds::RequestContext& context) {
+        // A device-scope slot names its workbench: only that workbench's server has the slot.
+        const bool device_slot = request.scope() == SCOPE_DEVICE;
+        if (!AddressedHere(!request.server_workbench().empty() ? request.server_workbench()
+                           : device_slot                       ? request.workbench()
+                                                               : std::string())) {
+          return;
+        }
         if (!FirstTime(rollback_replies_, *rollback_service_, context)) return;
         QueuedAdmin item{QueuedAdmin::Kind::kRollback, {}, {}, request, context, {}};
         if (admin_.TryPush(std::move(item))) return;
@@ -240,6 +252,13 @@ void CalibrationServer::PublishStatus(ServerStateCode state) {
   } catch (const std::exception& e) {
     Log(std::string("status not published: ") + e.what());
   }
+}
+
+bool CalibrationServer::AddressedHere(const std::string& workbench) {
+  if (workbench.empty() || workbench == options_.workbench) return true;
+  std::lock_guard<std::mutex> lock(counters_mutex_);
+  ++counters_.other_workbench_requests;
+  return false;
 }
 
 void CalibrationServer::NoteClient(const std::string& client_id) {

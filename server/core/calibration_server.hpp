@@ -50,6 +50,7 @@ struct ServerCounters {
   std::uint64_t solves_completed = 0;  // replied, whatever the status
   std::uint64_t admin_requests = 0;
   std::uint64_t busy_replies = 0;
+  std::uint64_t other_workbench_requests = 0;  // addressed to another workbench: left unanswered
   std::uint32_t solves_pending = 0;
 };
 
@@ -133,6 +134,11 @@ class CalibrationServer {
     }
     return false;
   }
+  // True when a request naming `workbench` (empty: any) is this server's to answer. Two
+  // workbenches may share a domain and partition: the other one's server stays silent, so its
+  // refusal cannot race the right server's reply, and it never solves, activates or rolls back
+  // what was meant for the other (counted in other_workbench_requests).
+  bool AddressedHere(const std::string& workbench);
   void PublishStatus(ServerStateCode state);
   void Log(const std::string& line) const;
   void NoteClient(const std::string& client_id);

@@ -39,13 +39,17 @@ inline std::filesystem::path TestDir() {
 // A colocate-server process. Start() waits for its "ready" line.
 class ServerProcess {
  public:
-  ServerProcess(std::string db, int domain, std::string partition)
-      : db_(std::move(db)), domain_(domain), partition_(std::move(partition)) {}
+  ServerProcess(std::string db, int domain, std::string partition,
+                std::string workbench = "bench-1")
+      : db_(std::move(db)),
+        domain_(domain),
+        partition_(std::move(partition)),
+        workbench_(std::move(workbench)) {}
 
   void Start() {
-    process_ = std::make_unique<ChildProcess>(
-        std::vector<std::string>{COLOCATE_SERVER_BINARY, "--db", db_, "--domain",
-                                 std::to_string(domain_), "--partition", partition_});
+    process_ = std::make_unique<ChildProcess>(std::vector<std::string>{
+        COLOCATE_SERVER_BINARY, "--db", db_, "--domain", std::to_string(domain_), "--partition",
+        partition_, "--workbench", workbench_});
     std::string line;
     ASSERT_TRUE(process_->ReadLine(&line, 30s)) << "colocate-server did not start";
     ASSERT_NE(line.find("colocate-server ready"), std::string::npos) << line;
@@ -65,6 +69,7 @@ class ServerProcess {
   std::string db_;
   int domain_;
   std::string partition_;
+  std::string workbench_;
   std::unique_ptr<ChildProcess> process_;
 };
 
@@ -87,11 +92,12 @@ struct Clients {
 
 inline SessionHeader Header(const std::string& session, storage::MeasurementKind kind,
                             const std::string& device, const std::string& user = "",
-                            const std::string& application = "") {
+                            const std::string& application = "",
+                            const std::string& workbench = "bench-1") {
   SessionHeader h;
   h.session(session);
   h.kind(wire::ToWire(kind));
-  h.workbench("bench-1");
+  h.workbench(workbench);
   h.device(device);
   h.user(user);
   h.application(application);
