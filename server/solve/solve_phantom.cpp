@@ -17,7 +17,7 @@ calib::PhantomModel StartingModel(const ResolvedJob& job, std::string* source) {
     estimates::Json json;
     try {
       json = estimates::Json::parse(job.job->model_json);
-    } catch (const estimates::Json::parse_error& e) {
+    } catch (const estimates::Json::exception& e) {  // syntax errors and number overflow
       throw SolveFailure(SolveStatus::kInvalidArgument,
                          "model_json: not valid JSON (" + std::string(e.what()) + ")");
     }

@@ -30,7 +30,7 @@ JobOptions::JobOptions(const std::string& text, std::initializer_list<std::strin
   if (text.empty()) return;
   try {
     json_ = estimates::Json::parse(text);
-  } catch (const estimates::Json::parse_error& e) {
+  } catch (const estimates::Json::exception& e) {  // syntax errors and number overflow alike
     throw SolveFailure(SolveStatus::kInvalidArgument,
                        kOptions + ": not valid JSON (" + std::string(e.what()) + ")");
   }

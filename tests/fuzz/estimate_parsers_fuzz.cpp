@@ -9,16 +9,17 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace colocate;
-  // JSON text errors are nlohmann's parse_error; the parsers refuse with
-  // std::invalid_argument, which the server's solves turn into a refusal (stored estimates) and
-  // the commands into exit 1.
+  // JSON text errors are nlohmann's parse_error; the parsers refuse with std::invalid_argument
+  // or std::runtime_error (an unknown key), which the server's solves catch as std::exception
+  // and turn into a refusal (server/solve/solve_support.cpp) and the commands into exit 1.
+  // A finding is a crash, a sanitizer report, a hang or std::bad_alloc.
   estimates::Json json;
   try {
     json = estimates::Json::parse(fuzz::Text(data, size));
-  } catch (const estimates::Json::parse_error&) {
+  } catch (const estimates::Json::exception&) {  // parse_error, and out_of_range for 1e999
     return 0;
   }
-  using Refusal = std::invalid_argument;
+  using Refusal = std::exception;
   fuzz::Refusable<Refusal>([&] { estimates::ParsePhantomModel(json, "fuzz"); });
   fuzz::Refusable<Refusal>([&] { estimates::PhantomParametersFromJson(json, "fuzz"); });
   fuzz::Refusable<Refusal>([&] { estimates::EyeOffsetFromJson(json, "fuzz"); });

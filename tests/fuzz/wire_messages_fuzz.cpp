@@ -25,45 +25,43 @@ bool Deserialize(const std::uint8_t* data, std::size_t size, typename PubSub::ty
 
 }  // namespace
 
+// Fast CDR's deserialisation may throw (e.g. BadParamException for a bad encapsulation byte):
+// the endpoint's guarded take (idl/dds/endpoint.hpp) catches any std::exception there and drops
+// the sample, so for the bytes a std::exception is a refusal. The wire checks after it must
+// refuse with std::invalid_argument (WireError is one): the server's handlers answer with that,
+// and anything else would leave the client without a reply.
+template <class PubSub, class Check>
+void DecodeAndCheck(const std::uint8_t* data, std::size_t size, Check&& check) {
+  using namespace colocate;
+  typename PubSub::type sample;
+  bool decoded = false;
+  fuzz::Refusable([&] { decoded = Deserialize<PubSub>(data, size, &sample); });
+  if (decoded) fuzz::Refusable<std::invalid_argument>([&] { check(sample); });
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace colocate;
   if (size < 1) return 0;
   const std::uint8_t which = data[0] % 4;
   ++data;
   --size;
-  // The server's handlers catch std::invalid_argument (WireError is one) and answer with it;
-  // anything else would leave the client without a reply.
-  fuzz::Refusable<std::invalid_argument>([&] {
-    switch (which) {
-      case 0: {
-        MeasurementBatch batch;
-        if (Deserialize<dds::IngestService::RequestType>(data, size, &batch)) {
-          wire::DecodeBatch(batch);
-        }
-        break;
-      }
-      case 1: {
-        HistoryRequest request;
-        if (Deserialize<dds::HistoryService::RequestType>(data, size, &request)) {
-          wire::FromWire(request);
-        }
-        break;
-      }
-      case 2: {
-        RollbackRequest request;
-        if (Deserialize<dds::RollbackService::RequestType>(data, size, &request)) {
-          wire::SlotFromWire(request);
-        }
-        break;
-      }
-      default: {
-        ResultGetReply reply;
-        if (Deserialize<dds::ResultGetService::ReplyType>(data, size, &reply)) {
-          wire::FromWire(reply);
-        }
-        break;
-      }
-    }
-  });
+  switch (which) {
+    case 0:
+      DecodeAndCheck<dds::IngestService::RequestType>(
+          data, size, [](const MeasurementBatch& batch) { wire::DecodeBatch(batch); });
+      break;
+    case 1:
+      DecodeAndCheck<dds::HistoryService::RequestType>(
+          data, size, [](const HistoryRequest& request) { wire::FromWire(request); });
+      break;
+    case 2:
+      DecodeAndCheck<dds::RollbackService::RequestType>(
+          data, size, [](const RollbackRequest& request) { wire::SlotFromWire(request); });
+      break;
+    default:
+      DecodeAndCheck<dds::ResultGetService::ReplyType>(
+          data, size, [](const ResultGetReply& reply) { wire::FromWire(reply); });
+      break;
+  }
   return 0;
 }

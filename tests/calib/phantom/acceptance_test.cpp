@@ -132,8 +132,11 @@ TEST(PhantomAcceptanceTest, ALengthFarFromTheModelIsImplausible) {
   model.table[DhhIndex(2, DhhEntry::kA)] += 50.0;
   const Verdict v = Judge(model, TableConvention(simulator.data()));
   EXPECT_TRUE(Fails(v.acceptance, "a2_change_mm")) << v.acceptance.Reasons();
-  EXPECT_NE(v.acceptance.Reasons().find("a2 moved 49.9"), std::string::npos)
-      << v.acceptance.Reasons();
+  // "a2 moved 49.98 mm from the starting model" (50 within the fit's recovery of the arm).
+  const std::string reasons = v.acceptance.Reasons();
+  const std::size_t at = reasons.find("a2 moved ");
+  ASSERT_NE(at, std::string::npos) << reasons;
+  EXPECT_NEAR(std::stod(reasons.substr(at + 9)), 50.0, 0.5) << reasons;
 }
 
 // Without a hold-out there is nothing to judge by: never accepted, whatever the fit says.

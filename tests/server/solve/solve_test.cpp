@@ -146,6 +146,19 @@ TEST_F(PhantomSolveTest, MalformedOptionsNameTheKey) {
   EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
   EXPECT_EQ(outcome.message.rfind("options_json: not valid JSON", 0), 0u) << outcome.message;
 
+  // A number beyond a double is nlohmann's out_of_range, not its parse_error (found by
+  // estimate_parsers_fuzz): it was an internal error, not the caller's invalid options.
+  job.options_json = "{\"condition_warning\": 1e999}";
+  outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument) << outcome.message;
+  EXPECT_EQ(outcome.message.rfind("options_json: not valid JSON", 0), 0u) << outcome.message;
+  job.options_json.clear();
+  job.model_json = "{\"version\": 1e999}";
+  outcome = Run(job);
+  EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument) << outcome.message;
+  EXPECT_EQ(outcome.message.rfind("model_json: not valid JSON", 0), 0u) << outcome.message;
+  job = PhantomJob("full");
+
   job.options_json = "{\"validate\": \"every-fourth\"}";
   outcome = Run(job);
   EXPECT_EQ(outcome.status, SolveStatus::kInvalidArgument);
