@@ -259,16 +259,8 @@ Upstream LoadUpstream(const ResolvedJob& job, std::initializer_list<storage::Res
   return upstream;
 }
 
-std::string FormatFigure(double value) {
-  char text[64];
-  const double magnitude = std::abs(value);
-  std::snprintf(text, sizeof text,
-                magnitude >= 100.0  ? "%.1f"
-                : magnitude >= 0.01 ? "%.2f"
-                                    : "%.3g",
-                value);
-  return text;
-}
+// One format for every figure a reason names, the stages' verdicts' (calib) and the server's.
+std::string FormatFigure(double value) { return calib::FormatAcceptanceFigure(value); }
 
 void ApplyChecks(storage::ResultRecord& record, const std::vector<Check>& checks) {
   std::string reasons;
