@@ -13,7 +13,7 @@
 #include "calib/solver/acceptance.hpp"
 #include "calib/solver/noise_model.hpp"
 #include "idl/cli/args.hpp"
-#include "idl/estimates/estimate_json.hpp"
+#include "idl/estimates/phantom_estimates.hpp"
 
 namespace colocate::cli {
 
@@ -53,26 +53,10 @@ inline calib::NoiseModel NoiseFromArgs(const Args& args) {
   return noise;
 }
 
-inline estimates::Json VerdictToJson(const calib::AcceptanceVerdict& verdict) {
-  estimates::Json checks = estimates::Json::array();
-  for (const auto& check : verdict.checks) {
-    checks.push_back({{"name", check.name},
-                      {"value", check.value},
-                      {"limit", check.limit},
-                      {"passed", check.passed},
-                      {"reason", check.reason}});
-  }
-  return {{"accepted", verdict.accepted()},
-          {"chi2_per_dof", verdict.residual_test.chi2_per_dof},
-          {"chi2_critical_per_dof", verdict.residual_test.critical_per_dof},
-          {"dof", verdict.residual_test.dof},
-          {"checks", checks}};
-}
-
 // Adds "lifecycle" and "acceptance" to the result form.
 inline void MarkLifecycle(estimates::Json& result, const calib::AcceptanceVerdict& verdict) {
   result["lifecycle"] = verdict.accepted() ? "active" : "candidate";
-  result["acceptance"] = VerdictToJson(verdict);
+  result["acceptance"] = estimates::AcceptanceVerdictToJson(verdict);
 }
 
 // 0 when accepted; else prints "candidate: <reasons>" on stderr and returns 3.

@@ -128,24 +128,29 @@ PhantomParameters PhantomParametersFromJson(const Json& json, const std::string&
   return out;
 }
 
-Json PhantomAcceptanceToJson(const calib::PhantomAcceptance& acceptance) {
+Json AcceptanceVerdictToJson(const calib::AcceptanceVerdict& verdict) {
   Json checks = Json::array();
-  for (const auto& check : acceptance.checks) {
+  for (const auto& check : verdict.checks) {
     checks.push_back({{"name", check.name},
                       {"value", check.value},
                       {"limit", check.limit},
                       {"passed", check.passed},
                       {"reason", check.reason}});
   }
-  return {{"accepted", acceptance.accepted()},
-          {"heldout", acceptance.heldout},
-          {"outliers", acceptance.outliers},
-          {"chi2_per_dof", acceptance.residual_test.chi2_per_dof},
-          {"chi2_critical_per_dof", acceptance.residual_test.critical_per_dof},
-          {"dof", acceptance.residual_test.dof},
-          {"tip_std_dev_mm", acceptance.tip_std_dev_mm},
-          {"tip_std_dev_max_mm", acceptance.tip_std_dev_max_mm},
+  return {{"accepted", verdict.accepted()},
+          {"chi2_per_dof", verdict.residual_test.chi2_per_dof},
+          {"chi2_critical_per_dof", verdict.residual_test.critical_per_dof},
+          {"dof", verdict.residual_test.dof},
           {"checks", checks}};
+}
+
+Json PhantomAcceptanceToJson(const calib::PhantomAcceptance& acceptance) {
+  Json out = AcceptanceVerdictToJson(acceptance);
+  out["heldout"] = acceptance.heldout;
+  out["outliers"] = acceptance.outliers;
+  out["tip_std_dev_mm"] = acceptance.tip_std_dev_mm;
+  out["tip_std_dev_max_mm"] = acceptance.tip_std_dev_max_mm;
+  return out;
 }
 
 Json MetricsToJson(const calib::ErrorMetrics& m) {

@@ -38,10 +38,14 @@ Json PhantomResultToJson(const calib::PhantomModel& model,
 
 Json MetricsToJson(const calib::ErrorMetrics& metrics);
 
-// The acceptance verdict (calib/phantom/acceptance.hpp) as stored with a result and written to
-// RESULT.json: {"accepted", "heldout", "outliers", "chi2_per_dof", "chi2_critical_per_dof", "dof",
-// "tip_std_dev_mm", "tip_std_dev_max_mm", "checks": [{"name", "value", "limit", "passed",
-// "reason"}]}.
+// A stage's verdict (calib/solver/acceptance.hpp) as the offline commands write it beside their
+// result: {"accepted", "chi2_per_dof", "chi2_critical_per_dof", "dof", "checks": [{"name",
+// "value", "limit", "passed", "reason"}]}.
+Json AcceptanceVerdictToJson(const calib::AcceptanceVerdict& verdict);
+
+// The PHANToM's verdict (calib/phantom/acceptance.hpp) as stored with a result and written to
+// RESULT.json: AcceptanceVerdictToJson's keys and "heldout", "outliers", "tip_std_dev_mm",
+// "tip_std_dev_max_mm".
 Json PhantomAcceptanceToJson(const calib::PhantomAcceptance& acceptance);
 
 }  // namespace colocate::estimates

@@ -232,6 +232,12 @@ std::optional<JointAngles> PhantomSimulator::Reach(const Eigen::Vector3d& p_grid
   return std::nullopt;
 }
 
+std::vector<calib::GridSample> SimulatedPhantomData::TableConventionSamples() const {
+  std::vector<calib::GridSample> out = samples;
+  for (auto& s : out) s.psi_rad = calib::ToTableJointAngles(s.psi_rad, model.joint3);
+  return out;
+}
+
 std::vector<double> PhantomSimulator::TruthDistances(const DhhParameters& table, int count,
                                                      std::uint32_t seed) const {
   std::mt19937 rng(seed);

@@ -59,6 +59,10 @@ struct SimulatedPhantomData {
   // Samples with joint readings as the device reports them (joint3 convention of the model).
   std::vector<calib::GridSample> samples;
   int unreachable_points = 0;  // grid points the arm could not reach
+
+  // The samples with joint angles in the table convention (psi3 relative), as
+  // CalibratePhantom takes them.
+  std::vector<calib::GridSample> TableConventionSamples() const;
 };
 
 // A virtual PHANToM 3.0L hanging over a tilted workbench.

@@ -14,12 +14,6 @@
 namespace colocate::calib {
 namespace {
 
-std::vector<GridSample> TableConvention(const sim::SimulatedPhantomData& data) {
-  std::vector<GridSample> samples = data.samples;
-  for (auto& s : samples) s.psi_rad = ToTableJointAngles(s.psi_rad, data.model.joint3);
-  return samples;
-}
-
 struct Verdict {
   ValidatedCalibration fit;
   PhantomAcceptance acceptance;
@@ -53,7 +47,7 @@ TEST(PhantomAcceptanceTest, RightCalibrationsAreAcceptedAndTheirTipUncertaintyIs
     sim::PhantomSimulatorOptions options;
     options.seed = static_cast<std::uint32_t>(seed);
     const sim::PhantomSimulator simulator(options);
-    const Verdict v = Judge(simulator.data().model, TableConvention(simulator.data()));
+    const Verdict v = Judge(simulator.data().model, simulator.data().TableConventionSamples());
     if (v.acceptance.accepted()) {
       ++accepted;
     } else {
@@ -90,7 +84,7 @@ TEST(PhantomAcceptanceTest, TheBenchGridAloneIsKeptBackByItsConditionNumber) {
   sim::PhantomSimulatorOptions options;
   options.second_grid = false;
   const sim::PhantomSimulator simulator(options);
-  const Verdict v = Judge(simulator.data().model, TableConvention(simulator.data()));
+  const Verdict v = Judge(simulator.data().model, simulator.data().TableConventionSamples());
   EXPECT_FALSE(v.acceptance.accepted());
   EXPECT_TRUE(Fails(v.acceptance, "condition_number"));
   const std::string reasons = v.acceptance.Reasons();
@@ -104,7 +98,7 @@ TEST(PhantomAcceptanceTest, TheBenchGridAloneIsKeptBackByItsConditionNumber) {
 // requirement, the held-out chi-square does not.
 TEST(PhantomAcceptanceTest, ASlippedProbeFailsTheHeldOutChiSquare) {
   const sim::PhantomSimulator simulator(sim::PhantomSimulatorOptions{});
-  std::vector<GridSample> samples = TableConvention(simulator.data());
+  std::vector<GridSample> samples = simulator.data().TableConventionSamples();
   samples[2].p_grid.x() += 4.0;  // sample 2 is held out (every third from index 2)
   const Verdict v = Judge(simulator.data().model, samples);
   EXPECT_LT(v.fit.validation.calibrated.rms_mm, 2.0);
@@ -118,7 +112,8 @@ TEST(PhantomAcceptanceTest, ANoiseModelSetTooHighIsNamed) {
   const sim::PhantomSimulator simulator(sim::PhantomSimulatorOptions{});
   PhantomAcceptanceOptions options;
   options.grid_placement_mm = 3.0;
-  const Verdict v = Judge(simulator.data().model, TableConvention(simulator.data()), options);
+  const Verdict v =
+      Judge(simulator.data().model, simulator.data().TableConventionSamples(), options);
   EXPECT_TRUE(Fails(v.acceptance, "heldout_chi2_per_dof_min"));
   EXPECT_NE(v.acceptance.Reasons().find("a noise model set too high"), std::string::npos)
       << v.acceptance.Reasons();
@@ -130,7 +125,7 @@ TEST(PhantomAcceptanceTest, ALengthFarFromTheModelIsImplausible) {
   const sim::PhantomSimulator simulator(sim::PhantomSimulatorOptions{});
   PhantomModel model = simulator.data().model;
   model.table[DhhIndex(2, DhhEntry::kA)] += 50.0;
-  const Verdict v = Judge(model, TableConvention(simulator.data()));
+  const Verdict v = Judge(model, simulator.data().TableConventionSamples());
   EXPECT_TRUE(Fails(v.acceptance, "a2_change_mm")) << v.acceptance.Reasons();
   // "a2 moved 49.98 mm from the starting model" (50 within the fit's recovery of the arm).
   const std::string reasons = v.acceptance.Reasons();
@@ -142,7 +137,7 @@ TEST(PhantomAcceptanceTest, ALengthFarFromTheModelIsImplausible) {
 // Without a hold-out there is nothing to judge by: never accepted, whatever the fit says.
 TEST(PhantomAcceptanceTest, AnUnvalidatedCalibrationIsACandidate) {
   const sim::PhantomSimulator simulator(sim::PhantomSimulatorOptions{});
-  const std::vector<GridSample> samples = TableConvention(simulator.data());
+  const std::vector<GridSample> samples = simulator.data().TableConventionSamples();
   const ValidatedCalibration fit =
       CalibrateAndValidate(simulator.data().model, samples, {}, ValidationScheme{});
   const PhantomAcceptance acceptance =
@@ -155,7 +150,7 @@ TEST(PhantomAcceptanceTest, AnUnvalidatedCalibrationIsACandidate) {
 // Without a covariance nothing bounds the tip: a candidate saying so, not an error.
 TEST(PhantomAcceptanceTest, AFitWithoutACovarianceIsACandidate) {
   const sim::PhantomSimulator simulator(sim::PhantomSimulatorOptions{});
-  const std::vector<GridSample> samples = TableConvention(simulator.data());
+  const std::vector<GridSample> samples = simulator.data().TableConventionSamples();
   PhantomCalibrationOptions options;
   options.compute_covariance = false;
   const ValidatedCalibration fit = CalibrateAndValidate(simulator.data().model, samples, options,
@@ -169,7 +164,7 @@ TEST(PhantomAcceptanceTest, AFitWithoutACovarianceIsACandidate) {
 // A robust loss does not hide a slip on a held-out point: no loss saw it.
 TEST(PhantomAcceptanceTest, ARobustLossDoesNotHideAHeldOutSlip) {
   const sim::PhantomSimulator simulator(sim::PhantomSimulatorOptions{});
-  std::vector<GridSample> samples = TableConvention(simulator.data());
+  std::vector<GridSample> samples = simulator.data().TableConventionSamples();
   samples[2].p_grid.x() += 4.0;  // held out
   PhantomCalibrationOptions options;
   options.loss = ParseRobustLoss("huber:1.0");

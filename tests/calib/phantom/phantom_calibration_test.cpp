@@ -13,12 +13,6 @@
 namespace colocate::calib {
 namespace {
 
-std::vector<GridSample> TableConvention(const sim::SimulatedPhantomData& data) {
-  std::vector<GridSample> samples = data.samples;
-  for (auto& s : samples) s.psi_rad = ToTableJointAngles(s.psi_rad, data.model.joint3);
-  return samples;
-}
-
 std::vector<GridSample> OnGrid(const std::vector<GridSample>& samples, int grid) {
   std::vector<GridSample> out;
   for (const auto& s : samples) {
@@ -43,7 +37,7 @@ TEST_P(PhantomAccuracyTest, FullCalibrationReachesTheMeasurementNoise) {
   sim::PhantomSimulatorOptions options;
   options.seed = GetParam();
   const sim::PhantomSimulator simulator(options);
-  const auto samples = TableConvention(simulator.data());
+  const auto samples = simulator.data().TableConventionSamples();
   const ValidationScheme every_third{ValidationScheme::Kind::kEveryThird, 0};
   ASSERT_GE(samples.size(), 55u);
 
@@ -83,7 +77,7 @@ TEST(PhantomCalibrationTest, PerpendicularGridImprovesTheConditionNumber) {
   sim::PhantomSimulatorOptions options;
   options.seed = 1;
   const sim::PhantomSimulator simulator(options);
-  const auto samples = TableConvention(simulator.data());
+  const auto samples = simulator.data().TableConventionSamples();
   const PhantomCalibrationSummary bench_only =
       CalibratePhantom(simulator.data().model, OnGrid(samples, 1));
   const PhantomCalibrationSummary both = CalibratePhantom(simulator.data().model, samples);
@@ -101,7 +95,7 @@ TEST(PhantomCalibrationTest, StandardDeviationsCoverTheTruth) {
   options.seed = 2;
   const sim::PhantomSimulator simulator(options);
   const PhantomCalibrationSummary fit =
-      CalibratePhantom(simulator.data().model, TableConvention(simulator.data()));
+      CalibratePhantom(simulator.data().model, simulator.data().TableConventionSamples());
   ASSERT_TRUE(fit.covariance_available);
   // Joint offsets are identifiable one by one: their errors lie within a few sigma.
   for (int joint = 2; joint <= 5; ++joint) {
@@ -126,8 +120,8 @@ TEST(PhantomCalibrationTest, AbsoluteThirdEncoderGivesTheSameCalibration) {
   absolute_options.joint3 = Joint3Convention::kAbsolute;
   const sim::PhantomSimulator relative(relative_options), absolute(absolute_options);
   EXPECT_NE(relative.data().samples[0].psi_rad[2], absolute.data().samples[0].psi_rad[2]);
-  const auto a = CalibratePhantom(relative.data().model, TableConvention(relative.data()));
-  const auto b = CalibratePhantom(absolute.data().model, TableConvention(absolute.data()));
+  const auto a = CalibratePhantom(relative.data().model, relative.data().TableConventionSamples());
+  const auto b = CalibratePhantom(absolute.data().model, absolute.data().TableConventionSamples());
   EXPECT_NEAR(a.calibrated.rms_mm, b.calibrated.rms_mm, 1e-6);
 }
 
@@ -135,7 +129,7 @@ TEST(PhantomCalibrationTest, RobustLossFlagsACorruptedSampleAndResistsIt) {
   sim::PhantomSimulatorOptions options;
   options.seed = 3;
   const sim::PhantomSimulator simulator(options);
-  auto samples = TableConvention(simulator.data());
+  auto samples = simulator.data().TableConventionSamples();
   samples[10].p_grid.x() += 25.0;  // the probe slipped one grid hole... partly
   PhantomCalibrationOptions robust;
   robust.loss = ParseRobustLoss("huber:1.0");
@@ -155,7 +149,7 @@ TEST(PhantomCalibrationTest, KFoldValidationPredictsEverySampleOnce) {
   sim::PhantomSimulatorOptions options;
   options.seed = 5;
   const sim::PhantomSimulator simulator(options);
-  const auto samples = TableConvention(simulator.data());
+  const auto samples = simulator.data().TableConventionSamples();
   const ValidatedCalibration r = CalibrateAndValidate(simulator.data().model, samples, {},
                                                       ValidationSchemeFromString("kfold:5"));
   EXPECT_EQ(r.validation.per_fold.size(), 5u);
@@ -176,7 +170,7 @@ TEST(PhantomCalibrationTest, ProbeOnTheStylusAxisIsReportedFixedByNameOrRefused)
   options.probe_offset_mm = 0.0;
   options.probe_error_mm = 0.0;
   const sim::PhantomSimulator simulator(options);
-  const auto samples = TableConvention(simulator.data());
+  const auto samples = simulator.data().TableConventionSamples();
   const PhantomCalibrationSummary fixed = CalibratePhantom(simulator.data().model, samples);
   EXPECT_EQ(fixed.fixed_unidentifiable.size(), 3u);
   EXPECT_NE(
@@ -210,7 +204,8 @@ TEST(PhantomCalibrationTest, EstimatingRedundantOffsetsIsReported) {
   const sim::PhantomSimulator simulator(options);
   PhantomModel model = simulator.data().model;
   model.full_estimate[DhhIndex(6, DhhEntry::kGamma)] = true;  // same axis as gamma7
-  const PhantomCalibrationSummary fit = CalibratePhantom(model, TableConvention(simulator.data()));
+  const PhantomCalibrationSummary fit =
+      CalibratePhantom(model, simulator.data().TableConventionSamples());
   ASSERT_EQ(fit.fixed_unidentifiable.size(), 1u);
   const std::string fixed = fit.fixed_unidentifiable.front();
   EXPECT_TRUE(fixed == "gamma6" || fixed == "gamma7") << fixed;
@@ -219,7 +214,7 @@ TEST(PhantomCalibrationTest, EstimatingRedundantOffsetsIsReported) {
 class PhantomBadInputTest : public ::testing::Test {
  protected:
   PhantomBadInputTest() : simulator_(sim::PhantomSimulatorOptions{}) {
-    samples_ = TableConvention(simulator_.data());
+    samples_ = simulator_.data().TableConventionSamples();
   }
   std::string ErrorOf(const std::vector<GridSample>& samples) {
     try {
