@@ -125,6 +125,37 @@ void PrintRow(DemoContext& context, const std::string& user, const std::string& 
   }
 }
 
+// What the profile predicts (every stage's declared uncertainty propagated through the chain),
+// beside what the demo measured against the truth.
+void PrintPrediction(DemoContext& context, const std::string& user,
+                     const client::Profile& profile) {
+  if (!profile.predicted_colocation) {
+    std::cout << "  predicted by the profile: none (" << profile.predicted_colocation_missing
+              << ")\n";
+    return;
+  }
+  const client::PredictedColocation& p = *profile.predicted_colocation;
+  char line[240];
+  std::snprintf(
+      line, sizeof line,
+      "  %-44s rms %6.2f  95%%    %6.2f mm\n"
+      "    shares: PHANToM %.2f, screen %.2f, tracker %.2f, eyes %.2f, projector %.2f mm\n",
+      "predicted by the profile", p.rms_mm, p.p95_mm, p.phantom_mm, p.screen_mm, p.tracker_mm,
+      p.eyes_mm, p.projector_mm);
+  std::cout << line;
+  if (context.summary) {
+    context.summary->colocation.push_back({{"user", user},
+                                           {"chain", "predicted by the profile"},
+                                           {"rms_mm", p.rms_mm},
+                                           {"p95_mm", p.p95_mm},
+                                           {"phantom_mm", p.phantom_mm},
+                                           {"screen_mm", p.screen_mm},
+                                           {"tracker_mm", p.tracker_mm},
+                                           {"eyes_mm", p.eyes_mm},
+                                           {"projector_mm", p.projector_mm}});
+  }
+}
+
 }  // namespace
 
 void RunColocationStage(DemoContext& context) {
@@ -171,6 +202,7 @@ void RunColocationStage(DemoContext& context) {
     }
     PrintRow(context, user.name, "nominal (no calibration)", Colocation(nominal, wb, readings));
     PrintRow(context, user.name, "calibrated (the published chain)", published);
+    PrintPrediction(context, user.name, *profile);
     // What each stage still contributes: the calibrated chain with that stage perfect.
     Chain perfect = calibrated;
     calib::PhantomModel true_model = calibrated.phantom;

@@ -137,6 +137,26 @@ Profile DecodeProfile(const UserProfile& message) {
     wire::CheckName(message.applications()[i], "applications[" + std::to_string(i) + "]");
     out.applications.push_back(message.applications()[i]);
   }
+  const PredictedColocationMsg& predicted = message.predicted_colocation();
+  if (predicted.present()) {
+    auto figure = [](double value, const char* name) {
+      const std::string field = std::string("predicted_colocation.") + name;
+      const double v = Finite(value, field);
+      if (v < 0.0) throw wire::WireError(field, "must be >= 0, got " + std::to_string(v));
+      return v;
+    };
+    PredictedColocation p;
+    p.rms_mm = figure(predicted.rms_mm(), "rms_mm");
+    p.p95_mm = figure(predicted.p95_mm(), "p95_mm");
+    p.phantom_mm = figure(predicted.phantom_mm(), "phantom_mm");
+    p.screen_mm = figure(predicted.screen_mm(), "screen_mm");
+    p.tracker_mm = figure(predicted.tracker_mm(), "tracker_mm");
+    p.eyes_mm = figure(predicted.eyes_mm(), "eyes_mm");
+    p.projector_mm = figure(predicted.projector_mm(), "projector_mm");
+    out.predicted_colocation = p;
+  } else {
+    out.predicted_colocation_missing = predicted.missing();
+  }
   out.revision = message.revision();
   out.updated_us = message.updated_us();
   return out;
@@ -187,6 +207,19 @@ std::string Profile::ToString() const {
         << world_frame->result_id << "\n";
   } else {
     out << "  world frame: none\n";
+  }
+  if (predicted_colocation) {
+    const PredictedColocation& p = *predicted_colocation;
+    out.precision(2);
+    out << "  predicted colocation error: rms " << p.rms_mm << " mm, 95% " << p.p95_mm
+        << " mm (PHANToM " << p.phantom_mm << ", screen " << p.screen_mm << ", tracker "
+        << p.tracker_mm << ", eyes " << p.eyes_mm << ", projector " << p.projector_mm << " mm)\n";
+    out.precision(4);
+  } else {
+    out << "  predicted colocation error: none ("
+        << (predicted_colocation_missing.empty() ? std::string("not published")
+                                                 : predicted_colocation_missing)
+        << ")\n";
   }
   for (const ResultRef& ref : results) {
     if (!ref.stale) continue;

@@ -50,6 +50,20 @@ struct ResultRef {
   bool stale = false;
 };
 
+// The colocation error predicted for the user from every stage's declared uncertainty (the
+// server's calib::PredictColocation over the workbench's viewing geometry): RMS and 95th
+// percentile of the distance between the PHANToM tip and the point the user perceives, and each
+// stage's share (the RMS with that stage's error alone), mm.
+struct PredictedColocation {
+  double rms_mm = 0.0;
+  double p95_mm = 0.0;
+  double phantom_mm = 0.0;
+  double screen_mm = 0.0;
+  double tracker_mm = 0.0;
+  double eyes_mm = 0.0;
+  double projector_mm = 0.0;
+};
+
 // A user's profile for an application. `application` is the key it was published under: empty
 // for the user's application-independent profile (what an application never calibrated for
 // this user gets). Either eye may be missing (a user with one eye calibrated so far); the head
@@ -65,6 +79,10 @@ struct Profile {
   std::vector<Hotspot> hotspots;
   std::optional<LocalFrame> world_frame;
   std::vector<ResultRef> results;
+  // The predicted colocation error, or why there is none (predicted_colocation_missing: e.g.
+  // "no active tracker result", "both eyes must be calibrated").
+  std::optional<PredictedColocation> predicted_colocation;
+  std::string predicted_colocation_missing;
   // Whether any result of the profile is stale (an application that must not draw with a
   // calibration computed from a superseded upstream stage refuses the profile).
   bool HasStale() const;
@@ -85,7 +103,8 @@ struct Profile {
 
 // Decodes and checks a published profile. Throws wire::WireError naming the field for a
 // non-finite number, a non-unit quaternion, a world frame whose axes are not orthonormal (or
-// whose determinant disagrees with left_handed), or an out-of-range enumeration.
+// whose determinant disagrees with left_handed), an out-of-range enumeration, or a predicted
+// colocation figure that is not finite or negative.
 Profile DecodeProfile(const UserProfile& message);
 
 // A revision for people: "epoch:change" (the server's start count and its change count).

@@ -150,6 +150,7 @@ UserProfile ToWireProfile(const storage::Profile& profile, const std::string& wo
     }
     msg.results().push_back(RefFor(entry));
   }
+  msg.predicted_colocation(PredictedColocationFor(profile, msg));
   msg.revision(revision);
   msg.updated_us(updated_us);
   return msg;

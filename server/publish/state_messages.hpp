@@ -18,7 +18,8 @@ namespace colocate::server {
 // `workbench`, with every slot of storage's fallback chain: eye offsets (one eye may be absent),
 // head frame and eye separation (the eye-less view result), hotspots (pivot and touch results;
 // tool = the result's device, or "stylus" for user/application scopes), the world frame, and a
-// ResultRefMsg for every entry (device-state kinds included). revision and updated_us are set
+// ResultRefMsg for every entry (device-state kinds included), and the predicted colocation
+// error (PredictedColocationFor). revision and updated_us are set
 // by the caller's arguments. Estimate forms (idl/estimates): eye = EyeCalibrationToJson
 // (eye_offset_mm, eye_offset_stddev_mm), head = HeadFrameToJson (head_origin_mm, head_rotation
 // checked to be a rotation, eye_separation_mm), pivot = PivotCalibrationToJson (tip_offset_mm),
@@ -26,6 +27,15 @@ namespace colocate::server {
 // "screen" (LocalFrameMsg is in the screen frame; another parent is an error).
 UserProfile ToWireProfile(const storage::Profile& profile, const std::string& workbench,
                           std::int64_t revision, std::int64_t updated_us);
+
+// The colocation error predicted for the user of `msg` (calib::PredictColocation) from the
+// results `profile` lists: the PHANToM's metrics.acceptance.tip_std_dev_mm, the screen's
+// uncertainty (rotation_deg, translation_mm) and estimate translation_mm, the tracker's
+// metrics.heldout_position_rms_mm and fit_after_orientation_rms_deg, the projector's
+// metrics.leave_one_out_rms_mm, and msg's two eye offsets with their standard deviations. When a
+// stage or a figure is missing, present is false and `missing` says which (never throws).
+PredictedColocationMsg PredictedColocationFor(const storage::Profile& profile,
+                                              const UserProfile& msg);
 
 // The device state of `workbench` from its active device-scope results (other results in the
 // vector are ignored; should two devices of a kind both have one, the newest id wins): the

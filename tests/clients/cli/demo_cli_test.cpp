@@ -98,6 +98,51 @@ TEST_F(DemoCliTest, JsonGivesTheMeasuredFiguresAlone) {
   }
 }
 
+// The profile's predicted colocation error against what the demo measures against the truth
+// (issue 12: the profile carries the predicted colocation error for that user). Each user's
+// measured RMS is one draw of the calibration errors (each user has one pair of calibrated
+// eyes), so the check is statistical: over the users of four seeds, the mean of
+// measured^2 / predicted^2 (1 for a prediction that is right on average) lies in [0.5, 2].
+// Measured over seeds 1-7 (14 users): 0.67; the prediction is about 20% conservative.
+TEST_F(DemoCliTest, TheProfilesPredictedColocationErrorIsWhatTheUserGets) {
+  double sum = 0.0;
+  int users = 0;
+  for (int seed = 1; seed <= 4; ++seed) {
+    const std::string dir = "p" + std::to_string(seed);
+    const std::string command = "cd '" + dir_ + "' && '" COLOCATE_BINARY "' demo --dir " + dir +
+                                " --seed " + std::to_string(seed) + " --domain " +
+                                std::to_string(Domain()) + " --json > " + dir + ".json 2> " + dir +
+                                ".txt";
+    ASSERT_EQ(std::system(command.c_str()), 0) << Read(dir + ".txt");
+    const nlohmann::json demo = nlohmann::json::parse(Read(dir + ".json"));
+    std::map<std::string, std::map<std::string, nlohmann::json>> rows;
+    for (const auto& row : demo.at("colocation")) rows[row.at("user")][row.at("chain")] = row;
+    for (auto& [user, chains] : rows) {
+      ASSERT_TRUE(chains.count("predicted by the profile")) << user << " seed " << seed;
+      const nlohmann::json& predicted = chains.at("predicted by the profile");
+      const double measured = chains.at("calibrated (the published chain)").at("rms_mm");
+      const double rms = predicted.at("rms_mm");
+      ASSERT_GT(rms, 0.0);
+      // The shares are each stage's error alone: none exceeds the whole by more than the
+      // Monte Carlo's few per cent.
+      for (const char* share :
+           {"phantom_mm", "screen_mm", "tracker_mm", "eyes_mm", "projector_mm"}) {
+        EXPECT_GT(predicted.at(share).get<double>(), 0.0) << share;
+        EXPECT_LT(predicted.at(share).get<double>(), 1.05 * rms) << share;
+      }
+      std::printf("seed %d %s: measured %.2f mm, predicted %.2f mm (95%% %.2f mm)\n", seed,
+                  user.c_str(), measured, rms, predicted.at("p95_mm").get<double>());
+      sum += (measured / rms) * (measured / rms);
+      ++users;
+    }
+  }
+  ASSERT_EQ(users, 8);
+  const double mean = sum / users;
+  std::printf("mean measured^2 / predicted^2 over %d users: %.2f\n", users, mean);
+  EXPECT_GT(mean, 0.5) << "the prediction is too pessimistic";
+  EXPECT_LT(mean, 2.0) << "the prediction is too optimistic";
+}
+
 TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
   std::string out;
   const std::string demo = "demo --dir out --seed 1 --domain " + std::to_string(Domain());

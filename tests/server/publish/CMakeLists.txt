@@ -5,3 +5,6 @@ target_link_libraries(state_messages_test PRIVATE colocate_server_publish coloca
                       colocate_io_phantom colocate_io_registration colocate_io_tracker
                       colocate_sim_phantom colocate_sim_tracker colocate_sim_registration)
 target_include_directories(state_messages_test PRIVATE ${PROJECT_SOURCE_DIR})
+colocate_add_test(colocation_prediction_message_test colocation_prediction_message_test.cpp)
+target_link_libraries(colocation_prediction_message_test PRIVATE colocate_server_publish
+                      colocate_calib_visual colocate_calib_geometry)

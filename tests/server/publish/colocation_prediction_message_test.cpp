@@ -1,0 +1,158 @@
+// server/publish: the profile's predicted colocation error reads each stage's declared figure
+// from where the solvers store it, and says which is missing rather than publishing a guess.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "calib/geometry/rotation.hpp"
+#include "calib/visual/colocation_prediction.hpp"
+#include "server/publish/state_messages.hpp"
+
+namespace colocate::server {
+namespace {
+
+storage::ProfileEntry Entry(storage::ResultKind kind, std::int64_t id, storage::Json estimate,
+                            storage::Json uncertainty, storage::Json metrics) {
+  storage::ProfileEntry entry;
+  entry.result.id = id;
+  entry.result.slot.kind = kind;
+  entry.result.estimate = std::move(estimate);
+  entry.result.uncertainty = std::move(uncertainty);
+  entry.result.metrics = std::move(metrics);
+  return entry;
+}
+
+// The four device stages as the solvers store their figures (server/solve).
+storage::Profile Stages() {
+  storage::Profile p;
+  p.user = "ana";
+  p.entries.push_back(Entry(storage::ResultKind::kPhantom, 1, storage::Json::object(),
+                            storage::Json::object(), {{"acceptance", {{"tip_std_dev_mm", 0.48}}}}));
+  p.entries.push_back(
+      Entry(storage::ResultKind::kTracker, 2, storage::Json::object(), storage::Json::object(),
+            {{"heldout_position_rms_mm", 1.1}, {"fit_after_orientation_rms_deg", 0.2}}));
+  p.entries.push_back(
+      Entry(storage::ResultKind::kScreen, 3, {{"translation_mm", {10.0, -250.0, -40.0}}},
+            {{"rotation_deg", {0.02, 0.03, 0.01}}, {"translation_mm", {0.1, 0.2, 0.15}}},
+            storage::Json::object()));
+  p.entries.push_back(Entry(storage::ResultKind::kProjector, 4, storage::Json::object(),
+                            storage::Json::object(), {{"leave_one_out_rms_mm", 0.35}}));
+  return p;
+}
+
+UserProfile WithEyes() {
+  UserProfile msg;
+  msg.left_eye().present(true);
+  msg.left_eye().p_receiver_eye_mm({-31.0, -42.0, 24.0});
+  msg.left_eye().stddev_mm({0.8, 0.9, 1.5});
+  msg.right_eye().present(true);
+  msg.right_eye().p_receiver_eye_mm({31.0, -42.0, 24.0});
+  msg.right_eye().stddev_mm({0.7, 1.0, 1.6});
+  return msg;
+}
+
+TEST(PredictedColocationMessage, IsTheChainsPredictionFromTheStoredFigures) {
+  const PredictedColocationMsg m = PredictedColocationFor(Stages(), WithEyes());
+  ASSERT_TRUE(m.present()) << m.missing();
+  calib::ChainUncertainty u;
+  u.phantom_tip_mm = 0.48;
+  u.head_position_mm = 1.1;
+  u.head_orientation_rad = calib::DegToRad(0.2) / std::sqrt(3.0);
+  u.screen_rotation_rad = Eigen::Vector3d(0.02, 0.03, 0.01) * calib::DegToRad(1.0);
+  u.screen_translation_mm = {0.1, 0.2, 0.15};
+  u.p_screen_phantom_mm = {10.0, -250.0, -40.0};
+  u.projector_mm = 0.35;
+  u.p_receiver_left_eye_mm = {-31.0, -42.0, 24.0};
+  u.left_eye_covariance_mm2 = Eigen::Vector3d(0.64, 0.81, 2.25).asDiagonal();
+  u.p_receiver_right_eye_mm = {31.0, -42.0, 24.0};
+  u.right_eye_covariance_mm2 = Eigen::Vector3d(0.49, 1.0, 2.56).asDiagonal();
+  u.eyes_common_mm = 1.1;  // the tracker's held-out figure, shared by both eyes
+  const calib::ColocationPrediction expected = calib::PredictColocation(u);
+  EXPECT_DOUBLE_EQ(m.rms_mm(), expected.rms_mm);
+  EXPECT_DOUBLE_EQ(m.p95_mm(), expected.p95_mm);
+  EXPECT_DOUBLE_EQ(m.phantom_mm(), expected.phantom_mm);
+  EXPECT_DOUBLE_EQ(m.screen_mm(), expected.screen_mm);
+  EXPECT_DOUBLE_EQ(m.tracker_mm(), expected.tracker_mm);
+  EXPECT_DOUBLE_EQ(m.eyes_mm(), expected.eyes_mm);
+  EXPECT_DOUBLE_EQ(m.projector_mm(), expected.projector_mm);
+  EXPECT_GT(m.rms_mm(), 0.0);
+  // Served from the cache the second time: the same figure.
+  EXPECT_EQ(PredictedColocationFor(Stages(), WithEyes()).rms_mm(), m.rms_mm());
+}
+
+TEST(PredictedColocationMessage, NamesWhatIsMissingInsteadOfGuessing) {
+  UserProfile one_eye = WithEyes();
+  one_eye.right_eye().present(false);
+  PredictedColocationMsg m = PredictedColocationFor(Stages(), one_eye);
+  EXPECT_FALSE(m.present());
+  EXPECT_EQ(m.missing(), "both eyes must be calibrated");
+
+  storage::Profile no_projector = Stages();
+  no_projector.entries.pop_back();
+  m = PredictedColocationFor(no_projector, WithEyes());
+  EXPECT_FALSE(m.present());
+  EXPECT_EQ(m.missing(), "no active projector result");
+
+  // A tracker solved without a held-out check has no held-out figure; its in-sample fit, which
+  // a table can drive to zero, is not taken instead.
+  storage::Profile no_heldout = Stages();
+  no_heldout.entries[1].result.metrics.erase("heldout_position_rms_mm");
+  m = PredictedColocationFor(no_heldout, WithEyes());
+  EXPECT_FALSE(m.present());
+  EXPECT_EQ(m.missing(), "result 2 (tracker) metrics.heldout_position_rms_mm is not stored");
+
+  storage::Profile negative = Stages();
+  negative.entries[0].result.metrics["acceptance"]["tip_std_dev_mm"] = -1.0;
+  m = PredictedColocationFor(negative, WithEyes());
+  EXPECT_FALSE(m.present());
+  EXPECT_NE(m.missing().find("acceptance.tip_std_dev_mm is -1"), std::string::npos) << m.missing();
+
+  UserProfile bad_eye = WithEyes();
+  bad_eye.left_eye().stddev_mm({0.8, std::nan(""), 1.5});
+  m = PredictedColocationFor(Stages(), bad_eye);
+  EXPECT_FALSE(m.present());
+  EXPECT_NE(m.missing().find("left_eye_covariance_mm2: must be finite"), std::string::npos)
+      << m.missing();
+}
+
+TEST(PredictedColocationMessage, TakesEachEyesFullCovarianceFromItsViewResult) {
+  // An eye's error runs mostly along its lines of sight: the off-diagonal terms the stored
+  // covariance has and the published standard deviations lose.
+  const Eigen::Matrix3d left =
+      (Eigen::Matrix3d() << 0.16, 0.04, -0.21, 0.04, 0.16, -0.21, -0.21, -0.21, 1.22).finished();
+  storage::Profile profile = Stages();
+  storage::ProfileEntry view;
+  view.result.id = 9;
+  view.result.slot.kind = storage::ResultKind::kView;
+  view.result.slot.eye = storage::Eye::kLeft;
+  view.result.estimate = {{"eye_offset_covariance_mm2",
+                           {{0.16, 0.04, -0.21}, {0.04, 0.16, -0.21}, {-0.21, -0.21, 1.22}}}};
+  profile.entries.push_back(view);
+  const PredictedColocationMsg with_covariance = PredictedColocationFor(profile, WithEyes());
+  ASSERT_TRUE(with_covariance.present()) << with_covariance.missing();
+
+  calib::ChainUncertainty u;
+  u.phantom_tip_mm = 0.48;
+  u.head_position_mm = 1.1;
+  u.head_orientation_rad = calib::DegToRad(0.2) / std::sqrt(3.0);
+  u.screen_rotation_rad = Eigen::Vector3d(0.02, 0.03, 0.01) * calib::DegToRad(1.0);
+  u.screen_translation_mm = {0.1, 0.2, 0.15};
+  u.p_screen_phantom_mm = {10.0, -250.0, -40.0};
+  u.projector_mm = 0.35;
+  u.p_receiver_left_eye_mm = {-31.0, -42.0, 24.0};
+  u.left_eye_covariance_mm2 = left;
+  u.p_receiver_right_eye_mm = {31.0, -42.0, 24.0};
+  u.right_eye_covariance_mm2 = Eigen::Vector3d(0.49, 1.0, 2.56).asDiagonal();
+  u.eyes_common_mm = 1.1;
+  EXPECT_DOUBLE_EQ(with_covariance.eyes_mm(), calib::PredictColocation(u).eyes_mm);
+
+  profile.entries.back().result.estimate["eye_offset_covariance_mm2"][2] = {1.0, 2.0};
+  const PredictedColocationMsg malformed = PredictedColocationFor(profile, WithEyes());
+  EXPECT_FALSE(malformed.present());
+  EXPECT_NE(malformed.missing().find("result 9 (view) estimate.eye_offset_covariance_mm2"),
+            std::string::npos)
+      << malformed.missing();
+}
+
+}  // namespace
+}  // namespace colocate::server
