@@ -54,4 +54,26 @@ AcceptanceVerdict AcceptEye(const EyeCalibration& eye, const std::vector<EyeAlig
        CheckAtMost("eye_offset_mm", eye.p_receiver_eye.norm(), limits.max_eye_offset_mm)});
 }
 
+AcceptanceVerdict AcceptScreenRegistration(const ScreenRegistration& registration,
+                                           const RegistrationAcceptanceLimits& limits) {
+  AcceptanceVerdict verdict;
+  verdict.checks.push_back(
+      CheckAtMost("rms_residual_mm", registration.rms_residual_mm, limits.max_screen_rms_mm));
+  return verdict;
+}
+
+AcceptanceVerdict AcceptProjectorLinearization(const std::vector<GridCorrespondence>& grid,
+                                               const ProjectorLinearization& fit,
+                                               double reading_mm) {
+  return Verdict(TestProjectorResiduals(grid, fit.correction, reading_mm), /*tracker=*/false, {});
+}
+
+AcceptanceVerdict AcceptWorldFrame(const CombinedWorldDefinition& definition,
+                                   const RegistrationAcceptanceLimits& limits) {
+  AcceptanceVerdict verdict;
+  verdict.checks.push_back(
+      CheckAtMost("origin_rms_mm", definition.origin_rms_mm, limits.max_world_origin_rms_mm));
+  return verdict;
+}
+
 }  // namespace colocate::calib

@@ -3,15 +3,21 @@
 // Whether a pivot, touch or eye calibration may be used (issue 12): its residuals consistent
 // with the declared noise (residual_tests.hpp), the uncertainty of what the user cares about
 // (the tip, the hotspot, the eye) below the stage's requirement, and the estimate plausible
-// (within a tool's or a head's reach of its receiver). The server's solves and the offline
-// `colocate hotspot pivot|touch` and `colocate view eye` decide with these, so a result the
-// command line writes as a candidate is one the service would keep a candidate.
+// (within a tool's or a head's reach of its receiver). Likewise the frames: a screen
+// registration's residual, a projector linearisation's residuals against the reading noise and
+// the spread of a world frame's repeated origins. The server's solves and the offline
+// `colocate hotspot pivot|touch`, `view eye`, `screen register|linearize` and `world frame`
+// decide with these, so a result the command line writes as a candidate is one the service
+// would keep a candidate.
 
 #include <vector>
 
 #include "calib/registration/eye_calibration.hpp"
 #include "calib/registration/pivot_calibration.hpp"
+#include "calib/registration/projector_linearization.hpp"
+#include "calib/registration/screen_registration.hpp"
 #include "calib/registration/touch_hotspot.hpp"
+#include "calib/registration/world_frame.hpp"
 #include "calib/solver/acceptance.hpp"
 #include "calib/solver/noise_model.hpp"
 
@@ -29,6 +35,11 @@ struct RegistrationAcceptanceLimits {
   // An eye lies within a head's reach of the head receiver (a receiver on the glasses or the
   // head band: ~50-120 mm). Default 150: beyond it the alignments were not chained.
   double max_eye_offset_mm = 150.0;
+  // The largest RMS residual of a screen registration's touched points (mm). Default 2.0.
+  double max_screen_rms_mm = 2.0;
+  // The largest RMS distance of a world frame's repeated origins from their mean (mm).
+  // Default 2.0.
+  double max_world_origin_rms_mm = 2.0;
 };
 
 // Pivot: the residuals' chi-square (the inliers' when `robust`: a robust loss sets its outliers
@@ -48,5 +59,25 @@ AcceptanceVerdict AcceptTouch(const TouchHotspot& hotspot, const NoiseModel& noi
 AcceptanceVerdict AcceptEye(const EyeCalibration& eye, const std::vector<EyeAlignment>& alignments,
                             const NoiseModel& noise,
                             const RegistrationAcceptanceLimits& limits = {});
+
+// Screen: the touched points' RMS residual after the fit; one check "rms_residual_mm" against
+// max_screen_rms_mm ("rms_residual_mm 2.53 > 2.00"). A fixed figure, not a chi-square: the
+// residual holds the PHANToM's error at the touched points, which a stage upstream declares.
+AcceptanceVerdict AcceptScreenRegistration(const ScreenRegistration& registration,
+                                           const RegistrationAcceptanceLimits& limits = {});
+
+// Projector linearisation: the grid's residuals after the correction against reading_mm, the
+// per-axis error of reading an intersection against the sheet (TestProjectorResiduals); the
+// two checks of ResidualChecks("chi2_per_dof"). Throws std::invalid_argument when the grid
+// leaves the test no degrees of freedom, or for reading_mm <= 0.
+AcceptanceVerdict AcceptProjectorLinearization(const std::vector<GridCorrespondence>& grid,
+                                               const ProjectorLinearization& fit,
+                                               double reading_mm);
+
+// World frame: the spread of its definitions' origins (CombineWorldDefinitions); one check
+// "origin_rms_mm" against max_world_origin_rms_mm. A single definition (spread 0) is taken as
+// given.
+AcceptanceVerdict AcceptWorldFrame(const CombinedWorldDefinition& definition,
+                                   const RegistrationAcceptanceLimits& limits = {});
 
 }  // namespace colocate::calib

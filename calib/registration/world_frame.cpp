@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "calib/geometry/error_metrics.hpp"
 #include "calib/geometry/pose_validation.hpp"
 
 namespace colocate::calib {
@@ -42,6 +43,42 @@ WorldFrame ComputeWorldFrame(const Eigen::Vector3d& p_parent_origin,
   frame.X_parent_local.linear().col(2) = z;
   frame.X_parent_local.translation() = p_parent_origin;
   return frame;
+}
+
+CombinedWorldDefinition CombineWorldDefinitions(
+    const std::vector<WorldFrameDefinition>& definitions) {
+  if (definitions.empty()) throw std::invalid_argument("world frame: no definition given");
+  Eigen::Vector3d origin_sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d x_sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d y_sum = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < definitions.size(); ++i) {
+    const WorldFrameDefinition& d = definitions[i];
+    const std::string where = "world frame definition " + std::to_string(i);
+    RequireFinite(d.p_parent_origin, where + " origin");
+    RequireFinite(d.x_direction_parent, where + " x axis");
+    RequireFinite(d.y_direction_parent, where + " y axis");
+    if (d.x_direction_parent.norm() == 0.0) {
+      throw std::invalid_argument(where + ": x axis: zero length");
+    }
+    if (d.y_direction_parent.norm() == 0.0) {
+      throw std::invalid_argument(where + ": y axis: zero length");
+    }
+    origin_sum += d.p_parent_origin;
+    x_sum += d.x_direction_parent.normalized();
+    y_sum += d.y_direction_parent.normalized();
+  }
+  CombinedWorldDefinition combined;
+  combined.count = static_cast<int>(definitions.size());
+  const double n = static_cast<double>(definitions.size());
+  combined.definition.p_parent_origin = origin_sum / n;
+  combined.definition.x_direction_parent = x_sum;
+  combined.definition.y_direction_parent = y_sum;
+  ErrorAccumulator spread;
+  for (const auto& d : definitions) {
+    spread.Add((d.p_parent_origin - combined.definition.p_parent_origin).norm());
+  }
+  combined.origin_rms_mm = spread.Rms();
+  return combined;
 }
 
 std::string WorldFrame::Report() const {

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <string>
+#include <vector>
 
 #include "calib/geometry/rotation.hpp"
 
@@ -40,5 +41,27 @@ WorldFrame ComputeWorldFrame(const Eigen::Vector3d& p_parent_origin,
                              const Eigen::Vector3d& x_direction_parent,
                              const Eigen::Vector3d& y_direction_parent, Handedness handedness,
                              const WorldFrameOptions& options = {});
+
+// One definition of a frame, as touched or typed: an origin and the directions of two axes (any
+// length), in the parent frame.
+struct WorldFrameDefinition {
+  Eigen::Vector3d p_parent_origin = Eigen::Vector3d::Zero();
+  Eigen::Vector3d x_direction_parent = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d y_direction_parent = Eigen::Vector3d::UnitY();
+};
+
+// Several definitions of one frame (repeated touches) combined: the origins by their mean, each
+// axis by the sum of its unit directions. origin_rms_mm is the RMS distance of the origins
+// from their mean (0 for one definition): how well the repetitions agree.
+struct CombinedWorldDefinition {
+  WorldFrameDefinition definition;
+  double origin_rms_mm = 0.0;
+  int count = 0;
+};
+
+// Throws std::invalid_argument for no definitions, non-finite values or a zero-length axis,
+// naming the definition ("world frame definition 2: x axis: zero length").
+CombinedWorldDefinition CombineWorldDefinitions(
+    const std::vector<WorldFrameDefinition>& definitions);
 
 }  // namespace colocate::calib

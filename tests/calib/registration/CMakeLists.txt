@@ -4,3 +4,8 @@ foreach(unit pivot_calibration touch_hotspot eye_calibration head_frame world_fr
   target_link_libraries(${unit}_test PRIVATE colocate_calib_registration
                         colocate_sim_registration)
 endforeach()
+# The frames' acceptance, shared by the server and the offline commands (a target name of its
+# own: tests/calib/phantom has an acceptance_test).
+colocate_add_test(registration_acceptance_test acceptance_test.cpp)
+target_link_libraries(registration_acceptance_test PRIVATE colocate_calib_registration
+                      colocate_sim_registration)

@@ -11,3 +11,6 @@ colocate_add_test(tracker_calibration_test tracker_calibration_test.cpp)
 target_link_libraries(tracker_calibration_test PRIVATE colocate_calib_tracker colocate_sim_tracker)
 colocate_add_test(tracker_coverage_test tracker_coverage_test.cpp)
 target_link_libraries(tracker_coverage_test PRIVATE colocate_calib_tracker colocate_sim_tracker)
+# The stage's acceptance, shared by the server and `colocate tracker calibrate`.
+colocate_add_test(tracker_acceptance_test acceptance_test.cpp)
+target_link_libraries(tracker_acceptance_test PRIVATE colocate_calib_tracker)
