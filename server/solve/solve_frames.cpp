@@ -3,9 +3,8 @@
 // `colocate world frame`, `colocate screen register` and the demo run them.
 #include <cmath>
 
-#include "calib/geometry/error_metrics.hpp"
+#include "calib/registration/acceptance.hpp"
 #include "calib/registration/projector_linearization.hpp"
-#include "calib/registration/residual_tests.hpp"
 #include "calib/registration/screen_registration.hpp"
 #include "calib/registration/world_frame.hpp"
 #include "idl/estimates/registration_estimates.hpp"
@@ -47,9 +46,7 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
     m.x_axis = in_screen(m.psi_x_rad);
     m.y_axis = in_screen(m.psi_y_rad);
   }
-  Eigen::Vector3d origin_sum = Eigen::Vector3d::Zero();
-  Eigen::Vector3d x_sum = Eigen::Vector3d::Zero();
-  Eigen::Vector3d y_sum = Eigen::Vector3d::Zero();
+  std::vector<calib::WorldFrameDefinition> definitions;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const storage::WorldPoints& m = points[i];
     const std::string where = job.where + ", sample " + std::to_string(i);
@@ -68,19 +65,18 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
       throw SolveFailure(SolveStatus::kDegenerateData,
                          where + ": an axis point coincides with the origin");
     }
-    origin_sum += origin;
-    x_sum += x.normalized();
-    y_sum += y.normalized();
+    definitions.push_back({origin, x, y});
   }
+  const calib::CombinedWorldDefinition combined =
+      RunCalibration(job.where, [&] { return calib::CombineWorldDefinitions(definitions); });
   const double n = static_cast<double>(points.size());
-  const Eigen::Vector3d origin = origin_sum / n;
-  calib::ErrorAccumulator spread;
-  for (const auto& m : points) spread.Add((ToVector(m.p_origin_mm) - origin).norm());
-  const double origin_rms_mm = spread.Rms();
+  const double origin_rms_mm = combined.origin_rms_mm;
   const calib::Handedness handedness =
       points.front().left_handed ? calib::Handedness::kLeft : calib::Handedness::kRight;
   const calib::WorldFrame frame = RunCalibration(job.where, [&] {
-    return calib::ComputeWorldFrame(origin, x_sum, y_sum, handedness, frame_options);
+    return calib::ComputeWorldFrame(
+        combined.definition.p_parent_origin, combined.definition.x_direction_parent,
+        combined.definition.y_direction_parent, handedness, frame_options);
   });
 
   storage::ResultRecord record = NewRecord(job);
@@ -94,7 +90,7 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
       estimates::Json{{"min_angle_deg", calib::RadToDeg(frame_options.min_axis_angle_rad)}});
   record.sample_count = static_cast<std::int64_t>(points.size());
   if (points.size() > 1) record.rms_mm = origin_rms_mm;
-  ApplyChecks(record, {{"origin_rms_mm", origin_rms_mm, job.thresholds->world_origin_rms_mm}});
+  ApplyStatus(record, calib::AcceptWorldFrame(combined, Limits(job)));
 
   SolveOutcome outcome;
   outcome.metrics = {{"origin_rms_mm", origin_rms_mm},
@@ -191,8 +187,7 @@ SolveOutcome SolveScreen(const ResolvedJob& job) {
                       {"min_touches", registration_options.min_touches}});
   record.rms_mm = registration.rms_residual_mm;
   record.sample_count = registration.num_touches;
-  ApplyChecks(record,
-              {{"rms_residual_mm", registration.rms_residual_mm, job.thresholds->screen_rms_mm}});
+  ApplyStatus(record, calib::AcceptScreenRegistration(registration, Limits(job)));
 
   SolveOutcome outcome;
   outcome.metrics = {{"rms_residual_mm", registration.rms_residual_mm},
@@ -237,9 +232,9 @@ SolveOutcome SolveProjector(const ResolvedJob& job) {
   }
   const calib::ProjectorLinearization fit =
       RunCalibration(job.where, [&] { return calib::FitProjectorCorrection(grid, fit_options); });
-  const calib::ResidualTest test = RunCalibration(job.where, [&] {
-    return calib::TestProjectorResiduals(grid, fit.correction, noise.marker_mm);
-  });
+  const calib::AcceptanceVerdict verdict = RunCalibration(
+      job.where, [&] { return calib::AcceptProjectorLinearization(grid, fit, noise.marker_mm); });
+  const calib::ResidualTest& test = verdict.residual_test;
 
   storage::ResultRecord record = NewRecord(job);
   record.estimate = ToStorageJson(estimates::ProjectorLinearizationToJson(fit));
@@ -255,8 +250,7 @@ SolveOutcome SolveProjector(const ResolvedJob& job) {
       estimates::Json{{"degree", fit_options.polynomial_degree}, {"noise", NoiseToJson(noise)}});
   record.rms_mm = fit.leave_one_out_rms_mm;
   record.sample_count = fit.num_points;
-  ApplyChecks(record, {});
-  ApplyResidualTest(record, "chi2_per_dof", test, /*tracker=*/false);
+  ApplyVerdict(record, verdict);
 
   SolveOutcome outcome;
   outcome.metrics = {{"rms_uncorrected_mm", fit.rms_uncorrected_mm},

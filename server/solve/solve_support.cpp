@@ -333,26 +333,21 @@ calib::RegistrationAcceptanceLimits Limits(const ResolvedJob& job) {
   limits.max_tip_offset_mm = job.thresholds->tip_max_offset_mm;
   limits.max_eye_stddev_mm = job.thresholds->eye_max_stddev_mm;
   limits.max_eye_offset_mm = job.thresholds->eye_max_offset_mm;
+  limits.max_screen_rms_mm = job.thresholds->screen_rms_mm;
+  limits.max_world_origin_rms_mm = job.thresholds->world_origin_rms_mm;
   return limits;
 }
 
-void ApplyVerdict(storage::ResultRecord& record, const calib::AcceptanceVerdict& verdict) {
-  record.metrics["chi2_per_dof"] = verdict.residual_test.chi2_per_dof;
-  record.metrics["chi2_critical_per_dof"] = verdict.residual_test.critical_per_dof;
+void ApplyStatus(storage::ResultRecord& record, const calib::AcceptanceVerdict& verdict) {
   record.status =
       verdict.accepted() ? storage::ResultStatus::kActive : storage::ResultStatus::kCandidate;
   record.status_reason = verdict.Reasons();
 }
 
-void ApplyResidualTest(storage::ResultRecord& record, const std::string& name,
-                       const calib::ResidualTest& test, bool tracker) {
-  record.metrics["chi2_per_dof"] = test.chi2_per_dof;
-  record.metrics["chi2_critical_per_dof"] = test.critical_per_dof;
-  for (const calib::AcceptanceCheck& check : calib::ResidualChecks(name, test, tracker)) {
-    if (check.passed) continue;
-    record.status = storage::ResultStatus::kCandidate;
-    record.status_reason += (record.status_reason.empty() ? "" : "; ") + check.reason;
-  }
+void ApplyVerdict(storage::ResultRecord& record, const calib::AcceptanceVerdict& verdict) {
+  record.metrics["chi2_per_dof"] = verdict.residual_test.chi2_per_dof;
+  record.metrics["chi2_critical_per_dof"] = verdict.residual_test.critical_per_dof;
+  ApplyStatus(record, verdict);
 }
 
 void FinishOutcome(SolveOutcome& outcome, std::vector<storage::ResultRecord> results,

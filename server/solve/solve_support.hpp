@@ -82,14 +82,6 @@ class JobOptions {
 calib::NoiseModel ParseNoise(const JobOptions& options);
 // The model as the result's solver_options record it (every field, degrees at the edge).
 estimates::Json NoiseToJson(const calib::NoiseModel& noise);
-// The checks of a residual test: consistent with the noise model (chi2/dof at most its
-// critical value) and not far below it (a unit mistake: the message names inches, the
-// Fastrak's default unit, when `tracker` is true; a tracker better than the default model is
-// declared with the solve's `noise` option).
-// Records chi2_per_dof and chi2_critical_per_dof in the result's metrics.
-void ApplyResidualTest(storage::ResultRecord& record, const std::string& name,
-                       const calib::ResidualTest& test, bool tracker);
-
 // Storage records to geometry. Quaternions are normalised (storage accepts |q| within 1e-3).
 Eigen::Isometry3d ToIsometry(const storage::PoseRecord& pose);
 inline Eigen::Vector3d ToVector(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
@@ -195,8 +187,12 @@ void ApplyChecks(storage::ResultRecord& record, const std::vector<Check>& checks
 // The registration stages' limits from the server's ActivationThresholds.
 calib::RegistrationAcceptanceLimits Limits(const ResolvedJob& job);
 
-// Sets record.status and status_reason from a stage's verdict (calib/solver/acceptance.hpp),
-// and stores the residual test's chi2_per_dof and chi2_critical_per_dof in its metrics.
+// Sets record.status (kActive when the verdict accepts, else kCandidate) and status_reason
+// (the verdict's reasons) from a stage's verdict, nothing else.
+void ApplyStatus(storage::ResultRecord& record, const calib::AcceptanceVerdict& verdict);
+
+// ApplyStatus, and stores the residual test's chi2_per_dof and chi2_critical_per_dof in its
+// metrics.
 void ApplyVerdict(storage::ResultRecord& record, const calib::AcceptanceVerdict& verdict);
 
 // "0.84" (three significant decimals at most, no trailing zeros beyond two).

@@ -6,6 +6,7 @@
 #include "calib/geometry/rotation.hpp"
 #include "calib/phantom/phantom_calibration.hpp"
 #include "calib/phantom/phantom_model.hpp"
+#include "calib/tracker/acceptance.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
 #include "idl/estimates/tracker_estimates.hpp"
 #include "server/solve/solve_support.hpp"
@@ -157,19 +158,12 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"regions",
        options.Has("regions") ? options.json().at("regions") : estimates::Json::array()}});
   record.sample_count = static_cast<std::int64_t>(samples.size());
-  const calib::PoseErrorStats& gated = heldout ? calibration.heldout_after : calibration.fit_after;
-  const std::string gated_name = heldout ? "heldout_position_rms_mm" : "fit_after_position_rms_mm";
-  record.rms_mm = gated.position_rms_mm;  // the figure that decided activation
-  ApplyChecks(record, {{gated_name, gated.position_rms_mm, job.thresholds->tracker_fit_rms_mm}});
-  if (heldout && !calibration.heldout_unavailable.empty()) {
-    record.status = storage::ResultStatus::kCandidate;
-    record.status_reason =
-        gated_name + ": the held-out check was not possible: " + calibration.heldout_unavailable;
-  } else if (gated.count == 0) {
-    record.status = storage::ResultStatus::kCandidate;
-    record.status_reason = gated_name + ": no " + (heldout ? "held-out " : "") +
-                           "sample lies within the correction table's regions and margin";
-  }
+  calib::TrackerAcceptanceLimits limits;
+  limits.max_position_rms_mm = job.thresholds->tracker_fit_rms_mm;
+  const calib::AcceptanceVerdict verdict =
+      calib::AcceptTrackerCalibration(calibration, calibration_options.holdout_every, limits);
+  record.rms_mm = verdict.checks.front().value;  // the figure that decided activation
+  ApplyStatus(record, verdict);
 
   SolveOutcome outcome;
   outcome.metrics = {
