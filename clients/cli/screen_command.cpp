@@ -1,9 +1,12 @@
 // `colocate screen register | linearize | simulate`: the screen frame against the PHANToM base
 // and the projector linearisation (paper section 4.1).
+#include <cmath>
 #include <iostream>
 
+#include "calib/registration/acceptance.hpp"
 #include "calib/registration/projector_linearization.hpp"
 #include "calib/registration/screen_registration.hpp"
+#include "clients/cli/acceptance_output.hpp"
 #include "clients/cli/commands.hpp"
 #include "clients/cli/result_output.hpp"
 #include "clients/io/json_file.hpp"
@@ -31,18 +34,24 @@ int Register(const std::vector<std::string>& argv) {
       {"height-mm", "H", "screen height"},
       {"max-discrepancy-mm", "MM",
        "refuse when touched distances differ from screen distances by more (default 10)"},
+      {"max-rms-mm", "MM",
+       "accepted when the touched points' RMS residual is at most this (default 2.0)"},
       {"out", "SCREEN.json", "result: X_screen_phantom, residuals"},
       JsonResultOption(),
   };
   const Args args(argv, specs);
-  if (PrintHelpIfAsked(args,
-                       "colocate screen register --corners CORNERS.csv --width-mm W --height-mm H "
-                       "--out SCREEN.json",
-                       "Registers the screen frame S (origin at the centre, x right, y up, z\n"
-                       "toward the viewer) against the PHANToM base from touched corners or\n"
-                       "markers, by absolute orientation. Metric: rms = sqrt(mean_i\n"
-                       "|X_screen_phantom p_i - s_i|^2), in mm.",
-                       specs)) {
+  if (PrintHelpIfAsked(
+          args,
+          "colocate screen register --corners CORNERS.csv --width-mm W --height-mm H "
+          "--out SCREEN.json",
+          "Registers the screen frame S (origin at the centre, x right, y up, z\n"
+          "toward the viewer) against the PHANToM base from touched corners or\n"
+          "markers, by absolute orientation. Metric: rms = sqrt(mean_i\n"
+          "|X_screen_phantom p_i - s_i|^2), in mm. Accepted as the server would\n"
+          "(calib/registration/acceptance.hpp): rms at most --max-rms-mm;\n"
+          "SCREEN.json says \"lifecycle\": \"active\" or \"candidate\". Exit 0 active,\n"
+          "3 written as a candidate (reasons on stderr), 1 bad input, 2 usage.",
+          specs)) {
     return 0;
   }
   RequireNoPositional(args);
@@ -52,28 +61,45 @@ int Register(const std::vector<std::string>& argv) {
   const std::string out_path = args.Required("out");
   calib::ScreenRegistrationOptions options;
   options.max_distance_discrepancy_mm = args.Number("max-discrepancy-mm", 10.0);
+  calib::RegistrationAcceptanceLimits limits;
+  limits.max_screen_rms_mm = args.Number("max-rms-mm", limits.max_screen_rms_mm);
+  if (!(limits.max_screen_rms_mm > 0.0)) {
+    throw UsageError("--max-rms-mm: must be a positive number of mm");
+  }
   const calib::ScreenRegistration result =
       calib::RegisterScreen(io::ReadCornersFile(path, width, height), width, height, options);
   io::Json json = estimates::ScreenRegistrationToJson(result);
   json["corners_file"] = path;
+  const calib::AcceptanceVerdict verdict = calib::AcceptScreenRegistration(result, limits);
+  MarkLifecycle(json, verdict);
   io::WriteJsonFile(out_path, json);
   PrintResult(args, json, result.Report(), out_path);
-  return 0;
+  return ExitCodeFor(verdict);
 }
 
 int Linearize(const std::vector<std::string>& argv) {
   const std::vector<OptionSpec> specs = {
       {"grid", "GRID.csv", "grid intersections: measured mx_mm,my_mm and ideal ix_mm,iy_mm"},
       {"degree", "D", "polynomial degree after the projective map, 0..5 (default 3)"},
+      {"marker-mm", "MM",
+       "declared error of reading a grid intersection against the sheet, per axis (default "
+       "0.3)"},
       {"out", "LINEARIZATION.json", "result: the correction and its residuals"},
       JsonResultOption(),
   };
   const Args args(argv, specs);
-  if (PrintHelpIfAsked(args, "colocate screen linearize --grid GRID.csv --out LINEARIZATION.json",
-                       "Fits the 2D correction from measured to ideal screen points: a projective\n"
-                       "map (keystone) followed by a low-degree polynomial (raster bends).\n"
-                       "Reports rms |corrected - ideal| over the grid and by leave-one-out.",
-                       specs)) {
+  if (PrintHelpIfAsked(
+          args, "colocate screen linearize --grid GRID.csv --out LINEARIZATION.json",
+          "Fits the 2D correction from measured to ideal screen points: a projective\n"
+          "map (keystone) followed by a low-degree polynomial (raster bends).\n"
+          "Reports rms |corrected - ideal| over the grid and by leave-one-out.\n"
+          "Accepted as the server would (calib/registration/acceptance.hpp): the\n"
+          "residuals' chi-square per degree of freedom against --marker-mm neither\n"
+          "above its critical value (a degree too low, a misread point) nor far below\n"
+          "1; LINEARIZATION.json says \"lifecycle\": \"active\" or \"candidate\".\n"
+          "Exit 0 active, 3 written as a candidate (reasons on stderr), 1 bad input\n"
+          "(also a grid that leaves the test no degrees of freedom), 2 usage.",
+          specs)) {
     return 0;
   }
   RequireNoPositional(args);
@@ -83,13 +109,21 @@ int Linearize(const std::vector<std::string>& argv) {
   const long degree = args.Integer("degree", 3);
   if (degree < 0 || degree > 5) throw UsageError("--degree: expected 0..5");
   options.polynomial_degree = static_cast<int>(degree);
-  const calib::ProjectorLinearization result =
-      calib::FitProjectorCorrection(io::ReadGridFile(path), options);
+  const double marker_mm = args.Number("marker-mm", calib::NoiseModel{}.marker_mm);
+  if (!(marker_mm > 0.0) || !std::isfinite(marker_mm)) {
+    throw UsageError("--marker-mm: must be a positive number of mm");
+  }
+  const std::vector<calib::GridCorrespondence> grid = io::ReadGridFile(path);
+  const calib::ProjectorLinearization result = calib::FitProjectorCorrection(grid, options);
+  // Before anything is written: a grid the test cannot judge is refused, as the server does.
+  const calib::AcceptanceVerdict verdict =
+      calib::AcceptProjectorLinearization(grid, result, marker_mm);
   io::Json json = estimates::ProjectorLinearizationToJson(result);
   json["grid_file"] = path;
+  MarkLifecycle(json, verdict);
   io::WriteJsonFile(out_path, json);
   PrintResult(args, json, result.Report(), out_path);
-  return 0;
+  return ExitCodeFor(verdict);
 }
 
 int Simulate(const std::vector<std::string>& argv) {

@@ -5,7 +5,9 @@
 #include <vector>
 
 #include "calib/geometry/rotation.hpp"
+#include "calib/tracker/acceptance.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
+#include "clients/cli/acceptance_output.hpp"
 #include "clients/cli/commands.hpp"
 #include "clients/io/tracker/tracker_files.hpp"
 #include "clients/sim/tracker/tracker_sim.hpp"
@@ -58,6 +60,11 @@ int RunCalibrate(const std::vector<std::string>& argv) {
        "margin around the region boxes with the full correction, in_table 1 (default 50)"},
       {"fade-mm", "F",
        "width beyond the margin over which the correction fades to none (default 100, > 0)"},
+      {"holdout-every", "K",
+       "every K-th sample is held out of a second table fit and corrected by it: the figure "
+       "the acceptance checks (default 3; 0 = no held-out check, the in-sample fit is checked)"},
+      {"max-position-rms-mm", "MM",
+       "accepted when the held-out corrected position RMS is at most this (default 2.0)"},
       {"out", "TRACKER.json", "the calibration file to write"},
       {"json", "", "print the summary as JSON on stdout"},
   };
@@ -69,7 +76,13 @@ int RunCalibrate(const std::vector<std::string>& argv) {
         "Registers the tracker with the PHANToM (X_phantom_transmitter) and finds the rigid link\n"
         "(X_stylus_receiver) from the samples within --near-mm of the transmitter, by Ceres\n"
         "nonlinear least squares from a closed-form hand-eye guess; then fits the distortion\n"
-        "correction table over the region boxes. Nothing is written on error.",
+        "correction table over the region boxes. Nothing is written on error.\n"
+        "Accepted as the server would (calib/tracker/acceptance.hpp): the corrected position\n"
+        "RMS of the held-out samples (every --holdout-every-th, corrected by a table fitted\n"
+        "without them) at most --max-position-rms-mm; TRACKER.json says \"lifecycle\":\n"
+        "\"active\" or \"candidate\" with the check in \"acceptance\".\n"
+        "Exit 0 active, 3 written as a candidate (reasons on stderr), 1 bad input or a refused\n"
+        "solve, 2 usage.",
         specs);
     return 0;
   }
@@ -94,10 +107,24 @@ int RunCalibrate(const std::vector<std::string>& argv) {
   options.table.regions = ParseRegions(boxes);
   if (!(options.registration.near_radius_mm > 0)) throw UsageError("--near-mm must be positive");
   if (!(options.table.spacing_mm > 0)) throw UsageError("--spacing-mm must be positive");
+  const long holdout_every = args.Integer("holdout-every", options.holdout_every);
+  if (holdout_every < 0 || holdout_every == 1 || holdout_every > 1'000'000) {
+    throw UsageError("--holdout-every: expected 0 (no held-out check) or 2..1000000, got " +
+                     std::to_string(holdout_every));
+  }
+  options.holdout_every = static_cast<int>(holdout_every);
+  calib::TrackerAcceptanceLimits limits;
+  limits.max_position_rms_mm = args.Number("max-position-rms-mm", limits.max_position_rms_mm);
+  if (!(limits.max_position_rms_mm > 0)) {
+    throw UsageError("--max-position-rms-mm must be a positive number of mm");
+  }
 
   const std::vector<calib::LinkSample> samples = io::ReadLinkSamplesFile(samples_path);
   const calib::TrackerCalibration calibration = calib::CalibrateTracker(samples, options);
-  const io::Json json = estimates::TrackerCalibrationToJson(calibration, options);
+  io::Json json = estimates::TrackerCalibrationToJson(calibration, options);
+  const calib::AcceptanceVerdict verdict =
+      calib::AcceptTrackerCalibration(calibration, options.holdout_every, limits);
+  MarkLifecycle(json, verdict);
   io::WriteJsonFile(out_path, json);
   if (args.Has("json")) {
     io::Json summary = json;
@@ -106,7 +133,7 @@ int RunCalibrate(const std::vector<std::string>& argv) {
   } else {
     std::cout << calibration.ToString() << "wrote " << out_path << "\n";
   }
-  return 0;
+  return ExitCodeFor(verdict);
 }
 
 int RunCorrect(const std::vector<std::string>& argv) {

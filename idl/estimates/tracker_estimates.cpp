@@ -126,7 +126,11 @@ Json TrackerCalibrationToJson(const calib::TrackerCalibration& cal,
 }
 
 LoadedTrackerCalibration TrackerCalibrationFromJson(const Json& json, const std::string& where) {
-  RejectUnknownKeys(json, {"format", "version", "registration", "table", "fit"}, where);
+  // lifecycle and acceptance: the verdict `colocate tracker calibrate` adds to its file; what
+  // is loaded does not depend on it.
+  RejectUnknownKeys(
+      json, {"format", "version", "registration", "table", "fit", "lifecycle", "acceptance"},
+      where);
   if (RequireString(json, "format", where) != "colocate-tracker-calibration") {
     throw std::runtime_error(where + ".format: expected 'colocate-tracker-calibration'");
   }

@@ -19,7 +19,7 @@ Json TrackerCalibrationToJson(const calib::TrackerCalibration& calibration,
                               const calib::TrackerCalibrationOptions& options);
 // What `tracker correct` and the published device state need from the form. Throws
 // std::runtime_error naming the key for a malformed file (unknown key, wrong node count, non-finite
-// value, ...).
+// value, ...). The offline file's "lifecycle" and "acceptance" are allowed and not read.
 struct LoadedTrackerCalibration {
   Eigen::Isometry3d X_phantom_transmitter = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_stylus_receiver = Eigen::Isometry3d::Identity();

@@ -233,12 +233,52 @@ TEST_F(RegistrationCliTest, WorldFrameAndItsRefusals) {
   EXPECT_EQ(world.at("handedness").get<std::string>(), "left");
   EXPECT_LT((Vec(world, "z_axis") - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
   EXPECT_LT((Vec(world, "y_axis") - Eigen::Vector3d(0, 1, 0)).norm(), 1e-12);
+  EXPECT_EQ(world.at("lifecycle"), "active");  // one definition is taken as given
+  EXPECT_EQ(world.at("sample_count"), 1);
   run = Colocate("world frame --origin 0,0,0 --x-axis 1,0,0 --y-axis 1,0.01,0 --out W2.json");
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_NE(run.output.find("nearly parallel"), std::string::npos) << run.output;
   run = Colocate("world frame --origin 0,0 --x-axis 1,0,0 --y-axis 0,1,0 --out W3.json");
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.output.find("--origin"), std::string::npos) << run.output;
+}
+
+// Issue 12: repeated definitions of one frame are combined as the server combines repeated
+// samples, and origins that disagree keep it a candidate: written, exit 3, the reason on stderr.
+TEST_F(RegistrationCliTest, RepeatedWorldDefinitionsMustAgree) {
+  CommandRun run = Colocate(
+      "world frame --origin 9,20,30 --x-axis 1,0,0 --y-axis 0,1,0 --origin 11,20,30 --x-axis "
+      "1,0.02,0 --y-axis 0,1,0.02 --out W.json");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("2 definitions, origins 1.00 mm RMS from their mean"),
+            std::string::npos)
+      << run.output;
+  const io::Json world = io::ReadJsonFile(Path("W.json"));
+  EXPECT_LT((Vec(world, "origin_mm") - Eigen::Vector3d(10, 20, 30)).norm(), 1e-12);
+  EXPECT_EQ(world.at("sample_count"), 2);
+  EXPECT_DOUBLE_EQ(world.at("origin_rms_mm").get<double>(), 1.0);
+  EXPECT_EQ(world.at("lifecycle"), "active");
+
+  run = Colocate(
+      "world frame --origin 5,20,30 --x-axis 1,0,0 --y-axis 0,1,0 --origin 15,20,30 --x-axis "
+      "1,0,0 --y-axis 0,1,0 --out FAR.json");
+  EXPECT_EQ(run.exit_code, 3) << run.output;
+  EXPECT_NE(run.output.find("candidate: origin_rms_mm 5.00 > 2.00"), std::string::npos)
+      << run.output;
+  const io::Json far = io::ReadJsonFile(Path("FAR.json"));
+  EXPECT_EQ(far.at("lifecycle"), "candidate");
+  EXPECT_FALSE(far.at("acceptance").at("accepted").get<bool>());
+  // The limit is the user's to set.
+  run = Colocate(
+      "world frame --origin 5,20,30 --x-axis 1,0,0 --y-axis 0,1,0 --origin 15,20,30 --x-axis "
+      "1,0,0 --y-axis 0,1,0 --max-origin-rms-mm 6 --out LOOSE.json");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+
+  run = Colocate(
+      "world frame --origin 0,0,0 --x-axis 1,0,0 --y-axis 0,1,0 --origin 1,0,0 --out W2.json");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("the same number of times (2, 1, 1)"), std::string::npos) << run.output;
+  EXPECT_FALSE(Exists("W2.json"));
 }
 
 // --json prints the very result --out wrote, for scripts, instead of the human report.
@@ -292,6 +332,8 @@ TEST_F(RegistrationCliTest, ScreenRegisterAndLinearizeEndToEnd) {
   }
   EXPECT_LT((t_truth - t_fit).norm(), 1.5);
   EXPECT_EQ(screen.at("sample_count").get<int>(), 7);
+  EXPECT_EQ(screen.at("lifecycle"), "active");
+  EXPECT_EQ(screen.at("acceptance").at("checks")[0].at("name"), "rms_residual_mm");
   run = Colocate(
       "screen register --corners CORNERS.csv --width-mm 1000 --height-mm 900 --out BAD.json");
   EXPECT_EQ(run.exit_code, 1);
@@ -302,6 +344,48 @@ TEST_F(RegistrationCliTest, ScreenRegisterAndLinearizeEndToEnd) {
   const io::Json lin = io::ReadJsonFile(Path("LIN.json"));
   EXPECT_LT(lin.at("rms_corrected_mm").get<double>(), 0.6);
   EXPECT_GT(lin.at("rms_uncorrected_mm").get<double>(), 5.0);
+  EXPECT_EQ(lin.at("lifecycle"), "active");
+  EXPECT_GT(lin.at("acceptance").at("dof").get<int>(), 0);
+}
+
+// Issue 12: a registration or linearisation the acceptance keeps back is written as a candidate,
+// exit 3, with the reason on stderr, as the server would keep it.
+TEST_F(RegistrationCliTest, ScreenResultsKeptBackAreWrittenAsCandidates) {
+  ASSERT_EQ(Colocate("screen simulate --seed 2 --markers 3 --out CORNERS.csv --grid-out GRID.csv")
+                .exit_code,
+            0);
+  // Touches with 0.5 mm noise cannot meet a 0.1 mm residual.
+  CommandRun run = Colocate(
+      "screen register --corners CORNERS.csv --width-mm 1200 --height-mm 900 --max-rms-mm 0.1 "
+      "--out SCREEN.json");
+  EXPECT_EQ(run.exit_code, 3) << run.output;
+  EXPECT_NE(run.output.find("candidate: rms_residual_mm "), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find(" > 0.10"), std::string::npos) << run.output;
+  EXPECT_EQ(io::ReadJsonFile(Path("SCREEN.json")).at("lifecycle"), "candidate");
+
+  // The projective map alone leaves the raster's bend: residuals the reading noise cannot
+  // explain.
+  run = Colocate("screen linearize --grid GRID.csv --degree 0 --out KEYSTONE.json");
+  EXPECT_EQ(run.exit_code, 3) << run.output;
+  EXPECT_NE(run.output.find("candidate: chi2_per_dof "), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("residuals larger than the noise model allows"), std::string::npos)
+      << run.output;
+  const io::Json keystone = io::ReadJsonFile(Path("KEYSTONE.json"));
+  EXPECT_EQ(keystone.at("lifecycle"), "candidate");
+  EXPECT_GT(keystone.at("acceptance").at("chi2_per_dof").get<double>(),
+            keystone.at("acceptance").at("chi2_critical_per_dof").get<double>());
+  // The reading error declared far too high: residuals far below it.
+  run = Colocate("screen linearize --grid GRID.csv --marker-mm 20 --out HIGH.json");
+  EXPECT_EQ(run.exit_code, 3) << run.output;
+  EXPECT_NE(run.output.find("far below 1"), std::string::npos) << run.output;
+  EXPECT_EQ(io::ReadJsonFile(Path("HIGH.json")).at("lifecycle"), "candidate");
+
+  EXPECT_EQ(Colocate("screen linearize --grid GRID.csv --marker-mm 0 --out X.json").exit_code, 2);
+  EXPECT_EQ(Colocate("screen register --corners CORNERS.csv --width-mm 1200 --height-mm 900 "
+                     "--max-rms-mm -1 --out X.json")
+                .exit_code,
+            2);
+  EXPECT_FALSE(Exists("X.json"));
 }
 
 TEST_F(RegistrationCliTest, DistortionMapsAsData) {

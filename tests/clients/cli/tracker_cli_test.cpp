@@ -27,6 +27,11 @@ TEST_F(TrackerCliTest, SimulateCalibrateCorrectEndToEnd) {
   EXPECT_NE(out.find("near-source samples (within 280.000 mm"), std::string::npos) << out;
   const colocate::io::Json cal = colocate::io::ReadJsonFile(Path("TRACKER.json"));
   EXPECT_EQ(cal["registration"]["near_source"]["radius_mm"], 280.0);
+  // Accepted as the server would: the held-out figure, within its 2 mm (issue 12).
+  EXPECT_EQ(cal["lifecycle"], "active");
+  EXPECT_TRUE(cal["acceptance"]["accepted"].get<bool>());
+  EXPECT_EQ(cal["acceptance"]["checks"][0]["name"], "heldout_position_rms_mm");
+  EXPECT_LE(cal["acceptance"]["checks"][0]["value"].get<double>(), 2.0);
   const colocate::io::Json truth = colocate::io::ReadJsonFile(Path("TRUTH.json"));
   double d2 = 0.0;
   for (int a = 0; a < 3; ++a) {
@@ -81,6 +86,50 @@ TEST_F(TrackerCliTest, SimulateCalibrateCorrectEndToEnd) {
   EXPECT_EQ(summary["frame"], "phantom");
   EXPECT_GT(summary["max_predicted_error_mm"].get<double>(), 0.0);
   EXPECT_EQ(Read("CORRECTED2.csv"), Read("CORRECTED.csv"));
+}
+
+// Issue 12: a table the acceptance keeps back is still written, marked a candidate, and the exit
+// code (3) and stderr say why; the file still serves `tracker correct`.
+TEST_F(TrackerCliTest, ATableKeptBackIsWrittenAsACandidateAndExits3) {
+  std::string out;
+  ASSERT_EQ(Run("tracker simulate --seed 4 --near-count 150 --interaction-count 900 "
+                "--head-count 0 --out-samples LINK.csv",
+                &out),
+            0)
+      << out;
+  // The limit a user asks for is tighter than what the tracker's noise allows held out.
+  EXPECT_EQ(
+      Run("tracker calibrate --samples LINK.csv --max-position-rms-mm 0.05 --out T.json", &out), 3)
+      << out;
+  EXPECT_NE(out.find("candidate: heldout_position_rms_mm "), std::string::npos) << out;
+  EXPECT_NE(out.find(" > 0.05"), std::string::npos) << out;
+  ASSERT_TRUE(Exists("T.json"));
+  const colocate::io::Json candidate = colocate::io::ReadJsonFile(Path("T.json"));
+  EXPECT_EQ(candidate["lifecycle"], "candidate");
+  EXPECT_FALSE(candidate["acceptance"]["accepted"].get<bool>());
+  EXPECT_EQ(candidate["acceptance"]["checks"][0]["limit"], 0.05);
+  Write("RAW.csv",
+        "tracker_x_mm,tracker_y_mm,tracker_z_mm,tracker_qw,tracker_qx,tracker_qy,tracker_qz\n"
+        "0,300,300,1,0,0,0\n");
+  EXPECT_EQ(Run("tracker correct --calibration T.json --poses RAW.csv --out C.csv", &out), 0)
+      << out;
+
+  // Without a held-out check the in-sample fit is what is checked, named so; --json too.
+  ASSERT_EQ(
+      Run("tracker calibrate --samples LINK.csv --holdout-every 0 --out T0.json --json", &out), 0)
+      << out;
+  const colocate::io::Json summary = colocate::io::Json::parse(out);
+  EXPECT_EQ(summary["lifecycle"], "active");
+  EXPECT_EQ(summary["acceptance"]["checks"][0]["name"], "fit_after_position_rms_mm");
+  EXPECT_EQ(colocate::io::ReadJsonFile(Path("T0.json"))["lifecycle"], "active");
+
+  // Limits out of range are usage errors, nothing written.
+  EXPECT_EQ(Run("tracker calibrate --samples LINK.csv --holdout-every 1 --out T1.json", &out), 2);
+  EXPECT_NE(out.find("--holdout-every"), std::string::npos) << out;
+  EXPECT_EQ(Run("tracker calibrate --samples LINK.csv --max-position-rms-mm 0 --out T1.json", &out),
+            2);
+  EXPECT_NE(out.find("--max-position-rms-mm"), std::string::npos) << out;
+  EXPECT_FALSE(Exists("T1.json"));
 }
 
 TEST_F(TrackerCliTest, BadInputIsRefusedAndNothingIsWritten) {
@@ -185,6 +234,8 @@ TEST_F(TrackerCliTest, HelpNamesTheInterfaceForms) {
                      "[--region xmin,ymin,zmin,xmax,ymax,zmax ...] --out TRACKER.json"),
             std::string::npos)
       << out;
+  EXPECT_NE(out.find("--max-position-rms-mm MM"), std::string::npos) << out;
+  EXPECT_NE(out.find("Exit 0 active, 3 written as a candidate"), std::string::npos) << out;
   ASSERT_EQ(Run("tracker correct --help", &out), 0);
   EXPECT_NE(out.find("[--frame transmitter|phantom] --out CORRECTED.csv"), std::string::npos)
       << out;
