@@ -18,6 +18,17 @@ struct TouchHotspotOptions {
   // Touches needed at least. One determines the offset; two or more give a residual and a
   // standard deviation. Default 2.
   int min_touches = 2;  // values below 2 count as 2
+  // Model error the residuals cannot show: the tracker distortion left after correction,
+  // smooth, so correlated between touches close together (per-axis RMS, mm, and the distance
+  // over which it decorrelates, a Gaussian kernel, mm), as PivotCalibrationOptions has it.
+  // Added to the covariance as (1/n^2) sum_ij e^2 exp(-|p_i - p_j|^2 / (2 l^2)) R_i^T R_j.
+  // Default 0 (none).
+  double model_error_mm = 0.0;
+  double model_error_length_mm = 80.0;
+
+  // False with *error naming the field: a negative or non-finite model error, a non-positive
+  // correlation length.
+  bool IsValid(std::string* error) const;
 };
 
 // The hotspot offset c in the receiver frame from R_i c + p_i = q_i (q_i the touched points).
@@ -25,7 +36,9 @@ struct TouchHotspotOptions {
 // Invariant: residuals_mm has num_touches entries; lengths in mm.
 struct TouchHotspot {
   Eigen::Vector3d p_receiver_hotspot = Eigen::Vector3d::Zero();
-  // Standard deviation of the mean, per receiver axis: sample sd / sqrt(n).
+  // Covariance of c (receiver frame, mm^2): see CalibrateHotspotByTouch.
+  Eigen::Matrix3d covariance_mm2 = Eigen::Matrix3d::Zero();
+  // sqrt(diag covariance_mm2), per receiver axis.
   Eigen::Vector3d hotspot_stddev_mm = Eigen::Vector3d::Zero();
   // residuals_mm[i] = |R_i c + p_i - q_i|.
   std::vector<double> residuals_mm;

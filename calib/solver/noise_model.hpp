@@ -35,8 +35,8 @@ struct NoiseModel {
   double alignment_angle_rad = 0.0005;
   // The tracker distortion left after correction (mm): smooth, so correlated between readings
   // a few centimetres apart, and invisible in a solve's residuals. Default 0 (not declared);
-  // the tracker stage's held-out figure bounds it. Pivot solves add it to their covariance
-  // (PivotCalibrationOptions::model_error_mm).
+  // the tracker stage's held-out figure bounds it. Pivot and touch solves add it to their
+  // covariance (PivotCalibrationOptions::model_error_mm, TouchHotspotOptions::model_error_mm).
   double residual_distortion_mm = 0.0;
 
   // Ceres-style validation: false with *error naming the field when a value is negative or

@@ -119,6 +119,7 @@ SolveOutcome SolveTouch(const ResolvedJob& job) {
   const calib::NoiseModel noise = ParseNoise(options);
   calib::TouchHotspotOptions touch_options;
   touch_options.min_touches = options.Integer("min_touches", touch_options.min_touches, 2);
+  touch_options.model_error_mm = noise.residual_distortion_mm;
 
   // Raw readings are corrected with the active tracker result and the touches solved in the
   // PHANToM frame: points given as joint readings are the calibrated probe tip there, points

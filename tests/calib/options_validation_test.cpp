@@ -9,6 +9,7 @@
 #include "calib/phantom/phantom_calibration.hpp"
 #include "calib/registration/eye_calibration.hpp"
 #include "calib/registration/pivot_calibration.hpp"
+#include "calib/registration/touch_hotspot.hpp"
 #include "calib/solver/noise_model.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
 
@@ -28,6 +29,7 @@ TEST(OptionsValidationTest, DefaultsAreValid) {
   const TrackerCalibrationOptions tracker;
   EXPECT_EQ(WhyInvalid(tracker), "valid");
   EXPECT_EQ(WhyInvalid(PivotCalibrationOptions{}), "valid");
+  EXPECT_EQ(WhyInvalid(TouchHotspotOptions{}), "valid");
   EXPECT_EQ(WhyInvalid(EyeCalibrationOptions{}), "valid");
   EXPECT_EQ(WhyInvalid(PhantomCalibrationOptions{}), "valid");
   EXPECT_EQ(WhyInvalid(NoiseModel{}), "valid");
@@ -68,6 +70,13 @@ TEST(OptionsValidationTest, ABadFieldIsNamed) {
   pivot = {};
   pivot.model_error_length_mm = 0.0;
   EXPECT_EQ(WhyInvalid(pivot).rfind("model_error_length_mm: ", 0), 0u);
+
+  TouchHotspotOptions touch;
+  touch.model_error_mm = -0.1;
+  EXPECT_EQ(WhyInvalid(touch).rfind("model_error_mm: ", 0), 0u);
+  touch = {};
+  touch.model_error_length_mm = 0.0;
+  EXPECT_EQ(WhyInvalid(touch).rfind("model_error_length_mm: ", 0), 0u);
 
   EyeCalibrationOptions eye;
   eye.min_alignments = 1;

@@ -1,5 +1,9 @@
 #include "clients/sim/registration/noise.hpp"
 
+#include <cmath>
+
+#include "calib/geometry/rotation.hpp"
+
 namespace colocate::sim {
 
 Eigen::Vector3d MeasurementNoise::Gaussian3(double sigma) {
@@ -18,6 +22,25 @@ Eigen::Isometry3d MeasurementNoise::NoisyPose(const Eigen::Isometry3d& X, double
   if (omega.norm() > 0.0) noisy.linear() = X.linear() * AxisAngle(omega, omega.norm());
   noisy.translation() += Gaussian3(sigma_mm);
   return noisy;
+}
+
+ResidualDistortionField::ResidualDistortionField(double amplitude_mm, MeasurementNoise& noise)
+    : amplitude_mm_(amplitude_mm) {
+  if (!(amplitude_mm > 0.0)) return;
+  const double k = 2.0 * calib::kPi / 300.0;
+  for (int w = 0; w < 9; ++w) {
+    const Eigen::Vector3d direction = noise.Gaussian3(1.0).normalized();
+    waves_.push_back({k * direction, noise.Uniform(-calib::kPi, calib::kPi)});
+  }
+}
+
+Eigen::Vector3d ResidualDistortionField::operator()(const Eigen::Vector3d& p_tracker) const {
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (std::size_t w = 0; w < waves_.size(); ++w) {
+    b[static_cast<int>(w / 3)] +=
+        amplitude_mm_ / std::sqrt(1.5) * std::sin(waves_[w].k.dot(p_tracker) + waves_[w].phase);
+  }
+  return b;
 }
 
 Eigen::Matrix3d AxisAngle(const Eigen::Vector3d& axis, double angle) {

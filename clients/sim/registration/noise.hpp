@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <random>
+#include <vector>
 
 namespace colocate::sim {
 
@@ -23,6 +24,25 @@ class MeasurementNoise {
 
  private:
   std::mt19937 rng_;
+};
+
+// The tracker distortion left after correction, as a smooth field over receiver positions: per
+// axis a sum of three plane waves of 300 mm wavelength, random direction and phase, so the field
+// has `amplitude_mm` RMS per axis. Draws its waves from `noise` only when amplitude_mm > 0, so
+// simulations without it keep their draws.
+class ResidualDistortionField {
+ public:
+  ResidualDistortionField(double amplitude_mm, MeasurementNoise& noise);
+  bool empty() const { return waves_.empty(); }
+  Eigen::Vector3d operator()(const Eigen::Vector3d& p_tracker) const;
+
+ private:
+  struct Wave {
+    Eigen::Vector3d k;
+    double phase;
+  };
+  double amplitude_mm_ = 0.0;
+  std::vector<Wave> waves_;
 };
 
 // A rotation of `angle` about `axis` (normalised here).

@@ -13,28 +13,9 @@ PivotSimulation Measure(const PivotSimulationOptions& options,
   PivotSimulation sim;
   sim.p_receiver_tip = options.p_receiver_tip;
   sim.p_tracker_pivot = options.p_tracker_pivot;
-  // The residual distortion field: per axis a sum of three plane waves of random direction and
-  // phase (drawn only when asked for, so other simulations keep their draws).
-  struct Wave {
-    Eigen::Vector3d k;
-    double phase;
-  };
-  std::vector<Wave> waves;
-  if (options.residual_distortion_mm > 0.0) {
-    const double k = 2.0 * calib::kPi / 300.0;
-    for (int w = 0; w < 9; ++w) {
-      waves.push_back(
-          {k * noise.Gaussian3(1.0).normalized(), noise.Uniform(-calib::kPi, calib::kPi)});
-    }
-  }
-  auto distortion = [&](const Eigen::Vector3d& p) {
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
-    for (std::size_t w = 0; w < waves.size(); ++w) {
-      b[static_cast<int>(w / 3)] += options.residual_distortion_mm / std::sqrt(1.5) *
-                                    std::sin(waves[w].k.dot(p) + waves[w].phase);
-    }
-    return b;
-  };
+  // The residual distortion field (drawn only when asked for, so other simulations keep their
+  // draws).
+  const ResidualDistortionField distortion(options.residual_distortion_mm, noise);
   for (std::size_t i = 0; i < rotations.size(); ++i) {
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = rotations[i];
@@ -43,7 +24,7 @@ PivotSimulation Measure(const PivotSimulationOptions& options,
     X.translation() = p_pivot - rotations[i] * options.p_receiver_tip;
     Eigen::Isometry3d measured =
         noise.NoisyPose(X, options.position_noise_mm, options.orientation_noise_rad);
-    if (!waves.empty()) measured.translation() += distortion(X.translation());
+    if (!distortion.empty()) measured.translation() += distortion(X.translation());
     if (noise.Uniform(0.0, 1.0) < options.outlier_fraction) {
       const Eigen::Vector3d direction = noise.Gaussian3(1.0).normalized();
       measured.translation() += options.outlier_magnitude_mm * direction;

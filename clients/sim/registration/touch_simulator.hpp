@@ -18,6 +18,13 @@ struct TouchSimulationOptions {
   double position_noise_mm = 0.8;
   double orientation_noise_rad = calib::DegToRad(0.15);
   double target_noise_mm = 0.5;
+  // Side of the cube the targets are spread over, centred 300 mm from the transmitter along z.
+  // Default 400 mm (touches far apart); a small cube puts them where the residual distortion
+  // is correlated between touches.
+  double target_spread_mm = 400.0;
+  // The tracker distortion left after correction, a smooth field over the receiver positions
+  // (ResidualDistortionField: RMS per axis, mm). Default 0 (off).
+  double residual_distortion_mm = 0.0;
 };
 
 struct TouchSimulation {
@@ -25,7 +32,7 @@ struct TouchSimulation {
   Eigen::Vector3d p_receiver_hotspot = Eigen::Vector3d::Zero();  // truth
 };
 
-// Deterministic for a given seed. Targets are spread over a 400 mm cube, hands in any
+// Deterministic for a given seed. Targets are spread over a cube, hands in any
 // orientation within 60 degrees of upright.
 TouchSimulation SimulateTouches(const TouchSimulationOptions& options);
 

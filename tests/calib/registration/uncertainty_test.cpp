@@ -8,7 +8,9 @@
 
 #include "calib/registration/eye_calibration.hpp"
 #include "calib/registration/pivot_calibration.hpp"
+#include "calib/registration/touch_hotspot.hpp"
 #include "clients/sim/registration/pivot_simulator.hpp"
+#include "clients/sim/registration/touch_simulator.hpp"
 #include "clients/sim/registration/view_simulator.hpp"
 
 namespace colocate::calib {
@@ -78,6 +80,68 @@ TEST(PivotModelErrorTest, UndeclaredModelErrorMakesTheCovarianceTooSmall) {
                 pivot.covariance_mm2.topLeftCorner<3, 3>());
   }
   std::printf("pivot with undeclared residual distortion: mean NEES/3 %.2f\n", sum / kRuns);
+  EXPECT_GT(sum / kRuns, 1.4);
+}
+
+// Touches of the glove's pinch spot: tracker noise, the user's placement of the spot on the
+// target (0.5 mm per axis, the simulator's default) and, where declared, the distortion left after
+// correction.
+struct TouchCase {
+  const char* name;
+  int num_touches;
+  double residual_distortion_mm;
+  bool declared;
+  double target_spread_mm;
+};
+
+double TouchNees(const TouchCase& c, int seed) {
+  sim::TouchSimulationOptions o;
+  o.seed = static_cast<unsigned>(300 + seed);
+  o.num_touches = c.num_touches;
+  o.residual_distortion_mm = c.residual_distortion_mm;
+  o.target_spread_mm = c.target_spread_mm;
+  const sim::TouchSimulation data = sim::SimulateTouches(o);
+  TouchHotspotOptions options;
+  if (c.declared) options.model_error_mm = c.residual_distortion_mm;
+  const TouchHotspot touch = CalibrateHotspotByTouch(data.touches, options);
+  return Nees(touch.p_receiver_hotspot - data.p_receiver_hotspot, touch.covariance_mm2);
+}
+
+class TouchUncertaintyTest : public ::testing::TestWithParam<TouchCase> {};
+
+TEST_P(TouchUncertaintyTest, TheHotspotCovarianceMatchesTheObservedErrors) {
+  const TouchCase c = GetParam();
+  double sum = 0.0;
+  for (int seed = 1; seed <= kRuns; ++seed) sum += TouchNees(c, seed);
+  const double mean = sum / kRuns;
+  std::printf("touch, %s: mean NEES/3 over %d seeds %.2f\n", c.name, kRuns, mean);
+  EXPECT_GE(mean, 0.7);
+  EXPECT_LE(mean, 1.4);
+}
+
+const char* const kTouchCaseNames[] = {"FourTouches", "EightTouches", "EightWithDistortion",
+                                       "EightCloseWithDistortion", "SixteenCloseWithDistortion"};
+
+// Far apart (the simulator's 400 mm cube) the distortion left after correction differs from
+// touch to touch and the residuals show it; in a 100 mm cube it is shared, and only the
+// declared model error accounts for it.
+INSTANTIATE_TEST_SUITE_P(
+    RealDataEffects, TouchUncertaintyTest,
+    ::testing::Values(
+        TouchCase{"4 touches, noise and placement", 4, 0.0, false, 400.0},
+        TouchCase{"8 touches, noise and placement", 8, 0.0, false, 400.0},
+        TouchCase{"8 touches, 0.5 mm residual distortion declared", 8, 0.5, true, 400.0},
+        TouchCase{"8 touches in 100 mm, 0.5 mm residual distortion declared", 8, 0.5, true, 100.0},
+        TouchCase{"16 touches in 100 mm, 0.5 mm residual distortion declared", 16, 0.5, true,
+                  100.0}),
+    [](const auto& param_info) { return std::string(kTouchCaseNames[param_info.index]); });
+
+TEST(TouchModelErrorTest, UndeclaredModelErrorMakesTheCovarianceTooSmall) {
+  const TouchCase c{"16 touches in 100 mm, 0.5 mm residual distortion undeclared", 16, 0.5, false,
+                    100.0};
+  double sum = 0.0;
+  for (int seed = 1; seed <= kRuns; ++seed) sum += TouchNees(c, seed);
+  std::printf("touch, %s: mean NEES/3 %.2f\n", c.name, sum / kRuns);
   EXPECT_GT(sum / kRuns, 1.4);
 }
 
