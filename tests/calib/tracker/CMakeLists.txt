@@ -14,3 +14,5 @@ target_link_libraries(tracker_coverage_test PRIVATE colocate_calib_tracker coloc
 # The stage's acceptance, shared by the server and `colocate tracker calibrate`.
 colocate_add_test(tracker_acceptance_test acceptance_test.cpp)
 target_link_libraries(tracker_acceptance_test PRIVATE colocate_calib_tracker)
+colocate_add_test(tracker_uncertainty_test tracker_uncertainty_test.cpp)
+target_link_libraries(tracker_uncertainty_test PRIVATE colocate_calib_tracker colocate_sim_tracker)
