@@ -119,8 +119,12 @@ TEST_P(TouchUncertaintyTest, TheHotspotCovarianceMatchesTheObservedErrors) {
   EXPECT_LE(mean, 1.4);
 }
 
-const char* const kTouchCaseNames[] = {"FourTouches", "EightTouches", "EightWithDistortion",
-                                       "EightCloseWithDistortion", "SixteenCloseWithDistortion"};
+const char* const kTouchCaseNames[] = {"ThreeTouches",
+                                       "FourTouches",
+                                       "EightTouches",
+                                       "EightWithDistortion",
+                                       "EightCloseWithDistortion",
+                                       "SixteenCloseWithDistortion"};
 
 // Far apart (the simulator's 400 mm cube) the distortion left after correction differs from
 // touch to touch and the residuals show it; in a 100 mm cube it is shared, and only the
@@ -128,6 +132,7 @@ const char* const kTouchCaseNames[] = {"FourTouches", "EightTouches", "EightWith
 INSTANTIATE_TEST_SUITE_P(
     RealDataEffects, TouchUncertaintyTest,
     ::testing::Values(
+        TouchCase{"3 touches, noise and placement", 3, 0.0, false, 400.0},
         TouchCase{"4 touches, noise and placement", 4, 0.0, false, 400.0},
         TouchCase{"8 touches, noise and placement", 8, 0.0, false, 400.0},
         TouchCase{"8 touches, 0.5 mm residual distortion declared", 8, 0.5, true, 400.0},
