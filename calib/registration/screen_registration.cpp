@@ -119,8 +119,14 @@ ScreenRegistration RegisterScreen(const std::vector<ScreenTouch>& touches, doubl
       J.rightCols<3>().setIdentity();
       information += J.transpose() * J;
     }
+    // With so few residual components (6 for the four corners) s^2 is itself uncertain and the
+    // estimate follows a Student t with dof degrees of freedom: its covariance is dof / (dof - 2)
+    // times the scale s^2 (J^T J)^-1 (1.5 for four touches, 1.1 for eight). Without the factor
+    // the four corners' mean NEES/6 was 1.72 (issue 12).
+    const double t_factor = static_cast<double>(dof) / (dof - 2.0);  // dof >= 3 for n >= 3
     result.covariance = CovarianceFromInformation(
-        information, VarianceOfUnitWeight(sum_sq, 3 * n, 6, "screen registration covariance"),
+        information,
+        t_factor * VarianceOfUnitWeight(sum_sq, 3 * n, 6, "screen registration covariance"),
         "screen registration covariance");
     for (int k = 0; k < 3; ++k) {
       result.rotation_stddev_rad(k) = std::sqrt(std::max(0.0, result.covariance(k, k)));

@@ -48,8 +48,9 @@ struct ScreenRegistration {
   // max over pairs |(|p_phantom_i - p_phantom_j|) - (|p_screen_i - p_screen_j|)|.
   double max_distance_discrepancy_mm = 0.0;
   // Uncertainty of X_screen_phantom as the perturbation (exp(dr) R, t + dt): dr in rad about the
-  // screen axes, dt in mm, ordered (rx, ry, rz, tx, ty, tz); covariance s^2 (J^T J)^-1 with
-  // s^2 = sum |residual|^2 / (3 n - 6). Zero when 3 n - 6 <= 0.
+  // screen axes, dt in mm, ordered (rx, ry, rz, tx, ty, tz); covariance
+  // nu / (nu - 2) s^2 (J^T J)^-1 with s^2 = sum |residual|^2 / nu, nu = 3 n - 6 (the Student t's
+  // covariance: s^2 from so few residuals is itself uncertain). Zero when 3 n - 6 <= 0.
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Vector3d rotation_stddev_rad = Eigen::Vector3d::Zero();
   Eigen::Vector3d translation_stddev_mm = Eigen::Vector3d::Zero();

@@ -8,8 +8,10 @@
 
 #include "calib/registration/eye_calibration.hpp"
 #include "calib/registration/pivot_calibration.hpp"
+#include "calib/registration/screen_registration.hpp"
 #include "calib/registration/touch_hotspot.hpp"
 #include "clients/sim/registration/pivot_simulator.hpp"
+#include "clients/sim/registration/screen_simulator.hpp"
 #include "clients/sim/registration/touch_simulator.hpp"
 #include "clients/sim/registration/view_simulator.hpp"
 
@@ -149,6 +151,36 @@ TEST(TouchModelErrorTest, UndeclaredModelErrorMakesTheCovarianceTooSmall) {
   std::printf("touch, %s: mean NEES/3 %.2f\n", c.name, sum / kRuns);
   EXPECT_GT(sum / kRuns, 1.4);
 }
+
+// The screen registration: the PHANToM's tip on the four corners (and on extra markers), with
+// the simulator's touch error (0.5 mm per axis: tip and marker). The error is the reported
+// perturbation (exp(dr) R, t + dt) of the estimate from the truth: NEES / 6.
+class ScreenUncertaintyTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(ScreenUncertaintyTest, TheScreenPoseCovarianceMatchesTheObservedErrors) {
+  const int extra_markers = GetParam();
+  double sum = 0.0;
+  for (int seed = 1; seed <= kRuns; ++seed) {
+    sim::ScreenSimulationOptions o;
+    o.seed = static_cast<unsigned>(400 + seed);
+    o.extra_markers = extra_markers;
+    const sim::ScreenSimulation data = sim::SimulateScreenTouches(o);
+    const ScreenRegistration r = RegisterScreen(data.touches, o.width_mm, o.height_mm);
+    const Eigen::AngleAxisd dr(r.X_screen_phantom.linear() *
+                               data.X_screen_phantom.linear().transpose());
+    Eigen::Matrix<double, 6, 1> error;
+    error << dr.angle() * dr.axis(),
+        r.X_screen_phantom.translation() - data.X_screen_phantom.translation();
+    sum += error.dot(r.covariance.ldlt().solve(error)) / 6.0;
+  }
+  const double mean = sum / kRuns;
+  std::printf("screen, %d touches: mean NEES/6 over %d seeds %.2f\n", 4 + extra_markers, kRuns,
+              mean);
+  EXPECT_GE(mean, 0.7);
+  EXPECT_LE(mean, 1.4);
+}
+
+INSTANTIATE_TEST_SUITE_P(CornersAndMarkers, ScreenUncertaintyTest, ::testing::Values(0, 4, 12));
 
 TEST(EyeUncertaintyTest, TheEyeCovarianceMatchesTheObservedErrors) {
   double sum = 0.0;
