@@ -265,6 +265,7 @@ bool TableFitOptions::IsValid(std::string* error) const {
       !c::NonNegative(margin_mm, "margin_mm", error) ||
       !c::Positive(fade_mm, "fade_mm (a zero fade is a jump)", error) ||
       !c::NonNegative(base_error_mm, "base_error_mm", error) ||
+      !c::Positive(curvature_scale, "curvature_scale", error) ||
       !c::NonNegative(smoothing, "smoothing", error) ||
       !c::NonNegative(min_node_support, "min_node_support", error) ||
       !c::Positive(ridge, "ridge", error) ||
@@ -429,7 +430,7 @@ CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
   const double base_error =
       options.base_error_mm > 0.0 ? options.base_error_mm : std::sqrt(residual2 / in_grid);
   const double far_error = std::max(base_error, std::sqrt(raw2 / in_grid));
-  const double kappa = CurvaturePerMm(grid, values, unknown, supported);
+  const double kappa = options.curvature_scale * CurvaturePerMm(grid, values, unknown, supported);
   const std::vector<double> distance = DistanceFromSeeds(grid, supported);
   for (std::size_t k = 0; k < grid.NodeCount(); ++k) {
     NodeCorrection& node = nodes[k];

@@ -36,6 +36,11 @@ struct TableFitOptions {
   // RMS position residual of the samples after the fit. CalibrateTracker sets it to the
   // held-out figure, which also counts the error of interpolating between samples.
   double base_error_mm = 0.0;
+  // Multiplies the fitted curvature kappa in the predicted error's extrapolation term
+  // (kappa d^2 / 2). The thin-plate smoothing flattens the fitted field, so the fitted kappa
+  // understates how fast the error grows away from the data; CalibrateTracker measures this
+  // factor by a block cross-validation. Default 1 (the fitted curvature as it is); > 0.
+  double curvature_scale = 1.0;
   // Weight of the thin-plate smoothness term relative to the data term. The data term is the sum
   // over samples of the squared interpolation residual; the smoothness term is the sum over
   // nodes of the squared second differences (xx, yy, zz and twice xy, yz, zx; units of the

@@ -23,6 +23,9 @@ bool TrackerCalibrationOptions::IsValid(std::string* error) const {
         "holdout_every",
         "expected 0 (no held-out check) or >= 2, got " + std::to_string(holdout_every), error);
   }
+  if (!option_checks::NonNegative(extrapolation_block_mm, "extrapolation_block_mm", error)) {
+    return false;
+  }
   if (choose_smoothing) {
     if (smoothing_candidates.empty()) {
       return option_checks::Fail("smoothing_candidates", "empty (give at least one weight)", error);
@@ -108,6 +111,53 @@ std::vector<SmoothingTrial> CrossValidateSmoothing(const std::vector<DistortionS
   return trials;
 }
 
+struct CurvatureScale {
+  double scale = 1.0;
+  int count = 0;
+};
+
+// The factor on the fitted curvature that makes the predicted error's extrapolation term match
+// what is observed away from the data: a table fitted to the samples in the "even" cubes of a
+// checkerboard of side block_mm corrects the samples in the "odd" ones, and
+//   scale^2 = sum (e^2 - e0^2) / sum (predicted^2 - e0^2)
+// over those in the table (e the corrected error against the sample, e0 the base error), at
+// least 1 and at most 10. {1, 0} when the split leaves nothing to fit or to check.
+CurvatureScale MeasureCurvatureScale(const std::vector<DistortionSample>& distortion,
+                                     const TableFitOptions& table_options, double block_mm) {
+  const Eigen::Vector3d origin = BoundingBox(distortion).min_mm;
+  std::vector<DistortionSample> fit, check;
+  for (const DistortionSample& s : distortion) {
+    const Eigen::Vector3d cube = ((s.p_transmitter_measured - origin) / block_mm).array().floor();
+    const long parity = static_cast<long>(cube.x() + cube.y() + cube.z());
+    (parity % 2 == 0 ? fit : check).push_back(s);
+  }
+  CurvatureScale result;
+  if (fit.empty() || check.empty()) return result;
+  try {
+    TableFitOptions o = table_options;
+    o.curvature_scale = 1.0;
+    const CorrectionTable table = FitCorrectionTable(fit, o);
+    const CorrectionTableView view = table.View();
+    const double e0_sq = table_options.base_error_mm * table_options.base_error_mm;
+    double observed = 0.0, predicted = 0.0;
+    for (const DistortionSample& s : check) {
+      const CorrectedPose c =
+          view.Correct(s.p_transmitter_measured, Eigen::Quaterniond::Identity());
+      if (!c.in_table) continue;
+      observed +=
+          (c.p_transmitter_receiver - s.p_transmitter_measured - s.dp_mm).squaredNorm() - e0_sq;
+      predicted += c.predicted_error_mm * c.predicted_error_mm - e0_sq;
+      ++result.count;
+    }
+    if (result.count > 0 && predicted > 0.0 && observed > predicted) {
+      result.scale = std::min(10.0, std::sqrt(observed / predicted));
+    }
+  } catch (const std::invalid_argument&) {
+    result.count = 0;  // too few samples for this split
+  }
+  return result;
+}
+
 }  // namespace
 
 TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
@@ -173,6 +223,15 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
       table_options.base_error_mm == 0.0) {
     table_options.base_error_mm = result.heldout_after.position_rms_mm;
   }
+  if (options.extrapolation_block_mm > 0.0 && table_options.curvature_scale == 1.0) {
+    const CurvatureScale measured =
+        MeasureCurvatureScale(distortion, table_options, options.extrapolation_block_mm);
+    if (measured.count > 0) {
+      table_options.curvature_scale = measured.scale;
+      result.curvature_scale = measured.scale;
+      result.curvature_scale_count = measured.count;
+    }
+  }
   result.table = FitCorrectionTable(distortion, table_options, &result.table_fit);
   EvaluateCorrection(
       result.table->View(), reg, samples, [](std::size_t) { return true; }, &result.fit_before,
@@ -197,7 +256,12 @@ std::string TrackerCalibration::ToString() const {
   }
   out << (smoothing_trials.empty() ? "" : ")") << "\n"
       << "  held-out samples in the trusted region, corrected by the table fitted without them: "
-      << heldout_after.ToString() << " (" << heldout_outside_table << " outside)\n";
+      << heldout_after.ToString() << " (" << heldout_outside_table << " outside)\n"
+      << "  predicted error away from the data: fitted curvature x " << curvature_scale << " ("
+      << (curvature_scale_count > 0 ? "measured by a block cross-validation over " +
+                                          std::to_string(curvature_scale_count) + " samples"
+                                    : std::string("not measured"))
+      << ")\n";
   return out.str();
 }
 

@@ -33,6 +33,14 @@ struct TrackerCalibrationOptions {
   // The candidates, each >= 0; must not be empty when choose_smoothing. Default
   // DefaultSmoothingCandidates().
   std::vector<double> smoothing_candidates = DefaultSmoothingCandidates();
+  // The predicted error's growth away from the data is measured: the samples are split into a
+  // checkerboard of cubes of this side, a table is fitted to one colour and corrects the other,
+  // and the extrapolation term of the predicted error is scaled so that its mean square matches
+  // the observed excess over the base error there (table.curvature_scale, never below 1).
+  // Default 200 mm (four default cells: the held-out cubes reach 100 mm from the data, as far
+  // as a margin and a gap between sampled boxes do). 0 turns it off (or give
+  // table.curvature_scale other than 1). Costs one table fit.
+  double extrapolation_block_mm = 200.0;
 
   // The stages' own IsValid, holdout_every 0 or >= 2, and (when choosing the smoothing) at
   // least one candidate, each finite and >= 0. False with *error naming the field.
@@ -68,6 +76,10 @@ struct TrackerCalibration {
   // The smoothing weight the table was fitted with, and how it was chosen (empty when given).
   double smoothing = 0.0;
   std::vector<SmoothingTrial> smoothing_trials;
+  // The factor the block cross-validation gave the fitted curvature (1 when not measured), and
+  // over how many corrected samples of the held-out cubes.
+  double curvature_scale = 1.0;
+  int curvature_scale_count = 0;
   std::string ToString() const;
 };
 

@@ -56,6 +56,12 @@ TEST(OptionsValidationTest, ABadFieldIsNamed) {
   TrackerCalibrationOptions holdout;
   holdout.holdout_every = 1;
   EXPECT_EQ(WhyInvalid(holdout).rfind("holdout_every: expected 0", 0), 0u);
+  TrackerCalibrationOptions blocks;
+  blocks.extrapolation_block_mm = -1.0;
+  EXPECT_EQ(WhyInvalid(blocks).rfind("extrapolation_block_mm: ", 0), 0u);
+  TableFitOptions scale;
+  scale.curvature_scale = 0.0;
+  EXPECT_EQ(WhyInvalid(scale).rfind("curvature_scale: ", 0), 0u);
   TrackerCalibrationOptions candidates;
   candidates.smoothing_candidates = {0.1, -1.0};
   EXPECT_EQ(WhyInvalid(candidates).rfind("smoothing_candidates: ", 0), 0u);

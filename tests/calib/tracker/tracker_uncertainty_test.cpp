@@ -67,7 +67,8 @@ Box3 Grown(Box3 box, double by_mm) {
 struct Figures {
   Normalised zone[kZones];
   Normalised by_distance[kBins];
-  std::vector<double> per_seed;  // the sampled regions' mean, per seed
+  std::vector<double> per_seed;         // the sampled regions' mean, per seed
+  std::vector<double> curvature_scale;  // what CalibrateTracker's block cross-validation gave
 };
 
 Figures Measure() {
@@ -77,6 +78,7 @@ Figures Measure() {
     fit_options.seed = static_cast<std::uint32_t>(600 + seed);
     const TrackerCalibration cal =
         CalibrateTracker(sim::ReportedSamples(sim::SimulateTracker(fit_options).samples));
+    f.curvature_scale.push_back(cal.curvature_scale);
     const TableFitOptions table_options;  // CalibrateTracker's default margin and fade
     const double margin = table_options.margin_mm;
     const double fade = table_options.fade_mm;
@@ -149,6 +151,10 @@ TEST(TrackerUncertaintyTest, ThePredictedErrorOfCorrectedReadingsMatchesTheObser
   }
   const auto [lo, hi] = std::minmax_element(f.per_seed.begin(), f.per_seed.end());
   std::printf("  sampled regions, per seed: %.2f to %.2f\n", *lo, *hi);
+  const auto [scale_lo, scale_hi] =
+      std::minmax_element(f.curvature_scale.begin(), f.curvature_scale.end());
+  std::printf("  curvature scale from the block cross-validation: %.2f to %.2f\n", *scale_lo,
+              *scale_hi);
   std::printf("  gap and margin by distance from the sampled boxes:\n");
   for (int b = 0; b < kBins; ++b) {
     const Normalised& s = f.by_distance[b];
@@ -160,11 +166,14 @@ TEST(TrackerUncertaintyTest, ThePredictedErrorOfCorrectedReadingsMatchesTheObser
   ASSERT_GT(f.zone[kSampled].readings, 20000);
   EXPECT_GE(f.zone[kSampled].Mean(), 0.7);
   EXPECT_LE(f.zone[kSampled].Mean(), 1.4);
-  // Next to the data (within 25 mm of a sampled box) the prediction still holds. Further out it
-  // grows too slowly with the distance (see calib/tracker/README.md, "Predicted error").
+  // Next to the data (within 25 mm of a sampled box) the prediction holds, and it still does
+  // 25-50 mm out; further out it grows too slowly with the distance (calib/tracker/README.md).
   ASSERT_GT(f.by_distance[0].readings, 1000);
   EXPECT_GE(f.by_distance[0].Mean(), 0.7);
   EXPECT_LE(f.by_distance[0].Mean(), 1.4);
+  ASSERT_GT(f.by_distance[1].readings, 1000);
+  EXPECT_GE(f.by_distance[1].Mean(), 0.7);
+  EXPECT_LE(f.by_distance[1].Mean(), 1.4);
 }
 
 }  // namespace
