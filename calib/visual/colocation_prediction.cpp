@@ -44,15 +44,17 @@ bool CheckFinite(const Eigen::Vector3d& value, const std::string& field, std::st
   return Fail(why, field + ": must be finite");
 }
 
-// A symmetric positive semi-definite 3x3 (to rounding) or a reason why not.
-bool CheckCovariance(const Eigen::Matrix3d& c, const std::string& field, std::string* why) {
+// A symmetric positive semi-definite matrix (to rounding) or a reason why not.
+template <int N>
+bool CheckCovariance(const Eigen::Matrix<double, N, N>& c, const std::string& field,
+                     std::string* why) {
   if (!c.allFinite()) return Fail(why, field + ": must be finite");
   const double scale = std::max(1.0, c.cwiseAbs().maxCoeff());
   if ((c - c.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) {
     return Fail(why, field + ": must be symmetric");
   }
   const double smallest =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(c).eigenvalues().minCoeff();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>>(c).eigenvalues().minCoeff();
   if (smallest < -1e-9 * scale) {
     return Fail(why,
                 field + ": must be positive semi-definite (eigenvalue " + Text(smallest) + ")");
@@ -60,9 +62,20 @@ bool CheckCovariance(const Eigen::Matrix3d& c, const std::string& field, std::st
   return true;
 }
 
+bool CheckRigid(const Eigen::Isometry3d& X, const std::string& field, std::string* why) {
+  if (!X.matrix().allFinite()) return Fail(why, field + ": must be finite");
+  const Eigen::Matrix3d R = X.linear();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 ||
+      R.determinant() < 0.0) {
+    return Fail(why, field + ": its rotation is not a rotation");
+  }
+  return true;
+}
+
 // S with S S^T = c for a covariance c (negative rounding in an eigenvalue taken as zero).
-Eigen::Matrix3d SquareRoot(const Eigen::Matrix3d& c) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(c);
+template <int N>
+Eigen::Matrix<double, N, N> SquareRoot(const Eigen::Matrix<double, N, N>& c) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eigen(c);
   return eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
 }
 
@@ -74,10 +87,10 @@ Eigen::Matrix3d RotationOf(const Eigen::Vector3d& rotation_vector_rad) {
 
 // One draw of the geometry and of every stage's error, in units of its standard deviation.
 struct Draw {
-  Eigen::Isometry3d X_screen_head = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_screen_head = Eigen::Isometry3d::Identity();  // the head frame H
   Eigen::Vector3d p_screen_tip = Eigen::Vector3d::Zero();
-  Eigen::Vector3d tip, screen_rotation, screen_translation, head_position, head_rotation, left_eye,
-      right_eye, both_eyes;
+  Eigen::Matrix<double, 6, 1> screen;
+  Eigen::Vector3d tip, head_position, head_rotation, left_eye, right_eye, both_eyes;
   Eigen::Vector2d image;
 };
 
@@ -98,18 +111,23 @@ std::vector<double> Errors(const ChainUncertainty& u, const std::vector<Draw>& d
   const double per_axis_head = u.head_position_mm / std::sqrt(3.0);
   const double per_axis_image = u.projector_mm / std::sqrt(2.0);
   const double per_axis_common = u.eyes_common_mm / std::sqrt(3.0);
-  const Eigen::Matrix3d left_root = SquareRoot(u.left_eye_covariance_mm2);
-  const Eigen::Matrix3d right_root = SquareRoot(u.right_eye_covariance_mm2);
+  const Eigen::Matrix3d left_root = SquareRoot<3>(u.left_eye_covariance_mm2);
+  const Eigen::Matrix3d right_root = SquareRoot<3>(u.right_eye_covariance_mm2);
+  const Eigen::Matrix<double, 6, 6> screen_root = SquareRoot<6>(u.screen_covariance);
+  const Eigen::Isometry3d X_head_receiver = u.X_receiver_head.inverse();
   std::vector<double> errors;
   errors.reserve(draws.size());
   for (const Draw& d : draws) {
     // What the chain believes, in the screen frame before the screen registration's error.
     const Eigen::Vector3d tip_drawn = d.p_screen_tip + (on.phantom ? per_axis_tip : 0.0) * d.tip;
-    Eigen::Isometry3d X_screen_head_modelled = d.X_screen_head;
+    // The head receiver where it is (the head frame drawn, the receiver mounted on it as the
+    // user's head frame says) and where the corrected tracker puts it.
+    const Eigen::Isometry3d X_screen_receiver = d.X_screen_head * X_head_receiver;
+    Eigen::Isometry3d X_screen_receiver_modelled = X_screen_receiver;
     if (on.tracker) {
-      X_screen_head_modelled.linear() =
-          RotationOf(u.head_orientation_rad * d.head_rotation) * d.X_screen_head.linear();
-      X_screen_head_modelled.translation() += per_axis_head * d.head_position;
+      X_screen_receiver_modelled.linear() =
+          RotationOf(u.head_orientation_rad * d.head_rotation) * X_screen_receiver.linear();
+      X_screen_receiver_modelled.translation() += per_axis_head * d.head_position;
     }
     const double eyes_on = on.eyes ? 1.0 : 0.0;
     const Eigen::Vector3d shared = per_axis_common * d.both_eyes;
@@ -119,16 +137,18 @@ std::vector<double> Errors(const ChainUncertainty& u, const std::vector<Draw>& d
         u.p_receiver_right_eye_mm + eyes_on * (right_root * d.right_eye + shared);
     // Everything the chain puts in the screen frame passes through X_screen_phantom: its error
     // moves the drawn tip and the modelled eyes together (about the PHANToM base).
+    const Eigen::Matrix<double, 6, 1> screen_error =
+        on.screen ? Eigen::Matrix<double, 6, 1>(screen_root * d.screen)
+                  : Eigen::Matrix<double, 6, 1>::Zero();
+    const Eigen::Matrix3d dR = RotationOf(screen_error.head<3>());
     auto through_screen = [&](const Eigen::Vector3d& p_screen) -> Eigen::Vector3d {
-      if (!on.screen) return p_screen;
-      const Eigen::Matrix3d dR = RotationOf(u.screen_rotation_rad.cwiseProduct(d.screen_rotation));
       return dR * (p_screen - u.p_screen_phantom_mm) + u.p_screen_phantom_mm +
-             u.screen_translation_mm.cwiseProduct(d.screen_translation);
+             screen_error.tail<3>();
     };
-    const StereoEyes actual{d.X_screen_head * u.p_receiver_left_eye_mm,
-                            d.X_screen_head * u.p_receiver_right_eye_mm};
-    const StereoEyes modelled{through_screen(X_screen_head_modelled * left),
-                              through_screen(X_screen_head_modelled * right)};
+    const StereoEyes actual{X_screen_receiver * u.p_receiver_left_eye_mm,
+                            X_screen_receiver * u.p_receiver_right_eye_mm};
+    const StereoEyes modelled{through_screen(X_screen_receiver_modelled * left),
+                              through_screen(X_screen_receiver_modelled * right)};
     const Eigen::Vector2d image_offset =
         on.projector ? Eigen::Vector2d(per_axis_image * d.image) : Eigen::Vector2d::Zero();
     const DisplayMap display = [&image_offset](const Eigen::Vector2d& p) {
@@ -158,8 +178,7 @@ std::vector<Draw> DrawAll(const ColocationGeometry& g) {
     d.X_screen_head.translation() = box(g.p_screen_head_mm, g.head_half_extent_mm);
     d.p_screen_tip = box(g.p_screen_tip_mm, g.tip_half_extent_mm);
     d.tip = gaussian3();
-    d.screen_rotation = gaussian3();
-    d.screen_translation = gaussian3();
+    d.screen << gaussian3(), gaussian3();
     d.head_position = gaussian3();
     d.head_rotation = gaussian3();
     d.left_eye = gaussian3();
@@ -174,15 +193,15 @@ std::vector<Draw> DrawAll(const ColocationGeometry& g) {
 
 bool ChainUncertainty::IsValid(std::string* why) const {
   return CheckSpread(phantom_tip_mm, "phantom_tip_mm", why) &&
-         CheckSpread(screen_rotation_rad, "screen_rotation_rad", why) &&
-         CheckSpread(screen_translation_mm, "screen_translation_mm", why) &&
+         CheckCovariance<6>(screen_covariance, "screen_covariance", why) &&
+         CheckRigid(X_receiver_head, "X_receiver_head", why) &&
          CheckFinite(p_screen_phantom_mm, "p_screen_phantom_mm", why) &&
          CheckSpread(head_position_mm, "head_position_mm", why) &&
          CheckSpread(head_orientation_rad, "head_orientation_rad", why) &&
          CheckFinite(p_receiver_left_eye_mm, "p_receiver_left_eye_mm", why) &&
          CheckFinite(p_receiver_right_eye_mm, "p_receiver_right_eye_mm", why) &&
-         CheckCovariance(left_eye_covariance_mm2, "left_eye_covariance_mm2", why) &&
-         CheckCovariance(right_eye_covariance_mm2, "right_eye_covariance_mm2", why) &&
+         CheckCovariance<3>(left_eye_covariance_mm2, "left_eye_covariance_mm2", why) &&
+         CheckCovariance<3>(right_eye_covariance_mm2, "right_eye_covariance_mm2", why) &&
          CheckSpread(eyes_common_mm, "eyes_common_mm", why) &&
          CheckSpread(projector_mm, "projector_mm", why);
 }

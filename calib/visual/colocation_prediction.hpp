@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <string>
 
 // The colocation error a user can expect, predicted from what each stage of the chain declares
@@ -22,11 +23,11 @@ struct ChainUncertainty {
   // The drawn tip's error from the PHANToM table: sqrt(mean tr C_tip) over the workspace
   // (PhantomAcceptance::tip_std_dev_mm), a 3-D RMS spread evenly over the axes.
   double phantom_tip_mm = 0.0;
-  // The screen registration X_screen_phantom = (exp(dr) R, t + dt): standard deviations of dr
-  // about the screen axes and of dt (ScreenRegistration::rotation_stddev_rad and
-  // translation_stddev_mm). The rotation turns about the PHANToM base, p_screen_phantom_mm.
-  Eigen::Vector3d screen_rotation_rad = Eigen::Vector3d::Zero();
-  Eigen::Vector3d screen_translation_mm = Eigen::Vector3d::Zero();
+  // The screen registration X_screen_phantom = (exp(dr) R, t + dt): the covariance of
+  // (dr rad about the screen axes, dt mm), ScreenRegistration::covariance (symmetric positive
+  // semi-definite; rotation and translation are strongly correlated, since the PHANToM base the
+  // rotation turns about, p_screen_phantom_mm, lies far from the touched screen).
+  Eigen::Matrix<double, 6, 6> screen_covariance = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Vector3d p_screen_phantom_mm = Eigen::Vector3d::Zero();
   // The head receiver's pose as the corrected tracker gives it in the PHANToM frame: a 3-D RMS
   // position error (the tracker's held-out corrected RMS) spread evenly over the axes, and a
@@ -39,6 +40,10 @@ struct ChainUncertainty {
   Eigen::Vector3d p_receiver_right_eye_mm = Eigen::Vector3d::Zero();
   Eigen::Matrix3d left_eye_covariance_mm2 = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d right_eye_covariance_mm2 = Eigen::Matrix3d::Zero();
+  // The user's head frame H in the receiver frame (HeadFrame::X_receiver_head: origin between
+  // the eyes, x toward the right eye, y up): how the receiver sits on this user's head, so that
+  // the eyes face the screen whatever the mount. Must be rigid.
+  Eigen::Isometry3d X_receiver_head = Eigen::Isometry3d::Identity();
   // An error both eye offsets share, a 3-D RMS spread evenly over the axes: the upstream error
   // at the time the eyes were calibrated (the head reading's, through the corrected tracker),
   // which moves both offsets alike. Shared errors matter less than independent ones: they move
@@ -51,16 +56,17 @@ struct ChainUncertainty {
   double projector_mm = 0.0;
 
   // False, with the first offending field and its value in *why, for a non-finite or negative
-  // figure, a non-finite eye offset, or an eye covariance that is not symmetric positive
-  // semi-definite.
+  // figure, a non-finite eye offset, a covariance that is not symmetric positive semi-definite,
+  // or a head frame that is not rigid.
   bool IsValid(std::string* why) const;
 };
 
-// Where the prediction is evaluated: the workbench's viewing geometry in the screen frame (mm,
-// the screen is z = 0, the viewer at z > 0). Heads and tips are drawn uniformly in boxes about
-// their centres. The defaults describe a seated user of the paper's workbench: the head 620 mm
-// in front of the screen and 150 mm below its centre, turned up to 10 degrees about x and y,
-// and tips 130-230 mm in front of the screen over 400 x 280 mm, the PHANToM's reach there.
+// Where the prediction is evaluated: the viewing geometry in the screen frame (mm, the screen
+// is z = 0, the viewer at z > 0). Head frames (the point between the eyes, facing the screen)
+// and tips are drawn uniformly in boxes about their centres. The defaults describe a seated user of
+// the paper's workbench: the head 620 mm in front of the screen and 150 mm below its centre, turned
+// up to 10 degrees about x and y, and tips 130-230 mm in front of the screen over 400 x 280 mm, the
+// PHANToM's reach there.
 struct ColocationGeometry {
   Eigen::Vector3d p_screen_head_mm{0.0, -150.0, 620.0};
   Eigen::Vector3d head_half_extent_mm{60.0, 60.0, 60.0};

@@ -146,9 +146,11 @@ Json ScreenRegistrationToJson(const calib::ScreenRegistration& r) {
   j["rotation_wxyz"] = Json::array({q.w(), q.x(), q.y(), q.z()});
   j["std_dev"] = {{"rotation_deg", Vector3ToJson(r.rotation_stddev_rad * 180.0 / calib::kPi)},
                   {"translation_mm", Vector3ToJson(r.translation_stddev_mm)},
+                  {"covariance", MatrixToJson(r.covariance)},
                   {"convention",
                    "X = (exp(dr) R, t + dt): rotation about the screen axes, absolute translation; "
-                   "s^2 (J^T J)^-1 with s^2 = sum |residual|^2 / (3 n - 6)"}};
+                   "covariance of (dr rad, dt mm) nu / (nu - 2) s^2 (J^T J)^-1 with "
+                   "s^2 = sum |residual|^2 / nu, nu = 3 n - 6"}};
   j["residual_metric"] =
       "rms_residual_mm = sqrt(mean over touches of |X_screen_phantom p_phantom - p_screen|^2)";
   j["rms_residual_mm"] = r.rms_residual_mm;

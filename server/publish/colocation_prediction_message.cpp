@@ -1,5 +1,6 @@
 // The predicted colocation error a profile carries (issue 12), from the stored results the
 // profile lists: every stage's declared uncertainty (calib/visual/colocation_prediction.hpp).
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -9,7 +10,6 @@
 
 #include "calib/geometry/rotation.hpp"
 #include "calib/visual/colocation_prediction.hpp"
-#include "server/publish/estimate_parsing.hpp"
 #include "server/publish/state_messages.hpp"
 #include "storage/names.hpp"
 
@@ -78,11 +78,33 @@ calib::ChainUncertainty UncertaintyOf(const storage::Profile& profile, const Use
       Figure(acceptance, "tip_std_dev_mm", Where(phantom, "metrics", "acceptance.tip_std_dev_mm"));
 
   const storage::ResultRecord& screen = Need(profile, storage::ResultKind::kScreen);
-  u.screen_rotation_rad =
-      Vector(screen.uncertainty, "rotation_deg", Where(screen, "uncertainty", "rotation_deg")) *
-      (calib::kPi / 180.0);
-  u.screen_translation_mm =
-      Vector(screen.uncertainty, "translation_mm", Where(screen, "uncertainty", "translation_mm"));
+  // The full covariance of (dr, dt) where stored; an older result's standard deviations as a
+  // diagonal (which overstates the error at the tips: rotation and translation correlate).
+  const std::string covariance_where = Where(screen, "uncertainty", "covariance");
+  if (screen.uncertainty.is_object() && screen.uncertainty.contains("covariance")) {
+    const storage::Json& rows = screen.uncertainty.at("covariance");
+    if (!rows.is_array() || rows.size() != 6) {
+      throw std::runtime_error(covariance_where + " is not 6x6");
+    }
+    for (int r = 0; r < 6; ++r) {
+      if (!rows.at(r).is_array() || rows.at(r).size() != 6) {
+        throw std::runtime_error(covariance_where + " is not 6x6");
+      }
+      for (int c = 0; c < 6; ++c) {
+        if (!rows.at(r).at(c).is_number()) {
+          throw std::runtime_error(covariance_where + " holds a non-number");
+        }
+        u.screen_covariance(r, c) = rows.at(r).at(c).get<double>();
+      }
+    }
+  } else {
+    const Eigen::Vector3d rotation_rad =
+        Vector(screen.uncertainty, "rotation_deg", Where(screen, "uncertainty", "rotation_deg")) *
+        (calib::kPi / 180.0);
+    const Eigen::Vector3d translation_mm = Vector(screen.uncertainty, "translation_mm",
+                                                  Where(screen, "uncertainty", "translation_mm"));
+    u.screen_covariance.diagonal() << rotation_rad.cwiseAbs2(), translation_mm.cwiseAbs2();
+  }
   u.p_screen_phantom_mm =
       Vector(screen.estimate, "translation_mm", Where(screen, "estimate", "translation_mm"));
 
@@ -90,6 +112,10 @@ calib::ChainUncertainty UncertaintyOf(const storage::Profile& profile, const Use
   // table can drive to zero); its orientation from the fit (a small term: 0.15 degrees over
   // the eyes' 60 mm lever is 0.16 mm).
   const storage::ResultRecord& tracker = Need(profile, storage::ResultKind::kTracker);
+  if (!(tracker.metrics.is_object() && tracker.metrics.value("heldout_count", 0) > 0)) {
+    throw std::runtime_error(Where(tracker, "metrics", "heldout_count") +
+                             ": no held-out reading was checked");
+  }
   u.head_position_mm = Figure(tracker.metrics, "heldout_position_rms_mm",
                               Where(tracker, "metrics", "heldout_position_rms_mm"));
   u.head_orientation_rad = Figure(tracker.metrics, "fit_after_orientation_rms_deg",
@@ -97,12 +123,32 @@ calib::ChainUncertainty UncertaintyOf(const storage::Profile& profile, const Use
                            (calib::kPi / 180.0) / std::sqrt(3.0);
 
   const storage::ResultRecord& projector = Need(profile, storage::ResultKind::kProjector);
-  u.projector_mm = Figure(projector.metrics, "leave_one_out_rms_mm",
-                          Where(projector, "metrics", "leave_one_out_rms_mm"));
+  // A left-out grid point's residual holds its own reading error (marker_mm per axis) beside
+  // the linearisation's error there: only the latter moves an image.
+  const double leave_one_out_mm = Figure(projector.metrics, "leave_one_out_rms_mm",
+                                         Where(projector, "metrics", "leave_one_out_rms_mm"));
+  double marker_mm = 0.0;
+  if (projector.solver_options.is_object() && projector.solver_options.contains("noise")) {
+    marker_mm = Figure(projector.solver_options.at("noise"), "marker_mm",
+                       Where(projector, "solver_options", "noise.marker_mm"));
+  }
+  u.projector_mm =
+      std::sqrt(std::max(0.0, leave_one_out_mm * leave_one_out_mm - 2.0 * marker_mm * marker_mm));
+
+  // How the receiver sits on this user's head (the eye-less view result).
+  if (!msg.has_head_frame()) throw std::runtime_error("the user's head frame is not calibrated");
+  const PoseMsg& pose = msg.X_receiver_head();
+  u.X_receiver_head.linear() =
+      calib::QuaternionFromWxyz(pose.q_wxyz()[0], pose.q_wxyz()[1], pose.q_wxyz()[2],
+                                pose.q_wxyz()[3], "X_receiver_head")
+          .toRotationMatrix();
+  u.X_receiver_head.translation() = Eigen::Vector3d(pose.p_mm()[0], pose.p_mm()[1], pose.p_mm()[2]);
 
   // Each eye's own error: the covariance its view result stores (eye_offset_covariance_mm2),
-  // else the published standard deviations as a diagonal. Both share the upstream error of the
-  // head reading when they were calibrated: the tracker's held-out figure.
+  // else the published standard deviations as a diagonal. The eyes share no error term here:
+  // the white part of the head readings they were calibrated with is already in each
+  // covariance, and the tracker's smooth residual distortion, which the offsets absorb where
+  // they were calibrated, largely cancels when the head is used in the same place.
   auto eye = [&](const EyeOffsetMsg& e, storage::Eye which, Eigen::Vector3d& p,
                  Eigen::Matrix3d& covariance) {
     Eigen::Vector3d stddev;
@@ -129,7 +175,6 @@ calib::ChainUncertainty UncertaintyOf(const storage::Profile& profile, const Use
   };
   eye(msg.left_eye(), storage::Eye::kLeft, u.p_receiver_left_eye_mm, u.left_eye_covariance_mm2);
   eye(msg.right_eye(), storage::Eye::kRight, u.p_receiver_right_eye_mm, u.right_eye_covariance_mm2);
-  u.eyes_common_mm = u.head_position_mm;
   return u;
 }
 
@@ -140,16 +185,20 @@ calib::ChainUncertainty UncertaintyOf(const storage::Profile& profile, const Use
 calib::ColocationPrediction CachedPrediction(const calib::ChainUncertainty& u) {
   std::string why;  // checked first: a NaN would break the map's ordering
   if (!u.IsValid(&why)) throw std::invalid_argument(why);
-  using Key = std::array<double, 38>;  // every field of ChainUncertainty
+  using Key = std::array<double, 80>;  // every field of ChainUncertainty
   Key key{};
   std::size_t i = 0;
   auto put = [&](const Eigen::Vector3d& v) {
     for (int k = 0; k < 3; ++k) key[i++] = v[k];
   };
   key[i++] = u.phantom_tip_mm;
-  put(u.screen_rotation_rad);
-  put(u.screen_translation_mm);
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) key[i++] = u.screen_covariance(r, c);
+  }
   put(u.p_screen_phantom_mm);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) key[i++] = u.X_receiver_head.matrix()(r, c);
+  }
   key[i++] = u.head_position_mm;
   key[i++] = u.head_orientation_rad;
   put(u.p_receiver_left_eye_mm);
@@ -179,6 +228,11 @@ PredictedColocationMsg PredictedColocationFor(const storage::Profile& profile,
   PredictedColocationMsg out;
   try {
     const calib::ColocationPrediction p = CachedPrediction(UncertaintyOf(profile, msg));
+    for (const double figure :
+         {p.rms_mm, p.p95_mm, p.phantom_mm, p.screen_mm, p.tracker_mm, p.eyes_mm, p.projector_mm}) {
+      // Inputs far beyond any workbench's (a finite but absurd stored figure) can overflow.
+      if (!std::isfinite(figure)) throw std::runtime_error("the prediction is not finite");
+    }
     out.present(true);
     out.rms_mm(p.rms_mm);
     out.p95_mm(p.p95_mm);

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -13,7 +14,7 @@ namespace colocate::calib {
 namespace {
 
 // One head pose and one tip (extents zero): only the errors vary between draws. Eyes at
-// z = 620 + 24 mm, the tip 180 mm in front of the screen.
+// z = 620 mm, the tip 180 mm in front of the screen.
 ColocationGeometry FixedGeometry() {
   ColocationGeometry g;
   g.head_half_extent_mm.setZero();
@@ -25,10 +26,29 @@ ColocationGeometry FixedGeometry() {
   return g;
 }
 
+// A receiver mounted square on the head, 42 mm above and 24 mm behind the eyes.
 ChainUncertainty Eyes() {
   ChainUncertainty u;
   u.p_receiver_left_eye_mm = {-31.0, -42.0, 24.0};
   u.p_receiver_right_eye_mm = {31.0, -42.0, 24.0};
+  u.X_receiver_head.translation() = Eigen::Vector3d(0.0, -42.0, 24.0);
+  return u;
+}
+
+// The same user with the receiver mounted turned: `R_head_receiver` the receiver's axes in the
+// head frame. Every receiver-frame input turns with it.
+ChainUncertainty Remounted(ChainUncertainty u, const Eigen::Matrix3d& R_head_receiver) {
+  Eigen::Isometry3d X_head_receiver_old = u.X_receiver_head.inverse();
+  Eigen::Isometry3d X_head_receiver_new = Eigen::Isometry3d::Identity();
+  X_head_receiver_new.linear() = R_head_receiver;
+  X_head_receiver_new.translation() = X_head_receiver_old.translation();
+  const Eigen::Isometry3d X_new_old = X_head_receiver_new.inverse() * X_head_receiver_old;
+  u.p_receiver_left_eye_mm = X_new_old * u.p_receiver_left_eye_mm;
+  u.p_receiver_right_eye_mm = X_new_old * u.p_receiver_right_eye_mm;
+  const Eigen::Matrix3d R = X_new_old.linear();
+  u.left_eye_covariance_mm2 = R * u.left_eye_covariance_mm2 * R.transpose();
+  u.right_eye_covariance_mm2 = R * u.right_eye_covariance_mm2 * R.transpose();
+  u.X_receiver_head = X_head_receiver_new.inverse();
   return u;
 }
 
@@ -61,11 +81,11 @@ TEST(ColocationPredictionTest, ATipErrorIsSeenAsItIs) {
 
 TEST(ColocationPredictionTest, AHeadPositionErrorIsScaledByEquationEight) {
   // Both eyes move by the head's error eps: |F - E| = |E_z| / |A_z + eps_z| |eps|, here
-  // 180 / 644 of the head's 2.0 mm (eps_z << A_z).
+  // 180 / 620 of the head's 2.0 mm (eps_z << A_z).
   ChainUncertainty u = Eyes();
   u.head_position_mm = 2.0;
   const ColocationPrediction p = PredictColocation(u, FixedGeometry());
-  EXPECT_NEAR(p.rms_mm / (2.0 * 180.0 / 644.0), 1.0, kMonteCarloTolerance);
+  EXPECT_NEAR(p.rms_mm / (2.0 * 180.0 / 620.0), 1.0, kMonteCarloTolerance);
   EXPECT_DOUBLE_EQ(p.tracker_mm, p.rms_mm);
 }
 
@@ -76,7 +96,7 @@ TEST(ColocationPredictionTest, AnErrorBothEyesShareMattersLessThanIndependentOne
   ChainUncertainty shared = Eyes();
   shared.eyes_common_mm = 2.0;
   const ColocationPrediction common = PredictColocation(shared, FixedGeometry());
-  EXPECT_NEAR(common.rms_mm / (2.0 * 180.0 / 644.0), 1.0, kMonteCarloTolerance);
+  EXPECT_NEAR(common.rms_mm / (2.0 * 180.0 / 620.0), 1.0, kMonteCarloTolerance);
   EXPECT_DOUBLE_EQ(common.eyes_mm, common.rms_mm);
   ChainUncertainty independent = Eyes();
   independent.left_eye_covariance_mm2 = Eigen::Matrix3d::Identity() * (4.0 / 3.0);
@@ -86,11 +106,11 @@ TEST(ColocationPredictionTest, AnErrorBothEyesShareMattersLessThanIndependentOne
 
 TEST(ColocationPredictionTest, AnImageShiftOnTheScreenIsScaledByTheComplementaryRatio) {
   // Both images move by d on the screen: by similar triangles the seen point moves by
-  // d (A_z - E_z) / A_z, here (644 - 180) / 644 of the projector's 0.5 mm.
+  // d (A_z - E_z) / A_z, here (620 - 180) / 620 of the projector's 0.5 mm.
   ChainUncertainty u = Eyes();
   u.projector_mm = 0.5;
   const ColocationPrediction p = PredictColocation(u, FixedGeometry());
-  EXPECT_NEAR(p.rms_mm / (0.5 * 464.0 / 644.0), 1.0, kMonteCarloTolerance);
+  EXPECT_NEAR(p.rms_mm / (0.5 * 440.0 / 620.0), 1.0, kMonteCarloTolerance);
   EXPECT_DOUBLE_EQ(p.projector_mm, p.rms_mm);
 }
 
@@ -99,9 +119,9 @@ TEST(ColocationPredictionTest, AScreenTranslationMovesTipAndEyesTogether) {
   // modelled eyes by the same vector, so both images move by it: the tip is seen displaced by
   // (1 - E_z / A_z) of it, less than a tip error alone of the same size.
   ChainUncertainty u = Eyes();
-  u.screen_translation_mm = {1.0, 1.0, 0.0};
+  u.screen_covariance.diagonal() << 0.0, 0.0, 0.0, 1.0, 1.0, 0.0;
   const ColocationPrediction screen = PredictColocation(u, FixedGeometry());
-  EXPECT_NEAR(screen.rms_mm / (std::sqrt(2.0) * 464.0 / 644.0), 1.0, kMonteCarloTolerance);
+  EXPECT_NEAR(screen.rms_mm / (std::sqrt(2.0) * 440.0 / 620.0), 1.0, kMonteCarloTolerance);
   EXPECT_DOUBLE_EQ(screen.screen_mm, screen.rms_mm);
 }
 
@@ -114,8 +134,7 @@ TEST(ColocationPredictionTest, SharesAddRoughlyInQuadratureAndTheFigureIsRepeata
   u.right_eye_covariance_mm2 = Eigen::Vector3d(1.0, 1.0, 4.0).asDiagonal();
   u.eyes_common_mm = 1.0;
   u.projector_mm = 0.3;
-  u.screen_rotation_rad = Eigen::Vector3d::Constant(0.001);
-  u.screen_translation_mm = Eigen::Vector3d::Constant(0.3);
+  u.screen_covariance.diagonal() << 1e-6, 1e-6, 1e-6, 0.09, 0.09, 0.09;
   const ColocationPrediction a = PredictColocation(u);
   const ColocationPrediction b = PredictColocation(u);
   EXPECT_EQ(a.rms_mm, b.rms_mm);  // a fixed seed: a republished profile does not change
@@ -125,6 +144,27 @@ TEST(ColocationPredictionTest, SharesAddRoughlyInQuadratureAndTheFigureIsRepeata
   EXPECT_NEAR(a.rms_mm / quadrature, 1.0, 0.1) << a.ToString();
   EXPECT_GT(a.p95_mm, a.rms_mm);
   EXPECT_NE(a.ToString().find("eyes"), std::string::npos);
+}
+
+TEST(ColocationPredictionTest, HowTheReceiverSitsOnTheHeadDoesNotMatter) {
+  // The eyes face the screen whatever the mount: the same user, the same errors in head-frame
+  // terms, with the receiver turned a quarter about x (cable to the back) and upside down.
+  ChainUncertainty u = Eyes();
+  u.left_eye_covariance_mm2 = Eigen::Vector3d(0.2, 0.3, 1.2).asDiagonal();
+  u.right_eye_covariance_mm2 = Eigen::Vector3d(0.2, 0.3, 1.2).asDiagonal();
+  u.head_position_mm = 1.0;
+  u.phantom_tip_mm = 0.5;
+  const double square = PredictColocation(u).rms_mm;
+  const Eigen::Matrix3d quarter =
+      Eigen::AngleAxisd(EIGEN_PI / 2, Eigen::Vector3d::UnitX()).matrix();
+  const Eigen::Matrix3d upside_down =
+      Eigen::AngleAxisd(EIGEN_PI, Eigen::Vector3d::UnitZ()).matrix();
+  for (const Eigen::Matrix3d& R : {quarter, upside_down}) {
+    const ChainUncertainty turned = Remounted(u, R);
+    EXPECT_GT((turned.p_receiver_left_eye_mm - u.p_receiver_left_eye_mm).norm(), 10.0);
+    // Different draws of the same distributions (the covariances' square roots turn too).
+    EXPECT_NEAR(PredictColocation(turned).rms_mm / square, 1.0, 0.05);
+  }
 }
 
 TEST(ColocationPredictionTest, BadInputIsRefusedByName) {
@@ -158,6 +198,13 @@ TEST(ColocationPredictionTest, BadInputIsRefusedByName) {
   g = ColocationGeometry{};
   g.p_screen_head_mm.z() = 300.0;
   EXPECT_NE(message(Eyes(), g).find("within 150 mm of a tip"), std::string::npos);
+  u = Eyes();
+  u.screen_covariance(3, 3) = -1.0;
+  EXPECT_NE(message(u, {}).find("screen_covariance: must be positive semi-definite"),
+            std::string::npos);
+  u = Eyes();
+  u.X_receiver_head.linear() *= 2.0;
+  EXPECT_NE(message(u, {}).find("X_receiver_head"), std::string::npos);
   g = ColocationGeometry{};
   g.samples = 0;
   EXPECT_NE(message(Eyes(), g).find("samples"), std::string::npos);

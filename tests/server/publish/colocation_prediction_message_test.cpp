@@ -28,15 +28,18 @@ storage::Profile Stages() {
   p.user = "ana";
   p.entries.push_back(Entry(storage::ResultKind::kPhantom, 1, storage::Json::object(),
                             storage::Json::object(), {{"acceptance", {{"tip_std_dev_mm", 0.48}}}}));
-  p.entries.push_back(
-      Entry(storage::ResultKind::kTracker, 2, storage::Json::object(), storage::Json::object(),
-            {{"heldout_position_rms_mm", 1.1}, {"fit_after_orientation_rms_deg", 0.2}}));
+  p.entries.push_back(Entry(storage::ResultKind::kTracker, 2, storage::Json::object(),
+                            storage::Json::object(),
+                            {{"heldout_position_rms_mm", 1.1},
+                             {"heldout_count", 120},
+                             {"fit_after_orientation_rms_deg", 0.2}}));
   p.entries.push_back(
       Entry(storage::ResultKind::kScreen, 3, {{"translation_mm", {10.0, -250.0, -40.0}}},
             {{"rotation_deg", {0.02, 0.03, 0.01}}, {"translation_mm", {0.1, 0.2, 0.15}}},
             storage::Json::object()));
   p.entries.push_back(Entry(storage::ResultKind::kProjector, 4, storage::Json::object(),
                             storage::Json::object(), {{"leave_one_out_rms_mm", 0.35}}));
+  p.entries.back().result.solver_options = {{"noise", {{"marker_mm", 0.1}}}};
   return p;
 }
 
@@ -48,26 +51,36 @@ UserProfile WithEyes() {
   msg.right_eye().present(true);
   msg.right_eye().p_receiver_eye_mm({31.0, -42.0, 24.0});
   msg.right_eye().stddev_mm({0.7, 1.0, 1.6});
+  msg.has_head_frame(true);
+  msg.X_receiver_head().p_mm({0.0, -42.0, 24.0});
+  msg.X_receiver_head().q_wxyz({1.0, 0.0, 0.0, 0.0});
   return msg;
+}
+
+// What the stored figures of Stages() and WithEyes() say, as calib takes them.
+calib::ChainUncertainty Expected() {
+  calib::ChainUncertainty u;
+  u.phantom_tip_mm = 0.48;
+  u.head_position_mm = 1.1;
+  u.head_orientation_rad = calib::DegToRad(0.2) / std::sqrt(3.0);
+  // Only standard deviations stored: a diagonal covariance.
+  const Eigen::Vector3d rotation_rad = Eigen::Vector3d(0.02, 0.03, 0.01) * calib::DegToRad(1.0);
+  u.screen_covariance.diagonal() << rotation_rad.cwiseAbs2(), 0.01, 0.04, 0.0225;
+  u.p_screen_phantom_mm = {10.0, -250.0, -40.0};
+  // The leave-one-out RMS less the left-out point's own reading error (2-D).
+  u.projector_mm = std::sqrt(0.35 * 0.35 - 2.0 * 0.1 * 0.1);
+  u.p_receiver_left_eye_mm = {-31.0, -42.0, 24.0};
+  u.left_eye_covariance_mm2 = Eigen::Vector3d(0.64, 0.81, 2.25).asDiagonal();
+  u.p_receiver_right_eye_mm = {31.0, -42.0, 24.0};
+  u.right_eye_covariance_mm2 = Eigen::Vector3d(0.49, 1.0, 2.56).asDiagonal();
+  u.X_receiver_head.translation() = Eigen::Vector3d(0.0, -42.0, 24.0);
+  return u;
 }
 
 TEST(PredictedColocationMessage, IsTheChainsPredictionFromTheStoredFigures) {
   const PredictedColocationMsg m = PredictedColocationFor(Stages(), WithEyes());
   ASSERT_TRUE(m.present()) << m.missing();
-  calib::ChainUncertainty u;
-  u.phantom_tip_mm = 0.48;
-  u.head_position_mm = 1.1;
-  u.head_orientation_rad = calib::DegToRad(0.2) / std::sqrt(3.0);
-  u.screen_rotation_rad = Eigen::Vector3d(0.02, 0.03, 0.01) * calib::DegToRad(1.0);
-  u.screen_translation_mm = {0.1, 0.2, 0.15};
-  u.p_screen_phantom_mm = {10.0, -250.0, -40.0};
-  u.projector_mm = 0.35;
-  u.p_receiver_left_eye_mm = {-31.0, -42.0, 24.0};
-  u.left_eye_covariance_mm2 = Eigen::Vector3d(0.64, 0.81, 2.25).asDiagonal();
-  u.p_receiver_right_eye_mm = {31.0, -42.0, 24.0};
-  u.right_eye_covariance_mm2 = Eigen::Vector3d(0.49, 1.0, 2.56).asDiagonal();
-  u.eyes_common_mm = 1.1;  // the tracker's held-out figure, shared by both eyes
-  const calib::ColocationPrediction expected = calib::PredictColocation(u);
+  const calib::ColocationPrediction expected = calib::PredictColocation(Expected());
   EXPECT_DOUBLE_EQ(m.rms_mm(), expected.rms_mm);
   EXPECT_DOUBLE_EQ(m.p95_mm(), expected.p95_mm);
   EXPECT_DOUBLE_EQ(m.phantom_mm(), expected.phantom_mm);
@@ -101,11 +114,32 @@ TEST(PredictedColocationMessage, NamesWhatIsMissingInsteadOfGuessing) {
   EXPECT_FALSE(m.present());
   EXPECT_EQ(m.missing(), "result 2 (tracker) metrics.heldout_position_rms_mm is not stored");
 
+  storage::Profile none_held_out = Stages();
+  none_held_out.entries[1].result.metrics["heldout_count"] = 0;
+  m = PredictedColocationFor(none_held_out, WithEyes());
+  EXPECT_FALSE(m.present());
+  EXPECT_EQ(m.missing(),
+            "result 2 (tracker) metrics.heldout_count: no held-out reading was checked");
+
+  UserProfile no_head = WithEyes();
+  no_head.has_head_frame(false);
+  m = PredictedColocationFor(Stages(), no_head);
+  EXPECT_FALSE(m.present());
+  EXPECT_EQ(m.missing(), "the user's head frame is not calibrated");
+
   storage::Profile negative = Stages();
   negative.entries[0].result.metrics["acceptance"]["tip_std_dev_mm"] = -1.0;
   m = PredictedColocationFor(negative, WithEyes());
   EXPECT_FALSE(m.present());
   EXPECT_NE(m.missing().find("acceptance.tip_std_dev_mm is -1"), std::string::npos) << m.missing();
+
+  // A finite but absurd figure breaks the geometry or overflows: withheld with the reason, never
+  // published as inf.
+  storage::Profile absurd = Stages();
+  absurd.entries[0].result.metrics["acceptance"]["tip_std_dev_mm"] = 1e300;
+  m = PredictedColocationFor(absurd, WithEyes());
+  EXPECT_FALSE(m.present());
+  EXPECT_FALSE(m.missing().empty());
 
   UserProfile bad_eye = WithEyes();
   bad_eye.left_eye().stddev_mm({0.8, std::nan(""), 1.5});
@@ -113,6 +147,31 @@ TEST(PredictedColocationMessage, NamesWhatIsMissingInsteadOfGuessing) {
   EXPECT_FALSE(m.present());
   EXPECT_NE(m.missing().find("left_eye_covariance_mm2: must be finite"), std::string::npos)
       << m.missing();
+}
+
+TEST(PredictedColocationMessage, TakesTheScreensFullCovarianceWhereStored) {
+  // Rotation and translation of X_screen_phantom correlate strongly (the base the rotation
+  // turns about is far from the touched screen); the stored covariance keeps that.
+  storage::Profile profile = Stages();
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  covariance.diagonal() << 1e-7, 1e-7, 1e-7, 0.04, 0.04, 0.04;
+  covariance(0, 4) = covariance(4, 0) = -0.9 * std::sqrt(1e-7 * 0.04);
+  storage::Json rows = storage::Json::array();
+  for (int r = 0; r < 6; ++r) {
+    storage::Json row = storage::Json::array();
+    for (int c = 0; c < 6; ++c) row.push_back(covariance(r, c));
+    rows.push_back(row);
+  }
+  profile.entries[2].result.uncertainty["covariance"] = rows;
+  const PredictedColocationMsg m = PredictedColocationFor(profile, WithEyes());
+  ASSERT_TRUE(m.present()) << m.missing();
+  calib::ChainUncertainty u = Expected();
+  u.screen_covariance = covariance;
+  EXPECT_DOUBLE_EQ(m.screen_mm(), calib::PredictColocation(u).screen_mm);
+
+  profile.entries[2].result.uncertainty["covariance"][5] = {1.0};
+  EXPECT_EQ(PredictedColocationFor(profile, WithEyes()).missing(),
+            "result 3 (screen) uncertainty.covariance is not 6x6");
 }
 
 TEST(PredictedColocationMessage, TakesEachEyesFullCovarianceFromItsViewResult) {
@@ -130,20 +189,8 @@ TEST(PredictedColocationMessage, TakesEachEyesFullCovarianceFromItsViewResult) {
   profile.entries.push_back(view);
   const PredictedColocationMsg with_covariance = PredictedColocationFor(profile, WithEyes());
   ASSERT_TRUE(with_covariance.present()) << with_covariance.missing();
-
-  calib::ChainUncertainty u;
-  u.phantom_tip_mm = 0.48;
-  u.head_position_mm = 1.1;
-  u.head_orientation_rad = calib::DegToRad(0.2) / std::sqrt(3.0);
-  u.screen_rotation_rad = Eigen::Vector3d(0.02, 0.03, 0.01) * calib::DegToRad(1.0);
-  u.screen_translation_mm = {0.1, 0.2, 0.15};
-  u.p_screen_phantom_mm = {10.0, -250.0, -40.0};
-  u.projector_mm = 0.35;
-  u.p_receiver_left_eye_mm = {-31.0, -42.0, 24.0};
+  calib::ChainUncertainty u = Expected();
   u.left_eye_covariance_mm2 = left;
-  u.p_receiver_right_eye_mm = {31.0, -42.0, 24.0};
-  u.right_eye_covariance_mm2 = Eigen::Vector3d(0.49, 1.0, 2.56).asDiagonal();
-  u.eyes_common_mm = 1.1;
   EXPECT_DOUBLE_EQ(with_covariance.eyes_mm(), calib::PredictColocation(u).eyes_mm);
 
   profile.entries.back().result.estimate["eye_offset_covariance_mm2"][2] = {1.0, 2.0};
