@@ -54,13 +54,16 @@ bool EyeCalibrationOptions::IsValid(std::string* error) const {
   return c::AtLeast(min_alignments, 2, "min_alignments", error) &&
          c::NonNegative(min_line_spread_rad, "min_line_spread_rad", error) &&
          c::NonNegative(min_marker_tip_distance_mm, "min_marker_tip_distance_mm", error) &&
-         c::AtLeast(max_iterations, 1, "max_iterations", error);
+         c::AtLeast(max_iterations, 1, "max_iterations", error) &&
+         c::NonNegative(shared_tip_mm, "shared_tip_mm", error) &&
+         c::NonNegative(shared_head_mm, "shared_head_mm", error) &&
+         c::NonNegative(shared_frame_mm, "shared_frame_mm", error);
 }
 
-EyeCalibration CalibrateEye(const std::vector<EyeAlignment>& alignments,
-                            const EyeCalibrationOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("eye calibration: " + why);
+namespace {
+
+EyeCalibration CalibrateFromAlignmentNoise(const std::vector<EyeAlignment>& alignments,
+                                           const EyeCalibrationOptions& options) {
   const int n = static_cast<int>(alignments.size());
   const int needed = std::max(options.min_alignments, 2);
   if (n < needed) {
@@ -152,6 +155,51 @@ EyeCalibration CalibrateEye(const std::vector<EyeAlignment>& alignments,
   result.rms_eye_to_line_mm = eye_metrics.rms_mm;
   result.max_eye_to_line_mm = eye_metrics.max_mm;
   result.rms_tip_to_sight_line_mm = RootMeanSquare(result.tip_to_sight_line_mm);
+  return result;
+}
+
+// The eye's sensitivity to one error shared by every alignment: d p_receiver_eye / d shift for
+// a shift of the tips, the head positions, or both, along each world axis (a difference
+// quotient; the solve is all but linear over a few tenths of a millimetre).
+Eigen::Matrix3d SharedErrorJacobian(const std::vector<EyeAlignment>& alignments,
+                                    const EyeCalibrationOptions& options,
+                                    const Eigen::Vector3d& p_receiver_eye, bool tip, bool head) {
+  constexpr double kStepMm = 0.1;
+  Eigen::Matrix3d J;
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<EyeAlignment> shifted = alignments;
+    const Eigen::Vector3d step = kStepMm * Eigen::Vector3d::Unit(axis);
+    for (EyeAlignment& a : shifted) {
+      if (tip) a.p_world_tip += step;
+      if (head) a.X_world_receiver.translation() += step;
+    }
+    J.col(axis) =
+        (CalibrateFromAlignmentNoise(shifted, options).p_receiver_eye - p_receiver_eye) / kStepMm;
+  }
+  return J;
+}
+
+}  // namespace
+
+EyeCalibration CalibrateEye(const std::vector<EyeAlignment>& alignments,
+                            const EyeCalibrationOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("eye calibration: " + why);
+  EyeCalibration result = CalibrateFromAlignmentNoise(alignments, options);
+  const struct {
+    double stddev_mm;
+    bool tip, head;
+  } shared[] = {{options.shared_tip_mm, true, false},
+                {options.shared_head_mm, false, true},
+                {options.shared_frame_mm, true, true}};
+  for (const auto& s : shared) {
+    if (s.stddev_mm == 0.0) continue;
+    const Eigen::Matrix3d J =
+        SharedErrorJacobian(alignments, options, result.p_receiver_eye, s.tip, s.head);
+    result.shared_covariance_mm2 += s.stddev_mm * s.stddev_mm * J * J.transpose();
+  }
+  result.covariance_mm2 += result.shared_covariance_mm2;
+  result.eye_stddev_mm = result.covariance_mm2.diagonal().cwiseSqrt();
   return result;
 }
 

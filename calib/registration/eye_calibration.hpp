@@ -32,9 +32,20 @@ struct EyeCalibrationOptions {
   bool refine = true;
   // Levenberg-Marquardt iterations of the refinement. Default 50.
   int max_iterations = 50;
+  // Errors every alignment shares, which the residuals cannot show (model error: the upstream
+  // stages' own errors, smooth over the few centimetres the alignments span), as per-axis
+  // standard deviations in the alignments' frame, mm: the tool tip's (the PHANToM table's),
+  // the head receiver's position (the corrected tracker's), and one moving tip and receiver
+  // together (the registration of the frame both are expressed in; the markers stay). Each is
+  // propagated through the solve (a difference quotient per axis) and added to covariance_mm2.
+  // A shared tip error is magnified at the eye by |eye - marker| / |tip - marker|, some three
+  // times at a workbench. Default 0: the covariance of the alignment noise alone.
+  double shared_tip_mm = 0.0;
+  double shared_head_mm = 0.0;
+  double shared_frame_mm = 0.0;
 
-  // False with *error naming the field: min_alignments < 2, a negative spread or distance,
-  // fewer than 1 iteration.
+  // False with *error naming the field: min_alignments < 2, a negative spread, distance or
+  // shared error, fewer than 1 iteration.
   bool IsValid(std::string* error) const;
 };
 
@@ -43,7 +54,11 @@ struct EyeCalibrationOptions {
 struct EyeCalibration {
   Eigen::Vector3d p_receiver_eye = Eigen::Vector3d::Zero();  // e_L or e_R (the final estimate)
   Eigen::Vector3d eye_stddev_mm = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d covariance_mm2 = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d covariance_mm2 = Eigen::Matrix3d::Zero();  // all of it: the noise's and shared
+  // The part of covariance_mm2 from the shared errors of EyeCalibrationOptions (zero without
+  // them): the other eye, calibrated with the same upstream stages, has much the same error, so
+  // a consumer that uses both eyes (the predicted colocation error) treats it as common to both.
+  Eigen::Matrix3d shared_covariance_mm2 = Eigen::Matrix3d::Zero();
   Eigen::Vector3d linear_p_receiver_eye = Eigen::Vector3d::Zero();  // linear least squares
 
   // eye_to_line_mm[i]: distance from the eye in the world, X_world_receiver[i] * p_receiver_eye, to

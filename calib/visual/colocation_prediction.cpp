@@ -1,5 +1,6 @@
 #include "calib/visual/colocation_prediction.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -79,6 +80,15 @@ Eigen::Matrix<double, N, N> SquareRoot(const Eigen::Matrix<double, N, N>& c) {
   return eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
 }
 
+// L with L L^T = c, lower triangular (a covariance semi-definite to rounding gets a ridge of
+// 1e-12 of its trace).
+Eigen::Matrix3d CholeskyRoot(const Eigen::Matrix3d& c) {
+  if (c.isZero(0.0)) return Eigen::Matrix3d::Zero();
+  const Eigen::LLT<Eigen::Matrix3d> llt(c + 1e-12 * c.trace() * Eigen::Matrix3d::Identity());
+  if (llt.info() == Eigen::Success) return llt.matrixL();
+  return SquareRoot<3>(c);
+}
+
 Eigen::Matrix3d RotationOf(const Eigen::Vector3d& rotation_vector_rad) {
   const double angle = rotation_vector_rad.norm();
   if (angle == 0.0) return Eigen::Matrix3d::Identity();
@@ -110,7 +120,10 @@ std::vector<double> Errors(const ChainUncertainty& u, const std::vector<Draw>& d
   const double per_axis_tip = u.phantom_tip_mm / std::sqrt(3.0);
   const double per_axis_head = u.head_position_mm / std::sqrt(3.0);
   const double per_axis_image = u.projector_mm / std::sqrt(2.0);
-  const double per_axis_common = u.eyes_common_mm / std::sqrt(3.0);
+  // One draw of the shared error drives both eyes: Cholesky factors, which for two similar
+  // covariances are similar, so the eyes move together.
+  const Eigen::Matrix3d left_shared_root = CholeskyRoot(u.left_eye_shared_covariance_mm2);
+  const Eigen::Matrix3d right_shared_root = CholeskyRoot(u.right_eye_shared_covariance_mm2);
   const Eigen::Matrix3d left_root = SquareRoot<3>(u.left_eye_covariance_mm2);
   const Eigen::Matrix3d right_root = SquareRoot<3>(u.right_eye_covariance_mm2);
   const Eigen::Matrix<double, 6, 6> screen_root = SquareRoot<6>(u.screen_covariance);
@@ -130,11 +143,12 @@ std::vector<double> Errors(const ChainUncertainty& u, const std::vector<Draw>& d
       X_screen_receiver_modelled.translation() += per_axis_head * d.head_position;
     }
     const double eyes_on = on.eyes ? 1.0 : 0.0;
-    const Eigen::Vector3d shared = per_axis_common * d.both_eyes;
     const Eigen::Vector3d left =
-        u.p_receiver_left_eye_mm + eyes_on * (left_root * d.left_eye + shared);
+        u.p_receiver_left_eye_mm +
+        eyes_on * (left_root * d.left_eye + left_shared_root * d.both_eyes);
     const Eigen::Vector3d right =
-        u.p_receiver_right_eye_mm + eyes_on * (right_root * d.right_eye + shared);
+        u.p_receiver_right_eye_mm +
+        eyes_on * (right_root * d.right_eye + right_shared_root * d.both_eyes);
     // Everything the chain puts in the screen frame passes through X_screen_phantom: its error
     // moves the drawn tip and the modelled eyes together (about the PHANToM base).
     const Eigen::Matrix<double, 6, 1> screen_error =
@@ -202,7 +216,10 @@ bool ChainUncertainty::IsValid(std::string* why) const {
          CheckFinite(p_receiver_right_eye_mm, "p_receiver_right_eye_mm", why) &&
          CheckCovariance<3>(left_eye_covariance_mm2, "left_eye_covariance_mm2", why) &&
          CheckCovariance<3>(right_eye_covariance_mm2, "right_eye_covariance_mm2", why) &&
-         CheckSpread(eyes_common_mm, "eyes_common_mm", why) &&
+         CheckCovariance<3>(left_eye_shared_covariance_mm2, "left_eye_shared_covariance_mm2",
+                            why) &&
+         CheckCovariance<3>(right_eye_shared_covariance_mm2, "right_eye_shared_covariance_mm2",
+                            why) &&
          CheckSpread(projector_mm, "projector_mm", why);
 }
 

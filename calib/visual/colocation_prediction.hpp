@@ -34,22 +34,22 @@ struct ChainUncertainty {
   // per-axis orientation standard deviation.
   double head_position_mm = 0.0;
   double head_orientation_rad = 0.0;
-  // The eye offsets in the head receiver frame (paper 4.4) and their covariances
-  // (EyeCalibration::covariance_mm2: symmetric, positive semi-definite), each eye's own error.
+  // The eye offsets in the head receiver frame (paper 4.4) and their covariances, each split
+  // into the eye's own part (its alignment noise: independent between the eyes) and the part
+  // from errors both eyes share (EyeCalibration::shared_covariance_mm2: the upstream stages'
+  // errors, common to the two eyes' calibrations). All symmetric positive semi-definite. Shared
+  // errors matter less than independent ones: they move the perceived point by equation (8)'s
+  // E_z / A_z, where a difference between the eyes changes the disparity and so the depth.
   Eigen::Vector3d p_receiver_left_eye_mm = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_receiver_right_eye_mm = Eigen::Vector3d::Zero();
   Eigen::Matrix3d left_eye_covariance_mm2 = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d right_eye_covariance_mm2 = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d left_eye_shared_covariance_mm2 = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d right_eye_shared_covariance_mm2 = Eigen::Matrix3d::Zero();
   // The user's head frame H in the receiver frame (HeadFrame::X_receiver_head: origin between
   // the eyes, x toward the right eye, y up): how the receiver sits on this user's head, so that
   // the eyes face the screen whatever the mount. Must be rigid.
   Eigen::Isometry3d X_receiver_head = Eigen::Isometry3d::Identity();
-  // An error both eye offsets share, a 3-D RMS spread evenly over the axes: the upstream error
-  // at the time the eyes were calibrated (the head reading's, through the corrected tracker),
-  // which moves both offsets alike. Shared errors matter less than independent ones: they move
-  // the perceived point by equation (8)'s E_z / A_z, where a difference between the eyes changes
-  // the disparity and so the depth.
-  double eyes_common_mm = 0.0;
   // Where an image appears on the screen against where it was meant: the linearisation's
   // leave-one-out RMS, a 2-D RMS spread evenly over x and y. The projector's residual
   // distortion is smooth, so the two images of one point move together.

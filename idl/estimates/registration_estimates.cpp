@@ -60,6 +60,8 @@ Json EyeCalibrationToJson(const calib::EyeCalibration& r, const std::string& eye
   j["eye_offset_mm"] = Vector3ToJson(r.p_receiver_eye);
   j["eye_offset_stddev_mm"] = Vector3ToJson(r.eye_stddev_mm);
   j["eye_offset_covariance_mm2"] = MatrixToJson(r.covariance_mm2);
+  // The part of the covariance from errors the other eye shares (upstream stages' own errors).
+  j["eye_offset_shared_covariance_mm2"] = MatrixToJson(r.shared_covariance_mm2);
   j["linear_eye_offset_mm"] = Vector3ToJson(r.linear_p_receiver_eye);
   j["frames"] = "eye_offset_mm in the head receiver frame";
   j["residual_metric"] =

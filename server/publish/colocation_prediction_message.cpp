@@ -144,37 +144,47 @@ calib::ChainUncertainty UncertaintyOf(const storage::Profile& profile, const Use
           .toRotationMatrix();
   u.X_receiver_head.translation() = Eigen::Vector3d(pose.p_mm()[0], pose.p_mm()[1], pose.p_mm()[2]);
 
-  // Each eye's own error: the covariance its view result stores (eye_offset_covariance_mm2),
-  // else the published standard deviations as a diagonal. The eyes share no error term here:
-  // the white part of the head readings they were calibrated with is already in each
-  // covariance, and the tracker's smooth residual distortion, which the offsets absorb where
-  // they were calibrated, largely cancels when the head is used in the same place.
+  // Each eye's error: the covariance its view result stores (eye_offset_covariance_mm2), else
+  // the published standard deviations as a diagonal; the part of it from upstream errors that
+  // both eyes share (eye_offset_shared_covariance_mm2, where stored) is drawn once for both.
+  auto matrix = [](const storage::ResultRecord& record, const std::string& key) {
+    const std::string where = Where(record, "estimate", key);
+    const storage::Json& rows = record.estimate.at(key);
+    if (!rows.is_array() || rows.size() != 3) throw std::runtime_error(where + " is not 3x3");
+    Eigen::Matrix3d m;
+    for (int r = 0; r < 3; ++r) {
+      m.row(r) = Vector(storage::Json{{"row", rows.at(r)}}, "row", where).transpose();
+    }
+    return m;
+  };
   auto eye = [&](const EyeOffsetMsg& e, storage::Eye which, Eigen::Vector3d& p,
-                 Eigen::Matrix3d& covariance) {
+                 Eigen::Matrix3d& own, Eigen::Matrix3d& shared) {
     Eigen::Vector3d stddev;
     for (int i = 0; i < 3; ++i) {
       p[i] = e.p_receiver_eye_mm()[i];
       stddev[i] = e.stddev_mm()[i];
     }
-    covariance = stddev.cwiseAbs2().asDiagonal();
+    own = stddev.cwiseAbs2().asDiagonal();
+    shared.setZero();
     const storage::ResultRecord* view = nullptr;
     for (const storage::ProfileEntry& entry : profile.entries) {
       if (entry.result.slot.kind == storage::ResultKind::kView && entry.result.slot.eye == which) {
         view = &entry.result;
       }
     }
-    if (view != nullptr && view->estimate.is_object() &&
-        view->estimate.contains("eye_offset_covariance_mm2")) {
-      const std::string where = Where(*view, "estimate", "eye_offset_covariance_mm2");
-      const storage::Json& rows = view->estimate.at("eye_offset_covariance_mm2");
-      if (!rows.is_array() || rows.size() != 3) throw std::runtime_error(where + " is not 3x3");
-      for (int r = 0; r < 3; ++r) {
-        covariance.row(r) = Vector(storage::Json{{"row", rows.at(r)}}, "row", where).transpose();
-      }
+    if (view == nullptr || !view->estimate.is_object()) return;
+    if (view->estimate.contains("eye_offset_covariance_mm2")) {
+      own = matrix(*view, "eye_offset_covariance_mm2");
+    }
+    if (view->estimate.contains("eye_offset_shared_covariance_mm2")) {
+      shared = matrix(*view, "eye_offset_shared_covariance_mm2");
+      own -= shared;
     }
   };
-  eye(msg.left_eye(), storage::Eye::kLeft, u.p_receiver_left_eye_mm, u.left_eye_covariance_mm2);
-  eye(msg.right_eye(), storage::Eye::kRight, u.p_receiver_right_eye_mm, u.right_eye_covariance_mm2);
+  eye(msg.left_eye(), storage::Eye::kLeft, u.p_receiver_left_eye_mm, u.left_eye_covariance_mm2,
+      u.left_eye_shared_covariance_mm2);
+  eye(msg.right_eye(), storage::Eye::kRight, u.p_receiver_right_eye_mm, u.right_eye_covariance_mm2,
+      u.right_eye_shared_covariance_mm2);
   return u;
 }
 
@@ -185,7 +195,7 @@ calib::ChainUncertainty UncertaintyOf(const storage::Profile& profile, const Use
 calib::ColocationPrediction CachedPrediction(const calib::ChainUncertainty& u) {
   std::string why;  // checked first: a NaN would break the map's ordering
   if (!u.IsValid(&why)) throw std::invalid_argument(why);
-  using Key = std::array<double, 80>;  // every field of ChainUncertainty
+  using Key = std::array<double, 97>;  // every field of ChainUncertainty
   Key key{};
   std::size_t i = 0;
   auto put = [&](const Eigen::Vector3d& v) {
@@ -205,7 +215,8 @@ calib::ColocationPrediction CachedPrediction(const calib::ChainUncertainty& u) {
   put(u.p_receiver_right_eye_mm);
   for (int r = 0; r < 3; ++r) put(u.left_eye_covariance_mm2.row(r).transpose());
   for (int r = 0; r < 3; ++r) put(u.right_eye_covariance_mm2.row(r).transpose());
-  key[i++] = u.eyes_common_mm;
+  for (int r = 0; r < 3; ++r) put(u.left_eye_shared_covariance_mm2.row(r).transpose());
+  for (int r = 0; r < 3; ++r) put(u.right_eye_shared_covariance_mm2.row(r).transpose());
   key[i++] = u.projector_mm;
   static std::mutex mutex;
   static std::map<Key, calib::ColocationPrediction> cache;

@@ -92,6 +92,50 @@ std::optional<KnownEye> StoredEye(const ResolvedJob& job, storage::Eye eye) {
   return known;
 }
 
+// A stored figure >= 0, or 0 when the result does not hold it (a result solved before it was
+// stored): the shared error it would add is then left out, as before.
+double StoredFigure(const storage::Json& json, std::initializer_list<const char*> path) {
+  const storage::Json* at = &json;
+  for (const char* key : path) {
+    if (!at->is_object() || !at->contains(key)) return 0.0;
+    at = &at->at(key);
+  }
+  if (!at->is_number()) return 0.0;
+  const double value = at->get<double>();
+  return std::isfinite(value) && value > 0.0 ? value : 0.0;
+}
+
+// The upstream stages' own errors, which every alignment of a raw session shares and its
+// residuals cannot show (issue 12: the reported uncertainty includes model error): the tool
+// tip's from the PHANToM table (its tip sigma, a 3-D RMS), the head receiver's from the
+// corrected tracker (its held-out RMS, 3-D; its white part is counted again, which errs on the
+// safe side), and the screen registration's, which moves tip and receiver together (its
+// translation standard deviations). Per-axis figures for calib::EyeCalibrationOptions.
+void SetSharedErrors(const Upstream& upstream, calib::EyeCalibrationOptions& eye) {
+  const double per_axis = 1.0 / std::sqrt(3.0);
+  if (upstream.phantom) {
+    eye.shared_tip_mm =
+        StoredFigure(upstream.phantom->metrics, {"acceptance", "tip_std_dev_mm"}) * per_axis;
+  }
+  if (upstream.tracker) {
+    eye.shared_head_mm =
+        StoredFigure(upstream.tracker->metrics, {"heldout_position_rms_mm"}) * per_axis;
+  }
+  if (upstream.screen && upstream.screen->uncertainty.is_object() &&
+      upstream.screen->uncertainty.contains("translation_mm") &&
+      upstream.screen->uncertainty.at("translation_mm").is_array()) {
+    double sum = 0.0;
+    int count = 0;
+    for (const auto& v : upstream.screen->uncertainty.at("translation_mm")) {
+      if (v.is_number() && std::isfinite(v.get<double>())) {
+        sum += v.get<double>() * v.get<double>();
+        ++count;
+      }
+    }
+    if (count == 3) eye.shared_frame_mm = std::sqrt(sum / 3.0);
+  }
+}
+
 }  // namespace
 
 // Options (options_json): min_spread_deg (default 5), linear_only (false), min_alignments (3),
@@ -110,7 +154,7 @@ SolveOutcome SolveView(const ResolvedJob& job) {
       {"min_spread_deg", "linear_only", "min_alignments", "min_marker_tip_distance_mm",
        "pupillometer_mm", "tolerance_mm", "up", "right_axis", "noise"});
   const calib::NoiseModel noise = ParseNoise(options);
-  const ViewOptions view_options = ParseOptions(options);
+  ViewOptions view_options = ParseOptions(options);
 
   // Raw alignments are composed into the screen frame with the active results: the head
   // reading corrected and registered (tracker), the probe tip from the joint readings (PHANToM),
@@ -126,6 +170,7 @@ SolveOutcome SolveView(const ResolvedJob& job) {
                           storage::ResultKind::kTracker},
                          job.where + ": eye alignments are raw readings")
           : Upstream{};
+  if (raw) SetSharedErrors(upstream, view_options.eye);
   std::array<std::vector<calib::EyeAlignment>, 2> alignments;
   for (std::size_t i = 0; i < measurements.size(); ++i) {
     const storage::EyeAlignment& m = measurements[i];
@@ -171,6 +216,9 @@ SolveOutcome SolveView(const ResolvedJob& job) {
                         {"linear_only", !view_options.eye.refine},
                         {"min_alignments", view_options.eye.min_alignments},
                         {"min_marker_tip_distance_mm", view_options.eye.min_marker_tip_distance_mm},
+                        {"shared_tip_mm", view_options.eye.shared_tip_mm},
+                        {"shared_head_mm", view_options.eye.shared_head_mm},
+                        {"shared_frame_mm", view_options.eye.shared_frame_mm},
                         {"noise", NoiseToJson(noise)}});
     record.rms_mm = calibration.rms_eye_to_line_mm;
     record.sample_count = calibration.num_alignments;

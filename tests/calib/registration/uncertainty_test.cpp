@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <random>
 
 #include "calib/registration/eye_calibration.hpp"
 #include "calib/registration/pivot_calibration.hpp"
@@ -195,6 +196,54 @@ TEST(EyeUncertaintyTest, TheEyeCovarianceMatchesTheObservedErrors) {
   std::printf("eye: mean NEES/3 over %d seeds %.2f\n", kRuns, mean);
   EXPECT_GE(mean, 0.7);
   EXPECT_LE(mean, 1.4);
+}
+
+// In a chain, the alignments' tips, head readings and frame come from upstream stages whose own
+// errors every alignment shares (a PHANToM table's tip error, the corrected tracker's, the screen
+// registration's) and the residuals cannot show. Declared (EyeCalibrationOptions::shared_*), they
+// are propagated into the covariance; left out, the covariance is far too small.
+double EyeWithSharedErrorsNees(int seed, bool declared) {
+  sim::ViewSimulationOptions o;
+  o.seed = static_cast<unsigned>(400 + seed);
+  sim::ViewSimulation data = sim::SimulateViewCalibration(o);
+  // The upstream errors of this workbench, one draw each (the chain's sizes: tip sigma 0.48 mm
+  // and tracker held-out 1.0 mm as 3-D RMS, screen translation 0.15 mm per axis).
+  constexpr double kTipMm = 0.28, kHeadMm = 0.58, kFrameMm = 0.15;
+  std::mt19937 rng(static_cast<unsigned>(900 + seed));
+  std::normal_distribution<double> normal(0.0, 1.0);
+  auto draw = [&](double sigma) {
+    return Eigen::Vector3d(sigma * normal(rng), sigma * normal(rng), sigma * normal(rng));
+  };
+  const Eigen::Vector3d tip = draw(kTipMm), head = draw(kHeadMm), frame = draw(kFrameMm);
+  for (EyeAlignment& a : data.alignments) {
+    a.p_world_tip += tip + frame;
+    a.X_world_receiver.translation() += head + frame;
+  }
+  EyeCalibrationOptions options;
+  if (declared) {
+    options.shared_tip_mm = kTipMm;
+    options.shared_head_mm = kHeadMm;
+    options.shared_frame_mm = kFrameMm;
+  }
+  const EyeCalibration eye = CalibrateEye(data.alignments, options);
+  if (declared) {
+    EXPECT_GT(eye.shared_covariance_mm2.trace(), 0.0);
+    EXPECT_LT((eye.covariance_mm2 - eye.shared_covariance_mm2).trace(), eye.covariance_mm2.trace());
+  }
+  return Nees(eye.p_receiver_eye - data.p_receiver_eye, eye.covariance_mm2);
+}
+
+TEST(EyeUncertaintyTest, SharedUpstreamErrorsDeclaredAreInTheCovariance) {
+  double declared = 0.0, undeclared = 0.0;
+  for (int seed = 1; seed <= kRuns; ++seed) {
+    declared += EyeWithSharedErrorsNees(seed, true);
+    undeclared += EyeWithSharedErrorsNees(seed, false);
+  }
+  std::printf("eye with shared upstream errors: mean NEES/3 %.2f declared, %.2f not declared\n",
+              declared / kRuns, undeclared / kRuns);
+  EXPECT_GE(declared / kRuns, 0.7);
+  EXPECT_LE(declared / kRuns, 1.4);
+  EXPECT_GT(undeclared / kRuns, 1.4);
 }
 
 }  // namespace

@@ -94,7 +94,8 @@ TEST(ColocationPredictionTest, AnErrorBothEyesShareMattersLessThanIndependentOne
   // (equation 8); the same error in each eye independently changes the disparity, and the
   // seen depth with it.
   ChainUncertainty shared = Eyes();
-  shared.eyes_common_mm = 2.0;
+  shared.left_eye_shared_covariance_mm2 = Eigen::Matrix3d::Identity() * (4.0 / 3.0);
+  shared.right_eye_shared_covariance_mm2 = Eigen::Matrix3d::Identity() * (4.0 / 3.0);
   const ColocationPrediction common = PredictColocation(shared, FixedGeometry());
   EXPECT_NEAR(common.rms_mm / (2.0 * 180.0 / 620.0), 1.0, kMonteCarloTolerance);
   EXPECT_DOUBLE_EQ(common.eyes_mm, common.rms_mm);
@@ -132,7 +133,8 @@ TEST(ColocationPredictionTest, SharesAddRoughlyInQuadratureAndTheFigureIsRepeata
   u.head_orientation_rad = 0.003;
   u.left_eye_covariance_mm2 = Eigen::Vector3d(1.0, 1.0, 4.0).asDiagonal();
   u.right_eye_covariance_mm2 = Eigen::Vector3d(1.0, 1.0, 4.0).asDiagonal();
-  u.eyes_common_mm = 1.0;
+  u.left_eye_shared_covariance_mm2 = Eigen::Matrix3d::Identity() / 3.0;
+  u.right_eye_shared_covariance_mm2 = Eigen::Matrix3d::Identity() / 3.0;
   u.projector_mm = 0.3;
   u.screen_covariance.diagonal() << 1e-6, 1e-6, 1e-6, 0.09, 0.09, 0.09;
   const ColocationPrediction a = PredictColocation(u);
@@ -187,8 +189,8 @@ TEST(ColocationPredictionTest, BadInputIsRefusedByName) {
   EXPECT_NE(message(u, {}).find("right_eye_covariance_mm2: must be positive semi-definite"),
             std::string::npos);
   u = Eyes();
-  u.eyes_common_mm = -0.1;
-  EXPECT_NE(message(u, {}).find("eyes_common_mm"), std::string::npos);
+  u.left_eye_shared_covariance_mm2(2, 2) = -0.1;
+  EXPECT_NE(message(u, {}).find("left_eye_shared_covariance_mm2"), std::string::npos);
   u = Eyes();
   u.p_receiver_right_eye_mm.x() = INFINITY;
   EXPECT_NE(message(u, {}).find("p_receiver_right_eye_mm"), std::string::npos);
