@@ -8,7 +8,8 @@
        FASTRTPS_DEFAULT_PROFILES_FILE=/path/to/fastdds-lan.xml for every Colocate process.
 
   Adapt before use:
-   - interfaceWhiteList: the workbench LAN address of this host (192.168.10.20 is a placeholder).
+   - interfaceWhiteList: the workbench LAN address of this host (192.168.10.20 is a placeholder;
+     a Colocate program refuses to start when no interface of the host has a listed address).
      Remove the whitelist to use every interface (not recommended).
    - On networks without multicast, list the server host under initialPeersList.
    - Add DDS-Security (the dds.sec.* properties) before exposing the admin topics.

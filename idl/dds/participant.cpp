@@ -1,8 +1,15 @@
 #include "idl/dds/participant.hpp"
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <net/if.h>
+
+#include <algorithm>
 #include <cstdlib>
 #include <mutex>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
@@ -20,6 +27,51 @@ using eprosima::fastrtps::rtps::IPLocator;
 using eprosima::fastrtps::rtps::Locator_t;
 
 constexpr int kMaxUdpDomainId = 232;  // 7400 + 250 * domain + offsets must stay below 65536
+
+// This host's interfaces: their IPv4 addresses and names (whitelists may name either).
+std::vector<std::string> HostInterfaces() {
+  std::vector<std::string> out;
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) != 0) return out;
+  for (const ifaddrs* at = list; at != nullptr; at = at->ifa_next) {
+    if (at->ifa_name != nullptr) out.emplace_back(at->ifa_name);
+    if (at->ifa_addr == nullptr || at->ifa_addr->sa_family != AF_INET) continue;
+    char text[INET_ADDRSTRLEN] = {};
+    const auto* address = reinterpret_cast<const sockaddr_in*>(at->ifa_addr);
+    if (::inet_ntop(AF_INET, &address->sin_addr, text, sizeof text) != nullptr) {
+      out.emplace_back(text);
+    }
+  }
+  ::freeifaddrs(list);
+  return out;
+}
+
+// A UDPv4 transport whose whitelist names only addresses this host does not have opens no
+// socket at all: Fast DDS still creates the participant, which then reaches nobody while its
+// program reports ready (the shipped LAN profile's placeholder address does exactly that).
+// Refused here, naming the transport and the addresses.
+void RequireWhitelistedInterfacesExist(const fdds::DomainParticipantQos& qos,
+                                       const std::string& profiles_file) {
+  const std::vector<std::string> host = HostInterfaces();
+  for (const auto& transport : qos.transport().user_transports) {
+    const auto udp =
+        std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(transport);
+    if (!udp || udp->interfaceWhiteList.empty()) continue;
+    std::string listed;
+    bool found = false;
+    for (const std::string& entry : udp->interfaceWhiteList) {
+      listed += (listed.empty() ? "" : ", ") + entry;
+      found = found || std::find(host.begin(), host.end(), entry) != host.end();
+    }
+    if (!found) {
+      throw std::runtime_error(
+          "the profiles file '" + profiles_file + "' whitelists " + listed +
+          " for a UDPv4 transport, and no interface of this host has that address or name: the "
+          "participant would open no network socket. Set interfaceWhiteList to this host's "
+          "address on the workbench network");
+    }
+  }
+}
 
 Locator_t LoopbackLocator() {
   Locator_t locator;
@@ -133,6 +185,7 @@ Participant::Participant(const ParticipantOptions& options)
       qos.name(options.name);
     }
   }
+  if (!profiles_file_.empty()) RequireWhitelistedInterfacesExist(qos, profiles_file_);
   participant_ = factory->create_participant(options.domain_id, qos);
   if (participant_ == nullptr) {
     throw std::runtime_error("Fast DDS could not create a participant on domain " +

@@ -2,9 +2,11 @@
 // namespaces this test makes itself (`unshare -n`, as root), joined by a veth pair standing for
 // the workbench LAN. The server runs with the LAN profile in one; in the other, a client with
 // the LAN profile gets its answer across the link, and a client with the default (loopback only)
-// finds no server. Nothing here reaches the machine's real network. Skipped where namespaces
-// cannot be made (not root, or no CAP_SYS_ADMIN in a container).
+// finds no server. And the profile as shipped, with its placeholder address, is refused rather
+// than left reporting ready with no socket. Nothing here reaches the machine's real network.
+// Skipped where namespaces cannot be made (not root, or no CAP_SYS_ADMIN in a container).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -106,6 +108,27 @@ echo $? > $D/loopback.rc
   EXPECT_NE(Read(dir_ / "loopback.out").find("no Colocate server answered on domain 7"),
             std::string::npos)
       << Read(dir_ / "loopback.out");
+}
+
+// Shipped as it is, the profile names a placeholder address (192.168.10.20). On a host without
+// it Fast DDS would open no socket and the server would report ready, reaching nobody: the
+// server refuses to start and says what to edit.
+TEST_F(FastddsLanTest, TheShippedPlaceholderAddressIsRefusedWhereTheHostLacksIt) {
+  const std::string d = dir_.string();
+  const std::string init =
+      std::string("'") + COLOCATE_BINARY + "' db init --db '" + d + "/colocate.db' > /dev/null";
+  ASSERT_EQ(std::system(init.c_str()), 0);
+  const std::string command = std::string("timeout 60 unshare -n sh -c \"ip link set lo up; '") +
+                              COLOCATE_SERVER_BINARY + "' --db '" + d +
+                              "/colocate.db' --profiles '" + COLOCATE_LAN_PROFILE +
+                              "' --domain 7\" > '" + d + "/server.log' 2>&1";
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1) << Read(dir_ / "server.log");
+  const std::string log = Read(dir_ / "server.log");
+  EXPECT_NE(log.find("whitelists 192.168.10.20"), std::string::npos) << log;
+  EXPECT_NE(log.find("Set interfaceWhiteList"), std::string::npos) << log;
+  EXPECT_EQ(log.find("ready"), std::string::npos) << log;
 }
 
 }  // namespace

@@ -169,6 +169,30 @@ TEST(Participant, RefusesDomainIdsOutsideTheUdpRange) {
   EXPECT_THROW(LoopbackParticipantQos(options), std::invalid_argument);
 }
 
+// A profile whose UDP transport whitelists an address this host does not have would give a
+// participant with no socket that reports ready: refused before the participant is made.
+TEST(Participant, AWhitelistOfAnAddressThisHostLacksIsRefusedByName) {
+  std::ifstream in(kLoopbackXml);
+  std::stringstream xml;
+  xml << in.rdbuf();
+  std::string text = xml.str();
+  const std::string loopback = "<address>127.0.0.1</address>";
+  ASSERT_NE(text.find(loopback), std::string::npos);
+  text.replace(text.find(loopback), loopback.size(), "<address>192.0.2.1</address>");
+  const std::string path = ::testing::TempDir() + "/whitelist-elsewhere.xml";
+  std::ofstream(path) << text;
+  ParticipantOptions options = TestOptions(testing::TestDomainId());
+  options.profiles_file = path;
+  try {
+    Participant participant(options);
+    FAIL() << "a participant was made with a whitelist of an absent address";
+  } catch (const std::runtime_error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("whitelists 192.0.2.1"), std::string::npos) << message;
+    EXPECT_NE(message.find("would open no network socket"), std::string::npos) << message;
+  }
+}
+
 TEST(Participant, LoopbackXmlProfileLoadsStaysOnLoopbackAndTalksToTheCodeDefault) {
   const int domain = testing::TestDomainId();
   ParticipantOptions xml_options = TestOptions(domain);
