@@ -43,6 +43,10 @@ constexpr std::size_t kMaxNameBytes = 1024;
 constexpr std::size_t kMaxTextBytes = 64 * 1024;
 // A JSON member of a result, serialised, is at most kMaxJsonBytes.
 constexpr std::size_t kMaxJsonBytes = 32 * 1024 * 1024;
+// A database holds at most kMaxApplications applications: every published profile lists them
+// all (UserProfile.applications, a sequence bounded at this number in idl/colocate.idl; a test
+// of each side checks the edge), so one more would make every profile unpublishable.
+constexpr std::size_t kMaxApplications = 1000;
 
 // | ||q|| - 1 | above this refuses a stored pose's quaternion: calib::kRotationTolerance, the
 // project's one rotation tolerance (storage cannot include calib/; idl/wire asserts they agree).

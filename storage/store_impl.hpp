@@ -64,6 +64,7 @@ struct Store::Impl {
   Statement select_user{db, "SELECT id FROM users WHERE name = ?1"};
   Statement insert_application{db, "INSERT INTO applications (name, created_us) VALUES (?1, ?2)"};
   Statement select_application{db, "SELECT id FROM applications WHERE name = ?1"};
+  Statement count_applications{db, "SELECT COUNT(*) FROM applications"};
   Statement insert_session{
       db,
       "INSERT INTO sessions (name, kind, device_id, user_id, application_id, client, started_us)"
@@ -171,6 +172,15 @@ struct Store::Impl {
 
   std::int64_t ApplicationId(const std::string& name, bool create, std::int64_t now_us = 0) {
     ValidateName(name, "application");
+    if (create && !Lookup(select_application, nullptr, name, now_us)) {
+      count_applications.Reset();
+      count_applications.Step();
+      if (static_cast<std::size_t>(count_applications.Int(0)) >= kMaxApplications) {
+        throw std::invalid_argument("application '" + name + "': the database already holds " +
+                                    std::to_string(kMaxApplications) +
+                                    " applications, the most a profile can list");
+      }
+    }
     const auto id =
         Lookup(select_application, create ? &insert_application : nullptr, name, now_us);
     if (!id) throw std::invalid_argument("application: unknown application '" + name + "'");

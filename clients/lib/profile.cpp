@@ -7,6 +7,7 @@
 #include "clients/lib/message_checks.hpp"
 #include "clients/lib/status_names.hpp"
 #include "idl/wire/wire.hpp"
+#include "storage/names.hpp"
 
 namespace colocate::client {
 namespace {
@@ -129,9 +130,10 @@ Profile DecodeProfile(const UserProfile& message) {
     ref.stale = r.stale();
     out.results.push_back(ref);
   }
-  if (message.applications().size() > 1000) {
+  if (message.applications().size() > storage::kMaxApplications) {
     throw wire::WireError("applications", "holds " + std::to_string(message.applications().size()) +
-                                              " entries, more than 1000");
+                                              " entries, more than " +
+                                              std::to_string(storage::kMaxApplications));
   }
   for (std::size_t i = 0; i < message.applications().size(); ++i) {
     wire::CheckName(message.applications()[i], "applications[" + std::to_string(i) + "]");

@@ -48,6 +48,22 @@ TEST_F(StoreTest, AKindsDefaultDeviceNameCannotBeSquattedByAnotherKind) {
   EXPECT_THROW(store_.AddDevice("bench-1", DeviceKind::kPhantom, "fastrak"), std::invalid_argument);
 }
 
+// Every profile lists every application, in a sequence bounded at kMaxApplications: the store
+// refuses the application past it (naming the limit) rather than let every profile fail.
+TEST_F(StoreTest, ApplicationsStopAtTheNumberAProfileCanList) {
+  for (std::size_t i = 0; i < kMaxApplications; ++i)
+    store_.AddApplication("app" + std::to_string(i));
+  EXPECT_NO_THROW(store_.AddApplication("app0"));  // a known one is found, not added
+  try {
+    store_.AddApplication("one-more");
+    FAIL() << "application " << kMaxApplications + 1 << " was added";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("application 'one-more': the database already holds 1000"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // "Durable" rests on these two settings: read back from SQLite on the open connection.
 TEST_F(StoreTest, TheConnectionJournalsInWalAndSyncsEveryCommit) {
   const Store::Durability durability = store_.durability();

@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "calib/registration/eye_calibration.hpp"
 #include "calib/registration/head_frame.hpp"
@@ -17,6 +19,7 @@
 #include "clients/sim/registration/view_simulator.hpp"
 #include "clients/sim/tracker/tracker_sim.hpp"
 #include "idl/wire/wire.hpp"
+#include "storage/names.hpp"
 #include "tests/clients/lib/state_test_messages.hpp"
 
 namespace colocate::client {
@@ -243,6 +246,21 @@ TEST(ApplyTest, WorldFramesWithinTheRotationToleranceDecodeToTheNearestFrame) {
   sheared.R_screen_local({1.0, 2e-3, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0});
   msg.world_frame(sheared);
   EXPECT_EQ(FieldOfError([&] { DecodeProfile(msg); }), "world_frame.R_screen_local");
+}
+
+// A profile lists every application of the database, which holds at most
+// storage::kMaxApplications (tests/storage/store_test): that many decode, one more is refused.
+TEST(ApplyTest, AProfileListsAsManyApplicationsAsADatabaseHolds) {
+  UserProfile p = testing::ProfileMessage("alice", "", 1);
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < storage::kMaxApplications; ++i) {
+    names.push_back("app" + std::to_string(i));
+  }
+  p.applications(names);
+  EXPECT_EQ(DecodeProfile(p).applications.size(), storage::kMaxApplications);
+  names.push_back("one-more");
+  p.applications(names);
+  EXPECT_EQ(FieldOfError([&] { DecodeProfile(p); }), "applications");
 }
 
 TEST(ApplyTest, MalformedMessagesAreRefusedNamingTheField) {
