@@ -184,9 +184,13 @@ Eigen::Vector3d Upstream::TipFromJoints(const std::array<double, 6>& psi_rad) co
 
 Eigen::Isometry3d Upstream::PhantomFromRaw(
     const storage::PoseRecord& X_transmitter_receiver) const {
+  return CorrectedFromRaw(X_transmitter_receiver).X_phantom_receiver;
+}
+
+calib::PhantomFramePose Upstream::CorrectedFromRaw(
+    const storage::PoseRecord& X_transmitter_receiver) const {
   return calib::CorrectToPhantomFrame(correction->View(), X_phantom_transmitter,
-                                      ToIsometry(X_transmitter_receiver))
-      .X_phantom_receiver;
+                                      ToIsometry(X_transmitter_receiver));
 }
 
 void Upstream::RecordInputs(storage::ResultRecord& record) const {

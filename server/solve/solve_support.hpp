@@ -14,6 +14,7 @@
 #include "calib/registration/acceptance.hpp"
 #include "calib/solver/noise_model.hpp"
 #include "calib/tracker/correction_table.hpp"
+#include "calib/tracker/tracker_calibration.hpp"
 #include "idl/estimates/estimate_json.hpp"
 #include "server/solve/solve.hpp"
 #include "storage/measurements.hpp"
@@ -141,6 +142,9 @@ struct Upstream {
   Eigen::Vector3d TipFromJoints(const std::array<double, 6>& psi_rad) const;
   // A raw tracker reading corrected by the table and expressed in the PHANToM frame.
   Eigen::Isometry3d PhantomFromRaw(const storage::PoseRecord& X_transmitter_receiver) const;
+  // The same with whether the reading lies in the table and its predicted position error (mm):
+  // outside the table the reading passes uncorrected and the error is the table's far_error_mm.
+  calib::PhantomFramePose CorrectedFromRaw(const storage::PoseRecord& X_transmitter_receiver) const;
   // Lists every loaded result as an input of `record`.
   void RecordInputs(storage::ResultRecord& record) const;
 };

@@ -105,21 +105,33 @@ double StoredFigure(const storage::Json& json, std::initializer_list<const char*
   return std::isfinite(value) && value > 0.0 ? value : 0.0;
 }
 
+// The corrected tracker's held-out position RMS (3-D, mm): its error where the table holds.
+double HeldOutHeadError(const Upstream& upstream) {
+  return upstream.tracker ? StoredFigure(upstream.tracker->metrics, {"heldout_position_rms_mm"})
+                          : 0.0;
+}
+
+// One head reading's share of the head error (3-D, mm): the held-out RMS where the reading lies
+// in the table; beyond it (head level, which the link's samples do not reach: issue 11) the
+// reading passes uncorrected, and the held-out RMS of corrected readings understates its error,
+// so the table's own prediction for it (far_error_mm, the uncorrected error level of its
+// samples) is taken when larger.
+double HeadReadingError(const calib::PhantomFramePose& corrected, double heldout_mm) {
+  if (corrected.in_table || !std::isfinite(corrected.predicted_error_mm)) return heldout_mm;
+  return std::max(heldout_mm, corrected.predicted_error_mm);
+}
+
 // The upstream stages' own errors, which every alignment of a raw session shares and its
 // residuals cannot show (issue 12: the reported uncertainty includes model error): the tool
-// tip's from the PHANToM table (its tip sigma, a 3-D RMS), the head receiver's from the
-// corrected tracker (its held-out RMS, 3-D; its white part is counted again, which errs on the
-// safe side), and the screen registration's, which moves tip and receiver together (its
-// translation standard deviations). Per-axis figures for calib::EyeCalibrationOptions.
+// tip's from the PHANToM table (its tip sigma, a 3-D RMS) and the screen registration's, which
+// moves tip and receiver together (its translation standard deviations). Per-axis figures for
+// calib::EyeCalibrationOptions. The head receiver's is set per eye from its readings (the RMS of
+// HeadReadingError, 3-D; its white part is counted again, which errs on the safe side).
 void SetSharedErrors(const Upstream& upstream, calib::EyeCalibrationOptions& eye) {
   const double per_axis = 1.0 / std::sqrt(3.0);
   if (upstream.phantom) {
     eye.shared_tip_mm =
         StoredFigure(upstream.phantom->metrics, {"acceptance", "tip_std_dev_mm"}) * per_axis;
-  }
-  if (upstream.tracker) {
-    eye.shared_head_mm =
-        StoredFigure(upstream.tracker->metrics, {"heldout_position_rms_mm"}) * per_axis;
   }
   if (upstream.screen && upstream.screen->uncertainty.is_object() &&
       upstream.screen->uncertainty.contains("translation_mm") &&
@@ -172,6 +184,10 @@ SolveOutcome SolveView(const ResolvedJob& job) {
           : Upstream{};
   if (raw) SetSharedErrors(upstream, view_options.eye);
   std::array<std::vector<calib::EyeAlignment>, 2> alignments;
+  // Per eye: the sum of the squared head reading errors (HeadReadingError) and how many head
+  // readings lie outside the tracker's table.
+  std::array<double, 2> head_error_mm2{0.0, 0.0};
+  std::array<int, 2> head_outside_table{0, 0};
   for (std::size_t i = 0; i < measurements.size(); ++i) {
     const storage::EyeAlignment& m = measurements[i];
     auto& eye_alignments = alignments[m.eye == storage::Eye::kLeft ? 0 : 1];
@@ -182,8 +198,12 @@ SolveOutcome SolveView(const ResolvedJob& job) {
     }
     RefuseJointReadingsInDegrees(job, i, m.psi_rad);
     const Eigen::Isometry3d& X_screen_phantom = upstream.X_screen_phantom;
-    eye_alignments.push_back({X_screen_phantom * upstream.PhantomFromRaw(m.X_frame_head),
-                              ToVector(m.p_marker_mm),
+    const calib::PhantomFramePose head = upstream.CorrectedFromRaw(m.X_frame_head);
+    const int k = m.eye == storage::Eye::kLeft ? 0 : 1;
+    const double head_error_mm = HeadReadingError(head, HeldOutHeadError(upstream));
+    head_error_mm2[k] += head_error_mm * head_error_mm;
+    if (!head.in_table) ++head_outside_table[k];
+    eye_alignments.push_back({X_screen_phantom * head.X_phantom_receiver, ToVector(m.p_marker_mm),
                               X_screen_phantom * upstream.TipFromJoints(m.psi_rad)});
   }
 
@@ -194,8 +214,13 @@ SolveOutcome SolveView(const ResolvedJob& job) {
     const int k = eye == storage::Eye::kLeft ? 0 : 1;
     if (alignments[k].empty()) continue;
     const std::string name = EyeName(eye);
+    calib::EyeCalibrationOptions eye_options = view_options.eye;
+    if (raw) {
+      eye_options.shared_head_mm =
+          std::sqrt(head_error_mm2[k] / static_cast<double>(alignments[k].size()) / 3.0);
+    }
     const calib::EyeCalibration calibration = RunCalibration(job.where + ", " + name + " eye", [&] {
-      return calib::CalibrateEye(alignments[k], view_options.eye);
+      return calib::CalibrateEye(alignments[k], eye_options);
     });
     storage::ResultRecord record = NewRecord(job);
     upstream.RecordInputs(record);
@@ -210,15 +235,16 @@ SolveOutcome SolveView(const ResolvedJob& job) {
                         {"max_eye_to_line_mm", calibration.max_eye_to_line_mm},
                         {"rms_tip_to_sight_line_mm", calibration.rms_tip_to_sight_line_mm},
                         {"line_spread_deg", json.at("line_spread_deg")},
-                        {"condition_number", calibration.condition_number}});
+                        {"condition_number", calibration.condition_number},
+                        {"head_readings_outside_table", head_outside_table[k]}});
     record.solver_options = ToStorageJson(
-        estimates::Json{{"min_spread_deg", calib::RadToDeg(view_options.eye.min_line_spread_rad)},
-                        {"linear_only", !view_options.eye.refine},
-                        {"min_alignments", view_options.eye.min_alignments},
-                        {"min_marker_tip_distance_mm", view_options.eye.min_marker_tip_distance_mm},
-                        {"shared_tip_mm", view_options.eye.shared_tip_mm},
-                        {"shared_head_mm", view_options.eye.shared_head_mm},
-                        {"shared_frame_mm", view_options.eye.shared_frame_mm},
+        estimates::Json{{"min_spread_deg", calib::RadToDeg(eye_options.min_line_spread_rad)},
+                        {"linear_only", !eye_options.refine},
+                        {"min_alignments", eye_options.min_alignments},
+                        {"min_marker_tip_distance_mm", eye_options.min_marker_tip_distance_mm},
+                        {"shared_tip_mm", eye_options.shared_tip_mm},
+                        {"shared_head_mm", eye_options.shared_head_mm},
+                        {"shared_frame_mm", eye_options.shared_frame_mm},
                         {"noise", NoiseToJson(noise)}});
     record.rms_mm = calibration.rms_eye_to_line_mm;
     record.sample_count = calibration.num_alignments;

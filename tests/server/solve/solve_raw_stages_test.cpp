@@ -254,6 +254,47 @@ TEST_F(RawStagesTest, RawEyeAlignmentsComposeScreenTrackerAndPhantom) {
 namespace colocate::server::testing {
 namespace {
 
+// Issue 12's z bias of the eyes: head readings (~800 mm from the transmitter) lie beyond the
+// correction table, which the link's samples fit only where the arm carries the receiver, and pass
+// uncorrected; the far field shifts them all alike (~1.7 mm along the screen normal at the demo's
+// 5 mm at 1 m), and the eye by as much the other way. The held-out RMS of corrected readings in
+// the table (~1 mm 3-D) understated that shared error; a reading outside the table carries the
+// table's own prediction for it, its far_error_mm, into the eye's covariance.
+TEST_F(RawStagesTest, HeadReadingsBeyondTheTableCarryItsFarErrorIntoTheEyeCovariance) {
+  sim::RawViewSimOptions view_options;
+  view_options.seed = 3;
+  std::vector<storage::Measurement> raw;
+  for (const auto& a : sim::SimulateRawView(*phantom_, truth_, view_options)) {
+    storage::EyeAlignment m;
+    m.eye = storage::Eye::kLeft;
+    m.raw = true;
+    m.X_frame_head = io::ToPoseRecord(a.X_transmitter_head_measured);
+    m.p_marker_mm = {a.p_screen_marker_mm.x(), a.p_screen_marker_mm.y(), 0.0};
+    m.psi_rad = a.psi_rad;
+    raw.push_back(m);
+  }
+  Record("head-level", MeasurementKind::kEyeAlignment, kScreen, raw, std::string("dave"));
+  CalibratePhantom();
+  Calibrate(ResultKind::kScreen, {"raw-screen"});
+  const storage::ResultRecord tracker = Result(Calibrate(ResultKind::kTracker, {"raw-link"}));
+  const double far_error_mm = tracker.estimate.at("table").at("far_error_mm").get<double>();
+  const double heldout_mm = tracker.metrics.at("heldout_position_rms_mm").get<double>();
+  ASSERT_GT(far_error_mm, heldout_mm);  // what the table claims beyond it, above its fit
+
+  SolveJob job = Job(ResultKind::kView, {"head-level"});
+  job.user = "dave";
+  const SolveOutcome outcome = Run(job);
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  const storage::ResultRecord& eye = outcome.results.at(0);
+  EXPECT_EQ(eye.metrics.at("head_readings_outside_table").get<int>(), static_cast<int>(raw.size()));
+  EXPECT_NEAR(eye.solver_options.at("shared_head_mm").get<double>(), far_error_mm / std::sqrt(3.0),
+              1e-9);
+  // The head's shared error moves the eye one for one (the receiver turns little between
+  // alignments): its part of the covariance is about (far_error_mm / sqrt 3)^2 on each axis.
+  const Eigen::Vector3d sigma = Vector(eye.estimate.at("eye_offset_stddev_mm"));
+  EXPECT_GT(sigma.minCoeff(), 0.9 * far_error_mm / std::sqrt(3.0));
+}
+
 // Issue 12's "unchained eye alignments": the head as the tracker reports it, the marker in the
 // screen frame and the tip in the PHANToM frame, given as if they were one frame. The eye comes
 // out far beyond a head's reach of its receiver, and the result is kept as a candidate saying so.
