@@ -103,8 +103,8 @@ TEST_F(DemoCliTest, JsonGivesTheMeasuredFiguresAlone) {
 // measured RMS is one draw of the calibration errors (each user has one pair of calibrated
 // eyes), so the check is statistical: over the users of four seeds, the mean of
 // measured^2 / predicted^2 (1 for a prediction that is right on average) lies in [0.5, 2]: a
-// mean of eight such ratios has a standard error of about 0.25. Measured: 0.77 over these four
-// seeds, 0.65 over seeds 1-7 (14 users); the prediction is somewhat conservative.
+// mean of eight such ratios has a standard error of about 0.25. Measured: 0.74 over these four
+// seeds, 0.62 over seeds 1-7 (14 users); the prediction is somewhat conservative.
 TEST_F(DemoCliTest, TheProfilesPredictedColocationErrorIsWhatTheUserGets) {
   double sum = 0.0;
   int users = 0;
