@@ -64,6 +64,24 @@ class RawStagesTest : public ChainSolveTest {
         .norm();
   }
 
+  // A left eye's alignments of the simulated view (seed 3) in raw form: the head reading as the
+  // tracker reports it, the marker on the screen, the PHANToM's joint readings.
+  std::vector<storage::Measurement> RawLeftEyeAlignments() const {
+    sim::RawViewSimOptions view_options;
+    view_options.seed = 3;
+    std::vector<storage::Measurement> raw;
+    for (const auto& a : sim::SimulateRawView(*phantom_, truth_, view_options)) {
+      storage::EyeAlignment m;
+      m.eye = storage::Eye::kLeft;
+      m.raw = true;
+      m.X_frame_head = io::ToPoseRecord(a.X_transmitter_head_measured);
+      m.p_marker_mm = {a.p_screen_marker_mm.x(), a.p_screen_marker_mm.y(), 0.0};
+      m.psi_rad = a.psi_rad;
+      raw.push_back(m);
+    }
+    return raw;
+  }
+
   // Enough link samples for the table's cells around the divot to be supported.
   static constexpr int kLinkSamples = 4000;
   static constexpr const char* kTrackerOptions = R"({"spacing_mm": 75})";
@@ -190,20 +208,7 @@ TEST_F(RawStagesTest, RawPivotReadingsAreCorrectedByTheActiveTrackerTable) {
 }
 
 TEST_F(RawStagesTest, RawEyeAlignmentsComposeScreenTrackerAndPhantom) {
-  sim::RawViewSimOptions view_options;
-  view_options.seed = 3;
-  const std::vector<sim::RawViewAlignment> alignments =
-      sim::SimulateRawView(*phantom_, truth_, view_options);
-  std::vector<storage::Measurement> raw;
-  for (const auto& a : alignments) {
-    storage::EyeAlignment m;
-    m.eye = storage::Eye::kLeft;
-    m.raw = true;
-    m.X_frame_head = io::ToPoseRecord(a.X_transmitter_head_measured);
-    m.p_marker_mm = {a.p_screen_marker_mm.x(), a.p_screen_marker_mm.y(), 0.0};
-    m.psi_rad = a.psi_rad;
-    raw.push_back(m);
-  }
+  const std::vector<storage::Measurement> raw = RawLeftEyeAlignments();
   Record("alice-left", MeasurementKind::kEyeAlignment, kScreen, raw, std::string("alice"));
   SolveJob job = Job(ResultKind::kView, {"alice-left"});
   job.user = "alice";
@@ -230,7 +235,7 @@ TEST_F(RawStagesTest, RawEyeAlignmentsComposeScreenTrackerAndPhantom) {
                                                             {ResultKind::kScreen, screen_id},
                                                             {ResultKind::kTracker, tracker_id}}));
   const double error_mm =
-      (Vector(eye.estimate.at("eye_offset_mm")) - view_options.p_head_eye_mm).norm();
+      (Vector(eye.estimate.at("eye_offset_mm")) - sim::RawViewSimOptions{}.p_head_eye_mm).norm();
   const Eigen::Vector3d sigma = Vector(eye.estimate.at("eye_offset_stddev_mm"));
   std::cout << "raw eye alignment: eye offset error " << error_mm << " mm (reported sigma "
             << sigma.transpose() << " mm, status " << storage::ToString(eye.status) << ")\n";
@@ -261,18 +266,7 @@ namespace {
 // the table (~1 mm 3-D) understated that shared error; a reading outside the table carries the
 // table's own prediction for it, its far_error_mm, into the eye's covariance.
 TEST_F(RawStagesTest, HeadReadingsBeyondTheTableCarryItsFarErrorIntoTheEyeCovariance) {
-  sim::RawViewSimOptions view_options;
-  view_options.seed = 3;
-  std::vector<storage::Measurement> raw;
-  for (const auto& a : sim::SimulateRawView(*phantom_, truth_, view_options)) {
-    storage::EyeAlignment m;
-    m.eye = storage::Eye::kLeft;
-    m.raw = true;
-    m.X_frame_head = io::ToPoseRecord(a.X_transmitter_head_measured);
-    m.p_marker_mm = {a.p_screen_marker_mm.x(), a.p_screen_marker_mm.y(), 0.0};
-    m.psi_rad = a.psi_rad;
-    raw.push_back(m);
-  }
+  const std::vector<storage::Measurement> raw = RawLeftEyeAlignments();
   Record("head-level", MeasurementKind::kEyeAlignment, kScreen, raw, std::string("dave"));
   CalibratePhantom();
   Calibrate(ResultKind::kScreen, {"raw-screen"});
