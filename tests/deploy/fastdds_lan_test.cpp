@@ -75,14 +75,18 @@ ip link add va type veth peer name vb || exit 10
 ip addr add 192.168.10.10/24 dev va
 ip link set va up
 ip route add 239.0.0.0/8 dev va
-unshare -n sh -c "while [ ! -e $D/go ]; do sleep 0.05; done; ip link set lo up;
-  ip addr add 192.168.10.20/24 dev vb; ip link set vb up; ip route add 239.0.0.0/8 dev vb;
-  touch $D/ready; sleep 120" &
+unshare -n sh -c "touch $D/in-namespace; while [ ! -e $D/go ]; do sleep 0.05; done;
+  ip link set lo up; ip addr add 192.168.10.20/24 dev vb && ip link set vb up &&
+  ip route add 239.0.0.0/8 dev vb && touch $D/ready; sleep 120" &
 client_ns=$!
 trap 'kill $server $client_ns 2>/dev/null; wait 2>/dev/null' EXIT
-for i in $(seq 100); do ip link set vb netns $client_ns 2>/dev/null && break; sleep 0.05; done
+# Only once the child runs inside its namespace may vb move there: moved earlier, it would land
+# in this namespace (the child's pid still in it) and the client would have no link.
+for i in $(seq 400); do [ -e $D/in-namespace ] && break; sleep 0.05; done
+[ -e $D/in-namespace ] || exit 12
+ip link set vb netns $client_ns || exit 13
 touch $D/go
-for i in $(seq 200); do [ -e $D/ready ] && break; sleep 0.05; done
+for i in $(seq 400); do [ -e $D/ready ] && break; sleep 0.05; done
 [ -e $D/ready ] || exit 11
 "$S" --db $D/colocate.db --profiles $D/server.xml --domain 7 > $D/server.log 2>&1 &
 server=$!
