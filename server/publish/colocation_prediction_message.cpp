@@ -10,6 +10,7 @@
 
 #include "calib/geometry/rotation.hpp"
 #include "calib/visual/colocation_prediction.hpp"
+#include "idl/estimates/estimate_json.hpp"
 #include "server/publish/state_messages.hpp"
 #include "storage/names.hpp"
 
@@ -23,11 +24,16 @@ const storage::ResultRecord* Find(const storage::Profile& profile, storage::Resu
   return nullptr;
 }
 
+// "result 7 (tracker) metrics": the prefix of every message about that part of a result.
+std::string Part(const storage::ResultRecord& record, const std::string& part) {
+  return "result " + std::to_string(record.id) + " (" + storage::ToString(record.slot.kind) + ") " +
+         part;
+}
+
 // "result 7 (tracker) metrics.heldout_position_rms_mm": where a figure was looked for.
 std::string Where(const storage::ResultRecord& record, const std::string& part,
                   const std::string& key) {
-  return "result " + std::to_string(record.id) + " (" + storage::ToString(record.slot.kind) + ") " +
-         part + "." + key;
+  return Part(record, part) + "." + key;
 }
 
 // A stored figure that must be finite and >= 0; throws std::runtime_error naming it otherwise.
@@ -42,19 +48,16 @@ double Figure(const storage::Json& json, const std::string& key, const std::stri
   return value;
 }
 
-Eigen::Vector3d Vector(const storage::Json& json, const std::string& key,
-                       const std::string& where) {
-  if (!json.is_object() || !json.contains(key) || !json.at(key).is_array() ||
-      json.at(key).size() != 3) {
-    throw std::runtime_error(where + " is not stored as three numbers");
-  }
-  Eigen::Vector3d v;
-  for (int i = 0; i < 3; ++i) {
-    if (!json.at(key).at(i).is_number()) throw std::runtime_error(where + " holds a non-number");
-    v[i] = json.at(key).at(i).get<double>();
-  }
-  if (!v.allFinite()) throw std::runtime_error(where + " is not finite");
-  return v;
+// A stored 3-vector or matrix, read with idl/estimates' checked readers (their messages name
+// "<result part>.<key>" and the offending entry).
+Eigen::Vector3d Vector(const storage::ResultRecord& record, const storage::Json& part_json,
+                       const std::string& part, const std::string& key) {
+  return estimates::RequireVector3(estimates::Json(part_json), key, Part(record, part));
+}
+
+Eigen::MatrixXd Matrix(const storage::ResultRecord& record, const storage::Json& part_json,
+                       const std::string& part, const std::string& key, int size) {
+  return estimates::RequireMatrix(estimates::Json(part_json), key, size, size, Part(record, part));
 }
 
 const storage::ResultRecord& Need(const storage::Profile& profile, storage::ResultKind kind) {
@@ -80,33 +83,16 @@ calib::ChainUncertainty UncertaintyOf(const storage::Profile& profile, const Use
   const storage::ResultRecord& screen = Need(profile, storage::ResultKind::kScreen);
   // The full covariance of (dr, dt) where stored; an older result's standard deviations as a
   // diagonal (which overstates the error at the tips: rotation and translation correlate).
-  const std::string covariance_where = Where(screen, "uncertainty", "covariance");
   if (screen.uncertainty.is_object() && screen.uncertainty.contains("covariance")) {
-    const storage::Json& rows = screen.uncertainty.at("covariance");
-    if (!rows.is_array() || rows.size() != 6) {
-      throw std::runtime_error(covariance_where + " is not 6x6");
-    }
-    for (int r = 0; r < 6; ++r) {
-      if (!rows.at(r).is_array() || rows.at(r).size() != 6) {
-        throw std::runtime_error(covariance_where + " is not 6x6");
-      }
-      for (int c = 0; c < 6; ++c) {
-        if (!rows.at(r).at(c).is_number()) {
-          throw std::runtime_error(covariance_where + " holds a non-number");
-        }
-        u.screen_covariance(r, c) = rows.at(r).at(c).get<double>();
-      }
-    }
+    u.screen_covariance = Matrix(screen, screen.uncertainty, "uncertainty", "covariance", 6);
   } else {
     const Eigen::Vector3d rotation_rad =
-        Vector(screen.uncertainty, "rotation_deg", Where(screen, "uncertainty", "rotation_deg")) *
-        (calib::kPi / 180.0);
-    const Eigen::Vector3d translation_mm = Vector(screen.uncertainty, "translation_mm",
-                                                  Where(screen, "uncertainty", "translation_mm"));
+        Vector(screen, screen.uncertainty, "uncertainty", "rotation_deg") * (calib::kPi / 180.0);
+    const Eigen::Vector3d translation_mm =
+        Vector(screen, screen.uncertainty, "uncertainty", "translation_mm");
     u.screen_covariance.diagonal() << rotation_rad.cwiseAbs2(), translation_mm.cwiseAbs2();
   }
-  u.p_screen_phantom_mm =
-      Vector(screen.estimate, "translation_mm", Where(screen, "estimate", "translation_mm"));
+  u.p_screen_phantom_mm = Vector(screen, screen.estimate, "estimate", "translation_mm");
 
   // The head's error as a corrected reading shows it held out (never the in-sample fit, which a
   // table can drive to zero); its orientation from the fit (a small term: 0.15 degrees over
@@ -147,16 +133,6 @@ calib::ChainUncertainty UncertaintyOf(const storage::Profile& profile, const Use
   // Each eye's error: the covariance its view result stores (eye_offset_covariance_mm2), else
   // the published standard deviations as a diagonal; the part of it from upstream errors that
   // both eyes share (eye_offset_shared_covariance_mm2, where stored) is drawn once for both.
-  auto matrix = [](const storage::ResultRecord& record, const std::string& key) {
-    const std::string where = Where(record, "estimate", key);
-    const storage::Json& rows = record.estimate.at(key);
-    if (!rows.is_array() || rows.size() != 3) throw std::runtime_error(where + " is not 3x3");
-    Eigen::Matrix3d m;
-    for (int r = 0; r < 3; ++r) {
-      m.row(r) = Vector(storage::Json{{"row", rows.at(r)}}, "row", where).transpose();
-    }
-    return m;
-  };
   auto eye = [&](const EyeOffsetMsg& e, storage::Eye which, Eigen::Vector3d& p,
                  Eigen::Matrix3d& own, Eigen::Matrix3d& shared) {
     Eigen::Vector3d stddev;
@@ -174,10 +150,10 @@ calib::ChainUncertainty UncertaintyOf(const storage::Profile& profile, const Use
     }
     if (view == nullptr || !view->estimate.is_object()) return;
     if (view->estimate.contains("eye_offset_covariance_mm2")) {
-      own = matrix(*view, "eye_offset_covariance_mm2");
+      own = Matrix(*view, view->estimate, "estimate", "eye_offset_covariance_mm2", 3);
     }
     if (view->estimate.contains("eye_offset_shared_covariance_mm2")) {
-      shared = matrix(*view, "eye_offset_shared_covariance_mm2");
+      shared = Matrix(*view, view->estimate, "estimate", "eye_offset_shared_covariance_mm2", 3);
       own -= shared;
     }
   };

@@ -171,7 +171,7 @@ TEST(PredictedColocationMessage, TakesTheScreensFullCovarianceWhereStored) {
 
   profile.entries[2].result.uncertainty["covariance"][5] = {1.0};
   EXPECT_EQ(PredictedColocationFor(profile, WithEyes()).missing(),
-            "result 3 (screen) uncertainty.covariance is not 6x6");
+            "result 3 (screen) uncertainty.covariance[5]: expected 6 numbers");
 }
 
 TEST(PredictedColocationMessage, TakesEachEyesFullCovarianceFromItsViewResult) {
