@@ -134,7 +134,7 @@ int RunHistoryCommand(const std::vector<std::string>& argv) {
   query.before_id = args.Integer("before", 0);
   const auto timeout = TimeoutFrom(args);
   client::Connection connection(ConnectionOptionsFrom(args, "history"));
-  client::AdminClient admin(connection, "", ServerWorkbenchFrom(args));
+  client::AdminClient admin(connection, "", WorkbenchFrom(args));
   const client::HistoryOutcome outcome = admin.History(query, timeout);
   if (!outcome.ok()) {
     std::cerr << "colocate history: the server refused (" << client::StatusName(outcome.status)
@@ -187,7 +187,7 @@ int RunActivateCommand(const std::vector<std::string>& argv) {
   const std::int64_t id = ParseResultId(args.positional().front(), "RESULT_ID");
   const auto timeout = TimeoutFrom(args);
   client::Connection connection(ConnectionOptionsFrom(args, "activate"));
-  client::AdminClient admin(connection, args.Get("actor", ""), ServerWorkbenchFrom(args));
+  client::AdminClient admin(connection, args.Get("actor", ""), WorkbenchFrom(args));
   const client::AdminOutcome o = admin.Activate(id, args.Get("reason", ""), timeout);
   if (!o.ok()) return Refused("activate", o);
   if (args.Has("json")) {
@@ -256,7 +256,7 @@ int RunRollbackCommand(const std::vector<std::string>& argv) {
   spec.reason = args.Get("reason", "");
   const auto timeout = TimeoutFrom(args);
   client::Connection connection(ConnectionOptionsFrom(args, "rollback"));
-  client::AdminClient admin(connection, args.Get("actor", ""), ServerWorkbenchFrom(args));
+  client::AdminClient admin(connection, args.Get("actor", ""), WorkbenchFrom(args));
   const client::AdminOutcome o = admin.Rollback(spec, timeout);
   if (!o.ok()) return Refused("rollback", o);
   if (args.Has("json")) {

@@ -146,7 +146,7 @@ int RunChainCommand(const std::vector<std::string>& argv) {
   const std::string workbench = WorkbenchFrom(args);
   const auto timeout = TimeoutFrom(args);
   client::Connection connection(ConnectionOptionsFrom(args, "chain"));
-  client::AdminClient admin(connection, "", ServerWorkbenchFrom(args));
+  client::AdminClient admin(connection, "", WorkbenchFrom(args));
 
   const std::optional<std::vector<ResultSummaryMsg>> fetched =
       ActiveResults(admin, timeout, "chain");
@@ -272,7 +272,7 @@ int RunRederiveCommand(const std::vector<std::string>& argv) {
   const std::string workbench = WorkbenchFrom(args);
   const auto timeout = TimeoutFrom(args);
   client::Connection connection(ConnectionOptionsFrom(args, "rederive"));
-  client::AdminClient admin(connection, "", ServerWorkbenchFrom(args));
+  client::AdminClient admin(connection, "", WorkbenchFrom(args));
   client::SolveClient solver(connection);
   const std::optional<std::vector<ResultSummaryMsg>> fetched =
       ActiveResults(admin, timeout, "rederive");

@@ -95,7 +95,7 @@ int RunReportCommand(const std::vector<std::string>& argv) {
     input.source = "database " + db;
   } else {
     client::Connection connection(ConnectionOptionsFrom(args, "report"));
-    client::AdminClient admin(connection, "", ServerWorkbenchFrom(args));
+    client::AdminClient admin(connection, "", WorkbenchFrom(args));
     stored = FetchStoredResults(admin, TimeoutFrom(args), static_cast<int>(limit));
     input.source = "the server on DDS domain " + std::to_string(connection.domain_id());
     input.workbench = WorkbenchFrom(args);
@@ -184,7 +184,7 @@ int RunResultCommand(const std::vector<std::string>& argv) {
     found = ReadResultFromDb(args.Required("db"), id);
   } else {
     client::Connection connection(ConnectionOptionsFrom(args, "result"));
-    client::AdminClient admin(connection, "", ServerWorkbenchFrom(args));
+    client::AdminClient admin(connection, "", WorkbenchFrom(args));
     client::ResultGetOutcome got = admin.GetResult(id, TimeoutFrom(args));
     if (got.ok()) {
       found = std::move(got.result);

@@ -45,10 +45,6 @@ std::chrono::milliseconds TimeoutFrom(const Args& args) {
 
 std::string WorkbenchFrom(const Args& args) { return args.Get("workbench", "bench-1"); }
 
-std::string ServerWorkbenchFrom(const Args& args) {
-  return args.Has("workbench") ? WorkbenchFrom(args) : std::string();
-}
-
 std::int64_t ParseResultId(const std::string& text, const std::string& what) {
   std::size_t used = 0;
   long long id = 0;

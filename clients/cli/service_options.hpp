@@ -24,10 +24,9 @@ client::ConnectionOptions ConnectionOptionsFrom(const Args& args, const std::str
 // --timeout-s (default 5 s); UsageError unless > 0 and at most one day.
 std::chrono::milliseconds TimeoutFrom(const Args& args);
 // --workbench (default bench-1).
-// The workbench whose server is to answer an administration request (history, result, activate,
-// rollback, and the reads of chain, rederive and report): --workbench when given, else empty
-// (any server: one workbench on the domain). With two workbenches on one domain, give it.
-std::string ServerWorkbenchFrom(const Args& args);
+// The workbench of every request (--workbench, default bench-1): a sample's, a solve's, and the
+// one whose server is to answer an administration request (history, result, activate, rollback,
+// and the reads of chain, rederive and report). Only that workbench's server answers.
 std::string WorkbenchFrom(const Args& args);
 // A result id as the user typed it: UsageError "<what> must be a positive integer, got '...'".
 std::int64_t ParseResultId(const std::string& text, const std::string& what);

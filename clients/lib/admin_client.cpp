@@ -13,7 +13,7 @@ AdminClient::AdminClient(Connection& connection, std::string actor, std::string 
       activate_(connection.participant(), connection.client_id()),
       rollback_(connection.participant(), connection.client_id()) {
   wire::CheckText(actor_, "actor", wire::kMaxWireMessageChars);
-  wire::CheckName(workbench_, "workbench", /*allow_empty=*/true);
+  wire::CheckName(workbench_, "workbench");
 }
 
 template <class Service>
@@ -30,8 +30,8 @@ typename Service::ReplyType::type AdminClient::Call(dds::ServiceClient<Service>&
   if (!reply) {
     throw RequestTimeoutError(
         "the Colocate server on domain " + std::to_string(connection_.domain_id()) +
-        (workbench_.empty() ? "" : " serving workbench '" + workbench_ + "'") +
-        " did not answer the " + what + " request within " + FormatSeconds(timeout) +
+        " serving workbench '" + workbench_ + "'" + " did not answer the " + what +
+        " request within " + FormatSeconds(timeout) +
         " s (a server of another workbench does not answer: is the workbench right?)");
   }
   return std::move(*reply);

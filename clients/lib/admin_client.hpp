@@ -69,10 +69,12 @@ struct AdminOutcome {
 class AdminClient {
  public:
   // `actor` is recorded in the audit log; empty: the connection's client id. `workbench` names
-  // the workbench whose server is to answer (every request's server_workbench); empty: any
-  // server, for a domain and partition with one workbench. With two workbenches on one domain,
-  // name it: the other's server stays silent. Throws std::invalid_argument for a bad name.
-  explicit AdminClient(Connection& connection, std::string actor = "", std::string workbench = "");
+  // the workbench whose server is to answer (every request's server_workbench; default
+  // "bench-1", as SolveOptions and RecorderOptions): a server of another workbench on the same
+  // domain and partition stays silent, and a server refuses a request that names none. Throws
+  // std::invalid_argument for a bad or empty name.
+  explicit AdminClient(Connection& connection, std::string actor = "",
+                       std::string workbench = "bench-1");
 
   HistoryOutcome History(const HistoryQuery& query, std::chrono::milliseconds timeout);
   // One stored result with its estimate, uncertainty and audit entries (service ResultGet).

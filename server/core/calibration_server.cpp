@@ -88,22 +88,23 @@ CalibrationServer::CalibrationServer(ServerOptions options)
         reply.message(stopping_ ? "the server is stopping" : "solve queue full; retry later");
         if (accepting_.load(std::memory_order_acquire)) solve_service_->SendReply(context, reply);
       });
-  auto admin_busy = [this](const dds::RequestContext& context, QueuedAdmin::Kind kind) {
+  // Answers an administration request without queueing it: busy, stopping, or refused.
+  auto admin_refuse = [this](const dds::RequestContext& context, QueuedAdmin::Kind kind,
+                             StatusCode status, const std::string& message) {
     if (!accepting_.load(std::memory_order_acquire)) return;
-    const char* message = stopping_ ? "the server is stopping" : "admin queue full; retry later";
     if (kind == QueuedAdmin::Kind::kHistory) {
       HistoryReply reply;
-      reply.status(STATUS_BUSY);
+      reply.status(status);
       reply.message(message);
       history_service_->SendReply(context, reply);
     } else if (kind == QueuedAdmin::Kind::kResultGet) {
       ResultGetReply reply;
-      reply.status(STATUS_BUSY);
+      reply.status(status);
       reply.message(message);
       result_get_service_->SendReply(context, reply);
     } else {
       AdminReply reply;
-      reply.status(STATUS_BUSY);
+      reply.status(status);
       reply.message(message);
       if (kind == QueuedAdmin::Kind::kActivate) {
         activate_service_->SendReply(context, reply);
@@ -112,24 +113,43 @@ CalibrationServer::CalibrationServer(ServerOptions options)
       }
     }
   };
+  auto admin_busy = [this, admin_refuse](const dds::RequestContext& context,
+                                         QueuedAdmin::Kind kind) {
+    admin_refuse(context, kind, STATUS_BUSY,
+                 stopping_ ? "the server is stopping" : "admin queue full; retry later");
+  };
+  // Every administration request names its workbench. Every server on the domain refuses one
+  // that names none (each naming itself), so no server acts on a request meant for another.
+  auto addressed = [this, admin_refuse](const std::string& server_workbench,
+                                        const dds::RequestContext& context,
+                                        QueuedAdmin::Kind kind) {
+    if (server_workbench.empty()) {
+      admin_refuse(context, kind, STATUS_INVALID_ARGUMENT,
+                   "server_workbench: empty; a request names the workbench whose server is to "
+                   "answer (this server serves '" +
+                       options_.workbench + "')");
+      return false;
+    }
+    return AddressedHere(server_workbench);
+  };
   history_service_ = std::make_unique<dds::ServiceServer<dds::HistoryService>>(
-      *participant_,
-      [this, admin_busy](const HistoryRequest& request, const dds::RequestContext& context) {
-        if (!AddressedHere(request.server_workbench())) return;
+      *participant_, [this, admin_busy, addressed](const HistoryRequest& request,
+                                                   const dds::RequestContext& context) {
+        if (!addressed(request.server_workbench(), context, QueuedAdmin::Kind::kHistory)) return;
         QueuedAdmin item{QueuedAdmin::Kind::kHistory, request, {}, {}, context, {}};
         if (!admin_.TryPush(std::move(item))) admin_busy(context, QueuedAdmin::Kind::kHistory);
       });
   result_get_service_ = std::make_unique<dds::ServiceServer<dds::ResultGetService>>(
-      *participant_,
-      [this, admin_busy](const ResultGetRequest& request, const dds::RequestContext& context) {
-        if (!AddressedHere(request.server_workbench())) return;
+      *participant_, [this, admin_busy, addressed](const ResultGetRequest& request,
+                                                   const dds::RequestContext& context) {
+        if (!addressed(request.server_workbench(), context, QueuedAdmin::Kind::kResultGet)) return;
         QueuedAdmin item{QueuedAdmin::Kind::kResultGet, {}, {}, {}, context, request};
         if (!admin_.TryPush(std::move(item))) admin_busy(context, QueuedAdmin::Kind::kResultGet);
       });
   activate_service_ = std::make_unique<dds::ServiceServer<dds::ActivateService>>(
-      *participant_,
-      [this, admin_busy](const ActivateRequest& request, const dds::RequestContext& context) {
-        if (!AddressedHere(request.server_workbench())) return;
+      *participant_, [this, admin_busy, addressed](const ActivateRequest& request,
+                                                   const dds::RequestContext& context) {
+        if (!addressed(request.server_workbench(), context, QueuedAdmin::Kind::kActivate)) return;
         if (!FirstTime(activate_replies_, *activate_service_, context)) return;
         QueuedAdmin item{QueuedAdmin::Kind::kActivate, {}, request, {}, context, {}};
         if (admin_.TryPush(std::move(item))) return;
@@ -137,15 +157,9 @@ CalibrationServer::CalibrationServer(ServerOptions options)
         admin_busy(context, QueuedAdmin::Kind::kActivate);
       });
   rollback_service_ = std::make_unique<dds::ServiceServer<dds::RollbackService>>(
-      *participant_,
-      [this, admin_busy](const RollbackRequest& request, const dds::RequestContext& context) {
-        // A device-scope slot names its workbench: only that workbench's server has the slot.
-        const bool device_slot = request.scope() == SCOPE_DEVICE;
-        if (!AddressedHere(!request.server_workbench().empty() ? request.server_workbench()
-                           : device_slot                       ? request.workbench()
-                                                               : std::string())) {
-          return;
-        }
+      *participant_, [this, admin_busy, addressed](const RollbackRequest& request,
+                                                   const dds::RequestContext& context) {
+        if (!addressed(request.server_workbench(), context, QueuedAdmin::Kind::kRollback)) return;
         if (!FirstTime(rollback_replies_, *rollback_service_, context)) return;
         QueuedAdmin item{QueuedAdmin::Kind::kRollback, {}, {}, request, context, {}};
         if (admin_.TryPush(std::move(item))) return;
@@ -255,6 +269,7 @@ void CalibrationServer::PublishStatus(ServerStateCode state) {
 }
 
 bool CalibrationServer::AddressedHere(const std::string& workbench) {
+  // An empty one passes here so that the request's own check refuses it by name.
   if (workbench.empty() || workbench == options_.workbench) return true;
   std::lock_guard<std::mutex> lock(counters_mutex_);
   ++counters_.other_workbench_requests;

@@ -51,8 +51,9 @@ SolveJob DecodeSolveRequest(const SolveRequest& request, const std::string& work
     wire::CheckName(request.sessions()[i], "sessions[" + std::to_string(i) + "]");
     job.sessions.push_back(request.sessions()[i]);
   }
-  wire::CheckName(request.workbench(), "workbench", /*allow_empty=*/true);
-  job.workbench = request.workbench().empty() ? workbench : request.workbench();
+  // Required: with two workbenches on one domain, a solve naming none would run on both.
+  wire::CheckName(request.workbench(), "workbench");
+  job.workbench = request.workbench();
   if (job.workbench != workbench) {
     throw wire::WireError("workbench", "this server serves workbench '" + workbench + "', not '" +
                                            job.workbench + "'");

@@ -128,7 +128,8 @@ TEST(AdminClientTest, HistoryActivateAndRollbackReachTheirServices) {
       domain, [](const ActivateRequest& r) -> std::optional<AdminReply> {
         AdminReply reply;
         reply.status(r.result_id() == 99 ? STATUS_NOT_FOUND : STATUS_OK);
-        reply.message(r.result_id() == 99 ? "result 99 does not exist" : "by " + r.actor());
+        reply.message(r.result_id() == 99 ? "result 99 does not exist"
+                                          : "by " + r.actor() + " for " + r.server_workbench());
         reply.active_result_id(r.result_id());
         reply.previous_result_id(r.result_id() - 1);
         return reply;
@@ -145,6 +146,8 @@ TEST(AdminClientTest, HistoryActivateAndRollbackReachTheirServices) {
       });
   Connection connection(TestConnectionOptions(domain));
   AdminClient admin(connection, "admin-alice");
+  // No request may leave without naming the workbench whose server is to answer.
+  EXPECT_THROW(AdminClient(connection, "admin-alice", ""), std::invalid_argument);
 
   HistoryQuery query;
   query.user = "alice";
@@ -162,7 +165,7 @@ TEST(AdminClientTest, HistoryActivateAndRollbackReachTheirServices) {
 
   const AdminOutcome a = admin.Activate(12, "better rms", 10s);
   EXPECT_TRUE(a.ok());
-  EXPECT_EQ(a.message, "by admin-alice");
+  EXPECT_EQ(a.message, "by admin-alice for bench-1");  // the default workbench is named
   EXPECT_EQ(a.active_result_id, 12);
   EXPECT_EQ(a.previous_result_id, 11);
   const AdminOutcome missing = admin.Activate(99, "", 10s);

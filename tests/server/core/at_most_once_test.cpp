@@ -97,6 +97,7 @@ TEST_F(AtMostOnceTest, ARequestCommittedBeforeACrashIsAnsweredAfterTheRestartNot
   rollback.scope(SCOPE_DEVICE);
   rollback.workbench("bench-1");
   rollback.device("tracker");
+  rollback.server_workbench("bench-1");
   {
     dds::ServiceClient<dds::RollbackService> admin(c.participant, "crash-admin");
     ASSERT_TRUE(admin.WaitForServer(20s));
@@ -118,6 +119,7 @@ TEST_F(AtMostOnceTest, ARequestCommittedBeforeACrashIsAnsweredAfterTheRestartNot
   // An activation (r3 again) is committed; the server dies; the resend does not run it again.
   ActivateRequest activate;
   activate.result_id(r3);
+  activate.server_workbench("bench-1");
   {
     dds::ServiceClient<dds::ActivateService> admin(c.participant, "crash-activator");
     ASSERT_TRUE(admin.WaitForServer(20s));

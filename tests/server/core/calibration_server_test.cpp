@@ -338,6 +338,7 @@ TEST_F(ServerTest, AResentSolveRunsOnceAndGetsTheSameReply) {
   ASSERT_EQ(reply->status(), STATUS_OK) << reply->message();
   HistoryRequest all;
   all.limit(100);
+  all.server_workbench("bench-1");
   const auto history = c.history.Call(all, 20s);
   ASSERT_TRUE(history.has_value());
   ASSERT_EQ(history->results().size(), 1u) << "the solve ran more than once";
@@ -432,6 +433,12 @@ TEST_F(ServerTest, BadRequestsGetErrorRepliesAndTheServerStaysUp) {
   r = Solve(c, many);
   EXPECT_EQ(r.status(), STATUS_INVALID_ARGUMENT);
   EXPECT_NE(r.message().find("sessions"), std::string::npos) << r.message();
+  // A solve that names no workbench (two servers on one domain would both run it).
+  SolveRequest unnamed = SolveOf(storage::ResultKind::kPivot, {"x"});
+  unnamed.workbench("");
+  r = Solve(c, unnamed);
+  EXPECT_EQ(r.status(), STATUS_INVALID_ARGUMENT);
+  EXPECT_EQ(r.message().rfind("workbench:", 0), 0u) << r.message();
   // An unknown session and an unknown user.
   r = Solve(c, SolveOf(storage::ResultKind::kPivot, {"no-such-session"}));
   EXPECT_EQ(r.status(), STATUS_NOT_FOUND);
@@ -439,6 +446,7 @@ TEST_F(ServerTest, BadRequestsGetErrorRepliesAndTheServerStaysUp) {
   HistoryRequest history;
   history.user("nobody");
   history.limit(10);
+  history.server_workbench("bench-1");
   const auto h = c.history.Call(history, 20s);
   ASSERT_TRUE(h.has_value());
   EXPECT_EQ(h->status(), STATUS_NOT_FOUND);

@@ -177,6 +177,7 @@ inline SolveRequest SolveOf(storage::ResultKind kind, const std::vector<std::str
   r.application(application);
   r.mode(CALIBRATION_MODE_FULL);
   r.requested_by("server-test");
+  r.workbench("bench-1");
   return r;
 }
 

@@ -81,13 +81,27 @@ TEST_F(TwoWorkbenchesTest, OnlyTheNamedWorkbenchsServerAnswersAndActs) {
   std::this_thread::sleep_for(500ms);  // time for a wrong server to act
   EXPECT_EQ(Active(db_b), b_active) << "bench-b's server activated a result meant for bench-a";
 
-  // A device slot names its workbench: rolling back bench-b's tracker pivot leaves bench-a's.
+  // A request that names no workbench is refused by each server, naming itself; none acts.
   const std::int64_t a_active = Active(db_a);
   RollbackRequest rollback;
   rollback.kind(RESULT_PIVOT);
   rollback.scope(SCOPE_DEVICE);
   rollback.workbench("bench-b");
   rollback.device("tracker");
+  const auto unnamed = c.rollback.Call(rollback, 20s);
+  ASSERT_TRUE(unnamed.has_value());
+  EXPECT_EQ(unnamed->status(), STATUS_INVALID_ARGUMENT) << unnamed->message();
+  EXPECT_NE(unnamed->message().find("server_workbench: empty"), std::string::npos)
+      << unnamed->message();
+  EXPECT_TRUE(unnamed->message().find("this server serves 'bench-a'") != std::string::npos ||
+              unnamed->message().find("this server serves 'bench-b'") != std::string::npos)
+      << unnamed->message();
+  std::this_thread::sleep_for(500ms);  // time for a wrong server to act
+  EXPECT_EQ(Active(db_a), a_active) << "a request naming no workbench rolled back bench-a";
+  EXPECT_EQ(Active(db_b), b_active) << "a request naming no workbench rolled back bench-b";
+
+  // Rolling back bench-b's tracker pivot leaves bench-a's.
+  rollback.server_workbench("bench-b");
   const auto rolled = c.rollback.Call(rollback, 20s);
   ASSERT_TRUE(rolled.has_value());
   EXPECT_EQ(rolled->status(), STATUS_OK) << rolled->message();
