@@ -60,6 +60,31 @@ struct Finish {
 
 }  // namespace
 
+Profile ComposeProfile(std::string user, std::optional<std::string> application,
+                       const std::vector<const ResultRecord*>& candidates) {
+  // Best candidate per (kind, eye); eye -1 none, 0 left, 1 right, so the map orders entries.
+  std::map<std::pair<int, int>, const ResultRecord*> best;
+  for (const ResultRecord* r : candidates) {
+    const std::pair<int, int> key{static_cast<int>(r->slot.kind),
+                                  r->slot.eye ? static_cast<int>(*r->slot.eye) : -1};
+    const auto it = best.find(key);
+    if (it != best.end()) {
+      const int have = Precedence(it->second->slot.scope), candidate = Precedence(r->slot.scope);
+      if (candidate > have) continue;
+      if (candidate == have) {
+        throw std::invalid_argument(std::string("profile: two device defaults for ") +
+                                    ToString(r->slot.kind) + " (" + it->second->slot.workbench +
+                                    "/" + it->second->slot.device + " and " + r->slot.workbench +
+                                    "/" + r->slot.device + "); name the workbench");
+      }
+    }
+    best[key] = r;
+  }
+  Profile profile{std::move(user), std::move(application), {}};
+  for (const auto& [key, r] : best) profile.entries.push_back(ProfileEntry{*r, r->slot.scope});
+  return profile;
+}
+
 const ProfileEntry* Profile::Find(ResultKind kind, std::optional<Eye> eye) const {
   for (const auto& entry : entries) {
     if (entry.result.slot.kind == kind && entry.result.slot.eye == eye) return &entry;
@@ -105,6 +130,15 @@ struct Reader::Impl {
                     " OR (r.scope = 'application' AND r.application_id = ?2)"
                     " OR (r.scope = 'device' AND (?3 IS NULL OR d.workbench_id = ?3)))"
                     " ORDER BY r.id"};
+  // Every active result the profiles of workbench ?1 are made of (ComposeProfile's candidates).
+  Statement profile_results{db, COLOCATE_RESULT_SELECT
+                            "WHERE r.status = 'active' AND (r.scope != 'device' OR w.name = ?1)"
+                            " ORDER BY r.id"};
+  Statement user_application_pairs{
+      db,
+      "SELECT DISTINCT u.name, a.name FROM results r JOIN users u ON u.id = r.user_id "
+      "JOIN applications a ON a.id = r.application_id WHERE r.scope = 'user+application' "
+      "ORDER BY u.name, a.name"};
   Statement user_id{db, "SELECT id FROM users WHERE name = ?1"};
   Statement application_id{db, "SELECT id FROM applications WHERE name = ?1"};
   Statement workbench_id{db, "SELECT id FROM workbenches WHERE name = ?1"};
@@ -270,28 +304,27 @@ Profile Reader::ActiveProfile(const ProfileQuery& query) {
   }
   m.profile.Reset();
   m.profile.Bind(1, *user).Bind(2, application).Bind(3, workbench);
-  // Best candidate per (kind, eye); eye -1 none, 0 left, 1 right, so the map orders entries.
-  std::map<std::pair<int, int>, ProfileEntry> best;
-  for (auto& r : m.ReadResults(m.profile)) {
-    const std::pair<int, int> key{static_cast<int>(r.slot.kind),
-                                  r.slot.eye ? static_cast<int>(*r.slot.eye) : -1};
-    const auto it = best.find(key);
-    if (it != best.end()) {
-      const int have = Precedence(it->second.source), candidate = Precedence(r.slot.scope);
-      if (candidate > have) continue;
-      if (candidate == have) {
-        throw std::invalid_argument(
-            std::string("profile: two device defaults for ") + ToString(r.slot.kind) + " (" +
-            it->second.result.slot.workbench + "/" + it->second.result.slot.device + " and " +
-            r.slot.workbench + "/" + r.slot.device + "); name the workbench");
-      }
-    }
-    const Scope source = r.slot.scope;
-    best[key] = ProfileEntry{std::move(r), source};
-  }
-  Profile profile{query.user, query.application, {}};
-  for (auto& [key, entry] : best) profile.entries.push_back(std::move(entry));
-  return profile;
+  const std::vector<ResultRecord> active = m.ReadResults(m.profile);
+  std::vector<const ResultRecord*> candidates;
+  for (const ResultRecord& r : active) candidates.push_back(&r);
+  return ComposeProfile(query.user, query.application, candidates);
+}
+
+std::vector<ResultRecord> Reader::ActiveProfileResults(const std::string& workbench) {
+  const Finish finish{impl_->db};
+  ValidateName(workbench, "workbench");
+  impl_->profile_results.Reset();
+  impl_->profile_results.Bind(1, std::string_view(workbench));
+  return impl_->ReadResults(impl_->profile_results);
+}
+
+std::vector<std::pair<std::string, std::string>> Reader::UserApplicationPairs() {
+  const Finish finish{impl_->db};
+  Statement& s = impl_->user_application_pairs;
+  s.Reset();
+  std::vector<std::pair<std::string, std::string>> pairs;
+  while (s.Step()) pairs.emplace_back(s.Text(0), s.Text(1));
+  return pairs;
 }
 
 HistoryPage Reader::History(const HistoryFilter& f) {

@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "storage/measurements.hpp"
@@ -47,6 +48,13 @@ class Reader {
   Profile ActiveProfile(const ProfileQuery& query);
   HistoryPage History(const HistoryFilter& filter);
   std::optional<ResultRecord> GetResult(std::int64_t id);
+  // Every active result of a workbench's profiles, in one query: the workbench's device results
+  // and every user, application and user+application result (what StatePublisher composes the
+  // profiles of every user and application from; storage::ComposeProfile).
+  std::vector<ResultRecord> ActiveProfileResults(const std::string& workbench);
+  // The (user, application) pairs with a stored user+application result of any status: the
+  // pairs whose profile is more than the user's and the application's composed.
+  std::vector<std::pair<std::string, std::string>> UserApplicationPairs();
   // Every active device-scope result of a workbench (one per device and kind), newest first,
   // however many user and application results exist: what the device state is made of.
   std::vector<ResultRecord> ActiveDeviceResults(const std::string& workbench);

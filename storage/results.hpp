@@ -152,4 +152,13 @@ struct Profile {
   const ProfileEntry* Find(ResultKind kind, std::optional<Eye> eye = std::nullopt) const;
 };
 
+// The profile of `user` ("" for an application's defaults alone) for `application` (nullopt:
+// application-independent) made of `candidates`, active results of any scope: for every
+// (kind, eye) slot the one of highest precedence in ProfileQuery's chain. Candidates of another
+// user or application are the caller's to leave out. Throws std::invalid_argument for two
+// candidates of one slot at the same level (two device defaults: name the workbench).
+// Reader::ActiveProfile is this over the database's active results.
+Profile ComposeProfile(std::string user, std::optional<std::string> application,
+                       const std::vector<const ResultRecord*>& candidates);
+
 }  // namespace colocate::storage

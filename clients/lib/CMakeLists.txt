@@ -15,6 +15,7 @@ set(colocate_client_sources
   device_state_subscription.cpp
   message_checks.cpp
   profile.cpp
+  profile_composition.cpp
   profile_subscription.cpp
   recorder.cpp
   solve_client.cpp

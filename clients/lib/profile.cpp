@@ -75,8 +75,9 @@ const Hotspot* Profile::FindHotspot(const std::string& tool) const {
 }
 
 Profile DecodeProfile(const UserProfile& message) {
-  wire::CheckName(message.user(), "user");
+  // An application's defaults are published under user "" (server/core/state_publisher.hpp).
   wire::CheckName(message.application(), "application", /*allow_empty=*/true);
+  wire::CheckName(message.user(), "user", /*allow_empty=*/!message.application().empty());
   wire::CheckName(message.workbench(), "workbench", /*allow_empty=*/true);
   Profile out;
   out.user = message.user();

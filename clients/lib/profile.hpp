@@ -64,10 +64,12 @@ struct PredictedColocation {
   double projector_mm = 0.0;
 };
 
-// A user's profile for an application. `application` is the key it was published under: empty
-// for the user's application-independent profile (what an application never calibrated for
-// this user gets). Either eye may be missing (a user with one eye calibrated so far); the head
-// frame and eye separation exist once both eyes are calibrated.
+// A user's profile for an application. `application` is the application it is for: empty for
+// the user's application-independent profile; `user` is empty only in an application's
+// defaults (key ("", application)), which ProfileSubscription composes with the user's own
+// profile for a pair without a key of its own (ComposeProfile). Either eye may be missing (a user
+// with one eye calibrated so far); the head frame and eye separation exist once both eyes are
+// calibrated.
 struct Profile {
   std::string user;
   std::string application;  // "" = application-independent
@@ -86,12 +88,13 @@ struct Profile {
   // Whether any result of the profile is stale (an application that must not draw with a
   // calibration computed from a superseded upstream stage refuses the profile).
   bool HasStale() const;
-  // The applications that have a profile of their own for this user (ProfileSubscription waits
-  // for such an application's key instead of serving the fallback).
+  // In a user's application-independent profile: the applications whose pair with this user
+  // has a key of its own (ProfileSubscription waits for such an application's key instead of
+  // composing it).
   std::vector<std::string> applications;
-  // Increases with every publication of this key, across server restarts too: the server's
-  // start count (epoch) in the high 32 bits, its change count in the low ones. Printed as
-  // "epoch:change" (RevisionText).
+  // Increases with every publication, across server restarts too: the server's start count
+  // (epoch) in the high 32 bits, its change count (one counter for every key) in the low ones.
+  // Printed as "epoch:change" (RevisionText). A composed profile has the larger of its two keys'.
   std::int64_t revision = 0;
   std::int64_t updated_us = 0;
 

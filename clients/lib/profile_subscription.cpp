@@ -2,12 +2,38 @@
 
 #include <algorithm>
 
+#include "clients/lib/profile_composition.hpp"
 #include "clients/lib/state_filter.hpp"
 #include "idl/dds/qos.hpp"
 #include "idl/dds/topics.hpp"
 #include "idl/wire/wire.hpp"
 
 namespace colocate::client {
+
+namespace {
+
+// The profile topic through the filter `user = %0`, or, for an application,
+// `user = %0 OR (user = '' AND application = %1)`: the user's keys and the application's
+// defaults. A value the filter cannot quote gets the plain topic (OnSample checks anyway).
+eprosima::fastdds::dds::TopicDescription* ProfileTopic(dds::Participant& participant,
+                                                       const std::string& user,
+                                                       const std::string& application) {
+  if (application.empty()) {
+    return detail::KeyFilteredTopic<UserProfilePubSubType>(participant, dds::kUserProfileTopic,
+                                                           "user", user);
+  }
+  eprosima::fastdds::dds::TypeSupport type(new UserProfilePubSubType());
+  if (user.find('\'') != std::string::npos || application.find('\'') != std::string::npos) {
+    return participant.GetTopic(dds::kUserProfileTopic, type);
+  }
+  return participant.GetFilteredTopic(
+      std::string(dds::kUserProfileTopic) + "/user+defaults=" + detail::HexOf(user) + "," +
+          detail::HexOf(application),
+      dds::kUserProfileTopic, type, "user = %0 OR (user = %1 AND application = %2)",
+      {"'" + user + "'", "''", "'" + application + "'"});
+}
+
+}  // namespace
 
 ProfileSubscription::ProfileSubscription(Connection& connection, std::string user,
                                          std::string application, Callback on_update)
@@ -16,10 +42,9 @@ ProfileSubscription::ProfileSubscription(Connection& connection, std::string use
       on_update_(std::move(on_update)) {
   wire::CheckName(user_, "user");
   wire::CheckName(application_, "application", /*allow_empty=*/true);
-  auto* topic = detail::KeyFilteredTopic<UserProfilePubSubType>(
-      connection.participant(), dds::kUserProfileTopic, "user", user_);
   reader_ = std::make_unique<dds::Reader<UserProfilePubSubType>>(
-      connection.participant(), topic, dds::StateReaderQos(),
+      connection.participant(), ProfileTopic(connection.participant(), user_, application_),
+      dds::StateReaderQos(),
       [this](const UserProfile& message, const eprosima::fastdds::dds::SampleInfo&) {
         OnSample(message);
       });
@@ -28,24 +53,33 @@ ProfileSubscription::ProfileSubscription(Connection& connection, std::string use
 ProfileSubscription::~ProfileSubscription() { reader_.reset(); }
 
 void ProfileSubscription::OnSample(const UserProfile& message) {
-  if (message.user() != user_) return;  // the content filter should have dropped it
-  const bool is_specific = message.application() == application_;
-  const bool is_general = message.application().empty();
-  if (!is_specific && !is_general) return;
+  // Which of this subscription's keys the sample is (anything else: the filter should have
+  // dropped it, or the writer's history sentinel).
+  std::optional<Profile>* slot = nullptr;
+  if (message.user() == user_ && message.application().empty()) {
+    slot = &own_;
+  } else if (!application_.empty() && message.user() == user_ &&
+             message.application() == application_) {
+    slot = &specific_;
+  } else if (!application_.empty() && message.user().empty() &&
+             message.application() == application_) {
+    slot = &defaults_;
+  }
+  if (slot == nullptr) return;
   std::optional<Profile> now;
   try {
     Profile decoded = DecodeProfile(message);
     std::lock_guard<std::mutex> lock(mutex_);
-    const std::optional<Profile>& held = is_specific ? specific_ : general_;
+    const std::optional<Profile>& held = *slot;
     if (held && decoded.revision < held->revision && decoded.updated_us <= held->updated_us) {
       return;  // a superseded revision delivered late (a restarted server's is newer)
     }
     const std::optional<Profile> before = CurrentLocked();
-    (is_specific ? specific_ : general_) = std::move(decoded);
+    *slot = std::move(decoded);
     now = CurrentLocked();
-    if (before && before->application == now->application && before->revision == now->revision &&
-        before->updated_us == now->updated_us) {
-      now.reset();  // a fallback key changed underneath the specific one: nothing new to serve
+    if (before && now && before->application == now->application &&
+        before->revision == now->revision && before->updated_us == now->updated_us) {
+      now.reset();  // a key changed underneath the one served: nothing new to serve
     }
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -59,7 +93,9 @@ void ProfileSubscription::OnSample(const UserProfile& message) {
 
 std::optional<Profile> ProfileSubscription::CurrentLocked() const {
   if (specific_) return specific_;
-  return general_;
+  if (!own_) return std::nullopt;
+  if (application_.empty()) return own_;
+  return ComposeProfile(*own_, defaults_ ? &*defaults_ : nullptr, application_);
 }
 
 std::optional<Profile> ProfileSubscription::Current() const {
@@ -69,12 +105,13 @@ std::optional<Profile> ProfileSubscription::Current() const {
 
 std::optional<Profile> ProfileSubscription::WaitFor(std::chrono::milliseconds timeout) const {
   std::unique_lock<std::mutex> lock(mutex_);
-  // The application-independent key may arrive first; when it says this application has a key of
-  // its own, that one is on its way (TRANSIENT_LOCAL delivers every key on match).
+  // The user's own key arrives after the application's defaults (the server writes them
+  // first); when it lists this application among the pairs with a key of their own, that key
+  // follows it.
   changed_.wait_for(lock, timeout, [&] {
     if (specific_) return true;
-    if (!general_) return false;
-    const auto& apps = general_->applications;
+    if (!own_) return false;
+    const auto& apps = own_->applications;
     return application_.empty() || std::find(apps.begin(), apps.end(), application_) == apps.end();
   });
   return CurrentLocked();

@@ -17,13 +17,16 @@
 namespace colocate::client {
 
 // Follows one user's profile for one application. The server publishes profiles TRANSIENT_LOCAL
-// with one sample per (user, application) key, so a subscription created late has the current
-// profile within a discovery round trip.
+// with one sample per key, so a subscription created late has the current profile within a
+// discovery round trip.
 //
-// Fallback: while no profile is published for (user, application), the subscription serves the
-// user's application-independent profile, key (user, ""); once the specific key appears it
-// switches to it for good (Profile::application says which one is current).
-// Only the user's keys reach this reader (content filter `user = %0`, and a reader-side check).
+// Keys (server/core/state_publisher.hpp): (user, "") the user's application-independent
+// profile, ("", application) the application's defaults, and (user, application) only for a
+// pair with results of its own. The subscription serves the pair's key when there is one (and
+// switches to it for good once it appears), else the user's profile and the application's
+// defaults composed slot by slot (ComposeProfile; Profile::application is the application's
+// name then too). Only those keys reach this reader (content filter
+// `user = %0 OR (user = '' AND application = %1)`, and a check here).
 // Thread-safe. The callback runs on a Fast DDS thread, one call at a time: keep it short.
 class ProfileSubscription {
  public:
@@ -66,7 +69,8 @@ class ProfileSubscription {
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
   std::optional<Profile> specific_;  // key (user, application)
-  std::optional<Profile> general_;   // key (user, "")
+  std::optional<Profile> own_;       // key (user, "")
+  std::optional<Profile> defaults_;  // key ("", application)
   std::uint64_t rejected_ = 0;
   std::string last_error_;
   // Declared last: destroyed first, so no callback runs into destroyed members.

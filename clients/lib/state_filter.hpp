@@ -8,6 +8,17 @@
 
 namespace colocate::client::detail {
 
+// `value` in lower-case hexadecimal: a filtered topic's name that any value keeps unique.
+inline std::string HexOf(const std::string& value) {
+  static const char* kHex = "0123456789abcdef";
+  std::string hex;
+  for (unsigned char c : value) {
+    hex += kHex[c >> 4];
+    hex += kHex[c & 15];
+  }
+  return hex;
+}
+
 // The topic `topic` of type PubSubType read through the content filter `<field> = %0` with
 // `value`, so the server's writer only delivers that key's samples. A value the filter cannot
 // quote (it contains a quote) gets the plain topic: the caller filters reader-side anyway.
@@ -18,13 +29,8 @@ eprosima::fastdds::dds::TopicDescription* KeyFilteredTopic(dds::Participant& par
                                                            const std::string& value) {
   eprosima::fastdds::dds::TypeSupport type(new PubSubType());
   if (value.find('\'') != std::string::npos) return participant.GetTopic(topic, type);
-  static const char* kHex = "0123456789abcdef";
-  std::string name = topic + "/" + field + "=";
-  for (unsigned char c : value) {
-    name += kHex[c >> 4];
-    name += kHex[c & 15];
-  }
-  return participant.GetFilteredTopic(name, topic, type, field + " = %0", {"'" + value + "'"});
+  return participant.GetFilteredTopic(topic + "/" + field + "=" + HexOf(value), topic, type,
+                                      field + " = %0", {"'" + value + "'"});
 }
 
 }  // namespace colocate::client::detail

@@ -12,12 +12,14 @@ namespace colocate::dds {
 
 // State topics (user profiles, device state, server status): RELIABLE, TRANSIENT_LOCAL,
 // KEEP_LAST 1 per key, so a late-joining reader gets the current value of every key at once.
-// max_instances bounds the keys a writer keeps (default 10000 user/application pairs).
+// max_instances bounds the keys a writer keeps (default 100,000 profile keys: users +
+// applications + the pairs with results of their own; 10,000 users and 100 applications with
+// every tenth pair calibrated take 20,100).
 // Writers heartbeat every heartbeat_period_ms (default 100): a late joiner whose reader was not
 // yet matched when the writer first sent it the history gets it at the next heartbeat, not
 // after Fast DDS's default 3 s.
 struct StateQosOptions {
-  std::int32_t max_instances = 10'000;
+  std::int32_t max_instances = 100'000;
   std::uint32_t heartbeat_period_ms = 100;
 };
 eprosima::fastdds::dds::DataWriterQos StateWriterQos(const StateQosOptions& options = {});

@@ -21,6 +21,7 @@ StatePublisher::StatePublisher(dds::Participant& participant, const std::string&
     throw std::invalid_argument("epoch must be 0..2^30-1, got " + std::to_string(epoch));
   }
   first_revision_ = (epoch << 32) + 1;
+  next_revision_ = first_revision_;
   WriteHistorySentinel(profiles_);
   WriteHistorySentinel(device_);
 }
@@ -48,12 +49,85 @@ void ClearHistory(dds::Writer<PubSubType>& writer, const char* what) {
 
 }  // namespace
 
-void StatePublisher::ReplaceProfileHistory() {
+int StatePublisher::ReplaceProfileHistory() {
   profile_history_incomplete_ = true;  // until every key is written again
   ClearHistory(profiles_, "profile");
-  for (const auto& [key, message] : published_profiles_) profiles_.Write(message);
+  // A key the writer refuses (its resource limits, a sample too large) is left out and logged;
+  // every other key is still written, and the next refresh tries the history again.
+  int refused = 0;
+  std::string first_error;
+  for (const auto& [key, message] : published_profiles_) {
+    try {
+      profiles_.Write(message);
+    } catch (const std::exception& e) {
+      if (refused++ == 0) {
+        first_error = "user '" + key.first + "' application '" + key.second + "': " + e.what();
+      }
+    }
+  }
+  if (refused > 0) {
+    std::cerr << "colocate-server: " << refused << " of " << published_profiles_.size()
+              << " profile keys not written (first: " << first_error
+              << "); retried at the next change\n";
+    return refused;
+  }
   profile_history_incomplete_ = false;
+  return 0;
 }
+
+namespace {
+
+// The active results a refresh composes every profile from, by the level of the fallback chain
+// they belong to (pointers into one ActiveProfileResults read).
+struct ProfileSources {
+  std::vector<storage::ResultRecord> records;
+  std::vector<const storage::ResultRecord*> device;
+  std::map<std::string, std::vector<const storage::ResultRecord*>> by_user, by_application;
+  std::map<std::pair<std::string, std::string>, std::vector<const storage::ResultRecord*>> by_pair;
+};
+
+ProfileSources IndexByScope(std::vector<storage::ResultRecord> records) {
+  ProfileSources sources;
+  sources.records = std::move(records);
+  for (storage::ResultRecord& r : sources.records) {
+    switch (r.slot.scope) {
+      case storage::Scope::kDevice:
+        // A profile lists a device result and reads its figures (metrics, uncertainty; the
+        // screen's estimate), never a PHANToM, tracker or projector estimate: those can be
+        // megabytes (a correction table), copied into every key's profile otherwise.
+        if (r.slot.kind == storage::ResultKind::kPhantom ||
+            r.slot.kind == storage::ResultKind::kTracker ||
+            r.slot.kind == storage::ResultKind::kProjector) {
+          r.estimate = storage::Json::object();
+        }
+        sources.device.push_back(&r);
+        break;
+      case storage::Scope::kUser:
+        sources.by_user[r.slot.user].push_back(&r);
+        break;
+      case storage::Scope::kApplication:
+        sources.by_application[r.slot.application].push_back(&r);
+        break;
+      case storage::Scope::kUserApplication:
+        sources.by_pair[{r.slot.user, r.slot.application}].push_back(&r);
+        break;
+    }
+  }
+  return sources;
+}
+
+void Append(std::vector<const storage::ResultRecord*>& to,
+            const std::vector<const storage::ResultRecord*>* from) {
+  if (from != nullptr) to.insert(to.end(), from->begin(), from->end());
+}
+
+template <class Map, class Key>
+const typename Map::mapped_type* Lookup(const Map& map, const Key& key) {
+  const auto it = map.find(key);
+  return it == map.end() ? nullptr : &it->second;
+}
+
+}  // namespace
 
 StatePublisher::RefreshReport StatePublisher::Refresh() {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -61,37 +135,57 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
   const std::int64_t now_us = storage::NowMicroseconds();
   reader_.BeginSnapshot();
   try {
-    std::vector<std::pair<std::pair<std::string, std::string>, UserProfile>> changed;
-    const std::vector<std::string> known_applications = reader_.Applications();
-    std::vector<std::string> applications = known_applications;
-    applications.insert(applications.begin(), std::string());  // the user's own profile
+    const ProfileSources sources = IndexByScope(reader_.ActiveProfileResults(workbench_));
+    // The keys (see the class comment): every application's defaults ("", application), every
+    // user's own profile (user, ""), and the pairs with results of their own. The map's order,
+    // which is the order ReplaceProfileHistory writes in, puts an application's defaults before
+    // every user's key, and a user's own profile before the user's pairs.
+    std::map<std::string, std::vector<std::string>> pairs_of_user;
+    for (auto& [user, application] : reader_.UserApplicationPairs()) {
+      pairs_of_user[user].push_back(application);
+    }
+    std::vector<std::pair<std::string, std::string>> keys;
+    for (const std::string& application : reader_.Applications())
+      keys.emplace_back("", application);
     for (const std::string& user : reader_.Users()) {
-      for (const std::string& application : applications) {
-        storage::ProfileQuery query;
-        query.user = user;
-        if (!application.empty()) query.application = application;
-        query.workbench = workbench_;
-        const storage::Profile profile = reader_.ActiveProfile(query);
-        auto key = std::make_pair(user, application);
-        auto it = published_profiles_.find(key);
-        const std::int64_t revision =
-            it == published_profiles_.end() ? first_revision_ : it->second.revision() + 1;
-        UserProfile message;
-        try {
-          message = ToWireProfile(profile, workbench_, revision, now_us);
-          message.applications(known_applications);
-        } catch (const std::runtime_error& e) {
-          std::cerr << "colocate-server: profile of user '" << user << "' application '"
-                    << application << "' not published: " << e.what() << "\n";
-          continue;
-        }
-        ++report.profiles_total;
-        if (it != published_profiles_.end() && SameContent(it->second, message)) continue;
-        changed.emplace_back(key, std::move(message));  // written below, with every other key
+      keys.emplace_back(user, "");
+      for (const std::string& application : pairs_of_user[user])
+        keys.emplace_back(user, application);
+    }
+    std::vector<std::pair<std::pair<std::string, std::string>, UserProfile>> changed;
+    for (const auto& key : keys) {
+      const auto& [user, application] = key;
+      std::vector<const storage::ResultRecord*> candidates = sources.device;
+      if (!user.empty()) Append(candidates, Lookup(sources.by_user, user));
+      if (!application.empty()) Append(candidates, Lookup(sources.by_application, application));
+      if (!user.empty() && !application.empty()) {
+        Append(candidates, Lookup(sources.by_pair, key));
       }
+      const auto it = published_profiles_.find(key);
+      UserProfile message;
+      try {
+        const storage::Profile profile = storage::ComposeProfile(
+            user, application.empty() ? std::nullopt : std::optional<std::string>(application),
+            candidates);
+        message = ToWireProfile(profile, workbench_, next_revision_, now_us);
+        if (!user.empty() && application.empty()) {
+          message.applications(pairs_of_user[user]);  // the pairs the client waits for
+        }
+      } catch (const std::exception& e) {
+        ++report.profiles_failed;  // this key only: every other key is still published
+        std::cerr << "colocate-server: profile of user '" << user << "' application '"
+                  << application << "' not published: " << e.what() << "\n";
+        continue;
+      }
+      ++report.profiles_total;
+      if (it != published_profiles_.end() && SameContent(it->second, message)) continue;
+      message.revision(next_revision_++);  // one counter: a composed profile's max grows too
+      changed.emplace_back(key, std::move(message));  // written below, with every other key
     }
     for (auto& [key, message] : changed) published_profiles_[key] = std::move(message);
-    if (!changed.empty() || profile_history_incomplete_) ReplaceProfileHistory();
+    if (!changed.empty() || profile_history_incomplete_) {
+      report.profiles_refused = ReplaceProfileHistory();
+    }
     report.profiles_written = static_cast<int>(changed.size());
     publications_ += changed.size();
     // Every active device result of the workbench (the newest 10,000 active results of any

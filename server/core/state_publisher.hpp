@@ -13,15 +13,28 @@
 
 namespace colocate::server {
 
-// Publishes what storage holds as DDS state: one UserProfile per (user, application) pair, the
-// application "" being the user's application-independent profile, and the workbench's
-// DeviceState. The writers are TRANSIENT_LOCAL KEEP_LAST 1 per key (dds::StateWriterQos), so a
-// late-joining application gets every current value at once. Refresh() recomputes everything
-// from the database and writes only the keys whose content changed (revision + 1 per write).
+// Publishes what storage holds as DDS state: UserProfile keys and the workbench's DeviceState.
+// The profile keys grow with users + applications + the pairs that have results of their own,
+// never with users x applications:
+//   (user, "")           a user's application-independent profile (user and device results),
+//                        `applications` listing the pairs below that the user has;
+//   ("", application)    an application's defaults (application and device results);
+//   (user, application)  only where a user+application result is stored (of any status): the
+//                        whole fallback chain for that pair.
+// The client library (ProfileSubscription) composes the profile of any other pair from the
+// first two, slot by slot in storage's precedence (ProfileQuery). Keys are written in map
+// order, every application's defaults before any user's key and a user's own profile before
+// the user's pairs, so a reader holding a user's own profile holds that user's application
+// defaults too (reliable delivery is in order) and knows which pairs to wait for.
+// The writers are TRANSIENT_LOCAL KEEP_LAST 1 per key (dds::StateWriterQos), so a late-joining
+// application gets every current value at once. Refresh() recomputes every key from one read of
+// the active results and writes only the keys whose content changed; revisions come from one
+// counter, so the larger revision of two composed keys grows whenever either changes.
 // Fast DDS 2.9 does not always drop a key's superseded sample from such a writer's history (see
 // ClearHistory in state_publisher.cpp), so a refresh that wrote anything then replaces the
 // writer's whole history by the current sample of every key: a late joiner gets exactly those.
-// Thread-safe: Refresh may be called from any worker thread.
+// A key that cannot be composed or written is logged and left out; every other key is
+// published. Thread-safe: Refresh may be called from any worker thread.
 class StatePublisher {
  public:
   // Opens its own Reader on `db_path` (the Store must have created the schema already).
@@ -34,6 +47,8 @@ class StatePublisher {
   struct RefreshReport {
     int profiles_written = 0;
     int profiles_total = 0;
+    int profiles_failed = 0;   // keys that could not be composed (logged, left out)
+    int profiles_refused = 0;  // keys the writer refused (logged, retried at the next refresh)
     bool device_state_written = false;
   };
   // Throws std::exception for a database failure; a stored estimate that no longer parses is
@@ -43,7 +58,8 @@ class StatePublisher {
   std::uint64_t publications() const;
 
  private:
-  void ReplaceProfileHistory();
+  // Returns the number of keys the writer refused.
+  int ReplaceProfileHistory();
 
   mutable std::mutex mutex_;
   std::string workbench_;
@@ -56,6 +72,7 @@ class StatePublisher {
   bool device_history_incomplete_ = false;
   std::uint64_t publications_ = 0;
   std::int64_t first_revision_ = 1;
+  std::int64_t next_revision_ = 1;
 };
 
 }  // namespace colocate::server

@@ -2,7 +2,7 @@
 # values; subscriptions, Recorder, SolveClient and AdminClient against real DDS endpoints in
 # this process (loopback, a domain and partition of each test's own); the installed package with
 # a consumer project. The service commands' process tests are in tests/clients/cli.
-foreach(unit apply profile_subscription recorder solve_client)
+foreach(unit apply profile_composition profile_subscription recorder solve_client)
   colocate_add_test(client_${unit}_test ${unit}_test.cpp
                     ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
   target_link_libraries(client_${unit}_test PRIVATE colocate_client)

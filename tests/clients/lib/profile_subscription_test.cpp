@@ -39,12 +39,13 @@ UserProfile WithLeftEye(UserProfile p, double x_mm) {
   return p;
 }
 
+// Revisions as the server gives them: one counter for every key (server/core/state_publisher).
 TEST(ProfileSubscriptionTest, ALateSubscriberFallsBackToTheUsersProfileThenSwitches) {
   const int domain = dds::testing::TestDomainId();
   StatePublisher publisher(domain);
   publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("alice", "", 1), -31.0));
-  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("bob", "", 1), -99.0));
-  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("bob", "sculpt", 1), -98.0));
+  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("bob", "", 2), -99.0));
+  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("bob", "sculpt", 3), -98.0));
 
   Connection connection(TestConnectionOptions(domain));
   std::mutex seen_mutex;
@@ -53,35 +54,97 @@ TEST(ProfileSubscriptionTest, ALateSubscriberFallsBackToTheUsersProfileThenSwitc
     std::lock_guard<std::mutex> lock(seen_mutex);
     seen.push_back(p);
   });
-  // Published before the subscription existed: delivered at once (TRANSIENT_LOCAL).
+  // Published before the subscription existed: delivered at once (TRANSIENT_LOCAL). No key of
+  // its own and no defaults for sculpt: alice's own profile, under the application's name.
   const auto first = subscription.WaitFor(10s);
   ASSERT_TRUE(first.has_value());
   EXPECT_EQ(first->user, "alice");
-  EXPECT_EQ(first->application, "");  // the application-independent profile
+  EXPECT_EQ(first->application, "sculpt");
+  EXPECT_EQ(first->revision, 1);
   EXPECT_DOUBLE_EQ(first->left_eye->p_receiver_eye.x(), -31.0);
 
-  // The application's own profile appears: the subscription switches to it.
-  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("alice", "sculpt", 1), -32.0));
+  // The pair's own profile appears: the subscription switches to it.
+  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("alice", "sculpt", 4), -32.0));
   const auto specific = subscription.WaitForChange(*first, 10s);
   ASSERT_TRUE(specific.has_value());
   EXPECT_EQ(specific->application, "sculpt");
+  EXPECT_EQ(specific->revision, 4);
   EXPECT_DOUBLE_EQ(specific->left_eye->p_receiver_eye.x(), -32.0);
 
   // A newer application-independent profile no longer replaces it; a newer specific one does.
-  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("alice", "", 2), -33.0));
-  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("alice", "sculpt", 2), -34.0));
+  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("alice", "", 5), -33.0));
+  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("alice", "sculpt", 6), -34.0));
   const auto update = subscription.WaitForChange(*specific, 10s);
   ASSERT_TRUE(update.has_value());
   EXPECT_EQ(update->application, "sculpt");
-  EXPECT_EQ(update->revision, 2);
+  EXPECT_EQ(update->revision, 6);
   EXPECT_DOUBLE_EQ(update->left_eye->p_receiver_eye.x(), -34.0);
 
   std::lock_guard<std::mutex> lock(seen_mutex);
   ASSERT_EQ(seen.size(), 3u);  // fallback, switch, update: nothing for bob, nothing redundant
   for (const auto& p : seen) EXPECT_EQ(p.user, "alice");
-  EXPECT_EQ(seen[0].application, "");
-  EXPECT_EQ(seen[1].application, "sculpt");
-  EXPECT_EQ(seen[2].revision, 2);
+  EXPECT_EQ(seen[0].revision, 1);
+  EXPECT_EQ(seen[1].revision, 4);
+  EXPECT_EQ(seen[2].revision, 6);
+}
+
+// A pair without a key of its own: the user's profile and the application's defaults, key
+// ("", application), composed; a change of either is an update.
+TEST(ProfileSubscriptionTest, APairWithoutAKeyComposesTheUsersProfileWithTheApplicationsDefaults) {
+  const int domain = dds::testing::TestDomainId();
+  StatePublisher publisher(domain);
+  auto world = [](double x_mm, std::int64_t result_id) {
+    LocalFrameMsg frame;
+    frame.present(true);
+    frame.p_screen_origin_mm({x_mm, 0.0, 0.0});
+    frame.R_screen_local({1, 0, 0, 0, 1, 0, 0, 0, 1});
+    frame.result_id(result_id);
+    return frame;
+  };
+  auto ref = [](ResultKindCode kind, ScopeCode source, std::int64_t id) {
+    ResultRefMsg r;
+    r.kind(kind);
+    r.source(source);
+    r.result_id(id);
+    return r;
+  };
+  UserProfile defaults =
+      testing::ProfileMessage("", "sculpt", 1);  // written first, as the server does
+  defaults.world_frame(world(250.0, 20));
+  defaults.results().push_back(ref(RESULT_WORLD, SCOPE_APPLICATION, 20));
+  publisher.profiles.Write(defaults);
+  UserProfile other = testing::ProfileMessage("", "paint", 2);  // another application's
+  other.world_frame(world(-1.0, 21));
+  other.results().push_back(ref(RESULT_WORLD, SCOPE_APPLICATION, 21));
+  publisher.profiles.Write(other);
+  UserProfile alice = WithLeftEye(testing::ProfileMessage("alice", "", 3), -31.0);
+  alice.results().push_back(ref(RESULT_VIEW, SCOPE_USER, 100 + 3));
+  alice.results().back().has_eye(true);
+  alice.results().back().eye(EYE_LEFT);
+  publisher.profiles.Write(alice);
+
+  Connection connection(TestConnectionOptions(domain));
+  ProfileSubscription subscription(connection, "alice", "sculpt");
+  const auto first = subscription.WaitFor(10s);
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(first->user, "alice");
+  EXPECT_EQ(first->application, "sculpt");
+  EXPECT_DOUBLE_EQ(first->left_eye->p_receiver_eye.x(), -31.0);  // alice's own
+  ASSERT_TRUE(first->world_frame.has_value()) << "the application's defaults were not composed";
+  EXPECT_DOUBLE_EQ(first->world_frame->X_screen_local.translation().x(), 250.0);
+  EXPECT_EQ(first->revision, 3);
+
+  // The application's world frame is recalibrated: the composed profile follows.
+  defaults.world_frame(world(260.0, 22));
+  defaults.results()[0].result_id(22);
+  defaults.revision(4);
+  defaults.updated_us(defaults.updated_us() + 3);
+  publisher.profiles.Write(defaults);
+  const auto update = subscription.WaitForChange(*first, 10s);
+  ASSERT_TRUE(update.has_value());
+  EXPECT_EQ(update->revision, 4);
+  EXPECT_DOUBLE_EQ(update->world_frame->X_screen_local.translation().x(), 260.0);
+  EXPECT_DOUBLE_EQ(update->left_eye->p_receiver_eye.x(), -31.0);
 }
 
 // A superseded sample that arrives after its key's newer one (Fast DDS 2.9 can deliver a

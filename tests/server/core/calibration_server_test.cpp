@@ -133,7 +133,9 @@ std::map<std::string, std::vector<long long>> RevisionsALateJoinerGets(
       application, dds::kUserProfileTopic, qos,
       [&](const UserProfile& p, const eprosima::fastdds::dds::SampleInfo&) {
         std::lock_guard<std::mutex> lock(mutex);
-        if (p.user().empty()) return;  // the history sentinel (server/core/history_sentinel.hpp)
+        // The history sentinel (server/core/history_sentinel.hpp) has neither; an application's
+        // defaults are "/application".
+        if (p.user().empty() && p.application().empty()) return;
         revisions[p.user() + "/" + p.application()].push_back(p.revision());
       });
   std::this_thread::sleep_for(2s);
@@ -158,8 +160,11 @@ TEST_F(ServerTest, LateJoinerGetsOnlyTheLatestRevisionOfEveryKey) {
   }
   const auto revisions = RevisionsALateJoinerGets(Options("application"));
   ASSERT_EQ(revisions.size(), 3u);
-  for (const auto& [key, received] : revisions) {
-    EXPECT_EQ(received, std::vector<long long>{FirstStartRevision(3)})
+  // One counter for every key: each solve rewrote the three keys (1-3, 4-6, 7-9); a late joiner
+  // gets only the last three.
+  long long expected = FirstStartRevision(7);
+  for (const auto& [key, received] : revisions) {  // alice, bob, carol: the order written
+    EXPECT_EQ(received, std::vector<long long>{expected++})
         << key << ": superseded revisions delivered";
   }
 }
@@ -195,14 +200,18 @@ TEST_F(ServerTest, ALateJoinerAfterManyRepublicationsGetsOnlyTheNewestOfEveryKey
     ASSERT_EQ(r.status(), STATUS_OK) << r.message();
   }
   auto revisions = RevisionsALateJoinerGets(Options("application"));
-  ASSERT_EQ(revisions.size(), 6u);  // two users, each alone and in two applications
+  // Two users' own profiles and two applications' defaults: no key per user x application
+  // (no pair has a result of its own).
+  ASSERT_EQ(revisions.size(), 4u);
   for (const auto& [key, received] : revisions) {
     EXPECT_EQ(received.size(), 1u) << key << ": superseded revisions delivered";
   }
-  // Every user's own profile was republished for each new application: revision 3 (eyes,
-  // viewer, trainer), listing both applications.
-  EXPECT_EQ(revisions["alice/"], std::vector<long long>{FirstStartRevision(3)});
-  EXPECT_EQ(revisions["bob/"], std::vector<long long>{FirstStartRevision(3)});
+  // A new application's world frame changes only that application's defaults: each user's
+  // own profile keeps the revision its eyes gave it (1 and 2), the defaults get 3 and 4.
+  EXPECT_EQ(revisions["alice/"], std::vector<long long>{FirstStartRevision(1)});
+  EXPECT_EQ(revisions["bob/"], std::vector<long long>{FirstStartRevision(2)});
+  EXPECT_EQ(revisions["/viewer"], std::vector<long long>{FirstStartRevision(3)});
+  EXPECT_EQ(revisions["/trainer"], std::vector<long long>{FirstStartRevision(4)});
 }
 
 // A restarted server's revisions exceed every earlier one (its start count is the high half), so
@@ -250,8 +259,10 @@ TEST_F(ServerTest, TwoApplicationsSeeTheirOwnWorldFrames) {
   dds::Participant application(Options("application"));
   ProfileWatcher watcher(application);
   auto has_world = [](const UserProfile& p) { return p.world_frame().present(); };
-  const auto viewer = watcher.WaitFor({"alice", "viewer"}, 20s, has_world);
-  const auto trainer = watcher.WaitFor({"alice", "trainer"}, 20s, has_world);
+  // Each application's world frame is in its defaults, key ("", application); the client
+  // library composes them with alice's own profile (ProfileCompositionTest, and the demo).
+  const auto viewer = watcher.WaitFor({"", "viewer"}, 20s, has_world);
+  const auto trainer = watcher.WaitFor({"", "trainer"}, 20s, has_world);
   ASSERT_TRUE(viewer && trainer);
   EXPECT_LT(Vec(viewer->world_frame().p_screen_origin_mm()).norm(), 1e-9);
   EXPECT_LT((Vec(trainer->world_frame().p_screen_origin_mm()) - origin_b).norm(), 1e-9);
@@ -263,6 +274,12 @@ TEST_F(ServerTest, TwoApplicationsSeeTheirOwnWorldFrames) {
   const auto own = watcher.WaitFor({"alice", ""}, 20s);
   ASSERT_TRUE(own.has_value());
   EXPECT_FALSE(own->world_frame().present());
+  // Three keys, not one per user x application.
+  std::vector<std::string> keys;
+  for (const auto& [key, revisions] : RevisionsALateJoinerGets(Options("late"))) {
+    keys.push_back(key);
+  }
+  EXPECT_EQ(keys, (std::vector<std::string>{"/trainer", "/viewer", "alice/"}));
 }
 
 TEST_F(ServerTest, ConcurrentSolvesFromSeveralClientsEachGetTheirOwnReply) {

@@ -1,0 +1,26 @@
+#pragma once
+
+#include <string>
+
+#include "clients/lib/profile.hpp"
+
+namespace colocate::client {
+
+// The profile of a (user, application) pair that has no key of its own, composed from the
+// user's application-independent profile (key (user, "")) and the application's defaults (key
+// ("", application)), as the server would have composed it (storage::ProfileQuery): for every
+// slot (kind, eye) the user's own result wins, then the application's default, then the
+// workbench's device result. The server publishes a pair's own key only where a
+// user+application result exists, so that its keys grow with users + applications, not with
+// their product (server/core/state_publisher.hpp).
+//
+// `defaults` may be null (an application with no results of its own: the user's profile under
+// the application's name). The predicted colocation is the user's when no view slot (eyes, head
+// frame) comes from the defaults, the defaults' when every view slot does, and missing (with the
+// reason) for a mix of the two. Revision and update time are the larger of the two keys': the
+// server's revisions come from one counter, so the composed revision grows whenever either key
+// changes. Throws std::invalid_argument when `own` is not an application-independent profile or
+// `defaults` not the application's defaults.
+Profile ComposeProfile(const Profile& own, const Profile* defaults, const std::string& application);
+
+}  // namespace colocate::client

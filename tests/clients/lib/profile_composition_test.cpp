@@ -1,0 +1,165 @@
+// ComposeProfile: a pair without a key of its own gets what the server's fallback chain would
+// have given it (storage::ProfileQuery): the user's own results, then the application's
+// defaults, then the workbench's device results, slot by slot.
+#include "clients/lib/profile_composition.hpp"
+
+#include <gtest/gtest.h>
+
+namespace colocate::client {
+namespace {
+
+ResultRef Ref(ResultKindCode kind, ScopeCode source, std::int64_t id,
+              std::optional<EyeCode> eye = std::nullopt) {
+  ResultRef r;
+  r.kind = kind;
+  r.eye = eye;
+  r.source = source;
+  r.result_id = id;
+  return r;
+}
+
+EyeOffset Eye(double x_mm, std::int64_t id) {
+  EyeOffset e;
+  e.p_receiver_eye = Eigen::Vector3d(x_mm, -40.0, 20.0);
+  e.result_id = id;
+  return e;
+}
+
+Hotspot Tip(ResultKindCode method, double z_mm, std::int64_t id) {
+  Hotspot h;
+  h.tool = "stylus";
+  h.method = method;
+  h.p_receiver_tip = Eigen::Vector3d(0.0, 0.0, z_mm);
+  h.result_id = id;
+  return h;
+}
+
+PredictedColocation Predicted(double rms_mm) {
+  PredictedColocation p;
+  p.rms_mm = rms_mm;
+  p.p95_mm = 2.0 * rms_mm;
+  return p;
+}
+
+// alice: her own left eye (user) and the workbench's pivot hotspot (device), revision 7.
+Profile Own() {
+  Profile p;
+  p.user = "alice";
+  p.left_eye = Eye(-31.0, 10);
+  p.hotspots = {Tip(RESULT_PIVOT, 150.0, 1)};
+  p.results = {Ref(RESULT_PIVOT, SCOPE_DEVICE, 1), Ref(RESULT_VIEW, SCOPE_USER, 10, EYE_LEFT)};
+  p.predicted_colocation = Predicted(1.5);
+  p.applications = {"paint"};
+  p.revision = 7;
+  p.updated_us = 700;
+  return p;
+}
+
+// sculpt's defaults: a left and a right eye, a touch and a pivot hotspot, a world frame (all
+// application scope), and the same device pivot the user's profile has underneath.
+Profile Defaults() {
+  Profile p;
+  p.application = "sculpt";
+  p.left_eye = Eye(-35.0, 20);
+  p.right_eye = Eye(33.0, 21);
+  p.hotspots = {Tip(RESULT_PIVOT, 160.0, 22), Tip(RESULT_TOUCH, 12.0, 23)};
+  LocalFrame world;
+  world.X_screen_local.translation() = Eigen::Vector3d(250.0, 0.0, 0.0);
+  world.result_id = 24;
+  p.world_frame = world;
+  p.results = {Ref(RESULT_PIVOT, SCOPE_APPLICATION, 22), Ref(RESULT_TOUCH, SCOPE_APPLICATION, 23),
+               Ref(RESULT_VIEW, SCOPE_APPLICATION, 20, EYE_LEFT),
+               Ref(RESULT_VIEW, SCOPE_APPLICATION, 21, EYE_RIGHT),
+               Ref(RESULT_WORLD, SCOPE_APPLICATION, 24)};
+  p.predicted_colocation = Predicted(3.0);
+  p.revision = 9;
+  p.updated_us = 900;
+  return p;
+}
+
+const ResultRef* Slot(const Profile& p, ResultKindCode kind, std::optional<EyeCode> eye = {}) {
+  for (const ResultRef& r : p.results) {
+    if (r.kind == kind && r.eye == eye) return &r;
+  }
+  return nullptr;
+}
+
+TEST(ProfileCompositionTest, TheUsersOwnResultWinsThenTheApplicationsThenTheDevices) {
+  const Profile own = Own(), defaults = Defaults();
+  const Profile p = ComposeProfile(own, &defaults, "sculpt");
+  EXPECT_EQ(p.user, "alice");
+  EXPECT_EQ(p.application, "sculpt");
+  // Left eye: alice's own beats the application's default.
+  EXPECT_DOUBLE_EQ(p.left_eye->p_receiver_eye.x(), -31.0);
+  EXPECT_EQ(Slot(p, RESULT_VIEW, EYE_LEFT)->source, SCOPE_USER);
+  // Right eye, touch hotspot, world frame: only the application has them.
+  ASSERT_TRUE(p.right_eye.has_value());
+  EXPECT_EQ(p.right_eye->result_id, 21);
+  ASSERT_TRUE(p.world_frame.has_value());
+  EXPECT_EQ(p.world_frame->result_id, 24);
+  // Pivot: the application's default beats the workbench's device result (one pivot hotspot).
+  int pivots = 0;
+  for (const Hotspot& h : p.hotspots) {
+    if (h.method == RESULT_PIVOT) {
+      ++pivots;
+      EXPECT_EQ(h.result_id, 22);
+    }
+  }
+  EXPECT_EQ(pivots, 1);
+  EXPECT_EQ(Slot(p, RESULT_PIVOT)->source, SCOPE_APPLICATION);
+  EXPECT_EQ(p.hotspots.size(), 2u);
+  EXPECT_EQ(p.results.size(), 5u);  // one per slot
+  // The larger revision of the two keys; the user's list of pairs with keys of their own.
+  EXPECT_EQ(p.revision, 9);
+  EXPECT_EQ(p.updated_us, 900);
+  EXPECT_EQ(p.applications, std::vector<std::string>{"paint"});
+}
+
+TEST(ProfileCompositionTest, ThePredictionIsOfTheKeyTheViewSlotsCameFromAndNoneForAMix) {
+  Profile own = Own();
+  const Profile defaults = Defaults();
+  // A mix (alice's left eye, the application's right): no prediction, and why.
+  Profile p = ComposeProfile(own, &defaults, "sculpt");
+  EXPECT_FALSE(p.predicted_colocation.has_value());
+  EXPECT_NE(p.predicted_colocation_missing.find("partly from user 'alice'"), std::string::npos)
+      << p.predicted_colocation_missing;
+  // Every view slot from the application's defaults: its prediction.
+  own.left_eye.reset();
+  own.results.pop_back();
+  own.predicted_colocation.reset();
+  own.predicted_colocation_missing = "both eyes must be calibrated";
+  p = ComposeProfile(own, &defaults, "sculpt");
+  ASSERT_TRUE(p.predicted_colocation.has_value());
+  EXPECT_DOUBLE_EQ(p.predicted_colocation->rms_mm, 3.0);
+  // No view slot from the defaults: the user's own prediction.
+  Profile no_eyes = defaults;
+  no_eyes.left_eye.reset();
+  no_eyes.right_eye.reset();
+  no_eyes.results.erase(no_eyes.results.begin() + 2, no_eyes.results.begin() + 4);
+  p = ComposeProfile(Own(), &no_eyes, "sculpt");
+  ASSERT_TRUE(p.predicted_colocation.has_value());
+  EXPECT_DOUBLE_EQ(p.predicted_colocation->rms_mm, 1.5);
+}
+
+TEST(ProfileCompositionTest, WithoutDefaultsItIsTheUsersProfileUnderTheApplicationsName) {
+  const Profile own = Own();
+  const Profile p = ComposeProfile(own, nullptr, "never-seen");
+  EXPECT_EQ(p.application, "never-seen");
+  EXPECT_EQ(p.results.size(), own.results.size());
+  EXPECT_EQ(p.revision, own.revision);
+  EXPECT_DOUBLE_EQ(p.predicted_colocation->rms_mm, 1.5);
+}
+
+TEST(ProfileCompositionTest, KeysOfTheWrongKindAreRefusedByName) {
+  const Profile own = Own(), defaults = Defaults();
+  Profile not_own = own;
+  not_own.application = "paint";
+  EXPECT_THROW(ComposeProfile(not_own, &defaults, "sculpt"), std::invalid_argument);
+  EXPECT_THROW(ComposeProfile(own, &defaults, "paint"), std::invalid_argument);  // sculpt's
+  Profile not_defaults = defaults;
+  not_defaults.user = "bob";
+  EXPECT_THROW(ComposeProfile(own, &not_defaults, "sculpt"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace colocate::client
