@@ -44,3 +44,14 @@ target_compile_definitions(e2e_report_cli_test PRIVATE
   COLOCATE_BINARY="$<TARGET_FILE:colocate>"
   COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>"
   COLOCATE_ARTIFACT_DIR="${CMAKE_BINARY_DIR}/test-artifacts")
+
+# 10,000 users x 100 applications: the server starts, and a separate process gets any pair.
+colocate_add_test(e2e_many_users_cli_test many_users_cli_test.cpp
+                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+target_include_directories(e2e_many_users_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(e2e_many_users_cli_test PRIVATE colocate_dds colocate_wire colocate_storage
+                      colocate_sim_registration colocate_io)
+add_dependencies(e2e_many_users_cli_test colocate colocate-server)
+target_compile_definitions(e2e_many_users_cli_test PRIVATE
+  COLOCATE_BINARY="$<TARGET_FILE:colocate>"
+  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")

@@ -46,12 +46,13 @@ class ServerProcess {
         partition_(std::move(partition)),
         workbench_(std::move(workbench)) {}
 
-  void Start() {
+  // Starts the server and waits up to `ready_within` for its ready line.
+  void Start(std::chrono::seconds ready_within = 30s) {
     process_ = std::make_unique<ChildProcess>(std::vector<std::string>{
         COLOCATE_SERVER_BINARY, "--db", db_, "--domain", std::to_string(domain_), "--partition",
         partition_, "--workbench", workbench_});
     std::string line;
-    ASSERT_TRUE(process_->ReadLine(&line, 30s)) << "colocate-server did not start";
+    ASSERT_TRUE(process_->ReadLine(&line, ready_within)) << "colocate-server did not start";
     ASSERT_NE(line.find("colocate-server ready"), std::string::npos) << line;
   }
   void Kill() {
