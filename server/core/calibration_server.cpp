@@ -178,7 +178,12 @@ CalibrationServer::CalibrationServer(ServerOptions options)
       ", DDS domain " + std::to_string(participant_->domain_id()) +
       (participant_->loopback_only() ? " (loopback only)"
                                      : " (profile " + participant_->profiles_file() + ")") +
-      ", " + std::to_string(published.profiles_total) + " profiles published");
+      ", " + std::to_string(published.profiles_total - published.profiles_refused) +
+      " profiles published" +
+      (published.profiles_failed + published.profiles_refused > 0
+           ? " (" + std::to_string(published.profiles_failed + published.profiles_refused) +
+                 " left out: see above)"
+           : ""));
 }
 
 CalibrationServer::~CalibrationServer() { Stop(); }
