@@ -5,6 +5,7 @@ add_library(colocate_dds
   participant.cpp
   qos.cpp
   request_reply.cpp
+  security.cpp
 )
 target_include_directories(colocate_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(colocate_dds PUBLIC colocate_idl fastrtps fastcdr Threads::Threads

@@ -18,6 +18,7 @@
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 
 #include "idl/colocateTypeObject.h"
+#include "idl/dds/security.hpp"
 
 namespace colocate::dds {
 namespace {
@@ -143,6 +144,9 @@ fdds::DomainParticipantQos LoopbackParticipantQos(const ParticipantOptions& opti
     // SHM locator as well as the whitelisted UDP one.)
     qos.wire_protocol().default_unicast_locator_list.push_back(LoopbackLocator());
   }
+  if (!options.security_identity_dir.empty()) {
+    AddSecurityProperties(LoadSecurityIdentity(options.security_identity_dir), qos);
+  }
   return qos;
 }
 
@@ -184,6 +188,12 @@ Participant::Participant(const ParticipantOptions& options)
     if (qos.name().to_string().empty() || qos.name().to_string() == "RTPSParticipant") {
       qos.name(options.name);
     }
+    if (!options.security_identity_dir.empty()) {
+      AddSecurityProperties(LoadSecurityIdentity(options.security_identity_dir), qos);
+    }
+  }
+  if (!options.security_identity_dir.empty()) {
+    security_identity_dir_ = LoadSecurityIdentity(options.security_identity_dir).dir;
   }
   if (!profiles_file_.empty()) RequireWhitelistedInterfacesExist(qos, profiles_file_);
   participant_ = factory->create_participant(options.domain_id, qos);
@@ -191,7 +201,14 @@ Participant::Participant(const ParticipantOptions& options)
     throw std::runtime_error("Fast DDS could not create a participant on domain " +
                              std::to_string(options.domain_id) +
                              (profiles_file_.empty() ? std::string(" (loopback)")
-                                                     : " with profiles '" + profiles_file_ + "'"));
+                                                     : " with profiles '" + profiles_file_ + "'") +
+                             (security_identity_dir_.empty()
+                                  ? std::string()
+                                  : " with the DDS-Security identity '" + security_identity_dir_ +
+                                        "' (Fast DDS refuses an expired, not yet valid or "
+                                        "revoked certificate, a certificate or permissions "
+                                        "not signed by its ca.cert.pem, and permissions whose "
+                                        "subject or validity does not fit the certificate)"));
   }
   fdds::PublisherQos publisher_qos = fdds::PUBLISHER_QOS_DEFAULT;
   fdds::SubscriberQos subscriber_qos = fdds::SUBSCRIBER_QOS_DEFAULT;

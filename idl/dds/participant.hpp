@@ -56,6 +56,10 @@ struct ParticipantOptions {
   // 127.0.0.1 (participant ids 0..range-1). Fast DDS's default is 4; a server with 32 clients
   // needs more.
   std::uint32_t initial_peers_range = 64;
+  // DDS-Security: an identity directory made by deploy/pki.sh (DIR/NAME: its certificate, key,
+  // the CA, the signed governance and permissions, the CA's CRL when present). Empty (the
+  // default): no security. Applies to loopback participants and to XML profiles alike.
+  std::string security_identity_dir;
 };
 
 // The largest domain id whose RTPS ports (7400 + 250 * domain + 11 + 2 * (range - 1)) stay
@@ -68,8 +72,10 @@ constexpr int MaxDomainId(
   return static_cast<int>(by_ports < 232 ? by_ports : 232);
 }
 
-// The QoS of a loopback-only participant (see ParticipantOptions). Throws
-// std::invalid_argument for a domain id outside 0..232 or a zero announcement period.
+// The QoS of a loopback-only participant (see ParticipantOptions), with the DDS-Security
+// properties of options.security_identity_dir when set. Throws std::invalid_argument for a
+// domain id outside 0..232 or a zero announcement period, std::runtime_error naming the missing
+// file of an incomplete identity directory.
 eprosima::fastdds::dds::DomainParticipantQos LoopbackParticipantQos(
     const ParticipantOptions& options);
 
@@ -97,6 +103,10 @@ class Participant {
   // True when the participant was built from LoopbackParticipantQos (no XML profile).
   bool loopback_only() const { return profiles_file_.empty(); }
   const std::string& profiles_file() const { return profiles_file_; }
+  // True when the participant runs with a DDS-Security identity.
+  bool secured() const { return !security_identity_dir_.empty(); }
+  // The identity directory (absolute) when secured(), else empty.
+  const std::string& security_identity_dir() const { return security_identity_dir_; }
 
   // The topic `name` of the type that `type` supports, created on first use. The type is
   // registered under its own name. Throws std::runtime_error when the name is already used
@@ -120,6 +130,7 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   int domain_id_ = 0;
   std::string profiles_file_;
+  std::string security_identity_dir_;
   std::mutex topics_mutex_;  // guards topics_ and filtered_topics_
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::map<std::string, eprosima::fastdds::dds::ContentFilteredTopic*> filtered_topics_;

@@ -7,7 +7,7 @@ target_include_directories(dds_idl_roundtrip_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_executable(dds_peer dds_peer.cpp asan_options.cpp)
 target_link_libraries(dds_peer PRIVATE colocate_dds colocate_warnings)
 
-foreach(unit pubsub request_reply participant)
+foreach(unit pubsub request_reply participant security)
   colocate_add_test(dds_${unit}_test ${unit}_test.cpp asan_options.cpp)
   target_link_libraries(dds_${unit}_test PRIVATE colocate_dds)
   add_dependencies(dds_${unit}_test dds_peer)
