@@ -24,6 +24,10 @@ const std::vector<OptionSpec> kOptions = {
      "FASTRTPS_DEFAULT_PROFILES_FILE"},
     {"partition", "NAME", "DDS partition to serve in (default: the default partition)"},
     {"solver-threads", "N", "threads running solves (default 2)"},
+    {"security", "DIR/NAME",
+     "DDS-Security identity made by deploy/pki.sh, e.g. pki/server (default: none; required "
+     "with a network-opening --profiles)"},
+    {"insecure", "", "run a network-opening --profiles without --security (warned every start)"},
 };
 
 int Run(const std::vector<std::string>& argv) {
@@ -35,12 +39,14 @@ int Run(const std::vector<std::string>& argv) {
   if (colocate::cli::PrintHelpIfAsked(
           args,
           "colocate-server --db FILE [--domain N] [--workbench ID] [--profiles XML]\n"
+          "                [--security DIR/NAME | --insecure]\n"
           "       colocate-server --version",
           "Serves Colocate's calibration service on DDS: ingests measurements (acknowledged once\n"
           "durable in SQLite), runs solves, stores every result with its inputs, activates those\n"
           "passing their validation thresholds and publishes each user's profile and the\n"
           "workbench's device state (TRANSIENT_LOCAL). Loopback only unless a profile opens the\n"
-          "network. Stops cleanly on SIGINT or SIGTERM; after a crash it restarts with nothing\n"
+          "network; a profile that opens it needs --security (or --insecure, warned). Stops "
+          "cleanly on SIGINT or SIGTERM; after a crash it restarts with nothing\n"
           "acknowledged lost.",
           kOptions)) {
     return 0;
@@ -60,6 +66,11 @@ int Run(const std::vector<std::string>& argv) {
   options.participant.profiles_file = args.Get("profiles", "");
   options.participant.partition = args.Get("partition", "");
   options.solver_threads = static_cast<int>(args.Integer("solver-threads", 2));
+  options.participant.security_identity_dir = args.Get("security", "");
+  options.participant.allow_insecure_network = args.Has("insecure");
+  if (args.Has("insecure") && args.Has("security")) {
+    throw colocate::cli::UsageError("--insecure and --security contradict each other");
+  }
 
   // Block the stop signals before any thread exists (Fast DDS's threads inherit the mask), so
   // only sigwait below sees them.
@@ -75,7 +86,11 @@ int Run(const std::vector<std::string>& argv) {
 
   colocate::server::CalibrationServer server(options);
   std::cout << "colocate-server ready: workbench " << options.workbench << ", domain "
-            << options.participant.domain_id << ", database " << options.db_path << std::endl;
+            << options.participant.domain_id << ", database " << options.db_path
+            << (options.participant.security_identity_dir.empty()
+                    ? std::string(", no DDS-Security")
+                    : ", DDS-Security identity " + options.participant.security_identity_dir)
+            << std::endl;
   int signal_number = 0;
   sigwait(&stop_signals, &signal_number);
   std::cerr << "colocate-server: " << strsignal(signal_number) << ", stopping" << std::endl;

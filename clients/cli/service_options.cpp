@@ -11,6 +11,9 @@ std::vector<OptionSpec> ServiceOptionSpecs() {
       {"profiles", "FILE", "Fast DDS XML profile (deploy/*.xml); default: loopback only"},
       {"partition", "NAME", "DDS partition of the server (default: the default partition)"},
       {"workbench", "ID", "the workbench (default bench-1)"},
+      {"security", "DIR/NAME",
+       "DDS-Security identity made by deploy/pki.sh (DIR/NAME); default: none (loopback only)"},
+      {"insecure", "", "allow a network-opening --profiles without --security (warned)"},
   };
 }
 
@@ -32,6 +35,8 @@ client::ConnectionOptions ConnectionOptionsFrom(const Args& args, const std::str
   options.partition = args.Get("partition", "");
   options.name = "colocate-" + name;
   options.client_id_prefix = name;
+  options.security_identity_dir = args.Get("security", "");
+  options.allow_insecure_network = args.Has("insecure");
   return options;
 }
 

@@ -28,6 +28,8 @@ Connection::Connection(const ConnectionOptions& options) : options_(options) {
   participant.profiles_file = options.profiles_file;
   participant.use_environment_profiles = options.use_environment_profiles;
   participant.partition = options.partition;
+  participant.security_identity_dir = options.security_identity_dir;
+  participant.allow_insecure_network = options.allow_insecure_network;
   participant_ = std::make_unique<dds::Participant>(participant);
 }
 

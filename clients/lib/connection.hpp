@@ -27,6 +27,10 @@ struct ConnectionOptions {
   // Prefix of the client id that correlates requests and replies: "<prefix>-<pid>-<random>".
   // Must be 1..40 characters of [A-Za-z0-9_.-]. Default "client".
   std::string client_id_prefix = "client";
+  // DDS-Security: the identity directory deploy/pki.sh made (DIR/NAME). Empty (default): none.
+  std::string security_identity_dir;
+  // Run a network-opening profile without security (warned on every start). Default false.
+  bool allow_insecure_network = false;
 };
 
 // Thrown when no Colocate server answered within the timeout. what() is

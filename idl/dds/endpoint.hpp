@@ -67,7 +67,12 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
     writer_ = participant.publisher()->create_datawriter(
         topic, qos, this, eprosima::fastdds::dds::StatusMask::publication_matched());
     if (writer_ == nullptr) {
-      throw std::runtime_error("Fast DDS could not create a writer on '" + topic_name + "'");
+      throw std::runtime_error("Fast DDS could not create a writer on '" + topic_name + "'" +
+                               (participant.secured()
+                                    ? " (DDS-Security: the permissions of identity '" +
+                                          participant.security_identity_dir() +
+                                          "' do not allow publishing it)"
+                                    : std::string()));
     }
   }
   ~Writer() override {
@@ -143,7 +148,12 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     reader_ = participant.subscriber()->create_datareader(
         topic, qos, this, StatusMask::data_available() << StatusMask::subscription_matched());
     if (reader_ == nullptr) {
-      throw std::runtime_error("Fast DDS could not create a reader on '" + topic->get_name() + "'");
+      throw std::runtime_error("Fast DDS could not create a reader on '" + topic->get_name() + "'" +
+                               (participant.secured()
+                                    ? " (DDS-Security: the permissions of identity '" +
+                                          participant.security_identity_dir() +
+                                          "' do not allow subscribing to it)"
+                                    : std::string()));
     }
   }
   ~Reader() override {

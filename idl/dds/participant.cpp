@@ -6,15 +6,18 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <iostream>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <fastdds/rtps/common/Token.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 
 #include "idl/colocateTypeObject.h"
@@ -90,6 +93,49 @@ void RegisterTypeObjectsOnce() {
 
 }  // namespace
 
+// Remembers the identity token subject of every discovered participant (see PeerSubject).
+class PeerDirectory : public fdds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(
+      fdds::DomainParticipant*,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const auto prefix = info.info.m_guid.guidPrefix;
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (info.status == Info::REMOVED_PARTICIPANT || info.status == Info::DROPPED_PARTICIPANT) {
+      subjects_.erase(prefix);
+      return;
+    }
+    const std::string* subject = eprosima::fastrtps::rtps::DataHolderHelper::find_property_value(
+        info.info.identity_token_, "dds.cert.sn");
+    if (subject != nullptr) subjects_[prefix] = Rfc2253(*subject);
+  }
+  // Fast DDS announces the subject in OpenSSL's one-line form, "/O=Colocate/OU=app/CN=app";
+  // the RFC 2253 form (what permissions documents name) lists the same parts last first.
+  static std::string Rfc2253(const std::string& oneline) {
+    if (oneline.empty() || oneline[0] != '/') return oneline;
+    std::vector<std::string> parts;
+    std::size_t at = 1;
+    while (at <= oneline.size()) {
+      const std::size_t next = std::min(oneline.find('/', at), oneline.size());
+      parts.push_back(oneline.substr(at, next - at));
+      at = next + 1;
+    }
+    std::string out;
+    for (auto it = parts.rbegin(); it != parts.rend(); ++it) out += (out.empty() ? "" : ",") + *it;
+    return out;
+  }
+  std::string Subject(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = subjects_.find(prefix);
+    return it == subjects_.end() ? std::string() : it->second;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, std::string> subjects_;
+};
+
 fdds::DomainParticipantQos LoopbackParticipantQos(const ParticipantOptions& options) {
   if (options.domain_id < 0 || options.domain_id > kMaxUdpDomainId) {
     throw std::invalid_argument("domain_id " + std::to_string(options.domain_id) +
@@ -150,6 +196,23 @@ fdds::DomainParticipantQos LoopbackParticipantQos(const ParticipantOptions& opti
   return qos;
 }
 
+bool OpensNetwork(const fdds::DomainParticipantQos& qos) {
+  if (qos.transport().use_builtin_transports) return true;
+  for (const auto& transport : qos.transport().user_transports) {
+    if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(
+            transport)) {
+      continue;
+    }
+    const auto socket =
+        std::dynamic_pointer_cast<eprosima::fastdds::rtps::SocketTransportDescriptor>(transport);
+    if (!socket || socket->interfaceWhiteList.empty()) return true;
+    for (const std::string& entry : socket->interfaceWhiteList) {
+      if (entry != "127.0.0.1" && entry != "lo") return true;
+    }
+  }
+  return false;
+}
+
 std::string SelectedProfilesFile(const ParticipantOptions& options) {
   if (!options.profiles_file.empty()) return options.profiles_file;
   if (options.use_environment_profiles) {
@@ -196,7 +259,26 @@ Participant::Participant(const ParticipantOptions& options)
     security_identity_dir_ = LoadSecurityIdentity(options.security_identity_dir).dir;
   }
   if (!profiles_file_.empty()) RequireWhitelistedInterfacesExist(qos, profiles_file_);
-  participant_ = factory->create_participant(options.domain_id, qos);
+  if (OpensNetwork(qos) && options.security_identity_dir.empty()) {
+    const std::string where = profiles_file_.empty() ? std::string("these settings")
+                                                     : "the profiles file '" + profiles_file_ + "'";
+    if (!options.allow_insecure_network) {
+      throw std::runtime_error(
+          where +
+          " opens the network, and no DDS-Security identity was given: anyone on the "
+          "network could read every request and reply, forge profiles and acks, and activate or "
+          "roll back results. Give --security DIR/NAME (an identity made by deploy/pki.sh), or "
+          "--insecure to run unprotected anyway");
+    }
+    std::cerr << "WARNING: " << options.name << ": " << where
+              << " opens the network WITHOUT DDS-Security (--insecure): anyone on the network "
+                 "can read every request and reply, forge profiles and acks, and activate or "
+                 "roll back results"
+              << std::endl;
+  }
+  peers_ = std::make_unique<PeerDirectory>();
+  participant_ =
+      factory->create_participant(options.domain_id, qos, peers_.get(), fdds::StatusMask::none());
   if (participant_ == nullptr) {
     throw std::runtime_error("Fast DDS could not create a participant on domain " +
                              std::to_string(options.domain_id) +
@@ -226,10 +308,22 @@ Participant::Participant(const ParticipantOptions& options)
 }
 
 Participant::~Participant() {
+  participant_->set_listener(nullptr);
   // Endpoint owners (Writer, Reader, services) must be gone already; whatever remains (topics,
   // the publisher and subscriber) is deleted here, the participant last.
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+std::string Participant::PeerSubject(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
+  return peers_->Subject(prefix);
+}
+
+std::string Participant::PeerSubject(
+    const eprosima::fastrtps::rtps::InstanceHandle_t& handle) const {
+  eprosima::fastrtps::rtps::GuidPrefix_t prefix;
+  for (std::size_t i = 0; i < prefix.size; ++i) prefix.value[i] = handle.value[i];
+  return peers_->Subject(prefix);
 }
 
 fdds::Topic* Participant::GetTopic(const std::string& name, fdds::TypeSupport type) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include <fastdds/rtps/common/Guid.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -60,7 +61,15 @@ struct ParticipantOptions {
   // the CA, the signed governance and permissions, the CA's CRL when present). Empty (the
   // default): no security. Applies to loopback participants and to XML profiles alike.
   std::string security_identity_dir;
+  // A profile that opens the network (see OpensNetwork) is refused without a security identity
+  // unless this is true (`--insecure`); then every start warns on stderr. Default false.
+  bool allow_insecure_network = false;
 };
+
+// True when a participant with this QoS can be reached from beyond this host: builtin
+// transports, or a user transport other than shared memory that is not whitelisted to loopback
+// (127.0.0.1, lo) only.
+bool OpensNetwork(const eprosima::fastdds::dds::DomainParticipantQos& qos);
 
 // The largest domain id whose RTPS ports (7400 + 250 * domain + 11 + 2 * (range - 1)) stay
 // within 65535 with `initial_peers_range` initial peers, and at most Fast DDS's 232: 231 for
@@ -83,6 +92,8 @@ eprosima::fastdds::dds::DomainParticipantQos LoopbackParticipantQos(
 // environment's FASTRTPS_DEFAULT_PROFILES_FILE, else empty (loopback).
 std::string SelectedProfilesFile(const ParticipantOptions& options);
 
+class PeerDirectory;
+
 // A DomainParticipant with one Publisher and one Subscriber, Colocate's types registered and a
 // topic cache. Owns everything it creates: the destructor deletes every contained entity (after
 // the endpoint owners below have detached their listeners) and then the participant.
@@ -90,7 +101,9 @@ std::string SelectedProfilesFile(const ParticipantOptions& options);
 // Not copyable or movable (endpoints keep a reference to it).
 class Participant {
  public:
-  // Throws std::runtime_error naming the profiles file or the domain when Fast DDS refuses.
+  // Throws std::runtime_error naming the profiles file or the domain when Fast DDS refuses, and
+  // when the profile opens the network without a security identity (unless
+  // allow_insecure_network, which prints a warning instead).
   explicit Participant(const ParticipantOptions& options);
   ~Participant();
   Participant(const Participant&) = delete;
@@ -107,6 +120,16 @@ class Participant {
   bool secured() const { return !security_identity_dir_.empty(); }
   // The identity directory (absolute) when secured(), else empty.
   const std::string& security_identity_dir() const { return security_identity_dir_; }
+  // The certificate subject a discovered remote participant announced in its identity token
+  // (`dds.cert.sn`), in RFC 2253 form (CN first for pki.sh's: "CN=admin,OU=admin,O=Colocate"), by
+  // the participant's GUID prefix (the first 12 bytes of every GUID and instance handle of its
+  // endpoints). With security on, Fast DDS only reports a participant once it has authenticated and
+  // its permissions were validated against that subject. Empty when unknown or without security.
+  // Thread-safe.
+  std::string PeerSubject(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
+  // The same for the participant of the endpoint whose instance handle is `handle` (e.g.
+  // SampleInfo::publication_handle).
+  std::string PeerSubject(const eprosima::fastrtps::rtps::InstanceHandle_t& handle) const;
 
   // The topic `name` of the type that `type` supports, created on first use. The type is
   // registered under its own name. Throws std::runtime_error when the name is already used
@@ -131,6 +154,7 @@ class Participant {
   int domain_id_ = 0;
   std::string profiles_file_;
   std::string security_identity_dir_;
+  std::unique_ptr<PeerDirectory> peers_;
   std::mutex topics_mutex_;  // guards topics_ and filtered_topics_
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::map<std::string, eprosima::fastdds::dds::ContentFilteredTopic*> filtered_topics_;

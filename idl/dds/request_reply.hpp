@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -74,13 +75,19 @@ class ServiceClient {
                                               deadline - std::chrono::steady_clock::now()));
   }
 
-  // Sends `request` (its client_id and request_id are set here) and returns its request id.
-  // Requests are VOLATILE: call WaitForServer first. Throws WriteError when Fast DDS refuses.
-  std::uint64_t Send(Request request) {
-    std::uint64_t id;
+  // Sends `request` (its client_id and request_id are set here) and returns its request id:
+  // a new random one (not a counter: nobody can guess the next id of this client), or
+  // `request_id` when non-zero (a resend of a request whose reply never came, e.g. by a
+  // client that restarted and kept the id). Requests are VOLATILE: call WaitForServer first.
+  // Throws WriteError when Fast DDS refuses.
+  std::uint64_t Send(Request request, std::uint64_t request_id = 0) {
+    std::uint64_t id = request_id;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      id = next_request_id_++;
+      while (id == 0 || (request_id == 0 && pending_.count(id) > 0)) {
+        id = ((static_cast<std::uint64_t>(random_ids_()) << 32) | random_ids_()) &
+             static_cast<std::uint64_t>(INT64_MAX);
+      }
       pending_[id];
     }
     request.client_id(client_id_);
@@ -135,11 +142,12 @@ class ServiceClient {
     return reply;
   }
 
-  // Send + Wait, with one timeout for both, the server match included.
-  std::optional<Reply> Call(Request request, std::chrono::milliseconds timeout) {
+  // Send + Wait, with one timeout for both, the server match included (`request_id` as Send).
+  std::optional<Reply> Call(Request request, std::chrono::milliseconds timeout,
+                            std::uint64_t request_id = 0) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     if (!WaitForServer(timeout)) return std::nullopt;
-    const std::uint64_t id = Send(std::move(request));
+    const std::uint64_t id = Send(std::move(request), request_id);
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
         deadline - std::chrono::steady_clock::now());
     return Wait(id, std::max(left, std::chrono::milliseconds(0)));
@@ -206,7 +214,8 @@ class ServiceClient {
   std::string client_id_;
   std::mutex mutex_;
   std::condition_variable arrived_;
-  std::uint64_t next_request_id_ = 1;
+  // The kernel's random numbers (getrandom): unpredictable ids, not a seeded sequence.
+  std::random_device random_ids_;  // guarded by mutex_
   std::map<std::uint64_t, Pending> pending_;
   std::atomic<std::uint64_t> foreign_replies_{0};
   // Declared last: destroyed first, so no callback runs into destroyed members.
@@ -215,10 +224,19 @@ class ServiceClient {
 };
 
 // Where a request came from; pass it back to ServiceServer::Reply.
+// Invariant: requester is client_id without security, "<subject>|<client_id>" with it.
 struct RequestContext {
   eprosima::fastrtps::rtps::SampleIdentity identity;
   std::string client_id;
   std::uint64_t request_id = 0;
+  // With DDS-Security: the certificate subject of the participant that wrote the request
+  // (Participant::PeerSubject of its publication handle), e.g. "CN=admin,OU=admin,O=Colocate".
+  // Empty without security.
+  std::string subject;
+  // Who asked, as reply caches and at-most-once records key it: the authenticated subject and
+  // the payload's client id together, so that nobody can answer for or pre-empt another
+  // identity's requests by naming its client id.
+  std::string requester;
 };
 
 // The server side of one service. `on_request` runs on a Fast DDS thread: it must not block
@@ -233,7 +251,8 @@ class ServiceServer {
   ServiceServer(Participant& participant, Handler on_request,
                 const eprosima::fastdds::dds::DataReaderQos& request_qos = RequestReaderQos(),
                 const eprosima::fastdds::dds::DataWriterQos& reply_qos = ReplyWriterQos())
-      : on_request_(std::move(on_request)),
+      : participant_(participant),
+        on_request_(std::move(on_request)),
         replies_(participant, ReplyTopicName<Service>(), reply_qos),
         requests_(std::make_unique<Reader<typename Service::RequestType>>(
             participant, RequestTopicName<Service>(), request_qos,
@@ -245,9 +264,20 @@ class ServiceServer {
                           << std::endl;
                 return;
               }
-              on_request_(request,
-                          RequestContext{info.sample_identity, std::string(request.client_id()),
-                                         request.request_id()});
+              RequestContext context{info.sample_identity, std::string(request.client_id()),
+                                     request.request_id(), std::string(), std::string()};
+              context.requester = context.client_id;
+              if (participant_.secured()) {
+                context.subject = participant_.PeerSubject(info.publication_handle);
+                if (context.subject.empty()) {  // not authenticated (yet): nobody to trust
+                  std::cerr << "colocate: a '" << RequestTopicName<Service>()
+                            << "' request from a participant of unknown identity was dropped"
+                            << std::endl;
+                  return;
+                }
+                context.requester = context.subject + "|" + context.client_id;
+              }
+              on_request_(request, context);
             })) {}
 
   // Stops taking requests: the request reader is deleted (its listener detached first), so no
@@ -273,6 +303,7 @@ class ServiceServer {
   }
 
  private:
+  Participant& participant_;
   Handler on_request_;
   std::mutex write_mutex_;
   Writer<typename Service::ReplyType> replies_;

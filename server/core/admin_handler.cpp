@@ -24,10 +24,15 @@ Reply Error(StatusCode status, const std::string& message) {
   return reply;
 }
 
-// The actor of an admin change: the named one, else the requesting client.
-std::string ActorOf(const std::string& actor, const std::string& client_id) {
+// The actor of an admin change: the named one, else the requesting client; with DDS-Security
+// the authenticated certificate subject, followed by the name it gave ("CN=admin,OU=admin,
+// O=Colocate (as 'alice')"): the audit never rests on a name from the payload alone.
+std::string ActorOf(const std::string& actor, const dds::RequestContext& context) {
   wire::CheckName(actor, "actor", /*allow_empty=*/true);
-  return actor.empty() ? client_id : actor;
+  if (!context.subject.empty()) {
+    return actor.empty() ? context.subject : context.subject + " (as '" + actor + "')";
+  }
+  return actor.empty() ? context.client_id : actor;
 }
 
 // Sends a reply of a change already made and cached: a failure to send is only logged (the
@@ -46,7 +51,7 @@ void SendAdminReply(dds::ServiceServer<Service>& service, const dds::RequestCont
 // The durable record of an activation or rollback (its reply is rebuilt from the result ids).
 storage::RequestMark AdminMark(const dds::RequestContext& context, const char* service) {
   storage::RequestMark mark;
-  mark.requester = context.client_id;
+  mark.requester = context.requester;
   mark.request_id = static_cast<std::int64_t>(context.request_id);
   mark.service = service;
   return mark;
@@ -83,13 +88,13 @@ void CalibrationServer::AdminLoop() {
           break;
         case QueuedAdmin::Kind::kActivate: {
           const AdminReply reply = HandleActivate(*reader, item->activate, item->context);
-          activate_replies_.Finish(item->context.client_id, item->context.request_id, reply);
+          activate_replies_.Finish(item->context.requester, item->context.request_id, reply);
           SendAdminReply(*activate_service_, item->context, reply);
           break;
         }
         case QueuedAdmin::Kind::kRollback: {
           const AdminReply reply = HandleRollback(*reader, item->rollback, item->context);
-          rollback_replies_.Finish(item->context.client_id, item->context.request_id, reply);
+          rollback_replies_.Finish(item->context.requester, item->context.request_id, reply);
           SendAdminReply(*rollback_service_, item->context, reply);
           break;
         }
@@ -100,9 +105,9 @@ void CalibrationServer::AdminLoop() {
       // is served afresh.
       // Request ids are numbered per service: only this request's own cache entry goes.
       if (item->kind == QueuedAdmin::Kind::kActivate) {
-        activate_replies_.Abandon(item->context.client_id, item->context.request_id);
+        activate_replies_.Abandon(item->context.requester, item->context.request_id);
       } else if (item->kind == QueuedAdmin::Kind::kRollback) {
-        rollback_replies_.Abandon(item->context.client_id, item->context.request_id);
+        rollback_replies_.Abandon(item->context.requester, item->context.request_id);
       }
       reader.reset();
     }
@@ -182,7 +187,7 @@ AdminReply CalibrationServer::HandleActivate(storage::Reader& reader,
     if (request.result_id() <= 0) {
       throw wire::WireError("result_id", "must be > 0, got " + std::to_string(request.result_id()));
     }
-    actor = ActorOf(request.actor(), request.client_id());
+    actor = ActorOf(request.actor(), context);
     wire::CheckText(request.reason(), "reason", wire::kMaxWireMessageChars);
   } catch (const std::invalid_argument& e) {
     return Error<AdminReply>(STATUS_INVALID_ARGUMENT, e.what());
@@ -234,7 +239,7 @@ AdminReply CalibrationServer::HandleRollback(storage::Reader& reader,
       filled.workbench(options_.workbench);
     }
     slot = wire::SlotFromWire(filled);
-    actor = ActorOf(request.actor(), request.client_id());
+    actor = ActorOf(request.actor(), context);
     wire::CheckText(request.reason(), "reason", wire::kMaxWireMessageChars);
   } catch (const std::invalid_argument& e) {
     return Error<AdminReply>(STATUS_INVALID_ARGUMENT, e.what());

@@ -70,7 +70,7 @@ CalibrationServer::CalibrationServer(ServerOptions options)
       *participant_, [this](const SolveRequest& request, const dds::RequestContext& context) {
         if (!AddressedHere(request.workbench())) return;
         SolveReply cached;
-        switch (solve_replies_.Begin(context.client_id, context.request_id, &cached)) {
+        switch (solve_replies_.Begin(context.requester, context.request_id, &cached)) {
           case ReplyCache<SolveReply>::Seen::kInProgress:
             return;  // a resend while the first is served: its reply is on its way
           case ReplyCache<SolveReply>::Seen::kAnswered:
@@ -82,7 +82,7 @@ CalibrationServer::CalibrationServer(ServerOptions options)
             break;
         }
         if (solves_.TryPush({request, context})) return;
-        solve_replies_.Abandon(context.client_id, context.request_id);
+        solve_replies_.Abandon(context.requester, context.request_id);
         SolveReply reply;
         reply.status(STATUS_BUSY);
         reply.message(stopping_ ? "the server is stopping" : "solve queue full; retry later");
@@ -153,7 +153,7 @@ CalibrationServer::CalibrationServer(ServerOptions options)
         if (!FirstTime(activate_replies_, *activate_service_, context)) return;
         QueuedAdmin item{QueuedAdmin::Kind::kActivate, {}, request, {}, context, {}};
         if (admin_.TryPush(std::move(item))) return;
-        activate_replies_.Abandon(context.client_id, context.request_id);
+        activate_replies_.Abandon(context.requester, context.request_id);
         admin_busy(context, QueuedAdmin::Kind::kActivate);
       });
   rollback_service_ = std::make_unique<dds::ServiceServer<dds::RollbackService>>(
@@ -163,7 +163,7 @@ CalibrationServer::CalibrationServer(ServerOptions options)
         if (!FirstTime(rollback_replies_, *rollback_service_, context)) return;
         QueuedAdmin item{QueuedAdmin::Kind::kRollback, {}, {}, request, context, {}};
         if (admin_.TryPush(std::move(item))) return;
-        rollback_replies_.Abandon(context.client_id, context.request_id);
+        rollback_replies_.Abandon(context.requester, context.request_id);
         admin_busy(context, QueuedAdmin::Kind::kRollback);
       });
   accepting_.store(true, std::memory_order_release);
@@ -256,7 +256,8 @@ void CalibrationServer::PublishStatus(ServerStateCode state) {
   status.workbench(options_.workbench);
   status.state(state);
   status.version(COLOCATE_VERSION);
-  status.database_path(options_.db_path);
+  // With DDS-Security on, no file paths go on the wire (status is signed, not encrypted).
+  status.database_path(participant_->secured() ? std::string() : options_.db_path);
   status.started_us(started_us_);
   status.updated_us(storage::NowMicroseconds());
   status.samples_stored(c.samples_stored);

@@ -37,7 +37,7 @@ inline void RequireRecordableRequestId(std::uint64_t request_id) {
 inline std::optional<storage::RequestRecord> Served(storage::Reader& reader,
                                                     const dds::RequestContext& context,
                                                     const char* service) {
-  return reader.FindRequest(context.client_id, static_cast<std::int64_t>(context.request_id),
+  return reader.FindRequest(context.requester, static_cast<std::int64_t>(context.request_id),
                             service);
 }
 
@@ -123,7 +123,7 @@ class CalibrationServer {
   bool FirstTime(ReplyCache<AdminReply>& cache, dds::ServiceServer<Service>& service,
                  const dds::RequestContext& context) {
     AdminReply cached;
-    switch (cache.Begin(context.client_id, context.request_id, &cached)) {
+    switch (cache.Begin(context.requester, context.request_id, &cached)) {
       case ReplyCache<AdminReply>::Seen::kNew:
         return true;
       case ReplyCache<AdminReply>::Seen::kAnswered:

@@ -82,7 +82,7 @@ SolveJob DecodeSolveRequest(const SolveRequest& request, const std::string& work
 // The record of this solve request: what its reply says besides the result ids.
 storage::RequestMark SolveMark(const dds::RequestContext& context, const SolveReply& reply) {
   storage::RequestMark mark;
-  mark.requester = context.client_id;
+  mark.requester = context.requester;
   mark.request_id = static_cast<std::int64_t>(context.request_id);
   mark.service = "solve";
   storage::Json metrics = storage::Json::array();
@@ -155,7 +155,7 @@ void CalibrationServer::SolveLoop() {
       ++counters_.solves_completed;
     }
     status_dirty_ = true;
-    solve_replies_.Finish(item->context.client_id, item->context.request_id, reply);
+    solve_replies_.Finish(item->context.requester, item->context.request_id, reply);
     try {
       solve_service_->SendReply(item->context, reply);
     } catch (const std::exception& e) {
@@ -182,6 +182,11 @@ SolveReply CalibrationServer::HandleSolve(storage::Reader& reader, const SolveRe
   try {
     RequireRecordableRequestId(context.request_id);
     job = DecodeSolveRequest(request, options_.workbench);
+    if (!context.subject.empty()) {  // DDS-Security: who asked is who authenticated
+      job.requested_by = request.requested_by().empty()
+                             ? context.subject
+                             : context.subject + " (as '" + request.requested_by() + "')";
+    }
   } catch (const std::invalid_argument& e) {
     reply.status(STATUS_INVALID_ARGUMENT);
     reply.message(e.what());

@@ -79,9 +79,11 @@ MeasurementBatch Batch(const std::string& session) {
 struct IngestSink {
   explicit IngestSink(Participant& participant)
       : reader(participant, RequestTopicName<IngestService>(), MeasurementReaderQos(),
-               [this](const MeasurementBatch& batch, const eprosima::fastdds::dds::SampleInfo&) {
+               [this, &participant](const MeasurementBatch& batch,
+                                    const eprosima::fastdds::dds::SampleInfo& info) {
                  const std::lock_guard<std::mutex> lock(mutex);
                  sessions += batch.header().session() + ";";
+                 senders += participant.PeerSubject(info.publication_handle) + ";";
                }) {}
   bool Got(const std::string& session, std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -96,6 +98,7 @@ struct IngestSink {
   }
   std::mutex mutex;
   std::string sessions;
+  std::string senders;  // the authenticated subject of each sample's participant
   Reader<BatchType> reader;
 };
 
@@ -114,6 +117,10 @@ TEST_F(SecurityTest, RolesTalkAndParticipantsWithoutSecurityOrFromAnotherCaMatch
   ASSERT_TRUE(batches.WaitForReaders(1, 15s)) << "a recorder and the server did not match";
   batches.Write(Batch("by-recorder"));
   EXPECT_TRUE(sink.Got("by-recorder", 10s));
+  {
+    const std::lock_guard<std::mutex> lock(sink.mutex);
+    EXPECT_EQ(sink.senders, "CN=recorder,OU=recorder,O=Colocate;");
+  }
   std::atomic<int> app_profiles{0};
   Participant app(Options("app", Dir("app")));
   Reader<UserProfilePubSubType> app_reader(

@@ -63,18 +63,19 @@ TEST_F(AtMostOnceTest, ARequestCommittedBeforeACrashIsAnsweredAfterTheRestartNot
 
   // A solve is committed; its client (and the reply) is gone before the reply could be read.
   std::int64_t first = 0;
+  std::uint64_t id = 0;
   {
     dds::ServiceClient<dds::SolveService> solve(c.participant, "crash-solver");
     ASSERT_TRUE(solve.WaitForServer(20s));
-    solve.Send(SolveOf(storage::ResultKind::kPivot, {"p1"}));  // request id 1
+    id = solve.Send(SolveOf(storage::ResultKind::kPivot, {"p1"}));
     ASSERT_TRUE(WaitForResults(1));
     first = Results().front().id;
   }
   CrashAndRestart();
   {
-    // The same client id numbers its requests from 1 again: the same request, resent.
+    // The same client id and request id: the same request, resent.
     dds::ServiceClient<dds::SolveService> solve(c.participant, "crash-solver");
-    const auto reply = solve.Call(SolveOf(storage::ResultKind::kPivot, {"p1"}), 30s);
+    const auto reply = solve.Call(SolveOf(storage::ResultKind::kPivot, {"p1"}), 30s, id);
     ASSERT_TRUE(reply.has_value());
     EXPECT_EQ(reply->status(), STATUS_OK) << reply->message();
     EXPECT_EQ(reply->result_id(), first) << "the resend got a new result";
@@ -101,14 +102,14 @@ TEST_F(AtMostOnceTest, ARequestCommittedBeforeACrashIsAnsweredAfterTheRestartNot
   {
     dds::ServiceClient<dds::RollbackService> admin(c.participant, "crash-admin");
     ASSERT_TRUE(admin.WaitForServer(20s));
-    admin.Send(rollback);
+    id = admin.Send(rollback);
     for (int i = 0; i < 600 && ActivePivot() != r2; ++i) std::this_thread::sleep_for(50ms);
     ASSERT_EQ(ActivePivot(), r2);
   }
   CrashAndRestart();
   {
     dds::ServiceClient<dds::RollbackService> admin(c.participant, "crash-admin");
-    const auto reply = admin.Call(rollback, 30s);
+    const auto reply = admin.Call(rollback, 30s, id);
     ASSERT_TRUE(reply.has_value());
     EXPECT_EQ(reply->status(), STATUS_OK) << reply->message();
     EXPECT_EQ(reply->active_result_id(), r2);
@@ -123,14 +124,14 @@ TEST_F(AtMostOnceTest, ARequestCommittedBeforeACrashIsAnsweredAfterTheRestartNot
   {
     dds::ServiceClient<dds::ActivateService> admin(c.participant, "crash-activator");
     ASSERT_TRUE(admin.WaitForServer(20s));
-    admin.Send(activate);
+    id = admin.Send(activate);
     for (int i = 0; i < 600 && ActivePivot() != r3; ++i) std::this_thread::sleep_for(50ms);
     ASSERT_EQ(ActivePivot(), r3);
   }
   CrashAndRestart();
   {
     dds::ServiceClient<dds::ActivateService> admin(c.participant, "crash-activator");
-    const auto reply = admin.Call(activate, 30s);
+    const auto reply = admin.Call(activate, 30s, id);
     ASSERT_TRUE(reply.has_value());
     EXPECT_EQ(reply->status(), STATUS_OK) << reply->message();
     EXPECT_EQ(reply->active_result_id(), r3);

@@ -39,18 +39,22 @@ inline std::filesystem::path TestDir() {
 // A colocate-server process. Start() waits for its "ready" line.
 class ServerProcess {
  public:
+  // `extra` arguments follow the others (e.g. --security DIR/NAME).
   ServerProcess(std::string db, int domain, std::string partition,
-                std::string workbench = "bench-1")
+                std::string workbench = "bench-1", std::vector<std::string> extra = {})
       : db_(std::move(db)),
         domain_(domain),
         partition_(std::move(partition)),
-        workbench_(std::move(workbench)) {}
+        workbench_(std::move(workbench)),
+        extra_(std::move(extra)) {}
 
   // Starts the server and waits up to `ready_within` for its ready line.
   void Start(std::chrono::seconds ready_within = 30s) {
-    process_ = std::make_unique<ChildProcess>(std::vector<std::string>{
-        COLOCATE_SERVER_BINARY, "--db", db_, "--domain", std::to_string(domain_), "--partition",
-        partition_, "--workbench", workbench_});
+    std::vector<std::string> argv{
+        COLOCATE_SERVER_BINARY, "--db",     db_,           "--domain", std::to_string(domain_),
+        "--partition",          partition_, "--workbench", workbench_};
+    argv.insert(argv.end(), extra_.begin(), extra_.end());
+    process_ = std::make_unique<ChildProcess>(argv);
     std::string line;
     ASSERT_TRUE(process_->ReadLine(&line, ready_within)) << "colocate-server did not start";
     ASSERT_NE(line.find("colocate-server ready"), std::string::npos) << line;
@@ -71,6 +75,7 @@ class ServerProcess {
   int domain_;
   std::string partition_;
   std::string workbench_;
+  std::vector<std::string> extra_;
   std::unique_ptr<ChildProcess> process_;
 };
 
