@@ -12,7 +12,9 @@
      a Colocate program refuses to start when no interface of the host has a listed address).
      Remove the whitelist to use every interface (not recommended).
    - On networks without multicast, list the server host under initialPeersList.
-   - Add DDS-Security (the dds.sec.* properties) before exposing the admin topics.
+   - DDS-Security is required with this profile: every Colocate program refuses to start with it
+     unless given --security DIR/NAME (an identity made by deploy/pki.sh; the option adds the
+     dds.sec.* properties) or --insecure (then it warns on every start).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -47,6 +49,17 @@
               </udpv4>
             </locator>
           </metatrafficMulticastLocatorList>
+          <!-- Discovery also needs a unicast locator: DDS-Security's authentication handshake
+               is sent by unicast, and without this list a participant whose multicast list is
+               set announces none (insecure discovery still works, secure never completes).
+               0.0.0.0 stands for the whitelisted interface. -->
+          <metatrafficUnicastLocatorList>
+            <locator>
+              <udpv4>
+                <address>0.0.0.0</address>
+              </udpv4>
+            </locator>
+          </metatrafficUnicastLocatorList>
           <!-- Without multicast: the server host here.
           <initialPeersList>
             <locator><udpv4><address>192.168.10.10</address></udpv4></locator>

@@ -1,6 +1,7 @@
-// deploy/fastdds-lan.xml opens the network, and only it does: tried between two network
-// namespaces this test makes itself (`unshare -n`, as root), joined by a veth pair standing for
-// the workbench LAN. The server runs with the LAN profile in one; in the other, a client with
+// deploy/fastdds-lan.xml opens the network, and only it does, and only with DDS-Security
+// (deploy/pki.sh identities) unless --insecure is given (then with a warning): tried between two
+// network namespaces this test makes itself (`unshare -n`, as root), joined by a veth pair standing
+// for the workbench LAN. The server runs with the LAN profile in one; in the other, a client with
 // the LAN profile gets its answer across the link, and a client with the default (loopback only)
 // finds no server. And the profile as shipped, with its placeholder address, is refused rather
 // than left reporting ready with no socket. Nothing here reaches the machine's real network.
@@ -64,6 +65,9 @@ TEST_F(FastddsLanTest, TheLanProfileCrossesTheLinkAndTheDefaultStaysOnLoopback) 
   const std::string init =
       std::string("'") + COLOCATE_BINARY + "' db init --db '" + d + "/colocate.db' > /dev/null";
   ASSERT_EQ(std::system(init.c_str()), 0);
+  ASSERT_EQ(std::system(
+                ("'" + std::string(COLOCATE_PKI_SCRIPT) + "' '" + d + "/pki' > /dev/null").c_str()),
+            0);
   // Run inside `unshare -n`: the server's namespace (192.168.10.10 on va) and, as a child made
   // with `unshare -n`, the client's (192.168.10.20 on vb). Multicast discovery routes over the
   // link. Every process is stopped on exit; the namespaces go with them.
@@ -88,12 +92,23 @@ ip link set vb netns $client_ns || exit 13
 touch $D/go
 for i in $(seq 400); do [ -e $D/ready ] && break; sleep 0.05; done
 [ -e $D/ready ] || exit 11
-"$S" --db $D/colocate.db --profiles $D/server.xml --domain 7 > $D/server.log 2>&1 &
+# Without --security the LAN profile is refused; with --insecure it runs, warning.
+"$S" --db $D/refused.db --profiles $D/server.xml --domain 8 > $D/refused.log 2>&1
+echo $? > $D/refused.rc
+"$S" --db $D/insecure.db --profiles $D/server.xml --domain 9 --insecure > $D/insecure.log 2>&1 &
+insecure=$!
+nsenter -t $client_ns -n "$C" history --profiles $D/client.xml --domain 9 --insecure \
+  --timeout-s 20 > $D/insecure.out 2>&1
+echo $? > $D/insecure.rc
+kill $insecure; wait $insecure
+"$S" --db $D/colocate.db --profiles $D/server.xml --domain 7 --security $D/pki/server \
+  > $D/server.log 2>&1 &
 server=$!
 nsenter -t $client_ns -n "$C" history --profiles $D/client.xml --domain 7 --timeout-s 20 \
-  > $D/lan.out 2>&1
+  --security $D/pki/admin > $D/lan.out 2>&1
 echo $? > $D/lan.rc
-nsenter -t $client_ns -n "$C" history --domain 7 --timeout-s 3 > $D/loopback.out 2>&1
+nsenter -t $client_ns -n "$C" history --domain 7 --timeout-s 3 --security $D/pki/admin \
+  > $D/loopback.out 2>&1
 echo $? > $D/loopback.rc
 )";
   const std::string command =
@@ -106,6 +121,21 @@ echo $? > $D/loopback.rc
   EXPECT_NE(Read(dir_ / "lan.out").find("kind"), std::string::npos) << Read(dir_ / "lan.out");
   EXPECT_NE(Read(dir_ / "server.log").find("profile " + d + "/server.xml"), std::string::npos)
       << Read(dir_ / "server.log");
+  // Without security the LAN profile is refused, naming the way out; with --insecure the
+  // server runs and warns, and an insecure client reaches it.
+  EXPECT_EQ(Read(dir_ / "refused.rc"), "1\n") << Read(dir_ / "refused.log");
+  EXPECT_NE(Read(dir_ / "refused.log").find("opens the network, and no DDS-Security identity"),
+            std::string::npos)
+      << Read(dir_ / "refused.log");
+  EXPECT_NE(Read(dir_ / "refused.log").find("--security DIR/NAME"), std::string::npos);
+  EXPECT_EQ(Read(dir_ / "refused.log").find("ready"), std::string::npos);
+  EXPECT_EQ(Read(dir_ / "insecure.rc"), "0\n") << Read(dir_ / "insecure.out");
+  EXPECT_NE(Read(dir_ / "insecure.log").find("WARNING: colocate-server"), std::string::npos)
+      << Read(dir_ / "insecure.log");
+  EXPECT_NE(Read(dir_ / "insecure.log").find("WITHOUT DDS-Security (--insecure)"),
+            std::string::npos);
+  EXPECT_NE(Read(dir_ / "insecure.out").find("WITHOUT DDS-Security"), std::string::npos)
+      << "the insecure client did not warn: " << Read(dir_ / "insecure.out");
   // The same client with the default: loopback only, so the server across the link is never
   // found.
   EXPECT_NE(Read(dir_ / "loopback.rc"), "0\n");
