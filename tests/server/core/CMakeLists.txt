@@ -28,3 +28,14 @@ foreach(unit at_most_once startup_checks message_bounds two_workbenches)
   target_compile_definitions(server_${unit}_test PRIVATE
     COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
 endforeach()
+# A server with DDS-Security: reply cache and at-most-once keyed by the authenticated identity,
+# no file path in ServerStatus.
+colocate_add_test(server_secured_server_test secured_server_test.cpp
+                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+target_include_directories(server_secured_server_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(server_secured_server_test PRIVATE colocate_dds colocate_wire colocate_storage
+                      colocate_sim_registration SQLite::SQLite3)
+add_dependencies(server_secured_server_test colocate-server)
+target_compile_definitions(server_secured_server_test PRIVATE
+  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>"
+  COLOCATE_PKI_SCRIPT="${PROJECT_SOURCE_DIR}/deploy/pki.sh")
