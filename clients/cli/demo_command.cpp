@@ -136,6 +136,9 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
       {"partition", "NAME",
        "DDS partition of the demo (default colocate-demo-<pid>: two demos never meet)"},
       {"server", "PATH", "the colocate-server program (default: next to this program)"},
+      {"security", "DIR",
+       "run every process with DDS-Security, each with its role's identity of the PKI that "
+       "deploy/pki.sh made in DIR (server, recorder, admin, app)"},
       {"force", "",
        "replace DIR/colocate.db even when an earlier demo did not make it (default: refuse)"},
       {"json", "",
@@ -144,7 +147,8 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
   };
   const Args args(argv, specs);
   if (PrintHelpIfAsked(
-          args, "colocate demo [--dir DIR] [--seed N] [--domain N] [--force] [--json]",
+          args,
+          "colocate demo [--dir DIR] [--seed N] [--domain N] [--security PKI] [--force] [--json]",
           "Starts a colocate-server on a fresh SQLite file and drives one simulated "
           "Visual Haptic\nWorkbench (`colocate workbench simulate`, files in "
           "DIR/workbench) through the paper's\nprocedure over DDS (loopback only), "
@@ -203,12 +207,36 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
             << seed << ")\n"
             << "database: " << db_path << "\n";
   const std::string workbench = "bench-1";
-  const std::vector<std::string> connection_args = {
-      "--domain", std::to_string(domain), "--partition", partition, "--timeout-s", "60"};
-  ChildProcess server(
-      {args.Get("server", SiblingProgram("colocate-server")), "--db", db_path, "--domain",
-       std::to_string(domain), "--partition", partition, "--workbench", workbench},
-      server_log);
+  // With --security PKI: the server as PKI/server, this process as PKI/recorder (records and
+  // solves) and PKI/admin (the history), the application processes as PKI/app.
+  const std::string pki = args.Get("security", "");
+  const auto identity = [&](const std::string& role) {
+    if (pki.empty()) return std::string();
+    const std::string path = (std::filesystem::path(pki) / role).string();
+    if (!std::filesystem::is_regular_file(std::filesystem::path(path) / "permissions.p7s")) {
+      throw UsageError("--security " + pki + ": no identity '" + role +
+                       "' in it (make the PKI with deploy/pki.sh " + pki + ")");
+    }
+    return std::filesystem::absolute(path).string();
+  };
+  const std::string server_identity = identity("server");
+  const std::string recorder_identity = identity("recorder");
+  const std::string admin_identity = identity("admin");
+  const std::string app_identity = identity("app");
+  std::vector<std::string> connection_args = {"--domain", std::to_string(domain), "--partition",
+                                              partition,  "--timeout-s",          "60"};
+  if (!pki.empty()) connection_args.insert(connection_args.end(), {"--security", app_identity});
+  std::vector<std::string> server_argv = {args.Get("server", SiblingProgram("colocate-server")),
+                                          "--db",
+                                          db_path,
+                                          "--domain",
+                                          std::to_string(domain),
+                                          "--partition",
+                                          partition,
+                                          "--workbench",
+                                          workbench};
+  if (!pki.empty()) server_argv.insert(server_argv.end(), {"--security", server_identity});
+  ChildProcess server(server_argv, server_log);
   std::string ready;
   if (!server.ReadLine(&ready, std::chrono::seconds(60))) {
     // Say why: how it ended and what it logged (an empty log is worth saying too).
@@ -220,7 +248,9 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
                                            : "the end of its log " + server_log + ":\n" + tail));
   }
   std::cout << "server: pid " << server.pid() << ", DDS domain " << domain << " partition '"
-            << partition << "', loopback only; log " << server_log << "\n";
+            << partition << "', loopback only"
+            << (pki.empty() ? std::string() : ", DDS-Security identities of " + pki) << "; log "
+            << server_log << "\n";
   {
     client::ConnectionOptions connection_options;
     connection_options.domain_id = domain;
@@ -228,6 +258,7 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
     connection_options.use_environment_profiles = false;
     connection_options.name = "colocate-demo";
     connection_options.client_id_prefix = "demo";
+    connection_options.security_identity_dir = recorder_identity;
     client::Connection connection(connection_options);
     client::RecorderOptions recorder_options;
     recorder_options.server_timeout = std::chrono::seconds(60);
@@ -256,7 +287,15 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
     RunWorldStage(context);
     RunColocationStage(context);
     FetchProfilesInApplications(connection_args, apps_log);
-    PrintHistory(connection, context.summary);
+    if (pki.empty()) {
+      PrintHistory(connection, context.summary);
+    } else {  // the history is the admin's: a connection of its own identity
+      client::ConnectionOptions admin_options = connection_options;
+      admin_options.name = "colocate-demo-admin";
+      admin_options.security_identity_dir = admin_identity;
+      client::Connection admin_connection(admin_options);
+      PrintHistory(admin_connection, context.summary);
+    }
   }
   const int code = server.Stop(SIGTERM, std::chrono::seconds(30));
   if (code != 0) {

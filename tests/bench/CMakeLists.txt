@@ -50,3 +50,12 @@ target_include_directories(wire_bench PRIVATE ${PROJECT_SOURCE_DIR})
 # The profile publication's history replacement against writing only the changed key.
 colocate_add_benchmark(state_history_bench state_history_bench.cpp)
 target_link_libraries(state_history_bench PRIVATE colocate_dds)
+
+# DDS-Security's cost: solve round trip and durable ingest with and without, in one run.
+add_executable(security_bench security_bench.cpp)
+target_link_libraries(security_bench PRIVATE colocate_client colocate_wire colocate_storage
+                      colocate_sim_registration colocate_child_process colocate_warnings)
+add_dependencies(security_bench colocate-server)
+target_compile_definitions(security_bench PRIVATE
+  COLOCATE_SERVER_BUILD_PATH="$<TARGET_FILE:colocate-server>"
+  COLOCATE_PKI_SCRIPT="${PROJECT_SOURCE_DIR}/deploy/pki.sh")

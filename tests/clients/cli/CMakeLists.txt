@@ -10,6 +10,8 @@ colocate_add_test(demo_cli_test demo_cli_test.cpp)
 colocate_add_test(workbench_cli_test workbench_cli_test.cpp)
 target_link_libraries(workbench_cli_test PRIVATE colocate_io Eigen3::Eigen)
 target_link_libraries(demo_cli_test PRIVATE colocate_storage)
+target_compile_definitions(demo_cli_test PRIVATE
+  COLOCATE_PKI_SCRIPT="${PROJECT_SOURCE_DIR}/deploy/pki.sh")
 
 colocate_add_test(client_cli_test client_cli_test.cpp
                   ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)

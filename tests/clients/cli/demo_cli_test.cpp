@@ -64,6 +64,27 @@ TEST_F(DemoCliTest, SaysWhyTheServerDidNotStart) {
       << out;
 }
 
+// --security PKI: the whole demo with DDS-Security, the server as PKI/server, the recording and
+// solving process as PKI/recorder, the history as PKI/admin, the application processes as
+// PKI/app; the server attributes every solve to the recorder's certificate.
+TEST_F(DemoCliTest, RunsWholeWithDdsSecurityEachProcessWithItsRolesIdentity) {
+  ASSERT_EQ(std::system(("'" COLOCATE_PKI_SCRIPT "' '" + dir_ + "/pki' > /dev/null").c_str()), 0);
+  const std::string command = "cd '" + dir_ + "' && '" COLOCATE_BINARY "' demo --dir s --domain " +
+                              std::to_string(Domain()) +
+                              " --security pki --json > demo.json 2> progress.txt";
+  ASSERT_EQ(std::system(command.c_str()), 0) << Read("progress.txt");
+  const nlohmann::json demo = nlohmann::json::parse(Read("demo.json"));
+  EXPECT_EQ(demo.at("results").size(), 16u);
+  EXPECT_FALSE(demo.at("colocation").empty()) << demo;
+  const std::string log = Read("s/server.log");
+  EXPECT_NE(log.find("for CN=recorder,OU=recorder,O=Colocate"), std::string::npos) << log;
+  EXPECT_EQ(log.find("solved projector for colocate-demo"), std::string::npos) << log;
+  std::string out;
+  EXPECT_EQ(Run("demo --dir t --domain " + std::to_string(Domain()) + " --security nowhere", &out),
+            2);
+  EXPECT_NE(out.find("no identity 'server'"), std::string::npos) << out;
+}
+
 // --json: the measured figures for scripts on standard output, the progress on standard error.
 TEST_F(DemoCliTest, JsonGivesTheMeasuredFiguresAlone) {
   const std::string command = "cd '" + dir_ + "' && '" COLOCATE_BINARY "' demo --dir j --domain " +
