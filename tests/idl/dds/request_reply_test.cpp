@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "idl/dds/request_reply.hpp"
@@ -191,6 +192,30 @@ TEST(RequestReply, ClientIdsThatCouldBreakTheFilterAreRefused) {
     EXPECT_THROW(ServiceClient<SolveService>(participant, bad), std::invalid_argument) << bad;
   }
   EXPECT_NO_THROW(ValidateClientId(MakeClientId("ok_client.1")));
+}
+
+// Request ids are random, not a counter another participant could predict; an explicit id
+// (a resend after the client restarted) is kept.
+TEST(RequestReply, RequestIdsAreRandomAndAnExplicitIdIsKept) {
+  Participant participant(TestOptions(testing::TestDomainId()));
+  ServiceClient<SolveService> a(participant, "ids-a");
+  ServiceClient<SolveService> b(participant, "ids-b");
+  std::set<std::uint64_t> ids;
+  std::uint64_t previous = 0;
+  int consecutive = 0;
+  for (int i = 0; i < 20; ++i) {
+    const std::uint64_t id = a.Send(SolveRequest());
+    EXPECT_GT(id, 0u);
+    EXPECT_LE(id, static_cast<std::uint64_t>(INT64_MAX));  // what the server can record
+    consecutive += id == previous + 1 ? 1 : 0;
+    previous = id;
+    ids.insert(id);
+  }
+  ids.insert(b.Send(SolveRequest()));
+  EXPECT_EQ(ids.size(), 21u);
+  EXPECT_EQ(consecutive, 0);
+  EXPECT_GT(*ids.rbegin(), std::uint64_t{1} << 40);  // not a small counter
+  EXPECT_EQ(a.Send(SolveRequest(), 4242), 4242u);
 }
 
 }  // namespace
