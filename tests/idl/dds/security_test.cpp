@@ -49,7 +49,8 @@ class SecurityTest : public ::testing::Test {
     root_ = fs::temp_directory_path() / ("colocate-sec-" + std::to_string(::getpid()));
     fs::remove_all(root_);
     ASSERT_EQ(Sh(Pki() + " '" + (root_ / "pki").string() + "'"), 0);
-    ASSERT_EQ(Sh(Pki() + " '" + (root_ / "other").string() + "' recorder:recorder"), 0);
+    ASSERT_EQ(Sh(Pki() + " '" + (root_ / "other").string() + "' recorder:recorder rogue:server"),
+              0);
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
   static std::string Pki() { return std::string(COLOCATE_DEPLOY_DIR) + "/pki.sh"; }
@@ -134,21 +135,60 @@ TEST_F(SecurityTest, RolesTalkAndParticipantsWithoutSecurityOrFromAnotherCaMatch
   }
   EXPECT_EQ(app_profiles, 1) << "an app did not get the profile the server published";
 
-  // Without security, and with a recorder certificate of another CA: no match at all.
-  for (const std::string& identity : {std::string(), (root_ / "other/recorder").string()}) {
-    SCOPED_TRACE(identity.empty() ? "no security" : "another CA");
+  // The recorder's reader of acks, the app's of profiles: what strangers would forge.
+  std::atomic<int> acks{0};
+  Reader<IngestAckPubSubType> ack_reader(
+      recorder, ReplyTopicName<IngestService>(), ReplyReaderQos(),
+      [&](const IngestAck&, const eprosima::fastdds::dds::SampleInfo&) { ++acks; });
+  std::atomic<int> forged_profiles{0};
+  Reader<UserProfilePubSubType> forged_reader(
+      app, kUserProfileTopic, StateReaderQos(),
+      [&](const UserProfile& p, const eprosima::fastdds::dds::SampleInfo&) {
+        if (p.revision() == 1'000'000) ++forged_profiles;
+      });
+  // Without security, with a recorder certificate of another CA (it sends requests) and with a
+  // server certificate of another CA (it forges acks and profiles): no match at all.
+  for (const std::string& identity :
+       {std::string(), (root_ / "other/recorder").string(), (root_ / "other/rogue").string()}) {
+    SCOPED_TRACE(identity.empty() ? std::string("no security") : identity);
+    const bool requests = identity.find("rogue") == std::string::npos;
+    const bool forges = identity.find("/recorder") == std::string::npos;
     Participant stranger(Options("stranger", identity));
     std::atomic<int> seen{0};
     Reader<UserProfilePubSubType> reader(
         stranger, kUserProfileTopic, StateReaderQos(),
-        [&](const UserProfile&, const eprosima::fastdds::dds::SampleInfo&) { ++seen; });
-    Writer<BatchType> writer(stranger, RequestTopicName<IngestService>(), MeasurementWriterQos());
-    EXPECT_FALSE(writer.WaitForReaders(1, 4s));
-    writer.Write(Batch("by-stranger"));
-    EXPECT_FALSE(sink.Got("by-stranger", 2s));
-    EXPECT_EQ(reader.matched_writers(), 0);
+        [&](const UserProfile& p, const eprosima::fastdds::dds::SampleInfo&) {
+          if (p.revision() == 7) ++seen;  // the server's (not the stranger's own forgery)
+        });
+    std::unique_ptr<Writer<BatchType>> writer;
+    if (requests) {
+      writer = std::make_unique<Writer<BatchType>>(stranger, RequestTopicName<IngestService>(),
+                                                   MeasurementWriterQos());
+      EXPECT_FALSE(writer->WaitForReaders(1, 4s));
+      writer->Write(Batch("by-stranger"));
+      EXPECT_FALSE(sink.Got("by-stranger", 2s));
+    }
+    if (forges) {
+      Writer<IngestAckPubSubType> fake_acks(stranger, ReplyTopicName<IngestService>(),
+                                            ReplyWriterQos());
+      Writer<UserProfilePubSubType> fake_profiles(stranger, kUserProfileTopic, StateWriterQos());
+      std::this_thread::sleep_for(3s);
+      IngestAck ack;
+      ack.client_id("test-client");
+      fake_acks.Write(ack);
+      UserProfile forged;
+      forged.user("alice");
+      forged.revision(1'000'000);
+      fake_profiles.Write(forged);
+      std::this_thread::sleep_for(1s);
+      // (The stranger's own reader may match its own writer: only the secured side counts.)
+      EXPECT_EQ(ack_reader.matched_writers(), 0);
+      EXPECT_EQ(forged_reader.matched_writers(), 1);  // the server's writer only
+    }
     EXPECT_EQ(seen, 0);
   }
+  EXPECT_EQ(acks, 0) << "a stranger's ack reached the recorder";
+  EXPECT_EQ(forged_profiles, 0) << "a stranger's profile reached the app";
 }
 
 TEST_F(SecurityTest, EachRoleCreatesOnlyTheWritersAndReadersItsPermissionsGrant) {
