@@ -63,6 +63,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/idl/dds/endpoint.hpp
               ${PROJECT_SOURCE_DIR}/idl/dds/participant.hpp
               ${PROJECT_SOURCE_DIR}/idl/dds/qos.hpp
               ${PROJECT_SOURCE_DIR}/idl/dds/request_reply.hpp
+              ${PROJECT_SOURCE_DIR}/idl/dds/security.hpp
               ${PROJECT_SOURCE_DIR}/idl/dds/topics.hpp
         DESTINATION ${colocate_include_dir}/idl/dds)
 install(FILES ${PROJECT_SOURCE_DIR}/idl/wire/wire.hpp
