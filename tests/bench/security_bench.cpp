@@ -4,7 +4,8 @@
 // encrypted, requests and replies encrypted, state signed). Reported for each, and their ratio:
 //   - solve request round trip (a pivot solve of 24 poses), median and p99,
 //   - durable ingest rate (Recorder, 20,000 pivot poses in 1000-sample batches, acknowledged
-//     once durable in SQLite), median of the repetitions,
+//     once durable in SQLite), median of 5 repetitions,
+// with both servers running at once and the measurements alternating between them.
 //   - the time from a new client participant to its first answered request (discovery plus,
 //     with security, the authentication handshake).
 //   build/tests/bench/security_bench [--rounds N]
@@ -17,6 +18,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -69,114 +71,152 @@ std::vector<wire::WireSample> PivotSamples() {
   return samples;
 }
 
-// One server (secured when `pki` is not empty) on a fresh file; the figures of its clients.
-Figures Measure(const std::filesystem::path& dir, const std::string& pki, int domain, int rounds) {
-  Figures f;
-  const std::string partition = "security-bench-" + std::to_string(::getpid());
-  const std::string db =
-      (dir / ((pki.empty() ? "plain" : "secured") + std::string(".db"))).string();
-  std::vector<std::string> argv = {COLOCATE_SERVER_BUILD_PATH, "--db",        db,       "--domain",
-                                   std::to_string(domain),     "--partition", partition};
-  if (!pki.empty()) argv.insert(argv.end(), {"--security", pki + "/server"});
-  cli::ChildProcess server(argv, (dir / "server.log").string());
-  std::string line;
-  if (!server.ReadLine(&line, 60s)) {
-    std::cerr << "colocate-server did not start (see " << (dir / "server.log") << ")\n";
-    return f;
-  }
-  const std::string identity = pki.empty() ? std::string() : pki + "/recorder";
-  {
-    // From a new participant to its first answered request: discovery (and authentication).
+// One server (secured when `pki` is not empty) on a fresh file, a client connection to it with
+// a pivot session stored; the figures are filled in by Run, interleaved with the other mode's.
+struct Mode {
+  Mode(const std::filesystem::path& dir, const std::string& pki, int domain)
+      : secured(!pki.empty()),
+        partition("security-bench-" + std::to_string(::getpid())),
+        server(ServerArgv(dir, pki, domain, partition),
+               (dir / (secured ? "secured.log" : "plain.log")).string()) {
+    std::string line;
+    if (!server.ReadLine(&line, 60s)) {
+      std::cerr << "colocate-server did not start (see " << dir << ")\n";
+      return;
+    }
+    // From a new participant to its first acknowledged batch: discovery (and authentication).
     const auto start = Clock::now();
-    client::Connection connection(Connect(domain, partition, identity));
-    client::Recorder recorder(connection);
+    connection = std::make_unique<client::Connection>(
+        Connect(domain, partition, secured ? pki + "/recorder" : std::string()));
+    client::Recorder recorder(*connection);
     client::RecordSession session{"bench-pivot",    storage::MeasurementKind::kPivot,
                                   "bench-1",        "tracker",
                                   "alice",          "",
                                   "security_bench", 0};
     if (!recorder.Record(session, PivotSamples()).complete()) {
       std::cerr << "seeding failed\n";
-      return f;
+      return;
     }
-    f.first_answer_ms = Us(Clock::now() - start) / 1000;
-    client::SolveClient solver(connection);
-    client::SolveSpec spec;
+    figures.first_answer_ms = Us(Clock::now() - start) / 1000;
+    solver = std::make_unique<client::SolveClient>(*connection);
     spec.kind = storage::ResultKind::kPivot;
     spec.sessions = {"bench-pivot"};
     spec.user = "alice";
-    solver.Solve(spec, 60s);  // warm-up
-    std::vector<double> solves;
-    for (int k = 0; k < rounds; ++k) {
-      const auto t0 = Clock::now();
-      if (!solver.Solve(spec, 60s).ok()) {
-        std::cerr << "a solve failed\n";
-        return f;
-      }
-      solves.push_back(Us(Clock::now() - t0));
-    }
-    f.solve_median_us = Quantile(solves, 0.5);
-    f.solve_p99_us = Quantile(solves, 0.99);
-
-    const int total = 20'000;
-    std::vector<double> rates;
-    for (int repetition = 0; repetition < 3; ++repetition) {
-      std::vector<wire::WireSample> samples;
-      for (int i = 0; i < total; ++i) {
-        storage::PivotPose p;
-        p.X_transmitter_receiver.p_mm = {0.01 * i + repetition, 1.0, 2.0};
-        samples.push_back({i, 0, p});
-      }
-      client::RecorderOptions options;
-      options.batch_size = 1000;
-      client::Recorder ingest(connection, options);
-      client::RecordSession s{"bench-ingest-" + std::to_string(repetition),
-                              storage::MeasurementKind::kPivot,
-                              "bench-1",
-                              "tracker",
-                              "",
-                              "",
-                              "security_bench",
-                              0};
-      const auto t0 = Clock::now();
-      const client::RecordReport report = ingest.Record(s, samples);
-      if (!report.complete()) {
-        std::cerr << "ingest incomplete\n";
-        return f;
-      }
-      rates.push_back(report.durable / (Us(Clock::now() - t0) * 1e-6));
-    }
-    f.ingest_samples_per_s = Quantile(rates, 0.5);
+    figures.ok = solver->Solve(spec, 60s).ok();  // warm-up
   }
-  server.Stop(SIGTERM, 30s);
-  f.ok = true;
-  return f;
-}
+  ~Mode() {
+    solver.reset();
+    connection.reset();
+    server.Stop(SIGTERM, 30s);
+  }
+  static std::vector<std::string> ServerArgv(const std::filesystem::path& dir,
+                                             const std::string& pki, int domain,
+                                             const std::string& partition) {
+    std::vector<std::string> argv = {COLOCATE_SERVER_BUILD_PATH,
+                                     "--db",
+                                     (dir / (pki.empty() ? "plain.db" : "secured.db")).string(),
+                                     "--domain",
+                                     std::to_string(domain),
+                                     "--partition",
+                                     partition};
+    if (!pki.empty()) argv.insert(argv.end(), {"--security", pki + "/server"});
+    return argv;
+  }
+  // One timed solve; false when it failed.
+  bool TimeSolve() {
+    const auto t0 = Clock::now();
+    if (!solver->Solve(spec, 60s).ok()) return false;
+    solves.push_back(Us(Clock::now() - t0));
+    return true;
+  }
+  // One timed ingest of 20,000 pivot poses in 1000-sample batches; false when incomplete.
+  bool TimeIngest(int repetition) {
+    const int total = 20'000;
+    std::vector<wire::WireSample> samples;
+    for (int i = 0; i < total; ++i) {
+      storage::PivotPose p;
+      p.X_transmitter_receiver.p_mm = {0.01 * i + repetition, 1.0, 2.0};
+      samples.push_back({i, 0, p});
+    }
+    client::RecorderOptions options;
+    options.batch_size = 1000;
+    client::Recorder ingest(*connection, options);
+    client::RecordSession s{"bench-ingest-" + std::to_string(repetition),
+                            storage::MeasurementKind::kPivot,
+                            "bench-1",
+                            "tracker",
+                            "",
+                            "",
+                            "security_bench",
+                            0};
+    const auto t0 = Clock::now();
+    const client::RecordReport report = ingest.Record(s, samples);
+    if (!report.complete()) return false;
+    rates.push_back(report.durable / (Us(Clock::now() - t0) * 1e-6));
+    return true;
+  }
+
+  bool secured;
+  std::string partition;
+  cli::ChildProcess server;
+  std::unique_ptr<client::Connection> connection;
+  std::unique_ptr<client::SolveClient> solver;
+  client::SolveSpec spec;
+  std::vector<double> solves, rates;
+  Figures figures;
+};
 
 int Run(int rounds) {
+  struct Cleanup {
+    std::filesystem::path dir;
+    ~Cleanup() { std::filesystem::remove_all(dir); }
+  };
   const auto dir = std::filesystem::temp_directory_path() /
                    ("colocate-security-bench-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  const Cleanup cleanup{dir};  // after the servers (declared below) are stopped
   const std::string pki = (dir / "pki").string();
   if (std::system(("'" COLOCATE_PKI_SCRIPT "' '" + pki + "' > /dev/null").c_str()) != 0) {
     std::cerr << "pki.sh failed\n";
     return 1;
   }
   const int domain = 150 + static_cast<int>(::getpid() % 80);
-  std::printf("security_bench: domain %d, %d solves per mode, loopback UDP\n", domain, rounds);
-  const Figures plain = Measure(dir, "", domain, rounds);
-  const Figures secured = Measure(dir, pki, domain, rounds);
-  if (!plain.ok || !secured.ok) return 1;
+  std::printf("security_bench: domains %d and %d, %d solves per mode, alternating, loopback UDP\n",
+              domain, domain + 1, rounds);
+  // Both servers run at once and the measurements alternate between them, so that the load of
+  // this shared machine weighs on both alike.
+  Mode plain_mode(dir, "", domain);
+  Mode secured_mode(dir, pki, domain + 1);
+  if (!plain_mode.figures.ok || !secured_mode.figures.ok) return 1;
+  for (int k = 0; k < rounds; ++k) {
+    if (!plain_mode.TimeSolve() || !secured_mode.TimeSolve()) {
+      std::cerr << "a solve failed\n";
+      return 1;
+    }
+  }
+  for (int repetition = 0; repetition < 5; ++repetition) {
+    if (!plain_mode.TimeIngest(repetition) || !secured_mode.TimeIngest(repetition)) {
+      std::cerr << "an ingest was incomplete\n";
+      return 1;
+    }
+  }
+  for (Mode* m : {&plain_mode, &secured_mode}) {
+    m->figures.solve_median_us = Quantile(m->solves, 0.5);
+    m->figures.solve_p99_us = Quantile(m->solves, 0.99);
+    m->figures.ingest_samples_per_s = Quantile(m->rates, 0.5);
+  }
+  const Figures& plain = plain_mode.figures;
+  const Figures& secured = secured_mode.figures;
   const auto row = [](const char* what, double a, double b, const char* unit) {
     std::printf("  %-44s %11.0f %11.0f %s   ratio %.2f\n", what, a, b, unit, a > 0 ? b / a : 0.0);
   };
   std::printf("\n  %-44s %11s %11s\n", "", "plain", "secured");
   row("solve round trip, median", plain.solve_median_us, secured.solve_median_us, "us");
   row("solve round trip, p99", plain.solve_p99_us, secured.solve_p99_us, "us");
-  row("durable ingest (1000/batch), median of 3", plain.ingest_samples_per_s,
+  row("durable ingest (1000/batch), median of 5", plain.ingest_samples_per_s,
       secured.ingest_samples_per_s, "samples/s");
   row("new participant to first ack", plain.first_answer_ms, secured.first_answer_ms, "ms");
-  std::filesystem::remove_all(dir);
   return 0;
 }
 
