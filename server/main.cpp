@@ -45,9 +45,9 @@ int Run(const std::vector<std::string>& argv) {
           "durable in SQLite), runs solves, stores every result with its inputs, activates those\n"
           "passing their validation thresholds and publishes each user's profile and the\n"
           "workbench's device state (TRANSIENT_LOCAL). Loopback only unless a profile opens the\n"
-          "network; a profile that opens it needs --security (or --insecure, warned). Stops "
-          "cleanly on SIGINT or SIGTERM; after a crash it restarts with nothing\n"
-          "acknowledged lost.",
+          "network; a profile that opens it needs --security DIR/NAME, an identity made by\n"
+          "deploy/pki.sh (or --insecure, warned at every start). Stops cleanly on SIGINT or\n"
+          "SIGTERM; after a crash it restarts with nothing acknowledged lost.",
           kOptions)) {
     return 0;
   }
