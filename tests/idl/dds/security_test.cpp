@@ -286,6 +286,45 @@ TEST_F(SecurityTest, ReissuedPermissionsTakeEffectWhenTheIdentityRestartsWithThe
   EXPECT_TRUE(sink.Got("by-carol", 10s));
 }
 
+// Reduced rights: Fast DDS 2.9 has no permissions CRL, so a demoted identity's old, wider
+// permissions document stays signed and valid. pki.sh puts the role in the subject and revokes
+// the old certificate, so neither the old document with the new certificate (another subject)
+// nor the old pair (revoked) gets a participant; and an expired permissions document is
+// refused even with a valid certificate.
+TEST_F(SecurityTest, ADemotedIdentityCannotUseItsOldPermissionsAndExpiredPermissionsAreRefused) {
+  const std::string pki = (root_ / "pki").string();
+  ASSERT_EQ(Sh(Pki() + " '" + pki + "' dave:admin"), 0);
+  const fs::path old_pair = root_ / "dave-old";
+  fs::copy(Dir("dave"), old_pair);
+  ASSERT_EQ(Sh(Pki() + " '" + pki + "' dave:app"), 0);
+  const fs::path mixed = root_ / "dave-mixed";  // the new certificate, the old permissions
+  fs::copy(Dir("dave"), mixed);
+  fs::copy_file(old_pair / "permissions.p7s", mixed / "permissions.p7s",
+                fs::copy_options::overwrite_existing);
+  fs::copy_file(Dir("dave") + "/crl.pem", old_pair / "crl.pem",
+                fs::copy_options::overwrite_existing);  // the CRL every host now has
+  EXPECT_THROW(Participant(Options("dave", mixed.string())), std::runtime_error);
+  EXPECT_THROW(Participant(Options("dave", old_pair.string())), std::runtime_error);
+  {
+    Participant demoted(Options("dave", Dir("dave")));
+    EXPECT_THROW(
+        (Writer<ActivateType>(demoted, RequestTopicName<ActivateService>(), RequestWriterQos())),
+        std::runtime_error);
+  }
+  // A permissions document past its not_after, signed by the CA, with a valid certificate.
+  const fs::path lapsed = root_ / "lapsed";
+  fs::copy(Dir("app"), lapsed);
+  const std::string xml = (lapsed / "permissions.xml").string();
+  ASSERT_EQ(Sh("sed -i 's|<not_before>[^<]*<|<not_before>2020-01-01T00:00:00Z<|; "
+               "s|<not_after>[^<]*<|<not_after>2021-01-01T00:00:00Z<|' '" +
+               xml + "' && openssl smime -sign -text -in '" + xml + "' -out '" +
+               (lapsed / "permissions.p7s").string() + "' -signer '" + pki +
+               "/ca/ca.cert.pem' -inkey '" + pki + "/ca/ca.key.pem'"),
+            0);
+  EXPECT_THROW(Participant(Options("lapsed", lapsed.string())), std::runtime_error);
+  EXPECT_NO_THROW(Participant(Options("app", Dir("app"))));
+}
+
 TEST_F(SecurityTest, AnIncompleteIdentityIsRefusedNamingTheMissingFile) {
   const fs::path broken = root_ / "broken";
   fs::copy(Dir("app"), broken);
