@@ -1,7 +1,14 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs the end-to-end demo (`colocate demo`).
+# With `--security DIR` and no PKI in DIR yet, deploy/pki.sh makes one there first.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/deploy/build.sh" >&2
 build="${COLOCATE_BUILD_DIR:-$root/build}"
+args=("$@")
+for ((i = 0; i + 1 < ${#args[@]}; i++)); do
+  if [[ "${args[i]}" == --security && ! -f "${args[i + 1]}/ca/ca.cert.pem" ]]; then
+    "$root/deploy/pki.sh" "${args[i + 1]}" >&2
+  fi
+done
 exec "$build/clients/cli/colocate" demo "$@"
