@@ -35,6 +35,9 @@ client::ConnectionOptions ConnectionOptionsFrom(const Args& args, const std::str
   options.partition = args.Get("partition", "");
   options.name = "colocate-" + name;
   options.client_id_prefix = name;
+  if (args.Has("security") && args.Has("insecure")) {
+    throw UsageError("--insecure and --security contradict each other");
+  }
   options.security_identity_dir = args.Get("security", "");
   options.allow_insecure_network = args.Has("insecure");
   return options;
