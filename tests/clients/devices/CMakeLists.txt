@@ -1,0 +1,8 @@
+# Device readers: the Fastrak protocol on hand-worked records; the serial path through a
+# pseudo-terminal served by the simulated Fastrak; the PHANToM joint stream over a pipe, a
+# loopback socket and a file.
+colocate_add_test(fastrak_protocol_test fastrak_protocol_test.cpp)
+target_link_libraries(fastrak_protocol_test PRIVATE colocate_devices_fastrak)
+
+colocate_add_test(fastrak_serial_test fastrak_serial_test.cpp)
+target_link_libraries(fastrak_serial_test PRIVATE colocate_devices_fastrak colocate_sim_fastrak)
