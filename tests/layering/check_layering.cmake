@@ -6,11 +6,11 @@
 #             The single exception: idl/cli (the command-line parser both programs share)
 #             includes the standard library only.
 #   server/   idl/, calib/, storage/ and server/; never clients/.
-#   clients/  idl/, calib/, storage's vocabulary and clients/; never server/.
-#             clients/devices (serial ports, device protocols) includes calib/geometry and
-#             clients/devices only: the simulators and the CLI use it, never the reverse. The CLI's `db`
+#   clients/  idl/, calib/, storage's vocabulary and clients/; never server/. The CLI's `db`
 #             commands (clients/cli/db_command.cpp) may use the store itself, and the stored
 #             results the report reads with --db (clients/cli/stored_results_db.cpp) a Reader.
+#             clients/devices (serial ports, device protocols) includes calib/ and
+#             clients/devices only: the simulators and the CLI use it, never the reverse.
 # And in CMake: nothing under idl/ or server/ links a clients/ library (colocate_io*,
 # colocate_sim*, colocate_client, colocate_child_process), so colocate-server links no
 # simulator and no file-format code.
@@ -123,8 +123,8 @@ check_layer(clients "clients/ may include idl/, calib/, storage's vocabulary and
             ANGLE_FORBIDDEN "${sqlite_headers}"
             EXCEPT "^clients/cli/(db_command|stored_results_db)\\.cpp$")
 check_layer(clients/devices
-            "clients/devices/ (device readers) includes calib/geometry and clients/devices/ only: no DDS, SQLite, JSON, simulator or client library"
-            QUOTED clients/devices/ calib/geometry/
+            "clients/devices/ (device readers) includes calib/ and clients/devices/ only: no DDS, SQLite, JSON, simulator or client library"
+            QUOTED clients/devices/ calib/
             ANGLE_FORBIDDEN "${dds_headers}" "${sqlite_headers}" "${json_headers}")
 check_layer(clients/cli/db_command.cpp
             "the CLI's db commands may use the store, never server/"

@@ -6,3 +6,7 @@ target_link_libraries(fastrak_protocol_test PRIVATE colocate_devices_fastrak)
 
 colocate_add_test(fastrak_serial_test fastrak_serial_test.cpp)
 target_link_libraries(fastrak_serial_test PRIVATE colocate_devices_fastrak colocate_sim_fastrak)
+
+colocate_add_test(joint_stream_test joint_stream_test.cpp)
+target_link_libraries(joint_stream_test PRIVATE colocate_devices_phantom colocate_sim_arm_stream
+                      colocate_sim_phantom)

@@ -1,0 +1,137 @@
+#include "clients/sim/phantom/joint_stream_sim.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+#include "clients/devices/phantom/joint_stream.hpp"
+
+namespace colocate::sim {
+namespace {
+
+std::string Line(const ArmTrajectory& trajectory, const ArmStreamOptions& options,
+                 std::uint64_t k) {
+  const ArmSample a = trajectory(k);
+  devices::phantom::JointSample s;
+  s.t_us = options.t0_us + static_cast<std::int64_t>(k) * options.period_us;
+  s.psi_rad = a.psi_rad;
+  s.buttons = a.buttons;
+  return devices::phantom::FormatJointLine(s);
+}
+
+// Writes all of `text` unless stopped or the reader left; false then.
+bool WriteAll(int fd, const std::string& text, const std::atomic<bool>& stop) {
+  std::size_t done = 0;
+  while (done < text.size()) {
+    if (stop) return false;
+    pollfd p{fd, POLLOUT, 0};
+    if (::poll(&p, 1, 50) <= 0) continue;
+    const ssize_t n = ::send(fd, text.data() + done, text.size() - done, MSG_NOSIGNAL);
+    if (n > 0) {
+      done += static_cast<std::size_t>(n);
+      continue;
+    }
+    if (n < 0 && errno == ENOTSOCK) {
+      const ssize_t w = ::write(fd, text.data() + done, text.size() - done);
+      if (w > 0) {
+        done += static_cast<std::size_t>(w);
+        continue;
+      }
+      if (w < 0 && (errno == EAGAIN || errno == EINTR)) continue;
+      return false;
+    }
+    if (n < 0 && (errno == EAGAIN || errno == EINTR)) continue;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+SimulatedArmStream::SimulatedArmStream(ArmTrajectory trajectory, const ArmStreamOptions& options)
+    : trajectory_(std::move(trajectory)), options_(options) {}
+
+SimulatedArmStream::SimulatedArmStream(int fd, ArmTrajectory trajectory,
+                                       const ArmStreamOptions& options)
+    : SimulatedArmStream(std::move(trajectory), options) {
+  std::signal(SIGPIPE, SIG_IGN);  // a reader that leaves ends the stream, not the process
+  thread_ = std::thread([this, fd] { Run(fd); });
+}
+
+std::unique_ptr<SimulatedArmStream> SimulatedArmStream::ListenLoopback(
+    ArmTrajectory trajectory, const ArmStreamOptions& options) {
+  std::unique_ptr<SimulatedArmStream> owner(new SimulatedArmStream(std::move(trajectory), options));
+  SimulatedArmStream* stream = owner.get();
+  stream->listen_fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t length = sizeof address;
+  if (stream->listen_fd_ < 0 ||
+      ::bind(stream->listen_fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0 ||
+      ::listen(stream->listen_fd_, 1) != 0 ||
+      ::getsockname(stream->listen_fd_, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
+    const std::string reason = std::strerror(errno);
+    throw std::runtime_error("simulated arm: cannot listen on 127.0.0.1: " + reason);
+  }
+  stream->port_ = ntohs(address.sin_port);
+  stream->thread_ = std::thread([stream] {
+    while (!stream->stop_) {
+      pollfd p{stream->listen_fd_, POLLIN, 0};
+      if (::poll(&p, 1, 50) <= 0) continue;
+      const int fd = ::accept(stream->listen_fd_, nullptr, nullptr);
+      if (fd >= 0) {
+        stream->Run(fd);
+        return;
+      }
+    }
+  });
+  return owner;
+}
+
+SimulatedArmStream::~SimulatedArmStream() {
+  Stop();
+  if (listen_fd_ >= 0) ::close(listen_fd_);
+}
+
+void SimulatedArmStream::Stop() {
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+}
+
+void SimulatedArmStream::Run(int fd) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  bool ok = WriteAll(fd, devices::phantom::JointStreamHeader(options_.joint3_absolute), stop_);
+  for (std::uint64_t k = 0; ok && (options_.count == 0 || k < options_.count); ++k) {
+    if (options_.samples_per_second > 0) {
+      std::this_thread::sleep_until(
+          start + std::chrono::microseconds(static_cast<long>(1e6 * static_cast<double>(k) /
+                                                              options_.samples_per_second)));
+    }
+    ok = WriteAll(fd, Line(trajectory_, options_, k), stop_);
+    if (ok) ++sent_;
+  }
+  ::close(fd);
+}
+
+void WriteArmStreamFile(const std::string& path, const ArmTrajectory& trajectory,
+                        const ArmStreamOptions& options) {
+  if (options.count == 0) throw std::invalid_argument("WriteArmStreamFile: count must be > 0");
+  std::ofstream out(path, std::ios::trunc);
+  out << devices::phantom::JointStreamHeader(options.joint3_absolute);
+  for (std::uint64_t k = 0; k < options.count; ++k) out << Line(trajectory, options, k);
+  out.close();
+  if (!out) throw std::runtime_error("simulated arm: cannot write " + path);
+}
+
+}  // namespace colocate::sim
