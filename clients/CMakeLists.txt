@@ -2,6 +2,7 @@
 # `colocate` command (cli). The protocol they speak with the server is in idl/.
 add_subdirectory(io)
 add_subdirectory(devices)
+add_subdirectory(acquire)
 add_subdirectory(lib)
 add_subdirectory(io/phantom)
 add_subdirectory(io/registration)

@@ -11,6 +11,7 @@
 #             results the report reads with --db (clients/cli/stored_results_db.cpp) a Reader.
 #             clients/devices (serial ports, device protocols) includes calib/ and
 #             clients/devices only: the simulators and the CLI use it, never the reverse.
+#             clients/acquire (stillness, coverage) includes calib/, clients/devices and itself.
 # And in CMake: nothing under idl/ or server/ links a clients/ library (colocate_io*,
 # colocate_sim*, colocate_client, colocate_child_process), so colocate-server links no
 # simulator and no file-format code.
@@ -125,6 +126,10 @@ check_layer(clients "clients/ may include idl/, calib/, storage's vocabulary and
 check_layer(clients/devices
             "clients/devices/ (device readers) includes calib/ and clients/devices/ only: no DDS, SQLite, JSON, simulator or client library"
             QUOTED clients/devices/ calib/
+            ANGLE_FORBIDDEN "${dds_headers}" "${sqlite_headers}" "${json_headers}")
+check_layer(clients/acquire
+            "clients/acquire/ (the guided acquisition's logic) includes calib/, clients/devices/ and clients/acquire/ only"
+            QUOTED clients/acquire/ clients/devices/ calib/
             ANGLE_FORBIDDEN "${dds_headers}" "${sqlite_headers}" "${json_headers}")
 check_layer(clients/cli/db_command.cpp
             "the CLI's db commands may use the store, never server/"

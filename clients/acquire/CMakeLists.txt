@@ -1,0 +1,5 @@
+#The guided acquisition's logic (`colocate acquire`): stillness judged on the record stream,
+#stage coverage.Eigen only.
+add_library(colocate_acquire stillness.cpp)
+    target_include_directories(colocate_acquire PUBLIC ${PROJECT_SOURCE_DIR})
+        target_link_libraries(colocate_acquire PUBLIC Eigen3::Eigen PRIVATE colocate_warnings)

@@ -1,0 +1,109 @@
+#include "clients/acquire/stillness.hpp"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace colocate::acquire {
+
+std::size_t StillnessOptions::WindowRecords() const {
+  const auto positive = [](double v, const char* name) {
+    if (!(v > 0) || !std::isfinite(v)) {
+      throw std::invalid_argument(std::string("stillness ") + name + " must be positive, got " +
+                                  std::to_string(v));
+    }
+  };
+  positive(position_mm, "position_mm");
+  positive(rotation_rad, "rotation");
+  positive(duration_s, "duration_s");
+  positive(records_per_second, "records_per_second");
+  return std::max<std::size_t>(
+      2, static_cast<std::size_t>(std::ceil(duration_s * records_per_second)));
+}
+
+Eigen::Isometry3d MeanPose(const std::vector<Eigen::Isometry3d>& poses) {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Vector4d q_sum = Eigen::Vector4d::Zero();
+  const Eigen::Quaterniond q0(poses.front().linear());
+  for (const auto& X : poses) {
+    p += X.translation();
+    Eigen::Quaterniond q(X.linear());
+    if (q.dot(q0) < 0) q.coeffs() = -q.coeffs();
+    q_sum += q.coeffs();
+  }
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.translation() = p / static_cast<double>(poses.size());
+  out.linear() = Eigen::Quaterniond(q_sum.normalized()).toRotationMatrix();
+  return out;
+}
+
+StillnessDetector::StillnessDetector(const StillnessOptions& options)
+    : options_(options), window_records_(options.WindowRecords()) {}
+
+std::optional<StillSample> StillnessDetector::Add(const Eigen::Isometry3d& X, std::uint64_t index,
+                                                  std::int64_t arrival_us) {
+  const auto outside = [&](const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+    return (a.translation() - b.translation()).norm() > options_.position_mm ||
+           Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() > options_.rotation_rad;
+  };
+  if (!armed_ && outside(X, sampled_)) armed_ = true;
+  window_.push_back(X);
+  indices_.push_back(index);
+  while (window_.size() > window_records_) {
+    window_.pop_front();
+    indices_.pop_front();
+  }
+  const std::vector<Eigen::Isometry3d> poses(window_.begin(), window_.end());
+  const Eigen::Isometry3d mean = MeanPose(poses);
+  double dp = 0, dr = 0;
+  for (const auto& P : poses) {
+    dp = std::max(dp, (P.translation() - mean.translation()).norm());
+    dr = std::max(dr, Eigen::AngleAxisd(P.linear().transpose() * mean.linear()).angle());
+  }
+  last_position_dev_ = dp;
+  last_rotation_dev_ = dr;
+  if (!armed_ || window_.size() < window_records_ || dp > options_.position_mm ||
+      dr > options_.rotation_rad) {
+    return std::nullopt;
+  }
+  armed_ = false;
+  sampled_ = mean;
+  StillSample s;
+  s.X_mean = mean;
+  s.records = poses.size();
+  s.max_position_deviation_mm = dp;
+  s.max_rotation_deviation_rad = dr;
+  s.first_index = indices_.front();
+  s.last_index = indices_.back();
+  s.last_arrival_us = arrival_us;
+  window_.clear();
+  indices_.clear();
+  return s;
+}
+
+PivotCoverage PivotCoverageOf(const std::vector<Eigen::Isometry3d>& samples) {
+  PivotCoverage c;
+  c.samples = samples.size();
+  if (samples.size() < 2) return c;
+  Eigen::MatrixXd axes(static_cast<Eigen::Index>(samples.size() - 1), 3);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    for (std::size_t j = i + 1; j < samples.size(); ++j) {
+      c.spread_rad = std::max(
+          c.spread_rad,
+          Eigen::AngleAxisd(samples[i].linear().transpose() * samples[j].linear()).angle());
+    }
+    if (i > 0) {
+      const Eigen::AngleAxisd d(samples[0].linear().transpose() * samples[i].linear());
+      axes.row(static_cast<Eigen::Index>(i - 1)) = (d.axis() * d.angle()).transpose();
+    }
+  }
+  if (axes.rows() >= 2) {
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(axes);
+    c.second_axis_rad = svd.singularValues()(1) / std::sqrt(static_cast<double>(axes.rows()));
+  }
+  return c;
+}
+
+}  // namespace colocate::acquire

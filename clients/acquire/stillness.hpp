@@ -1,0 +1,86 @@
+#pragma once
+
+// When a hand-held device is still enough to take a sample, judged on its record stream (the
+// device's own rate), never on the wall clock: a loaded machine that reads late sees the same
+// records and so the same decisions.
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <vector>
+
+namespace colocate::acquire {
+
+// Options of StillnessDetector. Defaults: within 1 mm and 0.5 degrees for 0.5 s at 120 records
+// per second (a Fastrak with one station).
+struct StillnessOptions {
+  // Every record of the window within this distance of the window's mean position.
+  double position_mm = 1.0;
+  // Every record within this rotation angle of the window's mean rotation.
+  double rotation_rad = 0.5 * 3.14159265358979323846 / 180.0;
+  // The window's length in the device's time: duration_s * records_per_second records.
+  double duration_s = 0.5;
+  double records_per_second = 120.0;
+
+  // Records in a window (at least 2). Throws std::invalid_argument naming a non-positive field.
+  std::size_t WindowRecords() const;
+};
+
+// A sample taken while still: the mean pose of the window and how far its records spread.
+struct StillSample {
+  Eigen::Isometry3d X_mean = Eigen::Isometry3d::Identity();
+  std::size_t records = 0;
+  double max_position_deviation_mm = 0.0;
+  double max_rotation_deviation_rad = 0.0;
+  std::uint64_t first_index = 0;  // the window's first and last record indices
+  std::uint64_t last_index = 0;
+  std::int64_t last_arrival_us = 0;
+};
+
+// Watches one receiver's records. A sample is taken when the last WindowRecords() records are
+// still; then the detector disarms until a record leaves the sampled pose by more than the
+// bounds (the user moved on), so one hold gives one sample, and a device that never stops
+// moving gives none. Invariant: the window holds at most WindowRecords() records.
+class StillnessDetector {
+ public:
+  explicit StillnessDetector(const StillnessOptions& options);
+
+  // Adds a record; returns a sample when this record completes a still window while armed.
+  std::optional<StillSample> Add(const Eigen::Isometry3d& X, std::uint64_t index,
+                                 std::int64_t arrival_us);
+  // True while waiting for the device to move away from the last sample.
+  bool waiting_for_move() const { return !armed_; }
+  // How still the current window is: its largest deviations (0 with fewer than 2 records).
+  double window_position_deviation_mm() const { return last_position_dev_; }
+  double window_rotation_deviation_rad() const { return last_rotation_dev_; }
+  const StillnessOptions& options() const { return options_; }
+
+ private:
+  StillnessOptions options_;
+  std::size_t window_records_;
+  std::deque<Eigen::Isometry3d> window_;
+  std::deque<std::uint64_t> indices_;
+  bool armed_ = true;
+  Eigen::Isometry3d sampled_ = Eigen::Isometry3d::Identity();
+  double last_position_dev_ = 0.0;
+  double last_rotation_dev_ = 0.0;
+};
+
+// The mean of poses: mean position, and the normalised sum of sign-aligned quaternions (exact
+// for a rotation spread of a few degrees).
+Eigen::Isometry3d MeanPose(const std::vector<Eigen::Isometry3d>& poses);
+
+// Pivot coverage: how widely the sampled orientations spread. The spread is the largest angle
+// between any two samples' rotations; a pivot calibration needs it large (default 30 degrees)
+// and in more than one plane.
+struct PivotCoverage {
+  std::size_t samples = 0;
+  double spread_rad = 0.0;
+  // The smallest singular value of the stacked rotation differences' axes: near 0 when every
+  // rotation turns about one axis (the coplanar case a pivot solve refuses).
+  double second_axis_rad = 0.0;
+};
+PivotCoverage PivotCoverageOf(const std::vector<Eigen::Isometry3d>& samples);
+
+}  // namespace colocate::acquire
