@@ -1,10 +1,11 @@
 #include "clients/acquire/stillness.hpp"
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "calib/registration/pivot_calibration.hpp"
 
 namespace colocate::acquire {
 
@@ -86,23 +87,16 @@ std::optional<StillSample> StillnessDetector::Add(const Eigen::Isometry3d& X, st
 PivotCoverage PivotCoverageOf(const std::vector<Eigen::Isometry3d>& samples) {
   PivotCoverage c;
   c.samples = samples.size();
-  if (samples.size() < 2) return c;
-  Eigen::MatrixXd axes(static_cast<Eigen::Index>(samples.size() - 1), 3);
+  std::vector<Eigen::Matrix3d> rotations;
   for (std::size_t i = 0; i < samples.size(); ++i) {
+    rotations.push_back(samples[i].linear());
     for (std::size_t j = i + 1; j < samples.size(); ++j) {
-      c.spread_rad = std::max(
-          c.spread_rad,
+      c.max_angle_rad = std::max(
+          c.max_angle_rad,
           Eigen::AngleAxisd(samples[i].linear().transpose() * samples[j].linear()).angle());
     }
-    if (i > 0) {
-      const Eigen::AngleAxisd d(samples[0].linear().transpose() * samples[i].linear());
-      axes.row(static_cast<Eigen::Index>(i - 1)) = (d.axis() * d.angle()).transpose();
-    }
   }
-  if (axes.rows() >= 2) {
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(axes);
-    c.second_axis_rad = svd.singularValues()(1) / std::sqrt(static_cast<double>(axes.rows()));
-  }
+  c.rotation_spread_rad = calib::RotationSpread(rotations);
   return c;
 }
 

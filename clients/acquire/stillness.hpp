@@ -71,15 +71,14 @@ class StillnessDetector {
 // for a rotation spread of a few degrees).
 Eigen::Isometry3d MeanPose(const std::vector<Eigen::Isometry3d>& poses);
 
-// Pivot coverage: how widely the sampled orientations spread. The spread is the largest angle
-// between any two samples' rotations; a pivot calibration needs it large (default 30 degrees)
-// and in more than one plane.
+// Pivot coverage: how widely the sampled orientations spread. max_angle_rad is the largest
+// angle between two samples' rotations; rotation_spread_rad the pivot solve's own measure
+// (calib::RotationSpread: the RMS rotation about the least-turned axis, 0 when every rotation
+// turns about one axis), which the server refuses below 10 degrees.
 struct PivotCoverage {
   std::size_t samples = 0;
-  double spread_rad = 0.0;
-  // The smallest singular value of the stacked rotation differences' axes: near 0 when every
-  // rotation turns about one axis (the coplanar case a pivot solve refuses).
-  double second_axis_rad = 0.0;
+  double max_angle_rad = 0.0;
+  double rotation_spread_rad = 0.0;
 };
 PivotCoverage PivotCoverageOf(const std::vector<Eigen::Isometry3d>& samples);
 

@@ -26,6 +26,7 @@ add_executable(colocate
   projector_command.cpp
   state_command.cpp
   record_command.cpp
+  acquire_command.cpp
   record_samples.cpp
   apply_command.cpp
   workbench_command.cpp
@@ -53,5 +54,7 @@ target_link_libraries(colocate PRIVATE colocate_client colocate_wire colocate_ch
 add_dependencies(colocate colocate-server)
 # The DDS service's client commands (record, solve, profile, history, activate, rollback).
 target_link_libraries(colocate PRIVATE colocate_client colocate_wire colocate_storage_types)
+# `colocate acquire`: the devices (Fastrak over a serial line) and the stillness logic.
+target_link_libraries(colocate PRIVATE colocate_devices_fastrak colocate_acquire)
 include(GNUInstallDirs)
 install(TARGETS colocate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -46,6 +46,9 @@ int RunDbCommand(const std::vector<std::string>& args);
 // `colocate record` (record_command.cpp): a measurement session to the server over DDS.
 int RunRecordCommand(const std::vector<std::string>& args);
 
+// `colocate acquire` (acquire_command.cpp): a stage's samples from the devices, then a solve.
+int RunAcquireCommand(const std::vector<std::string>& args);
+
 // `colocate solve` (solve_command.cpp): a solve request and its reply.
 int RunSolveCommand(const std::vector<std::string>& args);
 

@@ -13,6 +13,8 @@ using colocate::cli::Command;
 
 // One row per top-level command; keep sorted by name.
 const std::vector<Command> kCommands = {
+    {"acquire", colocate::cli::RunAcquireCommand,
+     "take a stage's samples from the devices when held still, record them, solve (over DDS)"},
     {"activate", colocate::cli::RunActivateCommand,
      "make a stored result the active one of its slot (over DDS)"},
     {"apply", colocate::cli::RunApplyCommand,

@@ -60,6 +60,10 @@ SimulatedFastrak::SimulatedFastrak(TruePoseFunction truth, const SimulatedFastra
   ::cfmakeraw(&tio);
   ::tcsetattr(slave_, TCSANOW, &tio);
   ::fcntl(master_, F_SETFL, ::fcntl(master_, F_GETFL) | O_NONBLOCK);
+  // Child processes (the reader under test) must not inherit the master: a master kept open
+  // elsewhere would hide the hang-up of a pulled cable.
+  ::fcntl(master_, F_SETFD, FD_CLOEXEC);
+  ::fcntl(slave_, F_SETFD, FD_CLOEXEC);
   // Power-up state of a Fastrak: inches, ASCII, station 1, items 2,4,1.
   config_.units = fastrak::Units::kInches;
   config_.format = fastrak::Format::kAscii;

@@ -78,9 +78,9 @@ TEST(Stillness, PivotCoverageSeesTheSpreadAndTheCoplanarCase) {
     two_axes.push_back(X);
   }
   const PivotCoverage a = PivotCoverageOf(one_axis);
-  EXPECT_NEAR(a.spread_rad, 40.0 * 3.14159265358979323846 / 180, 1e-9);
-  EXPECT_LT(a.second_axis_rad, 1e-9);
-  EXPECT_GT(PivotCoverageOf(two_axes).second_axis_rad, 0.1);
+  EXPECT_NEAR(a.max_angle_rad, 40.0 * 3.14159265358979323846 / 180, 1e-9);
+  EXPECT_LT(a.rotation_spread_rad, 1e-9);
+  EXPECT_GT(PivotCoverageOf(two_axes).rotation_spread_rad, 0.1);
 }
 
 }  // namespace
