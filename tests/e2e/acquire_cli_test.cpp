@@ -2,6 +2,7 @@
 // `colocate acquire` (a separate process) opens its slave by name through the real serial code,
 // takes a sample at each still hold, records it on a real colocate-server and solves.
 #include <Eigen/Geometry>
+#include <cstdio>
 #include <sstream>
 
 #include "calib/geometry/rotation.hpp"
@@ -107,6 +108,78 @@ TEST_F(AcquireCliTest, APivotStageFromTheSimulatedFastrakIsAcquiredSolvedAndActi
   ASSERT_TRUE(tip.is_array() && pivot.is_array()) << result.dump(2);
   EXPECT_LT((Eigen::Vector3d(tip[0], tip[1], tip[2]) - kTip).norm(), 2.0) << tip.dump();
   EXPECT_LT((Eigen::Vector3d(pivot[0], pivot[1], pivot[2]) - kPivot).norm(), 2.0) << pivot.dump();
+}
+
+// The tip and pivot of a stored pivot result.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> TipAndPivot(const json& result) {
+  const json& e = result["estimate"];
+  return {Eigen::Vector3d(e["tip_offset_mm"][0], e["tip_offset_mm"][1], e["tip_offset_mm"][2]),
+          Eigen::Vector3d(e["pivot_mm"][0], e["pivot_mm"][1], e["pivot_mm"][2])};
+}
+
+TEST_F(AcquireCliTest, InchesEulerAndBinaryGiveTheSameCalibrationAsCentimetresAndQuaternions) {
+  const char* const formats[] = {
+      "units=cm,format=ascii,orientation=quaternion", "units=in,format=ascii,orientation=euler",
+      "units=in,format=binary,orientation=euler", "units=cm,format=binary,orientation=quaternion"};
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> results;
+  std::vector<int> counts;
+  for (int i = 0; i < 4; ++i) {
+    // The same seeded workbench each time: the same poses, static errors and jitter.
+    sim::SimulatedFastrak fake(sim::HoldAndMove(PivotPoses(), kHold, kMove), Undistorted());
+    std::string out;
+    ASSERT_EQ(Client("acquire --kind pivot --session format-" + std::to_string(i) +
+                         " --auto --json --pre-corrected --tracker fastrak:" + fake.device_path() +
+                         "," + formats[i],
+                     &out),
+              0)
+        << out;
+    const json solved = OfType(Events(out), "solved").at(0);
+    counts.push_back(solved.value("samples", 0));
+    results.push_back(
+        TipAndPivot(ClientJson("result get " + std::to_string(solved.value("result_id", 0)))));
+  }
+  for (int i = 1; i < 4; ++i) {
+    EXPECT_EQ(counts[i], counts[0]) << formats[i];
+    std::printf("%s: tip %.4f mm, pivot %.4f mm from the cm/quaternion/ascii run\n", formats[i],
+                (results[i].first - results[0].first).norm(),
+                (results[i].second - results[0].second).norm());
+    // The formats round to 0.01 in (0.25 mm) or 0.01 cm and 0.01 degree per record; a sample
+    // averages 60 jittered records, so what is left is far below that (measured < 0.01 mm).
+    EXPECT_LT((results[i].first - results[0].first).norm(), 0.05) << formats[i];
+    EXPECT_LT((results[i].second - results[0].second).norm(), 0.05) << formats[i];
+  }
+}
+
+TEST_F(AcquireCliTest, AByteLogRecordedLiveCalibratesTheSameLater) {
+  const std::string log = Path("fastrak.log");
+  std::string out;
+  json live;
+  {
+    sim::SimulatedFastrak fake(sim::HoldAndMove(PivotPoses(), kHold, kMove), Undistorted());
+    ASSERT_EQ(
+        Client("acquire --kind pivot --session live --auto --json --pre-corrected "
+               "--byte-log " +
+                   log + " --tracker fastrak:" + fake.device_path() + ",units=in,format=binary",
+               &out),
+        0)
+        << out;
+    live = OfType(Events(out), "solved").at(0);
+  }
+  // Later, without the device: the log through the same parser into another session.
+  ASSERT_EQ(Client("acquire --kind pivot --session later --auto --json --pre-corrected "
+                   "--tracker fastrak-log:" +
+                       log,
+                   &out),
+            0)
+      << out;
+  const json later = OfType(Events(out), "solved").at(0);
+  EXPECT_EQ(later.value("samples", 0), live.value("samples", -1));
+  const auto a =
+      TipAndPivot(ClientJson("result get " + std::to_string(live.value("result_id", 0))));
+  const auto b =
+      TipAndPivot(ClientJson("result get " + std::to_string(later.value("result_id", 0))));
+  EXPECT_LT((a.first - b.first).norm(), 1e-9);
+  EXPECT_LT((a.second - b.second).norm(), 1e-9);
 }
 
 TEST_F(AcquireCliTest, APulledCableKeepsWhatWasRecordedAndTheSameCommandResumes) {
