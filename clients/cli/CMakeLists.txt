@@ -55,6 +55,6 @@ add_dependencies(colocate colocate-server)
 # The DDS service's client commands (record, solve, profile, history, activate, rollback).
 target_link_libraries(colocate PRIVATE colocate_client colocate_wire colocate_storage_types)
 # `colocate acquire`: the devices (Fastrak over a serial line) and the stillness logic.
-target_link_libraries(colocate PRIVATE colocate_devices_fastrak colocate_acquire)
+target_link_libraries(colocate PRIVATE colocate_devices_fastrak colocate_acquire colocate_sim_fastrak)
 include(GNUInstallDirs)
 install(TARGETS colocate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

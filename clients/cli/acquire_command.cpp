@@ -225,6 +225,7 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
       {"byte-log", "FILE", "keep every byte the tracker sent, for fastrak-log:FILE later"},
       {"device-timeout-s", "S", "a tracker silent this long is an error (default 3)"},
       {"device", "NAME", "the measuring device as the session stores it (default tracker)"},
+      {"no-solve", "", "record only: end without solving (solve later with `colocate solve`)"},
       {"json", "", "one JSON event per line"},
   });
   const Args args(argv, specs);
@@ -389,6 +390,13 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
     if (!enough) return 1;
   }
 
+  if (args.Has("no-solve")) {
+    events.Emit("end", {{"samples", next_seq}, {"session", session.session}},
+                std::to_string(next_seq) + " sample(s) durable in session '" + session.session +
+                    "'; solve with `colocate solve --kind pivot --session " + session.session +
+                    "`");
+    return 0;
+  }
   client::SolveClient solver(connection);
   client::SolveSpec spec;
   spec.kind = storage::ResultKind::kPivot;

@@ -144,6 +144,10 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
       {"json", "",
        "print the measured figures as JSON on standard output (the progress goes to standard "
        "error)"},
+      {"devices", "files|simulated-serial",
+       "files (default): every stage from the simulated workbench's raw files; simulated-serial: "
+       "the stylus pivot acquired by `colocate acquire` from a simulated Fastrak on a "
+       "pseudo-terminal, through the real serial code"},
   };
   const Args args(argv, specs);
   if (PrintHelpIfAsked(
@@ -164,6 +168,10 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
     return 0;
   }
   RequireNoPositional(args);
+  const std::string devices = args.Get("devices", "files");
+  if (devices != "files" && devices != "simulated-serial") {
+    throw UsageError("--devices must be files or simulated-serial, got '" + devices + "'");
+  }
   const std::uint32_t seed = ParseSeed(args, "seed", 1);
   const long domain_arg = args.Integer("domain", 0);
   if (domain_arg < 0 || domain_arg > dds::MaxDomainId()) {
@@ -275,9 +283,18 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
     sim::WriteWorkbenchFiles(simulated, workbench_options, files_dir.string());
     std::cout << "simulated workbench: raw files of every stage and TRUTH.json in " << files_dir
               << "\n";
-    DemoContext context{connection, recorder,  solver,
-                        dir,        seed,      workbench,
-                        &simulated, files_dir, args.Has("json") ? &summary : nullptr};
+    DemoContext context{connection,
+                        recorder,
+                        solver,
+                        dir,
+                        seed,
+                        workbench,
+                        &simulated,
+                        files_dir,
+                        args.Has("json") ? &summary : nullptr,
+                        devices == "simulated-serial",
+                        domain,
+                        partition};
     RunProjectorStage(context);
     RunPhantomStage(context);
     RunScreenStage(context);

@@ -6,9 +6,11 @@
 #include <iostream>
 
 #include "calib/geometry/rotation.hpp"
+#include "clients/cli/commands.hpp"
 #include "clients/cli/demo_stages.hpp"
 #include "clients/io/pose_record.hpp"
 #include "clients/lib/profile_subscription.hpp"
+#include "clients/sim/fastrak/fastrak_sim.hpp"
 
 namespace colocate::cli {
 namespace {
@@ -16,6 +18,42 @@ namespace {
 Eigen::Vector3d Vector3(const io::Json& json, const std::string& key) {
   const auto a = json.at(key).get<std::array<double, 3>>();
   return {a[0], a[1], a[2]};
+}
+
+// The pivot stage from a simulated Fastrak: the stylus held at each of the workbench's true
+// pivot poses in turn (100 records still, 40 moving), distorted and noisy as the workbench's
+// tracker, read by `colocate acquire` through a pseudo-terminal. Returns the samples taken.
+std::size_t AcquireDemoPivot(DemoContext& context) {
+  const sim::SimulatedWorkbench& wb = *context.simulated;
+  sim::SimulatedFastrakOptions options;
+  options.seed = context.seed;
+  options.distortion = wb.truth.distortion;
+  options.position_noise_mm = wb.truth.position_noise_mm;
+  options.orientation_noise_rad = wb.truth.orientation_noise_rad;
+  sim::SimulatedFastrak fastrak(sim::HoldAndMove(wb.pivot.X_transmitter_receiver_true, 100, 40),
+                                options);
+  std::cout << "  acquiring from a simulated Fastrak on " << fastrak.device_path()
+            << " (inches, binary; `colocate acquire --auto`)\n";
+  const int code = RunAcquireCommand(
+      {"--kind",        "pivot",
+       "--session",     "stylus-pivot",
+       "--auto",        "--no-solve",
+       "--min-samples", "20",
+       "--device",      kDemoTracker,
+       "--tracker",     "fastrak:" + fastrak.device_path() + ",units=in,format=binary",
+       "--domain",      std::to_string(context.domain),
+       "--partition",   context.partition,
+       "--workbench",   context.workbench,
+       "--timeout-s",   std::to_string(kDemoTimeout.count())});
+  if (code != 0)
+    throw std::runtime_error("the pivot acquisition failed (exit " + std::to_string(code) + ")");
+  client::RecordSession session;
+  session.session = "stylus-pivot";
+  session.kind = storage::MeasurementKind::kPivot;
+  session.workbench = context.workbench;
+  session.device = kDemoTracker;
+  session.client = "colocate-acquire";
+  return static_cast<std::size_t>(context.recorder.MaxDurableSeq(session) + 1);
 }
 
 }  // namespace
@@ -27,8 +65,13 @@ Eigen::Vector3d TextbookEye(bool left) { return {left ? -32.0 : 32.0, -40.0, 25.
 void RunHotspotStage(DemoContext& context) {
   std::cout << "\n[hotspot] stylus tip by pivoting (paper section 4.4)\n";
   const sim::SimulatedWorkbench& wb = *context.simulated;
-  const std::size_t poses = RecordDemoFile(
-      context, "stylus-pivot", storage::MeasurementKind::kPivot, kDemoTracker, "", "PIVOT.csv");
+  std::size_t poses = 0;
+  if (context.simulated_serial) {
+    poses = AcquireDemoPivot(context);
+  } else {
+    poses = RecordDemoFile(context, "stylus-pivot", storage::MeasurementKind::kPivot, kDemoTracker,
+                           "", "PIVOT.csv");
+  }
   client::SolveSpec spec;
   spec.kind = storage::ResultKind::kPivot;
   spec.sessions = {"stylus-pivot"};

@@ -43,6 +43,12 @@ struct DemoContext {
   const sim::SimulatedWorkbench* simulated = nullptr;
   std::filesystem::path files_dir;
   DemoSummary* summary = nullptr;  // filled when not null (--json)
+  // --devices simulated-serial: the pivot stage is acquired by `colocate acquire` from a
+  // simulated Fastrak on a pseudo-terminal (the real serial code path) instead of its file; the
+  // domain and partition are what that acquisition connects with.
+  bool simulated_serial = false;
+  int domain = 0;
+  std::string partition;
 };
 
 // How long the demo waits for one acknowledgement, solve or publication.

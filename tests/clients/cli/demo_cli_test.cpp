@@ -119,6 +119,32 @@ TEST_F(DemoCliTest, JsonGivesTheMeasuredFiguresAlone) {
   }
 }
 
+// --devices simulated-serial: the stylus pivot acquired by `colocate acquire` from a simulated
+// Fastrak on a pseudo-terminal (the real serial path), then solved as the file's poses are.
+TEST_F(DemoCliTest, SimulatedSerialDevicesAcquireThePivotThroughAPseudoTerminal) {
+  const std::string command = "cd '" + dir_ + "' && '" COLOCATE_BINARY "' demo --dir s --domain " +
+                              std::to_string(Domain()) +
+                              " --devices simulated-serial --json > demo.json 2> progress.txt";
+  ASSERT_EQ(std::system(command.c_str()), 0) << Read("progress.txt");
+  const std::string progress = Read("progress.txt");
+  EXPECT_NE(progress.find("acquiring from a simulated Fastrak on /dev/pts/"), std::string::npos)
+      << progress;
+  EXPECT_NE(progress.find("20 sample(s) durable in session 'stylus-pivot'"), std::string::npos)
+      << progress;
+  const nlohmann::json demo = nlohmann::json::parse(Read("demo.json"));
+  bool found = false;
+  for (const auto& stage : demo.at("stages")) {
+    if (stage.at("figure").get<std::string>().find("tip offset from its receiver (20 poses)") ==
+        std::string::npos) {
+      continue;
+    }
+    found = true;
+    EXPECT_LT(stage.at("after_mm").get<double>(), 1.5) << stage;  // measured 0.75 mm
+  }
+  EXPECT_TRUE(found) << demo.at("stages");
+  EXPECT_EQ(Run("demo --dir t --devices usb", nullptr), 2);
+}
+
 // The profile's predicted colocation error against what the demo measures against the truth
 // (issue 12: the profile carries the predicted colocation error for that user). Each user's
 // measured RMS is one draw of the calibration errors (each user has one pair of calibrated
