@@ -84,6 +84,50 @@ std::optional<StillSample> StillnessDetector::Add(const Eigen::Isometry3d& X, st
   return s;
 }
 
+JointWindow::JointWindow(double joint_rad, double duration_s)
+    : joint_rad_(joint_rad), duration_us_(static_cast<std::int64_t>(duration_s * 1e6)) {
+  if (!(joint_rad > 0) || !(duration_s > 0)) {
+    throw std::invalid_argument("joint stillness: joint_rad and duration_s must be positive");
+  }
+}
+
+void JointWindow::Add(std::int64_t t_us, const std::array<double, 6>& psi_rad) {
+  window_.emplace_back(t_us, psi_rad);
+  // The window is the samples of the last duration_s, as the tracker's is its last
+  // duration_s * rate records: with the stream's period p, those after t - duration + p/2.
+  const std::int64_t period = window_.size() >= 2 ? t_us - window_[window_.size() - 2].first : 0;
+  while (window_.size() > 1 && window_.front().first <= t_us - duration_us_ + period / 2) {
+    window_.pop_front();
+  }
+}
+
+double JointWindow::deviation_rad() const {
+  if (window_.empty()) return 0.0;
+  std::array<double, 6> mean{};
+  for (const auto& [t, psi] : window_) {
+    for (std::size_t j = 0; j < 6; ++j) mean[j] += psi[j] / static_cast<double>(window_.size());
+  }
+  double dev = 0.0;
+  for (const auto& [t, psi] : window_) {
+    for (std::size_t j = 0; j < 6; ++j) dev = std::max(dev, std::abs(psi[j] - mean[j]));
+  }
+  return dev;
+}
+
+std::optional<std::array<double, 6>> JointWindow::StillMean() const {
+  if (window_.size() < 2) return std::nullopt;
+  const std::int64_t period = window_.back().first - window_[window_.size() - 2].first;
+  const std::int64_t span = window_.back().first - window_.front().first + period;
+  if (span < duration_us_ - period / 2 || deviation_rad() > joint_rad_) {
+    return std::nullopt;
+  }
+  std::array<double, 6> mean{};
+  for (const auto& [t, psi] : window_) {
+    for (std::size_t j = 0; j < 6; ++j) mean[j] += psi[j] / static_cast<double>(window_.size());
+  }
+  return mean;
+}
+
 PivotCoverage PivotCoverageOf(const std::vector<Eigen::Isometry3d>& samples) {
   PivotCoverage c;
   c.samples = samples.size();

@@ -4,6 +4,7 @@
 // device's own rate), never on the wall clock: a loaded machine that reads late sees the same
 // records and so the same decisions.
 #include <Eigen/Geometry>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
@@ -65,6 +66,26 @@ class StillnessDetector {
   Eigen::Isometry3d sampled_ = Eigen::Isometry3d::Identity();
   double last_position_dev_ = 0.0;
   double last_rotation_dev_ = 0.0;
+};
+
+// Whether an arm's joint readings are still, judged on its stream's own time stamps (t_us, the
+// sender's clock): still when the samples of the last duration_s (duration_s / period of them,
+// as the tracker's window is duration_s * rate records) all lie within joint_rad of their mean
+// on every joint. Defaults 0.002 rad (about 1 mm at
+// the PHANToM's 0.5 m reach) over 0.5 s.
+class JointWindow {
+ public:
+  explicit JointWindow(double joint_rad = 0.002, double duration_s = 0.5);
+  void Add(std::int64_t t_us, const std::array<double, 6>& psi_rad);
+  // The window's mean readings when still, else nothing.
+  std::optional<std::array<double, 6>> StillMean() const;
+  // The largest deviation of a joint from its mean over the window (rad).
+  double deviation_rad() const;
+
+ private:
+  double joint_rad_;
+  std::int64_t duration_us_;
+  std::deque<std::pair<std::int64_t, std::array<double, 6>>> window_;
 };
 
 // The mean of poses: mean position, and the normalised sum of sign-aligned quaternions (exact

@@ -27,6 +27,7 @@ add_executable(colocate
   state_command.cpp
   record_command.cpp
   acquire_command.cpp
+  acquire_sources.cpp
   record_samples.cpp
   apply_command.cpp
   workbench_command.cpp
@@ -55,6 +56,7 @@ add_dependencies(colocate colocate-server)
 # The DDS service's client commands (record, solve, profile, history, activate, rollback).
 target_link_libraries(colocate PRIVATE colocate_client colocate_wire colocate_storage_types)
 # `colocate acquire`: the devices (Fastrak over a serial line) and the stillness logic.
-target_link_libraries(colocate PRIVATE colocate_devices_fastrak colocate_acquire colocate_sim_fastrak)
+target_link_libraries(colocate PRIVATE colocate_devices_fastrak colocate_devices_phantom colocate_acquire
+                      colocate_sim_fastrak)
 include(GNUInstallDirs)
 install(TARGETS colocate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

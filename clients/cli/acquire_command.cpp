@@ -4,13 +4,19 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
 #include <sstream>
+#include <tuple>
 
 #include "calib/geometry/rotation.hpp"
 #include "clients/acquire/stillness.hpp"
+#include "clients/cli/acquire_sources.hpp"
 #include "clients/cli/commands.hpp"
 #include "clients/cli/service_options.hpp"
 #include "clients/devices/fastrak/fastrak_device.hpp"
+#include "clients/devices/phantom/joint_stream.hpp"
+#include "clients/io/csv_table.hpp"
 #include "clients/io/pose_record.hpp"
 #include "clients/lib/recorder.hpp"
 #include "clients/lib/solve_client.hpp"
@@ -48,154 +54,122 @@ const char* kDescription =
     "station 1, quaternions; orientation=euler for Euler angles) and read in continuous mode;\n"
     "fastrak-log:FILE decodes a byte log recorded with --byte-log instead.\n"
     "--auto ends when the stage's requirement is met, never before --min-samples and at\n"
-    "--max-samples, then solves on the server. Kinds acquired so far: pivot (raw tracker\n"
-    "readings, corrected by the server with the active tracker result; --pre-corrected sends\n"
-    "them as given). Requirement for pivot: the rotations' spread about their least-turned axis\n"
-    "(the solve's own measure) at least --min-spread-deg (default 15).\n"
+    "--max-samples, then solves on the server. Kinds acquired so far:\n"
+    "  pivot         raw tracker readings (corrected by the server with the active tracker\n"
+    "                result; --pre-corrected sends them as given). Requirement: the rotations'\n"
+    "                spread about their least-turned axis (the solve's own measure) at least\n"
+    "                --min-spread-deg (default 15). Samples 12..60 by default.\n"
+    "  tracker-link  the arm's joint readings (--phantom, the joint-stream protocol of\n"
+    "                clients/devices/README.md) with the raw reading of the receiver on its\n"
+    "                stylus, taken when both are still (the arm: every joint within\n"
+    "                --still-joint-rad over the same --still-s of its own stream). Requirement:\n"
+    "                --min-near samples within --near-mm of the transmitter. Samples 100..5000.\n"
+    "                Solved as --kind tracker (--solve-options OPTIONS.json for its options).\n"
     "Exit codes as for `colocate solve`: 0 solved and active, 3 stored as a candidate, 1 an\n"
     "error (a device lost before the requirement was met: what was recorded is kept), 2 usage.";
 
-// --tracker parsed.
-struct TrackerSpec {
-  bool log = false;
-  std::string path;
-  fastrak::FastrakDeviceOptions options;
-  int station = 1;
+// What one kind needs of a still tracker window: the sample it makes (or why it refuses one),
+// its coverage so far, whether its requirement is met and what to do next.
+class Stage {
+ public:
+  virtual ~Stage() = default;
+  virtual std::optional<storage::Measurement> Make(const acquire::StillSample& s,
+                                                   std::string* refused) = 0;
+  virtual void Taken(const acquire::StillSample& s) = 0;
+  virtual bool Met() const = 0;
+  virtual json Coverage() const = 0;
+  virtual std::string Progress() const = 0;
+  virtual std::string Advice() const = 0;
+  virtual storage::ResultKind result_kind() const = 0;
 };
 
-TrackerSpec ParseTrackerSpec(const std::string& text) {
-  TrackerSpec spec;
-  const auto colon = text.find(':');
-  const std::string kind = text.substr(0, colon);
-  if (colon == std::string::npos || (kind != "fastrak" && kind != "fastrak-log")) {
-    throw UsageError("--tracker must be fastrak:DEVICE[,key=value...] or fastrak-log:FILE, got '" +
-                     text + "'");
-  }
-  std::stringstream parts(text.substr(colon + 1));
-  std::getline(parts, spec.path, ',');
-  if (spec.path.empty()) throw UsageError("--tracker " + text + ": the device or file is missing");
-  spec.log = kind == "fastrak-log";
-  fastrak::FastrakConfig& c = spec.options.config;
-  for (std::string kv; std::getline(parts, kv, ',');) {
-    if (spec.log)
-      throw UsageError("--tracker fastrak-log:FILE takes no options (the log's header has them)");
-    const auto eq = kv.find('=');
-    const std::string key = kv.substr(0, eq),
-                      value = eq == std::string::npos ? "" : kv.substr(eq + 1);
-    const auto bad = [&](const std::string& allowed) {
-      return UsageError("--tracker " + key + "=" + value + ": must be " + allowed);
-    };
-    if (key == "units") {
-      if (value != "cm" && value != "in") throw bad("cm or in");
-      c.units = value == "in" ? fastrak::Units::kInches : fastrak::Units::kCentimetres;
-    } else if (key == "format") {
-      if (value != "ascii" && value != "binary") throw bad("ascii or binary");
-      c.format = value == "binary" ? fastrak::Format::kBinary : fastrak::Format::kAscii;
-    } else if (key == "orientation") {
-      if (value != "euler" && value != "quaternion") throw bad("euler or quaternion");
-      c.orientation = value == "euler" ? fastrak::OrientationItem::kEuler
-                                       : fastrak::OrientationItem::kQuaternion;
-    } else if (key == "station") {
-      if (value.size() != 1 || value[0] < '1' || value[0] > '4') throw bad("1..4");
-      spec.station = value[0] - '0';
-    } else if (key == "baud") {
-      try {
-        spec.options.serial.baud = std::stoi(value);
-      } catch (const std::exception&) {
-        throw bad("a number of bits per second");
-      }
-    } else {
-      throw UsageError("--tracker: unknown option '" + key +
-                       "' (baud, units, format, orientation, station)");
-    }
-  }
-  c.stations = {false, false, false, false};
-  c.stations[static_cast<std::size_t>(spec.station - 1)] = true;
-  return spec;
-}
-
-// The records of one station, live or from a log.
-class TrackerSource {
+class PivotStage : public Stage {
  public:
-  TrackerSource(const TrackerSpec& spec, std::chrono::milliseconds silence)
-      : spec_(spec), silence_(silence) {
-    if (spec.log) {
-      log_ = fastrak::ReadFastrakLog(spec.path);
-      if (!log_.config.stations[static_cast<std::size_t>(spec.station - 1)]) {
-        throw std::runtime_error("Fastrak log " + spec.path + ": station " +
-                                 std::to_string(spec.station) + " was not recorded");
-      }
-    } else {
-      device_ = std::make_unique<fastrak::FastrakDevice>(spec.path, spec.options);
-      device_->StartContinuous();
-    }
+  PivotStage(bool raw, double min_spread_rad) : raw_(raw), min_spread_rad_(min_spread_rad) {}
+  std::optional<storage::Measurement> Make(const acquire::StillSample& s, std::string*) override {
+    return storage::PivotPose{io::ToPoseRecord(s.X_mean), raw_};
   }
-  ~TrackerSource() {
-    try {
-      if (device_) device_->StopContinuous();
-    } catch (const std::exception&) {  // the line may be gone
-    }
+  void Taken(const acquire::StillSample& s) override {
+    taken_.push_back(s.X_mean);
+    coverage_ = acquire::PivotCoverageOf(taken_);
   }
-  int enabled_stations() const {
-    return (spec_.log ? log_.config : spec_.options.config).EnabledStationCount();
+  bool Met() const override { return coverage_.rotation_spread_rad >= min_spread_rad_; }
+  json Coverage() const override {
+    return {{"spread_deg", calib::RadToDeg(coverage_.rotation_spread_rad)},
+            {"max_angle_deg", calib::RadToDeg(coverage_.max_angle_rad)}};
   }
-  bool at_end() const { return spec_.log && next_ >= log_.records.size(); }
-  // The next records of the station. Throws SerialDisconnected, or FastrakTimeout when nothing
-  // decodable arrived for `silence`.
-  std::vector<fastrak::FastrakRecord> Next() {
-    std::vector<fastrak::FastrakRecord> out;
-    if (spec_.log) {
-      for (; next_ < log_.records.size() && out.size() < 256; ++next_) {
-        if (log_.records[next_].station == spec_.station) out.push_back(log_.records[next_]);
-      }
-      return out;
-    }
-    const auto deadline = std::chrono::steady_clock::now() + silence_;
-    while (out.empty()) {
-      if (std::chrono::steady_clock::now() > deadline) {
-        throw fastrak::FastrakTimeout("Fastrak on " + spec_.path + ": no record for " +
-                                      std::to_string(silence_.count()) +
-                                      " ms (device stopped answering)");
-      }
-      for (auto& r : device_->Read(std::chrono::milliseconds(200))) {
-        if (r.station == spec_.station) out.push_back(r);
-      }
-    }
-    return out;
+  std::string Progress() const override {
+    return "spread " + Fixed(calib::RadToDeg(coverage_.rotation_spread_rad)) + " of " +
+           Fixed(calib::RadToDeg(min_spread_rad_)) + " degrees";
   }
+  std::string Advice() const override {
+    if (Met()) return "";
+    if (coverage_.max_angle_rad < min_spread_rad_) {
+      return "tilt the stylus further from the poses so far (widest angle " +
+             Fixed(calib::RadToDeg(coverage_.max_angle_rad)) + " degrees)";
+    }
+    return "turn the stylus about another axis, or twist it about its own (spread " +
+           Fixed(calib::RadToDeg(coverage_.rotation_spread_rad)) + " of " +
+           Fixed(calib::RadToDeg(min_spread_rad_)) + " degrees about the least-turned axis)";
+  }
+  storage::ResultKind result_kind() const override { return storage::ResultKind::kPivot; }
 
  private:
-  TrackerSpec spec_;
-  std::chrono::milliseconds silence_;
-  std::unique_ptr<fastrak::FastrakDevice> device_;
-  fastrak::FastrakLog log_;
-  std::size_t next_ = 0;
+  bool raw_;
+  double min_spread_rad_;
+  std::vector<Eigen::Isometry3d> taken_;
+  acquire::PivotCoverage coverage_;
 };
 
-// Prints events as JSON lines or as text.
-class Events {
+// The rigid link: the arm's still readings with the receiver's. Coverage: samples near the
+// transmitter (where its field is strong and the table starts) and the 100 mm cells visited.
+class LinkStage : public Stage {
  public:
-  explicit Events(bool as_json) : json_(as_json) {}
-  void Emit(const std::string& name, json fields, const std::string& text) {
-    if (json_) {
-      fields["event"] = name;
-      std::cout << fields.dump() << std::endl;
-    } else {
-      std::cout << text << std::endl;
+  LinkStage(const acquire::JointWindow& arm, double near_mm, long min_near)
+      : arm_(arm), near_mm_(near_mm), min_near_(min_near) {}
+  std::optional<storage::Measurement> Make(const acquire::StillSample& s,
+                                           std::string* refused) override {
+    const auto psi = arm_.StillMean();
+    if (!psi) {
+      *refused = "the arm was moving while the tracker was still (joint deviation " +
+                 Fixed(arm_.deviation_rad(), 4) + " rad): hold both still";
+      return std::nullopt;
     }
+    storage::TrackerLinkSample m;
+    m.X_transmitter_receiver = io::ToPoseRecord(s.X_mean);
+    m.has_joints = true;
+    m.psi_rad = *psi;
+    return m;
   }
+  void Taken(const acquire::StillSample& s) override {
+    const Eigen::Vector3d p = s.X_mean.translation();
+    if (p.norm() <= near_mm_) ++near_;
+    cells_.insert({static_cast<int>(std::floor(p.x() / 100)),
+                   static_cast<int>(std::floor(p.y() / 100)),
+                   static_cast<int>(std::floor(p.z() / 100))});
+  }
+  bool Met() const override { return near_ >= min_near_; }
+  json Coverage() const override {
+    return {{"near_source", near_}, {"cells_100mm", cells_.size()}};
+  }
+  std::string Progress() const override {
+    return std::to_string(near_) + " near the source, " + std::to_string(cells_.size()) +
+           " cells of 100 mm visited";
+  }
+  std::string Advice() const override {
+    if (Met()) return "";
+    return "bring the stylus closer to the transmitter: " + std::to_string(near_) + " of " +
+           std::to_string(min_near_) + " samples within " + Fixed(near_mm_, 0) + " mm";
+  }
+  storage::ResultKind result_kind() const override { return storage::ResultKind::kTracker; }
 
  private:
-  bool json_;
+  const acquire::JointWindow& arm_;
+  double near_mm_;
+  long min_near_;
+  long near_ = 0;
+  std::set<std::tuple<int, int, int>> cells_;
 };
-
-std::string Fixed(double v, int digits = 1) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
 
 }  // namespace
 
@@ -212,18 +186,23 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
       {"head-station", "N", "eye-alignment: the head receiver's station"},
       {"phantom", "SOURCE", "the arm's joint stream: stream:PATH, tcp:127.0.0.1:PORT, file:LOG"},
       {"auto", "", "non-interactive: samples on stillness only, ends by itself, solves"},
-      {"min-samples", "N", "never end before N samples (default 12)"},
-      {"max-samples", "N", "end at N samples (default 60)"},
+      {"min-samples", "N", "never end before N samples (default 12 pivot, 100 tracker-link)"},
+      {"max-samples", "N", "end at N samples (default 60 pivot, 5000 tracker-link)"},
       {"still-mm", "MM", "stillness: position bound, mm (default 1)"},
       {"still-deg", "DEG", "stillness: rotation bound, degrees (default 0.5)"},
       {"still-s", "S", "stillness: how long, in seconds of records (default 0.5)"},
+      {"still-joint-rad", "RAD",
+       "tracker-link: the arm's stillness bound per joint (default 0.002)"},
       {"rate-hz", "HZ", "records per second of the station (default 120 / enabled stations)"},
       {"min-spread-deg", "DEG",
        "pivot: the rotation spread required, RMS about the least-turned axis (default 15; the "
        "solve refuses below 10)"},
+      {"near-mm", "MM", "tracker-link: near the source means within this of it (default 300)"},
+      {"min-near", "N", "tracker-link: near-source samples required (default 10)"},
       {"pre-corrected", "", "pivot: send the readings as corrected ones (no upstream tracker)"},
+      {"solve-options", "OPTIONS.json", "solver options for the final solve"},
       {"byte-log", "FILE", "keep every byte the tracker sent, for fastrak-log:FILE later"},
-      {"device-timeout-s", "S", "a tracker silent this long is an error (default 3)"},
+      {"device-timeout-s", "S", "a device silent this long is an error (default 3)"},
       {"device", "NAME", "the measuring device as the session stores it (default tracker)"},
       {"no-solve", "", "record only: end without solving (solve later with `colocate solve`)"},
       {"json", "", "one JSON event per line"},
@@ -237,24 +216,30 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
-  if (kind != storage::MeasurementKind::kPivot) {
+  const bool link = kind == storage::MeasurementKind::kTrackerLink;
+  if (kind != storage::MeasurementKind::kPivot && !link) {
     throw UsageError(std::string("acquire --kind ") + storage::ToString(kind) +
-                     ": not acquired from devices yet (pivot is); record its files with "
-                     "`colocate record`");
+                     ": not acquired from devices yet (pivot and tracker-link are); record its "
+                     "files with `colocate record`");
   }
   if (!args.Has("auto")) {
     throw UsageError(
-        "acquire: the interactive mode (Enter, stylus button) is not built yet; "
-        "give --auto");
+        "acquire: the interactive mode (Enter, stylus button) is not built yet; give --auto");
   }
-  if (!args.Has("tracker")) throw UsageError("acquire --kind pivot needs --tracker");
-  if (args.Has("phantom") || args.Has("head-station") || args.Has("eye")) {
-    throw UsageError("--phantom, --head-station and --eye do not apply to --kind pivot");
+  if (!args.Has("tracker")) throw UsageError("acquire needs --tracker");
+  if (link != args.Has("phantom")) {
+    throw UsageError(link ? "acquire --kind tracker-link needs --phantom SOURCE"
+                          : "--phantom applies to --kind tracker-link only");
   }
+  if (args.Has("head-station") || args.Has("eye")) {
+    throw UsageError("--head-station and --eye apply to --kind eye-alignment only");
+  }
+  if (link && args.Has("pre-corrected"))
+    throw UsageError("--pre-corrected applies to --kind pivot");
   TrackerSpec tracker = ParseTrackerSpec(args.Required("tracker"));
   tracker.options.byte_log_path = args.Get("byte-log", "");
-  const long min_samples = args.Integer("min-samples", 12);
-  const long max_samples = args.Integer("max-samples", 60);
+  const long min_samples = args.Integer("min-samples", link ? 100 : 12);
+  const long max_samples = args.Integer("max-samples", link ? 5000 : 60);
   if (min_samples < 3 || max_samples < min_samples || max_samples > 100000) {
     throw UsageError("--min-samples must be at least 3 and --max-samples at least it, got " +
                      std::to_string(min_samples) + " and " + std::to_string(max_samples));
@@ -263,9 +248,11 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   still.position_mm = args.Number("still-mm", 1.0);
   still.rotation_rad = calib::DegToRad(args.Number("still-deg", 0.5));
   still.duration_s = args.Number("still-s", 0.5);
-  const double min_spread_rad = calib::DegToRad(args.Number("min-spread-deg", 15.0));
   const double device_timeout_s = args.Number("device-timeout-s", 3.0);
   if (!(device_timeout_s > 0)) throw UsageError("--device-timeout-s must be positive");
+  const auto silence = std::chrono::milliseconds(static_cast<long>(device_timeout_s * 1000));
+  std::string solve_options;
+  if (args.Has("solve-options")) solve_options = io::ReadWholeFile(args.Required("solve-options"));
   Events events(args.Has("json"));
 
   client::RecordSession session;
@@ -276,7 +263,6 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   session.user = args.Get("user", "");
   session.application = args.Get("app", "");
   session.client = "colocate-acquire";
-  const bool raw = !args.Has("pre-corrected");
 
   const auto timeout = TimeoutFrom(args);
   client::Connection connection(ConnectionOptionsFrom(args, "acquire"));
@@ -289,9 +275,10 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   std::int64_t next_seq = resumed_from;
 
   std::unique_ptr<TrackerSource> source;
+  std::unique_ptr<devices::phantom::JointStreamSource> arm;
   try {
-    source = std::make_unique<TrackerSource>(
-        tracker, std::chrono::milliseconds(static_cast<long>(device_timeout_s * 1000)));
+    if (link) arm = std::make_unique<devices::phantom::JointStreamSource>(args.Required("phantom"));
+    source = std::make_unique<TrackerSource>(tracker, silence);
   } catch (const std::exception& e) {
     events.Emit("device-error", {{"message", e.what()}}, std::string("device: ") + e.what());
     std::cerr << "colocate acquire: " << e.what() << "\n";
@@ -299,6 +286,15 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   }
   still.records_per_second = args.Number("rate-hz", 120.0 / source->enabled_stations());
   acquire::StillnessDetector detector(still);
+  acquire::JointWindow arm_window(args.Number("still-joint-rad", 0.002), still.duration_s);
+  std::unique_ptr<Stage> stage;
+  if (link) {
+    stage = std::make_unique<LinkStage>(arm_window, args.Number("near-mm", 300.0),
+                                        args.Integer("min-near", 10));
+  } else {
+    stage = std::make_unique<PivotStage>(!args.Has("pre-corrected"),
+                                         calib::DegToRad(args.Number("min-spread-deg", 15.0)));
+  }
   events.Emit("start",
               {{"kind", storage::ToString(kind)},
                {"session", session.session},
@@ -310,74 +306,81 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
                   (resumed_from > 0
                        ? " (resuming after " + std::to_string(resumed_from) + " durable samples)"
                        : "") +
-                  ": hold the stylus still on the divot, then tilt it to the next pose");
+                  (link ? ": hold the stylus still, then move it to the next place"
+                        : ": hold the stylus still on the divot, then tilt it to the next pose"));
 
-  std::vector<Eigen::Isometry3d> taken;
-  const auto requirement_met = [&](const acquire::PivotCoverage& c) {
-    return c.rotation_spread_rad >= min_spread_rad;
+  const auto done = [&] {
+    return next_seq >= max_samples || (stage->Met() && next_seq >= min_samples);
   };
   std::string stop_error;
-  bool met = false;
+  auto last_arm = std::chrono::steady_clock::now();
   try {
-    while (next_seq < max_samples && !(met && next_seq >= min_samples)) {
-      if (source->at_end()) break;
-      for (const fastrak::FastrakRecord& r : source->Next()) {
+    while (!done() && !source->at_end()) {
+      if (arm) {
+        const auto samples = arm->Read(std::chrono::milliseconds(0));
+        for (const auto& s : samples) arm_window.Add(s.t_us, s.psi_rad);
+        const auto now = std::chrono::steady_clock::now();
+        if (!samples.empty()) {
+          last_arm = now;
+        } else if (!arm->is_file() && now - last_arm > silence) {
+          throw devices::phantom::JointStreamError(
+              "PHANToM source '" + args.Required("phantom") + "': no sample for " +
+              std::to_string(silence.count()) + " ms (the arm stopped sending)");
+        }
+      }
+      for (const fastrak::FastrakRecord& r :
+           source->Next(std::chrono::milliseconds(arm ? 5 : 200))) {
         const auto sample = detector.Add(r.X_transmitter_receiver(), r.index, r.arrival_us);
         if (!sample) continue;
+        std::string refused;
+        const std::optional<storage::Measurement> data = stage->Make(*sample, &refused);
+        if (!data) {
+          events.Emit("refused", {{"reason", refused}, {"last_record", sample->last_index}},
+                      "  not taken: " + refused);
+          continue;
+        }
         wire::WireSample w;
         w.seq = next_seq;
         w.recorded_us = sample->last_arrival_us;
-        w.data = storage::PivotPose{io::ToPoseRecord(sample->X_mean), raw};
+        w.data = *data;
         const client::RecordReport report = recorder.Record(session, {w});
         if (!report.complete()) {
           throw std::runtime_error("the server did not acknowledge sample " +
                                    std::to_string(next_seq) + ": " + report.ToString());
         }
         ++next_seq;
-        taken.push_back(sample->X_mean);
-        const acquire::PivotCoverage c = acquire::PivotCoverageOf(taken);
-        met = requirement_met(c);
-        events.Emit("sample",
-                    {{"seq", w.seq},
-                     {"count", next_seq},
-                     {"first_record", sample->first_index},
-                     {"last_record", sample->last_index},
-                     {"deviation_mm", sample->max_position_deviation_mm},
-                     {"deviation_deg", calib::RadToDeg(sample->max_rotation_deviation_rad)},
-                     {"spread_deg", calib::RadToDeg(c.rotation_spread_rad)},
-                     {"max_angle_deg", calib::RadToDeg(c.max_angle_rad)},
-                     {"durable", true}},
+        stage->Taken(*sample);
+        json fields = {{"seq", w.seq},
+                       {"count", next_seq},
+                       {"first_record", sample->first_index},
+                       {"last_record", sample->last_index},
+                       {"deviation_mm", sample->max_position_deviation_mm},
+                       {"deviation_deg", calib::RadToDeg(sample->max_rotation_deviation_rad)},
+                       {"durable", true}};
+        fields.update(stage->Coverage());
+        events.Emit("sample", fields,
                     "sample " + std::to_string(next_seq) + " durable (held within " +
                         Fixed(sample->max_position_deviation_mm, 2) + " mm over " +
-                        std::to_string(sample->records) + " records); spread " +
-                        Fixed(calib::RadToDeg(c.rotation_spread_rad)) + " of " +
-                        Fixed(calib::RadToDeg(min_spread_rad)) + " degrees");
-        std::string advice;
-        if (!met && c.max_angle_rad < min_spread_rad) {
-          advice = "tilt the stylus further from the poses so far (widest angle " +
-                   Fixed(calib::RadToDeg(c.max_angle_rad)) + " degrees)";
-        } else if (!met) {
-          advice = "turn the stylus about another axis, or twist it about its own (spread " +
-                   Fixed(calib::RadToDeg(c.rotation_spread_rad)) + " of " +
-                   Fixed(calib::RadToDeg(min_spread_rad)) + " degrees about the least-turned axis)";
-        } else if (next_seq < min_samples) {
-          advice = "coverage met; " + std::to_string(min_samples - next_seq) +
-                   " more sample(s) before --min-samples";
-        } else {
-          advice = "requirement met";
+                        std::to_string(sample->records) + " records); " + stage->Progress());
+        std::string advice = stage->Advice();
+        if (advice.empty()) {
+          advice = next_seq < min_samples
+                       ? "coverage met; " + std::to_string(min_samples - next_seq) +
+                             " more sample(s) before --min-samples"
+                       : "requirement met";
         }
         events.Emit("guidance", {{"message", advice}}, "  " + advice);
-        if (next_seq >= max_samples || (met && next_seq >= min_samples)) break;
+        if (done()) break;
       }
     }
-  } catch (const devices::SerialError& e) {
-    stop_error = e.what();
-  } catch (const std::runtime_error& e) {
+  } catch (
+      const std::runtime_error& e) {  // a device lost (SerialError, JointStreamError), the server
     stop_error = e.what();
   }
   source.reset();
-  const bool enough = next_seq >= min_samples &&
-                      (met || next_seq >= max_samples || (stop_error.empty() && tracker.log));
+  arm.reset();
+  const bool enough = next_seq >= min_samples && (stage->Met() || next_seq >= max_samples ||
+                                                  (stop_error.empty() && tracker.log));
   if (!stop_error.empty() || !enough) {
     const std::string why =
         !stop_error.empty() ? stop_error : "the log ended before --min-samples were taken";
@@ -389,21 +392,22 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
               << "': run the same command again to resume\n";
     if (!enough) return 1;
   }
-
+  const std::string solve_kind = storage::ToString(stage->result_kind());
   if (args.Has("no-solve")) {
     events.Emit("end", {{"samples", next_seq}, {"session", session.session}},
                 std::to_string(next_seq) + " sample(s) durable in session '" + session.session +
-                    "'; solve with `colocate solve --kind pivot --session " + session.session +
-                    "`");
+                    "'; solve with `colocate solve --kind " + solve_kind + " --session " +
+                    session.session + "`");
     return 0;
   }
   client::SolveClient solver(connection);
   client::SolveSpec spec;
-  spec.kind = storage::ResultKind::kPivot;
+  spec.kind = stage->result_kind();
   spec.sessions = {session.session};
   spec.workbench = session.workbench;
   spec.user = session.user;
   spec.application = session.application;
+  spec.options_json = solve_options;
   const client::SolveOutcome outcome = solver.Solve(spec, timeout);
   json metrics = json::object();
   for (const auto& [name, value] : outcome.metrics) metrics[name] = value;
@@ -415,7 +419,7 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
                {"lifecycle_reason", outcome.lifecycle_reason},
                {"metrics", metrics},
                {"samples", next_seq}},
-              "pivot: " + outcome.ToString());
+              solve_kind + ": " + outcome.ToString());
   if (!outcome.ok()) {
     std::cerr << "colocate acquire: the server refused the solve ("
               << client::StatusName(outcome.status) << "): " << outcome.message << "\n";

@@ -259,10 +259,15 @@ void SimulatedFastrak::Serve() {
       master_ = slave_ = -1;
       return;
     }
+    int queued = 0;
+    if (pending_.empty() && ::ioctl(slave_, FIONREAD, &queued) == 0 && queued == 0) {
+      frames_delivered_ = frames_sent_.load();
+    }
+    const bool reader_behind = options_.paced_by_reader && (queued > 0 || !pending_.empty());
     const bool want_frame =
-        continuous_ && !mute_ && pending_.empty() &&
+        continuous_ && !mute_ && pending_.empty() && !reader_behind &&
         (options_.disconnect_after_frames == 0 || frames_sent_ < options_.disconnect_after_frames);
-    int timeout_ms = 20;
+    int timeout_ms = reader_behind ? 1 : 20;
     if (want_frame && options_.frames_per_second > 0) {
       const auto wait =
           std::chrono::duration_cast<std::chrono::milliseconds>(next_due - Clock::now());

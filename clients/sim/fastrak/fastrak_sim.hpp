@@ -54,6 +54,10 @@ struct SimulatedFastrakOptions {
   // Continuous mode's pace in frames per second; 0 (default): as fast as the reader reads (the
   // pseudo-terminal's buffer paces it). The device's real rate is 120 / stations.
   double frames_per_second = 0.0;
+  // Send the next frame only once the reader has read the last (nothing queued on its side):
+  // the stream then advances with the reader, so a second simulated device can follow it frame
+  // by frame (frames_delivered()). Default off.
+  bool paced_by_reader = false;
   // After this many frames the simulator closes the line (a pulled cable); 0 (default): never.
   std::uint64_t disconnect_after_frames = 0;
 };
@@ -89,6 +93,8 @@ class SimulatedFastrak {
   // Deterministic: the same frame and station give the same pose whatever the format.
   ReportedPose Reported(int station, std::uint64_t frame) const;
   std::uint64_t frames_sent() const { return frames_sent_.load(); }
+  // Frames the reader has read off the line (seen when nothing was left queued for it).
+  std::uint64_t frames_delivered() const { return frames_delivered_.load(); }
   // The configuration as commanded so far.
   devices::fastrak::FastrakConfig config() const;
   bool continuous() const { return continuous_.load(); }
@@ -117,6 +123,7 @@ class SimulatedFastrak {
   std::atomic<bool> stop_{false};
   std::atomic<bool> disconnect_{false};
   std::atomic<std::uint64_t> frames_sent_{0};
+  std::atomic<std::uint64_t> frames_delivered_{0};
   std::uint64_t next_frame_ = 0;
   std::thread thread_;
 };

@@ -118,7 +118,10 @@ void SimulatedArmStream::Run(int fd) {
           start + std::chrono::microseconds(static_cast<long>(1e6 * static_cast<double>(k) /
                                                               options_.samples_per_second)));
     }
-    ok = WriteAll(fd, Line(trajectory_, options_, k), stop_);
+    while (options_.ready && !options_.ready(k) && !stop_) {
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    ok = !stop_ && WriteAll(fd, Line(trajectory_, options_, k), stop_);
     if (ok) ++sent_;
   }
   ::close(fd);

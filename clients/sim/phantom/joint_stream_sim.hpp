@@ -35,6 +35,9 @@ struct ArmStreamOptions {
   bool joint3_absolute = false;
   // Pace in samples per wall-clock second; 0 (default): as fast as the reader reads.
   double samples_per_second = 0.0;
+  // When set, sample k is sent only once ready(k) is true: another simulated device's stream
+  // (a SimulatedFastrak's frames_delivered() > k) then leads this one, frame by frame.
+  std::function<bool(std::uint64_t k)> ready;
 };
 
 // A writer thread. Stops (and closes its descriptor) on Stop() or destruction.

@@ -67,6 +67,31 @@ TEST(Stillness, TheBoundsAndTheWindowAreOptions) {
   EXPECT_THROW(bad.WindowRecords(), std::invalid_argument);
 }
 
+TEST(Stillness, AnArmIsStillWhenItsJointsStayPutForTheWindowOfItsOwnStream) {
+  JointWindow arm(0.002, 0.5);
+  std::array<double, 6> psi{0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+  // A 1 kHz stream: 0.5 s is 500 samples, as 0.5 s of a 120 Hz tracker is 60 records.
+  for (int k = 0; k < 499; ++k) arm.Add(1000 * k, psi);
+  EXPECT_FALSE(arm.StillMean());
+  arm.Add(499000, psi);
+  ASSERT_TRUE(arm.StillMean());
+  EXPECT_NEAR((*arm.StillMean())[2], 0.3, 1e-12);
+  // A joint turned by 0.005 rad: moving, until 500 samples of the new reading.
+  psi[1] += 0.005;
+  for (int k = 500; k < 999; ++k) arm.Add(1000 * k, psi);
+  EXPECT_FALSE(arm.StillMean());  // one old reading is still inside the window
+  EXPECT_NEAR(arm.deviation_rad(), 0.005 * 499.0 / 500.0, 1e-12);
+  arm.Add(999000, psi);
+  ASSERT_TRUE(arm.StillMean());
+  EXPECT_NEAR((*arm.StillMean())[1], 0.205, 1e-12);
+  // A stream whose period does not divide the window (120 Hz: 8333 us, 0.2 s): 24 samples.
+  JointWindow fast(0.002, 0.2);
+  for (int k = 0; k < 23; ++k) fast.Add(8333 * k, psi);
+  EXPECT_FALSE(fast.StillMean());
+  fast.Add(8333 * 23, psi);
+  EXPECT_TRUE(fast.StillMean());
+}
+
 TEST(Stillness, PivotCoverageSeesTheSpreadAndTheCoplanarCase) {
   std::vector<Eigen::Isometry3d> one_axis, two_axes;
   for (int i = 0; i < 6; ++i) {
