@@ -79,8 +79,6 @@ std::optional<StillSample> StillnessDetector::Add(const Eigen::Isometry3d& X, st
   s.first_index = indices_.front();
   s.last_index = indices_.back();
   s.last_arrival_us = arrival_us;
-  window_.clear();
-  indices_.clear();
   return s;
 }
 

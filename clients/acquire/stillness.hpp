@@ -50,6 +50,9 @@ class StillnessDetector {
   // Adds a record; returns a sample when this record completes a still window while armed.
   std::optional<StillSample> Add(const Eigen::Isometry3d& X, std::uint64_t index,
                                  std::int64_t arrival_us);
+  // The caller could not use the last sample (a second device was not ready): the next still
+  // record gives another, from the same sliding window.
+  void Reject() { armed_ = true; }
   // True while waiting for the device to move away from the last sample.
   bool waiting_for_move() const { return !armed_; }
   // How still the current window is: its largest deviations (0 with fewer than 2 records).
@@ -79,6 +82,8 @@ class JointWindow {
   void Add(std::int64_t t_us, const std::array<double, 6>& psi_rad);
   // The window's mean readings when still, else nothing.
   std::optional<std::array<double, 6>> StillMean() const;
+  // The newest sample's time stamp (0 before any).
+  std::int64_t latest_t_us() const { return window_.empty() ? 0 : window_.back().first; }
   // The largest deviation of a joint from its mean over the window (rad).
   double deviation_rad() const;
 

@@ -139,6 +139,7 @@ class LinkStage : public Stage {
     m.X_transmitter_receiver = io::ToPoseRecord(s.X_mean);
     m.has_joints = true;
     m.psi_rad = *psi;
+    last_psi_ = *psi;
     return m;
   }
   void Taken(const acquire::StillSample& s) override {
@@ -150,7 +151,10 @@ class LinkStage : public Stage {
   }
   bool Met() const override { return near_ >= min_near_; }
   json Coverage() const override {
-    return {{"near_source", near_}, {"cells_100mm", cells_.size()}};
+    return {{"near_source", near_},
+            {"cells_100mm", cells_.size()},
+            {"psi_rad", last_psi_},
+            {"arm_t_us", arm_.latest_t_us()}};
   }
   std::string Progress() const override {
     return std::to_string(near_) + " near the source, " + std::to_string(cells_.size()) +
@@ -168,6 +172,7 @@ class LinkStage : public Stage {
   double near_mm_;
   long min_near_;
   long near_ = 0;
+  std::array<double, 6> last_psi_{};
   std::set<std::tuple<int, int, int>> cells_;
 };
 
@@ -313,6 +318,7 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
     return next_seq >= max_samples || (stage->Met() && next_seq >= min_samples);
   };
   std::string stop_error;
+  std::size_t refusals = 0;
   auto last_arm = std::chrono::steady_clock::now();
   try {
     while (!done() && !source->at_end()) {
@@ -331,12 +337,20 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
       for (const fastrak::FastrakRecord& r :
            source->Next(std::chrono::milliseconds(arm ? 5 : 200))) {
         const auto sample = detector.Add(r.X_transmitter_receiver(), r.index, r.arrival_us);
-        if (!sample) continue;
+        if (!sample) {
+          refusals = 0;
+          continue;
+        }
         std::string refused;
         const std::optional<storage::Measurement> data = stage->Make(*sample, &refused);
         if (!data) {
-          events.Emit("refused", {{"reason", refused}, {"last_record", sample->last_index}},
-                      "  not taken: " + refused);
+          detector.Reject();  // the same hold may still give a sample once the arm is still
+          // Said once per hold, when the other device has stayed unready for half a window
+          // (a lag of a record or two between the streams is normal).
+          if (++refusals == std::max<std::size_t>(2, still.WindowRecords() / 2)) {
+            events.Emit("refused", {{"reason", refused}, {"last_record", sample->last_index}},
+                        "  not taken: " + refused);
+          }
           continue;
         }
         wire::WireSample w;
@@ -349,6 +363,7 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
                                    std::to_string(next_seq) + ": " + report.ToString());
         }
         ++next_seq;
+        refusals = 0;
         stage->Taken(*sample);
         json fields = {{"seq", w.seq},
                        {"count", next_seq},

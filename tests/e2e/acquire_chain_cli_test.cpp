@@ -6,6 +6,7 @@
 
 #include "clients/io/csv_table.hpp"
 #include "clients/sim/fastrak/fastrak_sim.hpp"
+#include "clients/sim/phantom/joint_stream_sim.hpp"
 #include "clients/sim/tracker/raw_link_sim.hpp"
 #include "clients/sim/workbench/raw_stage_sim.hpp"
 #include "tests/e2e/service_cli_fixture.hpp"
@@ -102,6 +103,100 @@ TEST_F(AcquireChainCliTest, RawPivotReadingsAreCorrectedWithTheActiveTrackerResu
   std::printf("raw pivot through the chain: tip %.2f mm from the truth (%d samples)\n", error,
               solved.value("samples", 0));
   EXPECT_LT(error, 3.0) << tip.dump();
+}
+
+// The rigid link acquired from both devices at once: the simulated Fastrak (paced by its reader)
+// and the simulated arm (following it frame by frame over loopback TCP) hold each of the raw link
+// simulation's configurations for 40 frames and move for 12; `colocate acquire` pairs the arm's
+// still readings with the receiver's still reading, records them and solves the tracker.
+TEST_F(AcquireChainCliTest, TheTrackerLinkFromTheArmAndTheFastrakTogether) {
+  sim::PhantomSimulatorOptions phantom_options;
+  phantom_options.seed = 1;
+  const sim::PhantomSimulator phantom(phantom_options);
+  Record("--kind phantom-grid --simulate --seed 1 --session grids --out-model " +
+         Path("MODEL.json"));
+  ASSERT_EQ(
+      ClientJson("solve --kind phantom --session grids --mode full --model " + Path("MODEL.json"))
+          .value("status", ""),
+      "ok");
+  sim::RawLinkSimOptions link_options;
+  link_options.distortion.far_position_mm = 5.0;
+  link_options.distortion.far_orientation_rad = calib::DegToRad(0.5);
+  link_options.samples = 300;
+  const sim::RawLinkSimulation link = sim::SimulateRawLink(phantom, phantom_options, link_options);
+  constexpr std::uint64_t kHold = 40, kMove = 12, kPeriod = kHold + kMove;
+  std::vector<Eigen::Isometry3d> poses;
+  for (const auto& s : link.samples) poses.push_back(s.X_transmitter_receiver_true);
+  sim::SimulatedFastrakOptions fastrak_options;
+  fastrak_options.distortion = link_options.distortion;
+  // In step: the arm sends its sample k as the Fastrak sends frame k, and the Fastrak sends a
+  // frame only once the reader has read the last.
+  fastrak_options.paced_by_reader = true;
+  std::unique_ptr<sim::DrivenArmStream> arm;
+  fastrak_options.on_frame = [&arm](std::uint64_t k) { arm->Send(k); };
+  // The arm: the same configuration held over the same frames, joints interpolated in between.
+  const auto trajectory = [&link](std::uint64_t k) {
+    const std::size_t n = link.samples.size();
+    const std::uint64_t hold = k / kPeriod, in = k % kPeriod;
+    sim::ArmSample a;
+    a.psi_rad = link.samples[hold % n].psi_rad;
+    if (in >= kHold) {
+      const auto& next = link.samples[(hold + 1) % n].psi_rad;
+      const double t = static_cast<double>(in - kHold + 1) / (kMove + 1);
+      for (std::size_t j = 0; j < 6; ++j) a.psi_rad[j] += t * (next[j] - a.psi_rad[j]);
+    }
+    return a;
+  };
+  sim::ArmStreamOptions arm_options;
+  arm_options.period_us = 8333;  // one sample per Fastrak frame at 120 Hz
+  arm = std::make_unique<sim::DrivenArmStream>(trajectory, arm_options);
+  sim::SimulatedFastrak fake(sim::HoldAndMove(poses, kHold, kMove), fastrak_options);
+  Write("TRACKER-OPTIONS.json", R"({"spacing_mm": 150})");
+  std::string out;
+  const int code = Client(
+      "acquire --kind tracker-link --session link --auto --json --still-s 0.2 "
+      "--min-samples 300 --max-samples 300 --near-mm 400 --min-near 5 --solve-options " +
+          Path("TRACKER-OPTIONS.json") + " --tracker fastrak:" + fake.device_path() +
+          ",units=cm,format=ascii --phantom tcp:127.0.0.1:" + std::to_string(arm->port()),
+      &out);
+  const json solved = SolvedEvent(out);
+  std::size_t refused = 0, mispaired = 0;
+  {
+    std::istringstream in(out);
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] != '{') continue;
+      const json e = json::parse(line);
+      if (e.value("event", "") == "refused") ++refused;
+      if (e.value("event", "") != "sample") continue;
+      // Every pair is the arm's and the receiver's reading of the same hold.
+      const std::uint64_t hold = e.value("last_record", std::uint64_t{0}) / kPeriod;
+      const auto& want = link.samples[hold % link.samples.size()].psi_rad;
+      const auto got = e.at("psi_rad").get<std::array<double, 6>>();
+      for (std::size_t j = 0; j < 6; ++j) {
+        if (std::abs(got[j] - want[j]) > 1e-6) {
+          if (mispaired++ < 3) {
+            ADD_FAILURE() << "hold " << hold << " joint " << j << ": " << got[j] << " vs "
+                          << want[j] << " " << line;
+          }
+          break;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(mispaired, 0u);
+  std::printf("tracker link: exit %d, %d samples, %zu holds refused, lifecycle %s\n", code,
+              solved.value("samples", 0), refused, solved.value("lifecycle", "").c_str());
+  ASSERT_EQ(code, 0) << out;
+  EXPECT_EQ(solved.value("samples", 0), 300);
+  EXPECT_EQ(solved.value("lifecycle", ""), "active") << solved.dump();
+  // The table fits the acquired pairs to the tracker's noise (0.8 mm static error per pose):
+  // mispaired readings would leave hundreds of millimetres.
+  const json result = ClientJson("result get " + std::to_string(solved.value("result_id", 0)));
+  const json fit = result["estimate"]["fit"];
+  EXPECT_EQ(fit.value("sample_count", 0), 300);
+  const double rms = fit["corrected_error_in_table"].value("position_rms_mm", 1e9);
+  std::printf("tracker link: corrected error in the table %.2f mm RMS\n", rms);
+  EXPECT_LT(rms, 2.0);
 }
 
 }  // namespace

@@ -259,15 +259,22 @@ void SimulatedFastrak::Serve() {
       master_ = slave_ = -1;
       return;
     }
+    // Paced by the reader: a frame counts as read once its bytes have been seen queued on the
+    // reader's side and then gone (or, never seen, after 5 ms: read before we looked).
     int queued = 0;
-    if (pending_.empty() && ::ioctl(slave_, FIONREAD, &queued) == 0 && queued == 0) {
-      frames_delivered_ = frames_sent_.load();
+    if (pending_.empty() && ::ioctl(slave_, FIONREAD, &queued) == 0) {
+      if (queued > 0) seen_queued_ = true;
+      if (awaiting_read_ && queued == 0 &&
+          (seen_queued_ || Clock::now() - written_at_ > std::chrono::milliseconds(5))) {
+        awaiting_read_ = false;
+      }
+      if (queued == 0 && !awaiting_read_) frames_delivered_ = frames_sent_.load();
     }
-    const bool reader_behind = options_.paced_by_reader && (queued > 0 || !pending_.empty());
+    const bool reader_behind = options_.paced_by_reader && (awaiting_read_ || !pending_.empty());
     const bool want_frame =
         continuous_ && !mute_ && pending_.empty() && !reader_behind &&
         (options_.disconnect_after_frames == 0 || frames_sent_ < options_.disconnect_after_frames);
-    int timeout_ms = reader_behind ? 1 : 20;
+    int timeout_ms = 20;
     if (want_frame && options_.frames_per_second > 0) {
       const auto wait =
           std::chrono::duration_cast<std::chrono::milliseconds>(next_due - Clock::now());
@@ -276,20 +283,32 @@ void SimulatedFastrak::Serve() {
       timeout_ms = 0;
     }
     pollfd p{master_, static_cast<short>(POLLIN | (pending_.empty() ? 0 : POLLOUT)), 0};
-    ::poll(&p, 1, timeout_ms);
+    if (reader_behind) {
+      const timespec brief{0, 100'000};  // 0.1 ms: the reader's progress shows no event here
+      ::ppoll(&p, 1, &brief, nullptr);
+    } else {
+      ::poll(&p, 1, timeout_ms);
+    }
     if (p.revents & POLLIN) {
       char buffer[256];
       const ssize_t n = ::read(master_, buffer, sizeof buffer);
       if (n > 0) HandleCommands(std::string(buffer, static_cast<std::size_t>(n)));
     }
     if (want_frame && (options_.frames_per_second <= 0 || Clock::now() >= next_due)) {
+      if (options_.on_frame) options_.on_frame(next_frame_);
       pending_ += EncodeFrame(next_frame_++);
       ++frames_sent_;
       if (options_.frames_per_second > 0) {
         next_due += std::chrono::microseconds(static_cast<long>(1e6 / options_.frames_per_second));
       }
     }
+    const bool had_pending = !pending_.empty();
     if (!Flush()) return;
+    if (had_pending && pending_.empty() && options_.paced_by_reader) {
+      awaiting_read_ = true;
+      seen_queued_ = false;
+      written_at_ = Clock::now();
+    }
   }
 }
 

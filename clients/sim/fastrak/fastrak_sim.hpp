@@ -9,6 +9,7 @@
 // pulled cable (the master closed), a device that stops answering.
 #include <Eigen/Geometry>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <mutex>
@@ -55,9 +56,12 @@ struct SimulatedFastrakOptions {
   // pseudo-terminal's buffer paces it). The device's real rate is 120 / stations.
   double frames_per_second = 0.0;
   // Send the next frame only once the reader has read the last (nothing queued on its side):
-  // the stream then advances with the reader, so a second simulated device can follow it frame
-  // by frame (frames_delivered()). Default off.
+  // the stream then advances with the reader. Default off.
   bool paced_by_reader = false;
+  // When set, called on the simulator's thread just before frame k is sent: another simulated
+  // device (the arm's stream, DrivenArmStream) sends its sample k there, so the two streams
+  // stay in step frame by frame (with paced_by_reader, within a frame at the reader).
+  std::function<void(std::uint64_t frame)> on_frame;
   // After this many frames the simulator closes the line (a pulled cable); 0 (default): never.
   std::uint64_t disconnect_after_frames = 0;
 };
@@ -125,6 +129,10 @@ class SimulatedFastrak {
   std::atomic<std::uint64_t> frames_sent_{0};
   std::atomic<std::uint64_t> frames_delivered_{0};
   std::uint64_t next_frame_ = 0;
+  // paced_by_reader: the last frame written and not yet seen read.
+  bool awaiting_read_ = false;
+  bool seen_queued_ = false;
+  std::chrono::steady_clock::time_point written_at_;
   std::thread thread_;
 };
 

@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -55,6 +56,13 @@ bool WriteAll(int fd, const std::string& text, const std::atomic<bool>& stop) {
   return true;
 }
 
+// Each line leaves at once (no Nagle delay of up to 40 ms): a joint stream is only as timely as
+// its sender makes it.
+bool NoDelay(int fd) {
+  const int one = 1;
+  return ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one) == 0;
+}
+
 }  // namespace
 
 SimulatedArmStream::SimulatedArmStream(ArmTrajectory trajectory, const ArmStreamOptions& options)
@@ -89,7 +97,7 @@ std::unique_ptr<SimulatedArmStream> SimulatedArmStream::ListenLoopback(
       pollfd p{stream->listen_fd_, POLLIN, 0};
       if (::poll(&p, 1, 50) <= 0) continue;
       const int fd = ::accept(stream->listen_fd_, nullptr, nullptr);
-      if (fd >= 0) {
+      if (fd >= 0 && NoDelay(fd)) {
         stream->Run(fd);
         return;
       }
@@ -118,13 +126,50 @@ void SimulatedArmStream::Run(int fd) {
           start + std::chrono::microseconds(static_cast<long>(1e6 * static_cast<double>(k) /
                                                               options_.samples_per_second)));
     }
-    while (options_.ready && !options_.ready(k) && !stop_) {
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
-    }
-    ok = !stop_ && WriteAll(fd, Line(trajectory_, options_, k), stop_);
+    ok = WriteAll(fd, Line(trajectory_, options_, k), stop_);
     if (ok) ++sent_;
   }
   ::close(fd);
+}
+
+DrivenArmStream::DrivenArmStream(ArmTrajectory trajectory, const ArmStreamOptions& options)
+    : trajectory_(std::move(trajectory)), options_(options) {
+  std::signal(SIGPIPE, SIG_IGN);
+  listen_fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t length = sizeof address;
+  if (listen_fd_ < 0 ||
+      ::bind(listen_fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0 ||
+      ::listen(listen_fd_, 1) != 0 ||
+      ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
+    const std::string reason = std::strerror(errno);
+    if (listen_fd_ >= 0) ::close(listen_fd_);
+    throw std::runtime_error("simulated arm: cannot listen on 127.0.0.1: " + reason);
+  }
+  port_ = ntohs(address.sin_port);
+}
+
+DrivenArmStream::~DrivenArmStream() {
+  if (fd_ >= 0) ::close(fd_);
+  if (listen_fd_ >= 0) ::close(listen_fd_);
+}
+
+bool DrivenArmStream::Send(std::uint64_t k) {
+  if (failed_) return false;
+  const std::atomic<bool> never{false};
+  if (fd_ < 0) {
+    pollfd p{listen_fd_, POLLIN, 0};
+    if (::poll(&p, 1, 5000) <= 0 || (fd_ = ::accept(listen_fd_, nullptr, nullptr)) < 0 ||
+        !NoDelay(fd_) ||
+        !WriteAll(fd_, devices::phantom::JointStreamHeader(options_.joint3_absolute), never)) {
+      failed_ = true;
+      return false;
+    }
+  }
+  failed_ = !WriteAll(fd_, Line(trajectory_, options_, k), never);
+  return !failed_;
 }
 
 void WriteArmStreamFile(const std::string& path, const ArmTrajectory& trajectory,

@@ -35,9 +35,6 @@ struct ArmStreamOptions {
   bool joint3_absolute = false;
   // Pace in samples per wall-clock second; 0 (default): as fast as the reader reads.
   double samples_per_second = 0.0;
-  // When set, sample k is sent only once ready(k) is true: another simulated device's stream
-  // (a SimulatedFastrak's frames_delivered() > k) then leads this one, frame by frame.
-  std::function<bool(std::uint64_t k)> ready;
 };
 
 // A writer thread. Stops (and closes its descriptor) on Stop() or destruction.
@@ -68,6 +65,29 @@ class SimulatedArmStream {
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> sent_{0};
   std::thread thread_;
+};
+
+// A stream driven from outside: Send(k) writes sample k now, on the caller's thread (e.g. a
+// SimulatedFastrak's on_frame, so that both devices move in step). Listens on 127.0.0.1 (any
+// free port) for one reader, accepted at the first Send.
+class DrivenArmStream {
+ public:
+  // Throws std::runtime_error when it cannot listen.
+  DrivenArmStream(ArmTrajectory trajectory, const ArmStreamOptions& options);
+  ~DrivenArmStream();
+  DrivenArmStream(const DrivenArmStream&) = delete;
+  DrivenArmStream& operator=(const DrivenArmStream&) = delete;
+  int port() const { return port_; }
+  // Writes sample k (the header first); false when no reader connected within 5 s or it left.
+  bool Send(std::uint64_t k);
+
+ private:
+  ArmTrajectory trajectory_;
+  ArmStreamOptions options_;
+  int listen_fd_ = -1;
+  int fd_ = -1;
+  int port_ = 0;
+  bool failed_ = false;
 };
 
 // Writes a whole stream of options.count samples (count must be > 0) into a file (file:LOG).
