@@ -193,8 +193,11 @@ TEST(FastrakSerial, APulledCableIsAClearErrorAndWhatWasReadIsKept) {
   std::vector<fastrak::FastrakRecord> records;
   std::string error;
   try {
-    while (true) {
-      for (auto& r : device.Read(milliseconds(5000))) records.push_back(r);
+    // Bounded: a line that goes silent instead of hanging up fails the test, not hangs it.
+    for (int quiet = 0; quiet < 3;) {
+      const auto got = device.Read(milliseconds(2000));
+      quiet = got.empty() ? quiet + 1 : 0;
+      records.insert(records.end(), got.begin(), got.end());
     }
   } catch (const devices::SerialDisconnected& e) {
     error = e.what();
