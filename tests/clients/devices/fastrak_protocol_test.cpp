@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <string>
 
 namespace colocate::devices::fastrak {
@@ -121,6 +122,44 @@ TEST(FastrakProtocol, GarbageAndACutRecordAreSkippedAndTheNextRecordsFramed) {
   // A record's stamp is the arrival of the piece holding its last byte.
   const std::size_t end_of_first = 7 + good.size() - 1;
   EXPECT_EQ(records[0].arrival_us, static_cast<std::int64_t>(end_of_first / 5 * 5));
+}
+
+// Seeded random garbage (bytes of every value, runs that start like a header) between 300
+// records, fed in random pieces: every record comes out, in order and exact, and nothing else.
+TEST(FastrakProtocol, RandomGarbageBetweenRecordsNeverLosesOrInventsOne) {
+  for (const Format format : {Format::kAscii, Format::kBinary}) {
+    FastrakConfig c = Config(Units::kCentimetres, format, OrientationItem::kQuaternion);
+    c.stations = {true, true, false, false};
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<int> byte(0, 255), run(0, 12), coin(0, 3);
+    std::string stream;
+    std::vector<std::string> records;
+    for (int i = 0; i < 300; ++i) {
+      for (int g = run(rng); g > 0; --g) {
+        stream.push_back(coin(rng) == 0 ? '0' : static_cast<char>(byte(rng)));
+        if (coin(rng) == 0) stream += "01 ";  // a header with nothing valid behind it
+      }
+      const int station = 1 + i % 2;
+      const std::string record = EncodeRecord(
+          c, station, ' ', Eigen::Vector3d(10.0 * i - 1500.0, 3.0 * i, -2.0 * i),
+          EulerDegToQuaternion(i % 360 - 180.0, (i * 7) % 170 - 85.0, (i * 13) % 360 - 180.0));
+      records.push_back(record);
+      stream += record;
+    }
+    FastrakParser parser(c);
+    std::vector<FastrakRecord> got;
+    std::uniform_int_distribution<std::size_t> piece(1, 64);
+    for (std::size_t at = 0; at < stream.size();) {
+      const std::size_t n = std::min(piece(rng), stream.size() - at);
+      for (auto& r : parser.Feed(stream.data() + at, n, 0)) got.push_back(r);
+      at += n;
+    }
+    ASSERT_EQ(got.size(), records.size()) << (format == Format::kAscii ? "ascii" : "binary");
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      EXPECT_EQ(got[i].station, 1 + static_cast<int>(i % 2));
+      EXPECT_NEAR(got[i].p_transmitter_mm.x(), 10.0 * i - 1500.0, 0.06) << i;
+    }
+  }
 }
 
 TEST(FastrakProtocol, RecordsOfADisabledStationAreNotTaken) {
