@@ -65,21 +65,45 @@ std::optional<StillSample> StillnessDetector::Add(const Eigen::Isometry3d& X, st
   }
   last_position_dev_ = dp;
   last_rotation_dev_ = dr;
-  if (!armed_ || window_.size() < window_records_ || dp > options_.position_mm ||
-      dr > options_.rotation_rad) {
+  last_mean_ = mean;
+  last_arrival_us_ = arrival_us;
+  if (!options_.automatic || !armed_ || window_.size() < window_records_ ||
+      dp > options_.position_mm || dr > options_.rotation_rad) {
     return std::nullopt;
   }
+  return Take();
+}
+
+StillSample StillnessDetector::Take() {
   armed_ = false;
-  sampled_ = mean;
+  sampled_ = last_mean_;
   StillSample s;
-  s.X_mean = mean;
-  s.records = poses.size();
-  s.max_position_deviation_mm = dp;
-  s.max_rotation_deviation_rad = dr;
+  s.X_mean = last_mean_;
+  s.records = window_.size();
+  s.max_position_deviation_mm = last_position_dev_;
+  s.max_rotation_deviation_rad = last_rotation_dev_;
   s.first_index = indices_.front();
   s.last_index = indices_.back();
-  s.last_arrival_us = arrival_us;
+  s.last_arrival_us = last_arrival_us_;
   return s;
+}
+
+std::optional<StillSample> StillnessDetector::TakeNow(std::string* why) {
+  if (window_.size() < window_records_) {
+    *why = "not enough records yet: " + std::to_string(window_.size()) + " of " +
+           std::to_string(window_records_) + " (hold still a moment)";
+  } else if (last_position_dev_ > options_.position_mm ||
+             last_rotation_dev_ > options_.rotation_rad) {
+    *why = "moving: the last window spreads " + std::to_string(last_position_dev_) + " mm and " +
+           std::to_string(last_rotation_dev_ * 180.0 / 3.14159265358979323846) +
+           " degrees (bounds " + std::to_string(options_.position_mm) + " mm, " +
+           std::to_string(options_.rotation_rad * 180.0 / 3.14159265358979323846) + " degrees)";
+  } else if (!armed_) {
+    *why = "this hold is already sampled: move on to the next";
+  } else {
+    return Take();
+  }
+  return std::nullopt;
 }
 
 JointWindow::JointWindow(double joint_rad, double duration_s)

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <deque>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace colocate::acquire {
@@ -23,6 +24,9 @@ struct StillnessOptions {
   // The window's length in the device's time: duration_s * records_per_second records.
   double duration_s = 0.5;
   double records_per_second = 120.0;
+  // Take a sample by itself as soon as a window is still (default, `--auto`); false: only when
+  // asked (TakeNow: the stylus button, Enter).
+  bool automatic = true;
 
   // Records in a window (at least 2). Throws std::invalid_argument naming a non-positive field.
   std::size_t WindowRecords() const;
@@ -50,6 +54,10 @@ class StillnessDetector {
   // Adds a record; returns a sample when this record completes a still window while armed.
   std::optional<StillSample> Add(const Eigen::Isometry3d& X, std::uint64_t index,
                                  std::int64_t arrival_us);
+  // A sample now, asked for by the user (the stylus button, Enter): the current window when it
+  // is full and still and this hold has no sample yet; otherwise nothing, and `why` says which
+  // (not enough records, moving with the spread measured, already sampled).
+  std::optional<StillSample> TakeNow(std::string* why);
   // The caller could not use the last sample (a second device was not ready): the next still
   // record gives another, from the same sliding window.
   void Reject() { armed_ = true; }
@@ -69,6 +77,9 @@ class StillnessDetector {
   Eigen::Isometry3d sampled_ = Eigen::Isometry3d::Identity();
   double last_position_dev_ = 0.0;
   double last_rotation_dev_ = 0.0;
+  Eigen::Isometry3d last_mean_ = Eigen::Isometry3d::Identity();
+  std::int64_t last_arrival_us_ = 0;
+  StillSample Take();
 };
 
 // Whether an arm's joint readings are still, judged on its stream's own time stamps (t_us, the

@@ -1,6 +1,9 @@
 // `colocate acquire`: a stage's samples taken straight from the devices (a Fastrak on a serial
 // line or its byte log), each when the device is held still, recorded through the Recorder (each
 // durable before the next is taken), then solved on the server.
+#include <poll.h>
+#include <unistd.h>
+
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -36,7 +39,7 @@ const char* kUsage =
     "       [--tracker fastrak:DEVICE[,baud=B,units=cm|in,format=ascii|binary,station=N]"
     "|fastrak-log:FILE]\n"
     "       [--head-station N] [--phantom stream:PATH|tcp:127.0.0.1:PORT|file:LOG]\n"
-    "       --auto [--min-samples N] [--max-samples N] [--still-mm MM] [--still-deg DEG]\n"
+    "       [--auto] [--min-samples N] [--max-samples N] [--still-mm MM] [--still-deg DEG]\n"
     "       [--still-s S] [--json] [--domain N] [--timeout-s T] [--profiles FILE]";
 
 const char* kDescription =
@@ -53,8 +56,10 @@ const char* kDescription =
     "The tracker is configured to send `units` and `format` as given (default cm, ascii,\n"
     "station 1, quaternions; orientation=euler for Euler angles) and read in continuous mode;\n"
     "fastrak-log:FILE decodes a byte log recorded with --byte-log instead.\n"
-    "--auto ends when the stage's requirement is met, never before --min-samples and at\n"
-    "--max-samples, then solves on the server. Kinds acquired so far:\n"
+    "Without --auto a sample is taken when asked for (Enter on standard input, or the stylus\n"
+    "button of the arm's stream) and only if the last window is still: refused while moving,\n"
+    "with the spread measured. Either way it ends when the stage's requirement is met, never\n"
+    "before --min-samples and at --max-samples, then solves on the server. Kinds so far:\n"
     "  pivot         raw tracker readings (corrected by the server with the active tracker\n"
     "                result; --pre-corrected sends them as given). Requirement: the rotations'\n"
     "                spread about their least-turned axis (the solve's own measure) at least\n"
@@ -176,6 +181,23 @@ class LinkStage : public Stage {
   std::set<std::tuple<int, int, int>> cells_;
 };
 
+// Enter presses waiting on standard input (each newline is one); at its end, *open = false.
+int EnterPresses(bool* open) {
+  if (!*open) return 0;
+  int presses = 0;
+  pollfd p{0, POLLIN, 0};
+  while (::poll(&p, 1, 0) > 0 && (p.revents & (POLLIN | POLLHUP))) {
+    char buffer[256];
+    const ssize_t n = ::read(0, buffer, sizeof buffer);
+    if (n <= 0) {
+      *open = false;
+      break;
+    }
+    for (ssize_t i = 0; i < n; ++i) presses += buffer[i] == '\n' ? 1 : 0;
+  }
+  return presses;
+}
+
 }  // namespace
 
 int RunAcquireCommand(const std::vector<std::string>& argv) {
@@ -190,7 +212,9 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
        "station=N] or fastrak-log:FILE"},
       {"head-station", "N", "eye-alignment: the head receiver's station"},
       {"phantom", "SOURCE", "the arm's joint stream: stream:PATH, tcp:127.0.0.1:PORT, file:LOG"},
-      {"auto", "", "non-interactive: samples on stillness only, ends by itself, solves"},
+      {"auto", "",
+       "non-interactive: samples on stillness only, ends by itself, solves (without it: a "
+       "sample on Enter or the stylus button, when still; refused while moving)"},
       {"min-samples", "N", "never end before N samples (default 12 pivot, 100 tracker-link)"},
       {"max-samples", "N", "end at N samples (default 60 pivot, 5000 tracker-link)"},
       {"still-mm", "MM", "stillness: position bound, mm (default 1)"},
@@ -227,10 +251,7 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
                      ": not acquired from devices yet (pivot and tracker-link are); record its "
                      "files with `colocate record`");
   }
-  if (!args.Has("auto")) {
-    throw UsageError(
-        "acquire: the interactive mode (Enter, stylus button) is not built yet; give --auto");
-  }
+  const bool interactive = !args.Has("auto");
   if (!args.Has("tracker")) throw UsageError("acquire needs --tracker");
   if (link != args.Has("phantom")) {
     throw UsageError(link ? "acquire --kind tracker-link needs --phantom SOURCE"
@@ -253,6 +274,7 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   still.position_mm = args.Number("still-mm", 1.0);
   still.rotation_rad = calib::DegToRad(args.Number("still-deg", 0.5));
   still.duration_s = args.Number("still-s", 0.5);
+  still.automatic = !interactive;
   const double device_timeout_s = args.Number("device-timeout-s", 3.0);
   if (!(device_timeout_s > 0)) throw UsageError("--device-timeout-s must be positive");
   const auto silence = std::chrono::milliseconds(static_cast<long>(device_timeout_s * 1000));
@@ -305,26 +327,87 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
                {"session", session.session},
                {"tracker", tracker.path},
                {"resumed_from_seq", resumed_from},
-               {"window_records", still.WindowRecords()}},
+               {"window_records", still.WindowRecords()},
+               {"trigger", interactive ? "enter-or-button" : "stillness"}},
               std::string("acquiring ") + storage::ToString(kind) + " into session '" +
                   session.session + "' from " + tracker.path +
                   (resumed_from > 0
                        ? " (resuming after " + std::to_string(resumed_from) + " durable samples)"
                        : "") +
                   (link ? ": hold the stylus still, then move it to the next place"
-                        : ": hold the stylus still on the divot, then tilt it to the next pose"));
+                        : ": hold the stylus still on the divot, then tilt it to the next pose") +
+                  (interactive ? "; press Enter (or the stylus button) to take each sample" : ""));
 
   const auto done = [&] {
     return next_seq >= max_samples || (stage->Met() && next_seq >= min_samples);
   };
   std::string stop_error;
   std::size_t refusals = 0;
+  bool stdin_open = true, button_down = false;
   auto last_arm = std::chrono::steady_clock::now();
   try {
+    // Records a still sample as the stage makes it; false when the stage refused it.
+    const auto take = [&](const acquire::StillSample& sample, bool asked) {
+      std::string refused;
+      const std::optional<storage::Measurement> data = stage->Make(sample, &refused);
+      if (!data) {
+        detector.Reject();  // the same hold may still give a sample once the arm is still
+        // Said at once when asked for; by itself once per hold, when the other device has
+        // stayed unready for half a window (a lag of a record or two is normal).
+        if (asked || ++refusals == std::max<std::size_t>(2, still.WindowRecords() / 2)) {
+          events.Emit("refused", {{"reason", refused}, {"last_record", sample.last_index}},
+                      "  not taken: " + refused);
+        }
+        return false;
+      }
+      wire::WireSample w;
+      w.seq = next_seq;
+      w.recorded_us = sample.last_arrival_us;
+      w.data = *data;
+      const client::RecordReport report = recorder.Record(session, {w});
+      if (!report.complete()) {
+        throw std::runtime_error("the server did not acknowledge sample " +
+                                 std::to_string(next_seq) + ": " + report.ToString());
+      }
+      ++next_seq;
+      refusals = 0;
+      stage->Taken(sample);
+      json fields = {{"seq", w.seq},
+                     {"count", next_seq},
+                     {"first_record", sample.first_index},
+                     {"last_record", sample.last_index},
+                     {"deviation_mm", sample.max_position_deviation_mm},
+                     {"deviation_deg", calib::RadToDeg(sample.max_rotation_deviation_rad)},
+                     {"durable", true}};
+      fields.update(stage->Coverage());
+      events.Emit("sample", fields,
+                  "sample " + std::to_string(next_seq) + " durable (held within " +
+                      Fixed(sample.max_position_deviation_mm, 2) + " mm over " +
+                      std::to_string(sample.records) + " records); " + stage->Progress());
+      std::string advice = stage->Advice();
+      if (advice.empty()) {
+        advice = next_seq < min_samples
+                     ? "coverage met; " + std::to_string(min_samples - next_seq) +
+                           " more sample(s) before --min-samples"
+                     : "requirement met";
+      }
+      events.Emit("guidance", {{"message", advice}}, "  " + advice);
+      return true;
+    };
     while (!done() && !source->at_end()) {
+      int presses = interactive ? EnterPresses(&stdin_open) : 0;
+      if (interactive && !stdin_open && !arm) {
+        throw std::runtime_error(
+            "standard input is closed and there is no stylus button to press: no sample can be "
+            "asked for (give --auto to sample on stillness)");
+      }
       if (arm) {
         const auto samples = arm->Read(std::chrono::milliseconds(0));
-        for (const auto& s : samples) arm_window.Add(s.t_us, s.psi_rad);
+        for (const auto& s : samples) {
+          arm_window.Add(s.t_us, s.psi_rad);
+          if (interactive && s.button_pressed() && !button_down) ++presses;  // a press, not a hold
+          button_down = s.button_pressed();
+        }
         const auto now = std::chrono::steady_clock::now();
         if (!samples.empty()) {
           last_arm = now;
@@ -335,57 +418,23 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
         }
       }
       for (const fastrak::FastrakRecord& r :
-           source->Next(std::chrono::milliseconds(arm ? 5 : 200))) {
+           source->Next(std::chrono::milliseconds(arm || interactive ? 5 : 200))) {
         const auto sample = detector.Add(r.X_transmitter_receiver(), r.index, r.arrival_us);
         if (!sample) {
-          refusals = 0;
+          if (!detector.waiting_for_move()) refusals = 0;
           continue;
         }
-        std::string refused;
-        const std::optional<storage::Measurement> data = stage->Make(*sample, &refused);
-        if (!data) {
-          detector.Reject();  // the same hold may still give a sample once the arm is still
-          // Said once per hold, when the other device has stayed unready for half a window
-          // (a lag of a record or two between the streams is normal).
-          if (++refusals == std::max<std::size_t>(2, still.WindowRecords() / 2)) {
-            events.Emit("refused", {{"reason", refused}, {"last_record", sample->last_index}},
-                        "  not taken: " + refused);
-          }
-          continue;
-        }
-        wire::WireSample w;
-        w.seq = next_seq;
-        w.recorded_us = sample->last_arrival_us;
-        w.data = *data;
-        const client::RecordReport report = recorder.Record(session, {w});
-        if (!report.complete()) {
-          throw std::runtime_error("the server did not acknowledge sample " +
-                                   std::to_string(next_seq) + ": " + report.ToString());
-        }
-        ++next_seq;
-        refusals = 0;
-        stage->Taken(*sample);
-        json fields = {{"seq", w.seq},
-                       {"count", next_seq},
-                       {"first_record", sample->first_index},
-                       {"last_record", sample->last_index},
-                       {"deviation_mm", sample->max_position_deviation_mm},
-                       {"deviation_deg", calib::RadToDeg(sample->max_rotation_deviation_rad)},
-                       {"durable", true}};
-        fields.update(stage->Coverage());
-        events.Emit("sample", fields,
-                    "sample " + std::to_string(next_seq) + " durable (held within " +
-                        Fixed(sample->max_position_deviation_mm, 2) + " mm over " +
-                        std::to_string(sample->records) + " records); " + stage->Progress());
-        std::string advice = stage->Advice();
-        if (advice.empty()) {
-          advice = next_seq < min_samples
-                       ? "coverage met; " + std::to_string(min_samples - next_seq) +
-                             " more sample(s) before --min-samples"
-                       : "requirement met";
-        }
-        events.Emit("guidance", {{"message", advice}}, "  " + advice);
+        take(*sample, false);
         if (done()) break;
+      }
+      for (; presses > 0 && !done(); --presses) {
+        std::string why;
+        const auto sample = detector.TakeNow(&why);
+        if (!sample) {
+          events.Emit("refused", {{"reason", why}}, "  not taken: " + why);
+          continue;
+        }
+        take(*sample, true);
       }
     }
   } catch (

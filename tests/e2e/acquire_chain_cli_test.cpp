@@ -199,5 +199,74 @@ TEST_F(AcquireChainCliTest, TheTrackerLinkFromTheArmAndTheFastrakTogether) {
   EXPECT_LT(rms, 2.0);
 }
 
+// Without --auto: a sample only when the stylus button is pressed, and only while still. The arm
+// presses its button at frame 30 of each hold (the tracker's 0.2 s window, 24 records, is still)
+// and again at frame 45, while moving: each hold gives one sample and one refusal.
+TEST_F(AcquireChainCliTest, TheStylusButtonTakesASampleWhenStillAndIsRefusedWhileMoving) {
+  sim::PhantomSimulatorOptions phantom_options;
+  const sim::PhantomSimulator phantom(phantom_options);
+  sim::RawLinkSimOptions link_options;
+  link_options.samples = 30;
+  const sim::RawLinkSimulation link = sim::SimulateRawLink(phantom, phantom_options, link_options);
+  constexpr std::uint64_t kHold = 40, kMove = 12, kPeriod = kHold + kMove;
+  std::vector<Eigen::Isometry3d> poses;
+  for (const auto& s : link.samples) poses.push_back(s.X_transmitter_receiver_true);
+  sim::SimulatedFastrakOptions fastrak_options;
+  fastrak_options.paced_by_reader = true;
+  std::unique_ptr<sim::DrivenArmStream> arm;
+  fastrak_options.on_frame = [&arm](std::uint64_t k) { arm->Send(k); };
+  const auto trajectory = [&link](std::uint64_t k) {
+    const std::uint64_t hold = k / kPeriod, in = k % kPeriod;
+    sim::ArmSample a;
+    a.psi_rad = link.samples[hold % link.samples.size()].psi_rad;
+    if (in >= kHold) {
+      const auto& next = link.samples[(hold + 1) % link.samples.size()].psi_rad;
+      const double t = static_cast<double>(in - kHold + 1) / (kMove + 1);
+      for (std::size_t j = 0; j < 6; ++j) a.psi_rad[j] += t * (next[j] - a.psi_rad[j]);
+    }
+    a.buttons = (in == 30 || in == 45) ? 1u : 0u;
+    return a;
+  };
+  sim::ArmStreamOptions arm_options;
+  arm_options.period_us = 8333;
+  arm = std::make_unique<sim::DrivenArmStream>(trajectory, arm_options);
+  sim::SimulatedFastrak fake(sim::HoldAndMove(poses, kHold, kMove), fastrak_options);
+  std::string out;
+  ASSERT_EQ(
+      Client("acquire --kind tracker-link --session pressed --json --still-s 0.2 "
+             "--min-samples 10 --max-samples 10 --min-near 0 --no-solve --tracker fastrak:" +
+                 fake.device_path() + " --phantom tcp:127.0.0.1:" + std::to_string(arm->port()),
+             &out),
+      0)
+      << out;
+  std::vector<json> samples, refusals;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] != '{') continue;
+    const json e = json::parse(line);
+    if (e.value("event", "") == "sample") samples.push_back(e);
+    if (e.value("event", "") == "refused") refusals.push_back(e);
+  }
+  ASSERT_EQ(samples.size(), 10u) << out;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const std::uint64_t last = samples[i].value("last_record", std::uint64_t{0});
+    EXPECT_EQ(last / kPeriod, i) << "one sample per hold, taken on its press";
+    EXPECT_NEAR(static_cast<double>(last % kPeriod), 30.0, 2.0) << "taken at the press";
+  }
+  ASSERT_GE(refusals.size(), 9u) << out;
+  EXPECT_NE(refusals[0].value("reason", "").find("moving"), std::string::npos) << out;
+}
+
+TEST_F(AcquireChainCliTest, WithoutAutoAndNoWayToPressItSaysSo) {
+  sim::SimulatedFastrak fake(sim::HoldAndMove({Eigen::Isometry3d::Identity()}, 100, 0));
+  std::string out;
+  EXPECT_EQ(Client("acquire --kind pivot --session nopress --pre-corrected --tracker fastrak:" +
+                       fake.device_path(),
+                   &out),
+            1)
+      << out;
+  EXPECT_NE(out.find("standard input is closed"), std::string::npos) << out;
+}
+
 }  // namespace
 }  // namespace colocate

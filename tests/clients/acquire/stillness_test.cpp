@@ -52,6 +52,28 @@ TEST(Stillness, SamplesTakenWhileMovingAreRefused) {
   EXPECT_TRUE(Feed(r, 0, 1000, [](std::uint64_t k) { return At(0, 2.0 * k / 60); }).empty());
 }
 
+TEST(Stillness, ASampleAskedForIsRefusedWhileMovingAndTakenWhenStill) {
+  StillnessOptions on_request;
+  on_request.automatic = false;  // the stylus button or Enter asks
+  StillnessDetector d(on_request);
+  std::string why;
+  d.Add(At(0), 0, 0);
+  EXPECT_FALSE(d.TakeNow(&why));
+  EXPECT_NE(why.find("not enough records yet: 1 of 60"), std::string::npos) << why;
+  // Drifting 3 mm per window: asked for, refused as moving.
+  EXPECT_TRUE(Feed(d, 1, 100, [](std::uint64_t k) { return At(0.05 * k); }).empty());
+  EXPECT_FALSE(d.TakeNow(&why));
+  EXPECT_NE(why.find("moving"), std::string::npos) << why;
+  // Held still at 20 mm: nothing by itself; asked for, taken; asked again, already sampled.
+  EXPECT_TRUE(Feed(d, 101, 100, [](std::uint64_t) { return At(20); }).empty());
+  const std::optional<StillSample> s = d.TakeNow(&why);
+  ASSERT_TRUE(s) << why;
+  EXPECT_NEAR(s->X_mean.translation().x(), 20.0, 1e-9);
+  EXPECT_EQ(s->last_index, 200u);
+  EXPECT_FALSE(d.TakeNow(&why));
+  EXPECT_NE(why.find("already sampled"), std::string::npos) << why;
+}
+
 TEST(Stillness, TheBoundsAndTheWindowAreOptions) {
   StillnessOptions loose;
   loose.position_mm = 5.0;
