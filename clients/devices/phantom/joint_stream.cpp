@@ -5,6 +5,7 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -147,6 +148,8 @@ JointStreamSource::JointStreamSource(const std::string& spec) : spec_(spec), par
                              std::strerror(errno));
     }
     is_file_ = kind == "file";
+    struct stat st {};
+    is_fifo_ = kind == "stream" && ::fstat(fd_, &st) == 0 && S_ISFIFO(st.st_mode);
   } else if (kind == "tcp") {
     const auto port_colon = rest.rfind(':');
     const std::string host = rest.substr(0, port_colon);
@@ -208,9 +211,15 @@ std::vector<JointSample> JointStreamSource::Read(std::chrono::milliseconds timeo
       parser_.Finish();
       return {};
     }
+    if (is_fifo_ && !seen_data_) {
+      // No writer has opened the FIFO yet (an adapter started after the reader): wait for it.
+      if (timeout.count() > 0) ::poll(nullptr, 0, static_cast<int>(timeout.count()));
+      return {};
+    }
     throw JointStreamClosed("PHANToM source '" + spec_ +
                             "': the sender closed the stream (arm adapter stopped?)");
   }
+  seen_data_ = true;
   return parser_.Feed(buffer, static_cast<std::size_t>(n), NowUs());
 }
 

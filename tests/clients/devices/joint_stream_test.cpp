@@ -92,6 +92,21 @@ TEST(JointStream, TheSimulatedArmOverAFifoArrivesExactlyWithItsJoint3Convention)
   std::filesystem::remove(fifo);
 }
 
+TEST(JointStream, AFifoWhoseWriterStartsLaterIsWaitedFor) {
+  ArmFixture arm;
+  const std::string fifo = ::testing::TempDir() + "late_" + std::to_string(::getpid());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  JointStreamSource source("stream:" + fifo);
+  EXPECT_TRUE(source.Read(milliseconds(10)).empty());  // no writer yet: nothing, no error
+  EXPECT_TRUE(source.Read(milliseconds(10)).empty());
+  sim::ArmStreamOptions options;
+  options.count = 50;
+  sim::SimulatedArmStream late(::open(fifo.c_str(), O_WRONLY | O_CLOEXEC), arm.Trajectory(),
+                               options);
+  EXPECT_EQ(ReadAll(source, 50).size(), 50u);
+  std::filesystem::remove(fifo);
+}
+
 TEST(JointStream, OverLoopbackTcp) {
   ArmFixture arm;
   sim::ArmStreamOptions options;
