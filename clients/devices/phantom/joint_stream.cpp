@@ -212,7 +212,7 @@ std::vector<JointSample> JointStreamSource::Read(std::chrono::milliseconds timeo
       return {};
     }
     if (is_fifo_ && !seen_data_) {
-      // No writer has opened the FIFO yet (an adapter started after the reader): wait for it.
+      // Every writer left before sending anything (an adapter restarted): wait for the next.
       if (timeout.count() > 0) ::poll(nullptr, 0, static_cast<int>(timeout.count()));
       return {};
     }

@@ -87,9 +87,10 @@ class JointStreamSource {
   JointStreamSource& operator=(const JointStreamSource&) = delete;
 
   // The samples whose lines arrive within `timeout` (possibly none). At the end of a file:
-  // returns what is left and then sets at_end(). A FIFO that no writer has opened yet gives
-  // nothing (the reader may start first); a pipe or socket closed by the sender after sending
-  // throws JointStreamClosed (what was returned before stays valid).
+  // returns what is left and then sets at_end(). A FIFO gives nothing while no writer has sent
+  // anything yet (none opened it, or one opened and left: an adapter restarted); a pipe or socket
+  // closed by the sender after sending throws JointStreamClosed (what was returned before stays
+  // valid).
   std::vector<JointSample> Read(std::chrono::milliseconds timeout);
   bool at_end() const { return at_end_; }
   bool is_file() const { return is_file_; }
@@ -100,7 +101,7 @@ class JointStreamSource {
   int fd_ = -1;
   bool is_file_ = false;
   bool is_fifo_ = false;
-  bool seen_data_ = false;  // a FIFO's end of file before any data: no writer yet
+  bool seen_data_ = false;  // a FIFO's end of file before any data: no writer has sent yet
   bool at_end_ = false;
   JointStreamParser parser_;
 };

@@ -92,12 +92,16 @@ TEST(JointStream, TheSimulatedArmOverAFifoArrivesExactlyWithItsJoint3Convention)
   std::filesystem::remove(fifo);
 }
 
-TEST(JointStream, AFifoWhoseWriterStartsLaterIsWaitedFor) {
+TEST(JointStream, AFifoWhoseWriterStartsLaterOrRestartsIsWaitedFor) {
   ArmFixture arm;
   const std::string fifo = ::testing::TempDir() + "late_" + std::to_string(::getpid());
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   JointStreamSource source("stream:" + fifo);
   EXPECT_TRUE(source.Read(milliseconds(10)).empty());  // no writer yet: nothing, no error
+  // An adapter that opened the FIFO and went away before sending anything (restarted): still
+  // waited for, not taken for the end of the stream.
+  ::close(::open(fifo.c_str(), O_WRONLY | O_CLOEXEC));
+  EXPECT_TRUE(source.Read(milliseconds(10)).empty());
   EXPECT_TRUE(source.Read(milliseconds(10)).empty());
   sim::ArmStreamOptions options;
   options.count = 50;
