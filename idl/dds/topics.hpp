@@ -1,7 +1,10 @@
 #pragma once
 
 #include <cstdint>
+#include <exception>
 #include <string>
+
+#include <fastcdr/exceptions/Exception.h>
 
 #include "idl/colocatePubSubTypes.h"
 
@@ -19,7 +22,10 @@ inline constexpr const char* kServerStatusTopic = "colocate/ServerStatus";
 // above kMaxBytes becomes a default sample (no client id, which every server refuses and cannot
 // answer), so a crafted sequence length can make the deserialiser allocate at most about
 // kMaxBytes elements (Fast CDR bounds a sequence's length by the bytes left), never the
-// gigabytes the length field claims.
+// gigabytes the length field claims. A payload Fast CDR cannot read (the generated code
+// catches only its NotEnoughMemoryException: a boolean byte of 7 throws BadParamException) or
+// whose elements cannot be allocated is dropped too (deserialize returns false, and Fast DDS
+// discards the sample): nothing thrown here reaches the reader's listener.
 template <class Base, std::uint32_t kMaxBytes>
 class BoundedPubSubType : public Base {
  public:
@@ -29,7 +35,13 @@ class BoundedPubSubType : public Base {
       *static_cast<typename Base::type*>(data) = typename Base::type();
       return true;
     }
-    return Base::deserialize(payload, data);
+    try {
+      return Base::deserialize(payload, data);
+    } catch (const eprosima::fastcdr::exception::Exception&) {
+      return false;
+    } catch (const std::exception&) {  // std::bad_alloc, std::length_error
+      return false;
+    }
   }
 };
 

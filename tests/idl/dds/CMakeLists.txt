@@ -4,6 +4,10 @@ colocate_add_test(dds_idl_roundtrip_test idl_roundtrip_test.cpp)
 target_link_libraries(dds_idl_roundtrip_test PRIVATE colocate_idl)
 target_include_directories(dds_idl_roundtrip_test PRIVATE ${PROJECT_SOURCE_DIR})
 
+# The request types' guard on outside bytes (BoundedPubSubType), without a participant.
+colocate_add_test(dds_topics_test topics_test.cpp asan_options.cpp)
+target_link_libraries(dds_topics_test PRIVATE colocate_dds)
+
 add_executable(dds_peer dds_peer.cpp asan_options.cpp)
 target_link_libraries(dds_peer PRIVATE colocate_dds colocate_warnings)
 
