@@ -42,7 +42,7 @@ storage::ResultRecord World(const std::string& application, double x_mm) {
   r.slot.kind = storage::ResultKind::kWorld;
   r.slot.scope = storage::Scope::kApplication;
   r.slot.application = application;
-  r.estimate = {{"parent", "screen"},       {"origin_mm", {x_mm, 0.0, 0.0}},
+  r.estimate = {{"parent", "screen"},        {"origin_mm", {x_mm, 0.0, 0.0}},
                 {"x_axis", {1.0, 0.0, 0.0}}, {"y_axis", {0.0, 1.0, 0.0}},
                 {"z_axis", {0.0, 0.0, 1.0}}, {"handedness", "right"}};
   r.status = storage::ResultStatus::kActive;
