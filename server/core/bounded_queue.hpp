@@ -1,8 +1,10 @@
 #pragma once
 
+#include <algorithm>
 #include <condition_variable>
 #include <cstddef>
 #include <deque>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <vector>
@@ -10,21 +12,26 @@
 namespace colocate::server {
 
 // A FIFO between the DDS listener threads (producers, which must never block) and the server's
-// worker threads (consumers). Push refuses rather than waits when `capacity` items are queued,
-// so an overloaded server answers STATUS_BUSY instead of stalling Fast DDS. Close() wakes every
-// consumer; queued items are still handed out (the server drains before it stops).
-// Thread-safe.
+// worker threads (consumers). Push refuses rather than waits when `capacity` items, or about
+// `max_bytes` (the producer says what an item weighs; default: no byte bound), are queued, so
+// an overloaded server answers STATUS_BUSY instead of stalling Fast DDS or growing without
+// bound. An item always fits into an empty queue. Close() wakes every consumer; queued items
+// are still handed out (the server drains before it stops). Thread-safe.
 template <class T>
 class BoundedQueue {
  public:
-  explicit BoundedQueue(std::size_t capacity) : capacity_(capacity) {}
+  explicit BoundedQueue(std::size_t capacity,
+                        std::size_t max_bytes = std::numeric_limits<std::size_t>::max())
+      : capacity_(capacity), max_bytes_(max_bytes) {}
 
-  // False when full or closed (the item is not queued).
-  bool TryPush(T item) {
+  // False when full or closed (the item is not queued). `bytes`: about what the item holds.
+  bool TryPush(T item, std::size_t bytes = 0) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (closed_ || items_.size() >= capacity_) return false;
-      items_.push_back(std::move(item));
+      if (!items_.empty() && bytes > max_bytes_ - std::min(bytes_, max_bytes_)) return false;
+      items_.push_back({std::move(item), bytes});
+      bytes_ += bytes;
     }
     ready_.notify_one();
     return true;
@@ -35,7 +42,8 @@ class BoundedQueue {
     std::unique_lock<std::mutex> lock(mutex_);
     ready_.wait(lock, [&] { return closed_ || !items_.empty(); });
     if (items_.empty()) return std::nullopt;
-    T item = std::move(items_.front());
+    T item = std::move(items_.front().item);
+    bytes_ -= items_.front().bytes;
     items_.pop_front();
     return item;
   }
@@ -47,7 +55,8 @@ class BoundedQueue {
     ready_.wait(lock, [&] { return closed_ || !items_.empty(); });
     std::vector<T> out;
     while (!items_.empty() && out.size() < max_items) {
-      out.push_back(std::move(items_.front()));
+      out.push_back(std::move(items_.front().item));
+      bytes_ -= items_.front().bytes;
       items_.pop_front();
     }
     return out;
@@ -65,12 +74,22 @@ class BoundedQueue {
     std::lock_guard<std::mutex> lock(mutex_);
     return items_.size();
   }
+  std::size_t bytes() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return bytes_;
+  }
 
  private:
+  struct Weighed {
+    T item;
+    std::size_t bytes;
+  };
   const std::size_t capacity_;
+  const std::size_t max_bytes_;
   mutable std::mutex mutex_;
   std::condition_variable ready_;
-  std::deque<T> items_;
+  std::deque<Weighed> items_;
+  std::size_t bytes_ = 0;
   bool closed_ = false;
 };
 

@@ -35,8 +35,8 @@ CalibrationServer::CalibrationServer(ServerOptions options)
       started_us_(storage::NowMicroseconds()),
       instance_lock_(options_.db_path),
       store_(IntactDatabase(options_.db_path)),
-      batches_(options_.max_queued_batches),
-      solves_(options_.max_queued_solves),
+      batches_(options_.max_queued_batches, options_.max_queued_batch_bytes),
+      solves_(options_.max_queued_solves, options_.max_queued_solve_bytes),
       admin_(options_.max_queued_admin) {
   store_.AddWorkbench(options_.workbench);
   participant_ = std::make_unique<dds::Participant>(options_.participant);
@@ -56,12 +56,14 @@ CalibrationServer::CalibrationServer(ServerOptions options)
       *participant_,
       [this](const MeasurementBatch& request, const dds::RequestContext& context) {
         if (!AddressedHere(request.header().workbench())) return;
-        if (batches_.TryPush({request, context})) return;
+        if (batches_.TryPush({request, context}, MeasurementBatch::getCdrSerializedSize(request))) {
+          return;
+        }
         IngestAck ack;
         ack.session(request.header().session());
         ack.status(STATUS_BUSY);
         ack.message(stopping_ ? "the server is stopping; resend to its successor"
-                              : "ingest queue full; resend later");
+                              : "ingest queue full (by count or bytes); resend later");
         ack.max_durable_seq(-1);
         if (accepting_.load(std::memory_order_acquire)) ingest_service_->SendReply(context, ack);
       },
@@ -81,7 +83,8 @@ CalibrationServer::CalibrationServer(ServerOptions options)
           case ReplyCache<SolveReply>::Seen::kNew:
             break;
         }
-        if (solves_.TryPush({request, context})) return;
+        if (solves_.TryPush({request, context}, SolveRequest::getCdrSerializedSize(request)))
+          return;
         solve_replies_.Abandon(context.requester, context.request_id);
         SolveReply reply;
         reply.status(STATUS_BUSY);

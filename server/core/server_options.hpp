@@ -22,10 +22,15 @@ struct ServerOptions {
   // cores); a slow solve never holds up ingest, administration or the other solver thread.
   int solver_threads = 2;
   // Requests queued beyond these are answered STATUS_BUSY at once. Defaults 256 batches
-  // (256 000 samples at most) and 64 solves.
+  // (256 000 samples at most) and 64 solves, and by bytes (each request's serialised size; a
+  // batch is at most dds::kMaxBatchBytes, a solve request dds::kMaxSolveRequestBytes): 64 MiB
+  // of batches and 32 MiB of solve requests, so that a flood of the largest requests the
+  // transport lets through holds at most that much memory.
   std::size_t max_queued_batches = 256;
   std::size_t max_queued_solves = 64;
   std::size_t max_queued_admin = 64;
+  std::size_t max_queued_batch_bytes = 64u << 20;
+  std::size_t max_queued_solve_bytes = 32u << 20;
   // Thresholds a result must pass to be activated (else it stays a candidate).
   ActivationThresholds thresholds;
   // The key of this server's ServerStatus; empty: "colocate-server/<workbench>".

@@ -12,6 +12,10 @@ target_compile_definitions(server_calibration_server_test PRIVATE
 colocate_add_test(server_reply_cache_test reply_cache_test.cpp)
 target_include_directories(server_reply_cache_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(server_reply_cache_test PRIVATE Threads::Threads)
+# BoundedQueue (header-only): the request queues' bounds by count and by bytes.
+colocate_add_test(server_bounded_queue_test bounded_queue_test.cpp)
+target_include_directories(server_bounded_queue_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(server_bounded_queue_test PRIVATE Threads::Threads)
 # Server processes driven by tests in this process:
 #   at_most_once     requests committed before a SIGKILL are answered after the restart from
 #                    their durable record, never run again;

@@ -209,5 +209,30 @@ TEST(ReplyCacheTest, ConcurrentResendsRunEachRequestExactlyOnce) {
   EXPECT_EQ(wrong_replies.load(), 0);
 }
 
+// Bounded by bytes as well as entries (issue 13: client ids and replies of megabytes were
+// cached without limit): the oldest answered replies go first, an in-progress entry stays.
+TEST(ReplyCacheTest, TheCacheIsBoundedByBytesDroppingTheOldestAnsweredFirst) {
+  Cache cache(/*capacity=*/100, /*max_bytes=*/1000);
+  const std::string big(300, 'r');
+  EXPECT_EQ(BeginWith(cache, "slow", 99).seen, Seen::kNew);  // in progress throughout
+  for (std::uint64_t id = 1; id <= 10; ++id) {
+    ASSERT_EQ(BeginWith(cache, "client", id).seen, Seen::kNew);
+    cache.Finish("client", id, big + std::to_string(id));
+  }
+  // About 1000 bytes hold three replies of ~306 bytes: requests 8, 9 and 10.
+  for (std::uint64_t id = 8; id <= 10; ++id) {
+    const Outcome o = BeginWith(cache, "client", id);
+    EXPECT_EQ(o.seen, Seen::kAnswered) << id;
+    EXPECT_EQ(o.cached, big + std::to_string(id));
+  }
+  EXPECT_EQ(BeginWith(cache, "slow", 99).seen, Seen::kInProgress) << "an in-progress entry went";
+  EXPECT_EQ(BeginWith(cache, "client", 1).seen, Seen::kNew) << "the oldest reply was kept";
+  // One reply larger than the whole bound still fits alone.
+  Cache tiny(/*capacity=*/100, /*max_bytes=*/10);
+  EXPECT_EQ(BeginWith(tiny, "c", 1).seen, Seen::kNew);
+  tiny.Finish("c", 1, big);
+  EXPECT_EQ(BeginWith(tiny, "c", 1).seen, Seen::kAnswered);
+}
+
 }  // namespace
 }  // namespace colocate::server
