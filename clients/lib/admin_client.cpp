@@ -115,11 +115,20 @@ AdminOutcome AdminClient::Rollback(const RollbackSpec& spec, std::chrono::millis
   wire::CheckName(spec.user, "user", /*allow_empty=*/true);
   wire::CheckName(spec.application, "application", /*allow_empty=*/true);
   wire::CheckText(spec.reason, "reason", wire::kMaxWireMessageChars);
+  // A device slot is the answering server's own: its workbench is this client's (empty: that).
+  if (spec.scope == storage::Scope::kDevice && !spec.workbench.empty() &&
+      spec.workbench != workbench_) {
+    throw std::invalid_argument("workbench: the device slot's workbench '" + spec.workbench +
+                                "' is not the workbench '" + workbench_ +
+                                "' whose server this client asks; connect to that one");
+  }
   RollbackRequest request;
   request.server_workbench(workbench_);
   request.kind(wire::ToWire(spec.kind));
   request.scope(wire::ToWire(spec.scope));
-  request.workbench(spec.workbench);
+  request.workbench(spec.scope == storage::Scope::kDevice && spec.workbench.empty()
+                        ? workbench_
+                        : spec.workbench);
   request.device(spec.device);
   request.user(spec.user);
   request.application(spec.application);

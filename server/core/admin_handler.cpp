@@ -238,6 +238,14 @@ AdminReply CalibrationServer::HandleRollback(storage::Reader& reader,
     if (filled.scope() == SCOPE_DEVICE && filled.workbench().empty()) {
       filled.workbench(options_.workbench);
     }
+    // A device slot of another workbench is not this server's to roll back (its database may
+    // hold rows of that name from an import): the request reached it by server_workbench.
+    if (filled.scope() == SCOPE_DEVICE && filled.workbench() != options_.workbench) {
+      throw wire::WireError("workbench", "'" + filled.workbench() +
+                                             "' is another workbench's "
+                                             "device slot; this server serves '" +
+                                             options_.workbench + "'");
+    }
     slot = wire::SlotFromWire(filled);
     actor = ActorOf(request.actor(), context);
     wire::CheckText(request.reason(), "reason", wire::kMaxWireMessageChars);
