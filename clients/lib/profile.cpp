@@ -140,6 +140,16 @@ Profile DecodeProfile(const UserProfile& message) {
     wire::CheckName(message.applications()[i], "applications[" + std::to_string(i) + "]");
     out.applications.push_back(message.applications()[i]);
   }
+  if (message.application_defaults().size() > storage::kMaxApplications) {
+    throw wire::WireError("application_defaults",
+                          "holds " + std::to_string(message.application_defaults().size()) +
+                              " entries, more than " + std::to_string(storage::kMaxApplications));
+  }
+  for (std::size_t i = 0; i < message.application_defaults().size(); ++i) {
+    wire::CheckName(message.application_defaults()[i],
+                    "application_defaults[" + std::to_string(i) + "]");
+    out.application_defaults.push_back(message.application_defaults()[i]);
+  }
   const PredictedColocationMsg& predicted = message.predicted_colocation();
   if (predicted.present()) {
     auto figure = [](double value, const char* name) {

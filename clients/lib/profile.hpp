@@ -92,6 +92,12 @@ struct Profile {
   // has a key of its own (ProfileSubscription waits for such an application's key instead of
   // composing it).
   std::vector<std::string> applications;
+  // In a user's application-independent profile: the applications whose defaults are published
+  // (ProfileSubscription waits for that key before composing).
+  std::vector<std::string> application_defaults;
+  // A composed profile: the revision of the application's defaults it holds (0: none). Its
+  // `revision` is the larger of the two keys'; a change of either is an update.
+  std::int64_t defaults_revision = 0;
   // Increases with every publication, across server restarts too: the server's start count
   // (epoch) in the high 32 bits, its change count (one counter for every key) in the low ones.
   // Printed as "epoch:change" (RevisionText). A composed profile has the larger of its two keys'.

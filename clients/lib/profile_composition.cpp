@@ -72,33 +72,28 @@ Profile ComposeProfile(const Profile& own, const Profile* defaults,
                                 "''s defaults, got user '" + defaults->user + "' application '" +
                                 defaults->application + "'");
   }
-  int view_from_defaults = 0, view_from_own = 0;
   for (const ResultRef& ref : defaults->results) {
     if (ref.source != SCOPE_APPLICATION) continue;  // device results: the same in both keys
     const ResultRef* mine = SlotOf(own, ref);
     if (mine != nullptr && mine->source != SCOPE_DEVICE) continue;  // the user's own wins
-    TakeSlot(out, *defaults, ref);
-    if (ref.kind == RESULT_VIEW) ++view_from_defaults;
-  }
-  for (const ResultRef& ref : out.results) {
-    if (ref.kind == RESULT_VIEW && ref.source == SCOPE_USER) ++view_from_own;
-  }
-  if (view_from_defaults > 0) {
-    if (view_from_own == 0) {
-      out.predicted_colocation = defaults->predicted_colocation;
-      out.predicted_colocation_missing = defaults->predicted_colocation_missing;
-    } else {
-      out.predicted_colocation.reset();
-      out.predicted_colocation_missing = "the eyes and head frame come partly from user '" +
-                                         own.user + "''s profile and partly from application '" +
-                                         application + "''s defaults: no prediction for the mix";
+    if (ref.kind == RESULT_VIEW) {
+      // A view result belongs to a user (the server refuses an application's), so the
+      // prediction, made of the view and device results, is the user's: none is taken over.
+      throw std::invalid_argument("ComposeProfile: application '" + application +
+                                  "''s defaults hold a view result (" +
+                                  std::to_string(ref.result_id) + "); eyes belong to a user");
     }
+    TakeSlot(out, *defaults, ref);
   }
-  std::sort(out.results.begin(), out.results.end(), [](const ResultRef& a, const ResultRef& b) {
-    const int ea = a.eye ? static_cast<int>(*a.eye) : -1,
-              eb = b.eye ? static_cast<int>(*b.eye) : -1;
-    return a.kind != b.kind ? a.kind < b.kind : ea < eb;
+  // The server's order: results by kind then eye, hotspots in result order (pivot, then
+  // touch), so that FindHotspot picks the same tip as from a pair's own key.
+  auto eye_rank = [](const ResultRef& r) { return r.eye ? static_cast<int>(*r.eye) : -1; };
+  std::sort(out.results.begin(), out.results.end(), [&](const ResultRef& a, const ResultRef& b) {
+    return a.kind != b.kind ? a.kind < b.kind : eye_rank(a) < eye_rank(b);
   });
+  std::stable_sort(out.hotspots.begin(), out.hotspots.end(),
+                   [](const Hotspot& a, const Hotspot& b) { return a.method < b.method; });
+  out.defaults_revision = defaults->revision;
   out.revision = std::max(own.revision, defaults->revision);
   out.updated_us = std::max(own.updated_us, defaults->updated_us);
   return out;

@@ -15,11 +15,11 @@ namespace colocate::client {
 // their product (server/core/state_publisher.hpp).
 //
 // `defaults` may be null (an application with no results of its own: the user's profile under
-// the application's name). The predicted colocation is the user's when no view slot (eyes, head
-// frame) comes from the defaults, the defaults' when every view slot does, and missing (with the
-// reason) for a mix of the two. Revision and update time are the larger of the two keys': the
-// server's revisions come from one counter, so the composed revision grows whenever either key
-// changes. Throws std::invalid_argument when `own` is not an application-independent profile or
+// the application's name). The predicted colocation is the user's (view results belong to a
+// user; defaults holding one are refused). Hotspots and results are in the server's order, so
+// FindHotspot picks the tip a pair's own key would. Revision and update time are the larger of
+// the two keys', defaults_revision the defaults' (an update of either changes the pair).
+// Throws std::invalid_argument when `own` is not an application-independent profile or
 // `defaults` not the application's defaults.
 Profile ComposeProfile(const Profile& own, const Profile* defaults, const std::string& application);
 

@@ -69,6 +69,15 @@ void ProfileSubscription::OnSample(const UserProfile& message) {
   std::optional<Profile> now;
   try {
     Profile decoded = DecodeProfile(message);
+    if (slot == &defaults_) {
+      for (const ResultRef& ref : decoded.results) {
+        if (ref.kind == RESULT_VIEW) {
+          throw wire::WireError("results", "application '" + application_ +
+                                               "''s defaults hold a view result; eyes belong "
+                                               "to a user");
+        }
+      }
+    }
     std::lock_guard<std::mutex> lock(mutex_);
     const std::optional<Profile>& held = *slot;
     if (held && decoded.revision < held->revision && decoded.updated_us <= held->updated_us) {
@@ -78,7 +87,8 @@ void ProfileSubscription::OnSample(const UserProfile& message) {
     *slot = std::move(decoded);
     now = CurrentLocked();
     if (before && now && before->application == now->application &&
-        before->revision == now->revision && before->updated_us == now->updated_us) {
+        before->revision == now->revision && before->updated_us == now->updated_us &&
+        before->defaults_revision == now->defaults_revision) {
       now.reset();  // a key changed underneath the one served: nothing new to serve
     }
   } catch (const std::exception& e) {
@@ -105,14 +115,19 @@ std::optional<Profile> ProfileSubscription::Current() const {
 
 std::optional<Profile> ProfileSubscription::WaitFor(std::chrono::milliseconds timeout) const {
   std::unique_lock<std::mutex> lock(mutex_);
-  // The user's own key arrives after the application's defaults (the server writes them
-  // first); when it lists this application among the pairs with a key of their own, that key
-  // follows it.
+  // Samples of several keys are not taken in the order the server wrote them (Fast DDS takes
+  // available samples by instance), so the user's own key says what else to wait for: the
+  // pair's key when the application has one with this user, else the application's defaults
+  // when it has them.
+  auto listed = [&](const std::vector<std::string>& apps) {
+    return std::find(apps.begin(), apps.end(), application_) != apps.end();
+  };
   changed_.wait_for(lock, timeout, [&] {
     if (specific_) return true;
     if (!own_) return false;
-    const auto& apps = own_->applications;
-    return application_.empty() || std::find(apps.begin(), apps.end(), application_) == apps.end();
+    if (application_.empty()) return true;
+    if (listed(own_->applications)) return false;
+    return !listed(own_->application_defaults) || defaults_.has_value();
   });
   return CurrentLocked();
 }
@@ -123,7 +138,8 @@ std::optional<Profile> ProfileSubscription::WaitForChange(const Profile& known,
   const bool changed = changed_.wait_for(lock, timeout, [&] {
     const auto current = CurrentLocked();
     return current &&
-           (current->application != known.application || current->revision != known.revision);
+           (current->application != known.application || current->revision != known.revision ||
+            current->defaults_revision != known.defaults_revision);
   });
   if (!changed) return std::nullopt;
   return CurrentLocked();

@@ -145,8 +145,8 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
       pairs_of_user[user].push_back(application);
     }
     std::vector<std::pair<std::string, std::string>> keys;
-    for (const std::string& application : reader_.Applications())
-      keys.emplace_back("", application);
+    const std::vector<std::string> applications = reader_.Applications();
+    for (const std::string& application : applications) keys.emplace_back("", application);
     for (const std::string& user : reader_.Users()) {
       keys.emplace_back(user, "");
       for (const std::string& application : pairs_of_user[user])
@@ -169,7 +169,8 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
             candidates);
         message = ToWireProfile(profile, workbench_, next_revision_, now_us);
         if (!user.empty() && application.empty()) {
-          message.applications(pairs_of_user[user]);  // the pairs the client waits for
+          message.applications(pairs_of_user[user]);  // the keys the client waits for
+          message.application_defaults(applications);
         }
       } catch (const std::exception& e) {
         ++report.profiles_failed;  // this key only: every other key is still published

@@ -164,10 +164,11 @@ calib::ChainUncertainty UncertaintyOf(const storage::Profile& profile, const Use
   return u;
 }
 
-// The server rebuilds every profile (users x applications) after each change and publishes only
-// those that changed; most share their inputs (one device state, a user's eyes for every
-// application). The prediction (some 12,000 perceived points) is therefore kept per input:
-// exact, since it depends on nothing else. Bounded: the whole cache is dropped past 4096 inputs.
+// The server rebuilds every profile key (users + applications + calibrated pairs) after each
+// change and publishes only those that changed; most share their inputs (one device state, a
+// user's eyes for every application). The prediction (some 12,000 perceived points) is therefore
+// kept per input: exact, since it depends on nothing else. Bounded: the whole cache is dropped past
+// 4096 inputs.
 calib::ColocationPrediction CachedPrediction(const calib::ChainUncertainty& u) {
   std::string why;  // checked first: a NaN would break the map's ordering
   if (!u.IsValid(&why)) throw std::invalid_argument(why);

@@ -55,21 +55,18 @@ Profile Own() {
   return p;
 }
 
-// sculpt's defaults: a left and a right eye, a touch and a pivot hotspot, a world frame (all
-// application scope), and the same device pivot the user's profile has underneath.
+// sculpt's defaults: a pivot and a touch hotspot and a world frame (application scope), and
+// the same device pivot the user's profile has underneath. No eyes: view results belong to a
+// user.
 Profile Defaults() {
   Profile p;
   p.application = "sculpt";
-  p.left_eye = Eye(-35.0, 20);
-  p.right_eye = Eye(33.0, 21);
   p.hotspots = {Tip(RESULT_PIVOT, 160.0, 22), Tip(RESULT_TOUCH, 12.0, 23)};
   LocalFrame world;
   world.X_screen_local.translation() = Eigen::Vector3d(250.0, 0.0, 0.0);
   world.result_id = 24;
   p.world_frame = world;
   p.results = {Ref(RESULT_PIVOT, SCOPE_APPLICATION, 22), Ref(RESULT_TOUCH, SCOPE_APPLICATION, 23),
-               Ref(RESULT_VIEW, SCOPE_APPLICATION, 20, EYE_LEFT),
-               Ref(RESULT_VIEW, SCOPE_APPLICATION, 21, EYE_RIGHT),
                Ref(RESULT_WORLD, SCOPE_APPLICATION, 24)};
   p.predicted_colocation = Predicted(3.0);
   p.revision = 9;
@@ -85,60 +82,44 @@ const ResultRef* Slot(const Profile& p, ResultKindCode kind, std::optional<EyeCo
 }
 
 TEST(ProfileCompositionTest, TheUsersOwnResultWinsThenTheApplicationsThenTheDevices) {
-  const Profile own = Own(), defaults = Defaults();
+  Profile own = Own();
+  own.hotspots.push_back(Tip(RESULT_TOUCH, 11.0, 12));  // alice's own touch hotspot
+  own.results.push_back(Ref(RESULT_TOUCH, SCOPE_USER, 12));
+  const Profile defaults = Defaults();
   const Profile p = ComposeProfile(own, &defaults, "sculpt");
   EXPECT_EQ(p.user, "alice");
   EXPECT_EQ(p.application, "sculpt");
-  // Left eye: alice's own beats the application's default.
-  EXPECT_DOUBLE_EQ(p.left_eye->p_receiver_eye.x(), -31.0);
-  EXPECT_EQ(Slot(p, RESULT_VIEW, EYE_LEFT)->source, SCOPE_USER);
-  // Right eye, touch hotspot, world frame: only the application has them.
-  ASSERT_TRUE(p.right_eye.has_value());
-  EXPECT_EQ(p.right_eye->result_id, 21);
+  EXPECT_DOUBLE_EQ(p.left_eye->p_receiver_eye.x(), -31.0);  // alice's own, untouched
+  // Touch: alice's own beats the application's default.
+  EXPECT_EQ(Slot(p, RESULT_TOUCH)->source, SCOPE_USER);
+  EXPECT_EQ(Slot(p, RESULT_TOUCH)->result_id, 12);
+  // Pivot: the application's default beats the workbench's device result (one pivot hotspot).
+  EXPECT_EQ(Slot(p, RESULT_PIVOT)->source, SCOPE_APPLICATION);
+  // World frame: only the application has one.
   ASSERT_TRUE(p.world_frame.has_value());
   EXPECT_EQ(p.world_frame->result_id, 24);
-  // Pivot: the application's default beats the workbench's device result (one pivot hotspot).
-  int pivots = 0;
-  for (const Hotspot& h : p.hotspots) {
-    if (h.method == RESULT_PIVOT) {
-      ++pivots;
-      EXPECT_EQ(h.result_id, 22);
-    }
-  }
-  EXPECT_EQ(pivots, 1);
-  EXPECT_EQ(Slot(p, RESULT_PIVOT)->source, SCOPE_APPLICATION);
-  EXPECT_EQ(p.hotspots.size(), 2u);
-  EXPECT_EQ(p.results.size(), 5u);  // one per slot
-  // The larger revision of the two keys; the user's list of pairs with keys of their own.
+  // Hotspots in the server's order, pivot then touch: FindHotspot("stylus") is the pivot tip,
+  // as from a pair's own key (the user's touch appended last would have won).
+  ASSERT_EQ(p.hotspots.size(), 2u);
+  EXPECT_EQ(p.hotspots[0].result_id, 22);
+  EXPECT_EQ(p.hotspots[1].result_id, 12);
+  EXPECT_EQ(p.FindHotspot("stylus")->result_id, 22);
+  EXPECT_EQ(p.results.size(), 4u);  // one per slot: pivot, touch, view left, world
+  // The larger revision of the two keys, the defaults' own; the user's list of pair keys.
   EXPECT_EQ(p.revision, 9);
+  EXPECT_EQ(p.defaults_revision, 9);
   EXPECT_EQ(p.updated_us, 900);
   EXPECT_EQ(p.applications, std::vector<std::string>{"paint"});
-}
-
-TEST(ProfileCompositionTest, ThePredictionIsOfTheKeyTheViewSlotsCameFromAndNoneForAMix) {
-  Profile own = Own();
-  const Profile defaults = Defaults();
-  // A mix (alice's left eye, the application's right): no prediction, and why.
-  Profile p = ComposeProfile(own, &defaults, "sculpt");
-  EXPECT_FALSE(p.predicted_colocation.has_value());
-  EXPECT_NE(p.predicted_colocation_missing.find("partly from user 'alice'"), std::string::npos)
-      << p.predicted_colocation_missing;
-  // Every view slot from the application's defaults: its prediction.
-  own.left_eye.reset();
-  own.results.pop_back();
-  own.predicted_colocation.reset();
-  own.predicted_colocation_missing = "both eyes must be calibrated";
-  p = ComposeProfile(own, &defaults, "sculpt");
-  ASSERT_TRUE(p.predicted_colocation.has_value());
-  EXPECT_DOUBLE_EQ(p.predicted_colocation->rms_mm, 3.0);
-  // No view slot from the defaults: the user's own prediction.
-  Profile no_eyes = defaults;
-  no_eyes.left_eye.reset();
-  no_eyes.right_eye.reset();
-  no_eyes.results.erase(no_eyes.results.begin() + 2, no_eyes.results.begin() + 4);
-  p = ComposeProfile(Own(), &no_eyes, "sculpt");
+  // The prediction is the user's: view and device results decide it, never the defaults.
   ASSERT_TRUE(p.predicted_colocation.has_value());
   EXPECT_DOUBLE_EQ(p.predicted_colocation->rms_mm, 1.5);
+}
+
+TEST(ProfileCompositionTest, DefaultsHoldingAViewResultAreRefused) {
+  Profile defaults = Defaults();
+  defaults.right_eye = Eye(33.0, 21);
+  defaults.results.push_back(Ref(RESULT_VIEW, SCOPE_APPLICATION, 21, EYE_RIGHT));
+  EXPECT_THROW(ComposeProfile(Own(), &defaults, "sculpt"), std::invalid_argument);
 }
 
 TEST(ProfileCompositionTest, WithoutDefaultsItIsTheUsersProfileUnderTheApplicationsName) {

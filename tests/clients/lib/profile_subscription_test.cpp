@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <future>
 #include <limits>
 #include <map>
 #include <thread>
@@ -145,6 +146,52 @@ TEST(ProfileSubscriptionTest, APairWithoutAKeyComposesTheUsersProfileWithTheAppl
   EXPECT_EQ(update->revision, 4);
   EXPECT_DOUBLE_EQ(update->world_frame->X_screen_local.translation().x(), 260.0);
   EXPECT_DOUBLE_EQ(update->left_eye->p_receiver_eye.x(), -31.0);
+}
+
+// Samples of several keys are not taken in the order written (Fast DDS takes available samples
+// by instance; a repaired burst often comes out of order): the user's own key, listing the
+// application's defaults, may come first, and even with the larger revision.
+TEST(ProfileSubscriptionTest, TheUsersKeyArrivingBeforeTheDefaultsWaitsForThemAndThenUpdates) {
+  const int domain = dds::testing::TestDomainId();
+  StatePublisher publisher(domain);
+  UserProfile alice = WithLeftEye(testing::ProfileMessage("alice", "", 5), -31.0);
+  alice.application_defaults({"sculpt"});
+  publisher.profiles.Write(alice);
+
+  Connection connection(TestConnectionOptions(domain));
+  ProfileSubscription subscription(connection, "alice", "sculpt");
+  auto first = std::async(std::launch::async, [&] { return subscription.WaitFor(20s); });
+  // alice's own key is here (Current composes it alone); the defaults are not yet written.
+  for (int i = 0; i < 400 && !subscription.Current(); ++i) std::this_thread::sleep_for(25ms);
+  const auto partial = subscription.Current();
+  ASSERT_TRUE(partial.has_value());
+  EXPECT_FALSE(partial->world_frame.has_value());
+
+  UserProfile defaults = testing::ProfileMessage("", "sculpt", 4);  // an older revision
+  LocalFrameMsg frame;
+  frame.present(true);
+  frame.p_screen_origin_mm({250.0, 0.0, 0.0});
+  frame.R_screen_local({1, 0, 0, 0, 1, 0, 0, 0, 1});
+  frame.result_id(20);
+  defaults.world_frame(frame);
+  ResultRefMsg ref;
+  ref.kind(RESULT_WORLD);
+  ref.source(SCOPE_APPLICATION);
+  ref.result_id(20);
+  defaults.results().push_back(ref);
+  publisher.profiles.Write(defaults);
+
+  const auto got = first.get();
+  ASSERT_TRUE(got.has_value());
+  ASSERT_TRUE(got->world_frame.has_value()) << "WaitFor served the user's key without the "
+                                               "application's defaults it lists";
+  EXPECT_EQ(got->revision, 5);  // the larger of the two
+  EXPECT_EQ(got->defaults_revision, 4);
+  // The same arrival seen as an update: a change of the defaults is one, although the larger
+  // revision stayed 5.
+  const auto update = subscription.WaitForChange(*partial, 10s);
+  ASSERT_TRUE(update.has_value()) << "the defaults' arrival was not an update";
+  EXPECT_TRUE(update->world_frame.has_value());
 }
 
 // A superseded sample that arrives after its key's newer one (Fast DDS 2.9 can deliver a

@@ -206,12 +206,12 @@ TEST_F(ServerTest, ALateJoinerAfterManyRepublicationsGetsOnlyTheNewestOfEveryKey
   for (const auto& [key, received] : revisions) {
     EXPECT_EQ(received.size(), 1u) << key << ": superseded revisions delivered";
   }
-  // A new application's world frame changes only that application's defaults: each user's
-  // own profile keeps the revision its eyes gave it (1 and 2), the defaults get 3 and 4.
-  EXPECT_EQ(revisions["alice/"], std::vector<long long>{FirstStartRevision(1)});
-  EXPECT_EQ(revisions["bob/"], std::vector<long long>{FirstStartRevision(2)});
+  // One counter: eyes 1 (alice) and 2 (bob); viewer's defaults 3, then each user's own profile
+  // (it lists the applications with defaults) 4 and 5; trainer's 6, then 7 and 8.
+  EXPECT_EQ(revisions["alice/"], std::vector<long long>{FirstStartRevision(7)});
+  EXPECT_EQ(revisions["bob/"], std::vector<long long>{FirstStartRevision(8)});
   EXPECT_EQ(revisions["/viewer"], std::vector<long long>{FirstStartRevision(3)});
-  EXPECT_EQ(revisions["/trainer"], std::vector<long long>{FirstStartRevision(4)});
+  EXPECT_EQ(revisions["/trainer"], std::vector<long long>{FirstStartRevision(6)});
 }
 
 // A restarted server's revisions exceed every earlier one (its start count is the high half), so
