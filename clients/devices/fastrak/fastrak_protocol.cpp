@@ -159,7 +159,14 @@ Eigen::Quaterniond EulerDegToQuaternion(double azimuth_deg, double elevation_deg
 
 Eigen::Vector3d QuaternionToEulerDeg(const Eigen::Quaterniond& q) {
   const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
-  const double elevation = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  const double cos_elevation = std::hypot(R(0, 0), R(1, 0));
+  const double elevation = std::atan2(-R(2, 0), cos_elevation);
+  if (cos_elevation < 1e-9) {
+    // Gimbal lock: azimuth and roll turn about the same axis and only their difference (or sum)
+    // is defined; the first and second columns are rounding noise there. Roll 0 is the choice:
+    // then R(0,1) = -sin(azimuth) and R(1,1) = cos(azimuth) at elevation +90 and -90 alike.
+    return {calib::RadToDeg(std::atan2(-R(0, 1), R(1, 1))), calib::RadToDeg(elevation), 0.0};
+  }
   const double azimuth = std::atan2(R(1, 0), R(0, 0));
   const double roll = std::atan2(R(2, 1), R(2, 2));
   return {calib::RadToDeg(azimuth), calib::RadToDeg(elevation), calib::RadToDeg(roll)};

@@ -144,7 +144,8 @@ std::string EncodeRecord(const FastrakConfig& config, int station, char status,
                          const Eigen::Quaterniond& q_transmitter_receiver, bool stylus = false);
 
 // Fastrak Euler angles (degrees: azimuth, elevation in [-90, 90], roll) of a rotation; the
-// inverse of EulerDegToQuaternion away from elevation +-90.
+// inverse of EulerDegToQuaternion away from elevation +-90. At elevation +-90 (gimbal lock) the
+// roll is 0 and the azimuth carries the rest, so the angles still give back the rotation.
 Eigen::Vector3d QuaternionToEulerDeg(const Eigen::Quaterniond& q);
 
 }  // namespace colocate::devices::fastrak

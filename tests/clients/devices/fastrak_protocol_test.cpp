@@ -193,6 +193,40 @@ TEST(FastrakProtocol, EncodedRecordsAreWhatTheParserReads) {
   EXPECT_EQ(text, "01   -4.09-155.33   1.00  90.00   0.00   0.00\r\n");
 }
 
+// Found by tests/fuzz/device_streams_fuzz: at elevation +-90 degrees (gimbal lock) azimuth and
+// roll turn about the same axis, and the Euler angles of the encoder came from atan2 of rounding
+// noise, so the simulated Fastrak sent another rotation. By hand: Rz(30) Ry(90) takes the
+// receiver's y axis to Rz(30) y = (-sin 30, cos 30, 0) = (-0.5, 0.866, 0); roll 0 is the choice.
+TEST(FastrakProtocol, EulerAnglesAtGimbalLockKeepTheRotation) {
+  for (double elevation : {90.0, -90.0}) {
+    const Eigen::Quaterniond q = EulerDegToQuaternion(30, elevation, 0);
+    const Eigen::Vector3d e = QuaternionToEulerDeg(q);
+    EXPECT_NEAR(e.x(), 30.0, 1e-6) << elevation;
+    EXPECT_NEAR(e.y(), elevation, 1e-6);
+    EXPECT_NEAR(e.z(), 0.0, 1e-6);
+    FastrakConfig c = Config(Units::kCentimetres, Format::kAscii, OrientationItem::kEuler);
+    const std::string text = EncodeRecord(c, 1, ' ', Eigen::Vector3d(100, 200, 300), q);
+    FastrakParser parser(c);
+    const auto records = FeedAll(parser, text);
+    ASSERT_EQ(records.size(), 1u) << text;
+    EXPECT_LT(records[0].q_transmitter_receiver.angularDistance(q), 1e-4) << text;
+    const Eigen::Vector3d y = records[0].q_transmitter_receiver * Eigen::Vector3d::UnitY();
+    EXPECT_NEAR(y.x(), -0.5, 1e-4);
+    EXPECT_NEAR(y.y(), std::sqrt(0.75), 1e-4);
+  }
+  // The fuzzer's input: azimuth 1, elevation 90, roll 0 read, re-encoded, read again.
+  FastrakConfig c = Config(Units::kCentimetres, Format::kAscii, OrientationItem::kEuler);
+  FastrakParser parser(c);
+  const auto first = FeedAll(parser, "01   10.00  20.00  30.00   1.00  90.00   0.00\r\n");
+  ASSERT_EQ(first.size(), 1u);
+  const std::string again =
+      EncodeRecord(c, 1, ' ', first[0].p_transmitter_mm, first[0].q_transmitter_receiver);
+  const auto second = FeedAll(parser, again);
+  ASSERT_EQ(second.size(), 1u) << again;
+  EXPECT_LT(second[0].q_transmitter_receiver.angularDistance(first[0].q_transmitter_receiver), 1e-4)
+      << again;
+}
+
 TEST(FastrakProtocol, BadConfigurationsNameTheField) {
   FastrakConfig c;
   c.stations = {false, false, false, false};
