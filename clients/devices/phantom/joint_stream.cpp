@@ -24,6 +24,9 @@ std::int64_t NowUs() {
       .count();
 }
 
+// A sample's line is under 200 bytes; a longer line than this is not the protocol.
+constexpr std::size_t kMaxLineBytes = 4096;
+
 const char* kFieldNames[] = {"t_us", "psi1", "psi2", "psi3", "psi4", "psi5", "psi6", "buttons"};
 
 }  // namespace
@@ -112,17 +115,22 @@ std::vector<JointSample> JointStreamParser::Feed(const char* data, std::size_t s
   partial_.append(data, size);
   std::vector<JointSample> out;
   std::size_t start = 0;
+  const auto too_long = [&] {
+    return JointStreamError(source_ + " line " + std::to_string(line_number_ + 1) +
+                            ": longer than " + std::to_string(kMaxLineBytes) +
+                            " bytes without a newline");
+  };
   for (std::size_t nl; (nl = partial_.find('\n', start)) != std::string::npos; start = nl + 1) {
+    // The same limit for a finished line as for an unfinished one, so that the verdict does not
+    // depend on where the reads cut the stream.
+    if (nl - start > kMaxLineBytes) throw too_long();
     if (auto s = ParseLine(partial_.substr(start, nl - start))) {
       s->arrival_us = arrival_us;
       out.push_back(*s);
     }
   }
   partial_.erase(0, start);
-  if (partial_.size() > 4096) {
-    throw JointStreamError(source_ + " line " + std::to_string(line_number_ + 1) +
-                           ": longer than 4096 bytes without a newline");
-  }
+  if (partial_.size() > kMaxLineBytes) throw too_long();
   return out;
 }
 

@@ -164,5 +164,30 @@ TEST(JointStream, AMalformedLineNamesItsLineAndField) {
   EXPECT_THROW(backwards.Feed(back.data(), back.size(), 0), devices::phantom::JointStreamError);
 }
 
+// Found by tests/fuzz/device_streams_fuzz: the 4096-byte line limit held only for a line still
+// unfinished at the end of a read, so a long line was refused or taken depending on how the
+// kernel cut the stream. Now it is refused however it arrives, naming its line.
+TEST(JointStream, ALineOverTheLimitIsRefusedWholeOrInPieces) {
+  for (const std::string& long_line :
+       {"#" + std::string(5000, 'x'), "100" + std::string(5000, ' ') + "0 0 0 0 0 0 0"}) {
+    const std::string text = "50 0 0 0 0 0 0 0\n" + long_line + "\n200 0 0 0 0 0 0 0\n";
+    for (std::size_t piece : {text.size(), std::size_t{7}}) {
+      devices::phantom::JointStreamParser parser("test");
+      std::size_t samples = 0;
+      try {
+        for (std::size_t at = 0; at < text.size(); at += piece) {
+          samples += parser.Feed(text.data() + at, std::min(piece, text.size() - at), 0).size();
+        }
+        ADD_FAILURE() << "a " << long_line.size() << "-byte line taken, fed in pieces of " << piece;
+      } catch (const devices::phantom::JointStreamError& e) {
+        EXPECT_NE(std::string(e.what()).find("test line 2: longer than 4096 bytes"),
+                  std::string::npos)
+            << e.what();
+      }
+      EXPECT_LE(samples, 1u);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace colocate
