@@ -56,7 +56,7 @@ echo "sanitize: build and unit tests $(( $(date +%s) - start )) s"
 
 mkdir -p "$build/fuzz-corpus/wire_messages"
 "$build/tests/fuzz/wire_seeds" "$build/fuzz-corpus/wire_messages"
-for target in csv_readers estimate_parsers wire_messages; do
+for target in csv_readers estimate_parsers device_streams wire_messages; do
   corpus="$build/fuzz-corpus/$target"
   findings="$build/fuzz-findings/$target"
   mkdir -p "$corpus" "$findings"

@@ -14,15 +14,18 @@ colocate_add_fuzzer(csv_readers_fuzz csv_readers_fuzz.cpp)
 target_link_libraries(csv_readers_fuzz PRIVATE colocate_io_registration colocate_io_tracker)
 colocate_add_fuzzer(estimate_parsers_fuzz estimate_parsers_fuzz.cpp)
 target_link_libraries(estimate_parsers_fuzz PRIVATE colocate_estimates)
+colocate_add_fuzzer(device_streams_fuzz device_streams_fuzz.cpp)
+target_link_libraries(device_streams_fuzz PRIVATE colocate_devices_fastrak colocate_devices_phantom)
 colocate_add_fuzzer(wire_messages_fuzz wire_messages_fuzz.cpp)
 target_link_libraries(wire_messages_fuzz PRIVATE colocate_wire colocate_dds)
 
 add_executable(wire_seeds wire_seeds.cpp)
 target_link_libraries(wire_seeds PRIVATE colocate_dds colocate_warnings)
 add_custom_target(colocate_fuzzers)
-add_dependencies(colocate_fuzzers csv_readers_fuzz estimate_parsers_fuzz wire_messages_fuzz wire_seeds)
+add_dependencies(colocate_fuzzers csv_readers_fuzz estimate_parsers_fuzz device_streams_fuzz
+                 wire_messages_fuzz wire_seeds)
 
-foreach(target csv_readers estimate_parsers)
+foreach(target csv_readers estimate_parsers device_streams)
   add_test(NAME fuzz_${target}_seeds
            COMMAND ${target}_fuzz -runs=0 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
   set_tests_properties(fuzz_${target}_seeds PROPERTIES LABELS fuzz)
