@@ -28,6 +28,7 @@ add_executable(colocate
   record_command.cpp
   acquire_command.cpp
   acquire_sources.cpp
+  acquire_stages.cpp
   record_samples.cpp
   apply_command.cpp
   workbench_command.cpp

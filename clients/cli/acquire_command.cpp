@@ -15,6 +15,7 @@
 #include "calib/geometry/rotation.hpp"
 #include "clients/acquire/stillness.hpp"
 #include "clients/cli/acquire_sources.hpp"
+#include "clients/cli/acquire_stages.hpp"
 #include "clients/cli/commands.hpp"
 #include "clients/cli/service_options.hpp"
 #include "clients/devices/fastrak/fastrak_device.hpp"
@@ -64,6 +65,10 @@ const char* kDescription =
     "                result; --pre-corrected sends them as given). Requirement: the rotations'\n"
     "                spread about their least-turned axis (the solve's own measure) at least\n"
     "                --min-spread-deg (default 15). Samples 12..60 by default.\n"
+    "  touch         the receiver's readings with its hotspot held on one fixed point, --point\n"
+    "                X,Y,Z (transmitter frame, mm), turned between holds; raw, corrected as for\n"
+    "                pivot (--pre-corrected: as given). Requirement: the orientations' spread as\n"
+    "                for pivot (--min-spread-deg, default 15). Samples 8..40 by default.\n"
     "  tracker-link  the arm's joint readings (--phantom, the joint-stream protocol of\n"
     "                clients/devices/README.md) with the raw reading of the receiver on its\n"
     "                stylus, taken when both are still (the arm: every joint within\n"
@@ -72,114 +77,6 @@ const char* kDescription =
     "                Solved as --kind tracker (--solve-options OPTIONS.json for its options).\n"
     "Exit codes as for `colocate solve`: 0 solved and active, 3 stored as a candidate, 1 an\n"
     "error (a device lost before the requirement was met: what was recorded is kept), 2 usage.";
-
-// What one kind needs of a still tracker window: the sample it makes (or why it refuses one),
-// its coverage so far, whether its requirement is met and what to do next.
-class Stage {
- public:
-  virtual ~Stage() = default;
-  virtual std::optional<storage::Measurement> Make(const acquire::StillSample& s,
-                                                   std::string* refused) = 0;
-  virtual void Taken(const acquire::StillSample& s) = 0;
-  virtual bool Met() const = 0;
-  virtual json Coverage() const = 0;
-  virtual std::string Progress() const = 0;
-  virtual std::string Advice() const = 0;
-  virtual storage::ResultKind result_kind() const = 0;
-};
-
-class PivotStage : public Stage {
- public:
-  PivotStage(bool raw, double min_spread_rad) : raw_(raw), min_spread_rad_(min_spread_rad) {}
-  std::optional<storage::Measurement> Make(const acquire::StillSample& s, std::string*) override {
-    return storage::PivotPose{io::ToPoseRecord(s.X_mean), raw_};
-  }
-  void Taken(const acquire::StillSample& s) override {
-    taken_.push_back(s.X_mean);
-    coverage_ = acquire::PivotCoverageOf(taken_);
-  }
-  bool Met() const override { return coverage_.rotation_spread_rad >= min_spread_rad_; }
-  json Coverage() const override {
-    return {{"spread_deg", calib::RadToDeg(coverage_.rotation_spread_rad)},
-            {"max_angle_deg", calib::RadToDeg(coverage_.max_angle_rad)}};
-  }
-  std::string Progress() const override {
-    return "spread " + Fixed(calib::RadToDeg(coverage_.rotation_spread_rad)) + " of " +
-           Fixed(calib::RadToDeg(min_spread_rad_)) + " degrees";
-  }
-  std::string Advice() const override {
-    if (Met()) return "";
-    if (coverage_.max_angle_rad < min_spread_rad_) {
-      return "tilt the stylus further from the poses so far (widest angle " +
-             Fixed(calib::RadToDeg(coverage_.max_angle_rad)) + " degrees)";
-    }
-    return "turn the stylus about another axis, or twist it about its own (spread " +
-           Fixed(calib::RadToDeg(coverage_.rotation_spread_rad)) + " of " +
-           Fixed(calib::RadToDeg(min_spread_rad_)) + " degrees about the least-turned axis)";
-  }
-  storage::ResultKind result_kind() const override { return storage::ResultKind::kPivot; }
-
- private:
-  bool raw_;
-  double min_spread_rad_;
-  std::vector<Eigen::Isometry3d> taken_;
-  acquire::PivotCoverage coverage_;
-};
-
-// The rigid link: the arm's still readings with the receiver's. Coverage: samples near the
-// transmitter (where its field is strong and the table starts) and the 100 mm cells visited.
-class LinkStage : public Stage {
- public:
-  LinkStage(const acquire::JointWindow& arm, double near_mm, long min_near)
-      : arm_(arm), near_mm_(near_mm), min_near_(min_near) {}
-  std::optional<storage::Measurement> Make(const acquire::StillSample& s,
-                                           std::string* refused) override {
-    const auto psi = arm_.StillMean();
-    if (!psi) {
-      *refused = "the arm was moving while the tracker was still (joint deviation " +
-                 Fixed(arm_.deviation_rad(), 4) + " rad): hold both still";
-      return std::nullopt;
-    }
-    storage::TrackerLinkSample m;
-    m.X_transmitter_receiver = io::ToPoseRecord(s.X_mean);
-    m.has_joints = true;
-    m.psi_rad = *psi;
-    last_psi_ = *psi;
-    return m;
-  }
-  void Taken(const acquire::StillSample& s) override {
-    const Eigen::Vector3d p = s.X_mean.translation();
-    if (p.norm() <= near_mm_) ++near_;
-    cells_.insert({static_cast<int>(std::floor(p.x() / 100)),
-                   static_cast<int>(std::floor(p.y() / 100)),
-                   static_cast<int>(std::floor(p.z() / 100))});
-  }
-  bool Met() const override { return near_ >= min_near_; }
-  json Coverage() const override {
-    return {{"near_source", near_},
-            {"cells_100mm", cells_.size()},
-            {"psi_rad", last_psi_},
-            {"arm_t_us", arm_.latest_t_us()}};
-  }
-  std::string Progress() const override {
-    return std::to_string(near_) + " near the source, " + std::to_string(cells_.size()) +
-           " cells of 100 mm visited";
-  }
-  std::string Advice() const override {
-    if (Met()) return "";
-    return "bring the stylus closer to the transmitter: " + std::to_string(near_) + " of " +
-           std::to_string(min_near_) + " samples within " + Fixed(near_mm_, 0) + " mm";
-  }
-  storage::ResultKind result_kind() const override { return storage::ResultKind::kTracker; }
-
- private:
-  const acquire::JointWindow& arm_;
-  double near_mm_;
-  long min_near_;
-  long near_ = 0;
-  std::array<double, 6> last_psi_{};
-  std::set<std::tuple<int, int, int>> cells_;
-};
 
 // Enter presses waiting on standard input (each newline is one); at its end, *open = false.
 int EnterPresses(bool* open) {
@@ -215,8 +112,9 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
       {"auto", "",
        "non-interactive: samples on stillness only, ends by itself, solves (without it: a "
        "sample on Enter or the stylus button, when still; refused while moving)"},
-      {"min-samples", "N", "never end before N samples (default 12 pivot, 100 tracker-link)"},
-      {"max-samples", "N", "end at N samples (default 60 pivot, 5000 tracker-link)"},
+      {"min-samples", "N",
+       "never end before N samples (default 12 pivot, 8 touch, 100 tracker-link)"},
+      {"max-samples", "N", "end at N samples (default 60 pivot, 40 touch, 5000 tracker-link)"},
       {"still-mm", "MM", "stillness: position bound, mm (default 1)"},
       {"still-deg", "DEG", "stillness: rotation bound, degrees (default 0.5)"},
       {"still-s", "S", "stillness: how long, in seconds of records (default 0.5)"},
@@ -224,11 +122,14 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
        "tracker-link: the arm's stillness bound per joint (default 0.002)"},
       {"rate-hz", "HZ", "records per second of the station (default 120 / enabled stations)"},
       {"min-spread-deg", "DEG",
-       "pivot: the rotation spread required, RMS about the least-turned axis (default 15; the "
+       "pivot, touch: the rotation spread required, RMS about the least-turned axis (default 15; "
+       "the "
        "solve refuses below 10)"},
       {"near-mm", "MM", "tracker-link: near the source means within this of it (default 300)"},
       {"min-near", "N", "tracker-link: near-source samples required (default 10)"},
-      {"pre-corrected", "", "pivot: send the readings as corrected ones (no upstream tracker)"},
+      {"pre-corrected", "",
+       "pivot, touch: send the readings as corrected ones (no upstream tracker)"},
+      {"point", "X,Y,Z", "touch: the fixed point touched, transmitter frame, mm"},
       {"solve-options", "OPTIONS.json", "solver options for the final solve"},
       {"byte-log", "FILE", "keep every byte the tracker sent, for fastrak-log:FILE later"},
       {"device-timeout-s", "S", "a device silent this long is an error (default 3)"},
@@ -246,10 +147,15 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
     throw UsageError(e.what());
   }
   const bool link = kind == storage::MeasurementKind::kTrackerLink;
-  if (kind != storage::MeasurementKind::kPivot && !link) {
+  const bool touch = kind == storage::MeasurementKind::kTouch;
+  if (kind != storage::MeasurementKind::kPivot && !link && !touch) {
     throw UsageError(std::string("acquire --kind ") + storage::ToString(kind) +
-                     ": not acquired from devices yet (pivot and tracker-link are); record its "
-                     "files with `colocate record`");
+                     ": not acquired from devices yet (pivot, touch and tracker-link are); "
+                     "record its files with `colocate record`");
+  }
+  if (touch != args.Has("point")) {
+    throw UsageError(touch ? "acquire --kind touch needs --point X,Y,Z (the touched point, mm)"
+                           : "--point applies to --kind touch only");
   }
   const bool interactive = !args.Has("auto");
   if (!args.Has("tracker")) throw UsageError("acquire needs --tracker");
@@ -261,11 +167,11 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
     throw UsageError("--head-station and --eye apply to --kind eye-alignment only");
   }
   if (link && args.Has("pre-corrected"))
-    throw UsageError("--pre-corrected applies to --kind pivot");
+    throw UsageError("--pre-corrected applies to --kind pivot and touch");
   TrackerSpec tracker = ParseTrackerSpec(args.Required("tracker"));
   tracker.options.byte_log_path = args.Get("byte-log", "");
-  const long min_samples = args.Integer("min-samples", link ? 100 : 12);
-  const long max_samples = args.Integer("max-samples", link ? 5000 : 60);
+  const long min_samples = args.Integer("min-samples", link ? 100 : touch ? 8 : 12);
+  const long max_samples = args.Integer("max-samples", link ? 5000 : touch ? 40 : 60);
   if (min_samples < 3 || max_samples < min_samples || max_samples > 100000) {
     throw UsageError("--min-samples must be at least 3 and --max-samples at least it, got " +
                      std::to_string(min_samples) + " and " + std::to_string(max_samples));
@@ -318,25 +224,32 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   if (link) {
     stage = std::make_unique<LinkStage>(arm_window, args.Number("near-mm", 300.0),
                                         args.Integer("min-near", 10));
+  } else if (touch) {
+    const std::vector<double> p = ParseNumberList(args.Required("point"), 3, "--point");
+    stage =
+        std::make_unique<TouchStage>(Eigen::Vector3d(p[0], p[1], p[2]), !args.Has("pre-corrected"),
+                                     calib::DegToRad(args.Number("min-spread-deg", 15.0)));
   } else {
     stage = std::make_unique<PivotStage>(!args.Has("pre-corrected"),
                                          calib::DegToRad(args.Number("min-spread-deg", 15.0)));
   }
-  events.Emit("start",
-              {{"kind", storage::ToString(kind)},
-               {"session", session.session},
-               {"tracker", tracker.path},
-               {"resumed_from_seq", resumed_from},
-               {"window_records", still.WindowRecords()},
-               {"trigger", interactive ? "enter-or-button" : "stillness"}},
-              std::string("acquiring ") + storage::ToString(kind) + " into session '" +
-                  session.session + "' from " + tracker.path +
-                  (resumed_from > 0
-                       ? " (resuming after " + std::to_string(resumed_from) + " durable samples)"
-                       : "") +
-                  (link ? ": hold the stylus still, then move it to the next place"
-                        : ": hold the stylus still on the divot, then tilt it to the next pose") +
-                  (interactive ? "; press Enter (or the stylus button) to take each sample" : ""));
+  events.Emit(
+      "start",
+      {{"kind", storage::ToString(kind)},
+       {"session", session.session},
+       {"tracker", tracker.path},
+       {"resumed_from_seq", resumed_from},
+       {"window_records", still.WindowRecords()},
+       {"trigger", interactive ? "enter-or-button" : "stillness"}},
+      std::string("acquiring ") + storage::ToString(kind) + " into session '" + session.session +
+          "' from " + tracker.path +
+          (resumed_from > 0
+               ? " (resuming after " + std::to_string(resumed_from) + " durable samples)"
+               : "") +
+          (link    ? ": hold the stylus still, then move it to the next place"
+           : touch ? ": hold the hotspot still on the point, then turn the hand"
+                   : ": hold the stylus still on the divot, then tilt it to the next pose") +
+          (interactive ? "; press Enter (or the stylus button) to take each sample" : ""));
 
   const auto done = [&] {
     return next_seq >= max_samples || (stage->Met() && next_seq >= min_samples);

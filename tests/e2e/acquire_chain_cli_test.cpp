@@ -2,6 +2,7 @@
 // field and noise, through the real serial path) corrected by the server with the tracker result
 // of the same simulated workbench, calibrated upstream from raw files as a workbench does.
 #include <Eigen/Geometry>
+#include <set>
 #include <sstream>
 
 #include "clients/io/csv_table.hpp"
@@ -160,7 +161,9 @@ TEST_F(AcquireChainCliTest, TheTrackerLinkFromTheArmAndTheFastrakTogether) {
           ",units=cm,format=ascii --phantom tcp:127.0.0.1:" + std::to_string(arm->port()),
       &out);
   const json solved = SolvedEvent(out);
-  std::size_t refused = 0, mispaired = 0;
+  std::size_t refused = 0, mispaired = 0, last_missing = 0;
+  std::set<std::array<double, 3>> visited;
+  std::array<double, 3> lo{1e9, 1e9, 1e9}, hi{-1e9, -1e9, -1e9};
   {
     std::istringstream in(out);
     for (std::string line; std::getline(in, line);) {
@@ -168,6 +171,29 @@ TEST_F(AcquireChainCliTest, TheTrackerLinkFromTheArmAndTheFastrakTogether) {
       const json e = json::parse(line);
       if (e.value("event", "") == "refused") ++refused;
       if (e.value("event", "") != "sample") continue;
+      // Guidance on coverage: the cells of the region sampled so far (the box the visited
+      // 100 mm cells span) still without a sample, counted, and the nearest one named.
+      const auto cell = e.at("cell_mm").get<std::array<double, 3>>();
+      visited.insert(cell);
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], cell[a]);
+        hi[a] = std::max(hi[a], cell[a]);
+      }
+      std::size_t box = 1;
+      for (int a = 0; a < 3; ++a)
+        box *= static_cast<std::size_t>(std::lround((hi[a] - lo[a]) / 100)) + 1;
+      EXPECT_EQ(e.value("cells_missing", std::size_t{0}), box - visited.size()) << line;
+      if (box > visited.size()) {
+        const auto next = e.at("next_cell_mm").get<std::array<double, 3>>();
+        EXPECT_EQ(visited.count(next), 0u) << "a visited cell named as missing: " << line;
+        for (int a = 0; a < 3; ++a) {
+          EXPECT_GE(next[a], lo[a]);
+          EXPECT_LE(next[a], hi[a]);
+        }
+      } else {
+        EXPECT_TRUE(e.at("next_cell_mm").is_null()) << line;
+      }
+      last_missing = e.value("cells_missing", std::size_t{0});
       // Every pair is the arm's and the receiver's reading of the same hold.
       const std::uint64_t hold = e.value("last_record", std::uint64_t{0}) / kPeriod;
       const auto& want = link.samples[hold % link.samples.size()].psi_rad;
@@ -184,8 +210,12 @@ TEST_F(AcquireChainCliTest, TheTrackerLinkFromTheArmAndTheFastrakTogether) {
     }
   }
   EXPECT_EQ(mispaired, 0u);
-  std::printf("tracker link: exit %d, %d samples, %zu holds refused, lifecycle %s\n", code,
-              solved.value("samples", 0), refused, solved.value("lifecycle", "").c_str());
+  std::printf(
+      "tracker link: exit %d, %d samples, %zu holds refused, lifecycle %s; %zu cells of "
+      "100 mm visited, %zu of their box without a sample\n",
+      code, solved.value("samples", 0), refused, solved.value("lifecycle", "").c_str(),
+      visited.size(), last_missing);
+  EXPECT_GT(visited.size(), 1u);
   ASSERT_EQ(code, 0) << out;
   EXPECT_EQ(solved.value("samples", 0), 300);
   EXPECT_EQ(solved.value("lifecycle", ""), "active") << solved.dump();

@@ -110,6 +110,45 @@ TEST_F(AcquireCliTest, APivotStageFromTheSimulatedFastrakIsAcquiredSolvedAndActi
   EXPECT_LT((Eigen::Vector3d(pivot[0], pivot[1], pivot[2]) - kPivot).norm(), 2.0) << pivot.dump();
 }
 
+// Hotspot by touch at one fixed point: the hand turned between holds (the pivot test's
+// orientations) with its hotspot kept on kPivot. The server's offset is the truth within noise.
+TEST_F(AcquireCliTest, ATouchStageAtOneFixedPointIsAcquiredSolvedAndActive) {
+  const Eigen::Vector3d p_receiver_hotspot(12.0, -38.0, 55.0);
+  std::vector<Eigen::Isometry3d> poses = PivotPoses();
+  for (auto& X : poses) X.translation() = kPivot - X.linear() * p_receiver_hotspot;
+  sim::SimulatedFastrak fake(sim::HoldAndMove(poses, kHold, kMove), Undistorted());
+  std::string out;
+  const int code = Client(
+      "acquire --kind touch --session hand --auto --json --pre-corrected --point 40,310,280 "
+      "--tracker fastrak:" +
+          fake.device_path(),
+      &out);
+  ASSERT_EQ(code, 0) << out;
+  const auto events = Events(out);
+  const auto samples = OfType(events, "sample");
+  ASSERT_GE(samples.size(), 8u) << out;  // --min-samples' default for touch
+  ASSERT_LE(samples.size(), 16u) << out;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_EQ(samples[i].value("seq", -1), static_cast<int>(i));
+    const auto last = samples[i].value("last_record", std::uint64_t{0});
+    EXPECT_LT(last % (kHold + kMove), kHold) << "touch " << i << " taken while moving";
+  }
+  EXPECT_GE(samples.back().value("spread_deg", 0.0), 15.0);
+  // Guidance after each touch until the spread is met names the point.
+  const auto guidance = OfType(events, "guidance");
+  ASSERT_FALSE(guidance.empty());
+  EXPECT_NE(guidance[0].value("message", "").find("(40.0, 310.0, 280.0) mm"), std::string::npos)
+      << guidance[0].dump();
+  const json solved = OfType(events, "solved").at(0);
+  EXPECT_EQ(solved.value("lifecycle", ""), "active") << solved.dump();
+  const json result = ClientJson("result get " + std::to_string(solved.value("result_id", 0)));
+  const json c = result["estimate"]["hotspot_offset_mm"];
+  ASSERT_TRUE(c.is_array()) << result.dump(2);
+  const double error = (Eigen::Vector3d(c[0], c[1], c[2]) - p_receiver_hotspot).norm();
+  std::printf("touch: %zu touches, hotspot %.3f mm from the truth\n", samples.size(), error);
+  EXPECT_LT(error, 2.0) << c.dump();
+}
+
 // The tip and pivot of a stored pivot result.
 std::pair<Eigen::Vector3d, Eigen::Vector3d> TipAndPivot(const json& result) {
   const json& e = result["estimate"];
