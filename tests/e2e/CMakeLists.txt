@@ -79,6 +79,18 @@ target_compile_definitions(e2e_acquire_cli_test PRIVATE
   COLOCATE_BINARY="$<TARGET_FILE:colocate>"
   COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
 
+# `colocate acquire` without --auto under a pseudo-terminal: a sample on Enter.
+colocate_add_test(e2e_acquire_terminal_cli_test acquire_terminal_cli_test.cpp
+                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+target_include_directories(e2e_acquire_terminal_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(e2e_acquire_terminal_cli_test PRIVATE colocate_dds colocate_wire
+                      colocate_storage colocate_sim_fastrak colocate_calib_geometry
+                      nlohmann_json::nlohmann_json util)
+add_dependencies(e2e_acquire_terminal_cli_test colocate colocate-server)
+target_compile_definitions(e2e_acquire_terminal_cli_test PRIVATE
+  COLOCATE_BINARY="$<TARGET_FILE:colocate>"
+  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
+
 # `colocate acquire` of raw pivot readings corrected by the upstream tracker result.
 colocate_add_test(e2e_acquire_chain_cli_test acquire_chain_cli_test.cpp
                   ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
