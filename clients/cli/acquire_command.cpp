@@ -169,6 +169,9 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   if (link && args.Has("pre-corrected"))
     throw UsageError("--pre-corrected applies to --kind pivot and touch");
   TrackerSpec tracker = ParseTrackerSpec(args.Required("tracker"));
+  // Checked before anything connects: a usage error is exit 2, whatever the server.
+  const std::vector<double> point =
+      touch ? ParseNumberList(args.Required("point"), 3, "--point") : std::vector<double>{};
   tracker.options.byte_log_path = args.Get("byte-log", "");
   const long min_samples = args.Integer("min-samples", link ? 100 : touch ? 8 : 12);
   const long max_samples = args.Integer("max-samples", link ? 5000 : touch ? 40 : 60);
@@ -225,7 +228,7 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
     stage = std::make_unique<LinkStage>(arm_window, args.Number("near-mm", 300.0),
                                         args.Integer("min-near", 10));
   } else if (touch) {
-    const std::vector<double> p = ParseNumberList(args.Required("point"), 3, "--point");
+    const std::vector<double>& p = point;
     stage =
         std::make_unique<TouchStage>(Eigen::Vector3d(p[0], p[1], p[2]), !args.Has("pre-corrected"),
                                      calib::DegToRad(args.Number("min-spread-deg", 15.0)));

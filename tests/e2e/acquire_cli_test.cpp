@@ -276,6 +276,17 @@ TEST_F(AcquireCliTest, UsageErrorsNameTheOption) {
   EXPECT_EQ(Run("acquire --kind pivot --session s --auto --tracker fastrak:/dev/x,units=mm", &out),
             2);
   EXPECT_NE(out.find("units=mm: must be cm or in"), std::string::npos) << out;
+  EXPECT_EQ(Run("acquire --kind touch --session s --auto --tracker fastrak:/dev/x", &out), 2);
+  EXPECT_NE(out.find("--kind touch needs --point X,Y,Z"), std::string::npos) << out;
+  EXPECT_EQ(
+      Run("acquire --kind touch --session s --auto --point 1,2 --tracker fastrak:/dev/x", &out), 2);
+  EXPECT_NE(out.find("--point"), std::string::npos) << out;
+  EXPECT_EQ(
+      Run("acquire --kind pivot --session s --auto --point 1,2,3 --tracker fastrak:/dev/x", &out),
+      2);
+  EXPECT_NE(out.find("--point applies to --kind touch only"), std::string::npos) << out;
+  EXPECT_EQ(Run("acquire --kind world --session s --auto --tracker fastrak:/dev/x", &out), 2);
+  EXPECT_NE(out.find("not acquired from devices yet"), std::string::npos) << out;
 }
 
 }  // namespace
