@@ -100,7 +100,12 @@ std::optional<JointSample> JointStreamParser::ParseLine(const std::string& raw) 
                              " rad is beyond two turns: not a joint reading in radians");
     }
   }
-  s.buttons = static_cast<unsigned>(integer(7));
+  const long long buttons = integer(7);
+  if (buttons > 0xffffffffLL) {
+    throw JointStreamError(where() + ": field buttons '" + fields[7] +
+                           "' is wider than a 32-bit mask");
+  }
+  s.buttons = static_cast<unsigned>(buttons);
   if (samples_ > 0 && s.t_us <= last_t_us_) {
     throw JointStreamError(where() + ": field t_us " + fields[0] + " does not increase (previous " +
                            std::to_string(last_t_us_) + ")");

@@ -12,7 +12,7 @@
 //   link 2 when the model says "joint3": "relative", absolute (from the base) when it says
 //   "absolute". Signs as the model's table: a positive reading turns its joint about the
 //   table's z_j axis.
-// - buttons: a decimal bit mask, bit 0 the stylus button (1 pressed).
+// - buttons: a decimal bit mask of at most 32 bits, bit 0 the stylus button (1 pressed).
 // Fields are separated by spaces or tabs; '#' starts a comment line; an empty line is skipped.
 // The first line may be a header `# colocate-joints 1 joint3=relative|absolute`, which says how
 // psi3 is sent (the reader checks it against the model's).

@@ -159,6 +159,17 @@ TEST(JointStream, AMalformedLineNamesItsLineAndField) {
     EXPECT_NE(std::string(e.what()).find("line 3: field psi3 'zero'"), std::string::npos)
         << e.what();
   }
+  // A buttons mask beyond 32 bits is refused, not read modulo 2^32 (4294967297 would have been
+  // a pressed button).
+  devices::phantom::JointStreamParser wide("test");
+  const std::string wide_text = "100 0 0 0 0 0 0 4294967297\n";
+  try {
+    wide.Feed(wide_text.data(), wide_text.size(), 0);
+    ADD_FAILURE() << "buttons 4294967297 taken";
+  } catch (const devices::phantom::JointStreamError& e) {
+    EXPECT_NE(std::string(e.what()).find("line 1: field buttons '4294967297'"), std::string::npos)
+        << e.what();
+  }
   devices::phantom::JointStreamParser backwards("test");
   const std::string back = "200 0 0 0 0 0 0 0\n100 0 0 0 0 0 0 0\n";
   EXPECT_THROW(backwards.Feed(back.data(), back.size(), 0), devices::phantom::JointStreamError);
