@@ -53,7 +53,9 @@ std::string FormatJointLine(const JointSample& sample);
 // The header line (with its newline) for a stream whose psi3 is absolute or relative.
 std::string JointStreamHeader(bool joint3_absolute);
 
-// Splits bytes into lines and parses them. Throws JointStreamError on a malformed line.
+// Splits bytes into lines and parses them. Throws JointStreamError on a malformed line (or one
+// over 4096 bytes, however the bytes were cut into Feed calls); after that the parser is spent
+// (the lines before the bad one are still buffered): make a new one to read on.
 class JointStreamParser {
  public:
   explicit JointStreamParser(std::string source_name) : source_(std::move(source_name)) {}
