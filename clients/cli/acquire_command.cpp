@@ -140,12 +140,7 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   const Args args(argv, specs);
   if (PrintHelpIfAsked(args, kUsage, kDescription, specs)) return 0;
   RequireNoPositional(args);
-  storage::MeasurementKind kind;
-  try {
-    kind = storage::ParseMeasurementKind(args.Required("kind"), "--kind");
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  const storage::MeasurementKind kind = MeasurementKindFrom(args);
   const bool link = kind == storage::MeasurementKind::kTrackerLink;
   const bool touch = kind == storage::MeasurementKind::kTouch;
   if (kind != storage::MeasurementKind::kPivot && !link && !touch) {

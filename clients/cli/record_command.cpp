@@ -110,12 +110,7 @@ int RunRecordCommand(const std::vector<std::string>& argv) {
   const Args args(argv, specs);
   if (PrintHelpIfAsked(args, kUsage, kDescription, specs)) return 0;
   RequireNoPositional(args);
-  storage::MeasurementKind kind;
-  try {
-    kind = storage::ParseMeasurementKind(args.Required("kind"), "--kind");
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  const storage::MeasurementKind kind = MeasurementKindFrom(args);
   if (args.Has("samples") == args.Has("simulate")) {
     throw UsageError("give exactly one of --samples FILE.csv and --simulate");
   }

@@ -53,6 +53,14 @@ std::chrono::milliseconds TimeoutFrom(const Args& args) {
 
 std::string WorkbenchFrom(const Args& args) { return args.Get("workbench", "bench-1"); }
 
+storage::MeasurementKind MeasurementKindFrom(const Args& args) {
+  try {
+    return storage::ParseMeasurementKind(args.Required("kind"), "--kind");
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+}
+
 std::int64_t ParseResultId(const std::string& text, const std::string& what) {
   std::size_t used = 0;
   long long id = 0;

@@ -7,6 +7,7 @@
 
 #include "clients/lib/connection.hpp"
 #include "idl/cli/args.hpp"
+#include "storage/names.hpp"
 
 // The options every client command of the DDS service shares (record, solve, profile, history,
 // activate, rollback): where the server is and how long to wait for it.
@@ -28,6 +29,8 @@ std::chrono::milliseconds TimeoutFrom(const Args& args);
 // one whose server is to answer an administration request (history, result, activate, rollback,
 // and the reads of chain, rederive and report). Only that workbench's server answers.
 std::string WorkbenchFrom(const Args& args);
+// --kind as a measurement kind; UsageError naming the known kinds otherwise.
+storage::MeasurementKind MeasurementKindFrom(const Args& args);
 // A result id as the user typed it: UsageError "<what> must be a positive integer, got '...'".
 std::int64_t ParseResultId(const std::string& text, const std::string& what);
 
