@@ -22,7 +22,7 @@ eprosima::fastdds::dds::TopicDescription* ProfileTopic(dds::Participant& partici
     return detail::KeyFilteredTopic<UserProfilePubSubType>(participant, dds::kUserProfileTopic,
                                                            "user", user);
   }
-  eprosima::fastdds::dds::TypeSupport type(new UserProfilePubSubType());
+  eprosima::fastdds::dds::TypeSupport type = dds::TypeSupportOf<UserProfilePubSubType>();
   if (user.find('\'') != std::string::npos || application.find('\'') != std::string::npos) {
     return participant.GetTopic(dds::kUserProfileTopic, type);
   }
@@ -54,7 +54,7 @@ ProfileSubscription::~ProfileSubscription() { reader_.reset(); }
 
 void ProfileSubscription::OnSample(const UserProfile& message) {
   // Which of this subscription's keys the sample is (anything else: the filter should have
-  // dropped it, or the writer's history sentinel).
+  // dropped it).
   std::optional<Profile>* slot = nullptr;
   if (message.user() == user_ && message.application().empty()) {
     slot = &own_;

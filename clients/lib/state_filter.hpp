@@ -5,6 +5,7 @@
 #include <fastdds/dds/topic/TopicDescription.hpp>
 
 #include "idl/dds/participant.hpp"
+#include "idl/dds/type_support.hpp"
 
 namespace colocate::client::detail {
 
@@ -27,7 +28,7 @@ eprosima::fastdds::dds::TopicDescription* KeyFilteredTopic(dds::Participant& par
                                                            const std::string& topic,
                                                            const std::string& field,
                                                            const std::string& value) {
-  eprosima::fastdds::dds::TypeSupport type(new PubSubType());
+  eprosima::fastdds::dds::TypeSupport type = dds::TypeSupportOf<PubSubType>();
   if (value.find('\'') != std::string::npos) return participant.GetTopic(topic, type);
   return participant.GetFilteredTopic(topic + "/" + field + "=" + HexOf(value), topic, type,
                                       field + " = %0", {"'" + value + "'"});

@@ -16,6 +16,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include "idl/dds/participant.hpp"
+#include "idl/dds/type_support.hpp"
 
 namespace colocate::dds {
 
@@ -62,8 +63,7 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   Writer(Participant& participant, const std::string& topic_name,
          const eprosima::fastdds::dds::DataWriterQos& qos)
       : participant_(participant), topic_name_(topic_name) {
-    auto* topic =
-        participant.GetTopic(topic_name, eprosima::fastdds::dds::TypeSupport(new PubSubType()));
+    auto* topic = participant.GetTopic(topic_name, TypeSupportOf<PubSubType>());
     writer_ = participant.publisher()->create_datawriter(
         topic, qos, this, eprosima::fastdds::dds::StatusMask::publication_matched());
     if (writer_ == nullptr) {
@@ -136,10 +136,8 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   // On topic `topic_name`.
   Reader(Participant& participant, const std::string& topic_name,
          const eprosima::fastdds::dds::DataReaderQos& qos, Callback on_sample)
-      : Reader(
-            participant,
-            participant.GetTopic(topic_name, eprosima::fastdds::dds::TypeSupport(new PubSubType())),
-            qos, std::move(on_sample)) {}
+      : Reader(participant, participant.GetTopic(topic_name, TypeSupportOf<PubSubType>()), qos,
+               std::move(on_sample)) {}
   // On any topic description, e.g. a ContentFilteredTopic from Participant::GetFilteredTopic.
   Reader(Participant& participant, eprosima::fastdds::dds::TopicDescription* topic,
          const eprosima::fastdds::dds::DataReaderQos& qos, Callback on_sample)

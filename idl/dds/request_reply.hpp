@@ -51,10 +51,10 @@ class ServiceClient {
       : client_id_((ValidateClientId(client_id), std::move(client_id))),
         requests_(participant, RequestTopicName<Service>(), request_qos),
         replies_(participant,
-                 participant.GetFilteredTopic(
-                     ReplyTopicName<Service>() + "/" + client_id_, ReplyTopicName<Service>(),
-                     eprosima::fastdds::dds::TypeSupport(new typename Service::ReplyType()),
-                     "client_id = %0", {"'" + client_id_ + "'"}),
+                 participant.GetFilteredTopic(ReplyTopicName<Service>() + "/" + client_id_,
+                                              ReplyTopicName<Service>(),
+                                              TypeSupportOf<typename Service::ReplyType>(),
+                                              "client_id = %0", {"'" + client_id_ + "'"}),
                  reply_qos,
                  [this](const Reply& reply, const eprosima::fastdds::dds::SampleInfo& info) {
                    OnReply(reply, info);

@@ -2,13 +2,13 @@
 // ingest_handler.cpp, solve_handler.cpp and admin_handler.cpp.
 #include "server/core/calibration_server.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 
 #include "idl/dds/qos.hpp"
 #include "idl/dds/topics.hpp"
 #include "idl/wire/wire.hpp"
-#include "server/core/history_sentinel.hpp"
 
 namespace colocate::server {
 namespace {
@@ -23,6 +23,13 @@ ServerOptions Validated(ServerOptions options) {
   if (options.max_queued_batches == 0 || options.max_queued_solves == 0 ||
       options.max_queued_admin == 0) {
     throw std::invalid_argument("queue capacities must be > 0");
+  }
+  if (options.republish_retry_ms < 1 ||
+      options.republish_retry_max_ms < options.republish_retry_ms) {
+    throw std::invalid_argument(
+        "republish_retry_ms: must be >= 1 and at most republish_retry_max_ms, got " +
+        std::to_string(options.republish_retry_ms) + " and " +
+        std::to_string(options.republish_retry_max_ms));
   }
   if (options.server_id.empty()) options.server_id = "colocate-server/" + options.workbench;
   return options;
@@ -42,7 +49,6 @@ CalibrationServer::CalibrationServer(ServerOptions options)
   participant_ = std::make_unique<dds::Participant>(options_.participant);
   status_writer_ = std::make_unique<dds::Writer<ServerStatusPubSubType>>(
       *participant_, dds::kServerStatusTopic, dds::StateWriterQos());
-  WriteHistorySentinel(*status_writer_);
   PublishStatus(SERVER_STARTING);
   // A new publication epoch per start (a durable write: a read-only database fails here, before
   // the server reports ready).
@@ -242,14 +248,46 @@ ServerCounters CalibrationServer::counters() const {
 }
 
 void CalibrationServer::StatusLoop() {
+  // Wakes every 100 ms: status at most once a second, a pending republication when due.
+  using Clock = std::chrono::steady_clock;
   std::unique_lock<std::mutex> lock(stop_mutex_);
-  while (!stop_signal_.wait_for(lock, std::chrono::seconds(1), [&] { return stopping_.load(); })) {
-    if (status_dirty_.exchange(false)) {
-      lock.unlock();
+  Clock::time_point next_status = Clock::now();
+  while (!stop_signal_.wait_for(lock, std::chrono::milliseconds(100),
+                                [&] { return stopping_.load(); })) {
+    const Clock::time_point now = Clock::now();
+    const bool status_due = now >= next_status && status_dirty_.exchange(false);
+    const bool retry_due = RetryDue(now);
+    if (!status_due && !retry_due) continue;
+    lock.unlock();
+    if (retry_due) Republish("a failed republication (retried)");
+    if (status_due) {
       PublishStatus(SERVER_READY);
-      lock.lock();
+      next_status = now + std::chrono::seconds(1);
     }
+    lock.lock();
   }
+}
+
+bool CalibrationServer::RetryDue(std::chrono::steady_clock::time_point now) {
+  std::lock_guard<std::mutex> lock(republish_mutex_);
+  return republish_failed_ && now >= next_republish_retry_;
+}
+
+void CalibrationServer::NoteRepublished(bool ok) {
+  std::lock_guard<std::mutex> lock(republish_mutex_);
+  if (ok) {
+    republish_failed_ = false;
+    republish_retry_delay_ = std::chrono::milliseconds(options_.republish_retry_ms);
+    return;
+  }
+  if (!republish_failed_) {
+    republish_retry_delay_ = std::chrono::milliseconds(options_.republish_retry_ms);
+  } else {
+    republish_retry_delay_ = std::min(2 * republish_retry_delay_,
+                                      std::chrono::milliseconds(options_.republish_retry_max_ms));
+  }
+  republish_failed_ = true;
+  next_republish_retry_ = std::chrono::steady_clock::now() + republish_retry_delay_;
 }
 
 void CalibrationServer::PublishStatus(ServerStateCode state) {
@@ -293,14 +331,20 @@ void CalibrationServer::NoteClient(const std::string& client_id) {
 
 void CalibrationServer::Republish(const char* why) {
   try {
+    if (options_.before_republish) options_.before_republish();
     const StatePublisher::RefreshReport r = publisher_->Refresh();
     if (r.profiles_written > 0 || r.device_state_written) {
       Log(std::string("republished after ") + why + ": " + std::to_string(r.profiles_written) +
           " of " + std::to_string(r.profiles_total) + " profiles" +
           (r.device_state_written ? ", device state" : ""));
     }
+    // Keys the writer refused are written again at the next refresh: make it come.
+    NoteRepublished(r.profiles_refused == 0);
   } catch (const std::exception& e) {
-    Log(std::string("republishing after ") + why + " failed: " + e.what());
+    NoteRepublished(false);
+    std::lock_guard<std::mutex> lock(republish_mutex_);
+    Log(std::string("republishing after ") + why + " failed: " + e.what() + "; retried in " +
+        std::to_string(republish_retry_delay_.count()) + " ms");
   }
 }
 

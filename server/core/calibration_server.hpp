@@ -1,6 +1,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <memory>
@@ -105,6 +106,9 @@ class CalibrationServer {
   void SolveLoop();
   void AdminLoop();
   void StatusLoop();
+  // The periodic retry of a failed republication (ServerOptions::republish_retry_ms).
+  bool RetryDue(std::chrono::steady_clock::time_point now);
+  void NoteRepublished(bool ok);
   // `reader` (may be null) gives each ack the session's max_durable_seq.
   void AcknowledgeBatches(storage::Reader* reader, std::vector<QueuedBatch>& batches);
   SolveReply HandleSolve(storage::Reader& reader, const SolveRequest& request,
@@ -154,6 +158,10 @@ class CalibrationServer {
   std::atomic<bool> accepting_{false};
   std::set<std::string> clients_seen_;
   std::atomic<bool> status_dirty_{true};
+  std::mutex republish_mutex_;  // guards the three below
+  bool republish_failed_ = false;
+  std::chrono::milliseconds republish_retry_delay_{1000};
+  std::chrono::steady_clock::time_point next_republish_retry_;
 
   BoundedQueue<QueuedBatch> batches_;
   BoundedQueue<QueuedSolve> solves_;

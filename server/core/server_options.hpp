@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <string>
 
 #include "idl/dds/participant.hpp"
@@ -35,6 +36,16 @@ struct ServerOptions {
   ActivationThresholds thresholds;
   // The key of this server's ServerStatus; empty: "colocate-server/<workbench>".
   std::string server_id;
+  // A republication that failed (the database could not be read, or the writer refused a key)
+  // is tried again after republish_retry_ms, then after twice as long each time up to
+  // republish_retry_max_ms, until one succeeds: without waiting for the next change, so that
+  // a stored and acknowledged result reaches the applications. Defaults 1000 and 60 000 ms.
+  int republish_retry_ms = 1000;
+  int republish_retry_max_ms = 60'000;
+  // Fault injection for tests (empty in colocate-server): called at the start of every
+  // republication after the one at start-up; what it throws stands for a failed database
+  // read or DDS write, and is handled as they are.
+  std::function<void()> before_republish;
 };
 
 }  // namespace colocate::server

@@ -1,11 +1,11 @@
 #include "server/core/state_publisher.hpp"
 
+#include <algorithm>
 #include <iostream>
 #include <vector>
 
 #include "idl/dds/qos.hpp"
 #include "idl/dds/topics.hpp"
-#include "server/core/history_sentinel.hpp"
 #include "server/publish/state_messages.hpp"
 #include "storage/store.hpp"
 
@@ -22,57 +22,33 @@ StatePublisher::StatePublisher(dds::Participant& participant, const std::string&
   }
   first_revision_ = (epoch << 32) + 1;
   next_revision_ = first_revision_;
-  WriteHistorySentinel(profiles_);
-  WriteHistorySentinel(device_);
 }
 
-namespace {
-
-// Empties a state writer's history. Fast DDS 2.9's keyed KEEP_LAST 1 history sometimes keeps a
-// superseded sample next to its key's newer one (the very first change a writer writes, and
-// others: `colocate demo` showed revision 2 of alice's application-independent profile, without
-// an application in its list, delivered to late-joining applications with revision 3, which
-// then settled for it; tests/server/core
-// ALateJoinerAfterManyRepublicationsGetsOnlyTheNewestOfEveryKey fails without this). Clearing and
-// rewriting the current samples leaves exactly one per key. Readers still matched receive the
-// rewritten samples again, with their revisions unchanged (the client library treats them as
-// nothing new).
-template <class PubSubType>
-void ClearHistory(dds::Writer<PubSubType>& writer, const char* what) {
-  std::size_t removed = 0;
-  if (writer.get()->clear_history(&removed) !=
-      eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error(std::string("clearing the ") + what + " writer's history failed");
-  }
-  WriteHistorySentinel(writer);
-}
-
-}  // namespace
-
-int StatePublisher::ReplaceProfileHistory() {
-  profile_history_incomplete_ = true;  // until every key is written again
-  ClearHistory(profiles_, "profile");
+int StatePublisher::WriteProfiles(const std::vector<Key>& keys) {
   // A key the writer refuses (its resource limits, a sample too large) is left out and logged;
-  // every other key is still written, and the next refresh tries the history again.
+  // every other key is still written, and the refused ones are written again at the next
+  // refresh (Retry or a change).
   int refused = 0;
   std::string first_error;
-  for (const auto& [key, message] : published_profiles_) {
+  for (const Key& key : keys) {
+    const auto it = published_profiles_.find(key);
+    if (it == published_profiles_.end()) continue;
     try {
-      profiles_.Write(message);
+      profiles_.Write(it->second);
+      unwritten_profiles_.erase(key);
+      ++publications_;
     } catch (const std::exception& e) {
+      unwritten_profiles_.insert(key);
       if (refused++ == 0) {
         first_error = "user '" + key.first + "' application '" + key.second + "': " + e.what();
       }
     }
   }
   if (refused > 0) {
-    std::cerr << "colocate-server: " << refused << " of " << published_profiles_.size()
-              << " profile keys not written (first: " << first_error
-              << "); retried at the next change\n";
-    return refused;
+    std::cerr << "colocate-server: " << refused << " of " << keys.size()
+              << " profile keys not written (first: " << first_error << "); retried\n";
   }
-  profile_history_incomplete_ = false;
-  return 0;
+  return refused;
 }
 
 namespace {
@@ -152,7 +128,7 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
       for (const std::string& application : pairs_of_user[user])
         keys.emplace_back(user, application);
     }
-    std::vector<std::pair<std::pair<std::string, std::string>, UserProfile>> changed;
+    std::vector<std::pair<Key, UserProfile>> changed;
     for (const auto& key : keys) {
       const auto& [user, application] = key;
       std::vector<const storage::ResultRecord*> candidates = sources.device;
@@ -181,26 +157,31 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
       ++report.profiles_total;
       if (it != published_profiles_.end() && SameContent(it->second, message)) continue;
       message.revision(next_revision_++);  // one counter: a composed profile's max grows too
-      changed.emplace_back(key, std::move(message));  // written below, with every other key
+      changed.emplace_back(key, std::move(message));
     }
-    for (auto& [key, message] : changed) published_profiles_[key] = std::move(message);
-    if (!changed.empty() || profile_history_incomplete_) {
-      report.profiles_refused = ReplaceProfileHistory();
+    // Only the keys that changed, and those a write refused before: KEEP_LAST 1 per key
+    // replaces each key's previous sample in the writer's history (dds::TypeSupportOf makes a
+    // key's instance handle depend on the key alone), so matched readers receive only what
+    // changed and a late joiner exactly the newest sample of every key.
+    std::vector<Key> to_write(unwritten_profiles_.begin(), unwritten_profiles_.end());
+    for (auto& [key, message] : changed) {
+      published_profiles_[key] = std::move(message);
+      if (unwritten_profiles_.count(key) == 0) to_write.push_back(key);
     }
-    report.profiles_written = static_cast<int>(changed.size());
-    publications_ += changed.size();
+    // The map's order (see the class comment): an application's defaults before any user's key.
+    std::sort(to_write.begin(), to_write.end());
+    report.profiles_refused = WriteProfiles(to_write);
+    report.profiles_written = static_cast<int>(to_write.size()) - report.profiles_refused;
     // Every active device result of the workbench (the newest 10,000 active results of any
     // scope, as before, left old device results out once users and applications had more).
     std::vector<storage::ResultRecord> device_results = reader_.ActiveDeviceResults(workbench_);
     const std::int64_t revision =
         published_device_ ? published_device_->revision() + 1 : first_revision_;
     DeviceState state = ToWireDeviceState(workbench_, device_results, revision, now_us);
-    if (!published_device_ || !SameContent(*published_device_, state) ||
-        device_history_incomplete_) {
-      device_history_incomplete_ = true;      // until the current state is written again
-      ClearHistory(device_, "device state");  // one key: the sentinel and the current state
+    if (!published_device_ || !SameContent(*published_device_, state) || device_unwritten_) {
+      device_unwritten_ = true;  // until the current state is written
       device_.Write(state);
-      device_history_incomplete_ = false;
+      device_unwritten_ = false;
       published_device_ = std::make_unique<DeviceState>(std::move(state));
       report.device_state_written = true;
       ++publications_;

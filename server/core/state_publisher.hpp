@@ -4,8 +4,10 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "idl/colocatePubSubTypes.h"
 #include "idl/dds/endpoint.hpp"
@@ -28,11 +30,11 @@ namespace colocate::server {
 // defaults too (reliable delivery is in order) and knows which pairs to wait for.
 // The writers are TRANSIENT_LOCAL KEEP_LAST 1 per key (dds::StateWriterQos), so a late-joining
 // application gets every current value at once. Refresh() recomputes every key from one read of
-// the active results and writes only the keys whose content changed; revisions come from one
-// counter, so the larger revision of two composed keys grows whenever either changes.
-// Fast DDS 2.9 does not always drop a key's superseded sample from such a writer's history (see
-// ClearHistory in state_publisher.cpp), so a refresh that wrote anything then replaces the
-// writer's whole history by the current sample of every key: a late joiner gets exactly those.
+// the active results and writes only the keys whose content changed (and any a write refused
+// before); revisions come from one counter, so the larger revision of two composed keys grows
+// whenever either changes. Each key's new sample replaces its previous one in the writer's
+// history (the key's instance handle depends on the key alone: dds::TypeSupportOf), so matched
+// readers receive only what changed and a late joiner exactly the newest sample of every key.
 // A key that cannot be composed or written is logged and left out; every other key is
 // published. Thread-safe: Refresh may be called from any worker thread.
 class StatePublisher {
@@ -48,7 +50,7 @@ class StatePublisher {
     int profiles_written = 0;
     int profiles_total = 0;
     int profiles_failed = 0;   // keys that could not be composed (logged, left out)
-    int profiles_refused = 0;  // keys the writer refused (logged, retried at the next refresh)
+    int profiles_refused = 0;  // keys the writer refused (logged, written at the next refresh)
     bool device_state_written = false;
   };
   // Throws std::exception for a database failure; a stored estimate that no longer parses is
@@ -58,18 +60,20 @@ class StatePublisher {
   std::uint64_t publications() const;
 
  private:
-  // Returns the number of keys the writer refused.
-  int ReplaceProfileHistory();
+  using Key = std::pair<std::string, std::string>;  // (user, application)
+  // Writes the published samples of `keys`; returns the number the writer refused (they are
+  // kept in unwritten_profiles_ until a write succeeds).
+  int WriteProfiles(const std::vector<Key>& keys);
 
   mutable std::mutex mutex_;
   std::string workbench_;
   storage::Reader reader_;
   dds::Writer<UserProfilePubSubType> profiles_;
   dds::Writer<DeviceStatePubSubType> device_;
-  std::map<std::pair<std::string, std::string>, UserProfile> published_profiles_;
+  std::map<Key, UserProfile> published_profiles_;  // the newest sample of every key
+  std::set<Key> unwritten_profiles_;               // keys whose newest sample a write refused
   std::unique_ptr<DeviceState> published_device_;
-  bool profile_history_incomplete_ = false;  // a replacement of the history failed midway
-  bool device_history_incomplete_ = false;
+  bool device_unwritten_ = false;  // the newest device state's write was refused
   std::uint64_t publications_ = 0;
   std::int64_t first_revision_ = 1;
   std::int64_t next_revision_ = 1;

@@ -1,8 +1,8 @@
 // What the server's profile publication costs per refresh, as a function of the number of keys
-// (user, application pairs) it publishes: writing only the key that changed (what Fast DDS's
-// KEEP_LAST history should make enough) against clearing the writer's history and rewriting
-// every key (what server/core/state_publisher.cpp does, because Fast DDS 2.9 keeps superseded
-// samples; tests/server/core ALateJoinerAfterManyRepublicationsGetsOnlyTheNewestOfEveryKey).
+// (user, application pairs) it publishes: writing only the key that changed (what
+// server/core/state_publisher.cpp does since dds::TypeSupportOf made a key's instance handle
+// depend on the key alone) against clearing the writer's history and rewriting every key (what
+// it did before, to drop the superseded samples that unstable handles left behind).
 // One StateWriterQos writer on a loopback participant, with and without one matched reader
 // (an application subscribed to every key). Median of repetitions is the figure to read.
 //   build/tests/bench/state_history_bench --benchmark_repetitions=5
@@ -85,7 +85,6 @@ void Publish(benchmark::State& state, bool replace_history, bool with_reader) {
   for (int u = 0; u < users; ++u) {
     for (int a = 0; a < 3; ++a) current.push_back(Profile(u, a, 1));
   }
-  publisher.writer.Write(UserProfile());  // the sentinel, as the server writes first
   for (const auto& p : current) publisher.writer.Write(p);
   publisher.writer.WaitForAcknowledgments(std::chrono::seconds(30));
   long long revision = 1;
@@ -95,7 +94,6 @@ void Publish(benchmark::State& state, bool replace_history, bool with_reader) {
     if (replace_history) {
       std::size_t removed = 0;
       publisher.writer.get()->clear_history(&removed);
-      publisher.writer.Write(UserProfile());
       for (const auto& p : current) publisher.writer.Write(p);
     } else {
       publisher.writer.Write(current[0]);

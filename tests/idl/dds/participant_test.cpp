@@ -20,6 +20,7 @@
 #include "idl/dds/participant.hpp"
 #include "idl/dds/qos.hpp"
 #include "idl/dds/topics.hpp"
+#include "idl/dds/type_support.hpp"
 #include "tests/idl/dds/dds_test_support.hpp"
 #include "tests/idl/dds/sample_values.hpp"
 
@@ -97,9 +98,8 @@ TEST(Participant, GetTopicFromManyThreadsGivesOneTopicPerName) {
     threads.emplace_back([&, t] {
       try {
         for (int i = 0; i < kNames; ++i) {
-          seen[t][i] = participant.GetTopic(
-              "colocate/test/topic" + std::to_string(i),
-              eprosima::fastdds::dds::TypeSupport(new ServerStatusPubSubType()));
+          seen[t][i] = participant.GetTopic("colocate/test/topic" + std::to_string(i),
+                                            TypeSupportOf<ServerStatusPubSubType>());
         }
       } catch (const std::exception& e) {
         errors[t] = e.what();

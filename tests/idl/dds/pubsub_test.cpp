@@ -6,6 +6,9 @@
 #include <chrono>
 #include <map>
 #include <mutex>
+#include <thread>
+#include <utility>
+#include <vector>
 
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
@@ -86,6 +89,54 @@ TEST(PubSub, LateJoinerInAnotherProcessGetsTheCurrentProfileOfEveryKey) {
   }
   publisher.CloseStdin();
   EXPECT_EQ(publisher.WaitExit(5s), 0) << "the publisher did not shut down cleanly";
+}
+
+// The server's order of profile writes (found by `colocate demo`: a late-joining application
+// got a superseded revision of alice's profile, without an application in its list, and
+// settled for it): each key written again after keys of another shape. With KEEP_LAST 1 and
+// nothing else (no history replacement), a late joiner gets exactly the newest sample of each.
+TEST(PubSub, ALateJoinerGetsOneSamplePerKeyWhateverTheOrderOfWrites) {
+  const int domain = testing::TestDomainId();
+  Participant server(TestOptions(domain));
+  Writer<UserProfilePubSubType> writer(server, kUserProfileTopic, StateWriterQos());
+  const std::vector<std::pair<std::string, std::string>> order = {
+      {"alice", ""},   {"bob", ""},   {"", "viewer"},  {"alice", ""}, {"bob", ""},
+      {"", "trainer"}, {"alice", ""}, {"x", "viewer"}, {"alice", ""}, {"bob", ""}};
+  std::map<std::string, long long> newest;
+  long long revision = 0;
+  for (const auto& [user, application] : order) {
+    UserProfile p;
+    p.user(user);
+    p.application(application);
+    p.workbench("bench-1");
+    p.revision(++revision);
+    writer.Write(p);
+    newest[user + "/" + application] = revision;
+  }
+
+  Participant application(TestOptions(domain));
+  std::mutex mutex;
+  std::map<std::string, std::vector<long long>> received;
+  Reader<UserProfilePubSubType> reader(
+      application, kUserProfileTopic, StateReaderQos(), [&](const UserProfile& p, const auto&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        received[p.user() + "/" + p.application()].push_back(p.revision());
+      });
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (received.size() == newest.size()) break;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  std::this_thread::sleep_for(500ms);  // anything beyond one sample per key would arrive now
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_EQ(received.size(), newest.size());
+  for (const auto& [key, revision_of_key] : newest) {
+    EXPECT_EQ(received[key], std::vector<long long>{revision_of_key})
+        << key << ": a superseded sample reached a late joiner";
+  }
 }
 
 TEST(PubSub, LargeDeviceStateReachesALateJoinerInAnotherProcessIntact) {

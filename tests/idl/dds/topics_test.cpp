@@ -1,10 +1,15 @@
 // BoundedPubSubType: what a request reader does with bytes from outside before any listener
-// sees them (issue 13: one crafted sample used to kill the server).
+// sees them (issue 13: one crafted sample used to kill the server). StableKeyPubSubType: a
+// key's instance handle depends on the key alone.
 #include "idl/dds/topics.hpp"
 
 #include <gtest/gtest.h>
 
+#include "idl/dds/type_support.hpp"
+
 #include <cstring>
+#include <utility>
+#include <vector>
 
 namespace colocate::dds {
 namespace {
@@ -72,6 +77,35 @@ TEST(BoundedPubSubTypeTest, AMalformedPayloadIsDroppedWithoutAnException) {
   truncated.length = 12;  // encapsulation, request id, half a client id length
   EXPECT_NO_THROW(ok = type.deserialize(&truncated, &out));
   EXPECT_FALSE(ok);
+}
+
+using StableProfileType = StableKeyPubSubType<UserProfilePubSubType>;
+
+eprosima::fastrtps::rtps::InstanceHandle_t HandleOf(StableProfileType& type, const char* user,
+                                                    const char* application) {
+  UserProfile p;
+  p.user(user);
+  p.application(application);
+  eprosima::fastrtps::rtps::InstanceHandle_t handle;
+  EXPECT_TRUE(type.getKey(&p, &handle, false));
+  return handle;
+}
+
+// The order the server writes profile keys in (an application's defaults between two of a
+// user's own profiles): the generated type hashes the previous key's bytes left in the key's
+// alignment padding, so ("alice", "") got another handle after ("", "viewer").
+TEST(StableKeyPubSubTypeTest, AKeysHandleIsTheSameWhateverKeyWasHashedBefore) {
+  StableProfileType fresh;
+  const auto alice = HandleOf(fresh, "alice", "");
+  StableProfileType type;
+  for (const auto& [user, application] : std::vector<std::pair<const char*, const char*>>{
+           {"", "viewer"}, {"x", "viewer"}, {"bob", ""}, {"a-much-longer-user-name", "trainer"}}) {
+    HandleOf(type, user, application);
+    EXPECT_EQ(HandleOf(type, "alice", ""), alice)
+        << "after ('" << user << "', '" << application << "')";
+  }
+  EXPECT_NE(HandleOf(type, "alice", "viewer"), alice) << "another key, another handle";
+  EXPECT_NE(HandleOf(type, "", "alice"), alice) << "the fields are not concatenated";
 }
 
 }  // namespace

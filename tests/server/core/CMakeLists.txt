@@ -43,3 +43,12 @@ add_dependencies(server_secured_server_test colocate-server)
 target_compile_definitions(server_secured_server_test PRIVATE
   COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>"
   COLOCATE_PKI_SCRIPT="${PROJECT_SOURCE_DIR}/deploy/pki.sh")
+# The server in this process (fault injection through ServerOptions::before_republish): a failed
+# republication is retried without waiting for the next change.
+colocate_add_test(server_republish_retry_test republish_retry_test.cpp
+                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+target_include_directories(server_republish_retry_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(server_republish_retry_test PRIVATE colocate_server_core colocate_dds
+                      colocate_wire colocate_storage colocate_sim_registration)
+target_compile_definitions(server_republish_retry_test PRIVATE
+  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")  # for the support header (unused)

@@ -133,9 +133,7 @@ std::map<std::string, std::vector<long long>> RevisionsALateJoinerGets(
       application, dds::kUserProfileTopic, qos,
       [&](const UserProfile& p, const eprosima::fastdds::dds::SampleInfo&) {
         std::lock_guard<std::mutex> lock(mutex);
-        // The history sentinel (server/core/history_sentinel.hpp) has neither; an application's
-        // defaults are "/application".
-        if (p.user().empty() && p.application().empty()) return;
+        // An application's defaults are "/application".
         revisions[p.user() + "/" + p.application()].push_back(p.revision());
       });
   std::this_thread::sleep_for(2s);
@@ -212,6 +210,62 @@ TEST_F(ServerTest, ALateJoinerAfterManyRepublicationsGetsOnlyTheNewestOfEveryKey
   EXPECT_EQ(revisions["bob/"], std::vector<long long>{FirstStartRevision(8)});
   EXPECT_EQ(revisions["/viewer"], std::vector<long long>{FirstStartRevision(3)});
   EXPECT_EQ(revisions["/trainer"], std::vector<long long>{FirstStartRevision(6)});
+}
+
+// A solve that changes one user's profile sends subscribers that key alone: the server writes
+// only the keys whose content changed (before, every change rewrote every key to every
+// subscriber: 40 applications waited over 40 s for their own key behind 1-3k others).
+TEST_F(ServerTest, AChangeToOneUsersProfileSendsSubscribersThatKeyAlone) {
+  server_.Start();
+  Clients c(Options("measure"));
+  constexpr int kUsers = 10;
+  auto user = [](int i) { return "user-" + std::to_string(i); };
+  for (int i = 0; i < kUsers; ++i) {
+    Record(c, Header(user(i) + "-left", storage::MeasurementKind::kEyeAlignment, "screen", user(i)),
+           EyeMeasurements(SimulatedEye(20 + i, sim::EyeSide::kLeft), storage::Eye::kLeft));
+  }
+  ASSERT_EQ(Solve(c, SolveOf(storage::ResultKind::kView, {user(0) + "-left"}, user(0))).status(),
+            STATUS_OK);
+
+  dds::Participant application(Options("application"));
+  std::mutex mutex;
+  std::map<std::string, std::vector<long long>> revisions;
+  auto qos = dds::StateReaderQos();
+  qos.history().kind = eprosima::fastdds::dds::KEEP_ALL_HISTORY_QOS;
+  qos.resource_limits().max_samples_per_instance = 100;
+  qos.resource_limits().max_instances = 100;
+  qos.resource_limits().max_samples = 10000;
+  dds::Reader<UserProfilePubSubType> reader(
+      application, dds::kUserProfileTopic, qos,
+      [&](const UserProfile& p, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        revisions[p.user() + "/" + p.application()].push_back(p.revision());
+      });
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (revisions.size() == kUsers) break;
+    }
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "the subscriber never got every key";
+    std::this_thread::sleep_for(20ms);
+  }
+  std::map<std::string, std::vector<long long>> before;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    before = revisions;
+  }
+
+  ASSERT_EQ(Solve(c, SolveOf(storage::ResultKind::kView, {user(1) + "-left"}, user(1))).status(),
+            STATUS_OK);
+  std::this_thread::sleep_for(2s);  // anything else the refresh wrote arrives by now
+  std::lock_guard<std::mutex> lock(mutex);
+  for (int i = 0; i < kUsers; ++i) {
+    const std::string key = user(i) + "/";
+    const std::size_t received = revisions[key].size() - before[key].size();
+    EXPECT_EQ(received, i == 1 ? 1u : 0u) << key << ": samples received after the solve";
+  }
+  EXPECT_GT(revisions[user(1) + "/"].back(), before[user(1) + "/"].back());
 }
 
 // A restarted server's revisions exceed every earlier one (its start count is the high half), so
