@@ -134,7 +134,7 @@ int Apply(const std::vector<std::string>& argv) {
                         deadline - std::chrono::steady_clock::now()));
   };
   client::Connection connection(ConnectionOptionsFrom(args, "apply"));
-  client::ProfileSubscription profiles(connection, user, app);
+  client::ProfileSubscription profiles(connection, user, app, {}, WorkbenchFrom(args));
   client::DeviceStateSubscription devices(connection, WorkbenchFrom(args));
   if (!profiles.WaitForServer(timeout))
     throw client::NoServerError(connection.domain_id(), timeout);

@@ -86,7 +86,9 @@ int Get(const std::vector<std::string>& argv) {
           "(head receiver frame), head frame and eye separation, hotspots, the application's\n"
           "world frame (screen frame) and which stored result fills each slot. An application\n"
           "without results of its own for this user gets the user's application-independent\n"
-          "profile (\"application\": \"\"). Exit code 1 when no profile exists.",
+          "profile (\"application\": \"\"). Without --workbench it reads whichever workbench's\n"
+          "server publishes on the domain and partition; two (they publish the same keys): an\n"
+          "error naming both, so name one. Exit code 1 when no profile exists.",
           specs)) {
     return 0;
   }
@@ -96,7 +98,9 @@ int Get(const std::vector<std::string>& argv) {
   const auto timeout = TimeoutFrom(args);
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   client::Connection connection(ConnectionOptionsFrom(args, "profile"));
-  client::ProfileSubscription subscription(connection, user, app);
+  // Without --workbench: whichever one workbench's server publishes (two: an error naming them).
+  client::ProfileSubscription subscription(connection, user, app, {},
+                                           args.Has("workbench") ? WorkbenchFrom(args) : "");
   if (!subscription.WaitForServer(timeout)) {
     throw client::NoServerError(connection.domain_id(), timeout);
   }
@@ -108,17 +112,14 @@ int Get(const std::vector<std::string>& argv) {
               << " publishes no profile for user '" << user << "'"
               << (app.empty() ? ""
                               : " (application '" + app + "', nor an application-independent one)")
+              << (args.Has("workbench") ? " on workbench '" + WorkbenchFrom(args) + "'" : "")
               << (subscription.rejected_messages() > 0
                       ? "; a malformed one was refused: " + subscription.last_error()
-                      : std::string())
+                  : subscription.last_error().empty()
+                      ? std::string()
+                      : "; " + subscription.last_error() + " (--workbench)")
               << "\n";
     return 1;
-  }
-  if (args.Has("workbench") && !profile->workbench.empty() &&
-      profile->workbench != WorkbenchFrom(args)) {
-    std::cerr << "colocate profile get: warning: the server on domain " << connection.domain_id()
-              << " serves workbench '" << profile->workbench << "', not '" << WorkbenchFrom(args)
-              << "'\n";
   }
   if (args.Has("json")) {
     std::cout << ProfileToJson(*profile).dump(2) << "\n";

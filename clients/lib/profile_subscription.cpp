@@ -1,6 +1,7 @@
 #include "clients/lib/profile_subscription.hpp"
 
 #include <algorithm>
+#include <vector>
 
 #include "clients/lib/profile_composition.hpp"
 #include "clients/lib/state_filter.hpp"
@@ -14,36 +15,55 @@ namespace {
 
 // The profile topic through the filter `user = %0`, or, for an application,
 // `user = %0 OR (user = '' AND application = %1)`: the user's keys and the application's
-// defaults. A value the filter cannot quote gets the plain topic (OnSample checks anyway).
+// defaults; given a workbench, only its samples (`workbench = ... AND (...)`). A value the
+// filter cannot quote gets the plain topic (OnSample checks anyway).
 eprosima::fastdds::dds::TopicDescription* ProfileTopic(dds::Participant& participant,
                                                        const std::string& user,
-                                                       const std::string& application) {
-  if (application.empty()) {
+                                                       const std::string& application,
+                                                       const std::string& workbench) {
+  if (application.empty() && workbench.empty()) {
     return detail::KeyFilteredTopic<UserProfilePubSubType>(participant, dds::kUserProfileTopic,
                                                            "user", user);
   }
   eprosima::fastdds::dds::TypeSupport type = dds::TypeSupportOf<UserProfilePubSubType>();
-  if (user.find('\'') != std::string::npos || application.find('\'') != std::string::npos) {
-    return participant.GetTopic(dds::kUserProfileTopic, type);
+  for (const std::string* value : {&user, &application, &workbench}) {
+    if (value->find('\'') != std::string::npos) {
+      return participant.GetTopic(dds::kUserProfileTopic, type);
+    }
+  }
+  std::string expression = application.empty()
+                               ? std::string("user = %0")
+                               : std::string("(user = %0 OR (user = %1 AND application = %2))");
+  std::vector<std::string> parameters{"'" + user + "'"};
+  if (!application.empty()) {
+    parameters.push_back("''");
+    parameters.push_back("'" + application + "'");
+  }
+  if (!workbench.empty()) {
+    expression = "workbench = %" + std::to_string(parameters.size()) + " AND " + expression;
+    parameters.push_back("'" + workbench + "'");
   }
   return participant.GetFilteredTopic(
       std::string(dds::kUserProfileTopic) + "/user+defaults=" + detail::HexOf(user) + "," +
-          detail::HexOf(application),
-      dds::kUserProfileTopic, type, "user = %0 OR (user = %1 AND application = %2)",
-      {"'" + user + "'", "''", "'" + application + "'"});
+          detail::HexOf(application) + "@" + detail::HexOf(workbench),
+      dds::kUserProfileTopic, type, expression, parameters);
 }
 
 }  // namespace
 
 ProfileSubscription::ProfileSubscription(Connection& connection, std::string user,
-                                         std::string application, Callback on_update)
+                                         std::string application, Callback on_update,
+                                         std::string workbench)
     : user_(std::move(user)),
       application_(std::move(application)),
+      workbench_(std::move(workbench)),
       on_update_(std::move(on_update)) {
   wire::CheckName(user_, "user");
   wire::CheckName(application_, "application", /*allow_empty=*/true);
+  wire::CheckName(workbench_, "workbench", /*allow_empty=*/true);
   reader_ = std::make_unique<dds::Reader<UserProfilePubSubType>>(
-      connection.participant(), ProfileTopic(connection.participant(), user_, application_),
+      connection.participant(),
+      ProfileTopic(connection.participant(), user_, application_, workbench_),
       dds::StateReaderQos(),
       [this](const UserProfile& message, const eprosima::fastdds::dds::SampleInfo&) {
         OnSample(message);
@@ -66,6 +86,21 @@ void ProfileSubscription::OnSample(const UserProfile& message) {
     slot = &defaults_;
   }
   if (slot == nullptr) return;
+  if (!workbench_.empty() && message.workbench() != workbench_) return;  // another workbench's
+  if (workbench_.empty()) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (seen_workbench_.empty()) seen_workbench_ = message.workbench();
+    if (message.workbench() != seen_workbench_ && !two_workbenches_) {
+      two_workbenches_ = true;
+      last_error_ = "profiles of two workbenches ('" + seen_workbench_ + "' and '" +
+                    message.workbench() +
+                    "') are published on this domain and partition: name the workbench";
+    }
+    if (two_workbenches_) {
+      changed_.notify_all();
+      return;
+    }
+  }
   std::optional<Profile> now;
   try {
     Profile decoded = DecodeProfile(message);
@@ -102,6 +137,7 @@ void ProfileSubscription::OnSample(const UserProfile& message) {
 }
 
 std::optional<Profile> ProfileSubscription::CurrentLocked() const {
+  if (two_workbenches_) return std::nullopt;
   if (specific_) return specific_;
   if (!own_) return std::nullopt;
   if (application_.empty()) return own_;
@@ -123,6 +159,7 @@ std::optional<Profile> ProfileSubscription::WaitFor(std::chrono::milliseconds ti
     return std::find(apps.begin(), apps.end(), application_) != apps.end();
   };
   changed_.wait_for(lock, timeout, [&] {
+    if (two_workbenches_) return true;
     if (specific_) return true;
     if (!own_) return false;
     if (application_.empty()) return true;

@@ -27,16 +27,22 @@ namespace colocate::client {
 // defaults composed slot by slot (ComposeProfile; Profile::application is the application's
 // name then too). Only those keys reach this reader (content filter
 // `user = %0 OR (user = '' AND application = %1)`, and a check here).
+// Workbench: the profile keys do not name one, so servers of two workbenches on one domain and
+// partition publish the same keys. Given a workbench, only that workbench's samples are read
+// (content filter `workbench = ...` and a check here); without one, the samples of the first
+// workbench seen are read, and a sample of a second one stops the subscription serving
+// anything (Current and WaitFor give nullopt, last_error() names both workbenches): never a
+// profile composed of two workbenches' calibrations.
 // Thread-safe. The callback runs on a Fast DDS thread, one call at a time: keep it short.
 class ProfileSubscription {
  public:
   using Callback = std::function<void(const Profile&)>;
 
   // Throws std::invalid_argument for a user that is not a valid name (1..64 characters) or an
-  // application longer than 64 characters; empty application = the application-independent
-  // profile itself.
+  // application or workbench longer than 64 characters; empty application = the
+  // application-independent profile itself; empty workbench = whichever one server publishes.
   ProfileSubscription(Connection& connection, std::string user, std::string application,
-                      Callback on_update = {});
+                      Callback on_update = {}, std::string workbench = "");
   ~ProfileSubscription();
   ProfileSubscription(const ProfileSubscription&) = delete;
   ProfileSubscription& operator=(const ProfileSubscription&) = delete;
@@ -58,6 +64,7 @@ class ProfileSubscription {
 
   const std::string& user() const { return user_; }
   const std::string& application() const { return application_; }
+  const std::string& workbench() const { return workbench_; }
 
  private:
   void OnSample(const UserProfile& message);
@@ -65,12 +72,15 @@ class ProfileSubscription {
 
   std::string user_;
   std::string application_;
+  std::string workbench_;  // empty: the first seen (seen_workbench_)
   Callback on_update_;
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
   std::optional<Profile> specific_;  // key (user, application)
   std::optional<Profile> own_;       // key (user, "")
   std::optional<Profile> defaults_;  // key ("", application)
+  std::string seen_workbench_;
+  bool two_workbenches_ = false;  // samples of two workbenches arrived: serve nothing
   std::uint64_t rejected_ = 0;
   std::string last_error_;
   // Declared last: destroyed first, so no callback runs into destroyed members.

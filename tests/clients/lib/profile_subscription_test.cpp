@@ -246,6 +246,53 @@ TEST(ProfileSubscriptionTest, AMalformedPublicationIsRefusedAndTheLastGoodOneKep
   EXPECT_EQ(subscription.Current()->revision, 1);
 }
 
+// Two workbenches' servers on one domain and partition publish the same keys (the key is user +
+// application). A subscription naming its workbench reads that one's samples alone; one that
+// names none refuses to serve either rather than compose one workbench's user profile with the
+// other's application defaults.
+TEST(ProfileSubscriptionTest, TwoWorkbenchesOnOneDomainAreNeverMixed) {
+  const int domain = dds::testing::TestDomainId();
+  StatePublisher bench_a(domain), bench_b(domain);
+  auto on = [](UserProfile p, const char* workbench) {
+    p.workbench(workbench);
+    return p;
+  };
+  bench_a.profiles.Write(
+      on(WithLeftEye(testing::ProfileMessage("alice", "", 1), -31.0), "bench-a"));
+  bench_b.profiles.Write(
+      on(WithLeftEye(testing::ProfileMessage("alice", "", 1), -77.0), "bench-b"));
+  bench_a.profiles.Write(on(testing::ProfileMessage("", "sculpt", 2), "bench-a"));
+  bench_b.profiles.Write(on(testing::ProfileMessage("", "sculpt", 2), "bench-b"));
+
+  Connection connection(TestConnectionOptions(domain));
+  for (const auto& [workbench, x_mm] :
+       std::vector<std::pair<std::string, double>>{{"bench-a", -31.0}, {"bench-b", -77.0}}) {
+    for (const char* application : {"", "sculpt"}) {
+      ProfileSubscription subscription(connection, "alice", application, {}, workbench);
+      const auto profile = subscription.WaitFor(10s);
+      ASSERT_TRUE(profile.has_value()) << workbench << " " << application;
+      EXPECT_EQ(profile->workbench, workbench);
+      ASSERT_TRUE(profile->left_eye.has_value());
+      EXPECT_DOUBLE_EQ(profile->left_eye->p_receiver_eye.x(), x_mm) << workbench;
+      std::this_thread::sleep_for(300ms);  // the other workbench's samples have arrived by now
+      EXPECT_EQ(subscription.Current()->workbench, workbench)
+          << "another workbench's sample served";
+    }
+  }
+
+  ProfileSubscription unnamed(connection, "alice", "sculpt");
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (unnamed.last_error().empty() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_FALSE(unnamed.WaitFor(1s).has_value()) << "a profile served from two workbenches";
+  EXPECT_NE(unnamed.last_error().find("bench-a"), std::string::npos) << unnamed.last_error();
+  EXPECT_NE(unnamed.last_error().find("bench-b"), std::string::npos) << unnamed.last_error();
+  EXPECT_NE(unnamed.last_error().find("name the workbench"), std::string::npos);
+  EXPECT_THROW(ProfileSubscription(connection, "alice", "", {}, std::string(65, 'w')),
+               std::invalid_argument);
+}
+
 TEST(ProfileSubscriptionTest, NoPublisherMeansNoProfileWithinTheTimeout) {
   const int domain = dds::testing::TestDomainId();
   Connection connection(TestConnectionOptions(domain));
