@@ -11,10 +11,23 @@ double TrackedPointVariance(const NoiseModel& noise, double lever_mm) {
   return noise.tracker_position_mm * noise.tracker_position_mm + (2.0 / 3.0) * swept * swept;
 }
 
+namespace {
+
+// The declared tracker distortion left after correction, per axis: each reading's share of it
+// differs from the others' as the receiver moves (a pivot's receiver sweeps a sphere of the
+// tip's radius; touches are apart), so it adds to every residual's variance. Its full
+// marginal variance is an upper bound: the fit absorbs the part the readings share.
+double DistortionVariance(const NoiseModel& noise) {
+  return noise.residual_distortion_mm * noise.residual_distortion_mm;
+}
+
+}  // namespace
+
 ResidualTest TestPivotResiduals(const PivotCalibration& pivot, const NoiseModel& noise,
                                 const ResidualTestOptions& options) {
   const double variance = TrackedPointVariance(noise, pivot.p_receiver_tip.norm()) +
-                          noise.tip_placement_mm * noise.tip_placement_mm;
+                          noise.tip_placement_mm * noise.tip_placement_mm +
+                          DistortionVariance(noise);
   if (!(variance > 0.0)) throw std::invalid_argument("pivot test: the noise model predicts 0");
   double chi2 = 0.0;
   for (const double r : pivot.residuals_mm) chi2 += r * r / variance;
@@ -24,7 +37,8 @@ ResidualTest TestPivotResiduals(const PivotCalibration& pivot, const NoiseModel&
 ResidualTest TestTouchResiduals(const TouchHotspot& hotspot, const NoiseModel& noise,
                                 double target_mm, const ResidualTestOptions& options) {
   const double variance = TrackedPointVariance(noise, hotspot.p_receiver_hotspot.norm()) +
-                          noise.tip_placement_mm * noise.tip_placement_mm + target_mm * target_mm;
+                          noise.tip_placement_mm * noise.tip_placement_mm + target_mm * target_mm +
+                          DistortionVariance(noise);
   if (!(variance > 0.0)) throw std::invalid_argument("touch test: the noise model predicts 0");
   double chi2 = 0.0;
   for (const double r : hotspot.residuals_mm) chi2 += r * r / variance;

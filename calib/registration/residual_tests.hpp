@@ -20,14 +20,15 @@ namespace colocate::calib {
 double TrackedPointVariance(const NoiseModel& noise, double lever_mm);
 
 // Pivot: r_i = R_i t + p_i - p, three components each of variance
-// TrackedPointVariance(|t|) + tip_placement^2; dof = 3 n - 6. Throws std::invalid_argument
+// TrackedPointVariance(|t|) + tip_placement^2 + residual_distortion^2 (an upper bound: the fit
+// absorbs the distortion the poses share); dof = 3 n - 6. Throws std::invalid_argument
 // without degrees of freedom.
 ResidualTest TestPivotResiduals(const PivotCalibration& pivot, const NoiseModel& noise,
                                 const ResidualTestOptions& options = {});
 
 // Touch: r_i = R_i c + p_i - q_i, per-axis variance TrackedPointVariance(|c|) +
-// tip_placement^2 + target_mm^2 (target_mm: the per-axis error of the touched points, the
-// calibrated PHANToM tip or the given coordinates); dof = 3 n - 3.
+// tip_placement^2 + target_mm^2 + residual_distortion^2 (target_mm: the per-axis error of the
+// touched points, the calibrated PHANToM tip or the given coordinates); dof = 3 n - 3.
 ResidualTest TestTouchResiduals(const TouchHotspot& hotspot, const NoiseModel& noise,
                                 double target_mm, const ResidualTestOptions& options = {});
 

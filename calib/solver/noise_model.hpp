@@ -34,9 +34,11 @@ struct NoiseModel {
   // (rad). Default 0.0005 (about 1.7 arcmin, a little above visual acuity).
   double alignment_angle_rad = 0.0005;
   // The tracker distortion left after correction (mm): smooth, so correlated between readings
-  // a few centimetres apart, and invisible in a solve's residuals. Default 0 (not declared);
-  // the tracker stage's held-out figure bounds it. Pivot and touch solves add it to their
-  // covariance (PivotCalibrationOptions::model_error_mm, TouchHotspotOptions::model_error_mm).
+  // a few centimetres apart; readings further apart see different parts of it, so it shows in
+  // a solve's residuals too. Default 0 (not declared); the tracker stage's held-out figure
+  // bounds it. Pivot and touch solves add it to their covariance
+  // (PivotCalibrationOptions::model_error_mm, TouchHotspotOptions::model_error_mm) and their
+  // residual tests to each residual's variance (TestPivotResiduals, TestTouchResiduals).
   double residual_distortion_mm = 0.0;
 
   // Ceres-style validation: false with *error naming the field when a value is negative or

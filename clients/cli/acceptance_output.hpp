@@ -34,6 +34,10 @@ inline std::vector<OptionSpec> NoiseOptions(bool eye) {
         {"tip-placement-mm", "MM", "declared tip wobble in the divot per axis (default 0.2)"});
     specs.push_back(
         {"marker-mm", "MM", "declared error of a touched point per axis (default 0.3)"});
+    specs.push_back({"residual-distortion-mm", "MM",
+                     "declared tracker distortion left after correction, per axis, correlated "
+                     "over about 80 mm: added to the offset's covariance (default 0; at most the "
+                     "tracker stage's held-out RMS)"});
   }
   return specs;
 }
@@ -46,6 +50,8 @@ inline calib::NoiseModel NoiseFromArgs(const Args& args) {
   noise.tip_placement_mm = args.Number("tip-placement-mm", noise.tip_placement_mm);
   noise.phantom_tip_mm = args.Number("phantom-tip-mm", noise.phantom_tip_mm);
   noise.marker_mm = args.Number("marker-mm", noise.marker_mm);
+  noise.residual_distortion_mm =
+      args.Number("residual-distortion-mm", noise.residual_distortion_mm);
   noise.alignment_angle_rad = calib::DegToRad(
       args.Number("alignment-angle-deg", calib::RadToDeg(noise.alignment_angle_rad)));
   std::string why;

@@ -61,6 +61,7 @@ int Pivot(const std::vector<std::string>& argv) {
   options.min_angular_spread_rad = calib::DegToRad(args.Number("min-spread-deg", 10.0));
   options.outlier_threshold_mm = args.Number("outlier-threshold-mm", 0.0);
   const calib::NoiseModel noise = NoiseFromArgs(args);
+  options.model_error_mm = noise.residual_distortion_mm;  // as the server's solve
   const io::CsvTable table = io::CsvTable::ReadFile(poses_path);
   const calib::PivotCalibration result = calib::CalibratePivot(io::ReadPoses(table), options);
   io::Json json = estimates::PivotCalibrationToJson(result);
@@ -106,6 +107,7 @@ int Touch(const std::vector<std::string>& argv) {
   calib::TouchHotspotOptions options;
   options.min_touches = static_cast<int>(args.Integer("min-touches", 2));
   const calib::NoiseModel noise = NoiseFromArgs(args);
+  options.model_error_mm = noise.residual_distortion_mm;  // as the server's solve
   const calib::TouchHotspot result =
       calib::CalibrateHotspotByTouch(io::ReadTouchesFile(touches_path), options);
   io::Json json = estimates::TouchHotspotToJson(result);
@@ -128,6 +130,8 @@ int Simulate(const std::vector<std::string>& argv) {
       {"orientation-noise-deg", "DEG", "tracker orientation noise per axis (default 0.15)"},
       {"max-tilt-deg", "DEG", "pivot: largest tilt from vertical (default 40)"},
       {"outlier-fraction", "F", "pivot: fraction of slipped poses (default 0)"},
+      {"residual-distortion-mm", "MM",
+       "tracker distortion left after correction, per axis, a smooth field (default 0)"},
       {"out", "POSES.csv", "the simulated measurements (TOUCHES.csv for --kind touch)"},
       {"truth", "T.json", "optional: the true offsets"},
   };
@@ -150,6 +154,7 @@ int Simulate(const std::vector<std::string>& argv) {
     options.orientation_noise_rad = calib::DegToRad(args.Number("orientation-noise-deg", 0.15));
     options.max_tilt_rad = calib::DegToRad(args.Number("max-tilt-deg", 40.0));
     options.outlier_fraction = args.Number("outlier-fraction", 0.0);
+    options.residual_distortion_mm = args.Number("residual-distortion-mm", 0.0);
     if (options.num_poses < 1) throw UsageError("--count: must be >= 1");
     const std::string form = args.Get("form", "quaternion");
     if (form != "quaternion" && form != "matrix") {
@@ -169,6 +174,7 @@ int Simulate(const std::vector<std::string>& argv) {
     options.num_touches = static_cast<int>(args.Integer("count", 8));
     options.position_noise_mm = args.Number("position-noise-mm", options.position_noise_mm);
     options.orientation_noise_rad = calib::DegToRad(args.Number("orientation-noise-deg", 0.15));
+    options.residual_distortion_mm = args.Number("residual-distortion-mm", 0.0);
     if (options.num_touches < 1) throw UsageError("--count: must be >= 1");
     const sim::TouchSimulation sim = sim::SimulateTouches(options);
     io::WriteTouchesFile(out_path, sim.touches);

@@ -176,6 +176,34 @@ TEST_F(RegistrationCliTest, HotspotTouchEndToEnd) {
   EXPECT_EQ(result.at("sample_count").get<int>(), 10);
 }
 
+// Touches read through a tracker whose correction left 1 mm of smooth distortion: the
+// distortion shows in the residuals, so undeclared it is refused as a noise model set too
+// low (a right result held back); declared (--residual-distortion-mm, as the server's noise
+// option), the result is active and its standard deviations cover the error against the truth.
+TEST_F(RegistrationCliTest, HotspotTouchWithDeclaredResidualDistortionIsActiveAndCoversTheTruth) {
+  ASSERT_EQ(Colocate("hotspot simulate --kind touch --seed 1 --residual-distortion-mm 1.0 "
+                     "--out TOUCHES.csv --truth T.json")
+                .exit_code,
+            0);
+  CommandRun run = Colocate("hotspot touch --touches TOUCHES.csv --out UNDECLARED.json");
+  EXPECT_EQ(run.exit_code, 3) << run.output;
+  EXPECT_NE(run.output.find("chi2_per_dof"), std::string::npos) << run.output;
+
+  run = Colocate("hotspot touch --touches TOUCHES.csv --residual-distortion-mm 1.0 --out H.json");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const io::Json result = io::ReadJsonFile(Path("H.json"));
+  const io::Json undeclared = io::ReadJsonFile(Path("UNDECLARED.json"));
+  EXPECT_EQ(result.at("lifecycle"), "active");
+  const Eigen::Vector3d error =
+      Vec(result, "hotspot_offset_mm") - Vec(io::ReadJsonFile(Path("T.json")), "hotspot_offset_mm");
+  const Eigen::Vector3d sd = Vec(result, "hotspot_offset_stddev_mm");
+  for (int axis = 0; axis < 3; ++axis) {
+    EXPECT_LT(std::abs(error[axis]), 3.0 * sd[axis]) << "axis " << axis;
+    EXPECT_GT(sd[axis], Vec(undeclared, "hotspot_offset_stddev_mm")[axis])
+        << "the declared distortion is not in the covariance";
+  }
+}
+
 TEST_F(RegistrationCliTest, ViewEyeAndHeadEndToEnd) {
   ASSERT_EQ(Colocate("view simulate --seed 5 --eye left --out AL.csv --truth TL.json").exit_code,
             0);
