@@ -56,6 +56,8 @@ find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
+# OpenSSL's libcrypto: idl/dds/peer_identity.cpp only (announced certificate subjects).
+find_package(OpenSSL REQUIRED)
 
 add_subdirectory(calib)
 add_subdirectory(idl)

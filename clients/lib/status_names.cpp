@@ -11,9 +11,15 @@ const char* NameOf(const char* const (&names)[N], int value) {
 }  // namespace
 
 const char* StatusName(StatusCode status) {
-  static const char* const kNames[] = {
-      "ok",   "invalid-argument", "not-found", "degenerate-data", "validation-failed", "conflict",
-      "busy", "internal-error"};
+  static const char* const kNames[] = {"ok",
+                                       "invalid-argument",
+                                       "not-found",
+                                       "degenerate-data",
+                                       "validation-failed",
+                                       "conflict",
+                                       "busy",
+                                       "internal-error",
+                                       "not-authorized"};
   return NameOf(kNames, static_cast<int>(status));
 }
 

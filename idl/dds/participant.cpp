@@ -21,6 +21,7 @@
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 
 #include "idl/colocateTypeObject.h"
+#include "idl/dds/peer_identity.hpp"
 #include "idl/dds/security.hpp"
 
 namespace colocate::dds {
@@ -93,7 +94,8 @@ void RegisterTypeObjectsOnce() {
 
 }  // namespace
 
-// Remembers the identity token subject of every discovered participant (see PeerSubject).
+// Remembers the identity token subject of every discovered participant, and whether it is the
+// subject of the certificate the participant authenticated with (see PeerIdentity).
 class PeerDirectory : public fdds::DomainParticipantListener {
  public:
   void on_participant_discovery(
@@ -101,14 +103,26 @@ class PeerDirectory : public fdds::DomainParticipantListener {
       eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
     const auto prefix = info.info.m_guid.guidPrefix;
-    const std::lock_guard<std::mutex> lock(mutex_);
     if (info.status == Info::REMOVED_PARTICIPANT || info.status == Info::DROPPED_PARTICIPANT) {
-      subjects_.erase(prefix);
+      const std::lock_guard<std::mutex> lock(mutex_);
+      peers_.erase(prefix);
       return;
     }
     const std::string* subject = eprosima::fastrtps::rtps::DataHolderHelper::find_property_value(
         info.info.identity_token_, "dds.cert.sn");
-    if (subject != nullptr) subjects_[prefix] = Rfc2253(*subject);
+    if (subject != nullptr) Record(prefix, *subject);
+  }
+  void Record(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix, const std::string& oneline) {
+    PeerIdentity peer;
+    peer.announced = true;
+    const AnnouncedSubjectCheck check = CheckAnnouncedSubject(oneline, prefix);
+    if (check.verified) {
+      peer.subject = Rfc2253(oneline);
+    } else {
+      peer.refusal = check.reason;
+    }
+    const std::lock_guard<std::mutex> lock(mutex_);
+    peers_[prefix] = std::move(peer);
   }
   // Fast DDS announces the subject in OpenSSL's one-line form, "/O=Colocate/OU=app/CN=app";
   // the RFC 2253 form (what permissions documents name) lists the same parts last first.
@@ -125,15 +139,15 @@ class PeerDirectory : public fdds::DomainParticipantListener {
     for (auto it = parts.rbegin(); it != parts.rend(); ++it) out += (out.empty() ? "" : ",") + *it;
     return out;
   }
-  std::string Subject(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
+  PeerIdentity Find(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
     const std::lock_guard<std::mutex> lock(mutex_);
-    const auto it = subjects_.find(prefix);
-    return it == subjects_.end() ? std::string() : it->second;
+    const auto it = peers_.find(prefix);
+    return it == peers_.end() ? PeerIdentity{} : it->second;
   }
 
  private:
   mutable std::mutex mutex_;
-  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, std::string> subjects_;
+  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, PeerIdentity> peers_;
 };
 
 fdds::DomainParticipantQos LoopbackParticipantQos(const ParticipantOptions& options) {
@@ -315,15 +329,35 @@ Participant::~Participant() {
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
+namespace {
+eprosima::fastrtps::rtps::GuidPrefix_t PrefixOf(
+    const eprosima::fastrtps::rtps::InstanceHandle_t& h) {
+  eprosima::fastrtps::rtps::GuidPrefix_t prefix;
+  for (std::size_t i = 0; i < prefix.size; ++i) prefix.value[i] = h.value[i];
+  return prefix;
+}
+}  // namespace
+
+PeerIdentity Participant::Peer(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
+  return peers_->Find(prefix);
+}
+
+PeerIdentity Participant::Peer(const eprosima::fastrtps::rtps::InstanceHandle_t& handle) const {
+  return peers_->Find(PrefixOf(handle));
+}
+
 std::string Participant::PeerSubject(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
-  return peers_->Subject(prefix);
+  return peers_->Find(prefix).subject;
 }
 
 std::string Participant::PeerSubject(
     const eprosima::fastrtps::rtps::InstanceHandle_t& handle) const {
-  eprosima::fastrtps::rtps::GuidPrefix_t prefix;
-  for (std::size_t i = 0; i < prefix.size; ++i) prefix.value[i] = handle.value[i];
-  return peers_->Subject(prefix);
+  return peers_->Find(PrefixOf(handle)).subject;
+}
+
+void Participant::RecordPeerAnnouncement(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix,
+                                         const std::string& oneline_subject) {
+  peers_->Record(prefix, oneline_subject);
 }
 
 fdds::Topic* Participant::GetTopic(const std::string& name, fdds::TypeSupport type) {

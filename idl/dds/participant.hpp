@@ -94,6 +94,20 @@ std::string SelectedProfilesFile(const ParticipantOptions& options);
 
 class PeerDirectory;
 
+// What a discovered remote participant announced about its identity (DDS-Security).
+// Invariant: subject and refusal are never both set; both empty when !announced.
+struct PeerIdentity {
+  // True once its identity token (`dds.cert.sn`) was seen.
+  bool announced = false;
+  // Its certificate subject in RFC 2253 form ("CN=admin,OU=admin,O=Colocate"), set only when
+  // the announced subject hashes to its GUID prefix (peer_identity.hpp): Fast DDS never checks
+  // the announced string itself.
+  std::string subject;
+  // Why the announced subject is not trusted (the digest does not match, or it cannot be
+  // rebuilt), naming the subject and the GUID prefix.
+  std::string refusal;
+};
+
 // A DomainParticipant with one Publisher and one Subscriber, Colocate's types registered and a
 // topic cache. Owns everything it creates: the destructor deletes every contained entity (after
 // the endpoint owners below have detached their listeners) and then the participant.
@@ -120,16 +134,26 @@ class Participant {
   bool secured() const { return !security_identity_dir_.empty(); }
   // The identity directory (absolute) when secured(), else empty.
   const std::string& security_identity_dir() const { return security_identity_dir_; }
-  // The certificate subject a discovered remote participant announced in its identity token
-  // (`dds.cert.sn`), in RFC 2253 form (CN first for pki.sh's: "CN=admin,OU=admin,O=Colocate"), by
-  // the participant's GUID prefix (the first 12 bytes of every GUID and instance handle of its
-  // endpoints). With security on, Fast DDS only reports a participant once it has authenticated and
-  // its permissions were validated against that subject. Empty when unknown or without security.
+  // The certificate subject of a discovered remote participant, in RFC 2253 form (CN first for
+  // pki.sh's: "CN=admin,OU=admin,O=Colocate"), by the participant's GUID prefix (the first 12
+  // bytes of every GUID and instance handle of its endpoints). Only a subject verified against
+  // the GUID prefix, which the PKI-DH handshake binds to the certificate (see PeerIdentity);
+  // with security on, Fast DDS only reports a participant once it has authenticated and its
+  // permissions were validated. Empty when unknown, unverified or without security.
   // Thread-safe.
   std::string PeerSubject(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
   // The same for the participant of the endpoint whose instance handle is `handle` (e.g.
   // SampleInfo::publication_handle).
   std::string PeerSubject(const eprosima::fastrtps::rtps::InstanceHandle_t& handle) const;
+  // Everything known about that participant's identity, the refusal reason included.
+  PeerIdentity Peer(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
+  PeerIdentity Peer(const eprosima::fastrtps::rtps::InstanceHandle_t& handle) const;
+  // Records the identity token subject `oneline_subject` announced by the participant `prefix`,
+  // as the discovery listener does for every announcement (checked against the prefix). Public
+  // so that a test can replay what a modified peer would announce: stock Fast DDS builds the
+  // token from the certificate and offers no way to set it.
+  void RecordPeerAnnouncement(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix,
+                              const std::string& oneline_subject);
 
   // The topic `name` of the type that `type` supports, created on first use. The type is
   // registered under its own name. Throws std::runtime_error when the name is already used

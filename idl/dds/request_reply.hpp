@@ -224,7 +224,8 @@ class ServiceClient {
 };
 
 // Where a request came from; pass it back to ServiceServer::Reply.
-// Invariant: requester is client_id without security, "<subject>|<client_id>" with it.
+// Invariant: requester is client_id without security, "<subject>|<client_id>" with it, and
+// "unverified:<GUID prefix hex>|<client_id>" when refusal is set (then subject is empty).
 struct RequestContext {
   eprosima::fastrtps::rtps::SampleIdentity identity;
   std::string client_id;
@@ -237,6 +238,11 @@ struct RequestContext {
   // the payload's client id together, so that nobody can answer for or pre-empt another
   // identity's requests by naming its client id.
   std::string requester;
+  // With DDS-Security: non-empty when the writing participant authenticated but announced a
+  // certificate subject that is not its certificate's (PeerIdentity::refusal, naming the
+  // subject and the GUID prefix). The request is then from nobody known: handlers refuse it
+  // (STATUS_NOT_AUTHORIZED with this text) and record nothing under the claimed name.
+  std::string refusal;
 };
 
 // The server side of one service. `on_request` runs on a Fast DDS thread: it must not block
@@ -264,18 +270,32 @@ class ServiceServer {
                           << std::endl;
                 return;
               }
-              RequestContext context{info.sample_identity, std::string(request.client_id()),
-                                     request.request_id(), std::string(), std::string()};
+              RequestContext context;
+              context.identity = info.sample_identity;
+              context.client_id = std::string(request.client_id());
+              context.request_id = request.request_id();
               context.requester = context.client_id;
               if (participant_.secured()) {
-                context.subject = participant_.PeerSubject(info.publication_handle);
-                if (context.subject.empty()) {  // not authenticated (yet): nobody to trust
+                const PeerIdentity peer = participant_.Peer(info.publication_handle);
+                if (!peer.announced) {  // not authenticated (yet): nobody to trust
                   std::cerr << "colocate: a '" << RequestTopicName<Service>()
                             << "' request from a participant of unknown identity was dropped"
                             << std::endl;
                   return;
                 }
-                context.requester = context.subject + "|" + context.client_id;
+                if (!peer.refusal.empty()) {
+                  context.refusal = peer.refusal;
+                  std::string prefix;
+                  for (std::size_t i = 0; i < 12; ++i) {
+                    static const char* const kHex = "0123456789abcdef";
+                    prefix += kHex[info.publication_handle.value[i] >> 4];
+                    prefix += kHex[info.publication_handle.value[i] & 15];
+                  }
+                  context.requester = "unverified:" + prefix + "|" + context.client_id;
+                } else {
+                  context.subject = peer.subject;
+                  context.requester = context.subject + "|" + context.client_id;
+                }
               }
               on_request_(request, context);
             })) {}

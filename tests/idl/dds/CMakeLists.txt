@@ -11,7 +11,7 @@ target_link_libraries(dds_topics_test PRIVATE colocate_dds)
 add_executable(dds_peer dds_peer.cpp asan_options.cpp)
 target_link_libraries(dds_peer PRIVATE colocate_dds colocate_warnings)
 
-foreach(unit pubsub request_reply participant security)
+foreach(unit pubsub request_reply participant security peer_identity)
   colocate_add_test(dds_${unit}_test ${unit}_test.cpp asan_options.cpp)
   target_link_libraries(dds_${unit}_test PRIVATE colocate_dds)
   add_dependencies(dds_${unit}_test dds_peer)
@@ -19,3 +19,5 @@ foreach(unit pubsub request_reply participant security)
     COLOCATE_DDS_PEER="$<TARGET_FILE:dds_peer>"
     COLOCATE_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy")
 endforeach()
+# peer_identity_test reads pki.sh's certificates itself (their DER subject and one-line form).
+target_link_libraries(dds_peer_identity_test PRIVATE OpenSSL::Crypto)
