@@ -28,6 +28,10 @@ const std::vector<OptionSpec> kOptions = {
      "DDS-Security identity made by deploy/pki.sh, e.g. pki/server (default: none; required "
      "with a network-opening --profiles)"},
     {"insecure", "", "run a network-opening --profiles without --security (warned every start)"},
+    {"recorder-users", "FILE",
+     "tie recorder identities to users: lines 'SUBJECT: USER [USER ...]' (subject as pki.sh "
+     "prints it, e.g. CN=alice-pc,OU=recorder,O=Colocate); a listed identity may write and "
+     "solve only its users' sessions (needs --security; default: none tied)"},
 };
 
 int Run(const std::vector<std::string>& argv) {
@@ -39,7 +43,7 @@ int Run(const std::vector<std::string>& argv) {
   if (colocate::cli::PrintHelpIfAsked(
           args,
           "colocate-server --db FILE [--domain N] [--workbench ID] [--profiles XML]\n"
-          "                [--security DIR/NAME | --insecure]\n"
+          "                [--security DIR/NAME [--recorder-users FILE] | --insecure]\n"
           "       colocate-server --version",
           "Serves Colocate's calibration service on DDS: ingests measurements (acknowledged once\n"
           "durable in SQLite), runs solves, stores every result with its inputs, activates those\n"
@@ -68,6 +72,7 @@ int Run(const std::vector<std::string>& argv) {
   options.solver_threads = static_cast<int>(args.Integer("solver-threads", 2));
   options.participant.security_identity_dir = args.Get("security", "");
   options.participant.allow_insecure_network = args.Has("insecure");
+  options.recorder_users_file = args.Get("recorder-users", "");
   if (args.Has("insecure") && args.Has("security")) {
     throw colocate::cli::UsageError("--insecure and --security contradict each other");
   }

@@ -4,6 +4,7 @@ add_library(colocate_server_core
   calibration_server.cpp
   ingest_handler.cpp
   instance_lock.cpp
+  recorder_users.cpp
   solve_handler.cpp
   state_publisher.cpp
 )

@@ -32,13 +32,27 @@ ServerOptions Validated(ServerOptions options) {
         std::to_string(options.republish_retry_max_ms));
   }
   if (options.server_id.empty()) options.server_id = "colocate-server/" + options.workbench;
+  if (!options.recorder_users_file.empty() && options.participant.security_identity_dir.empty()) {
+    throw std::invalid_argument(
+        "--recorder-users needs --security: without DDS-Security no requester has an identity "
+        "to tie to users");
+  }
   return options;
+}
+
+// The refusal of a request whose participant authenticated but announced a certificate subject
+// that is not its own (dds::RequestContext::refusal).
+std::string RefusalText(const dds::RequestContext& context) {
+  return "not authorized: the requester is treated as unauthenticated because " + context.refusal;
 }
 
 }  // namespace
 
 CalibrationServer::CalibrationServer(ServerOptions options)
     : options_(Validated(std::move(options))),
+      recorder_users_(options_.recorder_users_file.empty()
+                          ? RecorderUsers()
+                          : RecorderUsers::Load(options_.recorder_users_file)),
       started_us_(storage::NowMicroseconds()),
       instance_lock_(options_.db_path),
       store_(IntactDatabase(options_.db_path)),
@@ -62,6 +76,28 @@ CalibrationServer::CalibrationServer(ServerOptions options)
       *participant_,
       [this](const MeasurementBatch& request, const dds::RequestContext& context) {
         if (!AddressedHere(request.header().workbench())) return;
+        if (!context.refusal.empty()) {  // authenticated, but not as whom it claims
+          IngestAck ack;
+          ack.session(request.header().session());
+          ack.status(STATUS_NOT_AUTHORIZED);
+          ack.message(wire::TruncateText(RefusalText(context), wire::kMaxWireMessageChars));
+          ack.max_durable_seq(-1);
+          Log("refused an ingest batch: " + RefusalText(context));
+          if (accepting_.load(std::memory_order_acquire)) ingest_service_->SendReply(context, ack);
+          return;
+        }
+        if (const auto why = recorder_users_.Refusal(
+                context.subject, request.header().user(),
+                "the ingest batch of session '" + std::string(request.header().session()) + "'")) {
+          IngestAck ack;
+          ack.session(request.header().session());
+          ack.status(STATUS_NOT_AUTHORIZED);
+          ack.message(wire::TruncateText(*why, wire::kMaxWireMessageChars));
+          ack.max_durable_seq(-1);
+          Log("refused: " + *why);
+          if (accepting_.load(std::memory_order_acquire)) ingest_service_->SendReply(context, ack);
+          return;
+        }
         if (batches_.TryPush({request, context}, MeasurementBatch::getCdrSerializedSize(request))) {
           return;
         }
@@ -77,6 +113,14 @@ CalibrationServer::CalibrationServer(ServerOptions options)
   solve_service_ = std::make_unique<dds::ServiceServer<dds::SolveService>>(
       *participant_, [this](const SolveRequest& request, const dds::RequestContext& context) {
         if (!AddressedHere(request.workbench())) return;
+        if (!context.refusal.empty()) {
+          SolveReply reply;
+          reply.status(STATUS_NOT_AUTHORIZED);
+          reply.message(wire::TruncateText(RefusalText(context), wire::kMaxWireMessageChars));
+          Log("refused a solve request: " + RefusalText(context));
+          if (accepting_.load(std::memory_order_acquire)) solve_service_->SendReply(context, reply);
+          return;
+        }
         SolveReply cached;
         switch (solve_replies_.Begin(context.requester, context.request_id, &cached)) {
           case ReplyCache<SolveReply>::Seen::kInProgress:
@@ -139,7 +183,14 @@ CalibrationServer::CalibrationServer(ServerOptions options)
                        options_.workbench + "')");
       return false;
     }
-    return AddressedHere(server_workbench);
+    if (!AddressedHere(server_workbench)) return false;
+    if (!context.refusal.empty()) {  // nothing is audited under a claimed name
+      Log("refused an administration request: " + RefusalText(context));
+      admin_refuse(context, kind, STATUS_NOT_AUTHORIZED,
+                   wire::TruncateText(RefusalText(context), wire::kMaxWireMessageChars));
+      return false;
+    }
+    return true;
   };
   history_service_ = std::make_unique<dds::ServiceServer<dds::HistoryService>>(
       *participant_, [this, admin_busy, addressed](const HistoryRequest& request,

@@ -17,6 +17,7 @@
 #include "idl/wire/wire.hpp"
 #include "server/core/bounded_queue.hpp"
 #include "server/core/instance_lock.hpp"
+#include "server/core/recorder_users.hpp"
 #include "server/core/reply_cache.hpp"
 #include "server/core/server_options.hpp"
 #include "server/core/state_publisher.hpp"
@@ -83,6 +84,8 @@ class CalibrationServer {
 
   ServerCounters counters() const;
   const ServerOptions& options() const { return options_; }
+  // The server's DDS participant (valid until Stop()): what it knows of its peers' identities.
+  dds::Participant& participant() { return *participant_; }
 
  private:
   template <class Request>
@@ -148,6 +151,8 @@ class CalibrationServer {
   void NoteClient(const std::string& client_id);
 
   ServerOptions options_;
+  // Loaded from options_.recorder_users_file (empty when none); read-only afterwards.
+  RecorderUsers recorder_users_;
   std::int64_t started_us_ = 0;
   InstanceLock instance_lock_;  // before the Store: no second server opens, let alone migrates
   storage::Store store_;

@@ -46,6 +46,9 @@ struct ServerOptions {
   // republication after the one at start-up; what it throws stands for a failed database
   // read or DDS write, and is handled as they are.
   std::function<void()> before_republish;
+  // `--recorder-users FILE`: recorder identities tied to users (format: recorder_users.hpp).
+  // Needs participant.security_identity_dir. Empty (the default): no identity is tied.
+  std::string recorder_users_file;
 };
 
 }  // namespace colocate::server

@@ -182,6 +182,25 @@ SolveReply CalibrationServer::HandleSolve(storage::Reader& reader, const SolveRe
   try {
     RequireRecordableRequestId(context.request_id);
     job = DecodeSolveRequest(request, options_.workbench);
+    // A recorder tied to users (--recorder-users) solves only from its users' sessions, and
+    // only for one of them when the result names a user.
+    std::optional<std::string> refusal;
+    for (std::size_t i = 0; !refusal && i < job.sessions.size(); ++i) {
+      if (const auto session = reader.FindSession(job.sessions[i])) {
+        refusal = recorder_users_.Refusal(context.subject, session->spec.user.value_or(""),
+                                          "the solve's session '" + job.sessions[i] + "'");
+      }
+    }
+    if (!refusal && job.user) {
+      refusal = recorder_users_.Refusal(context.subject, *job.user,
+                                        "the solve's result for user '" + *job.user + "'");
+    }
+    if (refusal) {
+      Log("refused: " + *refusal);
+      reply.status(STATUS_NOT_AUTHORIZED);
+      reply.message(*refusal);
+      return finish(reply);
+    }
     if (!context.subject.empty()) {  // DDS-Security: who asked is who authenticated
       job.requested_by = request.requested_by().empty()
                              ? context.subject

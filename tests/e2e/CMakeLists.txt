@@ -68,6 +68,18 @@ target_compile_definitions(e2e_security_cli_test PRIVATE
   COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>"
   COLOCATE_PKI_SCRIPT="${PROJECT_SOURCE_DIR}/deploy/pki.sh")
 
+# Recorders tied to users (--recorder-users): a secured server and clients, one identity each.
+colocate_add_test(e2e_recorder_users_cli_test recorder_users_cli_test.cpp
+                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+target_include_directories(e2e_recorder_users_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(e2e_recorder_users_cli_test PRIVATE colocate_dds colocate_wire colocate_storage
+                      colocate_io nlohmann_json::nlohmann_json)
+add_dependencies(e2e_recorder_users_cli_test colocate colocate-server)
+target_compile_definitions(e2e_recorder_users_cli_test PRIVATE
+  COLOCATE_BINARY="$<TARGET_FILE:colocate>"
+  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>"
+  COLOCATE_PKI_SCRIPT="${PROJECT_SOURCE_DIR}/deploy/pki.sh")
+
 # `colocate acquire` from the simulated Fastrak on a pseudo-terminal, against a real server.
 colocate_add_test(e2e_acquire_cli_test acquire_cli_test.cpp
                   ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)

@@ -52,3 +52,18 @@ target_link_libraries(server_republish_retry_test PRIVATE colocate_server_core c
                       colocate_wire colocate_storage colocate_sim_registration)
 target_compile_definitions(server_republish_retry_test PRIVATE
   COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")  # for the support header (unused)
+# A secured server in this process, facing participants whose announced certificate subject is
+# not their certificate's: refused (STATUS_NOT_AUTHORIZED), nothing stored or audited.
+colocate_add_test(server_unverified_requester_test unverified_requester_test.cpp
+                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+target_include_directories(server_unverified_requester_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(server_unverified_requester_test PRIVATE colocate_server_core
+                      colocate_sim_registration)
+add_dependencies(server_unverified_requester_test colocate-server)
+target_compile_definitions(server_unverified_requester_test PRIVATE
+  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>"
+  COLOCATE_PKI_SCRIPT="${PROJECT_SOURCE_DIR}/deploy/pki.sh")
+# RecorderUsers (--recorder-users FILE): its format, errors and refusals.
+colocate_add_test(server_recorder_users_test recorder_users_test.cpp)
+target_include_directories(server_recorder_users_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(server_recorder_users_test PRIVATE colocate_server_core)
