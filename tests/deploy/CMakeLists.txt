@@ -12,3 +12,11 @@ target_compile_definitions(fastdds_lan_test PRIVATE
 colocate_add_test(pki_test pki_test.cpp)
 target_compile_definitions(pki_test PRIVATE
   COLOCATE_PKI_SCRIPT="${PROJECT_SOURCE_DIR}/deploy/pki.sh")
+
+# deploy/demo.sh --security DIR really run: its pki.sh step, then the whole secured demo.
+colocate_add_test(demo_sh_test demo_sh_test.cpp)
+add_dependencies(demo_sh_test colocate colocate-server)
+target_link_libraries(demo_sh_test PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(demo_sh_test PRIVATE
+  COLOCATE_BUILD_DIR="${PROJECT_BINARY_DIR}"
+  COLOCATE_DEMO_SCRIPT="${PROJECT_SOURCE_DIR}/deploy/demo.sh")
