@@ -41,7 +41,8 @@
 #
 # What the builtin plugins can and cannot enforce (Fast DDS 2.9): rights are per topic and
 # partition, per identity; they cannot say "only its own users' sessions" or "only replies to
-# its own requests" (those are payload contents). A permissions document stays valid until its
+# its own requests" (those are payload contents; colocate-server --recorder-users ties
+# recorder identities to users on the server, see server/README.md). A permissions document stays valid until its
 # not_after even after a new one is issued, and Fast DDS 2.9 has no permissions CRL: reduced
 # rights take effect only through expiry, a revoked certificate (this script revokes the old
 # certificate whenever a role changes, and the role is in the subject the grant names), or a
