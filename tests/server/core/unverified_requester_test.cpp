@@ -93,6 +93,10 @@ TEST_F(UnverifiedRequesterTest, AnAdminAnnouncingAnotherNameCannotActivateAndNot
   dds::ServiceClient<dds::SolveService> solve(admin, "admin-solve");
   const auto solved = solve.Call(SolveOf(storage::ResultKind::kPivot, {"a-pivot"}), 30s);
   ASSERT_TRUE(solved && solved->status() == STATUS_OK) << (solved ? solved->message() : "none");
+  // A second solve replaces it as the active result: activating the first is a change to audit.
+  const auto newer = solve.Call(SolveOf(storage::ResultKind::kPivot, {"a-pivot"}), 30s);
+  ASSERT_TRUE(newer && newer->status() == STATUS_OK) << (newer ? newer->message() : "none");
+  ASSERT_NE(newer->result_id(), solved->result_id());
   storage::Reader reader(db_);
   const std::size_t audited = reader.AuditLog(std::nullopt).size();
   ASSERT_GT(audited, 0u);
@@ -110,6 +114,7 @@ TEST_F(UnverifiedRequesterTest, AnAdminAnnouncingAnotherNameCannotActivateAndNot
   EXPECT_EQ(refused->status(), STATUS_NOT_AUTHORIZED) << refused->message();
   EXPECT_NE(refused->message().find("CN=boss"), std::string::npos) << refused->message();
   EXPECT_EQ(reader.AuditLog(std::nullopt).size(), audited) << "something was audited";
+  EXPECT_NE(reader.GetResult(solved->result_id())->status, storage::ResultStatus::kActive);
   for (const auto& entry : reader.AuditLog(std::nullopt)) {
     EXPECT_EQ(entry.actor.find("boss"), std::string::npos) << entry.actor;
     EXPECT_EQ(entry.actor.find("alice"), std::string::npos) << entry.actor;
