@@ -31,7 +31,7 @@ const std::vector<OptionSpec> kOptions = {
     {"recorder-users", "FILE",
      "tie recorder identities to users: lines 'SUBJECT: USER [USER ...]' (subject as pki.sh "
      "prints it, e.g. CN=alice-pc,OU=recorder,O=Colocate); a listed identity may write and "
-     "solve only its users' sessions (needs --security; default: none tied)"},
+     "solve only its users' sessions (needs --security; read at start; default: none tied)"},
 };
 
 int Run(const std::vector<std::string>& argv) {
