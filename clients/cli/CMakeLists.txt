@@ -29,6 +29,7 @@ add_executable(colocate
   acquire_command.cpp
   acquire_sources.cpp
   acquire_stages.cpp
+  acquire_eye_stage.cpp
   record_samples.cpp
   apply_command.cpp
   workbench_command.cpp

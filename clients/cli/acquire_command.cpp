@@ -14,6 +14,7 @@
 
 #include "calib/geometry/rotation.hpp"
 #include "clients/acquire/stillness.hpp"
+#include "clients/cli/acquire_eye_stage.hpp"
 #include "clients/cli/acquire_sources.hpp"
 #include "clients/cli/acquire_stages.hpp"
 #include "clients/cli/commands.hpp"
@@ -75,6 +76,22 @@ const char* kDescription =
     "                --still-joint-rad over the same --still-s of its own stream). Requirement:\n"
     "                --min-near samples within --near-mm of the transmitter. Samples 100..5000.\n"
     "                Solved as --kind tracker (--solve-options OPTIONS.json for its options).\n"
+    "  eye-alignment --eye left|right --user U --head-station N --phantom SOURCE: the user aligns\n"
+    "                the probe tip with a screen marker (--markers FILE, columns marker_x_mm,\n"
+    "                marker_y_mm; default 3 x 3 over 400 x 300 mm) for one eye; each sample is "
+    "the\n"
+    "                raw reading of the head receiver (station --head-station, read together with\n"
+    "                the --tracker station from one Fastrak), the marker the guidance named and "
+    "the\n"
+    "                arm's joint readings of the same moment (paired by arrival time within\n"
+    "                --pair-tolerance-s). Taken when the head receiver and the arm are both "
+    "still;\n"
+    "                refused while either moves. Requirement: every marker at --depths-per-marker\n"
+    "                depths (default 2: arm poses differing by --min-depth-joint-rad), then the\n"
+    "                solve's own eye standard deviation at most --max-eye-stddev-mm (default 3; a\n"
+    "                further round of markers while it is above). Samples 3..60 by default. "
+    "Solved\n"
+    "                as --kind view for the user (and --app).\n"
     "Exit codes as for `colocate solve`: 0 solved and active, 3 stored as a candidate, 1 an\n"
     "error (a device lost before the requirement was met: what was recorded is kept), 2 usage.";
 
@@ -130,10 +147,20 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
       {"pre-corrected", "",
        "pivot, touch: send the readings as corrected ones (no upstream tracker)"},
       {"point", "X,Y,Z", "touch: the fixed point touched, transmitter frame, mm"},
+      {"markers", "FILE", "eye-alignment: the markers (CSV: marker_x_mm, marker_y_mm; screen mm)"},
+      {"depths-per-marker", "N", "eye-alignment: alignments per marker at other depths (2)"},
+      {"min-depth-joint-rad", "RAD",
+       "eye-alignment: another depth means the arm's joints differ by this (default 0.02)"},
+      {"pair-tolerance-s", "S",
+       "eye-alignment: the arm's and the head's readings at most this apart (default 0.1)"},
+      {"max-eye-stddev-mm", "MM",
+       "eye-alignment: another round while the solve's eye stddev exceeds this (default 3; 0: "
+       "none)"},
       {"solve-options", "OPTIONS.json", "solver options for the final solve"},
       {"byte-log", "FILE", "keep every byte the tracker sent, for fastrak-log:FILE later"},
       {"device-timeout-s", "S", "a device silent this long is an error (default 3)"},
-      {"device", "NAME", "the measuring device as the session stores it (default tracker)"},
+      {"device", "NAME",
+       "the measuring device as the session stores it (default tracker; eye-alignment: screen)"},
       {"no-solve", "", "record only: end without solving (solve later with `colocate solve`)"},
       {"json", "", "one JSON event per line"},
   });
@@ -143,10 +170,11 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   const storage::MeasurementKind kind = MeasurementKindFrom(args);
   const bool link = kind == storage::MeasurementKind::kTrackerLink;
   const bool touch = kind == storage::MeasurementKind::kTouch;
-  if (kind != storage::MeasurementKind::kPivot && !link && !touch) {
+  const bool eye = kind == storage::MeasurementKind::kEyeAlignment;
+  if (kind != storage::MeasurementKind::kPivot && !link && !touch && !eye) {
     throw UsageError(std::string("acquire --kind ") + storage::ToString(kind) +
-                     ": not acquired from devices yet (pivot, touch and tracker-link are); "
-                     "record its files with `colocate record`");
+                     ": not acquired from devices yet (pivot, touch, tracker-link and "
+                     "eye-alignment are); record its files with `colocate record`");
   }
   if (touch != args.Has("point")) {
     throw UsageError(touch ? "acquire --kind touch needs --point X,Y,Z (the touched point, mm)"
@@ -154,21 +182,25 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   }
   const bool interactive = !args.Has("auto");
   if (!args.Has("tracker")) throw UsageError("acquire needs --tracker");
-  if (link != args.Has("phantom")) {
-    throw UsageError(link ? "acquire --kind tracker-link needs --phantom SOURCE"
-                          : "--phantom applies to --kind tracker-link only");
+  if ((link || eye) != args.Has("phantom")) {
+    throw UsageError(link  ? "acquire --kind tracker-link needs --phantom SOURCE"
+                     : eye ? "acquire --kind eye-alignment needs --phantom SOURCE"
+                           : "--phantom applies to --kind tracker-link and eye-alignment only");
   }
-  if (args.Has("head-station") || args.Has("eye")) {
-    throw UsageError("--head-station and --eye apply to --kind eye-alignment only");
+  if (!eye && (args.Has("head-station") || args.Has("eye") || args.Has("markers"))) {
+    throw UsageError("--head-station, --eye and --markers apply to --kind eye-alignment only");
   }
-  if (link && args.Has("pre-corrected"))
+  if ((link || eye) && args.Has("pre-corrected"))
     throw UsageError("--pre-corrected applies to --kind pivot and touch");
   TrackerSpec tracker = ParseTrackerSpec(args.Required("tracker"));
+  EyeStageOptions eye_options;
+  // The station whose stillness decides (an eye alignment: the head receiver's).
+  const int sampled_station = eye ? EyeOptionsFrom(args, &tracker, &eye_options) : tracker.station;
   // Checked before anything connects: a usage error is exit 2, whatever the server.
   const std::vector<double> point =
       touch ? ParseNumberList(args.Required("point"), 3, "--point") : std::vector<double>{};
   tracker.options.byte_log_path = args.Get("byte-log", "");
-  const long min_samples = args.Integer("min-samples", link ? 100 : touch ? 8 : 12);
+  const long min_samples = args.Integer("min-samples", link ? 100 : touch ? 8 : eye ? 3 : 12);
   const long max_samples = args.Integer("max-samples", link ? 5000 : touch ? 40 : 60);
   if (min_samples < 3 || max_samples < min_samples || max_samples > 100000) {
     throw UsageError("--min-samples must be at least 3 and --max-samples at least it, got " +
@@ -190,7 +222,7 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   session.session = args.Required("session");
   session.kind = kind;
   session.workbench = WorkbenchFrom(args);
-  session.device = args.Get("device", "tracker");
+  session.device = args.Get("device", eye ? "screen" : "tracker");
   session.user = args.Get("user", "");
   session.application = args.Get("app", "");
   session.client = "colocate-acquire";
@@ -208,7 +240,8 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   std::unique_ptr<TrackerSource> source;
   std::unique_ptr<devices::phantom::JointStreamSource> arm;
   try {
-    if (link) arm = std::make_unique<devices::phantom::JointStreamSource>(args.Required("phantom"));
+    if (link || eye)
+      arm = std::make_unique<devices::phantom::JointStreamSource>(args.Required("phantom"));
     source = std::make_unique<TrackerSource>(tracker, silence);
   } catch (const std::exception& e) {
     events.Emit("device-error", {{"message", e.what()}}, std::string("device: ") + e.what());
@@ -219,7 +252,9 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   acquire::StillnessDetector detector(still);
   acquire::JointWindow arm_window(args.Number("still-joint-rad", 0.002), still.duration_s);
   std::unique_ptr<Stage> stage;
-  if (link) {
+  if (eye) {
+    stage = std::make_unique<EyeStage>(arm_window, eye_options);
+  } else if (link) {
     stage = std::make_unique<LinkStage>(arm_window, args.Number("near-mm", 300.0),
                                         args.Integer("min-near", 10));
   } else if (touch) {
@@ -231,23 +266,26 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
     stage = std::make_unique<PivotStage>(!args.Has("pre-corrected"),
                                          calib::DegToRad(args.Number("min-spread-deg", 15.0)));
   }
-  events.Emit(
-      "start",
-      {{"kind", storage::ToString(kind)},
-       {"session", session.session},
-       {"tracker", tracker.path},
-       {"resumed_from_seq", resumed_from},
-       {"window_records", still.WindowRecords()},
-       {"trigger", interactive ? "enter-or-button" : "stillness"}},
-      std::string("acquiring ") + storage::ToString(kind) + " into session '" + session.session +
-          "' from " + tracker.path +
-          (resumed_from > 0
-               ? " (resuming after " + std::to_string(resumed_from) + " durable samples)"
-               : "") +
-          (link    ? ": hold the stylus still, then move it to the next place"
-           : touch ? ": hold the hotspot still on the point, then turn the hand"
-                   : ": hold the stylus still on the divot, then tilt it to the next pose") +
-          (interactive ? "; press Enter (or the stylus button) to take each sample" : ""));
+  events.Emit("start",
+              {{"kind", storage::ToString(kind)},
+               {"session", session.session},
+               {"tracker", tracker.path},
+               {"resumed_from_seq", resumed_from},
+               {"window_records", still.WindowRecords()},
+               {"trigger", interactive ? "enter-or-button" : "stillness"}},
+              std::string("acquiring ") + storage::ToString(kind) + " into session '" +
+                  session.session + "' from " + tracker.path +
+                  (resumed_from > 0
+                       ? " (resuming after " + std::to_string(resumed_from) + " durable samples)"
+                       : "") +
+                  (link    ? ": hold the stylus still, then move it to the next place"
+                   : touch ? ": hold the hotspot still on the point, then turn the hand"
+                   : eye   ? ": hold head and probe still with the tip on the line of sight"
+                         : ": hold the stylus still on the divot, then tilt it to the next pose") +
+                  (interactive ? "; press Enter (or the stylus button) to take each sample" : ""));
+  if (const std::string opening = stage->Opening(); !opening.empty()) {
+    events.Emit("guidance", {{"message", opening}}, "  " + opening);
+  }
 
   const auto done = [&] {
     return next_seq >= max_samples || (stage->Met() && next_seq >= min_samples);
@@ -256,101 +294,150 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   std::size_t refusals = 0;
   bool stdin_open = true, button_down = false;
   auto last_arm = std::chrono::steady_clock::now();
-  try {
-    // Records a still sample as the stage makes it; false when the stage refused it.
-    const auto take = [&](const acquire::StillSample& sample, bool asked) {
-      std::string refused;
-      const std::optional<storage::Measurement> data = stage->Make(sample, &refused);
-      if (!data) {
-        detector.Reject();  // the same hold may still give a sample once the arm is still
-        // Said at once when asked for; by itself once per hold, when the other device has
-        // stayed unready for half a window (a lag of a record or two is normal).
-        if (asked || ++refusals == std::max<std::size_t>(2, still.WindowRecords() / 2)) {
-          events.Emit("refused", {{"reason", refused}, {"last_record", sample.last_index}},
-                      "  not taken: " + refused);
+  std::optional<client::SolveOutcome> trial;  // a solve the stage asked for, when it is the last
+  const auto solve = [&] {
+    client::SolveClient solver(connection);
+    client::SolveSpec spec;
+    spec.kind = stage->result_kind();
+    spec.sessions = {session.session};
+    spec.workbench = session.workbench;
+    spec.user = session.user;
+    spec.application = session.application;
+    spec.options_json = solve_options;
+    return solver.Solve(spec, timeout);
+  };
+  const auto emit_solved = [&](const client::SolveOutcome& outcome) {
+    json metrics = json::object();
+    for (const auto& [name, value] : outcome.metrics) metrics[name] = value;
+    events.Emit("solved",
+                {{"status", client::StatusName(outcome.status)},
+                 {"message", outcome.message},
+                 {"result_id", outcome.result_id},
+                 {"lifecycle", client::LifecycleName(outcome.lifecycle)},
+                 {"lifecycle_reason", outcome.lifecycle_reason},
+                 {"metrics", metrics},
+                 {"samples", next_seq}},
+                std::string(storage::ToString(stage->result_kind())) + ": " + outcome.ToString());
+  };
+  // Acquires until done(); a stage whose requirement ends in the solve's own uncertainty is
+  // solved then and acquires on while that asks for more.
+  for (;;) {
+    try {
+      // Records a still sample as the stage makes it; false when the stage refused it.
+      const auto take = [&](const acquire::StillSample& sample, bool asked) {
+        std::string refused;
+        const std::optional<storage::Measurement> data = stage->Make(sample, &refused);
+        if (!data) {
+          detector.Reject();  // the same hold may still give a sample once the arm is still
+          // Said at once when asked for; by itself once per hold, when the other device has
+          // stayed unready for half a window (a lag of a record or two is normal).
+          if (asked || ++refusals == std::max<std::size_t>(2, still.WindowRecords() / 2)) {
+            events.Emit("refused", {{"reason", refused}, {"last_record", sample.last_index}},
+                        "  not taken: " + refused);
+          }
+          return false;
         }
-        return false;
-      }
-      wire::WireSample w;
-      w.seq = next_seq;
-      w.recorded_us = sample.last_arrival_us;
-      w.data = *data;
-      const client::RecordReport report = recorder.Record(session, {w});
-      if (!report.complete()) {
-        throw std::runtime_error("the server did not acknowledge sample " +
-                                 std::to_string(next_seq) + ": " + report.ToString());
-      }
-      ++next_seq;
-      refusals = 0;
-      stage->Taken(sample);
-      json fields = {{"seq", w.seq},
-                     {"count", next_seq},
-                     {"first_record", sample.first_index},
-                     {"last_record", sample.last_index},
-                     {"deviation_mm", sample.max_position_deviation_mm},
-                     {"deviation_deg", calib::RadToDeg(sample.max_rotation_deviation_rad)},
-                     {"durable", true}};
-      fields.update(stage->Coverage());
-      events.Emit("sample", fields,
-                  "sample " + std::to_string(next_seq) + " durable (held within " +
-                      Fixed(sample.max_position_deviation_mm, 2) + " mm over " +
-                      std::to_string(sample.records) + " records); " + stage->Progress());
-      std::string advice = stage->Advice();
-      if (advice.empty()) {
-        advice = next_seq < min_samples
-                     ? "coverage met; " + std::to_string(min_samples - next_seq) +
-                           " more sample(s) before --min-samples"
-                     : "requirement met";
-      }
-      events.Emit("guidance", {{"message", advice}}, "  " + advice);
-      return true;
-    };
-    while (!done() && !source->at_end()) {
-      int presses = interactive ? EnterPresses(&stdin_open) : 0;
-      if (interactive && !stdin_open && !arm) {
-        throw std::runtime_error(
-            "standard input is closed and there is no stylus button to press: no sample can be "
-            "asked for (give --auto to sample on stillness)");
-      }
-      if (arm) {
-        const auto samples = arm->Read(std::chrono::milliseconds(0));
-        for (const auto& s : samples) {
-          arm_window.Add(s.t_us, s.psi_rad);
-          if (interactive && s.button_pressed() && !button_down) ++presses;  // a press, not a hold
-          button_down = s.button_pressed();
+        wire::WireSample w;
+        w.seq = next_seq;
+        w.recorded_us = sample.last_arrival_us;
+        w.data = *data;
+        const client::RecordReport report = recorder.Record(session, {w});
+        if (!report.complete()) {
+          throw std::runtime_error("the server did not acknowledge sample " +
+                                   std::to_string(next_seq) + ": " + report.ToString());
         }
-        const auto now = std::chrono::steady_clock::now();
-        if (!samples.empty()) {
-          last_arm = now;
-        } else if (!arm->is_file() && now - last_arm > silence) {
-          throw devices::phantom::JointStreamError(
-              "PHANToM source '" + args.Required("phantom") + "': no sample for " +
-              std::to_string(silence.count()) + " ms (the arm stopped sending)");
+        ++next_seq;
+        refusals = 0;
+        stage->Taken(sample);
+        json fields = {{"seq", w.seq},
+                       {"count", next_seq},
+                       {"first_record", sample.first_index},
+                       {"last_record", sample.last_index},
+                       {"deviation_mm", sample.max_position_deviation_mm},
+                       {"deviation_deg", calib::RadToDeg(sample.max_rotation_deviation_rad)},
+                       {"durable", true}};
+        fields.update(stage->Coverage());
+        events.Emit("sample", fields,
+                    "sample " + std::to_string(next_seq) + " durable (held within " +
+                        Fixed(sample.max_position_deviation_mm, 2) + " mm over " +
+                        std::to_string(sample.records) + " records); " + stage->Progress());
+        std::string advice = stage->Advice();
+        if (advice.empty()) {
+          advice = next_seq < min_samples
+                       ? "coverage met; " + std::to_string(min_samples - next_seq) +
+                             " more sample(s) before --min-samples"
+                       : "requirement met";
+        }
+        events.Emit("guidance", {{"message", advice}}, "  " + advice);
+        return true;
+      };
+      while (!done() && !source->at_end()) {
+        int presses = interactive ? EnterPresses(&stdin_open) : 0;
+        if (interactive && !stdin_open && !arm) {
+          throw std::runtime_error(
+              "standard input is closed and there is no stylus button to press: no sample can be "
+              "asked for (give --auto to sample on stillness)");
+        }
+        if (arm) {
+          const auto samples = arm->Read(std::chrono::milliseconds(0));
+          for (const auto& s : samples) {
+            arm_window.Add(s.t_us, s.psi_rad);
+            stage->ArmArrived(s.arrival_us);
+            if (interactive && s.button_pressed() && !button_down)
+              ++presses;  // a press, not a hold
+            button_down = s.button_pressed();
+          }
+          const auto now = std::chrono::steady_clock::now();
+          if (!samples.empty()) {
+            last_arm = now;
+          } else if (!arm->is_file() && now - last_arm > silence) {
+            throw devices::phantom::JointStreamError(
+                "PHANToM source '" + args.Required("phantom") + "': no sample for " +
+                std::to_string(silence.count()) + " ms (the arm stopped sending)");
+          }
+        }
+        for (const fastrak::FastrakRecord& r :
+             source->Next(std::chrono::milliseconds(arm || interactive ? 5 : 200))) {
+          if (r.station != sampled_station) continue;
+          const auto sample = detector.Add(r.X_transmitter_receiver(), r.index, r.arrival_us);
+          if (!sample) {
+            if (!detector.waiting_for_move()) refusals = 0;
+            continue;
+          }
+          take(*sample, false);
+          if (done()) break;
+        }
+        for (; presses > 0 && !done(); --presses) {
+          std::string why;
+          const auto sample = detector.TakeNow(&why);
+          if (!sample) {
+            if (eye)
+              why = "the head receiver (station " + std::to_string(sampled_station) + "): " + why;
+            events.Emit("refused", {{"reason", why}}, "  not taken: " + why);
+            continue;
+          }
+          take(*sample, true);
         }
       }
-      for (const fastrak::FastrakRecord& r :
-           source->Next(std::chrono::milliseconds(arm || interactive ? 5 : 200))) {
-        const auto sample = detector.Add(r.X_transmitter_receiver(), r.index, r.arrival_us);
-        if (!sample) {
-          if (!detector.waiting_for_move()) refusals = 0;
-          continue;
-        }
-        take(*sample, false);
-        if (done()) break;
-      }
-      for (; presses > 0 && !done(); --presses) {
-        std::string why;
-        const auto sample = detector.TakeNow(&why);
-        if (!sample) {
-          events.Emit("refused", {{"reason", why}}, "  not taken: " + why);
-          continue;
-        }
-        take(*sample, true);
-      }
+    } catch (
+        const std::runtime_error& e) {  // a device lost (SerialError, JointStreamError), the server
+      stop_error = e.what();
     }
-  } catch (
-      const std::runtime_error& e) {  // a device lost (SerialError, JointStreamError), the server
-    stop_error = e.what();
+    if (!stop_error.empty() || args.Has("no-solve") || !stage->WantsTrialSolve() ||
+        next_seq < min_samples || !stage->Met()) {
+      break;
+    }
+    trial = solve();
+    emit_solved(*trial);
+    std::string more;
+    if (!trial->ok() || next_seq >= max_samples || source->at_end() ||
+        !stage->NeedsMore(*trial, &more)) {
+      break;
+    }
+    events.Emit("guidance", {{"message", more}}, "  " + more);
+    trial.reset();
+    source->Resume();  // the devices were not read while the server solved
+    last_arm = std::chrono::steady_clock::now();
   }
   source.reset();
   arm.reset();
@@ -375,26 +462,8 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
                     session.session + "`");
     return 0;
   }
-  client::SolveClient solver(connection);
-  client::SolveSpec spec;
-  spec.kind = stage->result_kind();
-  spec.sessions = {session.session};
-  spec.workbench = session.workbench;
-  spec.user = session.user;
-  spec.application = session.application;
-  spec.options_json = solve_options;
-  const client::SolveOutcome outcome = solver.Solve(spec, timeout);
-  json metrics = json::object();
-  for (const auto& [name, value] : outcome.metrics) metrics[name] = value;
-  events.Emit("solved",
-              {{"status", client::StatusName(outcome.status)},
-               {"message", outcome.message},
-               {"result_id", outcome.result_id},
-               {"lifecycle", client::LifecycleName(outcome.lifecycle)},
-               {"lifecycle_reason", outcome.lifecycle_reason},
-               {"metrics", metrics},
-               {"samples", next_seq}},
-              solve_kind + ": " + outcome.ToString());
+  const client::SolveOutcome outcome = trial ? *trial : solve();
+  if (!trial) emit_solved(outcome);
   if (!outcome.ok()) {
     std::cerr << "colocate acquire: the server refused the solve ("
               << client::StatusName(outcome.status) << "): " << outcome.message << "\n";

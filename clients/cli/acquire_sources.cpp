@@ -65,9 +65,11 @@ TrackerSource::TrackerSource(const TrackerSpec& spec, std::chrono::milliseconds 
     : spec_(spec), silence_(silence), last_record_(std::chrono::steady_clock::now()) {
   if (spec.log) {
     log_ = fastrak::ReadFastrakLog(spec.path);
-    if (!log_.config.stations[static_cast<std::size_t>(spec.station - 1)]) {
-      throw std::runtime_error("Fastrak log " + spec.path + ": station " +
-                               std::to_string(spec.station) + " was not recorded");
+    for (const int s : {spec.station, spec.extra_station}) {
+      if (s > 0 && !log_.config.stations[static_cast<std::size_t>(s - 1)]) {
+        throw std::runtime_error("Fastrak log " + spec.path + ": station " + std::to_string(s) +
+                                 " was not recorded");
+      }
     }
   } else {
     device_ = std::make_unique<fastrak::FastrakDevice>(spec.path, spec.options);
@@ -93,12 +95,12 @@ std::vector<fastrak::FastrakRecord> TrackerSource::Next(std::chrono::millisecond
   std::vector<fastrak::FastrakRecord> out;
   if (spec_.log) {
     for (; next_ < log_.records.size() && out.size() < 256; ++next_) {
-      if (log_.records[next_].station == spec_.station) out.push_back(log_.records[next_]);
+      if (spec_.Wanted(log_.records[next_].station)) out.push_back(log_.records[next_]);
     }
     return out;
   }
   for (auto& r : device_->Read(wait)) {
-    if (r.station == spec_.station) out.push_back(r);
+    if (spec_.Wanted(r.station)) out.push_back(r);
   }
   const auto now = std::chrono::steady_clock::now();
   if (!out.empty()) {

@@ -13,17 +13,22 @@
 namespace colocate::cli {
 
 // --tracker fastrak:DEVICE[,baud=B,units=cm|in,format=ascii|binary,orientation=...,station=N]
-// or fastrak-log:FILE, parsed. Invariant: exactly `station` is enabled in options.config.
+// or fastrak-log:FILE, parsed. Invariant: `station` (and extra_station when set) and no other
+// is enabled in options.config.
 struct TrackerSpec {
   bool log = false;
   std::string path;
   devices::fastrak::FastrakDeviceOptions options;
   int station = 1;
+  // A second station read together with it (an eye alignment's head receiver); 0: none.
+  int extra_station = 0;
+  bool Wanted(int s) const { return s == station || s == extra_station; }
 };
 // Throws UsageError naming the key and what it must be.
 TrackerSpec ParseTrackerSpec(const std::string& text);
 
-// The records of the spec's station, live (configured, continuous mode) or from a byte log.
+// The records of the spec's station (and extra station, interleaved as they arrive), live
+// (configured, continuous mode) or from a byte log.
 class TrackerSource {
  public:
   // Throws SerialError (cannot open/configure) or std::runtime_error (a bad log).
@@ -31,9 +36,11 @@ class TrackerSource {
   ~TrackerSource();
   int enabled_stations() const;
   bool at_end() const;
-  // The station's records arriving within `wait` (a log: its next ones). Throws
-  // SerialDisconnected, or FastrakTimeout when nothing of the station arrived for `silence`.
+  // The stations' records arriving within `wait` (a log: its next ones). Throws
+  // SerialDisconnected, or FastrakTimeout when nothing of them arrived for `silence`.
   std::vector<devices::fastrak::FastrakRecord> Next(std::chrono::milliseconds wait);
+  // The reader paused on purpose (a solve between rounds): silence counts from now.
+  void Resume() { last_record_ = std::chrono::steady_clock::now(); }
 
  private:
   TrackerSpec spec_;

@@ -16,6 +16,7 @@
 #include "clients/acquire/stillness.hpp"
 #include "clients/cli/acquire_sources.hpp"
 #include "clients/io/pose_record.hpp"
+#include "clients/lib/solve_client.hpp"
 #include "storage/measurements.hpp"
 #include "storage/names.hpp"
 
@@ -36,6 +37,18 @@ class Stage {
   virtual std::string Progress() const = 0;
   virtual std::string Advice() const = 0;
   virtual storage::ResultKind result_kind() const = 0;
+  // What to do first (printed as guidance before the first sample); empty: nothing to add.
+  virtual std::string Opening() const { return ""; }
+  // A reading of the arm's stream arrived (this host's clock, microseconds since the epoch).
+  virtual void ArmArrived(std::int64_t /*arrival_us*/) {}
+  // Whether the requirement's last word is the solve's own: the command then solves once the
+  // coverage is met and asks NeedsMore whether to go on acquiring.
+  virtual bool WantsTrialSolve() const { return false; }
+  // After such a solve: true (with advice) when its reported uncertainty asks for more samples;
+  // Met() is then false until they are taken.
+  virtual bool NeedsMore(const client::SolveOutcome& /*outcome*/, std::string* /*advice*/) {
+    return false;
+  }
 };
 
 class PivotStage : public Stage {

@@ -113,6 +113,9 @@ std::vector<RawViewAlignment> SimulateRawView(const PhantomSimulator& phantom,
     a.p_screen_marker_mm = Eigen::Vector2d(
         GridCoordinate(marker_x(rng), options.markers_x, options.marker_area_width_mm),
         GridCoordinate(marker_y(rng), options.markers_y, options.marker_area_height_mm));
+    if (!options.marker_sequence.empty()) {
+      a.p_screen_marker_mm = options.marker_sequence[out.size() % options.marker_sequence.size()];
+    }
     const double jitter = options.head_rotation_jitter_rad;
     a.X_screen_head_true.linear() = (Eigen::AngleAxisd(jitter * u(rng), Eigen::Vector3d::UnitX()) *
                                      Eigen::AngleAxisd(jitter * u(rng), Eigen::Vector3d::UnitY()) *

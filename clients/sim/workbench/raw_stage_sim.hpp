@@ -83,6 +83,9 @@ struct RawViewSimOptions {
   double marker_area_height_mm = 300.0;
   int markers_x = 3;
   int markers_y = 3;
+  // When not empty: alignment i is made on marker_sequence[i % size] (screen frame, mm), as a
+  // guided procedure names them, instead of a random grid marker. Default empty.
+  std::vector<Eigen::Vector2d> marker_sequence;
   Eigen::Vector3d p_screen_head_mm = Eigen::Vector3d(0.0, -150.0, 620.0);
   double head_position_jitter_mm = 60.0;                    // uniform +- per axis
   double head_rotation_jitter_rad = calib::DegToRad(10.0);  // uniform +- about each axis
