@@ -175,6 +175,8 @@ TEST_F(AcquireEyeCliTest, BothEyesAcquiredSolvedActiveAndWithinTheirUncertainty)
     fastrak_options.seed = 11 + k;
     fastrak_options.distortion = link_options_.distortion;
     fastrak_options.paced_by_reader = true;
+    // A broken acquisition ends (the cable pulled after two passes) instead of hanging.
+    fastrak_options.disconnect_after_frames = 2 * holds.size() * kEyePeriod;
     std::unique_ptr<sim::DrivenArmStream> arm;
     fastrak_options.on_frame = [&arm](std::uint64_t f) { arm->Send(f); };
     sim::ArmStreamOptions arm_options;
@@ -289,6 +291,7 @@ TEST_F(AcquireEyeCliTest, AHeadMovingDuringTheHoldIsRefused) {
   holds.insert(holds.begin() + 1, {drift, moving});
   sim::SimulatedFastrakOptions fastrak_options;
   fastrak_options.paced_by_reader = true;
+  fastrak_options.disconnect_after_frames = 2 * holds.size() * kEyePeriod;
   std::unique_ptr<sim::DrivenArmStream> arm;
   fastrak_options.on_frame = [&arm](std::uint64_t f) { arm->Send(f); };
   sim::ArmStreamOptions arm_options;
