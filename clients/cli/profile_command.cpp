@@ -70,6 +70,19 @@ nlohmann::json ProfileToJson(const client::Profile& p) {
                        {"created_us", r.created_us}});
   }
   out["results"] = results;
+  if (p.predicted_colocation) {
+    const client::PredictedColocation& c = *p.predicted_colocation;
+    out["predicted_colocation"] = {{"rms_mm", c.rms_mm},
+                                   {"p95_mm", c.p95_mm},
+                                   {"phantom_mm", c.phantom_mm},
+                                   {"screen_mm", c.screen_mm},
+                                   {"tracker_mm", c.tracker_mm},
+                                   {"eyes_mm", c.eyes_mm},
+                                   {"projector_mm", c.projector_mm}};
+  } else {
+    out["predicted_colocation"] = nullptr;
+    out["predicted_colocation_missing"] = p.predicted_colocation_missing;
+  }
   return out;
 }
 

@@ -116,3 +116,17 @@ add_dependencies(e2e_acquire_eye_cli_test colocate colocate-server)
 target_compile_definitions(e2e_acquire_eye_cli_test PRIVATE
   COLOCATE_BINARY="$<TARGET_FILE:colocate>"
   COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
+
+# The issue's acceptance: the chain from the devices through `colocate acquire`, then the
+# colocation error of fresh readings within the profile's predicted colocation error.
+colocate_add_test(e2e_acquire_every_stage_cli_test acquire_every_stage_cli_test.cpp
+                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+target_include_directories(e2e_acquire_every_stage_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(e2e_acquire_every_stage_cli_test PRIVATE colocate_dds colocate_wire
+                      colocate_storage colocate_sim_fastrak colocate_sim_raw_link
+                      colocate_sim_workbench colocate_io colocate_sim_arm_stream
+                      colocate_calib_geometry colocate_calib_visual nlohmann_json::nlohmann_json)
+add_dependencies(e2e_acquire_every_stage_cli_test colocate colocate-server)
+target_compile_definitions(e2e_acquire_every_stage_cli_test PRIVATE
+  COLOCATE_BINARY="$<TARGET_FILE:colocate>"
+  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
