@@ -3,6 +3,7 @@ add_library(colocate_calib_phantom
   forward_kinematics.cpp
   phantom_model.cpp
   observability.cpp
+  grid_guidance.cpp
   grid_point_cost.cpp
   phantom_calibration.cpp
   validation.cpp

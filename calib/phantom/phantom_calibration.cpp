@@ -78,6 +78,8 @@ void CheckOrientationSpread(const DhhParameters& table, const std::vector<GridSa
   }
 }
 
+}  // namespace
+
 // Aggregate Jacobian over the estimated table entries and the further grids' poses. Grid
 // rotations are perturbations about the grid's own centroid (expressed in grid 1), which
 // decouples them from the grid translation.
@@ -123,6 +125,8 @@ Eigen::MatrixXd AggregateJacobian(const DhhParameters& table, const ParameterMas
   }
   return J;
 }
+
+namespace {
 
 int TableIndexByName(const std::string& name) {
   for (int i = 0; i < kDhhParameterCount; ++i) {

@@ -98,6 +98,16 @@ struct PhantomCalibrationSummary {
   std::string FullReport() const;
 };
 
+// The aggregate Jacobian of equation (1) over the `estimated` table entries and the pose of every
+// grid other than grid 1 in `samples` (6 columns each: a rotation about the grid's centroid,
+// then a translation), at `table` and `grid_poses` (which must hold every such grid); 3 rows
+// per sample. `names` receives the column names (DhhParameterName, "grid2.rx", ...). What the
+// calibration analyses with AnalyzeObservability, and what live guidance evaluates.
+Eigen::MatrixXd AggregateJacobian(const DhhParameters& table, const ParameterMask& estimated,
+                                  const std::map<int, Eigen::Isometry3d>& grid_poses,
+                                  const std::vector<GridSample>& samples,
+                                  std::vector<std::string>* names);
+
 // Calibrates the PHANToM table from grid samples by nonlinear least squares (equation (1)),
 // estimating the entries of `options.mode` and the pose of every grid other than grid 1.
 //

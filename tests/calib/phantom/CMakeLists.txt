@@ -15,3 +15,6 @@ target_link_libraries(dhh_convention_test PRIVATE colocate_calib_phantom)
 # Acceptance by statistics and plausibility, and the believability of the tip uncertainty.
 colocate_add_test(acceptance_test acceptance_test.cpp)
 target_link_libraries(acceptance_test PRIVATE colocate_calib_phantom colocate_sim_phantom)
+# Live guidance: the weakest direction and the grid point that lowers the condition number most.
+colocate_add_test(grid_guidance_test grid_guidance_test.cpp)
+target_link_libraries(grid_guidance_test PRIVATE colocate_calib_phantom colocate_sim_phantom)
