@@ -29,6 +29,8 @@ add_executable(colocate
   acquire_command.cpp
   acquire_sources.cpp
   acquire_stages.cpp
+  acquire_arm.cpp
+  acquire_arm_stages.cpp
   record_samples.cpp
   apply_command.cpp
   workbench_command.cpp

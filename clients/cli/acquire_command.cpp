@@ -14,6 +14,7 @@
 
 #include "calib/geometry/rotation.hpp"
 #include "clients/acquire/stillness.hpp"
+#include "clients/cli/acquire_arm.hpp"
 #include "clients/cli/acquire_sources.hpp"
 #include "clients/cli/acquire_stages.hpp"
 #include "clients/cli/commands.hpp"
@@ -60,7 +61,8 @@ const char* kDescription =
     "Without --auto a sample is taken when asked for (Enter on standard input, or the stylus\n"
     "button of the arm's stream) and only if the last window is still: refused while moving,\n"
     "with the spread measured. Either way it ends when the stage's requirement is met, never\n"
-    "before --min-samples and at --max-samples, then solves on the server. Kinds so far:\n"
+    "before --min-samples and at --max-samples, then solves on the server. Driven by the\n"
+    "tracker (--tracker):\n"
     "  pivot         raw tracker readings (corrected by the server with the active tracker\n"
     "                result; --pre-corrected sends them as given). Requirement: the rotations'\n"
     "                spread about their least-turned axis (the solve's own measure) at least\n"
@@ -98,7 +100,7 @@ int EnterPresses(bool* open) {
 }  // namespace
 
 int RunAcquireCommand(const std::vector<std::string>& argv) {
-  const std::vector<OptionSpec> specs = WithServiceOptions({
+  const std::vector<OptionSpec> specs = WithArmAcquireOptions(WithServiceOptions({
       {"kind", "KIND", "phantom-grid, screen, tracker-link, pivot, touch, eye-alignment, world"},
       {"session", "NAME", "the session's name: running again with the same one resumes it"},
       {"user", "U", "the user the measurements are of"},
@@ -136,17 +138,23 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
       {"device", "NAME", "the measuring device as the session stores it (default tracker)"},
       {"no-solve", "", "record only: end without solving (solve later with `colocate solve`)"},
       {"json", "", "one JSON event per line"},
-  });
+  }));
   const Args args(argv, specs);
-  if (PrintHelpIfAsked(args, kUsage, kDescription, specs)) return 0;
+  if (PrintHelpIfAsked(args, kUsage, std::string(kDescription) + "\n" + kArmAcquireDescription,
+                       specs)) {
+    return 0;
+  }
   RequireNoPositional(args);
   const storage::MeasurementKind kind = MeasurementKindFrom(args);
+  if (IsArmKind(kind)) return RunArmAcquire(args, kind);
   const bool link = kind == storage::MeasurementKind::kTrackerLink;
   const bool touch = kind == storage::MeasurementKind::kTouch;
   if (kind != storage::MeasurementKind::kPivot && !link && !touch) {
-    throw UsageError(std::string("acquire --kind ") + storage::ToString(kind) +
-                     ": not acquired from devices yet (pivot, touch and tracker-link are); "
-                     "record its files with `colocate record`");
+    throw UsageError(
+        std::string("acquire --kind ") + storage::ToString(kind) +
+        ": not acquired from devices yet (pivot, touch, tracker-link, phantom-grid, screen "
+        "and world are); "
+        "record its files with `colocate record`");
   }
   if (touch != args.Has("point")) {
     throw UsageError(touch ? "acquire --kind touch needs --point X,Y,Z (the touched point, mm)"

@@ -1,0 +1,491 @@
+// `colocate acquire --kind phantom-grid|screen|world`: samples from the PHANToM's joint stream
+// alone, each taken when the arm is held still (judged on its own stream), recorded through the
+// Recorder (durable before the next), then solved on the server.
+#include "clients/cli/acquire_arm.hpp"
+
+#include <poll.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "clients/acquire/stillness.hpp"
+#include "clients/cli/acquire_arm_stages.hpp"
+#include "clients/cli/acquire_sources.hpp"
+#include "clients/cli/service_options.hpp"
+#include "clients/devices/phantom/joint_stream.hpp"
+#include "clients/io/csv_table.hpp"
+#include "clients/io/phantom/phantom_files.hpp"
+#include "clients/lib/recorder.hpp"
+#include "clients/lib/solve_client.hpp"
+#include "clients/lib/status_names.hpp"
+
+namespace colocate::cli {
+namespace {
+
+using devices::phantom::JointSample;
+using nlohmann::json;
+
+// Enter presses waiting on standard input (each newline is one); at its end, *open = false.
+int EnterPresses(bool* open) {
+  if (!*open) return 0;
+  int presses = 0;
+  pollfd p{0, POLLIN, 0};
+  while (::poll(&p, 1, 0) > 0 && (p.revents & (POLLIN | POLLHUP))) {
+    char buffer[256];
+    const ssize_t n = ::read(0, buffer, sizeof buffer);
+    if (n <= 0) {
+      *open = false;
+      break;
+    }
+    for (ssize_t i = 0; i < n; ++i) presses += buffer[i] == '\n' ? 1 : 0;
+  }
+  return presses;
+}
+
+// One hold, one sample, judged on the arm's own stream: a hold is still when the samples of the
+// last duration_s of the stream (JointWindow) are all within joint_rad of their mean on every
+// joint. After a sample the detector disarms until a joint leaves the sampled mean by more than
+// joint_rad (the user moved on), so a hold gives one sample and an arm that never stops none.
+class ArmHolds {
+ public:
+  ArmHolds(double joint_rad, double duration_s)
+      : window_(joint_rad, duration_s), joint_rad_(joint_rad) {}
+  // Adds a sample; when `automatic`, returns the mean readings if it completes a still window
+  // while armed.
+  std::optional<JointReadings> Add(const JointSample& s, bool automatic) {
+    window_.Add(s.t_us, s.psi_rad);
+    for (std::size_t j = 0; j < 6 && !armed_; ++j) {
+      if (std::abs(s.psi_rad[j] - sampled_[j]) > joint_rad_) armed_ = true;
+    }
+    if (!automatic || !armed_) return std::nullopt;
+    const auto mean = window_.StillMean();
+    if (mean) Disarm(*mean);
+    return mean;
+  }
+  // A sample asked for (button, Enter): the window's mean if still and this hold has none yet.
+  std::optional<JointReadings> TakeNow(std::string* why) {
+    const auto mean = window_.StillMean();
+    if (!mean) {
+      *why = window_.deviation_rad() > joint_rad_
+                 ? "moving: the arm's joints spread " + Fixed(window_.deviation_rad(), 4) +
+                       " rad over the last window (bound " + Fixed(joint_rad_, 4) + " rad)"
+                 : "not enough of the arm's stream yet for a window";
+    } else if (!armed_) {
+      *why = "this hold is already sampled: move on to the next";
+    } else {
+      Disarm(*mean);
+      return mean;
+    }
+    return std::nullopt;
+  }
+  double deviation_rad() const { return window_.deviation_rad(); }
+
+ private:
+  void Disarm(const JointReadings& mean) {
+    armed_ = false;
+    sampled_ = mean;
+  }
+  acquire::JointWindow window_;
+  double joint_rad_;
+  bool armed_ = true;
+  JointReadings sampled_{};
+};
+
+const char* kJournalColumns[] = {"seq",      "point",    "grid",     "qx_mm",
+                                 "qy_mm",    "qz_mm",    "psi1_rad", "psi2_rad",
+                                 "psi3_rad", "psi4_rad", "psi5_rad", "psi6_rad"};
+
+// The grid stage's journal: one row per durable sample (a GRIDS.csv with seq and point columns,
+// readable by `colocate record --kind phantom-grid --samples`).
+void AppendJournal(const std::string& path, std::int64_t seq, int point,
+                   const storage::PhantomGridSample& m) {
+  std::ifstream probe(path);
+  const bool fresh = !probe.good() || probe.peek() == std::ifstream::traits_type::eof();
+  std::ofstream out(path, std::ios::app);
+  if (fresh) {
+    for (std::size_t i = 0; i < 12; ++i) out << (i ? "," : "") << kJournalColumns[i];
+    out << "\n";
+  }
+  out.precision(17);
+  out << seq << "," << point << "," << m.grid;
+  for (const double v : m.q_mm) out << "," << v;
+  for (const double v : m.psi_rad) out << "," << v;
+  out << "\n";
+  if (!out) throw std::runtime_error("--journal " + path + ": cannot write");
+}
+
+// Restores a resumed session's durable samples (seq < durable) from the journal; returns how
+// many it restored.
+std::int64_t RestoreJournal(const std::string& path, std::int64_t durable, GridStage* stage) {
+  std::ifstream probe(path);
+  if (!probe.good()) return 0;
+  const io::CsvTable table = io::CsvTable::ReadFile(path);
+  std::int64_t restored = 0;
+  for (std::size_t r = 0; r < table.row_count(); ++r) {
+    if (table.Integer(r, "seq") != restored || restored >= durable) continue;
+    JointReadings psi{};
+    for (std::size_t j = 0; j < 6; ++j) {
+      psi[j] = table.Number(r, "psi" + std::to_string(j + 1) + "_rad");
+    }
+    stage->Restore(static_cast<int>(table.Integer(r, "point")), psi);
+    ++restored;
+  }
+  return restored;
+}
+
+}  // namespace
+
+bool IsArmKind(storage::MeasurementKind kind) {
+  return kind == storage::MeasurementKind::kPhantomGrid ||
+         kind == storage::MeasurementKind::kScreen || kind == storage::MeasurementKind::kWorld;
+}
+
+std::vector<OptionSpec> ArmAcquireOptions() {
+  return {
+      {"grid", "GRIDS.csv", "phantom-grid: the grid points (grid,qx_mm,qy_mm,qz_mm; psi ignored)"},
+      {"grid-id", "N", "phantom-grid: only grid N of the file (a file without a grid column: N)"},
+      {"model", "MODEL.json", "phantom-grid: the kinematic model to start from (needed)"},
+      {"mode", "offsets|full", "phantom-grid: the final solve's mode (default full)"},
+      {"max-condition", "C", "phantom-grid: the condition number gate (default 100, the paper's)"},
+      {"point-tolerance-mm", "MM",
+       "phantom-grid: refuse a hold this far from the point asked for (default 25; 0: never)"},
+      {"journal", "FILE", "phantom-grid: keep the samples here too, to resume the guidance"},
+      {"markers", "MARKERS.csv", "screen: the markers (corner and/or sx_mm,sy_mm)"},
+      {"width-mm", "MM", "screen: the screen's width (the four corners without --markers)"},
+      {"height-mm", "MM", "screen: the screen's height"},
+      {"left-handed", "", "world: the frame is left-handed"},
+  };
+}
+
+const char* const kArmAcquireDescription =
+    "Driven by the arm alone (--phantom, no --tracker); still means every joint within\n"
+    "--still-joint-rad (default 0.002) over --still-s of the arm's own stream:\n"
+    "  phantom-grid  the probe tip on the grid point named (--grid GRIDS.csv, the grid file of\n"
+    "                `colocate phantom`; --grid-id N; --model MODEL.json). After each sample the\n"
+    "                samples so far are calibrated: the condition number (gate --max-condition,\n"
+    "                default 100) and its weakest direction are shown, and the next point is the\n"
+    "                one that lowers the condition number most. Requirement: every point touched\n"
+    "                (or --min-samples) and the condition number below the gate. --journal FILE\n"
+    "                keeps the samples so that a resumed session's guidance knows them.\n"
+    "  screen        the probe tip on each marker in turn (--markers FILE, or the four corners\n"
+    "                of --width-mm/--height-mm), raw; needs an active PHANToM result.\n"
+    "  world         the origin, a point on the x axis, a point on the y axis, in that order: one\n"
+    "                sample of three holds (--left-handed); needs active PHANToM and screen.\n"
+    "Default --min-samples/--max-samples: phantom-grid the number of points and three times\n"
+    "it; screen the number of markers; world 1.";
+
+int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
+  const std::string kind_name = storage::ToString(kind);
+  const bool grid = kind == storage::MeasurementKind::kPhantomGrid;
+  const bool screen = kind == storage::MeasurementKind::kScreen;
+  if (!args.Has("phantom")) {
+    throw UsageError("acquire --kind " + kind_name + " needs --phantom SOURCE (the arm's stream)");
+  }
+  for (const char* name :
+       {"tracker", "point", "pre-corrected", "head-station", "eye", "byte-log", "still-mm",
+        "still-deg", "rate-hz", "min-spread-deg", "near-mm", "min-near"}) {
+    if (args.Has(name)) {
+      throw UsageError(std::string("--") + name + " does not apply to --kind " + kind_name +
+                       " (driven by the arm alone)");
+    }
+  }
+  const auto only = [&](bool applies, std::initializer_list<const char*> names) {
+    for (const char* name : names) {
+      if (!applies && args.Has(name)) {
+        throw UsageError(std::string("--") + name + " does not apply to --kind " + kind_name);
+      }
+    }
+  };
+  only(grid,
+       {"grid", "grid-id", "model", "mode", "max-condition", "point-tolerance-mm", "journal"});
+  only(screen, {"markers", "width-mm", "height-mm"});
+  only(kind == storage::MeasurementKind::kWorld, {"left-handed"});
+  if (kind == storage::MeasurementKind::kWorld && args.Get("app", "").empty()) {
+    throw UsageError("acquire --kind world needs --app A (a world frame is an application's)");
+  }
+  // Everything read and checked before anything connects: a usage error is exit 2.
+  std::vector<GridPoint> points;
+  calib::PhantomModel model;
+  std::string model_json;
+  GridStageOptions grid_options;
+  std::vector<ScreenMarker> markers;
+  std::array<double, 2> screen_size{0.0, 0.0};
+  if (grid) {
+    if (!args.Has("grid")) throw UsageError("acquire --kind phantom-grid needs --grid GRIDS.csv");
+    if (!args.Has("model"))
+      throw UsageError("acquire --kind phantom-grid needs --model MODEL.json");
+    const long grid_id = args.Integer("grid-id", 0);
+    if (grid_id < 0) throw UsageError("--grid-id must be 1 or more");
+    points = ReadGridPoints(args.Required("grid"), static_cast<int>(grid_id));
+    model = io::ReadPhantomModel(args.Required("model"));
+    model_json = io::ReadWholeFile(args.Required("model"));
+    grid_options.max_condition = args.Number("max-condition", 100.0);
+    grid_options.point_tolerance_mm = args.Number("point-tolerance-mm", 25.0);
+    if (!(grid_options.max_condition > 1.0)) throw UsageError("--max-condition must exceed 1");
+    if (args.Has("min-samples")) grid_options.min_touched = args.Integer("min-samples", 0);
+    const std::string mode = args.Get("mode", "full");
+    if (mode != "full" && mode != "offsets") throw UsageError("--mode must be offsets or full");
+  }
+  if (screen) {
+    const double width = args.Number("width-mm", 0.0), height = args.Number("height-mm", 0.0);
+    if (args.Has("width-mm") != args.Has("height-mm") || width < 0 || height < 0) {
+      throw UsageError("--width-mm and --height-mm go together and must be positive");
+    }
+    if (!args.Has("markers") && !(width > 0 && height > 0)) {
+      throw UsageError(
+          "acquire --kind screen needs --markers FILE or --width-mm and --height-mm (the corners)");
+    }
+    markers = ScreenMarkers(args.Get("markers", ""), width, height);
+    screen_size = {width, height};
+  }
+  const double joint_rad = args.Number("still-joint-rad", 0.002);
+  const double still_s = args.Number("still-s", 0.5);
+  if (!(joint_rad > 0) || !(still_s > 0)) {
+    throw UsageError("--still-joint-rad and --still-s must be positive");
+  }
+  const bool interactive = !args.Has("auto");
+  const double device_timeout_s = args.Number("device-timeout-s", 3.0);
+  if (!(device_timeout_s > 0)) throw UsageError("--device-timeout-s must be positive");
+  const auto silence = std::chrono::milliseconds(static_cast<long>(device_timeout_s * 1000));
+  std::string solve_options;
+  if (args.Has("solve-options")) solve_options = io::ReadWholeFile(args.Required("solve-options"));
+  Events events(args.Has("json"));
+
+  client::RecordSession session;
+  session.session = args.Required("session");
+  session.kind = kind;
+  session.workbench = WorkbenchFrom(args);
+  // The device the server registers the kind with (as `colocate record`): the arm for its grid
+  // calibration, the screen for what is registered to the screen.
+  session.device = args.Get("device", grid ? "phantom" : "screen");
+  session.user = args.Get("user", "");
+  session.application = args.Get("app", "");
+  session.client = "colocate-acquire";
+
+  const auto timeout = TimeoutFrom(args);
+  client::Connection connection(ConnectionOptionsFrom(args, "acquire"));
+  client::RecorderOptions recorder_options;
+  recorder_options.batch_size = 1;
+  recorder_options.server_timeout = timeout;
+  recorder_options.ack_timeout = std::min(timeout, std::chrono::milliseconds(5000));
+  client::Recorder recorder(connection, recorder_options);
+  const std::int64_t resumed_from = recorder.MaxDurableSeq(session) + 1;
+  std::int64_t next_seq = resumed_from;
+
+  std::unique_ptr<ArmStage> stage;
+  GridStage* grid_stage = nullptr;
+  std::string resume_note;
+  if (grid) {
+    auto g = std::make_unique<GridStage>(points, model, grid_options);
+    grid_stage = g.get();
+    stage = std::move(g);
+    if (resumed_from > 0) {
+      const std::int64_t restored =
+          args.Has("journal") ? RestoreJournal(args.Required("journal"), resumed_from, grid_stage)
+                              : 0;
+      if (restored < resumed_from) {
+        resume_note = "; " + std::to_string(resumed_from - restored) +
+                      " of them are not in a --journal: the guidance does not know their points";
+      }
+    }
+  } else if (screen) {
+    stage = std::make_unique<ScreenStage>(markers, screen_size, resumed_from);
+  } else {
+    stage = std::make_unique<WorldStage>(args.Has("left-handed"), resumed_from);
+  }
+  const long min_samples = args.Integer("min-samples", stage->default_min_samples());
+  const long max_samples =
+      args.Integer("max-samples", std::max(min_samples, stage->default_max_samples()));
+  if (min_samples < 1 || max_samples < min_samples || max_samples > 100000) {
+    throw UsageError("--min-samples must be at least 1 and --max-samples at least it, got " +
+                     std::to_string(min_samples) + " and " + std::to_string(max_samples));
+  }
+
+  std::unique_ptr<devices::phantom::JointStreamSource> arm;
+  try {
+    arm = std::make_unique<devices::phantom::JointStreamSource>(args.Required("phantom"));
+  } catch (const std::exception& e) {
+    events.Emit("device-error", {{"message", e.what()}}, std::string("device: ") + e.what());
+    std::cerr << "colocate acquire: " << e.what() << "\n";
+    return 1;
+  }
+  ArmHolds holds(joint_rad, still_s);
+  events.Emit("start",
+              {{"kind", kind_name},
+               {"session", session.session},
+               {"phantom", args.Required("phantom")},
+               {"resumed_from_seq", resumed_from},
+               {"window_s", still_s},
+               {"trigger", interactive ? "enter-or-button" : "stillness"}},
+              "acquiring " + kind_name + " into session '" + session.session + "' from " +
+                  args.Required("phantom") +
+                  (resumed_from > 0 ? " (resuming after " + std::to_string(resumed_from) +
+                                          " durable samples" + resume_note + ")"
+                                    : "") +
+                  ": hold the probe still on each point" +
+                  (interactive ? "; press Enter (or the stylus button) to take each sample" : ""));
+  {
+    json fields = stage->Coverage();
+    fields["message"] = stage->Next();
+    events.Emit("guidance", fields, "  " + stage->Next());
+  }
+
+  const auto done = [&] {
+    return next_seq >= max_samples || (stage->Met() && next_seq >= min_samples);
+  };
+  std::string stop_error;
+  bool stdin_open = true, button_down = false;
+  auto last_arm = std::chrono::steady_clock::now();
+  try {
+    const auto guide = [&] {
+      std::string advice = stage->Advice();
+      if (advice.empty()) {
+        advice = next_seq < min_samples
+                     ? "coverage met; " + std::to_string(min_samples - next_seq) +
+                           " more sample(s) before --min-samples"
+                     : "requirement met";
+      }
+      json fields = stage->Coverage();
+      fields["message"] = advice;
+      events.Emit("guidance", fields, "  " + advice);
+    };
+    // A still hold: handed to the stage, and recorded when it makes a measurement of it.
+    const auto take = [&](const JointReadings& psi, const JointSample& at) {
+      acquire::StillSample sample;
+      sample.last_index = at.index;
+      sample.last_arrival_us = at.arrival_us;
+      if (!stage->Hold(psi)) {
+        events.Emit("held", {{"last_record", at.index}, {"psi_rad", psi}, {"t_us", at.t_us}},
+                    "  held: " + stage->Progress());
+        guide();
+        return;
+      }
+      std::string refused;
+      const std::optional<storage::Measurement> data = stage->Make(sample, &refused);
+      if (!data) {  // this hold is used up: the user moves to the point asked for
+        events.Emit("refused", {{"reason", refused}, {"last_record", at.index}},
+                    "  not taken: " + refused);
+        return;
+      }
+      wire::WireSample w;
+      w.seq = next_seq;
+      w.recorded_us = at.arrival_us;
+      w.data = *data;
+      const int point = grid_stage ? grid_stage->target() : -1;
+      const client::RecordReport report = recorder.Record(session, {w});
+      if (!report.complete()) {
+        throw std::runtime_error("the server did not acknowledge sample " +
+                                 std::to_string(next_seq) + ": " + report.ToString());
+      }
+      if (grid_stage && args.Has("journal")) {
+        AppendJournal(args.Required("journal"), w.seq, point,
+                      std::get<storage::PhantomGridSample>(*data));
+      }
+      ++next_seq;
+      stage->Taken(sample);
+      json fields = {
+          {"seq", w.seq},    {"count", next_seq}, {"last_record", at.index},
+          {"t_us", at.t_us}, {"psi_rad", psi},    {"deviation_rad", holds.deviation_rad()},
+          {"durable", true}};
+      if (point >= 0) fields["point"] = point;
+      fields.update(stage->Coverage());
+      events.Emit("sample", fields,
+                  "sample " + std::to_string(next_seq) + " durable; " + stage->Progress());
+      guide();
+    };
+    while (!done() && !arm->at_end()) {
+      int presses = interactive ? EnterPresses(&stdin_open) : 0;
+      const auto samples = arm->Read(std::chrono::milliseconds(50));
+      const auto now = std::chrono::steady_clock::now();
+      if (!samples.empty()) {
+        last_arm = now;
+      } else if (!arm->is_file() && now - last_arm > silence) {
+        throw devices::phantom::JointStreamError(
+            "PHANToM source '" + args.Required("phantom") + "': no sample for " +
+            std::to_string(silence.count()) + " ms (the arm stopped sending)");
+      }
+      for (const JointSample& s : samples) {
+        if (done()) break;
+        if (const auto still = holds.Add(s, !interactive)) take(*still, s);
+        // A press is taken at its own record (not at the end of the read).
+        if (interactive && s.button_pressed() && !button_down) ++presses;
+        button_down = s.button_pressed();
+        for (; presses > 0 && !done(); --presses) {
+          std::string why;
+          if (const auto still = holds.TakeNow(&why)) {
+            take(*still, s);
+          } else {
+            events.Emit("refused", {{"reason", why}, {"last_record", s.index}},
+                        "  not taken: " + why);
+          }
+        }
+      }
+    }
+  } catch (const std::runtime_error& e) {  // the arm lost (JointStreamError), the server
+    stop_error = e.what();
+  }
+  const bool from_file = arm->is_file();
+  arm.reset();
+  // A recorded stream read to its end is enough once --min-samples are taken (as a byte log).
+  const bool enough = next_seq >= min_samples && (stage->Met() || next_seq >= max_samples ||
+                                                  (stop_error.empty() && from_file));
+  if (!stop_error.empty() || !enough) {
+    const std::string why =
+        !stop_error.empty() ? stop_error : "the stream ended before the requirement was met";
+    events.Emit("device-error",
+                {{"message", why}, {"durable_samples", next_seq}, {"session", session.session}},
+                "stopped: " + why);
+    std::cerr << "colocate acquire: " << why << "; " << next_seq
+              << " sample(s) are durable in session '" << session.session
+              << "': run the same command again to resume\n";
+    if (!enough) return 1;
+  }
+  const std::string solve_kind = storage::ToString(stage->result_kind());
+  if (args.Has("no-solve")) {
+    events.Emit("end", {{"samples", next_seq}, {"session", session.session}},
+                std::to_string(next_seq) + " sample(s) durable in session '" + session.session +
+                    "'; solve with `colocate solve --kind " + solve_kind + " --session " +
+                    session.session + "`");
+    return 0;
+  }
+  client::SolveClient solver(connection);
+  client::SolveSpec spec;
+  spec.kind = stage->result_kind();
+  spec.sessions = {session.session};
+  spec.workbench = session.workbench;
+  spec.user = session.user;
+  spec.application = session.application;
+  spec.options_json = solve_options;
+  spec.model_json = model_json;
+  spec.mode =
+      args.Get("mode", "full") == "offsets" ? CALIBRATION_MODE_OFFSETS : CALIBRATION_MODE_FULL;
+  const client::SolveOutcome outcome = solver.Solve(spec, timeout);
+  json metrics = json::object();
+  for (const auto& [name, value] : outcome.metrics) metrics[name] = value;
+  events.Emit("solved",
+              {{"status", client::StatusName(outcome.status)},
+               {"message", outcome.message},
+               {"result_id", outcome.result_id},
+               {"lifecycle", client::LifecycleName(outcome.lifecycle)},
+               {"lifecycle_reason", outcome.lifecycle_reason},
+               {"metrics", metrics},
+               {"samples", next_seq}},
+              solve_kind + ": " + outcome.ToString());
+  if (!outcome.ok()) {
+    std::cerr << "colocate acquire: the server refused the solve ("
+              << client::StatusName(outcome.status) << "): " << outcome.message << "\n";
+    return 1;
+  }
+  if (outcome.lifecycle != LIFECYCLE_ACTIVE) {
+    std::cerr << "colocate acquire: result " << outcome.result_id
+              << " was kept as a candidate: " << outcome.lifecycle_reason << "\n";
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace colocate::cli
