@@ -117,3 +117,16 @@ add_dependencies(e2e_acquire_arm_cli_test colocate colocate-server)
 target_compile_definitions(e2e_acquire_arm_cli_test PRIVATE
   COLOCATE_BINARY="$<TARGET_FILE:colocate>"
   COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
+
+# `colocate acquire --kind phantom-grid` following its guidance live, resumed, and the chain on.
+colocate_add_test(e2e_acquire_grid_cli_test acquire_grid_cli_test.cpp
+                  ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
+target_include_directories(e2e_acquire_grid_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(e2e_acquire_grid_cli_test PRIVATE colocate_dds colocate_wire colocate_storage
+                      colocate_sim_arm_stream colocate_sim_phantom colocate_sim_workbench
+                      colocate_estimates colocate_io colocate_calib_geometry
+                      nlohmann_json::nlohmann_json)
+add_dependencies(e2e_acquire_grid_cli_test colocate colocate-server)
+target_compile_definitions(e2e_acquire_grid_cli_test PRIVATE
+  COLOCATE_BINARY="$<TARGET_FILE:colocate>"
+  COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
