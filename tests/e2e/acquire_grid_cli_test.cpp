@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <random>
 
 #include "calib/geometry/error_metrics.hpp"
@@ -45,8 +46,9 @@ class AcquireGridCliTest : public AcquireArmCliTest {
   // arm to every point a guidance event names and holds it there: the first touch of a point is
   // the simulator's own sample of it (its placement error included), a later one another reach
   // with the stylus turned otherwise. With stop_after > 0 the arm's stream closes after that
-  // many samples.
-  Run Guided(const std::string& arguments, std::size_t stop_after = 0) {
+  // many samples. With wrong_at > 0 the user first touches another grid point after that many
+  // samples, and the right one once acquire refuses it.
+  Run Guided(const std::string& arguments, std::size_t stop_after = 0, std::size_t wrong_at = 0) {
     calib::JointAngles current = data().samples[0].psi_rad, target = current;
     auto arm = std::make_unique<sim::DrivenArmStream>(
         [&](std::uint64_t frame) {
@@ -69,9 +71,20 @@ class AcquireGridCliTest : public AcquireArmCliTest {
         Path("acquire.err"));
     std::size_t samples = 0;
     int guided = 0;
+    std::optional<calib::JointAngles> right;  // where the user should have gone
+    const auto move_to = [&](const calib::JointAngles& psi) {
+      current = target;
+      target = psi;
+      for (std::uint64_t f = 0; f < kHold + kMove; ++f) arm->Send(k_++);
+    };
     while (auto e = acquire.Next()) {
       const std::string name = e->value("event", "");
       if (name == "sample" && ++samples == stop_after) break;
+      if (name == "refused" && right) {
+        move_to(*right);
+        right.reset();
+        continue;
+      }
       if (name != "guidance" || e->value("message", "") == "requirement met") continue;
       const int point = e->value("next_point", -1), grid = e->value("next_grid", 0);
       const auto q = (*e)["next_q_mm"].get<std::array<double, 3>>();
@@ -94,9 +107,16 @@ class AcquireGridCliTest : public AcquireArmCliTest {
       }
       EXPECT_TRUE(found) << "cannot reach point " << point;
       ++touches_[point];
-      current = target;
-      target = psi;
-      for (std::uint64_t f = 0; f < kHold + kMove; ++f) arm->Send(k_++);
+      if (wrong_at > 0 && samples == wrong_at) {
+        // The simulator's touch of the next point in its list instead (127 mm or more away).
+        std::size_t i = 0;
+        while ((data().samples[i].p_grid - p_grid).norm() > 1e-6 || data().samples[i].grid != grid)
+          ++i;
+        right = psi;
+        psi = data().samples[(i + 1) % data().samples.size()].psi_rad;
+        wrong_at = 0;
+      }
+      move_to(psi);
       if (++guided > 400) break;
     }
     arm.reset();  // the stream closes
@@ -135,7 +155,7 @@ std::vector<double> Conditions(const std::vector<json>& samples) {
 // however often the points are touched again (with 100 the stage runs to --max-samples and
 // still solves).
 TEST_F(AcquireGridCliTest, FollowingTheGuidanceIsSolvedActiveAndAccurate) {
-  const Run run = Guided("--session grid --max-condition 120");
+  const Run run = Guided("--session grid --max-condition 120", 0, 30);
   ASSERT_EQ(run.code, 0) << run.out;
   const auto samples = OfType(run.events, "sample");
   const auto solved = OfType(run.events, "solved");
@@ -150,6 +170,11 @@ TEST_F(AcquireGridCliTest, FollowingTheGuidanceIsSolvedActiveAndAccurate) {
   EXPECT_LT(conditions.back(), 120.0) << last.dump();
   EXPECT_LT(conditions.back(), conditions.front() / 2) << "the guidance lowered it";
   EXPECT_FALSE(last["weakest"].empty()) << last.dump();
+  // The wrong point touched after 30 samples was refused, naming the point asked for.
+  const auto refused = OfType(run.events, "refused");
+  ASSERT_EQ(refused.size(), 1u) << run.out;
+  EXPECT_NE(refused[0].value("reason", "").find("mm from grid point"), std::string::npos)
+      << refused[0].dump();
   const double rms = TruthRms(solved[0]);
   std::printf(
       "phantom-grid guided: %zu samples for %zu points, condition number %.0f -> %.0f, tip error "
