@@ -115,13 +115,17 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
        "non-interactive: samples on stillness only, ends by itself, solves (without it: a "
        "sample on Enter or the stylus button, when still; refused while moving)"},
       {"min-samples", "N",
-       "never end before N samples (default 12 pivot, 8 touch, 100 tracker-link)"},
-      {"max-samples", "N", "end at N samples (default 60 pivot, 40 touch, 5000 tracker-link)"},
+       "never end before N samples (default 12 pivot, 8 touch, 100 tracker-link; phantom-grid: "
+       "the points, screen: the markers, world: 1)"},
+      {"max-samples", "N",
+       "end at N samples (default 60 pivot, 40 touch, 5000 tracker-link; phantom-grid: 3 x the "
+       "points, screen: the markers, world: 1)"},
       {"still-mm", "MM", "stillness: position bound, mm (default 1)"},
       {"still-deg", "DEG", "stillness: rotation bound, degrees (default 0.5)"},
       {"still-s", "S", "stillness: how long, in seconds of records (default 0.5)"},
       {"still-joint-rad", "RAD",
-       "tracker-link: the arm's stillness bound per joint (default 0.002)"},
+       "tracker-link and the arm-driven kinds: the arm's stillness bound per joint (default "
+       "0.002)"},
       {"rate-hz", "HZ", "records per second of the station (default 120 / enabled stations)"},
       {"min-spread-deg", "DEG",
        "pivot, touch: the rotation spread required, RMS about the least-turned axis (default 15; "
@@ -135,7 +139,9 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
       {"solve-options", "OPTIONS.json", "solver options for the final solve"},
       {"byte-log", "FILE", "keep every byte the tracker sent, for fastrak-log:FILE later"},
       {"device-timeout-s", "S", "a device silent this long is an error (default 3)"},
-      {"device", "NAME", "the measuring device as the session stores it (default tracker)"},
+      {"device", "NAME",
+       "the measuring device as the session stores it (default tracker; phantom for "
+       "phantom-grid, screen for screen and world)"},
       {"no-solve", "", "record only: end without solving (solve later with `colocate solve`)"},
       {"json", "", "one JSON event per line"},
   }));

@@ -285,7 +285,8 @@ TEST_F(AcquireCliTest, UsageErrorsNameTheOption) {
       Run("acquire --kind pivot --session s --auto --point 1,2,3 --tracker fastrak:/dev/x", &out),
       2);
   EXPECT_NE(out.find("--point applies to --kind touch only"), std::string::npos) << out;
-  EXPECT_EQ(Run("acquire --kind world --session s --auto --tracker fastrak:/dev/x", &out), 2);
+  EXPECT_EQ(Run("acquire --kind projector-grid --session s --auto --tracker fastrak:/dev/x", &out),
+            2);
   EXPECT_NE(out.find("not acquired from devices yet"), std::string::npos) << out;
 }
 
