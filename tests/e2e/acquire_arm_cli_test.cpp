@@ -248,6 +248,42 @@ TEST_F(AcquireArmCliTest, TheWorldFrameFromThreeHoldsIsSolvedActive) {
   EXPECT_LT(angle_error_deg, 1.0);
 }
 
+// Without a markers file the four corners of --width-mm/--height-mm are touched, named in the
+// order `colocate record` knows them (lower_left, lower_right, upper_right, upper_left).
+TEST_F(AcquireArmCliTest, TheFourCornersOfTheScreenSizeAreNamedInTurn) {
+  sim::PhantomSimulatorOptions options;
+  options.seed = 1;
+  const sim::PhantomSimulator phantom(options);
+  const Eigen::Isometry3d X_phantom_screen = sim::BenchScreenPose(options);
+  const std::vector<Eigen::Vector2d> corners = {{-300, -200}, {300, -200}, {300, 200}, {-300, 200}};
+  std::mt19937 rng(3);
+  std::vector<calib::JointAngles> poses;
+  for (const auto& c : corners) {
+    const auto psi = phantom.Reach(X_phantom_screen * Eigen::Vector3d(c.x(), c.y(), 0.0),
+                                   X_phantom_screen.linear().col(2), rng);
+    ASSERT_TRUE(psi);
+    poses.push_back(phantom.DeviceReadings(*psi));
+  }
+  auto stream = sim::SimulatedArmStream::ListenLoopback(HoldEach(poses), {});
+  std::string out;
+  ASSERT_EQ(Client("acquire --kind screen --session corners --auto --json --still-s 0.1 "
+                   "--no-solve --width-mm 600 --height-mm 400 --phantom tcp:127.0.0.1:" +
+                       std::to_string(stream->port()),
+                   &out),
+            0)
+      << out;
+  const auto events = Events(out);
+  ASSERT_EQ(OfType(events, "sample").size(), 4u) << out;
+  const auto guidance = OfType(events, "guidance");
+  const char* names[] = {"lower_left", "lower_right", "upper_right", "upper_left"};
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(guidance[i].value("next_marker", ""), names[i]) << guidance[i].dump();
+    const auto p = guidance[i]["next_screen_mm"].get<std::array<double, 2>>();
+    EXPECT_EQ(p[0], corners[i].x());
+    EXPECT_EQ(p[1], corners[i].y());
+  }
+}
+
 TEST_F(AcquireArmCliTest, UsageErrorsNameTheOption) {
   std::string out;
   EXPECT_EQ(Client("acquire --kind screen --session s --width-mm 300 --height-mm 200", &out), 2);
