@@ -14,6 +14,7 @@
 
 #include "calib/geometry/rotation.hpp"
 #include "clients/acquire/stillness.hpp"
+#include "clients/cli/acquire_arm.hpp"
 #include "clients/cli/acquire_eye_stage.hpp"
 #include "clients/cli/acquire_sources.hpp"
 #include "clients/cli/acquire_stages.hpp"
@@ -61,7 +62,8 @@ const char* kDescription =
     "Without --auto a sample is taken when asked for (Enter on standard input, or the stylus\n"
     "button of the arm's stream) and only if the last window is still: refused while moving,\n"
     "with the spread measured. Either way it ends when the stage's requirement is met, never\n"
-    "before --min-samples and at --max-samples, then solves on the server. Kinds so far:\n"
+    "before --min-samples and at --max-samples, then solves on the server. Driven by the\n"
+    "tracker (--tracker):\n"
     "  pivot         raw tracker readings (corrected by the server with the active tracker\n"
     "                result; --pre-corrected sends them as given). Requirement: the rotations'\n"
     "                spread about their least-turned axis (the solve's own measure) at least\n"
@@ -115,7 +117,7 @@ int EnterPresses(bool* open) {
 }  // namespace
 
 int RunAcquireCommand(const std::vector<std::string>& argv) {
-  const std::vector<OptionSpec> specs = WithServiceOptions({
+  const std::vector<OptionSpec> specs = WithArmAcquireOptions(WithServiceOptions({
       {"kind", "KIND", "phantom-grid, screen, tracker-link, pivot, touch, eye-alignment, world"},
       {"session", "NAME", "the session's name: running again with the same one resumes it"},
       {"user", "U", "the user the measurements are of"},
@@ -130,13 +132,17 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
        "non-interactive: samples on stillness only, ends by itself, solves (without it: a "
        "sample on Enter or the stylus button, when still; refused while moving)"},
       {"min-samples", "N",
-       "never end before N samples (default 12 pivot, 8 touch, 100 tracker-link)"},
-      {"max-samples", "N", "end at N samples (default 60 pivot, 40 touch, 5000 tracker-link)"},
+       "never end before N samples (default 12 pivot, 8 touch, 100 tracker-link; phantom-grid: "
+       "the points, screen: the markers, world: 1)"},
+      {"max-samples", "N",
+       "end at N samples (default 60 pivot, 40 touch, 5000 tracker-link; phantom-grid: 3 x the "
+       "points, screen: the markers, world: 1)"},
       {"still-mm", "MM", "stillness: position bound, mm (default 1)"},
       {"still-deg", "DEG", "stillness: rotation bound, degrees (default 0.5)"},
       {"still-s", "S", "stillness: how long, in seconds of records (default 0.5)"},
       {"still-joint-rad", "RAD",
-       "tracker-link: the arm's stillness bound per joint (default 0.002)"},
+       "tracker-link and the arm-driven kinds: the arm's stillness bound per joint (default "
+       "0.002)"},
       {"rate-hz", "HZ", "records per second of the station (default 120 / enabled stations)"},
       {"min-spread-deg", "DEG",
        "pivot, touch: the rotation spread required, RMS about the least-turned axis (default 15; "
@@ -147,7 +153,6 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
       {"pre-corrected", "",
        "pivot, touch: send the readings as corrected ones (no upstream tracker)"},
       {"point", "X,Y,Z", "touch: the fixed point touched, transmitter frame, mm"},
-      {"markers", "FILE", "eye-alignment: the markers (CSV: marker_x_mm, marker_y_mm; screen mm)"},
       {"depths-per-marker", "N", "eye-alignment: alignments per marker at other depths (2)"},
       {"min-depth-joint-rad", "RAD",
        "eye-alignment: another depth means the arm's joints differ by this (default 0.02)"},
@@ -160,21 +165,27 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
       {"byte-log", "FILE", "keep every byte the tracker sent, for fastrak-log:FILE later"},
       {"device-timeout-s", "S", "a device silent this long is an error (default 3)"},
       {"device", "NAME",
-       "the measuring device as the session stores it (default tracker; eye-alignment: screen)"},
+       "the measuring device as the session stores it (default tracker; phantom for "
+       "phantom-grid, screen for screen, world and eye-alignment)"},
       {"no-solve", "", "record only: end without solving (solve later with `colocate solve`)"},
       {"json", "", "one JSON event per line"},
-  });
+  }));
   const Args args(argv, specs);
-  if (PrintHelpIfAsked(args, kUsage, kDescription, specs)) return 0;
+  if (PrintHelpIfAsked(args, kUsage, std::string(kDescription) + "\n" + kArmAcquireDescription,
+                       specs)) {
+    return 0;
+  }
   RequireNoPositional(args);
   const storage::MeasurementKind kind = MeasurementKindFrom(args);
+  if (IsArmKind(kind)) return RunArmAcquire(args, kind);
   const bool link = kind == storage::MeasurementKind::kTrackerLink;
   const bool touch = kind == storage::MeasurementKind::kTouch;
   const bool eye = kind == storage::MeasurementKind::kEyeAlignment;
   if (kind != storage::MeasurementKind::kPivot && !link && !touch && !eye) {
     throw UsageError(std::string("acquire --kind ") + storage::ToString(kind) +
-                     ": not acquired from devices yet (pivot, touch, tracker-link and "
-                     "eye-alignment are); record its files with `colocate record`");
+                     ": not acquired from devices yet (pivot, touch, tracker-link, eye-alignment, "
+                     "phantom-grid, screen and world are); record its files with `colocate "
+                     "record`");
   }
   if (touch != args.Has("point")) {
     throw UsageError(touch ? "acquire --kind touch needs --point X,Y,Z (the touched point, mm)"
