@@ -125,7 +125,8 @@ target_include_directories(e2e_acquire_every_stage_cli_test PRIVATE ${PROJECT_SO
 target_link_libraries(e2e_acquire_every_stage_cli_test PRIVATE colocate_dds colocate_wire
                       colocate_storage colocate_sim_fastrak colocate_sim_raw_link
                       colocate_sim_workbench colocate_io colocate_sim_arm_stream
-                      colocate_calib_geometry colocate_calib_visual nlohmann_json::nlohmann_json)
+                      colocate_calib_geometry colocate_calib_visual colocate_sim_phantom
+                      colocate_estimates nlohmann_json::nlohmann_json)
 add_dependencies(e2e_acquire_every_stage_cli_test colocate colocate-server)
 target_compile_definitions(e2e_acquire_every_stage_cli_test PRIVATE
   COLOCATE_BINARY="$<TARGET_FILE:colocate>"

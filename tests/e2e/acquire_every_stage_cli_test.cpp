@@ -1,10 +1,10 @@
 // The acceptance test: the calibration chain driven through `colocate acquire` and the
-// real serial code path wherever acquire has the kind (the simulated Fastrak on a
-// pseudo-terminal, the simulated arm over loopback TCP): tracker-link, pivot, the eye alignments
-// of both eyes; then the user's profile and the colocation error of fresh readings against the
-// simulator's truth, within the predicted colocation error the profile carries. The projector,
-// the PHANToM grids and the screen markers are recorded from files: `acquire --kind
-// phantom-grid|screen| world` are another branch's (acq-arm), not merged here yet.
+// real device code paths (the simulated Fastrak on a pseudo-terminal, the simulated arm over
+// loopback TCP): screen, tracker-link, pivot, the eye alignments of both eyes, an application's
+// world frame; then the user's profile and the colocation error of fresh readings against the
+// simulator's truth, within the predicted colocation error the profile carries. The projector
+// (no device here) and the PHANToM grids are recorded from files: acquiring phantom-grid needs a
+// user who follows its live guidance (tests/e2e/acquire_grid_cli_test.cpp), not wired in here.
 #include <Eigen/Geometry>
 #include <cstdio>
 #include <random>
@@ -17,6 +17,7 @@
 #include "clients/sim/tracker/raw_link_sim.hpp"
 #include "clients/sim/workbench/eye_holds_sim.hpp"
 #include "clients/sim/workbench/raw_stage_sim.hpp"
+#include "tests/e2e/acquire_arm_support.hpp"
 #include "tests/e2e/service_cli_fixture.hpp"
 
 namespace colocate {
@@ -66,8 +67,7 @@ TEST_F(AcquireEveryStageCliTest, TheChainFromTheDevicesMeetsItsPredictedColocati
   const Eigen::Isometry3d X_transmitter_screen =
       truth.X_phantom_transmitter.inverse() * truth.X_phantom_screen;
 
-  // The projector (first stage; no device to acquire it from), the PHANToM and the screen:
-  // recorded (no acquire kind for the latter two on this branch).
+  // The projector (no device to acquire it from) and the PHANToM grids: recorded.
   Record("--kind projector-grid --simulate --seed 6 --session projector-grid");
   ASSERT_EQ(ClientJson("solve --kind projector --session projector-grid").value("status", ""),
             "ok");
@@ -77,17 +77,26 @@ TEST_F(AcquireEveryStageCliTest, TheChainFromTheDevicesMeetsItsPredictedColocati
       ClientJson("solve --kind phantom --session grids --mode full --model " + Path("MODEL.json"))
           .value("status", ""),
       "ok");
-  std::vector<std::string> screen_header = {"sx_mm", "sy_mm"};
-  screen_header.insert(screen_header.end(), kJoints.begin(), kJoints.end());
-  io::CsvWriter screen(screen_header);
-  for (const auto& t : sim::SimulateRawScreen(phantom, truth)) {
-    std::vector<double> row = {t.p_screen_mm.x(), t.p_screen_mm.y()};
-    row.insert(row.end(), t.psi_rad.begin(), t.psi_rad.end());
-    screen.AddRow(row);
+  // The screen: the probe tip held on each marker in turn, from the arm's stream alone.
+  {
+    io::CsvWriter markers({"sx_mm", "sy_mm"});
+    std::vector<calib::JointAngles> poses;
+    for (const auto& t : sim::SimulateRawScreen(phantom, truth)) {
+      markers.AddRow({t.p_screen_mm.x(), t.p_screen_mm.y()});
+      poses.push_back(t.psi_rad);
+    }
+    markers.WriteFile(Path("SCREEN-MARKERS.csv"));
+    auto stream = sim::SimulatedArmStream::ListenLoopback(testing_arm::HoldEach(poses), {});
+    std::string out;
+    ASSERT_EQ(Client("acquire --kind screen --session screen --auto --json --still-s 0.1 "
+                     "--markers " +
+                         Path("SCREEN-MARKERS.csv") +
+                         " --phantom tcp:127.0.0.1:" + std::to_string(stream->port()),
+                     &out),
+              0)
+        << out;
+    EXPECT_EQ(Solved(out).value("lifecycle", ""), "active") << out;
   }
-  screen.WriteFile(Path("SCREEN.csv"));
-  Record("--kind screen --samples " + Path("SCREEN.csv") + " --session screen");
-  ASSERT_EQ(ClientJson("solve --kind screen --session screen").value("status", ""), "ok");
 
   // Tracker link: the arm and the Fastrak in step, 300 holds.
   {
@@ -184,6 +193,24 @@ TEST_F(AcquireEveryStageCliTest, TheChainFromTheDevicesMeetsItsPredictedColocati
             ",station=1 --head-station 2 --phantom tcp:127.0.0.1:" + std::to_string(arm->port()),
         &out);
     ASSERT_EQ(code, 0) << out;
+    EXPECT_EQ(Solved(out).value("lifecycle", ""), "active") << out;
+  }
+
+  // An application's world frame: origin, x point and y point held with the probe.
+  {
+    sim::RawWorldSimOptions world_options;
+    world_options.X_screen_world.translation() = Eigen::Vector3d(40.0, -30.0, 0.0);
+    world_options.X_screen_world.rotate(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+    const sim::RawWorldTouches world = sim::SimulateRawWorld(phantom, truth, world_options);
+    auto stream = sim::SimulatedArmStream::ListenLoopback(
+        testing_arm::HoldEach({world.psi_origin_rad, world.psi_x_rad, world.psi_y_rad}), {});
+    std::string out;
+    ASSERT_EQ(Client("acquire --kind world --session world --app lab --auto --json --still-s 0.1 "
+                     "--phantom tcp:127.0.0.1:" +
+                         std::to_string(stream->port()),
+                     &out),
+              0)
+        << out;
     EXPECT_EQ(Solved(out).value("lifecycle", ""), "active") << out;
   }
 
