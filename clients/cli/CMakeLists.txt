@@ -61,6 +61,6 @@ add_dependencies(colocate colocate-server)
 target_link_libraries(colocate PRIVATE colocate_client colocate_wire colocate_storage_types)
 # `colocate acquire`: the devices (Fastrak over a serial line) and the stillness logic.
 target_link_libraries(colocate PRIVATE colocate_devices_fastrak colocate_devices_phantom colocate_acquire
-                      colocate_sim_fastrak)
+                      colocate_sim_fastrak colocate_sim_arm_stream)
 include(GNUInstallDirs)
 install(TARGETS colocate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -8,9 +8,12 @@
 #include "calib/geometry/rotation.hpp"
 #include "clients/cli/commands.hpp"
 #include "clients/cli/demo_stages.hpp"
+#include "clients/io/csv_table.hpp"
 #include "clients/io/pose_record.hpp"
 #include "clients/lib/profile_subscription.hpp"
 #include "clients/sim/fastrak/fastrak_sim.hpp"
+#include "clients/sim/phantom/joint_stream_sim.hpp"
+#include "clients/sim/workbench/eye_holds_sim.hpp"
 
 namespace colocate::cli {
 namespace {
@@ -54,6 +57,89 @@ std::size_t AcquireDemoPivot(DemoContext& context) {
   session.device = kDemoTracker;
   session.client = "colocate-acquire";
   return static_cast<std::size_t>(context.recorder.MaxDurableSeq(session) + 1);
+}
+
+// One eye's alignments from a simulated Fastrak streaming two stations (the head receiver on
+// station 2, the stylus's on 1) and the simulated arm in step with it, read by `colocate acquire
+// --kind eye-alignment --auto`: the user holds head and probe still at each of the workbench's
+// alignments in turn. The markers file lists the alignments' markers in their order, one depth
+// each, so the guidance names the marker of each hold.
+void AcquireDemoEye(DemoContext& context, const sim::SimulatedEyeUser& user, bool left,
+                    const std::string& session) {
+  const sim::SimulatedWorkbench& wb = *context.simulated;
+  const std::vector<sim::RawViewAlignment>& alignments = left ? user.left : user.right;
+  const Eigen::Isometry3d X_transmitter_screen =
+      wb.truth.X_phantom_transmitter.inverse() * wb.truth.X_phantom_screen;
+  std::vector<sim::EyeHold> holds;
+  io::CsvWriter markers({"marker_x_mm", "marker_y_mm"});
+  for (const sim::RawViewAlignment& a : alignments) {
+    holds.push_back({X_transmitter_screen * a.X_screen_head_true, a.psi_rad, false, false,
+                     static_cast<int>(holds.size())});
+    markers.AddRow({a.p_screen_marker_mm.x(), a.p_screen_marker_mm.y()});
+  }
+  const std::string file = (context.dir / ("MARKERS-" + session + ".csv")).string();
+  markers.WriteFile(file);
+  sim::SimulatedFastrakOptions options;
+  options.seed = context.seed * 7 + (left ? 1 : 2);
+  options.distortion = wb.truth.distortion;
+  options.position_noise_mm = wb.truth.position_noise_mm;
+  options.orientation_noise_rad = wb.truth.orientation_noise_rad;
+  options.paced_by_reader = true;
+  options.disconnect_after_frames = 2 * holds.size() * sim::kEyePeriod;
+  std::unique_ptr<sim::DrivenArmStream> arm;
+  options.on_frame = [&arm](std::uint64_t f) { arm->Send(f); };
+  sim::ArmStreamOptions arm_options;
+  arm_options.period_us = 16667;  // one sample per frame of two stations
+  arm = std::make_unique<sim::DrivenArmStream>(sim::EyeHoldArm(holds), arm_options);
+  sim::SimulatedFastrak fastrak(
+      sim::EyeHoldTruth(holds, 2, Eigen::Isometry3d(Eigen::Translation3d(250.0, 0.0, 100.0))),
+      options);
+  std::cout << "  acquiring " << user.name << "'s " << (left ? "left" : "right")
+            << " eye from a simulated Fastrak on " << fastrak.device_path()
+            << " (stations 1 and 2) and the arm on 127.0.0.1:" << arm->port() << "\n";
+  const std::string n = std::to_string(holds.size());
+  const int code = RunAcquireCommand({"--kind",
+                                      "eye-alignment",
+                                      "--eye",
+                                      left ? "left" : "right",
+                                      "--user",
+                                      user.name,
+                                      "--session",
+                                      session,
+                                      "--auto",
+                                      "--no-solve",
+                                      "--still-s",
+                                      "0.2",
+                                      "--depths-per-marker",
+                                      "1",
+                                      "--max-eye-stddev-mm",
+                                      "0",
+                                      "--min-samples",
+                                      n,
+                                      "--max-samples",
+                                      n,
+                                      "--markers",
+                                      file,
+                                      "--device",
+                                      kDemoScreen,
+                                      "--tracker",
+                                      "fastrak:" + fastrak.device_path() + ",station=1",
+                                      "--head-station",
+                                      "2",
+                                      "--phantom",
+                                      "tcp:127.0.0.1:" + std::to_string(arm->port()),
+                                      "--domain",
+                                      std::to_string(context.domain),
+                                      "--partition",
+                                      context.partition,
+                                      "--workbench",
+                                      context.workbench,
+                                      "--timeout-s",
+                                      std::to_string(kDemoTimeout.count())});
+  if (code != 0) {
+    throw std::runtime_error("the eye acquisition of " + user.name + " failed (exit " +
+                             std::to_string(code) + ")");
+  }
 }
 
 }  // namespace
@@ -116,8 +202,12 @@ void RunViewStage(DemoContext& context) {
       const std::string session = user.name + "-" + eye + "-eye";
       RecordInput input;
       input.eye = std::string(eye) == "left" ? storage::Eye::kLeft : storage::Eye::kRight;
-      RecordDemoFile(context, session, storage::MeasurementKind::kEyeAlignment, kDemoScreen,
-                     user.name, "ALIGN-" + user.name + "-" + eye + ".csv", input);
+      if (context.simulated_serial) {
+        AcquireDemoEye(context, user, input.eye == storage::Eye::kLeft, session);
+      } else {
+        RecordDemoFile(context, session, storage::MeasurementKind::kEyeAlignment, kDemoScreen,
+                       user.name, "ALIGN-" + user.name + "-" + eye + ".csv", input);
+      }
       spec.sessions.push_back(session);
     }
     SolveDemo(context, spec, user.name + "'s eyes and head frame");

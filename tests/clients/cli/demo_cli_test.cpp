@@ -119,8 +119,9 @@ TEST_F(DemoCliTest, JsonGivesTheMeasuredFiguresAlone) {
   }
 }
 
-// --devices simulated-serial: the stylus pivot acquired by `colocate acquire` from a simulated
-// Fastrak on a pseudo-terminal (the real serial path), then solved as the file's poses are.
+// --devices simulated-serial: the stylus pivot and every user's eyes acquired by `colocate
+// acquire` from a simulated Fastrak on a pseudo-terminal (the real serial path; the eyes with the
+// simulated arm in step over loopback TCP), then solved as the files' samples are.
 TEST_F(DemoCliTest, SimulatedSerialDevicesAcquireThePivotThroughAPseudoTerminal) {
   const std::string command = "cd '" + dir_ + "' && '" COLOCATE_BINARY "' demo --dir s --domain " +
                               std::to_string(Domain()) +
@@ -142,6 +143,24 @@ TEST_F(DemoCliTest, SimulatedSerialDevicesAcquireThePivotThroughAPseudoTerminal)
     EXPECT_LT(stage.at("after_mm").get<double>(), 1.5) << stage;  // measured 0.75 mm
   }
   EXPECT_TRUE(found) << demo.at("stages");
+  // Every user's eyes too: two Fastrak stations and the arm, through `colocate acquire`; the
+  // summary as the default demo's, the published chain colocating far better than the nominal.
+  for (const char* eye : {"left", "right"}) {
+    EXPECT_NE(
+        progress.find(std::string("'s ") + eye + " eye from a simulated Fastrak on /dev/pts/"),
+        std::string::npos)
+        << progress;
+  }
+  std::map<std::string, std::map<std::string, double>> rms;
+  for (const auto& row : demo.at("colocation")) {
+    rms[row.at("user")][row.at("chain")] = row.at("rms_mm").get<double>();
+  }
+  ASSERT_EQ(rms.size(), 2u);
+  for (auto& [user, chains] : rms) {
+    EXPECT_LT(chains.at("calibrated (the published chain)"),
+              chains.at("nominal (no calibration)") / 5.0)
+        << user;
+  }
   EXPECT_EQ(Run("demo --dir t --devices usb", nullptr), 2);
 }
 
