@@ -8,6 +8,7 @@ add_library(colocate_calib_tracker
   link_sample.cpp
   polynomial_correction.cpp
   registration.cpp
+  table_fill.cpp
   table_fit.cpp
   tracker_calibration.cpp
 )

@@ -1,6 +1,7 @@
 #include "calib/tracker/table_fit.hpp"
 
 #include "calib/solver/option_checks.hpp"
+#include "calib/tracker/table_fill.hpp"
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
@@ -15,10 +16,6 @@ namespace colocate::calib {
 namespace {
 
 using Triplets = std::vector<Eigen::Triplet<double>>;
-
-// Maps grid node indices to unknowns; -1 for nodes without any sample nearby, which are left
-// out of the solve (the grid's outermost layer, whose fade weight is 0).
-using UnknownIndex = std::vector<int>;
 
 // Adds weight * (sum_t coeff_t c_{node_t})^2 to the normal matrix, if every node is an unknown.
 template <int N>
@@ -156,105 +153,6 @@ UnknownIndex Supported(const std::vector<double>& support, const std::vector<dou
     if (support[k] > 0.0 && fade[k] > 0.0) unknown[k] = n++;
   }
   return unknown;
-}
-
-// Every node's six correction components: the fitted unknowns as solved, the others filled
-// from them. The first layer around the fit continues its trend (linear extrapolation along each
-// axis from the two fitted nodes behind it, averaged over the axes that have them: what the
-// thin-plate term would do, and what the margin needs where the distortion grows fast). Beyond,
-// the nearest filled value (a breadth-first sweep), smoothed by Gauss-Seidel sweeps of the
-// six-neighbour average with the fitted and extrapolated nodes held fixed (a discrete harmonic
-// fill: bounded, no overshoot). Node values of any kind give a continuous interpolant; the fill
-// makes holes and the fade smooth.
-Eigen::MatrixXd FillFromFit(const GridGeometry& g, const Eigen::MatrixXd& values,
-                            const UnknownIndex& unknown) {
-  const std::size_t count = g.NodeCount();
-  // Row-major, six values a node: the sweeps below touch a node's six values together.
-  std::vector<double> f(count * 6, 0.0);
-  std::vector<char> known(count, 0);
-  std::vector<std::size_t> frontier;
-  for (std::size_t k = 0; k < count; ++k) {
-    if (unknown[k] < 0) continue;
-    for (int c = 0; c < 6; ++c) f[k * 6 + c] = values(unknown[k], c);
-    known[k] = 1;
-    frontier.push_back(k);
-  }
-  const std::size_t nx = static_cast<std::size_t>(g.dims[0]);
-  const std::size_t ny = static_cast<std::size_t>(g.dims[1]);
-  const std::size_t nz = static_cast<std::size_t>(g.dims[2]);
-  const std::size_t nxy = nx * ny;
-  auto neighbours = [&](std::size_t k, std::size_t* out) {
-    const std::size_t i = k % nx, j = (k / nx) % ny, l = k / nxy;
-    int m = 0;
-    if (i > 0) out[m++] = k - 1;
-    if (i + 1 < nx) out[m++] = k + 1;
-    if (j > 0) out[m++] = k - nx;
-    if (j + 1 < ny) out[m++] = k + nx;
-    if (l > 0) out[m++] = k - nxy;
-    if (l + 1 < nz) out[m++] = k + nxy;
-    return m;
-  };
-  // The extrapolated layer.
-  const std::size_t stride[3] = {1, nx, nxy};
-  const std::size_t dim[3] = {nx, ny, nz};
-  std::vector<std::size_t> layer;
-  for (std::size_t k = 0; k < count; ++k) {
-    if (known[k]) continue;
-    const std::size_t at[3] = {k % nx, (k / nx) % ny, k / nxy};
-    double sum[6] = {0, 0, 0, 0, 0, 0};
-    int axes = 0;
-    for (int a = 0; a < 3; ++a) {
-      for (const int dir : {-1, 1}) {
-        // Nodes k + dir and k + 2 dir along axis a, both fitted.
-        if (dir < 0 ? at[a] < 2 : at[a] + 2 >= dim[a]) continue;
-        const std::size_t k1 = dir < 0 ? k - stride[a] : k + stride[a];
-        const std::size_t k2 = dir < 0 ? k1 - stride[a] : k1 + stride[a];
-        if (!known[k1] || !known[k2]) continue;
-        for (int c = 0; c < 6; ++c) sum[c] += 2.0 * f[k1 * 6 + c] - f[k2 * 6 + c];
-        ++axes;
-      }
-    }
-    if (axes == 0) continue;
-    for (int c = 0; c < 6; ++c) f[k * 6 + c] = sum[c] / axes;
-    layer.push_back(k);
-  }
-  for (const std::size_t k : layer) {
-    known[k] = 1;
-    frontier.push_back(k);
-  }
-  std::vector<char> filled = known;
-  std::size_t nb[6];
-  for (std::size_t head = 0; head < frontier.size(); ++head) {
-    const std::size_t k = frontier[head];
-    const int m = neighbours(k, nb);
-    for (int a = 0; a < m; ++a) {
-      if (filled[nb[a]]) continue;
-      filled[nb[a]] = 1;
-      std::copy(&f[k * 6], &f[k * 6] + 6, &f[nb[a] * 6]);
-      frontier.push_back(nb[a]);
-    }
-  }
-  std::vector<std::size_t> free_nodes;
-  for (std::size_t k = 0; k < count; ++k) {
-    if (!known[k]) free_nodes.push_back(k);
-  }
-  constexpr int kSweeps = 30;
-  for (int sweep = 0; sweep < kSweeps; ++sweep) {
-    for (const std::size_t k : free_nodes) {
-      const int m = neighbours(k, nb);
-      double sum[6] = {0, 0, 0, 0, 0, 0};
-      for (int a = 0; a < m; ++a) {
-        const double* v = &f[nb[a] * 6];
-        for (int c = 0; c < 6; ++c) sum[c] += v[c];
-      }
-      for (int c = 0; c < 6; ++c) f[k * 6 + c] = sum[c] / m;
-    }
-  }
-  Eigen::MatrixXd field(static_cast<Eigen::Index>(count), 6);
-  for (std::size_t k = 0; k < count; ++k) {
-    for (int c = 0; c < 6; ++c) field(static_cast<Eigen::Index>(k), c) = f[k * 6 + c];
-  }
-  return field;
 }
 
 }  // namespace
