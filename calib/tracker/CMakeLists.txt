@@ -7,6 +7,7 @@ add_library(colocate_calib_tracker
   hand_eye.cpp
   link_sample.cpp
   polynomial_correction.cpp
+  range_error.cpp
   registration.cpp
   table_fill.cpp
   table_fit.cpp
