@@ -29,8 +29,8 @@ struct alignas(32) PackedNode {
 // - in_table: the reading lies inside the sampled regions or within the table's margin of them
 //   (continuous tables), or in a usable cell (legacy tables).
 // - predicted_error_mm: the predicted position error (RMS, mm) of the corrected reading,
-//   interpolated like the correction; outside the grid the table's far_error_mm (the
-//   uncorrected error level of its samples); NaN for legacy tables, which do not predict it.
+//   interpolated like the correction; outside the grid the table's far_error_mm (the largest
+//   uncorrected error level on the grid's edge); NaN for legacy tables, which do not predict it.
 // Outside the grid (and, for legacy tables, outside usable cells) the pose is the reading
 // unchanged.
 struct CorrectedPose {
@@ -49,7 +49,8 @@ struct TableTrust {
   bool continuous = true;
   // How far beyond the region boxes readings count as in_table (mm, >= 0).
   double margin_mm = 0.0;
-  // The predicted error of a reading outside the grid (mm, >= 0): the uncorrected error level.
+  // The predicted error of a reading outside the grid (mm, >= 0): the uncorrected error level
+  // (FitCorrectionTable: the largest on the grid's edge, where the distortion keeps growing).
   double far_error_mm = 0.0;
 };
 

@@ -1,6 +1,7 @@
 #include "calib/tracker/table_fit.hpp"
 
 #include "calib/solver/option_checks.hpp"
+#include "calib/tracker/range_error.hpp"
 #include "calib/tracker/table_fill.hpp"
 
 #include <Eigen/SparseCholesky>
@@ -164,6 +165,7 @@ bool TableFitOptions::IsValid(std::string* error) const {
       !c::Positive(fade_mm, "fade_mm (a zero fade is a jump)", error) ||
       !c::NonNegative(base_error_mm, "base_error_mm", error) ||
       !c::Positive(curvature_scale, "curvature_scale", error) ||
+      !c::NonNegative(fill_growth_scale, "fill_growth_scale", error) ||
       !c::NonNegative(smoothing, "smoothing", error) ||
       !c::NonNegative(min_node_support, "min_node_support", error) ||
       !c::Positive(ridge, "ridge", error) ||
@@ -190,7 +192,12 @@ std::string TableFitSummary::ToString() const {
       << sample_count << " samples inside the grid; built in " << build_seconds * 1e3 << " ms\n"
       << "  " << trusted_node_count << " nodes within the margin; predicted error " << base_error_mm
       << " mm next to the data, " << far_error_mm << " mm far from it (curvature "
-      << curvature_per_mm << " /mm)";
+      << curvature_per_mm << " /mm; uncorrected ";
+  if (range_error_at_1m_mm > 0.0) {
+    out << range_error_at_1m_mm << " mm (r / 1 m)^" << range_error_exponent << ")";
+  } else {
+    out << "level not modelled by range)";
+  }
   return out.str();
 }
 
@@ -327,28 +334,71 @@ CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
   }
   const double base_error =
       options.base_error_mm > 0.0 ? options.base_error_mm : std::sqrt(residual2 / in_grid);
-  const double far_error = std::max(base_error, std::sqrt(raw2 / in_grid));
+  const double samples_raw = std::max(base_error, std::sqrt(raw2 / in_grid));
+  // How the uncorrected error grows with the range from the transmitter, from the fitted field
+  // at the supported nodes (see range_error.hpp); no model: the samples' RMS everywhere.
+  auto node_position = [&grid](std::size_t k) {
+    const std::size_t nx = static_cast<std::size_t>(grid.dims[0]);
+    const std::size_t ny = static_cast<std::size_t>(grid.dims[1]);
+    return grid.NodePosition(static_cast<int>(k % nx), static_cast<int>((k / nx) % ny),
+                             static_cast<int>(k / (nx * ny)));
+  };
+  RangeErrorModel range;
+  double range_ref2 = 0.0;  // mean of r^(2 (n - 2)) over the supported nodes (curvature's)
+  if (options.grow_error_with_range) {
+    std::vector<Eigen::Vector3d> at;
+    std::vector<double> magnitude;
+    for (std::size_t k = 0; k < grid.NodeCount(); ++k) {
+      if (!supported[k] || unknown[k] < 0) continue;
+      at.push_back(node_position(k));
+      magnitude.push_back(field.row(static_cast<Eigen::Index>(k)).head<3>().norm());
+    }
+    range = FitRangeErrorModel(at, magnitude, 2.0 * base_error);
+    for (const Eigen::Vector3d& p : at) {
+      range_ref2 += std::pow(p.norm(), 2.0 * (range.exponent - 2.0)) / double(at.size());
+    }
+  }
   const double kappa = options.curvature_scale * CurvaturePerMm(grid, values, unknown, supported);
   const std::vector<double> distance = DistanceFromSeeds(grid, supported);
+  // The uncorrected level at a node, and the curvature there: a field growing as r^n bends as
+  // r^(n - 2), so the fitted (RMS) curvature is scaled by (r / r_ref)^(n - 2).
+  auto raw_at = [&](const Eigen::Vector3d& p) { return std::max(samples_raw, range.At(p)); };
+  auto kappa_at = [&](const Eigen::Vector3d& p) {
+    if (!range.Valid() || range.exponent <= 2.0 || !(range_ref2 > 0.0)) return kappa;
+    return kappa * std::pow(p.norm(), range.exponent - 2.0) / std::sqrt(range_ref2);
+  };
+  double edge_max = 0.0;  // the largest uncorrected level on the grid's edge
   for (std::size_t k = 0; k < grid.NodeCount(); ++k) {
     NodeCorrection& node = nodes[k];
-    if (fade[k] <= 0.0) {
-      node.predicted_error_mm = far_error;
-      continue;
-    }
-    if (!std::isfinite(distance[k])) {  // no node is anchored by data at all
-      node.predicted_error_mm = far_error;
+    const Eigen::Vector3d p = node_position(k);
+    const double raw = raw_at(p);
+    if (fade[k] <= 0.0 || !std::isfinite(distance[k])) {
+      // Faded out, or no node anchored by data at all: the uncorrected level.
+      node.predicted_error_mm = raw;
+      if (fade[k] <= 0.0) edge_max = std::max(edge_max, raw);
       continue;
     }
     const double d = distance[k];
-    const double extrapolation = 0.5 * kappa * d * d;
-    const double left_out = (1.0 - fade[k]) / fade[k] * node.dp_mm.norm();
-    // At most the uncorrected level: a prediction that rose above it in the fade would fall
-    // back to it at the grid's edge.
+    // A reading here is corrected by fade * field: its error is (1 - fade) of the distortion
+    // plus fade times the error of the extrapolated field. That error is the curvature's over d
+    // and, beyond the first extrapolated layer, where the fill holds the field nearly flat, the
+    // growth of the distortion it misses (its range gradient n R / r) beyond that layer.
+    const double gradient = range.exponent * range.At(p) / std::max(p.norm(), grid.spacing_mm);
+    const double flat = range.Valid() && d > grid.spacing_mm
+                            ? options.fill_growth_scale * gradient * (d - grid.spacing_mm)
+                            : 0.0;
+    const double extrapolation = fade[k] * std::hypot(0.5 * kappa_at(p) * d * d, flat);
+    const double field_norm = node.dp_mm.norm() / fade[k];
+    const double left_out = (1.0 - fade[k]) * std::max(field_norm, range.At(p));
+    // At most the uncorrected level there: correcting is not predicted to be worse than not.
     node.predicted_error_mm = std::min(
-        far_error,
+        std::max(raw, field_norm),
         std::sqrt(base_error * base_error + extrapolation * extrapolation + left_out * left_out));
   }
+  // Outside the grid: the largest uncorrected level on the grid's edge (the samples' level
+  // without a model). Readings land outside mostly where the distortion is largest, pushed out
+  // by it; the edge's RMS level was still 1.5 times optimistic there (tracker_uncertainty_test).
+  const double far_error = range.Valid() ? std::max(samples_raw, edge_max) : samples_raw;
   TableTrust trust;
   trust.continuous = true;
   trust.margin_mm = options.margin_mm;
@@ -360,6 +410,8 @@ CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
     summary->base_error_mm = base_error;
     summary->far_error_mm = far_error;
     summary->curvature_per_mm = kappa;
+    summary->range_error_at_1m_mm = range.at_1m_mm;
+    summary->range_error_exponent = range.exponent;
     summary->sample_count = samples.size();
     summary->samples_in_grid = in_grid;
     summary->node_count = grid.NodeCount();

@@ -41,6 +41,19 @@ struct TableFitOptions {
   // understates how fast the error grows away from the data; CalibrateTracker measures this
   // factor by a block cross-validation. Default 1 (the fitted curvature as it is); > 0.
   double curvature_scale = 1.0;
+  // Whether the uncorrected error level is modelled as growing with the range from the
+  // transmitter (range_error.hpp: a power law fitted to the fitted correction at the supported
+  // nodes) and used where the correction fades out, outside the grid, and to scale the
+  // curvature by range (a field growing as r^n bends as r^(n - 2)). Default true. false: the
+  // samples' RMS correction is the uncorrected level everywhere (the earlier, fixed far error,
+  // too small where the distortion keeps growing beyond the data).
+  bool grow_error_with_range = true;
+  // Beyond the first layer around the fit the fill holds the field nearly flat, so the error
+  // there also grows with the distortion's range gradient (n R / r) times the distance beyond
+  // one spacing; this factor multiplies that term. Default 1; 0 leaves it out (what
+  // CalibrateTracker's block cross-validation does while it measures curvature_scale, which
+  // sees mostly the first layer); >= 0. Used only with grow_error_with_range.
+  double fill_growth_scale = 0.5;
   // Weight of the thin-plate smoothness term relative to the data term. The data term is the sum
   // over samples of the squared interpolation residual; the smoothness term is the sum over
   // nodes of the squared second differences (xx, yy, zz and twice xy, yz, zx; units of the
@@ -75,8 +88,11 @@ struct TableFitSummary {
   std::size_t cell_count = 0;
   std::size_t trusted_node_count = 0;  // nodes within the margin: full correction
   double base_error_mm = 0.0;          // the predicted error next to the data
-  double far_error_mm = 0.0;           // the samples' RMS position correction (uncorrected level)
+  double far_error_mm = 0.0;           // predicted outside the grid (the uncorrected level there)
   double curvature_per_mm = 0.0;       // RMS second derivative of the fitted position correction
+  // The uncorrected error's growth with range (RangeErrorModel; 0 and 0 when not modelled).
+  double range_error_at_1m_mm = 0.0;
+  double range_error_exponent = 0.0;
   double build_seconds = 0.0;
   std::string ToString() const;
 };
@@ -91,11 +107,16 @@ struct TableFitSummary {
 // less than fully is an unknown, so the smoothness term carries the fit across holes between
 // samples and a little beyond them. Node values are then multiplied by the fade weight (1 within
 // the margin, linear to 0 over fade_mm), so the correction is continuous everywhere.
-// The predicted error of a node is sqrt(e0^2 + (kappa d^2 / 2)^2 + ((1 - fade) |dp|)^2): e0 the
-// base error, d the distance from the nearest supported node, kappa the RMS curvature of the
-// fitted field (the error of extrapolating it linearly over d), and the part of the correction
-// the fade leaves out, at most far_error_mm (the samples' uncorrected level), which nodes with
-// fade 0, and every node when none is supported, predict.
+// The predicted error of a node is sqrt(e0^2 + (fade x)^2 + ((1 - fade) R)^2): e0 the base
+// error; x the error of the extrapolated field, hypot(kappa(r) d^2 / 2, g (n R / r) (d - h)) with
+// d the distance from the nearest supported node, kappa(r) the RMS curvature of the fitted field
+// scaled by range as a field growing as r^n bends, and the second term (g = fill_growth_scale,
+// h the spacing) the growth the nearly flat fill misses; and (1 - fade) R the part of the
+// distortion the fade leaves out, R the larger of the fitted |dp| and the range model's
+// uncorrected level (grow_error_with_range). It is at most the uncorrected level there (never
+// below the samples' RMS correction), which nodes of fade 0 predict; far_error_mm, for readings
+// outside the grid, is the largest of those. Without a range model (too few points, or
+// grow_error_with_range false) R is the fitted |dp| and the uncorrected level the samples' RMS.
 // Throws std::invalid_argument for bad options, non-finite samples, or no sample in the grid.
 CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
                                    const TableFitOptions& options = {},

@@ -136,6 +136,7 @@ CurvatureScale MeasureCurvatureScale(const std::vector<DistortionSample>& distor
   try {
     TableFitOptions o = table_options;
     o.curvature_scale = 1.0;
+    o.fill_growth_scale = 0.0;  // the curvature term alone is what this measures
     const CorrectionTable table = FitCorrectionTable(fit, o);
     const CorrectionTableView view = table.View();
     const double e0_sq = table_options.base_error_mm * table_options.base_error_mm;

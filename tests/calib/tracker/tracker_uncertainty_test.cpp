@@ -6,9 +6,11 @@
 //   |e|^2 / predicted^2
 // has mean 1 when the prediction is right (the NEES / 3 of the isotropic covariance
 // (predicted^2 / 3) I). Over 50 seeded workbenches its mean over the held-out readings in the
-// sampled regions must lie in [0.7, 1.4]. The gap between the sampled boxes (inside the table's
-// region box, which is the samples' bounding box), the margin, the fade and the outside are
-// reported, and so is the in_table part by distance from the sampled boxes.
+// sampled regions must lie in [0.7, 1.4], and so must it in the gap between the sampled boxes
+// (inside the table's region box, which is the samples' bounding box), in the margin (in_table:
+// what an application trusts) and in the fade. Outside the grid the prediction must not be
+// optimistic (at most 1.4) nor grossly pessimistic (at least 0.5). The in_table part by distance
+// from the sampled boxes is reported.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -69,6 +71,7 @@ struct Figures {
   Normalised by_distance[kBins];
   std::vector<double> per_seed;         // the sampled regions' mean, per seed
   std::vector<double> curvature_scale;  // what CalibrateTracker's block cross-validation gave
+  std::vector<double> range_exponent;   // the fitted growth of the raw error with range
 };
 
 Figures Measure() {
@@ -79,6 +82,7 @@ Figures Measure() {
     const TrackerCalibration cal =
         CalibrateTracker(sim::ReportedSamples(sim::SimulateTracker(fit_options).samples));
     f.curvature_scale.push_back(cal.curvature_scale);
+    f.range_exponent.push_back(cal.table_fit.range_error_exponent);
     const TableFitOptions table_options;  // CalibrateTracker's default margin and fade
     const double margin = table_options.margin_mm;
     const double fade = table_options.fade_mm;
@@ -155,6 +159,8 @@ TEST(TrackerUncertaintyTest, ThePredictedErrorOfCorrectedReadingsMatchesTheObser
       std::minmax_element(f.curvature_scale.begin(), f.curvature_scale.end());
   std::printf("  curvature scale from the block cross-validation: %.2f to %.2f\n", *scale_lo,
               *scale_hi);
+  const auto [n_lo, n_hi] = std::minmax_element(f.range_exponent.begin(), f.range_exponent.end());
+  std::printf("  raw error ~ r^n from the transmitter, fitted n: %.2f to %.2f\n", *n_lo, *n_hi);
   std::printf("  gap and margin by distance from the sampled boxes:\n");
   for (int b = 0; b < kBins; ++b) {
     const Normalised& s = f.by_distance[b];
@@ -167,13 +173,28 @@ TEST(TrackerUncertaintyTest, ThePredictedErrorOfCorrectedReadingsMatchesTheObser
   EXPECT_GE(f.zone[kSampled].Mean(), 0.7);
   EXPECT_LE(f.zone[kSampled].Mean(), 1.4);
   // Next to the data (within 25 mm of a sampled box) the prediction holds, and it still does
-  // 25-50 mm out; further out it grows too slowly with the distance (calib/tracker/README.md).
+  // 25-50 mm out. (50-100 mm: 1.47, the fill's growth term starts one spacing from the
+  // supported nodes; beyond 100 mm it is pessimistic, 0.7-0.8: calib/tracker/README.md.)
   ASSERT_GT(f.by_distance[0].readings, 1000);
   EXPECT_GE(f.by_distance[0].Mean(), 0.7);
   EXPECT_LE(f.by_distance[0].Mean(), 1.4);
   ASSERT_GT(f.by_distance[1].readings, 1000);
   EXPECT_GE(f.by_distance[1].Mean(), 0.7);
   EXPECT_LE(f.by_distance[1].Mean(), 1.4);
+  // Where readings are flagged in_table beyond the sampled boxes, and where the correction
+  // fades out, the prediction must be believed: the distortion keeps growing beyond the data,
+  // and the predicted error with it (the fixed far error gave 2.66 and 3.17).
+  for (const Zone z : {kGap, kMargin, kFade}) {
+    SCOPED_TRACE(kZoneNames[z]);
+    ASSERT_GT(f.zone[z].readings, 3000);
+    EXPECT_GE(f.zone[z].Mean(), 0.7);
+    EXPECT_LE(f.zone[z].Mean(), 1.4);
+  }
+  // Outside the grid (readings the distortion pushed beyond it) not optimistic (the fixed far
+  // error gave 14), and not grossly pessimistic either.
+  ASSERT_GT(f.zone[kOutside].readings, 500);
+  EXPECT_GE(f.zone[kOutside].Mean(), 0.5);
+  EXPECT_LE(f.zone[kOutside].Mean(), 1.4);
 }
 
 }  // namespace
