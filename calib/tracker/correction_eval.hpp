@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "calib/tracker/correction_grid.hpp"
+#include "calib/tracker/range_error.hpp"
 
 namespace colocate::calib {
 
@@ -29,8 +30,8 @@ struct alignas(32) PackedNode {
 // - in_table: the reading lies inside the sampled regions or within the table's margin of them
 //   (continuous tables), or in a usable cell (legacy tables).
 // - predicted_error_mm: the predicted position error (RMS, mm) of the corrected reading,
-//   interpolated like the correction; outside the grid the table's far_error_mm (the largest
-//   uncorrected error level on the grid's edge); NaN for legacy tables, which do not predict it.
+//   interpolated like the correction; outside the grid TableTrust::FarErrorAt the reading (the
+//   uncorrected error level there); NaN for legacy tables, which do not predict it.
 // Outside the grid (and, for legacy tables, outside usable cells) the pose is the reading
 // unchanged.
 struct CorrectedPose {
@@ -49,9 +50,25 @@ struct TableTrust {
   bool continuous = true;
   // How far beyond the region boxes readings count as in_table (mm, >= 0).
   double margin_mm = 0.0;
-  // The predicted error of a reading outside the grid (mm, >= 0): the uncorrected error level
-  // (FitCorrectionTable: the largest on the grid's edge, where the distortion keeps growing).
+  // The predicted error of a reading outside the grid (mm, >= 0) when the table holds no range
+  // model: the uncorrected error level (FitCorrectionTable: the largest on the grid's edge).
+  // A single figure for every reading beyond the table; kept for tables stored before the range
+  // model was (and as a summary figure).
   double far_error_mm = 0.0;
+  // How the uncorrected error grows with the range from the transmitter (range_error.hpp), and
+  // the level it never falls below (the samples' RMS correction, mm, >= 0). When
+  // range_error.Valid() a reading outside the grid is predicted max(range_floor_mm, R(r)) at its
+  // own position: continuous with the grid's edge nodes, which predict the same level there.
+  // Invalid (at_1m_mm 0, a table stored without it): far_error_mm everywhere outside, as before.
+  RangeErrorModel range_error;
+  double range_floor_mm = 0.0;
+
+  // The predicted error (mm) of an uncorrected reading at p_transmitter outside the grid.
+  double FarErrorAt(const Eigen::Vector3d& p_transmitter) const noexcept {
+    if (!range_error.Valid()) return far_error_mm;
+    const double r = range_error.At(p_transmitter);
+    return r > range_floor_mm ? r : range_floor_mm;
+  }
 };
 
 // The unit quaternion of exp(rotation vector w). A short series for the small angles a
@@ -130,7 +147,7 @@ class CorrectionTableView {
     double dp[3], w[3], error = kUnknown;
     if (!Interpolate(p_transmitter_measured.data(), dp, w, &error)) {
       return {p_transmitter_measured, q_transmitter_measured, false,
-              trust_.continuous ? trust_.far_error_mm : kUnknown};
+              trust_.continuous ? trust_.FarErrorAt(p_transmitter_measured) : kUnknown};
     }
     const bool in_table = !trust_.continuous || NearRegion(p_transmitter_measured);
     return {p_transmitter_measured + Eigen::Vector3d(dp[0], dp[1], dp[2]),

@@ -52,6 +52,22 @@ CorrectionTable::CorrectionTable(const GridGeometry& grid, std::vector<Box3> reg
     throw std::invalid_argument("correction table: far_error_mm must be finite and >= 0, got " +
                                 std::to_string(trust_.far_error_mm));
   }
+  const RangeErrorModel& range = trust_.range_error;
+  if (!(range.at_1m_mm >= 0.0) || !std::isfinite(range.at_1m_mm)) {
+    throw std::invalid_argument(
+        "correction table: range_error_at_1m_mm must be finite and >= 0, got " +
+        std::to_string(range.at_1m_mm));
+  }
+  if (!(range.exponent >= 0.0 && range.exponent <= 8.0)) {
+    throw std::invalid_argument(
+        "correction table: range_error_exponent must be within [0, 8], got " +
+        std::to_string(range.exponent));
+  }
+  if (!(trust_.range_floor_mm >= 0.0) || !std::isfinite(trust_.range_floor_mm)) {
+    throw std::invalid_argument(
+        "correction table: range_error_floor_mm must be finite and >= 0, got " +
+        std::to_string(trust_.range_floor_mm));
+  }
   if (regions_.empty()) throw std::invalid_argument("correction table: no region box");
   for (std::size_t r = 0; r < regions_.size(); ++r) ValidateBox(regions_[r], r);
   if (nodes_.size() != grid_.NodeCount()) {

@@ -5,11 +5,6 @@
 
 namespace colocate::calib {
 
-double RangeErrorModel::At(const Eigen::Vector3d& p_transmitter_mm) const {
-  if (!Valid()) return 0.0;
-  return at_1m_mm * std::pow(p_transmitter_mm.norm() / 1000.0, exponent);
-}
-
 RangeErrorModel FitRangeErrorModel(const std::vector<Eigen::Vector3d>& p_transmitter_mm,
                                    const std::vector<double>& dp_norm_mm, double floor_mm) {
   std::vector<double> x, y;

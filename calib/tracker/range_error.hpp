@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <vector>
 
 namespace colocate::calib {
@@ -15,8 +16,12 @@ struct RangeErrorModel {
   double at_1m_mm = 0.0;
   double exponent = 0.0;
   bool Valid() const { return at_1m_mm > 0.0; }
-  // The modelled RMS raw error at p_transmitter (mm); 0 without a model.
-  double At(const Eigen::Vector3d& p_transmitter_mm) const;
+  // The modelled RMS raw error at p_transmitter (mm); 0 without a model. Inline: the
+  // evaluator (correction_eval.hpp) calls it per reading outside the grid.
+  double At(const Eigen::Vector3d& p_transmitter_mm) const noexcept {
+    if (!Valid()) return 0.0;
+    return at_1m_mm * std::pow(p_transmitter_mm.norm() / 1000.0, exponent);
+  }
 };
 
 // Fits log |dp| = log a + n log r by least squares over the points whose |dp| is above

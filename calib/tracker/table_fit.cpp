@@ -395,14 +395,19 @@ CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
         std::max(raw, field_norm),
         std::sqrt(base_error * base_error + extrapolation * extrapolation + left_out * left_out));
   }
-  // Outside the grid: the largest uncorrected level on the grid's edge (the samples' level
-  // without a model). Readings land outside mostly where the distortion is largest, pushed out
-  // by it; the edge's RMS level was still 1.5 times optimistic there (tracker_uncertainty_test).
+  // Outside the grid a reading is predicted the uncorrected level at its own position
+  // (TableTrust::FarErrorAt: the range model, never below the samples' level), continuous with
+  // the edge nodes' raw_at. far_error_mm, the single figure of tables without a model (and of
+  // readers of the earlier form), stays the largest level on the grid's edge.
   const double far_error = range.Valid() ? std::max(samples_raw, edge_max) : samples_raw;
   TableTrust trust;
   trust.continuous = true;
   trust.margin_mm = options.margin_mm;
   trust.far_error_mm = far_error;
+  if (range.Valid()) {
+    trust.range_error = range;
+    trust.range_floor_mm = samples_raw;
+  }
   CorrectionTable table(grid, regions, std::move(nodes), trust);
   if (summary != nullptr) {
     summary->trusted_node_count = static_cast<std::size_t>(

@@ -9,8 +9,8 @@
 // sampled regions must lie in [0.7, 1.4], and so must it in the gap between the sampled boxes
 // (inside the table's region box, which is the samples' bounding box), in the margin (in_table:
 // what an application trusts) and in the fade. Outside the grid the prediction must not be
-// optimistic (at most 1.4) nor grossly pessimistic (at least 0.5). The in_table part by distance
-// from the sampled boxes is reported.
+// optimistic nor pessimistic: [0.7, 1.4] too, each reading predicted at its own position. The
+// in_table part by distance from the sampled boxes is reported.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -190,10 +190,12 @@ TEST(TrackerUncertaintyTest, ThePredictedErrorOfCorrectedReadingsMatchesTheObser
     EXPECT_GE(f.zone[z].Mean(), 0.7);
     EXPECT_LE(f.zone[z].Mean(), 1.4);
   }
-  // Outside the grid (readings the distortion pushed beyond it) not optimistic (the fixed far
-  // error gave 14), and not grossly pessimistic either.
+  // Outside the grid (readings the distortion pushed beyond it) each reading is predicted the
+  // uncorrected level at its own position (the range model the table stores): believable as
+  // everywhere else (the fixed far error gave 14; the single largest level on the grid's edge
+  // 0.71, pessimistic on average and far too pessimistic near the source).
   ASSERT_GT(f.zone[kOutside].readings, 500);
-  EXPECT_GE(f.zone[kOutside].Mean(), 0.5);
+  EXPECT_GE(f.zone[kOutside].Mean(), 0.7);
   EXPECT_LE(f.zone[kOutside].Mean(), 1.4);
 }
 
