@@ -103,6 +103,14 @@ Json TrackerCalibrationToJson(const calib::TrackerCalibration& cal,
       {"fade_mm", options.table.fade_mm},
       {"far_error_mm", table.trust().far_error_mm},
       {"nodes", nodes}};
+  // The per-position far error (TableTrust::FarErrorAt); absent when the table holds no model,
+  // and in results stored before it, which predict far_error_mm everywhere outside the grid.
+  if (table.trust().range_error.Valid()) {
+    table_json["range_error"] = {{"model", "at_1m_mm * (r / 1 m)^exponent, r from the transmitter"},
+                                 {"at_1m_mm", table.trust().range_error.at_1m_mm},
+                                 {"exponent", table.trust().range_error.exponent},
+                                 {"floor_mm", table.trust().range_floor_mm}};
+  }
   const calib::TableFitSummary& f = cal.table_fit;
   Json fit = {{"sample_count", f.sample_count},
               {"samples_in_grid", f.samples_in_grid},
@@ -147,7 +155,7 @@ LoadedTrackerCalibration TrackerCalibrationFromJson(const Json& json, const std:
   RejectUnknownKeys(t,
                     {"frame", "origin_mm", "spacing_mm", "dims", "node_order", "regions",
                      "smoothing", "smoothing_chosen_by", "min_node_support", "continuous",
-                     "margin_mm", "fade_mm", "far_error_mm", "nodes"},
+                     "margin_mm", "fade_mm", "far_error_mm", "range_error", "nodes"},
                     tw);
   // A table without "continuous" is of the earlier form: cells without full support pass
   // readings through, and it predicts no error.
@@ -161,6 +169,24 @@ LoadedTrackerCalibration TrackerCalibrationFromJson(const Json& json, const std:
   if (trust.continuous) {
     trust.margin_mm = RequireNumber(t, "margin_mm", tw);
     trust.far_error_mm = RequireNumber(t, "far_error_mm", tw);
+    // Optional: a table stored before the range model predicts far_error_mm everywhere outside.
+    if (t.contains("range_error")) {
+      const std::string rw = tw + ".range_error";
+      const Json& r = t.at("range_error");
+      RejectUnknownKeys(r, {"model", "at_1m_mm", "exponent", "floor_mm"}, rw);
+      trust.range_error.at_1m_mm = RequireNumber(r, "at_1m_mm", rw);
+      trust.range_error.exponent = RequireNumber(r, "exponent", rw);
+      trust.range_floor_mm = RequireNumber(r, "floor_mm", rw);
+      if (!(trust.range_error.at_1m_mm > 0.0)) {
+        throw std::runtime_error(rw + ".at_1m_mm: must be > 0 (leave range_error out for none)");
+      }
+      if (!(trust.range_error.exponent >= 0.0 && trust.range_error.exponent <= 8.0)) {
+        throw std::runtime_error(rw + ".exponent: must be within [0, 8]");
+      }
+      if (!(trust.range_floor_mm >= 0.0)) {
+        throw std::runtime_error(rw + ".floor_mm: must be >= 0");
+      }
+    }
   }
   if (RequireString(t, "frame", tw) != "transmitter") {
     throw std::runtime_error(tw + ".frame: expected 'transmitter'");

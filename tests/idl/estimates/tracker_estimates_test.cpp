@@ -68,6 +68,46 @@ TEST(TrackerEstimatesTest, TrackerJsonRoundTripsTheRegistrationAndTheTable) {
   EXPECT_TRUE(loaded.table.trust().continuous);
   EXPECT_EQ(loaded.table.trust().margin_mm, cal.table->trust().margin_mm);
   EXPECT_EQ(loaded.table.trust().far_error_mm, cal.table->trust().far_error_mm);
+  // The range model of the far error reads back, and so does the prediction beyond the grid,
+  // which varies with the reading's position.
+  ASSERT_TRUE(cal.table->trust().range_error.Valid());
+  EXPECT_EQ(loaded.table.trust().range_error.at_1m_mm, cal.table->trust().range_error.at_1m_mm);
+  EXPECT_EQ(loaded.table.trust().range_error.exponent, cal.table->trust().range_error.exponent);
+  EXPECT_EQ(loaded.table.trust().range_floor_mm, cal.table->trust().range_floor_mm);
+  const calib::Box3& box = cal.table->regions().front();
+  const Eigen::Vector3d out = box.max_mm + 2.0 * (box.max_mm - box.min_mm);
+  const auto ca = a.Correct(out, Eigen::Quaterniond::Identity());
+  const auto cb = b.Correct(out, Eigen::Quaterniond::Identity());
+  const auto cc = b.Correct(2.0 * out, Eigen::Quaterniond::Identity());
+  ASSERT_FALSE(cb.in_table);
+  EXPECT_EQ(ca.predicted_error_mm, cb.predicted_error_mm);
+  EXPECT_GT(cc.predicted_error_mm, cb.predicted_error_mm);
+}
+
+// A result stored before the far error was modelled by range (no "range_error") still reads,
+// and predicts its single far_error_mm for every reading outside the grid, as it did.
+TEST(TrackerEstimatesTest, ATableWithoutTheRangeModelPredictsItsSingleFarErrorOutside) {
+  const calib::TrackerCalibrationOptions options;
+  Json j = TrackerCalibrationToJson(SmallCalibration(4, options), options);
+  ASSERT_TRUE(j["table"].contains("range_error"));
+  j["table"].erase("range_error");
+  const LoadedTrackerCalibration old = TrackerCalibrationFromJson(j, "OLD.json");
+  EXPECT_FALSE(old.table.trust().range_error.Valid());
+  const calib::Box3& box = old.table.regions().front();
+  const Eigen::Vector3d out = box.max_mm + 2.0 * (box.max_mm - box.min_mm);
+  for (const Eigen::Vector3d& p : {out, Eigen::Vector3d(2.0 * out)}) {
+    const auto c = old.table.View().Correct(p, Eigen::Quaterniond::Identity());
+    EXPECT_FALSE(c.in_table);
+    EXPECT_EQ(c.predicted_error_mm, j["table"]["far_error_mm"].get<double>());
+  }
+  // A malformed model is refused naming the key.
+  Json bad = TrackerCalibrationToJson(SmallCalibration(4, options), options);
+  bad["table"]["range_error"]["exponent"] = 12.0;
+  EXPECT_NE(ErrorOf(bad).find("T.json.table.range_error.exponent"), std::string::npos)
+      << ErrorOf(bad);
+  bad = TrackerCalibrationToJson(SmallCalibration(4, options), options);
+  bad["table"]["range_error"].erase("floor_mm");
+  EXPECT_NE(ErrorOf(bad).find("T.json.table.range_error"), std::string::npos) << ErrorOf(bad);
 }
 
 // A table stored before the continuous form (no "continuous", no predicted errors) still reads,
