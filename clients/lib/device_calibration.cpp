@@ -96,10 +96,27 @@ calib::CorrectionTable DecodeCorrection(const CorrectionTableMsg& msg, std::size
                             "holds a value that is not finite");
     }
   }
+  // The trust figures, each checked by name: finite and >= 0, the exponent within [0, 8]. A
+  // range model of scale 0 is none (a table without it predicts far_error_mm outside the grid).
+  auto figure = [](double value, const char* field) {
+    if (!std::isfinite(value) || value < 0.0) {
+      throw wire::WireError(std::string("tracker_correction.") + field,
+                            "must be finite and >= 0, got " + std::to_string(value));
+    }
+    return value;
+  };
   calib::TableTrust trust;
   trust.continuous = msg.continuous();
-  trust.margin_mm = msg.margin_mm();
-  trust.far_error_mm = msg.far_error_mm();
+  trust.margin_mm = figure(msg.margin_mm(), "margin_mm");
+  trust.far_error_mm = figure(msg.far_error_mm(), "far_error_mm");
+  trust.range_error.at_1m_mm = figure(msg.range_error_at_1m_mm(), "range_error_at_1m_mm");
+  trust.range_error.exponent = figure(msg.range_error_exponent(), "range_error_exponent");
+  if (trust.range_error.exponent > 8.0) {
+    throw wire::WireError(
+        "tracker_correction.range_error_exponent",
+        "must be within [0, 8], got " + std::to_string(trust.range_error.exponent));
+  }
+  trust.range_floor_mm = figure(msg.range_error_floor_mm(), "range_error_floor_mm");
   try {
     return calib::CorrectionTable(grid, std::move(regions), std::move(nodes), trust);
   } catch (const std::invalid_argument& e) {

@@ -107,6 +107,7 @@ TEST(ApplyTest, CorrectedTrackerPosesMatchTheCalibrationAndApproachTheTruth) {
         calibration.table->View(), calibration.registration.X_phantom_transmitter, reading);
     EXPECT_EQ(got.in_table, want.in_table);
     EXPECT_LT((got.X_phantom_receiver.matrix() - want.X_phantom_receiver.matrix()).norm(), 1e-9);
+    EXPECT_FLOAT_EQ(got.predicted_error_mm, want.predicted_error_mm);
     if (!got.in_table) continue;
     ++in_table;
     const Eigen::Vector3d p_true =
@@ -123,6 +124,26 @@ TEST(ApplyTest, CorrectedTrackerPosesMatchTheCalibrationAndApproachTheTruth) {
             << " mm, corrected " << corrected_rms << " mm (against the simulated truth)\n";
   EXPECT_LT(corrected_rms, 0.5 * raw_rms);
   EXPECT_LT(corrected_rms, 2.0);
+
+  // Beyond the grid the decoded table predicts, as the calibration's does, the error at the
+  // reading's own position (the range model travels in the message), not one far figure: a
+  // reading twice as far from the transmitter is predicted 2^n times the error.
+  const calib::TableTrust& trust = device.tracker_correction->trust();
+  ASSERT_TRUE(trust.range_error.Valid());
+  EXPECT_EQ(trust.range_error.at_1m_mm, calibration.table->trust().range_error.at_1m_mm);
+  EXPECT_EQ(trust.range_error.exponent, calibration.table->trust().range_error.exponent);
+  EXPECT_EQ(trust.range_floor_mm, calibration.table->trust().range_floor_mm);
+  const calib::Box3& box = calibration.table->regions().front();
+  const Eigen::Vector3d far_out = box.max_mm + 2.0 * (box.max_mm - box.min_mm);
+  Eigen::Isometry3d near_reading = Eigen::Isometry3d::Identity(), far_reading = near_reading;
+  near_reading.translation() = far_out;
+  far_reading.translation() = 2.0 * far_out;
+  const auto near_pose = CorrectedReceiverPose(device, near_reading);
+  const auto far_pose = CorrectedReceiverPose(device, far_reading);
+  ASSERT_FALSE(near_pose.in_table);
+  EXPECT_DOUBLE_EQ(near_pose.predicted_error_mm, trust.FarErrorAt(far_out));
+  EXPECT_NEAR(far_pose.predicted_error_mm / near_pose.predicted_error_mm,
+              std::pow(2.0, trust.range_error.exponent), 1e-9);
 
   // Without a table the reading is only re-expressed; without a registration it is an error.
   DeviceState no_table = DeviceMessage();
@@ -306,6 +327,39 @@ TEST(ApplyTest, MalformedMessagesAreRefusedNamingTheField) {
   table.dims({100000, 100000, 100000});  // a million-node claim is refused before allocating
   d.tracker_correction(table);
   EXPECT_EQ(FieldOfError([&] { DecodeDeviceState(d); }), "tracker_correction.dims");
+
+  // The trust figures are checked by name: finite, >= 0, the exponent within [0, 8].
+  d = DeviceMessage();
+  sim::TrackerSimOptions tracker_options;
+  tracker_options.seed = 2;
+  const calib::TrackerCalibration tracker =
+      calib::CalibrateTracker(sim::ReportedSamples(sim::SimulateTracker(tracker_options).samples));
+  const CorrectionTableMsg good = testing::CorrectionTable(*tracker.table, 52);
+  d.tracker_correction(good);
+  EXPECT_NO_THROW(DecodeDeviceState(d));
+  struct Bad {
+    void (CorrectionTableMsg::*set)(double);
+    double value;
+    const char* field;
+  };
+  for (const Bad& bad :
+       {Bad{&CorrectionTableMsg::margin_mm, -1.0, "tracker_correction.margin_mm"},
+        Bad{&CorrectionTableMsg::far_error_mm, kNaN, "tracker_correction.far_error_mm"},
+        Bad{&CorrectionTableMsg::range_error_at_1m_mm, kNaN,
+            "tracker_correction.range_error_at_1m_mm"},
+        Bad{&CorrectionTableMsg::range_error_at_1m_mm, -2.0,
+            "tracker_correction.range_error_at_1m_mm"},
+        Bad{&CorrectionTableMsg::range_error_exponent, 9.0,
+            "tracker_correction.range_error_exponent"},
+        Bad{&CorrectionTableMsg::range_error_exponent, -0.5,
+            "tracker_correction.range_error_exponent"},
+        Bad{&CorrectionTableMsg::range_error_floor_mm, std::numeric_limits<double>::infinity(),
+            "tracker_correction.range_error_floor_mm"}}) {
+    CorrectionTableMsg t = good;
+    (t.*bad.set)(bad.value);
+    d.tracker_correction(t);
+    EXPECT_EQ(FieldOfError([&] { DecodeDeviceState(d); }), bad.field) << bad.value;
+  }
 
   d = DeviceMessage();
   PhantomTableMsg phantom;

@@ -123,6 +123,9 @@ inline CorrectionTableMsg CorrectionTable(const calib::CorrectionTable& table,
   msg.continuous(table.trust().continuous);
   msg.margin_mm(table.trust().margin_mm);
   msg.far_error_mm(table.trust().far_error_mm);
+  msg.range_error_at_1m_mm(table.trust().range_error.at_1m_mm);
+  msg.range_error_exponent(table.trust().range_error.exponent);
+  msg.range_error_floor_mm(table.trust().range_floor_mm);
   return msg;
 }
 

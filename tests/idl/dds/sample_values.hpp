@@ -242,6 +242,8 @@ inline DeviceState MakeDeviceState(Values& v) {
   }
   table.result_id(v.L());
   table.continuous(true), table.margin_mm(v.D()), table.far_error_mm(v.D());
+  table.range_error_at_1m_mm(v.D()), table.range_error_exponent(v.D());
+  table.range_error_floor_mm(v.D());
   auto& screen = d.screen_registration();
   screen.present(true), screen.X_screen_phantom(Pose(v)), screen.width_mm(v.D());
   screen.height_mm(v.D()), screen.result_id(v.L());
