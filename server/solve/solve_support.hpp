@@ -143,7 +143,8 @@ struct Upstream {
   // A raw tracker reading corrected by the table and expressed in the PHANToM frame.
   Eigen::Isometry3d PhantomFromRaw(const storage::PoseRecord& X_transmitter_receiver) const;
   // The same with whether the reading lies in the table and its predicted position error (mm):
-  // outside the table the reading passes uncorrected and the error is the table's far_error_mm.
+  // outside the grid the reading passes uncorrected and the error is the uncorrected level at its
+  // position (calib::TableTrust::FarErrorAt).
   calib::PhantomFramePose CorrectedFromRaw(const storage::PoseRecord& X_transmitter_receiver) const;
   // Lists every loaded result as an input of `record`.
   void RecordInputs(storage::ResultRecord& record) const;

@@ -114,8 +114,9 @@ double HeldOutHeadError(const Upstream& upstream) {
 // One head reading's share of the head error (3-D, mm): the held-out RMS where the reading lies
 // in the table; beyond it (head level, which the link's samples do not reach: issue 11) the
 // reading passes uncorrected, and the held-out RMS of corrected readings understates its error,
-// so the table's own prediction for it (far_error_mm, the uncorrected error level of its
-// samples) is taken when larger.
+// so the table's own prediction for it is taken when larger: the uncorrected error level at the
+// reading's position (TableTrust::FarErrorAt, the stored range model; a table stored without it
+// gives its single far_error_mm, as before).
 double HeadReadingError(const calib::PhantomFramePose& corrected, double heldout_mm) {
   if (corrected.in_table || !std::isfinite(corrected.predicted_error_mm)) return heldout_mm;
   return std::max(heldout_mm, corrected.predicted_error_mm);

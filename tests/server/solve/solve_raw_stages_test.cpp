@@ -12,7 +12,9 @@
 #include <random>
 
 #include "calib/registration/touch_hotspot.hpp"
+#include "calib/tracker/tracker_calibration.hpp"
 #include "clients/sim/workbench/raw_stage_sim.hpp"
+#include "idl/estimates/tracker_estimates.hpp"
 #include "storage/names.hpp"
 #include "tests/server/solve/chain_test_support.hpp"
 
@@ -264,8 +266,10 @@ namespace {
 // uncorrected; the far field shifts them all alike (~1.7 mm along the screen normal at the demo's
 // 5 mm at 1 m), and the eye by as much the other way. The held-out RMS of corrected readings in
 // the table (~1 mm 3-D) understated that shared error; a reading outside the table carries the
-// table's own prediction for it, its far_error_mm, into the eye's covariance.
-TEST_F(RawStagesTest, HeadReadingsBeyondTheTableCarryItsFarErrorIntoTheEyeCovariance) {
+// table's own prediction for it into the eye's covariance: the error AT that reading's position
+// (the stored range model of the raw error), not the table's single far_error_mm, the largest
+// level on the grid's edge, which held every right eye back (issue 12, branch trkmargin).
+TEST_F(RawStagesTest, HeadReadingsBeyondTheTableCarryTheirOwnPredictedErrorIntoTheEyeCovariance) {
   const std::vector<storage::Measurement> raw = RawLeftEyeAlignments();
   Record("head-level", MeasurementKind::kEyeAlignment, kScreen, raw, std::string("dave"));
   CalibratePhantom();
@@ -274,19 +278,52 @@ TEST_F(RawStagesTest, HeadReadingsBeyondTheTableCarryItsFarErrorIntoTheEyeCovari
   const double far_error_mm = tracker.estimate.at("table").at("far_error_mm").get<double>();
   const double heldout_mm = tracker.metrics.at("heldout_position_rms_mm").get<double>();
   ASSERT_GT(far_error_mm, heldout_mm);  // what the table claims beyond it, above its fit
+  ASSERT_TRUE(tracker.estimate.at("table").contains("range_error"));
+
+  // What the stored table predicts for each head reading, and the readings' real error.
+  const estimates::LoadedTrackerCalibration table =
+      estimates::TrackerCalibrationFromJson(tracker.estimate, "tracker estimate");
+  sim::RawViewSimOptions view_options;
+  view_options.seed = 3;  // RawLeftEyeAlignments'
+  double predicted2 = 0.0, real2 = 0.0;
+  int count = 0;
+  for (const auto& a : sim::SimulateRawView(*phantom_, truth_, view_options)) {
+    const calib::PhantomFramePose pose = calib::CorrectToPhantomFrame(
+        table.table.View(), table.X_phantom_transmitter, a.X_transmitter_head_measured);
+    ASSERT_FALSE(pose.in_table);
+    const double e = std::max(heldout_mm, pose.predicted_error_mm);
+    predicted2 += e * e;
+    const Eigen::Vector3d p_true = (truth_.X_phantom_screen * a.X_screen_head_true).translation();
+    real2 += (pose.X_phantom_receiver.translation() - p_true).squaredNorm();
+    ++count;
+  }
+  ASSERT_EQ(count, static_cast<int>(raw.size()));
+  const double predicted_mm = std::sqrt(predicted2 / count);
+  const double real_mm = std::sqrt(real2 / count);
+  std::cout << "head readings beyond the table: predicted " << predicted_mm << " mm RMS (the "
+            << "table's single far error " << far_error_mm << " mm), real " << real_mm
+            << " mm against the simulated truth\n";
+  EXPECT_LT(predicted_mm, 0.9 * far_error_mm);  // the per-position figure, not the edge's largest
+  // Still pessimistic here (7.8 mm against 2.8 mm real): the range model is fitted where the
+  // metal bump dominates the weak far field and is extrapolated to head level. The eye may then
+  // stay a candidate (σ above its gate); what is checked is that the figure it carries is the
+  // per-position one.
+  EXPECT_GT(predicted_mm, real_mm);  // not optimistic
 
   SolveJob job = Job(ResultKind::kView, {"head-level"});
   job.user = "dave";
   const SolveOutcome outcome = Run(job);
-  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  ASSERT_TRUE(outcome.status == SolveStatus::kOk ||
+              outcome.status == SolveStatus::kValidationFailed)
+      << outcome.message;
   const storage::ResultRecord& eye = outcome.results.at(0);
   EXPECT_EQ(eye.metrics.at("head_readings_outside_table").get<int>(), static_cast<int>(raw.size()));
-  EXPECT_NEAR(eye.solver_options.at("shared_head_mm").get<double>(), far_error_mm / std::sqrt(3.0),
-              1e-9);
+  EXPECT_NEAR(eye.solver_options.at("shared_head_mm").get<double>(), predicted_mm / std::sqrt(3.0),
+              1e-6);
   // The head's shared error moves the eye one for one (the receiver turns little between
-  // alignments): its part of the covariance is about (far_error_mm / sqrt 3)^2 on each axis.
+  // alignments): its part of the covariance is about (predicted_mm / sqrt 3)^2 on each axis.
   const Eigen::Vector3d sigma = Vector(eye.estimate.at("eye_offset_stddev_mm"));
-  EXPECT_GT(sigma.minCoeff(), 0.9 * far_error_mm / std::sqrt(3.0));
+  EXPECT_GT(sigma.minCoeff(), 0.9 * predicted_mm / std::sqrt(3.0));
 }
 
 // Issue 12's "unchained eye alignments": the head as the tracker reports it, the marker in the
