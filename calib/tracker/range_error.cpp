@@ -30,7 +30,11 @@ RangeErrorModel FitRangeErrorModel(const std::vector<Eigen::Vector3d>& p_transmi
   }
   // A range spread (standard deviation of log r) below 0.1: the slope is undetermined.
   if (sxx < 0.01 * x.size()) return model;
-  model.exponent = std::clamp(sxy / sxx, 1.0, 8.0);
+  // A slope below 1: the points do not show a growth with range (a local source, a metal
+  // object, dominates them), and a power law through them would be extrapolated wrongly (the
+  // demo's workbench: n clamped to 1 gave 6.9 mm at head level against about 2 mm real). No model.
+  if (sxy / sxx < 1.0) return model;
+  model.exponent = std::min(sxy / sxx, 8.0);
   // The scale that matches the mean square of |dp| (the RMS the predicted error stands for).
   double data2 = 0.0, unit2 = 0.0;
   for (std::size_t i = 0; i < x.size(); ++i) {

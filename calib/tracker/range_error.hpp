@@ -25,9 +25,10 @@ struct RangeErrorModel {
 };
 
 // Fits log |dp| = log a + n log r by least squares over the points whose |dp| is above
-// floor_mm (the noise level: below it |dp| says little about the distortion), n clamped to
-// [1, 8], then rescales a so that the model's mean square over those points equals theirs.
-// No model (at_1m_mm 0) for fewer than 8 points or a range spread below 10%.
+// floor_mm (the noise level: below it |dp| says little about the distortion), n at most 8,
+// then rescales a so that the model's mean square over those points equals theirs.
+// No model (at_1m_mm 0) for fewer than 8 points, a range spread below 10%, or a fitted slope
+// below 1 (the points do not grow with range: a local disturbance dominates them).
 RangeErrorModel FitRangeErrorModel(const std::vector<Eigen::Vector3d>& p_transmitter_mm,
                                    const std::vector<double>& dp_norm_mm, double floor_mm);
 

@@ -50,3 +50,25 @@ TEST(RangeErrorModelTest, TooFewPointsOrOneRangeGiveNoModel) {
 
 }  // namespace
 }  // namespace colocate::calib
+
+namespace colocate::calib {
+namespace {
+
+// The demo's workbench: a metal bump near the samples dominates them and the fitted slope is
+// below 1. A power law through such points would be extrapolated to head level wrongly (it
+// predicted 6.9 mm there against about 2 mm real): no model.
+TEST(RangeErrorModelTest, PointsThatDoNotGrowWithRangeGiveNoModel) {
+  std::vector<Eigen::Vector3d> at;
+  std::vector<double> magnitude;
+  for (int i = 0; i < 40; ++i) {
+    const double r = 300.0 + 15.0 * i;
+    at.push_back(Eigen::Vector3d(0.0, 0.0, r));
+    magnitude.push_back(3.0 * std::pow(r / 1000.0, 0.5));  // grows as r^0.5
+  }
+  EXPECT_FALSE(FitRangeErrorModel(at, magnitude, 0.1).Valid());
+  for (int i = 0; i < 40; ++i) magnitude[i] = 3.0 * std::pow(at[i].z() / 1000.0, 1.5);
+  EXPECT_NEAR(FitRangeErrorModel(at, magnitude, 0.1).exponent, 1.5, 1e-6);
+}
+
+}  // namespace
+}  // namespace colocate::calib

@@ -266,9 +266,11 @@ namespace {
 // uncorrected; the far field shifts them all alike (~1.7 mm along the screen normal at the demo's
 // 5 mm at 1 m), and the eye by as much the other way. The held-out RMS of corrected readings in
 // the table (~1 mm 3-D) understated that shared error; a reading outside the table carries the
-// table's own prediction for it into the eye's covariance: the error AT that reading's position
-// (the stored range model of the raw error), not the table's single far_error_mm, the largest
-// level on the grid's edge, which held every right eye back (issue 12, branch trkmargin).
+// table's own prediction for it AT ITS POSITION into the eye's covariance (TableTrust::FarErrorAt:
+// the stored range model where the table has one). On this workbench the metal bump dominates
+// the link's samples (the fitted slope is below 1), so the table holds no range model and the
+// prediction is the samples' level, as before the model (a power law clamped to n = 1 gave 6.9
+// mm at head level and held every eye back).
 TEST_F(RawStagesTest, HeadReadingsBeyondTheTableCarryTheirOwnPredictedErrorIntoTheEyeCovariance) {
   const std::vector<storage::Measurement> raw = RawLeftEyeAlignments();
   Record("head-level", MeasurementKind::kEyeAlignment, kScreen, raw, std::string("dave"));
@@ -278,7 +280,7 @@ TEST_F(RawStagesTest, HeadReadingsBeyondTheTableCarryTheirOwnPredictedErrorIntoT
   const double far_error_mm = tracker.estimate.at("table").at("far_error_mm").get<double>();
   const double heldout_mm = tracker.metrics.at("heldout_position_rms_mm").get<double>();
   ASSERT_GT(far_error_mm, heldout_mm);  // what the table claims beyond it, above its fit
-  ASSERT_TRUE(tracker.estimate.at("table").contains("range_error"));
+  EXPECT_FALSE(tracker.estimate.at("table").contains("range_error"));
 
   // What the stored table predicts for each head reading, and the readings' real error.
   const estimates::LoadedTrackerCalibration table =
@@ -303,19 +305,14 @@ TEST_F(RawStagesTest, HeadReadingsBeyondTheTableCarryTheirOwnPredictedErrorIntoT
   std::cout << "head readings beyond the table: predicted " << predicted_mm << " mm RMS (the "
             << "table's single far error " << far_error_mm << " mm), real " << real_mm
             << " mm against the simulated truth\n";
-  EXPECT_LT(predicted_mm, 0.9 * far_error_mm);  // the per-position figure, not the edge's largest
-  // Still pessimistic here (7.8 mm against 2.8 mm real): the range model is fitted where the
-  // metal bump dominates the weak far field and is extrapolated to head level. The eye may then
-  // stay a candidate (σ above its gate); what is checked is that the figure it carries is the
-  // per-position one.
-  EXPECT_GT(predicted_mm, real_mm);  // not optimistic
+  // Without a range model the prediction is the samples' level, somewhat optimistic at head
+  // level (printed; the table cannot know a far field it has no samples of: issue 11).
+  EXPECT_GT(predicted_mm, 0.4 * real_mm);
 
   SolveJob job = Job(ResultKind::kView, {"head-level"});
   job.user = "dave";
   const SolveOutcome outcome = Run(job);
-  ASSERT_TRUE(outcome.status == SolveStatus::kOk ||
-              outcome.status == SolveStatus::kValidationFailed)
-      << outcome.message;
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
   const storage::ResultRecord& eye = outcome.results.at(0);
   EXPECT_EQ(eye.metrics.at("head_readings_outside_table").get<int>(), static_cast<int>(raw.size()));
   EXPECT_NEAR(eye.solver_options.at("shared_head_mm").get<double>(), predicted_mm / std::sqrt(3.0),
