@@ -197,6 +197,9 @@ TEST(TrackerUncertaintyTest, ThePredictedErrorOfCorrectedReadingsMatchesTheObser
   ASSERT_GT(f.zone[kOutside].readings, 500);
   EXPECT_GE(f.zone[kOutside].Mean(), 0.7);
   EXPECT_LE(f.zone[kOutside].Mean(), 1.4);
+  // And the predicted RMS is the observed one within 20% (the edge's single level: 123 mm
+  // predicted against 79 observed).
+  EXPECT_NEAR(f.zone[kOutside].PredictedRms() / f.zone[kOutside].ObservedRms(), 1.0, 0.2);
 }
 
 }  // namespace
