@@ -28,6 +28,7 @@ add_executable(colocate
   record_command.cpp
   acquire_command.cpp
   acquire_sources.cpp
+  acquire_session.cpp
   acquire_stages.cpp
   acquire_eye_stage.cpp
   acquire_arm.cpp

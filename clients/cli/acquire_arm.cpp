@@ -14,6 +14,7 @@
 
 #include "clients/acquire/stillness.hpp"
 #include "clients/cli/acquire_arm_stages.hpp"
+#include "clients/cli/acquire_session.hpp"
 #include "clients/cli/acquire_sources.hpp"
 #include "clients/cli/service_options.hpp"
 #include "clients/devices/phantom/joint_stream.hpp"
@@ -250,31 +251,18 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
     throw UsageError("--still-joint-rad and --still-s must be positive");
   }
   const bool interactive = !args.Has("auto");
-  const double device_timeout_s = args.Number("device-timeout-s", 3.0);
-  if (!(device_timeout_s > 0)) throw UsageError("--device-timeout-s must be positive");
-  const auto silence = std::chrono::milliseconds(static_cast<long>(device_timeout_s * 1000));
+  const auto silence = DeviceSilenceFrom(args);
   std::string solve_options;
   if (args.Has("solve-options")) solve_options = io::ReadWholeFile(args.Required("solve-options"));
   Events events(args.Has("json"));
 
-  client::RecordSession session;
-  session.session = args.Required("session");
-  session.kind = kind;
-  session.workbench = WorkbenchFrom(args);
   // The device the server registers the kind with (as `colocate record`): the arm for its grid
   // calibration, the screen for what is registered to the screen.
-  session.device = args.Get("device", grid ? "phantom" : "screen");
-  session.user = args.Get("user", "");
-  session.application = args.Get("app", "");
-  session.client = "colocate-acquire";
+  const client::RecordSession session = AcquireSession(args, kind, grid ? "phantom" : "screen");
 
   const auto timeout = TimeoutFrom(args);
   client::Connection connection(ConnectionOptionsFrom(args, "acquire"));
-  client::RecorderOptions recorder_options;
-  recorder_options.batch_size = 1;
-  recorder_options.server_timeout = timeout;
-  recorder_options.ack_timeout = std::min(timeout, std::chrono::milliseconds(5000));
-  client::Recorder recorder(connection, recorder_options);
+  client::Recorder recorder(connection, AcquireRecorderOptions(timeout));
   const std::int64_t resumed_from = recorder.MaxDurableSeq(session) + 1;
   std::int64_t next_seq = resumed_from;
 
@@ -448,10 +436,7 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
   }
   const std::string solve_kind = storage::ToString(stage->result_kind());
   if (args.Has("no-solve")) {
-    events.Emit("end", {{"samples", next_seq}, {"session", session.session}},
-                std::to_string(next_seq) + " sample(s) durable in session '" + session.session +
-                    "'; solve with `colocate solve --kind " + solve_kind + " --session " +
-                    session.session + "`");
+    EmitUnsolvedEnd(events, solve_kind, session, next_seq);
     return 0;
   }
   client::SolveClient solver(connection);
@@ -466,28 +451,8 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
   spec.mode =
       args.Get("mode", "full") == "offsets" ? CALIBRATION_MODE_OFFSETS : CALIBRATION_MODE_FULL;
   const client::SolveOutcome outcome = solver.Solve(spec, timeout);
-  json metrics = json::object();
-  for (const auto& [name, value] : outcome.metrics) metrics[name] = value;
-  events.Emit("solved",
-              {{"status", client::StatusName(outcome.status)},
-               {"message", outcome.message},
-               {"result_id", outcome.result_id},
-               {"lifecycle", client::LifecycleName(outcome.lifecycle)},
-               {"lifecycle_reason", outcome.lifecycle_reason},
-               {"metrics", metrics},
-               {"samples", next_seq}},
-              solve_kind + ": " + outcome.ToString());
-  if (!outcome.ok()) {
-    std::cerr << "colocate acquire: the server refused the solve ("
-              << client::StatusName(outcome.status) << "): " << outcome.message << "\n";
-    return 1;
-  }
-  if (outcome.lifecycle != LIFECYCLE_ACTIVE) {
-    std::cerr << "colocate acquire: result " << outcome.result_id
-              << " was kept as a candidate: " << outcome.lifecycle_reason << "\n";
-    return 3;
-  }
-  return 0;
+  EmitSolved(events, solve_kind, outcome, next_seq);
+  return AcquireExitCode(outcome);
 }
 
 }  // namespace colocate::cli

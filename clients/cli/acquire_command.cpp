@@ -16,6 +16,7 @@
 #include "clients/acquire/stillness.hpp"
 #include "clients/cli/acquire_arm.hpp"
 #include "clients/cli/acquire_eye_stage.hpp"
+#include "clients/cli/acquire_session.hpp"
 #include "clients/cli/acquire_sources.hpp"
 #include "clients/cli/acquire_stages.hpp"
 #include "clients/cli/commands.hpp"
@@ -222,29 +223,16 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   still.rotation_rad = calib::DegToRad(args.Number("still-deg", 0.5));
   still.duration_s = args.Number("still-s", 0.5);
   still.automatic = !interactive;
-  const double device_timeout_s = args.Number("device-timeout-s", 3.0);
-  if (!(device_timeout_s > 0)) throw UsageError("--device-timeout-s must be positive");
-  const auto silence = std::chrono::milliseconds(static_cast<long>(device_timeout_s * 1000));
+  const auto silence = DeviceSilenceFrom(args);
   std::string solve_options;
   if (args.Has("solve-options")) solve_options = io::ReadWholeFile(args.Required("solve-options"));
   Events events(args.Has("json"));
 
-  client::RecordSession session;
-  session.session = args.Required("session");
-  session.kind = kind;
-  session.workbench = WorkbenchFrom(args);
-  session.device = args.Get("device", eye ? "screen" : "tracker");
-  session.user = args.Get("user", "");
-  session.application = args.Get("app", "");
-  session.client = "colocate-acquire";
+  const client::RecordSession session = AcquireSession(args, kind, eye ? "screen" : "tracker");
 
   const auto timeout = TimeoutFrom(args);
   client::Connection connection(ConnectionOptionsFrom(args, "acquire"));
-  client::RecorderOptions recorder_options;
-  recorder_options.batch_size = 1;
-  recorder_options.server_timeout = timeout;
-  recorder_options.ack_timeout = std::min(timeout, std::chrono::milliseconds(5000));
-  client::Recorder recorder(connection, recorder_options);
+  client::Recorder recorder(connection, AcquireRecorderOptions(timeout));
   const std::int64_t resumed_from = recorder.MaxDurableSeq(session) + 1;
   std::int64_t next_seq = resumed_from;
 
@@ -318,17 +306,7 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
     return solver.Solve(spec, timeout);
   };
   const auto emit_solved = [&](const client::SolveOutcome& outcome) {
-    json metrics = json::object();
-    for (const auto& [name, value] : outcome.metrics) metrics[name] = value;
-    events.Emit("solved",
-                {{"status", client::StatusName(outcome.status)},
-                 {"message", outcome.message},
-                 {"result_id", outcome.result_id},
-                 {"lifecycle", client::LifecycleName(outcome.lifecycle)},
-                 {"lifecycle_reason", outcome.lifecycle_reason},
-                 {"metrics", metrics},
-                 {"samples", next_seq}},
-                std::string(storage::ToString(stage->result_kind())) + ": " + outcome.ToString());
+    EmitSolved(events, storage::ToString(stage->result_kind()), outcome, next_seq);
   };
   // Acquires until done(); a stage whose requirement ends in the solve's own uncertainty is
   // solved then and acquires on while that asks for more.
@@ -467,25 +445,12 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   }
   const std::string solve_kind = storage::ToString(stage->result_kind());
   if (args.Has("no-solve")) {
-    events.Emit("end", {{"samples", next_seq}, {"session", session.session}},
-                std::to_string(next_seq) + " sample(s) durable in session '" + session.session +
-                    "'; solve with `colocate solve --kind " + solve_kind + " --session " +
-                    session.session + "`");
+    EmitUnsolvedEnd(events, solve_kind, session, next_seq);
     return 0;
   }
   const client::SolveOutcome outcome = trial ? *trial : solve();
   if (!trial) emit_solved(outcome);
-  if (!outcome.ok()) {
-    std::cerr << "colocate acquire: the server refused the solve ("
-              << client::StatusName(outcome.status) << "): " << outcome.message << "\n";
-    return 1;
-  }
-  if (outcome.lifecycle != LIFECYCLE_ACTIVE) {
-    std::cerr << "colocate acquire: result " << outcome.result_id
-              << " was kept as a candidate: " << outcome.lifecycle_reason << "\n";
-    return 3;
-  }
-  return 0;
+  return AcquireExitCode(outcome);
 }
 
 }  // namespace colocate::cli
