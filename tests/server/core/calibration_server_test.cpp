@@ -117,28 +117,43 @@ TEST_F(ServerTest, LateJoiningApplicationGetsTheProfileAndLaterUpdates) {
   EXPECT_NEAR(updated->eye_separation_mm(), true_separation, 2.0);
 }
 
-// Every profile revision a late-joining participant receives within 2 s, by "user/application".
-// KEEP_ALL: every sample the server's history hands a late joiner is seen, not only the last.
-std::map<std::string, std::vector<long long>> RevisionsALateJoinerGets(
-    const dds::ParticipantOptions& options) {
+// Every profile revision a participant's reader receives, by "user/application" (an
+// application's defaults are "/application"). KEEP_ALL: every sample the server's history
+// hands over is seen, not only the last of each key.
+class RevisionLog {
+ public:
+  using Revisions = std::map<std::string, std::vector<long long>>;
+  explicit RevisionLog(dds::Participant& participant)
+      : reader_(participant, dds::kUserProfileTopic, KeepAll(),
+                [this](const UserProfile& p, const eprosima::fastdds::dds::SampleInfo&) {
+                  std::lock_guard<std::mutex> lock(mutex_);
+                  revisions_[p.user() + "/" + p.application()].push_back(p.revision());
+                }) {}
+  Revisions Get() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return revisions_;
+  }
+
+ private:
+  static eprosima::fastdds::dds::DataReaderQos KeepAll() {
+    auto qos = dds::StateReaderQos();
+    qos.history().kind = eprosima::fastdds::dds::KEEP_ALL_HISTORY_QOS;
+    qos.resource_limits().max_samples_per_instance = 100;
+    qos.resource_limits().max_instances = 100;
+    qos.resource_limits().max_samples = 10000;
+    return qos;
+  }
+  mutable std::mutex mutex_;
+  Revisions revisions_;
+  dds::Reader<UserProfilePubSubType> reader_;  // last: destroyed first
+};
+
+// What a participant joining now receives within 2 s.
+RevisionLog::Revisions RevisionsALateJoinerGets(const dds::ParticipantOptions& options) {
   dds::Participant application(options);
-  std::mutex mutex;
-  std::map<std::string, std::vector<long long>> revisions;
-  auto qos = dds::StateReaderQos();
-  qos.history().kind = eprosima::fastdds::dds::KEEP_ALL_HISTORY_QOS;
-  qos.resource_limits().max_samples_per_instance = 100;
-  qos.resource_limits().max_instances = 100;
-  qos.resource_limits().max_samples = 10000;
-  dds::Reader<UserProfilePubSubType> reader(
-      application, dds::kUserProfileTopic, qos,
-      [&](const UserProfile& p, const eprosima::fastdds::dds::SampleInfo&) {
-        std::lock_guard<std::mutex> lock(mutex);
-        // An application's defaults are "/application".
-        revisions[p.user() + "/" + p.application()].push_back(p.revision());
-      });
+  RevisionLog log(application);
   std::this_thread::sleep_for(2s);
-  std::lock_guard<std::mutex> lock(mutex);
-  return revisions;
+  return log.Get();
 }
 
 TEST_F(ServerTest, LateJoinerGetsOnlyTheLatestRevisionOfEveryKey) {
@@ -228,44 +243,24 @@ TEST_F(ServerTest, AChangeToOneUsersProfileSendsSubscribersThatKeyAlone) {
             STATUS_OK);
 
   dds::Participant application(Options("application"));
-  std::mutex mutex;
-  std::map<std::string, std::vector<long long>> revisions;
-  auto qos = dds::StateReaderQos();
-  qos.history().kind = eprosima::fastdds::dds::KEEP_ALL_HISTORY_QOS;
-  qos.resource_limits().max_samples_per_instance = 100;
-  qos.resource_limits().max_instances = 100;
-  qos.resource_limits().max_samples = 10000;
-  dds::Reader<UserProfilePubSubType> reader(
-      application, dds::kUserProfileTopic, qos,
-      [&](const UserProfile& p, const eprosima::fastdds::dds::SampleInfo&) {
-        std::lock_guard<std::mutex> lock(mutex);
-        revisions[p.user() + "/" + p.application()].push_back(p.revision());
-      });
+  RevisionLog log(application);
   const auto deadline = std::chrono::steady_clock::now() + 20s;
-  for (;;) {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (revisions.size() == kUsers) break;
-    }
+  while (log.Get().size() < kUsers) {
     ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "the subscriber never got every key";
     std::this_thread::sleep_for(20ms);
   }
-  std::map<std::string, std::vector<long long>> before;
-  {
-    std::lock_guard<std::mutex> lock(mutex);
-    before = revisions;
-  }
+  const RevisionLog::Revisions before = log.Get();
 
   ASSERT_EQ(Solve(c, SolveOf(storage::ResultKind::kView, {user(1) + "-left"}, user(1))).status(),
             STATUS_OK);
   std::this_thread::sleep_for(2s);  // anything else the refresh wrote arrives by now
-  std::lock_guard<std::mutex> lock(mutex);
+  RevisionLog::Revisions revisions = log.Get();
   for (int i = 0; i < kUsers; ++i) {
     const std::string key = user(i) + "/";
-    const std::size_t received = revisions[key].size() - before[key].size();
+    const std::size_t received = revisions[key].size() - before.at(key).size();
     EXPECT_EQ(received, i == 1 ? 1u : 0u) << key << ": samples received after the solve";
   }
-  EXPECT_GT(revisions[user(1) + "/"].back(), before[user(1) + "/"].back());
+  EXPECT_GT(revisions[user(1) + "/"].back(), before.at(user(1) + "/").back());
 }
 
 // A restarted server's revisions exceed every earlier one (its start count is the high half), so
