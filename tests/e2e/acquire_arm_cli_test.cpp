@@ -284,6 +284,34 @@ TEST_F(AcquireArmCliTest, TheFourCornersOfTheScreenSizeAreNamedInTurn) {
   }
 }
 
+// A recorded stream (file:LOG) is read to its end with the same decisions: the world frame's
+// three holds from a file give the one sample, as live.
+TEST_F(AcquireArmCliTest, ARecordedStreamFileGivesTheSameHolds) {
+  sim::PhantomSimulatorOptions options;
+  options.seed = 1;
+  const sim::PhantomSimulator phantom(options);
+  sim::RawWorkbenchTruth truth;
+  truth.X_phantom_screen = sim::BenchScreenPose(options);
+  const sim::RawWorldTouches world = sim::SimulateRawWorld(phantom, truth, {});
+  sim::ArmStreamOptions file_options;
+  file_options.count = 3 * (kHold + kMove);
+  sim::WriteArmStreamFile(Path("ARM.log"),
+                          HoldEach({world.psi_origin_rad, world.psi_x_rad, world.psi_y_rad}),
+                          file_options);
+  std::string out;
+  ASSERT_EQ(Client("acquire --kind world --session logged --app lab --auto --json --still-s 0.1 "
+                   "--no-solve --phantom file:" +
+                       Path("ARM.log"),
+                   &out),
+            0)
+      << out;
+  const auto events = Events(out);
+  EXPECT_EQ(OfType(events, "held").size(), 2u) << out;
+  const auto samples = OfType(events, "sample");
+  ASSERT_EQ(samples.size(), 1u) << out;
+  EXPECT_EQ(samples[0].value("last_record", 0), 2 * (kHold + kMove) + 99) << out;
+}
+
 TEST_F(AcquireArmCliTest, UsageErrorsNameTheOption) {
   std::string out;
   EXPECT_EQ(Client("acquire --kind screen --session s --width-mm 300 --height-mm 200", &out), 2);
