@@ -184,6 +184,24 @@ TEST_F(AcquireGridCliTest, FollowingTheGuidanceIsSolvedActiveAndAccurate) {
   EXPECT_LT(rms, 1.0);
 }
 
+// With the paper's gate of 100, which this scene never reaches, the stage does not end by
+// itself: it runs to --max-samples (3 x the points by default), still proposing the re-touch
+// that lowers the number most, and then solves (active: the server's refusal is at 200).
+TEST_F(AcquireGridCliTest, AGateNeverReachedRunsToMaxSamplesAndStillSolves) {
+  const Run run = Guided("--session grid100");
+  ASSERT_EQ(run.code, 0) << run.out;
+  const auto samples = OfType(run.events, "sample");
+  EXPECT_EQ(samples.size(), 3 * data().samples.size());
+  const std::vector<double> conditions = Conditions(samples);
+  ASSERT_FALSE(conditions.empty());
+  EXPECT_GT(conditions.back(), 100.0);
+  const auto solved = OfType(run.events, "solved");
+  ASSERT_EQ(solved.size(), 1u) << run.out;
+  EXPECT_EQ(solved[0].value("lifecycle", ""), "active") << solved[0].dump();
+  std::printf("gate 100: %zu samples, condition number %.0f at the end\n", samples.size(),
+              conditions.back());
+}
+
 // The arm's stream closes after 20 samples: they are kept (exit 1, "run the same command
 // again"); the rerun with the same --journal resumes numbering at 20 with the guidance knowing
 // the 20 points touched (it never names one of them again before the others), and ends active.
