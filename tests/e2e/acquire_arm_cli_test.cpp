@@ -331,6 +331,14 @@ TEST_F(AcquireArmCliTest, UsageErrorsNameTheOption) {
       Client("acquire --kind world --app a --session s --phantom tcp:127.0.0.1:1 --grid G", &out),
       2);
   EXPECT_NE(out.find("--grid does not apply"), std::string::npos) << out;
+  // --grid-id keeps one grid of the file; a grid the file does not have is named.
+  Write("GRIDS.csv", "grid,qx_mm,qy_mm,qz_mm,psi1_rad\n1,0,0,0,0.1\n2,0,0,0,0.2\n");
+  Write("MODEL.json", "{}");
+  EXPECT_NE(Client("acquire --kind phantom-grid --session s --grid GRIDS.csv --grid-id 3 --model "
+                   "MODEL.json --phantom tcp:127.0.0.1:1",
+                   &out),
+            0);
+  EXPECT_NE(out.find("GRIDS.csv: no grid points of grid 3"), std::string::npos) << out;
 }
 
 }  // namespace
