@@ -15,17 +15,14 @@
 #include <sstream>
 #include <string>
 
+#include "tests/deploy/deploy_test_support.hpp"
+
 namespace colocate {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string Read(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using deploy_testing::Read;
 
 // Runs `command` with sh; its exit code (-1 when it did not exit).
 int Shell(const std::string& command) {

@@ -18,17 +18,14 @@
 #include <sstream>
 #include <string>
 
+#include "tests/deploy/deploy_test_support.hpp"
+
 namespace colocate {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string Read(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using deploy_testing::Read;
 
 // The shipped profile with its placeholder interface address replaced by this host's.
 void WriteProfileFor(const std::string& address, const fs::path& path) {
