@@ -17,6 +17,21 @@
 namespace colocate {
 namespace {
 
+// Per user (the demo's two): the published chain colocates far better than the nominal one
+// (under a fifth of its RMS), in the demo's --json summary.
+void ExpectEachUsersPublishedChainBeatsTheNominalOne(const nlohmann::json& demo) {
+  std::map<std::string, std::map<std::string, double>> rms;
+  for (const auto& row : demo.at("colocation")) {
+    rms[row.at("user")][row.at("chain")] = row.at("rms_mm").get<double>();
+  }
+  ASSERT_EQ(rms.size(), 2u);
+  for (auto& [user, chains] : rms) {
+    EXPECT_LT(chains.at("calibrated (the published chain)"),
+              chains.at("nominal (no calibration)") / 5.0)
+        << user;
+  }
+}
+
 class DemoCliTest : public testing::CliTest {
  protected:
   // A domain id of this test's own (1..200) so parallel test runs stay apart.
@@ -106,17 +121,7 @@ TEST_F(DemoCliTest, JsonGivesTheMeasuredFiguresAlone) {
     EXPECT_GE(stage.at("before_mm").get<double>(), 0.0) << stage;
     EXPECT_GE(stage.at("after_mm").get<double>(), 0.0) << stage;
   }
-  // Per user: the published chain colocates far better than the nominal one.
-  std::map<std::string, std::map<std::string, double>> rms;
-  for (const auto& row : demo.at("colocation")) {
-    rms[row.at("user")][row.at("chain")] = row.at("rms_mm").get<double>();
-  }
-  ASSERT_EQ(rms.size(), 2u);
-  for (auto& [user, chains] : rms) {
-    EXPECT_LT(chains.at("calibrated (the published chain)"),
-              chains.at("nominal (no calibration)") / 5.0)
-        << user;
-  }
+  ExpectEachUsersPublishedChainBeatsTheNominalOne(demo);
 }
 
 // --devices simulated-serial: the stylus pivot and every user's eyes acquired by `colocate
@@ -151,16 +156,7 @@ TEST_F(DemoCliTest, SimulatedSerialDevicesAcquireThePivotThroughAPseudoTerminal)
         std::string::npos)
         << progress;
   }
-  std::map<std::string, std::map<std::string, double>> rms;
-  for (const auto& row : demo.at("colocation")) {
-    rms[row.at("user")][row.at("chain")] = row.at("rms_mm").get<double>();
-  }
-  ASSERT_EQ(rms.size(), 2u);
-  for (auto& [user, chains] : rms) {
-    EXPECT_LT(chains.at("calibrated (the published chain)"),
-              chains.at("nominal (no calibration)") / 5.0)
-        << user;
-  }
+  ExpectEachUsersPublishedChainBeatsTheNominalOne(demo);
   EXPECT_EQ(Run("demo --dir t --devices usb", nullptr), 2);
 }
 
