@@ -5,6 +5,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <utility>
@@ -42,9 +43,13 @@ std::string Reason() { return std::strerror(errno); }
 
 SerialPort SerialPort::Open(const std::string& path, const SerialOptions& options) {
   const speed_t speed = BaudConstant(options.baud, path);
+  if (options.write_timeout.count() <= 0) {
+    throw SerialError("serial port " + path + ": write_timeout must be positive, got " +
+                      std::to_string(options.write_timeout.count()) + " ms");
+  }
   const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) throw SerialError("serial port " + path + ": cannot open: " + Reason());
-  SerialPort port(fd, path);
+  SerialPort port(fd, path, options.write_timeout);
   termios tio{};
   if (::tcgetattr(fd, &tio) != 0) {
     throw SerialError("serial port " + path + ": not a terminal device: " + Reason());
@@ -64,13 +69,16 @@ SerialPort SerialPort::Open(const std::string& path, const SerialOptions& option
 }
 
 SerialPort::SerialPort(SerialPort&& other) noexcept
-    : fd_(std::exchange(other.fd_, -1)), path_(std::move(other.path_)) {}
+    : fd_(std::exchange(other.fd_, -1)),
+      path_(std::move(other.path_)),
+      write_timeout_(other.write_timeout_) {}
 
 SerialPort& SerialPort::operator=(SerialPort&& other) noexcept {
   if (this != &other) {
     if (fd_ >= 0) ::close(fd_);
     fd_ = std::exchange(other.fd_, -1);
     path_ = std::move(other.path_);
+    write_timeout_ = other.write_timeout_;
   }
   return *this;
 }
@@ -81,16 +89,28 @@ SerialPort::~SerialPort() {
 
 void SerialPort::Write(const std::string& bytes) {
   std::size_t done = 0;
+  // A line that takes no byte for write_timeout_ is an error, not a wait without end.
+  auto give_up = std::chrono::steady_clock::now() + write_timeout_;
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
     if (n > 0) {
       done += static_cast<std::size_t>(n);
+      give_up = std::chrono::steady_clock::now() + write_timeout_;
       continue;
     }
     if (n < 0 && errno == EINTR) continue;
     if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          give_up - std::chrono::steady_clock::now());
+      if (left.count() <= 0) {
+        throw SerialError("serial port " + path_ + ": the line took no byte for " +
+                          std::to_string(write_timeout_.count()) + " ms (" +
+                          std::to_string(bytes.size() - done) + " of " +
+                          std::to_string(bytes.size()) +
+                          " bytes unsent: the device is not reading, or flow is stopped)");
+      }
       pollfd p{fd_, POLLOUT, 0};
-      ::poll(&p, 1, 1000);
+      ::poll(&p, 1, static_cast<int>(std::min<long>(left.count(), 1000)));
       if (p.revents & (POLLHUP | POLLERR)) {
         throw SerialDisconnected("serial port " + path_ + ": the line hung up while writing");
       }

@@ -28,6 +28,10 @@ struct SerialOptions {
   // Bits per second: 1200, 2400, 4800, 9600, 19200, 38400, 57600 or 115200. Default 9600 (the
   // Fastrak's factory setting). A pseudo-terminal accepts and ignores it.
   int baud = 9600;
+  // How long a write may wait for the line to take a byte before it is an error (the device not
+  // reading, or flow stopped). Default 2000 ms: a command is a few bytes, taken at once by a
+  // device that is alive. Must be positive.
+  std::chrono::milliseconds write_timeout{2000};
 };
 
 // An open serial line. Move-only; closes on destruction. Invariant: fd() is an open descriptor
@@ -44,7 +48,8 @@ class SerialPort {
   SerialPort& operator=(const SerialPort&) = delete;
   ~SerialPort();
 
-  // Writes all of `bytes`. Throws SerialDisconnected or SerialError.
+  // Writes all of `bytes`. Throws SerialDisconnected, or SerialError when the line takes no
+  // byte for SerialOptions::write_timeout.
   void Write(const std::string& bytes);
   // The bytes available within `timeout` (empty when none arrived). Throws SerialDisconnected
   // when the line is gone and nothing is left to read.
@@ -54,9 +59,11 @@ class SerialPort {
   int fd() const { return fd_; }
 
  private:
-  SerialPort(int fd, std::string path) : fd_(fd), path_(std::move(path)) {}
+  SerialPort(int fd, std::string path, std::chrono::milliseconds write_timeout)
+      : fd_(fd), path_(std::move(path)), write_timeout_(write_timeout) {}
   int fd_ = -1;
   std::string path_;
+  std::chrono::milliseconds write_timeout_{2000};
 };
 
 }  // namespace colocate::devices

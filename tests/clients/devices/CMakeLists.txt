@@ -10,3 +10,6 @@ target_link_libraries(fastrak_serial_test PRIVATE colocate_devices_fastrak coloc
 colocate_add_test(joint_stream_test joint_stream_test.cpp)
 target_link_libraries(joint_stream_test PRIVATE colocate_devices_phantom colocate_sim_arm_stream
                       colocate_sim_phantom)
+
+colocate_add_test(serial_port_test serial_port_test.cpp)
+target_link_libraries(serial_port_test PRIVATE colocate_devices_serial util)
