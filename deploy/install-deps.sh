@@ -11,6 +11,7 @@ packages=(
   openssl libssl-dev clang-format
   chromium  # the report's browser test (tests/e2e/report_cli_test.cpp), headless
   clang libclang-rt-14-dev  # the sanitizer job and libFuzzer (deploy/sanitize.sh)
+  gdb  # a hung test prints its stacks (tests/clients/cli/hang_watchdog.hpp)
 )
 
 missing=()

@@ -7,6 +7,8 @@ foreach(unit phantom registration tracker)
 endforeach()
 
 colocate_add_test(demo_cli_test demo_cli_test.cpp)
+colocate_add_test(hang_watchdog_test hang_watchdog_test.cpp)
+target_include_directories(hang_watchdog_test PRIVATE ${PROJECT_SOURCE_DIR})
 colocate_add_test(workbench_cli_test workbench_cli_test.cpp)
 target_link_libraries(workbench_cli_test PRIVATE colocate_io Eigen3::Eigen)
 target_link_libraries(demo_cli_test PRIVATE colocate_storage)

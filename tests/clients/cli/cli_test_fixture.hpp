@@ -11,8 +11,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
+
+#include "tests/clients/cli/hang_watchdog.hpp"
 
 namespace colocate::testing {
 
@@ -20,6 +23,8 @@ class CliTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    watchdog_ = std::make_unique<HangWatchdog>(
+        std::string(info->test_suite_name()) + "." + info->name(), HangLimit());
     // The process id too: two test runs on one machine (a developer's and CI's) must not share
     // a directory that one of them removes.
     dir_ = std::string(::testing::TempDir()) + "colocate_cli_" + info->test_suite_name() + "_" +
@@ -34,6 +39,7 @@ class CliTest : public ::testing::Test {
   // A passing test's directory is removed; a failing one's is kept to look at.
   void TearDown() override {
     if (!HasFailure()) std::system(("rm -rf '" + dir_ + "'").c_str());
+    watchdog_.reset();
   }
   // Runs `colocate <arguments>` in the test directory; returns the exit code, stdout and
   // stderr together in *out.
@@ -64,6 +70,7 @@ class CliTest : public ::testing::Test {
   }
 
   std::string dir_;
+  std::unique_ptr<HangWatchdog> watchdog_;  // armed from SetUp to the end of TearDown
 };
 
 }  // namespace colocate::testing
