@@ -79,9 +79,9 @@ inline void PrintStacks(int pid) {
   std::fprintf(stderr, "==== process %d: %s\n", pid,
                ReadProcFile("/proc/" + std::to_string(pid) + "/cmdline").c_str());
   std::fflush(stderr);
-  const std::string gdb = "gdb -p " + std::to_string(pid) +
-                          " -batch -nx -ex 'thread apply all bt' 2>&1 | grep -v '^\\[New LWP'"
-                          " 1>&2";
+  // gdb's own exit status decides (no pipe after it): a failed attach falls back to /proc.
+  const std::string gdb =
+      "gdb -p " + std::to_string(pid) + " -batch -nx -ex 'thread apply all bt' 1>&2";
   if (std::system("command -v gdb >/dev/null 2>&1") == 0 && std::system(gdb.c_str()) == 0) return;
   const std::string tasks = "/proc/" + std::to_string(pid) + "/task";
   DIR* dir = ::opendir(tasks.c_str());

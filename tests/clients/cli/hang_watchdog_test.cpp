@@ -34,6 +34,18 @@ TEST(HangWatchdogDeathTest, AHungTestPrintsTheStacksOfItsProcessAndItsChildrenAn
       "(.|\n)*[Tt]hread(.|\n)*==== process [0-9]+: sleep 60");
 }
 
+TEST(HangWatchdogDeathTest, WithoutGdbTheWaitChannelOfEachThreadIsPrinted) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_DEATH(
+      {
+        HangWatchdog watchdog("Suite.NoGdb", std::chrono::seconds(1));
+        ::setenv("PATH", "/nonexistent", 1);  // no gdb to be found
+        for (;;) std::this_thread::sleep_for(std::chrono::seconds(10));
+      },
+      "HANG: Suite.NoGdb(.|\n)*==== process [0-9]+: [^\n]*hang_watchdog_test(.|\n)*-- thread "
+      "[0-9]+ \\(hang_watchdog_t");
+}
+
 TEST(HangWatchdogTest, ATestThatEndsInTimeDisarmsIt) {
   const auto start = std::chrono::steady_clock::now();
   { HangWatchdog watchdog("Suite.Quick", std::chrono::seconds(60)); }
