@@ -12,6 +12,7 @@ add_executable(colocate
   db_command.cpp
   phantom_command.cpp
   phantom_report.cpp
+  demo_acquire_stages.cpp
   demo_command.cpp
   demo_colocation_stage.cpp
   demo_phantom_stage.cpp

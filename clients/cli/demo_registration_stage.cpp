@@ -244,8 +244,12 @@ void RunWorldStage(DemoContext& context) {
   std::cout << "\n[world] each application's local frame (paper 4.4), touched with the probe\n";
   for (const sim::SimulatedApplication& app : context.simulated->applications) {
     const std::string session = app.name + "-world";
-    RecordDemoFile(context, session, storage::MeasurementKind::kWorld, kDemoScreen, "",
-                   "WORLD-" + app.name + ".csv", {}, app.name);
+    if (context.simulated_serial) {
+      AcquireDemoWorld(context, app, session);
+    } else {
+      RecordDemoFile(context, session, storage::MeasurementKind::kWorld, kDemoScreen, "",
+                     "WORLD-" + app.name + ".csv", {}, app.name);
+    }
     client::SolveSpec spec;
     spec.kind = storage::ResultKind::kWorld;
     spec.sessions = {session};

@@ -43,9 +43,10 @@ struct DemoContext {
   const sim::SimulatedWorkbench* simulated = nullptr;
   std::filesystem::path files_dir;
   DemoSummary* summary = nullptr;  // filled when not null (--json)
-  // --devices simulated-serial: the pivot stage is acquired by `colocate acquire` from a
-  // simulated Fastrak on a pseudo-terminal (the real serial code path) instead of its file; the
-  // domain and partition are what that acquisition connects with.
+  // --devices simulated-serial: the tracker link, screen, pivot, eye and world stages are
+  // acquired by `colocate acquire` from simulated devices (a Fastrak on a pseudo-terminal, the
+  // arm's joint stream over loopback TCP: the real device code paths) instead of their files;
+  // the domain and partition are what those acquisitions connect with.
   bool simulated_serial = false;
   int domain = 0;
   std::string partition;
@@ -117,5 +118,16 @@ void RunColocationStage(DemoContext& context);
 // The simulated workbench's applications' world frames (paper 4.4), application scope: origin
 // and axis points touched with the probe (joint readings, through PHANToM and screen).
 void RunWorldStage(DemoContext& context);
+
+// --devices simulated-serial (demo_acquire_stages.cpp): `colocate acquire --auto --no-solve`
+// from the simulated workbench's devices held at the poses its files list, in their order.
+// The tracker link as session `session` (the Fastrak on a pseudo-terminal and the arm in step;
+// the acquisition's lines go to DIR/acquire-<session>.log); returns the samples durable.
+std::size_t AcquireDemoLink(DemoContext& context, const std::string& session);
+// The screen markers as session `session`, the arm's stream alone.
+void AcquireDemoScreen(DemoContext& context, const std::string& session);
+// `app`'s origin, x and y points as session `session`, the arm's stream alone.
+void AcquireDemoWorld(DemoContext& context, const sim::SimulatedApplication& app,
+                      const std::string& session);
 
 }  // namespace colocate::cli

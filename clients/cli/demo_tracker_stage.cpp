@@ -75,8 +75,12 @@ void RunScreenStage(DemoContext& context) {
   RecordInput screen_size;
   screen_size.screen_width_mm = wb.projector_options.width_mm;
   screen_size.screen_height_mm = wb.projector_options.height_mm;
-  RecordDemoFile(context, "screen-markers", storage::MeasurementKind::kScreen, kDemoScreen, "",
-                 "SCREEN.csv", screen_size);
+  if (context.simulated_serial) {
+    AcquireDemoScreen(context, "screen-markers");
+  } else {
+    RecordDemoFile(context, "screen-markers", storage::MeasurementKind::kScreen, kDemoScreen, "",
+                   "SCREEN.csv", screen_size);
+  }
   client::SolveSpec spec;
   spec.kind = storage::ResultKind::kScreen;
   spec.sessions = {"screen-markers"};
@@ -107,8 +111,12 @@ void RunTrackerStage(DemoContext& context) {
   const sim::SimulatedWorkbench& wb = *context.simulated;
   std::cout << "  the Fastrak receiver on the PHANToM's stylus: " << wb.link.samples.size()
             << " raw samples (joint readings, tracker reports) over the interaction region\n";
-  RecordDemoFile(context, "tracker-link", storage::MeasurementKind::kTrackerLink, kDemoTracker, "",
-                 "LINK.csv");
+  if (context.simulated_serial) {
+    AcquireDemoLink(context, "tracker-link");
+  } else {
+    RecordDemoFile(context, "tracker-link", storage::MeasurementKind::kTrackerLink, kDemoTracker,
+                   "", "LINK.csv");
+  }
   client::SolveSpec spec;
   spec.kind = storage::ResultKind::kTracker;
   spec.sessions = {"tracker-link"};
