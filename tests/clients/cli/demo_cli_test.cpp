@@ -124,10 +124,14 @@ TEST_F(DemoCliTest, JsonGivesTheMeasuredFiguresAlone) {
   ExpectEachUsersPublishedChainBeatsTheNominalOne(demo);
 }
 
-// --devices simulated-serial: the stylus pivot and every user's eyes acquired by `colocate
-// acquire` from a simulated Fastrak on a pseudo-terminal (the real serial path; the eyes with the
-// simulated arm in step over loopback TCP), then solved as the files' samples are.
-TEST_F(DemoCliTest, SimulatedSerialDevicesAcquireThePivotThroughAPseudoTerminal) {
+// --devices simulated-serial: every stage with a device acquired by `colocate acquire` (the real
+// serial path to a simulated Fastrak on a pseudo-terminal, the simulated arm's joint stream over
+// loopback TCP): the screen markers and each application's world frame from the arm alone, the
+// tracker link and every user's eyes from the Fastrak with the arm in step, the stylus pivot
+// from the Fastrak; then solved as the files' samples are. Each stage's active result is
+// computed from sessions `colocate acquire` recorded (the database says which client recorded
+// a session), and the published chain still colocates far better than the nominal one.
+TEST_F(DemoCliTest, SimulatedSerialDevicesAcquireEveryDeviceStage) {
   const std::string command = "cd '" + dir_ + "' && '" COLOCATE_BINARY "' demo --dir s --domain " +
                               std::to_string(Domain()) +
                               " --devices simulated-serial --json > demo.json 2> progress.txt";
@@ -148,14 +152,74 @@ TEST_F(DemoCliTest, SimulatedSerialDevicesAcquireThePivotThroughAPseudoTerminal)
     EXPECT_LT(stage.at("after_mm").get<double>(), 1.5) << stage;  // measured 0.75 mm
   }
   EXPECT_TRUE(found) << demo.at("stages");
-  // Every user's eyes too: two Fastrak stations and the arm, through `colocate acquire`; the
-  // summary as the default demo's, the published chain colocating far better than the nominal.
+  // Every user's eyes too: two Fastrak stations and the arm, through `colocate acquire`.
   for (const char* eye : {"left", "right"}) {
     EXPECT_NE(
         progress.find(std::string("'s ") + eye + " eye from a simulated Fastrak on /dev/pts/"),
         std::string::npos)
         << progress;
   }
+  // The tracker link (the Fastrak and the arm in step, every one of LINK.csv's 4000 holds), the
+  // screen's 12 markers and each application's three points (the arm alone).
+  EXPECT_NE(progress.find("acquiring the link from a simulated Fastrak on /dev/pts/"),
+            std::string::npos)
+      << progress;
+  EXPECT_NE(progress.find("4000 sample(s) durable in session 'tracker-link'"), std::string::npos)
+      << progress;
+  EXPECT_NE(progress.find("acquiring the screen markers from the arm on 127.0.0.1:"),
+            std::string::npos)
+      << progress;
+  EXPECT_NE(progress.find("12 sample(s) durable in session 'screen-markers'"), std::string::npos)
+      << progress;
+  for (const char* app : {"molecule-viewer", "surgery-trainer"}) {
+    EXPECT_NE(progress.find(std::string("acquiring ") + app +
+                            "'s origin, x and y points from the arm on 127.0.0.1:"),
+              std::string::npos)
+        << progress;
+    EXPECT_NE(progress.find(std::string("1 sample(s) durable in session '") + app + "-world'"),
+              std::string::npos)
+        << progress;
+  }
+  const std::string link_log = Read("s/acquire-tracker-link.log");
+  std::size_t durable = 0;
+  for (auto at = link_log.find(" durable (held within "); at != std::string::npos;
+       at = link_log.find(" durable (held within ", at + 1)) {
+    ++durable;
+  }
+  EXPECT_EQ(durable, 4000u) << link_log.substr(0, 2000);
+
+  // What the database says: every stage with a device has its active result(s) from sessions
+  // that `colocate acquire` recorded, each with all its samples; the files' stages (the
+  // projector, the PHANToM grids) and the glove touches from the demo itself.
+  storage::Reader reader(Path("s/colocate.db"));
+  const std::map<storage::ResultKind, std::size_t> acquired = {
+      {storage::ResultKind::kTracker, 1}, {storage::ResultKind::kScreen, 1},
+      {storage::ResultKind::kWorld, 2},   {storage::ResultKind::kPivot, 1},
+      {storage::ResultKind::kView, 6},  // two users: each eye, and the head frame of both
+  };
+  for (const auto& [kind, count] : acquired) {
+    storage::HistoryFilter active;
+    active.kind = kind;
+    active.status = storage::ResultStatus::kActive;
+    const auto results = reader.History(active).results;
+    EXPECT_EQ(results.size(), count) << storage::ToString(kind);
+    for (const auto& result : results) {
+      ASSERT_FALSE(result.source_sessions.empty()) << storage::ToString(kind);
+      for (const std::string& name : result.source_sessions) {
+        const auto session = reader.FindSession(name);
+        ASSERT_TRUE(session.has_value()) << name;
+        EXPECT_EQ(session->spec.client, "colocate-acquire")
+            << storage::ToString(kind) << " " << name;
+        EXPECT_GT(session->sample_count, 0) << name;
+      }
+    }
+  }
+  for (const char* name : {"phantom-grids", "projector-grid", "alice-glove"}) {
+    const auto session = reader.FindSession(name);
+    ASSERT_TRUE(session.has_value()) << name;
+    EXPECT_EQ(session->spec.client, "colocate-demo") << name;
+  }
+  EXPECT_EQ(demo.at("results").size(), 16u);
   ExpectEachUsersPublishedChainBeatsTheNominalOne(demo);
   EXPECT_EQ(Run("demo --dir t --devices usb", nullptr), 2);
 }
