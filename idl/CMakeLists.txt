@@ -5,22 +5,19 @@ find_program(COLOCATE_FASTDDSGEN fastddsgen REQUIRED)
 
 set(colocate_idl_source ${CMAKE_CURRENT_SOURCE_DIR}/colocate.idl)
 set(colocate_idl_out ${CMAKE_CURRENT_BINARY_DIR}/generated/idl)
-set(colocate_idl_generated
-  ${colocate_idl_out}/colocate.h
-  ${colocate_idl_out}/colocate.cxx
-  ${colocate_idl_out}/colocatePubSubTypes.h
-  ${colocate_idl_out}/colocatePubSubTypes.cxx
-  ${colocate_idl_out}/colocateTypeObject.h
-  ${colocate_idl_out}/colocateTypeObject.cxx
-)
+set(colocate_idl_names colocate.h colocate.cxx colocatePubSubTypes.h colocatePubSubTypes.cxx
+    colocateTypeObject.h colocateTypeObject.cxx)
+list(TRANSFORM colocate_idl_names PREPEND ${colocate_idl_out}/ OUTPUT_VARIABLE
+     colocate_idl_generated)
 
 add_custom_command(
   OUTPUT ${colocate_idl_generated}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${colocate_idl_out}
-  COMMAND ${COLOCATE_FASTDDSGEN} -typeobject -replace -d ${colocate_idl_out} ${colocate_idl_source}
-  COMMAND ${CMAKE_COMMAND} -DFILE=${colocate_idl_out}/colocate.cxx
-          -DFUNCTION=registercolocateTypes -P ${CMAKE_CURRENT_SOURCE_DIR}/strip_type_registration.cmake
+  COMMAND ${CMAKE_COMMAND} -DFASTDDSGEN=${COLOCATE_FASTDDSGEN} -DIDL=${colocate_idl_source}
+          -DOUT=${colocate_idl_out} "-DOUTPUTS=${colocate_idl_names}"
+          -DSTRIP=${CMAKE_CURRENT_SOURCE_DIR}/strip_type_registration.cmake
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/generate_idl.cmake
   DEPENDS ${colocate_idl_source} ${CMAKE_CURRENT_SOURCE_DIR}/strip_type_registration.cmake
+          ${CMAKE_CURRENT_SOURCE_DIR}/generate_idl.cmake
   COMMENT "fastddsgen: generating C++ for idl/colocate.idl"
   VERBATIM
 )
