@@ -34,6 +34,7 @@ add_executable(colocate
   acquire_eye_stage.cpp
   acquire_arm.cpp
   acquire_arm_stages.cpp
+  acquire_live.cpp
   record_samples.cpp
   apply_command.cpp
   workbench_command.cpp

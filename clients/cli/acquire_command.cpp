@@ -16,6 +16,7 @@
 #include "clients/acquire/stillness.hpp"
 #include "clients/cli/acquire_arm.hpp"
 #include "clients/cli/acquire_eye_stage.hpp"
+#include "clients/cli/acquire_live.hpp"
 #include "clients/cli/acquire_session.hpp"
 #include "clients/cli/acquire_sources.hpp"
 #include "clients/cli/acquire_stages.hpp"
@@ -44,7 +45,7 @@ const char* kUsage =
     "|fastrak-log:FILE]\n"
     "       [--head-station N] [--phantom stream:PATH|tcp:127.0.0.1:PORT|file:LOG]\n"
     "       [--auto] [--min-samples N] [--max-samples N] [--still-mm MM] [--still-deg DEG]\n"
-    "       [--still-s S] [--json] [--domain N] [--timeout-s T] [--profiles FILE]";
+    "       [--still-s S] [--json] [--no-live] [--domain N] [--timeout-s T] [--profiles FILE]";
 
 const char* kDescription =
     "Acquires a stage's samples from the devices and records them on the server, each one\n"
@@ -56,7 +57,11 @@ const char* kDescription =
     "--still-mm of their mean and --still-deg of their mean rotation. One hold gives one\n"
     "sample; move on to take the next. Guidance is printed after each sample (what coverage is\n"
     "still missing); --json prints one JSON event per line instead (start, sample, guidance,\n"
-    "device-error, solved, end).\n"
+    "device-error, solved, end). At a terminal (standard output a tty, not --json) a live status\n"
+    "line stays below the event lines (plain ANSI, fine over ssh): how far the last window is\n"
+    "from still (mm, degrees; the arm's joints in rad), how long the device has been held, the\n"
+    "samples so far, the coverage and the stage's preliminary result; --no-live turns it off.\n"
+    "Piped output never has it.\n"
     "The tracker is configured to send `units` and `format` as given (default cm, ascii,\n"
     "station 1, quaternions; orientation=euler for Euler angles) and read in continuous mode;\n"
     "fastrak-log:FILE decodes a byte log recorded with --byte-log instead.\n"
@@ -170,6 +175,8 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
        "phantom-grid, screen for screen, world and eye-alignment)"},
       {"no-solve", "", "record only: end without solving (solve later with `colocate solve`)"},
       {"json", "", "one JSON event per line"},
+      {"no-live", "",
+       "no live status line at a terminal (it is never drawn with --json or when piped)"},
   }));
   const Args args(argv, specs);
   if (PrintHelpIfAsked(args, kUsage, std::string(kDescription) + "\n" + kArmAcquireDescription,
@@ -227,6 +234,8 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   std::string solve_options;
   if (args.Has("solve-options")) solve_options = io::ReadWholeFile(args.Required("solve-options"));
   Events events(args.Has("json"));
+  LiveStatus live(LiveWanted(args.Has("json"), args.Has("no-live")));
+  events.set_live(&live);
 
   const client::RecordSession session = AcquireSession(args, kind, eye ? "screen" : "tracker");
 
@@ -250,6 +259,8 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   still.records_per_second = args.Number("rate-hz", 120.0 / source->enabled_stations());
   acquire::StillnessDetector detector(still);
   acquire::JointWindow arm_window(args.Number("still-joint-rad", 0.002), still.duration_s);
+  HoldTimer hold(still.position_mm, still.rotation_rad);
+  std::uint64_t sampled_records = 0;  // of the sampled station: the hold's clock
   std::unique_ptr<Stage> stage;
   if (eye) {
     stage = std::make_unique<EyeStage>(arm_window, eye_options);
@@ -304,6 +315,20 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
     spec.application = session.application;
     spec.options_json = solve_options;
     return solver.Solve(spec, timeout);
+  };
+  // The live line: how still the last window is, how long held, the samples, the coverage and
+  // the stage's preliminary result.
+  const auto status = [&] {
+    const double dp = detector.window_position_deviation_mm();
+    const double dr = detector.window_rotation_deviation_rad();
+    const bool is_still = dp <= still.position_mm && dr <= still.rotation_rad;
+    std::string text = std::string(is_still ? "[still] " : "[moving] ") + Fixed(dp, 2) + " mm " +
+                       Fixed(calib::RadToDeg(dr), 2) + " deg";
+    if (arm) text += ", arm " + Fixed(arm_window.deviation_rad(), 4) + " rad";
+    text += ", held " + Fixed(hold.held_s(), 1) + "/" + Fixed(still.duration_s, 1) + " s | " +
+            std::to_string(next_seq) + " samples | " + stage->Progress();
+    if (const std::string p = stage->Preliminary(); !p.empty()) text += " | " + p;
+    return text;
   };
   const auto emit_solved = [&](const client::SolveOutcome& outcome) {
     EmitSolved(events, storage::ToString(stage->result_kind()), outcome, next_seq);
@@ -388,6 +413,8 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
         for (const fastrak::FastrakRecord& r :
              source->Next(std::chrono::milliseconds(arm || interactive ? 5 : 200))) {
           if (r.station != sampled_station) continue;
+          hold.Add(r.X_transmitter_receiver(),
+                   static_cast<double>(sampled_records++) / still.records_per_second);
           const auto sample = detector.Add(r.X_transmitter_receiver(), r.index, r.arrival_us);
           if (!sample) {
             if (!detector.waiting_for_move()) refusals = 0;
@@ -407,6 +434,7 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
           }
           take(*sample, true);
         }
+        live.Set(status());
       }
     } catch (
         const std::runtime_error& e) {  // a device lost (SerialError, JointStreamError), the server
@@ -416,6 +444,7 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
         next_seq < min_samples || !stage->Met()) {
       break;
     }
+    live.Set("solving on the server (" + std::to_string(next_seq) + " samples) ...", true);
     trial = solve();
     emit_solved(*trial);
     std::string more;
@@ -428,6 +457,7 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
     source->Resume();  // the devices were not read while the server solved
     last_arm = std::chrono::steady_clock::now();
   }
+  live.Stop();
   source.reset();
   arm.reset();
   const bool enough = next_seq >= min_samples && (stage->Met() || next_seq >= max_samples ||

@@ -172,6 +172,13 @@ std::string EyeStage::Progress() const {
          std::to_string(options_.depths_per_marker) + " depths";
 }
 
+std::string EyeStage::Preliminary() const {
+  if (!(last_stddev_mm_ > 0)) return "";
+  return std::string("last solve: ") + (options_.eye == storage::Eye::kLeft ? "left" : "right") +
+         " eye stddev " + Fixed(last_stddev_mm_, 2) + " mm (bound " +
+         Fixed(options_.max_eye_stddev_mm, 2) + ")";
+}
+
 std::string EyeStage::Advice() const { return Met() ? "" : NextMarkerText(); }
 
 }  // namespace colocate::cli

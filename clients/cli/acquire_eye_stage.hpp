@@ -64,6 +64,8 @@ class EyeStage : public Stage {
   void ArmArrived(std::int64_t arrival_us) override { arm_arrival_us_ = arrival_us; }
   bool WantsTrialSolve() const override { return options_.max_eye_stddev_mm > 0; }
   bool NeedsMore(const client::SolveOutcome& outcome, std::string* advice) override;
+  // After a trial solve: its eye standard deviation against the bound.
+  std::string Preliminary() const override;
 
   // The marker index asked for next, and what the guidance says about it.
   std::size_t next_marker() const { return taken_ % options_.markers_mm.size(); }

@@ -1,5 +1,7 @@
 #include "clients/cli/acquire_sources.hpp"
 
+#include "clients/cli/acquire_live.hpp"
+
 #include <iostream>
 #include <sstream>
 
@@ -118,7 +120,9 @@ void Events::Emit(const std::string& name, json fields, const std::string& text)
     fields["event"] = name;
     std::cout << fields.dump() << std::endl;
   } else {
+    if (live_ != nullptr) live_->Clear();
     std::cout << text << std::endl;
+    if (live_ != nullptr) live_->Redraw();
   }
 }
 

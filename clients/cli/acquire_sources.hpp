@@ -51,14 +51,21 @@ class TrackerSource {
   std::chrono::steady_clock::time_point last_record_;
 };
 
-// Prints events as JSON lines (--json: the fields and "event": name) or as text.
+class LiveStatus;
+
+// Prints events as JSON lines (--json: the fields and "event": name) or as text; with a live
+// status line (set_live), each text line is printed above it (the line cleared first, redrawn
+// after).
 class Events {
  public:
   explicit Events(bool as_json) : json_(as_json) {}
   void Emit(const std::string& name, nlohmann::json fields, const std::string& text);
+  // The status line to keep below the text lines (not owned; nullptr: none).
+  void set_live(LiveStatus* live) { live_ = live; }
 
  private:
   bool json_;
+  LiveStatus* live_ = nullptr;
 };
 
 std::string Fixed(double v, int digits = 1);

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 
+#include "calib/registration/pivot_calibration.hpp"
+#include "calib/registration/touch_hotspot.hpp"
+
 namespace colocate::cli {
 
 LinkStage::Holes LinkStage::FindHoles() const {
@@ -74,6 +77,34 @@ std::optional<storage::Measurement> TouchStage::Make(const acquire::StillSample&
 void TouchStage::Taken(const acquire::StillSample& s) {
   taken_.push_back(s.X_mean);
   coverage_ = acquire::PivotCoverageOf(taken_);
+  if (taken_.size() < 2) return;
+  std::vector<calib::HotspotTouch> touches;
+  for (const auto& X : taken_) touches.push_back({X, p_touched_});
+  try {
+    const calib::TouchHotspot h = calib::CalibrateHotspotByTouch(touches);
+    const Eigen::Vector3d& c = h.p_receiver_hotspot;
+    preliminary_ = std::string(raw_ ? "preliminary (uncorrected): " : "preliminary: ") +
+                   "hotspot (" + Fixed(c.x(), 2) + ", " + Fixed(c.y(), 2) + ", " + Fixed(c.z(), 2) +
+                   ") mm, RMS " + Fixed(h.rms_residual_mm, 2) + " mm";
+  } catch (const std::exception&) {
+    preliminary_.clear();
+  }
+}
+
+std::string PreliminaryPivot(const std::vector<Eigen::Isometry3d>& poses, bool raw) {
+  if (poses.size() < 4) return "";
+  calib::PivotCalibrationOptions options;
+  options.min_angular_spread_rad = calib::DegToRad(2.0);  // live: as soon as it is determined
+  options.max_iterations = 10;
+  try {
+    const calib::PivotCalibration pivot = calib::CalibratePivot(poses, options);
+    const Eigen::Vector3d& t = pivot.p_receiver_tip;
+    return std::string(raw ? "preliminary (uncorrected): " : "preliminary: ") + "tip (" +
+           Fixed(t.x(), 2) + ", " + Fixed(t.y(), 2) + ", " + Fixed(t.z(), 2) + ") mm, RMS " +
+           Fixed(pivot.rms_residual_mm, 2) + " mm";
+  } catch (const std::exception&) {
+    return "";
+  }
 }
 
 json TouchStage::Coverage() const {

@@ -39,6 +39,9 @@ class Stage {
   virtual storage::ResultKind result_kind() const = 0;
   // What to do first (printed as guidance before the first sample); empty: nothing to add.
   virtual std::string Opening() const { return ""; }
+  // The live preliminary result of the samples so far (the live status line shows it); empty:
+  // the stage has none (yet).
+  virtual std::string Preliminary() const { return ""; }
   // A reading of the arm's stream arrived (this host's clock, microseconds since the epoch).
   virtual void ArmArrived(std::int64_t /*arrival_us*/) {}
   // Whether the requirement's last word is the solve's own: the command then solves once the
@@ -51,6 +54,11 @@ class Stage {
   }
 };
 
+// The pivot solved on the still poses so far, as the live line shows it (the tip in the
+// receiver frame and the residuals' RMS; `raw`: said to be of uncorrected readings); empty
+// below 4 poses or while the poses do not determine it.
+std::string PreliminaryPivot(const std::vector<Eigen::Isometry3d>& poses, bool raw);
+
 class PivotStage : public Stage {
  public:
   PivotStage(bool raw, double min_spread_rad) : raw_(raw), min_spread_rad_(min_spread_rad) {}
@@ -60,12 +68,14 @@ class PivotStage : public Stage {
   void Taken(const acquire::StillSample& s) override {
     taken_.push_back(s.X_mean);
     coverage_ = acquire::PivotCoverageOf(taken_);
+    preliminary_ = PreliminaryPivot(taken_, raw_);
   }
   bool Met() const override { return coverage_.rotation_spread_rad >= min_spread_rad_; }
   json Coverage() const override {
     return {{"spread_deg", calib::RadToDeg(coverage_.rotation_spread_rad)},
             {"max_angle_deg", calib::RadToDeg(coverage_.max_angle_rad)}};
   }
+  std::string Preliminary() const override { return preliminary_; }
   std::string Progress() const override {
     return "spread " + Fixed(calib::RadToDeg(coverage_.rotation_spread_rad)) + " of " +
            Fixed(calib::RadToDeg(min_spread_rad_)) + " degrees";
@@ -87,6 +97,7 @@ class PivotStage : public Stage {
   double min_spread_rad_;
   std::vector<Eigen::Isometry3d> taken_;
   acquire::PivotCoverage coverage_;
+  std::string preliminary_;
 };
 
 // The rigid link: the arm's still readings with the receiver's. Coverage: samples near the
@@ -166,6 +177,7 @@ class TouchStage : public Stage {
   std::string Progress() const override;
   std::string Advice() const override;
   storage::ResultKind result_kind() const override { return storage::ResultKind::kTouch; }
+  std::string Preliminary() const override { return preliminary_; }
 
  private:
   Eigen::Vector3d p_touched_;
@@ -173,6 +185,7 @@ class TouchStage : public Stage {
   double min_spread_rad_;
   std::vector<Eigen::Isometry3d> taken_;
   acquire::PivotCoverage coverage_;
+  std::string preliminary_;
 };
 
 }  // namespace colocate::cli

@@ -4,12 +4,16 @@
 // into the newline acquire counts). The presses are made at given records of the simulated
 // Fastrak's stream (paced by the reader), so what is judged is the record stream, not the clock.
 #include <fcntl.h>
+#include <poll.h>
 #include <pty.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <atomic>
+#include <cstdio>
+#include <functional>
+#include <regex>
 #include <sstream>
 
 #include "calib/geometry/rotation.hpp"
@@ -63,7 +67,75 @@ class AcquireTerminalCliTest : public ServiceCliTest {
     *out = Read("acquire.out");
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
+
+  // Runs `colocate <arguments>` with standard input, output and error all the slave of a new
+  // pty of `columns` columns, as at a terminal over ssh, and returns its exit code; *out is
+  // every byte it wrote to the terminal (read from the master as it comes, so that it never
+  // blocks on a full pty), `on_line` sees each complete line as it arrives.
+  int RunOnPty(const std::string& arguments, int columns, std::string* out,
+               const std::function<void(const std::string&)>& on_line = {}) const {
+    winsize size{};
+    size.ws_row = 40;
+    size.ws_col = static_cast<unsigned short>(columns);
+    int master = -1, slave = -1;
+    if (::openpty(&master, &slave, nullptr, nullptr, &size) != 0) return -2;
+    const std::string command = "cd '" + dir_ + "' && exec '" COLOCATE_BINARY "' " + arguments +
+                                " --domain " + std::to_string(domain_) + " --partition " +
+                                partition_ + " --timeout-s 20";
+    const pid_t child = ::fork();
+    if (child == 0) {
+      ::setsid();
+      for (int fd = 0; fd < 3; ++fd) ::dup2(slave, fd);
+      ::close(master);
+      ::close(slave);
+      ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    ::close(slave);
+    out->clear();
+    std::size_t line_start = 0;
+    int status = 0;
+    bool exited = false;
+    for (;;) {
+      pollfd p{master, POLLIN, 0};
+      if (::poll(&p, 1, 50) > 0) {
+        char chunk[4096];
+        const ssize_t n = ::read(master, chunk, sizeof chunk);
+        if (n > 0) {
+          out->append(chunk, static_cast<std::size_t>(n));
+          for (std::size_t nl; (nl = out->find('\n', line_start)) != std::string::npos;) {
+            if (on_line) on_line(out->substr(line_start, nl - line_start));
+            line_start = nl + 1;
+          }
+          continue;
+        }
+        if (exited) break;  // EIO: every slave descriptor is closed
+      }
+      if (exited) break;
+      if (::waitpid(child, &status, WNOHANG) == child) exited = true;
+    }
+    ::close(master);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
 };
+
+// The status lines drawn in `out`: the text after a "\r ESC[K" (erase the line) that is
+// erased again by the next one, never ended by a newline (an event line printed after the
+// clear ends with one: the terminal's "\r\n").
+std::vector<std::string> StatusLines(const std::string& out) {
+  std::vector<std::string> lines;
+  const std::string clear = "\r\x1b[K";
+  for (std::size_t at = out.find(clear); at != std::string::npos;) {
+    const std::size_t from = at + clear.size();
+    const std::size_t next = out.find(clear, from);
+    const std::size_t end = std::min(next, out.find('\n', from));
+    if (next != std::string::npos && end == next && next > from) {
+      lines.push_back(out.substr(from, next - from));
+    }
+    at = next;
+  }
+  return lines;
+}
 
 // Enter at record 30 of each hold (the 0.2 s window, 24 records, lies inside the 40-record hold)
 // and again at record 45, while the stylus moves: each hold gives one sample, taken at its
@@ -126,6 +198,84 @@ TEST_F(AcquireTerminalCliTest, EnterTakesASampleWhenStillAndIsRefusedWhileMoving
   EXPECT_GE(presses.load(), static_cast<int>(2 * samples.size() - 1));
   ASSERT_EQ(solved.size(), 1u) << out;
   EXPECT_EQ(solved[0].value("lifecycle", ""), "active") << solved[0].dump();
+}
+
+// At a terminal the live status line is kept below the event lines with plain ANSI: drawn after
+// "\r ESC[K" (erase the line), never longer than the terminal is wide, showing how far the
+// last window is from still (mm, degrees), how long the stylus has been held, the samples so
+// far, the spread (the coverage) and, from the fourth sample, the preliminary pivot; each event
+// line is printed at the start of a cleared line; the whole stage still ends solved and active.
+// Piped, and with --no-live at the terminal, the same run writes no escape byte at all.
+TEST_F(AcquireTerminalCliTest, AtATerminalALiveStatusLineStaysBelowTheEventLines) {
+  constexpr std::uint64_t kHold = 40, kMove = 12;
+  const auto acquire = [&](const std::string& session, const std::string& more, std::string* out,
+                           bool on_pty) {
+    sim::SimulatedFastrakOptions options;
+    options.distort = false;
+    options.paced_by_reader = true;
+    options.disconnect_after_frames = 30 * (kHold + kMove);  // a bound, if it never ended
+    sim::SimulatedFastrak fake(sim::HoldAndMove(PivotPoses(), kHold, kMove), options);
+    const std::string arguments = "acquire --kind pivot --auto --still-s 0.2 --pre-corrected " +
+                                  more + " --session " + session +
+                                  " --tracker fastrak:" + fake.device_path();
+    return on_pty ? RunOnPty(arguments, 160, out) : Client(arguments, out);
+  };
+  std::string out;
+  ASSERT_EQ(acquire("live", "", &out, true), 0) << out;
+  const std::vector<std::string> status = StatusLines(out);
+  ASSERT_GE(status.size(), 12u) << out;
+  const std::regex live_line(
+      R"(\[(still|moving)\] \d+\.\d\d mm \d+\.\d\d deg, held \d+\.\d/0\.2 s \| \d+ samples \| )"
+      R"(spread \d+\.\d of 15\.0 degrees.*)");
+  bool preliminary = false, moving = false, still = false;
+  for (const std::string& line : status) {
+    EXPECT_TRUE(std::regex_match(line, live_line)) << "[" << line << "]";
+    EXPECT_LE(line.size(), 159u) << "wider than the terminal: " << line;
+    moving |= line.rfind("[moving]", 0) == 0;
+    still |= line.rfind("[still]", 0) == 0;
+    // The preliminary pivot of the samples so far: close to the truth's tip (1.5, -2, 148).
+    std::smatch m;
+    if (std::regex_search(
+            line, m,
+            std::regex(R"(preliminary: tip \((-?\d+\.\d+), (-?\d+\.\d+), (-?\d+\.\d+)\) mm)"))) {
+      preliminary = true;
+      EXPECT_NEAR(std::stod(m[1]), kTip.x(), 1.0) << line;
+      EXPECT_NEAR(std::stod(m[2]), kTip.y(), 1.0) << line;
+      EXPECT_NEAR(std::stod(m[3]), kTip.z(), 1.0) << line;
+    }
+  }
+  EXPECT_TRUE(preliminary) << out;
+  std::printf("%zu status lines drawn; the last: %s\n", status.size(), status.back().c_str());
+  EXPECT_TRUE(moving) << out;
+  EXPECT_TRUE(still) << out;
+  // The event lines still print, each at the start of a cleared line.
+  for (int k = 1; k <= 12; ++k) {
+    const std::string line = "sample " + std::to_string(k) + " durable";
+    const std::size_t at = out.find(line);
+    ASSERT_NE(at, std::string::npos) << line << "\n" << out;
+    EXPECT_EQ(out.compare(at - 4, 4, "\r\x1b[K"), 0) << line;
+  }
+  // The stage ends solved and active, and the status line is cleared before the end.
+  std::smatch solved;
+  ASSERT_TRUE(std::regex_search(out, solved, std::regex(R"(pivot: result (\d+) active)"))) << out;
+  bool active = false;
+  const json history = ClientJson("history --kind pivot");
+  for (const auto& r : history.at("results")) {
+    active |= r.value("result_id", 0) == std::stoi(solved[1].str()) &&
+              r.value("lifecycle", "") == "active";
+  }
+  EXPECT_TRUE(active) << "result " << solved[1] << " active on the server: " << history.dump();
+  EXPECT_LT(out.rfind("\x1b[K"), solved.position(0)) << "a status line after the result";
+
+  // Piped (popen): not one escape byte, nor a carriage return; the same events.
+  ASSERT_EQ(acquire("piped", "", &out, false), 0) << out;
+  EXPECT_EQ(out.find('\x1b'), std::string::npos) << out;
+  EXPECT_EQ(out.find('\r'), std::string::npos) << out;
+  EXPECT_NE(out.find("sample 12 durable"), std::string::npos) << out;
+  // --no-live at the terminal: none either.
+  ASSERT_EQ(acquire("quiet", "--no-live", &out, true), 0) << out;
+  EXPECT_EQ(out.find('\x1b'), std::string::npos) << out;
+  EXPECT_NE(out.find("sample 12 durable"), std::string::npos) << out;
 }
 
 }  // namespace
