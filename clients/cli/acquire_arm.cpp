@@ -14,6 +14,7 @@
 
 #include "clients/acquire/stillness.hpp"
 #include "clients/cli/acquire_arm_stages.hpp"
+#include "clients/cli/acquire_live.hpp"
 #include "clients/cli/acquire_session.hpp"
 #include "clients/cli/acquire_sources.hpp"
 #include "clients/cli/service_options.hpp"
@@ -255,6 +256,9 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
   std::string solve_options;
   if (args.Has("solve-options")) solve_options = io::ReadWholeFile(args.Required("solve-options"));
   Events events(args.Has("json"));
+  LiveStatus live(LiveWanted(args.Has("json"), args.Has("no-live")));
+  events.set_live(&live);
+  HoldTimer hold(joint_rad, 0.0);
 
   // The device the server registers the kind with (as `colocate record`): the arm for its grid
   // calibration, the screen for what is registered to the screen.
@@ -400,6 +404,7 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
       }
       for (const JointSample& s : samples) {
         if (done()) break;
+        hold.Add(s.psi_rad, static_cast<double>(s.t_us) * 1e-6);
         if (const auto still = holds.Add(s, !interactive)) take(*still, s);
         // A press is taken at its own record (not at the end of the read).
         if (interactive && s.button_pressed() && !button_down) ++presses;
@@ -414,10 +419,16 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
           }
         }
       }
+      // The live line: the arm's spread over the last window, how long held, the progress.
+      live.Set(std::string(holds.deviation_rad() <= joint_rad ? "[still] " : "[moving] ") + "arm " +
+               Fixed(holds.deviation_rad(), 4) + " rad, held " + Fixed(hold.held_s(), 1) + "/" +
+               Fixed(still_s, 1) + " s | " + std::to_string(next_seq) + " samples | " +
+               stage->Progress());
     }
   } catch (const std::runtime_error& e) {  // the arm lost (JointStreamError), the server
     stop_error = e.what();
   }
+  live.Stop();
   const bool from_file = arm->is_file();
   arm.reset();
   // A recorded stream read to its end is enough once --min-samples are taken (as a byte log).
