@@ -334,6 +334,8 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
   std::string stop_error;
   bool stdin_open = true, button_down = false;
   auto last_arm = std::chrono::steady_clock::now();
+  int presses = 0;                  // asked for and not yet answered
+  std::optional<JointSample> last;  // the arm's newest sample
   try {
     const auto guide = [&] {
       std::string advice = stage->Advice();
@@ -392,7 +394,7 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
       guide();
     };
     while (!done() && !arm->at_end()) {
-      int presses = interactive ? EnterPresses(&stdin_open) : 0;
+      presses += interactive ? EnterPresses(&stdin_open) : 0;
       const auto samples = arm->Read(std::chrono::milliseconds(50));
       const auto now = std::chrono::steady_clock::now();
       if (!samples.empty()) {
@@ -402,23 +404,27 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
             "PHANToM source '" + args.Required("phantom") + "': no sample for " +
             std::to_string(silence.count()) + " ms (the arm stopped sending)");
       }
+      const auto press = [&](const JointSample& s) {
+        std::string why;
+        if (const auto still = holds.TakeNow(&why)) {
+          take(*still, s);
+        } else {
+          events.Emit("refused", {{"reason", why}, {"last_record", s.index}},
+                      "  not taken: " + why);
+        }
+      };
       for (const JointSample& s : samples) {
         if (done()) break;
+        last = s;
         hold.Add(s.psi_rad, static_cast<double>(s.t_us) * 1e-6);
         if (const auto still = holds.Add(s, !interactive)) take(*still, s);
         // A press is taken at its own record (not at the end of the read).
         if (interactive && s.button_pressed() && !button_down) ++presses;
         button_down = s.button_pressed();
-        for (; presses > 0 && !done(); --presses) {
-          std::string why;
-          if (const auto still = holds.TakeNow(&why)) {
-            take(*still, s);
-          } else {
-            events.Emit("refused", {{"reason", why}, {"last_record", s.index}},
-                        "  not taken: " + why);
-          }
-        }
+        for (; presses > 0 && !done(); --presses) press(s);
       }
+      // Enter while no sample came (the arm's stream between lines): the arm as it is now.
+      for (; presses > 0 && last && !done(); --presses) press(*last);
       // The live line: the arm's spread over the last window, how long held, the progress.
       live.Set(std::string(holds.deviation_rad() <= joint_rad ? "[still] " : "[moving] ") + "arm " +
                Fixed(holds.deviation_rad(), 4) + " rad, held " + Fixed(hold.held_s(), 1) + "/" +

@@ -91,13 +91,14 @@ target_compile_definitions(e2e_acquire_cli_test PRIVATE
   COLOCATE_BINARY="$<TARGET_FILE:colocate>"
   COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
 
-# `colocate acquire` without --auto under a pseudo-terminal: a sample on Enter.
+# `colocate acquire` under a pseudo-terminal: a sample on Enter (tracker and arm kinds), the live
+# status line.
 colocate_add_test(e2e_acquire_terminal_cli_test acquire_terminal_cli_test.cpp
                   ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
 target_include_directories(e2e_acquire_terminal_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(e2e_acquire_terminal_cli_test PRIVATE colocate_dds colocate_wire
-                      colocate_storage colocate_sim_fastrak colocate_calib_geometry
-                      nlohmann_json::nlohmann_json util)
+                      colocate_storage colocate_sim_fastrak colocate_sim_arm_stream
+                      colocate_calib_geometry nlohmann_json::nlohmann_json util)
 add_dependencies(e2e_acquire_terminal_cli_test colocate colocate-server)
 target_compile_definitions(e2e_acquire_terminal_cli_test PRIVATE
   COLOCATE_BINARY="$<TARGET_FILE:colocate>"

@@ -6,18 +6,23 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <pty.h>
+#include <sys/ioctl.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <functional>
 #include <regex>
 #include <sstream>
+#include <thread>
 
 #include "calib/geometry/rotation.hpp"
 #include "clients/sim/fastrak/fastrak_sim.hpp"
+#include "tests/e2e/acquire_arm_support.hpp"
 #include "tests/e2e/service_cli_fixture.hpp"
 
 namespace colocate {
@@ -79,6 +84,11 @@ class AcquireTerminalCliTest : public ServiceCliTest {
     size.ws_col = static_cast<unsigned short>(columns);
     int master = -1, slave = -1;
     if (::openpty(&master, &slave, nullptr, nullptr, &size) != 0) return -2;
+    return RunWithPty(arguments, master, slave, out, on_line);
+  }
+  // The same on a pty opened by the caller (both ends closed on return).
+  int RunWithPty(const std::string& arguments, int master, int slave, std::string* out,
+                 const std::function<void(const std::string&)>& on_line = {}) const {
     const std::string command = "cd '" + dir_ + "' && exec '" COLOCATE_BINARY "' " + arguments +
                                 " --domain " + std::to_string(domain_) + " --partition " +
                                 partition_ + " --timeout-s 20";
@@ -276,6 +286,101 @@ TEST_F(AcquireTerminalCliTest, AtATerminalALiveStatusLineStaysBelowTheEventLines
   ASSERT_EQ(acquire("quiet", "--no-live", &out, true), 0) << out;
   EXPECT_EQ(out.find('\x1b'), std::string::npos) << out;
   EXPECT_NE(out.find("sample 12 durable"), std::string::npos) << out;
+}
+
+// The arm-driven kinds at a terminal (clients/cli/acquire_arm.cpp), without --auto: Enter on the
+// pty takes a sample when the arm is still and is refused while it moves. The arm streams over a
+// real FIFO; each press is made at a given sample of the arm's stream, once acquire has read every
+// line before it (the FIFO empty) and so the arm's state at the press is known: the press falls
+// 120 samples into each hold (the 0.1 s window, 100 samples, still) and 30 into each move.
+TEST_F(AcquireTerminalCliTest, EnterAtTheArmKindsTakesASampleWhenStillAndIsRefusedWhileMoving) {
+  using testing_arm::kHold;
+  using testing_arm::kMove;
+  constexpr std::uint64_t kPeriod = kHold + kMove, kStillPress = 120, kMovingPress = kHold + 30;
+  // Four distinct arm poses (the corners of --width-mm/--height-mm; --no-solve: only the
+  // samples matter here).
+  std::vector<calib::JointAngles> poses;
+  for (int i = 0; i < 4; ++i) {
+    poses.push_back({0.1 * i, 0.2 - 0.05 * i, 0.3 + 0.04 * i, 0.1, -0.2 * i, 0.05 * i});
+  }
+  const std::string fifo = Path("joints.fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  // Opened read-write so that the open does not wait for acquire.
+  const int fd = ::open(fifo.c_str(), O_RDWR | O_CLOEXEC);
+  ASSERT_GE(fd, 0);
+  std::atomic<int> master{-1};  // the pty's master, set once acquire runs on it
+  std::atomic<int> answers{0}, presses{0};
+  std::atomic<bool> finished{false};
+  const auto wait_for = [&](const std::function<bool()>& ready) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (!ready() && !finished && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return ready();
+  };
+  const sim::ArmTrajectory hold = testing_arm::HoldEach(poses);
+  sim::SimulatedArmStream stream(
+      fd,
+      [&](std::uint64_t k) {
+        const std::uint64_t i = k / kPeriod, in = k % kPeriod;
+        if (i < poses.size() &&
+            (in == kStillPress || (in == kMovingPress && i + 1 < poses.size()))) {
+          // Every line before sample k read by acquire: Enter now is at sample k - 1.
+          const bool drained = wait_for([&] {
+            int unread = 0;
+            return ::ioctl(fd, FIONREAD, &unread) == 0 && unread == 0 && master >= 0;
+          });
+          const int before = answers;
+          if (!drained || ::write(master, "\r", 1) != 1) return hold(k);
+          ++presses;
+          wait_for([&] { return answers > before; });  // taken or refused
+        }
+        return hold(k);
+      },
+      {});
+  // RunOnPty with the master made here, so that the stream's thread can press Enter on it.
+  winsize size{};
+  size.ws_col = 120;
+  int slave = -1, pty_master = -1;
+  ASSERT_EQ(::openpty(&pty_master, &slave, nullptr, nullptr, &size), 0);
+  master = pty_master;
+  std::string out;
+  const int code = RunWithPty(
+      "acquire --kind screen --session enter-arm --json --still-s 0.1 --no-solve --width-mm 600 "
+      "--height-mm 400 --phantom stream:" +
+          fifo,
+      pty_master, slave, &out, [&](const std::string& line) {
+        if (line.find("\"event\":\"sample\"") != std::string::npos ||
+            line.find("\"event\":\"refused\"") != std::string::npos) {
+          ++answers;
+        }
+      });
+  finished = true;
+  stream.Stop();
+  ASSERT_EQ(code, 0) << out;
+  std::vector<json> samples, refused;
+  std::string trigger;
+  for (const json& e : testing_arm::Events(out)) {
+    const std::string name = e.value("event", "");
+    if (name == "start") trigger = e.value("trigger", "");
+    if (name == "sample") samples.push_back(e);
+    if (name == "refused") refused.push_back(e);
+  }
+  EXPECT_EQ(trigger, "enter-or-button");
+  EXPECT_EQ(presses.load(), 7);
+  ASSERT_EQ(samples.size(), 4u) << out;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_EQ(samples[i].value("last_record", std::uint64_t{0}), i * kPeriod + kStillPress - 1)
+        << "taken at the Enter inside hold " << i << "\n"
+        << out;
+  }
+  ASSERT_EQ(refused.size(), 3u) << out;
+  for (std::size_t i = 0; i < refused.size(); ++i) {
+    EXPECT_NE(refused[i].value("reason", "").find("moving: the arm's joints spread"),
+              std::string::npos)
+        << refused[i].dump();
+    EXPECT_EQ(refused[i].value("last_record", std::uint64_t{0}), i * kPeriod + kMovingPress - 1);
+  }
 }
 
 }  // namespace
