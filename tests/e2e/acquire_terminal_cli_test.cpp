@@ -319,6 +319,10 @@ TEST_F(AcquireTerminalCliTest, EnterAtTheArmKindsTakesASampleWhenStillAndIsRefus
     return ready();
   };
   const sim::ArmTrajectory hold = testing_arm::HoldEach(poses);
+  // A bound: if the presses were not answered the stream ends (and acquire with it) instead of
+  // waiting for Enter for ever.
+  sim::ArmStreamOptions bound;
+  bound.count = (poses.size() + 1) * kPeriod;
   sim::SimulatedArmStream stream(
       fd,
       [&](std::uint64_t k) {
@@ -337,7 +341,7 @@ TEST_F(AcquireTerminalCliTest, EnterAtTheArmKindsTakesASampleWhenStillAndIsRefus
         }
         return hold(k);
       },
-      {});
+      bound);
   // RunOnPty with the master made here, so that the stream's thread can press Enter on it.
   winsize size{};
   size.ws_col = 120;
@@ -357,7 +361,7 @@ TEST_F(AcquireTerminalCliTest, EnterAtTheArmKindsTakesASampleWhenStillAndIsRefus
       });
   finished = true;
   stream.Stop();
-  ASSERT_EQ(code, 0) << out;
+  EXPECT_EQ(code, 0) << out;
   std::vector<json> samples, refused;
   std::string trigger;
   for (const json& e : testing_arm::Events(out)) {
