@@ -3,7 +3,10 @@
 // loopback TCP in step with it, a real server with the upstream stages (PHANToM, screen,
 // tracker, pivot) recorded and solved first from raw files as a workbench does.
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -321,6 +324,87 @@ TEST_F(AcquireEyeCliTest, AHeadMovingDuringTheHoldIsRefused) {
                     arm_reason = refusals[1].value("reason", "");
   EXPECT_NE(head.find("head receiver (station 3): moving"), std::string::npos) << head;
   EXPECT_NE(arm_reason.find("arm was moving"), std::string::npos) << arm_reason;
+}
+
+// The arm's stream lagging the head beyond --pair-tolerance-s (the arm paired with the head by
+// arrival time): in holds 1 and 2 the arm, already still on the hold's pose, stops sending
+// while the head holds still (its lines come later, in one burst, when the head moves on), and
+// the head's frames come 20 ms apart, so when the head's window is still the arm's newest
+// reading is at least 9 frames (180 ms) old. Those holds give no sample and are refused naming
+// the lag in ms and the option; holds 0, 3 and 4, in step, give the three samples.
+TEST_F(AcquireEyeCliTest, AnArmLaggingTheHeadBeyondThePairingToleranceIsRefusedNamingTheLag) {
+  truth_.X_phantom_transmitter = sim::SimulateRawLink(*phantom_, phantom_options_,
+                                                      [] {
+                                                        sim::RawLinkSimOptions o;
+                                                        o.samples = 10;
+                                                        return o;
+                                                      }())
+                                     .truth.X_phantom_transmitter;
+  std::vector<EyeHold> holds = Holds(Eigen::Vector3d(-31.6, -42.0, 24.0), 5, 5);
+  const auto lagging = [](std::uint64_t hold) { return hold % 5 == 1 || hold % 5 == 2; };
+  holds[1].alignment = holds[2].alignment = -1;
+  // The arm reaches a lagging hold's pose during the move before it (still by the hold's start).
+  const sim::ArmTrajectory in_step = sim::EyeHoldArm(holds);
+  const sim::ArmTrajectory arm_path = [&, in_step](std::uint64_t k) {
+    const std::uint64_t h = k / kEyePeriod, in = k % kEyePeriod;
+    sim::ArmSample a = in_step(k);
+    if (in >= sim::kEyeHoldFrames && lagging(h + 1)) a.psi_rad = holds[(h + 1) % 5].psi_rad;
+    return a;
+  };
+  sim::SimulatedFastrakOptions fastrak_options;
+  fastrak_options.paced_by_reader = true;
+  fastrak_options.disconnect_after_frames = 2 * holds.size() * kEyePeriod;
+  std::unique_ptr<sim::DrivenArmStream> arm;
+  std::uint64_t unsent = 0;  // the arm's first sample not yet sent
+  fastrak_options.on_frame = [&](std::uint64_t f) {
+    const std::uint64_t h = f / kEyePeriod, in = f % kEyePeriod;
+    if (lagging(h) && in < sim::kEyeHoldFrames) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the arm silent meanwhile
+      return;
+    }
+    for (; unsent <= f; ++unsent) arm->Send(unsent);  // in step again: the late lines at once
+  };
+  sim::ArmStreamOptions arm_options;
+  arm_options.period_us = 16667;
+  arm = std::make_unique<sim::DrivenArmStream>(arm_path, arm_options);
+  sim::SimulatedFastrak fake(
+      sim::EyeHoldTruth(holds, 2, Eigen::Isometry3d(Eigen::Translation3d(250, 0, 100))),
+      fastrak_options);
+  std::string out;
+  ASSERT_EQ(Client("acquire --kind eye-alignment --eye left --user carol --session carol-left "
+                   "--json --auto --still-s 0.15 --min-samples 3 --max-samples 3 --no-solve "
+                   "--tracker fastrak:" +
+                       fake.device_path() +
+                       " --head-station 2 --phantom tcp:127.0.0.1:" + std::to_string(arm->port()),
+                   &out),
+            0)
+      << out;
+  const auto samples = EventsNamed(out, "sample");
+  ASSERT_EQ(samples.size(), 3u) << out;
+  const std::uint64_t want[] = {0, 3, 4};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::uint64_t frame = samples[i].value("last_record", std::uint64_t{0}) / 2;
+    EXPECT_EQ(frame / kEyePeriod, want[i]) << "no sample while the arm lagged\n"
+                                           << samples[i].dump();
+  }
+  std::vector<double> lags_ms;
+  for (const auto& r : EventsNamed(out, "refused")) {
+    const std::string reason = r.value("reason", "");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(
+        reason, m,
+        std::regex(
+            R"(the arm's newest reading is (\d+) ms from the head's \(more than --pair-tolerance-s\))")))
+        << reason;
+    lags_ms.push_back(std::stod(m[1]));
+    const std::uint64_t frame = r.value("last_record", std::uint64_t{0}) / 2;
+    EXPECT_TRUE(lagging(frame / kEyePeriod)) << r.dump();
+  }
+  ASSERT_GE(lags_ms.size(), 2u) << "each lagging hold refused\n" << out;
+  for (const double lag : lags_ms) EXPECT_GT(lag, 100.0) << "beyond the default 0.1 s";
+  std::printf("arm lagging the head: %zu refusals, lags %.0f..%.0f ms\n", lags_ms.size(),
+              *std::min_element(lags_ms.begin(), lags_ms.end()),
+              *std::max_element(lags_ms.begin(), lags_ms.end()));
 }
 
 TEST_F(AcquireEyeCliTest, UsageErrorsNameTheOption) {
