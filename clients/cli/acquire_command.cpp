@@ -262,8 +262,15 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   HoldTimer hold(still.position_mm, still.rotation_rad);
   std::uint64_t sampled_records = 0;  // of the sampled station: the hold's clock
   std::unique_ptr<Stage> stage;
+  std::string resume_note;
   if (eye) {
-    stage = std::make_unique<EyeStage>(arm_window, eye_options);
+    auto eye_stage = std::make_unique<EyeStage>(arm_window, eye_options);
+    if (resumed_from > 0) {
+      eye_stage->Restore(static_cast<std::size_t>(resumed_from));
+      resume_note =
+          "; the markers continue at marker " + std::to_string(eye_stage->next_marker() + 1);
+    }
+    stage = std::move(eye_stage);
   } else if (link) {
     stage = std::make_unique<LinkStage>(arm_window, args.Number("near-mm", 300.0),
                                         args.Integer("min-near", 10));
@@ -285,9 +292,9 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
                {"trigger", interactive ? "enter-or-button" : "stillness"}},
               std::string("acquiring ") + storage::ToString(kind) + " into session '" +
                   session.session + "' from " + tracker.path +
-                  (resumed_from > 0
-                       ? " (resuming after " + std::to_string(resumed_from) + " durable samples)"
-                       : "") +
+                  (resumed_from > 0 ? " (resuming after " + std::to_string(resumed_from) +
+                                          " durable samples" + resume_note + ")"
+                                    : "") +
                   (link    ? ": hold the stylus still, then move it to the next place"
                    : touch ? ": hold the hotspot still on the point, then turn the hand"
                    : eye   ? ": hold head and probe still with the tip on the line of sight"

@@ -63,7 +63,10 @@ int EyeOptionsFrom(const Args& args, TrackerSpec* tracker, EyeStageOptions* opti
 }
 
 EyeStage::EyeStage(const acquire::JointWindow& arm, const EyeStageOptions& options)
-    : arm_(arm), options_(options), depths_(options.markers_mm.size()) {
+    : arm_(arm),
+      options_(options),
+      depths_(options.markers_mm.size()),
+      restored_depths_(options.markers_mm.size(), 0) {
   if (options.markers_mm.empty()) throw UsageError("eye-alignment: no markers");
   if (options.depths_per_marker < 1) throw UsageError("--depths-per-marker must be at least 1");
   if (!(options.min_depth_joint_rad > 0) || !(options.pair_tolerance_s > 0) ||
@@ -111,9 +114,14 @@ void EyeStage::Taken(const acquire::StillSample&) {
   ++taken_;
 }
 
+void EyeStage::Restore(std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i) ++restored_depths_[i % depths_.size()];
+  taken_ += count;
+}
+
 bool EyeStage::Met() const {
-  for (const auto& d : depths_) {
-    if (static_cast<int>(d.size()) < options_.depths_per_marker) return false;
+  for (std::size_t k = 0; k < depths_.size(); ++k) {
+    if (Depths(k) < options_.depths_per_marker) return false;
   }
   return extra_rounds_ == 0 || taken_ >= extra_from_ + options_.markers_mm.size();
 }
@@ -146,11 +154,11 @@ std::string EyeStage::NextMarkerText() const {
 }
 
 json EyeStage::Coverage() const {
-  std::vector<std::size_t> per_marker;
+  std::vector<int> per_marker;
   std::size_t complete = 0;
-  for (const auto& d : depths_) {
-    per_marker.push_back(d.size());
-    if (static_cast<int>(d.size()) >= options_.depths_per_marker) ++complete;
+  for (std::size_t k = 0; k < depths_.size(); ++k) {
+    per_marker.push_back(Depths(k));
+    if (Depths(k) >= options_.depths_per_marker) ++complete;
   }
   const std::size_t k = taken_ == 0 ? 0 : (taken_ - 1) % options_.markers_mm.size();
   const Eigen::Vector2d& m = options_.markers_mm[k];
@@ -165,8 +173,8 @@ json EyeStage::Coverage() const {
 
 std::string EyeStage::Progress() const {
   std::size_t complete = 0;
-  for (const auto& d : depths_) {
-    if (static_cast<int>(d.size()) >= options_.depths_per_marker) ++complete;
+  for (std::size_t k = 0; k < depths_.size(); ++k) {
+    if (Depths(k) >= options_.depths_per_marker) ++complete;
   }
   return std::to_string(complete) + " of " + std::to_string(depths_.size()) + " markers at " +
          std::to_string(options_.depths_per_marker) + " depths";

@@ -67,6 +67,12 @@ class EyeStage : public Stage {
   // After a trial solve: its eye standard deviation against the bound.
   std::string Preliminary() const override;
 
+  // A resumed session: its `count` durable alignments were taken on the markers in order (the
+  // guidance asked for them round robin), each round at another depth; the order continues at
+  // marker count % markers, and each earlier round counts as one depth of its markers (their
+  // joint readings are on the server, not here).
+  void Restore(std::size_t count);
+
   // The marker index asked for next, and what the guidance says about it.
   std::size_t next_marker() const { return taken_ % options_.markers_mm.size(); }
   std::string NextMarkerText() const;
@@ -79,8 +85,13 @@ class EyeStage : public Stage {
   std::size_t extra_from_ = 0;
   std::int64_t arm_arrival_us_ = 0;
   std::array<double, 6> last_psi_{};
-  // Per marker: the joint readings of its alignments at distinct depths.
+  // Per marker: the joint readings of its alignments at distinct depths, and the depths of a
+  // resumed session's earlier alignments (Restore).
   std::vector<std::vector<std::array<double, 6>>> depths_;
+  std::vector<int> restored_depths_;
+  int Depths(std::size_t marker) const {
+    return static_cast<int>(depths_[marker].size()) + restored_depths_[marker];
+  }
   double last_stddev_mm_ = 0.0;
 };
 

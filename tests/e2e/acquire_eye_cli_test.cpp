@@ -407,6 +407,60 @@ TEST_F(AcquireEyeCliTest, AnArmLaggingTheHeadBeyondThePairingToleranceIsRefusedN
               *std::max_element(lags_ms.begin(), lags_ms.end()));
 }
 
+// A cut and a resume: the Fastrak's cable is pulled inside the sixth hold, after five durable
+// alignments (exit 1, "run the same command again"); the same command with the devices back
+// resumes at seq 5 and continues the marker order at marker 6 (not marker 1 again), each sample
+// on the marker the simulated user is at, and ends when every marker has its two depths: 18
+// alignments in all, as without the cut.
+TEST_F(AcquireEyeCliTest, AResumedSessionContinuesTheMarkerOrderWhereItStopped) {
+  truth_.X_phantom_transmitter = sim::SimulateRawLink(*phantom_, phantom_options_,
+                                                      [] {
+                                                        sim::RawLinkSimOptions o;
+                                                        o.samples = 10;
+                                                        return o;
+                                                      }())
+                                     .truth.X_phantom_transmitter;
+  const std::vector<EyeHold> all = Holds(Eigen::Vector3d(-31.6, -42.0, 24.0), 7, 18);
+  // One run of acquire on the holds from `first` on, the line pulled after `frames` frames.
+  const auto run = [&](std::size_t first, std::uint64_t frames, std::string* out) {
+    const std::vector<EyeHold> holds(all.begin() + static_cast<long>(first), all.end());
+    sim::SimulatedFastrakOptions fastrak_options;
+    fastrak_options.paced_by_reader = true;
+    fastrak_options.disconnect_after_frames = frames;
+    std::unique_ptr<sim::DrivenArmStream> arm;
+    fastrak_options.on_frame = [&arm](std::uint64_t f) { arm->Send(f); };
+    sim::ArmStreamOptions arm_options;
+    arm_options.period_us = 16667;
+    arm = std::make_unique<sim::DrivenArmStream>(sim::EyeHoldArm(holds), arm_options);
+    sim::SimulatedFastrak fake(
+        sim::EyeHoldTruth(holds, 2, Eigen::Isometry3d(Eigen::Translation3d(250, 0, 100))),
+        fastrak_options);
+    return Client(Acquire("left", fake, arm->port(), "--auto --no-solve --device-timeout-s 1"),
+                  out);
+  };
+  std::string out;
+  ASSERT_EQ(run(0, 5 * kEyePeriod + 6, &out), 1) << out;
+  EXPECT_NE(out.find("run the same command again to resume"), std::string::npos) << out;
+  ASSERT_EQ(EventsNamed(out, "sample").size(), 5u) << out;
+
+  ASSERT_EQ(run(5, 2 * 13 * kEyePeriod, &out), 0) << out;
+  EXPECT_EQ(EventsNamed(out, "start").at(0).value("resumed_from_seq", -1), 5) << out;
+  const auto guidance = EventsNamed(out, "guidance");
+  ASSERT_FALSE(guidance.empty());
+  EXPECT_NE(guidance[0].value("message", "").find("marker 6 at (0.0, 150.0) mm"), std::string::npos)
+      << guidance[0].dump();
+  const auto samples = EventsNamed(out, "sample");
+  ASSERT_EQ(samples.size(), 13u) << out;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_EQ(samples[i].value("seq", -1), static_cast<int>(5 + i));
+    EXPECT_EQ(samples[i].value("marker", 0u), (5 + i) % 9 + 1) << samples[i].dump();
+    const std::uint64_t frame = samples[i].value("last_record", std::uint64_t{0}) / 2;
+    EXPECT_EQ(frame / kEyePeriod, i) << "sample " << 5 + i << " of its own hold";
+  }
+  EXPECT_EQ(samples.back().value("markers_complete", 0), 9) << samples.back().dump();
+  EXPECT_EQ(EventsNamed(out, "end").at(0).value("samples", 0), 18) << out;
+}
+
 TEST_F(AcquireEyeCliTest, UsageErrorsNameTheOption) {
   std::string out;
   const std::string base = "acquire --kind eye-alignment --session s --tracker fastrak:/dev/null ";
