@@ -35,6 +35,7 @@ add_executable(colocate
   acquire_arm.cpp
   acquire_arm_stages.cpp
   acquire_live.cpp
+  acquire_world_journal.cpp
   record_samples.cpp
   apply_command.cpp
   workbench_command.cpp

@@ -6,6 +6,7 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -17,6 +18,7 @@
 #include "clients/cli/acquire_live.hpp"
 #include "clients/cli/acquire_session.hpp"
 #include "clients/cli/acquire_sources.hpp"
+#include "clients/cli/acquire_world_journal.hpp"
 #include "clients/cli/service_options.hpp"
 #include "clients/devices/phantom/joint_stream.hpp"
 #include "clients/io/csv_table.hpp"
@@ -155,7 +157,9 @@ std::vector<OptionSpec> ArmAcquireOptions() {
       {"max-condition", "C", "phantom-grid: the condition number gate (default 100, the paper's)"},
       {"point-tolerance-mm", "MM",
        "phantom-grid: refuse a hold this far from the point asked for (default 25; 0: never)"},
-      {"journal", "FILE", "phantom-grid: keep the samples here too, to resume the guidance"},
+      {"journal", "FILE",
+       "phantom-grid: keep the samples here too, to resume the guidance; world: the holds before "
+       "the sample's last (default colocate-acquire-SESSION.world-holds.csv)"},
       {"markers", "MARKERS.csv",
        "screen: the markers (corner and/or sx_mm,sy_mm); eye-alignment: the markers "
        "(marker_x_mm,marker_y_mm; screen mm)"},
@@ -179,6 +183,9 @@ const char* const kArmAcquireDescription =
     "                of --width-mm/--height-mm), raw; needs an active PHANToM result.\n"
     "  world         the origin, a point on the x axis, a point on the y axis, in that order: one\n"
     "                sample of three holds (--left-handed); needs active PHANToM and screen.\n"
+    "                The first two holds are synced to --journal FILE as they are taken (default\n"
+    "                colocate-acquire-SESSION.world-holds.csv here; removed once the sample is\n"
+    "                durable): a resumed session continues from them.\n"
     "Default --min-samples/--max-samples: phantom-grid the number of points and three times\n"
     "it; screen the number of markers; world 1.";
 
@@ -204,8 +211,8 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
       }
     }
   };
-  only(grid,
-       {"grid", "grid-id", "model", "mode", "max-condition", "point-tolerance-mm", "journal"});
+  only(grid, {"grid", "grid-id", "model", "mode", "max-condition", "point-tolerance-mm"});
+  only(grid || kind == storage::MeasurementKind::kWorld, {"journal"});
   only(screen, {"markers", "width-mm", "height-mm"});
   only(kind == storage::MeasurementKind::kWorld, {"left-handed"});
   if (kind == storage::MeasurementKind::kWorld && args.Get("app", "").empty()) {
@@ -272,6 +279,8 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
 
   std::unique_ptr<ArmStage> stage;
   GridStage* grid_stage = nullptr;
+  WorldStage* world_stage = nullptr;
+  std::string world_journal;
   std::string resume_note;
   if (grid) {
     auto g = std::make_unique<GridStage>(points, model, grid_options);
@@ -289,7 +298,17 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
   } else if (screen) {
     stage = std::make_unique<ScreenStage>(markers, screen_size, resumed_from);
   } else {
-    stage = std::make_unique<WorldStage>(args.Has("left-handed"), resumed_from);
+    // The world's first two holds are journaled as they are taken; a resumed session takes
+    // up those of its next sample.
+    auto world = std::make_unique<WorldStage>(args.Has("left-handed"), resumed_from);
+    world_journal = args.Get("journal", DefaultWorldJournal(session.session));
+    for (const auto& psi : RestoreWorldHolds(world_journal, resumed_from)) world->Restore(psi);
+    if (world->holds() > 0) {
+      resume_note += "; " + std::to_string(world->holds()) + " hold(s) of sample " +
+                     std::to_string(resumed_from) + " restored from " + world_journal;
+    }
+    world_stage = world.get();
+    stage = std::move(world);
   }
   const long min_samples = args.Integer("min-samples", stage->default_min_samples());
   const long max_samples =
@@ -313,13 +332,15 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
                {"session", session.session},
                {"phantom", args.Required("phantom")},
                {"resumed_from_seq", resumed_from},
+               {"restored_holds", world_stage ? world_stage->holds() : 0},
                {"window_s", still_s},
                {"trigger", interactive ? "enter-or-button" : "stillness"}},
               "acquiring " + kind_name + " into session '" + session.session + "' from " +
                   args.Required("phantom") +
-                  (resumed_from > 0 ? " (resuming after " + std::to_string(resumed_from) +
-                                          " durable samples" + resume_note + ")"
-                                    : "") +
+                  (resumed_from > 0 || !resume_note.empty()
+                       ? " (resuming after " + std::to_string(resumed_from) + " durable samples" +
+                             resume_note + ")"
+                       : "") +
                   ": hold the probe still on each point" +
                   (interactive ? "; press Enter (or the stylus button) to take each sample" : ""));
   {
@@ -355,6 +376,9 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
       sample.last_index = at.index;
       sample.last_arrival_us = at.arrival_us;
       if (!stage->Hold(psi)) {
+        if (world_stage) {  // durable before the guidance moves on
+          AppendWorldHold(world_journal, next_seq, static_cast<int>(world_stage->holds()) - 1, psi);
+        }
         events.Emit("held", {{"last_record", at.index}, {"psi_rad", psi}, {"t_us", at.t_us}},
                     "  held: " + stage->Progress());
         guide();
@@ -377,6 +401,8 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
         throw std::runtime_error("the server did not acknowledge sample " +
                                  std::to_string(next_seq) + ": " + report.ToString());
       }
+      // The world's holds are in the durable sample now: the journal keeps none.
+      if (world_stage) std::remove(world_journal.c_str());
       if (grid_stage && args.Has("journal")) {
         AppendJournal(args.Required("journal"), w.seq, point,
                       std::get<storage::PhantomGridSample>(*data));

@@ -168,6 +168,8 @@ class WorldStage : public ArmStage {
   long default_min_samples() const override { return 1; }
   long default_max_samples() const override { return 1; }
   std::size_t holds() const { return held_.size(); }
+  // A hold taken before (a resumed session's journal), as if just held.
+  void Restore(const JointReadings& psi_rad) { held_.push_back(psi_rad); }
 
  private:
   bool left_handed_;

@@ -4,6 +4,7 @@
 // colocate-server and solves. The grid stage's tests are in acquire_grid_cli_test.cpp.
 #include <fcntl.h>
 #include <poll.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -243,6 +244,98 @@ TEST_F(AcquireArmCliTest, TheWorldFrameFromThreeHoldsIsSolvedActive) {
   const double angle_error_deg = calib::RadToDeg(
       Eigen::AngleAxisd(X.linear().transpose() * world_options.X_screen_world.linear()).angle());
   std::printf("world from three holds: origin %.2f mm, axes %.2f degrees from the truth\n",
+              origin_error, angle_error_deg);
+  EXPECT_LT(origin_error, 2.0);
+  EXPECT_LT(angle_error_deg, 1.0);
+}
+
+// The world's first two holds are durable as they are taken: the acquire process killed after
+// the origin (the arm then moving toward the x point) keeps it; the resumed run, its arm's
+// stream cut after the x point, keeps that too; the third run touches only the y point and
+// the one sample of the three holds is solved active and as accurate as without the cuts.
+TEST_F(AcquireArmCliTest, TheWorldFramesHoldsSurviveAKillAndACutAndTheSessionResumes) {
+  CalibrateUpstreamPhantom();
+  sim::RawWorkbenchTruth truth;
+  sim::PhantomSimulatorOptions options;
+  options.seed = 1;
+  truth.X_phantom_screen = sim::BenchScreenPose(options);
+  const ScreenScene scene = WriteMarkers(Path("MARKERS.csv"), truth);
+  {
+    auto stream = sim::SimulatedArmStream::ListenLoopback(HoldEach(scene.poses), {});
+    std::string out;
+    ASSERT_EQ(Client("acquire --kind screen --session screen --auto --json --still-s 0.1 "
+                     "--markers " +
+                         Path("MARKERS.csv") +
+                         " --phantom tcp:127.0.0.1:" + std::to_string(stream->port()),
+                     &out),
+              0)
+        << out;
+  }
+  const sim::PhantomSimulator phantom(options);
+  sim::RawWorldSimOptions world_options;
+  world_options.X_screen_world.translation() = Eigen::Vector3d(40.0, -30.0, 0.0);
+  world_options.X_screen_world.rotate(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+  const sim::RawWorldTouches world = sim::SimulateRawWorld(phantom, truth, world_options);
+  const std::string command =
+      "acquire --kind world --session world --app lab --auto --json --still-s 0.1 "
+      "--device-timeout-s 1 --phantom tcp:127.0.0.1:";
+
+  // 1: the origin held, then the arm moving on for ever: killed after the origin's hold.
+  {
+    const calib::JointAngles origin = world.psi_origin_rad;
+    auto stream = sim::SimulatedArmStream::ListenLoopback(
+        [origin](std::uint64_t k) {
+          sim::ArmSample a;
+          a.psi_rad = origin;
+          if (k >= kHold) a.psi_rad[0] += 1e-4 * static_cast<double>(k - kHold);  // never still
+          return a;
+        },
+        {});
+    LiveClient client(Command(command + std::to_string(stream->port())), Path("kill.err"));
+    std::optional<json> e;
+    while ((e = client.Next()) && e->value("event", "") != "held") {
+    }
+    ASSERT_TRUE(e) << client.output();
+    ::kill(client.pid(), SIGKILL);
+    EXPECT_NE(client.Wait(), 0);
+    EXPECT_TRUE(Exists("colocate-acquire-world.world-holds.csv")) << client.output();
+  }
+  // 2: resumed with the origin; the x point held, then the stream cut inside the y point's hold.
+  std::string out;
+  {
+    sim::ArmStreamOptions cut;
+    cut.count = (kHold + kMove) + 50;
+    auto stream =
+        sim::SimulatedArmStream::ListenLoopback(HoldEach({world.psi_x_rad, world.psi_y_rad}), cut);
+    EXPECT_EQ(Client(command + std::to_string(stream->port()), &out), 1) << out;
+    const auto events = Events(out);
+    EXPECT_EQ(OfType(events, "start").at(0).value("restored_holds", -1), 1) << out;
+    EXPECT_NE(OfType(events, "guidance").at(0).value("message", "").find("x axis"),
+              std::string::npos)
+        << out;
+    EXPECT_EQ(OfType(events, "held").size(), 1u) << out;
+    EXPECT_TRUE(OfType(events, "sample").empty()) << out;
+    EXPECT_NE(out.find("run the same command again to resume"), std::string::npos) << out;
+  }
+  // 3: resumed with both; the y point makes the sample.
+  auto stream = sim::SimulatedArmStream::ListenLoopback(HoldEach({world.psi_y_rad}), {});
+  ASSERT_EQ(Client(command + std::to_string(stream->port()), &out), 0) << out;
+  const auto events = Events(out);
+  EXPECT_EQ(OfType(events, "start").at(0).value("restored_holds", -1), 2) << out;
+  EXPECT_NE(OfType(events, "guidance").at(0).value("message", "").find("y axis"), std::string::npos)
+      << out;
+  EXPECT_TRUE(OfType(events, "held").empty()) << out;
+  ASSERT_EQ(OfType(events, "sample").size(), 1u) << out;
+  const auto solved = OfType(events, "solved");
+  ASSERT_EQ(solved.size(), 1u) << out;
+  EXPECT_EQ(solved[0].value("lifecycle", ""), "active") << solved[0].dump();
+  EXPECT_FALSE(Exists("colocate-acquire-world.world-holds.csv")) << "the journal is used up";
+  const json result = ClientJson("result get " + std::to_string(solved[0].value("result_id", 0)));
+  const Eigen::Isometry3d X = Matrix(result["estimate"]["matrix_parent_local"]);
+  const double origin_error = (X.translation() - world_options.X_screen_world.translation()).norm();
+  const double angle_error_deg = calib::RadToDeg(
+      Eigen::AngleAxisd(X.linear().transpose() * world_options.X_screen_world.linear()).angle());
+  std::printf("world from three holds over a kill and a cut: origin %.2f mm, axes %.2f degrees\n",
               origin_error, angle_error_deg);
   EXPECT_LT(origin_error, 2.0);
   EXPECT_LT(angle_error_deg, 1.0);

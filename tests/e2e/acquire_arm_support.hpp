@@ -90,6 +90,7 @@ class LiveClient {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
   const std::string& output() const { return all_; }
+  pid_t pid() const { return pid_; }
 
  private:
   pid_t pid_ = -1;
