@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <random>
@@ -280,14 +281,16 @@ TEST_F(AcquireArmCliTest, TheWorldFramesHoldsSurviveAKillAndACutAndTheSessionRes
       "acquire --kind world --session world --app lab --auto --json --still-s 0.1 "
       "--device-timeout-s 1 --phantom tcp:127.0.0.1:";
 
-  // 1: the origin held, then the arm moving on for ever: killed after the origin's hold.
+  // 1: the origin held, then the arm moving for ever: killed after the origin's hold.
   {
     const calib::JointAngles origin = world.psi_origin_rad;
     auto stream = sim::SimulatedArmStream::ListenLoopback(
         [origin](std::uint64_t k) {
           sim::ArmSample a;
           a.psi_rad = origin;
-          if (k >= kHold) a.psi_rad[0] += 1e-4 * static_cast<double>(k - kHold);  // never still
+          if (k >= kHold) {  // away from the origin, swinging by 0.01 rad: never still again
+            a.psi_rad[0] += 0.05 + 0.01 * std::sin(0.1 * static_cast<double>(k));
+          }
           return a;
         },
         {});
@@ -317,8 +320,11 @@ TEST_F(AcquireArmCliTest, TheWorldFramesHoldsSurviveAKillAndACutAndTheSessionRes
     EXPECT_TRUE(OfType(events, "sample").empty()) << out;
     EXPECT_NE(out.find("run the same command again to resume"), std::string::npos) << out;
   }
-  // 3: resumed with both; the y point makes the sample.
-  auto stream = sim::SimulatedArmStream::ListenLoopback(HoldEach({world.psi_y_rad}), {});
+  // 3: resumed with both; the y point makes the sample (the stream bounded: a resume that lost
+  // the holds ends instead of waiting for more).
+  sim::ArmStreamOptions bound;
+  bound.count = 2 * (kHold + kMove);
+  auto stream = sim::SimulatedArmStream::ListenLoopback(HoldEach({world.psi_y_rad}), bound);
   ASSERT_EQ(Client(command + std::to_string(stream->port()), &out), 0) << out;
   const auto events = Events(out);
   EXPECT_EQ(OfType(events, "start").at(0).value("restored_holds", -1), 2) << out;
