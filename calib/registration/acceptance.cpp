@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "calib/geometry/rotation.hpp"
 #include "calib/registration/residual_tests.hpp"
 
 namespace colocate::calib {
@@ -54,12 +55,37 @@ AcceptanceVerdict AcceptEye(const EyeCalibration& eye, const std::vector<EyeAlig
        CheckAtMost("eye_offset_mm", eye.p_receiver_eye.norm(), limits.max_eye_offset_mm)});
 }
 
+namespace {
+
+// value within [low, high]; the reason names the side it left by.
+AcceptanceCheck CheckWithin(const std::string& name, double value, double low, double high,
+                            const std::string& why) {
+  if (value < low) {
+    AcceptanceCheck check{name, value, low, false, ""};
+    check.reason = name + " " + FormatAcceptanceFigure(value) + " < " +
+                   FormatAcceptanceFigure(low) + ": " + why;
+    return check;
+  }
+  return CheckAtMost(name, value, high, why);
+}
+
+}  // namespace
+
 AcceptanceVerdict AcceptScreenRegistration(const ScreenRegistration& registration,
+                                           const NoiseModel& noise,
                                            const RegistrationAcceptanceLimits& limits) {
-  AcceptanceVerdict verdict;
-  verdict.checks.push_back(
-      CheckAtMost("rms_residual_mm", registration.rms_residual_mm, limits.max_screen_rms_mm));
-  return verdict;
+  const std::string size_why = "not the size of a display (another unit?)";
+  return Verdict(
+      TestScreenResiduals(registration, noise), /*tracker=*/false,
+      {CheckAtMost("corner_stddev_mm", MaxScreenCornerStddevMm(registration),
+                   limits.max_screen_corner_stddev_mm),
+       CheckWithin("screen_width_mm", registration.width_mm, limits.min_screen_size_mm,
+                   limits.max_screen_size_mm, size_why),
+       CheckWithin("screen_height_mm", registration.height_mm, limits.min_screen_size_mm,
+                   limits.max_screen_size_mm, size_why),
+       CheckAtMost("phantom_distance_mm", registration.X_screen_phantom.translation().norm(),
+                   limits.max_screen_phantom_distance_mm,
+                   "the PHANToM base out of reach of the screen it touched")});
 }
 
 AcceptanceVerdict AcceptProjectorLinearization(const std::vector<GridCorrespondence>& grid,
@@ -69,11 +95,25 @@ AcceptanceVerdict AcceptProjectorLinearization(const std::vector<GridCorresponde
 }
 
 AcceptanceVerdict AcceptWorldFrame(const CombinedWorldDefinition& definition,
+                                   const WorldFrame& frame,
+                                   const Eigen::Matrix<double, 6, 6>& covariance,
+                                   const NoiseModel& noise,
                                    const RegistrationAcceptanceLimits& limits) {
-  AcceptanceVerdict verdict;
-  verdict.checks.push_back(
-      CheckAtMost("origin_rms_mm", definition.origin_rms_mm, limits.max_world_origin_rms_mm));
-  return verdict;
+  std::vector<AcceptanceCheck> checks = {
+      CheckAtMost("point_stddev_mm",
+                  MaxWorldWorkspaceStddevMm(frame, covariance, limits.world_workspace_radius_mm),
+                  limits.max_world_point_stddev_mm),
+      CheckAtMost("y_adjustment_deg", RadToDeg(frame.y_adjustment_rad),
+                  RadToDeg(limits.max_world_y_adjustment_rad),
+                  "the y axis point is not on a line perpendicular to x"),
+      CheckAtMost("origin_offset_mm", frame.origin().norm(), limits.max_world_origin_offset_mm,
+                  "the origin is far off the workbench (another unit or frame?)")};
+  if (definition.count < 2) {
+    AcceptanceVerdict verdict;
+    verdict.checks = std::move(checks);
+    return verdict;
+  }
+  return Verdict(TestWorldResiduals(definition, noise), /*tracker=*/false, std::move(checks));
 }
 
 }  // namespace colocate::calib

@@ -34,6 +34,39 @@ ResidualTest TestPivotResiduals(const PivotCalibration& pivot, const NoiseModel&
   return TestResiduals(chi2, 3 * static_cast<int>(pivot.residuals_mm.size()) - 6, options);
 }
 
+double TouchedScreenPointVariance(const NoiseModel& noise) {
+  return noise.phantom_tip_mm * noise.phantom_tip_mm + noise.marker_mm * noise.marker_mm;
+}
+
+ResidualTest TestScreenResiduals(const ScreenRegistration& registration, const NoiseModel& noise,
+                                 const ResidualTestOptions& options) {
+  const double variance = TouchedScreenPointVariance(noise);
+  if (!(variance > 0.0)) {
+    throw std::invalid_argument(
+        "screen test: the noise model predicts 0 (phantom_tip_mm and marker_mm)");
+  }
+  double chi2 = 0.0;
+  for (const double r : registration.residuals_mm) chi2 += r * r / variance;
+  const int dof = 3 * static_cast<int>(registration.residuals_mm.size()) - 6;
+  if (dof < 1)
+    throw std::invalid_argument("screen test: fewer than three touches leave no degree of freedom");
+  return TestResiduals(chi2, dof, options);
+}
+
+ResidualTest TestWorldResiduals(const CombinedWorldDefinition& combined, const NoiseModel& noise,
+                                const ResidualTestOptions& options) {
+  if (combined.count < 2) {
+    throw std::invalid_argument("world test: one definition has no residual to test");
+  }
+  const double variance = TouchedScreenPointVariance(noise);
+  if (!(variance > 0.0)) {
+    throw std::invalid_argument(
+        "world test: the noise model predicts 0 (phantom_tip_mm and marker_mm)");
+  }
+  const double chi2 = combined.count * combined.origin_rms_mm * combined.origin_rms_mm / variance;
+  return TestResiduals(chi2, 3 * (combined.count - 1), options);
+}
+
 ResidualTest TestTouchResiduals(const TouchHotspot& hotspot, const NoiseModel& noise,
                                 double target_mm, const ResidualTestOptions& options) {
   const double variance = TrackedPointVariance(noise, hotspot.p_receiver_hotspot.norm()) +

@@ -9,7 +9,9 @@
 #include "calib/registration/eye_calibration.hpp"
 #include "calib/registration/pivot_calibration.hpp"
 #include "calib/registration/projector_linearization.hpp"
+#include "calib/registration/screen_registration.hpp"
 #include "calib/registration/touch_hotspot.hpp"
+#include "calib/registration/world_frame.hpp"
 #include "calib/solver/noise_model.hpp"
 
 namespace colocate::calib {
@@ -18,6 +20,24 @@ namespace colocate::calib {
 // receiver: the position noise plus the orientation noise swept over the lever (a rotation
 // vector error of s per axis moves the point by s |lever| sqrt(2) in 3D, sqrt(2/3) per axis).
 double TrackedPointVariance(const NoiseModel& noise, double lever_mm);
+
+// The per-axis variance (mm^2) of a point on the screen surface (a corner, a marker, a world
+// frame's origin or axis point) touched with the calibrated PHANToM's probe:
+// phantom_tip^2 (the calibrated tip on a target) + marker^2 (where the point itself is).
+double TouchedScreenPointVariance(const NoiseModel& noise);
+
+// Screen registration: r_i = X_screen_phantom p_i - (x_i, y_i, 0), three components each of
+// variance TouchedScreenPointVariance; dof = 3 n - 6 (the six of the rigid pose). Throws
+// std::invalid_argument without degrees of freedom or when the model predicts 0.
+ResidualTest TestScreenResiduals(const ScreenRegistration& registration, const NoiseModel& noise,
+                                 const ResidualTestOptions& options = {});
+
+// World frame, repeated definitions: the origins about their mean, three components each of
+// variance TouchedScreenPointVariance; dof = 3 (n - 1) (sum |o_i - mean|^2 = n origin_rms^2).
+// The axis points are not tested (a repeated touch of "a point on the x axis" need not be the
+// same point). Throws std::invalid_argument for fewer than two definitions.
+ResidualTest TestWorldResiduals(const CombinedWorldDefinition& combined, const NoiseModel& noise,
+                                const ResidualTestOptions& options = {});
 
 // Pivot: r_i = R_i t + p_i - p, three components each of variance
 // TrackedPointVariance(|t|) + tip_placement^2 + residual_distortion^2 (an upper bound: the fit

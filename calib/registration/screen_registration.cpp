@@ -146,4 +146,26 @@ std::string ScreenRegistration::Report() const {
   return out.str();
 }
 
+double PredictedScreenPointStddevMm(const ScreenRegistration& registration,
+                                    const Eigen::Vector3d& p_screen) {
+  const Eigen::Vector3d lever = p_screen - registration.X_screen_phantom.translation();
+  Eigen::Matrix<double, 3, 6> J;
+  J.leftCols<3>() << 0.0, lever.z(), -lever.y(), -lever.z(), 0.0, lever.x(), lever.y(), -lever.x(),
+      0.0;
+  J.rightCols<3>() = Eigen::Matrix3d::Identity();
+  return std::sqrt(std::max(0.0, (J * registration.covariance * J.transpose()).trace()));
+}
+
+double MaxScreenCornerStddevMm(const ScreenRegistration& registration) {
+  double worst = 0.0;
+  for (const ScreenCorner corner : {ScreenCorner::kLowerLeft, ScreenCorner::kLowerRight,
+                                    ScreenCorner::kUpperRight, ScreenCorner::kUpperLeft}) {
+    const Eigen::Vector2d c =
+        ScreenCornerPosition(corner, registration.width_mm, registration.height_mm);
+    worst = std::max(
+        worst, PredictedScreenPointStddevMm(registration, Eigen::Vector3d(c.x(), c.y(), 0.0)));
+  }
+  return worst;
+}
+
 }  // namespace colocate::calib

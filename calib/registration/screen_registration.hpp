@@ -64,4 +64,14 @@ struct ScreenRegistration {
 ScreenRegistration RegisterScreen(const std::vector<ScreenTouch>& touches, double width_mm,
                                   double height_mm, const ScreenRegistrationOptions& options = {});
 
+// The predicted error of a PHANToM point registered where it lands at p_screen (screen frame,
+// mm): the registration's covariance carried to that point, J = [-[p_screen - t]x, I] for the
+// perturbation (exp(dr) R, t + dt); returned as the 3D RMS, sqrt(trace(J C J^T)), mm.
+double PredictedScreenPointStddevMm(const ScreenRegistration& registration,
+                                    const Eigen::Vector3d& p_screen);
+
+// The largest PredictedScreenPointStddevMm over the screen's four corners (+-w/2, +-h/2, 0):
+// where the registration's rotation error shows most on the display.
+double MaxScreenCornerStddevMm(const ScreenRegistration& registration);
+
 }  // namespace colocate::calib

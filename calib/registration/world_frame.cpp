@@ -7,6 +7,7 @@
 
 #include "calib/geometry/error_metrics.hpp"
 #include "calib/geometry/pose_validation.hpp"
+#include "calib/geometry/rotation.hpp"
 
 namespace colocate::calib {
 
@@ -89,6 +90,89 @@ std::string WorldFrame::Report() const {
       << RadToDeg(y_adjustment_rad) << " deg to be perpendicular)\n  z " << axis(2).transpose()
       << "\n";
   return out.str();
+}
+
+namespace {
+
+WorldFrame FrameOf(const std::vector<WorldFrameDefinition>& definitions, Handedness handedness) {
+  const CombinedWorldDefinition combined = CombineWorldDefinitions(definitions);
+  WorldFrameOptions options;
+  options.min_axis_angle_rad = 0.0;  // the caller's frame passed its own limit already
+  return ComputeWorldFrame(combined.definition.p_parent_origin,
+                           combined.definition.x_direction_parent,
+                           combined.definition.y_direction_parent, handedness, options);
+}
+
+}  // namespace
+
+Eigen::Matrix<double, 6, 6> WorldFrameCovariance(
+    const std::vector<WorldFrameDefinition>& definitions, bool axes_are_points,
+    double point_stddev_mm, Handedness handedness) {
+  if (!(std::isfinite(point_stddev_mm) && point_stddev_mm >= 0.0)) {
+    throw std::invalid_argument("world frame covariance: point_stddev_mm must be >= 0, got " +
+                                std::to_string(point_stddev_mm));
+  }
+  const WorldFrame nominal = FrameOf(definitions, handedness);
+  const Eigen::Matrix3d L0_inverse = nominal.X_parent_local.linear().transpose();
+  // The frame's perturbation when one input coordinate moves by `step`.
+  auto perturbation = [&](std::size_t i, int point, int k, double step) {
+    std::vector<WorldFrameDefinition> moved = definitions;
+    WorldFrameDefinition& d = moved[i];
+    if (point == 0) {
+      d.p_parent_origin(k) += step;
+      if (axes_are_points) {  // the axis points stay where they were touched
+        d.x_direction_parent(k) -= step;
+        d.y_direction_parent(k) -= step;
+      }
+    } else if (point == 1) {
+      d.x_direction_parent(k) += step;
+    } else {
+      d.y_direction_parent(k) += step;
+    }
+    const WorldFrame frame = FrameOf(moved, handedness);
+    Eigen::Matrix<double, 6, 1> delta;
+    delta.head<3>() = LogRotation(frame.X_parent_local.linear() * L0_inverse);
+    delta.tail<3>() = frame.origin() - nominal.origin();
+    return delta;
+  };
+  constexpr double kStepMm = 1e-3;
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  const int points = axes_are_points ? 3 : 1;
+  for (std::size_t i = 0; i < definitions.size(); ++i) {
+    for (int point = 0; point < points; ++point) {
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Matrix<double, 6, 1> column =
+            (perturbation(i, point, k, kStepMm) - perturbation(i, point, k, -kStepMm)) /
+            (2.0 * kStepMm);
+        covariance += point_stddev_mm * point_stddev_mm * column * column.transpose();
+      }
+    }
+  }
+  return covariance;
+}
+
+double PredictedWorldPointStddevMm(const WorldFrame& frame,
+                                   const Eigen::Matrix<double, 6, 6>& covariance,
+                                   const Eigen::Vector3d& p_local) {
+  const Eigen::Vector3d lever = frame.X_parent_local.linear() * p_local;
+  Eigen::Matrix<double, 3, 6> J;
+  J.leftCols<3>() << 0.0, lever.z(), -lever.y(), -lever.z(), 0.0, lever.x(), lever.y(), -lever.x(),
+      0.0;
+  J.rightCols<3>() = Eigen::Matrix3d::Identity();
+  return std::sqrt(std::max(0.0, (J * covariance * J.transpose()).trace()));
+}
+
+double MaxWorldWorkspaceStddevMm(const WorldFrame& frame,
+                                 const Eigen::Matrix<double, 6, 6>& covariance, double radius_mm) {
+  double worst = PredictedWorldPointStddevMm(frame, covariance, Eigen::Vector3d::Zero());
+  for (int axis = 0; axis < 3; ++axis) {
+    for (const double sign : {-1.0, 1.0}) {
+      worst =
+          std::max(worst, PredictedWorldPointStddevMm(
+                              frame, covariance, sign * radius_mm * Eigen::Vector3d::Unit(axis)));
+    }
+  }
+  return worst;
 }
 
 }  // namespace colocate::calib

@@ -64,4 +64,26 @@ struct CombinedWorldDefinition {
 CombinedWorldDefinition CombineWorldDefinitions(
     const std::vector<WorldFrameDefinition>& definitions);
 
+// The covariance of the frame that CombineWorldDefinitions and ComputeWorldFrame make of
+// `definitions`, as the perturbation (exp(dr) L, t + dt) of X_parent_local (dr in rad about the
+// parent's axes, dt in mm; ordered rx, ry, rz, tx, ty, tz): every origin, and every axis point
+// (origin + direction) when axes_are_points, carries an independent error of point_stddev_mm
+// per axis (the declared touch noise); directions given as directions are taken as exact.
+// Linearised by central differences. Throws std::invalid_argument for point_stddev_mm < 0 or
+// not finite, and as CombineWorldDefinitions and ComputeWorldFrame do.
+Eigen::Matrix<double, 6, 6> WorldFrameCovariance(
+    const std::vector<WorldFrameDefinition>& definitions, bool axes_are_points,
+    double point_stddev_mm, Handedness handedness);
+
+// The predicted error (3D RMS, sqrt of the trace of its covariance, mm) of the point p_local of
+// `frame` in the parent frame, from a WorldFrameCovariance.
+double PredictedWorldPointStddevMm(const WorldFrame& frame,
+                                   const Eigen::Matrix<double, 6, 6>& covariance,
+                                   const Eigen::Vector3d& p_local);
+
+// The largest PredictedWorldPointStddevMm over the frame's workspace as the acceptance sees it:
+// its origin and the points radius_mm from it along each local axis, either way.
+double MaxWorldWorkspaceStddevMm(const WorldFrame& frame,
+                                 const Eigen::Matrix<double, 6, 6>& covariance, double radius_mm);
+
 }  // namespace colocate::calib

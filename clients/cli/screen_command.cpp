@@ -34,8 +34,13 @@ int Register(const std::vector<std::string>& argv) {
       {"height-mm", "H", "screen height"},
       {"max-discrepancy-mm", "MM",
        "refuse when touched distances differ from screen distances by more (default 10)"},
-      {"max-rms-mm", "MM",
-       "accepted when the touched points' RMS residual is at most this (default 2.0)"},
+      {"phantom-tip-mm", "MM",
+       "declared error of the calibrated PHANToM tip on a target, per axis (default 0.6)"},
+      {"marker-mm", "MM",
+       "declared error of a corner's or marker's position on the screen, per axis (default 0.3)"},
+      {"max-corner-stddev-mm", "MM",
+       "accepted when the predicted error at the screen's corners (3D RMS, from the "
+       "covariance) is at most this (default 1.5)"},
       {"out", "SCREEN.json", "result: X_screen_phantom, residuals"},
       JsonResultOption(),
   };
@@ -48,7 +53,11 @@ int Register(const std::vector<std::string>& argv) {
           "toward the viewer) against the PHANToM base from touched corners or\n"
           "markers, by absolute orientation. Metric: rms = sqrt(mean_i\n"
           "|X_screen_phantom p_i - s_i|^2), in mm. Accepted as the server would\n"
-          "(calib/registration/acceptance.hpp): rms at most --max-rms-mm;\n"
+          "(calib/registration/acceptance.hpp): the residuals' chi-square against the\n"
+          "declared noise (--phantom-tip-mm, --marker-mm) at most its 0.999 quantile and\n"
+          "not far below 1, the predicted error at the corners at most\n"
+          "--max-corner-stddev-mm, a display's size (100..3000 mm) and the PHANToM base\n"
+          "within 2 m of the screen centre;\n"
           "SCREEN.json says \"lifecycle\": \"active\" or \"candidate\". Exit 0 active,\n"
           "3 written as a candidate (reasons on stderr), 1 bad input, 2 usage.",
           specs)) {
@@ -62,15 +71,24 @@ int Register(const std::vector<std::string>& argv) {
   calib::ScreenRegistrationOptions options;
   options.max_distance_discrepancy_mm = args.Number("max-discrepancy-mm", 10.0);
   calib::RegistrationAcceptanceLimits limits;
-  limits.max_screen_rms_mm = args.Number("max-rms-mm", limits.max_screen_rms_mm);
-  if (!(limits.max_screen_rms_mm > 0.0)) {
-    throw UsageError("--max-rms-mm: must be a positive number of mm");
+  limits.max_screen_corner_stddev_mm =
+      args.Number("max-corner-stddev-mm", limits.max_screen_corner_stddev_mm);
+  if (!(limits.max_screen_corner_stddev_mm > 0.0)) {
+    throw UsageError("--max-corner-stddev-mm: must be a positive number of mm");
+  }
+  calib::NoiseModel noise;
+  noise.phantom_tip_mm = args.Number("phantom-tip-mm", noise.phantom_tip_mm);
+  noise.marker_mm = args.Number("marker-mm", noise.marker_mm);
+  std::string why;
+  if (!noise.IsValid(&why)) throw UsageError("noise: " + why);
+  if (!(noise.phantom_tip_mm > 0.0 || noise.marker_mm > 0.0)) {
+    throw UsageError("--phantom-tip-mm, --marker-mm: one must be > 0 (the touches' error)");
   }
   const calib::ScreenRegistration result =
       calib::RegisterScreen(io::ReadCornersFile(path, width, height), width, height, options);
   io::Json json = estimates::ScreenRegistrationToJson(result);
   json["corners_file"] = path;
-  const calib::AcceptanceVerdict verdict = calib::AcceptScreenRegistration(result, limits);
+  const calib::AcceptanceVerdict verdict = calib::AcceptScreenRegistration(result, noise, limits);
   MarkLifecycle(json, verdict);
   io::WriteJsonFile(out_path, json);
   PrintResult(args, json, result.Report(), out_path);

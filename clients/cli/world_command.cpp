@@ -1,8 +1,10 @@
 // `colocate world frame`: an application's local reference frame (paper section 4.4).
+#include <cmath>
 #include <iostream>
 
 #include "calib/geometry/rotation.hpp"
 #include "calib/registration/acceptance.hpp"
+#include "calib/registration/residual_tests.hpp"
 #include "calib/registration/world_frame.hpp"
 #include "clients/cli/acceptance_output.hpp"
 #include "clients/cli/commands.hpp"
@@ -50,9 +52,15 @@ int Frame(const std::vector<std::string>& argv) {
       {"left-handed", "", "z = -(x cross y) instead of x cross y"},
       {"parent", "NAME", "the frame the inputs are in (default screen)"},
       {"min-angle-deg", "DEG", "refuse axes closer to parallel than this (default 10)"},
-      {"max-origin-rms-mm", "MM",
-       "accepted when repeated origins lie within this RMS distance of their mean (default "
-       "2.0)"},
+      {"axis-points", "",
+       "--x-axis and --y-axis are touched points on the axes, not directions (then they carry "
+       "the touch noise too)"},
+      {"phantom-tip-mm", "MM",
+       "declared error of the calibrated PHANToM tip on a target, per axis (default 0.6)"},
+      {"marker-mm", "MM", "declared error of a touched point's mark, per axis (default 0.3)"},
+      {"max-point-stddev-mm", "MM",
+       "accepted when the predicted error over the workspace (origin and 150 mm along each "
+       "axis, 3D RMS) is at most this (default 3.0)"},
       {"out", "WORLD.json", "result: origin, unit axes, 4x4 matrix local -> parent"},
       JsonResultOption(),
   };
@@ -65,8 +73,11 @@ int Frame(const std::vector<std::string>& argv) {
         "axes and the handedness (Gram-Schmidt: x as given, y made perpendicular to x).\n"
         "Repeated definitions (--origin, --x-axis, --y-axis each given N times) are combined\n"
         "as the server combines repeated samples: the mean origin, the sum of the unit axis\n"
-        "directions. Accepted as the server would: the origins' RMS distance from their mean\n"
-        "at most --max-origin-rms-mm (one definition is taken as given); WORLD.json says\n"
+        "directions. Accepted as the server would (calib/registration/acceptance.hpp):\n"
+        "repeated origins' spread consistent with the declared touch noise (chi-square;\n"
+        "--phantom-tip-mm, --marker-mm), the predicted error over the workspace at most\n"
+        "--max-point-stddev-mm, y at most 10 deg from perpendicular to x as given and the\n"
+        "origin within 1500 mm of the parent's; WORLD.json says\n"
         "\"lifecycle\": \"active\" or \"candidate\". Exit 0 active, 3 written as a candidate\n"
         "(reasons on stderr), 1 bad input, 2 usage.",
         specs);
@@ -80,22 +91,43 @@ int Frame(const std::vector<std::string>& argv) {
   calib::WorldFrameOptions options;
   options.min_axis_angle_rad = calib::DegToRad(args.Number("min-angle-deg", 10.0));
   calib::RegistrationAcceptanceLimits limits;
-  limits.max_world_origin_rms_mm = args.Number("max-origin-rms-mm", limits.max_world_origin_rms_mm);
-  if (!(limits.max_world_origin_rms_mm > 0.0)) {
-    throw UsageError("--max-origin-rms-mm: must be a positive number of mm");
+  limits.max_world_point_stddev_mm =
+      args.Number("max-point-stddev-mm", limits.max_world_point_stddev_mm);
+  if (!(limits.max_world_point_stddev_mm > 0.0)) {
+    throw UsageError("--max-point-stddev-mm: must be a positive number of mm");
+  }
+  calib::NoiseModel noise;
+  noise.phantom_tip_mm = args.Number("phantom-tip-mm", noise.phantom_tip_mm);
+  noise.marker_mm = args.Number("marker-mm", noise.marker_mm);
+  std::string why;
+  if (!noise.IsValid(&why)) throw UsageError("noise: " + why);
+  if (!(noise.phantom_tip_mm > 0.0 || noise.marker_mm > 0.0)) {
+    throw UsageError("--phantom-tip-mm, --marker-mm: one must be > 0 (the touches' error)");
+  }
+  const bool axis_points = args.Has("axis-points");
+  std::vector<calib::WorldFrameDefinition> given = definitions;
+  if (axis_points) {
+    for (auto& d : given) {
+      d.x_direction_parent -= d.p_parent_origin;
+      d.y_direction_parent -= d.p_parent_origin;
+    }
   }
   // One definition is used as given (the axes' lengths do not matter to ComputeWorldFrame).
   const calib::CombinedWorldDefinition combined =
-      definitions.size() == 1 ? calib::CombinedWorldDefinition{definitions.front(), 0.0, 1}
-                              : calib::CombineWorldDefinitions(definitions);
+      given.size() == 1 ? calib::CombinedWorldDefinition{given.front(), 0.0, 1}
+                        : calib::CombineWorldDefinitions(given);
+  const calib::Handedness handedness =
+      args.Has("left-handed") ? calib::Handedness::kLeft : calib::Handedness::kRight;
   const calib::WorldFrame frame = calib::ComputeWorldFrame(
       combined.definition.p_parent_origin, combined.definition.x_direction_parent,
-      combined.definition.y_direction_parent,
-      args.Has("left-handed") ? calib::Handedness::kLeft : calib::Handedness::kRight, options);
+      combined.definition.y_direction_parent, handedness, options);
+  const Eigen::Matrix<double, 6, 6> covariance = calib::WorldFrameCovariance(
+      given, axis_points, std::sqrt(calib::TouchedScreenPointVariance(noise)), handedness);
   io::Json json = estimates::WorldFrameToJson(frame, args.Get("parent", "screen"));
   json["sample_count"] = combined.count;
   json["origin_rms_mm"] = combined.origin_rms_mm;
-  const calib::AcceptanceVerdict verdict = calib::AcceptWorldFrame(combined, limits);
+  const calib::AcceptanceVerdict verdict =
+      calib::AcceptWorldFrame(combined, frame, covariance, noise, limits);
   MarkLifecycle(json, verdict);
   io::WriteJsonFile(out_path, json);
   std::string report = frame.Report();

@@ -80,8 +80,12 @@ struct ActivationThresholds {
   // inches, pooled landmarks).
   double eye_max_offset_mm = 150.0;  // |p_receiver_eye|
   double tip_max_offset_mm = 400.0;  // |p_receiver_tip| of a pivot or touch hotspot
-  double screen_rms_mm = 2.0;        // screen registration residual RMS
-  double world_origin_rms_mm = 2.0;  // spread of repeated world-frame origins (several samples)
+  // Predicted error (3D RMS) at the screen's corners from the registration's covariance; the
+  // residuals themselves are tested against the declared noise (chi-square).
+  double screen_corner_stddev_mm = 1.5;
+  // Predicted error (3D RMS) over a world frame's workspace (origin and 150 mm along each axis)
+  // from the declared touch noise; repeated origins are tested against it (chi-square).
+  double world_point_stddev_mm = 3.0;
 };
 
 struct SolveOutcome {

@@ -5,6 +5,7 @@
 
 #include "calib/registration/acceptance.hpp"
 #include "calib/registration/projector_linearization.hpp"
+#include "calib/registration/residual_tests.hpp"
 #include "calib/registration/screen_registration.hpp"
 #include "calib/registration/world_frame.hpp"
 #include "idl/estimates/registration_estimates.hpp"
@@ -12,14 +13,21 @@
 
 namespace colocate::server::solve_detail {
 
-// Options (options_json): min_angle_deg (default 10). The points are in the screen frame (as
+// Options (options_json): min_angle_deg (default 10), noise (ParseNoise: phantom_tip_mm and
+// marker_mm are the touched points' per-axis error). The points are in the screen frame (as
 // storage::WorldPoints defines them), so the frame's parent is "screen". Each world sample is
 // one definition (origin and two axes, as points on the axes or as directions); several samples
 // (repeated touches) are averaged: origins by their mean, axes by the sum of their unit directions.
-// All samples must agree on the handedness. Activation: with several samples, the RMS distance of
-// their origins from the mean <= world_origin_rms_mm; a single definition is taken as given.
+// All samples must agree on the handedness. Activation (calib::AcceptWorldFrame): with several
+// samples their origins' spread consistent with the declared noise (chi-square); the predicted
+// error over the frame's workspace <= world_point_stddev_mm; the axes nearly perpendicular as
+// given and the origin on the workbench.
 SolveOutcome SolveWorld(const ResolvedJob& job) {
-  const JobOptions options(job.job->options_json, {"min_angle_deg"});
+  const JobOptions options(job.job->options_json, {"min_angle_deg", "noise"});
+  const calib::NoiseModel noise = ParseNoise(options);
+  if (!(calib::TouchedScreenPointVariance(noise) > 0.0)) {
+    options.Fail("noise", "phantom_tip_mm or marker_mm must be > 0: they are the touches' error");
+  }
   calib::WorldFrameOptions frame_options;
   frame_options.min_axis_angle_rad = calib::DegToRad(
       options.Number("min_angle_deg", calib::RadToDeg(frame_options.min_axis_angle_rad)));
@@ -79,23 +87,57 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
         combined.definition.y_direction_parent, handedness, frame_options);
   });
 
+  // Touched axis points carry the touch noise; axes given as directions are taken as exact.
+  const bool axes_are_points = points.front().axes_are_points;
+  const Eigen::Matrix<double, 6, 6> covariance = RunCalibration(job.where, [&] {
+    return calib::WorldFrameCovariance(definitions, axes_are_points,
+                                       std::sqrt(calib::TouchedScreenPointVariance(noise)),
+                                       handedness);
+  });
+  const calib::RegistrationAcceptanceLimits limits = Limits(job);
+  const calib::AcceptanceVerdict verdict = RunCalibration(job.where, [&] {
+    return calib::AcceptWorldFrame(combined, frame, covariance, noise, limits);
+  });
+  const double point_stddev_mm =
+      calib::MaxWorldWorkspaceStddevMm(frame, covariance, limits.world_workspace_radius_mm);
+
   storage::ResultRecord record = NewRecord(job);
   upstream.RecordInputs(record);
   estimates::Json json = estimates::WorldFrameToJson(frame, "screen");
   json["sample_count"] = points.size();
   record.estimate = ToStorageJson(json);
-  record.metrics = ToStorageJson(estimates::Json{
-      {"origin_rms_mm", origin_rms_mm}, {"y_adjustment_deg", json.at("y_adjustment_deg")}});
+  estimates::Json covariance_json = estimates::Json::array();
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) covariance_json.push_back(covariance(r, c));
+  }
+  record.uncertainty =
+      ToStorageJson(estimates::Json{{"covariance_6x6", covariance_json},
+                                    {"covariance_order", "rx_rad,ry_rad,rz_rad,tx_mm,ty_mm,tz_mm"},
+                                    {"point_stddev_mm", point_stddev_mm},
+                                    {"workspace_radius_mm", limits.world_workspace_radius_mm}});
+  record.metrics = ToStorageJson(estimates::Json{{"origin_rms_mm", origin_rms_mm},
+                                                 {"y_adjustment_deg", json.at("y_adjustment_deg")},
+                                                 {"point_stddev_mm", point_stddev_mm}});
   record.solver_options = ToStorageJson(
-      estimates::Json{{"min_angle_deg", calib::RadToDeg(frame_options.min_axis_angle_rad)}});
+      estimates::Json{{"min_angle_deg", calib::RadToDeg(frame_options.min_axis_angle_rad)},
+                      {"noise", NoiseToJson(noise)}});
   record.sample_count = static_cast<std::int64_t>(points.size());
   if (points.size() > 1) record.rms_mm = origin_rms_mm;
-  ApplyStatus(record, calib::AcceptWorldFrame(combined, Limits(job)));
+  if (points.size() > 1) {
+    ApplyVerdict(record, verdict);
+  } else {
+    ApplyStatus(record, verdict);  // one definition: no residual test to record
+  }
 
   SolveOutcome outcome;
   outcome.metrics = {{"origin_rms_mm", origin_rms_mm},
                      {"y_adjustment_rad", frame.y_adjustment_rad},
+                     {"point_stddev_mm", point_stddev_mm},
                      {"sample_count", n}};
+  if (points.size() > 1) {
+    outcome.metrics.push_back({"chi2_per_dof", verdict.residual_test.chi2_per_dof});
+    outcome.metrics.push_back({"chi2_critical_per_dof", verdict.residual_test.critical_per_dof});
+  }
   if (frame.y_adjustment_rad > calib::DegToRad(10.0)) {
     outcome.warnings.push_back("the y axis was turned by " +
                                FormatFigure(calib::RadToDeg(frame.y_adjustment_rad)) +
@@ -110,11 +152,18 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
 // Options (options_json): width_mm and height_mm of the screen (default: the size the samples
 // were recorded with, `colocate record --width-mm/--height-mm`; without one, twice the largest
 // |x| and |y| of the touched screen positions, exact when the four corners are touched),
-// max_discrepancy_mm (default 10), min_touches (default 3). Activation: rms_residual_mm <=
-// screen_rms_mm.
+// max_discrepancy_mm (default 10), min_touches (default 3), noise (ParseNoise: phantom_tip_mm
+// and marker_mm are the touched points' per-axis error). Activation
+// (calib::AcceptScreenRegistration): the residuals consistent with the declared noise
+// (chi-square, 3 n - 6 dof); the predicted error at the screen's corners <=
+// screen_corner_stddev_mm; a display's size and the PHANToM within reach.
 SolveOutcome SolveScreen(const ResolvedJob& job) {
   const JobOptions options(job.job->options_json,
-                           {"width_mm", "height_mm", "max_discrepancy_mm", "min_touches"});
+                           {"width_mm", "height_mm", "max_discrepancy_mm", "min_touches", "noise"});
+  const calib::NoiseModel noise = ParseNoise(options);
+  if (!(calib::TouchedScreenPointVariance(noise) > 0.0)) {
+    options.Fail("noise", "phantom_tip_mm or marker_mm must be > 0: they are the touches' error");
+  }
   calib::ScreenRegistrationOptions registration_options;
   registration_options.max_distance_discrepancy_mm =
       options.Positive("max_discrepancy_mm", registration_options.max_distance_discrepancy_mm);
@@ -170,6 +219,10 @@ SolveOutcome SolveScreen(const ResolvedJob& job) {
     return calib::RegisterScreen(touches, width_mm, height_mm, registration_options);
   });
 
+  const calib::AcceptanceVerdict verdict = RunCalibration(
+      job.where, [&] { return calib::AcceptScreenRegistration(registration, noise, Limits(job)); });
+  const double corner_stddev_mm = calib::MaxScreenCornerStddevMm(registration);
+
   storage::ResultRecord record = NewRecord(job);
   upstream.RecordInputs(record);
   const estimates::Json json = estimates::ScreenRegistrationToJson(registration);
@@ -179,21 +232,26 @@ SolveOutcome SolveScreen(const ResolvedJob& job) {
       estimates::Json{{"rms_residual_mm", registration.rms_residual_mm},
                       {"max_residual_mm", registration.max_residual_mm},
                       {"rms_out_of_plane_mm", registration.rms_out_of_plane_mm},
-                      {"max_distance_discrepancy_mm", registration.max_distance_discrepancy_mm}});
+                      {"max_distance_discrepancy_mm", registration.max_distance_discrepancy_mm},
+                      {"corner_stddev_mm", corner_stddev_mm}});
   record.solver_options = ToStorageJson(
       estimates::Json{{"width_mm", width_mm},
                       {"height_mm", height_mm},
                       {"max_discrepancy_mm", registration_options.max_distance_discrepancy_mm},
-                      {"min_touches", registration_options.min_touches}});
+                      {"min_touches", registration_options.min_touches},
+                      {"noise", NoiseToJson(noise)}});
   record.rms_mm = registration.rms_residual_mm;
   record.sample_count = registration.num_touches;
-  ApplyStatus(record, calib::AcceptScreenRegistration(registration, Limits(job)));
+  ApplyVerdict(record, verdict);
 
   SolveOutcome outcome;
   outcome.metrics = {{"rms_residual_mm", registration.rms_residual_mm},
                      {"max_residual_mm", registration.max_residual_mm},
                      {"rms_out_of_plane_mm", registration.rms_out_of_plane_mm},
                      {"max_distance_discrepancy_mm", registration.max_distance_discrepancy_mm},
+                     {"corner_stddev_mm", corner_stddev_mm},
+                     {"chi2_per_dof", verdict.residual_test.chi2_per_dof},
+                     {"chi2_critical_per_dof", verdict.residual_test.critical_per_dof},
                      {"sample_count", static_cast<double>(registration.num_touches)}};
   std::vector<storage::ResultRecord> results;
   results.push_back(std::move(record));

@@ -337,8 +337,8 @@ calib::RegistrationAcceptanceLimits Limits(const ResolvedJob& job) {
   limits.max_tip_offset_mm = job.thresholds->tip_max_offset_mm;
   limits.max_eye_stddev_mm = job.thresholds->eye_max_stddev_mm;
   limits.max_eye_offset_mm = job.thresholds->eye_max_offset_mm;
-  limits.max_screen_rms_mm = job.thresholds->screen_rms_mm;
-  limits.max_world_origin_rms_mm = job.thresholds->world_origin_rms_mm;
+  limits.max_screen_corner_stddev_mm = job.thresholds->screen_corner_stddev_mm;
+  limits.max_world_point_stddev_mm = job.thresholds->world_point_stddev_mm;
   return limits;
 }
 

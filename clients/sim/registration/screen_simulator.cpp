@@ -1,5 +1,6 @@
 #include "clients/sim/registration/screen_simulator.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "clients/sim/registration/noise.hpp"
@@ -33,6 +34,31 @@ ScreenSimulation SimulateScreenTouches(const ScreenSimulationOptions& options) {
     touch("marker" + std::to_string(k),
           Eigen::Vector2d(noise.Uniform(-0.45, 0.45) * options.width_mm,
                           noise.Uniform(-0.45, 0.45) * options.height_mm));
+  }
+  return sim;
+}
+
+WorldSimulation SimulateWorldDefinitions(const WorldSimulationOptions& options) {
+  if (options.definitions < 1) {
+    throw std::invalid_argument("SimulateWorldDefinitions: need at least one definition");
+  }
+  MeasurementNoise noise(options.seed);
+  WorldSimulation sim;
+  sim.X_screen_world.linear() =
+      Eigen::AngleAxisd(options.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  sim.X_screen_world.translation() = options.p_screen_origin;
+  const Eigen::Vector3d x_local = options.axis_length_mm * Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d y_local =
+      options.axis_length_mm *
+      Eigen::Vector3d(std::cos(options.axis_angle_rad), std::sin(options.axis_angle_rad), 0.0);
+  for (int i = 0; i < options.definitions; ++i) {
+    const Eigen::Vector3d o =
+        sim.X_screen_world.translation() + noise.Gaussian3(options.touch_noise_mm);
+    const Eigen::Vector3d x =
+        sim.X_screen_world * x_local + noise.Gaussian3(options.touch_noise_mm);
+    const Eigen::Vector3d y =
+        sim.X_screen_world * y_local + noise.Gaussian3(options.touch_noise_mm);
+    sim.definitions.push_back({o, x - o, y - o});
   }
   return sim;
 }

@@ -6,6 +6,7 @@
 
 #include "calib/registration/projector_linearization.hpp"
 #include "calib/registration/screen_registration.hpp"
+#include "calib/registration/world_frame.hpp"
 
 namespace colocate::sim {
 
@@ -30,6 +31,31 @@ struct ScreenSimulation {
 };
 
 ScreenSimulation SimulateScreenTouches(const ScreenSimulationOptions& options);
+
+// Options of a simulated world frame definition (paper 4.4): the calibrated PHANToM touches, on
+// the screen surface, the frame's origin and one point on each of its x and y axes,
+// `definitions` times, each touch within touch_noise_mm per axis of where it was meant. The
+// default noise is the declared one (calib::TouchedScreenPointVariance of the default noise
+// model: sqrt(0.6^2 + 0.3^2) mm per axis).
+struct WorldSimulationOptions {
+  unsigned seed = 1;
+  int definitions = 1;
+  double axis_length_mm = 150.0;
+  double touch_noise_mm = 0.6708;
+  // Truth: the frame's origin on the screen and its turn about the screen normal.
+  Eigen::Vector3d p_screen_origin{120.0, -80.0, 0.0};
+  double yaw_rad = 0.5;
+  // The angle between the true x and y axes as touched (pi/2: perpendicular).
+  double axis_angle_rad = 1.5707963267948966;
+};
+
+struct WorldSimulation {
+  // As touched: origin, and x and y axis point minus origin (axes as points).
+  std::vector<calib::WorldFrameDefinition> definitions;
+  Eigen::Isometry3d X_screen_world = Eigen::Isometry3d::Identity();  // truth
+};
+
+WorldSimulation SimulateWorldDefinitions(const WorldSimulationOptions& options);
 
 // A projector's distortion of the screen image: a keystone (projective) part and a radial cubic
 // (pincushion for k > 0) about the image centre. Apply maps where a point is meant to be

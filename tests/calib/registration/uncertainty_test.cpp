@@ -11,6 +11,7 @@
 #include "calib/registration/pivot_calibration.hpp"
 #include "calib/registration/screen_registration.hpp"
 #include "calib/registration/touch_hotspot.hpp"
+#include "calib/registration/world_frame.hpp"
 #include "clients/sim/registration/pivot_simulator.hpp"
 #include "clients/sim/registration/screen_simulator.hpp"
 #include "clients/sim/registration/touch_simulator.hpp"
@@ -182,6 +183,40 @@ TEST_P(ScreenUncertaintyTest, TheScreenPoseCovarianceMatchesTheObservedErrors) {
 }
 
 INSTANTIATE_TEST_SUITE_P(CornersAndMarkers, ScreenUncertaintyTest, ::testing::Values(0, 4, 12));
+
+// A world frame's covariance (WorldFrameCovariance, from the declared touch noise: what its
+// acceptance predicts the workspace error from) against the observed error of the frame, for
+// one definition and for three repeated ones.
+class WorldUncertaintyTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(WorldUncertaintyTest, TheWorldFrameCovarianceMatchesTheObservedErrors) {
+  const int definitions = GetParam();
+  double sum = 0.0;
+  for (int seed = 1; seed <= kRuns; ++seed) {
+    sim::WorldSimulationOptions o;
+    o.seed = static_cast<unsigned>(600 + seed);
+    o.definitions = definitions;
+    const sim::WorldSimulation data = sim::SimulateWorldDefinitions(o);
+    const CombinedWorldDefinition combined = CombineWorldDefinitions(data.definitions);
+    const WorldFrame frame = ComputeWorldFrame(
+        combined.definition.p_parent_origin, combined.definition.x_direction_parent,
+        combined.definition.y_direction_parent, Handedness::kRight);
+    const Eigen::Matrix<double, 6, 6> covariance = WorldFrameCovariance(
+        data.definitions, /*axes_are_points=*/true, o.touch_noise_mm, Handedness::kRight);
+    const Eigen::AngleAxisd dr(frame.X_parent_local.linear() *
+                               data.X_screen_world.linear().transpose());
+    Eigen::Matrix<double, 6, 1> error;
+    error << dr.angle() * dr.axis(), frame.origin() - data.X_screen_world.translation();
+    sum += error.dot(covariance.ldlt().solve(error)) / 6.0;
+  }
+  const double mean = sum / kRuns;
+  std::printf("world, %d definition(s): mean NEES/6 over %d seeds %.2f\n", definitions, kRuns,
+              mean);
+  EXPECT_GE(mean, 0.7);
+  EXPECT_LE(mean, 1.4);
+}
+
+INSTANTIATE_TEST_SUITE_P(OneAndRepeated, WorldUncertaintyTest, ::testing::Values(1, 3));
 
 TEST(EyeUncertaintyTest, TheEyeCovarianceMatchesTheObservedErrors) {
   double sum = 0.0;

@@ -291,16 +291,37 @@ TEST_F(RegistrationCliTest, RepeatedWorldDefinitionsMustAgree) {
       "world frame --origin 5,20,30 --x-axis 1,0,0 --y-axis 0,1,0 --origin 15,20,30 --x-axis "
       "1,0,0 --y-axis 0,1,0 --out FAR.json");
   EXPECT_EQ(run.exit_code, 3) << run.output;
-  EXPECT_NE(run.output.find("candidate: origin_rms_mm 5.00 > 2.00"), std::string::npos)
+  // Origins 10 mm apart against the declared touch noise (0.67 mm per axis): a chi-square.
+  EXPECT_NE(run.output.find("candidate: chi2_per_dof "), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("residuals larger than the noise model allows"), std::string::npos)
       << run.output;
   const io::Json far = io::ReadJsonFile(Path("FAR.json"));
   EXPECT_EQ(far.at("lifecycle"), "candidate");
   EXPECT_FALSE(far.at("acceptance").at("accepted").get<bool>());
-  // The limit is the user's to set.
+  // The declared noise is the user's to set: a tip of 5 mm explains the spread, and then the
+  // workspace's predicted error is what a 5 mm tip gives, unless its limit is loosened too.
   run = Colocate(
       "world frame --origin 5,20,30 --x-axis 1,0,0 --y-axis 0,1,0 --origin 15,20,30 --x-axis "
-      "1,0,0 --y-axis 0,1,0 --max-origin-rms-mm 6 --out LOOSE.json");
+      "1,0,0 --y-axis 0,1,0 --phantom-tip-mm 5 --out LOOSE.json");
+  EXPECT_EQ(run.exit_code, 3) << run.output;
+  EXPECT_NE(run.output.find("candidate: point_stddev_mm 6.13 > 3.00"), std::string::npos)
+      << run.output;
+  run = Colocate(
+      "world frame --origin 5,20,30 --x-axis 1,0,0 --y-axis 0,1,0 --origin 15,20,30 --x-axis "
+      "1,0,0 --y-axis 0,1,0 --phantom-tip-mm 5 --max-point-stddev-mm 8 --out LOOSE.json");
   EXPECT_EQ(run.exit_code, 0) << run.output;
+  // Touched axis points 20 mm from the origin fix the axes too poorly for the workspace; a y
+  // point 20 degrees off perpendicular is not on the axis meant.
+  run = Colocate(
+      "world frame --origin 0,0,0 --x-axis 20,0,0 --y-axis 0,20,0 --axis-points --out "
+      "SHORT.json");
+  EXPECT_EQ(run.exit_code, 3) << run.output;
+  EXPECT_NE(run.output.find("candidate: point_stddev_mm "), std::string::npos) << run.output;
+  run = Colocate(
+      "world frame --origin 0,0,0 --x-axis 150,0,0 --y-axis -51.303,140.954,0 --axis-points --out "
+      "SKEW.json");
+  EXPECT_EQ(run.exit_code, 3) << run.output;
+  EXPECT_NE(run.output.find("y_adjustment_deg 20."), std::string::npos) << run.output;
 
   run = Colocate(
       "world frame --origin 0,0,0 --x-axis 1,0,0 --y-axis 0,1,0 --origin 1,0,0 --out W2.json");
@@ -361,7 +382,8 @@ TEST_F(RegistrationCliTest, ScreenRegisterAndLinearizeEndToEnd) {
   EXPECT_LT((t_truth - t_fit).norm(), 1.5);
   EXPECT_EQ(screen.at("sample_count").get<int>(), 7);
   EXPECT_EQ(screen.at("lifecycle"), "active");
-  EXPECT_EQ(screen.at("acceptance").at("checks")[0].at("name"), "rms_residual_mm");
+  EXPECT_EQ(screen.at("acceptance").at("checks")[0].at("name"), "corner_stddev_mm");
+  EXPECT_GT(screen.at("acceptance").at("dof").get<int>(), 0);  // the chi-square's
   run = Colocate(
       "screen register --corners CORNERS.csv --width-mm 1000 --height-mm 900 --out BAD.json");
   EXPECT_EQ(run.exit_code, 1);
@@ -382,14 +404,26 @@ TEST_F(RegistrationCliTest, ScreenResultsKeptBackAreWrittenAsCandidates) {
   ASSERT_EQ(Colocate("screen simulate --seed 2 --markers 3 --out CORNERS.csv --grid-out GRID.csv")
                 .exit_code,
             0);
-  // Touches with 0.5 mm noise cannot meet a 0.1 mm residual.
+  // Touches with 0.5 mm noise per axis are consistent with the declared 0.67 mm ...
   CommandRun run = Colocate(
-      "screen register --corners CORNERS.csv --width-mm 1200 --height-mm 900 --max-rms-mm 0.1 "
-      "--out SCREEN.json");
+      "screen register --corners CORNERS.csv --width-mm 1200 --height-mm 900 --out OK.json");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(io::ReadJsonFile(Path("OK.json")).at("lifecycle"), "active");
+  // ... not with a PHANToM and markers declared ten times better.
+  run = Colocate(
+      "screen register --corners CORNERS.csv --width-mm 1200 --height-mm 900 --phantom-tip-mm "
+      "0.06 --marker-mm 0.03 --out SCREEN.json");
   EXPECT_EQ(run.exit_code, 3) << run.output;
-  EXPECT_NE(run.output.find("candidate: rms_residual_mm "), std::string::npos) << run.output;
-  EXPECT_NE(run.output.find(" > 0.10"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("candidate: chi2_per_dof "), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("residuals larger than the noise model allows"), std::string::npos)
+      << run.output;
   EXPECT_EQ(io::ReadJsonFile(Path("SCREEN.json")).at("lifecycle"), "candidate");
+  // The corners' predicted error against a limit set tighter than four touches reach.
+  run = Colocate(
+      "screen register --corners CORNERS.csv --width-mm 1200 --height-mm 900 "
+      "--max-corner-stddev-mm 0.1 --out TIGHT.json");
+  EXPECT_EQ(run.exit_code, 3) << run.output;
+  EXPECT_NE(run.output.find("candidate: corner_stddev_mm "), std::string::npos) << run.output;
 
   // The projective map alone leaves the raster's bend: residuals the reading noise cannot
   // explain.
@@ -410,7 +444,7 @@ TEST_F(RegistrationCliTest, ScreenResultsKeptBackAreWrittenAsCandidates) {
 
   EXPECT_EQ(Colocate("screen linearize --grid GRID.csv --marker-mm 0 --out X.json").exit_code, 2);
   EXPECT_EQ(Colocate("screen register --corners CORNERS.csv --width-mm 1200 --height-mm 900 "
-                     "--max-rms-mm -1 --out X.json")
+                     "--max-corner-stddev-mm -1 --out X.json")
                 .exit_code,
             2);
   EXPECT_FALSE(Exists("X.json"));

@@ -318,7 +318,11 @@ TEST_F(SolveTest, ScreenRegistrationPublishesTheSizeMeasuredAtRecording) {
   }
   Record("markers", MeasurementKind::kScreen, kScreen, measurements);
   const SolveOutcome outcome = Run(Job(ResultKind::kScreen, {"markers"}));
-  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  // Six markers inside the screen, its corners extrapolated from them: the corners' predicted
+  // error keeps this one a candidate (issue 12's gate), its size is the recorded one all the same.
+  ASSERT_EQ(outcome.status, SolveStatus::kValidationFailed) << outcome.message;
+  EXPECT_EQ(outcome.results.at(0).status_reason.rfind("corner_stddev_mm ", 0), 0u)
+      << outcome.results[0].status_reason;
   EXPECT_EQ(outcome.results[0].estimate.at("width_mm").get<double>(), options.width_mm);
   EXPECT_EQ(outcome.results[0].estimate.at("height_mm").get<double>(), options.height_mm);
 
@@ -330,6 +334,101 @@ TEST_F(SolveTest, ScreenRegistrationPublishesTheSizeMeasuredAtRecording) {
                                ": recorded with a 1000.0 x 900.0 mm screen"),
             std::string::npos)
       << mixed.message;
+}
+
+std::vector<storage::Measurement> ScreenMeasurements(const sim::ScreenSimulation& simulation) {
+  std::vector<storage::Measurement> out;
+  for (std::size_t i = 0; i < simulation.touches.size(); ++i) {
+    const auto& t = simulation.touches[i];
+    out.push_back(storage::ScreenPoint{static_cast<std::int64_t>(i),
+                                       io::ToArray3(t.p_phantom),
+                                       {t.p_screen_mm.x(), t.p_screen_mm.y()}});
+  }
+  return out;
+}
+
+// Issue 12: the screen is activated by statistics, as the hotspot and eye stages are. Touches
+// three times noisier than the declared PHANToM tip and markers are a candidate naming the
+// chi-square; declared that noisy (a workbench's own noise, stored with the result) the same
+// touches pass the chi-square.
+TEST_F(SolveTest, TheScreenIsActivatedByItsNoiseModel) {
+  sim::ScreenSimulationOptions options;
+  options.seed = 6;
+  options.extra_markers = 4;
+  options.touch_noise_mm = 3.0 * std::sqrt(0.6 * 0.6 + 0.3 * 0.3);
+  Record("loud", MeasurementKind::kScreen, kScreen,
+         ScreenMeasurements(sim::SimulateScreenTouches(options)));
+  const SolveOutcome outcome = Run(Job(ResultKind::kScreen, {"loud"}));
+  ASSERT_EQ(outcome.status, SolveStatus::kValidationFailed) << outcome.message;
+  const storage::ResultRecord& result = outcome.results.at(0);
+  EXPECT_EQ(result.status, ResultStatus::kCandidate);
+  EXPECT_NE(result.status_reason.find("chi2_per_dof "), std::string::npos) << result.status_reason;
+  EXPECT_NE(result.status_reason.find("larger than the noise model allows"), std::string::npos)
+      << result.status_reason;
+  EXPECT_GT(result.metrics.at("chi2_per_dof").get<double>(),
+            result.metrics.at("chi2_critical_per_dof").get<double>());
+  EXPECT_EQ(result.solver_options.at("noise").at("phantom_tip_mm"), 0.6);
+
+  SolveJob declared = Job(ResultKind::kScreen, {"loud"});
+  declared.options_json = R"({"noise": {"phantom_tip_mm": 1.8, "marker_mm": 0.9}})";
+  const SolveOutcome honest = Run(declared);
+  ASSERT_FALSE(honest.results.empty()) << honest.message;
+  EXPECT_EQ(honest.results[0].status_reason.find("chi2_per_dof"), std::string::npos)
+      << honest.results[0].status_reason;
+  EXPECT_EQ(honest.results[0].solver_options.at("noise").at("phantom_tip_mm"), 1.8);
+  EXPECT_GT(Metric(honest, "corner_stddev_mm"), 0.0);
+
+  // With the declared noise, a right registration is active.
+  options.touch_noise_mm = std::sqrt(0.6 * 0.6 + 0.3 * 0.3);
+  Record("quiet", MeasurementKind::kScreen, kScreen,
+         ScreenMeasurements(sim::SimulateScreenTouches(options)));
+  const SolveOutcome quiet = Run(Job(ResultKind::kScreen, {"quiet"}));
+  ASSERT_EQ(quiet.status, SolveStatus::kOk) << quiet.message;
+  EXPECT_EQ(quiet.results.at(0).status, ResultStatus::kActive) << quiet.results[0].status_reason;
+
+  SolveJob zero = Job(ResultKind::kScreen, {"quiet"});
+  zero.options_json = R"({"noise": {"phantom_tip_mm": 0, "marker_mm": 0}})";
+  EXPECT_EQ(Run(zero).message.rfind("options_json.noise: phantom_tip_mm or marker_mm", 0), 0u)
+      << Run(zero).message;
+}
+
+// Repeated world definitions, one origin touched 5 mm off: a candidate naming the chi-square,
+// with the frame's covariance and its workspace error stored.
+TEST_F(SolveTest, RepeatedWorldOriginsAreTestedAgainstTheNoiseModel) {
+  sim::WorldSimulationOptions options;
+  options.seed = 2;
+  options.definitions = 3;
+  sim::WorldSimulation simulation = sim::SimulateWorldDefinitions(options);
+  std::vector<storage::Measurement> right, off;
+  for (std::size_t i = 0; i < simulation.definitions.size(); ++i) {
+    const calib::WorldFrameDefinition& d = simulation.definitions[i];
+    storage::WorldPoints m;
+    m.p_origin_mm = io::ToArray3(d.p_parent_origin);
+    m.x_axis = io::ToArray3(d.p_parent_origin + d.x_direction_parent);
+    m.y_axis = io::ToArray3(d.p_parent_origin + d.y_direction_parent);
+    m.axes_are_points = true;
+    right.push_back(m);
+    if (i == 1) m.p_origin_mm[0] += 5.0;
+    off.push_back(m);
+  }
+  Record("right-world", MeasurementKind::kWorld, kScreen, right, std::nullopt, std::string("lab"));
+  Record("off-world", MeasurementKind::kWorld, kScreen, off, std::nullopt, std::string("lab"));
+  SolveJob job = Job(ResultKind::kWorld, {"right-world"});
+  job.application = "lab";
+  const SolveOutcome outcome = Run(job);
+  ASSERT_EQ(outcome.status, SolveStatus::kOk) << outcome.message;
+  const storage::ResultRecord& result = outcome.results.at(0);
+  EXPECT_EQ(result.status, ResultStatus::kActive) << result.status_reason;
+  EXPECT_EQ(result.uncertainty.at("covariance_6x6").size(), 36u);
+  EXPECT_LT(result.uncertainty.at("point_stddev_mm").get<double>(), 3.0);
+  EXPECT_LT(result.metrics.at("chi2_per_dof").get<double>(),
+            result.metrics.at("chi2_critical_per_dof").get<double>());
+
+  job.sessions = {"off-world"};
+  const SolveOutcome slipped = Run(job);
+  ASSERT_EQ(slipped.status, SolveStatus::kValidationFailed) << slipped.message;
+  EXPECT_NE(slipped.results.at(0).status_reason.find("chi2_per_dof "), std::string::npos)
+      << slipped.results[0].status_reason;
 }
 
 }  // namespace
