@@ -10,8 +10,8 @@ add_subdirectory(core)
 
 add_executable(colocate-server main.cpp)
 target_compile_definitions(colocate-server PRIVATE COLOCATE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(colocate-server PRIVATE colocate_server_core colocate_cli_args
-                      colocate_warnings)
+target_link_libraries(colocate-server PRIVATE colocate_server_core colocate_server_publish
+                      colocate_cli_args colocate_warnings)
 
 include(GNUInstallDirs)
 install(TARGETS colocate-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

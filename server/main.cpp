@@ -9,6 +9,7 @@
 
 #include "idl/cli/args.hpp"
 #include "server/core/calibration_server.hpp"
+#include "server/publish/viewing_geometry.hpp"
 
 namespace {
 
@@ -28,6 +29,12 @@ const std::vector<OptionSpec> kOptions = {
      "DDS-Security identity made by deploy/pki.sh, e.g. pki/server (default: none; required "
      "with a network-opening --profiles)"},
     {"insecure", "", "run a network-opening --profiles without --security (warned every start)"},
+    {"viewing-geometry", "FILE.json",
+     "this workbench's viewing geometry for the profiles' predicted colocation error: a JSON "
+     "object of p_screen_head_mm [x,y,z], head_half_extent_mm [x,y,z], head_tilt_deg, "
+     "p_screen_tip_mm [x,y,z], tip_half_extent_mm [x,y,z] (screen frame, mm; each optional) "
+     "and samples (server/README.md; default: a seated user of the paper's workbench, heads "
+     "620 mm in front of the screen, tips 130-230 mm)"},
     {"recorder-users", "FILE",
      "tie recorder identities to users: lines 'SUBJECT: USER [USER ...]' (subject as pki.sh "
      "prints it, e.g. CN=alice-pc,OU=recorder,O=Colocate); a listed identity may write and "
@@ -44,6 +51,7 @@ int Run(const std::vector<std::string>& argv) {
           args,
           "colocate-server --db FILE [--domain N] [--workbench ID] [--profiles XML]\n"
           "                [--security DIR/NAME [--recorder-users FILE] | --insecure]\n"
+          "                [--viewing-geometry FILE.json]\n"
           "       colocate-server --version",
           "Serves Colocate's calibration service on DDS: ingests measurements (acknowledged once\n"
           "durable in SQLite), runs solves, stores every result with its inputs, activates those\n"
@@ -73,6 +81,10 @@ int Run(const std::vector<std::string>& argv) {
   options.participant.security_identity_dir = args.Get("security", "");
   options.participant.allow_insecure_network = args.Has("insecure");
   options.recorder_users_file = args.Get("recorder-users", "");
+  if (args.Has("viewing-geometry")) {
+    options.viewing_geometry =
+        colocate::server::LoadViewingGeometry(args.Get("viewing-geometry", ""));
+  }
   if (args.Has("insecure") && args.Has("security")) {
     throw colocate::cli::UsageError("--insecure and --security contradict each other");
   }

@@ -32,6 +32,10 @@ ServerOptions Validated(ServerOptions options) {
         std::to_string(options.republish_retry_max_ms));
   }
   if (options.server_id.empty()) options.server_id = "colocate-server/" + options.workbench;
+  std::string why;
+  if (!options.viewing_geometry.IsValid(&why)) {
+    throw std::invalid_argument("viewing geometry: " + why);
+  }
   if (!options.recorder_users_file.empty() && options.participant.security_identity_dir.empty()) {
     throw std::invalid_argument(
         "--recorder-users needs --security: without DDS-Security no requester has an identity "
@@ -67,8 +71,8 @@ CalibrationServer::CalibrationServer(ServerOptions options)
   // A new publication epoch per start (a durable write: a read-only database fails here, before
   // the server reports ready).
   const std::int64_t epoch = store_.NextCounter("publication_epoch");
-  publisher_ =
-      std::make_unique<StatePublisher>(*participant_, options_.db_path, options_.workbench, epoch);
+  publisher_ = std::make_unique<StatePublisher>(*participant_, options_.db_path, options_.workbench,
+                                                epoch, options_.viewing_geometry);
   const StatePublisher::RefreshReport published = publisher_->Refresh();
 
   // Listener threads only queue; a full (or closed) queue is answered at once.

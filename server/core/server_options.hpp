@@ -4,6 +4,7 @@
 #include <functional>
 #include <string>
 
+#include "calib/visual/colocation_prediction.hpp"
 #include "idl/dds/participant.hpp"
 #include "server/solve/solve.hpp"
 
@@ -46,6 +47,11 @@ struct ServerOptions {
   // republication after the one at start-up; what it throws stands for a failed database
   // read or DDS write, and is handled as they are.
   std::function<void()> before_republish;
+  // `--viewing-geometry FILE.json` (server/publish/viewing_geometry.hpp): where this workbench's
+  // users' heads and the PHANToM's tips are, over which each profile's predicted colocation
+  // error is evaluated. Default calib::ColocationGeometry's, a seated user of the paper's
+  // workbench. Validated at start (CalibrationServer refuses an invalid one).
+  calib::ColocationGeometry viewing_geometry;
   // `--recorder-users FILE`: recorder identities tied to users (format: recorder_users.hpp).
   // Needs participant.security_identity_dir. Empty (the default): no identity is tied.
   std::string recorder_users_file;

@@ -12,8 +12,10 @@
 namespace colocate::server {
 
 StatePublisher::StatePublisher(dds::Participant& participant, const std::string& db_path,
-                               std::string workbench, std::int64_t epoch)
+                               std::string workbench, std::int64_t epoch,
+                               calib::ColocationGeometry viewing_geometry)
     : workbench_(std::move(workbench)),
+      viewing_geometry_(std::move(viewing_geometry)),
       reader_(db_path),
       profiles_(participant, dds::kUserProfileTopic, dds::StateWriterQos()),
       device_(participant, dds::kDeviceStateTopic, dds::StateWriterQos()) {
@@ -143,7 +145,7 @@ StatePublisher::RefreshReport StatePublisher::Refresh() {
         const storage::Profile profile = storage::ComposeProfile(
             user, application.empty() ? std::nullopt : std::optional<std::string>(application),
             candidates);
-        message = ToWireProfile(profile, workbench_, next_revision_, now_us);
+        message = ToWireProfile(profile, workbench_, next_revision_, now_us, viewing_geometry_);
         if (!user.empty() && application.empty()) {
           message.applications(pairs_of_user[user]);  // the keys the client waits for
           message.application_defaults(applications);

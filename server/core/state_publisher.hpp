@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "calib/visual/colocation_prediction.hpp"
 #include "idl/colocatePubSubTypes.h"
 #include "idl/dds/endpoint.hpp"
 #include "storage/reader.hpp"
@@ -43,8 +44,9 @@ class StatePublisher {
   // Revisions start above `epoch` << 32: a server takes a new epoch at every start
   // (Store::NextCounter), so a restarted server's revisions exceed every earlier one and an
   // application waiting for a newer revision never misses a change.
+  // Profiles' predicted colocation error is evaluated over `viewing_geometry` (ServerOptions).
   StatePublisher(dds::Participant& participant, const std::string& db_path, std::string workbench,
-                 std::int64_t epoch = 0);
+                 std::int64_t epoch = 0, calib::ColocationGeometry viewing_geometry = {});
 
   struct RefreshReport {
     int profiles_written = 0;
@@ -67,6 +69,7 @@ class StatePublisher {
 
   mutable std::mutex mutex_;
   std::string workbench_;
+  calib::ColocationGeometry viewing_geometry_;
   storage::Reader reader_;
   dds::Writer<UserProfilePubSubType> profiles_;
   dds::Writer<DeviceStatePubSubType> device_;

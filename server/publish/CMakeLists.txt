@@ -6,9 +6,9 @@ add_library(colocate_server_publish
   device_state_message.cpp
   estimate_parsing.cpp
   profile_message.cpp
+  viewing_geometry.cpp
 )
 target_include_directories(colocate_server_publish PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(colocate_server_publish
-  PUBLIC colocate_idl colocate_storage_types
-  PRIVATE colocate_wire colocate_estimates colocate_calib_geometry colocate_calib_visual
-          colocate_warnings)
+  PUBLIC colocate_idl colocate_storage_types colocate_calib_visual
+  PRIVATE colocate_wire colocate_estimates colocate_calib_geometry colocate_warnings)

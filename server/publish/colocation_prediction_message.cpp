@@ -167,12 +167,14 @@ calib::ChainUncertainty UncertaintyOf(const storage::Profile& profile, const Use
 // The server rebuilds every profile key (users + applications + calibrated pairs) after each
 // change and publishes only those that changed; most share their inputs (one device state, a
 // user's eyes for every application). The prediction (some 12,000 perceived points) is therefore
-// kept per input: exact, since it depends on nothing else. Bounded: the whole cache is dropped past
-// 4096 inputs.
-calib::ColocationPrediction CachedPrediction(const calib::ChainUncertainty& u) {
+// kept per input: exact, since it depends on nothing else (the chain's uncertainty and the viewing
+// geometry). Bounded: the whole cache is dropped past 4096 inputs.
+calib::ColocationPrediction CachedPrediction(const calib::ChainUncertainty& u,
+                                             const calib::ColocationGeometry& g) {
   std::string why;  // checked first: a NaN would break the map's ordering
   if (!u.IsValid(&why)) throw std::invalid_argument(why);
-  using Key = std::array<double, 97>;  // every field of ChainUncertainty
+  if (!g.IsValid(&why)) throw std::invalid_argument("viewing geometry: " + why);
+  using Key = std::array<double, 97 + 15>;  // every field of ChainUncertainty and the geometry
   Key key{};
   std::size_t i = 0;
   auto put = [&](const Eigen::Vector3d& v) {
@@ -195,6 +197,13 @@ calib::ColocationPrediction CachedPrediction(const calib::ChainUncertainty& u) {
   for (int r = 0; r < 3; ++r) put(u.left_eye_shared_covariance_mm2.row(r).transpose());
   for (int r = 0; r < 3; ++r) put(u.right_eye_shared_covariance_mm2.row(r).transpose());
   key[i++] = u.projector_mm;
+  put(g.p_screen_head_mm);
+  put(g.head_half_extent_mm);
+  key[i++] = g.head_tilt_rad;
+  put(g.p_screen_tip_mm);
+  put(g.tip_half_extent_mm);
+  key[i++] = static_cast<double>(g.samples);
+  key[i++] = static_cast<double>(g.seed);
   static std::mutex mutex;
   static std::map<Key, calib::ColocationPrediction> cache;
   {
@@ -202,7 +211,7 @@ calib::ColocationPrediction CachedPrediction(const calib::ChainUncertainty& u) {
     const auto found = cache.find(key);
     if (found != cache.end()) return found->second;
   }
-  const calib::ColocationPrediction prediction = calib::PredictColocation(u);
+  const calib::ColocationPrediction prediction = calib::PredictColocation(u, g);
   std::lock_guard<std::mutex> lock(mutex);
   if (cache.size() >= 4096) cache.clear();
   cache.emplace(key, prediction);
@@ -212,10 +221,11 @@ calib::ColocationPrediction CachedPrediction(const calib::ChainUncertainty& u) {
 }  // namespace
 
 PredictedColocationMsg PredictedColocationFor(const storage::Profile& profile,
-                                              const UserProfile& msg) {
+                                              const UserProfile& msg,
+                                              const calib::ColocationGeometry& geometry) {
   PredictedColocationMsg out;
   try {
-    const calib::ColocationPrediction p = CachedPrediction(UncertaintyOf(profile, msg));
+    const calib::ColocationPrediction p = CachedPrediction(UncertaintyOf(profile, msg), geometry);
     for (const double figure :
          {p.rms_mm, p.p95_mm, p.phantom_mm, p.screen_mm, p.tracker_mm, p.eyes_mm, p.projector_mm}) {
       // Inputs far beyond any workbench's (a finite but absurd stored figure) can overflow.

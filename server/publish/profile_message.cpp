@@ -118,7 +118,8 @@ ResultRefMsg RefFor(const storage::ProfileEntry& entry) {
 }  // namespace
 
 UserProfile ToWireProfile(const storage::Profile& profile, const std::string& workbench,
-                          std::int64_t revision, std::int64_t updated_us) {
+                          std::int64_t revision, std::int64_t updated_us,
+                          const calib::ColocationGeometry& geometry) {
   UserProfile msg;
   msg.user(profile.user);
   msg.application(profile.application.value_or(""));
@@ -150,7 +151,7 @@ UserProfile ToWireProfile(const storage::Profile& profile, const std::string& wo
     }
     msg.results().push_back(RefFor(entry));
   }
-  msg.predicted_colocation(PredictedColocationFor(profile, msg));
+  msg.predicted_colocation(PredictedColocationFor(profile, msg, geometry));
   msg.revision(revision);
   msg.updated_us(updated_us);
   return msg;

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "calib/visual/colocation_prediction.hpp"
 #include "idl/colocate.h"
 #include "storage/results.hpp"
 
@@ -25,8 +26,11 @@ namespace colocate::server {
 // checked to be a rotation, eye_separation_mm), pivot = PivotCalibrationToJson (tip_offset_mm),
 // touch = TouchHotspotToJson (hotspot_offset_mm), world = WorldFrameToJson whose parent must be
 // "screen" (LocalFrameMsg is in the screen frame; another parent is an error).
+// The prediction is evaluated over `geometry` (the workbench's viewing geometry,
+// `--viewing-geometry`; default a seated user of the paper's workbench).
 UserProfile ToWireProfile(const storage::Profile& profile, const std::string& workbench,
-                          std::int64_t revision, std::int64_t updated_us);
+                          std::int64_t revision, std::int64_t updated_us,
+                          const calib::ColocationGeometry& geometry = {});
 
 // The colocation error predicted for the user of `msg` (calib::PredictColocation) from the
 // results `profile` lists: the PHANToM's metrics.acceptance.tip_std_dev_mm, the screen's
@@ -34,8 +38,10 @@ UserProfile ToWireProfile(const storage::Profile& profile, const std::string& wo
 // metrics.heldout_position_rms_mm and fit_after_orientation_rms_deg, the projector's
 // metrics.leave_one_out_rms_mm, and msg's two eye offsets with their standard deviations. When a
 // stage or a figure is missing, present is false and `missing` says which (never throws).
+// Evaluated over `geometry`; predictions are cached by every input, the geometry included.
 PredictedColocationMsg PredictedColocationFor(const storage::Profile& profile,
-                                              const UserProfile& msg);
+                                              const UserProfile& msg,
+                                              const calib::ColocationGeometry& geometry = {});
 
 // The device state of `workbench` from its active device-scope results (other results in the
 // vector are ignored; should two devices of a kind both have one, the newest id wins): the

@@ -22,10 +22,10 @@ struct ServerRun {
 // colocate-server on `db` as a process that is expected to exit by itself (bounded: a server
 // that wrongly starts is stopped after 30 s and reported as exit 124).
 ServerRun StartServer(const std::string& db, int domain, const std::string& partition,
-                      const std::string& as_user_prefix = "") {
+                      const std::string& as_user_prefix = "", const std::string& extra_args = "") {
   const std::string command = as_user_prefix + "timeout 30 '" COLOCATE_SERVER_BINARY "' --db '" +
                               db + "' --domain " + std::to_string(domain) + " --partition '" +
-                              partition + "' 2>&1 </dev/null";
+                              partition + "' " + extra_args + " 2>&1 </dev/null";
   ServerRun run;
   FILE* pipe = popen(command.c_str(), "r");
   char buffer[4096];
@@ -151,6 +151,32 @@ TEST_F(StartupChecksTest, AFileTheServerCannotWriteIsRefusedBeforeItReportsReady
   EXPECT_NE(run.output.find(db_), std::string::npos) << run.output;
   EXPECT_EQ(run.output.find("ready"), std::string::npos) << run.output;
   EXPECT_EQ(FileBytes(db_), before);
+}
+
+// `--viewing-geometry FILE.json`: a malformed file is refused at start, naming the file, the key
+// and the reason, before the server reports ready or touches the database.
+TEST_F(StartupChecksTest, AMalformedViewingGeometryIsRefusedAtStartNamingTheKey) {
+  const std::string geometry = (dir_ / "geometry.json").string();
+  {
+    std::ofstream out(geometry);
+    out << R"({"p_screen_head_mm": [0, -150, 620], "p_screen_tip_mm": [0, 0, 30]})";
+  }
+  ServerRun run =
+      StartServer(db_, domain_, partition_, "", "--viewing-geometry '" + geometry + "'");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find(geometry + ": p_screen_tip_mm: tips reach the screen"),
+            std::string::npos)
+      << run.output;
+  EXPECT_EQ(run.output.find("ready"), std::string::npos) << run.output;
+  EXPECT_FALSE(std::filesystem::exists(db_)) << "the server created its database first";
+  {
+    std::ofstream out(geometry);
+    out << R"({"viewing_distance": 700})";
+  }
+  run = StartServer(db_, domain_, partition_, "", "--viewing-geometry '" + geometry + "'");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find(geometry + ": viewing_distance: unknown key"), std::string::npos)
+      << run.output;
 }
 
 }  // namespace

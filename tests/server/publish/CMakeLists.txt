@@ -8,3 +8,5 @@ target_include_directories(state_messages_test PRIVATE ${PROJECT_SOURCE_DIR})
 colocate_add_test(colocation_prediction_message_test colocation_prediction_message_test.cpp)
 target_link_libraries(colocation_prediction_message_test PRIVATE colocate_server_publish
                       colocate_calib_visual colocate_calib_geometry)
+colocate_add_test(viewing_geometry_test viewing_geometry_test.cpp)
+target_link_libraries(viewing_geometry_test PRIVATE colocate_server_publish colocate_calib_visual)

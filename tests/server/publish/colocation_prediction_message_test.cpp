@@ -93,6 +93,31 @@ TEST(PredictedColocationMessage, IsTheChainsPredictionFromTheStoredFigures) {
   EXPECT_EQ(PredictedColocationFor(Stages(), WithEyes()).rms_mm(), m.rms_mm());
 }
 
+// The viewing geometry is the workbench's (`colocate-server --viewing-geometry`): a standing
+// user farther from the screen gets another prediction, computed over that geometry and cached
+// under it (the default's cached figure is not served for it, nor its figure for the default).
+TEST(PredictedColocationMessage, AnotherViewingGeometryChangesThePrediction) {
+  const PredictedColocationMsg seated = PredictedColocationFor(Stages(), WithEyes());
+  ASSERT_TRUE(seated.present()) << seated.missing();
+  calib::ColocationGeometry standing;
+  standing.p_screen_head_mm = Eigen::Vector3d(0.0, -300.0, 1100.0);
+  standing.tip_half_extent_mm = Eigen::Vector3d(300.0, 200.0, 80.0);
+  standing.p_screen_tip_mm = Eigen::Vector3d(0.0, 0.0, 250.0);
+  const PredictedColocationMsg far = PredictedColocationFor(Stages(), WithEyes(), standing);
+  ASSERT_TRUE(far.present()) << far.missing();
+  EXPECT_DOUBLE_EQ(far.rms_mm(), calib::PredictColocation(Expected(), standing).rms_mm);
+  EXPECT_GT(std::abs(far.rms_mm() - seated.rms_mm()), 0.01 * seated.rms_mm())
+      << "seated " << seated.rms_mm() << " mm, standing " << far.rms_mm() << " mm";
+  EXPECT_EQ(PredictedColocationFor(Stages(), WithEyes()).rms_mm(), seated.rms_mm());
+  // An invalid geometry is no prediction, named.
+  calib::ColocationGeometry through;
+  through.p_screen_tip_mm.z() = 20.0;
+  const PredictedColocationMsg none = PredictedColocationFor(Stages(), WithEyes(), through);
+  EXPECT_FALSE(none.present());
+  EXPECT_NE(none.missing().find("viewing geometry: p_screen_tip_mm"), std::string::npos)
+      << none.missing();
+}
+
 TEST(PredictedColocationMessage, NamesWhatIsMissingInsteadOfGuessing) {
   UserProfile one_eye = WithEyes();
   one_eye.right_eye().present(false);
