@@ -2,6 +2,7 @@
 // from where the solvers store it, and says which is missing rather than publishing a guess.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <string>
 
 #include "calib/geometry/rotation.hpp"
@@ -105,6 +106,8 @@ TEST(PredictedColocationMessage, AnotherViewingGeometryChangesThePrediction) {
   standing.p_screen_tip_mm = Eigen::Vector3d(0.0, 0.0, 250.0);
   const PredictedColocationMsg far = PredictedColocationFor(Stages(), WithEyes(), standing);
   ASSERT_TRUE(far.present()) << far.missing();
+  std::printf("predicted colocation rms: seated (default) %.2f mm, standing %.2f mm\n",
+              seated.rms_mm(), far.rms_mm());
   EXPECT_DOUBLE_EQ(far.rms_mm(), calib::PredictColocation(Expected(), standing).rms_mm);
   EXPECT_GT(std::abs(far.rms_mm() - seated.rms_mm()), 0.01 * seated.rms_mm())
       << "seated " << seated.rms_mm() << " mm, standing " << far.rms_mm() << " mm";
