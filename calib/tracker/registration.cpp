@@ -18,8 +18,17 @@
 
 namespace colocate::calib {
 
+bool NearSourceDistortion::IsValid(std::string* error) const {
+  namespace c = option_checks;
+  return c::NonNegative(position_mm, "position_mm", error) &&
+         c::NonNegative(rotation_rad, "rotation_rad", error) &&
+         c::Positive(correlation_length_mm, "correlation_length_mm", error);
+}
+
 bool RegistrationOptions::IsValid(std::string* error) const {
   namespace c = option_checks;
+  std::string why;
+  if (!near_distortion.IsValid(&why)) return c::Fail("near_distortion", why, error);
   return c::Positive(near_radius_mm, "near_radius_mm", error) &&
          c::AtLeast(min_near_samples, 3, "min_near_samples", error) &&
          c::Positive(position_sigma_mm, "position_sigma_mm", error) &&
@@ -85,6 +94,28 @@ Eigen::Isometry3d ApplyParameters(const double* x, const Eigen::Matrix3d& R0) {
   X.linear() = ExpRotation(Eigen::Vector3d(x[0], x[1], x[2])) * R0;
   X.translation() = Eigen::Vector3d(x[3], x[4], x[5]);
   return X;
+}
+
+// The weighted residual's Jacobian of one sample (6 x 12: the phantom_transmitter then the
+// stylus_receiver perturbation) at the estimate, where the perturbations are zero.
+Eigen::Matrix<double, 6, 12> WeightedJacobian(const LinkSample& sample,
+                                              const Eigen::Isometry3d& X_phantom_transmitter,
+                                              const Eigen::Isometry3d& X_stylus_receiver,
+                                              const RegistrationOptions& options) {
+  const ceres::AutoDiffCostFunction<LinkResidual, 6, 6, 6> cost(
+      new LinkResidual(sample, X_phantom_transmitter.linear(), X_stylus_receiver.linear(),
+                       options.position_sigma_mm, options.orientation_sigma_rad));
+  double x_pt[6] = {0, 0, 0, 0, 0, 0}, x_sr[6] = {0, 0, 0, 0, 0, 0};
+  Eigen::Map<Eigen::Vector3d>(x_pt + 3) = X_phantom_transmitter.translation();
+  Eigen::Map<Eigen::Vector3d>(x_sr + 3) = X_stylus_receiver.translation();
+  const double* parameters[2] = {x_pt, x_sr};
+  double residual[6];
+  Eigen::Matrix<double, 6, 6, Eigen::RowMajor> j_pt, j_sr;
+  double* jacobians[2] = {j_pt.data(), j_sr.data()};
+  cost.Evaluate(parameters, residual, jacobians);
+  Eigen::Matrix<double, 6, 12> J;
+  J << j_pt, j_sr;
+  return J;
 }
 
 PoseErrorStats ResidualStats(const std::vector<LinkSample>& samples,
@@ -323,18 +354,23 @@ Registration RegisterTracker(const std::vector<LinkSample>& given,
     ceres::Covariance::Options cov_options;
     cov_options.algorithm_type = ceres::DENSE_SVD;
     ceres::Covariance covariance(cov_options);
-    const std::vector<std::pair<const double*, const double*>> blocks = {{x_pt, x_pt},
-                                                                         {x_sr, x_sr}};
+    const std::vector<std::pair<const double*, const double*>> blocks = {
+        {x_pt, x_pt}, {x_sr, x_sr}, {x_pt, x_sr}};
     if (!covariance.Compute(blocks, &problem)) {
       throw std::runtime_error(
           "registration: the covariance is rank deficient; the samples do not determine both "
           "poses (rotate the stylus about more axes)");
     }
-    Eigen::Matrix<double, 6, 6, Eigen::RowMajor> c_pt, c_sr;
+    Eigen::Matrix<double, 6, 6, Eigen::RowMajor> c_pt, c_sr, c_cross;
     covariance.GetCovarianceBlock(x_pt, x_pt, c_pt.data());
     covariance.GetCovarianceBlock(x_sr, x_sr, c_sr.data());
-    reg.std_dev_phantom_transmitter = (c_pt.diagonal() * variance_factor).cwiseSqrt();
-    reg.std_dev_stylus_receiver = (c_sr.diagonal() * variance_factor).cwiseSqrt();
+    covariance.GetCovarianceBlock(x_pt, x_sr, c_cross.data());
+    reg.variance_factor = variance_factor;
+    reg.covariance_white << c_pt, c_cross, c_cross.transpose(), c_sr;
+    reg.covariance_white *= variance_factor;
+    reg.covariance = reg.covariance_white;
+    reg.std_dev_phantom_transmitter = reg.covariance.diagonal().head<6>().cwiseSqrt();
+    reg.std_dev_stylus_receiver = reg.covariance.diagonal().tail<6>().cwiseSqrt();
   }
   reg.X_phantom_transmitter = ApplyParameters(x_pt, R0_pt);
   reg.X_stylus_receiver = ApplyParameters(x_sr, R0_sr);
@@ -342,7 +378,59 @@ Registration RegisterTracker(const std::vector<LinkSample>& given,
   reg.solver_report = summary.BriefReport();
   reg.residuals = ResidualStats(samples, reg.near_indices, reg.X_phantom_transmitter,
                                 reg.X_stylus_receiver, &reg.sample_residuals);
+  if (options.near_distortion.Declared()) {
+    DeclareNearSourceDistortion(samples, options, options.near_distortion, "given", &reg);
+  }
   return reg;
+}
+
+void DeclareNearSourceDistortion(const std::vector<LinkSample>& samples,
+                                 const RegistrationOptions& options,
+                                 const NearSourceDistortion& distortion, const std::string& source,
+                                 Registration* reg) {
+  std::string why;
+  if (!distortion.IsValid(&why)) {
+    throw std::invalid_argument("registration: near_distortion: " + why);
+  }
+  reg->covariance = reg->covariance_white;
+  reg->near_distortion = distortion;
+  reg->near_distortion_source = distortion.Declared() ? source : std::string();
+  if (distortion.Declared() && reg->variance_factor > 0.0) {
+    // The field moves reading i by (b_i, w_i) in the transmitter frame (position, left rotation
+    // vector), which the weighted residual sees as -G_i (b_i, w_i), G_i = diag(I / sigma_p,
+    // R_i^T / sigma_r) (the rotation residual is in the receiver's frame, R_i the reading's
+    // rotation). The estimate moves by H^-1 J^T of that (H = J^T J), so its covariance is
+    // H^-1 (sum_ij k_ij A_i^T A_j) H^-1 with A_i = diag(e_p I, e_r I) G_i^T J_i =
+    // diag(e_p / sigma_p I, e_r / sigma_r R_i) J_i, k_ij the samples' correlation.
+    const Eigen::Matrix<double, 12, 12> H_inverse = reg->covariance_white / reg->variance_factor;
+    const double position_scale = distortion.position_mm / options.position_sigma_mm;
+    const double rotation_scale = distortion.rotation_rad / options.orientation_sigma_rad;
+    std::vector<Eigen::Matrix<double, 6, 12>> A;
+    std::vector<Eigen::Vector3d> p;
+    for (const std::size_t i : reg->near_indices) {
+      const Eigen::Isometry3d& X = samples.at(i).X_transmitter_receiver_measured;
+      const Eigen::Matrix<double, 6, 12> J = WeightedJacobian(
+          samples.at(i), reg->X_phantom_transmitter, reg->X_stylus_receiver, options);
+      Eigen::Matrix<double, 6, 12> Ai;
+      Ai.topRows<3>() = position_scale * J.topRows<3>();
+      Ai.bottomRows<3>() = rotation_scale * X.linear() * J.bottomRows<3>();
+      A.push_back(Ai);
+      p.push_back(X.translation());
+    }
+    const double l2 = distortion.correlation_length_mm * distortion.correlation_length_mm;
+    Eigen::Matrix<double, 12, 12> middle = Eigen::Matrix<double, 12, 12>::Zero();
+    for (std::size_t i = 0; i < A.size(); ++i) {
+      Eigen::Matrix<double, 6, 12> shared = Eigen::Matrix<double, 6, 12>::Zero();
+      for (std::size_t j = 0; j < A.size(); ++j) {
+        const double k = std::exp(-(p[i] - p[j]).squaredNorm() / (2.0 * l2));
+        if (k > 1e-9) shared += k * A[j];
+      }
+      middle += A[i].transpose() * shared;
+    }
+    reg->covariance += H_inverse * middle * H_inverse;
+  }
+  reg->std_dev_phantom_transmitter = reg->covariance.diagonal().head<6>().cwiseSqrt();
+  reg->std_dev_stylus_receiver = reg->covariance.diagonal().tail<6>().cwiseSqrt();
 }
 
 }  // namespace colocate::calib

@@ -10,6 +10,26 @@
 
 namespace colocate::calib {
 
+// The tracker's error at the near-source samples that no residual shows: the distortion left
+// near the source, smooth, so shared by nearby samples, whose rigid part the two poses absorb
+// (a bias, not noise). Modelled as a zero-mean field with per-axis RMS position_mm and
+// rotation_rad (of the reported pose's position and left rotation perturbation), correlated
+// between samples as exp(-d^2 / (2 correlation_length_mm^2)), d the distance between their
+// reported positions. Its effect on the estimate is added to the covariance by the sandwich
+// H^-1 J^T S C S J H^-1 (J the weighted Jacobian of the residuals, S the residual weights, C the
+// field's covariance over the samples). Zero (the default) declares none. Invariant: all three
+// finite, the sizes >= 0, the length > 0.
+struct NearSourceDistortion {
+  double position_mm = 0.0;
+  double rotation_rad = 0.0;
+  // Default 150 mm: about the near-source shell's radius (100-280 mm), over which a field
+  // growing as r^4 and a metal object's bump change by their own size.
+  double correlation_length_mm = 150.0;
+  bool Declared() const { return position_mm > 0.0 || rotation_rad > 0.0; }
+  // False with *error naming the field.
+  bool IsValid(std::string* error) const;
+};
+
 // Options of RegisterTracker.
 struct RegistrationOptions {
   // Samples whose reported receiver position lies within this distance of the transmitter are
@@ -26,6 +46,10 @@ struct RegistrationOptions {
   double orientation_sigma_rad = 0.15 * 3.14159265358979323846 / 180.0;
   HandEyeOptions closed_form;
   int max_iterations = 100;
+  // The near-source distortion declared for the uncertainty (NearSourceDistortion). Default
+  // none here; CalibrateTracker declares one from its own held-out figures unless given
+  // (TrackerCalibrationOptions::near_distortion_from_data).
+  NearSourceDistortion near_distortion;
 
   // False with *error naming the field for a radius, sigma or spread out of range, fewer than
   // 2 near samples or pairs, or fewer than 1 iteration.
@@ -60,6 +84,16 @@ struct Registration {
   Eigen::Isometry3d X_stylus_receiver = Eigen::Isometry3d::Identity();
   Eigen::Matrix<double, 6, 1> std_dev_phantom_transmitter = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Matrix<double, 6, 1> std_dev_stylus_receiver = Eigen::Matrix<double, 6, 1>::Zero();
+  // The whole covariance of both perturbations, (phantom_transmitter, stylus_receiver), each
+  // ordered as the standard deviations (whose squares are its diagonal): the white-noise part
+  // (variance_factor * H^-1) plus the declared near-source distortion's.
+  Eigen::Matrix<double, 12, 12> covariance = Eigen::Matrix<double, 12, 12>::Zero();
+  Eigen::Matrix<double, 12, 12> covariance_white = Eigen::Matrix<double, 12, 12>::Zero();
+  double variance_factor = 1.0;  // weighted residual sum of squares / (6 N - 12)
+  // The near-source distortion included in the covariance (none when not Declared()), and
+  // where its figures came from ("given", or what CalibrateTracker measured them from).
+  NearSourceDistortion near_distortion;
+  std::string near_distortion_source;
   HandEyeResult initial;  // the closed-form guess the solver started from
   double near_radius_mm = 0.0;
   std::vector<std::size_t> near_indices;  // indices of the near-source samples used
@@ -100,5 +134,14 @@ void RefuseLikelyUnitMistakes(const std::vector<LinkSample>& samples);
 // samples, too few near-source samples, or a degenerate link motion.
 Registration RegisterTracker(const std::vector<LinkSample>& samples,
                              const RegistrationOptions& options = {});
+
+// Sets *reg's covariance (and standard deviations) to its white-noise part plus what
+// `distortion` does to the estimate through the near-source samples (reg->near_indices into
+// `samples`, the samples RegisterTracker was given), and records it with `source`. The estimate
+// is unchanged. Throws std::invalid_argument for an invalid distortion.
+void DeclareNearSourceDistortion(const std::vector<LinkSample>& samples,
+                                 const RegistrationOptions& options,
+                                 const NearSourceDistortion& distortion, const std::string& source,
+                                 Registration* reg);
 
 }  // namespace colocate::calib

@@ -234,6 +234,28 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
     }
   }
   result.table = FitCorrectionTable(distortion, table_options, &result.table_fit);
+  {
+    // The distortion the table sees where the registration's samples are.
+    const CorrectionTableView view = result.table->View();
+    ErrorAccumulator per_axis;
+    for (const std::size_t i : reg.near_indices) {
+      const Eigen::Vector3d p = samples[i].X_transmitter_receiver_measured.translation();
+      const CorrectedPose c = view.Correct(p, Eigen::Quaterniond::Identity());
+      per_axis.Add((c.p_transmitter_receiver - p).norm() / std::sqrt(3.0));
+    }
+    result.near_source_correction_mm = per_axis.count() > 0 ? per_axis.Rms() : 0.0;
+  }
+  if (options.near_distortion_from_table && !options.registration.near_distortion.Declared() &&
+      result.near_source_correction_mm > 0.0) {
+    NearSourceDistortion declared = options.registration.near_distortion;
+    declared.position_mm = result.near_source_correction_mm;
+    declared.rotation_rad = 0.0;
+    DeclareNearSourceDistortion(ValidatedLinkSamples(samples), options.registration, declared,
+                                "table: per-axis RMS of the correction at the " +
+                                    std::to_string(reg.near_indices.size()) +
+                                    " near-source samples",
+                                &result.registration);
+  }
   EvaluateCorrection(
       result.table->View(), reg, samples, [](std::size_t) { return true; }, &result.fit_before,
       &result.fit_after, &result.samples_outside_table);
@@ -258,6 +280,15 @@ std::string TrackerCalibration::ToString() const {
   out << (smoothing_trials.empty() ? "" : ")") << "\n"
       << "  held-out samples in the trusted region, corrected by the table fitted without them: "
       << heldout_after.ToString() << " (" << heldout_outside_table << " outside)\n"
+      << "  near-source distortion in the registration's covariance: "
+      << (registration.near_distortion.Declared()
+              ? std::to_string(registration.near_distortion.position_mm) + " mm per axis, " +
+                    std::to_string(RadToDeg(registration.near_distortion.rotation_rad)) +
+                    " deg, correlated over " +
+                    std::to_string(registration.near_distortion.correlation_length_mm) + " mm (" +
+                    registration.near_distortion_source + ")"
+              : std::string("none"))
+      << "\n"
       << "  predicted error away from the data: fitted curvature x " << curvature_scale << " ("
       << (curvature_scale_count > 0 ? "measured by a block cross-validation over " +
                                           std::to_string(curvature_scale_count) + " samples"

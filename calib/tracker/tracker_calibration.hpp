@@ -41,6 +41,17 @@ struct TrackerCalibrationOptions {
   // as a margin and a gap between sampled boxes do). 0 turns it off (or give
   // table.curvature_scale other than 1). Costs one table fit.
   double extrapolation_block_mm = 200.0;
+  // The registration's covariance includes the distortion left at the near-source samples
+  // (NearSourceDistortion): the part the two poses absorb is invisible in the residuals, so the
+  // white-noise covariance alone is too small (mean NEES/6 of X_phantom_transmitter 5.65 over 60
+  // simulated workbenches, registration_uncertainty_test). When registration.near_distortion
+  // declares none and this is true (the default), CalibrateTracker declares the correction the
+  // fitted table applies at the near-source samples' reported positions: its per-axis RMS as
+  // position_mm (the field the table sees there, which the registration left in the samples),
+  // no rotation part (declared too, it made X_stylus_receiver's rotation twice as pessimistic),
+  // correlated over registration.near_distortion.correlation_length_mm. False: the white-noise
+  // covariance only (or the declared one as given).
+  bool near_distortion_from_table = true;
 
   // The stages' own IsValid, holdout_every 0 or >= 2, and (when choosing the smoothing) at
   // least one candidate, each finite and >= 0. False with *error naming the field.
@@ -80,6 +91,9 @@ struct TrackerCalibration {
   // over how many corrected samples of the held-out cubes.
   double curvature_scale = 1.0;
   int curvature_scale_count = 0;
+  // The per-axis RMS (mm) of the table's position correction at the near-source samples, the
+  // near_distortion_from_table figure (computed whether or not it was declared); 0 when none.
+  double near_source_correction_mm = 0.0;
   std::string ToString() const;
 };
 

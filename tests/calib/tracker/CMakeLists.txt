@@ -18,3 +18,7 @@ colocate_add_test(tracker_uncertainty_test tracker_uncertainty_test.cpp)
 target_link_libraries(tracker_uncertainty_test PRIVATE colocate_calib_tracker colocate_sim_tracker)
 colocate_add_test(range_error_test range_error_test.cpp)
 target_link_libraries(range_error_test PRIVATE colocate_calib_tracker)
+# Issue 12: the registration's covariance against the truth over seeded simulations.
+colocate_add_test(tracker_registration_uncertainty_test registration_uncertainty_test.cpp)
+target_link_libraries(tracker_registration_uncertainty_test PRIVATE colocate_calib_tracker
+  colocate_sim_tracker)
