@@ -59,7 +59,17 @@ Json TrackerCalibrationToJson(const calib::TrackerCalibration& cal,
       {"std_dev_convention",
        "X = (exp(dr) R, t + dt): rotation_deg about the parent frame's axes, absolute "
        "translation_mm in the parent frame; from ceres::Covariance scaled by the a-posteriori "
-       "variance factor"},
+       "variance factor, plus the declared near-source distortion's (near_distortion)"},
+      {"near_distortion",
+       {{"model",
+         "a smooth field at the near-source samples, per-axis RMS position_mm and rotation_deg, "
+         "correlated as exp(-d^2 / (2 correlation_length_mm^2)); its effect on the estimate is "
+         "in the covariance"},
+        {"position_mm", reg.near_distortion.position_mm},
+        {"rotation_deg", RadToDeg(reg.near_distortion.rotation_rad)},
+        {"correlation_length_mm", reg.near_distortion.correlation_length_mm},
+        {"source", reg.near_distortion.Declared() ? reg.near_distortion_source
+                                                  : std::string("none declared")}}},
       {"near_source",
        {{"radius_mm", reg.near_radius_mm},
         {"sample_count", reg.near_indices.size()},

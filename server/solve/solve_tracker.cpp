@@ -48,7 +48,11 @@ std::vector<calib::Box3> ParseRegions(const JobOptions& options) {
 
 // Options (options_json): near_mm (default 300), min_near (20), spacing_mm (50), smoothing (0.2),
 // min_support (2), regions (default: the samples' bounding box), position_sigma_mm (0.8),
-// orientation_sigma_deg (0.15), holdout_every (3; 0 = no held-out check).
+// orientation_sigma_deg (0.15), holdout_every (3; 0 = no held-out check), near_distortion_mm,
+// near_distortion_deg and near_distortion_length_mm (the distortion left at the near-source
+// samples declared for the registration's covariance, calib::NearSourceDistortion: per-axis RMS
+// position and rotation, correlation length 150 mm; not given, the table's correction at those
+// samples, position only; either given, as given, 0 and 0 declaring none).
 // Activation: the held-out samples' corrected position RMS (every third sample held out of a
 // second table fit, corrected by it) <= tracker_fit_rms_mm; with holdout_every 0 the in-sample
 // fit's. Never the in-sample figure when a held-out one exists: a table that only reproduces its
@@ -57,7 +61,8 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
   const JobOptions options(
       job.job->options_json,
       {"near_mm", "min_near", "spacing_mm", "smoothing", "min_support", "regions",
-       "position_sigma_mm", "orientation_sigma_deg", "holdout_every", "margin_mm", "fade_mm"});
+       "position_sigma_mm", "orientation_sigma_deg", "holdout_every", "margin_mm", "fade_mm",
+       "near_distortion_mm", "near_distortion_deg", "near_distortion_length_mm"});
   calib::TrackerCalibrationOptions calibration_options;
   auto& registration = calibration_options.registration;
   auto& table = calibration_options.table;
@@ -67,6 +72,17 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       options.Positive("position_sigma_mm", registration.position_sigma_mm);
   registration.orientation_sigma_rad = calib::DegToRad(options.Positive(
       "orientation_sigma_deg", calib::RadToDeg(registration.orientation_sigma_rad)));
+  auto& near = registration.near_distortion;
+  if (options.Has("near_distortion_mm") || options.Has("near_distortion_deg")) {
+    calibration_options.near_distortion_from_table = false;
+    near.position_mm = options.Number("near_distortion_mm", 0.0);
+    if (!(near.position_mm >= 0.0)) options.Fail("near_distortion_mm", "expected a number >= 0");
+    const double near_deg = options.Number("near_distortion_deg", 0.0);
+    if (!(near_deg >= 0.0)) options.Fail("near_distortion_deg", "expected a number >= 0");
+    near.rotation_rad = calib::DegToRad(near_deg);
+  }
+  near.correlation_length_mm =
+      options.Positive("near_distortion_length_mm", near.correlation_length_mm);
   table.spacing_mm = options.Positive("spacing_mm", table.spacing_mm);
   // Given, the smoothing weight is used as it is; not given, it is chosen by cross-validation.
   calibration_options.choose_smoothing = !options.Has("smoothing");

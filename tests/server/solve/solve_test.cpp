@@ -338,6 +338,56 @@ TEST_F(TrackerSolveTest, RegistrationAndTableCorrectHeldOutReadings) {
   EXPECT_LT(corrected_rms, 0.5 * raw_rms);
 }
 
+// Issue 12: the registration's covariance includes the distortion left at the near-source
+// samples; the server stores the declared figure with the result, from the table unless the
+// job's options give it.
+TEST_F(TrackerSolveTest, TheDeclaredNearSourceDistortionIsStoredWithTheResult) {
+  SolveJob job = Job(ResultKind::kTracker, {"link"});
+  const SolveOutcome from_table = Run(job);
+  ASSERT_FALSE(from_table.results.empty()) << from_table.message;
+  const auto& table_near = from_table.results[0].estimate.at("registration").at("near_distortion");
+  EXPECT_GT(table_near.at("position_mm").get<double>(), 0.1);
+  EXPECT_LT(table_near.at("position_mm").get<double>(), 0.4);
+  EXPECT_EQ(table_near.at("rotation_deg").get<double>(), 0.0);
+  EXPECT_EQ(table_near.at("correlation_length_mm").get<double>(), 150.0);
+  EXPECT_EQ(table_near.at("source").get<std::string>().rfind("table: per-axis RMS", 0), 0u)
+      << table_near.dump();
+  auto sd_tx = [](const SolveOutcome& o) {
+    return o.results[0]
+        .estimate.at("registration")
+        .at("X_phantom_transmitter")
+        .at("std_dev")
+        .at("translation_mm")[0]
+        .get<double>();
+  };
+
+  job.options_json = R"({"near_distortion_mm": 0.6, "near_distortion_deg": 0.02})";
+  const SolveOutcome given = Run(job);
+  ASSERT_FALSE(given.results.empty()) << given.message;
+  const auto& given_near = given.results[0].estimate.at("registration").at("near_distortion");
+  EXPECT_EQ(given_near.at("position_mm").get<double>(), 0.6);
+  EXPECT_NEAR(given_near.at("rotation_deg").get<double>(), 0.02, 1e-12);
+  EXPECT_EQ(given_near.at("source").get<std::string>(), "given");
+  EXPECT_GT(sd_tx(given), sd_tx(from_table));
+
+  job.options_json = R"({"near_distortion_mm": 0})";
+  const SolveOutcome none = Run(job);
+  ASSERT_FALSE(none.results.empty()) << none.message;
+  EXPECT_EQ(none.results[0]
+                .estimate.at("registration")
+                .at("near_distortion")
+                .at("source")
+                .get<std::string>(),
+            "none declared");
+  EXPECT_LT(sd_tx(none), sd_tx(from_table));
+
+  job.options_json = R"({"near_distortion_mm": -1})";
+  EXPECT_EQ(Run(job).message, "options_json.near_distortion_mm: expected a number >= 0");
+  job.options_json = R"({"near_distortion_length_mm": 0})";
+  EXPECT_EQ(Run(job).message.rfind("options_json.near_distortion_length_mm: ", 0), 0u)
+      << Run(job).message;
+}
+
 // Issue 12: a table that only reproduces its own samples (no smoothing, cells smaller than the
 // samples' spacing) fits them to hundredths of a millimetre; its held-out samples show what it
 // is, and the gate is on them.
