@@ -22,3 +22,7 @@ target_link_libraries(range_error_test PRIVATE colocate_calib_tracker)
 colocate_add_test(tracker_registration_uncertainty_test registration_uncertainty_test.cpp)
 target_link_libraries(tracker_registration_uncertainty_test PRIVATE colocate_calib_tracker
   colocate_sim_tracker)
+# Issue 12: head readings beyond the table on the demo workbench (clients/sim/workbench).
+colocate_add_test(tracker_head_level_error_test head_level_error_test.cpp)
+target_link_libraries(tracker_head_level_error_test PRIVATE colocate_calib_tracker
+  colocate_sim_workbench)
