@@ -47,8 +47,8 @@ struct RegistrationOptions {
   HandEyeOptions closed_form;
   int max_iterations = 100;
   // The near-source distortion declared for the uncertainty (NearSourceDistortion). Default
-  // none here; CalibrateTracker declares one from its own held-out figures unless given
-  // (TrackerCalibrationOptions::near_distortion_from_data).
+  // none here; CalibrateTracker declares its table's correction at the near-source samples
+  // unless one is given (TrackerCalibrationOptions::near_distortion_from_table).
   NearSourceDistortion near_distortion;
 
   // False with *error naming the field for a radius, sigma or spread out of range, fewer than
@@ -78,7 +78,7 @@ struct PoseErrorStats {
 // rotations (rad) about the parent frame's axes and absolute translations (mm) in the parent
 // frame, ordered (rx, ry, rz, tx, ty, tz) -- the solver's own parameterisation. They come from
 // ceres::Covariance scaled by the a-posteriori variance factor (weighted residual sum of squares /
-// (residuals - 12)).
+// (residuals - 12)), plus the declared near-source distortion's (DeclareNearSourceDistortion).
 struct Registration {
   Eigen::Isometry3d X_phantom_transmitter = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_stylus_receiver = Eigen::Isometry3d::Identity();

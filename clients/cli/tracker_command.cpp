@@ -65,6 +65,13 @@ int RunCalibrate(const std::vector<std::string>& argv) {
        "the acceptance checks (default 3; 0 = no held-out check, the in-sample fit is checked)"},
       {"max-position-rms-mm", "MM",
        "accepted when the held-out corrected position RMS is at most this (default 2.0)"},
+      {"near-distortion-mm", "MM",
+       "the distortion left at the near-source samples (per-axis RMS) declared for the "
+       "registration's covariance (default: the table's correction there; 0 = none)"},
+      {"near-distortion-deg", "DEG",
+       "the same for the orientation (per-axis RMS; default 0, or none with the table's figure)"},
+      {"near-distortion-length-mm", "L",
+       "the distance over which that distortion decorrelates (default 150)"},
       {"out", "TRACKER.json", "the calibration file to write"},
       {"json", "", "print the summary as JSON on stdout"},
   };
@@ -113,6 +120,19 @@ int RunCalibrate(const std::vector<std::string>& argv) {
                      std::to_string(holdout_every));
   }
   options.holdout_every = static_cast<int>(holdout_every);
+  calib::NearSourceDistortion& near = options.registration.near_distortion;
+  if (args.Has("near-distortion-mm") || args.Has("near-distortion-deg")) {
+    options.near_distortion_from_table = false;
+    near.position_mm = args.Number("near-distortion-mm", 0.0);
+    near.rotation_rad = calib::DegToRad(args.Number("near-distortion-deg", 0.0));
+    if (!(near.position_mm >= 0) || !(near.rotation_rad >= 0)) {
+      throw UsageError("--near-distortion-mm and --near-distortion-deg must be numbers >= 0");
+    }
+  }
+  near.correlation_length_mm = args.Number("near-distortion-length-mm", near.correlation_length_mm);
+  if (!(near.correlation_length_mm > 0)) {
+    throw UsageError("--near-distortion-length-mm must be a positive number of mm");
+  }
   calib::TrackerAcceptanceLimits limits;
   limits.max_position_rms_mm = args.Number("max-position-rms-mm", limits.max_position_rms_mm);
   if (!(limits.max_position_rms_mm > 0)) {

@@ -41,6 +41,26 @@ TEST_F(TrackerCliTest, SimulateCalibrateCorrectEndToEnd) {
     d2 += d * d;
   }
   EXPECT_LT(std::sqrt(d2), 0.5);  // registration within half a millimetre of the truth
+  // Issue 12: the registration's covariance includes the distortion left near the source,
+  // by default the table's correction there, stored with its source; given, as given.
+  const auto& near = cal["registration"]["near_distortion"];
+  EXPECT_GT(near["position_mm"].get<double>(), 0.0);
+  EXPECT_EQ(near["source"].get<std::string>().rfind("table: ", 0), 0u) << near.dump();
+  ASSERT_EQ(Run("tracker calibrate --samples LINK.csv --near-mm 280 --near-distortion-mm 0.4 "
+                "--out GIVEN.json",
+                &out),
+            0)
+      << out;
+  const colocate::io::Json given = colocate::io::ReadJsonFile(Path("GIVEN.json"));
+  EXPECT_EQ(given["registration"]["near_distortion"]["position_mm"], 0.4);
+  EXPECT_EQ(given["registration"]["near_distortion"]["source"], "given");
+  EXPECT_EQ(
+      Run("tracker calibrate --samples LINK.csv --near-distortion-length-mm 0 --out X.json", &out),
+      2)
+      << out;
+  EXPECT_NE(out.find("--near-distortion-length-mm must be a positive number of mm"),
+            std::string::npos)
+      << out;
 
   // HELD.csv carries stylus columns too; correct uses only tracker_* and ignores the rest.
   ASSERT_EQ(Run("tracker correct --calibration TRACKER.json --poses HELD.csv --frame phantom "
