@@ -133,6 +133,15 @@ void GridStage::Refit() {
     kinematics_.grid_poses = summary.grid_poses;
     condition_ = summary.observability.condition_number;
     weakest_ = summary.observability.weakest;
+    const int only = OnlyGrid();
+    bool grid_done = only > 0 && one_grid_condition_ == 0.0;
+    for (std::size_t i = 0; i < points_.size() && grid_done; ++i) {
+      if (points_[i].grid == only && !touches_[i]) grid_done = false;
+    }
+    if (grid_done) {  // this grid's every point touched, no other grid yet
+      one_grid_condition_ = condition_;
+      one_grid_weakest_ = weakest_;
+    }
   } catch (const std::invalid_argument& e) {
     fitted_ = false;
     fit_error_ = e.what();
@@ -176,6 +185,19 @@ void GridStage::Propose() {
     for (const auto& s : samples_) {
       if (s.grid == 1 || kinematics_.grid_poses.count(s.grid)) fit.push_back(s);
     }
+    // One grid so far: what that grid gives with every point touched.
+    grid_floor_ = 0.0;
+    if (const int only = OnlyGrid(); only > 0) {
+      std::vector<calib::GridSample> whole = fit;
+      for (const auto& c : candidates) {
+        if (c.grid == only) whole.push_back(c);
+      }
+      if (whole.size() > fit.size()) {
+        const calib::ObservabilityReport floor = calib::RankGridPoints(kinematics_, whole, {}).now;
+        grid_floor_ = floor.condition_number;
+        floor_weakest_ = floor.weakest;
+      }
+    }
     if (!candidates.empty()) {
       const calib::GridPointRanking ranking = calib::RankGridPoints(kinematics_, fit, candidates);
       // Points of a grid whose pose is not known yet cannot be ranked: they come once the
@@ -208,6 +230,24 @@ void GridStage::Propose() {
   }
 }
 
+int GridStage::OnlyGrid() const {
+  if (samples_.empty()) return 0;
+  for (const auto& s : samples_) {
+    if (s.grid != samples_.front().grid) return 0;
+  }
+  return samples_.front().grid;
+}
+
+bool GridStage::OneGridShort() const {
+  if (!fitted_ || OnlyGrid() == 0) return false;
+  return one_grid_condition_ >= options_.max_condition || grid_floor_ >= options_.max_condition;
+}
+
+bool GridStage::HasOtherGrid(int grid) const {
+  return std::any_of(points_.begin(), points_.end(),
+                     [&](const GridPoint& p) { return p.grid != grid; });
+}
+
 bool GridStage::Met() const {
   const long touched = static_cast<long>(
       std::count_if(touches_.begin(), touches_.end(), [](int t) { return t > 0; }));
@@ -221,6 +261,12 @@ json GridStage::Coverage() const {
   const long touched = static_cast<long>(
       std::count_if(touches_.begin(), touches_.end(), [](int t) { return t > 0; }));
   const GridPoint& next = points_[static_cast<std::size_t>(target_)];
+  const int only = OnlyGrid();
+  const bool short_of_gate = !Met() && OneGridShort();
+  // Sent to a grid none of whose points is touched yet, because the one touched cannot do.
+  const int move_to_grid =
+      short_of_gate && next.grid != only && one_grid_condition_ > 0 ? next.grid : 0;
+  const bool needs_second_grid = short_of_gate && !HasOtherGrid(only) && one_grid_condition_ > 0;
   json weakest = json::array();
   for (std::size_t i = 0; i < weakest_.names.size(); ++i) {
     weakest.push_back({{"name", weakest_.names[i]}, {"component", weakest_.components[i]}});
@@ -236,7 +282,11 @@ json GridStage::Coverage() const {
           {"next_point", target_},
           {"next_grid", next.grid},
           {"next_q_mm", Vec(next.p_grid)},
-          {"next_condition", target_condition_ > 0 ? json(target_condition_) : json()}};
+          {"next_condition", target_condition_ > 0 ? json(target_condition_) : json()},
+          {"grid_floor", grid_floor_ > 0 ? json(grid_floor_) : json()},
+          {"one_grid_condition", one_grid_condition_ > 0 ? json(one_grid_condition_) : json()},
+          {"move_to_grid", move_to_grid > 0 ? json(move_to_grid) : json()},
+          {"needs_second_grid", needs_second_grid}};
 }
 
 std::string GridStage::Progress() const {
@@ -263,6 +313,32 @@ std::string GridStage::Advice() const {
                      std::to_string(static_cast<long>(points_.size()) - touched) + " left";
   if (target_condition_ > 0) text += "; condition number then " + Fixed(target_condition_, 0);
   text += ")";
+  const int only = OnlyGrid();
+  if (OneGridShort()) {
+    const bool measured = one_grid_condition_ > 0;
+    const std::string alone =
+        "grid " + std::to_string(only) + " alone cannot reach the gate of " +
+        Fixed(options_.max_condition, 0) + ": condition number " +
+        Fixed(measured ? one_grid_condition_ : grid_floor_, 0) +
+        (measured ? " with its every point" : " predicted with its every point") +
+        ", weakest direction " + (measured ? one_grid_weakest_ : floor_weakest_).ToString();
+    if (next.grid != only && measured) {
+      return alone + ". Move to grid " + std::to_string(next.grid) +
+             " (the second grid, nearly perpendicular to the bench, paper 6): " + text;
+    }
+    if (!HasOtherGrid(only) && measured) {
+      return alone +
+             ". Place a second grid nearly perpendicular to the bench and add its points to the "
+             "grid file as grid " +
+             std::to_string(only + 1) + " (paper 6); until then: " + text +
+             ", touching it again with the stylus turned differently";
+    }
+    text += "; " + alone +
+            (HasOtherGrid(only)
+                 ? ": grid " + std::to_string(only) + "'s points first, then the next grid"
+                 : "");
+    return text;
+  }
   if (touched == static_cast<long>(points_.size())) {
     text +=
         ": every point is touched but the condition number is above the gate; touch it again "

@@ -67,6 +67,15 @@ struct GridStageOptions {
 // nearest sample so far). Before a fit is possible, the untouched point farthest from those
 // touched (grid 1 first). Requirement: every point touched (or options.min_touched samples) and
 // the condition number below options.max_condition.
+//
+// One grid and its limit (paper 6: the bench grid alone gave more than 150, a second grid nearly
+// perpendicular to the bench brought it to 70): while every sample is on one grid, the stage also
+// predicts the condition number with every point of that grid touched (grid_floor). When that, or
+// the grid's measured number once all its points are touched (one_grid_condition), is at or above
+// the gate, the advice says that this grid alone cannot reach the gate, names the weakest
+// direction, and sends the user to the next grid (move_to_grid) once the current one is done; a
+// file with a single grid is told to add a second one nearly perpendicular to the bench
+// (needs_second_grid).
 class GridStage : public ArmStage {
  public:
   GridStage(std::vector<GridPoint> points, calib::PhantomModel model,
@@ -87,10 +96,18 @@ class GridStage : public ArmStage {
   void Restore(int point, const JointReadings& psi_rad);
   int target() const { return target_; }
   double condition_number() const { return condition_; }
+  // The condition number measured with every point of the first grid touched and no other grid
+  // yet (0 until then).
+  double one_grid_condition() const { return one_grid_condition_; }
 
  private:
   void Refit();
   void Propose();
+  // The one grid every sample is on, or 0 (none yet, or several).
+  int OnlyGrid() const;
+  // Whether the grid every sample is on is known (measured or predicted) not to reach the gate.
+  bool OneGridShort() const;
+  bool HasOtherGrid(int grid) const;
   std::vector<GridPoint> points_;
   std::vector<int> touches_;
   calib::PhantomModel model_;
@@ -106,6 +123,12 @@ class GridStage : public ArmStage {
   double condition_ = 0.0;
   calib::UnidentifiableCombination weakest_;
   double target_condition_ = 0.0;  // the condition number predicted with the target touched
+  // While the samples are on one grid: the condition number predicted with every point of that
+  // grid touched (0: not evaluated), and the weakest direction then.
+  double grid_floor_ = 0.0;
+  calib::UnidentifiableCombination floor_weakest_;
+  double one_grid_condition_ = 0.0;
+  calib::UnidentifiableCombination one_grid_weakest_;
 };
 
 // Screen registration (paper 4.1) from the arm: the probe tip on each marker in turn (screen
