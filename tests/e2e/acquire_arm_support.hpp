@@ -8,12 +8,16 @@
 #include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <fstream>
+#include <map>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "clients/sim/phantom/joint_stream_sim.hpp"
+#include "clients/sim/phantom/phantom_simulator.hpp"
 #include "tests/e2e/service_cli_fixture.hpp"
 
 namespace colocate::testing_arm {
@@ -141,5 +145,123 @@ inline sim::ArmTrajectory HoldEach(std::vector<calib::JointAngles> poses) {
     return a;
   };
 }
+
+// The simulated workbench with its bench nearer the arm (its centre 400 mm in front of the base
+// and 300 mm below it instead of 520 and 380): the arrangement in which the scaled condition
+// number follows the paper's pattern, the bench grid alone above 150 and both grids below 100
+// (165-207 and 93-99 for seeds 1-5, every point once). With the default bench the base row's
+// weakest direction (d0, d1, alpha0), which only grid 1 constrains, keeps both grids near 115-130.
+inline sim::PhantomSimulatorOptions NearBenchScene(std::uint32_t seed) {
+  sim::PhantomSimulatorOptions options;
+  options.seed = seed;
+  options.bench_center_x_mm = 400.0;
+  options.bench_center_z_mm = -300.0;
+  return options;
+}
+
+// What a guided grid acquisition gave: acquire's exit code, its output (stdout and stderr) and
+// its JSON events.
+struct GuidedGridRun {
+  int code = -1;
+  std::string out;
+  std::vector<json> events;
+};
+
+// The simulated user of `colocate acquire --kind phantom-grid`: reads acquire's JSON events and
+// moves the simulated arm (over loopback TCP) to every point a guidance event names, holding it
+// there: the first touch of a point is the simulator's own sample of it (its placement error
+// included), a later one another reach with the stylus turned otherwise (0.3 mm placement noise
+// per axis). `touches` counts the touches per point index of the guidance.
+class GuidedGridUser {
+ public:
+  explicit GuidedGridUser(const sim::PhantomSimulator& phantom) : phantom_(phantom) {}
+  // Runs `command` (acquire ... --json --auto, without --phantom) with the arm's stream appended
+  // as --phantom tcp:127.0.0.1:PORT. With stop_after > 0 the arm's stream closes after that many
+  // samples. With wrong_at > 0 the user first touches another grid point after that many samples,
+  // and the right one once acquire refuses it.
+  GuidedGridRun Run(const std::string& command, const std::string& stderr_path,
+                    std::size_t stop_after = 0, std::size_t wrong_at = 0) {
+    const auto& data = phantom_.data();
+    calib::JointAngles current = data.samples[0].psi_rad, target = current;
+    auto arm = std::make_unique<sim::DrivenArmStream>(
+        [&](std::uint64_t frame) {
+          sim::ArmSample a;
+          a.psi_rad = target;
+          const std::uint64_t in = frame % (kHold + kMove);
+          if (in < kMove) {
+            const double t = static_cast<double>(in + 1) / (kMove + 1);
+            for (std::size_t j = 0; j < 6; ++j) {
+              a.psi_rad[j] = current[j] + t * (target[j] - current[j]);
+            }
+          }
+          return a;
+        },
+        sim::ArmStreamOptions{});
+    LiveClient acquire(command + " --phantom tcp:127.0.0.1:" + std::to_string(arm->port()),
+                       stderr_path);
+    std::size_t samples = 0;
+    int guided = 0;
+    std::optional<calib::JointAngles> right;  // where the user should have gone
+    const auto move_to = [&](const calib::JointAngles& psi) {
+      current = target;
+      target = psi;
+      for (std::uint64_t f = 0; f < kHold + kMove; ++f) arm->Send(k_++);
+    };
+    while (auto e = acquire.Next()) {
+      const std::string name = e->value("event", "");
+      if (name == "sample" && ++samples == stop_after) break;
+      if (name == "refused" && right) {
+        move_to(*right);
+        right.reset();
+        continue;
+      }
+      if (name != "guidance" || e->value("message", "") == "requirement met") continue;
+      const int point = e->value("next_point", -1), grid = e->value("next_grid", 0);
+      const auto q = (*e)["next_q_mm"].get<std::array<double, 3>>();
+      const Eigen::Vector3d p_grid(q[0], q[1], q[2]);
+      calib::JointAngles psi{};
+      bool found = false;
+      for (const auto& s : data.samples) {
+        if (!touches[point] && s.grid == grid && (s.p_grid - p_grid).norm() < 1e-6) {
+          psi = s.psi_rad, found = true;
+        }
+      }
+      const Eigen::Isometry3d& X = data.true_grid_poses.at(grid);
+      std::normal_distribution<double> noise(0.0, 0.3);
+      for (int attempt = 0; attempt < 20 && !found; ++attempt) {
+        const Eigen::Vector3d p =
+            X * p_grid + Eigen::Vector3d(noise(rng_), noise(rng_), noise(rng_));
+        if (const auto reached = phantom_.Reach(p, X.linear().col(2), rng_)) {
+          psi = phantom_.DeviceReadings(*reached), found = true;
+        }
+      }
+      EXPECT_TRUE(found) << "cannot reach point " << point;
+      ++touches[point];
+      if (wrong_at > 0 && samples == wrong_at) {
+        // The simulator's touch of the next point in its list instead (127 mm or more away).
+        std::size_t i = 0;
+        while ((data.samples[i].p_grid - p_grid).norm() > 1e-6 || data.samples[i].grid != grid) ++i;
+        right = psi;
+        psi = data.samples[(i + 1) % data.samples.size()].psi_rad;
+        wrong_at = 0;
+      }
+      move_to(psi);
+      if (++guided > 400) break;
+    }
+    arm.reset();  // the stream closes
+    GuidedGridRun run;
+    run.code = acquire.Wait();
+    std::ifstream err(stderr_path);
+    run.out = acquire.output() + std::string(std::istreambuf_iterator<char>(err), {});
+    run.events = Events(acquire.output());
+    return run;
+  }
+  std::map<int, int> touches;
+
+ private:
+  const sim::PhantomSimulator& phantom_;
+  std::mt19937 rng_{5};
+  std::uint64_t k_ = 0;
+};
 
 }  // namespace colocate::testing_arm

@@ -3,6 +3,7 @@
 // point each one names. Then a cut stream and its resumption (the journal), and the chain on
 // from the acquired PHANToM: the screen and the world frame acquired from the arm too.
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <optional>
@@ -21,13 +22,27 @@ namespace {
 
 using namespace testing_arm;  // NOLINT
 
+// What the second-grid test checks of one guided run with the default gate: the guidance
+// moved the user to grid 2 with grid 1 complete and above the gate (naming the weakest
+// direction), the stage ended by itself below 100 before --max-samples, solved and active.
+struct GridGuidedRunCheck {
+  double one_grid = 0.0, two_grids = 0.0, rms_mm = 0.0;
+  std::size_t samples = 0;
+  int grid1_points = 0;
+};
+
 class AcquireGridCliTest : public AcquireArmCliTest {
  protected:
   void SetUp() override {
     AcquireArmCliTest::SetUp();
     sim::PhantomSimulatorOptions options;
     options.seed = 1;
+    Scene(options);
+  }
+  // The simulated workbench and its files: GRIDS.csv (both grids), MODEL.json.
+  void Scene(const sim::PhantomSimulatorOptions& options) {
     phantom_ = std::make_unique<sim::PhantomSimulator>(options);
+    user_ = std::make_unique<GuidedGridUser>(*phantom_);
     io::CsvWriter grids({"grid", "qx_mm", "qy_mm", "qz_mm"});
     for (const auto& s : data().samples) {
       grids.AddRow({static_cast<double>(s.grid), s.p_grid.x(), s.p_grid.y(), s.p_grid.z()});
@@ -37,95 +52,16 @@ class AcquireGridCliTest : public AcquireArmCliTest {
   }
   const sim::SimulatedPhantomData& data() const { return phantom_->data(); }
 
-  struct Run {
-    int code = -1;
-    std::string out;
-    std::vector<json> events;
-  };
-  // Runs `acquire --kind phantom-grid ARGUMENTS --phantom tcp:...` and, as the user, moves the
-  // arm to every point a guidance event names and holds it there: the first touch of a point is
-  // the simulator's own sample of it (its placement error included), a later one another reach
-  // with the stylus turned otherwise. With stop_after > 0 the arm's stream closes after that
-  // many samples. With wrong_at > 0 the user first touches another grid point after that many
-  // samples, and the right one once acquire refuses it.
-  Run Guided(const std::string& arguments, std::size_t stop_after = 0, std::size_t wrong_at = 0) {
-    calib::JointAngles current = data().samples[0].psi_rad, target = current;
-    auto arm = std::make_unique<sim::DrivenArmStream>(
-        [&](std::uint64_t frame) {
-          sim::ArmSample a;
-          a.psi_rad = target;
-          const std::uint64_t in = frame % (kHold + kMove);
-          if (in < kMove) {
-            const double t = static_cast<double>(in + 1) / (kMove + 1);
-            for (std::size_t j = 0; j < 6; ++j) {
-              a.psi_rad[j] = current[j] + t * (target[j] - current[j]);
-            }
-          }
-          return a;
-        },
-        sim::ArmStreamOptions{});
-    LiveClient acquire(
+  // Runs `acquire --kind phantom-grid ARGUMENTS` with the simulated user following its guidance
+  // (GuidedGridUser: stop_after, wrong_at).
+  GuidedGridRun Guided(const std::string& arguments, std::size_t stop_after = 0,
+                       std::size_t wrong_at = 0) {
+    return user_->Run(
         Command("acquire --kind phantom-grid --auto --json --still-s 0.1 --grid " +
-                Path("GRIDS.csv") + " --model " + Path("MODEL.json") + " " + arguments +
-                " --phantom tcp:127.0.0.1:" + std::to_string(arm->port())),
-        Path("acquire.err"));
-    std::size_t samples = 0;
-    int guided = 0;
-    std::optional<calib::JointAngles> right;  // where the user should have gone
-    const auto move_to = [&](const calib::JointAngles& psi) {
-      current = target;
-      target = psi;
-      for (std::uint64_t f = 0; f < kHold + kMove; ++f) arm->Send(k_++);
-    };
-    while (auto e = acquire.Next()) {
-      const std::string name = e->value("event", "");
-      if (name == "sample" && ++samples == stop_after) break;
-      if (name == "refused" && right) {
-        move_to(*right);
-        right.reset();
-        continue;
-      }
-      if (name != "guidance" || e->value("message", "") == "requirement met") continue;
-      const int point = e->value("next_point", -1), grid = e->value("next_grid", 0);
-      const auto q = (*e)["next_q_mm"].get<std::array<double, 3>>();
-      const Eigen::Vector3d p_grid(q[0], q[1], q[2]);
-      calib::JointAngles psi{};
-      bool found = false;
-      for (const auto& s : data().samples) {
-        if (!touches_[point] && s.grid == grid && (s.p_grid - p_grid).norm() < 1e-6) {
-          psi = s.psi_rad, found = true;
-        }
-      }
-      const Eigen::Isometry3d& X = data().true_grid_poses.at(grid);
-      std::normal_distribution<double> noise(0.0, 0.3);
-      for (int attempt = 0; attempt < 20 && !found; ++attempt) {
-        const Eigen::Vector3d p =
-            X * p_grid + Eigen::Vector3d(noise(rng_), noise(rng_), noise(rng_));
-        if (const auto reached = phantom_->Reach(p, X.linear().col(2), rng_)) {
-          psi = phantom_->DeviceReadings(*reached), found = true;
-        }
-      }
-      EXPECT_TRUE(found) << "cannot reach point " << point;
-      ++touches_[point];
-      if (wrong_at > 0 && samples == wrong_at) {
-        // The simulator's touch of the next point in its list instead (127 mm or more away).
-        std::size_t i = 0;
-        while ((data().samples[i].p_grid - p_grid).norm() > 1e-6 || data().samples[i].grid != grid)
-          ++i;
-        right = psi;
-        psi = data().samples[(i + 1) % data().samples.size()].psi_rad;
-        wrong_at = 0;
-      }
-      move_to(psi);
-      if (++guided > 400) break;
-    }
-    arm.reset();  // the stream closes
-    Run run;
-    run.code = acquire.Wait();
-    run.out = acquire.output() + Read("acquire.err");
-    run.events = Events(acquire.output());
-    return run;
+                Path("GRIDS.csv") + " --model " + Path("MODEL.json") + " " + arguments),
+        Path("acquire.err"), stop_after, wrong_at);
   }
+  std::map<int, int>& touches() { return user_->touches; }
 
   double TruthRms(const json& solved) const {
     const json result = ClientJson("result get " + std::to_string(solved.value("result_id", 0)));
@@ -134,10 +70,10 @@ class AcquireGridCliTest : public AcquireArmCliTest {
     return calib::ComputeErrorMetrics(phantom_->TruthDistances(model.table, 200, 7)).rms_mm;
   }
 
+  GridGuidedRunCheck CheckSecondGrid(const GuidedGridRun& run) const;
+
   std::unique_ptr<sim::PhantomSimulator> phantom_;
-  std::map<int, int> touches_;
-  std::mt19937 rng_{5};
-  std::uint64_t k_ = 0;
+  std::unique_ptr<GuidedGridUser> user_;
 };
 
 std::vector<double> Conditions(const std::vector<json>& samples) {
@@ -148,6 +84,52 @@ std::vector<double> Conditions(const std::vector<json>& samples) {
   return out;
 }
 
+GridGuidedRunCheck AcquireGridCliTest::CheckSecondGrid(const GuidedGridRun& run) const {
+  GridGuidedRunCheck check;
+  EXPECT_EQ(run.code, 0) << run.out;
+  int grid1 = 0;
+  for (const auto& s : data().samples) grid1 += s.grid == 1 ? 1 : 0;
+  check.grid1_points = grid1;
+  // The guidance that sends the user to grid 2: right after grid 1's last point, with grid 1's
+  // own condition number above the gate and its weakest direction named.
+  const auto guidance = OfType(run.events, "guidance");
+  const auto move = std::find_if(guidance.begin(), guidance.end(), [](const json& g) {
+    return g["move_to_grid"].is_number() && g["move_to_grid"].get<int>() == 2;
+  });
+  EXPECT_NE(move, guidance.end()) << "the guidance never sent the user to grid 2:\n" << run.out;
+  if (move != guidance.end()) {
+    EXPECT_EQ(move->value("touched", -1), grid1) << move->dump();
+    EXPECT_EQ(move->value("next_grid", -1), 2) << move->dump();
+    const std::string message = move->value("message", "");
+    EXPECT_NE(message.find("grid 1 alone cannot reach the gate of 100"), std::string::npos)
+        << message;
+    EXPECT_NE(message.find("Move to grid 2"), std::string::npos) << message;
+    EXPECT_NE(message.find("weakest direction"), std::string::npos) << message;
+    std::printf("guidance: %s\n", message.c_str());
+    check.one_grid = move->value("one_grid_condition", 0.0);
+  }
+  EXPECT_GT(check.one_grid, 100.0);
+  const auto samples = OfType(run.events, "sample");
+  check.samples = samples.size();
+  EXPECT_LT(samples.size(), 3 * data().samples.size()) << "ended by itself, before --max-samples";
+  if (!samples.empty()) {
+    const json& last = samples.back();
+    EXPECT_EQ(last.value("remaining", -1), 0) << last.dump();
+    check.two_grids =
+        last["condition_number"].is_number() ? last.value("condition_number", 0.0) : 1e9;
+    EXPECT_EQ(last.value("one_grid_condition", 0.0), check.one_grid) << last.dump();
+  }
+  EXPECT_LT(check.two_grids, 100.0);
+  const auto solved = OfType(run.events, "solved");
+  EXPECT_EQ(solved.size(), 1u) << run.out;
+  if (!solved.empty()) {
+    EXPECT_EQ(solved[0].value("lifecycle", ""), "active") << solved[0].dump();
+    check.rms_mm = TruthRms(solved[0]);
+    EXPECT_LT(check.rms_mm, 1.0);
+  }
+  return check;
+}
+
 // Every point touched and the condition number below the gate: the stage ends by itself, before
 // --max-samples (3 x the points), solved, active and accurate against the simulator's truth.
 // The gate is 120 here, not the paper's 100: this scene (the simulator's bench tilted 40
@@ -155,7 +137,7 @@ std::vector<double> Conditions(const std::vector<json>& samples) {
 // however often the points are touched again (with 100 the stage runs to --max-samples and
 // still solves).
 TEST_F(AcquireGridCliTest, FollowingTheGuidanceIsSolvedActiveAndAccurate) {
-  const Run run = Guided("--session grid --max-condition 120", 0, 30);
+  const GuidedGridRun run = Guided("--session grid --max-condition 120", 0, 30);
   ASSERT_EQ(run.code, 0) << run.out;
   const auto samples = OfType(run.events, "sample");
   const auto solved = OfType(run.events, "solved");
@@ -163,7 +145,7 @@ TEST_F(AcquireGridCliTest, FollowingTheGuidanceIsSolvedActiveAndAccurate) {
   EXPECT_EQ(solved[0].value("lifecycle", ""), "active") << solved[0].dump();
   const json& last = samples.back();
   EXPECT_EQ(last.value("remaining", -1), 0) << last.dump();
-  EXPECT_EQ(touches_.size(), data().samples.size());
+  EXPECT_EQ(touches().size(), data().samples.size());
   EXPECT_LT(samples.size(), 3 * data().samples.size());
   const std::vector<double> conditions = Conditions(samples);
   ASSERT_FALSE(conditions.empty());
@@ -184,22 +166,75 @@ TEST_F(AcquireGridCliTest, FollowingTheGuidanceIsSolvedActiveAndAccurate) {
   EXPECT_LT(rms, 1.0);
 }
 
-// With the paper's gate of 100, which this scene never reaches, the stage does not end by
-// itself: it runs to --max-samples (3 x the points by default), still proposing the re-touch
-// that lowers the number most, and then solves (active: the server's refusal is at 200).
+// With the paper's gate of 100, which this scene (the default bench) never reaches even with
+// both grids, the stage does not end by itself: the guidance still moves the user to grid 2 once
+// grid 1 is done (grid 1 alone is above the gate), then it runs to --max-samples (3 x the points
+// by default), proposing the re-touch that lowers the number most, and then solves (active: the
+// server's refusal is at 200).
 TEST_F(AcquireGridCliTest, AGateNeverReachedRunsToMaxSamplesAndStillSolves) {
-  const Run run = Guided("--session grid100");
+  const GuidedGridRun run = Guided("--session grid100");
   ASSERT_EQ(run.code, 0) << run.out;
   const auto samples = OfType(run.events, "sample");
   EXPECT_EQ(samples.size(), 3 * data().samples.size());
   const std::vector<double> conditions = Conditions(samples);
   ASSERT_FALSE(conditions.empty());
   EXPECT_GT(conditions.back(), 100.0);
+  const json& last = samples.back();
+  ASSERT_TRUE(last["one_grid_condition"].is_number()) << last.dump();
+  EXPECT_GT(last.value("one_grid_condition", 0.0), 150.0) << "the paper: above 150";
   const auto solved = OfType(run.events, "solved");
   ASSERT_EQ(solved.size(), 1u) << run.out;
   EXPECT_EQ(solved[0].value("lifecycle", ""), "active") << solved[0].dump();
-  std::printf("gate 100: %zu samples, condition number %.0f at the end\n", samples.size(),
-              conditions.back());
+  std::printf(
+      "gate 100, default bench: condition number %.0f with grid 1 alone, %.0f with both grids "
+      "after %zu samples\n",
+      last.value("one_grid_condition", 0.0), conditions.back(), samples.size());
+}
+
+// A grid file with one grid only (--grid-id 1): once every point is touched and the condition
+// number is still above the gate, the guidance asks for a second grid nearly perpendicular to
+// the bench, naming the weakest direction, and goes on with re-touches meanwhile; at
+// --max-samples it solves, and the server keeps the result as a candidate (exit 3: its
+// condition number is above the acceptance limit of 200), saying the same.
+TEST_F(AcquireGridCliTest, OneGridAloneAsksForASecondGrid) {
+  int grid1 = 0;
+  for (const auto& s : data().samples) grid1 += s.grid == 1 ? 1 : 0;
+  const GuidedGridRun run =
+      Guided("--session one --grid-id 1 --max-samples " + std::to_string(grid1 + 2));
+  EXPECT_EQ(run.code, 3) << run.out;
+  const auto solved = OfType(run.events, "solved");
+  ASSERT_EQ(solved.size(), 1u) << run.out;
+  EXPECT_EQ(solved[0].value("lifecycle", ""), "candidate") << solved[0].dump();
+  EXPECT_NE(solved[0].value("lifecycle_reason", "").find("second grid"), std::string::npos)
+      << solved[0].dump();
+  const auto guidance = OfType(run.events, "guidance");
+  const auto ask = std::find_if(guidance.begin(), guidance.end(),
+                                [](const json& g) { return g.value("needs_second_grid", false); });
+  ASSERT_NE(ask, guidance.end()) << run.out;
+  EXPECT_EQ(ask->value("touched", -1), grid1) << ask->dump();
+  const std::string message = ask->value("message", "");
+  EXPECT_NE(message.find("Place a second grid nearly perpendicular to the bench"),
+            std::string::npos)
+      << message;
+  EXPECT_NE(message.find("weakest direction"), std::string::npos) << message;
+  EXPECT_EQ(OfType(run.events, "sample").size(), static_cast<std::size_t>(grid1 + 2));
+  std::printf("one grid only: %s\n", message.c_str());
+}
+
+// The paper's remedy (section 6), guided: with the default gate of 100, the bench grid alone
+// (every point touched) stays above it, the guidance says so, names the weakest direction and
+// sends the user to the second grid, nearly perpendicular to the bench; with both grids the
+// stage ends by itself below 100, before --max-samples, solved, active and accurate against the
+// simulator's truth (its own forward model). The scene is NearBenchScene: with the default bench
+// both grids stay above 100 (the test above).
+TEST_F(AcquireGridCliTest, TheBenchGridAloneFallsShortAndTheSecondGridReachesTheGate) {
+  Scene(NearBenchScene(1));
+  const GridGuidedRunCheck check = CheckSecondGrid(Guided("--session near"));
+  std::printf(
+      "phantom-grid, gate 100: condition number %.0f with grid 1 alone (%d points), %.0f with "
+      "both grids; %zu samples for %zu points; tip error %.2f mm RMS against the truth\n",
+      check.one_grid, check.grid1_points, check.two_grids, check.samples, data().samples.size(),
+      check.rms_mm);
 }
 
 // The arm's stream closes after 20 samples: they are kept (exit 1, "run the same command
@@ -210,13 +245,13 @@ TEST_F(AcquireGridCliTest, AGateNeverReachedRunsToMaxSamplesAndStillSolves) {
 TEST_F(AcquireGridCliTest, ACutStreamResumesWithItsJournalAndTheChainGoesOn) {
   const std::string arguments =
       "--session grid --max-condition 120 --device-timeout-s 1 --journal " + Path("JOURNAL.csv");
-  const Run cut = Guided(arguments, 20);
+  const GuidedGridRun cut = Guided(arguments, 20);
   EXPECT_EQ(cut.code, 1) << cut.out;
   EXPECT_NE(cut.out.find("run the same command again to resume"), std::string::npos) << cut.out;
   const auto first = OfType(cut.events, "sample");
   ASSERT_EQ(first.size(), 20u) << cut.out;
-  std::map<int, int> before = touches_;
-  const Run rest = Guided(arguments);
+  std::map<int, int> before = touches();
+  const GuidedGridRun rest = Guided(arguments);
   ASSERT_EQ(rest.code, 0) << rest.out;
   EXPECT_EQ(OfType(rest.events, "start")[0].value("resumed_from_seq", -1), 20);
   const auto guidance = OfType(rest.events, "guidance");
