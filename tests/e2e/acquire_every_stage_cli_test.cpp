@@ -2,9 +2,10 @@
 // real device code paths (the simulated Fastrak on a pseudo-terminal, the simulated arm over
 // loopback TCP): screen, tracker-link, pivot, the eye alignments of both eyes, an application's
 // world frame; then the user's profile and the colocation error of fresh readings against the
-// simulator's truth, within the predicted colocation error the profile carries. The projector
-// (no device here) and the PHANToM grids are recorded from files: acquiring phantom-grid needs a
-// user who follows its live guidance (tests/e2e/acquire_grid_cli_test.cpp), not wired in here.
+// simulator's truth, within the predicted colocation error the profile carries. The PHANToM's
+// two grids are acquired too, the simulated user following acquire's live guidance
+// (testing_arm::GuidedGridUser, as tests/e2e/acquire_grid_cli_test.cpp). The projector (no
+// device here) is recorded from a file.
 #include <Eigen/Geometry>
 #include <cstdio>
 #include <random>
@@ -17,6 +18,7 @@
 #include "clients/sim/tracker/raw_link_sim.hpp"
 #include "clients/sim/workbench/eye_holds_sim.hpp"
 #include "clients/sim/workbench/raw_stage_sim.hpp"
+#include "idl/estimates/phantom_estimates.hpp"
 #include "tests/e2e/acquire_arm_support.hpp"
 #include "tests/e2e/service_cli_fixture.hpp"
 
@@ -49,7 +51,7 @@ json Solved(const std::string& out) {
   return last;
 }
 
-class AcquireEveryStageCliTest : public ServiceCliTest {};
+class AcquireEveryStageCliTest : public testing_arm::AcquireArmCliTest {};
 
 TEST_F(AcquireEveryStageCliTest, TheChainFromTheDevicesMeetsItsPredictedColocationError) {
   sim::PhantomSimulatorOptions phantom_options;
@@ -67,16 +69,38 @@ TEST_F(AcquireEveryStageCliTest, TheChainFromTheDevicesMeetsItsPredictedColocati
   const Eigen::Isometry3d X_transmitter_screen =
       truth.X_phantom_transmitter.inverse() * truth.X_phantom_screen;
 
-  // The projector (no device to acquire it from) and the PHANToM grids: recorded.
+  // The projector (no device to acquire it from): recorded.
   Record("--kind projector-grid --simulate --seed 6 --session projector-grid");
   ASSERT_EQ(ClientJson("solve --kind projector --session projector-grid").value("status", ""),
             "ok");
-  Record("--kind phantom-grid --simulate --seed 1 --session grids --out-model " +
-         Path("MODEL.json"));
-  ASSERT_EQ(
-      ClientJson("solve --kind phantom --session grids --mode full --model " + Path("MODEL.json"))
-          .value("status", ""),
-      "ok");
+  // The PHANToM: the probe tip on each grid point the guidance names, the bench grid and then
+  // the second grid, nearly perpendicular to it. This bench never reaches the paper's gate of
+  // 100 (acquire_grid_cli_test: both grids stay near 115-130), so the stage runs to its default
+  // --max-samples (3 x the points) and solves.
+  {
+    io::CsvWriter grids({"grid", "qx_mm", "qy_mm", "qz_mm"});
+    for (const auto& s : phantom.data().samples) {
+      grids.AddRow({static_cast<double>(s.grid), s.p_grid.x(), s.p_grid.y(), s.p_grid.z()});
+    }
+    grids.WriteFile(Path("GRIDS.csv"));
+    Write("MODEL.json", estimates::PhantomModelToJson(phantom.data().model).dump());
+    testing_arm::GuidedGridUser user(phantom);
+    const testing_arm::GuidedGridRun run = user.Run(
+        Command("acquire --kind phantom-grid --session grids --auto --json --still-s 0.1 --grid " +
+                Path("GRIDS.csv") + " --model " + Path("MODEL.json")),
+        Path("grid.err"));
+    ASSERT_EQ(run.code, 0) << run.out.substr(run.out.size() > 4000 ? run.out.size() - 4000 : 0);
+    EXPECT_EQ(Solved(run.out).value("lifecycle", ""), "active") << Solved(run.out).dump();
+    const auto samples = testing_arm::OfType(run.events, "sample");
+    ASSERT_FALSE(samples.empty());
+    // Every point of both grids touched.
+    EXPECT_EQ(samples.back().value("remaining", -1), 0) << samples.back().dump();
+    std::printf(
+        "phantom-grid acquired: %zu samples, condition number %.0f with grid 1 alone, %.0f with "
+        "both grids\n",
+        samples.size(), samples.back().value("one_grid_condition", 0.0),
+        samples.back().value("condition_number", 0.0));
+  }
   // The screen: the probe tip held on each marker in turn, from the arm's stream alone.
   {
     io::CsvWriter markers({"sx_mm", "sy_mm"});
