@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "clients/sim/phantom/grid_touch_sim.hpp"
 #include "clients/sim/phantom/joint_stream_sim.hpp"
 #include "clients/sim/phantom/phantom_simulator.hpp"
 #include "tests/e2e/service_cli_fixture.hpp"
@@ -169,12 +170,13 @@ struct GuidedGridRun {
 
 // The simulated user of `colocate acquire --kind phantom-grid`: reads acquire's JSON events and
 // moves the simulated arm (over loopback TCP) to every point a guidance event names, holding it
-// there: the first touch of a point is the simulator's own sample of it (its placement error
-// included), a later one another reach with the stylus turned otherwise (0.3 mm placement noise
-// per axis). `touches` counts the touches per point index of the guidance.
+// there (sim::GridToucher: the first touch of a point is the simulator's own sample of it, a
+// later one another reach with the stylus turned otherwise). `touches` counts the touches per
+// point index of the guidance.
 class GuidedGridUser {
  public:
-  explicit GuidedGridUser(const sim::PhantomSimulator& phantom) : phantom_(phantom) {}
+  explicit GuidedGridUser(const sim::PhantomSimulator& phantom)
+      : phantom_(phantom), toucher_(phantom) {}
   // Runs `command` (acquire ... --json --auto, without --phantom) with the arm's stream appended
   // as --phantom tcp:127.0.0.1:PORT. With stop_after > 0 the arm's stream closes after that many
   // samples. With wrong_at > 0 the user first touches another grid point after that many samples,
@@ -219,24 +221,9 @@ class GuidedGridUser {
       const int point = e->value("next_point", -1), grid = e->value("next_grid", 0);
       const auto q = (*e)["next_q_mm"].get<std::array<double, 3>>();
       const Eigen::Vector3d p_grid(q[0], q[1], q[2]);
-      calib::JointAngles psi{};
-      bool found = false;
-      for (const auto& s : data.samples) {
-        if (!touches[point] && s.grid == grid && (s.p_grid - p_grid).norm() < 1e-6) {
-          psi = s.psi_rad, found = true;
-        }
-      }
-      const Eigen::Isometry3d& X = data.true_grid_poses.at(grid);
-      std::normal_distribution<double> noise(0.0, 0.3);
-      for (int attempt = 0; attempt < 20 && !found; ++attempt) {
-        const Eigen::Vector3d p =
-            X * p_grid + Eigen::Vector3d(noise(rng_), noise(rng_), noise(rng_));
-        if (const auto reached = phantom_.Reach(p, X.linear().col(2), rng_)) {
-          psi = phantom_.DeviceReadings(*reached), found = true;
-        }
-      }
-      EXPECT_TRUE(found) << "cannot reach point " << point;
-      ++touches[point];
+      const auto touched = toucher_.Touch(point, grid, p_grid);
+      EXPECT_TRUE(touched.has_value()) << "cannot reach point " << point;
+      calib::JointAngles psi = touched.value_or(calib::JointAngles{});
       if (wrong_at > 0 && samples == wrong_at) {
         // The simulator's touch of the next point in its list instead (127 mm or more away).
         std::size_t i = 0;
@@ -256,11 +243,11 @@ class GuidedGridUser {
     run.events = Events(acquire.output());
     return run;
   }
-  std::map<int, int> touches;
+  const std::map<int, int>& touches() const { return toucher_.touches(); }
 
  private:
   const sim::PhantomSimulator& phantom_;
-  std::mt19937 rng_{5};
+  sim::GridToucher toucher_;
   std::uint64_t k_ = 0;
 };
 

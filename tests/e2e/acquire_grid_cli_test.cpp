@@ -61,7 +61,7 @@ class AcquireGridCliTest : public AcquireArmCliTest {
                 Path("GRIDS.csv") + " --model " + Path("MODEL.json") + " " + arguments),
         Path("acquire.err"), stop_after, wrong_at);
   }
-  std::map<int, int>& touches() { return user_->touches; }
+  const std::map<int, int>& touches() const { return user_->touches(); }
 
   double TruthRms(const json& solved) const {
     const json result = ClientJson("result get " + std::to_string(solved.value("result_id", 0)));
