@@ -1,12 +1,112 @@
 // Stage 1 of `colocate demo`: the PHANToM kinematic calibration, solved by the server.
 #include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
 
+#include "clients/cli/child_process.hpp"
 #include "clients/cli/demo_stages.hpp"
 #include "clients/cli/phantom_report.hpp"
 #include "clients/io/phantom/phantom_files.hpp"
+#include "clients/sim/phantom/grid_touch_sim.hpp"
+#include "clients/sim/phantom/joint_stream_sim.hpp"
 #include "clients/sim/phantom/phantom_simulator.hpp"
 
 namespace colocate::cli {
+namespace {
+
+// The grid stage from the simulated arm: `colocate acquire --kind phantom-grid --auto --json`
+// run as a child process, the simulated user reading its guidance and holding the probe on
+// each point it names (sim::GridToucher; 150 ms still, 60 ms moving at 1 kHz), the bench grid
+// and then the perpendicular one. Prints the guidance that moves the user to the second grid
+// and the condition numbers with one grid and with both. Returns the samples taken.
+std::size_t AcquireDemoGrids(DemoContext& context, const std::string& session) {
+  constexpr std::uint64_t kHold = 150, kMove = 60;
+  sim::GridToucher toucher(context.simulated->phantom);
+  calib::JointAngles current = context.simulated->phantom.data().samples.front().psi_rad;
+  calib::JointAngles target = current;
+  sim::DrivenArmStream arm(
+      [&](std::uint64_t frame) {
+        sim::ArmSample a;
+        a.psi_rad = target;
+        const std::uint64_t in = frame % (kHold + kMove);
+        if (in < kMove) {
+          const double t = static_cast<double>(in + 1) / (kMove + 1);
+          for (std::size_t j = 0; j < 6; ++j)
+            a.psi_rad[j] = current[j] + t * (target[j] - current[j]);
+        }
+        return a;
+      },
+      sim::ArmStreamOptions{});
+  std::cout << "  acquiring the grids from the simulated arm on 127.0.0.1:" << arm.port()
+            << " (`colocate acquire --kind phantom-grid --auto`, following its guidance)\n";
+  const std::string log = (context.dir / "acquire-grid.log").string();
+  ChildProcess acquire({"/proc/self/exe",
+                        "acquire",
+                        "--kind",
+                        "phantom-grid",
+                        "--session",
+                        session,
+                        "--auto",
+                        "--json",
+                        "--no-solve",
+                        "--still-s",
+                        "0.1",
+                        "--grid",
+                        (context.files_dir / "GRIDS.csv").string(),
+                        "--model",
+                        (context.files_dir / "MODEL.json").string(),
+                        "--device",
+                        kDemoPhantom,
+                        "--phantom",
+                        "tcp:127.0.0.1:" + std::to_string(arm.port()),
+                        "--domain",
+                        std::to_string(context.domain),
+                        "--partition",
+                        context.partition,
+                        "--workbench",
+                        context.workbench,
+                        "--timeout-s",
+                        std::to_string(kDemoTimeout.count())},
+                       log);
+  std::uint64_t k = 0;
+  std::size_t samples = 0;
+  nlohmann::json last;
+  bool moved = false;
+  for (std::string line; acquire.ReadLine(&line, std::chrono::milliseconds(120000));) {
+    if (line.empty() || line[0] != '{') continue;
+    const nlohmann::json e = nlohmann::json::parse(line);
+    const std::string event = e.value("event", "");
+    if (event == "sample") {
+      ++samples;
+      last = e;
+    }
+    if (event != "guidance" || e.value("message", "") == "requirement met") continue;
+    if (!moved && e["move_to_grid"].is_number()) {
+      moved = true;
+      std::cout << "  guidance after " << samples << " samples: " << e.value("message", "") << "\n";
+    }
+    const auto q = e.at("next_q_mm").get<std::array<double, 3>>();
+    const auto psi = toucher.Touch(e.value("next_point", -1), e.value("next_grid", 1),
+                                   Eigen::Vector3d(q[0], q[1], q[2]));
+    if (!psi)
+      throw std::runtime_error("the simulated arm cannot reach the point the guidance names");
+    current = target;
+    target = *psi;
+    for (std::uint64_t f = 0; f < kHold + kMove; ++f) arm.Send(k++);
+  }
+  const int code = acquire.WaitExit(std::chrono::milliseconds(30000));
+  if (code != 0) {
+    throw std::runtime_error("the grid acquisition failed (" + acquire.exit_description() +
+                             "): " + LogTail(log, 5));
+  }
+  std::cout << "  " << samples << " samples; condition number "
+            << Fixed(last.value("one_grid_condition", 0.0), 0, 0) << " with the bench grid alone, "
+            << Fixed(last.value("condition_number", 0.0), 0, 0) << " with both (gate "
+            << Fixed(last.value("max_condition", 0.0), 0, 0) << ")\n";
+  return samples;
+}
+
+}  // namespace
 
 void RunPhantomStage(DemoContext& context) {
   std::cout << "\n[PHANToM] kinematic calibration (paper sections 4.2 and 6)\n";
@@ -22,8 +122,12 @@ void RunPhantomStage(DemoContext& context) {
             << " on the perpendicular grid; placement error 0.5 +- 0.5 mm\n";
 
   const std::string session = "phantom-grids";
-  RecordDemoFile(context, session, storage::MeasurementKind::kPhantomGrid, kDemoPhantom, "",
-                 "GRIDS.csv");
+  if (context.simulated_serial) {
+    AcquireDemoGrids(context, session);
+  } else {
+    RecordDemoFile(context, session, storage::MeasurementKind::kPhantomGrid, kDemoPhantom, "",
+                   "GRIDS.csv");
+  }
   const io::Json model = io::ReadJsonFile((context.files_dir / "MODEL.json").string());
 
   const int truth_poses = 200;

@@ -128,7 +128,8 @@ TEST_F(DemoCliTest, JsonGivesTheMeasuredFiguresAlone) {
 // serial path to a simulated Fastrak on a pseudo-terminal, the simulated arm's joint stream over
 // loopback TCP): the screen markers and each application's world frame from the arm alone, the
 // tracker link and every user's eyes from the Fastrak with the arm in step, the stylus pivot
-// from the Fastrak; then solved as the files' samples are. Each stage's active result is
+// from the Fastrak, the PHANToM's grids from the arm with the simulated user following acquire's
+// guidance; then solved as the files' samples are. Each stage's active result is
 // computed from sessions `colocate acquire` recorded (the database says which client recorded
 // a session), and the published chain still colocates far better than the nominal one.
 TEST_F(DemoCliTest, SimulatedSerialDevicesAcquireEveryDeviceStage) {
@@ -152,7 +153,16 @@ TEST_F(DemoCliTest, SimulatedSerialDevicesAcquireEveryDeviceStage) {
     EXPECT_LT(stage.at("after_mm").get<double>(), 1.5) << stage;  // measured 0.75 mm
   }
   EXPECT_TRUE(found) << demo.at("stages");
-  // Every user's eyes too: two Fastrak stations and the arm, through `colocate acquire`.
+  // The PHANToM's grids too, the simulated user following acquire's guidance: the bench grid,
+  // then the perpendicular one when the guidance says the bench alone cannot reach the gate.
+  EXPECT_NE(progress.find("acquiring the grids from the simulated arm on 127.0.0.1:"),
+            std::string::npos)
+      << progress;
+  EXPECT_NE(progress.find("grid 1 alone cannot reach the gate of 100"), std::string::npos)
+      << progress;
+  EXPECT_NE(progress.find("Move to grid 2"), std::string::npos) << progress;
+  // Every user's eyes too: two Fastrak stations and the arm, through `colocate acquire`; the
+  // summary as the default demo's, the published chain colocating far better than the nominal.
   for (const char* eye : {"left", "right"}) {
     EXPECT_NE(
         progress.find(std::string("'s ") + eye + " eye from a simulated Fastrak on /dev/pts/"),
