@@ -1,6 +1,9 @@
 #include "calib/phantom/grid_guidance.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -65,6 +68,61 @@ GridPointRanking RankGridPoints(const GridKinematics& kinematics,
     }
   }
   return ranking;
+}
+
+PredictedTipUncertainty PredictTipUncertainty(const GridKinematics& kinematics,
+                                              const std::vector<GridSample>& samples,
+                                              double placement_mm) {
+  if (!(placement_mm > 0) || !std::isfinite(placement_mm)) {
+    throw std::invalid_argument("PredictTipUncertainty: placement_mm must be positive, got " +
+                                std::to_string(placement_mm));
+  }
+  if (samples.empty()) throw std::invalid_argument("PredictTipUncertainty: no samples");
+  std::map<int, Eigen::Isometry3d> poses = kinematics.grid_poses;
+  poses[1] = Eigen::Isometry3d::Identity();
+  for (const GridSample& s : samples) {
+    if (!poses.count(s.grid)) {
+      throw std::invalid_argument("PredictTipUncertainty: grid " + std::to_string(s.grid) +
+                                  " of a sample has no pose");
+    }
+  }
+  std::vector<std::string> names;
+  const Eigen::MatrixXd J =
+      AggregateJacobian(kinematics.table, kinematics.estimated, poses, samples, &names);
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  if (J.rows() < J.cols()) return {kInfinity, kInfinity};
+  // Inverted in the unit-column-norm scaling (as the condition number is), then unscaled.
+  Eigen::VectorXd norms = J.colwise().norm().transpose();
+  if ((norms.array() <= 0).any()) return {kInfinity, kInfinity};
+  const Eigen::MatrixXd scaled = J * norms.cwiseInverse().asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(scaled.transpose() * scaled);
+  const Eigen::VectorXd values = eigen.eigenvalues();
+  if (!(values.minCoeff() > 1e-12 * values.maxCoeff())) return {kInfinity, kInfinity};
+  const Eigen::MatrixXd inverse_scaled =
+      eigen.eigenvectors() * values.cwiseInverse().asDiagonal() * eigen.eigenvectors().transpose();
+  std::vector<int> table_columns;
+  for (int i = 0; i < kDhhParameterCount; ++i) {
+    if (kinematics.estimated[i]) table_columns.push_back(i);
+  }
+  const auto m = static_cast<Eigen::Index>(table_columns.size());
+  const Eigen::VectorXd inverse_norms = norms.head(m).cwiseInverse();
+  const Eigen::MatrixXd C = placement_mm * placement_mm * inverse_norms.asDiagonal() *
+                            inverse_scaled.topLeftCorner(m, m) * inverse_norms.asDiagonal();
+  PredictedTipUncertainty out;
+  double sum_trace = 0.0;
+  TipJacobian full;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J_tip(3, m);
+  for (const GridSample& s : samples) {
+    TipPositionAndJacobian(kinematics.table, s.psi_rad, &full);
+    for (Eigen::Index c = 0; c < m; ++c) J_tip.col(c) = full.col(table_columns[c]);
+    const Eigen::Matrix3d C_tip = J_tip * C * J_tip.transpose();
+    sum_trace += C_tip.trace();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> axes(C_tip, Eigen::EigenvaluesOnly);
+    out.worst_axis_mm =
+        std::max(out.worst_axis_mm, std::sqrt(std::max(0.0, axes.eigenvalues().maxCoeff())));
+  }
+  out.tip_std_dev_mm = std::sqrt(sum_trace / static_cast<double>(samples.size()));
+  return out;
 }
 
 }  // namespace colocate::calib

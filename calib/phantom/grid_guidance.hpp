@@ -2,8 +2,10 @@
 
 // Live observability guidance for a PHANToM grid calibration in progress (paper 4.2): how well
 // the samples so far identify the table (the condition number of the scaled Jacobian, the
-// paper's rule of thumb being 100, and its weakest direction), and which of the grid points not
-// yet touched would lower the condition number most if touched next. Pure functions: no I/O.
+// paper's rule of thumb being 100, and its weakest direction), how uncertain the tip would be
+// (the linearised covariance the declared placement noise gives, as the acceptance computes it
+// after the solve), and which of the grid points not yet touched would lower the condition number
+// most if touched next. Pure functions: no I/O.
 #include <Eigen/Geometry>
 #include <map>
 #include <optional>
@@ -46,5 +48,25 @@ struct GridPointRanking {
 GridPointRanking RankGridPoints(const GridKinematics& kinematics,
                                 const std::vector<GridSample>& samples,
                                 const std::vector<GridSample>& candidates);
+
+// The tip's predicted uncertainty with `samples` (joint angles in the table convention), before
+// any solve: the covariance of the estimated entries and the grid poses is
+// placement_mm^2 (J^T J)^-1, J = AggregateJacobian at `kinematics` (3 rows per sample, each
+// coordinate with the declared per-axis placement noise), and, as AcceptPhantomCalibration's
+// tip_std_dev_mm does with the solved fit's covariance (TipCovariance), the tip covariance
+// C_tip = J_tip C J_tip^T over the estimated entries at each sample's pose.
+// tip_std_dev_mm: sqrt of the mean of tr(C_tip) over the samples (3D, mm); worst_axis_mm: the
+// largest per-axis standard deviation at any sample. Both infinite when J^T J is singular (a
+// relative eigenvalue below 1e-12: a direction the samples leave free) or there are fewer
+// residuals than columns.
+struct PredictedTipUncertainty {
+  double tip_std_dev_mm = 0.0;
+  double worst_axis_mm = 0.0;
+};
+// Throws std::invalid_argument for a non-positive placement_mm, no samples, or a sample's grid
+// without a pose in kinematics.grid_poses (grid 1 needs none).
+PredictedTipUncertainty PredictTipUncertainty(const GridKinematics& kinematics,
+                                              const std::vector<GridSample>& samples,
+                                              double placement_mm);
 
 }  // namespace colocate::calib

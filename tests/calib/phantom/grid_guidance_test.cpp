@@ -1,6 +1,7 @@
 // Live observability guidance of the PHANToM grid calibration: the weakest direction named is
-// the scaled Jacobian's smallest singular direction, and the point proposed lowers the
-// condition number (the most of the candidates), on the simulated device with a fixed seed.
+// the scaled Jacobian's smallest singular direction, the point proposed lowers the condition
+// number (the most of the candidates), and the tip uncertainty predicted before a solve is the one
+// the acceptance computes from the solved fit, on the simulated device with a fixed seed.
 #include "calib/phantom/grid_guidance.hpp"
 
 #include <gtest/gtest.h>
@@ -8,9 +9,12 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
+#include "calib/phantom/acceptance.hpp"
 #include "calib/phantom/phantom_calibration.hpp"
+#include "calib/phantom/validation.hpp"
 #include "clients/sim/phantom/phantom_simulator.hpp"
 
 namespace colocate::calib {
@@ -110,6 +114,46 @@ TEST(GridGuidanceTest, AGridWithoutAPoseIsNotRanked) {
   std::vector<GridSample> bad = scene.taken;
   bad.push_back(other);
   EXPECT_THROW(RankGridPoints(scene.nominal, bad, {}), std::invalid_argument);
+}
+
+// The prediction a live acquisition stops on is the figure the activation gate computes: at the
+// solved fit (both grids, every sample), with the fit's own a-posteriori noise as the placement
+// noise, PredictTipUncertainty gives AcceptPhantomCalibration's tip_std_dev_mm and
+// tip_std_dev_max_mm (which come from Ceres' covariance through TipCovariance). It grows as
+// 1/sqrt(n) with the samples and is infinite when a direction is left free.
+TEST(GridGuidanceTest, ThePredictedTipUncertaintyIsTheAcceptancesFromTheSolvedFit) {
+  sim::PhantomSimulatorOptions options;
+  options.seed = 3;
+  const sim::PhantomSimulator simulator(options);
+  const auto samples = simulator.data().TableConventionSamples();
+  const PhantomModel& model = simulator.data().model;
+  const ValidatedCalibration fit =
+      CalibrateAndValidate(model, samples, {}, ValidationSchemeFromString("none"));
+  ASSERT_TRUE(fit.fit.covariance_available);
+  const PhantomAcceptance acceptance = AcceptPhantomCalibration(model, samples, fit);
+  GridKinematics at_fit;
+  at_fit.table = fit.fit.table;
+  at_fit.estimated = fit.fit.estimated;
+  at_fit.grid_poses = fit.fit.grid_poses;
+  const PredictedTipUncertainty predicted =
+      PredictTipUncertainty(at_fit, samples, fit.fit.residual_sigma_mm);
+  std::printf("tip sigma: predicted %.4f mm (worst axis %.4f), acceptance %.4f (%.4f)\n",
+              predicted.tip_std_dev_mm, predicted.worst_axis_mm, acceptance.tip_std_dev_mm,
+              acceptance.tip_std_dev_max_mm);
+  EXPECT_NEAR(predicted.tip_std_dev_mm, acceptance.tip_std_dev_mm,
+              1e-3 * acceptance.tip_std_dev_mm);
+  EXPECT_NEAR(predicted.worst_axis_mm, acceptance.tip_std_dev_max_mm,
+              1e-3 * acceptance.tip_std_dev_max_mm);
+
+  // Each sample twice: the same poses, half the variance.
+  std::vector<GridSample> twice = samples;
+  twice.insert(twice.end(), samples.begin(), samples.end());
+  EXPECT_NEAR(PredictTipUncertainty(at_fit, twice, 0.41).tip_std_dev_mm,
+              PredictTipUncertainty(at_fit, samples, 0.41).tip_std_dev_mm / std::sqrt(2.0), 1e-9);
+  // Five grid-1 samples cannot determine the full table: nothing bounds the tip.
+  const std::vector<GridSample> few(samples.begin(), samples.begin() + 5);
+  EXPECT_TRUE(std::isinf(PredictTipUncertainty(at_fit, few, 0.41).tip_std_dev_mm));
+  EXPECT_THROW(PredictTipUncertainty(at_fit, samples, 0.0), std::invalid_argument);
 }
 
 }  // namespace
