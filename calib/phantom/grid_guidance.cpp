@@ -72,7 +72,8 @@ GridPointRanking RankGridPoints(const GridKinematics& kinematics,
 
 PredictedTipUncertainty PredictTipUncertainty(const GridKinematics& kinematics,
                                               const std::vector<GridSample>& samples,
-                                              double placement_mm) {
+                                              double placement_mm,
+                                              const std::vector<GridSample>* at) {
   if (!(placement_mm > 0) || !std::isfinite(placement_mm)) {
     throw std::invalid_argument("PredictTipUncertainty: placement_mm must be positive, got " +
                                 std::to_string(placement_mm));
@@ -112,7 +113,9 @@ PredictedTipUncertainty PredictTipUncertainty(const GridKinematics& kinematics,
   double sum_trace = 0.0;
   TipJacobian full;
   Eigen::Matrix<double, 3, Eigen::Dynamic> J_tip(3, m);
-  for (const GridSample& s : samples) {
+  const std::vector<GridSample>& poses_at = at ? *at : samples;
+  if (poses_at.empty()) throw std::invalid_argument("PredictTipUncertainty: no poses");
+  for (const GridSample& s : poses_at) {
     TipPositionAndJacobian(kinematics.table, s.psi_rad, &full);
     for (Eigen::Index c = 0; c < m; ++c) J_tip.col(c) = full.col(table_columns[c]);
     const Eigen::Matrix3d C_tip = J_tip * C * J_tip.transpose();
@@ -121,7 +124,7 @@ PredictedTipUncertainty PredictTipUncertainty(const GridKinematics& kinematics,
     out.worst_axis_mm =
         std::max(out.worst_axis_mm, std::sqrt(std::max(0.0, axes.eigenvalues().maxCoeff())));
   }
-  out.tip_std_dev_mm = std::sqrt(sum_trace / static_cast<double>(samples.size()));
+  out.tip_std_dev_mm = std::sqrt(sum_trace / static_cast<double>(poses_at.size()));
   return out;
 }
 

@@ -63,10 +63,13 @@ struct PredictedTipUncertainty {
   double tip_std_dev_mm = 0.0;
   double worst_axis_mm = 0.0;
 };
+// `at`: the poses the mean is over when not `samples` themselves (the acceptance averages over
+// every sample, the estimate being the fit to the training ones).
 // Throws std::invalid_argument for a non-positive placement_mm, no samples, or a sample's grid
 // without a pose in kinematics.grid_poses (grid 1 needs none).
 PredictedTipUncertainty PredictTipUncertainty(const GridKinematics& kinematics,
                                               const std::vector<GridSample>& samples,
-                                              double placement_mm);
+                                              double placement_mm,
+                                              const std::vector<GridSample>* at = nullptr);
 
 }  // namespace colocate::calib

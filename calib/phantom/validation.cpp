@@ -94,7 +94,8 @@ ValidatedCalibration CalibrateAndValidate(const PhantomModel& model,
       return out;
     case ValidationScheme::Kind::kEveryThird: {
       std::vector<int> held_out;
-      for (int i = 0; i < n; ++i) (i % 3 == 2 ? held_out : out.training).push_back(i);
+      for (int i = 0; i < n; ++i)
+        (IsEstimateTraining(scheme, i) ? out.training : held_out).push_back(i);
       HoldOutResult r = FitAndPredict(model, samples, out.training, held_out, options);
       out.fit = std::move(r.fit);
       out.validation.held_out = held_out;

@@ -19,6 +19,17 @@ struct ValidationScheme {
   int folds = 0;  // K for kKFold, at least 2
 };
 
+// The scheme the server's PHANToM solve validates with unless its options say otherwise
+// ("validate"), and so the one a live acquisition predicts the server's figures for.
+inline constexpr const char* kDefaultPhantomValidation = "every-third";
+
+// Whether sample `index` (input order) is among those the scheme's estimate is fitted to: every
+// third one (2, 5, 8, ...) is not with kEveryThird; every sample is with kNone and kKFold (whose
+// estimate is the fit to all samples).
+inline bool IsEstimateTraining(const ValidationScheme& scheme, int index) {
+  return scheme.kind != ValidationScheme::Kind::kEveryThird || index % 3 != 2;
+}
+
 // Parses "none", "every-third" or "kfold:K"; throws std::invalid_argument otherwise.
 ValidationScheme ValidationSchemeFromString(const std::string& text);
 std::string ToString(const ValidationScheme& scheme);

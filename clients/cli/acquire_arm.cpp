@@ -6,6 +6,7 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -149,12 +150,24 @@ bool IsArmKind(storage::MeasurementKind kind) {
 }
 
 std::vector<OptionSpec> ArmAcquireOptions() {
+  const GridStageOptions defaults;
   return {
       {"grid", "GRIDS.csv", "phantom-grid: the grid points (grid,qx_mm,qy_mm,qz_mm; psi ignored)"},
       {"grid-id", "N", "phantom-grid: only grid N of the file (a file without a grid column: N)"},
       {"model", "MODEL.json", "phantom-grid: the kinematic model to start from (needed)"},
       {"mode", "offsets|full", "phantom-grid: the final solve's mode (default full)"},
-      {"max-condition", "C", "phantom-grid: the condition number gate (default 100, the paper's)"},
+      {"max-condition", "C",
+       "phantom-grid: the condition number gate (default " + Fixed(defaults.max_condition, 0) +
+           ", the activation gate's; the paper's rule of thumb: 100)"},
+      {"max-tip-stddev-mm", "MM",
+       "phantom-grid: the predicted tip sigma's limit (default " +
+           Fixed(defaults.max_tip_std_dev_mm, 2) + ", the activation gate's); the stage ends at " +
+           Fixed(defaults.tip_margin, 1) + " of it"},
+      {"max-tip-std-dev-mm", "MM",
+       "phantom-grid: --max-tip-stddev-mm as phantom calibrate says it"},
+      {"grid-placement-mm", "MM",
+       "phantom-grid: the declared per-axis noise of the probe on a grid point (default " +
+           Fixed(defaults.grid_placement_mm, 2) + ", the activation gate's)"},
       {"point-tolerance-mm", "MM",
        "phantom-grid: refuse a hold this far from the point asked for (default 25; 0: never)"},
       {"journal", "FILE",
@@ -169,29 +182,55 @@ std::vector<OptionSpec> ArmAcquireOptions() {
   };
 }
 
-const char* const kArmAcquireDescription =
-    "Driven by the arm alone (--phantom, no --tracker); still means every joint within\n"
-    "--still-joint-rad (default 0.002) over --still-s of the arm's own stream:\n"
-    "  phantom-grid  the probe tip on the grid point named (--grid GRIDS.csv, the grid file of\n"
-    "                `colocate phantom`; --grid-id N; --model MODEL.json). After each sample the\n"
-    "                samples so far are calibrated: the condition number (gate --max-condition,\n"
-    "                default 100) and its weakest direction are shown, and the next point is the\n"
-    "                one that lowers the condition number most. Requirement: every point touched\n"
-    "                (or --min-samples) and the condition number below the gate. Grid 1 (the\n"
-    "                bench) first; when one grid alone cannot reach the gate (predicted, then\n"
-    "                measured with its every point) the guidance says so, names the weakest\n"
-    "                direction and moves to grid 2 (nearly perpendicular to the bench, paper 6),\n"
-    "                or asks for a second grid in the file when it has one only. --journal FILE\n"
-    "                keeps the samples so that a resumed session's guidance knows them.\n"
-    "  screen        the probe tip on each marker in turn (--markers FILE, or the four corners\n"
-    "                of --width-mm/--height-mm), raw; needs an active PHANToM result.\n"
-    "  world         the origin, a point on the x axis, a point on the y axis, in that order: one\n"
-    "                sample of three holds (--left-handed); needs active PHANToM and screen.\n"
-    "                The first two holds are synced to --journal FILE as they are taken (default\n"
-    "                colocate-acquire-SESSION.world-holds.csv here; removed once the sample is\n"
-    "                durable): a resumed session continues from them.\n"
-    "Default --min-samples/--max-samples: phantom-grid the number of points and three times\n"
-    "it; screen the number of markers; world 1.";
+std::string ArmAcquireDescription() {
+  const GridStageOptions d;
+  return "Driven by the arm alone (--phantom, no --tracker); still means every joint within\n"
+         "--still-joint-rad (default 0.002) over --still-s of the arm's own stream:\n"
+         "  phantom-grid  the probe tip on the grid point named (--grid GRIDS.csv, the grid file "
+         "of\n"
+         "                `colocate phantom`; --grid-id N; --model MODEL.json). After each sample "
+         "the\n"
+         "                samples so far are calibrated: the condition number and the predicted "
+         "tip\n"
+         "                sigma (from the current estimate's Jacobian and the declared placement\n"
+         "                noise --grid-placement-mm, as the activation gate computes it after the\n"
+         "                solve) are shown with the weakest direction, and the next point is the "
+         "one\n"
+         "                that lowers the condition number most. Requirement: every point of "
+         "every\n"
+         "                grid in use touched (or --min-samples), the predicted tip sigma at "
+         "most " +
+         Fixed(d.tip_margin, 1) +
+         "\n"
+         "                of --max-tip-stddev-mm (default " +
+         Fixed(d.max_tip_std_dev_mm, 2) + " mm, so " + Fixed(d.tip_gate_mm(), 2) +
+         " mm: the margin covers\n"
+         "                the server's every-third hold-out) and the condition number at most\n"
+         "                --max-condition (default " +
+         Fixed(d.max_condition, 0) +
+         "): the activation gate's limits, so that a stage that\n"
+         "                ends by itself ends on a result the server activates. Grid 1 (the\n"
+         "                bench) first; when one grid alone cannot meet it (predicted, then\n"
+         "                measured with its every point) the guidance says so, names the weakest\n"
+         "                direction and moves to grid 2 (nearly perpendicular to the bench, paper "
+         "6),\n"
+         "                or asks for a second grid in the file when it has one only. --journal "
+         "FILE\n"
+         "                keeps the samples so that a resumed session's guidance knows them.\n"
+         "  screen        the probe tip on each marker in turn (--markers FILE, or the four "
+         "corners\n"
+         "                of --width-mm/--height-mm), raw; needs an active PHANToM result.\n"
+         "  world         the origin, a point on the x axis, a point on the y axis, in that order: "
+         "one\n"
+         "                sample of three holds (--left-handed); needs active PHANToM and screen.\n"
+         "                The first two holds are synced to --journal FILE as they are taken "
+         "(default\n"
+         "                colocate-acquire-SESSION.world-holds.csv here; removed once the sample "
+         "is\n"
+         "                durable): a resumed session continues from them.\n"
+         "Default --min-samples/--max-samples: phantom-grid the number of points and three times\n"
+         "it; screen the number of markers; world 1.";
+}
 
 int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
   const std::string kind_name = storage::ToString(kind);
@@ -215,7 +254,8 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
       }
     }
   };
-  only(grid, {"grid", "grid-id", "model", "mode", "max-condition", "point-tolerance-mm"});
+  only(grid, {"grid", "grid-id", "model", "mode", "max-condition", "max-tip-stddev-mm",
+              "max-tip-std-dev-mm", "grid-placement-mm", "point-tolerance-mm"});
   only(grid || kind == storage::MeasurementKind::kWorld, {"journal"});
   only(screen, {"markers", "width-mm", "height-mm"});
   only(kind == storage::MeasurementKind::kWorld, {"left-handed"});
@@ -238,9 +278,23 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
     points = ReadGridPoints(args.Required("grid"), static_cast<int>(grid_id));
     model = io::ReadPhantomModel(args.Required("model"));
     model_json = io::ReadWholeFile(args.Required("model"));
-    grid_options.max_condition = args.Number("max-condition", 100.0);
+    grid_options.max_condition = args.Number("max-condition", grid_options.max_condition);
+    if (args.Has("max-tip-stddev-mm") && args.Has("max-tip-std-dev-mm")) {
+      throw UsageError("--max-tip-stddev-mm and --max-tip-std-dev-mm are one option: give one");
+    }
+    grid_options.max_tip_std_dev_mm =
+        args.Number(args.Has("max-tip-std-dev-mm") ? "max-tip-std-dev-mm" : "max-tip-stddev-mm",
+                    grid_options.max_tip_std_dev_mm);
+    grid_options.grid_placement_mm =
+        args.Number("grid-placement-mm", grid_options.grid_placement_mm);
     grid_options.point_tolerance_mm = args.Number("point-tolerance-mm", 25.0);
     if (!(grid_options.max_condition > 1.0)) throw UsageError("--max-condition must exceed 1");
+    if (!(grid_options.max_tip_std_dev_mm > 0) || !std::isfinite(grid_options.max_tip_std_dev_mm)) {
+      throw UsageError("--max-tip-stddev-mm must be a positive number of mm");
+    }
+    if (!(grid_options.grid_placement_mm > 0) || !std::isfinite(grid_options.grid_placement_mm)) {
+      throw UsageError("--grid-placement-mm must be a positive number of mm");
+    }
     if (args.Has("min-samples")) grid_options.min_touched = args.Integer("min-samples", 0);
     const std::string mode = args.Get("mode", "full");
     if (mode != "full" && mode != "offsets") throw UsageError("--mode must be offsets or full");
@@ -266,6 +320,18 @@ int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
   const auto silence = DeviceSilenceFrom(args);
   std::string solve_options;
   if (args.Has("solve-options")) solve_options = io::ReadWholeFile(args.Required("solve-options"));
+  if (grid && !solve_options.empty()) {
+    // The stage's gated figures are those of the fit the server's validation will make.
+    const nlohmann::json options = nlohmann::json::parse(solve_options, nullptr, false);
+    if (options.is_object() && options.contains("validate")) {
+      try {
+        grid_options.validation =
+            calib::ValidationSchemeFromString(options["validate"].get<std::string>());
+      } catch (const std::exception& e) {
+        throw UsageError("--solve-options: validate: " + std::string(e.what()));
+      }
+    }
+  }
   Events events(args.Has("json"));
   LiveStatus live(LiveWanted(args.Has("json"), args.Has("no-live")));
   events.set_live(&live);

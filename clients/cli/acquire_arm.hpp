@@ -22,8 +22,9 @@ inline std::vector<OptionSpec> WithArmAcquireOptions(std::vector<OptionSpec> spe
   for (auto& o : ArmAcquireOptions()) specs.push_back(std::move(o));
   return specs;
 }
-// The part of acquire's --help that describes these kinds.
-extern const char* const kArmAcquireDescription;
+// The part of acquire's --help that describes these kinds (the phantom-grid defaults from
+// GridStageOptions, i.e. the activation gate's limits).
+std::string ArmAcquireDescription();
 // Runs the acquisition; returns the exit code (0 active, 3 candidate, 1 error). Throws
 // UsageError (exit 2) for bad options, before anything connects.
 int RunArmAcquire(const Args& args, storage::MeasurementKind kind);

@@ -21,6 +21,11 @@ std::string Point(const Eigen::Vector3d& p) {
   return "(" + Fixed(p.x()) + ", " + Fixed(p.y()) + ", " + Fixed(p.z()) + ") mm";
 }
 
+// A tip sigma for people: "0.52 mm", or "unbounded" while a direction is free.
+std::string Sigma(double mm) { return std::isfinite(mm) ? Fixed(mm, 2) + " mm" : "unbounded"; }
+
+json FiniteOrNull(double value) { return std::isfinite(value) ? json(value) : json(); }
+
 }  // namespace
 
 std::vector<GridPoint> ReadGridPoints(const std::string& path, int grid_id) {
@@ -133,18 +138,41 @@ void GridStage::Refit() {
     kinematics_.grid_poses = summary.grid_poses;
     condition_ = summary.observability.condition_number;
     weakest_ = summary.observability.weakest;
+    GateFigures(fit, &gate_condition_, &predicted_tip_);
     const int only = OnlyGrid();
     bool grid_done = only > 0 && one_grid_condition_ == 0.0;
     for (std::size_t i = 0; i < points_.size() && grid_done; ++i) {
       if (points_[i].grid == only && !touches_[i]) grid_done = false;
     }
     if (grid_done) {  // this grid's every point touched, no other grid yet
-      one_grid_condition_ = condition_;
+      one_grid_condition_ = gate_condition_;
+      one_grid_tip_mm_ = predicted_tip_.tip_std_dev_mm;
       one_grid_weakest_ = weakest_;
     }
   } catch (const std::invalid_argument& e) {
     fitted_ = false;
     fit_error_ = e.what();
+    gate_condition_ = predicted_tip_.tip_std_dev_mm = predicted_tip_.worst_axis_mm =
+        std::numeric_limits<double>::infinity();
+  }
+}
+
+void GridStage::GateFigures(const std::vector<calib::GridSample>& samples, double* condition,
+                            calib::PredictedTipUncertainty* tip) const {
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  *condition = kInfinity;
+  *tip = {kInfinity, kInfinity};
+  std::vector<calib::GridSample> training;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (calib::IsEstimateTraining(options_.validation, static_cast<int>(i))) {
+      training.push_back(samples[i]);
+    }
+  }
+  try {
+    *condition = calib::RankGridPoints(kinematics_, training, {}).now.condition_number;
+    *tip =
+        calib::PredictTipUncertainty(kinematics_, training, options_.grid_placement_mm, &samples);
+  } catch (const std::invalid_argument&) {  // too few training samples for the unknowns
   }
 }
 
@@ -186,7 +214,7 @@ void GridStage::Propose() {
       if (s.grid == 1 || kinematics_.grid_poses.count(s.grid)) fit.push_back(s);
     }
     // One grid so far: what that grid gives with every point touched.
-    grid_floor_ = 0.0;
+    grid_floor_ = floor_tip_mm_ = 0.0;
     if (const int only = OnlyGrid(); only > 0) {
       std::vector<calib::GridSample> whole = fit;
       for (const auto& c : candidates) {
@@ -194,7 +222,9 @@ void GridStage::Propose() {
       }
       if (whole.size() > fit.size()) {
         const calib::ObservabilityReport floor = calib::RankGridPoints(kinematics_, whole, {}).now;
-        grid_floor_ = floor.condition_number;
+        calib::PredictedTipUncertainty tip;
+        GateFigures(whole, &grid_floor_, &tip);
+        floor_tip_mm_ = tip.tip_std_dev_mm;
         floor_weakest_ = floor.weakest;
       }
     }
@@ -240,7 +270,17 @@ int GridStage::OnlyGrid() const {
 
 bool GridStage::OneGridShort() const {
   if (!fitted_ || OnlyGrid() == 0) return false;
-  return one_grid_condition_ >= options_.max_condition || grid_floor_ >= options_.max_condition;
+  const bool measured = one_grid_condition_ > 0 &&
+                        (ConditionShort(one_grid_condition_) || TipShort(one_grid_tip_mm_));
+  const bool predicted =
+      grid_floor_ > 0 && (ConditionShort(grid_floor_) || TipShort(floor_tip_mm_));
+  return measured || predicted;
+}
+
+std::string GridStage::Figures(double condition, double tip_mm) const {
+  return "condition number " + Fixed(condition, 0) + " (gate " + Fixed(options_.max_condition, 0) +
+         "), predicted tip sigma " + Sigma(tip_mm) + " (gate " + Sigma(options_.tip_gate_mm()) +
+         ")";
 }
 
 bool GridStage::HasOtherGrid(int grid) const {
@@ -254,7 +294,8 @@ bool GridStage::Met() const {
   const bool covered = options_.min_touched > 0
                            ? static_cast<long>(samples_.size()) >= options_.min_touched
                            : touched == static_cast<long>(points_.size());
-  return covered && fitted_ && condition_ < options_.max_condition;
+  return covered && fitted_ && !ConditionShort(gate_condition_) &&
+         !TipShort(predicted_tip_.tip_std_dev_mm);
 }
 
 json GridStage::Coverage() const {
@@ -271,22 +312,31 @@ json GridStage::Coverage() const {
   for (std::size_t i = 0; i < weakest_.names.size(); ++i) {
     weakest.push_back({{"name", weakest_.names[i]}, {"component", weakest_.components[i]}});
   }
-  return {{"points", points_.size()},
-          {"touched", touched},
-          {"remaining", static_cast<long>(points_.size()) - touched},
-          {"fitted", fitted_},
-          {"fit_error", fit_error_},
-          {"condition_number", fitted_ ? json(condition_) : json()},
-          {"max_condition", options_.max_condition},
-          {"weakest", weakest},
-          {"next_point", target_},
-          {"next_grid", next.grid},
-          {"next_q_mm", Vec(next.p_grid)},
-          {"next_condition", target_condition_ > 0 ? json(target_condition_) : json()},
-          {"grid_floor", grid_floor_ > 0 ? json(grid_floor_) : json()},
-          {"one_grid_condition", one_grid_condition_ > 0 ? json(one_grid_condition_) : json()},
-          {"move_to_grid", move_to_grid > 0 ? json(move_to_grid) : json()},
-          {"needs_second_grid", needs_second_grid}};
+  return {
+      {"points", points_.size()},
+      {"touched", touched},
+      {"remaining", static_cast<long>(points_.size()) - touched},
+      {"fitted", fitted_},
+      {"fit_error", fit_error_},
+      {"condition_number", fitted_ ? json(condition_) : json()},
+      {"gate_condition_number", FiniteOrNull(gate_condition_)},
+      {"validation", calib::ToString(options_.validation)},
+      {"max_condition", options_.max_condition},
+      {"predicted_tip_stddev_mm", FiniteOrNull(predicted_tip_.tip_std_dev_mm)},
+      {"predicted_tip_stddev_worst_axis_mm", FiniteOrNull(predicted_tip_.worst_axis_mm)},
+      {"max_tip_stddev_mm", options_.max_tip_std_dev_mm},
+      {"tip_stddev_gate_mm", options_.tip_gate_mm()},
+      {"weakest", weakest},
+      {"next_point", target_},
+      {"next_grid", next.grid},
+      {"next_q_mm", Vec(next.p_grid)},
+      {"next_condition", target_condition_ > 0 ? json(target_condition_) : json()},
+      {"grid_floor", grid_floor_ > 0 ? json(grid_floor_) : json()},
+      {"grid_floor_tip_stddev_mm", grid_floor_ > 0 ? FiniteOrNull(floor_tip_mm_) : json()},
+      {"one_grid_condition", one_grid_condition_ > 0 ? json(one_grid_condition_) : json()},
+      {"one_grid_tip_stddev_mm", one_grid_condition_ > 0 ? FiniteOrNull(one_grid_tip_mm_) : json()},
+      {"move_to_grid", move_to_grid > 0 ? json(move_to_grid) : json()},
+      {"needs_second_grid", needs_second_grid}};
 }
 
 std::string GridStage::Progress() const {
@@ -295,8 +345,10 @@ std::string GridStage::Progress() const {
   std::string text =
       std::to_string(touched) + " of " + std::to_string(points_.size()) + " grid points touched";
   if (fitted_) {
-    text += "; condition number " + Fixed(condition_, 0) + " (gate " +
-            Fixed(options_.max_condition, 0) + "), weakest direction " + weakest_.ToString();
+    text += "; condition number " + Fixed(condition_, 0) + " with every sample; as the server " +
+            "fits it (" + calib::ToString(options_.validation) +
+            "): " + Figures(gate_condition_, predicted_tip_.tip_std_dev_mm) +
+            ", weakest direction " + weakest_.ToString();
   } else {
     text += "; no estimate yet (" + fit_error_ + ")";
   }
@@ -316,10 +368,15 @@ std::string GridStage::Advice() const {
   const int only = OnlyGrid();
   if (OneGridShort()) {
     const bool measured = one_grid_condition_ > 0;
+    const double condition = measured ? one_grid_condition_ : grid_floor_;
+    const double tip = measured ? one_grid_tip_mm_ : floor_tip_mm_;
+    const bool by_condition = ConditionShort(condition), by_tip = TipShort(tip);
     const std::string alone =
-        "grid " + std::to_string(only) + " alone cannot reach the gate of " +
-        Fixed(options_.max_condition, 0) + ": condition number " +
-        Fixed(measured ? one_grid_condition_ : grid_floor_, 0) +
+        "grid " + std::to_string(only) + " alone cannot reach the " +
+        (by_condition ? "gate of " + Fixed(options_.max_condition, 0) : "") +
+        (by_condition && by_tip ? " and the " : "") +
+        (by_tip ? "tip sigma gate of " + Sigma(options_.tip_gate_mm()) : "") + ": " +
+        Figures(condition, tip) +
         (measured ? " with its every point" : " predicted with its every point") +
         ", weakest direction " + (measured ? one_grid_weakest_ : floor_weakest_).ToString();
     if (next.grid != only && measured) {
@@ -339,10 +396,15 @@ std::string GridStage::Advice() const {
                  : "");
     return text;
   }
-  if (touched == static_cast<long>(points_.size())) {
-    text +=
-        ": every point is touched but the condition number is above the gate; touch it again "
-        "holding the stylus turned differently";
+  if (touched == static_cast<long>(points_.size()) && fitted_) {
+    const bool by_condition = ConditionShort(gate_condition_);
+    const bool by_tip = TipShort(predicted_tip_.tip_std_dev_mm);
+    text += ": every point is touched but " +
+            std::string(by_condition ? "the condition number is above its gate" : "") +
+            (by_condition && by_tip ? " and " : "") +
+            (by_tip ? "the predicted tip sigma is above its gate" : "") + " (" +
+            Figures(gate_condition_, predicted_tip_.tip_std_dev_mm) +
+            "); touch it again holding the stylus turned differently";
   }
   return text;
 }

@@ -179,7 +179,7 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
        "no live status line at a terminal (it is never drawn with --json or when piped)"},
   }));
   const Args args(argv, specs);
-  if (PrintHelpIfAsked(args, kUsage, std::string(kDescription) + "\n" + kArmAcquireDescription,
+  if (PrintHelpIfAsked(args, kUsage, std::string(kDescription) + "\n" + ArmAcquireDescription(),
                        specs)) {
     return 0;
   }

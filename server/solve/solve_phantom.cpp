@@ -61,7 +61,7 @@ calib::PhantomCalibrationOptions ParseOptions(const ResolvedJob& job, const JobO
   } catch (const std::invalid_argument& e) {
     options.Fail("loss", e.what());
   }
-  const std::string validate = options.String("validate", "every-third");
+  const std::string validate = options.String("validate", calib::kDefaultPhantomValidation);
   try {
     *scheme = calib::ValidationSchemeFromString(validate);
   } catch (const std::invalid_argument& e) {

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "calib/geometry/error_metrics.hpp"
+#include "calib/phantom/acceptance.hpp"
 #include "clients/io/csv_table.hpp"
 #include "clients/sim/phantom/joint_stream_sim.hpp"
 #include "clients/sim/phantom/phantom_simulator.hpp"
@@ -116,7 +117,7 @@ GridGuidedRunCheck AcquireGridCliTest::CheckSecondGrid(const GuidedGridRun& run)
     const json& last = samples.back();
     EXPECT_EQ(last.value("remaining", -1), 0) << last.dump();
     check.two_grids =
-        last["condition_number"].is_number() ? last.value("condition_number", 0.0) : 1e9;
+        last["gate_condition_number"].is_number() ? last.value("gate_condition_number", 0.0) : 1e9;
     EXPECT_EQ(last.value("one_grid_condition", 0.0), check.one_grid) << last.dump();
   }
   EXPECT_LT(check.two_grids, 100.0);
@@ -130,14 +131,12 @@ GridGuidedRunCheck AcquireGridCliTest::CheckSecondGrid(const GuidedGridRun& run)
   return check;
 }
 
-// Every point touched and the condition number below the gate: the stage ends by itself, before
-// --max-samples (3 x the points), solved, active and accurate against the simulator's truth.
-// The gate is 120 here, not the paper's 100: this scene (the simulator's bench tilted 40
-// degrees against axis 1) keeps d0 and d1 close to one direction, the weakest, at about 115
-// however often the points are touched again (with 100 the stage runs to --max-samples and
-// still solves).
+// Every point touched and the requirement met (the default options: the activation gate's
+// limits): the stage ends by itself, before --max-samples (3 x the points), solved, active and
+// accurate against the simulator's truth; a wrong point touched is refused. (With the paper's
+// 100 this scene, the default bench, runs to --max-samples: the test below.)
 TEST_F(AcquireGridCliTest, FollowingTheGuidanceIsSolvedActiveAndAccurate) {
-  const GuidedGridRun run = Guided("--session grid --max-condition 120", 0, 30);
+  const GuidedGridRun run = Guided("--session grid", 0, 30);
   ASSERT_EQ(run.code, 0) << run.out;
   const auto samples = OfType(run.events, "sample");
   const auto solved = OfType(run.events, "solved");
@@ -149,7 +148,8 @@ TEST_F(AcquireGridCliTest, FollowingTheGuidanceIsSolvedActiveAndAccurate) {
   EXPECT_LT(samples.size(), 3 * data().samples.size());
   const std::vector<double> conditions = Conditions(samples);
   ASSERT_FALSE(conditions.empty());
-  EXPECT_LT(conditions.back(), 120.0) << last.dump();
+  EXPECT_LE(last.value("gate_condition_number", 1e9), last.value("max_condition", 0.0))
+      << last.dump();
   EXPECT_LT(conditions.back(), conditions.front() / 2) << "the guidance lowered it";
   EXPECT_FALSE(last["weakest"].empty()) << last.dump();
   // The wrong point touched after 30 samples was refused, naming the point asked for.
@@ -166,13 +166,13 @@ TEST_F(AcquireGridCliTest, FollowingTheGuidanceIsSolvedActiveAndAccurate) {
   EXPECT_LT(rms, 1.0);
 }
 
-// With the paper's gate of 100, which this scene (the default bench) never reaches even with
-// both grids, the stage does not end by itself: the guidance still moves the user to grid 2 once
-// grid 1 is done (grid 1 alone is above the gate), then it runs to --max-samples (3 x the points
-// by default), proposing the re-touch that lowers the number most, and then solves (active: the
-// server's refusal is at 200).
+// With an explicit gate of 100 (the paper's rule of thumb), which this scene (the default bench)
+// never reaches even with both grids, the stage does not end by itself: the guidance still moves
+// the user to grid 2 once grid 1 is done (grid 1 alone is above the gate), then it runs to
+// --max-samples (3 x the points by default), proposing the re-touch that lowers the number most,
+// and then solves (active: the server's refusal is at 200).
 TEST_F(AcquireGridCliTest, AGateNeverReachedRunsToMaxSamplesAndStillSolves) {
-  const GuidedGridRun run = Guided("--session grid100");
+  const GuidedGridRun run = Guided("--session grid100 --max-condition 100");
   ASSERT_EQ(run.code, 0) << run.out;
   const auto samples = OfType(run.events, "sample");
   EXPECT_EQ(samples.size(), 3 * data().samples.size());
@@ -221,7 +221,7 @@ TEST_F(AcquireGridCliTest, OneGridAloneAsksForASecondGrid) {
   std::printf("one grid only: %s\n", message.c_str());
 }
 
-// The paper's remedy (section 6), guided: with the default gate of 100, the bench grid alone
+// The paper's remedy (section 6), guided: with the paper's gate of 100, the bench grid alone
 // (every point touched) stays above it, the guidance says so, names the weakest direction and
 // sends the user to the second grid, nearly perpendicular to the bench; with both grids the
 // stage ends by itself below 100, before --max-samples, solved, active and accurate against the
@@ -229,12 +229,93 @@ TEST_F(AcquireGridCliTest, OneGridAloneAsksForASecondGrid) {
 // both grids stay above 100 (the test above).
 TEST_F(AcquireGridCliTest, TheBenchGridAloneFallsShortAndTheSecondGridReachesTheGate) {
   Scene(NearBenchScene(1));
-  const GridGuidedRunCheck check = CheckSecondGrid(Guided("--session near"));
+  const GridGuidedRunCheck check = CheckSecondGrid(Guided("--session near --max-condition 100"));
   std::printf(
       "phantom-grid, gate 100: condition number %.0f with grid 1 alone (%d points), %.0f with "
       "both grids; %zu samples for %zu points; tip error %.2f mm RMS against the truth\n",
       check.one_grid, check.grid1_points, check.two_grids, check.samples, data().samples.size(),
       check.rms_mm);
+}
+
+// What one guided run with the default options ended on: the samples, the predicted tip sigma
+// and the gated condition number of its last sample event, the solved result's tip sigma and its
+// tip error against the simulator's truth (its own forward model, 200 poses).
+struct EndedOn {
+  std::size_t samples = 0;
+  double predicted_tip_mm = 0.0, gate_condition = 0.0, solved_tip_mm = 0.0, truth_rms_mm = 0.0;
+};
+
+// The requirement is the activation gate's, judged before the solve: on the default bench with
+// the default options (condition number at most 200, the predicted tip sigma at most 0.8 of
+// 1 mm) the stage ends by itself once every point of both grids is touched, well before
+// --max-samples (the old stop on a condition number of 100 ran to 171 samples), the result is
+// active, its solved tip sigma is what was predicted (within 30%), and its tip error against the
+// simulator's truth is what that sigma says (below 3 x the predicted sigma-RMS).
+TEST_F(AcquireGridCliTest, TheDefaultBenchEndsByItselfOnThePredictedTipSigma) {
+  const GuidedGridRun run = Guided("--session sigma");
+  ASSERT_EQ(run.code, 0) << run.out;
+  const auto samples = OfType(run.events, "sample");
+  ASSERT_FALSE(samples.empty()) << run.out;
+  const json& last = samples.back();
+  EndedOn ended;
+  ended.samples = samples.size();
+  EXPECT_EQ(last.value("remaining", -1), 0) << last.dump();
+  EXPECT_LT(ended.samples, 3 * data().samples.size()) << "ended by itself, before --max-samples";
+  ASSERT_TRUE(last["predicted_tip_stddev_mm"].is_number()) << last.dump();
+  ended.predicted_tip_mm = last.value("predicted_tip_stddev_mm", 0.0);
+  ended.gate_condition = last.value("gate_condition_number", 0.0);
+  EXPECT_LE(ended.predicted_tip_mm, 0.8 * calib::PhantomAcceptanceOptions{}.max_tip_std_dev_mm);
+  EXPECT_LE(ended.gate_condition, calib::PhantomAcceptanceOptions{}.condition_limit);
+  EXPECT_EQ(last.value("max_condition", 0.0), calib::PhantomAcceptanceOptions{}.condition_limit);
+  const auto guidance = OfType(run.events, "guidance");
+  ASSERT_FALSE(guidance.empty());
+  EXPECT_EQ(guidance.back().value("message", ""), "requirement met") << guidance.back().dump();
+  EXPECT_NE(run.out.find("predicted tip sigma"), std::string::npos) << "the progress line says it";
+  const auto solved = OfType(run.events, "solved");
+  ASSERT_EQ(solved.size(), 1u) << run.out;
+  EXPECT_EQ(solved[0].value("lifecycle", ""), "active") << solved[0].dump();
+  ended.solved_tip_mm = solved[0]["metrics"].value("tip_std_dev_mm", 0.0);
+  EXPECT_NEAR(ended.solved_tip_mm, ended.predicted_tip_mm, 0.3 * ended.predicted_tip_mm)
+      << solved[0].dump();
+  ended.truth_rms_mm = TruthRms(solved[0]);
+  EXPECT_LT(ended.truth_rms_mm, 3.0 * ended.predicted_tip_mm);
+  std::printf(
+      "default bench, default options: ended by itself after %zu samples (%zu points; the old "
+      "stop on a condition number of 100 ran to --max-samples, %zu); condition number %.0f as the "
+      "server fits it; predicted tip sigma %.2f mm, solved %.2f mm; tip error %.2f mm RMS against "
+      "the truth\n",
+      ended.samples, data().samples.size(), 3 * data().samples.size(), ended.gate_condition,
+      ended.predicted_tip_mm, ended.solved_tip_mm, ended.truth_rms_mm);
+}
+
+// The tip sigma is a requirement of its own: with --max-tip-stddev-mm 0.4 (the stage ends at 0.32
+// mm) every point touched once is not enough, the guidance asks for re-touches, saying the
+// predicted tip sigma is above its gate, and the stage ends by itself once the prediction meets
+// it, before --max-samples; the server's solved sigma is below the 0.4 mm asked for.
+TEST_F(AcquireGridCliTest, ATighterTipSigmaTakesMoreSamplesUntilThePredictionMeetsIt) {
+  const GuidedGridRun run = Guided("--session tight --max-tip-stddev-mm 0.4");
+  ASSERT_EQ(run.code, 0) << run.out;
+  const auto samples = OfType(run.events, "sample");
+  ASSERT_FALSE(samples.empty()) << run.out;
+  const json& last = samples.back();
+  EXPECT_GT(samples.size(), data().samples.size()) << "every point once was not enough";
+  EXPECT_LT(samples.size(), 3 * data().samples.size()) << "ended by itself, before --max-samples";
+  EXPECT_NEAR(last.value("tip_stddev_gate_mm", 0.0), 0.32, 1e-12) << last.dump();
+  EXPECT_LE(last.value("predicted_tip_stddev_mm", 1e9), last.value("tip_stddev_gate_mm", 0.0))
+      << last.dump();
+  const auto guidance = OfType(run.events, "guidance");
+  EXPECT_TRUE(std::any_of(guidance.begin(), guidance.end(), [](const json& g) {
+    return g.value("message", "").find("the predicted tip sigma is above its gate") !=
+           std::string::npos;
+  })) << run.out;
+  const auto solved = OfType(run.events, "solved");
+  ASSERT_EQ(solved.size(), 1u) << run.out;
+  const double solved_tip = solved[0]["metrics"].value("tip_std_dev_mm", 0.0);
+  EXPECT_LT(solved_tip, 0.4) << solved[0].dump();
+  std::printf(
+      "--max-tip-stddev-mm 0.4: %zu samples for %zu points; predicted %.3f mm, solved %.3f mm\n",
+      samples.size(), data().samples.size(), last.value("predicted_tip_stddev_mm", 0.0),
+      solved_tip);
 }
 
 // The arm's stream closes after 20 samples: they are kept (exit 1, "run the same command
@@ -244,7 +325,7 @@ TEST_F(AcquireGridCliTest, TheBenchGridAloneFallsShortAndTheSecondGridReachesThe
 // acquired from the arm as well.
 TEST_F(AcquireGridCliTest, ACutStreamResumesWithItsJournalAndTheChainGoesOn) {
   const std::string arguments =
-      "--session grid --max-condition 120 --device-timeout-s 1 --journal " + Path("JOURNAL.csv");
+      "--session grid --device-timeout-s 1 --journal " + Path("JOURNAL.csv");
   const GuidedGridRun cut = Guided(arguments, 20);
   EXPECT_EQ(cut.code, 1) << cut.out;
   EXPECT_NE(cut.out.find("run the same command again to resume"), std::string::npos) << cut.out;
