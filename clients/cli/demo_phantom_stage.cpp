@@ -17,8 +17,9 @@ namespace {
 // The grid stage from the simulated arm: `colocate acquire --kind phantom-grid --auto --json`
 // run as a child process, the simulated user reading its guidance and holding the probe on
 // each point it names (sim::GridToucher; 150 ms still, 60 ms moving at 1 kHz), the bench grid
-// and then the perpendicular one. Prints the guidance that moves the user to the second grid
-// and the condition numbers with one grid and with both. Returns the samples taken.
+// and then the perpendicular one, until the stage's requirement (the activation gate's figures,
+// predicted) is met. Prints the guidance that moves the user to the second grid, the condition
+// numbers with one grid and with both and the predicted tip sigma. Returns the samples taken.
 std::size_t AcquireDemoGrids(DemoContext& context, const std::string& session) {
   constexpr std::uint64_t kHold = 150, kMove = 60;
   sim::GridToucher toucher(context.simulated->phantom);
@@ -101,8 +102,11 @@ std::size_t AcquireDemoGrids(DemoContext& context, const std::string& session) {
   }
   std::cout << "  " << samples << " samples; condition number "
             << Fixed(last.value("one_grid_condition", 0.0), 0, 0) << " with the bench grid alone, "
-            << Fixed(last.value("condition_number", 0.0), 0, 0) << " with both (gate "
-            << Fixed(last.value("max_condition", 0.0), 0, 0) << ")\n";
+            << Fixed(last.value("condition_number", 0.0), 0, 0) << " with both ("
+            << Fixed(last.value("gate_condition_number", 0.0), 0, 0)
+            << " as the server fits it; gate " << Fixed(last.value("max_condition", 0.0), 0, 0)
+            << "); predicted tip sigma " << Fixed(last.value("predicted_tip_stddev_mm", 0.0), 0, 2)
+            << " mm (gate " << Fixed(last.value("tip_stddev_gate_mm", 0.0), 0, 2) << " mm)\n";
   return samples;
 }
 

@@ -74,9 +74,9 @@ TEST_F(AcquireEveryStageCliTest, TheChainFromTheDevicesMeetsItsPredictedColocati
   ASSERT_EQ(ClientJson("solve --kind projector --session projector-grid").value("status", ""),
             "ok");
   // The PHANToM: the probe tip on each grid point the guidance names, the bench grid and then
-  // the second grid, nearly perpendicular to it. This bench never reaches the paper's gate of
-  // 100 (acquire_grid_cli_test: both grids stay near 115-130), so the stage runs to its default
-  // --max-samples (3 x the points) and solves.
+  // the second grid, nearly perpendicular to it. The stage ends on the activation gate's figures
+  // predicted before the solve (tip sigma, condition number): by itself, before its default
+  // --max-samples (3 x the points), once every point is touched.
   {
     io::CsvWriter grids({"grid", "qx_mm", "qy_mm", "qz_mm"});
     for (const auto& s : phantom.data().samples) {
@@ -95,11 +95,15 @@ TEST_F(AcquireEveryStageCliTest, TheChainFromTheDevicesMeetsItsPredictedColocati
     ASSERT_FALSE(samples.empty());
     // Every point of both grids touched.
     EXPECT_EQ(samples.back().value("remaining", -1), 0) << samples.back().dump();
+    EXPECT_LT(samples.size(), 3 * phantom.data().samples.size()) << "ended by itself";
     std::printf(
-        "phantom-grid acquired: %zu samples, condition number %.0f with grid 1 alone, %.0f with "
-        "both grids\n",
-        samples.size(), samples.back().value("one_grid_condition", 0.0),
-        samples.back().value("condition_number", 0.0));
+        "phantom-grid acquired: %zu samples (%zu points), condition number %.0f with grid 1 alone, "
+        "%.0f with both grids (%.0f as the server fits it), predicted tip sigma %.2f mm\n",
+        samples.size(), phantom.data().samples.size(),
+        samples.back().value("one_grid_condition", 0.0),
+        samples.back().value("condition_number", 0.0),
+        samples.back().value("gate_condition_number", 0.0),
+        samples.back().value("predicted_tip_stddev_mm", 0.0));
   }
   // The screen: the probe tip held on each marker in turn, from the arm's stream alone.
   {

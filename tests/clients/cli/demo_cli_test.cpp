@@ -154,12 +154,13 @@ TEST_F(DemoCliTest, SimulatedSerialDevicesAcquireEveryDeviceStage) {
   }
   EXPECT_TRUE(found) << demo.at("stages");
   // The PHANToM's grids too, the simulated user following acquire's guidance: the bench grid,
-  // then the perpendicular one when the guidance says the bench alone cannot reach the gate.
+  // then the perpendicular one when the guidance says the bench alone cannot reach the gate; the
+  // stage ends by itself on the predicted tip sigma, before --max-samples (3 x the points).
   EXPECT_NE(progress.find("acquiring the grids from the simulated arm on 127.0.0.1:"),
             std::string::npos)
       << progress;
-  EXPECT_NE(progress.find("grid 1 alone cannot reach the gate of 100"), std::string::npos)
-      << progress;
+  EXPECT_NE(progress.find("grid 1 alone cannot reach the gate of "), std::string::npos) << progress;
+  EXPECT_NE(progress.find("predicted tip sigma"), std::string::npos) << progress;
   EXPECT_NE(progress.find("Move to grid 2"), std::string::npos) << progress;
   // Every user's eyes too: two Fastrak stations and the arm, through `colocate acquire`; the
   // summary as the default demo's, the published chain colocating far better than the nominal.
