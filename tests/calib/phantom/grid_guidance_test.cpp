@@ -145,6 +145,21 @@ TEST(GridGuidanceTest, ThePredictedTipUncertaintyIsTheAcceptancesFromTheSolvedFi
   EXPECT_NEAR(predicted.worst_axis_mm, acceptance.tip_std_dev_max_mm,
               1e-3 * acceptance.tip_std_dev_max_mm);
 
+  // The server's default validation (every third held out): the estimate is the fit to the
+  // training samples and the acceptance averages over every sample's pose; predicted so with `at`.
+  const ValidationScheme every_third = ValidationSchemeFromString(kDefaultPhantomValidation);
+  const ValidatedCalibration held = CalibrateAndValidate(model, samples, {}, every_third);
+  const PhantomAcceptance held_acceptance = AcceptPhantomCalibration(model, samples, held);
+  std::vector<GridSample> training;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (IsEstimateTraining(every_third, static_cast<int>(i))) training.push_back(samples[i]);
+  }
+  EXPECT_EQ(training.size(), held.training.size());
+  GridKinematics at_held{held.fit.table, held.fit.estimated, held.fit.grid_poses};
+  EXPECT_NEAR(
+      PredictTipUncertainty(at_held, training, held.fit.residual_sigma_mm, &samples).tip_std_dev_mm,
+      held_acceptance.tip_std_dev_mm, 1e-3 * held_acceptance.tip_std_dev_mm);
+
   // Each sample twice: the same poses, half the variance.
   std::vector<GridSample> twice = samples;
   twice.insert(twice.end(), samples.begin(), samples.end());
