@@ -184,52 +184,52 @@ std::vector<OptionSpec> ArmAcquireOptions() {
 
 std::string ArmAcquireDescription() {
   const GridStageOptions d;
-  return "Driven by the arm alone (--phantom, no --tracker); still means every joint within\n"
-         "--still-joint-rad (default 0.002) over --still-s of the arm's own stream:\n"
-         "  phantom-grid  the probe tip on the grid point named (--grid GRIDS.csv, the grid file "
-         "of\n"
-         "                `colocate phantom`; --grid-id N; --model MODEL.json). After each sample "
-         "the\n"
-         "                samples so far are calibrated: the condition number and the predicted "
-         "tip\n"
-         "                sigma (from the current estimate's Jacobian and the declared placement\n"
-         "                noise --grid-placement-mm, as the activation gate computes it after the\n"
-         "                solve) are shown with the weakest direction, and the next point is the "
-         "one\n"
-         "                that lowers the condition number most. Requirement: every point of "
-         "every\n"
-         "                grid in use touched (or --min-samples), the predicted tip sigma at "
-         "most " +
-         Fixed(d.tip_margin, 1) +
-         "\n"
-         "                of --max-tip-stddev-mm (default " +
-         Fixed(d.max_tip_std_dev_mm, 2) + " mm, so " + Fixed(d.tip_gate_mm(), 2) +
-         " mm: the margin covers\n"
-         "                the server's every-third hold-out) and the condition number at most\n"
-         "                --max-condition (default " +
-         Fixed(d.max_condition, 0) +
-         "): the activation gate's limits, so that a stage that\n"
-         "                ends by itself ends on a result the server activates. Grid 1 (the\n"
-         "                bench) first; when one grid alone cannot meet it (predicted, then\n"
-         "                measured with its every point) the guidance says so, names the weakest\n"
-         "                direction and moves to grid 2 (nearly perpendicular to the bench, paper "
-         "6),\n"
-         "                or asks for a second grid in the file when it has one only. --journal "
-         "FILE\n"
-         "                keeps the samples so that a resumed session's guidance knows them.\n"
-         "  screen        the probe tip on each marker in turn (--markers FILE, or the four "
-         "corners\n"
-         "                of --width-mm/--height-mm), raw; needs an active PHANToM result.\n"
-         "  world         the origin, a point on the x axis, a point on the y axis, in that order: "
-         "one\n"
-         "                sample of three holds (--left-handed); needs active PHANToM and screen.\n"
-         "                The first two holds are synced to --journal FILE as they are taken "
-         "(default\n"
-         "                colocate-acquire-SESSION.world-holds.csv here; removed once the sample "
-         "is\n"
-         "                durable): a resumed session continues from them.\n"
-         "Default --min-samples/--max-samples: phantom-grid the number of points and three times\n"
-         "it; screen the number of markers; world 1.";
+  std::string text =
+      "Driven by the arm alone (--phantom, no --tracker); still means every joint within\n"
+      "--still-joint-rad (default 0.002) over --still-s of the arm's own stream:\n"
+      "  phantom-grid  the probe tip on the grid point named (--grid GRIDS.csv, the grid file of\n"
+      "                `colocate phantom`; --grid-id N; --model MODEL.json). After each sample "
+      "the\n"
+      "                samples so far are calibrated: the condition number and the predicted tip\n"
+      "                sigma (from the current estimate's Jacobian and the declared placement\n"
+      "                noise --grid-placement-mm, as the activation gate computes it after the\n"
+      "                solve) are shown with the weakest direction, and the next point is the one\n"
+      "                that lowers the condition number most. Requirement: every point of every\n"
+      "                grid in use touched (or --min-samples), and, for the fit the server's\n"
+      "                validation makes (every third sample held out unless --solve-options says\n"
+      "                otherwise), the predicted tip sigma at most MARGIN of --max-tip-stddev-mm\n"
+      "                (default TIP mm, so GATE mm: the solved sigma uses the residuals' noise)\n"
+      "                and the condition number at most --max-condition (default COND): the\n"
+      "                activation gate's limits, so that a stage that ends by itself ends on a\n"
+      "                result the server activates. Grid 1 (the bench) first; when one grid alone\n"
+      "                cannot meet it (predicted, then measured with its every point) the "
+      "guidance\n"
+      "                says so, names the weakest direction and moves to grid 2 (nearly\n"
+      "                perpendicular to the bench, paper 6), or asks for a second grid in the "
+      "file\n"
+      "                when it has one only. --journal FILE keeps the samples so that a resumed\n"
+      "                session's guidance knows them.\n"
+      "  screen        the probe tip on each marker in turn (--markers FILE, or the four corners\n"
+      "                of --width-mm/--height-mm), raw; needs an active PHANToM result.\n"
+      "  world         the origin, a point on the x axis, a point on the y axis, in that order: "
+      "one\n"
+      "                sample of three holds (--left-handed); needs active PHANToM and screen.\n"
+      "                The first two holds are synced to --journal FILE as they are taken "
+      "(default\n"
+      "                colocate-acquire-SESSION.world-holds.csv here; removed once the sample is\n"
+      "                durable): a resumed session continues from them.\n"
+      "Default --min-samples/--max-samples: phantom-grid the number of points and three times\n"
+      "it; screen the number of markers; world 1.\n";
+  // The phantom-grid defaults, from GridStageOptions (the acceptance's limits).
+  const auto put = [&](const std::string& name, const std::string& value) {
+    text.replace(text.find(name), name.size(), value);
+  };
+  put("MARGIN", Fixed(d.tip_margin, 1));
+  put("TIP", Fixed(d.max_tip_std_dev_mm, 2));
+  put("GATE", Fixed(d.tip_gate_mm(), 2));
+  put("COND", Fixed(d.max_condition, 0));
+  text.pop_back();  // the last newline
+  return text;
 }
 
 int RunArmAcquire(const Args& args, storage::MeasurementKind kind) {
