@@ -200,12 +200,15 @@ TEST_F(DemoCliTest, SimulatedSerialDevicesAcquireEveryDeviceStage) {
   EXPECT_EQ(durable, 4000u) << link_log.substr(0, 2000);
 
   // What the database says: every stage with a device has its active result(s) from sessions
-  // that `colocate acquire` recorded, each with all its samples; the files' stages (the
-  // projector, the PHANToM grids) and the glove touches from the demo itself.
+  // that `colocate acquire` recorded, each with all its samples; the files' stage (the
+  // projector) and the glove touches from the demo itself.
   storage::Reader reader(Path("s/colocate.db"));
   const std::map<storage::ResultKind, std::size_t> acquired = {
-      {storage::ResultKind::kTracker, 1}, {storage::ResultKind::kScreen, 1},
-      {storage::ResultKind::kWorld, 2},   {storage::ResultKind::kPivot, 1},
+      {storage::ResultKind::kPhantom, 1},
+      {storage::ResultKind::kTracker, 1},
+      {storage::ResultKind::kScreen, 1},
+      {storage::ResultKind::kWorld, 2},
+      {storage::ResultKind::kPivot, 1},
       {storage::ResultKind::kView, 6},  // two users: each eye, and the head frame of both
   };
   for (const auto& [kind, count] : acquired) {
@@ -225,7 +228,7 @@ TEST_F(DemoCliTest, SimulatedSerialDevicesAcquireEveryDeviceStage) {
       }
     }
   }
-  for (const char* name : {"phantom-grids", "projector-grid", "alice-glove"}) {
+  for (const char* name : {"projector-grid", "alice-glove"}) {
     const auto session = reader.FindSession(name);
     ASSERT_TRUE(session.has_value()) << name;
     EXPECT_EQ(session->spec.client, "colocate-demo") << name;
