@@ -33,6 +33,7 @@ add_executable(colocate
   acquire_stages.cpp
   acquire_eye_stage.cpp
   acquire_arm.cpp
+  acquire_arm_options.cpp
   acquire_arm_stages.cpp
   acquire_live.cpp
   acquire_world_journal.cpp
