@@ -29,9 +29,7 @@ constexpr std::int64_t kDemoArmPeriodUs = 8333;
 // naming `what` unless it exits 0.
 void RunDemoAcquire(DemoContext& context, std::vector<std::string> arguments,
                     const std::string& what, const std::filesystem::path& log = {}) {
-  arguments.insert(arguments.end(), {"--domain", std::to_string(context.domain), "--partition",
-                                     context.partition, "--workbench", context.workbench,
-                                     "--timeout-s", std::to_string(kDemoTimeout.count())});
+  arguments = WithDemoConnection(context, std::move(arguments));
   int code = 0;
   if (log.empty()) {
     code = RunAcquireCommand(arguments);

@@ -41,34 +41,14 @@ std::size_t AcquireDemoGrids(DemoContext& context, const std::string& session) {
   std::cout << "  acquiring the grids from the simulated arm on 127.0.0.1:" << arm.port()
             << " (`colocate acquire --kind phantom-grid --auto`, following its guidance)\n";
   const std::string log = (context.dir / "acquire-grid.log").string();
-  ChildProcess acquire({"/proc/self/exe",
-                        "acquire",
-                        "--kind",
-                        "phantom-grid",
-                        "--session",
-                        session,
-                        "--auto",
-                        "--json",
-                        "--no-solve",
-                        "--still-s",
-                        "0.1",
-                        "--grid",
-                        (context.files_dir / "GRIDS.csv").string(),
-                        "--model",
-                        (context.files_dir / "MODEL.json").string(),
-                        "--device",
-                        kDemoPhantom,
-                        "--phantom",
-                        "tcp:127.0.0.1:" + std::to_string(arm.port()),
-                        "--domain",
-                        std::to_string(context.domain),
-                        "--partition",
-                        context.partition,
-                        "--workbench",
-                        context.workbench,
-                        "--timeout-s",
-                        std::to_string(kDemoTimeout.count())},
-                       log);
+  ChildProcess acquire(
+      WithDemoConnection(
+          context, {"/proc/self/exe", "acquire", "--kind", "phantom-grid", "--session", session,
+                    "--auto", "--json", "--no-solve", "--still-s", "0.1", "--grid",
+                    (context.files_dir / "GRIDS.csv").string(), "--model",
+                    (context.files_dir / "MODEL.json").string(), "--device", kDemoPhantom,
+                    "--phantom", "tcp:127.0.0.1:" + std::to_string(arm.port())}),
+      log);
   std::uint64_t k = 0;
   std::size_t samples = 0;
   nlohmann::json last;

@@ -37,17 +37,10 @@ std::size_t AcquireDemoPivot(DemoContext& context) {
                                 options);
   std::cout << "  acquiring from a simulated Fastrak on " << fastrak.device_path()
             << " (inches, binary; `colocate acquire --auto`)\n";
-  const int code = RunAcquireCommand(
-      {"--kind",        "pivot",
-       "--session",     "stylus-pivot",
-       "--auto",        "--no-solve",
-       "--min-samples", "20",
-       "--device",      kDemoTracker,
-       "--tracker",     "fastrak:" + fastrak.device_path() + ",units=in,format=binary",
-       "--domain",      std::to_string(context.domain),
-       "--partition",   context.partition,
-       "--workbench",   context.workbench,
-       "--timeout-s",   std::to_string(kDemoTimeout.count())});
+  const int code = RunAcquireCommand(WithDemoConnection(
+      context, {"--kind", "pivot", "--session", "stylus-pivot", "--auto", "--no-solve",
+                "--min-samples", "20", "--device", kDemoTracker, "--tracker",
+                "fastrak:" + fastrak.device_path() + ",units=in,format=binary"}));
   if (code != 0)
     throw std::runtime_error("the pivot acquisition failed (exit " + std::to_string(code) + ")");
   client::RecordSession session;
@@ -98,44 +91,37 @@ void AcquireDemoEye(DemoContext& context, const sim::SimulatedEyeUser& user, boo
             << " eye from a simulated Fastrak on " << fastrak.device_path()
             << " (stations 1 and 2) and the arm on 127.0.0.1:" << arm->port() << "\n";
   const std::string n = std::to_string(holds.size());
-  const int code = RunAcquireCommand({"--kind",
-                                      "eye-alignment",
-                                      "--eye",
-                                      left ? "left" : "right",
-                                      "--user",
-                                      user.name,
-                                      "--session",
-                                      session,
-                                      "--auto",
-                                      "--no-solve",
-                                      "--still-s",
-                                      "0.2",
-                                      "--depths-per-marker",
-                                      "1",
-                                      "--max-eye-stddev-mm",
-                                      "0",
-                                      "--min-samples",
-                                      n,
-                                      "--max-samples",
-                                      n,
-                                      "--markers",
-                                      file,
-                                      "--device",
-                                      kDemoScreen,
-                                      "--tracker",
-                                      "fastrak:" + fastrak.device_path() + ",station=1",
-                                      "--head-station",
-                                      "2",
-                                      "--phantom",
-                                      "tcp:127.0.0.1:" + std::to_string(arm->port()),
-                                      "--domain",
-                                      std::to_string(context.domain),
-                                      "--partition",
-                                      context.partition,
-                                      "--workbench",
-                                      context.workbench,
-                                      "--timeout-s",
-                                      std::to_string(kDemoTimeout.count())});
+  const int code = RunAcquireCommand(
+      WithDemoConnection(context, {"--kind",
+                                   "eye-alignment",
+                                   "--eye",
+                                   left ? "left" : "right",
+                                   "--user",
+                                   user.name,
+                                   "--session",
+                                   session,
+                                   "--auto",
+                                   "--no-solve",
+                                   "--still-s",
+                                   "0.2",
+                                   "--depths-per-marker",
+                                   "1",
+                                   "--max-eye-stddev-mm",
+                                   "0",
+                                   "--min-samples",
+                                   n,
+                                   "--max-samples",
+                                   n,
+                                   "--markers",
+                                   file,
+                                   "--device",
+                                   kDemoScreen,
+                                   "--tracker",
+                                   "fastrak:" + fastrak.device_path() + ",station=1",
+                                   "--head-station",
+                                   "2",
+                                   "--phantom",
+                                   "tcp:127.0.0.1:" + std::to_string(arm->port())}));
   if (code != 0) {
     throw std::runtime_error("the eye acquisition of " + user.name + " failed (exit " +
                              std::to_string(code) + ")");

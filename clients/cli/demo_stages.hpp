@@ -43,10 +43,10 @@ struct DemoContext {
   const sim::SimulatedWorkbench* simulated = nullptr;
   std::filesystem::path files_dir;
   DemoSummary* summary = nullptr;  // filled when not null (--json)
-  // --devices simulated-serial: the tracker link, screen, pivot, eye and world stages are
-  // acquired by `colocate acquire` from simulated devices (a Fastrak on a pseudo-terminal, the
-  // arm's joint stream over loopback TCP: the real device code paths) instead of their files;
-  // the domain and partition are what those acquisitions connect with.
+  // --devices simulated-serial: the PHANToM grid, tracker link, screen, pivot, eye and world
+  // stages are acquired by `colocate acquire` from simulated devices (a Fastrak on a
+  // pseudo-terminal, the arm's joint stream over loopback TCP: the real device code paths)
+  // instead of their files; the domain and partition are what those acquisitions connect with.
   bool simulated_serial = false;
   int domain = 0;
   std::string partition;
@@ -54,6 +54,16 @@ struct DemoContext {
 
 // How long the demo waits for one acknowledgement, solve or publication.
 inline constexpr std::chrono::seconds kDemoTimeout{120};
+
+// `arguments` of a `colocate acquire` the demo runs, with the demo's connection appended
+// (--domain, --partition, --workbench, --timeout-s): every acquisition reaches the demo's server.
+inline std::vector<std::string> WithDemoConnection(const DemoContext& context,
+                                                   std::vector<std::string> arguments) {
+  arguments.insert(arguments.end(), {"--domain", std::to_string(context.domain), "--partition",
+                                     context.partition, "--workbench", context.workbench,
+                                     "--timeout-s", std::to_string(kDemoTimeout.count())});
+  return arguments;
+}
 
 // Device names of the simulated workbench.
 inline constexpr const char* kDemoPhantom = "phantom-3.0L";
