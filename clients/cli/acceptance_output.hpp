@@ -59,6 +59,16 @@ inline calib::NoiseModel NoiseFromArgs(const Args& args) {
   return noise;
 }
 
+// NoiseFromArgs for the registrations by touch (screen, world): the touches' error is
+// phantom_tip_mm and marker_mm together, so one of them must be positive.
+inline calib::NoiseModel TouchNoiseFromArgs(const Args& args) {
+  const calib::NoiseModel noise = NoiseFromArgs(args);
+  if (!(noise.phantom_tip_mm > 0.0 || noise.marker_mm > 0.0)) {
+    throw UsageError("--phantom-tip-mm, --marker-mm: one must be > 0 (the touches' error)");
+  }
+  return noise;
+}
+
 // Adds "lifecycle" and "acceptance" to the result form.
 inline void MarkLifecycle(estimates::Json& result, const calib::AcceptanceVerdict& verdict) {
   result["lifecycle"] = verdict.accepted() ? "active" : "candidate";

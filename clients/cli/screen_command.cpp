@@ -76,14 +76,7 @@ int Register(const std::vector<std::string>& argv) {
   if (!(limits.max_screen_corner_stddev_mm > 0.0)) {
     throw UsageError("--max-corner-stddev-mm: must be a positive number of mm");
   }
-  calib::NoiseModel noise;
-  noise.phantom_tip_mm = args.Number("phantom-tip-mm", noise.phantom_tip_mm);
-  noise.marker_mm = args.Number("marker-mm", noise.marker_mm);
-  std::string why;
-  if (!noise.IsValid(&why)) throw UsageError("noise: " + why);
-  if (!(noise.phantom_tip_mm > 0.0 || noise.marker_mm > 0.0)) {
-    throw UsageError("--phantom-tip-mm, --marker-mm: one must be > 0 (the touches' error)");
-  }
+  const calib::NoiseModel noise = TouchNoiseFromArgs(args);
   const calib::ScreenRegistration result =
       calib::RegisterScreen(io::ReadCornersFile(path, width, height), width, height, options);
   io::Json json = estimates::ScreenRegistrationToJson(result);

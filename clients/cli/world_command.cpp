@@ -96,14 +96,7 @@ int Frame(const std::vector<std::string>& argv) {
   if (!(limits.max_world_point_stddev_mm > 0.0)) {
     throw UsageError("--max-point-stddev-mm: must be a positive number of mm");
   }
-  calib::NoiseModel noise;
-  noise.phantom_tip_mm = args.Number("phantom-tip-mm", noise.phantom_tip_mm);
-  noise.marker_mm = args.Number("marker-mm", noise.marker_mm);
-  std::string why;
-  if (!noise.IsValid(&why)) throw UsageError("noise: " + why);
-  if (!(noise.phantom_tip_mm > 0.0 || noise.marker_mm > 0.0)) {
-    throw UsageError("--phantom-tip-mm, --marker-mm: one must be > 0 (the touches' error)");
-  }
+  const calib::NoiseModel noise = TouchNoiseFromArgs(args);
   const bool axis_points = args.Has("axis-points");
   std::vector<calib::WorldFrameDefinition> given = definitions;
   if (axis_points) {
