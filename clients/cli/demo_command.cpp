@@ -146,11 +146,11 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
        "error)"},
       {"devices", "files|simulated-serial",
        "files (default): every stage from the simulated workbench's raw files; simulated-serial: "
-       "the screen markers, tracker link, stylus pivot, every user's eyes and every "
-       "application's world frame acquired by `colocate acquire` from a simulated Fastrak on a "
-       "pseudo-terminal and the simulated arm's joint stream over loopback TCP, through the real "
-       "device code (the projector grid, which has no device, and the PHANToM grids still from "
-       "their files)"},
+       "the PHANToM's grids, the screen markers, tracker link, stylus pivot, every user's eyes "
+       "and every application's world frame acquired by `colocate acquire` from a simulated "
+       "Fastrak on a pseudo-terminal and the simulated arm's joint stream over loopback TCP, "
+       "through the real device code (the projector grid, which has no device, and the glove "
+       "touches still from their files)"},
   };
   const Args args(argv, specs);
   if (PrintHelpIfAsked(
