@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <random>
 #include <sstream>
 
@@ -111,6 +112,60 @@ ScreenScene WriteMarkers(const std::string& path, const sim::RawWorkbenchTruth& 
   return scene;
 }
 
+// The screen acquired from seed 1's markers (written to `markers_path`) over loopback TCP and
+// solved active, with `client` running `colocate` against the test's server.
+void AcquireTheScreen(const std::function<int(const std::string&, std::string*)>& client,
+                      const std::string& markers_path) {
+  sim::PhantomSimulatorOptions options;
+  options.seed = 1;
+  sim::RawWorkbenchTruth truth;
+  truth.X_phantom_screen = sim::BenchScreenPose(options);
+  const ScreenScene scene = WriteMarkers(markers_path, truth);
+  auto stream = sim::SimulatedArmStream::ListenLoopback(HoldEach(scene.poses), {});
+  std::string out;
+  ASSERT_EQ(client("acquire --kind screen --session screen --auto --json --still-s 0.1 "
+                   "--markers " +
+                       markers_path + " --phantom tcp:127.0.0.1:" + std::to_string(stream->port()),
+                   &out),
+            0)
+      << out;
+}
+
+// A world frame to touch: at (40, -30, 0) mm in the screen frame, turned 0.3 rad about z, with
+// the raw joint readings that touch its origin, x and y points (seed 1's PHANToM).
+struct WorldScene {
+  Eigen::Isometry3d X_screen_world = Eigen::Isometry3d::Identity();
+  sim::RawWorldTouches touches;
+};
+WorldScene SimulateAWorld() {
+  sim::PhantomSimulatorOptions options;
+  options.seed = 1;
+  sim::RawWorkbenchTruth truth;
+  truth.X_phantom_screen = sim::BenchScreenPose(options);
+  const sim::PhantomSimulator phantom(options);
+  sim::RawWorldSimOptions world_options;
+  world_options.X_screen_world.translation() = Eigen::Vector3d(40.0, -30.0, 0.0);
+  world_options.X_screen_world.rotate(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+  WorldScene scene;
+  scene.X_screen_world = world_options.X_screen_world;
+  scene.touches = sim::SimulateRawWorld(phantom, truth, world_options);
+  return scene;
+}
+
+// A stored world result against the truth: the world frame in the screen frame, through the
+// calibrated PHANToM and screen (each ~0.5 mm) and the touches' own 0.5 mm.
+void ExpectTheWorldOfTheTruth(const json& result, const Eigen::Isometry3d& X_screen_world,
+                              const char* what) {
+  const Eigen::Isometry3d X = Matrix(result["estimate"]["matrix_parent_local"]);
+  const double origin_error = (X.translation() - X_screen_world.translation()).norm();
+  const double angle_error_deg =
+      calib::RadToDeg(Eigen::AngleAxisd(X.linear().transpose() * X_screen_world.linear()).angle());
+  std::printf("%s: origin %.2f mm, axes %.2f degrees from the truth\n", what, origin_error,
+              angle_error_deg);
+  EXPECT_LT(origin_error, 2.0);
+  EXPECT_LT(angle_error_deg, 1.0);
+}
+
 // Without --auto a sample is taken on the stylus button, only while still: the arm presses it
 // 30 frames into each move (refused, the spread measured) and 120 frames into each hold (taken).
 TEST_F(AcquireArmCliTest, TheButtonWhileMovingIsRefusedAndWhileStillTakesTheSample) {
@@ -195,29 +250,13 @@ TEST_F(AcquireArmCliTest, AStreamThatStopsKeepsWhatWasAcknowledgedAndARerunResum
 // holds; solved with the active PHANToM and screen results.
 TEST_F(AcquireArmCliTest, TheWorldFrameFromThreeHoldsIsSolvedActive) {
   CalibrateUpstreamPhantom();
-  sim::RawWorkbenchTruth truth;
-  sim::PhantomSimulatorOptions options;
-  options.seed = 1;
-  truth.X_phantom_screen = sim::BenchScreenPose(options);
-  const ScreenScene scene = WriteMarkers(Path("MARKERS.csv"), truth);
-  {
-    auto stream = sim::SimulatedArmStream::ListenLoopback(HoldEach(scene.poses), {});
-    std::string out;
-    ASSERT_EQ(Client("acquire --kind screen --session screen --auto --json --still-s 0.1 "
-                     "--markers " +
-                         Path("MARKERS.csv") +
-                         " --phantom tcp:127.0.0.1:" + std::to_string(stream->port()),
-                     &out),
-              0)
-        << out;
-  }
-  const sim::PhantomSimulator phantom(options);
-  sim::RawWorldSimOptions world_options;
-  world_options.X_screen_world.translation() = Eigen::Vector3d(40.0, -30.0, 0.0);
-  world_options.X_screen_world.rotate(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
-  const sim::RawWorldTouches world = sim::SimulateRawWorld(phantom, truth, world_options);
+  ASSERT_NO_FATAL_FAILURE(
+      AcquireTheScreen([this](const std::string& a, std::string* out) { return Client(a, out); },
+                       Path("MARKERS.csv")));
+  const WorldScene world = SimulateAWorld();
   auto stream = sim::SimulatedArmStream::ListenLoopback(
-      HoldEach({world.psi_origin_rad, world.psi_x_rad, world.psi_y_rad}), {});
+      HoldEach({world.touches.psi_origin_rad, world.touches.psi_x_rad, world.touches.psi_y_rad}),
+      {});
   std::string out;
   ASSERT_EQ(Client("acquire --kind world --session world --app lab --auto --json --still-s 0.1 "
                    "--phantom tcp:127.0.0.1:" +
@@ -238,16 +277,7 @@ TEST_F(AcquireArmCliTest, TheWorldFrameFromThreeHoldsIsSolvedActive) {
   ASSERT_EQ(solved.size(), 1u) << out;
   EXPECT_EQ(solved[0].value("lifecycle", ""), "active") << solved[0].dump();
   const json result = ClientJson("result get " + std::to_string(solved[0].value("result_id", 0)));
-  // Against the truth: the world frame in the screen frame, through the calibrated PHANToM and
-  // screen (each ~0.5 mm) and the touches' own 0.5 mm.
-  const Eigen::Isometry3d X = Matrix(result["estimate"]["matrix_parent_local"]);
-  const double origin_error = (X.translation() - world_options.X_screen_world.translation()).norm();
-  const double angle_error_deg = calib::RadToDeg(
-      Eigen::AngleAxisd(X.linear().transpose() * world_options.X_screen_world.linear()).angle());
-  std::printf("world from three holds: origin %.2f mm, axes %.2f degrees from the truth\n",
-              origin_error, angle_error_deg);
-  EXPECT_LT(origin_error, 2.0);
-  EXPECT_LT(angle_error_deg, 1.0);
+  ExpectTheWorldOfTheTruth(result, world.X_screen_world, "world from three holds");
 }
 
 // The world's first two holds are durable as they are taken: the acquire process killed after
@@ -256,34 +286,17 @@ TEST_F(AcquireArmCliTest, TheWorldFrameFromThreeHoldsIsSolvedActive) {
 // the one sample of the three holds is solved active and as accurate as without the cuts.
 TEST_F(AcquireArmCliTest, TheWorldFramesHoldsSurviveAKillAndACutAndTheSessionResumes) {
   CalibrateUpstreamPhantom();
-  sim::RawWorkbenchTruth truth;
-  sim::PhantomSimulatorOptions options;
-  options.seed = 1;
-  truth.X_phantom_screen = sim::BenchScreenPose(options);
-  const ScreenScene scene = WriteMarkers(Path("MARKERS.csv"), truth);
-  {
-    auto stream = sim::SimulatedArmStream::ListenLoopback(HoldEach(scene.poses), {});
-    std::string out;
-    ASSERT_EQ(Client("acquire --kind screen --session screen --auto --json --still-s 0.1 "
-                     "--markers " +
-                         Path("MARKERS.csv") +
-                         " --phantom tcp:127.0.0.1:" + std::to_string(stream->port()),
-                     &out),
-              0)
-        << out;
-  }
-  const sim::PhantomSimulator phantom(options);
-  sim::RawWorldSimOptions world_options;
-  world_options.X_screen_world.translation() = Eigen::Vector3d(40.0, -30.0, 0.0);
-  world_options.X_screen_world.rotate(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
-  const sim::RawWorldTouches world = sim::SimulateRawWorld(phantom, truth, world_options);
+  ASSERT_NO_FATAL_FAILURE(
+      AcquireTheScreen([this](const std::string& a, std::string* out) { return Client(a, out); },
+                       Path("MARKERS.csv")));
+  const WorldScene world = SimulateAWorld();
   const std::string command =
       "acquire --kind world --session world --app lab --auto --json --still-s 0.1 "
       "--device-timeout-s 1 --phantom tcp:127.0.0.1:";
 
   // 1: the origin held, then the arm moving for ever: killed after the origin's hold.
   {
-    const calib::JointAngles origin = world.psi_origin_rad;
+    const calib::JointAngles origin = world.touches.psi_origin_rad;
     auto stream = sim::SimulatedArmStream::ListenLoopback(
         [origin](std::uint64_t k) {
           sim::ArmSample a;
@@ -308,8 +321,8 @@ TEST_F(AcquireArmCliTest, TheWorldFramesHoldsSurviveAKillAndACutAndTheSessionRes
   {
     sim::ArmStreamOptions cut;
     cut.count = (kHold + kMove) + 50;
-    auto stream =
-        sim::SimulatedArmStream::ListenLoopback(HoldEach({world.psi_x_rad, world.psi_y_rad}), cut);
+    auto stream = sim::SimulatedArmStream::ListenLoopback(
+        HoldEach({world.touches.psi_x_rad, world.touches.psi_y_rad}), cut);
     EXPECT_EQ(Client(command + std::to_string(stream->port()), &out), 1) << out;
     const auto events = Events(out);
     EXPECT_EQ(OfType(events, "start").at(0).value("restored_holds", -1), 1) << out;
@@ -324,7 +337,7 @@ TEST_F(AcquireArmCliTest, TheWorldFramesHoldsSurviveAKillAndACutAndTheSessionRes
   // the holds ends instead of waiting for more).
   sim::ArmStreamOptions bound;
   bound.count = 2 * (kHold + kMove);
-  auto stream = sim::SimulatedArmStream::ListenLoopback(HoldEach({world.psi_y_rad}), bound);
+  auto stream = sim::SimulatedArmStream::ListenLoopback(HoldEach({world.touches.psi_y_rad}), bound);
   ASSERT_EQ(Client(command + std::to_string(stream->port()), &out), 0) << out;
   const auto events = Events(out);
   EXPECT_EQ(OfType(events, "start").at(0).value("restored_holds", -1), 2) << out;
@@ -337,14 +350,8 @@ TEST_F(AcquireArmCliTest, TheWorldFramesHoldsSurviveAKillAndACutAndTheSessionRes
   EXPECT_EQ(solved[0].value("lifecycle", ""), "active") << solved[0].dump();
   EXPECT_FALSE(Exists("colocate-acquire-world.world-holds.csv")) << "the journal is used up";
   const json result = ClientJson("result get " + std::to_string(solved[0].value("result_id", 0)));
-  const Eigen::Isometry3d X = Matrix(result["estimate"]["matrix_parent_local"]);
-  const double origin_error = (X.translation() - world_options.X_screen_world.translation()).norm();
-  const double angle_error_deg = calib::RadToDeg(
-      Eigen::AngleAxisd(X.linear().transpose() * world_options.X_screen_world.linear()).angle());
-  std::printf("world from three holds over a kill and a cut: origin %.2f mm, axes %.2f degrees\n",
-              origin_error, angle_error_deg);
-  EXPECT_LT(origin_error, 2.0);
-  EXPECT_LT(angle_error_deg, 1.0);
+  ExpectTheWorldOfTheTruth(result, world.X_screen_world,
+                           "world from three holds over a kill and a cut");
 }
 
 // Without a markers file the four corners of --width-mm/--height-mm are touched, named in the
