@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -13,9 +14,11 @@ namespace {
 
 [[noreturn]] __attribute__((noinline)) void StuckWithAChild() {
   // A child process that outlives the limit, as a hung `colocate` client would.
-  // It keeps none of this process's descriptors: the death test's status pipe among them would
-  // keep the test waiting for the child to end.
+  // It keeps none of this process's descriptors, its standard ones included: the death test's
+  // status pipe or ctest's output pipe held open would keep the test waiting 60 s for it.
   if (::fork() == 0) {
+    const int null = ::open("/dev/null", O_RDWR);
+    for (int fd = 0; fd < 3; ++fd) ::dup2(null, fd);
     for (int fd = 3; fd < 1024; ++fd) ::close(fd);
     ::execlp("sleep", "sleep", "60", static_cast<char*>(nullptr));
     ::_exit(127);
