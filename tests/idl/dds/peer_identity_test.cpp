@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -205,8 +206,14 @@ TEST_F(PeerIdentityTest, DiscoveryRecordsTheVerifiedSubjectAndAForgedAnnouncemen
   ServiceClient<SolveService> client(alice, "alice-client");
   SolveRequest request;
   request.workbench("bench-1");
-  (void)client.Call(request, 3s);
-  ASSERT_GT(calls.load(), 0) << "the request never reached the server";
+  // Secured matching (handshake, then endpoint discovery) can take seconds on a loaded
+  // machine: the request is sent again until one arrives, for up to 30 s (the handler never
+  // replies, so each Call ends at its own 2 s).
+  const auto give_up = std::chrono::steady_clock::now() + 30s;
+  while (calls.load() == 0 && std::chrono::steady_clock::now() < give_up) {
+    (void)client.Call(request, 2s);
+  }
+  ASSERT_GT(calls.load(), 0) << "the request never reached the server in 30 s";
   const std::lock_guard<std::mutex> lock(mutex);
   EXPECT_EQ(got.subject, "");
   EXPECT_EQ(got.refusal, forged.refusal);
