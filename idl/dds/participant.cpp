@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -18,6 +19,8 @@
 #include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/log/Log.hpp>
+#include <fastdds/dds/log/StdoutErrConsumer.hpp>
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 
 #include "idl/colocateTypeObject.h"
@@ -90,6 +93,20 @@ Locator_t LoopbackLocator() {
 void RegisterTypeObjectsOnce() {
   static std::once_flag once;
   std::call_once(once, [] { registercolocateTypes(); });
+}
+
+// Fast DDS's default log consumer writes every entry, errors included, to standard output,
+// where a program's --json answer goes: a secured participant's teardown ("Cannot encrypt
+// ACKNACK submessage") once broke a `result get --json` that way. Every entry goes to standard
+// error instead; once per process, before the first participant.
+void RouteFastDdsLogToStderrOnce() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    auto consumer = std::make_unique<fdds::StdoutErrConsumer>();
+    consumer->stderr_threshold(fdds::Log::Kind::Info);
+    fdds::Log::ClearConsumers();
+    fdds::Log::RegisterConsumer(std::move(consumer));
+  });
 }
 
 }  // namespace
@@ -240,6 +257,7 @@ std::string SelectedProfilesFile(const ParticipantOptions& options) {
 Participant::Participant(const ParticipantOptions& options)
     : domain_id_(options.domain_id), profiles_file_(SelectedProfilesFile(options)) {
   RegisterTypeObjectsOnce();
+  RouteFastDdsLogToStderrOnce();
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
   if (profiles_file_.empty()) {

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/dds/log/Log.hpp>
 
 #include "idl/dds/endpoint.hpp"
 #include "idl/dds/participant.hpp"
@@ -276,6 +277,20 @@ TEST(Participant, MissingProfilesFileIsAnErrorNamingIt) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/colocate-profiles.xml"), std::string::npos)
         << e.what();
   }
+}
+
+// Fast DDS's own log entries go to standard error, never to standard output, where a program's
+// --json answer goes (its default consumer writes everything to standard output).
+TEST(Participant, FastDdsLogEntriesGoToStandardErrorNotStandardOutput) {
+  Participant participant(TestOptions(testing::TestDomainId()));
+  ::testing::internal::CaptureStdout();
+  ::testing::internal::CaptureStderr();
+  EPROSIMA_LOG_ERROR(COLOCATE_TEST, "an error entry for the participant test");
+  eprosima::fastdds::dds::Log::Flush();
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(out.find("entry for the participant test"), std::string::npos) << out;
+  EXPECT_NE(err.find("an error entry for the participant test"), std::string::npos) << err;
 }
 
 }  // namespace
