@@ -43,21 +43,24 @@ class SecureServiceCliTest : public testing::CliTest {
   }
   // `colocate <arguments>` as `identity` (a directory under pki/, or "" for no security).
   int As(const std::string& identity, const std::string& arguments, std::string* out,
-         int timeout_s = 20) const {
+         int timeout_s = 20, std::string* err = nullptr) const {
     return Run(arguments + " --domain " + std::to_string(domain_) + " --partition " + partition_ +
                    " --timeout-s " + std::to_string(timeout_s) +
                    (identity.empty() ? "" : " --security " + Path(identity)),
-               out);
+               out, err);
   }
+  // The --json output, stdout alone: Fast DDS's security log lines (at a secured participant's
+  // teardown, e.g. "Cannot encrypt ACKNACK submessage") go to stderr and are not the answer.
   json AsJson(const std::string& identity, const std::string& arguments) const {
-    std::string out;
-    EXPECT_EQ(As(identity, arguments + " --json", &out), 0) << arguments << "\n" << out;
-    // Fast DDS may log to the same stream before the JSON: parse from the first brace.
-    const auto start = out.find_first_of("{[");
+    std::string out, err;
+    EXPECT_EQ(As(identity, arguments + " --json", &out, 20, &err), 0) << arguments << "\n"
+                                                                      << out << err;
     try {
-      return json::parse(out.substr(start == std::string::npos ? 0 : start));
+      return json::parse(out);
     } catch (const std::exception& e) {
-      ADD_FAILURE() << arguments << ": not JSON: " << e.what() << "\n" << out;
+      ADD_FAILURE() << arguments << ": not JSON: " << e.what() << "\n"
+                    << out << "\nstderr:\n"
+                    << err;
       return json();
     }
   }

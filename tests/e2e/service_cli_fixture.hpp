@@ -27,18 +27,22 @@ class ServiceCliTest : public testing::CliTest {
     CliTest::TearDown();
   }
   // `colocate <command> <arguments>` against this test's server.
-  int Client(const std::string& arguments, std::string* out) const {
+  // With `err` given, stdout alone in *out and stderr in *err (as CliTest::Run).
+  int Client(const std::string& arguments, std::string* out, std::string* err = nullptr) const {
     return Run(arguments + " --domain " + std::to_string(domain_) + " --partition " + partition_ +
                    " --timeout-s 20",
-               out);
+               out, err);
   }
+  // The command's --json output (stdout alone: what a script reads).
   nlohmann::json ClientJson(const std::string& arguments) const {
-    std::string out;
-    EXPECT_EQ(Client(arguments + " --json", &out), 0) << arguments << "\n" << out;
+    std::string out, err;
+    EXPECT_EQ(Client(arguments + " --json", &out, &err), 0) << arguments << "\n" << out << err;
     try {
       return nlohmann::json::parse(out);
     } catch (const std::exception& e) {
-      ADD_FAILURE() << arguments << ": not JSON: " << e.what() << "\n" << out;
+      ADD_FAILURE() << arguments << ": not JSON: " << e.what() << "\n"
+                    << out << "\nstderr:\n"
+                    << err;
       return nlohmann::json();
     }
   }

@@ -42,16 +42,24 @@ class CliTest : public ::testing::Test {
     watchdog_.reset();
   }
   // Runs `colocate <arguments>` in the test directory; returns the exit code, stdout and
-  // stderr together in *out.
-  int Run(const std::string& arguments, std::string* out = nullptr) const {
-    const std::string command =
-        "cd '" + dir_ + "' && '" COLOCATE_BINARY "' " + arguments + " 2>&1 </dev/null";
+  // stderr together in *out; or, with `err` given, stdout alone in *out and stderr in *err (what
+  // a script parsing --json output reads: Fast DDS's own log lines go to stderr).
+  int Run(const std::string& arguments, std::string* out = nullptr,
+          std::string* err = nullptr) const {
+    const std::string stderr_path = dir_ + "/.colocate-stderr";
+    const std::string command = "cd '" + dir_ + "' && '" COLOCATE_BINARY "' " + arguments +
+                                (err != nullptr ? " 2>'" + stderr_path + "'" : " 2>&1") +
+                                " </dev/null";
     FILE* pipe = popen(command.c_str(), "r");
     std::string text;
     char buffer[4096];
     while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) text += buffer;
     const int status = pipe != nullptr ? pclose(pipe) : -1;
     if (out != nullptr) *out = text;
+    if (err != nullptr) {
+      *err = Read(".colocate-stderr");
+      std::remove(stderr_path.c_str());
+    }
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
   bool Exists(const std::string& name) const {
