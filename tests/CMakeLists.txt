@@ -3,12 +3,20 @@
 # colocate_add_test(<name> <sources...>): a GoogleTest executable registered with ctest.
 # Each test is labelled by the tree it tests (calib, idl, storage, clients, server, e2e), so a
 # job can run a part: `ctest -L '^(calib|idl|storage)$'` (deploy/sanitize.sh).
+# colocate_add_test(name [RUN_SERIAL] sources...): RUN_SERIAL runs each of its tests with no
+# other test beside it (for tests that pair two devices' streams by host time, which a loaded
+# 2-core machine can put out of step).
 function(colocate_add_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(arg "RUN_SERIAL" "" "" ${ARGN})
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE GTest::gtest_main colocate_warnings)
   file(RELATIVE_PATH tree ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
   string(REGEX REPLACE "/.*" "" tree "${tree}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${tree})
+  set(properties LABELS ${tree})
+  if(arg_RUN_SERIAL)
+    list(APPEND properties RUN_SERIAL TRUE)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
   # `ninja colocate_tests_<tree>` builds one tree's tests (and what they run) only.
   if(NOT TARGET colocate_tests_${tree})
     add_custom_target(colocate_tests_${tree})

@@ -118,7 +118,9 @@ target_compile_definitions(e2e_acquire_chain_cli_test PRIVATE
   COLOCATE_SERVER_BINARY="$<TARGET_FILE:colocate-server>")
 
 # `colocate acquire --kind eye-alignment`: two Fastrak stations and the arm, the chain upstream.
-colocate_add_test(e2e_acquire_eye_cli_test acquire_eye_cli_test.cpp
+# Run alone: the arm is paired with the head by arrival time, and a loaded machine once (in a
+# clean-clone CI run beside a local suite) put a sample of a spoiled hold within the tolerance.
+colocate_add_test(e2e_acquire_eye_cli_test RUN_SERIAL acquire_eye_cli_test.cpp
                   ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
 target_include_directories(e2e_acquire_eye_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(e2e_acquire_eye_cli_test PRIVATE colocate_dds colocate_wire colocate_storage
