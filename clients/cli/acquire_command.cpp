@@ -469,17 +469,9 @@ int RunAcquireCommand(const std::vector<std::string>& argv) {
   arm.reset();
   const bool enough = next_seq >= min_samples && (stage->Met() || next_seq >= max_samples ||
                                                   (stop_error.empty() && tracker.log));
-  if (!stop_error.empty() || !enough) {
-    const std::string why =
-        !stop_error.empty() ? stop_error : "the log ended before --min-samples were taken";
-    events.Emit("device-error",
-                {{"message", why}, {"durable_samples", next_seq}, {"session", session.session}},
-                "stopped: " + why);
-    std::cerr << "colocate acquire: " << why << "; " << next_seq
-              << " sample(s) are durable in session '" << session.session
-              << "': run the same command again to resume\n";
-    if (!enough) return 1;
-  }
+  EmitStopped(events, stop_error, enough, "the log ended before --min-samples were taken", session,
+              next_seq);
+  if (!enough) return 1;
   const std::string solve_kind = storage::ToString(stage->result_kind());
   if (args.Has("no-solve")) {
     EmitUnsolvedEnd(events, solve_kind, session, next_seq);

@@ -51,6 +51,19 @@ void EmitSolved(Events& events, const std::string& solve_kind, const client::Sol
               solve_kind + ": " + outcome.ToString());
 }
 
+void EmitStopped(Events& events, const std::string& stop_error, bool enough,
+                 const std::string& short_reason, const client::RecordSession& session,
+                 std::int64_t samples) {
+  if (stop_error.empty() && enough) return;
+  const std::string why = !stop_error.empty() ? stop_error : short_reason;
+  events.Emit("device-error",
+              {{"message", why}, {"durable_samples", samples}, {"session", session.session}},
+              "stopped: " + why);
+  std::cerr << "colocate acquire: " << why << "; " << samples
+            << " sample(s) are durable in session '" << session.session
+            << "': run the same command again to resume\n";
+}
+
 void EmitUnsolvedEnd(Events& events, const std::string& solve_kind,
                      const client::RecordSession& session, std::int64_t samples) {
   events.Emit("end", {{"samples", samples}, {"session", session.session}},

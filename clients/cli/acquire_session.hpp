@@ -31,6 +31,13 @@ std::chrono::milliseconds DeviceSilenceFrom(const Args& args);
 void EmitSolved(Events& events, const std::string& solve_kind, const client::SolveOutcome& outcome,
                 std::int64_t samples);
 
+// The "device-error" event and the resume hint of an acquisition that stopped: on `stop_error`
+// (a device or the server lost) or, with none, because `short_reason` (not enough samples).
+// Says nothing when neither applies.
+void EmitStopped(Events& events, const std::string& stop_error, bool enough,
+                 const std::string& short_reason, const client::RecordSession& session,
+                 std::int64_t samples);
+
 // The "end" event of a --no-solve run: how many samples are durable and how to solve them.
 void EmitUnsolvedEnd(Events& events, const std::string& solve_kind,
                      const client::RecordSession& session, std::int64_t samples);
