@@ -238,6 +238,8 @@ bool SimulatedFastrak::Flush() {
   return true;
 }
 
+constexpr std::chrono::microseconds kUnseenFrameReadAfter{1000};
+
 void SimulatedFastrak::Serve() {
   using Clock = std::chrono::steady_clock;
   auto next_due = Clock::now();
@@ -260,12 +262,16 @@ void SimulatedFastrak::Serve() {
       return;
     }
     // Paced by the reader: a frame counts as read once its bytes have been seen queued on the
-    // reader's side and then gone (or, never seen, after 5 ms: read before we looked).
+    // reader's side and then gone, or, never seen, after kUnseenFrameReadAfter: a reader blocked
+    // in poll takes a frame before this loop looks (nearly always, on an idle machine), and a
+    // longer wait there is the whole cost of a frame (5 ms held the serial demo's 4000-hold link
+    // to 9 holds/s; 1 ms gives 43). Shorter risks sending the next frame while the last is
+    // still in the pseudo-terminal's flip buffer (not yet on the reader's side).
     int queued = 0;
     if (pending_.empty() && ::ioctl(slave_, FIONREAD, &queued) == 0) {
       if (queued > 0) seen_queued_ = true;
       if (awaiting_read_ && queued == 0 &&
-          (seen_queued_ || Clock::now() - written_at_ > std::chrono::milliseconds(5))) {
+          (seen_queued_ || Clock::now() - written_at_ > kUnseenFrameReadAfter)) {
         awaiting_read_ = false;
       }
       if (queued == 0 && !awaiting_read_) frames_delivered_ = frames_sent_.load();

@@ -23,8 +23,6 @@ class CliTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    watchdog_ = std::make_unique<HangWatchdog>(
-        std::string(info->test_suite_name()) + "." + info->name(), HangLimit());
     // The process id too: two test runs on one machine (a developer's and CI's) must not share
     // a directory that one of them removes.
     dir_ = std::string(::testing::TempDir()) + "colocate_cli_" + info->test_suite_name() + "_" +
@@ -34,6 +32,8 @@ class CliTest : public ::testing::Test {
         c = '_';
       }
     }
+    watchdog_ = std::make_unique<HangWatchdog>(
+        std::string(info->test_suite_name()) + "." + info->name(), HangLimit(), dir_);
     ASSERT_EQ(std::system(("rm -rf '" + dir_ + "' && mkdir -p '" + dir_ + "'").c_str()), 0);
   }
   // A passing test's directory is removed; a failing one's is kept to look at.

@@ -4,18 +4,22 @@
 // "Timeout", which told us nothing of the one acquire test that hung once in CI (600 s, never
 // seen again in 40 runs here). HangWatchdog, armed for one test, waits `limit` and then prints
 // every thread's stack of this process and of each process below it (the `colocate` client and
-// server processes the test started) and aborts, well before ctest's limit.
+// server processes the test started), the tail of each of the test's scratch files, kills those
+// processes and aborts, well before ctest's limit.
 //
 // Stacks come from gdb where it is installed (deploy/install-deps.sh installs it), else from
 // what /proc shows (each thread's wait channel and kernel stack). The limit is
 // COLOCATE_TEST_HANG_S seconds (default 300: the slowest test here takes ~80 s).
 #include <dirent.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -96,11 +100,40 @@ inline void PrintStacks(int pid) {
   ::closedir(dir);
 }
 
-// Armed on construction, disarmed on destruction; see the top of this file.
+// Prints the last `max_bytes` of each regular file in `dir` and in its subdirectories (one level
+// down), named by path: a hung client's progress lines say which step it was on.
+inline void PrintTails(const std::string& dir, std::size_t max_bytes = 1500) {
+  std::error_code error;
+  std::vector<std::string> files;  // sorted: the same order every time
+  for (auto it = std::filesystem::recursive_directory_iterator(dir, error);
+       !error && it != std::filesystem::recursive_directory_iterator(); it.increment(error)) {
+    if (it.depth() >= 1 && it->is_directory(error)) it.disable_recursion_pending();
+    const std::string name = it->path().filename().string();
+    const std::string ext = it->path().extension().string();
+    if (!it->is_regular_file(error) || (ext != ".txt" && ext != ".log" && ext != ".json" &&
+                                        name != ".colocate-stderr")) {
+      continue;
+    }
+    files.push_back(it->path().string());
+  }
+  std::sort(files.begin(), files.end());
+  for (const std::string& file : files) {
+    const std::string text = ReadProcFile(file);
+    const std::size_t from = text.size() > max_bytes ? text.size() - max_bytes : 0;
+    std::fprintf(stderr, "---- the last %zu of %zu bytes of %s\n%s\n", text.size() - from,
+                 text.size(), file.c_str(), text.c_str() + from);
+  }
+}
+
+// Armed on construction, disarmed on destruction; see the top of this file. On a hang it also
+// prints the tails of the test's scratch files (`scratch_dir`, if given) and kills the processes
+// it started (SIGKILL, deepest first) before aborting: a hung client left running would hold the
+// machine's two cores through the rest of the suite.
 class HangWatchdog {
  public:
-  HangWatchdog(std::string test_name, std::chrono::seconds limit)
-      : thread_([this, test_name = std::move(test_name), limit] {
+  HangWatchdog(std::string test_name, std::chrono::seconds limit, std::string scratch_dir = "")
+      : thread_([this, test_name = std::move(test_name), limit,
+                 scratch_dir = std::move(scratch_dir)] {
           std::unique_lock<std::mutex> lock(mutex_);
           if (done_cv_.wait_for(lock, limit, [this] { return done_; })) return;
           std::fprintf(stderr, "\nHANG: %s has run %lld s (COLOCATE_TEST_HANG_S); stacks follow\n",
@@ -109,6 +142,8 @@ class HangWatchdog {
           const std::vector<int> below = DescendantsOf(self);
           PrintStacks(self);
           for (int pid : below) PrintStacks(pid);
+          if (!scratch_dir.empty()) PrintTails(scratch_dir);
+          for (auto pid = below.rbegin(); pid != below.rend(); ++pid) ::kill(*pid, SIGKILL);
           std::fflush(stderr);
           std::abort();
         }) {}

@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <cstdio>
 #include <filesystem>
+#include <thread>
 
 #include "calib/geometry/rotation.hpp"
 #include "clients/devices/fastrak/fastrak_device.hpp"
@@ -140,6 +141,37 @@ TEST(FastrakSerial, ContinuousModeStreamsEveryEnabledStationInTurn) {
     EXPECT_LE((records[i].p_transmitter_mm - truth.p_transmitter_mm).norm(), 1e-3);
   }
   EXPECT_EQ(device.stats().discarded_bytes, 0u);
+}
+
+// paced_by_reader: the stream advances with its reader (the demo's link keeps the arm in step by
+// it). A reader that reads every 20 ms finds one frame waiting each time, not the backlog an
+// unpaced stream queues in the pseudo-terminal; a frame read the moment it arrives is not
+// waited for (a few reads may find two: the simulator cannot always see a frame arrive).
+TEST(FastrakSerial, PacedByTheReaderASlowReaderFindsOneFrameWaitingAndNoneLost) {
+  sim::SimulatedFastrakOptions options;
+  options.paced_by_reader = true;
+  sim::SimulatedFastrak fake(sim::HoldAndMove(Poses(), 4, 4), options);
+  fastrak::FastrakDevice device(fake.device_path(),
+                                Options(fastrak::Units::kCentimetres, fastrak::Format::kBinary,
+                                        fastrak::OrientationItem::kQuaternion));
+  device.StartContinuous();
+  std::vector<fastrak::FastrakRecord> records;
+  int reads = 0, reads_with_more_than_one = 0;
+  while (reads < 40) {
+    std::this_thread::sleep_for(milliseconds(20));
+    const auto got = device.Read(milliseconds(2000));
+    if (got.empty()) continue;
+    if (!records.empty()) {  // the first read may find what came before continuous mode began
+      ++reads;
+      if (got.size() > 1) ++reads_with_more_than_one;
+    }
+    records.insert(records.end(), got.begin(), got.end());
+  }
+  device.StopContinuous();
+  EXPECT_LE(reads_with_more_than_one, 4) << "of " << reads << " reads";
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    ASSERT_EQ(records[i].index, i) << "a frame lost or repeated";
+  }
 }
 
 // The frame a record came from, or -1: the first frame whose reported pose it matches.
