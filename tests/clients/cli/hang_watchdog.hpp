@@ -110,8 +110,8 @@ inline void PrintTails(const std::string& dir, std::size_t max_bytes = 1500) {
     if (it.depth() >= 1 && it->is_directory(error)) it.disable_recursion_pending();
     const std::string name = it->path().filename().string();
     const std::string ext = it->path().extension().string();
-    if (!it->is_regular_file(error) || (ext != ".txt" && ext != ".log" && ext != ".json" &&
-                                        name != ".colocate-stderr")) {
+    if (!it->is_regular_file(error) ||
+        (ext != ".txt" && ext != ".log" && ext != ".json" && name != ".colocate-stderr")) {
       continue;
     }
     files.push_back(it->path().string());
