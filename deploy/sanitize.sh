@@ -48,11 +48,12 @@ start=$(date +%s)
 if [ "$unit_tests" -eq 1 ]; then
   cmake --build "$build" -j "$(nproc)" --target colocate_tests_calib colocate_tests_idl \
     colocate_tests_storage colocate_fuzzers
-  # The tracker registration's 60-seed NEES tests and the head-level error test are statistics,
-  # not memory safety: 435 s each under ASan (20 s in Release), and the Debug build's numerics
-  # put one NEES at 0.68 against its 0.7 bound (0.74 in the Release suite, which runs them all).
+  # The tracker registration's 60-seed and the chained registration's 50-seed NEES tests and the
+  # head-level error test are statistics, not memory safety: 435 s each under ASan (20-70 s in
+  # Release), and the Debug build's numerics put one NEES at 0.68 against its 0.7 bound (0.74 in
+  # the Release suite, which runs them all). Their refusal tests still run here.
   (cd "$build" && ctest --output-on-failure -j "$(nproc)" --timeout 900 -L '^(calib|idl|storage|fuzz)$' \
-    -E '^(TrackerRegistrationUncertaintyTest\.TheCovarianceMatchesTheErrors|HeadLevelErrorTest\.)')
+    -E '^(TrackerRegistrationUncertaintyTest\.TheCovarianceMatchesTheErrors|HeadLevelErrorTest\.|ChainedRegistrationUncertaintyTest\.TheCalibratedTables)')
 else
   cmake --build "$build" -j "$(nproc)" --target colocate_fuzzers
 fi

@@ -72,6 +72,33 @@ Eigen::Isometry3d StylusPose(const PhantomModel& model, const JointAngles& readi
   return FramePose(model.table, ToTableJointAngles(readings, model.joint3), 7);
 }
 
+Eigen::Matrix<double, 6, Eigen::Dynamic> StylusPoseJacobian(const PhantomModel& model,
+                                                            const JointAngles& readings,
+                                                            const std::vector<int>& entries) {
+  // 1e-6 (mm or rad): the truncation error (h^2) and the rounding (1e-16 / h of poses ~500 mm)
+  // both well below the 1e-6 relative that a covariance needs.
+  constexpr double kStep = 1e-6;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, static_cast<Eigen::Index>(entries.size()));
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const int entry = entries[k];
+    if (entry < 0 || entry >= kDhhParameterCount) {
+      throw std::invalid_argument("StylusPoseJacobian: entries[" + std::to_string(k) +
+                                  "] = " + std::to_string(entry) + " is not a table index (0.." +
+                                  std::to_string(kDhhParameterCount - 1) + ")");
+    }
+    PhantomModel plus = model, minus = model;
+    plus.table[static_cast<std::size_t>(entry)] += kStep;
+    minus.table[static_cast<std::size_t>(entry)] -= kStep;
+    const Eigen::Isometry3d X_plus = StylusPose(plus, readings);
+    const Eigen::Isometry3d X_minus = StylusPose(minus, readings);
+    const auto column = static_cast<Eigen::Index>(k);
+    J.block<3, 1>(0, column) =
+        LogRotation(X_plus.linear() * X_minus.linear().transpose()) / (2.0 * kStep);
+    J.block<3, 1>(3, column) = (X_plus.translation() - X_minus.translation()) / (2.0 * kStep);
+  }
+  return J;
+}
+
 Eigen::Vector3d TipPositionFromReadings(const PhantomModel& model, const JointAngles& readings) {
   return TipPosition(model.table, ToTableJointAngles(readings, model.joint3));
 }

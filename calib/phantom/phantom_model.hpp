@@ -44,6 +44,15 @@ struct PhantomModel {
 // reports them (converted per model.joint3). What the rigid link of the tracker calibration
 // needs from the calibrated PHANToM.
 Eigen::Isometry3d StylusPose(const PhantomModel& model, const JointAngles& readings);
+// d X_phantom_stylus / d table[entries[k]] at `readings` (as the device reports them): 6 x K,
+// each column the change per unit of that entry (mm or rad) of the stylus pose as a rotation
+// vector about the phantom frame's axes, X = (exp(dr) R, t + dt), then dt (mm). By central
+// differences of StylusPose. What carries a calibrated table's covariance over its `entries`
+// (PhantomCalibrationSummary::covariance_indices) to the poses a tracker link is registered on.
+// Throws std::invalid_argument for an entry index outside the table.
+Eigen::Matrix<double, 6, Eigen::Dynamic> StylusPoseJacobian(const PhantomModel& model,
+                                                            const JointAngles& readings,
+                                                            const std::vector<int>& entries);
 // p_phantom of the probe tip from joint readings as the device reports them (TipPosition of the
 // table after model.joint3's conversion): what screen, touch, eye and world points need.
 Eigen::Vector3d TipPositionFromReadings(const PhantomModel& model, const JointAngles& readings);

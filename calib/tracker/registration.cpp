@@ -118,6 +118,41 @@ Eigen::Matrix<double, 6, 12> WeightedJacobian(const LinkSample& sample,
   return J;
 }
 
+// d r / d s (6 x 6) of one sample's weighted residual at the estimate, s its stylus pose's
+// perturbation (exp(dr) R, t + dt), by central differences.
+Eigen::Matrix<double, 6, 6> StylusResidualJacobian(const LinkSample& sample,
+                                                   const Registration& reg,
+                                                   const RegistrationOptions& options) {
+  constexpr double kStep = 1e-6;
+  double x_pt[6] = {0, 0, 0, 0, 0, 0}, x_sr[6] = {0, 0, 0, 0, 0, 0};
+  Eigen::Map<Eigen::Vector3d>(x_pt + 3) = reg.X_phantom_transmitter.translation();
+  Eigen::Map<Eigen::Vector3d>(x_sr + 3) = reg.X_stylus_receiver.translation();
+  const auto residual = [&](const Eigen::Matrix<double, 6, 1>& ds) {
+    LinkSample moved = sample;
+    moved.X_phantom_stylus.linear() = ExpRotation(ds.head<3>()) * sample.X_phantom_stylus.linear();
+    moved.X_phantom_stylus.translation() += ds.tail<3>();
+    const LinkResidual cost(moved, reg.X_phantom_transmitter.linear(),
+                            reg.X_stylus_receiver.linear(), options.position_sigma_mm,
+                            options.orientation_sigma_rad);
+    Eigen::Matrix<double, 6, 1> r;
+    cost(x_pt, x_sr, r.data());
+    return r;
+  };
+  Eigen::Matrix<double, 6, 6> D;
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::Matrix<double, 6, 1> step = Eigen::Matrix<double, 6, 1>::Unit(k) * kStep;
+    D.col(k) = (residual(step) - residual(-step)) / (2.0 * kStep);
+  }
+  return D;
+}
+
+void SumCovariance(Registration* reg) {
+  reg->covariance =
+      reg->covariance_white + reg->covariance_near_distortion + reg->covariance_stylus_pose;
+  reg->std_dev_phantom_transmitter = reg->covariance.diagonal().head<6>().cwiseSqrt();
+  reg->std_dev_stylus_receiver = reg->covariance.diagonal().tail<6>().cwiseSqrt();
+}
+
 PoseErrorStats ResidualStats(const std::vector<LinkSample>& samples,
                              const std::vector<std::size_t>& indices,
                              const Eigen::Isometry3d& X_phantom_transmitter,
@@ -392,7 +427,7 @@ void DeclareNearSourceDistortion(const std::vector<LinkSample>& samples,
   if (!distortion.IsValid(&why)) {
     throw std::invalid_argument("registration: near_distortion: " + why);
   }
-  reg->covariance = reg->covariance_white;
+  reg->covariance_near_distortion.setZero();
   reg->near_distortion = distortion;
   reg->near_distortion_source = distortion.Declared() ? source : std::string();
   if (distortion.Declared() && reg->variance_factor > 0.0) {
@@ -427,10 +462,46 @@ void DeclareNearSourceDistortion(const std::vector<LinkSample>& samples,
       }
       middle += A[i].transpose() * shared;
     }
-    reg->covariance += H_inverse * middle * H_inverse;
+    reg->covariance_near_distortion = H_inverse * middle * H_inverse;
   }
-  reg->std_dev_phantom_transmitter = reg->covariance.diagonal().head<6>().cwiseSqrt();
-  reg->std_dev_stylus_receiver = reg->covariance.diagonal().tail<6>().cwiseSqrt();
+  SumCovariance(reg);
+}
+
+void DeclareStylusPoseUncertainty(const std::vector<LinkSample>& samples,
+                                  const RegistrationOptions& options,
+                                  const StylusPoseUncertainty& stylus, Registration* reg) {
+  const Eigen::Index K = stylus.parameter_covariance.rows();
+  if (stylus.parameter_covariance.cols() != K || !stylus.parameter_covariance.allFinite()) {
+    throw std::invalid_argument(
+        "registration: stylus pose uncertainty: parameter_covariance must be a finite square "
+        "matrix, is " +
+        std::to_string(stylus.parameter_covariance.rows()) + " x " +
+        std::to_string(stylus.parameter_covariance.cols()));
+  }
+  if (stylus.jacobians.size() != reg->near_indices.size()) {
+    throw std::invalid_argument(
+        "registration: stylus pose uncertainty: " + std::to_string(stylus.jacobians.size()) +
+        " jacobians for the " + std::to_string(reg->near_indices.size()) + " near-source samples");
+  }
+  if (!(reg->variance_factor > 0.0)) return;  // a perfect fit: H^-1 is not recoverable here
+  Eigen::Matrix<double, 12, Eigen::Dynamic> B =
+      Eigen::Matrix<double, 12, Eigen::Dynamic>::Zero(12, K);
+  for (std::size_t n = 0; n < reg->near_indices.size(); ++n) {
+    const Eigen::Matrix<double, 6, Eigen::Dynamic>& S = stylus.jacobians[n];
+    if (S.cols() != K || !S.allFinite()) {
+      throw std::invalid_argument("registration: stylus pose uncertainty: jacobians[" +
+                                  std::to_string(n) + "] must be finite, 6 x " + std::to_string(K) +
+                                  ", is 6 x " + std::to_string(S.cols()));
+    }
+    const LinkSample& sample = samples.at(reg->near_indices[n]);
+    const Eigen::Matrix<double, 6, 12> J =
+        WeightedJacobian(sample, reg->X_phantom_transmitter, reg->X_stylus_receiver, options);
+    B += J.transpose() * (StylusResidualJacobian(sample, *reg, options) * S);
+  }
+  const Eigen::Matrix<double, 12, 12> H_inverse = reg->covariance_white / reg->variance_factor;
+  const Eigen::Matrix<double, 12, Eigen::Dynamic> M = -H_inverse * B;
+  reg->covariance_stylus_pose = M * stylus.parameter_covariance * M.transpose();
+  SumCovariance(reg);
 }
 
 }  // namespace colocate::calib

@@ -78,7 +78,8 @@ struct PoseErrorStats {
 // rotations (rad) about the parent frame's axes and absolute translations (mm) in the parent
 // frame, ordered (rx, ry, rz, tx, ty, tz) -- the solver's own parameterisation. They come from
 // ceres::Covariance scaled by the a-posteriori variance factor (weighted residual sum of squares /
-// (residuals - 12)), plus the declared near-source distortion's (DeclareNearSourceDistortion).
+// (residuals - 12)), plus the declared near-source distortion's (DeclareNearSourceDistortion)
+// and the stylus poses' own (DeclareStylusPoseUncertainty).
 struct Registration {
   Eigen::Isometry3d X_phantom_transmitter = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_stylus_receiver = Eigen::Isometry3d::Identity();
@@ -86,9 +87,11 @@ struct Registration {
   Eigen::Matrix<double, 6, 1> std_dev_stylus_receiver = Eigen::Matrix<double, 6, 1>::Zero();
   // The whole covariance of both perturbations, (phantom_transmitter, stylus_receiver), each
   // ordered as the standard deviations (whose squares are its diagonal): the white-noise part
-  // (variance_factor * H^-1) plus the declared near-source distortion's.
+  // (variance_factor * H^-1) plus the declared near-source distortion's plus the stylus poses'.
   Eigen::Matrix<double, 12, 12> covariance = Eigen::Matrix<double, 12, 12>::Zero();
   Eigen::Matrix<double, 12, 12> covariance_white = Eigen::Matrix<double, 12, 12>::Zero();
+  Eigen::Matrix<double, 12, 12> covariance_near_distortion = Eigen::Matrix<double, 12, 12>::Zero();
+  Eigen::Matrix<double, 12, 12> covariance_stylus_pose = Eigen::Matrix<double, 12, 12>::Zero();
   double variance_factor = 1.0;  // weighted residual sum of squares / (6 N - 12)
   // The near-source distortion included in the covariance (none when not Declared()), and
   // where its figures came from ("given", or what CalibrateTracker measured them from).
@@ -143,5 +146,26 @@ void DeclareNearSourceDistortion(const std::vector<LinkSample>& samples,
                                  const RegistrationOptions& options,
                                  const NearSourceDistortion& distortion, const std::string& source,
                                  Registration* reg);
+
+// The stylus poses' own error, shared by every sample: they come from a calibrated model (the
+// PHANToM's table, chained) whose K estimated parameters p have covariance
+// `parameter_covariance` (K x K). `jacobians[n]` (6 x K) is the change of the n-th near-source
+// sample's stylus pose (reg->near_indices order) per unit change of p, as a rotation vector
+// about the phantom frame's axes (X = (exp(dr) R, t + dt)) then dt (mm): StylusPoseJacobian.
+// The variance factor sees only what of that error varies from pose to pose; what the poses
+// share moves the registration unseen, and this declares it.
+struct StylusPoseUncertainty {
+  std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>> jacobians;
+  Eigen::MatrixXd parameter_covariance;
+};
+
+// Sets reg->covariance_stylus_pose to what `stylus` does to the estimate (the estimate moves by
+// -H^-1 sum_i J_i^T (d r_i / d s_i) S_i dp, H = J^T J of the weighted residuals) and the
+// covariance (and standard deviations) to the sum of the three parts. The estimate is unchanged.
+// Throws std::invalid_argument naming the field for a Jacobian count other than the near-source
+// samples', sizes that do not match the covariance, or non-finite values.
+void DeclareStylusPoseUncertainty(const std::vector<LinkSample>& samples,
+                                  const RegistrationOptions& options,
+                                  const StylusPoseUncertainty& stylus, Registration* reg);
 
 }  // namespace colocate::calib

@@ -175,8 +175,12 @@ void AddParameterTable(Section& section, const ResultRecord& r) {
   if (!r.estimate.contains("links") || !r.estimate["links"].is_array()) return;
   const calib::DhhParameters nominal = calib::Phantom30LNominalJointRows();
   std::map<int, const Json*> stddev;
-  if (r.uncertainty.is_array()) {
-    for (const Json& u : r.uncertainty) {
+  // {"std_dev": rows, "covariance": ...}; a result stored before the covariance was is the rows.
+  const Json& std_dev_rows = r.uncertainty.is_object() && r.uncertainty.contains("std_dev")
+                                 ? r.uncertainty.at("std_dev")
+                                 : r.uncertainty;
+  if (std_dev_rows.is_array()) {
+    for (const Json& u : std_dev_rows) {
       if (u.is_object() && u.contains("j") && u["j"].is_number_integer()) {
         stddev[u["j"].get<int>()] = &u;
       }

@@ -153,6 +153,45 @@ Json PhantomAcceptanceToJson(const calib::PhantomAcceptance& acceptance) {
   return out;
 }
 
+Json PhantomUncertaintyToJson(const Json& std_dev, const calib::PhantomCalibrationSummary& fit) {
+  Json uncertainty = {{"std_dev", std_dev}};
+  if (fit.covariance_available && !fit.covariance_indices.empty()) {
+    Json names = Json::array();
+    for (const int index : fit.covariance_indices) names.push_back(calib::DhhParameterName(index));
+    uncertainty["covariance"] = {{"entries", names},
+                                 {"indices", fit.covariance_indices},
+                                 {"matrix_mm_rad", MatrixToJson(fit.covariance)}};
+  }
+  return uncertainty;
+}
+
+std::optional<PhantomParameterCovariance> PhantomCovarianceFromUncertainty(
+    const Json& uncertainty, const std::string& where) {
+  if (!uncertainty.is_object() || !uncertainty.contains("covariance")) return std::nullopt;
+  const Json& c = uncertainty.at("covariance");
+  const std::string at = where + ".covariance";
+  if (!c.is_object() || !c.contains("indices") || !c.at("indices").is_array()) {
+    throw std::runtime_error(at + ".indices: expected an array of table indices");
+  }
+  PhantomParameterCovariance out;
+  for (const Json& index : c.at("indices")) {
+    if (!index.is_number_integer() || index.get<int>() < 0 ||
+        index.get<int>() >= calib::kDhhParameterCount ||
+        (!out.indices.empty() && index.get<int>() <= out.indices.back())) {
+      throw std::runtime_error(at + ".indices: " + index.dump() + " is not a table index (0.." +
+                               std::to_string(calib::kDhhParameterCount - 1) +
+                               ") after the one before it (ascending, none repeated)");
+    }
+    out.indices.push_back(index.get<int>());
+  }
+  const int k = static_cast<int>(out.indices.size());
+  out.matrix = RequireMatrix(c, "matrix_mm_rad", k, k, at);
+  if (!out.matrix.isApprox(out.matrix.transpose(), 1e-9)) {
+    throw std::runtime_error(at + ".matrix_mm_rad: not symmetric");
+  }
+  return out;
+}
+
 Json MetricsToJson(const calib::ErrorMetrics& m) {
   return {{"count", m.count}, {"rms_mm", m.rms_mm}, {"mean_mm", m.mean_mm}, {"max_mm", m.max_mm}};
 }

@@ -1,7 +1,9 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "calib/phantom/acceptance.hpp"
 #include "calib/phantom/phantom_model.hpp"
@@ -35,6 +37,26 @@ PhantomParameters PhantomParametersFromJson(const Json& json, const std::string&
 Json PhantomResultToJson(const calib::PhantomModel& model,
                          const calib::ValidatedCalibration& result,
                          const calib::PhantomCalibrationOptions& options);
+
+// A PHANToM result's uncertainty as the server stores it:
+//   {"std_dev": RESULT.json's std_dev rows,
+//    "covariance": {"entries": ["d0", ...], "indices": [0, ...],
+//                   "matrix_mm_rad": [[...], ...]}}   (mm^2, mm rad, rad^2: the table's units)
+// the covariance of the estimated entries (PhantomCalibrationSummary::covariance, table indices
+// ascending); "covariance" is absent when the fit has none. What chains the table's error into
+// the stages that use its poses (the tracker's registration).
+Json PhantomUncertaintyToJson(const Json& std_dev, const calib::PhantomCalibrationSummary& fit);
+
+struct PhantomParameterCovariance {
+  std::vector<int> indices;  // table indices (calib::DhhIndex), ascending
+  Eigen::MatrixXd matrix;    // mm^2, mm rad, rad^2; symmetric, rows and columns as indices
+};
+// The covariance stored in `uncertainty`; nullopt for a result without one (stored before it was,
+// as the bare std_dev array, or from a fit without a covariance). Throws std::runtime_error
+// naming `where` and the field for a malformed one (an index outside the table or repeated, a
+// matrix of another size, non-finite or not symmetric).
+std::optional<PhantomParameterCovariance> PhantomCovarianceFromUncertainty(
+    const Json& uncertainty, const std::string& where);
 
 Json MetricsToJson(const calib::ErrorMetrics& metrics);
 

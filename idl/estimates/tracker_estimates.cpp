@@ -59,7 +59,13 @@ Json TrackerCalibrationToJson(const calib::TrackerCalibration& cal,
       {"std_dev_convention",
        "X = (exp(dr) R, t + dt): rotation_deg about the parent frame's axes, absolute "
        "translation_mm in the parent frame; from ceres::Covariance scaled by the a-posteriori "
-       "variance factor, plus the declared near-source distortion's (near_distortion)"},
+       "variance factor, plus the declared near-source distortion's (near_distortion), plus "
+       "the stylus poses' shared error (stylus_pose)"},
+      {"stylus_pose",
+       {{"model",
+         "chained from joint readings, the stylus poses share the PHANToM table's error: its "
+         "stored covariance propagated to the registration"},
+        {"declared", !reg.covariance_stylus_pose.isZero(0.0)}}},
       {"near_distortion",
        {{"model",
          "a smooth field at the near-source samples, per-axis RMS position_mm and rotation_deg, "

@@ -141,7 +141,8 @@ SolveOutcome SolvePhantom(const ResolvedJob& job) {
 
   storage::ResultRecord record = NewRecord(job);
   record.estimate = ToStorageJson(result.at("model"));
-  record.uncertainty = ToStorageJson(result.at("std_dev"));
+  record.uncertainty =
+      ToStorageJson(estimates::PhantomUncertaintyToJson(result.at("std_dev"), fit.fit));
   record.metrics = ToStorageJson(
       estimates::Json{{"fit", result.at("metrics")},
                       {"validation", result.at("validation")},

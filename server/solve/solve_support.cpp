@@ -233,6 +233,9 @@ Upstream LoadUpstream(const ResolvedJob& job, std::initializer_list<storage::Res
       switch (kind) {
         case storage::ResultKind::kPhantom:
           upstream.phantom_model = PhantomModelOf(result);
+          upstream.phantom_covariance = estimates::PhantomCovarianceFromUncertainty(
+              ToEstimateJson(result.uncertainty),
+              "result " + std::to_string(result.id) + " uncertainty");
           upstream.phantom = std::move(result);
           break;
         case storage::ResultKind::kTracker: {

@@ -16,6 +16,7 @@
 #include "calib/tracker/correction_table.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
 #include "idl/estimates/estimate_json.hpp"
+#include "idl/estimates/phantom_estimates.hpp"
 #include "server/solve/solve.hpp"
 #include "storage/measurements.hpp"
 #include "storage/reader.hpp"
@@ -132,6 +133,8 @@ calib::PhantomModel PhantomModelOf(const storage::ResultRecord& result);
 struct Upstream {
   std::optional<storage::ResultRecord> phantom;
   calib::PhantomModel phantom_model;
+  // The covariance of the table's estimated entries, where the result stores one.
+  std::optional<estimates::PhantomParameterCovariance> phantom_covariance;
   std::optional<storage::ResultRecord> tracker;
   Eigen::Isometry3d X_phantom_transmitter = Eigen::Isometry3d::Identity();
   std::optional<calib::CorrectionTable> correction;  // transmitter frame

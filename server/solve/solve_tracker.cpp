@@ -125,8 +125,25 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
         raw ? calib::StylusPose(upstream.phantom_model, m.psi_rad) : ToIsometry(m.X_phantom_stylus);
     samples.push_back({X_phantom_stylus, ToIsometry(m.X_transmitter_receiver)});
   }
-  const calib::TrackerCalibration calibration = RunCalibration(
+  calib::TrackerCalibration calibration = RunCalibration(
       job.where, [&] { return calib::CalibrateTracker(samples, calibration_options); });
+  // Chained, the stylus poses share the table's error: its covariance moves the registration
+  // (about 0.1-0.3 degree on the demo's workbench, some 2 mm at head level) where the variance
+  // factor cannot see it.
+  const bool stylus_pose_declared = raw && upstream.phantom_covariance.has_value();
+  if (stylus_pose_declared) {
+    calib::StylusPoseUncertainty stylus;
+    stylus.parameter_covariance = upstream.phantom_covariance->matrix;
+    for (const std::size_t i : calibration.registration.near_indices) {
+      stylus.jacobians.push_back(calib::StylusPoseJacobian(
+          upstream.phantom_model, measurements[i].psi_rad, upstream.phantom_covariance->indices));
+    }
+    RunCalibration(job.where, [&] {
+      calib::DeclareStylusPoseUncertainty(samples, calibration_options.registration, stylus,
+                                          &calibration.registration);
+      return 0;
+    });
+  }
   const estimates::Json json =
       estimates::TrackerCalibrationToJson(calibration, calibration_options);
 

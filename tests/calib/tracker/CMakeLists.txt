@@ -26,3 +26,8 @@ target_link_libraries(tracker_registration_uncertainty_test PRIVATE colocate_cal
 colocate_add_test(tracker_head_level_error_test head_level_error_test.cpp)
 target_link_libraries(tracker_head_level_error_test PRIVATE colocate_calib_tracker
   colocate_sim_workbench)
+# Issue 12, the chain: the calibrated PHANToM table's error in the registration's covariance.
+colocate_add_test(tracker_chained_registration_uncertainty_test
+  chained_registration_uncertainty_test.cpp)
+target_link_libraries(tracker_chained_registration_uncertainty_test PRIVATE colocate_calib_tracker
+  colocate_calib_phantom colocate_sim_raw_link colocate_sim_phantom)

@@ -36,6 +36,10 @@ TEST_F(ChainSolveTest, RawLinkIsChainedThroughTheActivePhantomAndRecordsItAsInpu
   EXPECT_EQ(tracker.inputs,
             (std::map<ResultKind, std::int64_t>{{ResultKind::kPhantom, phantom_id}}));
   const double calibrated_error_mm = HeldOutReceiverRms(tracker);
+  // The calibrated table's stored covariance is carried into the registration's (the stylus
+  // poses share its error): the stored rotation uncertainty grows with it.
+  const storage::Json& registration = tracker.estimate.at("registration");
+  EXPECT_TRUE(registration.at("stylus_pose").at("declared").get<bool>()) << registration;
 
   // The same raw samples through the uncalibrated (nominal) table: the chain is what makes the
   // link right.
@@ -43,6 +47,12 @@ TEST_F(ChainSolveTest, RawLinkIsChainedThroughTheActivePhantomAndRecordsItAsInpu
   const SolveOutcome nominal = Run(Job(ResultKind::kTracker, {"raw-link"}));
   ASSERT_FALSE(nominal.results.empty()) << nominal.message;
   const double nominal_error_mm = HeldOutReceiverRms(nominal.results.at(0));
+  // A table stored without a covariance (as results before it was) declares none.
+  EXPECT_FALSE(nominal.results.at(0)
+                   .estimate.at("registration")
+                   .at("stylus_pose")
+                   .at("declared")
+                   .get<bool>());
   std::cout << "held-out receiver positions in the phantom frame, RMS vs truth: tracker chained "
                "through the calibrated PHANToM "
             << calibrated_error_mm << " mm, through the nominal table " << nominal_error_mm

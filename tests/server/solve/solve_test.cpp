@@ -11,6 +11,7 @@
 #include "clients/sim/phantom/phantom_simulator.hpp"
 #include "clients/sim/registration/pivot_simulator.hpp"
 #include "clients/sim/tracker/tracker_sim.hpp"
+#include "idl/estimates/phantom_estimates.hpp"
 #include "tests/server/solve/solve_test_support.hpp"
 
 namespace colocate::server::testing {
@@ -68,7 +69,13 @@ TEST_F(PhantomSolveTest, FullCalibrationMeetsTheTargetAndIsActive) {
   EXPECT_GT(Metric(outcome, "nominal_heldout_rms_mm"), 3.0 * Metric(outcome, "heldout_rms_mm"));
   // The demo's forms: the MODEL.json table, per-entry standard deviations, fit and validation.
   EXPECT_TRUE(result.estimate.contains("links"));
-  EXPECT_TRUE(result.uncertainty.is_array());
+  EXPECT_TRUE(result.uncertainty.at("std_dev").is_array());
+  // The covariance of every estimated entry, for the stages chained on the table.
+  const auto covariance = estimates::PhantomCovarianceFromUncertainty(
+      estimates::Json::parse(result.uncertainty.dump()), "uncertainty");
+  ASSERT_TRUE(covariance.has_value());
+  EXPECT_EQ(covariance->indices.size(), 27u);
+  EXPECT_GT(covariance->matrix.diagonal().minCoeff(), 0.0);
   EXPECT_EQ(result.metrics.at("mode"), "full");
   EXPECT_EQ(result.metrics.at("validation").at("scheme"), "every-third");
   ASSERT_TRUE(result.rms_mm.has_value());

@@ -1,0 +1,142 @@
+// Issue 12, the chain: a tracker link recorded as joint readings is registered on the stylus
+// poses of the *calibrated* PHANToM table, whose error every pose shares. Over 50 seeded
+// workbenches (each its own true arm, grids and link; the PHANToM calibrated from its grids as
+// the server does, full mode), the registration's X_phantom_transmitter must be as uncertain as
+// its covariance says: mean NEES / 6 (e^T C^-1 e / 6, e the perturbation (exp(dr) R, t + dt) from
+// the estimate to the truth) in [0.7, 1.4] with the stylus poses' declared uncertainty
+// (DeclareStylusPoseUncertainty, the table's covariance carried by StylusPoseJacobian, as
+// server/solve/solve_tracker.cpp composes it); without it, the test shows how far too small the
+// rest is. The truth here is the simulator's own (its true table and link), never the code under
+// test.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <vector>
+
+#include "calib/geometry/rotation.hpp"
+#include "calib/phantom/phantom_calibration.hpp"
+#include "calib/phantom/phantom_model.hpp"
+#include "calib/tracker/tracker_calibration.hpp"
+#include "clients/sim/phantom/phantom_simulator.hpp"
+#include "clients/sim/tracker/raw_link_sim.hpp"
+
+namespace colocate::calib {
+namespace {
+
+constexpr int kRuns = 50;
+
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+// The perturbation (dr, dt) with truth = (exp(dr) R, t + dt) for the estimate (R, t).
+Vector6 Perturbation(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {
+  Vector6 e;
+  e << LogRotation(truth.linear() * estimate.linear().transpose()),
+      truth.translation() - estimate.translation();
+  return e;
+}
+
+double Nees(const Vector6& e, const Matrix6& covariance) {
+  return e.dot(covariance.ldlt().solve(e)) / 6.0;
+}
+
+struct Figures {
+  double declared = 0.0;      // mean NEES / 6 with the stylus poses' term
+  double undeclared = 0.0;    // without it (white noise and near-source distortion)
+  double rotation_deg = 0.0;  // RMS rotation error of X_phantom_transmitter
+  double predicted_rotation_deg = 0.0;
+};
+
+Figures Measure() {
+  Figures f;
+  double rotation_sq = 0.0, predicted_rotation_sq = 0.0;
+  for (int seed = 1; seed <= kRuns; ++seed) {
+    sim::PhantomSimulatorOptions phantom_options;
+    phantom_options.seed = static_cast<std::uint32_t>(seed);
+    const sim::PhantomSimulator phantom(phantom_options);
+    const PhantomCalibrationSummary fit =
+        CalibratePhantom(phantom.data().model, phantom.data().samples);
+    if (!fit.covariance_available) {
+      ADD_FAILURE() << "seed " << seed << ": the PHANToM fit has no covariance";
+      continue;
+    }
+    PhantomModel calibrated = phantom.data().model;
+    calibrated.table = fit.table;
+
+    sim::RawLinkSimOptions link_options;
+    link_options.seed = static_cast<std::uint32_t>(seed);
+    const sim::RawLinkSimulation link =
+        sim::SimulateRawLink(phantom, phantom_options, link_options);
+    std::vector<LinkSample> samples;
+    for (const auto& s : link.samples) {
+      samples.push_back({StylusPose(calibrated, s.psi_rad), s.X_transmitter_receiver_measured});
+    }
+    TrackerCalibration cal = CalibrateTracker(samples);
+    const Vector6 e =
+        Perturbation(cal.registration.X_phantom_transmitter, link.truth.X_phantom_transmitter);
+    f.undeclared += Nees(e, cal.registration.covariance.topLeftCorner<6, 6>()) / kRuns;
+
+    StylusPoseUncertainty stylus;
+    stylus.parameter_covariance = fit.covariance;
+    for (const std::size_t i : cal.registration.near_indices) {
+      stylus.jacobians.push_back(
+          StylusPoseJacobian(calibrated, link.samples[i].psi_rad, fit.covariance_indices));
+    }
+    DeclareStylusPoseUncertainty(samples, TrackerCalibrationOptions().registration, stylus,
+                                 &cal.registration);
+    const Matrix6 C = cal.registration.covariance.topLeftCorner<6, 6>();
+    f.declared += Nees(e, C) / kRuns;
+    rotation_sq += e.head<3>().squaredNorm() / kRuns;
+    predicted_rotation_sq += C.topLeftCorner<3, 3>().trace() / kRuns;
+  }
+  f.rotation_deg = RadToDeg(std::sqrt(rotation_sq));
+  f.predicted_rotation_deg = RadToDeg(std::sqrt(predicted_rotation_sq));
+  std::printf(
+      "chained tracker registration, %d seeds: X_phantom_transmitter mean NEES/6 %.2f with the "
+      "stylus poses' uncertainty declared, %.2f without; rotation error rms %.3f deg, predicted "
+      "%.3f deg\n",
+      kRuns, f.declared, f.undeclared, f.rotation_deg, f.predicted_rotation_deg);
+  return f;
+}
+
+TEST(ChainedRegistrationUncertaintyTest, TheCalibratedTablesErrorIsInTheRegistrationsCovariance) {
+  const Figures f = Measure();
+  EXPECT_GE(f.declared, 0.7);
+  EXPECT_LE(f.declared, 1.4);
+  // What the declared term is there for: without it the covariance is far too small.
+  EXPECT_GT(f.undeclared, 1.4);
+}
+
+// Sizes that do not match are refused naming the field, before anything changes.
+TEST(ChainedRegistrationUncertaintyTest, MismatchedSizesAreRefusedNamingTheField) {
+  const sim::PhantomSimulator phantom{sim::PhantomSimulatorOptions{}};
+  const sim::RawLinkSimulation link = sim::SimulateRawLink(phantom, sim::PhantomSimulatorOptions{});
+  std::vector<LinkSample> samples;
+  for (const auto& s : link.samples) {
+    samples.push_back({s.X_phantom_stylus_true, s.X_transmitter_receiver_measured});
+  }
+  TrackerCalibration cal = CalibrateTracker(samples);
+  const Eigen::Matrix<double, 12, 12> before = cal.registration.covariance;
+  StylusPoseUncertainty stylus;
+  stylus.parameter_covariance = Eigen::MatrixXd::Identity(3, 3);
+  try {
+    DeclareStylusPoseUncertainty(samples, {}, stylus, &cal.registration);
+    FAIL() << "no jacobians accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("0 jacobians for the "), std::string::npos) << e.what();
+  }
+  stylus.jacobians.assign(cal.registration.near_indices.size(),
+                          Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 2));
+  try {
+    DeclareStylusPoseUncertainty(samples, {}, stylus, &cal.registration);
+    FAIL() << "6 x 2 jacobians accepted for 3 parameters";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("jacobians[0] must be finite, 6 x 3, is 6 x 2"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(cal.registration.covariance.isApprox(before));
+}
+
+}  // namespace
+}  // namespace colocate::calib
