@@ -136,6 +136,47 @@ ScreenRegistration RegisterScreen(const std::vector<ScreenTouch>& touches, doubl
   return result;
 }
 
+void DeclareTouchedPointUncertainty(const std::vector<ScreenTouch>& touches,
+                                    const TouchedPointUncertainty& points,
+                                    ScreenRegistration* registration) {
+  const Eigen::Index K = points.parameter_covariance.rows();
+  if (points.parameter_covariance.cols() != K || !points.parameter_covariance.allFinite()) {
+    throw std::invalid_argument(
+        "screen registration: touched point uncertainty: parameter_covariance must be a finite "
+        "square matrix, is " +
+        std::to_string(points.parameter_covariance.rows()) + " x " +
+        std::to_string(points.parameter_covariance.cols()));
+  }
+  if (points.jacobians.size() != touches.size()) {
+    throw std::invalid_argument("screen registration: touched point uncertainty: " +
+                                std::to_string(points.jacobians.size()) + " jacobians for the " +
+                                std::to_string(touches.size()) + " touches");
+  }
+  const Eigen::Matrix3d R = registration->X_screen_phantom.linear();
+  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, Eigen::Dynamic> B = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, K);
+  for (std::size_t i = 0; i < touches.size(); ++i) {
+    const Eigen::Matrix<double, 3, Eigen::Dynamic>& T = points.jacobians[i];
+    if (T.cols() != K || !T.allFinite()) {
+      throw std::invalid_argument("screen registration: touched point uncertainty: jacobians[" +
+                                  std::to_string(i) + "] must be finite, 3 x " + std::to_string(K) +
+                                  ", is 3 x " + std::to_string(T.cols()));
+    }
+    Eigen::Matrix<double, 3, 6> J;
+    J.leftCols<3>() = -Skew(R * touches[i].p_phantom);
+    J.rightCols<3>().setIdentity();
+    information += J.transpose() * J;
+    B += J.transpose() * (R * T);
+  }
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> M = -information.ldlt().solve(B);
+  registration->covariance += M * points.parameter_covariance * M.transpose();
+  for (int k = 0; k < 3; ++k) {
+    registration->rotation_stddev_rad(k) = std::sqrt(std::max(0.0, registration->covariance(k, k)));
+    registration->translation_stddev_mm(k) =
+        std::sqrt(std::max(0.0, registration->covariance(k + 3, k + 3)));
+  }
+}
+
 std::string ScreenRegistration::Report() const {
   std::ostringstream out;
   out << "screen registration: " << num_touches << " touches, screen " << width_mm << " x "

@@ -64,6 +64,25 @@ struct ScreenRegistration {
 ScreenRegistration RegisterScreen(const std::vector<ScreenTouch>& touches, double width_mm,
                                   double height_mm, const ScreenRegistrationOptions& options = {});
 
+// The touched points' own error, shared by every touch: they are tips of a calibrated model (the
+// PHANToM's table, chained) whose K estimated parameters p have covariance
+// `parameter_covariance` (K x K); `jacobians[i]` (3 x K) is d p_phantom_i / d p of touch i (the
+// translation rows of calib::StylusPoseJacobian). The residuals see only what of that error
+// varies between the touches; what the touches share moves the registration unseen.
+struct TouchedPointUncertainty {
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> jacobians;
+  Eigen::MatrixXd parameter_covariance;
+};
+
+// Adds to registration->covariance (and the standard deviations) what `points` does to the
+// estimate: it moves by -(J^T J)^-1 sum_i J_i^T R T_i dp (J_i = [-[R p_i]x, I], the residual's
+// Jacobian; R the estimate's rotation). The estimate is unchanged. Throws std::invalid_argument
+// naming the field for a Jacobian count other than the touches', sizes that do not match the
+// covariance, or non-finite values.
+void DeclareTouchedPointUncertainty(const std::vector<ScreenTouch>& touches,
+                                    const TouchedPointUncertainty& points,
+                                    ScreenRegistration* registration);
+
 // The predicted error of a PHANToM point registered where it lands at p_screen (screen frame,
 // mm): the registration's covariance carried to that point, J = [-[p_screen - t]x, I] for the
 // perturbation (exp(dr) R, t + dt); returned as the 3D RMS, sqrt(trace(J C J^T)), mm.

@@ -215,9 +215,24 @@ SolveOutcome SolveScreen(const ResolvedJob& job) {
   const double height_mm = options.Positive("height_mm", recorded_size ? (*recorded_size)[1]
                                                          : max_y > 0.0 ? 2.0 * max_y
                                                                        : 1.0);
-  const calib::ScreenRegistration registration = RunCalibration(job.where, [&] {
+  calib::ScreenRegistration registration = RunCalibration(job.where, [&] {
     return calib::RegisterScreen(touches, width_mm, height_mm, registration_options);
   });
+  // Chained, the touched tips share the table's error: its covariance moves the registration
+  // where the residuals cannot see it (screen NEES/6 1.57 without it over 50 workbenches).
+  if (raw && upstream.phantom_covariance) {
+    calib::TouchedPointUncertainty points;
+    points.parameter_covariance = upstream.phantom_covariance->matrix;
+    for (const storage::ScreenPoint& m : measurements) {
+      points.jacobians.push_back(calib::StylusPoseJacobian(upstream.phantom_model, m.psi_rad,
+                                                           upstream.phantom_covariance->indices)
+                                     .bottomRows<3>());
+    }
+    RunCalibration(job.where, [&] {
+      calib::DeclareTouchedPointUncertainty(touches, points, &registration);
+      return 0;
+    });
+  }
 
   const calib::AcceptanceVerdict verdict = RunCalibration(
       job.where, [&] { return calib::AcceptScreenRegistration(registration, noise, Limits(job)); });

@@ -9,3 +9,8 @@ endforeach()
 colocate_add_test(registration_acceptance_test acceptance_test.cpp)
 target_link_libraries(registration_acceptance_test PRIVATE colocate_calib_registration
                       colocate_sim_registration)
+# Issue 12, the chain: the calibrated PHANToM table's error in the screen registration's
+# covariance.
+colocate_add_test(chained_screen_uncertainty_test chained_screen_uncertainty_test.cpp)
+target_link_libraries(chained_screen_uncertainty_test PRIVATE colocate_calib_registration
+                      colocate_calib_phantom colocate_sim_workbench)
