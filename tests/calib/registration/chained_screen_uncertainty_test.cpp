@@ -1,9 +1,9 @@
 // Issue 12, the chain: the screen's markers are touched with the calibrated PHANToM, and every
-// touched tip shares the table's error. Over 50 seeded workbenches (clients/sim/workbench: each
-// its own true arm, grids and screen pose; the PHANToM calibrated from its grids, full mode, as
-// the server does), X_screen_phantom must be as uncertain as its covariance says: mean NEES / 6
-// (e^T C^-1 e / 6, e the perturbation (exp(dr) R, t + dt) from the estimate to the truth) in
-// [0.7, 1.4] with the touched points' declared uncertainty (DeclareTouchedPointUncertainty, the
+// touched tip shares the table's error. Over 50 seeded workbenches (clients/sim/workbench's arm
+// and screen: each its own true arm, grids and touches; the PHANToM calibrated from its grids, full
+// mode, as the server does), X_screen_phantom must be as uncertain as its covariance says: mean
+// NEES / 6 (e^T C^-1 e / 6, e the perturbation (exp(dr) R, t + dt) from the estimate to the truth)
+// in [0.7, 1.4] with the touched points' declared uncertainty (DeclareTouchedPointUncertainty, the
 // table's covariance carried by StylusPoseJacobian, as server/solve/solve_frames.cpp composes
 // it), and the predicted error at the screen's corner (where the rotation shows most) matching
 // the observed one. The truth is the simulator's own.
@@ -17,7 +17,8 @@
 #include "calib/phantom/phantom_calibration.hpp"
 #include "calib/phantom/phantom_model.hpp"
 #include "calib/registration/screen_registration.hpp"
-#include "clients/sim/workbench/workbench_sim.hpp"
+#include "clients/sim/phantom/phantom_simulator.hpp"
+#include "clients/sim/workbench/raw_stage_sim.hpp"
 
 namespace colocate::calib {
 namespace {
@@ -41,23 +42,29 @@ Figures Measure() {
   Figures f;
   double corner_sq = 0, predicted_sq = 0, undeclared_sq = 0;
   for (int seed = 1; seed <= kRuns; ++seed) {
-    sim::WorkbenchSimOptions o;
-    o.seed = static_cast<std::uint32_t>(seed);
-    o.readings_per_user = 10;  // none used here
-    const sim::SimulatedWorkbench w = sim::SimulateWorkbench(o);
+    // The workbench's PHANToM and screen (SimulateWorkbench's, without its other stages).
+    sim::PhantomSimulatorOptions phantom_options;
+    phantom_options.seed = static_cast<std::uint32_t>(seed);
+    const sim::PhantomSimulator phantom(phantom_options);
+    sim::RawWorkbenchTruth truth;
+    truth.X_phantom_screen = sim::BenchScreenPose(phantom_options);
+    sim::RawScreenSimOptions screen_options;
+    screen_options.seed = static_cast<std::uint32_t>(seed);
+    const std::vector<sim::RawScreenTouch> screen =
+        sim::SimulateRawScreen(phantom, truth, screen_options);
     const PhantomCalibrationSummary fit =
-        CalibratePhantom(w.phantom.data().model, w.phantom.data().samples);
+        CalibratePhantom(phantom.data().model, phantom.data().samples);
     if (!fit.covariance_available) {
       ADD_FAILURE() << "seed " << seed << ": the PHANToM fit has no covariance";
       continue;
     }
-    PhantomModel calibrated = w.phantom.data().model;
+    PhantomModel calibrated = phantom.data().model;
     calibrated.table = fit.table;
     std::vector<ScreenTouch> touches;
     TouchedPointUncertainty points;
     points.parameter_covariance = fit.covariance;
     double x_max = 0.0, y_max = 0.0;
-    for (const auto& t : w.screen) {
+    for (const auto& t : screen) {
       touches.push_back({t.p_screen_mm, TipPositionFromReadings(calibrated, t.psi_rad)});
       points.jacobians.push_back(
           StylusPoseJacobian(calibrated, t.psi_rad, fit.covariance_indices).bottomRows<3>());
@@ -65,7 +72,7 @@ Figures Measure() {
       y_max = std::max(y_max, std::abs(t.p_screen_mm.y()));
     }
     ScreenRegistration reg = RegisterScreen(touches, 2.0 * x_max, 2.0 * y_max);
-    const Eigen::Isometry3d X_screen_phantom_true = w.truth.X_phantom_screen.inverse();
+    const Eigen::Isometry3d X_screen_phantom_true = truth.X_phantom_screen.inverse();
     const Vector6 e = Perturbation(reg.X_screen_phantom, X_screen_phantom_true);
     const Eigen::Vector3d corner(x_max, y_max, 0.0);
     f.undeclared += e.dot(reg.covariance.ldlt().solve(e)) / 6.0 / kRuns;
