@@ -128,6 +128,7 @@ ScreenRegistration RegisterScreen(const std::vector<ScreenTouch>& touches, doubl
         information,
         t_factor * VarianceOfUnitWeight(sum_sq, 3 * n, 6, "screen registration covariance"),
         "screen registration covariance");
+    result.covariance_white = result.covariance;
     for (int k = 0; k < 3; ++k) {
       result.rotation_stddev_rad(k) = std::sqrt(std::max(0.0, result.covariance(k, k)));
       result.translation_stddev_mm(k) = std::sqrt(std::max(0.0, result.covariance(k + 3, k + 3)));
@@ -169,7 +170,9 @@ void DeclareTouchedPointUncertainty(const std::vector<ScreenTouch>& touches,
     B += J.transpose() * (R * T);
   }
   const Eigen::Matrix<double, 6, Eigen::Dynamic> M = -information.ldlt().solve(B);
-  registration->covariance += M * points.parameter_covariance * M.transpose();
+  registration->covariance_touched_points = M * points.parameter_covariance * M.transpose();
+  registration->covariance =
+      registration->covariance_white + registration->covariance_touched_points;
   for (int k = 0; k < 3; ++k) {
     registration->rotation_stddev_rad(k) = std::sqrt(std::max(0.0, registration->covariance(k, k)));
     registration->translation_stddev_mm(k) =

@@ -52,6 +52,13 @@ struct ScreenRegistration {
   // nu / (nu - 2) s^2 (J^T J)^-1 with s^2 = sum |residual|^2 / nu, nu = 3 n - 6 (the Student t's
   // covariance: s^2 from so few residuals is itself uncertain). Zero when 3 n - 6 <= 0.
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  // The two parts of `covariance`: the touches' own noise (the formula above) and the touched
+  // points' shared error (DeclareTouchedPointUncertainty; zero when none is declared). A consumer
+  // that also counts the PHANToM table's tip error itself (the eye calibration's shared errors,
+  // the colocation prediction) takes covariance_white: the table's error moves the registration
+  // and the tips it is used with together, in part cancelling, not adding.
+  Eigen::Matrix<double, 6, 6> covariance_white = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 6> covariance_touched_points = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Vector3d rotation_stddev_rad = Eigen::Vector3d::Zero();
   Eigen::Vector3d translation_stddev_mm = Eigen::Vector3d::Zero();
   int num_touches = 0;
@@ -74,11 +81,13 @@ struct TouchedPointUncertainty {
   Eigen::MatrixXd parameter_covariance;
 };
 
-// Adds to registration->covariance (and the standard deviations) what `points` does to the
-// estimate: it moves by -(J^T J)^-1 sum_i J_i^T R T_i dp (J_i = [-[R p_i]x, I], the residual's
-// Jacobian; R the estimate's rotation). The estimate is unchanged. Throws std::invalid_argument
-// naming the field for a Jacobian count other than the touches', sizes that do not match the
-// covariance, or non-finite values.
+// Sets registration->covariance_touched_points to what `points` does to the estimate (it moves
+// by -(J^T J)^-1 sum_i J_i^T R T_i dp, J_i = [-[R p_i]x, I] the residual's Jacobian, R the
+// estimate's rotation) and the covariance (and standard deviations) to covariance_white plus it.
+// The estimate is unchanged. Slightly conservative: the part of the table's error that varies
+// between the touches is in s^2 too. Throws std::invalid_argument naming the field for a
+// Jacobian count other than the touches', sizes that do not match the covariance, or non-finite
+// values.
 void DeclareTouchedPointUncertainty(const std::vector<ScreenTouch>& touches,
                                     const TouchedPointUncertainty& points,
                                     ScreenRegistration* registration);

@@ -483,7 +483,6 @@ void DeclareStylusPoseUncertainty(const std::vector<LinkSample>& samples,
         "registration: stylus pose uncertainty: " + std::to_string(stylus.jacobians.size()) +
         " jacobians for the " + std::to_string(reg->near_indices.size()) + " near-source samples");
   }
-  if (!(reg->variance_factor > 0.0)) return;  // a perfect fit: H^-1 is not recoverable here
   Eigen::Matrix<double, 12, Eigen::Dynamic> B =
       Eigen::Matrix<double, 12, Eigen::Dynamic>::Zero(12, K);
   for (std::size_t n = 0; n < reg->near_indices.size(); ++n) {
@@ -493,10 +492,17 @@ void DeclareStylusPoseUncertainty(const std::vector<LinkSample>& samples,
                                   std::to_string(n) + "] must be finite, 6 x " + std::to_string(K) +
                                   ", is 6 x " + std::to_string(S.cols()));
     }
+  }
+  reg->covariance_stylus_pose.setZero();
+  if (!(reg->variance_factor > 0.0)) {  // a perfect fit: H^-1 is not recoverable from it
+    SumCovariance(reg);
+    return;
+  }
+  for (std::size_t n = 0; n < reg->near_indices.size(); ++n) {
     const LinkSample& sample = samples.at(reg->near_indices[n]);
     const Eigen::Matrix<double, 6, 12> J =
         WeightedJacobian(sample, reg->X_phantom_transmitter, reg->X_stylus_receiver, options);
-    B += J.transpose() * (StylusResidualJacobian(sample, *reg, options) * S);
+    B += J.transpose() * (StylusResidualJacobian(sample, *reg, options) * stylus.jacobians[n]);
   }
   const Eigen::Matrix<double, 12, 12> H_inverse = reg->covariance_white / reg->variance_factor;
   const Eigen::Matrix<double, 12, Eigen::Dynamic> M = -H_inverse * B;

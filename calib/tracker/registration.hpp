@@ -162,6 +162,8 @@ struct StylusPoseUncertainty {
 // Sets reg->covariance_stylus_pose to what `stylus` does to the estimate (the estimate moves by
 // -H^-1 sum_i J_i^T (d r_i / d s_i) S_i dp, H = J^T J of the weighted residuals) and the
 // covariance (and standard deviations) to the sum of the three parts. The estimate is unchanged.
+// Slightly conservative: the part of the table's error that varies from pose to pose is in the
+// variance factor too (NEES/6 0.79 over 50 chained workbenches).
 // Throws std::invalid_argument naming the field for a Jacobian count other than the near-source
 // samples', sizes that do not match the covariance, or non-finite values.
 void DeclareStylusPoseUncertainty(const std::vector<LinkSample>& samples,

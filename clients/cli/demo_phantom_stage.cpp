@@ -16,28 +16,14 @@ namespace {
 
 // The grid stage from the simulated arm: `colocate acquire --kind phantom-grid --auto --json`
 // run as a child process, the simulated user reading its guidance and holding the probe on
-// each point it names (sim::GridToucher; 150 ms still, 60 ms moving at 1 kHz), the bench grid
-// and then the perpendicular one, until the stage's requirement (the activation gate's figures,
-// predicted) is met. Prints the guidance that moves the user to the second grid, the condition
-// numbers with one grid and with both and the predicted tip sigma. Returns the samples taken.
+// each point it names (sim::GridToucher, sim::MoveThenHoldArm: 60 ms moving, 150 ms still), the
+// bench grid and then the perpendicular one, until the stage's requirement (the activation
+// gate's figures, predicted) is met. Prints the guidance that moves the user to the second
+// grid, the condition numbers with one grid and with both and the predicted tip sigma. Returns
+// the samples taken.
 std::size_t AcquireDemoGrids(DemoContext& context, const std::string& session) {
-  constexpr std::uint64_t kHold = 150, kMove = 60;
   sim::GridToucher toucher(context.simulated->phantom);
-  calib::JointAngles current = context.simulated->phantom.data().samples.front().psi_rad;
-  calib::JointAngles target = current;
-  sim::DrivenArmStream arm(
-      [&](std::uint64_t frame) {
-        sim::ArmSample a;
-        a.psi_rad = target;
-        const std::uint64_t in = frame % (kHold + kMove);
-        if (in < kMove) {
-          const double t = static_cast<double>(in + 1) / (kMove + 1);
-          for (std::size_t j = 0; j < 6; ++j)
-            a.psi_rad[j] = current[j] + t * (target[j] - current[j]);
-        }
-        return a;
-      },
-      sim::ArmStreamOptions{});
+  sim::MoveThenHoldArm arm(context.simulated->phantom.data().samples.front().psi_rad);
   std::cout << "  acquiring the grids from the simulated arm on 127.0.0.1:" << arm.port()
             << " (`colocate acquire --kind phantom-grid --auto`, following its guidance)\n";
   const std::string log = (context.dir / "acquire-grid.log").string();
@@ -49,7 +35,6 @@ std::size_t AcquireDemoGrids(DemoContext& context, const std::string& session) {
                     (context.files_dir / "MODEL.json").string(), "--device", kDemoPhantom,
                     "--phantom", "tcp:127.0.0.1:" + std::to_string(arm.port())}),
       log);
-  std::uint64_t k = 0;
   std::size_t samples = 0;
   nlohmann::json last;
   bool moved = false;
@@ -71,9 +56,7 @@ std::size_t AcquireDemoGrids(DemoContext& context, const std::string& session) {
                                    Eigen::Vector3d(q[0], q[1], q[2]));
     if (!psi)
       throw std::runtime_error("the simulated arm cannot reach the point the guidance names");
-    current = target;
-    target = *psi;
-    for (std::uint64_t f = 0; f < kHold + kMove; ++f) arm.Send(k++);
+    arm.MoveTo(*psi);
   }
   const int code = acquire.WaitExit(std::chrono::milliseconds(30000));
   if (code != 0) {

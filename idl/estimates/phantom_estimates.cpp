@@ -1,6 +1,8 @@
 #include "idl/estimates/phantom_estimates.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <array>
+#include <cstdint>
 #include <stdexcept>
 
 #include "calib/geometry/rotation.hpp"
@@ -175,9 +177,9 @@ std::optional<PhantomParameterCovariance> PhantomCovarianceFromUncertainty(
   }
   PhantomParameterCovariance out;
   for (const Json& index : c.at("indices")) {
-    if (!index.is_number_integer() || index.get<int>() < 0 ||
-        index.get<int>() >= calib::kDhhParameterCount ||
-        (!out.indices.empty() && index.get<int>() <= out.indices.back())) {
+    const bool in_table = index.is_number_integer() && index.get<std::int64_t>() >= 0 &&
+                          index.get<std::int64_t>() < calib::kDhhParameterCount;
+    if (!in_table || (!out.indices.empty() && index.get<int>() <= out.indices.back())) {
       throw std::runtime_error(at + ".indices: " + index.dump() + " is not a table index (0.." +
                                std::to_string(calib::kDhhParameterCount - 1) +
                                ") after the one before it (ascending, none repeated)");
@@ -186,8 +188,17 @@ std::optional<PhantomParameterCovariance> PhantomCovarianceFromUncertainty(
   }
   const int k = static_cast<int>(out.indices.size());
   out.matrix = RequireMatrix(c, "matrix_mm_rad", k, k, at);
+  if (k == 0) throw std::runtime_error(at + ".indices: empty (no estimated entry)");
   if (!out.matrix.isApprox(out.matrix.transpose(), 1e-9)) {
     throw std::runtime_error(at + ".matrix_mm_rad: not symmetric");
+  }
+  // Positive semi-definite, to rounding: a negative variance would turn into NaN standard
+  // deviations in every stage the covariance is carried to.
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(out.matrix);
+  const double floor = -1e-9 * std::max(1.0, eigen.eigenvalues().cwiseAbs().maxCoeff());
+  if (eigen.eigenvalues().minCoeff() < floor) {
+    throw std::runtime_error(at + ".matrix_mm_rad: not positive semi-definite (eigenvalue " +
+                             std::to_string(eigen.eigenvalues().minCoeff()) + ")");
   }
   return out;
 }

@@ -149,10 +149,14 @@ Json ScreenRegistrationToJson(const calib::ScreenRegistration& r) {
   j["std_dev"] = {{"rotation_deg", Vector3ToJson(r.rotation_stddev_rad * 180.0 / calib::kPi)},
                   {"translation_mm", Vector3ToJson(r.translation_stddev_mm)},
                   {"covariance", MatrixToJson(r.covariance)},
+                  {"covariance_white", MatrixToJson(r.covariance_white)},
+                  {"touched_points_declared", !r.covariance_touched_points.isZero(0.0)},
                   {"convention",
                    "X = (exp(dr) R, t + dt): rotation about the screen axes, absolute translation; "
-                   "covariance of (dr rad, dt mm) nu / (nu - 2) s^2 (J^T J)^-1 with "
-                   "s^2 = sum |residual|^2 / nu, nu = 3 n - 6"}};
+                   "covariance of (dr rad, dt mm): covariance_white, nu / (nu - 2) s^2 (J^T J)^-1 "
+                   "with s^2 = sum |residual|^2 / nu, nu = 3 n - 6, plus, chained, the touched "
+                   "points' shared error (the PHANToM table's covariance carried to the "
+                   "registration: touched_points_declared)"}};
   j["residual_metric"] =
       "rms_residual_mm = sqrt(mean over touches of |X_screen_phantom p_phantom - p_screen|^2)";
   j["rms_residual_mm"] = r.rms_residual_mm;

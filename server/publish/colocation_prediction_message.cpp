@@ -81,9 +81,13 @@ calib::ChainUncertainty UncertaintyOf(const storage::Profile& profile, const Use
       Figure(acceptance, "tip_std_dev_mm", Where(phantom, "metrics", "acceptance.tip_std_dev_mm"));
 
   const storage::ResultRecord& screen = Need(profile, storage::ResultKind::kScreen);
-  // The full covariance of (dr, dt) where stored; an older result's standard deviations as a
-  // diagonal (which overstates the error at the tips: rotation and translation correlate).
-  if (screen.uncertainty.is_object() && screen.uncertainty.contains("covariance")) {
+  // The full covariance of (dr, dt) where stored, its touch-noise part where stored (chained, the
+  // rest is the table's error, counted as the tip's above: it moves the registration and the
+  // drawn tip together); an older result's standard deviations as a diagonal (which overstates
+  // the error at the tips: rotation and translation correlate).
+  if (screen.uncertainty.is_object() && screen.uncertainty.contains("covariance_white")) {
+    u.screen_covariance = Matrix(screen, screen.uncertainty, "uncertainty", "covariance_white", 6);
+  } else if (screen.uncertainty.is_object() && screen.uncertainty.contains("covariance")) {
     u.screen_covariance = Matrix(screen, screen.uncertainty, "uncertainty", "covariance", 6);
   } else {
     const Eigen::Vector3d rotation_rad =

@@ -134,9 +134,17 @@ void SetSharedErrors(const Upstream& upstream, calib::EyeCalibrationOptions& eye
     eye.shared_tip_mm =
         StoredFigure(upstream.phantom->metrics, {"acceptance", "tip_std_dev_mm"}) * per_axis;
   }
+  // The registration's touch noise alone where stored (covariance_white): its chained part is
+  // the table's error, counted above as the tip's.
   if (upstream.screen && upstream.screen->uncertainty.is_object() &&
-      upstream.screen->uncertainty.contains("translation_mm") &&
-      upstream.screen->uncertainty.at("translation_mm").is_array()) {
+      upstream.screen->uncertainty.contains("covariance_white")) {
+    const Eigen::MatrixXd white = estimates::RequireMatrix(
+        ToEstimateJson(upstream.screen->uncertainty), "covariance_white", 6, 6,
+        "result " + std::to_string(upstream.screen->id) + " uncertainty");
+    eye.shared_frame_mm = std::sqrt(std::max(0.0, white.diagonal().tail<3>().sum() / 3.0));
+  } else if (upstream.screen && upstream.screen->uncertainty.is_object() &&
+             upstream.screen->uncertainty.contains("translation_mm") &&
+             upstream.screen->uncertainty.at("translation_mm").is_array()) {
     double sum = 0.0;
     int count = 0;
     for (const auto& v : upstream.screen->uncertainty.at("translation_mm")) {

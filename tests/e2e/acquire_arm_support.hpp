@@ -184,31 +184,15 @@ class GuidedGridUser {
   GuidedGridRun Run(const std::string& command, const std::string& stderr_path,
                     std::size_t stop_after = 0, std::size_t wrong_at = 0) {
     const auto& data = phantom_.data();
-    calib::JointAngles current = data.samples[0].psi_rad, target = current;
-    auto arm = std::make_unique<sim::DrivenArmStream>(
-        [&](std::uint64_t frame) {
-          sim::ArmSample a;
-          a.psi_rad = target;
-          const std::uint64_t in = frame % (kHold + kMove);
-          if (in < kMove) {
-            const double t = static_cast<double>(in + 1) / (kMove + 1);
-            for (std::size_t j = 0; j < 6; ++j) {
-              a.psi_rad[j] = current[j] + t * (target[j] - current[j]);
-            }
-          }
-          return a;
-        },
-        sim::ArmStreamOptions{});
+    // The clock continues from the user's last run (a resumed session's second stream).
+    auto arm =
+        std::make_unique<sim::MoveThenHoldArm>(data.samples[0].psi_rad, next_frame_, kHold, kMove);
     LiveClient acquire(command + " --phantom tcp:127.0.0.1:" + std::to_string(arm->port()),
                        stderr_path);
     std::size_t samples = 0;
     int guided = 0;
     std::optional<calib::JointAngles> right;  // where the user should have gone
-    const auto move_to = [&](const calib::JointAngles& psi) {
-      current = target;
-      target = psi;
-      for (std::uint64_t f = 0; f < kHold + kMove; ++f) arm->Send(k_++);
-    };
+    const auto move_to = [&](const calib::JointAngles& psi) { arm->MoveTo(psi); };
     while (auto e = acquire.Next()) {
       const std::string name = e->value("event", "");
       if (name == "sample" && ++samples == stop_after) break;
@@ -235,6 +219,7 @@ class GuidedGridUser {
       move_to(psi);
       if (++guided > 400) break;
     }
+    next_frame_ = arm->next_frame();
     arm.reset();  // the stream closes
     GuidedGridRun run;
     run.code = acquire.Wait();
@@ -248,7 +233,7 @@ class GuidedGridUser {
  private:
   const sim::PhantomSimulator& phantom_;
   sim::GridToucher toucher_;
-  std::uint64_t k_ = 0;
+  std::uint64_t next_frame_ = 0;
 };
 
 }  // namespace colocate::testing_arm

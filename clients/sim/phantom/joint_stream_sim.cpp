@@ -13,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
+#include <string>
 
 #include "clients/devices/phantom/joint_stream.hpp"
 
@@ -180,6 +181,49 @@ void WriteArmStreamFile(const std::string& path, const ArmTrajectory& trajectory
   for (std::uint64_t k = 0; k < options.count; ++k) out << Line(trajectory, options, k);
   out.close();
   if (!out) throw std::runtime_error("simulated arm: cannot write " + path);
+}
+
+MoveThenHoldArm::MoveThenHoldArm(const calib::JointAngles& start, std::uint64_t first_frame,
+                                 std::uint64_t hold_frames, std::uint64_t move_frames,
+                                 const ArmStreamOptions& options)
+    : current_(start),
+      target_(start),
+      hold_frames_(hold_frames),
+      move_frames_(move_frames),
+      next_frame_(first_frame),
+      stream_(
+          [this](std::uint64_t frame) {
+            ArmSample a;
+            a.psi_rad = target_;
+            const std::uint64_t in = frame % (hold_frames_ + move_frames_);
+            if (in < move_frames_) {
+              const double t = static_cast<double>(in + 1) / static_cast<double>(move_frames_ + 1);
+              for (std::size_t j = 0; j < a.psi_rad.size(); ++j) {
+                a.psi_rad[j] = current_[j] + t * (target_[j] - current_[j]);
+              }
+            }
+            return a;
+          },
+          options) {
+  if (hold_frames == 0) throw std::invalid_argument("MoveThenHoldArm: hold_frames must be > 0");
+  if (first_frame % (hold_frames + move_frames) != 0) {
+    throw std::invalid_argument("MoveThenHoldArm: first_frame " + std::to_string(first_frame) +
+                                " is not a multiple of hold_frames + move_frames (" +
+                                std::to_string(hold_frames + move_frames) + ")");
+  }
+}
+
+bool MoveThenHoldArm::MoveTo(const calib::JointAngles& psi) {
+  current_ = target_;
+  target_ = psi;
+  // The clock advances by a whole move and hold even when the reader is gone: the next move
+  // (or the next stream's first_frame) starts on a period's boundary.
+  const std::uint64_t first = next_frame_;
+  next_frame_ += hold_frames_ + move_frames_;
+  for (std::uint64_t k = first; k < next_frame_; ++k) {
+    if (!stream_.Send(k)) return false;
+  }
+  return true;
 }
 
 }  // namespace colocate::sim

@@ -90,6 +90,29 @@ class DrivenArmStream {
   bool failed_ = false;
 };
 
+// A simulated user's hand on the arm, over a DrivenArmStream: the probe rests at its target;
+// MoveTo(psi) sends, now, move_frames samples interpolating linearly in joint space from the
+// last target to psi and then hold_frames samples still at psi. Defaults 150 and 60 frames: at
+// the stream's 1 kHz, 60 ms moving and 150 ms still, more than acquire's 0.1 s stillness window.
+// Frame indices start at first_frame (a multiple of hold + move frames: a second stream of one
+// user continues the first's clock).
+class MoveThenHoldArm {
+ public:
+  // Throws std::runtime_error when it cannot listen, std::invalid_argument for no hold frames.
+  explicit MoveThenHoldArm(const calib::JointAngles& start, std::uint64_t first_frame = 0,
+                           std::uint64_t hold_frames = 150, std::uint64_t move_frames = 60,
+                           const ArmStreamOptions& options = {});
+  int port() const { return stream_.port(); }
+  // False when no reader connected or it left (DrivenArmStream::Send).
+  bool MoveTo(const calib::JointAngles& psi);
+  std::uint64_t next_frame() const { return next_frame_; }
+
+ private:
+  calib::JointAngles current_, target_;
+  std::uint64_t hold_frames_, move_frames_, next_frame_;
+  DrivenArmStream stream_;  // last: its trajectory reads the members above
+};
+
 // Writes a whole stream of options.count samples (count must be > 0) into a file (file:LOG).
 // Throws std::runtime_error naming the path when it cannot be written.
 void WriteArmStreamFile(const std::string& path, const ArmTrajectory& trajectory,

@@ -143,7 +143,14 @@ class HangWatchdog {
           PrintStacks(self);
           for (int pid : below) PrintStacks(pid);
           if (!scratch_dir.empty()) PrintTails(scratch_dir);
-          for (auto pid = below.rbegin(); pid != below.rend(); ++pid) ::kill(*pid, SIGKILL);
+          // Only processes still below this one after the (slow) stack dumps: a pid reaped in
+          // the meantime may have been reused by a process that is none of ours.
+          const std::vector<int> still_below = DescendantsOf(self);
+          for (auto pid = below.rbegin(); pid != below.rend(); ++pid) {
+            if (std::find(still_below.begin(), still_below.end(), *pid) != still_below.end()) {
+              ::kill(*pid, SIGKILL);
+            }
+          }
           std::fflush(stderr);
           std::abort();
         }) {}

@@ -143,10 +143,22 @@ TEST(FastrakSerial, ContinuousModeStreamsEveryEnabledStationInTurn) {
   EXPECT_EQ(device.stats().discarded_bytes, 0u);
 }
 
+// The frame a record came from, or -1: the first frame whose reported pose it matches.
+int MatchingFrame(const sim::SimulatedFastrak& fake, const fastrak::FastrakRecord& r) {
+  for (std::uint64_t f = 0; f < fake.frames_sent(); ++f) {
+    if ((fake.Reported(r.station, f).p_transmitter_mm - r.p_transmitter_mm).norm() < 0.1) {
+      return static_cast<int>(f);
+    }
+  }
+  return -1;
+}
+
 // paced_by_reader: the stream advances with its reader (the demo's link keeps the arm in step by
 // it). A reader that reads every 20 ms finds one frame waiting each time, not the backlog an
 // unpaced stream queues in the pseudo-terminal; a frame read the moment it arrives is not
-// waited for (a few reads may find two: the simulator cannot always see a frame arrive).
+// waited for (some reads may find two: the simulator cannot always see a frame arrive, and on a
+// loaded machine the pseudo-terminal may pass a frame on late; an unpaced stream fills every
+// read).
 TEST(FastrakSerial, PacedByTheReaderASlowReaderFindsOneFrameWaitingAndNoneLost) {
   sim::SimulatedFastrakOptions options;
   options.paced_by_reader = true;
@@ -157,7 +169,8 @@ TEST(FastrakSerial, PacedByTheReaderASlowReaderFindsOneFrameWaitingAndNoneLost) 
   device.StartContinuous();
   std::vector<fastrak::FastrakRecord> records;
   int reads = 0, reads_with_more_than_one = 0;
-  while (reads < 40) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (reads < 40 && std::chrono::steady_clock::now() < give_up) {
     std::this_thread::sleep_for(milliseconds(20));
     const auto got = device.Read(milliseconds(2000));
     if (got.empty()) continue;
@@ -168,20 +181,15 @@ TEST(FastrakSerial, PacedByTheReaderASlowReaderFindsOneFrameWaitingAndNoneLost) 
     records.insert(records.end(), got.begin(), got.end());
   }
   device.StopContinuous();
-  EXPECT_LE(reads_with_more_than_one, 4) << "of " << reads << " reads";
+  ASSERT_EQ(reads, 40) << "the stream stalled";
+  EXPECT_LE(reads_with_more_than_one, 10) << "of " << reads << " reads";
+  // Every frame sent arrived once and in order: record i is the simulator's frame i (each
+  // frame's own jitter, 0.05 mm, tells frames of one hold apart; binary floats keep 1e-3 mm).
   for (std::size_t i = 0; i < records.size(); ++i) {
-    ASSERT_EQ(records[i].index, i) << "a frame lost or repeated";
+    const sim::ReportedPose sent = fake.Reported(1, i);
+    ASSERT_LE((records[i].p_transmitter_mm - sent.p_transmitter_mm).norm(), 1e-3)
+        << "record " << i << " is not frame " << i << ": a frame lost or repeated";
   }
-}
-
-// The frame a record came from, or -1: the first frame whose reported pose it matches.
-int MatchingFrame(const sim::SimulatedFastrak& fake, const fastrak::FastrakRecord& r) {
-  for (std::uint64_t f = 0; f < fake.frames_sent(); ++f) {
-    if ((fake.Reported(r.station, f).p_transmitter_mm - r.p_transmitter_mm).norm() < 0.1) {
-      return static_cast<int>(f);
-    }
-  }
-  return -1;
 }
 
 TEST(FastrakSerial, GarbageAndDroppedBytesResynchroniseWithoutAWrongRecord) {

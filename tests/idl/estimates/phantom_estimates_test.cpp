@@ -66,5 +66,66 @@ TEST(PhantomEstimatesTest, ANewerVersionIsRefusedNamingTheKey) {
   EXPECT_EQ(PhantomParametersFromJson(result, "RESULT.json").grid_poses.size(), 1u);
 }
 
+// A PHANToM result's stored uncertainty: the covariance of its estimated entries reads back as
+// written; a result stored before it was (the bare std_dev rows) has none; a malformed one is
+// refused naming the field.
+std::string CovarianceErrorOf(const Json& uncertainty) {
+  try {
+    PhantomCovarianceFromUncertainty(uncertainty, "uncertainty");
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PhantomEstimates, TheEntriesCovarianceReadsBackAndAMalformedOneIsRefusedByName) {
+  calib::PhantomCalibrationSummary fit;
+  fit.covariance_available = true;
+  fit.covariance_indices = {0, 4, 9};
+  fit.covariance = Eigen::Matrix3d::Identity();
+  fit.covariance(0, 1) = fit.covariance(1, 0) = 0.5;
+  const Json stored = PhantomUncertaintyToJson(Json::array(), fit);
+  EXPECT_TRUE(stored.at("std_dev").is_array());
+  const auto back = PhantomCovarianceFromUncertainty(stored, "uncertainty");
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->indices, fit.covariance_indices);
+  EXPECT_TRUE(back->matrix.isApprox(fit.covariance));
+  EXPECT_EQ(stored.at("covariance").at("entries").size(), 3u);
+
+  EXPECT_FALSE(PhantomCovarianceFromUncertainty(Json::array(), "uncertainty").has_value());
+  fit.covariance_available = false;
+  EXPECT_FALSE(
+      PhantomCovarianceFromUncertainty(PhantomUncertaintyToJson(Json::array(), fit), "uncertainty")
+          .has_value());
+
+  Json bad = stored;
+  bad["covariance"]["indices"] = {0, 4, 4294967297LL};
+  EXPECT_NE(CovarianceErrorOf(bad).find("uncertainty.covariance.indices: 4294967297 is not a "
+                                        "table index"),
+            std::string::npos)
+      << CovarianceErrorOf(bad);
+  bad = stored;
+  bad["covariance"]["indices"] = {4, 0, 9};
+  EXPECT_NE(CovarianceErrorOf(bad).find("ascending, none repeated"), std::string::npos);
+  bad = stored;
+  bad["covariance"]["indices"] = {0, 4};
+  EXPECT_NE(CovarianceErrorOf(bad).find("matrix_mm_rad"), std::string::npos)
+      << CovarianceErrorOf(bad);
+  bad = stored;
+  bad["covariance"]["matrix_mm_rad"][0][1] = 0.9;
+  EXPECT_NE(CovarianceErrorOf(bad).find("matrix_mm_rad: not symmetric"), std::string::npos);
+  bad = stored;
+  bad["covariance"]["matrix_mm_rad"][0][1] = bad["covariance"]["matrix_mm_rad"][1][0] = 2.0;
+  EXPECT_NE(CovarianceErrorOf(bad).find("matrix_mm_rad: not positive semi-definite"),
+            std::string::npos)
+      << CovarianceErrorOf(bad);
+  bad = stored;
+  bad["covariance"]["matrix_mm_rad"][2][2] = "NaN";
+  EXPECT_NE(CovarianceErrorOf(bad).find("matrix_mm_rad"), std::string::npos);
+  bad = stored;
+  bad["covariance"] = "none";
+  EXPECT_NE(CovarianceErrorOf(bad).find("uncertainty.covariance.indices"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace colocate::estimates
