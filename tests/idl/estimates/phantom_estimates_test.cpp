@@ -78,7 +78,7 @@ std::string CovarianceErrorOf(const Json& uncertainty) {
   return "";
 }
 
-TEST(PhantomEstimates, TheEntriesCovarianceReadsBackAndAMalformedOneIsRefusedByName) {
+TEST(PhantomEstimatesTest, TheEntriesCovarianceReadsBackAndAMalformedOneIsRefusedByName) {
   calib::PhantomCalibrationSummary fit;
   fit.covariance_available = true;
   fit.covariance_indices = {0, 4, 9};
