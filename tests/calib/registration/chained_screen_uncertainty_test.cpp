@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <vector>
 
 #include "calib/geometry/rotation.hpp"
@@ -19,19 +20,16 @@
 #include "calib/registration/screen_registration.hpp"
 #include "clients/sim/phantom/phantom_simulator.hpp"
 #include "clients/sim/workbench/raw_stage_sim.hpp"
+#include "tests/calib/phantom/calibrated_table.hpp"
+#include "tests/calib/pose_nees.hpp"
 
 namespace colocate::calib {
 namespace {
 
 constexpr int kRuns = 50;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
-
-Vector6 Perturbation(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {
-  Vector6 e;
-  e << LogRotation(truth.linear() * estimate.linear().transpose()),
-      truth.translation() - estimate.translation();
-  return e;
-}
+using testing::NeesPerDof;
+using testing::Perturbation;
 
 struct Figures {
   double declared = 0.0, undeclared = 0.0;                                        // mean NEES / 6
@@ -52,14 +50,11 @@ Figures Measure() {
     screen_options.seed = static_cast<std::uint32_t>(seed);
     const std::vector<sim::RawScreenTouch> screen =
         sim::SimulateRawScreen(phantom, truth, screen_options);
-    const PhantomCalibrationSummary fit =
-        CalibratePhantom(phantom.data().model, phantom.data().samples);
-    if (!fit.covariance_available) {
-      ADD_FAILURE() << "seed " << seed << ": the PHANToM fit has no covariance";
-      continue;
-    }
-    PhantomModel calibrated = phantom.data().model;
-    calibrated.table = fit.table;
+    const std::optional<testing::CalibratedTable> table =
+        testing::CalibrateFromGrids(phantom, seed);
+    if (!table) continue;
+    const PhantomModel& calibrated = table->model;
+    const PhantomCalibrationSummary& fit = table->fit;
     std::vector<ScreenTouch> touches;
     TouchedPointUncertainty points;
     points.parameter_covariance = fit.covariance;
@@ -75,10 +70,10 @@ Figures Measure() {
     const Eigen::Isometry3d X_screen_phantom_true = truth.X_phantom_screen.inverse();
     const Vector6 e = Perturbation(reg.X_screen_phantom, X_screen_phantom_true);
     const Eigen::Vector3d corner(x_max, y_max, 0.0);
-    f.undeclared += e.dot(reg.covariance.ldlt().solve(e)) / 6.0 / kRuns;
+    f.undeclared += NeesPerDof(e, reg.covariance) / kRuns;
     undeclared_sq += std::pow(PredictedScreenPointStddevMm(reg, corner), 2) / kRuns;
     DeclareTouchedPointUncertainty(touches, points, &reg);
-    f.declared += e.dot(reg.covariance.ldlt().solve(e)) / 6.0 / kRuns;
+    f.declared += NeesPerDof(e, reg.covariance) / kRuns;
     predicted_sq += std::pow(PredictedScreenPointStddevMm(reg, corner), 2) / kRuns;
     const Eigen::Vector3d p_phantom = X_screen_phantom_true.inverse() * corner;
     corner_sq += (reg.X_screen_phantom * p_phantom - corner).squaredNorm() / kRuns;

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <optional>
 #include <vector>
 
 #include "calib/geometry/rotation.hpp"
@@ -19,6 +20,8 @@
 #include "calib/tracker/tracker_calibration.hpp"
 #include "clients/sim/phantom/phantom_simulator.hpp"
 #include "clients/sim/tracker/raw_link_sim.hpp"
+#include "tests/calib/phantom/calibrated_table.hpp"
+#include "tests/calib/pose_nees.hpp"
 
 namespace colocate::calib {
 namespace {
@@ -27,18 +30,8 @@ constexpr int kRuns = 50;
 
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 using Matrix6 = Eigen::Matrix<double, 6, 6>;
-
-// The perturbation (dr, dt) with truth = (exp(dr) R, t + dt) for the estimate (R, t).
-Vector6 Perturbation(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {
-  Vector6 e;
-  e << LogRotation(truth.linear() * estimate.linear().transpose()),
-      truth.translation() - estimate.translation();
-  return e;
-}
-
-double Nees(const Vector6& e, const Matrix6& covariance) {
-  return e.dot(covariance.ldlt().solve(e)) / 6.0;
-}
+using testing::NeesPerDof;
+using testing::Perturbation;
 
 struct Figures {
   double declared = 0.0;      // mean NEES / 6 with the stylus poses' term
@@ -54,14 +47,11 @@ Figures Measure() {
     sim::PhantomSimulatorOptions phantom_options;
     phantom_options.seed = static_cast<std::uint32_t>(seed);
     const sim::PhantomSimulator phantom(phantom_options);
-    const PhantomCalibrationSummary fit =
-        CalibratePhantom(phantom.data().model, phantom.data().samples);
-    if (!fit.covariance_available) {
-      ADD_FAILURE() << "seed " << seed << ": the PHANToM fit has no covariance";
-      continue;
-    }
-    PhantomModel calibrated = phantom.data().model;
-    calibrated.table = fit.table;
+    const std::optional<testing::CalibratedTable> table =
+        testing::CalibrateFromGrids(phantom, seed);
+    if (!table) continue;
+    const PhantomModel& calibrated = table->model;
+    const PhantomCalibrationSummary& fit = table->fit;
 
     sim::RawLinkSimOptions link_options;
     link_options.seed = static_cast<std::uint32_t>(seed);
@@ -74,7 +64,7 @@ Figures Measure() {
     TrackerCalibration cal = CalibrateTracker(samples);
     const Vector6 e =
         Perturbation(cal.registration.X_phantom_transmitter, link.truth.X_phantom_transmitter);
-    f.undeclared += Nees(e, cal.registration.covariance.topLeftCorner<6, 6>()) / kRuns;
+    f.undeclared += NeesPerDof(e, cal.registration.covariance.topLeftCorner<6, 6>()) / kRuns;
 
     StylusPoseUncertainty stylus;
     stylus.parameter_covariance = fit.covariance;
@@ -85,7 +75,7 @@ Figures Measure() {
     DeclareStylusPoseUncertainty(samples, TrackerCalibrationOptions().registration, stylus,
                                  &cal.registration);
     const Matrix6 C = cal.registration.covariance.topLeftCorner<6, 6>();
-    f.declared += Nees(e, C) / kRuns;
+    f.declared += NeesPerDof(e, C) / kRuns;
     rotation_sq += e.head<3>().squaredNorm() / kRuns;
     predicted_rotation_sq += C.topLeftCorner<3, 3>().trace() / kRuns;
   }

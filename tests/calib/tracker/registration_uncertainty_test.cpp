@@ -14,6 +14,7 @@
 #include "calib/geometry/rotation.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
 #include "clients/sim/tracker/tracker_sim.hpp"
+#include "tests/calib/pose_nees.hpp"
 
 namespace colocate::calib {
 namespace {
@@ -22,18 +23,8 @@ constexpr int kRuns = 60;
 
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 using Matrix6 = Eigen::Matrix<double, 6, 6>;
-
-// The perturbation (dr, dt) with truth = (exp(dr) R, t + dt) for the estimate (R, t).
-Vector6 Perturbation(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {
-  Vector6 e;
-  e << LogRotation(truth.linear() * estimate.linear().transpose()),
-      truth.translation() - estimate.translation();
-  return e;
-}
-
-double Nees(const Vector6& e, const Matrix6& covariance) {
-  return e.dot(covariance.ldlt().solve(e)) / 6.0;
-}
+using testing::NeesPerDof;
+using testing::Perturbation;
 
 // Mean NEES / 6 over the seeds, of the reported covariance, of its diagonal alone (what the
 // stored standard deviations say) and of the white-noise part alone.
@@ -48,9 +39,9 @@ struct Figures {
 void Add(const Vector6& e, const Eigen::Matrix<double, 12, 12>& c,
          const Eigen::Matrix<double, 12, 12>& white, int at, PoseFigures* f) {
   const Matrix6 block = c.block<6, 6>(at, at);
-  f->full += Nees(e, block) / kRuns;
-  f->diagonal += Nees(e, Matrix6(block.diagonal().asDiagonal())) / kRuns;
-  f->white += Nees(e, white.block<6, 6>(at, at)) / kRuns;
+  f->full += NeesPerDof(e, block) / kRuns;
+  f->diagonal += NeesPerDof(e, Matrix6(block.diagonal().asDiagonal())) / kRuns;
+  f->white += NeesPerDof(e, white.block<6, 6>(at, at)) / kRuns;
 }
 
 sim::TrackerSimOptions Workbench(int seed, bool distortion) {
