@@ -1,5 +1,6 @@
 // libFuzzer target: JSON text and the parsers of stored estimates and result files (MODEL.json
-// and RESULT.json, EYE.json, the projector correction, the tracker calibration, poses).
+// and RESULT.json, EYE.json, the projector correction, the tracker calibration, poses, a PHANToM
+// result's stored uncertainty with its entries' covariance).
 #include <cstdint>
 
 #include "idl/estimates/phantom_estimates.hpp"
@@ -26,5 +27,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::Refusable<Refusal>([&] { estimates::ProjectorCorrectionFromJson(json, "fuzz"); });
   fuzz::Refusable<Refusal>([&] { estimates::TrackerCalibrationFromJson(json, "fuzz"); });
   fuzz::Refusable<Refusal>([&] { estimates::PoseFromJson(json, "fuzz"); });
+  fuzz::Refusable<Refusal>([&] { estimates::PhantomCovarianceFromUncertainty(json, "fuzz"); });
   return 0;
 }
