@@ -12,6 +12,18 @@
 #include "calib/geometry/rigid_fit.hpp"
 
 namespace colocate::calib {
+namespace {
+
+// The per-axis standard deviations from the covariance's diagonal.
+void SetStdDevs(ScreenRegistration* registration) {
+  for (int k = 0; k < 3; ++k) {
+    registration->rotation_stddev_rad(k) = std::sqrt(std::max(0.0, registration->covariance(k, k)));
+    registration->translation_stddev_mm(k) =
+        std::sqrt(std::max(0.0, registration->covariance(k + 3, k + 3)));
+  }
+}
+
+}  // namespace
 
 Eigen::Vector2d ScreenCornerPosition(ScreenCorner corner, double width_mm, double height_mm) {
   const double x = width_mm / 2.0;
@@ -129,10 +141,7 @@ ScreenRegistration RegisterScreen(const std::vector<ScreenTouch>& touches, doubl
         t_factor * VarianceOfUnitWeight(sum_sq, 3 * n, 6, "screen registration covariance"),
         "screen registration covariance");
     result.covariance_white = result.covariance;
-    for (int k = 0; k < 3; ++k) {
-      result.rotation_stddev_rad(k) = std::sqrt(std::max(0.0, result.covariance(k, k)));
-      result.translation_stddev_mm(k) = std::sqrt(std::max(0.0, result.covariance(k + 3, k + 3)));
-    }
+    SetStdDevs(&result);
   }
   return result;
 }
@@ -140,29 +149,14 @@ ScreenRegistration RegisterScreen(const std::vector<ScreenTouch>& touches, doubl
 void DeclareTouchedPointUncertainty(const std::vector<ScreenTouch>& touches,
                                     const TouchedPointUncertainty& points,
                                     ScreenRegistration* registration) {
+  CheckCarriedCovariance(points.parameter_covariance, points.jacobians, touches.size(), "touches",
+                         "screen registration: touched point uncertainty");
   const Eigen::Index K = points.parameter_covariance.rows();
-  if (points.parameter_covariance.cols() != K || !points.parameter_covariance.allFinite()) {
-    throw std::invalid_argument(
-        "screen registration: touched point uncertainty: parameter_covariance must be a finite "
-        "square matrix, is " +
-        std::to_string(points.parameter_covariance.rows()) + " x " +
-        std::to_string(points.parameter_covariance.cols()));
-  }
-  if (points.jacobians.size() != touches.size()) {
-    throw std::invalid_argument("screen registration: touched point uncertainty: " +
-                                std::to_string(points.jacobians.size()) + " jacobians for the " +
-                                std::to_string(touches.size()) + " touches");
-  }
   const Eigen::Matrix3d R = registration->X_screen_phantom.linear();
   Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, Eigen::Dynamic> B = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, K);
   for (std::size_t i = 0; i < touches.size(); ++i) {
     const Eigen::Matrix<double, 3, Eigen::Dynamic>& T = points.jacobians[i];
-    if (T.cols() != K || !T.allFinite()) {
-      throw std::invalid_argument("screen registration: touched point uncertainty: jacobians[" +
-                                  std::to_string(i) + "] must be finite, 3 x " + std::to_string(K) +
-                                  ", is 3 x " + std::to_string(T.cols()));
-    }
     Eigen::Matrix<double, 3, 6> J;
     J.leftCols<3>() = -Skew(R * touches[i].p_phantom);
     J.rightCols<3>().setIdentity();
@@ -173,11 +167,7 @@ void DeclareTouchedPointUncertainty(const std::vector<ScreenTouch>& touches,
   registration->covariance_touched_points = M * points.parameter_covariance * M.transpose();
   registration->covariance =
       registration->covariance_white + registration->covariance_touched_points;
-  for (int k = 0; k < 3; ++k) {
-    registration->rotation_stddev_rad(k) = std::sqrt(std::max(0.0, registration->covariance(k, k)));
-    registration->translation_stddev_mm(k) =
-        std::sqrt(std::max(0.0, registration->covariance(k + 3, k + 3)));
-  }
+  SetStdDevs(registration);
 }
 
 std::string ScreenRegistration::Report() const {

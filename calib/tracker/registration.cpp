@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "calib/geometry/covariance.hpp"
 #include "calib/geometry/error_metrics.hpp"
 #include "calib/geometry/rotation.hpp"
 
@@ -470,29 +471,11 @@ void DeclareNearSourceDistortion(const std::vector<LinkSample>& samples,
 void DeclareStylusPoseUncertainty(const std::vector<LinkSample>& samples,
                                   const RegistrationOptions& options,
                                   const StylusPoseUncertainty& stylus, Registration* reg) {
+  CheckCarriedCovariance(stylus.parameter_covariance, stylus.jacobians, reg->near_indices.size(),
+                         "near-source samples", "registration: stylus pose uncertainty");
   const Eigen::Index K = stylus.parameter_covariance.rows();
-  if (stylus.parameter_covariance.cols() != K || !stylus.parameter_covariance.allFinite()) {
-    throw std::invalid_argument(
-        "registration: stylus pose uncertainty: parameter_covariance must be a finite square "
-        "matrix, is " +
-        std::to_string(stylus.parameter_covariance.rows()) + " x " +
-        std::to_string(stylus.parameter_covariance.cols()));
-  }
-  if (stylus.jacobians.size() != reg->near_indices.size()) {
-    throw std::invalid_argument(
-        "registration: stylus pose uncertainty: " + std::to_string(stylus.jacobians.size()) +
-        " jacobians for the " + std::to_string(reg->near_indices.size()) + " near-source samples");
-  }
   Eigen::Matrix<double, 12, Eigen::Dynamic> B =
       Eigen::Matrix<double, 12, Eigen::Dynamic>::Zero(12, K);
-  for (std::size_t n = 0; n < reg->near_indices.size(); ++n) {
-    const Eigen::Matrix<double, 6, Eigen::Dynamic>& S = stylus.jacobians[n];
-    if (S.cols() != K || !S.allFinite()) {
-      throw std::invalid_argument("registration: stylus pose uncertainty: jacobians[" +
-                                  std::to_string(n) + "] must be finite, 6 x " + std::to_string(K) +
-                                  ", is 6 x " + std::to_string(S.cols()));
-    }
-  }
   reg->covariance_stylus_pose.setZero();
   if (!(reg->variance_factor > 0.0)) {  // a perfect fit: H^-1 is not recoverable from it
     SumCovariance(reg);
