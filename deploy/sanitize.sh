@@ -48,12 +48,15 @@ start=$(date +%s)
 if [ "$unit_tests" -eq 1 ]; then
   cmake --build "$build" -j "$(nproc)" --target colocate_tests_calib colocate_tests_idl \
     colocate_tests_storage colocate_fuzzers
-  # The tracker registration's 60-seed and the chained registration's 50-seed NEES tests and the
-  # head-level error test are statistics, not memory safety: 435 s each under ASan (20-70 s in
-  # Release), and the Debug build's numerics put one NEES at 0.68 against its 0.7 bound (0.74 in
-  # the Release suite, which runs them all). Their refusal tests still run here.
+  # Excluded: the tests that are statistics over many seeded workbenches, not memory safety. Each
+  # takes 3-8 min under ASan at -O1 (15-55 s in Release, which runs them all), and the Debug
+  # build's numerics put one NEES at 0.68 against its 0.7 bound (0.74 in Release). Their code runs
+  # here in the smaller tests of the same units, their refusal tests included:
+  #   the tracker registration's 60-seed and the chained registration's 50-seed NEES, the
+  #   head-level error, the corrected readings' predicted error, the PHANToM acceptance over its
+  #   seeds, the chained screen registration's 50-seed NEES.
   (cd "$build" && ctest --output-on-failure -j "$(nproc)" --timeout 900 -L '^(calib|idl|storage|fuzz)$' \
-    -E '^(TrackerRegistrationUncertaintyTest\.TheCovarianceMatchesTheErrors|HeadLevelErrorTest\.|ChainedRegistrationUncertaintyTest\.TheCalibratedTables)')
+    -E '^(TrackerRegistrationUncertaintyTest\.TheCovarianceMatchesTheErrors|HeadLevelErrorTest\.|Chained(Registration|Screen)UncertaintyTest\.TheCalibratedTables|TrackerUncertaintyTest\.ThePredictedErrorOfCorrectedReadings|PhantomAcceptanceTest\.RightCalibrationsAreAccepted)')
 else
   cmake --build "$build" -j "$(nproc)" --target colocate_fuzzers
 fi

@@ -105,27 +105,29 @@ TEST(ChainedRegistrationUncertaintyTest, MismatchedSizesAreRefusedNamingTheField
   for (const auto& s : link.samples) {
     samples.push_back({s.X_phantom_stylus_true, s.X_transmitter_receiver_measured});
   }
-  TrackerCalibration cal = CalibrateTracker(samples);
-  const Eigen::Matrix<double, 12, 12> before = cal.registration.covariance;
+  // The registration alone: the refusal needs no correction table (whose fit takes minutes
+  // under the sanitizers).
+  Registration registration = RegisterTracker(samples);
+  const Eigen::Matrix<double, 12, 12> before = registration.covariance;
   StylusPoseUncertainty stylus;
   stylus.parameter_covariance = Eigen::MatrixXd::Identity(3, 3);
   try {
-    DeclareStylusPoseUncertainty(samples, {}, stylus, &cal.registration);
+    DeclareStylusPoseUncertainty(samples, {}, stylus, &registration);
     FAIL() << "no jacobians accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("0 jacobians for the "), std::string::npos) << e.what();
   }
-  stylus.jacobians.assign(cal.registration.near_indices.size(),
+  stylus.jacobians.assign(registration.near_indices.size(),
                           Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 2));
   try {
-    DeclareStylusPoseUncertainty(samples, {}, stylus, &cal.registration);
+    DeclareStylusPoseUncertainty(samples, {}, stylus, &registration);
     FAIL() << "6 x 2 jacobians accepted for 3 parameters";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("jacobians[0] must be finite, 6 x 3, is 6 x 2"),
               std::string::npos)
         << e.what();
   }
-  EXPECT_TRUE(cal.registration.covariance.isApprox(before));
+  EXPECT_TRUE(registration.covariance.isApprox(before));
 }
 
 }  // namespace
