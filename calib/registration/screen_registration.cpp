@@ -164,10 +164,45 @@ void DeclareTouchedPointUncertainty(const std::vector<ScreenTouch>& touches,
     B += J.transpose() * (R * T);
   }
   const Eigen::Matrix<double, 6, Eigen::Dynamic> M = -information.ldlt().solve(B);
+  registration->sensitivity_touched_points = M;
   registration->covariance_touched_points = M * points.parameter_covariance * M.transpose();
   registration->covariance =
       registration->covariance_white + registration->covariance_touched_points;
   SetStdDevs(registration);
+}
+
+TouchedPointUncertainty RegisteredPointUncertainty(const ScreenRegistration& registration,
+                                                   const std::vector<Eigen::Vector3d>& p_phantom,
+                                                   const TouchedPointUncertainty& phantom_points) {
+  const std::string what = "screen registration: registered point uncertainty";
+  const Eigen::Index K = phantom_points.parameter_covariance.rows();
+  if (K > 0 || !phantom_points.jacobians.empty()) {
+    CheckCarriedCovariance(phantom_points.parameter_covariance, phantom_points.jacobians,
+                           p_phantom.size(), "points", what);
+  }
+  const Eigen::Matrix<double, 6, Eigen::Dynamic>& M = registration.sensitivity_touched_points;
+  if (M.cols() != K) {
+    throw std::invalid_argument(what + ": sensitivity_touched_points is 6 x " +
+                                std::to_string(M.cols()) + ", the points' parameters are " +
+                                std::to_string(K) +
+                                " (the registration was declared for other parameters)");
+  }
+  const Eigen::Matrix3d R = registration.X_screen_phantom.linear();
+  TouchedPointUncertainty out;
+  out.parameter_covariance = Eigen::MatrixXd::Zero(6 + K, 6 + K);
+  out.parameter_covariance.topLeftCorner<6, 6>() = registration.covariance_white;
+  out.parameter_covariance.bottomRightCorner(K, K) = phantom_points.parameter_covariance;
+  for (std::size_t i = 0; i < p_phantom.size(); ++i) {
+    RequireFinite(p_phantom[i], what + ": p_phantom[" + std::to_string(i) + "]");
+    Eigen::Matrix<double, 3, 6> A;
+    A.leftCols<3>() = -Skew(R * p_phantom[i]);
+    A.rightCols<3>().setIdentity();
+    Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, 6 + K);
+    J.leftCols<6>() = A;
+    if (K > 0) J.rightCols(K) = A * M + R * phantom_points.jacobians[i];
+    out.jacobians.push_back(J);
+  }
+  return out;
 }
 
 std::string ScreenRegistration::Report() const {

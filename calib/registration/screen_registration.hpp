@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "calib/registration/touched_point_uncertainty.hpp"
+
 namespace colocate::calib {
 
 // The screen frame S: origin at the centre of the display surface, x to the right, y up along
@@ -59,6 +61,12 @@ struct ScreenRegistration {
   // and the tips it is used with together, in part cancelling, not adding.
   Eigen::Matrix<double, 6, 6> covariance_white = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 6> covariance_touched_points = Eigen::Matrix<double, 6, 6>::Zero();
+  // d (the perturbation) / d p: how the estimate moves with the touched points' upstream
+  // parameters p (DeclareTouchedPointUncertainty's M, 6 x K; 6 x 0 when none is declared), so
+  // that a stage using this registration with the same table (the world frame) can count the
+  // shared error once: covariance_touched_points = M C_p M^T.
+  Eigen::Matrix<double, 6, Eigen::Dynamic> sensitivity_touched_points =
+      Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 0);
   Eigen::Vector3d rotation_stddev_rad = Eigen::Vector3d::Zero();
   Eigen::Vector3d translation_stddev_mm = Eigen::Vector3d::Zero();
   int num_touches = 0;
@@ -71,26 +79,31 @@ struct ScreenRegistration {
 ScreenRegistration RegisterScreen(const std::vector<ScreenTouch>& touches, double width_mm,
                                   double height_mm, const ScreenRegistrationOptions& options = {});
 
-// The touched points' own error, shared by every touch: they are tips of a calibrated model (the
-// PHANToM's table, chained) whose K estimated parameters p have covariance
-// `parameter_covariance` (K x K); `jacobians[i]` (3 x K) is d p_phantom_i / d p of touch i (the
-// translation rows of calib::StylusPoseJacobian). The residuals see only what of that error
-// varies between the touches; what the touches share moves the registration unseen.
-struct TouchedPointUncertainty {
-  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> jacobians;
-  Eigen::MatrixXd parameter_covariance;
-};
-
-// Sets registration->covariance_touched_points to what `points` does to the estimate (it moves
-// by -(J^T J)^-1 sum_i J_i^T R T_i dp, J_i = [-[R p_i]x, I] the residual's Jacobian, R the
-// estimate's rotation) and the covariance (and standard deviations) to covariance_white plus it.
-// The estimate is unchanged. Slightly conservative: the part of the table's error that varies
-// between the touches is in s^2 too. Throws std::invalid_argument naming the field for a
-// Jacobian count other than the touches', sizes that do not match the covariance, or non-finite
-// values.
+// Sets registration->covariance_touched_points to what `points` does to the estimate (the
+// touched p_phantom_i's Jacobians T_i: the translation rows of calib::StylusPoseJacobian; it moves
+// by M dp, M = -(J^T J)^-1 sum_i J_i^T R T_i, kept as sensitivity_touched_points; J_i = [-[R p_i]x,
+// I] the residual's Jacobian, R the estimate's rotation) and the covariance (and standard
+// deviations) to covariance_white plus it. The estimate is unchanged. Slightly conservative: the
+// part of the table's error that varies between the touches is in s^2 too. Throws
+// std::invalid_argument naming the field for a Jacobian count other than the touches', sizes that
+// do not match the covariance, or non-finite values.
 void DeclareTouchedPointUncertainty(const std::vector<ScreenTouch>& touches,
                                     const TouchedPointUncertainty& points,
                                     ScreenRegistration* registration);
+
+// The uncertainty of PHANToM points put in the screen frame through `registration`
+// (p_screen_i = X_screen_phantom p_phantom_i), for a stage that takes them there (the world
+// frame): upstream parameters (w, q), w the registration's own error (covariance_white, 6), q the
+// parameters of `phantom_points` (those the registration's touches were declared with, whose
+// effect on it is sensitivity_touched_points, 6 x K); d p_screen_i / d (w, q) =
+// [A_i, A_i M + R T_i], A_i = [-[R p_phantom_i]x, I]. The table's error moves the registration
+// and the points together, in part cancelling. phantom_points may be empty (K = 0, no
+// Jacobians): points exact in the PHANToM frame, only w carried. Throws std::invalid_argument
+// naming the field for a Jacobian count other than the points', non-finite values, or a
+// sensitivity_touched_points that is not 6 x K (the registration declared for other parameters).
+TouchedPointUncertainty RegisteredPointUncertainty(const ScreenRegistration& registration,
+                                                   const std::vector<Eigen::Vector3d>& p_phantom,
+                                                   const TouchedPointUncertainty& phantom_points);
 
 // The predicted error of a PHANToM point registered where it lands at p_screen (screen frame,
 // mm): the registration's covariance carried to that point, J = [-[p_screen - t]x, I] for the

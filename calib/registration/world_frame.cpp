@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "calib/geometry/covariance.hpp"
 #include "calib/geometry/error_metrics.hpp"
 #include "calib/geometry/pose_validation.hpp"
 #include "calib/geometry/rotation.hpp"
@@ -105,13 +106,9 @@ WorldFrame FrameOf(const std::vector<WorldFrameDefinition>& definitions, Handedn
 
 }  // namespace
 
-Eigen::Matrix<double, 6, 6> WorldFrameCovariance(
+Eigen::Matrix<double, 6, Eigen::Dynamic> WorldFrameJacobian(
     const std::vector<WorldFrameDefinition>& definitions, bool axes_are_points,
-    double point_stddev_mm, Handedness handedness) {
-  if (!(std::isfinite(point_stddev_mm) && point_stddev_mm >= 0.0)) {
-    throw std::invalid_argument("world frame covariance: point_stddev_mm must be >= 0, got " +
-                                std::to_string(point_stddev_mm));
-  }
+    Handedness handedness) {
   const WorldFrame nominal = FrameOf(definitions, handedness);
   const Eigen::Matrix3d L0_inverse = nominal.X_parent_local.linear().transpose();
   // The frame's perturbation when one input coordinate moves by `step`.
@@ -136,19 +133,47 @@ Eigen::Matrix<double, 6, 6> WorldFrameCovariance(
     return delta;
   };
   constexpr double kStepMm = 1e-3;
-  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
   const int points = axes_are_points ? 3 : 1;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian(
+      6, 3 * points * static_cast<Eigen::Index>(definitions.size()));
+  Eigen::Index column = 0;
   for (std::size_t i = 0; i < definitions.size(); ++i) {
     for (int point = 0; point < points; ++point) {
       for (int k = 0; k < 3; ++k) {
-        const Eigen::Matrix<double, 6, 1> column =
+        jacobian.col(column++) =
             (perturbation(i, point, k, kStepMm) - perturbation(i, point, k, -kStepMm)) /
             (2.0 * kStepMm);
-        covariance += point_stddev_mm * point_stddev_mm * column * column.transpose();
       }
     }
   }
-  return covariance;
+  return jacobian;
+}
+
+Eigen::Matrix<double, 6, 6> WorldFrameCovariance(
+    const std::vector<WorldFrameDefinition>& definitions, bool axes_are_points,
+    double point_stddev_mm, Handedness handedness) {
+  if (!(std::isfinite(point_stddev_mm) && point_stddev_mm >= 0.0)) {
+    throw std::invalid_argument("world frame covariance: point_stddev_mm must be >= 0, got " +
+                                std::to_string(point_stddev_mm));
+  }
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> J =
+      WorldFrameJacobian(definitions, axes_are_points, handedness);
+  return point_stddev_mm * point_stddev_mm * J * J.transpose();
+}
+
+Eigen::Matrix<double, 6, 6> WorldFrameSharedCovariance(
+    const std::vector<WorldFrameDefinition>& definitions, bool axes_are_points,
+    Handedness handedness, const TouchedPointUncertainty& points) {
+  const std::size_t count = definitions.size() * (axes_are_points ? 3 : 1);
+  CheckCarriedCovariance(points.parameter_covariance, points.jacobians, count, "touched points",
+                         "world frame: touched point uncertainty");
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> J =
+      WorldFrameJacobian(definitions, axes_are_points, handedness);
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(6, points.parameter_covariance.rows());
+  for (std::size_t j = 0; j < count; ++j) {
+    G += J.middleCols<3>(3 * static_cast<Eigen::Index>(j)) * points.jacobians[j];
+  }
+  return G * points.parameter_covariance * G.transpose();
 }
 
 double PredictedWorldPointStddevMm(const WorldFrame& frame,

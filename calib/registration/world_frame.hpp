@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "calib/geometry/rotation.hpp"
+#include "calib/registration/touched_point_uncertainty.hpp"
 
 namespace colocate::calib {
 
@@ -74,6 +75,27 @@ CombinedWorldDefinition CombineWorldDefinitions(
 Eigen::Matrix<double, 6, 6> WorldFrameCovariance(
     const std::vector<WorldFrameDefinition>& definitions, bool axes_are_points,
     double point_stddev_mm, Handedness handedness);
+
+// The touched coordinates' effect on that frame: column 3 j + k is d (the perturbation, as
+// WorldFrameCovariance orders it) / d (coordinate k of touched point j), the points ordered by
+// definition, then origin, x axis point, y axis point (only the origins when not
+// axes_are_points: the directions are taken as exact). 6 x 9 n or 6 x 3 n. Linearised by central
+// differences. Throws as WorldFrameCovariance does.
+Eigen::Matrix<double, 6, Eigen::Dynamic> WorldFrameJacobian(
+    const std::vector<WorldFrameDefinition>& definitions, bool axes_are_points,
+    Handedness handedness);
+
+// What the touched points' shared error does to the frame (add it to WorldFrameCovariance's):
+// G C_p G^T, G = sum_j WorldFrameJacobian_j points.jacobians[j], one Jacobian per touched point in
+// WorldFrameJacobian's order. For points touched with the calibrated PHANToM and put in the
+// screen frame through X_screen_phantom, p = (the registration's own error, the table's entries)
+// and every point shares both: the frame's covariance without this term is too small (chained
+// world frame NEES/6 1.32 over 100 frames at 0.5 mm touches, 10.7 at 0.1 mm; 0.96 and 1.05 with
+// it). Throws std::invalid_argument naming the field for a Jacobian count other than the
+// points', sizes that do not match the covariance, or non-finite values.
+Eigen::Matrix<double, 6, 6> WorldFrameSharedCovariance(
+    const std::vector<WorldFrameDefinition>& definitions, bool axes_are_points,
+    Handedness handedness, const TouchedPointUncertainty& points);
 
 // The predicted error (3D RMS, sqrt of the trace of its covariance, mm) of the point p_local of
 // `frame` in the parent frame, from a WorldFrameCovariance.

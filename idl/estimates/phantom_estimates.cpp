@@ -167,25 +167,34 @@ Json PhantomUncertaintyToJson(const Json& std_dev, const calib::PhantomCalibrati
   return uncertainty;
 }
 
+std::vector<int> RequireTableIndices(const Json& object, const std::string& key,
+                                     const std::string& where) {
+  const std::string at = where + "." + key;
+  if (!object.is_object() || !object.contains(key) || !object.at(key).is_array()) {
+    throw std::runtime_error(at + ": expected an array of table indices");
+  }
+  std::vector<int> indices;
+  for (const Json& index : object.at(key)) {
+    const bool in_table = index.is_number_integer() && index.get<std::int64_t>() >= 0 &&
+                          index.get<std::int64_t>() < calib::kDhhParameterCount;
+    if (!in_table || (!indices.empty() && index.get<int>() <= indices.back())) {
+      throw std::runtime_error(at + ": " + index.dump() + " is not a table index (0.." +
+                               std::to_string(calib::kDhhParameterCount - 1) +
+                               ") after the one before it (ascending, none repeated)");
+    }
+    indices.push_back(index.get<int>());
+  }
+  return indices;
+}
+
 std::optional<PhantomParameterCovariance> PhantomCovarianceFromUncertainty(
     const Json& uncertainty, const std::string& where) {
   if (!uncertainty.is_object() || !uncertainty.contains("covariance")) return std::nullopt;
   const Json& c = uncertainty.at("covariance");
   const std::string at = where + ".covariance";
-  if (!c.is_object() || !c.contains("indices") || !c.at("indices").is_array()) {
-    throw std::runtime_error(at + ".indices: expected an array of table indices");
-  }
+  if (!c.is_object()) throw std::runtime_error(at + ": expected an object");
   PhantomParameterCovariance out;
-  for (const Json& index : c.at("indices")) {
-    const bool in_table = index.is_number_integer() && index.get<std::int64_t>() >= 0 &&
-                          index.get<std::int64_t>() < calib::kDhhParameterCount;
-    if (!in_table || (!out.indices.empty() && index.get<int>() <= out.indices.back())) {
-      throw std::runtime_error(at + ".indices: " + index.dump() + " is not a table index (0.." +
-                               std::to_string(calib::kDhhParameterCount - 1) +
-                               ") after the one before it (ascending, none repeated)");
-    }
-    out.indices.push_back(index.get<int>());
-  }
+  out.indices = RequireTableIndices(c, "indices", at);
   const int k = static_cast<int>(out.indices.size());
   out.matrix = RequireMatrix(c, "matrix_mm_rad", k, k, at);
   if (k == 0) throw std::runtime_error(at + ".indices: empty (no estimated entry)");

@@ -47,6 +47,11 @@ Json PhantomResultToJson(const calib::PhantomModel& model,
 // the stages that use its poses (the tracker's registration).
 Json PhantomUncertaintyToJson(const Json& std_dev, const calib::PhantomCalibrationSummary& fit);
 
+// The array under object[key] as table indices (calib::DhhIndex): integers in 0..26, ascending,
+// none repeated (empty allowed). Throws std::runtime_error "<where>.<key>: ..." otherwise.
+std::vector<int> RequireTableIndices(const Json& object, const std::string& key,
+                                     const std::string& where);
+
 struct PhantomParameterCovariance {
   std::vector<int> indices;  // table indices (calib::DhhIndex), ascending
   Eigen::MatrixXd matrix;    // mm^2, mm rad, rad^2; symmetric, rows and columns as indices

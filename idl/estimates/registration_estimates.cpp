@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "calib/geometry/rotation.hpp"
+#include "idl/estimates/phantom_estimates.hpp"
 
 namespace colocate::estimates {
 
@@ -166,6 +167,31 @@ Json ScreenRegistrationToJson(const calib::ScreenRegistration& r) {
   j["max_distance_discrepancy_mm"] = r.max_distance_discrepancy_mm;
   j["sample_count"] = r.num_touches;
   return j;
+}
+
+Json ScreenTableSensitivityToJson(const ScreenTableSensitivity& sensitivity) {
+  return {{"phantom_result_id", sensitivity.phantom_result_id},
+          {"indices", sensitivity.indices},
+          {"matrix", MatrixToJson(sensitivity.matrix)}};
+}
+
+std::optional<ScreenTableSensitivity> ScreenTableSensitivityFromUncertainty(
+    const Json& uncertainty, const std::string& where) {
+  if (!uncertainty.is_object() || !uncertainty.contains("touched_points_sensitivity")) {
+    return std::nullopt;
+  }
+  const Json& s = uncertainty.at("touched_points_sensitivity");
+  const std::string at = where + ".touched_points_sensitivity";
+  RejectUnknownKeys(s, {"phantom_result_id", "indices", "matrix"}, at);
+  ScreenTableSensitivity out;
+  if (!s.contains("phantom_result_id") || !s.at("phantom_result_id").is_number_integer() ||
+      s.at("phantom_result_id").get<std::int64_t>() <= 0) {
+    throw std::runtime_error(at + ".phantom_result_id: expected a result id > 0");
+  }
+  out.phantom_result_id = s.at("phantom_result_id").get<std::int64_t>();
+  out.indices = RequireTableIndices(s, "indices", at);
+  out.matrix = RequireMatrix(s, "matrix", 6, static_cast<int>(out.indices.size()), at);
+  return out;
 }
 
 Json ProjectorLinearizationToJson(const calib::ProjectorLinearization& r) {

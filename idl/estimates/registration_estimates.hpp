@@ -1,7 +1,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "calib/registration/eye_calibration.hpp"
 #include "calib/registration/head_frame.hpp"
@@ -42,6 +45,25 @@ Json HeadFrameToJson(const calib::HeadFrame& head, const EyeOffsetFile& left,
                      const EyeOffsetFile& right);
 Json WorldFrameToJson(const calib::WorldFrame& frame, const std::string& parent);
 Json ScreenRegistrationToJson(const calib::ScreenRegistration& result);
+// How a screen registration chained through a PHANToM table moves with that table's estimated
+// entries (calib::ScreenRegistration::sensitivity_touched_points), stored in the screen result's
+// uncertainty under "touched_points_sensitivity":
+//   {"phantom_result_id": 12, "indices": [0, ...], "matrix": [[...] x K] x 6}
+// (rows rx, ry, rz rad, tx, ty, tz mm; columns the table entries `indices`, in the table's units,
+// as the PHANToM result's covariance orders them). A stage that uses the registration with the
+// same table (the world frame) counts the table's error once through it.
+struct ScreenTableSensitivity {
+  std::int64_t phantom_result_id = 0;
+  std::vector<int> indices;
+  Eigen::MatrixXd matrix;  // 6 x indices.size()
+};
+Json ScreenTableSensitivityToJson(const ScreenTableSensitivity& sensitivity);
+// nullopt for an uncertainty without the key (not chained, or stored before it was). Throws
+// std::runtime_error naming `where` and the field for a malformed one (a result id <= 0, table
+// indices out of range or not ascending, a matrix not 6 x K or not finite).
+std::optional<ScreenTableSensitivity> ScreenTableSensitivityFromUncertainty(
+    const Json& uncertainty, const std::string& where);
+
 Json ProjectorLinearizationToJson(const calib::ProjectorLinearization& result);
 // Reads the correction back from a ProjectorLinearizationToJson file.
 calib::ProjectorCorrection ProjectorCorrectionFromJson(const Json& json, const std::string& where);

@@ -13,6 +13,63 @@
 
 namespace colocate::server::solve_detail {
 
+namespace {
+
+// What the touched world points share, chained (calib::WorldFrameSharedCovariance's input), and
+// which upstream errors it holds.
+struct SharedWorldError {
+  std::optional<calib::TouchedPointUncertainty> points;
+  bool screen_registration = false;  // the registration's own error (covariance_white)
+  bool phantom_table = false;        // the table's entries, through the tips and the registration
+};
+
+// The screen registration's own error always; the table's where the PHANToM result stores its
+// covariance and the screen result its sensitivity to that same result's entries. A screen
+// stored before it kept its parts (no covariance_white) contributes its whole covariance and the
+// table's error is then left out, not counted twice. `joints` holds the touched points' readings
+// in WorldFrameJacobian's order (origin, then the axis points when they are points).
+SharedWorldError SharedWorldErrorOf(const ResolvedJob& job, const Upstream& upstream,
+                                    const std::vector<std::array<double, 6>>& joints) {
+  SharedWorldError shared;
+  if (!upstream.screen || !upstream.screen->uncertainty.is_object()) return shared;
+  const std::string where = "result " + std::to_string(upstream.screen->id) + " uncertainty";
+  const estimates::Json uncertainty = ToEstimateJson(upstream.screen->uncertainty);
+  const char* own = uncertainty.contains("covariance_white") ? "covariance_white"
+                    : uncertainty.contains("covariance")     ? "covariance"
+                                                             : nullptr;
+  if (own == nullptr) return shared;
+  calib::ScreenRegistration registration;
+  registration.X_screen_phantom = upstream.X_screen_phantom;
+  registration.covariance_white = RunCalibration(
+      job.where, [&] { return estimates::RequireMatrix(uncertainty, own, 6, 6, where); });
+  calib::TouchedPointUncertainty tips;  // empty: the points exact in the PHANToM frame
+  const std::optional<estimates::ScreenTableSensitivity> sensitivity = RunCalibration(
+      job.where,
+      [&] { return estimates::ScreenTableSensitivityFromUncertainty(uncertainty, where); });
+  if (sensitivity && upstream.phantom && upstream.phantom_covariance &&
+      sensitivity->phantom_result_id == upstream.phantom->id &&
+      sensitivity->indices == upstream.phantom_covariance->indices) {
+    registration.sensitivity_touched_points = sensitivity->matrix;
+    tips.parameter_covariance = upstream.phantom_covariance->matrix;
+    for (const std::array<double, 6>& psi_rad : joints) {
+      tips.jacobians.push_back(calib::StylusPoseJacobian(upstream.phantom_model, psi_rad,
+                                                         upstream.phantom_covariance->indices)
+                                   .bottomRows<3>());
+    }
+    shared.phantom_table = true;
+  }
+  std::vector<Eigen::Vector3d> p_phantom;
+  for (const std::array<double, 6>& psi_rad : joints) {
+    p_phantom.push_back(upstream.TipFromJoints(psi_rad));
+  }
+  shared.points = RunCalibration(
+      job.where, [&] { return calib::RegisteredPointUncertainty(registration, p_phantom, tips); });
+  shared.screen_registration = true;
+  return shared;
+}
+
+}  // namespace
+
 // Options (options_json): min_angle_deg (default 10), noise (ParseNoise: phantom_tip_mm and
 // marker_mm are the touched points' per-axis error). The points are in the screen frame (as
 // storage::WorldPoints defines them), so the frame's parent is "screen". Each world sample is
@@ -43,8 +100,14 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
       raw ? LoadUpstream(job, {storage::ResultKind::kPhantom, storage::ResultKind::kScreen},
                          job.where + ": world points are joint readings")
           : Upstream{};
+  std::vector<std::array<double, 6>> raw_joints;  // per touched point, SharedWorldErrorOf's order
   for (std::size_t i = 0; raw && i < points.size(); ++i) {
     storage::WorldPoints& m = points[i];
+    raw_joints.push_back(m.psi_origin_rad);
+    if (points.front().axes_are_points) {
+      raw_joints.push_back(m.psi_x_rad);
+      raw_joints.push_back(m.psi_y_rad);
+    }
     auto in_screen = [&](const std::array<double, 6>& psi_rad) {
       RefuseJointReadingsInDegrees(job, i, psi_rad);
       const Eigen::Vector3d p = upstream.X_screen_phantom * upstream.TipFromJoints(psi_rad);
@@ -61,6 +124,10 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
     if (m.left_handed != points.front().left_handed) {
       throw SolveFailure(SolveStatus::kInvalidArgument,
                          where + ": left_handed differs from sample 0");
+    }
+    if (m.axes_are_points != points.front().axes_are_points) {
+      throw SolveFailure(SolveStatus::kInvalidArgument,
+                         where + ": axes_are_points differs from sample 0");
     }
     const Eigen::Vector3d origin = ToVector(m.p_origin_mm);
     Eigen::Vector3d x = ToVector(m.x_axis);
@@ -89,11 +156,23 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
 
   // Touched axis points carry the touch noise; axes given as directions are taken as exact.
   const bool axes_are_points = points.front().axes_are_points;
-  const Eigen::Matrix<double, 6, 6> covariance = RunCalibration(job.where, [&] {
+  Eigen::Matrix<double, 6, 6> covariance = RunCalibration(job.where, [&] {
     return calib::WorldFrameCovariance(definitions, axes_are_points,
                                        std::sqrt(calib::TouchedScreenPointVariance(noise)),
                                        handedness);
   });
+  // Chained, every touched point shares the screen registration's error and the table's (world
+  // NEES/6 1.32 without them over 100 chained frames, 10.7 with precise touches).
+  const SharedWorldError shared =
+      raw ? SharedWorldErrorOf(job, upstream, raw_joints) : SharedWorldError{};
+  const double touches_stddev_mm =
+      calib::MaxWorldWorkspaceStddevMm(frame, covariance, Limits(job).world_workspace_radius_mm);
+  if (shared.points) {
+    covariance += RunCalibration(job.where, [&] {
+      return calib::WorldFrameSharedCovariance(definitions, axes_are_points, handedness,
+                                               *shared.points);
+    });
+  }
   const calib::RegistrationAcceptanceLimits limits = Limits(job);
   const calib::AcceptanceVerdict verdict = RunCalibration(job.where, [&] {
     return calib::AcceptWorldFrame(combined, frame, covariance, noise, limits);
@@ -114,7 +193,11 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
       ToStorageJson(estimates::Json{{"covariance_6x6", covariance_json},
                                     {"covariance_order", "rx_rad,ry_rad,rz_rad,tx_mm,ty_mm,tz_mm"},
                                     {"point_stddev_mm", point_stddev_mm},
-                                    {"workspace_radius_mm", limits.world_workspace_radius_mm}});
+                                    {"point_stddev_touches_mm", touches_stddev_mm},
+                                    {"workspace_radius_mm", limits.world_workspace_radius_mm},
+                                    {"shared_error",
+                                     {{"screen_registration", shared.screen_registration},
+                                      {"phantom_table", shared.phantom_table}}}});
   record.metrics = ToStorageJson(estimates::Json{{"origin_rms_mm", origin_rms_mm},
                                                  {"y_adjustment_deg", json.at("y_adjustment_deg")},
                                                  {"point_stddev_mm", point_stddev_mm}});
@@ -242,7 +325,14 @@ SolveOutcome SolveScreen(const ResolvedJob& job) {
   upstream.RecordInputs(record);
   const estimates::Json json = estimates::ScreenRegistrationToJson(registration);
   record.estimate = ToStorageJson(json);
-  record.uncertainty = ToStorageJson(json.at("std_dev"));
+  estimates::Json uncertainty = json.at("std_dev");
+  if (registration.sensitivity_touched_points.cols() > 0) {
+    // For the world frame, which uses this registration with the same table.
+    uncertainty["touched_points_sensitivity"] = estimates::ScreenTableSensitivityToJson(
+        {upstream.phantom->id, upstream.phantom_covariance->indices,
+         registration.sensitivity_touched_points});
+  }
+  record.uncertainty = ToStorageJson(uncertainty);
   record.metrics = ToStorageJson(
       estimates::Json{{"rms_residual_mm", registration.rms_residual_mm},
                       {"max_residual_mm", registration.max_residual_mm},

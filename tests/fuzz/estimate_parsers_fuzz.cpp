@@ -28,5 +28,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::Refusable<Refusal>([&] { estimates::TrackerCalibrationFromJson(json, "fuzz"); });
   fuzz::Refusable<Refusal>([&] { estimates::PoseFromJson(json, "fuzz"); });
   fuzz::Refusable<Refusal>([&] { estimates::PhantomCovarianceFromUncertainty(json, "fuzz"); });
+  fuzz::Refusable<Refusal>([&] { estimates::ScreenTableSensitivityFromUncertainty(json, "fuzz"); });
   return 0;
 }

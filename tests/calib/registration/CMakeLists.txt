@@ -14,3 +14,6 @@ target_link_libraries(registration_acceptance_test PRIVATE colocate_calib_regist
 colocate_add_test(chained_screen_uncertainty_test chained_screen_uncertainty_test.cpp)
 target_link_libraries(chained_screen_uncertainty_test PRIVATE colocate_calib_registration
                       colocate_calib_phantom colocate_sim_workbench)
+colocate_add_test(chained_world_uncertainty_test chained_world_uncertainty_test.cpp)
+target_link_libraries(chained_world_uncertainty_test PRIVATE colocate_calib_registration
+                      colocate_calib_phantom colocate_sim_workbench)

@@ -124,7 +124,9 @@ TEST(PhantomEstimatesTest, TheEntriesCovarianceReadsBackAndAMalformedOneIsRefuse
   EXPECT_NE(CovarianceErrorOf(bad).find("matrix_mm_rad"), std::string::npos);
   bad = stored;
   bad["covariance"] = "none";
-  EXPECT_NE(CovarianceErrorOf(bad).find("uncertainty.covariance.indices"), std::string::npos);
+  EXPECT_NE(CovarianceErrorOf(bad).find("uncertainty.covariance: expected an object"),
+            std::string::npos)
+      << CovarianceErrorOf(bad);
 }
 
 }  // namespace

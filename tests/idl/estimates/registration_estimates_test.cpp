@@ -60,5 +60,54 @@ TEST(RegistrationEstimatesTest, AProjectorCorrectionWithoutAVersionReadsAsVersio
   EXPECT_THROW(ProjectorCorrectionFromJson(old, "GRID.json"), std::runtime_error);
 }
 
+// The screen's sensitivity to the PHANToM table it was chained through reads back as written,
+// is absent for a screen stored without one, and a malformed one is refused naming the field.
+TEST(RegistrationEstimatesTest, TheScreensTableSensitivityReadsBackAndAMalformedOneIsRefused) {
+  ScreenTableSensitivity written;
+  written.phantom_result_id = 12;
+  written.indices = {0, 3, 26};
+  written.matrix = Eigen::MatrixXd::Constant(6, 3, 0.25);
+  written.matrix(5, 2) = -1.5;
+  const Json uncertainty = {{"touched_points_sensitivity", ScreenTableSensitivityToJson(written)}};
+  const std::optional<ScreenTableSensitivity> read =
+      ScreenTableSensitivityFromUncertainty(Json::parse(uncertainty.dump()), "screen");
+  ASSERT_TRUE(read.has_value());
+  EXPECT_EQ(read->phantom_result_id, 12);
+  EXPECT_EQ(read->indices, written.indices);
+  EXPECT_TRUE(read->matrix == written.matrix);
+  EXPECT_FALSE(ScreenTableSensitivityFromUncertainty(Json{{"covariance", 1}}, "screen"));
+
+  auto error_of = [](const Json& bad) {
+    try {
+      ScreenTableSensitivityFromUncertainty(bad, "screen");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  Json bad = uncertainty;
+  bad["touched_points_sensitivity"]["phantom_result_id"] = 0;
+  EXPECT_NE(error_of(bad).find("screen.touched_points_sensitivity.phantom_result_id"),
+            std::string::npos)
+      << error_of(bad);
+  bad = uncertainty;
+  bad["touched_points_sensitivity"]["indices"] = Json::array({3, 0, 26});
+  EXPECT_NE(error_of(bad).find("touched_points_sensitivity.indices: 0 is not a table index"),
+            std::string::npos)
+      << error_of(bad);
+  bad = uncertainty;
+  bad["touched_points_sensitivity"]["indices"] = Json::array({0, 3});
+  EXPECT_NE(error_of(bad).find("touched_points_sensitivity.matrix[0]: expected 2 numbers"),
+            std::string::npos)
+      << error_of(bad);
+  bad = uncertainty;
+  bad["touched_points_sensitivity"]["matrix"][1][1] = "NaN";
+  EXPECT_NE(error_of(bad).find("matrix[1][1]: expected a finite number"), std::string::npos)
+      << error_of(bad);
+  bad = uncertainty;
+  bad["touched_points_sensitivity"]["scale"] = 2;
+  EXPECT_NE(error_of(bad).find("unknown key 'scale'"), std::string::npos) << error_of(bad);
+}
+
 }  // namespace
 }  // namespace colocate::estimates

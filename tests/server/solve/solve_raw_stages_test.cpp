@@ -399,6 +399,21 @@ TEST_F(RawStagesTest, RawWorldPointsAreTouchedThroughThePhantomAndTheScreen) {
   // The screen registration (~0.6 mm) and the PHANToM (~0.3 mm) at each touched point.
   EXPECT_LT(origin_mm, 2.0);
   EXPECT_LT(x_deg, 1.0);
+
+  // Every touched point shares the registration's error and the table's, through the screen's
+  // stored sensitivity to this very PHANToM result: the frame is more uncertain than its
+  // touches alone say.
+  const storage::ResultRecord stored_screen = Result(screen_id);
+  ASSERT_TRUE(stored_screen.uncertainty.contains("touched_points_sensitivity"));
+  EXPECT_EQ(stored_screen.uncertainty.at("touched_points_sensitivity").at("phantom_result_id"),
+            phantom_id);
+  EXPECT_EQ(world.uncertainty.at("shared_error").at("screen_registration"), true);
+  EXPECT_EQ(world.uncertainty.at("shared_error").at("phantom_table"), true);
+  const double chained_mm = world.uncertainty.at("point_stddev_mm").get<double>();
+  const double touches_mm = world.uncertainty.at("point_stddev_touches_mm").get<double>();
+  std::cout << "raw world frame: workspace error " << chained_mm << " mm predicted, " << touches_mm
+            << " mm from the touches alone\n";
+  EXPECT_GT(chained_mm, 1.02 * touches_mm);
 }
 
 }  // namespace
