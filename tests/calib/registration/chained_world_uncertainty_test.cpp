@@ -154,6 +154,37 @@ TEST(ChainedWorldUncertaintyTest, WithPreciseTouchesTheSharedErrorDominates) {
   EXPECT_GT(f.undeclared, 1.4);  // the touch noise alone: far too small
 }
 
+// An error of the table that moves every tip alike (a shift e of all tips) moves the screen
+// registration by -R e, and the world points put in the screen through it not at all: the
+// registration absorbs it, and the world frame must not count it.
+TEST(ChainedWorldUncertaintyTest, AnErrorMovingEveryTipAlikeIsAbsorbedByTheRegistration) {
+  const std::vector<ScreenTouch> touches = {{{-100, -100}, {10, 20, 5}},
+                                            {{100, -100}, {210, 20, 5}},
+                                            {{100, 100}, {210, 220, 5}},
+                                            {{-100, 100}, {10, 220, 5}},
+                                            {{0, 0}, {110, 120, 5}}};
+  ScreenRegistration reg = RegisterScreen(touches, 300, 300);
+  TouchedPointUncertainty shift;
+  shift.parameter_covariance = Eigen::MatrixXd::Identity(1, 1);  // 1 mm^2 along the tips' x
+  shift.jacobians.assign(touches.size(), Eigen::Vector3d::UnitX());
+  DeclareTouchedPointUncertainty(touches, shift, &reg);
+  reg.covariance_white.setZero();  // the shift alone
+
+  const std::vector<Eigen::Vector3d> p_phantom = {{60, 70, 5}, {210, 70, 5}, {60, 190, 5}};
+  shift.jacobians.assign(p_phantom.size(), Eigen::Vector3d::UnitX());
+  const TouchedPointUncertainty in_screen = RegisteredPointUncertainty(reg, p_phantom, shift);
+  std::vector<Eigen::Vector3d> p_screen;
+  for (const auto& p : p_phantom) p_screen.push_back(reg.X_screen_phantom * p);
+  const std::vector<WorldFrameDefinition> definitions = {
+      {p_screen[0], p_screen[1] - p_screen[0], p_screen[2] - p_screen[0]}};
+  const Eigen::Matrix<double, 6, 6> C =
+      WorldFrameSharedCovariance(definitions, true, Handedness::kRight, in_screen);
+  // Counted as independent of the registration it would be 1 mm^2 on the origin.
+  EXPECT_LT(C.norm(), 1e-9) << C;
+  const double shift_mm2 = reg.covariance_touched_points.bottomRightCorner<3, 3>().trace();
+  EXPECT_NEAR(shift_mm2, 1.0, 1e-9);
+}
+
 TEST(ChainedWorldUncertaintyTest, MismatchedSizesAreRefusedNamingTheField) {
   const std::vector<WorldFrameDefinition> definitions = {
       {Eigen::Vector3d::Zero(), Eigen::Vector3d(150, 0, 0), Eigen::Vector3d(0, 150, 0)}};
