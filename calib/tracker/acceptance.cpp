@@ -1,27 +1,55 @@
 #include "calib/tracker/acceptance.hpp"
 
+#include <iomanip>
+#include <sstream>
 #include <string>
 #include <utility>
 
 namespace colocate::calib {
 
-AcceptanceVerdict AcceptTrackerCalibration(const TrackerCalibration& calibration, int holdout_every,
-                                           const TrackerAcceptanceLimits& limits) {
-  const bool heldout = holdout_every > 0;
-  const PoseErrorStats& gated = heldout ? calibration.heldout_after : calibration.fit_after;
-  const std::string name = heldout ? "heldout_position_rms_mm" : "fit_after_position_rms_mm";
-  AcceptanceCheck check = CheckAtMost(name, gated.position_rms_mm, limits.max_position_rms_mm);
-  if (heldout && !calibration.heldout_unavailable.empty()) {
+namespace {
+
+// One held-out check of `figure` (held out, or in sample when there is no held-out fit).
+AcceptanceCheck HeldOutCheck(const std::string& name, double heldout, double in_sample,
+                             double limit, const TrackerCalibration& calibration,
+                             int holdout_every) {
+  AcceptanceCheck check = CheckAtMost(name, heldout, limit);
+  if (holdout_every <= 0) {
+    check.value = in_sample;
+    check.passed = false;
+    std::ostringstream why;
+    why << name << ": no held-out check (holdout_every 0; in sample " << std::fixed
+        << std::setprecision(3) << in_sample
+        << "): the fit's own samples say nothing of the readings between them";
+    check.reason = why.str();
+  } else if (!calibration.heldout_unavailable.empty()) {
     check.passed = false;
     check.reason =
         name + ": the held-out check was not possible: " + calibration.heldout_unavailable;
-  } else if (gated.count == 0) {
+  } else if (calibration.heldout_after.count == 0) {
     check.passed = false;
-    check.reason = name + ": no " + (heldout ? "held-out " : "") +
-                   "sample lies within the correction table's regions and margin";
+    check.reason =
+        name + ": no held-out sample lies within the correction table's regions and margin";
   }
+  return check;
+}
+
+}  // namespace
+
+AcceptanceVerdict AcceptTrackerCalibration(const TrackerCalibration& calibration, int holdout_every,
+                                           const TrackerAcceptanceLimits& limits) {
   AcceptanceVerdict verdict;
-  verdict.checks.push_back(std::move(check));
+  verdict.checks.push_back(HeldOutCheck("heldout_position_rms_mm",
+                                        calibration.heldout_after.position_rms_mm,
+                                        calibration.fit_after.position_rms_mm,
+                                        limits.max_position_rms_mm, calibration, holdout_every));
+  const bool measured = holdout_every > 0 && calibration.heldout_unavailable.empty() &&
+                        calibration.heldout_after.count > 0;
+  if (!measured) return verdict;  // no held-out figure at all: the one reason says why
+  verdict.checks.push_back(HeldOutCheck(
+      "heldout_orientation_rms_deg", RadToDeg(calibration.heldout_after.orientation_rms_rad),
+      RadToDeg(calibration.fit_after.orientation_rms_rad), RadToDeg(limits.max_orientation_rms_rad),
+      calibration, holdout_every));
   return verdict;
 }
 

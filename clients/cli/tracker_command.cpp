@@ -62,9 +62,12 @@ int RunCalibrate(const std::vector<std::string>& argv) {
        "width beyond the margin over which the correction fades to none (default 100, > 0)"},
       {"holdout-every", "K",
        "every K-th sample is held out of a second table fit and corrected by it: the figure "
-       "the acceptance checks (default 3; 0 = no held-out check, the in-sample fit is checked)"},
+       "the acceptance checks (default 3; 0 = no held-out check: written as a candidate, the "
+       "in-sample fit saying nothing of the readings between the samples)"},
       {"max-position-rms-mm", "MM",
        "accepted when the held-out corrected position RMS is at most this (default 2.0)"},
+      {"max-orientation-rms-deg", "DEG",
+       "and the held-out corrected orientation RMS at most this (default 1.0)"},
       {"near-distortion-mm", "MM",
        "the distortion left at the near-source samples (per-axis RMS) declared for the "
        "registration's covariance (default: the table's correction there; 0 = none)"},
@@ -86,8 +89,9 @@ int RunCalibrate(const std::vector<std::string>& argv) {
         "correction table over the region boxes. Nothing is written on error.\n"
         "Accepted as the server would (calib/tracker/acceptance.hpp): the corrected position\n"
         "RMS of the held-out samples (every --holdout-every-th, corrected by a table fitted\n"
-        "without them) at most --max-position-rms-mm; TRACKER.json says \"lifecycle\":\n"
-        "\"active\" or \"candidate\" with the check in \"acceptance\".\n"
+        "without them) at most --max-position-rms-mm and their orientation RMS at most\n"
+        "--max-orientation-rms-deg; TRACKER.json says \"lifecycle\": \"active\" or\n"
+        "\"candidate\" with the checks in \"acceptance\".\n"
         "Exit 0 active, 3 written as a candidate (reasons on stderr), 1 bad input or a refused\n"
         "solve, 2 usage.",
         specs);
@@ -137,6 +141,11 @@ int RunCalibrate(const std::vector<std::string>& argv) {
   limits.max_position_rms_mm = args.Number("max-position-rms-mm", limits.max_position_rms_mm);
   if (!(limits.max_position_rms_mm > 0)) {
     throw UsageError("--max-position-rms-mm must be a positive number of mm");
+  }
+  limits.max_orientation_rms_rad = calib::DegToRad(
+      args.Number("max-orientation-rms-deg", calib::RadToDeg(limits.max_orientation_rms_rad)));
+  if (!(limits.max_orientation_rms_rad > 0)) {
+    throw UsageError("--max-orientation-rms-deg must be a positive number of degrees");
   }
 
   const std::vector<calib::LinkSample> samples = io::ReadLinkSamplesFile(samples_path);

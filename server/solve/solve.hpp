@@ -70,10 +70,11 @@ std::int64_t MaxSolveSamples(storage::ResultKind kind);
 // Pivot, touch and view residuals are not gated here in millimetres: they are tested against
 // the declared noise model (calib/solver/noise_model.hpp, the solves' `noise` option).
 struct ActivationThresholds {
-  double phantom_heldout_rms_mm = 2.0;  // every-third held-out tip distance RMS
-  double tracker_fit_rms_mm = 2.0;     // held-out corrected position RMS (in-sample if no hold-out)
-  double hotspot_max_stddev_mm = 1.0;  // largest tip standard deviation
-  double eye_max_stddev_mm = 3.0;      // largest eye standard deviation
+  double phantom_heldout_rms_mm = 2.0;       // every-third held-out tip distance RMS
+  double tracker_fit_rms_mm = 2.0;           // held-out corrected position RMS
+  double tracker_orientation_rms_deg = 1.0;  // held-out corrected orientation RMS
+  double hotspot_max_stddev_mm = 1.0;        // largest tip standard deviation
+  double eye_max_stddev_mm = 3.0;            // largest eye standard deviation
   // Plausibility: an eye lies within a head's reach of the head receiver (a receiver on the
   // glasses or the head band: ~50-120 mm), a tip within a tool's reach of its receiver. Beyond
   // them the measurements were not what the solve assumed (unchained alignments, a pivot in

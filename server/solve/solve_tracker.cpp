@@ -54,9 +54,10 @@ std::vector<calib::Box3> ParseRegions(const JobOptions& options) {
 // position and rotation, correlation length 150 mm; not given, the table's correction at those
 // samples, position only; either given, as given, 0 and 0 declaring none).
 // Activation: the held-out samples' corrected position RMS (every third sample held out of a
-// second table fit, corrected by it) <= tracker_fit_rms_mm; with holdout_every 0 the in-sample
-// fit's. Never the in-sample figure when a held-out one exists: a table that only reproduces its
-// own samples (smoothing 0, small cells) passes that one.
+// second table fit, corrected by it) <= tracker_fit_rms_mm and their orientation RMS <=
+// tracker_orientation_rms_deg. Never the in-sample figure: a table that only reproduces its own
+// samples (smoothing 0, small cells) passes that one, so with holdout_every 0 the result stays a
+// candidate.
 SolveOutcome SolveTracker(const ResolvedJob& job) {
   const JobOptions options(
       job.job->options_json,
@@ -166,11 +167,14 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"samples_outside_table", calibration.samples_outside_table},
       {"heldout_before_position_rms_mm", calibration.heldout_before.position_rms_mm},
       {"heldout_position_rms_mm", calibration.heldout_after.position_rms_mm},
+      {"heldout_orientation_rms_deg",
+       calib::RadToDeg(calibration.heldout_after.orientation_rms_rad)},
       {"heldout_count", calibration.heldout_after.count},
       {"heldout_outside_table", calibration.heldout_outside_table}};
   if (!heldout) {  // no held-out check: no held-out figures (zeros would read as perfect)
-    for (const char* key : {"heldout_before_position_rms_mm", "heldout_position_rms_mm",
-                            "heldout_count", "heldout_outside_table"}) {
+    for (const char* key :
+         {"heldout_before_position_rms_mm", "heldout_position_rms_mm",
+          "heldout_orientation_rms_deg", "heldout_count", "heldout_outside_table"}) {
       metrics.erase(key);
     }
   }
@@ -193,6 +197,7 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
   record.sample_count = static_cast<std::int64_t>(samples.size());
   calib::TrackerAcceptanceLimits limits;
   limits.max_position_rms_mm = job.thresholds->tracker_fit_rms_mm;
+  limits.max_orientation_rms_rad = calib::DegToRad(job.thresholds->tracker_orientation_rms_deg);
   const calib::AcceptanceVerdict verdict =
       calib::AcceptTrackerCalibration(calibration, calibration_options.holdout_every, limits);
   record.rms_mm = verdict.checks.front().value;  // the figure that decided activation
@@ -210,6 +215,8 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
   if (heldout) {
     outcome.metrics.push_back(
         {"heldout_position_rms_mm", calibration.heldout_after.position_rms_mm});
+    outcome.metrics.push_back(
+        {"heldout_orientation_rms_rad", calibration.heldout_after.orientation_rms_rad});
   }
   if (calibration.samples_outside_table > 0) {
     outcome.warnings.push_back(std::to_string(calibration.samples_outside_table) +

@@ -1,6 +1,6 @@
-// The tracker stage's acceptance (issue 12): the held-out corrected position RMS against its
-// limit, never a pass when the held-out check could not be made or measured nothing; the
-// reasons worded exactly as the server has always stored them.
+// The tracker stage's acceptance (issue 12): the held-out corrected position and orientation RMS
+// against their limits, never a pass when the held-out check was not made, could not be made or
+// measured nothing; the reasons worded exactly as the server stores them.
 #include "calib/tracker/acceptance.hpp"
 
 #include <gtest/gtest.h>
@@ -11,8 +11,10 @@ namespace {
 TrackerCalibration WithHeldOut(double rms_mm, std::size_t count) {
   TrackerCalibration calibration;
   calibration.heldout_after.position_rms_mm = rms_mm;
+  calibration.heldout_after.orientation_rms_rad = DegToRad(0.3);
   calibration.heldout_after.count = count;
   calibration.fit_after.position_rms_mm = 0.005;  // the in-sample figure: never the gate
+  calibration.fit_after.orientation_rms_rad = DegToRad(0.01);
   calibration.fit_after.count = 3 * count;
   return calibration;
 }
@@ -20,10 +22,13 @@ TrackerCalibration WithHeldOut(double rms_mm, std::size_t count) {
 TEST(TrackerAcceptanceTest, TheHeldOutFigureDecides) {
   const AcceptanceVerdict good = AcceptTrackerCalibration(WithHeldOut(1.4, 500), 3);
   EXPECT_TRUE(good.accepted());
-  ASSERT_EQ(good.checks.size(), 1u);
+  ASSERT_EQ(good.checks.size(), 2u);
   EXPECT_EQ(good.checks[0].name, "heldout_position_rms_mm");
   EXPECT_EQ(good.checks[0].value, 1.4);
   EXPECT_EQ(good.checks[0].limit, 2.0);
+  EXPECT_EQ(good.checks[1].name, "heldout_orientation_rms_deg");
+  EXPECT_NEAR(good.checks[1].value, 0.3, 1e-12);
+  EXPECT_NEAR(good.checks[1].limit, 1.0, 1e-12);
   EXPECT_EQ(good.Reasons(), "");
 
   // An overfitted table: perfect on its own samples, 2.9 mm on the others.
@@ -37,16 +42,31 @@ TEST(TrackerAcceptanceTest, TheHeldOutFigureDecides) {
             "heldout_position_rms_mm 1.40 > 1.00");
 }
 
-TEST(TrackerAcceptanceTest, WithoutAHeldOutCheckTheInSampleFitIsChecked) {
+// A Fastrak whose orientations are 8 degrees off (53 times its declared noise) with positions
+// corrected well: the position check alone would have activated it.
+TEST(TrackerAcceptanceTest, OrientationsFarOffAreHeldBack) {
+  TrackerCalibration calibration = WithHeldOut(0.87, 500);
+  calibration.heldout_after.orientation_rms_rad = DegToRad(8.2);
+  const AcceptanceVerdict verdict = AcceptTrackerCalibration(calibration, 3);
+  EXPECT_FALSE(verdict.accepted());
+  EXPECT_EQ(verdict.Reasons(), "heldout_orientation_rms_deg 8.20 > 1.00");
+}
+
+// Without a held-out check nothing says how the table does between its samples: an overfitted
+// table is perfect in sample (issue 12: smoothing 0 and 25 mm spacing, 0.002 mm in sample and
+// 10.9 mm held out). It stays a candidate, however good its in-sample figures.
+TEST(TrackerAcceptanceTest, WithoutAHeldOutCheckItStaysACandidate) {
   TrackerCalibration calibration = WithHeldOut(0.0, 0);
-  calibration.fit_after.position_rms_mm = 2.5;
+  calibration.fit_after.position_rms_mm = 0.0016;
   calibration.fit_after.count = 900;
   const AcceptanceVerdict verdict = AcceptTrackerCalibration(calibration, 0);
-  ASSERT_EQ(verdict.checks.size(), 1u);
-  EXPECT_EQ(verdict.checks[0].name, "fit_after_position_rms_mm");
-  EXPECT_EQ(verdict.Reasons(), "fit_after_position_rms_mm 2.50 > 2.00");
-  calibration.fit_after.position_rms_mm = 1.0;
-  EXPECT_TRUE(AcceptTrackerCalibration(calibration, 0).accepted());
+  EXPECT_FALSE(verdict.accepted());
+  ASSERT_EQ(verdict.checks.size(), 1u);  // one reason: no held-out figure at all
+  EXPECT_EQ(verdict.checks[0].name, "heldout_position_rms_mm");
+  EXPECT_EQ(verdict.checks[0].value, 0.0016);
+  EXPECT_EQ(verdict.checks[0].reason,
+            "heldout_position_rms_mm: no held-out check (holdout_every 0; in sample 0.002): the "
+            "fit's own samples say nothing of the readings between them");
 }
 
 TEST(TrackerAcceptanceTest, ACheckThatCouldNotBeMadeIsNoPass) {
@@ -61,10 +81,6 @@ TEST(TrackerAcceptanceTest, ACheckThatCouldNotBeMadeIsNoPass) {
   EXPECT_EQ(AcceptTrackerCalibration(WithHeldOut(0.0, 0), 3).Reasons(),
             "heldout_position_rms_mm: no held-out sample lies within the correction table's "
             "regions and margin");
-  TrackerCalibration none;
-  EXPECT_EQ(AcceptTrackerCalibration(none, 0).Reasons(),
-            "fit_after_position_rms_mm: no sample lies within the correction table's regions "
-            "and margin");
 }
 
 }  // namespace

@@ -134,14 +134,15 @@ TEST_F(TrackerCliTest, ATableKeptBackIsWrittenAsACandidateAndExits3) {
   EXPECT_EQ(Run("tracker correct --calibration T.json --poses RAW.csv --out C.csv", &out), 0)
       << out;
 
-  // Without a held-out check the in-sample fit is what is checked, named so; --json too.
+  // Without a held-out check nothing says how the table does between its samples: written as
+  // a candidate (exit 3), the in-sample figure in the reason; --json too.
   ASSERT_EQ(
-      Run("tracker calibrate --samples LINK.csv --holdout-every 0 --out T0.json --json", &out), 0)
+      Run("tracker calibrate --samples LINK.csv --holdout-every 0 --out T0.json --json", &out), 3)
       << out;
-  const colocate::io::Json summary = colocate::io::Json::parse(out);
-  EXPECT_EQ(summary["lifecycle"], "active");
-  EXPECT_EQ(summary["acceptance"]["checks"][0]["name"], "fit_after_position_rms_mm");
-  EXPECT_EQ(colocate::io::ReadJsonFile(Path("T0.json"))["lifecycle"], "active");
+  const colocate::io::Json summary = colocate::io::Json::parse(out.substr(out.find('{')));
+  EXPECT_EQ(summary["lifecycle"], "candidate");
+  EXPECT_EQ(summary["acceptance"]["checks"][0]["name"], "heldout_position_rms_mm");
+  EXPECT_EQ(colocate::io::ReadJsonFile(Path("T0.json"))["lifecycle"], "candidate");
 
   // Limits out of range are usage errors, nothing written.
   EXPECT_EQ(Run("tracker calibrate --samples LINK.csv --holdout-every 1 --out T1.json", &out), 2);

@@ -409,8 +409,42 @@ TEST_F(TrackerSolveTest, AnOverfittedTableIsHeldBackByItsHeldOutSamples) {
   EXPECT_EQ(overfit.results[0].status, ResultStatus::kCandidate);
   EXPECT_EQ(overfit.results[0].status_reason.rfind("heldout_position_rms_mm ", 0), 0u)
       << overfit.results[0].status_reason;
+  // The same table without a held-out check: its in-sample figure says nothing, it stays a
+  // candidate (it used to be activated by that figure alone).
+  job.options_json = R"({"smoothing": 0, "spacing_mm": 25, "holdout_every": 0})";
+  const SolveOutcome unchecked = Run(job);
+  ASSERT_FALSE(unchecked.results.empty()) << unchecked.message;
+  EXPECT_EQ(unchecked.results[0].status, ResultStatus::kCandidate);
+  EXPECT_EQ(unchecked.results[0].status_reason.rfind(
+                "heldout_position_rms_mm: no held-out check (holdout_every 0; in sample ", 0),
+            0u)
+      << unchecked.results[0].status_reason;
   job.options_json = R"({"holdout_every": 1})";
   EXPECT_EQ(Run(job).message, "options_json.holdout_every: expected 0 (no held-out check) or >= 2");
+}
+
+// Issue 12: a Fastrak whose orientations are 8 degrees off (53 times its declared 0.15 degree
+// noise) was activated, its positions corrected well: the gate checked positions only.
+TEST_F(SolveTest, ATrackerWithOrientationsFarOffIsHeldBack) {
+  sim::TrackerSimOptions options;
+  options.seed = 1;
+  options.orientation_noise_rad = calib::DegToRad(8.0);
+  const sim::TrackerSimulation simulation = sim::SimulateTracker(options);
+  std::vector<storage::Measurement> measurements;
+  for (const auto& s : sim::ReportedSamples(simulation.samples)) {
+    measurements.push_back(storage::TrackerLinkSample{
+        io::ToPoseRecord(s.X_phantom_stylus), io::ToPoseRecord(s.X_transmitter_receiver_measured)});
+  }
+  Record("link-8deg", MeasurementKind::kTrackerLink, kTracker, measurements);
+  const SolveOutcome outcome = Run(Job(ResultKind::kTracker, {"link-8deg"}));
+  ASSERT_FALSE(outcome.results.empty()) << outcome.message;
+  std::cout << "8 degree orientations: held out " << Metric(outcome, "heldout_position_rms_mm")
+            << " mm, " << calib::RadToDeg(Metric(outcome, "heldout_orientation_rms_rad"))
+            << " deg; " << outcome.results[0].status_reason << "\n";
+  EXPECT_EQ(outcome.results[0].status, ResultStatus::kCandidate);
+  EXPECT_NE(outcome.results[0].status_reason.find("heldout_orientation_rms_deg "),
+            std::string::npos)
+      << outcome.results[0].status_reason;
 }
 
 // Issue 12: spacing_mm 5 needed 4.3 million nodes, 47 s and 8.6 GB before the store refused the
