@@ -322,12 +322,19 @@ validity() {
   fi
 }
 
+# openssl's messages of one revocation: a file of mktemp's (unpredictable name, created 0600 and
+# never through an existing path, so nobody can point it at a file of theirs), removed on exit.
+revoke_log=""
+trap 'rm -f "$revoke_log"' EXIT
 revoke_cert() {  # cert file
   [[ -f "$1" ]] || return 0
-  if ! openssl ca -config "$ca/openssl.cnf" -revoke "$1" -batch 2>/tmp/pki-revoke.$$; then
-    grep -q "Already revoked" /tmp/pki-revoke.$$ || { cat /tmp/pki-revoke.$$ >&2; exit 1; }
+  revoke_log="$(mktemp "${TMPDIR:-/tmp}/pki-revoke.XXXXXXXX")" ||
+    die "cannot make a temporary file in ${TMPDIR:-/tmp}"
+  if ! openssl ca -config "$ca/openssl.cnf" -revoke "$1" -batch 2>"$revoke_log"; then
+    grep -q "Already revoked" "$revoke_log" || { cat "$revoke_log" >&2; exit 1; }
   fi
-  rm -f /tmp/pki-revoke.$$
+  rm -f "$revoke_log"
+  revoke_log=""
 }
 
 issue() {  # name role: a new key, certificate and permissions

@@ -234,6 +234,41 @@ TEST_F(PkiTest, RevokePutsTheCertificateInEveryCopyOfTheCrl) {
   EXPECT_EQ(Verify("admin", true).code, 0);
 }
 
+// Revoking keeps openssl's messages in a file of mktemp's (in $TMPDIR), never at a name another
+// user of the host can predict and plant a link at (the script's pid in /tmp, as it once did):
+// such a link to a file of the user's is not written through, and no file is left behind,
+// neither after a revocation nor after openssl refused one (its message is shown).
+TEST_F(PkiTest, RevokingNeverWritesThroughAPredictableTemporaryPath) {
+  ASSERT_EQ(Pki(D()).code, 0);
+  const fs::path tmp = dir_ / "tmp";
+  fs::create_directories(tmp);
+  const fs::path victim = dir_ / "victim.txt";
+  std::ofstream(victim) << "precious\n";
+  // `exec` keeps the shell's pid: the link is at the very /tmp/pki-revoke.$$ the script sees.
+  const Outcome revoke = Shell("TMPDIR='" + tmp.string() +
+                               "' bash -c 'echo pid $$; ln -s \"$1\" /tmp/pki-revoke.$$ && "
+                               "exec \"$2\" \"$3\" --revoke app' _ '" +
+                               victim.string() + "' '" + COLOCATE_PKI_SCRIPT + "' " + D());
+  const std::string pid = revoke.output.substr(4, revoke.output.find('\n') - 4);
+  fs::remove(fs::path("/tmp/pki-revoke." + pid));
+  ASSERT_EQ(revoke.code, 0) << revoke.output;
+  EXPECT_EQ(Read(victim), "precious\n");
+  EXPECT_NE(Verify("app", true).output.find("revoked"), std::string::npos);
+  EXPECT_TRUE(fs::is_empty(tmp));
+  // Again: openssl says "Already revoked", which is no error.
+  const Outcome again =
+      Shell("TMPDIR='" + tmp.string() + "' '" + COLOCATE_PKI_SCRIPT + "' " + D() + " --revoke app");
+  EXPECT_EQ(again.code, 0) << again.output;
+  EXPECT_TRUE(fs::is_empty(tmp));
+  // openssl refuses (not a certificate): its message, exit 1, and still nothing left behind.
+  std::ofstream(dir_ / "admin/identity.cert.pem") << "not a certificate\n";
+  const Outcome refused = Shell("TMPDIR='" + tmp.string() + "' '" + COLOCATE_PKI_SCRIPT + "' " +
+                                D() + " --revoke admin");
+  EXPECT_EQ(refused.code, 1) << refused.output;
+  EXPECT_NE(refused.output.find("certificate"), std::string::npos) << refused.output;
+  EXPECT_TRUE(fs::is_empty(tmp));
+}
+
 TEST_F(PkiTest, ANewRoleRevokesTheCertificateOfTheOldOne) {
   ASSERT_EQ(Pki(D() + " bob:admin").code, 0);
   fs::copy_file(dir_ / "bob/identity.cert.pem", dir_ / "old.pem");
