@@ -62,6 +62,79 @@ TEST(RecorderUsers, ATiedRecorderMayWriteOnlyItsUsersSessionsAndOthersAreUntouch
   EXPECT_TRUE(RecorderUsers().empty());
 }
 
+// A line matches the identity whichever way its subject is written: OpenSSL's one-line form
+// as `openssl x509 -subject` prints it (the reverse order of RFC 2253, spaces around '='),
+// spaces after the commas, lower-case or long attribute names, the X509_NAME_oneline form.
+// Matched as strings, these lines once matched nobody and the identity kept a recorder's full
+// rights.
+TEST(RecorderUsers, ASubjectMatchesInAnyOfItsWrittenForms) {
+  for (const std::string subject :
+       {"O = Colocate, OU = recorder, CN = alice-pc", "CN=alice-pc, OU=recorder, O=Colocate",
+        "  cn = alice-pc ,ou=recorder,  o=Colocate", "commonName=alice-pc,OU=recorder,O=Colocate",
+        "/O=Colocate/OU=recorder/CN=alice-pc"}) {
+    const std::string path = Write("# as openssl prints it\n" + subject + ": alice\n");
+    const RecorderUsers users = RecorderUsers::Load(path);
+    fs::remove(path);
+    EXPECT_EQ(users.Refusal(kAlicePc, "alice", "x"), std::nullopt) << subject;
+    const auto bob = users.Refusal(kAlicePc, "bob", "the ingest batch of session 'b'");
+    ASSERT_TRUE(bob.has_value()) << subject;
+    EXPECT_NE(bob->find("the identity 'CN=alice-pc,OU=recorder,O=Colocate' may write and solve "
+                        "only sessions of 'alice'"),
+              std::string::npos)
+        << *bob;
+    // Another identity is still another: values are compared whole.
+    EXPECT_EQ(users.Refusal("CN=alice-pc2,OU=recorder,O=Colocate", "bob", "x"), std::nullopt)
+        << subject;
+    EXPECT_EQ(users.Refusal("CN=alice-pc,OU=recorder,O=Other", "bob", "x"), std::nullopt)
+        << subject;
+  }
+  // One identity in two forms is one identity listed twice.
+  EXPECT_NE(LoadError("CN=a,OU=recorder,O=Colocate: alice\nO = Colocate, OU = recorder, CN = a: "
+                      "bob\n")
+                .find("line 2: 'O = Colocate, OU = recorder, CN = a' is listed twice"),
+            std::string::npos);
+}
+
+// A line that is not a recorder's subject stops the server at start, naming the file, the line
+// and why, instead of silently never matching.
+TEST(RecorderUsers, ASubjectThatDoesNotParseOrIsNotARecordersIsRefused) {
+  const std::string path = Write("CN=ok,OU=recorder,O=Colocate: alice\nalice-pc: alice\n");
+  try {
+    RecorderUsers::Load(path);
+    ADD_FAILURE() << "a subject without '=' was loaded";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "--recorder-users '" + path +
+                  "' line 2: 'alice-pc' is not a certificate subject (ATTRIBUTE=VALUE, ...): "
+                  "'alice-pc' is not ATTRIBUTE=VALUE");
+  }
+  fs::remove(path);
+  EXPECT_NE(LoadError("CN=alice-pc OU=recorder O=Colocate: alice\n")
+                .find("line 1: 'CN=alice-pc OU=recorder O=Colocate' is not a certificate subject "
+                      "(ATTRIBUTE=VALUE, ...): 'CN=alice-pc OU=recorder O=Colocate' has a second "
+                      "'=' (a missing ','?)"),
+            std::string::npos);
+  EXPECT_NE(LoadError("CN=a,,OU=recorder: alice\n").find("'' is not ATTRIBUTE=VALUE"),
+            std::string::npos);
+  EXPECT_NE(LoadError("CN=a,OU=recorder,: alice\n").find("'' is not ATTRIBUTE=VALUE"),
+            std::string::npos);
+  EXPECT_NE(LoadError("CN=,OU=recorder: alice\n").find("has an empty attribute or value"),
+            std::string::npos);
+  EXPECT_NE(LoadError("CN=a\\,b,OU=recorder: alice\n").find("escapes"), std::string::npos);
+  EXPECT_NE(LoadError("CN=a+UID=b,OU=recorder: alice\n").find("multi-valued"), std::string::npos);
+  EXPECT_NE(LoadError("C N=a,OU=recorder: alice\n").find("'C N' is not an attribute name"),
+            std::string::npos);
+  for (const std::string other : {"CN=app,OU=app,O=Colocate", "CN=srv,OU=server,O=Colocate",
+                                  "CN=a,O=Colocate", "CN=a,O=recorder,O=Colocate"}) {
+    const std::string error = LoadError(other + ": alice\n");
+    EXPECT_NE(error.find("line 1: '" + other + "' is not a recorder identity (no OU=recorder)"),
+              std::string::npos)
+        << error;
+  }
+  EXPECT_NE(LoadError("O = Colocate, ou = admin, CN = root: alice\n").find("is an admin identity"),
+            std::string::npos);
+}
+
 TEST(RecorderUsers, AMalformedFileIsRefusedNamingTheFileTheLineAndTheReason) {
   EXPECT_NE(LoadError("CN=a,OU=recorder,O=Colocate alice\n").find("line 1: not 'SUBJECT: USER"),
             std::string::npos);
