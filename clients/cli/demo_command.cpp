@@ -297,7 +297,8 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
                         args.Has("json") ? &summary : nullptr,
                         devices == "simulated-serial",
                         domain,
-                        partition};
+                        partition,
+                        recorder_identity};
     RunProjectorStage(context);
     RunPhantomStage(context);
     RunScreenStage(context);

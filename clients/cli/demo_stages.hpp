@@ -50,18 +50,25 @@ struct DemoContext {
   bool simulated_serial = false;
   int domain = 0;
   std::string partition;
+  // With `colocate demo --security PKI`: the recorder's identity directory (PKI/recorder,
+  // absolute), the identity every acquisition connects with; empty without security.
+  std::string recorder_identity;
 };
 
 // How long the demo waits for one acknowledgement, solve or publication.
 inline constexpr std::chrono::seconds kDemoTimeout{120};
 
 // `arguments` of a `colocate acquire` the demo runs, with the demo's connection appended
-// (--domain, --partition, --workbench, --timeout-s): every acquisition reaches the demo's server.
+// (--domain, --partition, --workbench, --timeout-s, and --security with the recorder's identity
+// when the demo runs secured): every acquisition reaches the demo's server.
 inline std::vector<std::string> WithDemoConnection(const DemoContext& context,
                                                    std::vector<std::string> arguments) {
   arguments.insert(arguments.end(), {"--domain", std::to_string(context.domain), "--partition",
                                      context.partition, "--workbench", context.workbench,
                                      "--timeout-s", std::to_string(kDemoTimeout.count())});
+  if (!context.recorder_identity.empty()) {
+    arguments.insert(arguments.end(), {"--security", context.recorder_identity});
+  }
   return arguments;
 }
 

@@ -132,12 +132,20 @@ TEST_F(DemoCliTest, JsonGivesTheMeasuredFiguresAlone) {
 // guidance; then solved as the files' samples are. Each stage's active result is
 // computed from sessions `colocate acquire` recorded (the database says which client recorded
 // a session), and the published chain still colocates far better than the nominal one.
+// Run with DDS-Security (--security, a PKI pki.sh made), so every `colocate acquire` must
+// connect as PKI/recorder: the server authenticates every participant and lets only the roles
+// whose permissions grant the ingest topic write it, so an acquisition without the identity
+// reaches nothing and the demo fails. One run covers both (a second, unsecured run of this
+// test would double its minute or more; the unsecured stages are the default demo's).
 TEST_F(DemoCliTest, SimulatedSerialDevicesAcquireEveryDeviceStage) {
-  const std::string command = "cd '" + dir_ + "' && '" COLOCATE_BINARY "' demo --dir s --domain " +
-                              std::to_string(Domain()) +
-                              " --devices simulated-serial --json > demo.json 2> progress.txt";
+  ASSERT_EQ(std::system(("'" COLOCATE_PKI_SCRIPT "' '" + dir_ + "/pki' > /dev/null").c_str()), 0);
+  const std::string command =
+      "cd '" + dir_ + "' && '" COLOCATE_BINARY "' demo --dir s --domain " +
+      std::to_string(Domain()) +
+      " --security pki --devices simulated-serial --json > demo.json 2> progress.txt";
   ASSERT_EQ(std::system(command.c_str()), 0) << Read("progress.txt");
   const std::string progress = Read("progress.txt");
+  EXPECT_NE(progress.find("DDS-Security identities of pki"), std::string::npos) << progress;
   EXPECT_NE(progress.find("acquiring from a simulated Fastrak on /dev/pts/"), std::string::npos)
       << progress;
   EXPECT_NE(progress.find("20 sample(s) durable in session 'stylus-pivot'"), std::string::npos)
