@@ -373,6 +373,20 @@ std::string Participant::PeerSubject(
   return peers_->Find(PrefixOf(handle)).subject;
 }
 
+bool HasRole(const PeerIdentity& peer, const std::string& role) {
+  if (peer.subject.empty()) return false;
+  const std::string wanted = "OU=" + role;
+  for (std::size_t at = 0;;) {
+    const std::size_t next = peer.subject.find(',', at);
+    if (peer.subject.compare(at, next == std::string::npos ? std::string::npos : next - at,
+                             wanted) == 0) {
+      return true;
+    }
+    if (next == std::string::npos) return false;
+    at = next + 1;
+  }
+}
+
 void Participant::RecordPeerAnnouncement(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix,
                                          const std::string& oneline_subject) {
   peers_->Record(prefix, oneline_subject);

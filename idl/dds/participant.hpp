@@ -108,6 +108,10 @@ struct PeerIdentity {
   std::string refusal;
 };
 
+// True when `peer`'s subject is verified and one of its attributes is OU=`role` (pki.sh puts
+// the role there: "CN=server,OU=server,O=Colocate" has role "server").
+bool HasRole(const PeerIdentity& peer, const std::string& role);
+
 // A DomainParticipant with one Publisher and one Subscriber, Colocate's types registered and a
 // topic cache. Owns everything it creates: the destructor deletes every contained entity (after
 // the endpoint owners below have detached their listeners) and then the participant.

@@ -48,7 +48,8 @@ class ServiceClient {
   ServiceClient(Participant& participant, std::string client_id,
                 const eprosima::fastdds::dds::DataWriterQos& request_qos = RequestWriterQos(),
                 const eprosima::fastdds::dds::DataReaderQos& reply_qos = ReplyReaderQos())
-      : client_id_((ValidateClientId(client_id), std::move(client_id))),
+      : participant_(participant),
+        client_id_((ValidateClientId(client_id), std::move(client_id))),
         requests_(participant, RequestTopicName<Service>(), request_qos),
         replies_(participant,
                  participant.GetFilteredTopic(ReplyTopicName<Service>() + "/" + client_id_,
@@ -63,6 +64,9 @@ class ServiceClient {
   const std::string& client_id() const { return client_id_; }
   // Replies for other clients that got past the content filter (should stay 0).
   std::uint64_t foreign_replies() const { return foreign_replies_.load(); }
+  // With DDS-Security: replies dropped because their writer's participant is not a verified
+  // server identity (OU=server), whatever their payload says (should stay 0).
+  std::uint64_t non_server_replies() const { return non_server_replies_.load(); }
 
   // True once a server's request reader and reply writer are both matched.
   bool WaitForServer(std::chrono::milliseconds timeout) const { return WaitForServers(1, timeout); }
@@ -201,6 +205,7 @@ class ServiceClient {
       foreign_replies_.fetch_add(1);
       return;
     }
+    if (participant_.secured() && !FromAServer(info)) return;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       auto it = pending_.find(reply.request_id());
@@ -211,6 +216,31 @@ class ServiceClient {
     arrived_.notify_all();
   }
 
+  // With DDS-Security, whether the reply `info` describes was written by a server identity: the
+  // writer's participant (the GUID prefix of SampleInfo::publication_handle, bound to its
+  // certificate by the handshake) must have a verified subject with OU=server. Access control
+  // already lets only the server role write reply topics; this also refuses an identity of the
+  // same CA whose permissions were (mis)issued to grant them. A writer whose identity is not
+  // known yet is dropped without a word (the resend brings the server's reply again); any other
+  // is reported once.
+  bool FromAServer(const eprosima::fastdds::dds::SampleInfo& info) {
+    const PeerIdentity peer = participant_.Peer(info.publication_handle);
+    if (!peer.announced) return false;
+    if (HasRole(peer, "server")) return true;
+    non_server_replies_.fetch_add(1);
+    if (!reported_non_server_.exchange(true)) {
+      std::cerr << "colocate: a '" << ReplyTopicName<Service>() << "' reply for client '"
+                << client_id_ << "' from "
+                << (peer.subject.empty()
+                        ? "a participant whose identity is not verified (" + peer.refusal + ")"
+                        : "'" + peer.subject + "'")
+                << ", which is not a server identity (OU=server), was dropped (reported once)"
+                << std::endl;
+    }
+    return false;
+  }
+
+  Participant& participant_;
   std::string client_id_;
   std::mutex mutex_;
   std::condition_variable arrived_;
@@ -218,6 +248,8 @@ class ServiceClient {
   std::random_device random_ids_;  // guarded by mutex_
   std::map<std::uint64_t, Pending> pending_;
   std::atomic<std::uint64_t> foreign_replies_{0};
+  std::atomic<std::uint64_t> non_server_replies_{0};
+  std::atomic<bool> reported_non_server_{false};
   // Declared last: destroyed first, so no callback runs into destroyed members.
   Writer<typename Service::RequestType> requests_;
   Reader<typename Service::ReplyType> replies_;

@@ -5,10 +5,13 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <cstdlib>
 #include <deque>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -216,6 +219,108 @@ TEST(RequestReply, RequestIdsAreRandomAndAnExplicitIdIsKept) {
   EXPECT_EQ(consecutive, 0);
   EXPECT_GT(*ids.rbegin(), std::uint64_t{1} << 40);  // not a small counter
   EXPECT_EQ(a.Send(SolveRequest(), 4242), 4242u);
+}
+
+// With DDS-Security a client takes a reply only from a server identity (OU=server), by the
+// verified subject of the writer's participant (SampleInfo::publication_handle's GUID prefix),
+// never by the payload. An identity of the same CA whose permissions were issued to write the
+// reply topic (a recorder, mallory, its grant edited and re-signed with the CA key) forges an
+// ack of 5300 stored samples for a real, pending ingest request (its client id, request id and
+// related sample identity), as the fake acks did: the client drops it, says so once,
+// and takes the real server's ack.
+TEST(RequestReply, WithSecurityOnlyAServerIdentitysReplyIsAccepted) {
+  namespace fs = std::filesystem;
+  const fs::path root =
+      fs::temp_directory_path() / ("colocate-rr-sec-" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  struct RemoveAtEnd {
+    fs::path path;
+    ~RemoveAtEnd() { fs::remove_all(path); }
+  } remove_at_end{root};
+  const std::string pki = (root / "pki").string();
+  const auto sh = [](const std::string& command) {
+    return std::system((command + " > /dev/null 2>&1").c_str());
+  };
+  ASSERT_EQ(sh("'" COLOCATE_DEPLOY_DIR "/pki.sh' '" + pki +
+               "' server:server recorder:recorder mallory:recorder"),
+            0);
+  const std::string xml = pki + "/mallory/permissions.xml";
+  ASSERT_EQ(sh("sed -i 's|<topic>rq/IngestRequest</topic>|&<topic>rr/IngestReply</topic>|' '" +
+               xml + "' && grep -q '</topic><topic>rr/IngestReply</topic>' '" + xml +
+               "' && openssl smime -sign -text -in '" + xml + "' -out '" + pki +
+               "/mallory/permissions.p7s' -signer '" + pki + "/ca/ca.cert.pem' -inkey '" + pki +
+               "/ca/ca.key.pem'"),
+            0);
+  const int domain = testing::TestDomainId();
+  const auto options = [&](const std::string& name) {
+    ParticipantOptions o = testing::TestParticipantOptions(domain, name);
+    o.security_identity_dir = pki + "/" + name;
+    return o;
+  };
+  Participant server_participant(options("server"));
+  Participant client_participant(options("recorder"));
+  Participant mallory(options("mallory"));
+  std::mutex mutex;
+  std::condition_variable arrived;
+  std::optional<RequestContext> request;
+  ServiceServer<IngestService> server(server_participant,
+                                      [&](const MeasurementBatch&, const RequestContext& c) {
+                                        std::lock_guard<std::mutex> lock(mutex);
+                                        request = c;
+                                        arrived.notify_all();
+                                      });
+  {
+    ServiceClient<IngestService> client(client_participant, MakeClientId("victim"));
+    Writer<IngestService::ReplyType> forger(mallory, ReplyTopicName<IngestService>(),
+                                            ReplyWriterQos());
+    ASSERT_TRUE(client.WaitForServer(20s));
+    ASSERT_TRUE(forger.WaitForReaders(1, 20s));  // the client's reply reader
+    MeasurementBatch batch;
+    batch.header().session("s");
+    batch.header().workbench("bench-1");
+    const std::uint64_t id = client.Send(batch);
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      ASSERT_TRUE(arrived.wait_for(lock, 10s, [&] { return request.has_value(); }));
+    }
+    IngestAck forged;
+    forged.client_id(client.client_id());
+    forged.request_id(id);
+    forged.session("s");
+    forged.status(STATUS_OK);
+    forged.message("forged");
+    forged.stored_count(5300);
+    eprosima::fastrtps::rtps::WriteParams params;
+    params.related_sample_identity(request->identity);
+    ::testing::internal::CaptureStderr();
+    forger.Write(forged, params);
+    ASSERT_TRUE(forger.WaitForAcknowledgments(10s));
+    for (int i = 0; i < 100 && client.non_server_replies() == 0; ++i)
+      std::this_thread::sleep_for(20ms);
+    EXPECT_EQ(client.non_server_replies(), 1u);
+    IngestAck real;
+    real.session("s");
+    real.status(STATUS_OK);
+    real.message("real");
+    server.SendReply(*request, real);
+    const std::optional<IngestAck> reply = client.Wait(id, 10s);
+    ASSERT_TRUE(reply.has_value());
+    EXPECT_EQ(reply->message(), "real");
+    EXPECT_EQ(reply->stored_count(), 0u);
+    // Again: dropped and counted, not reported a second time.
+    forger.Write(forged, params);
+    ASSERT_TRUE(forger.WaitForAcknowledgments(10s));
+    for (int i = 0; i < 100 && client.non_server_replies() < 2; ++i)
+      std::this_thread::sleep_for(20ms);
+    EXPECT_EQ(client.non_server_replies(), 2u);
+    const std::string log = ::testing::internal::GetCapturedStderr();
+    const std::string said =
+        "a 'rr/IngestReply' reply for client '" + client.client_id() +
+        "' from 'CN=mallory,OU=recorder,O=Colocate', which is not a server identity (OU=server), "
+        "was dropped (reported once)";
+    EXPECT_NE(log.find(said), std::string::npos) << log;
+    EXPECT_EQ(log.find(said, log.find(said) + 1), std::string::npos) << log;
+  }
 }
 
 }  // namespace
