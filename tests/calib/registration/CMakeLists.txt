@@ -17,3 +17,6 @@ target_link_libraries(chained_screen_uncertainty_test PRIVATE colocate_calib_reg
 colocate_add_test(chained_world_uncertainty_test chained_world_uncertainty_test.cpp)
 target_link_libraries(chained_world_uncertainty_test PRIVATE colocate_calib_registration
                       colocate_calib_phantom colocate_sim_workbench)
+colocate_add_test(chained_pivot_uncertainty_test chained_pivot_uncertainty_test.cpp)
+target_link_libraries(chained_pivot_uncertainty_test PRIVATE colocate_calib_registration
+                      colocate_calib_tracker colocate_sim_workbench colocate_sim_raw_link)
