@@ -13,6 +13,7 @@ add_library(colocate_storage
   export.cpp
   maintenance.cpp
   measurement_rows.cpp
+  profile.cpp
   reader.cpp
   schema.cpp
   sqlite.cpp

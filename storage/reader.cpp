@@ -1,6 +1,7 @@
 #include "storage/reader.hpp"
 
 #include <map>
+#include <set>
 #include <stdexcept>
 
 #include "storage/errors.hpp"
@@ -36,21 +37,6 @@ Json ParseStoredJson(const std::string& text, std::int64_t id, const char* colum
   }
 }
 
-// Precedence of a scope in the profile fallback chain (lower wins).
-int Precedence(Scope scope) {
-  switch (scope) {
-    case Scope::kUserApplication:
-      return 0;
-    case Scope::kUser:
-      return 1;
-    case Scope::kApplication:
-      return 2;
-    case Scope::kDevice:
-      return 3;
-  }
-  return 4;
-}
-
 // Ends every statement a public method used, so a Reader outside a snapshot never keeps an
 // implicit read transaction (and with it an old view of the data) open between calls.
 struct Finish {
@@ -60,38 +46,6 @@ struct Finish {
 
 }  // namespace
 
-Profile ComposeProfile(std::string user, std::optional<std::string> application,
-                       const std::vector<const ResultRecord*>& candidates) {
-  // Best candidate per (kind, eye); eye -1 none, 0 left, 1 right, so the map orders entries.
-  std::map<std::pair<int, int>, const ResultRecord*> best;
-  for (const ResultRecord* r : candidates) {
-    const std::pair<int, int> key{static_cast<int>(r->slot.kind),
-                                  r->slot.eye ? static_cast<int>(*r->slot.eye) : -1};
-    const auto it = best.find(key);
-    if (it != best.end()) {
-      const int have = Precedence(it->second->slot.scope), candidate = Precedence(r->slot.scope);
-      if (candidate > have) continue;
-      if (candidate == have) {
-        throw std::invalid_argument(std::string("profile: two device defaults for ") +
-                                    ToString(r->slot.kind) + " (" + it->second->slot.workbench +
-                                    "/" + it->second->slot.device + " and " + r->slot.workbench +
-                                    "/" + r->slot.device + "); name the workbench");
-      }
-    }
-    best[key] = r;
-  }
-  Profile profile{std::move(user), std::move(application), {}};
-  for (const auto& [key, r] : best) profile.entries.push_back(ProfileEntry{*r, r->slot.scope});
-  return profile;
-}
-
-const ProfileEntry* Profile::Find(ResultKind kind, std::optional<Eye> eye) const {
-  for (const auto& entry : entries) {
-    if (entry.result.slot.kind == kind && entry.result.slot.eye == eye) return &entry;
-  }
-  return nullptr;
-}
-
 struct Reader::Impl {
   Connection db;
   int version;
@@ -100,8 +54,9 @@ struct Reader::Impl {
                     "SELECT at_us, result_ids_json, previous_result_id, outcome_json FROM "
                     "request_log WHERE requester = ?1 AND request_id = ?2 AND service = ?3"};
   Statement result_sessions{db,
-                            "SELECT s.name FROM result_sessions rs JOIN sessions s ON "
-                            "s.id = rs.session_id WHERE rs.result_id = ?1 ORDER BY s.id"};
+                            "SELECT s.name, d.name FROM result_sessions rs JOIN sessions s ON "
+                            "s.id = rs.session_id JOIN devices d ON d.id = s.device_id "
+                            "WHERE rs.result_id = ?1 ORDER BY s.id"};
   Statement result_inputs{
       db, "SELECT input_kind, input_result_id FROM result_inputs WHERE result_id = ?1"};
   // Whether any upstream result, direct or through the inputs' own inputs, is no longer active:
@@ -211,15 +166,22 @@ struct Reader::Impl {
     return r;
   }
 
-  // Reads every row of a result query, then fills in the source sessions, the inputs and
-  // whether any input is no longer active (stale).
+  // Reads every row of a result query, then fills in the source sessions (and a hotspot's tool,
+  // the device they were recorded with), the inputs and whether any input is no longer active
+  // (stale).
   std::vector<ResultRecord> ReadResults(Statement& s) {
     std::vector<ResultRecord> results;
     while (s.Step()) results.push_back(ReadResult(s));
     for (auto& r : results) {
       result_sessions.Reset();
       result_sessions.Bind(1, r.id);
-      while (result_sessions.Step()) r.source_sessions.push_back(result_sessions.Text(0));
+      std::set<std::string> session_devices;
+      while (result_sessions.Step()) {
+        r.source_sessions.push_back(result_sessions.Text(0));
+        session_devices.insert(result_sessions.Text(1));
+      }
+      const bool hotspot = r.slot.kind == ResultKind::kPivot || r.slot.kind == ResultKind::kTouch;
+      if (hotspot && session_devices.size() == 1) r.tool = *session_devices.begin();
       result_inputs.Reset();
       result_inputs.Bind(1, r.id);
       while (result_inputs.Step()) {

@@ -67,7 +67,17 @@ struct ResultRecord {
   // longer active (an upstream stage was re-calibrated or rolled back since), so this result was
   // computed with a superseded one, directly or through a stage that was.
   bool stale = false;
+  // Derived when read, never stored: the device a pivot or touch result's source sessions were
+  // recorded with, when they all name one ("" otherwise, and for other kinds). HotspotTool reads
+  // it: it is the tool a user's or an application's hotspot belongs to.
+  std::string tool;
 };
+
+// The tool a pivot or touch result's hotspot belongs to (HotspotMsg.tool): the slot's device for
+// a device result; for a user's or an application's, the device its sessions were recorded with
+// (ResultRecord::tool), or "stylus" when that is not one device (a result stored without
+// sessions, or one pooling sessions of several devices, which a user or application scope may).
+std::string HotspotTool(const ResultRecord& r);
 
 // One administrator change (store, activate, rollback, retire), as the audit log keeps it.
 struct AuditEntry {
@@ -123,15 +133,17 @@ struct HistoryPage {
 };
 
 // Profile lookup: a user's active parameters for an application on a workbench. For every
-// (kind, eye) slot the first active result of this chain is taken:
+// slot, (kind, eye) and for pivot and touch (kind, tool) (HotspotTool: one hotspot per tool, so
+// a workbench with two trackers gives two), the first active result of this chain is taken:
 //   1. scope user+application (this user, this application),
 //   2. scope user (this user, application-independent),
 //   3. scope application (this application's default),
 //   4. scope device (a device of the workbench: the workbench default).
 // An unknown or absent application skips 1 and 3. View results are looked up per eye, so a user
 // with only the left eye calibrated gets that eye (and the right eye only from a default, if one
-// exists). Without a workbench, device defaults of every workbench are used, and two workbenches
-// with a default for the same slot is an error asking for the workbench.
+// exists); a user's pivot for one tool outranks that tool's default only. Without a workbench,
+// device defaults of every workbench are used, and two workbenches with a default for the same
+// slot (and no result higher in the chain for it) is an error asking for the workbench.
 struct ProfileQuery {
   std::string user;
   std::optional<std::string> application;
@@ -146,17 +158,23 @@ struct ProfileEntry {
 struct Profile {
   std::string user;
   std::optional<std::string> application;
-  std::vector<ProfileEntry> entries;  // ordered by kind, then eye (none, left, right)
+  // Ordered by kind, then eye (none, left, right), then a hotspot's tool (by name).
+  std::vector<ProfileEntry> entries;
 
-  // The entry for a slot, or nullptr.
+  // The entry for a slot, or nullptr. A pivot or touch kind: the entry of the first tool by name
+  // (FindHotspot names the tool).
   const ProfileEntry* Find(ResultKind kind, std::optional<Eye> eye = std::nullopt) const;
+  // The pivot or touch entry of `tool` (HotspotTool), or nullptr.
+  const ProfileEntry* FindHotspot(ResultKind kind, const std::string& tool) const;
 };
 
 // The profile of `user` ("" for an application's defaults alone) for `application` (nullopt:
-// application-independent) made of `candidates`, active results of any scope: for every
-// (kind, eye) slot the one of highest precedence in ProfileQuery's chain. Candidates of another
-// user or application are the caller's to leave out. Throws std::invalid_argument for two
-// candidates of one slot at the same level (two device defaults: name the workbench).
+// application-independent) made of `candidates`, active results of any scope, in any order: for
+// every slot ((kind, eye); (kind, tool) for pivot and touch) the one of highest precedence in
+// ProfileQuery's chain. Candidates of another user or application are the caller's to leave
+// out. Throws std::invalid_argument for two candidates of one slot at its highest level present
+// (two device defaults of one tool on two workbenches: name the workbench); candidates outranked
+// in their slot never conflict.
 // Reader::ActiveProfile is this over the database's active results.
 Profile ComposeProfile(std::string user, std::optional<std::string> application,
                        const std::vector<const ResultRecord*>& candidates);

@@ -78,7 +78,7 @@ struct Profile {
   std::optional<EyeOffset> right_eye;
   std::optional<Eigen::Isometry3d> X_receiver_head;  // head frame H in the head receiver frame
   std::optional<double> eye_separation_mm;
-  std::vector<Hotspot> hotspots;
+  std::vector<Hotspot> hotspots;  // one per (method, tool): pivot before touch, each by tool
   std::optional<LocalFrame> world_frame;
   std::vector<ResultRef> results;
   // The predicted colocation error, or why there is none (predicted_colocation_missing: e.g.
@@ -104,7 +104,9 @@ struct Profile {
   std::int64_t revision = 0;
   std::int64_t updated_us = 0;
 
-  // The hotspot of `tool`, or nullptr.
+  // The hotspot of `tool`, or nullptr. A profile holds at most one hotspot per (method, tool),
+  // ordered by method then tool (the server's order, kept by ComposeProfile): a tool with both
+  // gives its pivot hotspot, a tool with one its touch hotspot.
   const Hotspot* FindHotspot(const std::string& tool) const;
   // A few lines for people: eyes, separation, hotspots, world frame, revision.
   std::string ToString() const;

@@ -1,29 +1,61 @@
 #include "clients/lib/profile_composition.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
+#include <string>
+#include <tuple>
 
 namespace colocate::client {
 namespace {
 
-bool SameSlot(const ResultRef& a, const ResultRef& b) { return a.kind == b.kind && a.eye == b.eye; }
+bool IsHotspot(ResultKindCode kind) { return kind == RESULT_PIVOT || kind == RESULT_TOUCH; }
 
-const ResultRef* SlotOf(const Profile& profile, const ResultRef& slot) {
-  for (const ResultRef& ref : profile.results) {
-    if (SameSlot(ref, slot)) return &ref;
+// A slot of a profile: (kind, eye), and for pivot and touch (kind, tool), as storage composes
+// (storage::ComposeProfile: one hotspot per tool).
+struct Slot {
+  ResultKindCode kind = RESULT_VIEW;
+  std::optional<EyeCode> eye;
+  std::string tool;
+  bool operator==(const Slot& o) const { return kind == o.kind && eye == o.eye && tool == o.tool; }
+};
+
+// The hotspot a pivot or touch reference of `profile` names (by result id), or nullptr.
+const Hotspot* HotspotOf(const Profile& profile, const ResultRef& ref) {
+  for (const Hotspot& h : profile.hotspots) {
+    if (h.method == ref.kind && h.result_id == ref.result_id) return &h;
   }
   return nullptr;
 }
 
-// Moves the payload of `slot` (its eye, head frame, hotspot or world frame) from `from` to `to`,
-// replacing what `to` held for that slot.
-void TakeSlot(Profile& to, const Profile& from, const ResultRef& slot) {
-  switch (slot.kind) {
+// A hotspot reference without its hotspot (no server publishes one) has tool "".
+Slot SlotOf(const Profile& profile, const ResultRef& ref) {
+  Slot slot{ref.kind, ref.eye, {}};
+  if (IsHotspot(ref.kind)) {
+    if (const Hotspot* h = HotspotOf(profile, ref)) slot.tool = h->tool;
+  }
+  return slot;
+}
+
+// The index in profile.results of the reference filling `slot`, or -1.
+int FindSlot(const Profile& profile, const Slot& slot) {
+  for (std::size_t i = 0; i < profile.results.size(); ++i) {
+    if (SlotOf(profile, profile.results[i]) == slot) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+// Moves the payload of `ref` (its eye, head frame, hotspot or world frame) from `from` to `to`,
+// replacing what `to` held for that slot (for a hotspot: that tool's of that method only).
+void TakeSlot(Profile& to, const Profile& from, const ResultRef& ref) {
+  const Slot slot = SlotOf(from, ref);
+  const int have = FindSlot(to, slot);  // before the hotspots change
+  switch (ref.kind) {
     case RESULT_VIEW:
-      if (!slot.eye) {
+      if (!ref.eye) {
         to.X_receiver_head = from.X_receiver_head;
         to.eye_separation_mm = from.eye_separation_mm;
-      } else if (*slot.eye == EYE_LEFT) {
+      } else if (*ref.eye == EYE_LEFT) {
         to.left_eye = from.left_eye;
       } else {
         to.right_eye = from.right_eye;
@@ -32,11 +64,11 @@ void TakeSlot(Profile& to, const Profile& from, const ResultRef& slot) {
     case RESULT_PIVOT:
     case RESULT_TOUCH: {
       to.hotspots.erase(std::remove_if(to.hotspots.begin(), to.hotspots.end(),
-                                       [&](const Hotspot& h) { return h.method == slot.kind; }),
+                                       [&](const Hotspot& h) {
+                                         return h.method == slot.kind && h.tool == slot.tool;
+                                       }),
                         to.hotspots.end());
-      for (const Hotspot& h : from.hotspots) {
-        if (h.method == slot.kind) to.hotspots.push_back(h);
-      }
+      if (const Hotspot* h = HotspotOf(from, ref)) to.hotspots.push_back(*h);
       break;
     }
     case RESULT_WORLD:
@@ -45,12 +77,10 @@ void TakeSlot(Profile& to, const Profile& from, const ResultRef& slot) {
     default:
       break;  // device kinds: listed in `results` only, and the same in both keys
   }
-  const auto it = std::find_if(to.results.begin(), to.results.end(),
-                               [&](const ResultRef& r) { return SameSlot(r, slot); });
-  if (it != to.results.end()) {
-    *it = slot;
+  if (have >= 0) {
+    to.results[static_cast<std::size_t>(have)] = ref;
   } else {
-    to.results.push_back(slot);
+    to.results.push_back(ref);
   }
 }
 
@@ -74,8 +104,12 @@ Profile ComposeProfile(const Profile& own, const Profile* defaults,
   }
   for (const ResultRef& ref : defaults->results) {
     if (ref.source != SCOPE_APPLICATION) continue;  // device results: the same in both keys
-    const ResultRef* mine = SlotOf(own, ref);
-    if (mine != nullptr && mine->source != SCOPE_DEVICE) continue;  // the user's own wins
+    // Slot by slot, a hotspot's slot being its tool's: an application's pivot for one tool
+    // outranks that tool's device default only, and the user's own for that tool outranks it.
+    const int mine = FindSlot(own, SlotOf(*defaults, ref));
+    if (mine >= 0 && own.results[static_cast<std::size_t>(mine)].source != SCOPE_DEVICE) {
+      continue;  // the user's own wins
+    }
     if (ref.kind == RESULT_VIEW) {
       // A view result belongs to a user (the server refuses an application's), so the
       // prediction, made of the view and device results, is the user's: none is taken over.
@@ -85,14 +119,20 @@ Profile ComposeProfile(const Profile& own, const Profile* defaults,
     }
     TakeSlot(out, *defaults, ref);
   }
-  // The server's order: results by kind then eye, hotspots in result order (pivot, then
-  // touch), so that FindHotspot picks the same tip as from a pair's own key.
-  auto eye_rank = [](const ResultRef& r) { return r.eye ? static_cast<int>(*r.eye) : -1; };
-  std::sort(out.results.begin(), out.results.end(), [&](const ResultRef& a, const ResultRef& b) {
-    return a.kind != b.kind ? a.kind < b.kind : eye_rank(a) < eye_rank(b);
-  });
+  // The server's order: results by kind, eye, then a hotspot's tool; hotspots in result order
+  // (pivot, then touch; each by tool), so that FindHotspot picks the same tip as from a pair's
+  // own key.
+  auto rank = [&](const ResultRef& r) {
+    const Slot slot = SlotOf(out, r);
+    return std::make_tuple(static_cast<int>(slot.kind), slot.eye ? static_cast<int>(*slot.eye) : -1,
+                           slot.tool);
+  };
+  std::sort(out.results.begin(), out.results.end(),
+            [&](const ResultRef& a, const ResultRef& b) { return rank(a) < rank(b); });
   std::stable_sort(out.hotspots.begin(), out.hotspots.end(),
-                   [](const Hotspot& a, const Hotspot& b) { return a.method < b.method; });
+                   [](const Hotspot& a, const Hotspot& b) {
+                     return std::tie(a.method, a.tool) < std::tie(b.method, b.tool);
+                   });
   out.defaults_revision = defaults->revision;
   out.revision = std::max(own.revision, defaults->revision);
   out.updated_us = std::max(own.updated_us, defaults->updated_us);

@@ -46,15 +46,16 @@ void SetHeadFrame(const storage::ResultRecord& record, UserProfile& profile) {
 }
 
 // A pivot (PivotCalibrationToJson: tip_offset_mm) or touch (TouchHotspotToJson:
-// hotspot_offset_mm) result. The tool is the result's device, or "stylus" when the result
-// belongs to a user or an application.
+// hotspot_offset_mm) result. The tool is storage::HotspotTool: the result's device, or for a
+// user's or an application's result the device its sessions were recorded with ("stylus" when
+// unknown); a profile holds one hotspot per (method, tool).
 HotspotMsg HotspotFrom(const storage::ResultRecord& record) {
   const bool pivot = record.slot.kind == storage::ResultKind::kPivot;
   const std::string key = pivot ? "tip_offset_mm" : "hotspot_offset_mm";
   const std::string stddev_key = pivot ? "tip_offset_stddev_mm" : "hotspot_offset_stddev_mm";
   return ParseEstimate(record, [&](const estimates::Json& j, const std::string& where) {
     HotspotMsg msg;
-    msg.tool(record.slot.scope == storage::Scope::kDevice ? record.slot.device : "stylus");
+    msg.tool(storage::HotspotTool(record));
     msg.method(pivot ? RESULT_PIVOT : RESULT_TOUCH);
     msg.p_receiver_tip_mm(ToArray(estimates::RequireVector3(j, key, where)));
     if (j.contains(stddev_key))

@@ -18,7 +18,7 @@ namespace colocate::server {
 // The profile of `profile.user` for `profile.application` (empty key when none) on
 // `workbench`, with every slot of storage's fallback chain: eye offsets (one eye may be absent),
 // head frame and eye separation (the eye-less view result), hotspots (pivot and touch results;
-// tool = the result's device, or "stylus" for user/application scopes), the world frame, and a
+// tool = storage::HotspotTool, one per (method, tool)), the world frame, and a
 // ResultRefMsg for every entry (device-state kinds included), and the predicted colocation
 // error (PredictedColocationFor). revision and updated_us are set
 // by the caller's arguments. Estimate forms (idl/estimates): eye = EyeCalibrationToJson

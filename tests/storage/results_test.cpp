@@ -1,6 +1,8 @@
 // Results: activation, rollback, the audit log, profile fallback and history queries.
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include "storage/reader.hpp"
 #include "storage/store.hpp"
 #include "tests/storage/storage_test_support.hpp"
@@ -315,6 +317,78 @@ TEST_F(ResultsTest, ActiveDeviceResultsIgnoreHowManyUserResultsCameLater) {
   ASSERT_EQ(device.size(), 1u);
   EXPECT_EQ(device.front().id, phantom);
   EXPECT_TRUE(reader.ActiveDeviceResults("bench-2").empty());
+}
+
+// One hotspot per tool (issue 13, audit): a second tracker with its own device pivot made every
+// profile on the workbench fail ("two device defaults for pivot (bench-1/tracker-1 and
+// bench-1/tracker-2); name the workbench"), even alice's whose own pivot outranked both.
+TEST_F(ResultsTest, TwoTrackersWithDevicePivotsGiveTwoHotspotsAndAUsersPivotOutranksItsToolsOnly) {
+  store_.AddDevice("bench-1", DeviceKind::kTracker, "tracker-2");
+  store_.AddUser("alice");
+  store_.AddUser("bob");
+  const auto pivot_1 =
+      store_.StoreResult(Result(DeviceSlot(ResultKind::kPivot, "tracker-1"), 150), "lab");
+  const auto pivot_2 =
+      store_.StoreResult(Result(DeviceSlot(ResultKind::kPivot, "tracker-2"), 160), "lab");
+  // alice pivoted the tool of tracker-2: her result's tool is her session's device.
+  SessionSpec spec = Spec("alice-pivot", MeasurementKind::kPivot, "tracker-2");
+  spec.user = "alice";
+  store_.OpenSession(spec);
+  ResultRecord own = Result(UserSlot(ResultKind::kPivot, "alice"), 170);
+  own.source_sessions = {"alice-pivot"};
+  const auto alice_pivot = store_.StoreResult(own, "lab");
+
+  Reader reader(path_);
+  auto hotspots = [](const Profile& p) {
+    std::vector<std::tuple<std::string, std::int64_t, Scope>> out;
+    for (const ProfileEntry& e : p.entries) {
+      if (e.result.slot.kind == ResultKind::kPivot) {
+        out.emplace_back(HotspotTool(e.result), e.result.id, e.source);
+      }
+    }
+    return out;
+  };
+  using Hotspots = std::vector<std::tuple<std::string, std::int64_t, Scope>>;
+  // bob has no pivot of his own: both tools' defaults, by tool name.
+  EXPECT_EQ(
+      hotspots(reader.ActiveProfile({"bob", std::nullopt, "bench-1"})),
+      (Hotspots{{"tracker-1", pivot_1, Scope::kDevice}, {"tracker-2", pivot_2, Scope::kDevice}}));
+  // alice's own pivot replaces tracker-2's default only.
+  const Profile alice = reader.ActiveProfile({"alice", std::nullopt, "bench-1"});
+  EXPECT_EQ(hotspots(alice), (Hotspots{{"tracker-1", pivot_1, Scope::kDevice},
+                                       {"tracker-2", alice_pivot, Scope::kUser}}));
+  ASSERT_NE(alice.FindHotspot(ResultKind::kPivot, "tracker-2"), nullptr);
+  EXPECT_EQ(alice.FindHotspot(ResultKind::kPivot, "tracker-2")->result.id, alice_pivot);
+  EXPECT_EQ(alice.FindHotspot(ResultKind::kTouch, "tracker-2"), nullptr);
+
+  // The precedence comes before the conflict check: a second workbench with a default for
+  // tracker-2 makes bob's workbench-less profile ambiguous for that tool, never alice's, whose
+  // own pivot for tracker-2 outranks both defaults.
+  AddWorkbench(store_, "bench-2");
+  store_.AddDevice("bench-2", DeviceKind::kTracker, "tracker-2");
+  ResultSlot other = DeviceSlot(ResultKind::kPivot, "tracker-2");
+  other.workbench = "bench-2";
+  const auto pivot_2_bench_2 = store_.StoreResult(Result(other, 180), "lab");
+  try {
+    reader.ActiveProfile({"bob", std::nullopt, std::nullopt});
+    ADD_FAILURE() << "two workbenches' defaults for tracker-2 were not refused";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("pivot of tool 'tracker-2'"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(
+      hotspots(reader.ActiveProfile({"alice", std::nullopt, std::nullopt})),
+      (Hotspots{{"tracker-1", pivot_1, Scope::kDevice}, {"tracker-2", alice_pivot, Scope::kUser}}));
+  // In any order: the server lists the device results first (StatePublisher).
+  std::vector<ResultRecord> records;
+  for (const auto id : {pivot_1, pivot_2, pivot_2_bench_2, alice_pivot}) {
+    records.push_back(*reader.GetResult(id));
+  }
+  const std::vector<const ResultRecord*> device_first{&records[0], &records[1], &records[2],
+                                                      &records[3]};
+  EXPECT_EQ(
+      hotspots(ComposeProfile("alice", std::nullopt, device_first)),
+      (Hotspots{{"tracker-1", pivot_1, Scope::kDevice}, {"tracker-2", alice_pivot, Scope::kUser}}));
 }
 
 }  // namespace

@@ -142,5 +142,56 @@ TEST(ProfileCompositionTest, KeysOfTheWrongKindAreRefusedByName) {
   EXPECT_THROW(ComposeProfile(own, &not_defaults, "sculpt"), std::invalid_argument);
 }
 
+// One hotspot per tool, as storage composes (issue 13, audit: a workbench with two trackers
+// each with a device pivot). alice's own pivot is for tracker-2's tool; sculpt's defaults hold an
+// application pivot for each tool. Composed slot by slot per tool: tracker-1 gets sculpt's (it
+// outranks that tool's device default), tracker-2 keeps alice's own.
+Hotspot ToolTip(const std::string& tool, ResultKindCode method, double z_mm, std::int64_t id) {
+  Hotspot h = Tip(method, z_mm, id);
+  h.tool = tool;
+  return h;
+}
+
+TEST(ProfileCompositionTest, HotspotsAreComposedPerToolAndAUsersPivotOutranksItsToolsOnly) {
+  Profile own;  // the server's (alice, ""): tracker-1's device pivot, alice's own for tracker-2
+  own.user = "alice";
+  own.hotspots = {ToolTip("tracker-1", RESULT_PIVOT, 150.0, 1),
+                  ToolTip("tracker-2", RESULT_PIVOT, 170.0, 12),
+                  ToolTip("tracker-1", RESULT_TOUCH, 11.0, 13)};
+  own.results = {Ref(RESULT_PIVOT, SCOPE_DEVICE, 1), Ref(RESULT_PIVOT, SCOPE_USER, 12),
+                 Ref(RESULT_TOUCH, SCOPE_USER, 13)};
+  own.revision = 7;
+
+  Profile device_only;  // ("", viewer): the two trackers' device pivots alone
+  device_only.application = "viewer";
+  device_only.hotspots = {ToolTip("tracker-1", RESULT_PIVOT, 150.0, 1),
+                          ToolTip("tracker-2", RESULT_PIVOT, 160.0, 2)};
+  device_only.results = {Ref(RESULT_PIVOT, SCOPE_DEVICE, 1), Ref(RESULT_PIVOT, SCOPE_DEVICE, 2)};
+  const Profile viewer = ComposeProfile(own, &device_only, "viewer");
+  ASSERT_EQ(viewer.hotspots.size(), 3u);  // both tools' pivots, alice's for tracker-2
+  EXPECT_EQ(viewer.FindHotspot("tracker-2")->result_id, 12);
+
+  Profile sculpt;  // ("", sculpt): an application pivot for each tool
+  sculpt.application = "sculpt";
+  sculpt.hotspots = {ToolTip("tracker-1", RESULT_PIVOT, 160.0, 21),
+                     ToolTip("tracker-2", RESULT_PIVOT, 165.0, 22)};
+  sculpt.results = {Ref(RESULT_PIVOT, SCOPE_APPLICATION, 21),
+                    Ref(RESULT_PIVOT, SCOPE_APPLICATION, 22)};
+  sculpt.revision = 9;
+  const Profile p = ComposeProfile(own, &sculpt, "sculpt");
+  // The server's order: pivots by tool, then touch; one per (method, tool).
+  std::vector<std::pair<std::string, std::int64_t>> tips;
+  for (const Hotspot& h : p.hotspots) tips.emplace_back(h.tool, h.result_id);
+  EXPECT_EQ(tips, (std::vector<std::pair<std::string, std::int64_t>>{
+                      {"tracker-1", 21}, {"tracker-2", 12}, {"tracker-1", 13}}));
+  std::vector<std::pair<std::int64_t, ScopeCode>> refs;
+  for (const ResultRef& r : p.results) refs.emplace_back(r.result_id, r.source);
+  EXPECT_EQ(refs, (std::vector<std::pair<std::int64_t, ScopeCode>>{
+                      {21, SCOPE_APPLICATION}, {12, SCOPE_USER}, {13, SCOPE_USER}}));
+  // FindHotspot: a tool's pivot before its touch hotspot.
+  EXPECT_EQ(p.FindHotspot("tracker-1")->result_id, 21);
+  EXPECT_EQ(p.FindHotspot("tracker-2")->result_id, 12);
+}
+
 }  // namespace
 }  // namespace colocate::client

@@ -22,7 +22,7 @@ target_link_libraries(server_bounded_queue_test PRIVATE Threads::Threads)
 #   startup_checks   a second server on one file, a corrupt file, a file it cannot write;
 #   message_bounds   requests bounded by bytes before deserialisation; an oversized one dropped;
 #   two_workbenches  two servers on one domain: only the named workbench's server answers.
-foreach(unit at_most_once startup_checks message_bounds two_workbenches)
+foreach(unit at_most_once startup_checks message_bounds two_trackers two_workbenches)
   colocate_add_test(server_${unit}_test ${unit}_test.cpp
                     ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
   target_include_directories(server_${unit}_test PRIVATE ${PROJECT_SOURCE_DIR})

@@ -139,7 +139,9 @@ TEST_F(SolvePublishTest, ProfileCarriesEyesHeadHotspotsAndWorldFrame) {
   const Eigen::Vector3d tip = Vector(pivot.results[0].estimate.at("tip_offset_mm"));
   bool found_pivot = false;
   for (const auto& h : profile.hotspots()) {
-    if (h.tool() != kTracker) continue;
+    // Both hotspots are the tracker's tool: alice's touch through her session's device.
+    EXPECT_EQ(h.tool(), kTracker);
+    if (h.method() != RESULT_PIVOT) continue;
     found_pivot = true;
     const auto& p = h.p_receiver_tip_mm();
     EXPECT_LT((Eigen::Vector3d(p[0], p[1], p[2]) - tip).norm(), 1e-9);
