@@ -2,10 +2,13 @@
 
 #include <fcntl.h>
 #include <sqlite3.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <thread>
@@ -60,6 +63,39 @@ void SyncPath(const std::string& path, int flags) {
   if (rc != 0) throw StorageError(path + ": fsync failed");
 }
 
+// What a path is, for a refusal ("a directory", "a FIFO (named pipe)", ...).
+const char* KindOf(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISLNK(mode)) return "a symbolic link";
+  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+// A backup is renamed into place, which would replace whatever `destination` is: a device
+// (`--out /dev/null` as root replaced the device with a regular file), a FIFO, a symbolic link
+// (the link, not what it points at) or an empty directory. Only a regular file or nothing is
+// replaced; anything else is refused and left as it is. A link is not followed: name the file.
+void RequireReplaceable(const std::string& destination) {
+  struct stat info {};
+  if (::lstat(destination.c_str(), &info) != 0) {
+    if (errno == ENOENT) return;
+    throw std::invalid_argument("backup: the copy '" + destination +
+                                "' cannot be examined: " + std::strerror(errno));
+  }
+  if (S_ISREG(info.st_mode)) return;
+  if (S_ISLNK(info.st_mode)) {
+    throw std::invalid_argument("backup: the copy '" + destination +
+                                "' is a symbolic link; a backup replaces a regular file only and "
+                                "does not follow links: name the file itself");
+  }
+  throw std::invalid_argument("backup: the copy '" + destination + "' is " + KindOf(info.st_mode) +
+                              ", not a regular file; a backup replaces a regular file only, "
+                              "and it is left as it is");
+}
+
 }  // namespace
 
 CheckReport CheckDatabase(const std::string& path) {
@@ -104,6 +140,7 @@ CheckReport CheckDatabase(const std::string& path) {
 
 void BackupDatabase(const std::string& source, const std::string& destination) {
   RequireFile(source);
+  RequireReplaceable(destination);
   std::error_code error;
   if (std::filesystem::exists(destination, error) &&
       std::filesystem::equivalent(source, destination, error)) {
@@ -135,6 +172,7 @@ void BackupDatabase(const std::string& source, const std::string& destination) {
       }
     }
     SyncPath(temporary, O_RDONLY);
+    RequireReplaceable(destination);  // again: it may have changed during the copy
     std::filesystem::rename(temporary, destination);
     const auto directory = std::filesystem::absolute(destination).parent_path();
     SyncPath(directory.string(), O_RDONLY | O_DIRECTORY);

@@ -32,7 +32,11 @@ CheckReport CheckDatabase(const std::string& path);
 // Copies a live database to `destination` with SQLite's online backup API: a consistent
 // snapshot, taken without blocking the writer (WAL). The copy is written to a temporary file,
 // checked, converted to a self-contained rollback-journal file, synced and renamed into place,
-// so `destination` is either the old file or a complete copy. Refuses destination == source.
+// so `destination` is either the old file or a complete copy; the file and its directory are
+// fsynced after the rename. Refuses (std::invalid_argument naming the path and what it is)
+// destination == source and a destination that exists and is not a regular file: a symbolic
+// link (not followed), a directory, a FIFO, a device or a socket is left as it is, never
+// replaced by the copy.
 void BackupDatabase(const std::string& source, const std::string& destination);
 
 }  // namespace colocate::storage

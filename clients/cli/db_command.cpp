@@ -122,7 +122,8 @@ int RunBackup(const std::vector<std::string>& argv) {
              "colocate db backup --db FILE --out COPY",
              "Copies the live database FILE to COPY with SQLite's online backup API: a consistent\n"
              "snapshot taken without stopping the server (WAL readers do not block the writer).\n"
-             "The copy is checked, synced and renamed into place: COPY is never half written.",
+             "The copy is checked, synced and renamed into place: COPY is never half written.\n"
+             "COPY must be a regular file or absent: a link, directory, FIFO or device is refused.",
              args)) {
     return 0;
   }

@@ -2,8 +2,12 @@
 #include "storage/maintenance.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <thread>
 
 #include "storage/errors.hpp"
@@ -127,6 +131,63 @@ TEST(MaintenanceTest, ExportHoldsProfilesHistoryAuditAndSessions) {
   EXPECT_EQ(bob["profiles"].size(), 2u);
   EXPECT_THROW(ExportJson(reader, {std::string("nobody"), std::nullopt}), std::invalid_argument);
   EXPECT_EQ(FormatUtc(-1), "1969-12-31T23:59:59.999999Z");
+}
+
+// The backup is renamed into place: it replaces a regular file or nothing, and refuses anything
+// else, leaving it as it was (issue 13: `colocate db backup --out /dev/null` as root replaced the
+// device with a regular file, and a symbolic link was replaced by a regular file).
+TEST(MaintenanceTest, BackupNeverReplacesAFifoALinkOrADirectory) {
+  TempDir dir;
+  const std::string path = dir.File("live.db");
+  {
+    Store store(path);
+    AddWorkbench(store);
+  }
+  auto refused = [&](const std::string& destination, const std::string& what) {
+    try {
+      BackupDatabase(path, destination);
+      ADD_FAILURE() << "a backup to " << what << " was not refused";
+    } catch (const std::invalid_argument& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find("'" + destination + "'"), std::string::npos) << message;
+      EXPECT_NE(message.find(what), std::string::npos) << message;
+    }
+  };
+  auto type_of = [](const std::string& p) { return std::filesystem::symlink_status(p).type(); };
+  using std::filesystem::file_type;
+
+  const std::string fifo = dir.File("copy.fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  refused(fifo, "a FIFO");
+  EXPECT_EQ(type_of(fifo), file_type::fifo);
+
+  const std::string target = dir.File("target.db");
+  { std::ofstream(target) << "keep me"; }
+  const std::string link = dir.File("link.db");
+  std::filesystem::create_symlink(target, link);
+  refused(link, "a symbolic link");
+  EXPECT_EQ(type_of(link), file_type::symlink);
+  EXPECT_EQ(std::filesystem::read_symlink(link), target);
+  std::ifstream kept(target);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(kept), {}), "keep me");
+
+  const std::string directory = dir.File("copies");
+  std::filesystem::create_directory(directory);
+  refused(directory, "a directory");
+  EXPECT_EQ(type_of(directory), file_type::directory);
+  EXPECT_TRUE(std::filesystem::is_empty(directory));
+
+  // Nothing was left behind, and a regular file (here the old copy) is still replaced.
+  for (const auto& entry : std::filesystem::directory_iterator(dir.File(""))) {
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+  }
+  const std::string copy = dir.File("copy.db");
+  { std::ofstream(copy) << "an old copy"; }
+  BackupDatabase(path, copy);
+  EXPECT_EQ(type_of(copy), file_type::regular);
+  EXPECT_TRUE(CheckDatabase(copy).ok());
+  Reader reader(copy);
+  EXPECT_EQ(reader.Devices().size(), 3u);
 }
 
 }  // namespace
