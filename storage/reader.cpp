@@ -232,6 +232,8 @@ Reader::~Reader() = default;
 
 int Reader::schema_version() const { return impl_->version; }
 
+std::int64_t Reader::vm_steps() const { return impl_->db.VmSteps(); }
+
 void Reader::BeginSnapshot() {
   if (impl_->snapshot) throw std::logic_error("Reader::BeginSnapshot: a snapshot is open");
   impl_->snapshot.emplace(impl_->db, Transaction::Kind::kDeferred);

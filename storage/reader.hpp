@@ -37,6 +37,8 @@ class Reader {
   Reader& operator=(const Reader&) = delete;
 
   int schema_version() const;
+  // Connection::VmSteps of this reader's connection: what a test pins the cost of a call with.
+  std::int64_t vm_steps() const;
 
   // Between BeginSnapshot and EndSnapshot every query sees the same committed state (one read
   // transaction); without them each query sees the latest state.

@@ -88,6 +88,15 @@ void Connection::ResetStatements() {
 }
 
 std::int64_t Connection::LastInsertId() const { return sqlite3_last_insert_rowid(db_); }
+
+std::int64_t Connection::VmSteps() const {
+  std::int64_t steps = 0;
+  for (sqlite3_stmt* s = sqlite3_next_stmt(db_, nullptr); s != nullptr;
+       s = sqlite3_next_stmt(db_, s)) {
+    steps += sqlite3_stmt_status(s, SQLITE_STMTSTATUS_VM_STEP, 0);
+  }
+  return steps;
+}
 int Connection::Changes() const { return sqlite3_changes(db_); }
 
 Statement::Statement(Connection& connection, const char* sql) : connection_(connection), sql_(sql) {

@@ -37,6 +37,10 @@ class Connection {
 
   [[noreturn]] void Fail(int code, const std::string& context) const;
   std::int64_t LastInsertId() const;
+  // The virtual machine steps run so far by the statements this connection holds prepared
+  // (sqlite3_stmt_status SQLITE_STMTSTATUS_VM_STEP, summed): the work its queries did,
+  // independent of the machine's speed (a query scanning a session's rows grows with them).
+  std::int64_t VmSteps() const;
   int Changes() const;
   sqlite3* handle() const { return db_; }
   const std::string& path() const { return path_; }

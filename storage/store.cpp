@@ -27,6 +27,11 @@ Store::Durability Store::durability() {
   return detail::ReadDurability(impl_->db);
 }
 
+std::int64_t Store::vm_steps() {
+  std::lock_guard lock(mutex_);
+  return impl_->db.VmSteps();
+}
+
 std::int64_t Store::AddWorkbench(const std::string& name, std::int64_t now_us) {
   std::lock_guard lock(mutex_);
   ValidateName(name, "workbench");

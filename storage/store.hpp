@@ -100,6 +100,9 @@ class Store {
   };
   Durability durability();
 
+  // Connection::VmSteps of the writer's connection: what a test pins the cost of a call with.
+  std::int64_t vm_steps();
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -335,3 +335,48 @@ TEST_F(StoreTest, AStoreIsDurableAcrossReopening) {
 
 }  // namespace
 }  // namespace colocate::storage
+
+namespace colocate::storage {
+namespace {
+
+// Ingest of one session stays linear (issue 13: 10^6 rows took 223 s when every acknowledgement
+// counted the session's rows). What the server runs for each batch (AddDevice, OpenSession,
+// RecordBatch, then Reader::MaxSeq for the acknowledgement's max_durable_seq) must cost the same
+// work at 50,000 stored rows of the session as at 1,000. Counted in SQLite VM steps, not time
+// (deterministic on a shared machine): the count the server used to run adds steps per row,
+// while EXPLAIN QUERY PLAN shows that count as "SEARCH ... USING PRIMARY KEY (session_id=?)",
+// exactly as max(seq), so a plan check could not tell the quadratic ingest from the linear one.
+TEST_F(StoreTest, OneBatchOfIngestCostsTheSameAt1kAnd50kRowsOfItsSession) {
+  const SessionSpec spec = Spec("pivot", MeasurementKind::kPivot, "tracker-1");
+  const std::int64_t session = store_.OpenSession(spec);
+  Reader reader(path_);
+  std::int64_t next = 0;
+  auto sample = [&] { return Sample{session, next, 1000 + next, PivotPose{Pose(next % 50)}}; };
+  auto fill_to = [&](std::int64_t rows) {
+    std::vector<Sample> batch;
+    for (; next < rows; ++next) batch.push_back(sample());
+    store_.RecordBatch(batch);
+  };
+  auto one_batch = [&] {
+    const std::int64_t store_before = store_.vm_steps(), reader_before = reader.vm_steps();
+    std::vector<Sample> batch;
+    for (int k = 0; k < 100; ++k, ++next) batch.push_back(sample());
+    store_.AddDevice("bench-1", DeviceKind::kTracker, "tracker-1");
+    store_.OpenSession(spec);
+    EXPECT_EQ(store_.RecordBatch(batch).stored, 100);
+    EXPECT_EQ(reader.MaxSeq("pivot"), next - 1);
+    return (store_.vm_steps() - store_before) + (reader.vm_steps() - reader_before);
+  };
+  fill_to(1'000);
+  const std::int64_t at_1k = one_batch();
+  fill_to(50'000);
+  const std::int64_t at_50k = one_batch();
+  EXPECT_GT(at_1k, 100);  // the counter counts (at least a step per inserted row)
+  // Flat: within 10 % (a B-tree one level deeper costs no extra VM step; a scan costs 49,000).
+  EXPECT_LE(at_50k, at_1k + at_1k / 10)
+      << "one batch took " << at_1k << " VM steps at 1,000 rows and " << at_50k
+      << " at 50,000: a statement of the ingest path scans the session's rows";
+}
+
+}  // namespace
+}  // namespace colocate::storage
