@@ -11,7 +11,7 @@ target_link_libraries(dds_topics_test PRIVATE colocate_dds)
 add_executable(dds_peer dds_peer.cpp asan_options.cpp)
 target_link_libraries(dds_peer PRIVATE colocate_dds colocate_warnings)
 
-foreach(unit pubsub request_reply participant security peer_identity)
+foreach(unit pubsub endpoint request_reply participant security peer_identity)
   colocate_add_test(dds_${unit}_test ${unit}_test.cpp asan_options.cpp)
   target_link_libraries(dds_${unit}_test PRIVATE colocate_dds)
   add_dependencies(dds_${unit}_test dds_peer)
