@@ -43,6 +43,12 @@ constexpr std::size_t kMaxNameBytes = 1024;
 constexpr std::size_t kMaxTextBytes = 64 * 1024;
 // A JSON member of a result, serialised, is at most kMaxJsonBytes.
 constexpr std::size_t kMaxJsonBytes = 32 * 1024 * 1024;
+// A stored tracker correction node takes up to this many bytes of JSON (a full-precision one;
+// zeros take less; checked by tests/server/solve/solve_test): the solver refuses before fitting
+// a table of more nodes than kMaxJsonBytes holds at that size, and the server publishes
+// no table of more (DeviceState.tracker_correction.nodes; dds::kMaxDeviceStateBytes).
+inline constexpr std::size_t kStoredBytesPerCorrectionNode = 280;
+inline constexpr std::size_t kMaxCorrectionNodes = kMaxJsonBytes / kStoredBytesPerCorrectionNode;
 // A database holds at most kMaxApplications applications: every published profile lists them
 // all (UserProfile.applications, a sequence bounded at this number in idl/colocate.idl; a test
 // of each side checks the edge), so one more would make every profile unpublishable.

@@ -11,9 +11,9 @@ DeviceStateSubscription::DeviceStateSubscription(Connection& connection, std::st
                                                  Callback on_update)
     : workbench_(std::move(workbench)), on_update_(std::move(on_update)) {
   wire::CheckName(workbench_, "workbench");
-  auto* topic = detail::KeyFilteredTopic<DeviceStatePubSubType>(
+  auto* topic = detail::KeyFilteredTopic<dds::DeviceStateType>(
       connection.participant(), dds::kDeviceStateTopic, "workbench", workbench_);
-  reader_ = std::make_unique<dds::Reader<DeviceStatePubSubType>>(
+  reader_ = std::make_unique<dds::Reader<dds::DeviceStateType>>(
       connection.participant(), topic, dds::StateReaderQos(),
       [this](const DeviceState& message, const eprosima::fastdds::dds::SampleInfo&) {
         OnSample(message);

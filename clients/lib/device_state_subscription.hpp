@@ -11,6 +11,7 @@
 #include "clients/lib/connection.hpp"
 #include "clients/lib/device_calibration.hpp"
 #include "idl/colocatePubSubTypes.h"
+#include "idl/dds/topics.hpp"
 #include "idl/dds/endpoint.hpp"
 
 namespace colocate::client {
@@ -53,7 +54,7 @@ class DeviceStateSubscription {
   std::uint64_t rejected_ = 0;
   std::string last_error_;
   // Declared last: destroyed first, so no callback runs into destroyed members.
-  std::unique_ptr<dds::Reader<DeviceStatePubSubType>> reader_;
+  std::unique_ptr<dds::Reader<dds::DeviceStateType>> reader_;
 };
 
 }  // namespace colocate::client

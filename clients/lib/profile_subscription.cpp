@@ -22,10 +22,10 @@ eprosima::fastdds::dds::TopicDescription* ProfileTopic(dds::Participant& partici
                                                        const std::string& application,
                                                        const std::string& workbench) {
   if (application.empty() && workbench.empty()) {
-    return detail::KeyFilteredTopic<UserProfilePubSubType>(participant, dds::kUserProfileTopic,
-                                                           "user", user);
+    return detail::KeyFilteredTopic<dds::UserProfileType>(participant, dds::kUserProfileTopic,
+                                                          "user", user);
   }
-  eprosima::fastdds::dds::TypeSupport type = dds::TypeSupportOf<UserProfilePubSubType>();
+  eprosima::fastdds::dds::TypeSupport type = dds::TypeSupportOf<dds::UserProfileType>();
   for (const std::string* value : {&user, &application, &workbench}) {
     if (value->find('\'') != std::string::npos) {
       return participant.GetTopic(dds::kUserProfileTopic, type);
@@ -61,7 +61,7 @@ ProfileSubscription::ProfileSubscription(Connection& connection, std::string use
   wire::CheckName(user_, "user");
   wire::CheckName(application_, "application", /*allow_empty=*/true);
   wire::CheckName(workbench_, "workbench", /*allow_empty=*/true);
-  reader_ = std::make_unique<dds::Reader<UserProfilePubSubType>>(
+  reader_ = std::make_unique<dds::Reader<dds::UserProfileType>>(
       connection.participant(),
       ProfileTopic(connection.participant(), user_, application_, workbench_),
       dds::StateReaderQos(),

@@ -13,6 +13,7 @@
 #include "clients/lib/profile.hpp"
 #include "idl/colocatePubSubTypes.h"
 #include "idl/dds/endpoint.hpp"
+#include "idl/dds/topics.hpp"
 
 namespace colocate::client {
 
@@ -84,7 +85,7 @@ class ProfileSubscription {
   std::uint64_t rejected_ = 0;
   std::string last_error_;
   // Declared last: destroyed first, so no callback runs into destroyed members.
-  std::unique_ptr<dds::Reader<UserProfilePubSubType>> reader_;
+  std::unique_ptr<dds::Reader<dds::UserProfileType>> reader_;
 };
 
 }  // namespace colocate::client

@@ -65,7 +65,7 @@ CalibrationServer::CalibrationServer(ServerOptions options)
       admin_(options_.max_queued_admin) {
   store_.AddWorkbench(options_.workbench);
   participant_ = std::make_unique<dds::Participant>(options_.participant);
-  status_writer_ = std::make_unique<dds::Writer<ServerStatusPubSubType>>(
+  status_writer_ = std::make_unique<dds::Writer<dds::ServerStatusType>>(
       *participant_, dds::kServerStatusTopic, dds::StateWriterQos());
   PublishStatus(SERVER_STARTING);
   // A new publication epoch per start (a durable write: a read-only database fails here, before

@@ -180,7 +180,7 @@ class CalibrationServer {
   // request readers are destroyed first so no request arrives into a half-destroyed server.
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<StatePublisher> publisher_;
-  std::unique_ptr<dds::Writer<ServerStatusPubSubType>> status_writer_;
+  std::unique_ptr<dds::Writer<dds::ServerStatusType>> status_writer_;
   std::unique_ptr<dds::ServiceServer<dds::IngestService>> ingest_service_;
   std::unique_ptr<dds::ServiceServer<dds::SolveService>> solve_service_;
   std::unique_ptr<dds::ServiceServer<dds::HistoryService>> history_service_;

@@ -11,6 +11,7 @@
 
 #include "calib/visual/colocation_prediction.hpp"
 #include "idl/colocatePubSubTypes.h"
+#include "idl/dds/topics.hpp"
 #include "idl/dds/endpoint.hpp"
 #include "storage/reader.hpp"
 
@@ -71,8 +72,8 @@ class StatePublisher {
   std::string workbench_;
   calib::ColocationGeometry viewing_geometry_;
   storage::Reader reader_;
-  dds::Writer<UserProfilePubSubType> profiles_;
-  dds::Writer<DeviceStatePubSubType> device_;
+  dds::Writer<dds::UserProfileType> profiles_;
+  dds::Writer<dds::DeviceStateType> device_;
   std::map<Key, UserProfile> published_profiles_;  // the newest sample of every key
   std::set<Key> unwritten_profiles_;               // keys whose newest sample a write refused
   std::unique_ptr<DeviceState> published_device_;

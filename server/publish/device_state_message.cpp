@@ -8,6 +8,7 @@
 #include "idl/estimates/tracker_estimates.hpp"
 #include "server/publish/estimate_parsing.hpp"
 #include "server/publish/state_messages.hpp"
+#include "storage/names.hpp"
 
 namespace colocate::server {
 namespace {
@@ -93,6 +94,12 @@ void SetTracker(const storage::ResultRecord& record, DeviceState& state) {
       b.min_mm(ToArray(box.min_mm));
       b.max_mm(ToArray(box.max_mm));
       msg.regions().push_back(b);
+    }
+    // What a client's reader takes (dds::kMaxDeviceStateBytes): a larger table would be dropped.
+    if (table.nodes().size() > storage::kMaxCorrectionNodes) {
+      throw std::runtime_error(where + ".table.nodes: " + std::to_string(table.nodes().size()) +
+                               " nodes, the message carries at most " +
+                               std::to_string(storage::kMaxCorrectionNodes));
     }
     msg.nodes().reserve(table.nodes().size());
     for (const calib::NodeCorrection& node : table.nodes()) {

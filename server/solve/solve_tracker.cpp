@@ -15,8 +15,6 @@
 namespace colocate::server::solve_detail {
 namespace {
 
-constexpr std::size_t kStoredBytesPerNode = 280;  // checked by solve_test
-
 // options_json.regions: [[xmin, ymin, zmin, xmax, ymax, zmax], ...] in the transmitter frame.
 std::vector<calib::Box3> ParseRegions(const JobOptions& options) {
   std::vector<calib::Box3> regions;
@@ -98,7 +96,7 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
   // The stored form takes up to ~260 bytes a node (a full-precision one; zeros take less) (six
   // corrections, support, flag, predicted error); a table that could not be stored is refused
   // before it is fitted (minutes and gigabytes otherwise).
-  table.max_nodes = storage::kMaxJsonBytes / kStoredBytesPerNode;
+  table.max_nodes = storage::kMaxCorrectionNodes;
   calibration_options.holdout_every =
       options.Integer("holdout_every", calibration_options.holdout_every, 0);
   if (calibration_options.holdout_every == 1) {

@@ -31,6 +31,7 @@ struct StatePublisher {
         profiles(participant, dds::kUserProfileTopic, dds::StateWriterQos()),
         devices(participant, dds::kDeviceStateTopic, dds::StateWriterQos()) {}
   dds::Participant participant;
+  // Unbounded writers: they may write what no server would (an oversized profile).
   dds::Writer<UserProfilePubSubType> profiles;
   dds::Writer<DeviceStatePubSubType> devices;
 };
@@ -300,6 +301,31 @@ TEST(ProfileSubscriptionTest, NoPublisherMeansNoProfileWithinTheTimeout) {
   EXPECT_FALSE(subscription.WaitForServer(200ms));
   EXPECT_FALSE(subscription.WaitFor(100ms).has_value());
   EXPECT_THROW(ProfileSubscription(connection, "", "sculpt"), std::invalid_argument);
+}
+
+// A profile above dds::kMaxUserProfileBytes (no server writes one: a peer crafted it) is dropped
+// by the subscription's reader before it is deserialised, without an exception, and a normal
+// profile of the same key arrives after it.
+TEST(ProfileSubscriptionTest, AnOversizedProfileIsDroppedUnreadAndTheNextOneArrives) {
+  const int domain = dds::testing::TestDomainId();
+  StatePublisher publisher(domain);
+  UserProfile oversized = WithLeftEye(testing::ProfileMessage("alice", "", 1), -31.0);
+  oversized.predicted_colocation().missing(std::string(dds::kMaxUserProfileBytes, 'x'));
+  publisher.profiles.Write(oversized);
+
+  Connection connection(TestConnectionOptions(domain));
+  std::atomic<int> updates{0};
+  ProfileSubscription subscription(connection, "alice", "", [&](const Profile&) { ++updates; });
+  ASSERT_TRUE(subscription.WaitForServer(10s)) << "the publisher's writer never matched";
+  const auto early = subscription.WaitFor(2s);
+  EXPECT_FALSE(early.has_value()) << "the oversized profile (revision " << early->revision
+                                  << ") was deserialised and delivered";
+  publisher.profiles.Write(WithLeftEye(testing::ProfileMessage("alice", "", 2), -32.0));
+  const auto profile = subscription.WaitFor(10s);
+  ASSERT_TRUE(profile.has_value()) << "the profile after the oversized one never arrived";
+  EXPECT_EQ(profile->revision, 2);
+  EXPECT_DOUBLE_EQ(profile->left_eye->p_receiver_eye.x(), -32.0);
+  EXPECT_EQ(updates.load(), 1);
 }
 
 TEST(DeviceStateSubscriptionTest, GetsItsWorkbenchOnlyDecodedIntoCalibValues) {

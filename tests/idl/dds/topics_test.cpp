@@ -8,6 +8,7 @@
 #include "idl/dds/type_support.hpp"
 
 #include <cstring>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -77,6 +78,132 @@ TEST(BoundedPubSubTypeTest, AMalformedPayloadIsDroppedWithoutAnException) {
   truncated.length = 12;  // encapsulation, request id, half a client id length
   EXPECT_NO_THROW(ok = type.deserialize(&truncated, &out));
   EXPECT_FALSE(ok);
+}
+
+template <class PubSub>
+std::uint32_t SerializedBytes(const typename PubSub::type& sample) {
+  PubSub type;
+  return type.getSerializedSizeProvider(const_cast<typename PubSub::type*>(&sample))();
+}
+
+// Names and messages at their limits, in 4-byte UTF-8 characters (U+1F600).
+std::string Chars(std::size_t n) {
+  std::string s;
+  for (std::size_t i = 0; i < n; ++i) s += "\xF0\x9F\x98\x80";
+  return s;
+}
+std::string Name() { return Chars(wire::kMaxWireNameChars); }
+std::string Message() { return Chars(wire::kMaxWireMessageChars); }
+
+// The bounds of what a client reads are derived, not guessed: the largest sample the server
+// can write of each type fits (else a legitimate one would be dropped).
+TEST(ClientBoundsTest, TheLargestProfileTheServerCanWriteFits) {
+  UserProfile p;
+  p.user(Name());
+  p.application(Name());
+  p.workbench(Name());
+  for (int i = 0; i < 16; ++i) {
+    HotspotMsg h;
+    h.tool(Name());
+    p.hotspots().push_back(h);
+  }
+  p.results().resize(32);
+  p.applications().assign(storage::kMaxApplications, Name());
+  p.application_defaults().assign(storage::kMaxApplications, Name());
+  p.predicted_colocation().missing(Message());
+  const std::uint32_t bytes = SerializedBytes<UserProfilePubSubType>(p);
+  EXPECT_LE(bytes, kMaxUserProfileBytes);
+  EXPECT_GT(bytes, kMaxUserProfileBytes * 9 / 10) << "the bound is about the largest profile";
+}
+
+TEST(ClientBoundsTest, TheLargestDeviceStateTheServerCanWriteFits) {
+  DeviceState d;
+  d.workbench(Name());
+  d.tracker_correction().regions().resize(64);
+  d.tracker_correction().nodes().resize(storage::kMaxCorrectionNodes);
+  const std::uint32_t bytes = SerializedBytes<DeviceStatePubSubType>(d);
+  EXPECT_LE(bytes, kMaxDeviceStateBytes);
+  EXPECT_GT(bytes, kMaxDeviceStateBytes * 9 / 10);
+}
+
+TEST(ClientBoundsTest, TheLargestStatusAndRepliesFit) {
+  ServerStatus status;
+  status.server_id(Name());
+  status.workbench(Name());
+  status.version(Name());
+  status.database_path(std::string(4096, 'p'));
+  EXPECT_LE(SerializedBytes<ServerStatusPubSubType>(status), kMaxServerStatusBytes);
+
+  IngestAck ack;
+  ack.client_id(Name());
+  ack.session(Name());
+  ack.message(Message());
+  ack.durable_seqs().assign(wire::kMaxBatchSamples, 1);
+  SampleRejection rejection;
+  rejection.message(Message());
+  ack.rejections().assign(wire::kMaxBatchSamples, rejection);
+  EXPECT_LE(SerializedBytes<IngestAckPubSubType>(ack), kMaxIngestAckBytes);
+
+  AdminReply admin;
+  admin.client_id(Name());
+  admin.message(Message());
+  EXPECT_LE(SerializedBytes<AdminReplyPubSubType>(admin), kMaxAdminReplyBytes);
+
+  SolveReply solve;
+  solve.client_id(Name());
+  solve.message(Message());
+  solve.lifecycle_reason(Message());
+  MetricMsg metric;
+  metric.name(Name());
+  solve.metrics().assign(64, metric);
+  solve.warnings().assign(64, Message());
+  solve.estimate_json(std::string(storage::kMaxJsonBytes, '1'));
+  EXPECT_LE(SerializedBytes<SolveReplyPubSubType>(solve), kMaxSolveReplyBytes);
+
+  ResultGetReply result;
+  result.client_id(Name());
+  result.message(Message());
+  result.estimate_json(std::string(storage::kMaxJsonBytes, '1'));
+  result.uncertainty_json(std::string(storage::kMaxJsonBytes, '1'));
+  AuditEntryMsg entry;
+  entry.actor(Message());
+  entry.action(Name());
+  entry.reason(Message());
+  result.audit().assign(wire::kMaxAuditEntries, entry);
+  ResultSummaryMsg summary;
+  summary.source_sessions().assign(32, Name());
+  summary.lifecycle_reason(Message());
+  result.result().push_back(summary);
+  EXPECT_LE(SerializedBytes<ResultGetReplyPubSubType>(result), kMaxResultReplyBytes);
+}
+
+// What a client reads drops an oversized payload (false: Fast DDS discards it) where a server's
+// request type makes it an empty request: a default profile or an OK reply would be taken for
+// real.
+TEST(ClientBoundsTest, AnOversizedPayloadOfATypeAClientReadsIsDropped) {
+  UserProfile p;
+  p.user("alice");
+  p.revision(3);
+  UserProfileType type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&p)());
+  ASSERT_TRUE(type.serialize(&p, &payload));
+  UserProfile out;
+  ASSERT_TRUE(type.deserialize(&payload, &out));
+  EXPECT_EQ(out, p) << "within the bound: the generated deserialiser";
+  payload.length = kMaxUserProfileBytes + 1;  // as if that long
+  out = UserProfile();
+  bool ok = true;
+  EXPECT_NO_THROW(ok = type.deserialize(&payload, &out));
+  EXPECT_FALSE(ok) << "an oversized profile was taken as a sample";
+
+  SolveService::ReplyType solve_type;
+  SolveReply reply;
+  reply.client_id("c");
+  eprosima::fastrtps::rtps::SerializedPayload_t reply_payload(
+      solve_type.getSerializedSizeProvider(&reply)());
+  ASSERT_TRUE(solve_type.serialize(&reply, &reply_payload));
+  reply_payload.length = kMaxSolveReplyBytes + 1;
+  EXPECT_FALSE(solve_type.deserialize(&reply_payload, &reply));
 }
 
 using StableProfileType = StableKeyPubSubType<UserProfilePubSubType>;

@@ -12,6 +12,7 @@
 #include "clients/sim/registration/pivot_simulator.hpp"
 #include "clients/sim/tracker/tracker_sim.hpp"
 #include "idl/estimates/phantom_estimates.hpp"
+#include "storage/names.hpp"
 #include "tests/server/solve/solve_test_support.hpp"
 
 namespace colocate::server::testing {
@@ -464,7 +465,7 @@ TEST_F(TrackerSolveTest, ATableTooLargeToStoreIsRefusedBeforeItIsFitted) {
   ASSERT_FALSE(fine.results.empty()) << fine.message;
   const std::size_t nodes = fine.results[0].estimate.at("table").at("nodes").size();
   ASSERT_GT(nodes, 0u);
-  EXPECT_LT(fine.results[0].estimate.dump().size() / nodes, 280u);  // kStoredBytesPerNode
+  EXPECT_LT(fine.results[0].estimate.dump().size() / nodes, storage::kStoredBytesPerCorrectionNode);
 }
 
 TEST_F(TrackerSolveTest, TightThresholdKeepsACandidateAndBadOptionsAreRefused) {
