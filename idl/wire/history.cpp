@@ -86,6 +86,15 @@ ResultSummaryMsg ToWireSummary(const storage::ResultRecord& record) {
   return msg;
 }
 
+std::int64_t ResultIdFromWire(const ActivateRequest& request) {
+  if (request.result_id() <= 0) {
+    throw WireError("result_id", "must be > 0, got " + std::to_string(request.result_id()));
+  }
+  CheckName(request.actor(), "actor", /*allow_empty=*/true);
+  CheckText(request.reason(), "reason", kMaxWireMessageChars);
+  return request.result_id();
+}
+
 storage::ResultSlot SlotFromWire(const RollbackRequest& request) {
   CheckName(request.client_id(), "client_id");
   CheckName(request.actor(), "actor", /*allow_empty=*/true);

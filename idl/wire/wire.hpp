@@ -112,6 +112,10 @@ ResultSummaryMsg ToWireSummary(const storage::ResultRecord& record);
 // The slot of a rollback request; throws WireError when the fields do not form a valid slot
 // (e.g. scope device without workbench/device, eye for a kind other than view).
 storage::ResultSlot SlotFromWire(const RollbackRequest& request);
+// The result an activate request names; throws WireError naming the field: result_id <= 0,
+// an actor that is not a name (empty allowed), a reason longer than kMaxWireMessageChars or not
+// valid UTF-8.
+std::int64_t ResultIdFromWire(const ActivateRequest& request);
 
 // One stored result whole (service ResultGet).
 struct FullResult {

@@ -11,6 +11,6 @@ add_library(colocate_server_core
 target_include_directories(colocate_server_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(colocate_server_core PRIVATE COLOCATE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(colocate_server_core
-  PUBLIC colocate_dds colocate_wire colocate_server_solve colocate_storage colocate_calib_visual
+  PUBLIC colocate_dds colocate_wire colocate_server_solve colocate_server_solve_request colocate_storage colocate_calib_visual
          Threads::Threads
   PRIVATE colocate_server_publish colocate_warnings)

@@ -184,11 +184,8 @@ AdminReply CalibrationServer::HandleActivate(storage::Reader& reader,
   }
   std::string actor;
   try {
-    if (request.result_id() <= 0) {
-      throw wire::WireError("result_id", "must be > 0, got " + std::to_string(request.result_id()));
-    }
+    wire::ResultIdFromWire(request);
     actor = ActorOf(request.actor(), context);
-    wire::CheckText(request.reason(), "reason", wire::kMaxWireMessageChars);
   } catch (const std::invalid_argument& e) {
     return Error<AdminReply>(STATUS_INVALID_ARGUMENT, e.what());
   }

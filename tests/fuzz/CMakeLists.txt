@@ -17,7 +17,10 @@ target_link_libraries(estimate_parsers_fuzz PRIVATE colocate_estimates)
 colocate_add_fuzzer(device_streams_fuzz device_streams_fuzz.cpp)
 target_link_libraries(device_streams_fuzz PRIVATE colocate_devices_fastrak colocate_devices_phantom)
 colocate_add_fuzzer(wire_messages_fuzz wire_messages_fuzz.cpp)
-target_link_libraries(wire_messages_fuzz PRIVATE colocate_wire colocate_dds)
+# The client's decoders (colocate_client) and the server's solve request check are in one target:
+# tests/ are outside the layering rules, and each side's decoder is linked as it ships.
+target_link_libraries(wire_messages_fuzz PRIVATE colocate_wire colocate_dds colocate_client
+                      colocate_server_solve_request)
 
 add_executable(wire_seeds wire_seeds.cpp)
 target_link_libraries(wire_seeds PRIVATE colocate_dds colocate_warnings)

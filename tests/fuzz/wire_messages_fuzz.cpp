@@ -1,12 +1,22 @@
-// libFuzzer target: the bytes a remote participant sends. The first byte picks a request type;
-// the rest is its CDR payload, deserialised by the same bounded PubSubType the server's readers
-// use (idl/dds/topics.hpp) and then checked by the wire layer (DecodeBatch, the history filter,
-// the rollback slot) or, for replies a client receives, by its checks (ResultGet, summaries).
+// libFuzzer target: the bytes a remote participant sends. The first byte picks a message type;
+// the rest is its CDR payload, deserialised by the same bounded PubSubType the readers use
+// (idl/dds/topics.hpp) and then checked as its receiver checks it: the server's wire checks
+// (DecodeBatch, the history filter, the rollback slot, the activate request, the solve request
+// and its options_json as the solves parse it), or a client's (ResultGet, summaries, the
+// published profile and device state).
 #include <cstdint>
 #include <cstring>
+#include <initializer_list>
+#include <optional>
+#include <string>
+#include <string_view>
 
+#include "clients/lib/device_calibration.hpp"
+#include "clients/lib/profile.hpp"
 #include "idl/dds/topics.hpp"
 #include "idl/wire/wire.hpp"
+#include "server/solve/solve_request.hpp"
+#include "server/solve/solve_support.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
 namespace {
@@ -21,6 +31,32 @@ bool Deserialize(const std::uint8_t* data, std::size_t size, typename PubSub::ty
   if (size > 0) std::memcpy(payload.data, data, size);
   payload.length = static_cast<std::uint32_t>(size);
   return type.deserialize(&payload, sample);
+}
+
+// options_json as the solves read it (server/solve/solve_support.hpp): parsed with the keys of
+// several kinds known, then each accessor and the noise model, each refusal a SolveFailure.
+void ParseOptions(const std::string& text) {
+  using colocate::server::solve_detail::JobOptions;
+  using colocate::server::solve_detail::SolveFailure;
+  std::optional<JobOptions> options;
+  colocate::fuzz::Refusable<SolveFailure>([&] {
+    options.emplace(text, std::initializer_list<std::string_view>{
+                              "spacing_mm", "smoothing", "holdout_every", "tool", "left_handed",
+                              "p_origin_mm", "margin_mm", "noise"});
+  });
+  if (!options) return;
+  using colocate::fuzz::Refusable;
+  Refusable<SolveFailure>([&] { options->Positive("spacing_mm", 20.0); });
+  Refusable<SolveFailure>([&] { options->Number("smoothing", 1.0); });
+  Refusable<SolveFailure>([&] { options->Integer("holdout_every", 0, 0); });
+  Refusable<SolveFailure>([&] { options->String("tool", "stylus"); });
+  Refusable<SolveFailure>([&] { options->Bool("left_handed", false); });
+  Refusable<SolveFailure>([&] { options->Vector3("p_origin_mm"); });
+  Refusable<SolveFailure>([&] { options->OptionalNumber("margin_mm"); });
+  Refusable<SolveFailure>([&] {
+    colocate::server::solve_detail::NoiseToJson(
+        colocate::server::solve_detail::ParseNoise(*options));
+  });
 }
 
 }  // namespace
@@ -42,7 +78,7 @@ void DecodeAndCheck(const std::uint8_t* data, std::size_t size, Check&& check) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace colocate;
   if (size < 1) return 0;
-  const std::uint8_t which = data[0] % 4;
+  const std::uint8_t which = data[0] % 8;
   ++data;
   --size;
   switch (which) {
@@ -58,9 +94,28 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       DecodeAndCheck<dds::RollbackService::RequestType>(
           data, size, [](const RollbackRequest& request) { wire::SlotFromWire(request); });
       break;
-    default:
+    case 3:
       DecodeAndCheck<dds::ResultGetService::ReplyType>(
           data, size, [](const ResultGetReply& reply) { wire::FromWire(reply); });
+      break;
+    case 4:
+      DecodeAndCheck<dds::SolveService::RequestType>(data, size, [](const SolveRequest& request) {
+        server::DecodeSolveRequest(request, "bench");
+        // Only a request that passed its checks reaches a solve's option parsing.
+        ParseOptions(request.options_json());
+      });
+      break;
+    case 5:
+      DecodeAndCheck<dds::ActivateService::RequestType>(
+          data, size, [](const ActivateRequest& request) { wire::ResultIdFromWire(request); });
+      break;
+    case 6:
+      DecodeAndCheck<dds::UserProfileType>(
+          data, size, [](const UserProfile& profile) { client::DecodeProfile(profile); });
+      break;
+    default:
+      DecodeAndCheck<dds::DeviceStateType>(
+          data, size, [](const DeviceState& state) { client::DecodeDeviceState(state); });
       break;
   }
   return 0;

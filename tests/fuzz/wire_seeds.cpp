@@ -1,6 +1,7 @@
 // Writes the seed corpus of wire_messages_fuzz into the directory argv[1]: one well-formed
-// message of each type it decodes (its selector byte first, then its CDR payload), so fuzzing
-// starts from messages the checks accept rather than from bytes Fast CDR refuses.
+// message of each type it decodes (its selector byte first, then its CDR payload; the solve
+// request with options of every kind of value), so fuzzing starts from messages the checks
+// accept rather than from bytes Fast CDR refuses.
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -57,7 +58,42 @@ int main(int argc, char** argv) {
   ResultGetReply reply;
   reply.request_id(4);
   reply.client_id("fuzz-client");
+  SolveRequest solve;
+  solve.request_id(5);
+  solve.client_id("fuzz-client");
+  solve.kind(RESULT_TRACKER);
+  solve.sessions().push_back("session-1");
+  solve.workbench("bench");
+  solve.options_json(
+      R"({"spacing_mm": 20, "smoothing": 0.5, "holdout_every": 4, "tool": "stylus", )"
+      R"("left_handed": false, "p_origin_mm": [1, 2, 3], "margin_mm": null, )"
+      R"("noise": {"marker_mm": 0.5, "tracker_orientation_deg": 0.1}})");
+  ActivateRequest activate;
+  activate.request_id(6);
+  activate.client_id("fuzz-client");
+  activate.result_id(7);
+  activate.actor("alice");
+  activate.reason("better");
+  activate.server_workbench("bench");
+  UserProfile profile;
+  profile.user("alice");
+  profile.workbench("bench");
+  profile.X_receiver_head().q_wxyz({1, 0, 0, 0});
+  profile.applications().push_back("sculpt");
+  profile.revision(1);
+  DeviceState device;
+  device.workbench("bench");
+  device.revision(1);
+  device.tracker_correction().present(true);
+  device.tracker_correction().spacing_mm(10);
+  device.tracker_correction().dims({2, 2, 2});
+  device.tracker_correction().nodes().resize(8);
+  device.tracker_correction().range_error_exponent(1);
   const bool ok = Write<dds::IngestService::RequestType>(dir + "/batch", 0, batch) &&
+                  Write<dds::SolveService::RequestType>(dir + "/solve", 4, solve) &&
+                  Write<dds::ActivateService::RequestType>(dir + "/activate", 5, activate) &&
+                  Write<dds::UserProfileType>(dir + "/profile", 6, profile) &&
+                  Write<dds::DeviceStateType>(dir + "/device_state", 7, device) &&
                   Write<dds::HistoryService::RequestType>(dir + "/history", 1, history) &&
                   Write<dds::RollbackService::RequestType>(dir + "/rollback", 2, rollback) &&
                   Write<dds::ResultGetService::ReplyType>(dir + "/result_get", 3, reply);
