@@ -20,8 +20,8 @@
 #include "calib/registration/screen_registration.hpp"
 #include "clients/sim/phantom/phantom_simulator.hpp"
 #include "clients/sim/workbench/raw_stage_sim.hpp"
-#include "tests/calib/phantom/calibrated_table.hpp"
 #include "tests/calib/pose_nees.hpp"
+#include "tests/calib/registration/chained_bench.hpp"
 
 namespace colocate::calib {
 namespace {
@@ -40,29 +40,16 @@ Figures Measure() {
   Figures f;
   double corner_sq = 0, predicted_sq = 0, undeclared_sq = 0;
   for (int seed = 1; seed <= kRuns; ++seed) {
-    // The workbench's PHANToM and screen (SimulateWorkbench's, without its other stages).
-    sim::PhantomSimulatorOptions phantom_options;
-    phantom_options.seed = static_cast<std::uint32_t>(seed);
-    const sim::PhantomSimulator phantom(phantom_options);
-    sim::RawWorkbenchTruth truth;
-    truth.X_phantom_screen = sim::BenchScreenPose(phantom_options);
-    sim::RawScreenSimOptions screen_options;
-    screen_options.seed = static_cast<std::uint32_t>(seed);
-    const std::vector<sim::RawScreenTouch> screen =
-        sim::SimulateRawScreen(phantom, truth, screen_options);
-    const std::optional<testing::CalibratedTable> table =
-        testing::CalibrateFromGrids(phantom, seed);
-    if (!table) continue;
-    const PhantomModel& calibrated = table->model;
-    const PhantomCalibrationSummary& fit = table->fit;
+    const testing::ChainedBench bench = testing::MakeChainedBench(seed);
+    if (!bench.table) continue;
+    const sim::RawWorkbenchTruth& truth = bench.truth;
+    const PhantomModel& calibrated = bench.table->model;
     std::vector<ScreenTouch> touches;
-    TouchedPointUncertainty points;
-    points.parameter_covariance = fit.covariance;
+    std::vector<JointAngles> touched;
     double x_max = 0.0, y_max = 0.0;
-    for (const auto& t : screen) {
+    for (const auto& t : bench.screen) {
       touches.push_back({t.p_screen_mm, TipPositionFromReadings(calibrated, t.psi_rad)});
-      points.jacobians.push_back(
-          StylusPoseJacobian(calibrated, t.psi_rad, fit.covariance_indices).bottomRows<3>());
+      touched.push_back(t.psi_rad);
       x_max = std::max(x_max, std::abs(t.p_screen_mm.x()));
       y_max = std::max(y_max, std::abs(t.p_screen_mm.y()));
     }
@@ -72,7 +59,7 @@ Figures Measure() {
     const Eigen::Vector3d corner(x_max, y_max, 0.0);
     f.undeclared += NeesPerDof(e, reg.covariance) / kRuns;
     undeclared_sq += std::pow(PredictedScreenPointStddevMm(reg, corner), 2) / kRuns;
-    DeclareTouchedPointUncertainty(touches, points, &reg);
+    DeclareTouchedPointUncertainty(touches, testing::TipUncertainty(*bench.table, touched), &reg);
     f.declared += NeesPerDof(e, reg.covariance) / kRuns;
     predicted_sq += std::pow(PredictedScreenPointStddevMm(reg, corner), 2) / kRuns;
     const Eigen::Vector3d p_phantom = X_screen_phantom_true.inverse() * corner;

@@ -23,8 +23,8 @@
 #include "calib/registration/world_frame.hpp"
 #include "clients/sim/phantom/phantom_simulator.hpp"
 #include "clients/sim/workbench/raw_stage_sim.hpp"
-#include "tests/calib/phantom/calibrated_table.hpp"
 #include "tests/calib/pose_nees.hpp"
+#include "tests/calib/registration/chained_bench.hpp"
 
 namespace colocate::calib {
 namespace {
@@ -45,34 +45,20 @@ Figures Measure(double touch_noise_mm) {
   Figures f;
   double far_sq = 0, predicted_sq = 0, undeclared_sq = 0;
   for (int seed = 1; seed <= kWorkbenches; ++seed) {
-    sim::PhantomSimulatorOptions phantom_options;
-    phantom_options.seed = static_cast<std::uint32_t>(seed);
-    const sim::PhantomSimulator phantom(phantom_options);
-    sim::RawWorkbenchTruth truth;
-    truth.X_phantom_screen = sim::BenchScreenPose(phantom_options);
-    sim::RawScreenSimOptions screen_options;
-    screen_options.seed = static_cast<std::uint32_t>(seed);
-    const std::vector<sim::RawScreenTouch> screen =
-        sim::SimulateRawScreen(phantom, truth, screen_options);
-    const std::optional<testing::CalibratedTable> table =
-        testing::CalibrateFromGrids(phantom, seed);
-    if (!table) continue;
-    const PhantomModel& calibrated = table->model;
+    const testing::ChainedBench bench = testing::MakeChainedBench(seed);
+    if (!bench.table) continue;
+    const sim::PhantomSimulator& phantom = *bench.phantom;
+    const sim::RawWorkbenchTruth& truth = bench.truth;
+    const PhantomModel& calibrated = bench.table->model;
     auto tip_uncertainty = [&](const std::vector<JointAngles>& psi) {
-      TouchedPointUncertainty points;
-      points.parameter_covariance = table->fit.covariance;
-      for (const JointAngles& p : psi) {
-        points.jacobians.push_back(
-            StylusPoseJacobian(calibrated, p, table->fit.covariance_indices).bottomRows<3>());
-      }
-      return points;
+      return testing::TipUncertainty(*bench.table, psi);
     };
 
     // The screen registered from the same table, its touched points' error declared.
     std::vector<ScreenTouch> touches;
     std::vector<JointAngles> touched;
     double x_max = 0.0, y_max = 0.0;
-    for (const auto& t : screen) {
+    for (const auto& t : bench.screen) {
       touches.push_back({t.p_screen_mm, TipPositionFromReadings(calibrated, t.psi_rad)});
       touched.push_back(t.psi_rad);
       x_max = std::max(x_max, std::abs(t.p_screen_mm.x()));

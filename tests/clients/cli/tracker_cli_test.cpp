@@ -139,7 +139,12 @@ TEST_F(TrackerCliTest, ATableKeptBackIsWrittenAsACandidateAndExits3) {
   ASSERT_EQ(
       Run("tracker calibrate --samples LINK.csv --holdout-every 0 --out T0.json --json", &out), 3)
       << out;
-  const colocate::io::Json summary = colocate::io::Json::parse(out.substr(out.find('{')));
+  // The summary on stdout, the reason ("candidate: ...") on stderr after it.
+  const std::size_t begin = out.find('{'), end = out.rfind("\n}");
+  ASSERT_NE(end, std::string::npos) << out;
+  const colocate::io::Json summary = colocate::io::Json::parse(out.substr(begin, end + 2 - begin));
+  EXPECT_NE(out.find("candidate: heldout_position_rms_mm: no held-out check"), std::string::npos)
+      << out;
   EXPECT_EQ(summary["lifecycle"], "candidate");
   EXPECT_EQ(summary["acceptance"]["checks"][0]["name"], "heldout_position_rms_mm");
   EXPECT_EQ(colocate::io::ReadJsonFile(Path("T0.json"))["lifecycle"], "candidate");
