@@ -11,8 +11,8 @@
 #include "clients/lib/connection.hpp"
 #include "clients/lib/device_calibration.hpp"
 #include "idl/colocatePubSubTypes.h"
-#include "idl/dds/topics.hpp"
 #include "idl/dds/endpoint.hpp"
+#include "idl/dds/topics.hpp"
 
 namespace colocate::client {
 

@@ -11,8 +11,8 @@
 
 #include "calib/visual/colocation_prediction.hpp"
 #include "idl/colocatePubSubTypes.h"
-#include "idl/dds/topics.hpp"
 #include "idl/dds/endpoint.hpp"
+#include "idl/dds/topics.hpp"
 #include "storage/reader.hpp"
 
 namespace colocate::server {
