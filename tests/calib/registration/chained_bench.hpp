@@ -3,10 +3,13 @@
 // The chained screen and world tests' workbench (clients/sim/workbench's arm and screen, without
 // its other stages): seed's simulated PHANToM calibrated from its own grids, the bench screen and
 // its markers touched with the arm (raw joint readings).
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <vector>
 
+#include "calib/registration/screen_registration.hpp"
 #include "calib/registration/touched_point_uncertainty.hpp"
 #include "clients/sim/phantom/phantom_simulator.hpp"
 #include "clients/sim/workbench/raw_stage_sim.hpp"
@@ -32,6 +35,25 @@ inline ChainedBench MakeChainedBench(int seed) {
   bench.screen = sim::SimulateRawScreen(*bench.phantom, bench.truth, screen_options);
   bench.table = CalibrateFromGrids(*bench.phantom, seed);
   return bench;
+}
+
+// The bench screen's touches as the chained screen solve takes them: each marker's screen
+// position with the calibrated table's tip, the readings, and the largest |x| and |y| (half the
+// width and height the registration is given).
+struct BenchTouches {
+  std::vector<ScreenTouch> touches;
+  std::vector<JointAngles> psi;
+  double x_max = 0.0, y_max = 0.0;
+};
+inline BenchTouches TouchesOf(const ChainedBench& bench) {
+  BenchTouches out;
+  for (const auto& t : bench.screen) {
+    out.touches.push_back({t.p_screen_mm, TipPositionFromReadings(bench.table->model, t.psi_rad)});
+    out.psi.push_back(t.psi_rad);
+    out.x_max = std::max(out.x_max, std::abs(t.p_screen_mm.x()));
+    out.y_max = std::max(out.y_max, std::abs(t.p_screen_mm.y()));
+  }
+  return out;
 }
 
 // The calibrated table's covariance carried to the tips of the readings `psi` (the translation

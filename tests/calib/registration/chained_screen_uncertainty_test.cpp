@@ -43,16 +43,10 @@ Figures Measure() {
     const testing::ChainedBench bench = testing::MakeChainedBench(seed);
     if (!bench.table) continue;
     const sim::RawWorkbenchTruth& truth = bench.truth;
-    const PhantomModel& calibrated = bench.table->model;
-    std::vector<ScreenTouch> touches;
-    std::vector<JointAngles> touched;
-    double x_max = 0.0, y_max = 0.0;
-    for (const auto& t : bench.screen) {
-      touches.push_back({t.p_screen_mm, TipPositionFromReadings(calibrated, t.psi_rad)});
-      touched.push_back(t.psi_rad);
-      x_max = std::max(x_max, std::abs(t.p_screen_mm.x()));
-      y_max = std::max(y_max, std::abs(t.p_screen_mm.y()));
-    }
+    const testing::BenchTouches bench_touches = testing::TouchesOf(bench);
+    const std::vector<ScreenTouch>& touches = bench_touches.touches;
+    const std::vector<JointAngles>& touched = bench_touches.psi;
+    const double x_max = bench_touches.x_max, y_max = bench_touches.y_max;
     ScreenRegistration reg = RegisterScreen(touches, 2.0 * x_max, 2.0 * y_max);
     const Eigen::Isometry3d X_screen_phantom_true = truth.X_phantom_screen.inverse();
     const Vector6 e = Perturbation(reg.X_screen_phantom, X_screen_phantom_true);

@@ -55,15 +55,10 @@ Figures Measure(double touch_noise_mm) {
     };
 
     // The screen registered from the same table, its touched points' error declared.
-    std::vector<ScreenTouch> touches;
-    std::vector<JointAngles> touched;
-    double x_max = 0.0, y_max = 0.0;
-    for (const auto& t : bench.screen) {
-      touches.push_back({t.p_screen_mm, TipPositionFromReadings(calibrated, t.psi_rad)});
-      touched.push_back(t.psi_rad);
-      x_max = std::max(x_max, std::abs(t.p_screen_mm.x()));
-      y_max = std::max(y_max, std::abs(t.p_screen_mm.y()));
-    }
+    const testing::BenchTouches bench_touches = testing::TouchesOf(bench);
+    const std::vector<ScreenTouch>& touches = bench_touches.touches;
+    const std::vector<JointAngles>& touched = bench_touches.psi;
+    const double x_max = bench_touches.x_max, y_max = bench_touches.y_max;
     ScreenRegistration reg = RegisterScreen(touches, 2.0 * x_max, 2.0 * y_max);
     DeclareTouchedPointUncertainty(touches, tip_uncertainty(touched), &reg);
 
