@@ -19,37 +19,46 @@ namespace {
 // which upstream errors it holds.
 struct SharedWorldError {
   std::optional<calib::TouchedPointUncertainty> points;
-  bool screen_registration = false;  // the registration's own error (covariance_white)
-  bool phantom_table = false;        // the table's entries, through the tips and the registration
+  bool screen_registration = false;  // the registration's own error
+  bool phantom_table = false;        // the table's entries, through the world's tips
+  // The table's error counted through the screen's stored sensitivity to it (in part
+  // cancelling); false: counted as independent of the registration's, which errs on the safe side.
+  bool phantom_table_correlated = false;
 };
 
-// The screen registration's own error always; the table's where the PHANToM result stores its
-// covariance and the screen result its sensitivity to that same result's entries. A screen
-// stored before it kept its parts (no covariance_white) contributes its whole covariance and the
-// table's error is then left out, not counted twice. `joints` holds the touched points' readings
-// in WorldFrameJacobian's order (origin, then the axis points when they are points).
+// The registration's error and, where the PHANToM result stores its covariance, the table's. With
+// the screen's sensitivity to that very result (touched_points_sensitivity, the same phantom
+// result and entries) the registration contributes its touch noise alone (covariance_white) and
+// the table's error is counted once through both; without it (a screen stored before it was, or
+// chained through another table) the registration contributes its whole covariance and the
+// world's tips their table error as independent of it. `joints` holds the touched points'
+// readings in WorldFrameJacobian's order (origin, then the axis points when they are points).
 SharedWorldError SharedWorldErrorOf(const ResolvedJob& job, const Upstream& upstream,
                                     const std::vector<std::array<double, 6>>& joints) {
   SharedWorldError shared;
   if (!upstream.screen || !upstream.screen->uncertainty.is_object()) return shared;
   const std::string where = "result " + std::to_string(upstream.screen->id) + " uncertainty";
   const estimates::Json uncertainty = ToEstimateJson(upstream.screen->uncertainty);
-  const char* own = uncertainty.contains("covariance_white") ? "covariance_white"
-                    : uncertainty.contains("covariance")     ? "covariance"
-                                                             : nullptr;
+  const std::optional<estimates::ScreenTableSensitivity> sensitivity = RunCalibration(
+      job.where,
+      [&] { return estimates::ScreenTableSensitivityFromUncertainty(uncertainty, where); });
+  const bool correlated = sensitivity && upstream.phantom && upstream.phantom_covariance &&
+                          sensitivity->phantom_result_id == upstream.phantom->id &&
+                          sensitivity->indices == upstream.phantom_covariance->indices &&
+                          uncertainty.contains("covariance_white");
+  const char* own = correlated                           ? "covariance_white"
+                    : uncertainty.contains("covariance") ? "covariance"
+                                                         : nullptr;
   if (own == nullptr) return shared;
   calib::ScreenRegistration registration;
   registration.X_screen_phantom = upstream.X_screen_phantom;
   registration.covariance_white = RunCalibration(
       job.where, [&] { return estimates::RequireMatrix(uncertainty, own, 6, 6, where); });
   calib::TouchedPointUncertainty tips;  // empty: the points exact in the PHANToM frame
-  const std::optional<estimates::ScreenTableSensitivity> sensitivity = RunCalibration(
-      job.where,
-      [&] { return estimates::ScreenTableSensitivityFromUncertainty(uncertainty, where); });
-  if (sensitivity && upstream.phantom && upstream.phantom_covariance &&
-      sensitivity->phantom_result_id == upstream.phantom->id &&
-      sensitivity->indices == upstream.phantom_covariance->indices) {
-    registration.sensitivity_touched_points = sensitivity->matrix;
+  if (upstream.phantom_covariance) {
+    const Eigen::Index K = static_cast<Eigen::Index>(upstream.phantom_covariance->indices.size());
+    registration.sensitivity_touched_points =
+        correlated ? sensitivity->matrix : Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, K);
     tips.parameter_covariance = upstream.phantom_covariance->matrix;
     for (const std::array<double, 6>& psi_rad : joints) {
       tips.jacobians.push_back(calib::StylusPoseJacobian(upstream.phantom_model, psi_rad,
@@ -57,6 +66,7 @@ SharedWorldError SharedWorldErrorOf(const ResolvedJob& job, const Upstream& upst
                                    .bottomRows<3>());
     }
     shared.phantom_table = true;
+    shared.phantom_table_correlated = correlated;
   }
   std::vector<Eigen::Vector3d> p_phantom;
   for (const std::array<double, 6>& psi_rad : joints) {
@@ -189,15 +199,16 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
   for (int r = 0; r < 6; ++r) {
     for (int c = 0; c < 6; ++c) covariance_json.push_back(covariance(r, c));
   }
-  record.uncertainty =
-      ToStorageJson(estimates::Json{{"covariance_6x6", covariance_json},
-                                    {"covariance_order", "rx_rad,ry_rad,rz_rad,tx_mm,ty_mm,tz_mm"},
-                                    {"point_stddev_mm", point_stddev_mm},
-                                    {"point_stddev_touches_mm", touches_stddev_mm},
-                                    {"workspace_radius_mm", limits.world_workspace_radius_mm},
-                                    {"shared_error",
-                                     {{"screen_registration", shared.screen_registration},
-                                      {"phantom_table", shared.phantom_table}}}});
+  record.uncertainty = ToStorageJson(
+      estimates::Json{{"covariance_6x6", covariance_json},
+                      {"covariance_order", "rx_rad,ry_rad,rz_rad,tx_mm,ty_mm,tz_mm"},
+                      {"point_stddev_mm", point_stddev_mm},
+                      {"point_stddev_touches_mm", touches_stddev_mm},
+                      {"workspace_radius_mm", limits.world_workspace_radius_mm},
+                      {"shared_error",
+                       {{"screen_registration", shared.screen_registration},
+                        {"phantom_table", shared.phantom_table},
+                        {"phantom_table_correlated", shared.phantom_table_correlated}}}});
   record.metrics = ToStorageJson(estimates::Json{{"origin_rms_mm", origin_rms_mm},
                                                  {"y_adjustment_deg", json.at("y_adjustment_deg")},
                                                  {"point_stddev_mm", point_stddev_mm}});

@@ -414,6 +414,26 @@ TEST_F(RawStagesTest, RawWorldPointsAreTouchedThroughThePhantomAndTheScreen) {
   std::cout << "raw world frame: workspace error " << chained_mm << " mm predicted, " << touches_mm
             << " mm from the touches alone\n";
   EXPECT_GT(chained_mm, 1.02 * touches_mm);
+  EXPECT_EQ(world.uncertainty.at("shared_error").at("phantom_table_correlated"), true);
+
+  // A screen stored without that sensitivity (before it was kept): the registration counts
+  // whole and the world's tips their table error as independent of it, on the safe side; never
+  // the touch noise alone.
+  storage::ResultRecord older = stored_screen;
+  older.id = 0;
+  older.uncertainty.erase("touched_points_sensitivity");
+  older.status = storage::ResultStatus::kActive;
+  older.created_us = storage::NowMicroseconds();
+  store_->StoreResult(older, "chain-test");
+  const SolveOutcome unmatched = Run(job);
+  ASSERT_EQ(unmatched.status, SolveStatus::kOk) << unmatched.message;
+  const storage::ResultRecord& world_unmatched = unmatched.results.at(0);
+  EXPECT_EQ(world_unmatched.uncertainty.at("shared_error").at("phantom_table"), true);
+  EXPECT_EQ(world_unmatched.uncertainty.at("shared_error").at("phantom_table_correlated"), false);
+  const double unmatched_mm = world_unmatched.uncertainty.at("point_stddev_mm").get<double>();
+  std::cout << "raw world frame through a screen without its sensitivity: " << unmatched_mm
+            << " mm predicted\n";
+  EXPECT_GT(unmatched_mm, 1.02 * touches_mm);
 }
 
 }  // namespace
