@@ -166,6 +166,49 @@ TEST(ChainedWorldUncertaintyTest, AnErrorMovingEveryTipAlikeIsAbsorbedByTheRegis
   EXPECT_NEAR(shift_mm2, 1.0, 1e-9);
 }
 
+// The same for an error that turns every tip alike about the PHANToM's origin (d p = dtheta x p),
+// with a registration that is itself turned and moved: the rotation part of the cancellation.
+TEST(ChainedWorldUncertaintyTest, AnErrorTurningEveryTipAlikeIsAbsorbedByTheRegistration) {
+  Eigen::Isometry3d X_phantom_screen = Eigen::Isometry3d::Identity();
+  X_phantom_screen.linear() = (Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitX()))
+                                  .matrix();
+  X_phantom_screen.translation() = Eigen::Vector3d(400.0, 250.0, -30.0);
+  std::vector<ScreenTouch> touches;
+  for (const Eigen::Vector2d& s :
+       {Eigen::Vector2d(-150, -100), Eigen::Vector2d(150, -100), Eigen::Vector2d(150, 100),
+        Eigen::Vector2d(-150, 100), Eigen::Vector2d(0, 0)}) {
+    touches.push_back({s, X_phantom_screen * Eigen::Vector3d(s.x(), s.y(), 0.0)});
+  }
+  ScreenRegistration reg = RegisterScreen(touches, 300, 200);
+  auto turn = [](const std::vector<Eigen::Vector3d>& p_phantom) {
+    TouchedPointUncertainty points;
+    points.parameter_covariance = Eigen::Matrix3d::Identity() * 1e-4;  // (0.57 degree)^2 per axis
+    for (const Eigen::Vector3d& p : p_phantom) points.jacobians.push_back(-Skew(p));
+    return points;
+  };
+  std::vector<Eigen::Vector3d> touched;
+  for (const ScreenTouch& t : touches) touched.push_back(t.p_phantom);
+  DeclareTouchedPointUncertainty(touches, turn(touched), &reg);
+  reg.covariance_white.setZero();  // the turn alone
+
+  const std::vector<Eigen::Vector3d> p_phantom = {X_phantom_screen * Eigen::Vector3d(20, 10, 0),
+                                                  X_phantom_screen * Eigen::Vector3d(170, 10, 0),
+                                                  X_phantom_screen * Eigen::Vector3d(20, 130, 0)};
+  const TouchedPointUncertainty in_screen =
+      RegisteredPointUncertainty(reg, p_phantom, turn(p_phantom));
+  std::vector<Eigen::Vector3d> p_screen;
+  for (const auto& p : p_phantom) p_screen.push_back(reg.X_screen_phantom * p);
+  const std::vector<WorldFrameDefinition> definitions = {
+      {p_screen[0], p_screen[1] - p_screen[0], p_screen[2] - p_screen[0]}};
+  const Eigen::Matrix<double, 6, 6> C =
+      WorldFrameSharedCovariance(definitions, true, Handedness::kRight, in_screen);
+  EXPECT_LT(C.norm(), 1e-9) << C;
+  // Counted as independent of the registration it would turn the frame by the table's turn.
+  const double turn_rad2 = reg.covariance_touched_points.topLeftCorner<3, 3>().trace();
+  EXPECT_GT(turn_rad2, 1e-4);
+}
+
 TEST(ChainedWorldUncertaintyTest, MismatchedSizesAreRefusedNamingTheField) {
   const std::vector<WorldFrameDefinition> definitions = {
       {Eigen::Vector3d::Zero(), Eigen::Vector3d(150, 0, 0), Eigen::Vector3d(0, 150, 0)}};
