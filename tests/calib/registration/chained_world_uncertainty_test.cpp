@@ -135,6 +135,20 @@ TEST(ChainedWorldUncertaintyTest, WithPreciseTouchesTheSharedErrorDominates) {
   EXPECT_GT(f.undeclared, 1.4);  // the touch noise alone: far too small
 }
 
+// The shared covariance of a world frame whose origin and axis points are the PHANToM points
+// `p_phantom` (origin, x point, y point) put in the screen through `reg`, the points' own table
+// error `tips`: what the server's chained world solve adds.
+Eigen::Matrix<double, 6, 6> SharedCovarianceThrough(const ScreenRegistration& reg,
+                                                    const std::vector<Eigen::Vector3d>& p_phantom,
+                                                    const TouchedPointUncertainty& tips) {
+  std::vector<Eigen::Vector3d> p_screen;
+  for (const auto& p : p_phantom) p_screen.push_back(reg.X_screen_phantom * p);
+  const std::vector<WorldFrameDefinition> definitions = {
+      {p_screen[0], p_screen[1] - p_screen[0], p_screen[2] - p_screen[0]}};
+  return WorldFrameSharedCovariance(definitions, true, Handedness::kRight,
+                                    RegisteredPointUncertainty(reg, p_phantom, tips));
+}
+
 // An error of the table that moves every tip alike (a shift e of all tips) moves the screen
 // registration by -R e, and the world points put in the screen through it not at all: the
 // registration absorbs it, and the world frame must not count it.
@@ -153,13 +167,7 @@ TEST(ChainedWorldUncertaintyTest, AnErrorMovingEveryTipAlikeIsAbsorbedByTheRegis
 
   const std::vector<Eigen::Vector3d> p_phantom = {{60, 70, 5}, {210, 70, 5}, {60, 190, 5}};
   shift.jacobians.assign(p_phantom.size(), Eigen::Vector3d::UnitX());
-  const TouchedPointUncertainty in_screen = RegisteredPointUncertainty(reg, p_phantom, shift);
-  std::vector<Eigen::Vector3d> p_screen;
-  for (const auto& p : p_phantom) p_screen.push_back(reg.X_screen_phantom * p);
-  const std::vector<WorldFrameDefinition> definitions = {
-      {p_screen[0], p_screen[1] - p_screen[0], p_screen[2] - p_screen[0]}};
-  const Eigen::Matrix<double, 6, 6> C =
-      WorldFrameSharedCovariance(definitions, true, Handedness::kRight, in_screen);
+  const Eigen::Matrix<double, 6, 6> C = SharedCovarianceThrough(reg, p_phantom, shift);
   // Counted as independent of the registration it would be 1 mm^2 on the origin.
   EXPECT_LT(C.norm(), 1e-9) << C;
   const double shift_mm2 = reg.covariance_touched_points.bottomRightCorner<3, 3>().trace();
@@ -195,14 +203,7 @@ TEST(ChainedWorldUncertaintyTest, AnErrorTurningEveryTipAlikeIsAbsorbedByTheRegi
   const std::vector<Eigen::Vector3d> p_phantom = {X_phantom_screen * Eigen::Vector3d(20, 10, 0),
                                                   X_phantom_screen * Eigen::Vector3d(170, 10, 0),
                                                   X_phantom_screen * Eigen::Vector3d(20, 130, 0)};
-  const TouchedPointUncertainty in_screen =
-      RegisteredPointUncertainty(reg, p_phantom, turn(p_phantom));
-  std::vector<Eigen::Vector3d> p_screen;
-  for (const auto& p : p_phantom) p_screen.push_back(reg.X_screen_phantom * p);
-  const std::vector<WorldFrameDefinition> definitions = {
-      {p_screen[0], p_screen[1] - p_screen[0], p_screen[2] - p_screen[0]}};
-  const Eigen::Matrix<double, 6, 6> C =
-      WorldFrameSharedCovariance(definitions, true, Handedness::kRight, in_screen);
+  const Eigen::Matrix<double, 6, 6> C = SharedCovarianceThrough(reg, p_phantom, turn(p_phantom));
   EXPECT_LT(C.norm(), 1e-9) << C;
   // Counted as independent of the registration it would turn the frame by the table's turn.
   const double turn_rad2 = reg.covariance_touched_points.topLeftCorner<3, 3>().trace();
