@@ -64,6 +64,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/idl/dds/endpoint.hpp
               ${PROJECT_SOURCE_DIR}/idl/dds/qos.hpp
               ${PROJECT_SOURCE_DIR}/idl/dds/request_reply.hpp
               ${PROJECT_SOURCE_DIR}/idl/dds/security.hpp
+              ${PROJECT_SOURCE_DIR}/idl/dds/server_writer_gate.hpp
               ${PROJECT_SOURCE_DIR}/idl/dds/topics.hpp
               ${PROJECT_SOURCE_DIR}/idl/dds/type_support.hpp
         DESTINATION ${colocate_include_dir}/idl/dds)

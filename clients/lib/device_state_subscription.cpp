@@ -13,14 +13,20 @@ DeviceStateSubscription::DeviceStateSubscription(Connection& connection, std::st
   wire::CheckName(workbench_, "workbench");
   auto* topic = detail::KeyFilteredTopic<dds::DeviceStateType>(
       connection.participant(), dds::kDeviceStateTopic, "workbench", workbench_);
+  gate_ = std::make_unique<dds::ServerWriterGate<DeviceState>>(
+      connection.participant(), dds::kDeviceStateTopic,
+      [this](const DeviceState& message) { OnSample(message); });
   reader_ = std::make_unique<dds::Reader<dds::DeviceStateType>>(
       connection.participant(), topic, dds::StateReaderQos(),
-      [this](const DeviceState& message, const eprosima::fastdds::dds::SampleInfo&) {
-        OnSample(message);
+      [this](const DeviceState& message, const eprosima::fastdds::dds::SampleInfo& info) {
+        gate_->Offer(message, info);
       });
 }
 
-DeviceStateSubscription::~DeviceStateSubscription() { reader_.reset(); }
+DeviceStateSubscription::~DeviceStateSubscription() {
+  reader_.reset();
+  gate_.reset();
+}
 
 void DeviceStateSubscription::OnSample(const DeviceState& message) {
   if (message.workbench() != workbench_) return;

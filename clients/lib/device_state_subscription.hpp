@@ -12,6 +12,7 @@
 #include "clients/lib/device_calibration.hpp"
 #include "idl/colocatePubSubTypes.h"
 #include "idl/dds/endpoint.hpp"
+#include "idl/dds/server_writer_gate.hpp"
 #include "idl/dds/topics.hpp"
 
 namespace colocate::client {
@@ -19,7 +20,8 @@ namespace colocate::client {
 // Follows the device state of one workbench (TRANSIENT_LOCAL, one sample per workbench key):
 // the PHANToM table, the tracker registration and correction table, the screen registration.
 // Only that workbench's key reaches the reader (content filter `workbench = %0`, and a
-// reader-side check). Thread-safe; the callback runs on a Fast DDS thread, one call at a time.
+// reader-side check). With DDS-Security, only samples written by a server identity are read
+// (dds::ServerWriterGate). Thread-safe; the callback runs on a Fast DDS thread, one call at a time.
 class DeviceStateSubscription {
  public:
   using Callback = std::function<void(const DeviceCalibration&)>;
@@ -41,6 +43,8 @@ class DeviceStateSubscription {
   bool WaitForServer(std::chrono::milliseconds timeout) const;
   std::uint64_t rejected_messages() const;
   std::string last_error() const;
+  // With DDS-Security: samples refused because their writer is not a server identity.
+  std::uint64_t refused_writers() const { return gate_->refused(); }
   const std::string& workbench() const { return workbench_; }
 
  private:
@@ -53,7 +57,9 @@ class DeviceStateSubscription {
   std::shared_ptr<const DeviceCalibration> current_;
   std::uint64_t rejected_ = 0;
   std::string last_error_;
-  // Declared last: destroyed first, so no callback runs into destroyed members.
+  // Declared last: destroyed first (the reader, then the gate it offers samples to), so no
+  // callback runs into destroyed members.
+  std::unique_ptr<dds::ServerWriterGate<DeviceState>> gate_;
   std::unique_ptr<dds::Reader<dds::DeviceStateType>> reader_;
 };
 

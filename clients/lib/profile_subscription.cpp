@@ -61,16 +61,22 @@ ProfileSubscription::ProfileSubscription(Connection& connection, std::string use
   wire::CheckName(user_, "user");
   wire::CheckName(application_, "application", /*allow_empty=*/true);
   wire::CheckName(workbench_, "workbench", /*allow_empty=*/true);
+  gate_ = std::make_unique<dds::ServerWriterGate<UserProfile>>(
+      connection.participant(), dds::kUserProfileTopic,
+      [this](const UserProfile& message) { OnSample(message); });
   reader_ = std::make_unique<dds::Reader<dds::UserProfileType>>(
       connection.participant(),
       ProfileTopic(connection.participant(), user_, application_, workbench_),
       dds::StateReaderQos(),
-      [this](const UserProfile& message, const eprosima::fastdds::dds::SampleInfo&) {
-        OnSample(message);
+      [this](const UserProfile& message, const eprosima::fastdds::dds::SampleInfo& info) {
+        gate_->Offer(message, info);
       });
 }
 
-ProfileSubscription::~ProfileSubscription() { reader_.reset(); }
+ProfileSubscription::~ProfileSubscription() {
+  reader_.reset();
+  gate_.reset();
+}
 
 void ProfileSubscription::OnSample(const UserProfile& message) {
   // Which of this subscription's keys the sample is (anything else: the filter should have

@@ -13,6 +13,7 @@
 #include "clients/lib/profile.hpp"
 #include "idl/colocatePubSubTypes.h"
 #include "idl/dds/endpoint.hpp"
+#include "idl/dds/server_writer_gate.hpp"
 #include "idl/dds/topics.hpp"
 
 namespace colocate::client {
@@ -34,6 +35,7 @@ namespace colocate::client {
 // workbench seen are read, and a sample of a second one stops the subscription serving
 // anything (Current and WaitFor give nullopt, last_error() names both workbenches): never a
 // profile composed of two workbenches' calibrations.
+// With DDS-Security, only samples written by a server identity are read (dds::ServerWriterGate).
 // Thread-safe. The callback runs on a Fast DDS thread, one call at a time: keep it short.
 class ProfileSubscription {
  public:
@@ -62,6 +64,9 @@ class ProfileSubscription {
   bool WaitForServer(std::chrono::milliseconds timeout) const;
   std::uint64_t rejected_messages() const;
   std::string last_error() const;
+  // With DDS-Security: samples refused because their writer is not a server identity
+  // (dds::ServerWriterGate; a sample whose writer is not announced yet waits for it).
+  std::uint64_t refused_writers() const { return gate_->refused(); }
 
   const std::string& user() const { return user_; }
   const std::string& application() const { return application_; }
@@ -84,7 +89,9 @@ class ProfileSubscription {
   bool two_workbenches_ = false;  // samples of two workbenches arrived: serve nothing
   std::uint64_t rejected_ = 0;
   std::string last_error_;
-  // Declared last: destroyed first, so no callback runs into destroyed members.
+  // Declared last: destroyed first (the reader, then the gate it offers samples to), so no
+  // callback runs into destroyed members.
+  std::unique_ptr<dds::ServerWriterGate<UserProfile>> gate_;
   std::unique_ptr<dds::Reader<dds::UserProfileType>> reader_;
 };
 

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -121,8 +122,11 @@ class PeerDirectory : public fdds::DomainParticipantListener {
     using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
     const auto prefix = info.info.m_guid.guidPrefix;
     if (info.status == Info::REMOVED_PARTICIPANT || info.status == Info::DROPPED_PARTICIPANT) {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      peers_.erase(prefix);
+      {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        peers_.erase(prefix);
+      }
+      Notify(prefix);
       return;
     }
     const std::string* subject = eprosima::fastrtps::rtps::DataHolderHelper::find_property_value(
@@ -138,8 +142,20 @@ class PeerDirectory : public fdds::DomainParticipantListener {
     } else {
       peer.refusal = check.reason;
     }
-    const std::lock_guard<std::mutex> lock(mutex_);
-    peers_[prefix] = std::move(peer);
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      peers_[prefix] = std::move(peer);
+    }
+    Notify(prefix);
+  }
+  int AddListener(std::function<void(const eprosima::fastrtps::rtps::GuidPrefix_t&)> on_change) {
+    const std::lock_guard<std::mutex> lock(listeners_mutex_);
+    listeners_.emplace(++last_token_, std::move(on_change));
+    return last_token_;
+  }
+  void RemoveListener(int token) {
+    const std::lock_guard<std::mutex> lock(listeners_mutex_);  // waits for a call in progress
+    listeners_.erase(token);
   }
   // Fast DDS announces the subject in OpenSSL's one-line form, "/O=Colocate/OU=app/CN=app";
   // the RFC 2253 form (what permissions documents name) lists the same parts last first.
@@ -163,8 +179,24 @@ class PeerDirectory : public fdds::DomainParticipantListener {
   }
 
  private:
+  // Called after the change is visible to Find (outside mutex_), so a listener that finds the
+  // peer unknown before the call is called again once it is known.
+  void Notify(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
+    const std::lock_guard<std::mutex> lock(listeners_mutex_);
+    for (const auto& [token, on_change] : listeners_) {
+      try {
+        on_change(prefix);
+      } catch (const std::exception& e) {  // never into Fast DDS's discovery thread
+        std::cerr << "colocate: an identity listener failed: " << e.what() << std::endl;
+      }
+    }
+  }
+
   mutable std::mutex mutex_;
   std::map<eprosima::fastrtps::rtps::GuidPrefix_t, PeerIdentity> peers_;
+  std::mutex listeners_mutex_;  // guards listeners_ and last_token_; held during calls
+  std::map<int, std::function<void(const eprosima::fastrtps::rtps::GuidPrefix_t&)>> listeners_;
+  int last_token_ = 0;
 };
 
 fdds::DomainParticipantQos LoopbackParticipantQos(const ParticipantOptions& options) {
@@ -386,6 +418,18 @@ bool HasRole(const PeerIdentity& peer, const std::string& role) {
     at = next + 1;
   }
 }
+
+eprosima::fastrtps::rtps::GuidPrefix_t Participant::ParticipantPrefixOf(
+    const eprosima::fastrtps::rtps::InstanceHandle_t& handle) {
+  return PrefixOf(handle);
+}
+
+int Participant::AddIdentityListener(
+    std::function<void(const eprosima::fastrtps::rtps::GuidPrefix_t&)> on_change) {
+  return peers_->AddListener(std::move(on_change));
+}
+
+void Participant::RemoveIdentityListener(int token) { peers_->RemoveListener(token); }
 
 void Participant::RecordPeerAnnouncement(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix,
                                          const std::string& oneline_subject) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -152,6 +153,18 @@ class Participant {
   // Everything known about that participant's identity, the refusal reason included.
   PeerIdentity Peer(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
   PeerIdentity Peer(const eprosima::fastrtps::rtps::InstanceHandle_t& handle) const;
+  // The GUID prefix of the participant an endpoint's instance handle belongs to.
+  static eprosima::fastrtps::rtps::GuidPrefix_t ParticipantPrefixOf(
+      const eprosima::fastrtps::rtps::InstanceHandle_t& handle);
+  // Calls `on_change(prefix)` after each change of what Peer(prefix) answers (an identity
+  // announcement recorded, the participant gone), on Fast DDS's discovery thread, until
+  // RemoveIdentityListener(token) with the token it returns. A listener that found a peer
+  // unknown is therefore called again once it is known. Thread-safe; RemoveIdentityListener
+  // waits for a call in progress, so never call it from a listener. What a listener throws is
+  // logged, never passed to Fast DDS.
+  int AddIdentityListener(
+      std::function<void(const eprosima::fastrtps::rtps::GuidPrefix_t&)> on_change);
+  void RemoveIdentityListener(int token);
   // Records the identity token subject `oneline_subject` announced by the participant `prefix`,
   // as the discovery listener does for every announcement (checked against the prefix). Public
   // so that a test can replay what a modified peer would announce: stock Fast DDS builds the

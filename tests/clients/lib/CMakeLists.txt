@@ -2,11 +2,14 @@
 # values; subscriptions, Recorder, SolveClient and AdminClient against real DDS endpoints in
 # this process (loopback, a domain and partition of each test's own); the installed package with
 # a consumer project. The service commands' process tests are in tests/clients/cli.
-foreach(unit apply profile_composition profile_subscription recorder solve_client)
+foreach(unit apply profile_composition profile_subscription recorder secured_subscription
+             solve_client)
   colocate_add_test(client_${unit}_test ${unit}_test.cpp
                     ${PROJECT_SOURCE_DIR}/tests/idl/dds/asan_options.cpp)
   target_link_libraries(client_${unit}_test PRIVATE colocate_client)
 endforeach()
+target_compile_definitions(client_secured_subscription_test PRIVATE
+                           COLOCATE_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy")
 target_link_libraries(client_apply_test PRIVATE colocate_sim_phantom colocate_sim_tracker
                       colocate_sim_registration colocate_calib_registration)
 # The projector's correction as an application draws through it.

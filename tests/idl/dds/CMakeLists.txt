@@ -11,7 +11,7 @@ target_link_libraries(dds_topics_test PRIVATE colocate_dds)
 add_executable(dds_peer dds_peer.cpp asan_options.cpp)
 target_link_libraries(dds_peer PRIVATE colocate_dds colocate_warnings)
 
-foreach(unit pubsub endpoint request_reply participant security peer_identity)
+foreach(unit pubsub endpoint request_reply participant security peer_identity server_writer_gate)
   colocate_add_test(dds_${unit}_test ${unit}_test.cpp asan_options.cpp)
   target_link_libraries(dds_${unit}_test PRIVATE colocate_dds)
   add_dependencies(dds_${unit}_test dds_peer)
@@ -21,3 +21,4 @@ foreach(unit pubsub endpoint request_reply participant security peer_identity)
 endforeach()
 # peer_identity_test reads pki.sh's certificates itself (their DER subject and one-line form).
 target_link_libraries(dds_peer_identity_test PRIVATE OpenSSL::Crypto)
+target_link_libraries(dds_server_writer_gate_test PRIVATE OpenSSL::Crypto)
