@@ -101,6 +101,11 @@ struct Reader::Impl {
                   "SELECT id, at_us, actor, action, result_id, previous_result_id, reason FROM "
                   "audit_log WHERE (?1 IS NULL OR result_id = ?1 OR previous_result_id = ?1) "
                   "ORDER BY id DESC LIMIT ?2"};
+  // Both columns are indexed (audit_by_result, audit_by_previous_result), so SQLite answers the
+  // OR from the two indexes rather than scanning the log once per listed result.
+  Statement last_actor{db,
+                       "SELECT actor FROM audit_log WHERE result_id = ?1 OR "
+                       "previous_result_id = ?1 ORDER BY id DESC LIMIT 1"};
   Statement sessions{db, COLOCATE_SESSION_SELECT
                      "WHERE (?1 IS NULL OR u.name = ?1) AND (?2 IS NULL OR a.name = ?2) "
                      "AND (?3 IS NULL OR s.name = ?3) ORDER BY s.id"};
@@ -194,6 +199,16 @@ struct Reader::Impl {
       r.stale = result_stale.Step() && result_stale.Int(0) != 0;
     }
     return results;
+  }
+
+  // Fills in each result's lifecycle_actor (History and GetResult only: the profile queries,
+  // which compose every user's profile, need no audit lookups).
+  void FillLifecycleActors(std::vector<ResultRecord>& results) {
+    for (auto& r : results) {
+      last_actor.Reset();
+      last_actor.Bind(1, r.id);
+      if (last_actor.Step()) r.lifecycle_actor = last_actor.Text(0);
+    }
   }
 
   std::vector<SessionInfo> ReadSessions(Statement& s) {
@@ -313,6 +328,7 @@ HistoryPage Reader::History(const HistoryFilter& f) {
     page.results.resize(static_cast<std::size_t>(f.limit));
     page.next_before_id = page.results.back().id;
   }
+  impl_->FillLifecycleActors(page.results);
   return page;
 }
 
@@ -331,6 +347,7 @@ std::optional<ResultRecord> Reader::GetResult(std::int64_t id) {
   s.Bind(1, id);
   auto results = impl_->ReadResults(s);
   if (results.empty()) return std::nullopt;
+  impl_->FillLifecycleActors(results);
   return std::move(results.front());
 }
 

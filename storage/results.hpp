@@ -71,6 +71,11 @@ struct ResultRecord {
   // recorded with, when they all name one ("" otherwise, and for other kinds). HotspotTool reads
   // it: it is the tool a user's or an application's hotspot belongs to.
   std::string tool;
+  // Derived when read by Reader::History and Reader::GetResult, never stored: the actor of the
+  // newest audit entry that changed this result (its store, an activation or rollback that made
+  // it active or replaced it, its retirement). With DDS-Security the server writes the
+  // authenticated certificate subject there, so the history names who did it.
+  std::string lifecycle_actor;
 };
 
 // The tool a pivot or touch result's hotspot belongs to (HotspotMsg.tool): the slot's device for

@@ -309,6 +309,14 @@ CREATE TABLE counters (
 PRAGMA user_version = 7;
 )sql";
 
+// Version 8: who last changed each result (the history names the actor of the newest audit entry
+// that touched a result; a rollback's entry names the result it restored as previous_result_id,
+// so that column is looked up too).
+constexpr const char* kSchemaV8 = R"sql(
+CREATE INDEX audit_by_previous_result ON audit_log (previous_result_id);
+PRAGMA user_version = 8;
+)sql";
+
 // SQLite cannot ALTER a CHECK constraint. Adding a name to an IN list only relaxes it (every
 // stored row still satisfies it), the kind of change SQLite documents as safe to make by editing
 // the table's text in sqlite_schema and bumping schema_version
@@ -368,6 +376,7 @@ const std::vector<Migration>& Migrations() {
       {5, "raw world points", kSchemaV5},
       {6, "projector linearisation stage", kSchemaV6, WidenKindChecksForProjector},
       {7, "request log (at-most-once across restarts), counters", kSchemaV7},
+      {8, "audit index by the result a change replaced or restored", kSchemaV8},
   };
   return migrations;
 }

@@ -46,6 +46,7 @@ nlohmann::json SummaryToJson(const ResultSummaryMsg& r) {
           {"eye", r.has_eye() ? nlohmann::json(client::EyeName(r.eye())) : nullptr},
           {"lifecycle", client::LifecycleName(r.lifecycle())},
           {"lifecycle_reason", r.lifecycle_reason()},
+          {"lifecycle_actor", r.lifecycle_actor()},
           {"rms_mm", r.has_rms() ? nlohmann::json(r.rms_mm()) : nullptr},
           {"sample_count", r.sample_count()},
           {"source_sessions", r.source_sessions()},
@@ -63,7 +64,7 @@ void PrintHistory(const std::vector<ResultSummaryMsg>& results) {
             << "scope" << std::setw(14) << "user" << std::setw(14) << "app" << std::setw(6) << "eye"
             << std::setw(10) << "status" << std::setw(10) << "rms_mm" << std::setw(8) << "samples"
             << std::setw(21) << "created (UTC)"
-            << "sessions / reason\n";
+            << "sessions / reason / by\n";
   for (const auto& r : results) {
     std::ostringstream rms;
     if (r.has_rms()) rms << std::fixed << std::setprecision(3) << r.rms_mm();
@@ -82,7 +83,8 @@ void PrintHistory(const std::vector<ResultSummaryMsg>& results) {
               << client::LifecycleName(r.lifecycle()) << std::setw(10)
               << (rms.str().empty() ? "-" : rms.str()) << std::setw(8) << r.sample_count()
               << std::setw(21) << FormatUtc(r.created_us()) << sessions
-              << (r.lifecycle_reason().empty() ? "" : " (" + r.lifecycle_reason() + ")") << "\n";
+              << (r.lifecycle_reason().empty() ? "" : " (" + r.lifecycle_reason() + ")")
+              << (r.lifecycle_actor().empty() ? "" : " by " + r.lifecycle_actor()) << "\n";
   }
 }
 

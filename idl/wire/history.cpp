@@ -83,6 +83,7 @@ ResultSummaryMsg ToWireSummary(const storage::ResultRecord& record) {
   }
   msg.stale(record.stale);
   msg.solver_options_json(record.solver_options.dump());
+  msg.lifecycle_actor(TruncateText(record.lifecycle_actor, kMaxWireMessageChars));
   return msg;
 }
 

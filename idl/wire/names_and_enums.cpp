@@ -72,6 +72,13 @@ std::string TruncateText(const std::string& text, std::size_t max_chars) {
   return text;
 }
 
+// The wire's limits are storage's limits or stricter (a UTF-8 character takes at most four
+// bytes), so whatever a message passes its checks with, storage accepts: a refusal names the
+// message's field, never a storage error after the request was taken on.
+static_assert(kMaxWireNameChars * 4 <= storage::kMaxNameBytes);
+static_assert(kMaxWireMessageChars * 4 <= storage::kMaxTextBytes);
+static_assert(kMaxJsonChars * 4 <= storage::kMaxJsonBytes);
+
 // The IDL enumerations list their values in the order of storage's enums (checked by the
 // static_asserts), so the conversions are casts once the range is checked.
 static_assert(MEASUREMENT_PROJECTOR_GRID + 1 == storage::kMeasurementKindCount);

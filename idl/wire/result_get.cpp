@@ -77,6 +77,8 @@ storage::ResultRecord RecordFromWire(const ResultSummaryMsg& msg) {
   record.source_sessions = msg.source_sessions();
   CheckText(msg.requested_by(), "requested_by", kMaxWireMessageChars);
   record.requested_by = msg.requested_by();
+  CheckText(msg.lifecycle_actor(), "lifecycle_actor", kMaxWireMessageChars);
+  record.lifecycle_actor = msg.lifecycle_actor();
   record.created_us = msg.created_us();
   if (msg.replaced_id() != 0) record.replaced_id = msg.replaced_id();
   CheckText(msg.metrics_json(), "metrics_json", kMaxJsonChars);

@@ -120,6 +120,8 @@ TEST_F(SecureServiceCliTest, RecorderRecordsAndSolvesAdminActivatesAndTheAuditNa
   ASSERT_EQ(history.at("results").size(), 2u) << history;
   for (const auto& r : history.at("results")) {
     EXPECT_TRUE(by(r.at("requested_by"), kRecorderSubject)) << r;
+    // The rollback changed both last: the history names the admin's certificate as who did it.
+    EXPECT_TRUE(by(r.at("lifecycle_actor"), kAdminSubject)) << r;
   }
   // A recorder may not read the history (admin topics).
   EXPECT_NE(As("pki/recorder", "history --kind pivot", &out), 0);

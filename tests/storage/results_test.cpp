@@ -94,6 +94,29 @@ TEST_F(ResultsTest, ActivationRetiresThePreviousAndRollbackRestoresIt) {
   EXPECT_EQ(reader.AuditLog(second).size(), 3u);  // store, activate, rollback (as previous)
 }
 
+TEST_F(ResultsTest, TheHistoryAndAResultReadWholeNameWhoLastChangedIt) {
+  const ResultSlot slot = UserSlot(ResultKind::kView, "alice", Eye::kLeft);
+  const auto first = store_.StoreResult(Result(slot, 1.0), "server");
+  const auto second = store_.StoreResult(Result(slot, 2.0, 0, ResultStatus::kCandidate), "server");
+  const auto other = store_.StoreResult(Result(UserSlot(ResultKind::kView, "bob"), 3.0), "server");
+  Reader reader(path_);
+  EXPECT_EQ(reader.GetResult(second)->lifecycle_actor, "server");
+
+  store_.Activate(second, "admin-ann", "better validation");
+  EXPECT_EQ(reader.GetResult(first)->lifecycle_actor, "admin-ann");  // it replaced the first
+  EXPECT_EQ(reader.GetResult(second)->lifecycle_actor, "admin-ann");
+
+  store_.Rollback(slot, "admin-bob", "users report drift");
+  HistoryFilter filter;
+  filter.user = "alice";
+  const auto page = reader.History(filter);
+  ASSERT_EQ(page.results.size(), 2u);
+  for (const auto& r : page.results) EXPECT_EQ(r.lifecycle_actor, "admin-bob") << r.id;
+  EXPECT_EQ(reader.GetResult(other)->lifecycle_actor, "server");  // untouched by either
+  // Profiles need no audit lookup: the field stays empty there.
+  for (const auto& r : reader.ActiveProfileResults("bench-1")) EXPECT_EQ(r.lifecycle_actor, "");
+}
+
 TEST_F(ResultsTest, TheDatabaseAllowsOnlyOneActiveResultPerSlot) {
   const ResultSlot slot = DeviceSlot(ResultKind::kPhantom, "phantom-1");
   std::vector<std::int64_t> ids;

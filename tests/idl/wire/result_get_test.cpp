@@ -32,6 +32,7 @@ storage::ResultRecord Record() {
   r.replaced_id = 7;
   r.inputs = {{storage::ResultKind::kPhantom, 3}, {storage::ResultKind::kTracker, 5}};
   r.stale = true;
+  r.lifecycle_actor = "O=Colocate, OU=admin, CN=admin (as 'ann')";
   return r;
 }
 
@@ -74,6 +75,7 @@ TEST(WireResultGet, ARecordAndItsAuditSurviveTheWire) {
   EXPECT_EQ(g.replaced_id, 7);
   EXPECT_EQ(g.inputs, r.inputs);
   EXPECT_TRUE(g.stale);
+  EXPECT_EQ(g.lifecycle_actor, r.lifecycle_actor);
   ASSERT_EQ(got.audit.size(), 2u);
   EXPECT_EQ(got.audit[0].action, "retire");
   EXPECT_FALSE(got.audit[0].previous_result_id.has_value());
@@ -110,6 +112,9 @@ TEST(WireResultGet, AMalformedReplyIsRefusedNamingTheField) {
   r = good;
   r.result()[0].user(std::string("an\x01a"));
   EXPECT_EQ(FieldOf(r), "user");
+  r = good;
+  r.result()[0].lifecycle_actor(std::string("adm\xFFn"));  // not UTF-8
+  EXPECT_EQ(FieldOf(r), "lifecycle_actor");
   r = good;
   r.result()[0].metrics_json("[1, 2]");
   EXPECT_EQ(FieldOf(r), "metrics_json");
