@@ -90,16 +90,16 @@ TEST(SecuredSubscriptionTest, OnlyAServerIdentitysProfileAndDeviceStateAreRead) 
   ProfileSubscription profile(connection, "alice", "");
   DeviceStateSubscription devices(connection, "bench-1");
   // Both writers' samples arrive (TRANSIENT_LOCAL); mallory's are refused, the server's read.
-  ASSERT_TRUE(Eventually([&] { return profile.refused_writers() >= 1; }, 30s))
-      << "mallory's profile never reached the subscription (so its refusal is untested)";
-  ASSERT_TRUE(Eventually([&] { return devices.refused_writers() >= 1; }, 30s))
-      << "mallory's device state never reached the subscription";
+  const bool profile_refused = Eventually([&] { return profile.refused_writers() >= 1; }, 30s);
+  const bool state_refused = Eventually([&] { return devices.refused_writers() >= 1; }, 30s);
   const auto got = profile.WaitFor(30s);
-  ASSERT_TRUE(got.has_value()) << "the server's profile never arrived";
-  EXPECT_EQ(got->revision, 1);
+  ASSERT_TRUE(got.has_value()) << "no profile arrived";
+  EXPECT_EQ(got->revision, 1) << "mallory's forged profile was read";
   ASSERT_TRUE(got->left_eye.has_value());
   EXPECT_DOUBLE_EQ(got->left_eye->p_receiver_eye.x(), -31.0);
-  EXPECT_EQ(devices.Current(), nullptr) << "a device state from mallory was read";
+  EXPECT_TRUE(devices.Current() == nullptr) << "mallory's forged device state was read";
+  ASSERT_TRUE(profile_refused) << "mallory's profile was never refused";
+  ASSERT_TRUE(state_refused) << "mallory's device state was never refused";
   EXPECT_EQ(profile.rejected_messages(), 0u);  // refused by identity, never decoded
 
   // A later forgery is refused too; the profile stays the server's.
