@@ -9,6 +9,7 @@
 #include "calib/registration/projector_correction.hpp"
 #include "calib/tracker/correction_table.hpp"
 #include "idl/colocate.h"
+#include "storage/names.hpp"
 
 // A workbench's device calibration as applications use it, decoded (and checked) from the
 // DeviceState message the server publishes into calib/ value types.
@@ -61,10 +62,11 @@ struct DeviceCalibration {
 
 // Decodes and checks a published device state. Throws wire::WireError naming the field for a
 // non-finite number, a non-unit quaternion, a correction table whose node count is not
-// dims[0] * dims[1] * dims[2] (or more than max_correction_nodes), a spacing <= 0 or dims < 2,
+// dims[0] * dims[1] * dims[2] (or more than max_correction_nodes: by default the most a server
+// stores and publishes, storage::kMaxCorrectionNodes), a spacing <= 0 or dims < 2,
 // a projector correction whose degree is outside 0..5, whose coefficients are not 2 x
 // (d+1)(d+2)/2, whose scale is not > 0 or whose projective map is singular.
-DeviceCalibration DecodeDeviceState(const DeviceState& message,
-                                    std::size_t max_correction_nodes = 20'000'000);
+DeviceCalibration DecodeDeviceState(
+    const DeviceState& message, std::size_t max_correction_nodes = storage::kMaxCorrectionNodes);
 
 }  // namespace colocate::client

@@ -327,6 +327,14 @@ TEST(ApplyTest, MalformedMessagesAreRefusedNamingTheField) {
   table.dims({100000, 100000, 100000});  // a million-node claim is refused before allocating
   d.tracker_correction(table);
   EXPECT_EQ(FieldOfError([&] { DecodeDeviceState(d); }), "tracker_correction.dims");
+  // The default limit is the most a server stores and publishes: one node more is refused.
+  const int side = static_cast<int>(std::cbrt(static_cast<double>(storage::kMaxCorrectionNodes)));
+  table.dims({side, side, static_cast<int>(storage::kMaxCorrectionNodes / (side * side)) + 1});
+  d.tracker_correction(table);
+  EXPECT_EQ(FieldOfError([&] { DecodeDeviceState(d); }), "tracker_correction.dims");
+  table.dims({side, side, static_cast<int>(storage::kMaxCorrectionNodes / (side * side))});
+  d.tracker_correction(table);  // within the limit: refused only for holding no nodes
+  EXPECT_EQ(FieldOfError([&] { DecodeDeviceState(d); }), "tracker_correction.nodes");
 
   // The trust figures are checked by name: finite, >= 0, the exponent within [0, 8].
   d = DeviceMessage();
