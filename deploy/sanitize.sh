@@ -59,9 +59,10 @@ if [ "$unit_tests" -eq 1 ]; then
   # here in the smaller tests of the same units, their refusal tests included:
   #   the tracker registration's 60-seed and the chained registration's 50-seed NEES, the
   #   head-level error, the corrected readings' predicted error, the PHANToM acceptance over its
-  #   seeds, the chained screen registration's, world frame's and pivot's 50-seed NEES.
+  #   seeds, the chained screen registration's, world frame's and pivot's 50-seed NEES; of the
+  #   PHANToM's full calibration on five seeds, the first one runs here (each took 16-29 s).
   (cd "$build" && ctest --output-on-failure -j "$(nproc)" --timeout 900 -L '^(calib|idl|storage|fuzz|clients/io|clients/devices)$' \
-    -E '^(TrackerRegistrationUncertaintyTest\.TheCovarianceMatchesTheErrors|HeadLevelErrorTest\.|Chained(Registration|Screen)UncertaintyTest\.TheCalibratedTables|ChainedPivotUncertaintyTest\.|ChainedWorldUncertaintyTest\.(TheTables|WithPrecise)|TrackerUncertaintyTest\.ThePredictedErrorOfCorrectedReadings|PhantomAcceptanceTest\.RightCalibrationsAreAccepted)')
+    -E '^(TrackerRegistrationUncertaintyTest\.TheCovarianceMatchesTheErrors|HeadLevelErrorTest\.|Chained(Registration|Screen)UncertaintyTest\.TheCalibratedTables|ChainedPivotUncertaintyTest\.|ChainedWorldUncertaintyTest\.(TheTables|WithPrecise)|TrackerUncertaintyTest\.ThePredictedErrorOfCorrectedReadings|PhantomAcceptanceTest\.RightCalibrationsAreAccepted|Seeds/PhantomAccuracyTest\..*/[2-5])')
 else
   cmake --build "$build" -j "$(nproc)" --target colocate_fuzzers
 fi
