@@ -21,7 +21,8 @@ namespace colocate::client {
 // the PHANToM table, the tracker registration and correction table, the screen registration.
 // Only that workbench's key reaches the reader (content filter `workbench = %0`, and a
 // reader-side check). With DDS-Security, only samples written by a server identity are read
-// (dds::ServerWriterGate). Thread-safe; the callback runs on a Fast DDS thread, one call at a time.
+// (dds::ServerWriterGate). Thread-safe; the callback runs on a Fast DDS thread (as
+// ProfileSubscription's), one call at a time.
 class DeviceStateSubscription {
  public:
   using Callback = std::function<void(const DeviceCalibration&)>;

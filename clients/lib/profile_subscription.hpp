@@ -36,7 +36,8 @@ namespace colocate::client {
 // anything (Current and WaitFor give nullopt, last_error() names both workbenches): never a
 // profile composed of two workbenches' calibrations.
 // With DDS-Security, only samples written by a server identity are read (dds::ServerWriterGate).
-// Thread-safe. The callback runs on a Fast DDS thread, one call at a time: keep it short.
+// Thread-safe. The callback runs on a Fast DDS thread (the reader's; with security, the discovery
+// thread for a sample that waited for its writer's identity), one call at a time: keep it short.
 class ProfileSubscription {
  public:
   using Callback = std::function<void(const Profile&)>;

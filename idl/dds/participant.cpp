@@ -5,6 +5,7 @@
 #include <net/if.h>
 
 #include <algorithm>
+#include <condition_variable>
 #include <cstdlib>
 #include <functional>
 #include <iostream>
@@ -150,12 +151,19 @@ class PeerDirectory : public fdds::DomainParticipantListener {
   }
   int AddListener(std::function<void(const eprosima::fastrtps::rtps::GuidPrefix_t&)> on_change) {
     const std::lock_guard<std::mutex> lock(listeners_mutex_);
-    listeners_.emplace(++last_token_, std::move(on_change));
+    auto listener = std::make_shared<Listener>();
+    listener->on_change = std::move(on_change);
+    listeners_.emplace(++last_token_, std::move(listener));
     return last_token_;
   }
+  // Waits for the listener's calls in progress (on other threads) to end.
   void RemoveListener(int token) {
-    const std::lock_guard<std::mutex> lock(listeners_mutex_);  // waits for a call in progress
-    listeners_.erase(token);
+    std::unique_lock<std::mutex> lock(listeners_mutex_);
+    const auto it = listeners_.find(token);
+    if (it == listeners_.end()) return;
+    const std::shared_ptr<Listener> listener = it->second;
+    listeners_.erase(it);
+    calls_ended_.wait(lock, [&] { return listener->calls == 0; });
   }
   // Fast DDS announces the subject in OpenSSL's one-line form, "/O=Colocate/OU=app/CN=app";
   // the RFC 2253 form (what permissions documents name) lists the same parts last first.
@@ -179,23 +187,43 @@ class PeerDirectory : public fdds::DomainParticipantListener {
   }
 
  private:
+  struct Listener {
+    std::function<void(const eprosima::fastrtps::rtps::GuidPrefix_t&)> on_change;
+    int calls = 0;  // in progress; guarded by listeners_mutex_
+  };
+
   // Called after the change is visible to Find (outside mutex_), so a listener that finds the
-  // peer unknown before the call is called again once it is known.
+  // peer unknown before the call is called again once it is known. The listeners run with no
+  // lock of this directory held: one may add or remove listeners (a subscription made or
+  // destroyed in an application's callback) without deadlocking the discovery thread.
   void Notify(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
-    const std::lock_guard<std::mutex> lock(listeners_mutex_);
-    for (const auto& [token, on_change] : listeners_) {
+    std::vector<std::shared_ptr<Listener>> listeners;
+    {
+      const std::lock_guard<std::mutex> lock(listeners_mutex_);
+      for (const auto& [token, listener] : listeners_) {
+        ++listener->calls;
+        listeners.push_back(listener);
+      }
+    }
+    for (const auto& listener : listeners) {
       try {
-        on_change(prefix);
+        listener->on_change(prefix);
       } catch (const std::exception& e) {  // never into Fast DDS's discovery thread
         std::cerr << "colocate: an identity listener failed: " << e.what() << std::endl;
       }
+      {
+        const std::lock_guard<std::mutex> lock(listeners_mutex_);
+        --listener->calls;
+      }
+      calls_ended_.notify_all();
     }
   }
 
   mutable std::mutex mutex_;
   std::map<eprosima::fastrtps::rtps::GuidPrefix_t, PeerIdentity> peers_;
-  std::mutex listeners_mutex_;  // guards listeners_ and last_token_; held during calls
-  std::map<int, std::function<void(const eprosima::fastrtps::rtps::GuidPrefix_t&)>> listeners_;
+  std::mutex listeners_mutex_;  // guards listeners_, last_token_ and each Listener::calls
+  std::condition_variable calls_ended_;
+  std::map<int, std::shared_ptr<Listener>> listeners_;
   int last_token_ = 0;
 };
 

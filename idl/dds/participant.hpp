@@ -157,10 +157,11 @@ class Participant {
   static eprosima::fastrtps::rtps::GuidPrefix_t ParticipantPrefixOf(
       const eprosima::fastrtps::rtps::InstanceHandle_t& handle);
   // Calls `on_change(prefix)` after each change of what Peer(prefix) answers (an identity
-  // announcement recorded, the participant gone), on Fast DDS's discovery thread, until
-  // RemoveIdentityListener(token) with the token it returns. A listener that found a peer
-  // unknown is therefore called again once it is known. Thread-safe; RemoveIdentityListener
-  // waits for a call in progress, so never call it from a listener. What a listener throws is
+  // announcement recorded, the participant gone), on Fast DDS's discovery thread and with no
+  // lock of the participant held, until RemoveIdentityListener(token) with the token it
+  // returns. A listener that found a peer unknown is therefore called again once it is known.
+  // Thread-safe; RemoveIdentityListener waits for that listener's calls in progress, so a
+  // listener may add or remove others but never remove itself. What a listener throws is
   // logged, never passed to Fast DDS.
   int AddIdentityListener(
       std::function<void(const eprosima::fastrtps::rtps::GuidPrefix_t&)> on_change);

@@ -29,7 +29,8 @@ namespace colocate::dds {
 // not known yet is held, not dropped, and admitted or refused when its participant's
 // announcement is recorded (Participant::AddIdentityListener); it is forgotten when that
 // participant goes away unannounced. At most kMaxHeld are held (the oldest goes first).
-// A refused sample is counted and reported once on stderr.
+// A refused sample is counted and reported once on stderr, and so is a forgotten one.
+// `admit` runs on the reader's thread, or, for a held sample, on the discovery thread.
 //
 // Without security (no identities to check) every sample is admitted as offered.
 // Invariant: `admit` is called one sample at a time, in the order the samples of one writer
@@ -75,6 +76,8 @@ class ServerWriterGate {
 
   // Samples refused: their writer's identity is not a server's.
   std::uint64_t refused() const { return refused_.load(); }
+  // Samples dropped undecided: held beyond kMaxHeld, or their participant went away unannounced.
+  std::uint64_t forgotten() const { return forgotten_.load(); }
   // Samples waiting for their writer's identity.
   std::size_t held() const {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -95,8 +98,19 @@ class ServerWriterGate {
   }
 
   void Hold(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix, const Sample& sample) {
-    if (held_.size() == kMaxHeld) held_.pop_front();
+    if (held_.size() == kMaxHeld) {
+      held_.pop_front();
+      Forget(1, "more samples than it holds (" + std::to_string(kMaxHeld) +
+                    ") waited for their writers' identities");
+    }
     held_.emplace_back(prefix, sample);
+  }
+
+  void Forget(std::size_t count, const std::string& why) {
+    forgotten_.fetch_add(count);
+    if (reported_forgotten_.exchange(true)) return;
+    std::cerr << "colocate: '" << topic_name_ << "' samples were dropped unread: " << why
+              << " (reported once)" << std::endl;
   }
 
   // The participant `prefix` was announced or went away: its held samples are decided now, in
@@ -112,8 +126,19 @@ class ServerWriterGate {
         ++it;
       }
     }
-    if (mine.empty() || !participant_.Peer(prefix).announced) return;
-    for (const Sample& sample : mine) Decide(prefix, sample);
+    if (mine.empty()) return;
+    if (!participant_.Peer(prefix).announced) {
+      Forget(mine.size(), "their writer's participant went away before its identity was known");
+      return;
+    }
+    for (const Sample& sample : mine) {
+      try {  // one failing admission never costs the samples behind it (state is not resent)
+        Decide(prefix, sample);
+      } catch (const std::exception& e) {
+        std::cerr << "colocate: a '" << topic_name_ << "' sample was dropped: " << e.what()
+                  << std::endl;
+      }
+    }
   }
 
   void Refuse(const PeerIdentity& peer) {
@@ -133,8 +158,8 @@ class ServerWriterGate {
   int listener_ = 0;
   mutable std::mutex mutex_;  // held while admitting: one sample at a time, in order
   std::deque<std::pair<eprosima::fastrtps::rtps::GuidPrefix_t, Sample>> held_;
-  std::atomic<std::uint64_t> refused_{0};
-  std::atomic<bool> reported_{false};
+  std::atomic<std::uint64_t> refused_{0}, forgotten_{0};
+  std::atomic<bool> reported_{false}, reported_forgotten_{false};
 };
 
 }  // namespace colocate::dds

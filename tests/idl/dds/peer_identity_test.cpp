@@ -4,9 +4,6 @@
 // subject announced from its GUID prefix is refused naming both, a participant cannot set its
 // own token subject through its properties, and a forged announcement reaches no handler as a
 // name.
-#include <openssl/pem.h>
-#include <openssl/x509.h>
-
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -24,6 +21,7 @@
 #include "idl/dds/request_reply.hpp"
 #include "idl/dds/topics.hpp"
 #include "tests/idl/dds/dds_test_support.hpp"
+#include "tests/idl/dds/pki_test_support.hpp"
 
 namespace colocate::dds {
 namespace {
@@ -31,8 +29,6 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using eprosima::fastrtps::rtps::GuidPrefix_t;
-
-int Sh(const std::string& command) { return std::system((command + " > /dev/null 2>&1").c_str()); }
 
 // Runs `command`, its output (stdout and stderr) into *output.
 int ShOutput(const std::string& command, std::string* output) {
@@ -44,52 +40,24 @@ int ShOutput(const std::string& command, std::string* output) {
   return ::pclose(pipe);
 }
 
-// A certificate's subject: OpenSSL's one-line form (what Fast DDS announces) and its DER.
-struct Subject {
-  std::string oneline;
-  std::string der;
-};
-
-Subject SubjectOf(const fs::path& certificate) {
-  Subject out;
-  FILE* file = std::fopen(certificate.c_str(), "r");
-  if (file == nullptr) return out;
-  X509* cert = PEM_read_X509(file, nullptr, nullptr, nullptr);
-  std::fclose(file);
-  if (cert == nullptr) return out;
-  const X509_NAME* name = X509_get_subject_name(cert);
-  char* text = X509_NAME_oneline(name, nullptr, 0);
-  out.oneline = text;
-  OPENSSL_free(text);
-  unsigned char* der = nullptr;
-  const int length = i2d_X509_NAME(name, &der);
-  out.der.assign(reinterpret_cast<const char*>(der), static_cast<std::size_t>(length));
-  OPENSSL_free(der);
-  X509_free(cert);
-  return out;
-}
-
-GuidPrefix_t PrefixOfHex(const std::string& hex) {
-  GuidPrefix_t prefix;
-  for (std::size_t i = 0; i < prefix.size; ++i) {
-    prefix.value[i] = static_cast<unsigned char>(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
-  }
-  return prefix;
-}
+using Subject = testing::CertificateSubject;
+using testing::PrefixOfHex;
+using testing::SubjectOfCertificate;
 
 class PeerIdentityTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     root_ = fs::temp_directory_path() / ("colocate-peer-id-" + std::to_string(::getpid()));
     fs::remove_all(root_);
-    ASSERT_EQ(Sh(std::string(COLOCATE_DEPLOY_DIR) + "/pki.sh '" + (root_ / "pki").string() +
-                 "' server:server admin:admin alice-pc:recorder mallory:recorder"),
+    ASSERT_EQ(testing::QuietShell(std::string(COLOCATE_DEPLOY_DIR) + "/pki.sh '" +
+                                  (root_ / "pki").string() +
+                                  "' server:server admin:admin alice-pc:recorder mallory:recorder"),
               0);
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
   static std::string Dir(const std::string& name) { return (root_ / "pki" / name).string(); }
   static Subject SubjectOfIdentity(const std::string& name) {
-    return SubjectOf(root_ / "pki" / name / "identity.cert.pem");
+    return SubjectOfCertificate(root_ / "pki" / name / "identity.cert.pem");
   }
   ParticipantOptions Options(const std::string& name) const {
     ParticipantOptions options = testing::TestParticipantOptions(domain_, name);
@@ -169,7 +137,7 @@ TEST_F(PeerIdentityTest, APrintableStringSubjectFromAnotherIssuerIsRebuiltToo) {
                      &output),
             0)
       << output;
-  const Subject subject = SubjectOf(dir / "c.pem");
+  const Subject subject = SubjectOfCertificate(dir / "c.pem");
   ASSERT_EQ(subject.oneline, "/C=DE/O=Other Lab/CN=bench 2");
   ASSERT_NE(subject.der.find('\x13'), std::string::npos);  // a PrintableString tag
   const GuidPrefix_t prefix = PrefixOfHex(SubjectPrefixHex(subject.der) + "0123456789ab");

@@ -7,62 +7,22 @@
 // PKI-DH handshake gives them), so the order of discovery and data is the test's to choose.
 #include "idl/dds/server_writer_gate.hpp"
 
-#include <openssl/pem.h>
-#include <openssl/x509.h>
-
 #include <gtest/gtest.h>
 
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "idl/colocate.h"
-#include "idl/dds/peer_identity.hpp"
 #include "tests/idl/dds/dds_test_support.hpp"
+#include "tests/idl/dds/pki_test_support.hpp"
 
 namespace colocate::dds {
 namespace {
 
-namespace fs = std::filesystem;
 using eprosima::fastrtps::rtps::GuidPrefix_t;
-
-// A certificate's subject: OpenSSL's one-line form (what Fast DDS announces) and its DER.
-struct Subject {
-  std::string oneline;
-  std::string der;
-};
-
-Subject SubjectOf(const fs::path& certificate) {
-  Subject out;
-  FILE* file = std::fopen(certificate.c_str(), "r");
-  if (file == nullptr) return out;
-  X509* cert = PEM_read_X509(file, nullptr, nullptr, nullptr);
-  std::fclose(file);
-  if (cert == nullptr) return out;
-  const X509_NAME* name = X509_get_subject_name(cert);
-  char* text = X509_NAME_oneline(name, nullptr, 0);
-  out.oneline = text;
-  OPENSSL_free(text);
-  unsigned char* der = nullptr;
-  const int length = i2d_X509_NAME(name, &der);
-  out.der.assign(reinterpret_cast<const char*>(der), static_cast<std::size_t>(length));
-  OPENSSL_free(der);
-  X509_free(cert);
-  return out;
-}
-
-// The GUID prefix a participant with this subject gets (its first six bytes bound to the
-// subject by the handshake), the rest `tail` (12 hex digits).
-GuidPrefix_t PrefixFor(const Subject& subject, const std::string& tail) {
-  const std::string hex = SubjectPrefixHex(subject.der) + tail;
-  GuidPrefix_t prefix;
-  for (std::size_t i = 0; i < prefix.size; ++i) {
-    prefix.value[i] = static_cast<unsigned char>(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
-  }
-  return prefix;
-}
+using testing::CertificateSubject;
 
 // What the reader would report for a sample of a writer of the participant `prefix`.
 eprosima::fastdds::dds::SampleInfo WrittenBy(const GuidPrefix_t& prefix) {
@@ -83,20 +43,16 @@ UserProfile Revision(long long revision) {
 class ServerWriterGateTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    root_ = fs::temp_directory_path() / ("colocate-gate-" + std::to_string(::getpid()));
-    fs::remove_all(root_);
-    const std::string command = std::string(COLOCATE_DEPLOY_DIR) + "/pki.sh '" +
-                                (root_ / "pki").string() +
-                                "' server:server app:app mallory:recorder > /dev/null 2>&1";
-    ASSERT_EQ(std::system(command.c_str()), 0);
+    pki_ = std::make_unique<testing::TempPki>("gate", "server:server app:app mallory:recorder");
+    ASSERT_TRUE(pki_->ok());
   }
-  static void TearDownTestSuite() { fs::remove_all(root_); }
-  static Subject SubjectOfIdentity(const std::string& name) {
-    return SubjectOf(root_ / "pki" / name / "identity.cert.pem");
+  static void TearDownTestSuite() { pki_.reset(); }
+  static CertificateSubject SubjectOfIdentity(const std::string& name) {
+    return testing::SubjectOfCertificate(pki_->Dir(name) + "/identity.cert.pem");
   }
   ParticipantOptions Options(const std::string& name) const {
     ParticipantOptions options = testing::TestParticipantOptions(domain_, name);
-    options.security_identity_dir = (root_ / "pki" / name).string();
+    options.security_identity_dir = pki_->Dir(name);
     return options;
   }
   std::vector<long long> Admitted() const {
@@ -105,23 +61,24 @@ class ServerWriterGateTest : public ::testing::Test {
     return revisions;
   }
 
-  static fs::path root_;
+  static std::unique_ptr<testing::TempPki> pki_;
   const int domain_ = testing::TestDomainId();
   Participant app_{Options("app")};
   std::vector<UserProfile> admitted_;
   ServerWriterGate<UserProfile> gate_{app_, "colocate/UserProfile",
                                       [this](const UserProfile& p) { admitted_.push_back(p); }};
 };
-fs::path ServerWriterGateTest::root_;
+std::unique_ptr<testing::TempPki> ServerWriterGateTest::pki_;
 
 TEST_F(ServerWriterGateTest, ASampleOfAnUnannouncedWriterWaitsForItsServerIdentityInOrder) {
-  const GuidPrefix_t server = PrefixFor(SubjectOfIdentity("server"), "000000000001");
+  const GuidPrefix_t server =
+      testing::PrefixForSubject(SubjectOfIdentity("server"), "000000000001");
   gate_.Offer(Revision(1), WrittenBy(server));
   gate_.Offer(Revision(2), WrittenBy(server));
   EXPECT_TRUE(admitted_.empty());
   EXPECT_EQ(gate_.held(), 2u);
   // Another participant's announcement decides nothing of the server's samples.
-  app_.RecordPeerAnnouncement(PrefixFor(SubjectOfIdentity("app"), "000000000002"),
+  app_.RecordPeerAnnouncement(testing::PrefixForSubject(SubjectOfIdentity("app"), "000000000002"),
                               SubjectOfIdentity("app").oneline);
   EXPECT_EQ(gate_.held(), 2u);
 
@@ -134,10 +91,12 @@ TEST_F(ServerWriterGateTest, ASampleOfAnUnannouncedWriterWaitsForItsServerIdenti
 }
 
 TEST_F(ServerWriterGateTest, ARecordersOrAForgedServerAnnouncementsSamplesAreRefusedReportedOnce) {
-  const GuidPrefix_t mallory = PrefixFor(SubjectOfIdentity("mallory"), "000000000003");
+  const GuidPrefix_t mallory =
+      testing::PrefixForSubject(SubjectOfIdentity("mallory"), "000000000003");
   app_.RecordPeerAnnouncement(mallory, SubjectOfIdentity("mallory").oneline);
   // The server's subject announced from a prefix its certificate does not give.
-  const GuidPrefix_t forger = PrefixFor(SubjectOfIdentity("mallory"), "000000000004");
+  const GuidPrefix_t forger =
+      testing::PrefixForSubject(SubjectOfIdentity("mallory"), "000000000004");
   ::testing::internal::CaptureStderr();
   gate_.Offer(Revision(7), WrittenBy(mallory));
   gate_.Offer(Revision(8), WrittenBy(forger));  // held: not announced yet
@@ -156,7 +115,8 @@ TEST_F(ServerWriterGateTest, ARecordersOrAForgedServerAnnouncementsSamplesAreRef
 }
 
 TEST_F(ServerWriterGateTest, AtMostItsBoundIsHeldTheOldestGoingFirst) {
-  const GuidPrefix_t server = PrefixFor(SubjectOfIdentity("server"), "000000000005");
+  const GuidPrefix_t server =
+      testing::PrefixForSubject(SubjectOfIdentity("server"), "000000000005");
   const long long offered = ServerWriterGate<UserProfile>::kMaxHeld + 2;
   for (long long r = 1; r <= offered; ++r) gate_.Offer(Revision(r), WrittenBy(server));
   EXPECT_EQ(gate_.held(), ServerWriterGate<UserProfile>::kMaxHeld);
@@ -164,6 +124,24 @@ TEST_F(ServerWriterGateTest, AtMostItsBoundIsHeldTheOldestGoingFirst) {
   ASSERT_EQ(admitted_.size(), ServerWriterGate<UserProfile>::kMaxHeld);
   EXPECT_EQ(admitted_.front().revision(), 3);
   EXPECT_EQ(admitted_.back().revision(), offered);
+  EXPECT_EQ(gate_.forgotten(), 2u);  // counted, not silent
+}
+
+TEST_F(ServerWriterGateTest, AHeldSampleWhoseAdmissionThrowsCostsNotTheOnesBehindIt) {
+  std::vector<long long> admitted;
+  ServerWriterGate<UserProfile> gate(app_, "colocate/UserProfile", [&](const UserProfile& p) {
+    if (p.revision() == 1) throw std::runtime_error("a callback failed");
+    admitted.push_back(p.revision());
+  });
+  const GuidPrefix_t server =
+      testing::PrefixForSubject(SubjectOfIdentity("server"), "000000000006");
+  gate.Offer(Revision(1), WrittenBy(server));
+  gate.Offer(Revision(2), WrittenBy(server));
+  ::testing::internal::CaptureStderr();
+  app_.RecordPeerAnnouncement(server, SubjectOfIdentity("server").oneline);
+  const std::string log = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(admitted, (std::vector<long long>{2}));
+  EXPECT_NE(log.find("a callback failed"), std::string::npos) << log;
 }
 
 TEST(ServerWriterGateWithoutSecurity, EverySampleIsAdmittedAsOffered) {
