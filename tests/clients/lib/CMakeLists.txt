@@ -10,6 +10,7 @@ foreach(unit apply profile_composition profile_subscription recorder secured_sub
 endforeach()
 target_compile_definitions(client_secured_subscription_test PRIVATE
                            COLOCATE_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy")
+target_link_libraries(client_secured_subscription_test PRIVATE OpenSSL::Crypto)
 target_link_libraries(client_apply_test PRIVATE colocate_sim_phantom colocate_sim_tracker
                       colocate_sim_registration colocate_calib_registration)
 # The projector's correction as an application draws through it.

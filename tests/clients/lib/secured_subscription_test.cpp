@@ -5,8 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
-#include <cstdlib>
-#include <filesystem>
 #include <string>
 #include <thread>
 
@@ -16,14 +14,12 @@
 #include "idl/dds/topics.hpp"
 #include "tests/clients/lib/service_test_support.hpp"
 #include "tests/clients/lib/state_test_messages.hpp"
+#include "tests/idl/dds/pki_test_support.hpp"
 
 namespace colocate::client {
 namespace {
 
-namespace fs = std::filesystem;
 using namespace std::chrono_literals;
-
-int Sh(const std::string& command) { return std::system((command + " > /dev/null 2>&1").c_str()); }
 
 // Polls `done` every 20 ms for up to `timeout`.
 template <class Done>
@@ -37,30 +33,15 @@ bool Eventually(Done done, std::chrono::milliseconds timeout) {
 }
 
 TEST(SecuredSubscriptionTest, OnlyAServerIdentitysProfileAndDeviceStateAreRead) {
-  const fs::path root =
-      fs::temp_directory_path() / ("colocate-secured-sub-" + std::to_string(::getpid()));
-  fs::remove_all(root);
-  struct RemoveAtEnd {
-    fs::path path;
-    ~RemoveAtEnd() { fs::remove_all(path); }
-  } remove_at_end{root};
-  const std::string pki = (root / "pki").string();
-  ASSERT_EQ(
-      Sh("'" COLOCATE_DEPLOY_DIR "/pki.sh' '" + pki + "' server:server app:app mallory:recorder"),
-      0);
+  const dds::testing::TempPki pki("secured-sub", "server:server app:app mallory:recorder");
+  ASSERT_TRUE(pki.ok());
   // Mallory's permissions re-issued by the CA to publish both state topics.
-  const std::string xml = pki + "/mallory/permissions.xml";
-  ASSERT_EQ(Sh("sed -i 's|<topic>rq/IngestRequest</topic>|&<topic>colocate/UserProfile</topic>"
-               "<topic>colocate/DeviceState</topic>|' '" +
-               xml + "' && grep -q '<topic>colocate/DeviceState</topic>' '" + xml +
-               "' && openssl smime -sign -text -in '" + xml + "' -out '" + pki +
-               "/mallory/permissions.p7s' -signer '" + pki + "/ca/ca.cert.pem' -inkey '" + pki +
-               "/ca/ca.key.pem'"),
-            0);
+  ASSERT_TRUE(
+      pki.GrantRecorderPublish("mallory", {dds::kUserProfileTopic, dds::kDeviceStateTopic}));
   const int domain = dds::testing::TestDomainId();
   const auto options = [&](const std::string& name) {
     dds::ParticipantOptions o = dds::testing::TestParticipantOptions(domain, name);
-    o.security_identity_dir = pki + "/" + name;
+    o.security_identity_dir = pki.Dir(name);
     return o;
   };
   dds::Participant server(options("server"));
@@ -85,7 +66,7 @@ TEST(SecuredSubscriptionTest, OnlyAServerIdentitysProfileAndDeviceStateAreRead) 
   forged_devices.Write(forged_state);
 
   ConnectionOptions app = testing::TestConnectionOptions(domain);
-  app.security_identity_dir = pki + "/app";
+  app.security_identity_dir = pki.Dir("app");
   Connection connection(app);
   ProfileSubscription profile(connection, "alice", "");
   DeviceStateSubscription devices(connection, "bench-1");

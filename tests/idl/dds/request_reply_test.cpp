@@ -17,6 +17,7 @@
 
 #include "idl/dds/request_reply.hpp"
 #include "tests/idl/dds/dds_test_support.hpp"
+#include "tests/idl/dds/pki_test_support.hpp"
 
 namespace colocate::dds {
 namespace {
@@ -229,32 +230,13 @@ TEST(RequestReply, RequestIdsAreRandomAndAnExplicitIdIsKept) {
 // related sample identity), as the fake acks did: the client drops it, says so once,
 // and takes the real server's ack.
 TEST(RequestReply, WithSecurityOnlyAServerIdentitysReplyIsAccepted) {
-  namespace fs = std::filesystem;
-  const fs::path root =
-      fs::temp_directory_path() / ("colocate-rr-sec-" + std::to_string(::getpid()));
-  fs::remove_all(root);
-  struct RemoveAtEnd {
-    fs::path path;
-    ~RemoveAtEnd() { fs::remove_all(path); }
-  } remove_at_end{root};
-  const std::string pki = (root / "pki").string();
-  const auto sh = [](const std::string& command) {
-    return std::system((command + " > /dev/null 2>&1").c_str());
-  };
-  ASSERT_EQ(sh("'" COLOCATE_DEPLOY_DIR "/pki.sh' '" + pki +
-               "' server:server recorder:recorder mallory:recorder"),
-            0);
-  const std::string xml = pki + "/mallory/permissions.xml";
-  ASSERT_EQ(sh("sed -i 's|<topic>rq/IngestRequest</topic>|&<topic>rr/IngestReply</topic>|' '" +
-               xml + "' && grep -q '</topic><topic>rr/IngestReply</topic>' '" + xml +
-               "' && openssl smime -sign -text -in '" + xml + "' -out '" + pki +
-               "/mallory/permissions.p7s' -signer '" + pki + "/ca/ca.cert.pem' -inkey '" + pki +
-               "/ca/ca.key.pem'"),
-            0);
+  const testing::TempPki pki("rr-sec", "server:server recorder:recorder mallory:recorder");
+  ASSERT_TRUE(pki.ok());
+  ASSERT_TRUE(pki.GrantRecorderPublish("mallory", {"rr/IngestReply"}));
   const int domain = testing::TestDomainId();
   const auto options = [&](const std::string& name) {
     ParticipantOptions o = testing::TestParticipantOptions(domain, name);
-    o.security_identity_dir = pki + "/" + name;
+    o.security_identity_dir = pki.Dir(name);
     return o;
   };
   Participant server_participant(options("server"));
