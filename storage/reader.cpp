@@ -101,11 +101,13 @@ struct Reader::Impl {
                   "SELECT id, at_us, actor, action, result_id, previous_result_id, reason FROM "
                   "audit_log WHERE (?1 IS NULL OR result_id = ?1 OR previous_result_id = ?1) "
                   "ORDER BY id DESC LIMIT ?2"};
-  // Both columns are indexed (audit_by_result, audit_by_previous_result), so SQLite answers the
-  // OR from the two indexes rather than scanning the log once per listed result.
+  // The newest entry naming the result in either column: the greater of two max(id) lookups,
+  // each answered from its index (audit_by_result, audit_by_previous_result) in O(log n), never
+  // a scan of the log per listed result.
   Statement last_actor{db,
-                       "SELECT actor FROM audit_log WHERE result_id = ?1 OR "
-                       "previous_result_id = ?1 ORDER BY id DESC LIMIT 1"};
+                       "SELECT actor FROM audit_log WHERE id = (SELECT max(id) FROM ("
+                       "SELECT max(id) AS id FROM audit_log WHERE result_id = ?1 UNION ALL "
+                       "SELECT max(id) FROM audit_log WHERE previous_result_id = ?1))"};
   Statement sessions{db, COLOCATE_SESSION_SELECT
                      "WHERE (?1 IS NULL OR u.name = ?1) AND (?2 IS NULL OR a.name = ?2) "
                      "AND (?3 IS NULL OR s.name = ?3) ORDER BY s.id"};

@@ -310,8 +310,8 @@ PRAGMA user_version = 7;
 )sql";
 
 // Version 8: who last changed each result (the history names the actor of the newest audit entry
-// that touched a result; a rollback's entry names the result it restored as previous_result_id,
-// so that column is looked up too).
+// that touched a result; an activation's or a rollback's entry names the result it retired as
+// previous_result_id, so that column is looked up too).
 constexpr const char* kSchemaV8 = R"sql(
 CREATE INDEX audit_by_previous_result ON audit_log (previous_result_id);
 PRAGMA user_version = 8;
@@ -376,7 +376,7 @@ const std::vector<Migration>& Migrations() {
       {5, "raw world points", kSchemaV5},
       {6, "projector linearisation stage", kSchemaV6, WidenKindChecksForProjector},
       {7, "request log (at-most-once across restarts), counters", kSchemaV7},
-      {8, "audit index by the result a change replaced or restored", kSchemaV8},
+      {8, "audit index by the result a change retired", kSchemaV8},
   };
   return migrations;
 }
