@@ -86,6 +86,10 @@ fuzz_target() {
 # Each libFuzzer process uses one core: the targets run as many at a time as there are cores.
 targets=(csv_readers estimate_parsers device_streams wire_messages)
 failed=()
+pids=()
+# A stopped job (CI's timeout, ^C) takes its fuzzers with it.
+trap 'kill "${pids[@]}" 2>/dev/null || true' EXIT
+trap 'exit 130' INT TERM
 for ((first = 0; first < ${#targets[@]}; first += $(nproc))); do
   wave=("${targets[@]:first:$(nproc)}")
   pids=()

@@ -12,12 +12,6 @@ target_link_libraries(crash_test PRIVATE colocate_storage)
 add_dependencies(crash_test ingest_child)
 target_compile_definitions(crash_test PRIVATE COLOCATE_INGEST_CHILD="$<TARGET_FILE:ingest_child>")
 
-# The `colocate db` command as a real process.
-colocate_add_test(db_cli_test db_cli_test.cpp)
-target_link_libraries(db_cli_test PRIVATE colocate_storage SQLite::SQLite3)
-add_dependencies(db_cli_test colocate)
-target_compile_definitions(db_cli_test PRIVATE COLOCATE_CLI="$<TARGET_FILE:colocate>")
-
 # Power loss: a VFS that drops every write not yet synced when the power goes.
 colocate_add_test(power_loss_test power_loss_test.cpp power_loss_vfs.cpp)
 target_link_libraries(power_loss_test PRIVATE colocate_storage SQLite::SQLite3)

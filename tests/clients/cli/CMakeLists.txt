@@ -6,6 +6,13 @@ foreach(unit phantom registration tracker)
   target_link_libraries(${unit}_cli_test PRIVATE colocate_io Eigen3::Eigen)
 endforeach()
 
+# The `colocate db` command (clients/cli/db_command.cpp) on real database files.
+colocate_add_test(db_cli_test db_cli_test.cpp)
+target_link_libraries(db_cli_test PRIVATE colocate_storage SQLite::SQLite3)
+target_include_directories(db_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(db_cli_test colocate)
+target_compile_definitions(db_cli_test PRIVATE COLOCATE_CLI="$<TARGET_FILE:colocate>")
+
 colocate_add_test(demo_cli_test demo_cli_test.cpp)
 colocate_add_test(hang_watchdog_test hang_watchdog_test.cpp)
 target_include_directories(hang_watchdog_test PRIVATE ${PROJECT_SOURCE_DIR})
