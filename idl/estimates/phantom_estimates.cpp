@@ -2,7 +2,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 
 #include "calib/geometry/rotation.hpp"
@@ -37,6 +39,16 @@ Json TableRowsToJson(const calib::DhhParameters& table, const calib::ParameterMa
   return links;
 }
 
+// `value` as an int, refused naming `field` unless it is a whole number in lo..hi: casting any
+// other double to int is undefined (a fuzzed "j": 609388674827 found it).
+int WholeNumberIn(double value, int lo, int hi, const std::string& field) {
+  if (!(value >= lo && value <= hi) || value != std::floor(value)) {
+    throw std::runtime_error(field + ": must be an integer " + std::to_string(lo) + ".." +
+                             std::to_string(hi));
+  }
+  return static_cast<int>(value);
+}
+
 }  // namespace
 
 calib::PhantomModel ParsePhantomModel(const Json& json, const std::string& where) {
@@ -66,11 +78,8 @@ calib::PhantomModel ParsePhantomModel(const Json& json, const std::string& where
     const Json& row = links[k];
     RejectUnknownKeys(row, {"j", "d_mm", "a_mm", "alpha_deg", "beta_deg", "gamma_deg", "estimate"},
                       row_where);
-    const double j_value = RequireNumber(row, "j", row_where);
-    const int j = static_cast<int>(j_value);
-    if (j_value != j || j < 0 || j >= calib::kDhhRowCount) {
-      throw std::runtime_error(row_where + ".j: must be an integer 0..7");
-    }
+    const int j = WholeNumberIn(RequireNumber(row, "j", row_where), 0, calib::kDhhRowCount - 1,
+                                row_where + ".j");
     if (seen[j]) throw std::runtime_error(row_where + ".j: row " + std::to_string(j) + " repeated");
     seen[j] = true;
     for (int e = 0; e < calib::kDhhEntriesPerRow; ++e) {
@@ -120,7 +129,8 @@ PhantomParameters PhantomParametersFromJson(const Json& json, const std::string&
   if (json.contains("grids")) {
     for (const Json& grid : json.at("grids")) {
       const std::string where = path + ".grids";
-      const int id = static_cast<int>(RequireNumber(grid, "grid", where));
+      const int id = WholeNumberIn(RequireNumber(grid, "grid", where), 0,
+                                   std::numeric_limits<int>::max(), where + ".grid");
       if (!grid.contains("X_grid1_grid")) {
         throw std::runtime_error(where + ": missing key 'X_grid1_grid'");
       }

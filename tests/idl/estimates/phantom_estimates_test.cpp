@@ -66,6 +66,27 @@ TEST(PhantomEstimatesTest, ANewerVersionIsRefusedNamingTheKey) {
   EXPECT_EQ(PhantomParametersFromJson(result, "RESULT.json").grid_poses.size(), 1u);
 }
 
+// A row index or grid id that is no int (beyond its range, fractional, NaN-like huge) is refused
+// naming the key, never cast: the sanitizer job's fuzzer found "j": 609388674827 undefined.
+TEST(PhantomEstimatesTest, ARowIndexOrGridIdBeyondAnIntIsRefusedNamingTheKey) {
+  Json j = Json::parse(kModelVersion1);
+  for (const double bad : {609388674827.0, -1.0, 8.0, 2.5, 1e300}) {
+    j["links"][0]["j"] = bad;
+    EXPECT_EQ(ErrorOf(j), "MODEL.json.links[0].j: must be an integer 0..7") << bad;
+  }
+  Json result = {{"kind", "phantom"}, {"model", Json::parse(kModelVersion1)}};
+  result["grids"] =
+      Json::array({{{"grid", 1e12}, {"X_grid1_grid", PoseToJson(Eigen::Isometry3d::Identity())}}});
+  try {
+    PhantomParametersFromJson(result, "RESULT.json");
+    FAIL() << "grid 1e12 was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("RESULT.json.grids.grid: must be an integer"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // A PHANToM result's stored uncertainty: the covariance of its estimated entries reads back as
 // written; a result stored before it was (the bare std_dev rows) has none; a malformed one is
 // refused naming the field.
