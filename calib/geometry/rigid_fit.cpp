@@ -8,8 +8,22 @@
 
 namespace colocate::calib {
 
+bool RigidFitOptions::IsValid(std::string* error) const {
+  std::string why;
+  if (min_points < 3) {
+    why = "min_points: expected at least 3, got " + std::to_string(min_points);
+  } else if (!(min_conditioning >= 0.0 && min_conditioning <= 1.0)) {
+    why = "min_conditioning: expected a number in [0, 1], got " + std::to_string(min_conditioning);
+  }
+  if (why.empty()) return true;
+  if (error != nullptr) *error = why;
+  return false;
+}
+
 RigidFit FitRigid(const std::vector<Eigen::Vector3d>& points_a,
                   const std::vector<Eigen::Vector3d>& points_b, const RigidFitOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("FitRigid: " + why);
   if (points_a.size() != points_b.size()) {
     throw std::invalid_argument("FitRigid: point sets differ in size (" +
                                 std::to_string(points_a.size()) + " vs " +

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <string>
 #include <vector>
 
 namespace colocate::calib {
@@ -24,6 +25,9 @@ struct RigidFitOptions {
   // The fit is refused when the points are this close to collinear: the second singular value of
   // the centred point spread, relative to the first, must be at least this. Default 1e-6.
   double min_conditioning = 1e-6;
+
+  // False with *error naming the field for fewer than 3 points or a conditioning outside [0, 1].
+  bool IsValid(std::string* error) const;
 };
 
 // Finds the rigid transform X_a_b minimising sum ||X_a_b * points_b[i] - points_a[i]||^2.

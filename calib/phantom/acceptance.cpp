@@ -58,11 +58,11 @@ bool PhantomAcceptanceOptions::IsValid(std::string* error) const {
       !Positive(max_tip_std_dev_mm, "max_tip_std_dev_mm", error) ||
       !Positive(condition_limit, "condition_limit", error) ||
       !Positive(length_tolerance_mm, "length_tolerance_mm", error) ||
-      !Positive(angle_tolerance_rad, "angle_tolerance_rad", error) ||
-      !Within(residual_test.significance, 1e-12, 0.5, "residual_test.significance", error) ||
-      !Within(residual_test.far_below_ratio, 0.0, 1.0, "residual_test.far_below_ratio", error)) {
+      !Positive(angle_tolerance_rad, "angle_tolerance_rad", error)) {
     return false;
   }
+  std::string why;
+  if (!residual_test.IsValid(&why)) return Fail("residual_test", why, error);
   return true;
 }
 

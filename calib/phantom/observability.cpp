@@ -8,6 +8,8 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "calib/solver/option_checks.hpp"
+
 namespace colocate::calib {
 
 std::string UnidentifiableCombination::ToString() const {
@@ -21,9 +23,17 @@ std::string UnidentifiableCombination::ToString() const {
   return text + buffer;
 }
 
+bool ObservabilityOptions::IsValid(std::string* error) const {
+  namespace c = option_checks;
+  return c::Within(unidentifiable_ratio, 1e-12, 1.0, "unidentifiable_ratio", error) &&
+         c::Within(report_component, 0.0, 1.0, "report_component", error);
+}
+
 ObservabilityReport AnalyzeObservability(const Eigen::MatrixXd& jacobian,
                                          const std::vector<std::string>& column_names,
                                          const ObservabilityOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("AnalyzeObservability: " + why);
   const Eigen::Index n = jacobian.cols();
   if (static_cast<Eigen::Index>(column_names.size()) != n) {
     throw std::invalid_argument("AnalyzeObservability: " + std::to_string(column_names.size()) +

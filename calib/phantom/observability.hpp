@@ -15,6 +15,10 @@ struct ObservabilityOptions {
   // Components of a null direction at least this large (in the scaled, unit-norm singular
   // vector) are named in the report. Default 0.2.
   double report_component = 0.2;
+
+  // False with *error naming the field for a ratio outside [1e-12, 1] or a component outside
+  // [0, 1].
+  bool IsValid(std::string* error) const;
 };
 
 // A null or near-null direction of the scaled Jacobian: the parameters that move together

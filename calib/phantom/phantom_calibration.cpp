@@ -255,16 +255,14 @@ std::vector<double> PredictionDistances(const DhhParameters& table,
 
 bool PhantomCalibrationOptions::IsValid(std::string* error) const {
   namespace c = option_checks;
+  std::string why;
   return (!loss.robust() || c::Positive(loss.scale_mm, "loss.scale_mm", error)) &&
          c::Positive(outlier_factor, "outlier_factor", error) &&
          c::Positive(condition_warning, "condition_warning", error) &&
          c::NonNegative(min_orientation_spread_rad, "min_orientation_spread_rad", error) &&
          c::AtLeast(min_points_per_extra_grid, 3, "min_points_per_extra_grid", error) &&
          c::AtLeast(max_iterations, 1, "max_iterations", error) &&
-         c::Within(observability.unidentifiable_ratio, 1e-12, 1.0,
-                   "observability.unidentifiable_ratio", error) &&
-         c::Within(observability.report_component, 0.0, 1.0, "observability.report_component",
-                   error);
+         (observability.IsValid(&why) || c::Fail("observability", why, error));
 }
 
 PhantomCalibrationSummary CalibratePhantom(const PhantomModel& model,

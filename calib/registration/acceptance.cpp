@@ -1,9 +1,13 @@
 #include "calib/registration/acceptance.hpp"
 
 #include <algorithm>
+#include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "calib/geometry/rotation.hpp"
 #include "calib/registration/residual_tests.hpp"
+#include "calib/solver/option_checks.hpp"
 
 namespace colocate::calib {
 namespace {
@@ -19,10 +23,33 @@ AcceptanceVerdict Verdict(const ResidualTest& test, bool tracker,
   return verdict;
 }
 
+void RequireValid(const RegistrationAcceptanceLimits& limits) {
+  std::string why;
+  if (!limits.IsValid(&why)) throw std::invalid_argument("acceptance limits: " + why);
+}
+
 }  // namespace
+
+bool RegistrationAcceptanceLimits::IsValid(std::string* error) const {
+  namespace c = option_checks;
+  return c::Positive(max_tip_stddev_mm, "max_tip_stddev_mm", error) &&
+         c::Positive(max_tip_offset_mm, "max_tip_offset_mm", error) &&
+         c::Positive(max_eye_stddev_mm, "max_eye_stddev_mm", error) &&
+         c::Positive(max_eye_offset_mm, "max_eye_offset_mm", error) &&
+         c::Positive(max_screen_corner_stddev_mm, "max_screen_corner_stddev_mm", error) &&
+         c::Positive(min_screen_size_mm, "min_screen_size_mm", error) &&
+         c::Within(max_screen_size_mm, min_screen_size_mm, std::numeric_limits<double>::max(),
+                   "max_screen_size_mm", error) &&
+         c::Positive(max_screen_phantom_distance_mm, "max_screen_phantom_distance_mm", error) &&
+         c::Positive(max_world_point_stddev_mm, "max_world_point_stddev_mm", error) &&
+         c::Positive(world_workspace_radius_mm, "world_workspace_radius_mm", error) &&
+         c::Positive(max_world_y_adjustment_rad, "max_world_y_adjustment_rad", error) &&
+         c::Positive(max_world_origin_offset_mm, "max_world_origin_offset_mm", error);
+}
 
 AcceptanceVerdict AcceptPivot(const PivotCalibration& pivot, bool robust, const NoiseModel& noise,
                               const RegistrationAcceptanceLimits& limits) {
+  RequireValid(limits);
   PivotCalibration tested = pivot;
   if (robust) {
     tested.residuals_mm.clear();
@@ -40,6 +67,7 @@ AcceptanceVerdict AcceptPivot(const PivotCalibration& pivot, bool robust, const 
 
 AcceptanceVerdict AcceptTouch(const TouchHotspot& hotspot, const NoiseModel& noise,
                               double target_mm, const RegistrationAcceptanceLimits& limits) {
+  RequireValid(limits);
   return Verdict(TestTouchResiduals(hotspot, noise, target_mm), /*tracker=*/true,
                  {CheckAtMost("hotspot_stddev_mm", hotspot.hotspot_stddev_mm.maxCoeff(),
                               limits.max_tip_stddev_mm),
@@ -49,6 +77,7 @@ AcceptanceVerdict AcceptTouch(const TouchHotspot& hotspot, const NoiseModel& noi
 
 AcceptanceVerdict AcceptEye(const EyeCalibration& eye, const std::vector<EyeAlignment>& alignments,
                             const NoiseModel& noise, const RegistrationAcceptanceLimits& limits) {
+  RequireValid(limits);
   return Verdict(
       TestEyeResiduals(eye, alignments, noise), /*tracker=*/false,
       {CheckAtMost("eye_stddev_mm", eye.eye_stddev_mm.maxCoeff(), limits.max_eye_stddev_mm),
@@ -74,6 +103,7 @@ AcceptanceCheck CheckWithin(const std::string& name, double value, double low, d
 AcceptanceVerdict AcceptScreenRegistration(const ScreenRegistration& registration,
                                            const NoiseModel& noise,
                                            const RegistrationAcceptanceLimits& limits) {
+  RequireValid(limits);
   const std::string size_why = "not the size of a display (another unit?)";
   return Verdict(
       TestScreenResiduals(registration, noise), /*tracker=*/false,
@@ -99,6 +129,7 @@ AcceptanceVerdict AcceptWorldFrame(const CombinedWorldDefinition& definition,
                                    const Eigen::Matrix<double, 6, 6>& covariance,
                                    const NoiseModel& noise,
                                    const RegistrationAcceptanceLimits& limits) {
+  RequireValid(limits);
   std::vector<AcceptanceCheck> checks = {
       CheckAtMost("point_stddev_mm",
                   MaxWorldWorkspaceStddevMm(frame, covariance, limits.world_workspace_radius_mm),

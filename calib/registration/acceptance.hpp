@@ -61,6 +61,10 @@ struct RegistrationAcceptanceLimits {
   // Plausibility: the origin within this distance of the parent frame's origin (the screen
   // centre), mm. Default 1500: an application's frame lies on or near the workbench.
   double max_world_origin_offset_mm = 1500.0;
+
+  // False with *error naming the field for a limit that is not a finite number > 0, or a screen
+  // size range with min above max. Every Accept* below throws std::invalid_argument for it.
+  bool IsValid(std::string* error) const;
 };
 
 // Pivot: the residuals' chi-square (the inliers' when `robust`: a robust loss sets its outliers

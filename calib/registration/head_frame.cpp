@@ -1,19 +1,45 @@
 #include "calib/registration/head_frame.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
 #include "calib/geometry/pose_validation.hpp"
 #include "calib/geometry/rotation.hpp"
+#include "calib/solver/option_checks.hpp"
 
 namespace colocate::calib {
+namespace {
+
+bool UsableDirection(const Eigen::Vector3d& direction, const char* name, std::string* error) {
+  return (direction.allFinite() && direction.norm() > 1e-9) ||
+         option_checks::Fail(name, "expected a finite, non-zero direction", error);
+}
+
+}  // namespace
+
+bool HeadFrameOptions::IsValid(std::string* error) const {
+  namespace c = option_checks;
+  return UsableDirection(up_head_receiver, "up_head_receiver", error) &&
+         UsableDirection(right_head_receiver, "right_head_receiver", error) &&
+         c::Positive(min_eye_separation_mm, "min_eye_separation_mm", error) &&
+         c::Within(max_eye_separation_mm, min_eye_separation_mm, std::numeric_limits<double>::max(),
+                   "max_eye_separation_mm", error) &&
+         (min_up_to_eye_axis_angle_rad > 0.0 ||
+          c::Fail("min_up_to_eye_axis_angle_rad", "expected an angle > 0", error)) &&
+         c::Within(min_up_to_eye_axis_angle_rad, 0.0, DegToRad(90.0),
+                   "min_up_to_eye_axis_angle_rad", error) &&
+         c::NonNegative(pupillometer_tolerance_mm, "pupillometer_tolerance_mm", error);
+}
 
 HeadFrame ComputeHeadFrame(const Eigen::Vector3d& p_receiver_left_eye,
                            const Eigen::Matrix3d& left_covariance_mm2,
                            const Eigen::Vector3d& p_receiver_right_eye,
                            const Eigen::Matrix3d& right_covariance_mm2,
                            std::optional<double> pupillometer_mm, const HeadFrameOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("head frame: " + why);
   RequireFinite(p_receiver_left_eye, "left eye offset");
   RequireFinite(p_receiver_right_eye, "right eye offset");
   if (!left_covariance_mm2.allFinite() || !right_covariance_mm2.allFinite()) {

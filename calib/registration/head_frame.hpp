@@ -26,6 +26,10 @@ struct HeadFrameOptions {
   // |calibrated - pupillometer| above this makes `pupillometer_consistent` false. Default 2 mm
   // (Table 1 gives 1-2 mm as the nominal accuracy of the eye separation).
   double pupillometer_tolerance_mm = 2.0;
+
+  // False with *error naming the field for a zero or non-finite direction, separations that are
+  // not 0 < min <= max, an angle outside (0, 90] degrees or a negative tolerance.
+  bool IsValid(std::string* error) const;
 };
 
 // The head frame H and the eye separation e from the two eye offsets e_L, e_R in the head

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "calib/solver/option_checks.hpp"
+
 namespace colocate::calib {
 namespace {
 
@@ -134,12 +136,19 @@ Eigen::Matrix3d FitHomography(const std::vector<GridCorrespondence>& grid) {
   return H / H(2, 2);
 }
 
+bool ProjectorLinearizationOptions::IsValid(std::string* error) const {
+  namespace c = option_checks;
+  return (polynomial_degree >= 0 && polynomial_degree <= kMaxProjectorPolynomialDegree) ||
+         c::Fail("polynomial_degree",
+                 "expected 0.." + std::to_string(kMaxProjectorPolynomialDegree) + ", got " +
+                     std::to_string(polynomial_degree),
+                 error);
+}
+
 ProjectorLinearization FitProjectorCorrection(const std::vector<GridCorrespondence>& grid,
                                               const ProjectorLinearizationOptions& options) {
-  if (options.polynomial_degree < 0) {
-    throw std::invalid_argument("projector linearisation: polynomial degree must be >= 0, got " +
-                                std::to_string(options.polynomial_degree));
-  }
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("projector linearisation: " + why);
   const int degree = options.polynomial_degree;
   CheckGrid(grid, std::max(4, TermCount(degree) + 3));
   ProjectorLinearization result;

@@ -18,6 +18,9 @@ struct GridCorrespondence {
   Eigen::Vector2d ideal_mm = Eigen::Vector2d::Zero();
 };
 
+// The most polynomial degree FitProjectorCorrection fits (66 terms per axis at 10).
+inline constexpr int kMaxProjectorPolynomialDegree = 10;
+
 // Options for FitProjectorCorrection.
 struct ProjectorLinearizationOptions {
   // Degree of the polynomial applied after the projective map; 0 for the projective map only.
@@ -25,6 +28,9 @@ struct ProjectorLinearizationOptions {
   int polynomial_degree = 3;
   // Leave-one-out cross-validation (n refits) for an honest error estimate. Default true.
   bool cross_validate = true;
+
+  // False with *error naming the field for a degree outside 0..kMaxProjectorPolynomialDegree.
+  bool IsValid(std::string* error) const;
 };
 
 // Result of the fit. Distances are |corrected - ideal| in mm over the grid points.

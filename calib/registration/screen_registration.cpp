@@ -10,6 +10,7 @@
 
 #include "calib/geometry/pose_validation.hpp"
 #include "calib/geometry/rigid_fit.hpp"
+#include "calib/solver/option_checks.hpp"
 
 namespace colocate::calib {
 namespace {
@@ -51,8 +52,16 @@ ScreenCorner ParseScreenCorner(const std::string& text) {
                               "upper_right or upper_left)");
 }
 
+bool ScreenRegistrationOptions::IsValid(std::string* error) const {
+  namespace c = option_checks;
+  return c::AtLeast(min_touches, 3, "min_touches", error) &&
+         c::Positive(max_distance_discrepancy_mm, "max_distance_discrepancy_mm", error);
+}
+
 ScreenRegistration RegisterScreen(const std::vector<ScreenTouch>& touches, double width_mm,
                                   double height_mm, const ScreenRegistrationOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("screen registration: " + why);
   if (!(std::isfinite(width_mm) && width_mm > 0.0) ||
       !(std::isfinite(height_mm) && height_mm > 0.0)) {
     throw std::invalid_argument("screen registration: width and height must be positive mm, got " +

@@ -32,6 +32,10 @@ struct ScreenRegistrationOptions {
   // screen positions by more than this: the width, height or corner labels are wrong.
   // Default 10 mm.
   double max_distance_discrepancy_mm = 10.0;
+
+  // False with *error naming the field for fewer than 3 touches or a discrepancy that is not a
+  // finite number > 0.
+  bool IsValid(std::string* error) const;
 };
 
 // The pose of the PHANToM base in the screen frame, by absolute orientation (Umeyama, no scale)

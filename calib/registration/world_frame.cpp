@@ -9,13 +9,21 @@
 #include "calib/geometry/error_metrics.hpp"
 #include "calib/geometry/pose_validation.hpp"
 #include "calib/geometry/rotation.hpp"
+#include "calib/solver/option_checks.hpp"
 
 namespace colocate::calib {
+
+bool WorldFrameOptions::IsValid(std::string* error) const {
+  return option_checks::Within(min_axis_angle_rad, 0.0, DegToRad(90.0), "min_axis_angle_rad",
+                               error);
+}
 
 WorldFrame ComputeWorldFrame(const Eigen::Vector3d& p_parent_origin,
                              const Eigen::Vector3d& x_direction_parent,
                              const Eigen::Vector3d& y_direction_parent, Handedness handedness,
                              const WorldFrameOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("world frame: " + why);
   RequireFinite(p_parent_origin, "world frame origin");
   RequireFinite(x_direction_parent, "world frame x axis");
   RequireFinite(y_direction_parent, "world frame y axis");

@@ -16,6 +16,9 @@ struct WorldFrameOptions {
   // The two axis directions must be at least this far from parallel (and from anti-parallel).
   // Default 10 degrees.
   double min_axis_angle_rad = DegToRad(10.0);
+
+  // False with *error naming the field for an angle outside [0, 90] degrees.
+  bool IsValid(std::string* error) const;
 };
 
 // An application's local reference frame L defined in a parent frame (the screen frame S, or

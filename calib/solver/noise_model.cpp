@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "calib/solver/option_checks.hpp"
+
 namespace colocate::calib {
 namespace {
 
@@ -73,6 +75,12 @@ double ChiSquareUpperQuantile(double p, int dof) {
   return k * std::max(0.0, base * base * base);
 }
 
+bool ResidualTestOptions::IsValid(std::string* error) const {
+  namespace c = option_checks;
+  return c::Within(significance, 1e-12, 0.5, "significance", error) &&
+         c::Within(far_below_ratio, 0.0, 1.0, "far_below_ratio", error);
+}
+
 ResidualTest TestResiduals(double chi2, int dof, const ResidualTestOptions& options) {
   if (dof < 1) {
     throw std::invalid_argument(
@@ -82,12 +90,8 @@ ResidualTest TestResiduals(double chi2, int dof, const ResidualTestOptions& opti
   if (!(chi2 >= 0.0) || !std::isfinite(chi2)) {
     throw std::invalid_argument("residual test: chi2 must be finite and >= 0");
   }
-  if (!(options.significance > 0.0 && options.significance < 1.0) ||
-      !(options.far_below_ratio >= 0.0)) {
-    throw std::invalid_argument(
-        "residual test: significance must be in (0, 1) and "
-        "far_below_ratio >= 0");
-  }
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("residual test: " + why);
   ResidualTest t;
   t.chi2 = chi2;
   t.dof = dof;

@@ -73,6 +73,10 @@ struct ResidualTest {
 struct ResidualTestOptions {
   double significance = 0.001;
   double far_below_ratio = 0.04;
+
+  // False with *error naming the field for a significance outside [1e-12, 0.5] or a ratio
+  // outside [0, 1].
+  bool IsValid(std::string* error) const;
 };
 
 // Throws std::invalid_argument for dof < 1, a negative or non-finite chi2, or bad options.

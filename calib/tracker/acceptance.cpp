@@ -2,8 +2,11 @@
 
 #include <iomanip>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <utility>
+
+#include "calib/solver/option_checks.hpp"
 
 namespace colocate::calib {
 
@@ -36,8 +39,16 @@ AcceptanceCheck HeldOutCheck(const std::string& name, double heldout, double in_
 
 }  // namespace
 
+bool TrackerAcceptanceLimits::IsValid(std::string* error) const {
+  namespace c = option_checks;
+  return c::Positive(max_position_rms_mm, "max_position_rms_mm", error) &&
+         c::Positive(max_orientation_rms_rad, "max_orientation_rms_rad", error);
+}
+
 AcceptanceVerdict AcceptTrackerCalibration(const TrackerCalibration& calibration, int holdout_every,
                                            const TrackerAcceptanceLimits& limits) {
+  std::string why;
+  if (!limits.IsValid(&why)) throw std::invalid_argument("tracker acceptance: " + why);
   AcceptanceVerdict verdict;
   verdict.checks.push_back(HeldOutCheck("heldout_position_rms_mm",
                                         calibration.heldout_after.position_rms_mm,

@@ -24,6 +24,10 @@ struct TrackerAcceptanceLimits {
   // 100 mm from the head receiver, where 1 degree moves them by 1.7 mm (the position limit); a
   // Fastrak corrected within its 0.15 degree noise reads 0.2-0.4 degree held out.
   double max_orientation_rms_rad = DegToRad(1.0);
+
+  // False with *error naming the field for a limit that is not a finite number > 0.
+  // AcceptTrackerCalibration throws std::invalid_argument for it.
+  bool IsValid(std::string* error) const;
 };
 
 // The checks, named for their figures: "heldout_position_rms_mm" (value the figure, limit

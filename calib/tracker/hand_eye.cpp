@@ -8,10 +8,19 @@
 #include <stdexcept>
 
 #include "calib/geometry/rotation.hpp"
+#include "calib/solver/option_checks.hpp"
 
 namespace colocate::calib {
+bool HandEyeOptions::IsValid(std::string* error) const {
+  namespace c = option_checks;
+  return c::NonNegative(min_rotation_spread_rad, "min_rotation_spread_rad", error) &&
+         c::AtLeast(max_pairs, 2, "max_pairs", error);
+}
+
 HandEyeResult SolveLinkClosedForm(const std::vector<LinkSample>& samples,
                                   const HandEyeOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("hand-eye: " + why);
   const std::size_t n = samples.size();
   if (n < 3) {
     throw std::invalid_argument("hand-eye: need at least 3 samples, got " + std::to_string(n));

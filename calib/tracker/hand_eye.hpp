@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <string>
 #include <vector>
 
 #include "calib/tracker/link_sample.hpp"
@@ -15,6 +16,9 @@ struct HandEyeOptions {
   double min_rotation_spread_rad = 5.0 * 3.14159265358979323846 / 180.0;
   // At most this many sample pairs are used (evenly spread over all pairs). Default 5000.
   int max_pairs = 5000;
+
+  // False with *error naming the field for a negative or non-finite spread or fewer than 2 pairs.
+  bool IsValid(std::string* error) const;
 };
 
 // Closed-form estimate of the tracker registration from rigid-link samples.

@@ -34,9 +34,7 @@ bool RegistrationOptions::IsValid(std::string* error) const {
          c::AtLeast(min_near_samples, 3, "min_near_samples", error) &&
          c::Positive(position_sigma_mm, "position_sigma_mm", error) &&
          c::Positive(orientation_sigma_rad, "orientation_sigma_rad", error) &&
-         c::NonNegative(closed_form.min_rotation_spread_rad, "closed_form.min_rotation_spread_rad",
-                        error) &&
-         c::AtLeast(closed_form.max_pairs, 2, "closed_form.max_pairs", error) &&
+         (closed_form.IsValid(&why) || c::Fail("closed_form", why, error)) &&
          c::AtLeast(max_iterations, 1, "max_iterations", error);
 }
 namespace {

@@ -6,11 +6,21 @@
 #include <limits>
 #include <string>
 
+#include "calib/geometry/rigid_fit.hpp"
+#include "calib/phantom/acceptance.hpp"
+#include "calib/phantom/observability.hpp"
 #include "calib/phantom/phantom_calibration.hpp"
+#include "calib/registration/acceptance.hpp"
 #include "calib/registration/eye_calibration.hpp"
+#include "calib/registration/head_frame.hpp"
 #include "calib/registration/pivot_calibration.hpp"
+#include "calib/registration/projector_linearization.hpp"
+#include "calib/registration/screen_registration.hpp"
 #include "calib/registration/touch_hotspot.hpp"
+#include "calib/registration/world_frame.hpp"
 #include "calib/solver/noise_model.hpp"
+#include "calib/tracker/acceptance.hpp"
+#include "calib/tracker/hand_eye.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
 
 namespace colocate::calib {
@@ -33,6 +43,93 @@ TEST(OptionsValidationTest, DefaultsAreValid) {
   EXPECT_EQ(WhyInvalid(EyeCalibrationOptions{}), "valid");
   EXPECT_EQ(WhyInvalid(PhantomCalibrationOptions{}), "valid");
   EXPECT_EQ(WhyInvalid(NoiseModel{}), "valid");
+  EXPECT_EQ(WhyInvalid(ScreenRegistrationOptions{}), "valid");
+  EXPECT_EQ(WhyInvalid(HeadFrameOptions{}), "valid");
+  EXPECT_EQ(WhyInvalid(ProjectorLinearizationOptions{}), "valid");
+  EXPECT_EQ(WhyInvalid(WorldFrameOptions{}), "valid");
+  EXPECT_EQ(WhyInvalid(HandEyeOptions{}), "valid");
+  EXPECT_EQ(WhyInvalid(RigidFitOptions{}), "valid");
+  EXPECT_EQ(WhyInvalid(ObservabilityOptions{}), "valid");
+  EXPECT_EQ(WhyInvalid(ResidualTestOptions{}), "valid");
+  EXPECT_EQ(WhyInvalid(RegistrationAcceptanceLimits{}), "valid");
+  EXPECT_EQ(WhyInvalid(TrackerAcceptanceLimits{}), "valid");
+}
+
+// The geometry stages' and the acceptance limits' options: each bad field is named.
+TEST(OptionsValidationTest, TheGeometryStagesAndLimitsNameABadField) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  ScreenRegistrationOptions screen;
+  screen.min_touches = 2;
+  EXPECT_EQ(WhyInvalid(screen), "min_touches: expected at least 3, got 2");
+  screen = {};
+  screen.max_distance_discrepancy_mm = nan;
+  EXPECT_EQ(WhyInvalid(screen).rfind("max_distance_discrepancy_mm: ", 0), 0u);
+
+  HeadFrameOptions head;
+  head.up_head_receiver = Eigen::Vector3d::Zero();
+  EXPECT_EQ(WhyInvalid(head), "up_head_receiver: expected a finite, non-zero direction");
+  head = {};
+  head.right_head_receiver.x() = nan;
+  EXPECT_EQ(WhyInvalid(head).rfind("right_head_receiver: ", 0), 0u);
+  head = {};
+  head.max_eye_separation_mm = 30.0;  // below the minimum's 40
+  EXPECT_EQ(WhyInvalid(head).rfind("max_eye_separation_mm: expected a number in [40", 0), 0u)
+      << WhyInvalid(head);
+  head = {};
+  head.min_up_to_eye_axis_angle_rad = 0.0;
+  EXPECT_EQ(WhyInvalid(head).rfind("min_up_to_eye_axis_angle_rad: ", 0), 0u);
+  head = {};
+  head.pupillometer_tolerance_mm = -1.0;
+  EXPECT_EQ(WhyInvalid(head).rfind("pupillometer_tolerance_mm: ", 0), 0u);
+
+  ProjectorLinearizationOptions projector;
+  projector.polynomial_degree = -1;
+  EXPECT_EQ(WhyInvalid(projector), "polynomial_degree: expected 0..10, got -1");
+  projector.polynomial_degree = kMaxProjectorPolynomialDegree + 1;
+  EXPECT_EQ(WhyInvalid(projector), "polynomial_degree: expected 0..10, got 11");
+
+  WorldFrameOptions world;
+  world.min_axis_angle_rad = DegToRad(95.0);
+  EXPECT_EQ(WhyInvalid(world).rfind("min_axis_angle_rad: ", 0), 0u);
+
+  HandEyeOptions link;
+  link.max_pairs = 1;
+  EXPECT_EQ(WhyInvalid(link), "max_pairs: expected at least 2, got 1");
+  RegistrationOptions registration;
+  registration.closed_form.min_rotation_spread_rad = -0.1;
+  EXPECT_EQ(WhyInvalid(registration).rfind("closed_form: min_rotation_spread_rad: ", 0), 0u)
+      << WhyInvalid(registration);
+
+  RigidFitOptions rigid;
+  rigid.min_points = 2;
+  EXPECT_EQ(WhyInvalid(rigid), "min_points: expected at least 3, got 2");
+  rigid = {};
+  rigid.min_conditioning = nan;
+  EXPECT_EQ(WhyInvalid(rigid).rfind("min_conditioning: ", 0), 0u);
+
+  ObservabilityOptions observability;
+  observability.report_component = 1.5;
+  EXPECT_EQ(WhyInvalid(observability).rfind("report_component: ", 0), 0u);
+
+  ResidualTestOptions residuals;
+  residuals.significance = 0.0;
+  EXPECT_EQ(WhyInvalid(residuals).rfind("significance: ", 0), 0u);
+  residuals = {};
+  residuals.far_below_ratio = nan;
+  EXPECT_EQ(WhyInvalid(residuals).rfind("far_below_ratio: ", 0), 0u);
+  PhantomAcceptanceOptions acceptance;
+  acceptance.residual_test.far_below_ratio = 2.0;
+  EXPECT_EQ(WhyInvalid(acceptance).rfind("residual_test: far_below_ratio: ", 0), 0u);
+
+  RegistrationAcceptanceLimits limits;
+  limits.max_eye_offset_mm = 0.0;
+  EXPECT_EQ(WhyInvalid(limits).rfind("max_eye_offset_mm: expected a finite number > 0", 0), 0u);
+  limits = {};
+  limits.min_screen_size_mm = 4000.0;  // above the maximum's 3000
+  EXPECT_EQ(WhyInvalid(limits).rfind("max_screen_size_mm: ", 0), 0u) << WhyInvalid(limits);
+  TrackerAcceptanceLimits tracker;
+  tracker.max_orientation_rms_rad = nan;
+  EXPECT_EQ(WhyInvalid(tracker).rfind("max_orientation_rms_rad: ", 0), 0u);
 }
 
 TEST(OptionsValidationTest, ABadFieldIsNamed) {
@@ -93,7 +190,7 @@ TEST(OptionsValidationTest, ABadFieldIsNamed) {
   EXPECT_EQ(WhyInvalid(phantom).rfind("condition_warning: ", 0), 0u);
   phantom = {};
   phantom.observability.unidentifiable_ratio = 2.0;
-  EXPECT_EQ(WhyInvalid(phantom).rfind("observability.unidentifiable_ratio: ", 0), 0u);
+  EXPECT_EQ(WhyInvalid(phantom).rfind("observability: unidentifiable_ratio: ", 0), 0u);
 }
 
 TEST(OptionsValidationTest, SolvesRefuseInvalidOptionsBeforeAnyWork) {
@@ -117,6 +214,73 @@ TEST(OptionsValidationTest, SolvesRefuseInvalidOptionsBeforeAnyWork) {
   EyeCalibrationOptions eye;
   eye.max_iterations = -3;
   EXPECT_THROW(CalibrateEye({}, eye), std::invalid_argument);
+}
+
+// Each geometry stage checks its options before its inputs: the message names the option even
+// when the inputs are empty or would be refused too.
+TEST(OptionsValidationTest, TheGeometryStagesRefuseInvalidOptionsFirst) {
+  const auto message = [](const auto& run) {
+    try {
+      run();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  ScreenRegistrationOptions screen;
+  screen.min_touches = 0;
+  EXPECT_EQ(message([&] { RegisterScreen({}, -1.0, -1.0, screen); }),
+            "screen registration: min_touches: expected at least 3, got 0");
+  HeadFrameOptions head;
+  head.up_head_receiver = Eigen::Vector3d::Zero();
+  const Eigen::Matrix3d none = Eigen::Matrix3d::Zero();
+  EXPECT_EQ(message([&] {
+              ComputeHeadFrame(Eigen::Vector3d::Zero(), none, Eigen::Vector3d::Zero(), none,
+                               std::nullopt, head);
+            }),
+            "head frame: up_head_receiver: expected a finite, non-zero direction");
+  ProjectorLinearizationOptions projector;
+  projector.polynomial_degree = 11;
+  EXPECT_EQ(message([&] { FitProjectorCorrection({}, projector); }),
+            "projector linearisation: polynomial_degree: expected 0..10, got 11");
+  WorldFrameOptions world;
+  world.min_axis_angle_rad = -1.0;
+  EXPECT_EQ(message([&] {
+              ComputeWorldFrame(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                Eigen::Vector3d::Zero(), Handedness::kRight, world);
+            }).rfind("world frame: min_axis_angle_rad: ", 0),
+            0u);
+  HandEyeOptions link;
+  link.max_pairs = 0;
+  EXPECT_EQ(message([&] { SolveLinkClosedForm({}, link); }),
+            "hand-eye: max_pairs: expected at least 2, got 0");
+  RigidFitOptions rigid;
+  rigid.min_points = 1;
+  EXPECT_EQ(message([&] { FitRigid({}, {Eigen::Vector3d::Zero()}, rigid); }),
+            "FitRigid: min_points: expected at least 3, got 1");
+  ObservabilityOptions observability;
+  observability.unidentifiable_ratio = 0.0;
+  EXPECT_EQ(message([&] {
+              AnalyzeObservability(Eigen::MatrixXd(0, 1), {}, observability);
+            }).rfind("AnalyzeObservability: unidentifiable_ratio: ", 0),
+            0u);
+  ResidualTestOptions residuals;
+  residuals.significance = 0.9;
+  EXPECT_EQ(
+      message([&] { TestResiduals(1.0, 3, residuals); }).rfind("residual test: significance: ", 0),
+      0u);
+  RegistrationAcceptanceLimits limits;
+  limits.max_tip_offset_mm = -400.0;
+  EXPECT_EQ(message([&] {
+              AcceptPivot(PivotCalibration{}, false, NoiseModel{}, limits);
+            }).rfind("acceptance limits: max_tip_offset_mm: ", 0),
+            0u);
+  TrackerAcceptanceLimits tracker;
+  tracker.max_position_rms_mm = 0.0;
+  EXPECT_EQ(message([&] {
+              AcceptTrackerCalibration(TrackerCalibration{}, 3, tracker);
+            }).rfind("tracker acceptance: max_position_rms_mm: ", 0),
+            0u);
 }
 
 }  // namespace
