@@ -10,6 +10,7 @@
 #include "idl/cli/args.hpp"
 #include "server/core/calibration_server.hpp"
 #include "server/publish/viewing_geometry.hpp"
+#include "server/solve/noise_model_file.hpp"
 
 namespace {
 
@@ -35,6 +36,12 @@ const std::vector<OptionSpec> kOptions = {
      "p_screen_tip_mm [x,y,z], tip_half_extent_mm [x,y,z] (screen frame, mm; each optional) "
      "and samples (server/README.md; default: a seated user of the paper's workbench, heads "
      "620 mm in front of the screen, tips 130-230 mm)"},
+    {"noise-model", "FILE.json",
+     "this workbench's declared device noise, per-axis standard deviations: a JSON object of "
+     "tracker_position_mm, tracker_orientation_deg, phantom_tip_mm, tip_placement_mm, "
+     "grid_placement_mm, marker_mm, alignment_angle_deg, residual_distortion_mm (each optional; "
+     "default the data sheets' 0.76 mm, 0.15 deg, ...): what every solve's residuals are tested "
+     "against, recorded with each result; a solve's noise option overrides it key by key"},
     {"recorder-users", "FILE",
      "tie recorder identities to users: lines 'SUBJECT: USER [USER ...]' (subject as pki.sh "
      "prints it, e.g. CN=alice-pc,OU=recorder,O=Colocate); a listed identity may write and "
@@ -51,7 +58,7 @@ int Run(const std::vector<std::string>& argv) {
           args,
           "colocate-server --db FILE [--domain N] [--workbench ID] [--profiles XML]\n"
           "                [--security DIR/NAME [--recorder-users FILE] | --insecure]\n"
-          "                [--viewing-geometry FILE.json]\n"
+          "                [--viewing-geometry FILE.json] [--noise-model FILE.json]\n"
           "       colocate-server --version",
           "Serves Colocate's calibration service on DDS: ingests measurements (acknowledged once\n"
           "durable in SQLite), runs solves, stores every result with its inputs, activates those\n"
@@ -84,6 +91,9 @@ int Run(const std::vector<std::string>& argv) {
   if (args.Has("viewing-geometry")) {
     options.viewing_geometry =
         colocate::server::LoadViewingGeometry(args.Get("viewing-geometry", ""));
+  }
+  if (args.Has("noise-model")) {
+    options.noise_model = colocate::server::LoadNoiseModel(args.Get("noise-model", ""));
   }
   if (args.Has("insecure") && args.Has("security")) {
     throw colocate::cli::UsageError("--insecure and --security contradict each other");

@@ -165,7 +165,9 @@ PoseErrorStats ResidualStats(const std::vector<LinkSample>& samples,
     const double position_mm = (predicted.translation() - measured.translation()).norm();
     const double angle_rad = RotationAngleBetween(predicted.linear(), measured.linear());
     stats.Add(position_mm, angle_rad);
-    if (per_sample != nullptr) per_sample->push_back({i, position_mm, angle_rad});
+    if (per_sample != nullptr) {
+      per_sample->push_back({i, position_mm, angle_rad, measured.translation(), {}});
+    }
   }
   stats.Finish();
   return stats;
@@ -479,15 +481,28 @@ void DeclareStylusPoseUncertainty(const std::vector<LinkSample>& samples,
     SumCovariance(reg);
     return;
   }
-  for (std::size_t n = 0; n < reg->near_indices.size(); ++n) {
+  const std::size_t count = reg->near_indices.size();
+  std::vector<Eigen::Matrix<double, 6, 12>> J(count);
+  std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>> G(count);
+  for (std::size_t n = 0; n < count; ++n) {
     const LinkSample& sample = samples.at(reg->near_indices[n]);
-    const Eigen::Matrix<double, 6, 12> J =
-        WeightedJacobian(sample, reg->X_phantom_transmitter, reg->X_stylus_receiver, options);
-    B += J.transpose() * (StylusResidualJacobian(sample, *reg, options) * stylus.jacobians[n]);
+    J[n] = WeightedJacobian(sample, reg->X_phantom_transmitter, reg->X_stylus_receiver, options);
+    G[n] = StylusResidualJacobian(sample, *reg, options) * stylus.jacobians[n];
+    B += J[n].transpose() * G[n];
   }
   const Eigen::Matrix<double, 12, 12> H_inverse = reg->covariance_white / reg->variance_factor;
   const Eigen::Matrix<double, 12, Eigen::Dynamic> M = -H_inverse * B;
   reg->covariance_stylus_pose = M * stylus.parameter_covariance * M.transpose();
+  // What the stylus error leaves in each residual after the fit: the weighted residual moves by
+  // (G_n - J_n H^-1 B) dp, the registration taking up what the poses share (a common error of
+  // the stylus frame's orientation is taken up by X_stylus_receiver whole). Back in mm and rad.
+  reg->stylus_parameter_covariance = stylus.parameter_covariance;
+  for (std::size_t n = 0; n < count; ++n) {
+    Eigen::Matrix<double, 6, Eigen::Dynamic> left = G[n] + J[n] * M;
+    left.topRows<3>() *= options.position_sigma_mm;
+    left.bottomRows<3>() *= options.orientation_sigma_rad;
+    reg->sample_residuals.at(n).stylus_jacobian = left;
+  }
   SumCovariance(reg);
 }
 

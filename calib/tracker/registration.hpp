@@ -40,8 +40,11 @@ struct RegistrationOptions {
   // Fewer near-source samples than this is an error. Default 20 (12 unknowns, 6 residuals per
   // sample, and enough spread of orientations).
   int min_near_samples = 20;
-  // Residual weights: the expected noise of one reading, RMS of the 3D position error and of
-  // the rotation angle. Defaults 0.8 mm and 0.15 degree (the Fastrak's specification).
+  // Residual weights: the expected noise of one reading, the standard deviation per axis of the
+  // position and of the rotation vector (each residual component is divided by it). Defaults
+  // 0.8 mm and 0.15 degree (the Fastrak's specification). The server and `colocate tracker
+  // calibrate` set them from the declared NoiseModel (tracker_position_mm,
+  // tracker_orientation_rad), which the registration's residual test is against.
   double position_sigma_mm = 0.8;
   double orientation_sigma_rad = 0.15 * 3.14159265358979323846 / 180.0;
   HandEyeOptions closed_form;
@@ -107,8 +110,17 @@ struct Registration {
     std::size_t sample_index = 0;  // into the samples given to RegisterTracker
     double position_mm = 0.0;
     double angle_rad = 0.0;
+    Eigen::Vector3d p_transmitter_receiver_mm = Eigen::Vector3d::Zero();  // the reading's
+    // How the declared stylus pose uncertainty's parameters (DeclareStylusPoseUncertainty) move
+    // this residual after the fit (position mm, rotation rad, per unit of each parameter; the
+    // registration takes up what the poses share); empty when none is declared. With
+    // stylus_parameter_covariance it is the residual's share of the calibrated PHANToM's error,
+    // which the residual test adds to the tracker's noise.
+    Eigen::Matrix<double, 6, Eigen::Dynamic> stylus_jacobian;
   };
   std::vector<SampleResidual> sample_residuals;
+  // The declared stylus pose uncertainty's parameter covariance (empty when none).
+  Eigen::MatrixXd stylus_parameter_covariance;
   PoseErrorStats initial_residuals;  // same, at the closed-form guess
   int iterations = 0;
   std::string solver_report;  // ceres::Solver::Summary::BriefReport()

@@ -75,6 +75,11 @@ int RunCalibrate(const std::vector<std::string>& argv) {
        "the same for the orientation (per-axis RMS; default 0, or none with the table's figure)"},
       {"near-distortion-length-mm", "L",
        "the distance over which that distortion decorrelates (default 150)"},
+      {"tracker-position-mm", "MM",
+       "declared tracker position noise per axis: weighs the registration's residuals and is "
+       "what their chi-square test is against (default 0.76)"},
+      {"tracker-orientation-deg", "DEG",
+       "declared tracker orientation noise per axis, the same (default 0.15)"},
       {"out", "TRACKER.json", "the calibration file to write"},
       {"json", "", "print the summary as JSON on stdout"},
   };
@@ -90,7 +95,9 @@ int RunCalibrate(const std::vector<std::string>& argv) {
         "Accepted as the server would (calib/tracker/acceptance.hpp): the corrected position\n"
         "RMS of the held-out samples (every --holdout-every-th, corrected by a table fitted\n"
         "without them) at most --max-position-rms-mm and their orientation RMS at most\n"
-        "--max-orientation-rms-deg; TRACKER.json says \"lifecycle\": \"active\" or\n"
+        "--max-orientation-rms-deg, and the registration's residuals consistent with the\n"
+        "declared --tracker-position-mm and --tracker-orientation-deg (chi-square);\n"
+        "TRACKER.json says \"lifecycle\": \"active\" or\n"
         "\"candidate\" with the checks in \"acceptance\".\n"
         "Exit 0 active, 3 written as a candidate (reasons on stderr), 1 bad input or a refused\n"
         "solve, 2 usage.",
@@ -148,11 +155,20 @@ int RunCalibrate(const std::vector<std::string>& argv) {
     throw UsageError("--max-orientation-rms-deg must be a positive number of degrees");
   }
 
+  const calib::NoiseModel noise = NoiseFromArgs(args);
+  if (!(noise.tracker_position_mm > 0) || !(noise.tracker_orientation_rad > 0)) {
+    throw UsageError(
+        "--tracker-position-mm and --tracker-orientation-deg must be > 0: they weigh the "
+        "registration's residuals");
+  }
+  options.registration.position_sigma_mm = noise.tracker_position_mm;
+  options.registration.orientation_sigma_rad = noise.tracker_orientation_rad;
+
   const std::vector<calib::LinkSample> samples = io::ReadLinkSamplesFile(samples_path);
   const calib::TrackerCalibration calibration = calib::CalibrateTracker(samples, options);
   io::Json json = estimates::TrackerCalibrationToJson(calibration, options);
   const calib::AcceptanceVerdict verdict =
-      calib::AcceptTrackerCalibration(calibration, options.holdout_every, limits);
+      calib::AcceptTrackerCalibration(calibration, options.holdout_every, noise, limits);
   MarkLifecycle(json, verdict);
   io::WriteJsonFile(out_path, json);
   if (args.Has("json")) {

@@ -36,6 +36,7 @@ ServerOptions Validated(ServerOptions options) {
   if (!options.viewing_geometry.IsValid(&why)) {
     throw std::invalid_argument("viewing geometry: " + why);
   }
+  if (!options.noise_model.IsValid(&why)) throw std::invalid_argument("noise model: " + why);
   if (!options.recorder_users_file.empty() && options.participant.security_identity_dir.empty()) {
     throw std::invalid_argument(
         "--recorder-users needs --security: without DDS-Security no requester has an identity "

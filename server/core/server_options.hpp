@@ -4,6 +4,7 @@
 #include <functional>
 #include <string>
 
+#include "calib/solver/noise_model.hpp"
 #include "calib/visual/colocation_prediction.hpp"
 #include "idl/dds/participant.hpp"
 #include "server/solve/solve.hpp"
@@ -35,6 +36,11 @@ struct ServerOptions {
   std::size_t max_queued_solve_bytes = 32u << 20;
   // Thresholds a result must pass to be activated (else it stays a candidate).
   ActivationThresholds thresholds;
+  // `--noise-model FILE.json` (server/solve/noise_model_file.hpp): this workbench's declared
+  // device noise, which every solve's residual tests are against (each solve's `noise` option
+  // overrides it key by key) and which every result records. Default calib::NoiseModel's (the
+  // paper's and the data sheets' figures). Validated at start.
+  calib::NoiseModel noise_model;
   // The key of this server's ServerStatus; empty: "colocate-server/<workbench>".
   std::string server_id;
   // A republication that failed (the database could not be read, or the writer refused a key)

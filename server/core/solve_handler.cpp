@@ -165,7 +165,7 @@ SolveReply CalibrationServer::HandleSolve(storage::Reader& reader, const SolveRe
     return finish(reply);
   }
 
-  SolveOutcome outcome = Solve(reader, job, options_.thresholds);
+  SolveOutcome outcome = Solve(reader, job, options_.thresholds, options_.noise_model);
   reply.status(ToWire(outcome.status));
   reply.message(outcome.message);
   for (const auto& [name, value] : outcome.metrics) {

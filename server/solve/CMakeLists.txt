@@ -2,6 +2,7 @@
 # Stores results in idl/estimates' forms (the same forms the command line writes), and uses
 # calib/ for the mathematics.
 add_library(colocate_server_solve
+  noise_model_file.cpp
   solve.cpp
   solve_frames.cpp
   solve_hotspot.cpp

@@ -196,7 +196,8 @@ const char* ToString(SolveStatus status) {
 }
 
 SolveOutcome Solve(storage::Reader& reader, const SolveJob& job,
-                   const ActivationThresholds& thresholds) {
+                   const ActivationThresholds& thresholds,
+                   const calib::NoiseModel& workbench_noise) {
   try {
     // One snapshot: the sessions, their samples and the results a solve starts from (the active
     // PHANToM model, the other eye) are read from the same committed state. A caller that holds
@@ -218,7 +219,9 @@ SolveOutcome Solve(storage::Reader& reader, const SolveJob& job,
         }
       }
     } end_snapshot{reader, own_snapshot};
-    return Dispatch(Resolve(reader, job, thresholds));
+    ResolvedJob resolved = Resolve(reader, job, thresholds);
+    resolved.noise = &workbench_noise;
+    return Dispatch(resolved);
   } catch (const SolveFailure& failure) {
     return Failed(failure.status(), failure.what());
   } catch (const std::bad_alloc&) {

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "calib/solver/noise_model.hpp"
 #include "storage/reader.hpp"
 #include "storage/results.hpp"
 
@@ -106,7 +107,10 @@ struct SolveOutcome {
 
 // Runs `job` against the committed state `reader` sees. Never throws for bad input or bad data
 // (that is an outcome); throws only std::bad_alloc and the like.
+// workbench_noise is the workbench's declared device noise (ServerOptions::noise_model), which
+// every solve's residual tests are against unless its `noise` option overrides a figure.
 SolveOutcome Solve(storage::Reader& reader, const SolveJob& job,
-                   const ActivationThresholds& thresholds = {});
+                   const ActivationThresholds& thresholds = {},
+                   const calib::NoiseModel& workbench_noise = {});
 
 }  // namespace colocate::server

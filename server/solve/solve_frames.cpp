@@ -91,7 +91,7 @@ SharedWorldError SharedWorldErrorOf(const ResolvedJob& job, const Upstream& upst
 // given and the origin on the workbench.
 SolveOutcome SolveWorld(const ResolvedJob& job) {
   const JobOptions options(job.job->options_json, {"min_angle_deg", "noise"});
-  const calib::NoiseModel noise = ParseNoise(options);
+  const calib::NoiseModel noise = ParseNoise(job, options);
   if (!(calib::TouchedScreenPointVariance(noise) > 0.0)) {
     options.Fail("noise", "phantom_tip_mm or marker_mm must be > 0: they are the touches' error");
   }
@@ -254,7 +254,7 @@ SolveOutcome SolveWorld(const ResolvedJob& job) {
 SolveOutcome SolveScreen(const ResolvedJob& job) {
   const JobOptions options(job.job->options_json,
                            {"width_mm", "height_mm", "max_discrepancy_mm", "min_touches", "noise"});
-  const calib::NoiseModel noise = ParseNoise(options);
+  const calib::NoiseModel noise = ParseNoise(job, options);
   if (!(calib::TouchedScreenPointVariance(noise) > 0.0)) {
     options.Fail("noise", "phantom_tip_mm or marker_mm must be > 0: they are the touches' error");
   }
@@ -387,7 +387,7 @@ constexpr int kMaxProjectorDegree = 5;
 // see.
 SolveOutcome SolveProjector(const ResolvedJob& job) {
   const JobOptions options(job.job->options_json, {"degree", "noise"});
-  const calib::NoiseModel noise = ParseNoise(options);
+  const calib::NoiseModel noise = ParseNoise(job, options);
   if (!(noise.marker_mm > 0.0)) {
     options.Fail("noise", "marker_mm must be > 0: it is the projector grid's reading error");
   }

@@ -18,7 +18,7 @@ namespace colocate::server::solve_detail {
 SolveOutcome SolvePivot(const ResolvedJob& job) {
   const JobOptions options(job.job->options_json, {"loss", "min_spread_deg", "outlier_threshold_mm",
                                                    "min_poses", "noise"});
-  const calib::NoiseModel noise = ParseNoise(options);
+  const calib::NoiseModel noise = ParseNoise(job, options);
   calib::PivotCalibrationOptions pivot_options;
   pivot_options.model_error_mm = noise.residual_distortion_mm;
   try {
@@ -116,7 +116,7 @@ SolveOutcome SolvePivot(const ResolvedJob& job) {
 // of the receiver.
 SolveOutcome SolveTouch(const ResolvedJob& job) {
   const JobOptions options(job.job->options_json, {"min_touches", "noise"});
-  const calib::NoiseModel noise = ParseNoise(options);
+  const calib::NoiseModel noise = ParseNoise(job, options);
   calib::TouchHotspotOptions touch_options;
   touch_options.min_touches = options.Integer("min_touches", touch_options.min_touches, 2);
   touch_options.model_error_mm = noise.residual_distortion_mm;

@@ -110,7 +110,7 @@ SolveOutcome SolvePhantom(const ResolvedJob& job) {
                             "max_tip_std_dev_mm", "length_tolerance_mm", "angle_tolerance_deg"});
   calib::ValidationScheme scheme;
   const calib::PhantomCalibrationOptions calibration_options = ParseOptions(job, options, &scheme);
-  const calib::NoiseModel noise = ParseNoise(options);
+  const calib::NoiseModel noise = ParseNoise(job, options);
   calib::PhantomAcceptanceOptions acceptance_options = ParseAcceptance(job, options, noise);
   std::string model_source;
   const calib::PhantomModel model = StartingModel(job, &model_source);

@@ -281,58 +281,18 @@ void ApplyChecks(storage::ResultRecord& record, const std::vector<Check>& checks
   record.status_reason = reasons;
 }
 
-calib::NoiseModel ParseNoise(const JobOptions& options) {
-  calib::NoiseModel noise;
-  if (!options.Has("noise")) return noise;
-  const estimates::Json& j = options.json().at("noise");
-  if (!j.is_object()) options.Fail("noise", "expected an object of per-axis standard deviations");
-  const std::pair<const char*, double*> mm[] = {
-      {"tracker_position_mm", &noise.tracker_position_mm},
-      {"phantom_tip_mm", &noise.phantom_tip_mm},
-      {"tip_placement_mm", &noise.tip_placement_mm},
-      {"grid_placement_mm", &noise.grid_placement_mm},
-      {"marker_mm", &noise.marker_mm},
-      {"residual_distortion_mm", &noise.residual_distortion_mm}};
-  const std::pair<const char*, double*> deg[] = {
-      {"tracker_orientation_deg", &noise.tracker_orientation_rad},
-      {"alignment_angle_deg", &noise.alignment_angle_rad}};
-  for (const auto& item : j.items()) {
-    bool known = false;
-    for (const auto& [key, field] : mm) known = known || item.key() == key;
-    for (const auto& [key, field] : deg) known = known || item.key() == key;
-    if (!known) {
-      options.Fail("noise." + item.key(),
-                   "unknown key (known: tracker_position_mm, tracker_orientation_deg, "
-                   "phantom_tip_mm, tip_placement_mm, grid_placement_mm, marker_mm, "
-                   "alignment_angle_deg, "
-                   "residual_distortion_mm)");
-    }
-    if (!item.value().is_number() || !std::isfinite(item.value().get<double>()) ||
-        item.value().get<double>() < 0.0) {
-      options.Fail("noise." + item.key(), "expected a finite number >= 0");
-    }
+calib::NoiseModel ParseNoise(const ResolvedJob& job, const JobOptions& options) {
+  const calib::NoiseModel workbench = job.noise != nullptr ? *job.noise : calib::NoiseModel{};
+  if (!options.Has("noise")) return workbench;
+  try {
+    return NoiseModelFromJson(options.json().at("noise"), workbench, kOptions + ".noise",
+                              kOptions + ".noise.");
+  } catch (const std::invalid_argument& e) {
+    throw SolveFailure(SolveStatus::kInvalidArgument, e.what());
   }
-  for (const auto& [key, field] : mm) {
-    if (j.contains(key)) *field = j.at(key).get<double>();
-  }
-  for (const auto& [key, field] : deg) {
-    if (j.contains(key)) *field = calib::DegToRad(j.at(key).get<double>());
-  }
-  std::string why;
-  if (!noise.IsValid(&why)) options.Fail("noise", why);
-  return noise;
 }
 
-estimates::Json NoiseToJson(const calib::NoiseModel& noise) {
-  return {{"tracker_position_mm", noise.tracker_position_mm},
-          {"tracker_orientation_deg", calib::RadToDeg(noise.tracker_orientation_rad)},
-          {"phantom_tip_mm", noise.phantom_tip_mm},
-          {"tip_placement_mm", noise.tip_placement_mm},
-          {"grid_placement_mm", noise.grid_placement_mm},
-          {"marker_mm", noise.marker_mm},
-          {"alignment_angle_deg", calib::RadToDeg(noise.alignment_angle_rad)},
-          {"residual_distortion_mm", noise.residual_distortion_mm}};
-}
+estimates::Json NoiseToJson(const calib::NoiseModel& noise) { return NoiseModelToJson(noise); }
 
 calib::RegistrationAcceptanceLimits Limits(const ResolvedJob& job) {
   calib::RegistrationAcceptanceLimits limits;

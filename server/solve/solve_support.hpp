@@ -17,6 +17,7 @@
 #include "calib/tracker/tracker_calibration.hpp"
 #include "idl/estimates/estimate_json.hpp"
 #include "idl/estimates/phantom_estimates.hpp"
+#include "server/solve/noise_model_file.hpp"
 #include "server/solve/solve.hpp"
 #include "storage/measurements.hpp"
 #include "storage/reader.hpp"
@@ -42,6 +43,7 @@ class SolveFailure : public std::runtime_error {
 struct ResolvedJob {
   const SolveJob* job = nullptr;
   const ActivationThresholds* thresholds = nullptr;
+  const calib::NoiseModel* noise = nullptr;  // the workbench's declared noise (ParseNoise)
   storage::Reader* reader = nullptr;
   std::vector<storage::SessionInfo> sessions;
   std::vector<storage::Sample> samples;
@@ -76,12 +78,13 @@ class JobOptions {
   estimates::Json json_ = estimates::Json::object();
 };
 
-// The declared noise model of a solve: options_json.noise, an object of any of
-// tracker_position_mm, tracker_orientation_deg, phantom_tip_mm, tip_placement_mm,
-// grid_placement_mm, marker_mm, alignment_angle_deg and residual_distortion_mm (per-axis standard
-// deviations; the others keep calib::NoiseModel's defaults). Refuses unknown keys and invalid
-// values as options_json.noise.<key>.
-calib::NoiseModel ParseNoise(const JobOptions& options);
+// The declared noise model of a solve: the workbench's (job.noise, `colocate-server
+// --noise-model`; calib::NoiseModel's defaults when none), with options_json.noise's figures
+// over it, an object of any of tracker_position_mm, tracker_orientation_deg, phantom_tip_mm,
+// tip_placement_mm, grid_placement_mm, marker_mm, alignment_angle_deg and
+// residual_distortion_mm (per-axis standard deviations; server/solve/noise_model_file.hpp).
+// Refuses unknown keys and invalid values as options_json.noise.<key>.
+calib::NoiseModel ParseNoise(const ResolvedJob& job, const JobOptions& options);
 // The model as the result's solver_options record it (every field, degrees at the edge).
 estimates::Json NoiseToJson(const calib::NoiseModel& noise);
 // Storage records to geometry. Quaternions are normalised (storage accepts |q| within 1e-3).

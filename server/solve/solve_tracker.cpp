@@ -45,32 +45,44 @@ std::vector<calib::Box3> ParseRegions(const JobOptions& options) {
 }  // namespace
 
 // Options (options_json): near_mm (default 300), min_near (20), spacing_mm (50), smoothing (0.2),
-// min_support (2), regions (default: the samples' bounding box), position_sigma_mm (0.8),
-// orientation_sigma_deg (0.15), holdout_every (3; 0 = no held-out check), near_distortion_mm,
+// min_support (2), regions (default: the samples' bounding box), noise (ParseNoise: its
+// tracker_position_mm and tracker_orientation_deg, per axis, weigh the registration's residuals
+// and are what its residual test is against; default the workbench's), position_sigma_mm and
+// orientation_sigma_deg (the same two figures by their older names; given, they override
+// noise's), holdout_every (3; 0 = no held-out check), near_distortion_mm,
 // near_distortion_deg and near_distortion_length_mm (the distortion left at the near-source
 // samples declared for the registration's covariance, calib::NearSourceDistortion: per-axis RMS
 // position and rotation, correlation length 150 mm; not given, the table's correction at those
 // samples, position only; either given, as given, 0 and 0 declaring none).
 // Activation: the held-out samples' corrected position RMS (every third sample held out of a
-// second table fit, corrected by it) <= tracker_fit_rms_mm and their orientation RMS <=
-// tracker_orientation_rms_deg. Never the in-sample figure: a table that only reproduces its own
-// samples (smoothing 0, small cells) passes that one, so with holdout_every 0 the result stays a
-// candidate.
+// second table fit, corrected by it) <= tracker_fit_rms_mm, their orientation RMS <=
+// tracker_orientation_rms_deg, and the registration's residuals consistent with the declared
+// tracker noise (chi-square over its N near-source samples, chi2/dof on 6 N - 12, tested with the
+// effective dof of the shared distortion and stylus error, calib::TestRegistrationResiduals). Never the in-sample figure: a table that only reproduces its
+// own samples (smoothing 0, small cells) passes that one, so with holdout_every 0 the result stays
+// a candidate.
 SolveOutcome SolveTracker(const ResolvedJob& job) {
   const JobOptions options(
       job.job->options_json,
       {"near_mm", "min_near", "spacing_mm", "smoothing", "min_support", "regions",
        "position_sigma_mm", "orientation_sigma_deg", "holdout_every", "margin_mm", "fade_mm",
-       "near_distortion_mm", "near_distortion_deg", "near_distortion_length_mm"});
+       "near_distortion_mm", "near_distortion_deg", "near_distortion_length_mm", "noise"});
+  calib::NoiseModel noise = ParseNoise(job, options);
+  if ((!options.Has("position_sigma_mm") && !(noise.tracker_position_mm > 0.0)) ||
+      (!options.Has("orientation_sigma_deg") && !(noise.tracker_orientation_rad > 0.0))) {
+    options.Fail("noise", "tracker_position_mm and tracker_orientation_deg must be > 0: they "
+                          "weigh the registration's residuals");
+  }
+  noise.tracker_position_mm = options.Positive("position_sigma_mm", noise.tracker_position_mm);
+  noise.tracker_orientation_rad = calib::DegToRad(options.Positive(
+      "orientation_sigma_deg", calib::RadToDeg(noise.tracker_orientation_rad)));
   calib::TrackerCalibrationOptions calibration_options;
   auto& registration = calibration_options.registration;
   auto& table = calibration_options.table;
   registration.near_radius_mm = options.Positive("near_mm", registration.near_radius_mm);
   registration.min_near_samples = options.Integer("min_near", registration.min_near_samples, 1);
-  registration.position_sigma_mm =
-      options.Positive("position_sigma_mm", registration.position_sigma_mm);
-  registration.orientation_sigma_rad = calib::DegToRad(options.Positive(
-      "orientation_sigma_deg", calib::RadToDeg(registration.orientation_sigma_rad)));
+  registration.position_sigma_mm = noise.tracker_position_mm;
+  registration.orientation_sigma_rad = noise.tracker_orientation_rad;
   auto& near = registration.near_distortion;
   if (options.Has("near_distortion_mm") || options.Has("near_distortion_deg")) {
     calibration_options.near_distortion_from_table = false;
@@ -169,6 +181,13 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
        calib::RadToDeg(calibration.heldout_after.orientation_rms_rad)},
       {"heldout_count", calibration.heldout_after.count},
       {"heldout_outside_table", calibration.heldout_outside_table}};
+  calib::TrackerAcceptanceLimits limits;
+  limits.max_position_rms_mm = job.thresholds->tracker_fit_rms_mm;
+  limits.max_orientation_rms_rad = calib::DegToRad(job.thresholds->tracker_orientation_rms_deg);
+  const calib::AcceptanceVerdict verdict = calib::AcceptTrackerCalibration(
+      calibration, calibration_options.holdout_every, noise, limits);
+  metrics["registration_chi2_per_dof"] = verdict.residual_test.chi2_per_dof;
+  metrics["registration_chi2_critical_per_dof"] = verdict.residual_test.critical_per_dof;
   if (!heldout) {  // no held-out check: no held-out figures (zeros would read as perfect)
     for (const char* key :
          {"heldout_before_position_rms_mm", "heldout_position_rms_mm",
@@ -190,14 +209,10 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"margin_mm", table.margin_mm},
       {"fade_mm", table.fade_mm},
       {"holdout_every", calibration_options.holdout_every},
+      {"noise", NoiseToJson(noise)},
       {"regions",
        options.Has("regions") ? options.json().at("regions") : estimates::Json::array()}});
   record.sample_count = static_cast<std::int64_t>(samples.size());
-  calib::TrackerAcceptanceLimits limits;
-  limits.max_position_rms_mm = job.thresholds->tracker_fit_rms_mm;
-  limits.max_orientation_rms_rad = calib::DegToRad(job.thresholds->tracker_orientation_rms_deg);
-  const calib::AcceptanceVerdict verdict =
-      calib::AcceptTrackerCalibration(calibration, calibration_options.holdout_every, limits);
   record.rms_mm = verdict.checks.front().value;  // the figure that decided activation
   ApplyStatus(record, verdict);
 
@@ -209,6 +224,7 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"fit_after_position_rms_mm", calibration.fit_after.position_rms_mm},
       {"fit_after_orientation_rms_rad", calibration.fit_after.orientation_rms_rad},
       {"near_sample_count", static_cast<double>(calibration.registration.near_indices.size())},
+      {"registration_chi2_per_dof", verdict.residual_test.chi2_per_dof},
       {"sample_count", static_cast<double>(samples.size())}};
   if (heldout) {
     outcome.metrics.push_back(

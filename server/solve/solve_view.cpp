@@ -174,7 +174,7 @@ SolveOutcome SolveView(const ResolvedJob& job) {
       job.job->options_json,
       {"min_spread_deg", "linear_only", "min_alignments", "min_marker_tip_distance_mm",
        "pupillometer_mm", "tolerance_mm", "up", "right_axis", "noise"});
-  const calib::NoiseModel noise = ParseNoise(options);
+  const calib::NoiseModel noise = ParseNoise(job, options);
   ViewOptions view_options = ParseOptions(options);
 
   // Raw alignments are composed into the screen frame with the active results: the head

@@ -278,7 +278,7 @@ TEST(OptionsValidationTest, TheGeometryStagesRefuseInvalidOptionsFirst) {
   TrackerAcceptanceLimits tracker;
   tracker.max_position_rms_mm = 0.0;
   EXPECT_EQ(message([&] {
-              AcceptTrackerCalibration(TrackerCalibration{}, 3, tracker);
+              AcceptTrackerCalibration(TrackerCalibration{}, 3, NoiseModel{}, tracker);
             }).rfind("tracker acceptance: max_position_rms_mm: ", 0),
             0u);
 }

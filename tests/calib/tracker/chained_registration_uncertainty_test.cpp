@@ -6,10 +6,13 @@
 // the estimate to the truth) in [0.7, 1.4] with the stylus poses' declared uncertainty
 // (DeclareStylusPoseUncertainty, the table's covariance carried by StylusPoseJacobian, as
 // server/solve/solve_tracker.cpp composes it); without it, the test shows how far too small the
-// rest is. The truth here is the simulator's own (its true table and link), never the code under
+// rest is. The registration's residual test (TestRegistrationResiduals) against the simulator's
+// tracker noise passes with the same term in each residual's variance. The truth here is the
+// simulator's own (its true table and link), never the code under
 // test.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <vector>
@@ -17,6 +20,7 @@
 #include "calib/geometry/rotation.hpp"
 #include "calib/phantom/phantom_calibration.hpp"
 #include "calib/phantom/phantom_model.hpp"
+#include "calib/tracker/acceptance.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
 #include "clients/sim/phantom/phantom_simulator.hpp"
 #include "clients/sim/tracker/raw_link_sim.hpp"
@@ -38,7 +42,22 @@ struct Figures {
   double undeclared = 0.0;    // without it (white noise and near-source distortion)
   double rotation_deg = 0.0;  // RMS rotation error of X_phantom_transmitter
   double predicted_rotation_deg = 0.0;
+  // The registration's residual test (TestRegistrationResiduals) against the simulator's own
+  // tracker noise: mean chi2/dof with the stylus poses' term, without it, and how many of the
+  // runs pass with it.
+  double chi2_declared = 0.0;
+  double chi2_undeclared = 0.0;
+  int consistent = 0;
+  int runs = 0;
 };
+
+// The simulator's tracker noise as a declared model: per axis, its 3D RMS / sqrt(3).
+NoiseModel SimulatedNoise(const sim::RawLinkSimOptions& link) {
+  NoiseModel noise;
+  noise.tracker_position_mm = link.position_noise_mm / std::sqrt(3.0);
+  noise.tracker_orientation_rad = link.orientation_noise_rad / std::sqrt(3.0);
+  return noise;
+}
 
 Figures Measure() {
   Figures f;
@@ -61,7 +80,12 @@ Figures Measure() {
     for (const auto& s : link.samples) {
       samples.push_back({StylusPose(calibrated, s.psi_rad), s.X_transmitter_receiver_measured});
     }
-    TrackerCalibration cal = CalibrateTracker(samples);
+    TrackerCalibrationOptions options;
+    const NoiseModel noise = SimulatedNoise(link_options);
+    options.registration.position_sigma_mm = noise.tracker_position_mm;
+    options.registration.orientation_sigma_rad = noise.tracker_orientation_rad;
+    TrackerCalibration cal = CalibrateTracker(samples, options);
+    f.chi2_undeclared += TestRegistrationResiduals(cal.registration, noise).chi2_per_dof;
     const Vector6 e =
         Perturbation(cal.registration.X_phantom_transmitter, link.truth.X_phantom_transmitter);
     f.undeclared += NeesPerDof(e, cal.registration.covariance.topLeftCorner<6, 6>()) / kRuns;
@@ -72,13 +96,22 @@ Figures Measure() {
       stylus.jacobians.push_back(
           StylusPoseJacobian(calibrated, link.samples[i].psi_rad, fit.covariance_indices));
     }
-    DeclareStylusPoseUncertainty(samples, TrackerCalibrationOptions().registration, stylus,
-                                 &cal.registration);
+    DeclareStylusPoseUncertainty(samples, options.registration, stylus, &cal.registration);
+    const ResidualTest residuals = TestRegistrationResiduals(cal.registration, noise);
+    f.chi2_declared += residuals.chi2_per_dof;
+    f.consistent += residuals.consistent ? 1 : 0;
+    ++f.runs;
     const Matrix6 C = cal.registration.covariance.topLeftCorner<6, 6>();
     f.declared += NeesPerDof(e, C) / kRuns;
     rotation_sq += e.head<3>().squaredNorm() / kRuns;
     predicted_rotation_sq += C.topLeftCorner<3, 3>().trace() / kRuns;
   }
+  f.chi2_declared /= f.runs;
+  f.chi2_undeclared /= f.runs;
+  std::printf(
+      "registration residuals against the simulated noise: mean chi2/dof %.2f with the stylus "
+      "poses' term (%d of %d runs consistent), %.2f without\n",
+      f.chi2_declared, f.consistent, f.runs, f.chi2_undeclared);
   f.rotation_deg = RadToDeg(std::sqrt(rotation_sq));
   f.predicted_rotation_deg = RadToDeg(std::sqrt(predicted_rotation_sq));
   std::printf(
@@ -95,6 +128,14 @@ TEST(ChainedRegistrationUncertaintyTest, TheCalibratedTablesErrorIsInTheRegistra
   EXPECT_LE(f.declared, 1.4);
   // What the declared term is there for: without it the covariance is far too small.
   EXPECT_GT(f.undeclared, 1.4);
+  // And the residual test: with the table's share in each residual's variance a right chained
+  // registration passes (0.001 significance; the effective dof allow for the shared errors);
+  // without it the residuals look twice as large as the noise model allows, and a right
+  // registration would be held back.
+  EXPECT_GE(f.chi2_declared, 0.7);
+  EXPECT_LE(f.chi2_declared, 1.4);
+  EXPECT_GE(f.consistent, f.runs - 2);
+  EXPECT_GT(f.chi2_undeclared, 1.4);
 }
 
 // Sizes that do not match are refused naming the field, before anything changes.

@@ -179,5 +179,21 @@ TEST_F(StartupChecksTest, AMalformedViewingGeometryIsRefusedAtStartNamingTheKey)
       << run.output;
 }
 
+// `--noise-model FILE.json` (issue 12): the workbench's declared device noise, refused at start
+// naming the file and the key, before the server reports ready or touches the database.
+TEST_F(StartupChecksTest, AMalformedNoiseModelIsRefusedAtStartNamingTheKey) {
+  const std::string noise = (dir_ / "noise.json").string();
+  {
+    std::ofstream out(noise);
+    out << R"({"tracker_position_mm": 0.5, "tracker_position_in": 0.03})";
+  }
+  const ServerRun run = StartServer(db_, domain_, partition_, "", "--noise-model '" + noise + "'");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find(noise + ": tracker_position_in: unknown key"), std::string::npos)
+      << run.output;
+  EXPECT_EQ(run.output.find("ready"), std::string::npos) << run.output;
+  EXPECT_FALSE(std::filesystem::exists(db_)) << "the server created its database first";
+}
+
 }  // namespace
 }  // namespace colocate::server::testing

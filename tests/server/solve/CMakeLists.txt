@@ -4,6 +4,11 @@ target_link_libraries(solve_test PRIVATE colocate_server_solve colocate_storage
                       colocate_sim_phantom colocate_sim_tracker colocate_sim_registration
                       colocate_io_phantom)
 
+# Issue 12: the workbench's declared noise model, the tracker registration's residual test.
+colocate_add_test(solve_noise_test solve_noise_test.cpp)
+target_link_libraries(solve_noise_test PRIVATE colocate_server_solve colocate_storage
+                      colocate_sim_tracker colocate_sim_registration colocate_io_phantom)
+
 # What server/solve stores, server/publish reads back (the estimate forms agree).
 colocate_add_test(solve_publish_test solve_publish_test.cpp)
 target_link_libraries(solve_publish_test PRIVATE colocate_server_solve colocate_server_publish

@@ -102,8 +102,9 @@ class SolveTest : public ::testing::Test {
     return job;
   }
 
-  SolveOutcome Run(const SolveJob& job, const ActivationThresholds& thresholds = {}) {
-    return Solve(*reader_, job, thresholds);
+  SolveOutcome Run(const SolveJob& job, const ActivationThresholds& thresholds = {},
+                   const calib::NoiseModel& workbench_noise = {}) {
+    return Solve(*reader_, job, thresholds, workbench_noise);
   }
 
   // Stores every result of an outcome as the server does; returns their ids.

@@ -1,0 +1,188 @@
+// Issue 12: the declared noise model of a workbench. The server's `--noise-model` sets what its
+// devices do, every solve's residual tests are against it and every result records it; a
+// solve's `noise` option overrides it key by key. The tracker's registration is tested against
+// it too: a receiver that slipped on the stylus keeps the result a candidate. Real SQLite files,
+// simulated devices with known truth (fixed seeds).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "clients/sim/registration/pivot_simulator.hpp"
+#include "clients/sim/tracker/tracker_sim.hpp"
+#include "server/solve/noise_model_file.hpp"
+#include "tests/server/solve/solve_test_support.hpp"
+
+namespace colocate::server::testing {
+namespace {
+
+using storage::MeasurementKind;
+using storage::ResultKind;
+using storage::ResultStatus;
+
+std::vector<storage::Measurement> LinkMeasurements(const std::vector<calib::LinkSample>& samples) {
+  std::vector<storage::Measurement> out;
+  for (const auto& s : samples) {
+    out.push_back(storage::TrackerLinkSample{io::ToPoseRecord(s.X_phantom_stylus),
+                                             io::ToPoseRecord(s.X_transmitter_receiver_measured)});
+  }
+  return out;
+}
+
+sim::TrackerSimOptions SmallLink() {
+  sim::TrackerSimOptions options;
+  options.seed = 2;
+  options.near_samples = 300;
+  options.interaction_samples = 1200;
+  options.head_samples = 0;
+  return options;
+}
+
+// A workbench whose tracker was measured as quieter than its data sheet (the simulator's 0.8 mm
+// and 0.15 degree as 3D figures: 0.46 mm and 0.087 degree per axis) declares that.
+calib::NoiseModel MeasuredTracker() {
+  calib::NoiseModel noise;
+  noise.tracker_position_mm = 0.8 / std::sqrt(3.0);
+  noise.tracker_orientation_rad = calib::DegToRad(0.15 / std::sqrt(3.0));
+  return noise;
+}
+
+// The receiver slips 2.5 mm on its mount for every other near-source sample: the held-out
+// table figures stay within their limits, the registration's residuals do not.
+TEST_F(SolveTest, ATrackerReceiverThatSlippedOnTheStylusStaysACandidate) {
+  const sim::TrackerSimulation data = sim::SimulateTracker(SmallLink());
+  std::vector<calib::LinkSample> samples = sim::ReportedSamples(data.samples);
+  Record("link", MeasurementKind::kTrackerLink, kTracker, LinkMeasurements(samples));
+  const calib::NoiseModel workbench = MeasuredTracker();
+  const SolveOutcome good = Run(Job(ResultKind::kTracker, {"link"}), {}, workbench);
+  ASSERT_EQ(good.status, SolveStatus::kOk) << good.message;
+  EXPECT_LT(Metric(good, "registration_chi2_per_dof"), 1.1);
+  EXPECT_GT(Metric(good, "registration_chi2_per_dof"), 0.5);
+  EXPECT_EQ(good.results[0].metrics.at("registration_chi2_per_dof"),
+            Metric(good, "registration_chi2_per_dof"));
+
+  Eigen::Isometry3d slip = Eigen::Isometry3d::Identity();
+  slip.translation() = Eigen::Vector3d(0.0, 2.5, 0.0);
+  int slipped = 0;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (data.samples[i].region != sim::TrackerRegion::kNearSource || i % 2 == 0) continue;
+    samples[i].X_transmitter_receiver_measured = samples[i].X_transmitter_receiver_measured * slip;
+    ++slipped;
+  }
+  ASSERT_GT(slipped, 100);
+  Record("slipped", MeasurementKind::kTrackerLink, kTracker, LinkMeasurements(samples));
+  const SolveOutcome outcome = Run(Job(ResultKind::kTracker, {"slipped"}), {}, workbench);
+  ASSERT_EQ(outcome.status, SolveStatus::kValidationFailed) << outcome.message;
+  const storage::ResultRecord& result = outcome.results.at(0);
+  std::printf("slipped receiver: registration rms %.2f mm, chi2/dof %.2f; %s\n",
+              Metric(outcome, "registration_position_rms_mm"),
+              Metric(outcome, "registration_chi2_per_dof"), result.status_reason.c_str());
+  EXPECT_EQ(result.status, ResultStatus::kCandidate);
+  EXPECT_EQ(result.status_reason.rfind("registration_chi2_per_dof ", 0), 0u)
+      << result.status_reason;
+  EXPECT_NE(result.status_reason.find("larger than the noise model allows"), std::string::npos);
+  EXPECT_LT(Metric(outcome, "registration_position_rms_mm"), 2.0);  // a fixed 2 mm gate passed it
+  EXPECT_LT(Metric(outcome, "heldout_position_rms_mm"), 2.0);
+
+  // Declared as noisy as that, the same data passes the residual test (and the record says so).
+  SolveJob declared = Job(ResultKind::kTracker, {"slipped"});
+  declared.options_json = R"({"noise": {"tracker_position_mm": 2.0}})";
+  const SolveOutcome noisy = Run(declared, {}, workbench);
+  ASSERT_FALSE(noisy.results.empty()) << noisy.message;
+  EXPECT_EQ(noisy.results[0].status_reason.find("registration_chi2"), std::string::npos)
+      << noisy.results[0].status_reason;
+  EXPECT_EQ(noisy.results[0].solver_options.at("noise").at("tracker_position_mm"), 2.0);
+  EXPECT_EQ(noisy.results[0].solver_options.at("position_sigma_mm"), 2.0);
+
+  declared.options_json = R"({"noise": {"tracker_position_mm": 0}})";
+  const std::string refused = Run(declared, {}, workbench).message;
+  EXPECT_EQ(refused.rfind("options_json.noise: tracker_position_mm and ", 0), 0u) << refused;
+}
+
+// The workbench's model is what a solve uses when it names none, key by key under the job's.
+TEST_F(SolveTest, TheWorkbenchsNoiseModelIsUsedAndRecordedAndAJobOverridesItKeyByKey) {
+  sim::PivotSimulationOptions options;
+  options.seed = 4;
+  options.position_noise_mm = 2.0;  // a tracker far from its transmitter, per axis
+  const sim::PivotSimulation data = sim::SimulatePivoting(options);
+  std::vector<storage::Measurement> poses;
+  for (const auto& X : data.X_tracker_receiver)
+    poses.push_back(storage::PivotPose{io::ToPoseRecord(X)});
+  Record("pivot", MeasurementKind::kPivot, kTracker, poses);
+
+  // With the data sheet's 0.76 mm the residuals are too large; this workbench declares 2.0.
+  const SolveOutcome sheet = Run(Job(ResultKind::kPivot, {"pivot"}));
+  ASSERT_FALSE(sheet.results.empty()) << sheet.message;
+  EXPECT_NE(sheet.results[0].status_reason.find("chi2_per_dof "), std::string::npos)
+      << sheet.results[0].status_reason;
+
+  calib::NoiseModel workbench;
+  workbench.tracker_position_mm = 2.0;
+  workbench.tip_placement_mm = 0.3;
+  const SolveOutcome declared = Run(Job(ResultKind::kPivot, {"pivot"}), {}, workbench);
+  ASSERT_FALSE(declared.results.empty()) << declared.message;
+  EXPECT_EQ(declared.results[0].status_reason.find("chi2_per_dof"), std::string::npos)
+      << declared.results[0].status_reason;
+  const storage::Json& recorded = declared.results[0].solver_options.at("noise");
+  EXPECT_EQ(recorded.at("tracker_position_mm"), 2.0);
+  EXPECT_EQ(recorded.at("tip_placement_mm"), 0.3);
+
+  SolveJob job = Job(ResultKind::kPivot, {"pivot"});
+  job.options_json = R"({"noise": {"tip_placement_mm": 0.25}})";
+  const SolveOutcome overridden = Run(job, {}, workbench);
+  ASSERT_FALSE(overridden.results.empty()) << overridden.message;
+  EXPECT_EQ(overridden.results[0].solver_options.at("noise").at("tracker_position_mm"), 2.0);
+  EXPECT_EQ(overridden.results[0].solver_options.at("noise").at("tip_placement_mm"), 0.25);
+}
+
+class NoiseModelFileTest : public SolveTest {
+ protected:
+  std::string Write(const std::string& text) {
+    const std::string path = dir_ + "/noise.json";
+    std::ofstream(path) << text;
+    return path;
+  }
+  std::string Refusal(const std::string& text) {
+    const std::string path = Write(text);
+    try {
+      LoadNoiseModel(path);
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      return what.rfind(path, 0) == 0 ? "FILE" + what.substr(path.size()) : what;
+    }
+    return "accepted";
+  }
+};
+
+TEST_F(NoiseModelFileTest, AFileSetsTheFiguresItGivesAndNamesWhatIsWrong) {
+  const calib::NoiseModel loaded = LoadNoiseModel(
+      Write(R"({"tracker_position_mm": 1.2, "tracker_orientation_deg": 0.3, "marker_mm": 0.5})"));
+  EXPECT_EQ(loaded.tracker_position_mm, 1.2);
+  EXPECT_NEAR(calib::RadToDeg(loaded.tracker_orientation_rad), 0.3, 1e-12);
+  EXPECT_EQ(loaded.marker_mm, 0.5);
+  EXPECT_EQ(loaded.phantom_tip_mm, calib::NoiseModel{}.phantom_tip_mm);  // not given: default
+  EXPECT_EQ(NoiseModelToJson(loaded).at("tracker_orientation_deg").get<double>(), 0.3);
+
+  EXPECT_EQ(Refusal(R"({"tracker_position_in": 0.03})")
+                .rfind("FILE: tracker_position_in: unknown key (known: tracker_position_mm", 0),
+            0u);
+  EXPECT_EQ(Refusal(R"({"marker_mm": -1})"), "FILE: marker_mm: expected a finite number >= 0");
+  EXPECT_EQ(Refusal(R"({"marker_mm": "0.3"})"), "FILE: marker_mm: expected a finite number >= 0");
+  EXPECT_EQ(Refusal("[0.76]"), "FILE: expected an object of per-axis standard deviations");
+  EXPECT_EQ(Refusal("{\"marker_mm\": ").rfind("FILE: not JSON: ", 0), 0u);
+  EXPECT_EQ(Refusal(R"({"tracker_position_mm": 0, "tracker_orientation_deg": 0,
+      "phantom_tip_mm": 0, "tip_placement_mm": 0, "grid_placement_mm": 0, "marker_mm": 0,
+      "alignment_angle_deg": 0})"),
+            "FILE: noise model: every figure is zero");
+  EXPECT_EQ(Refusal(std::string(70 * 1024, ' ')), "FILE: larger than 64 KiB: not a noise model");
+  try {
+    LoadNoiseModel(dir_ + "/missing.json");
+    FAIL() << "a missing file was read";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), dir_ + "/missing.json: cannot be read");
+  }
+}
+
+}  // namespace
+}  // namespace colocate::server::testing
