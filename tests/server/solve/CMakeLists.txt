@@ -9,6 +9,12 @@ colocate_add_test(solve_noise_test solve_noise_test.cpp)
 target_link_libraries(solve_noise_test PRIVATE colocate_server_solve colocate_storage
                       colocate_sim_tracker colocate_sim_registration colocate_io_phantom)
 
+# Issue 12's first table over the service: each unit or convention mistake refused or a candidate.
+colocate_add_test(solve_unit_mistakes_test solve_unit_mistakes_test.cpp)
+target_link_libraries(solve_unit_mistakes_test PRIVATE colocate_server_solve colocate_storage
+                      colocate_sim_phantom colocate_sim_tracker colocate_sim_registration
+                      colocate_io_phantom)
+
 # What server/solve stores, server/publish reads back (the estimate forms agree).
 colocate_add_test(solve_publish_test solve_publish_test.cpp)
 target_link_libraries(solve_publish_test PRIVATE colocate_server_solve colocate_server_publish
