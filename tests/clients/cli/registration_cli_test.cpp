@@ -240,6 +240,26 @@ TEST_F(RegistrationCliTest, ViewEyeAndHeadEndToEnd) {
   EXPECT_EQ(run.exit_code, 2) << run.output;
 }
 
+// Issue 12: `view eye` decides as the server's view solve does: alignments far noisier than the
+// declared model (here declared a hundredth of what the simulated devices do) are written, but
+// only as a candidate (exit 3), the reason on stderr.
+TEST_F(RegistrationCliTest, AnEyeWhoseResidualsTheNoiseModelCannotExplainIsACandidate) {
+  ASSERT_EQ(Colocate("view simulate --seed 5 --eye left --out AL.csv --truth TL.json").exit_code,
+            0);
+  const CommandRun run = Colocate(
+      "view eye --alignments AL.csv --eye left --out EYE.json --tracker-position-mm 0.01 "
+      "--tracker-orientation-deg 0.001 --phantom-tip-mm 0.01 --marker-mm 0.01 "
+      "--alignment-angle-deg 0.0001");
+  EXPECT_EQ(run.exit_code, 3) << run.output;
+  EXPECT_NE(run.output.find("candidate: chi2_per_dof "), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("larger than the noise model allows"), std::string::npos) << run.output;
+  const io::Json eye = io::ReadJsonFile(Path("EYE.json"));
+  EXPECT_EQ(eye.at("lifecycle"), "candidate");
+  // With the defaults, the same alignments are active (exit 0).
+  EXPECT_EQ(Colocate("view eye --alignments AL.csv --eye left --out EYE2.json").exit_code, 0);
+  EXPECT_EQ(io::ReadJsonFile(Path("EYE2.json")).at("lifecycle"), "active");
+}
+
 TEST_F(RegistrationCliTest, ViewEyeRefusesParallelLines) {
   // The same marker and tip every time, the head only shifted: all lines parallel.
   std::string text = "qw,qx,qy,qz,px_mm,py_mm,pz_mm,mx_mm,my_mm,mz_mm,qx_mm,qy_mm,qz_mm\n";

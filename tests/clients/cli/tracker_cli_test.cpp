@@ -158,6 +158,39 @@ TEST_F(TrackerCliTest, ATableKeptBackIsWrittenAsACandidateAndExits3) {
   EXPECT_FALSE(Exists("T1.json"));
 }
 
+// Issue 12: the registration's residuals are tested against the declared tracker noise, which
+// the command takes as the server's noise model names it; a noise declared far below what the
+// tracker does keeps the calibration a candidate, named; zero is a usage error.
+TEST_F(TrackerCliTest, TheRegistrationIsTestedAgainstTheDeclaredTrackerNoise) {
+  std::string out;
+  ASSERT_EQ(Run("tracker simulate --seed 4 --near-count 150 --interaction-count 900 "
+                "--head-count 0 --out-samples LINK.csv",
+                &out),
+            0)
+      << out;
+  ASSERT_EQ(Run("tracker calibrate --samples LINK.csv --out T.json", &out), 0) << out;
+  const colocate::io::Json active = colocate::io::ReadJsonFile(Path("T.json"));
+  bool tested = false;
+  for (const auto& check : active["acceptance"]["checks"]) {
+    if (check["name"] == "registration_chi2_per_dof") tested = check["passed"].get<bool>();
+  }
+  EXPECT_TRUE(tested) << active["acceptance"].dump();
+  EXPECT_EQ(Run("tracker calibrate --samples LINK.csv --tracker-position-mm 0.1 "
+                "--tracker-orientation-deg 0.02 --out T2.json",
+                &out),
+            3)
+      << out;
+  EXPECT_NE(out.find("registration_chi2_per_dof "), std::string::npos) << out;
+  EXPECT_NE(out.find("larger than the noise model allows"), std::string::npos) << out;
+  EXPECT_EQ(colocate::io::ReadJsonFile(Path("T2.json"))["lifecycle"], "candidate");
+  EXPECT_EQ(Run("tracker calibrate --samples LINK.csv --tracker-position-mm 0 --out T3.json", &out),
+            2)
+      << out;
+  EXPECT_NE(out.find("--tracker-position-mm and --tracker-orientation-deg must be > 0"),
+            std::string::npos)
+      << out;
+}
+
 TEST_F(TrackerCliTest, BadInputIsRefusedAndNothingIsWritten) {
   std::string out;
   ASSERT_EQ(Run("tracker simulate --seed 2 --near-count 60 --interaction-count 100 --head-count 0 "
