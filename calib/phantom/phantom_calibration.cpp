@@ -262,6 +262,7 @@ bool PhantomCalibrationOptions::IsValid(std::string* error) const {
          c::NonNegative(min_orientation_spread_rad, "min_orientation_spread_rad", error) &&
          c::AtLeast(min_points_per_extra_grid, 3, "min_points_per_extra_grid", error) &&
          c::AtLeast(max_iterations, 1, "max_iterations", error) &&
+         c::Positive(max_solve_seconds, "max_solve_seconds", error) &&
          (observability.IsValid(&why) || c::Fail("observability", why, error));
 }
 

@@ -45,10 +45,15 @@ struct PhantomCalibrationOptions {
   bool compute_covariance = true;
   // Use automatic differentiation instead of the analytic Jacobian (the benchmark baseline).
   bool automatic_differentiation = false;
+  // The whole calibration's wall-clock budget with its validation (s): CalibrateAndValidate
+  // checks it between its fits (each k-fold fold, the final fit) and throws
+  // SolveDeadlineExceeded naming where it was. Each Ceres solve has its own
+  // kSolveDeadlineSeconds. Default 600 (a 60-sample grid pair solves in well under a second).
+  double max_solve_seconds = 600.0;
 
-  // False with *error naming the field: a loss scale that is not positive, a non-positive
-  // outlier factor or condition threshold, a negative spread, fewer than 3 points per extra
-  // grid, fewer than 1 iteration, observability ratios outside (0, 1).
+  // False with *error naming the field: a budget that is not > 0, a loss scale that is not
+  // positive, a non-positive outlier factor or condition threshold, a negative spread, fewer than 3
+  // points per extra grid, fewer than 1 iteration, observability ratios outside (0, 1).
   bool IsValid(std::string* error) const;
 };
 

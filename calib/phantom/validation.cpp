@@ -1,4 +1,5 @@
 #include "calib/phantom/validation.hpp"
+#include "calib/solver/solve_deadline.hpp"
 
 #include <cstdlib>
 #include <stdexcept>
@@ -81,6 +82,9 @@ ValidatedCalibration CalibrateAndValidate(const PhantomModel& model,
                                           const std::vector<GridSample>& samples,
                                           const PhantomCalibrationOptions& options,
                                           const ValidationScheme& scheme) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("PHANToM calibration: " + why);
+  const SolveDeadline deadline(options.max_solve_seconds);
   ValidatedCalibration out;
   out.validation.scheme = scheme;
   const int n = static_cast<int>(samples.size());
@@ -112,6 +116,10 @@ ValidatedCalibration CalibrateAndValidate(const PhantomModel& model,
       }
       std::vector<double> nominal, calibrated;
       for (int fold = 0; fold < scheme.folds; ++fold) {
+        if (fold > 0) {
+          deadline.Check("after fold " + std::to_string(fold) + " of " +
+                         std::to_string(scheme.folds));
+        }
         std::vector<int> training, held_out;
         for (int i = 0; i < n; ++i) (i % scheme.folds == fold ? held_out : training).push_back(i);
         const HoldOutResult r = FitAndPredict(model, samples, training, held_out, options);
@@ -126,6 +134,7 @@ ValidatedCalibration CalibrateAndValidate(const PhantomModel& model,
       out.validation.nominal_distances_mm = nominal;
       out.validation.nominal = ComputeErrorMetrics(nominal);
       out.validation.calibrated = ComputeErrorMetrics(calibrated);
+      deadline.Check("after the " + std::to_string(scheme.folds) + " folds");
       out.fit = CalibratePhantom(model, samples, options);
       out.training = all;
       return out;

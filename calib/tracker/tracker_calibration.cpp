@@ -1,4 +1,5 @@
 #include "calib/tracker/tracker_calibration.hpp"
+#include "calib/solver/solve_deadline.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -23,7 +24,8 @@ bool TrackerCalibrationOptions::IsValid(std::string* error) const {
         "holdout_every",
         "expected 0 (no held-out check) or >= 2, got " + std::to_string(holdout_every), error);
   }
-  if (!option_checks::NonNegative(extrapolation_block_mm, "extrapolation_block_mm", error)) {
+  if (!option_checks::NonNegative(extrapolation_block_mm, "extrapolation_block_mm", error) ||
+      !option_checks::Positive(max_solve_seconds, "max_solve_seconds", error)) {
     return false;
   }
   if (choose_smoothing) {
@@ -84,13 +86,15 @@ void EvaluateCorrection(const CorrectionTableView& view, const Registration& reg
 std::vector<SmoothingTrial> CrossValidateSmoothing(const std::vector<DistortionSample>& training,
                                                    const TableFitOptions& table_options,
                                                    const std::vector<double>& candidates,
-                                                   std::size_t k) {
+                                                   std::size_t k, const SolveDeadline& deadline) {
   std::vector<DistortionSample> fit, check;
   for (std::size_t i = 0; i < training.size(); ++i) {
     (i % k == k - 1 ? check : fit).push_back(training[i]);
   }
   std::vector<SmoothingTrial> trials;
   for (const double smoothing : candidates) {
+    deadline.Check("while cross-validating the smoothing (" + std::to_string(trials.size()) +
+                   " of " + std::to_string(candidates.size()) + " weights tried)");
     TableFitOptions o = table_options;
     o.smoothing = smoothing;
     try {
@@ -165,8 +169,10 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
                                     const TrackerCalibrationOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(why);
+  const SolveDeadline deadline(options.max_solve_seconds);
   TrackerCalibration result;
   result.registration = RegisterTracker(samples, options.registration);
+  deadline.Check("after the registration");
   const Registration& reg = result.registration;
   std::vector<DistortionSample> distortion;
   distortion.reserve(samples.size());
@@ -187,7 +193,7 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
       if (options.holdout_every == 0 || i % k != k - 1) training.push_back(distortion[i]);
     }
     result.smoothing_trials =
-        CrossValidateSmoothing(training, table_options, options.smoothing_candidates, k);
+        CrossValidateSmoothing(training, table_options, options.smoothing_candidates, k, deadline);
     if (!result.smoothing_trials.empty()) {
       table_options.smoothing =
           std::min_element(result.smoothing_trials.begin(), result.smoothing_trials.end(),
@@ -209,6 +215,7 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
       if (!held_out(i)) training.push_back(distortion[i]);
     }
     TableFitSummary training_fit;
+    deadline.Check("before the held-out check's fit");
     try {
       const CorrectionTable training_table =
           FitCorrectionTable(training, table_options, &training_fit);
@@ -225,6 +232,7 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
     table_options.base_error_mm = result.heldout_after.position_rms_mm;
   }
   if (options.extrapolation_block_mm > 0.0 && table_options.curvature_scale == 1.0) {
+    deadline.Check("before the curvature's block fit");
     const CurvatureScale measured =
         MeasureCurvatureScale(distortion, table_options, options.extrapolation_block_mm);
     if (measured.count > 0) {
@@ -233,6 +241,7 @@ TrackerCalibration CalibrateTracker(const std::vector<LinkSample>& samples,
       result.curvature_scale_count = measured.count;
     }
   }
+  deadline.Check("before the final table fit");
   result.table = FitCorrectionTable(distortion, table_options, &result.table_fit);
   {
     // The distortion the table sees where the registration's samples are.

@@ -52,9 +52,14 @@ struct TrackerCalibrationOptions {
   // correlated over registration.near_distortion.correlation_length_mm. False: the white-noise
   // covariance only (or the declared one as given).
   bool near_distortion_from_table = true;
+  // The whole calibration's wall-clock budget (s), checked between its fits (after the
+  // registration, before each cross-validation fit, the held-out fit, the curvature's and the
+  // final one): past it CalibrateTracker throws SolveDeadlineExceeded naming where it was.
+  // Default 600 (the demo's 4,000 samples take about 0.3 s, a 100k-node table some tens).
+  double max_solve_seconds = 600.0;
 
-  // The stages' own IsValid, holdout_every 0 or >= 2, and (when choosing the smoothing) at
-  // least one candidate, each finite and >= 0. False with *error naming the field.
+  // The stages' own IsValid, holdout_every 0 or >= 2, (when choosing the smoothing) at least
+  // one candidate, each finite and >= 0, and a budget > 0. False with *error naming the field.
   bool IsValid(std::string* error) const;
 };
 

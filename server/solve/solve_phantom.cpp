@@ -75,6 +75,7 @@ calib::PhantomCalibrationOptions ParseOptions(const ResolvedJob& job, const JobO
   out.condition_warning = options.Positive("condition_warning", out.condition_warning);
   out.outlier_factor = options.Positive("outlier_factor", out.outlier_factor);
   out.max_iterations = options.Integer("max_iterations", out.max_iterations, 1);
+  out.max_solve_seconds = options.Positive("max_solve_seconds", out.max_solve_seconds);
   return out;
 }
 
@@ -99,15 +100,17 @@ calib::PhantomAcceptanceOptions ParseAcceptance(const ResolvedJob& job, const Jo
 
 // Options (options_json): validate ("every-third" (default), "kfold:K" or "none"), loss
 // ("none", "huber:S", "cauchy:S"), on_unidentifiable ("fix" or "refuse"), condition_warning
-// (default 100), outlier_factor (default 3), max_iterations (default 100), noise (ParseNoise;
+// (default 100), outlier_factor (default 3), max_iterations (default 100), max_solve_seconds
+// (600: the whole solve's budget with its validation, a failed solve past it), noise (ParseNoise;
 // grid_placement_mm is the one a PHANToM solve uses), and the acceptance limits
 // condition_limit (default 200), max_tip_std_dev_mm (1.0), length_tolerance_mm (10),
 // angle_tolerance_deg (10). Activation: calib::AcceptPhantomCalibration.
 SolveOutcome SolvePhantom(const ResolvedJob& job) {
-  const JobOptions options(job.job->options_json,
-                           {"validate", "loss", "on_unidentifiable", "condition_warning",
-                            "outlier_factor", "max_iterations", "noise", "condition_limit",
-                            "max_tip_std_dev_mm", "length_tolerance_mm", "angle_tolerance_deg"});
+  const JobOptions options(
+      job.job->options_json,
+      {"validate", "loss", "on_unidentifiable", "condition_warning", "outlier_factor",
+       "max_iterations", "max_solve_seconds", "noise", "condition_limit", "max_tip_std_dev_mm",
+       "length_tolerance_mm", "angle_tolerance_deg"});
   calib::ValidationScheme scheme;
   const calib::PhantomCalibrationOptions calibration_options = ParseOptions(job, options, &scheme);
   const calib::NoiseModel noise = ParseNoise(job, options);

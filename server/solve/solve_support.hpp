@@ -13,6 +13,7 @@
 #include "calib/phantom/phantom_model.hpp"
 #include "calib/registration/acceptance.hpp"
 #include "calib/solver/noise_model.hpp"
+#include "calib/solver/solve_deadline.hpp"
 #include "calib/tracker/correction_table.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
 #include "idl/estimates/estimate_json.hpp"
@@ -107,6 +108,8 @@ auto RunCalibration(const std::string& where, F&& calibrate) -> decltype(calibra
   try {
     return calibrate();
   } catch (const std::invalid_argument& e) {
+    throw SolveFailure(SolveStatus::kDegenerateData, where + ": " + e.what());
+  } catch (const calib::SolveDeadlineExceeded& e) {
     throw SolveFailure(SolveStatus::kDegenerateData, where + ": " + e.what());
   }
 }

@@ -53,29 +53,32 @@ std::vector<calib::Box3> ParseRegions(const JobOptions& options) {
 // near_distortion_deg and near_distortion_length_mm (the distortion left at the near-source
 // samples declared for the registration's covariance, calib::NearSourceDistortion: per-axis RMS
 // position and rotation, correlation length 150 mm; not given, the table's correction at those
-// samples, position only; either given, as given, 0 and 0 declaring none).
+// samples, position only; either given, as given, 0 and 0 declaring none), max_solve_seconds
+// (600: the whole solve's budget, cross-validation included; a failed solve past it).
 // Activation: the held-out samples' corrected position RMS (every third sample held out of a
 // second table fit, corrected by it) <= tracker_fit_rms_mm, their orientation RMS <=
 // tracker_orientation_rms_deg, and the registration's residuals consistent with the declared
 // tracker noise (chi-square over its N near-source samples, chi2/dof on 6 N - 12, tested with the
-// effective dof of the shared distortion and stylus error, calib::TestRegistrationResiduals). Never the in-sample figure: a table that only reproduces its
-// own samples (smoothing 0, small cells) passes that one, so with holdout_every 0 the result stays
-// a candidate.
+// effective dof of the shared distortion and stylus error, calib::TestRegistrationResiduals). Never
+// the in-sample figure: a table that only reproduces its own samples (smoothing 0, small cells)
+// passes that one, so with holdout_every 0 the result stays a candidate.
 SolveOutcome SolveTracker(const ResolvedJob& job) {
   const JobOptions options(
       job.job->options_json,
       {"near_mm", "min_near", "spacing_mm", "smoothing", "min_support", "regions",
        "position_sigma_mm", "orientation_sigma_deg", "holdout_every", "margin_mm", "fade_mm",
-       "near_distortion_mm", "near_distortion_deg", "near_distortion_length_mm", "noise"});
+       "near_distortion_mm", "near_distortion_deg", "near_distortion_length_mm", "noise",
+       "max_solve_seconds"});
   calib::NoiseModel noise = ParseNoise(job, options);
   if ((!options.Has("position_sigma_mm") && !(noise.tracker_position_mm > 0.0)) ||
       (!options.Has("orientation_sigma_deg") && !(noise.tracker_orientation_rad > 0.0))) {
-    options.Fail("noise", "tracker_position_mm and tracker_orientation_deg must be > 0: they "
-                          "weigh the registration's residuals");
+    options.Fail("noise",
+                 "tracker_position_mm and tracker_orientation_deg must be > 0: they "
+                 "weigh the registration's residuals");
   }
   noise.tracker_position_mm = options.Positive("position_sigma_mm", noise.tracker_position_mm);
-  noise.tracker_orientation_rad = calib::DegToRad(options.Positive(
-      "orientation_sigma_deg", calib::RadToDeg(noise.tracker_orientation_rad)));
+  noise.tracker_orientation_rad = calib::DegToRad(
+      options.Positive("orientation_sigma_deg", calib::RadToDeg(noise.tracker_orientation_rad)));
   calib::TrackerCalibrationOptions calibration_options;
   auto& registration = calibration_options.registration;
   auto& table = calibration_options.table;
@@ -83,6 +86,8 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
   registration.min_near_samples = options.Integer("min_near", registration.min_near_samples, 1);
   registration.position_sigma_mm = noise.tracker_position_mm;
   registration.orientation_sigma_rad = noise.tracker_orientation_rad;
+  calibration_options.max_solve_seconds =
+      options.Positive("max_solve_seconds", calibration_options.max_solve_seconds);
   auto& near = registration.near_distortion;
   if (options.Has("near_distortion_mm") || options.Has("near_distortion_deg")) {
     calibration_options.near_distortion_from_table = false;

@@ -13,4 +13,4 @@ add_subdirectory(phantom)
 # Every solve's Options validates itself (issue 12).
 colocate_add_test(options_validation_test options_validation_test.cpp)
 target_link_libraries(options_validation_test PRIVATE colocate_calib_phantom colocate_calib_registration
-                      colocate_calib_tracker)
+                      colocate_calib_tracker colocate_sim_phantom colocate_sim_tracker)

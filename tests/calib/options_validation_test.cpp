@@ -10,6 +10,7 @@
 #include "calib/phantom/acceptance.hpp"
 #include "calib/phantom/observability.hpp"
 #include "calib/phantom/phantom_calibration.hpp"
+#include "calib/phantom/validation.hpp"
 #include "calib/registration/acceptance.hpp"
 #include "calib/registration/eye_calibration.hpp"
 #include "calib/registration/head_frame.hpp"
@@ -19,9 +20,12 @@
 #include "calib/registration/touch_hotspot.hpp"
 #include "calib/registration/world_frame.hpp"
 #include "calib/solver/noise_model.hpp"
+#include "calib/solver/solve_deadline.hpp"
 #include "calib/tracker/acceptance.hpp"
 #include "calib/tracker/hand_eye.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
+#include "clients/sim/phantom/phantom_simulator.hpp"
+#include "clients/sim/tracker/tracker_sim.hpp"
 
 namespace colocate::calib {
 namespace {
@@ -281,6 +285,49 @@ TEST(OptionsValidationTest, TheGeometryStagesRefuseInvalidOptionsFirst) {
               AcceptTrackerCalibration(TrackerCalibration{}, 3, NoiseModel{}, tracker);
             }).rfind("tracker acceptance: max_position_rms_mm: ", 0),
             0u);
+}
+
+// A whole solve's budget (issue 12): the multi-fit stages check it between their fits and stop
+// with an error naming where they were (a budget of a nanosecond has passed by the first check,
+// whatever the machine's speed).
+TEST(OptionsValidationTest, AWholeSolvePastItsDeadlineStopsNamingWhereItWas) {
+  EXPECT_THROW(SolveDeadline(0.0), std::invalid_argument);
+  EXPECT_THROW(SolveDeadline(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
+  EXPECT_FALSE(SolveDeadline().Expired());
+  EXPECT_FALSE(SolveDeadline(3600.0).Expired());
+
+  TrackerCalibrationOptions tracker;
+  tracker.max_solve_seconds = 0.0;
+  EXPECT_EQ(WhyInvalid(tracker).rfind("max_solve_seconds: ", 0), 0u);
+  tracker.max_solve_seconds = 1e-9;
+  sim::TrackerSimOptions link;
+  link.near_samples = 100;
+  link.interaction_samples = 300;
+  link.head_samples = 0;
+  try {
+    CalibrateTracker(sim::ReportedSamples(sim::SimulateTracker(link).samples), tracker);
+    FAIL() << "no deadline";
+  } catch (const SolveDeadlineExceeded& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("the solve's deadline of 1e-09 s passed after the "
+                                          "registration (",
+                                          0),
+              0u)
+        << e.what();
+  }
+
+  PhantomCalibrationOptions phantom;
+  phantom.max_solve_seconds = -1.0;
+  EXPECT_EQ(WhyInvalid(phantom).rfind("max_solve_seconds: ", 0), 0u);
+  phantom.max_solve_seconds = 1e-9;
+  const sim::PhantomSimulator arm{sim::PhantomSimulatorOptions{}};
+  try {
+    CalibrateAndValidate(arm.data().model, arm.data().samples, phantom,
+                         ValidationSchemeFromString("kfold:4"));
+    FAIL() << "no deadline";
+  } catch (const SolveDeadlineExceeded& e) {
+    EXPECT_NE(std::string(e.what()).find("passed after fold 1 of 4"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -485,6 +485,13 @@ TEST_F(TrackerSolveTest, TightThresholdKeepsACandidateAndBadOptionsAreRefused) {
   EXPECT_EQ(bad.message.rfind("options_json.regions[0]:", 0), 0u) << bad.message;
   job.options_json = R"({"near_mm": -3})";
   EXPECT_EQ(Run(job).message, "options_json.near_mm: expected a positive number, got -3.00");
+  // A whole solve past its budget (issue 12) is a failed solve that stores nothing.
+  job.options_json = R"({"max_solve_seconds": 1e-9})";
+  const SolveOutcome late = Run(job);
+  EXPECT_EQ(late.status, SolveStatus::kDegenerateData);
+  EXPECT_TRUE(late.results.empty());
+  EXPECT_EQ(late.message.rfind("session 'link': the solve's deadline of 1e-09 s passed", 0), 0u)
+      << late.message;
   job.options_json = R"({"near_mm": 50})";
   const SolveOutcome degenerate = Run(job);
   EXPECT_EQ(degenerate.status, SolveStatus::kDegenerateData) << degenerate.message;
