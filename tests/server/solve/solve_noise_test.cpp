@@ -21,15 +21,6 @@ using storage::MeasurementKind;
 using storage::ResultKind;
 using storage::ResultStatus;
 
-std::vector<storage::Measurement> LinkMeasurements(const std::vector<calib::LinkSample>& samples) {
-  std::vector<storage::Measurement> out;
-  for (const auto& s : samples) {
-    out.push_back(storage::TrackerLinkSample{io::ToPoseRecord(s.X_phantom_stylus),
-                                             io::ToPoseRecord(s.X_transmitter_receiver_measured)});
-  }
-  return out;
-}
-
 sim::TrackerSimOptions SmallLink() {
   sim::TrackerSimOptions options;
   options.seed = 2;

@@ -285,13 +285,8 @@ class TrackerSolveTest : public SolveTest {
     sim::TrackerSimOptions options;
     options.seed = 1;
     simulation_ = sim::SimulateTracker(options);
-    std::vector<storage::Measurement> measurements;
-    for (const auto& s : sim::ReportedSamples(simulation_.samples)) {
-      measurements.push_back(
-          storage::TrackerLinkSample{io::ToPoseRecord(s.X_phantom_stylus),
-                                     io::ToPoseRecord(s.X_transmitter_receiver_measured)});
-    }
-    Record("link", MeasurementKind::kTrackerLink, kTracker, measurements);
+    Record("link", MeasurementKind::kTrackerLink, kTracker,
+           LinkMeasurements(sim::ReportedSamples(simulation_.samples)));
   }
   sim::TrackerSimulation simulation_;
 };

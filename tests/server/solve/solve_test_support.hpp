@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "calib/phantom/grid_sample.hpp"
+#include "calib/tracker/link_sample.hpp"
 #include "clients/io/pose_record.hpp"
 #include "server/solve/solve.hpp"
 #include "storage/reader.hpp"
@@ -24,6 +25,17 @@
 namespace colocate::server::testing {
 
 // PHANToM grid samples as storage records (what `colocate record --kind phantom-grid` sends).
+// Rigid-link samples (stylus pose and the receiver as reported) as tracker-link measurements.
+inline std::vector<storage::Measurement> LinkMeasurements(
+    const std::vector<calib::LinkSample>& samples) {
+  std::vector<storage::Measurement> out;
+  for (const auto& s : samples) {
+    out.push_back(storage::TrackerLinkSample{io::ToPoseRecord(s.X_phantom_stylus),
+                                             io::ToPoseRecord(s.X_transmitter_receiver_measured)});
+  }
+  return out;
+}
+
 inline std::vector<storage::Measurement> GridMeasurements(
     const std::vector<calib::GridSample>& samples) {
   std::vector<storage::Measurement> out;

@@ -17,15 +17,6 @@ using storage::MeasurementKind;
 using storage::ResultKind;
 using storage::ResultStatus;
 
-std::vector<storage::Measurement> LinkMeasurements(const std::vector<calib::LinkSample>& samples) {
-  std::vector<storage::Measurement> out;
-  for (const auto& s : samples) {
-    out.push_back(storage::TrackerLinkSample{io::ToPoseRecord(s.X_phantom_stylus),
-                                             io::ToPoseRecord(s.X_transmitter_receiver_measured)});
-  }
-  return out;
-}
-
 std::vector<calib::LinkSample> TrackerLink() {
   sim::TrackerSimOptions options;
   options.seed = 3;
