@@ -38,8 +38,8 @@ bool RegistrationAcceptanceLimits::IsValid(std::string* error) const {
          c::Positive(max_eye_offset_mm, "max_eye_offset_mm", error) &&
          c::Positive(max_screen_corner_stddev_mm, "max_screen_corner_stddev_mm", error) &&
          c::Positive(min_screen_size_mm, "min_screen_size_mm", error) &&
-         c::Within(max_screen_size_mm, min_screen_size_mm, std::numeric_limits<double>::max(),
-                   "max_screen_size_mm", error) &&
+         c::AtLeastOther(max_screen_size_mm, min_screen_size_mm, "min_screen_size_mm",
+                         "max_screen_size_mm", error) &&
          c::Positive(max_screen_phantom_distance_mm, "max_screen_phantom_distance_mm", error) &&
          c::Positive(max_world_point_stddev_mm, "max_world_point_stddev_mm", error) &&
          c::Positive(world_workspace_radius_mm, "world_workspace_radius_mm", error) &&

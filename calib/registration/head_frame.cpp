@@ -24,8 +24,8 @@ bool HeadFrameOptions::IsValid(std::string* error) const {
   return UsableDirection(up_head_receiver, "up_head_receiver", error) &&
          UsableDirection(right_head_receiver, "right_head_receiver", error) &&
          c::Positive(min_eye_separation_mm, "min_eye_separation_mm", error) &&
-         c::Within(max_eye_separation_mm, min_eye_separation_mm, std::numeric_limits<double>::max(),
-                   "max_eye_separation_mm", error) &&
+         c::AtLeastOther(max_eye_separation_mm, min_eye_separation_mm, "min_eye_separation_mm",
+                         "max_eye_separation_mm", error) &&
          (min_up_to_eye_axis_angle_rad > 0.0 ||
           c::Fail("min_up_to_eye_axis_angle_rad", "expected an angle > 0", error)) &&
          c::Within(min_up_to_eye_axis_angle_rad, 0.0, DegToRad(90.0),

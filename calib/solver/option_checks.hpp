@@ -29,6 +29,15 @@ inline bool AtLeast(long value, long minimum, const char* name, std::string* err
               "expected at least " + std::to_string(minimum) + ", got " + std::to_string(value),
               error);
 }
+// Finite and >= minimum, the reason naming what the minimum is ("min_eye_separation_mm").
+inline bool AtLeastOther(double value, double minimum, const char* minimum_name, const char* name,
+                         std::string* error) {
+  return (std::isfinite(value) && value >= minimum) ||
+         Fail(name,
+              "expected a finite number >= " + std::string(minimum_name) + " (" +
+                  std::to_string(minimum) + "), got " + std::to_string(value),
+              error);
+}
 // Finite and within [lo, hi].
 inline bool Within(double value, double lo, double hi, const char* name, std::string* error) {
   return (std::isfinite(value) && value >= lo && value <= hi) ||

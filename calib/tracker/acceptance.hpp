@@ -40,7 +40,11 @@ struct TrackerAcceptanceLimits {
 // (Registration::SampleResidual::stylus_jacobian). chi2_per_dof is chi2 / (6 N - 12); the
 // distortion and the stylus poses' error are shared between readings, so the test's degrees of
 // freedom are the effective ones (Satterthwaite, from the residuals' predicted covariance; 6 N -
-// 12 with white noise alone), which `dof` reports.
+// 12 with white noise alone), which `dof` reports, and `chi2` is scaled to them (chi2 / (6 N -
+// 12) * dof), so that chi2_per_dof and critical_per_dof compare as for any other test.
+// With the table's figure as the declared distortion (CalibrateTracker's default), an error
+// coherent over the near-source shell cannot be told from distortion and widens the test; a
+// slip partway through a session, its samples spread over the shell, does not.
 // A registration left with residuals much larger than the Fastrak's noise saw a slip of the
 // rigid link, a bent stylus mount or data of another workbench; its poses would carry that
 // error into every later stage. Throws std::invalid_argument for fewer than 3 near-source

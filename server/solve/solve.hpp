@@ -36,9 +36,12 @@ const char* ToString(SolveStatus status);
 // session must be of the workbench. Options (options_json keys) per kind are documented above each
 // kind's solve in server/solve/solve_{phantom,tracker,hotspot,view,frames}.cpp; a summary:
 //   phantom  validate ("every-third" default, "kfold:K", "none"), loss, on_unidentifiable,
-//            condition_warning, outlier_factor, max_iterations
-//   tracker  near_mm, min_near, spacing_mm, smoothing, min_support, regions,
-//            position_sigma_mm, orientation_sigma_deg
+//            condition_warning, outlier_factor, max_iterations, max_solve_seconds, noise,
+//            and its acceptance limits
+//   tracker  near_mm, min_near, spacing_mm, smoothing, min_support, regions, noise,
+//            position_sigma_mm, orientation_sigma_deg, holdout_every, margin_mm, fade_mm,
+//            near_distortion_*, max_solve_seconds
+//   every kind that tests residuals takes noise (the workbench's model, key by key)
 //   pivot    loss, min_spread_deg, outlier_threshold_mm, min_poses;   touch  min_touches
 //   view     min_spread_deg, linear_only, min_alignments, min_marker_tip_distance_mm,
 //            pupillometer_mm, tolerance_mm, up, right_axis

@@ -1,5 +1,6 @@
 // The magnetic tracker's registration and distortion correction table as a server solve (paper
 // 4.3), as `colocate tracker calibrate` and the demo run it.
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -72,10 +73,27 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
   calib::NoiseModel noise = ParseNoise(job, options);
   if ((!options.Has("position_sigma_mm") && !(noise.tracker_position_mm > 0.0)) ||
       (!options.Has("orientation_sigma_deg") && !(noise.tracker_orientation_rad > 0.0))) {
-    options.Fail("noise",
-                 "tracker_position_mm and tracker_orientation_deg must be > 0: they "
-                 "weigh the registration's residuals");
+    const std::string why =
+        "tracker_position_mm and tracker_orientation_deg must be > 0: they weigh the "
+        "registration's residuals";
+    if (!options.Has("noise")) {
+      throw SolveFailure(SolveStatus::kInvalidArgument,
+                         "the workbench's noise model (colocate-server --noise-model): " + why);
+    }
+    options.Fail("noise", why);
   }
+  // position_sigma_mm and orientation_sigma_deg are the same figures by older names (a stored
+  // result records both, equal): given both, they must agree.
+  const auto agree = [&](const char* alias, const char* key, double value) {
+    if (options.Has(alias) && options.Has("noise") && options.json().at("noise").contains(key) &&
+        std::abs(options.Number(alias, value) - value) > 1e-9 * std::max(1.0, value)) {
+      options.Fail(alias, std::string("differs from noise.") + key +
+                              ": they are one figure (give one of them)");
+    }
+  };
+  agree("position_sigma_mm", "tracker_position_mm", noise.tracker_position_mm);
+  agree("orientation_sigma_deg", "tracker_orientation_deg",
+        calib::RadToDeg(noise.tracker_orientation_rad));
   noise.tracker_position_mm = options.Positive("position_sigma_mm", noise.tracker_position_mm);
   noise.tracker_orientation_rad = calib::DegToRad(
       options.Positive("orientation_sigma_deg", calib::RadToDeg(noise.tracker_orientation_rad)));

@@ -77,8 +77,9 @@ TEST(OptionsValidationTest, TheGeometryStagesAndLimitsNameABadField) {
   EXPECT_EQ(WhyInvalid(head).rfind("right_head_receiver: ", 0), 0u);
   head = {};
   head.max_eye_separation_mm = 30.0;  // below the minimum's 40
-  EXPECT_EQ(WhyInvalid(head).rfind("max_eye_separation_mm: expected a number in [40", 0), 0u)
-      << WhyInvalid(head);
+  EXPECT_EQ(WhyInvalid(head),
+            "max_eye_separation_mm: expected a finite number >= min_eye_separation_mm "
+            "(40.000000), got 30.000000");
   head = {};
   head.min_up_to_eye_axis_angle_rad = 0.0;
   EXPECT_EQ(WhyInvalid(head).rfind("min_up_to_eye_axis_angle_rad: ", 0), 0u);

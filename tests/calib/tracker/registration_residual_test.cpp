@@ -173,5 +173,36 @@ TEST(RegistrationResidualTest, TheDeclaredNearSourceDistortionWidensTheTest) {
   EXPECT_THROW(TestRegistrationResiduals(registration, noise), std::invalid_argument);
 }
 
+// Readings at one place share all of the distortion: the test's effective degrees of freedom
+// fall from 6 N - 12 to what tr(Z)^2 / tr(Z^2) gives (worked by hand below), so the critical
+// value per dof rises.
+TEST(RegistrationResidualTest, SharedDistortionLowersTheEffectiveDegreesOfFreedom) {
+  const int n = 40;
+  Registration registration;
+  for (int i = 0; i < n; ++i) {
+    Registration::SampleResidual residual;
+    residual.position_mm = 1.0;
+    residual.angle_rad = DegToRad(0.1);
+    residual.p_transmitter_receiver_mm = Eigen::Vector3d(200.0, 0.0, 0.0);  // all at one place
+    registration.sample_residuals.push_back(residual);
+  }
+  NoiseModel noise;
+  noise.tracker_position_mm = 1.0;
+  noise.tracker_orientation_rad = DegToRad(0.1);
+  const ResidualTest white = TestRegistrationResiduals(registration, noise);
+  EXPECT_EQ(white.dof, 6 * n - 12);
+  registration.near_distortion.position_mm = 1.0;  // as large as the noise, wholly shared
+  const ResidualTest shared = TestRegistrationResiduals(registration, noise);
+  // Position components: variance 2 each (white 1 + field 1), Z_ii = 1, Z_ij = 1/2 between
+  // readings (k = 1); rotation: white only. tr(Z) = 6 n; tr(Z^2) = 3 n (rotation) + 3 n / 4
+  // (white^2) + 6 n / 4 (2 white field) + 3 n^2 / 4 (field^2, every pair).
+  const double trace_z2 = 3.0 * n + 0.75 * n + 1.5 * n + 0.75 * n * n;
+  const double expected = 36.0 * n * n / trace_z2 * (6.0 * n - 12.0) / (6.0 * n);
+  EXPECT_EQ(shared.dof, static_cast<int>(std::lround(expected)));  // 39 of 228
+  EXPECT_LT(shared.dof, white.dof / 4);
+  EXPECT_GT(shared.critical_per_dof, white.critical_per_dof);
+  EXPECT_NEAR(shared.chi2_per_dof, (n * (1.0 / 2.0 + 1.0)) / (6.0 * n - 12.0), 1e-12);
+}
+
 }  // namespace
 }  // namespace colocate::calib

@@ -86,6 +86,15 @@ TEST_F(SolveTest, ATrackerReceiverThatSlippedOnTheStylusStaysACandidate) {
   EXPECT_EQ(noisy.results[0].solver_options.at("noise").at("tracker_position_mm"), 2.0);
   EXPECT_EQ(noisy.results[0].solver_options.at("position_sigma_mm"), 2.0);
 
+  // The older name of the same figure must agree with it (a stored result records both).
+  declared.options_json = R"({"noise": {"tracker_position_mm": 2.0}, "position_sigma_mm": 0.8})";
+  EXPECT_EQ(Run(declared, {}, workbench).message,
+            "options_json.position_sigma_mm: differs from noise.tracker_position_mm: they are one "
+            "figure (give one of them)");
+  declared.options_json = noisy.results[0].solver_options.dump();  // a re-solve as stored
+  const SolveOutcome again = Run(declared, {}, workbench);
+  ASSERT_FALSE(again.results.empty()) << again.message;
+  EXPECT_EQ(again.results[0].solver_options, noisy.results[0].solver_options);
   declared.options_json = R"({"noise": {"tracker_position_mm": 0}})";
   const std::string refused = Run(declared, {}, workbench).message;
   EXPECT_EQ(refused.rfind("options_json.noise: tracker_position_mm and ", 0), 0u) << refused;
@@ -125,6 +134,17 @@ TEST_F(SolveTest, TheWorkbenchsNoiseModelIsUsedAndRecordedAndAJobOverridesItKeyB
   ASSERT_FALSE(overridden.results.empty()) << overridden.message;
   EXPECT_EQ(overridden.results[0].solver_options.at("noise").at("tracker_position_mm"), 2.0);
   EXPECT_EQ(overridden.results[0].solver_options.at("noise").at("tip_placement_mm"), 0.25);
+
+  // A workbench model the tracker cannot be weighed by is named as the workbench's.
+  calib::NoiseModel silent = workbench;
+  silent.tracker_position_mm = 0.0;
+  Record("link", MeasurementKind::kTrackerLink, kTracker,
+         LinkMeasurements(sim::ReportedSamples(sim::SimulateTracker(SmallLink()).samples)));
+  EXPECT_EQ(Run(Job(ResultKind::kTracker, {"link"}), {}, silent)
+                .message.rfind("the workbench's noise model (colocate-server --noise-model): "
+                               "tracker_position_mm and tracker_orientation_deg must be > 0",
+                               0),
+            0u);
 }
 
 class NoiseModelFileTest : public SolveTest {
