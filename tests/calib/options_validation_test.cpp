@@ -292,8 +292,8 @@ TEST(OptionsValidationTest, TheGeometryStagesRefuseInvalidOptionsFirst) {
 // with an error naming where they were (a budget of a nanosecond has passed by the first check,
 // whatever the machine's speed).
 TEST(OptionsValidationTest, AWholeSolvePastItsDeadlineStopsNamingWhereItWas) {
-  EXPECT_THROW(SolveDeadline(0.0), std::invalid_argument);
-  EXPECT_THROW(SolveDeadline(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
+  EXPECT_THROW(SolveDeadline{0.0}, std::invalid_argument);
+  EXPECT_THROW(SolveDeadline{std::numeric_limits<double>::quiet_NaN()}, std::invalid_argument);
   EXPECT_FALSE(SolveDeadline().Expired());
   EXPECT_FALSE(SolveDeadline(3600.0).Expired());
 
