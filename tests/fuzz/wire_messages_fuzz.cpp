@@ -54,8 +54,9 @@ void ParseOptions(const std::string& text) {
   Refusable<SolveFailure>([&] { options->Vector3("p_origin_mm"); });
   Refusable<SolveFailure>([&] { options->OptionalNumber("margin_mm"); });
   Refusable<SolveFailure>([&] {
-    colocate::server::solve_detail::NoiseToJson(
-        colocate::server::solve_detail::ParseNoise(*options));
+    // A job without a workbench model: the defaults are the base.
+    colocate::server::solve_detail::NoiseToJson(colocate::server::solve_detail::ParseNoise(
+        colocate::server::solve_detail::ResolvedJob{}, *options));
   });
 }
 
