@@ -79,18 +79,19 @@ ResidualTest TestRegistrationResiduals(const Registration& registration, const N
     }
   }
 
-  // Each residual component's predicted variance v = white + field + stylus share; chi2 the sum
-  // of the squared residuals over v.
+  // Each residual component's predicted variance v = white + field + stylus share (share: the
+  // trace of the block's L_i C L_i^T, over its 3 axes); chi2 the sum of the squared residuals
+  // over v.
+  std::vector<std::array<double, 2>> share(n, {0.0, 0.0});
   std::vector<std::array<double, 2>> v(n);
   double chi2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     for (int b = 0; b < 2; ++b) {
-      double share = 0.0;
       if (stylus) {
         const auto rows = residuals[i].stylus_jacobian.middleRows(3 * b, 3);
-        share = (rows * C * rows.transpose()).trace() / 3.0;
+        share[i][b] = (rows * C * rows.transpose()).trace();
       }
-      v[i][b] = white[b] + field[b] + share;
+      v[i][b] = white[b] + field[b] + share[i][b] / 3.0;
     }
     chi2 += residuals[i].position_mm * residuals[i].position_mm / v[i][0] +
             residuals[i].angle_rad * residuals[i].angle_rad / v[i][1];
@@ -130,8 +131,7 @@ ResidualTest TestRegistrationResiduals(const Registration& registration, const N
     for (std::size_t i = 0; i < n; ++i) {
       for (int b = 0; b < 2; ++b) {
         const auto rows = residuals[i].stylus_jacobian.middleRows(3 * b, 3);
-        const double share = (rows * C * rows.transpose()).trace();
-        trace_z2 += 2.0 * white[b] * share / (v[i][b] * v[i][b]);
+        trace_z2 += 2.0 * white[b] * share[i][b] / (v[i][b] * v[i][b]);
         S.noalias() += rows.transpose() * rows / v[i][b];
       }
     }
