@@ -6,6 +6,7 @@ add_library(colocate_calib_tracker
   correction_table.cpp
   hand_eye.cpp
   link_sample.cpp
+  point_cells.cpp
   polynomial_correction.cpp
   range_error.cpp
   registration.cpp

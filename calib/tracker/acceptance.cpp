@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "calib/solver/option_checks.hpp"
+#include "calib/tracker/point_cells.hpp"
 
 namespace colocate::calib {
 
@@ -105,22 +106,38 @@ ResidualTest TestRegistrationResiduals(const Registration& registration, const N
   // Satterthwaite degrees of freedom tr(Z)^2 / tr(Z^2), less the 12 the fit takes in proportion
   // (6 n - 12 for white noise alone). The cross term of field and stylus is left out (a slightly
   // stricter test).
+  // The field's pairs i != j over cells of residuals (each its own up to
+  // near.max_kernel_cells; point_cells.hpp): with W_c the sum of 1 / v over cell c,
+  // sum_cd k_cd^2 W_c W_d less the diagonal's sum of 1 / v^2.
   const double l2 = near.correlation_length_mm * near.correlation_length_mm;
   double trace_z2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     for (int b = 0; b < 2; ++b) {
-      trace_z2 += 3.0 * (white[b] * white[b] + 2.0 * white[b] * field[b]) / (v[i][b] * v[i][b]);
+      trace_z2 += 3.0 * (white[b] + field[b]) * (white[b] + field[b]) / (v[i][b] * v[i][b]);
     }
-    if (field[0] > 0.0 || field[1] > 0.0) {
-      for (std::size_t j = 0; j < n; ++j) {
-        const double k = std::exp(
-            -(residuals[i].p_transmitter_receiver_mm - residuals[j].p_transmitter_receiver_mm)
-                 .squaredNorm() /
-            (2.0 * l2));
-        for (int b = 0; b < 2; ++b) {
-          trace_z2 += 3.0 * field[b] * field[b] * k * k / (v[i][b] * v[j][b]);
-        }
+  }
+  if (field[0] > 0.0 || field[1] > 0.0) {
+    std::vector<Eigen::Vector3d> p(n);
+    for (std::size_t i = 0; i < n; ++i) p[i] = residuals[i].p_transmitter_receiver_mm;
+    const PointCells cells = GroupIntoCells(p, static_cast<std::size_t>(near.max_kernel_cells));
+    std::vector<std::array<double, 2>> W(cells.centroid_mm.size(), {0.0, 0.0});
+    std::array<double, 2> diagonal{0.0, 0.0};
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int b = 0; b < 2; ++b) {
+        W[cells.cell_of[i]][b] += 1.0 / v[i][b];
+        diagonal[b] += 1.0 / (v[i][b] * v[i][b]);
       }
+    }
+    std::array<double, 2> pairs{0.0, 0.0};
+    for (std::size_t c = 0; c < W.size(); ++c) {
+      for (std::size_t d = 0; d < W.size(); ++d) {
+        const double k =
+            std::exp(-(cells.centroid_mm[c] - cells.centroid_mm[d]).squaredNorm() / (2.0 * l2));
+        for (int b = 0; b < 2; ++b) pairs[b] += k * k * W[c][b] * W[d][b];
+      }
+    }
+    for (int b = 0; b < 2; ++b) {
+      trace_z2 += 3.0 * field[b] * field[b] * std::max(0.0, pairs[b] - diagonal[b]);
     }
   }
   if (stylus) {

@@ -1,9 +1,5 @@
 #include "calib/tracker/registration.hpp"
 
-#include "calib/solver/option_checks.hpp"
-
-#include "calib/solver/small_problem.hpp"
-
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
@@ -16,6 +12,9 @@
 #include "calib/geometry/covariance.hpp"
 #include "calib/geometry/error_metrics.hpp"
 #include "calib/geometry/rotation.hpp"
+#include "calib/solver/option_checks.hpp"
+#include "calib/solver/small_problem.hpp"
+#include "calib/tracker/point_cells.hpp"
 
 namespace colocate::calib {
 
@@ -23,7 +22,8 @@ bool NearSourceDistortion::IsValid(std::string* error) const {
   namespace c = option_checks;
   return c::NonNegative(position_mm, "position_mm", error) &&
          c::NonNegative(rotation_rad, "rotation_rad", error) &&
-         c::Positive(correlation_length_mm, "correlation_length_mm", error);
+         c::Positive(correlation_length_mm, "correlation_length_mm", error) &&
+         c::AtLeast(max_kernel_cells, 100, "max_kernel_cells", error);
 }
 
 bool RegistrationOptions::IsValid(std::string* error) const {
@@ -453,15 +453,22 @@ void DeclareNearSourceDistortion(const std::vector<LinkSample>& samples,
       A.push_back(Ai);
       p.push_back(X.translation());
     }
+    // sum_ij k_ij A_i^T A_j over cells of samples (each its own up to max_kernel_cells).
     const double l2 = distortion.correlation_length_mm * distortion.correlation_length_mm;
+    const PointCells cells =
+        GroupIntoCells(p, static_cast<std::size_t>(distortion.max_kernel_cells));
+    std::vector<Eigen::Matrix<double, 6, 12>> B(cells.centroid_mm.size(),
+                                                Eigen::Matrix<double, 6, 12>::Zero());
+    for (std::size_t i = 0; i < A.size(); ++i) B[cells.cell_of[i]] += A[i];
     Eigen::Matrix<double, 12, 12> middle = Eigen::Matrix<double, 12, 12>::Zero();
-    for (std::size_t i = 0; i < A.size(); ++i) {
+    for (std::size_t c = 0; c < B.size(); ++c) {
       Eigen::Matrix<double, 6, 12> shared = Eigen::Matrix<double, 6, 12>::Zero();
-      for (std::size_t j = 0; j < A.size(); ++j) {
-        const double k = std::exp(-(p[i] - p[j]).squaredNorm() / (2.0 * l2));
-        if (k > 1e-9) shared += k * A[j];
+      for (std::size_t d = 0; d < B.size(); ++d) {
+        const double k =
+            std::exp(-(cells.centroid_mm[c] - cells.centroid_mm[d]).squaredNorm() / (2.0 * l2));
+        if (k > 1e-9) shared += k * B[d];
       }
-      middle += A[i].transpose() * shared;
+      middle.noalias() += B[c].transpose() * shared;
     }
     reg->covariance_near_distortion = H_inverse * middle * H_inverse;
   }

@@ -18,13 +18,19 @@ namespace colocate::calib {
 // reported positions. Its effect on the estimate is added to the covariance by the sandwich
 // H^-1 J^T S C S J H^-1 (J the weighted Jacobian of the residuals, S the residual weights, C the
 // field's covariance over the samples). Zero (the default) declares none. Invariant: all three
-// finite, the sizes >= 0, the length > 0.
+// finite, the sizes >= 0, the length > 0, max_kernel_cells >= 100.
 struct NearSourceDistortion {
   double position_mm = 0.0;
   double rotation_rad = 0.0;
   // Default 150 mm: about the near-source shell's radius (100-280 mm), over which a field
   // growing as r^4 and a metal object's bump change by their own size.
   double correlation_length_mm = 150.0;
+  // The correlation's sums over pairs of samples (the covariance's sandwich and the residual
+  // test's effective dof) cost n^2 (2,000 samples are 4 M pairs, about 0.1 s; 200,000 would take
+  // 10,000 times that): exact up to this many near-source samples, beyond it taken over at most
+  // this many cells of samples, the kernel at their centroids (point_cells.hpp). Default 2,000; at
+  // least 100.
+  int max_kernel_cells = 2000;
   bool Declared() const { return position_mm > 0.0 || rotation_rad > 0.0; }
   // False with *error naming the field.
   bool IsValid(std::string* error) const;

@@ -34,3 +34,6 @@ target_link_libraries(tracker_chained_registration_uncertainty_test PRIVATE colo
 # Issue 12: the registration's residuals against the declared tracker noise.
 colocate_add_test(registration_residual_test registration_residual_test.cpp)
 target_link_libraries(registration_residual_test PRIVATE colocate_calib_tracker colocate_sim_tracker)
+# Issue 12: the near-source field's pair sums, bounded by cells of samples.
+colocate_add_test(point_cells_test point_cells_test.cpp)
+target_link_libraries(point_cells_test PRIVATE colocate_calib_tracker colocate_sim_tracker)
