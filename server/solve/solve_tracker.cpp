@@ -219,7 +219,7 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
     }
   }
   record.metrics = ToStorageJson(metrics);
-  record.solver_options = ToStorageJson(estimates::Json{
+  estimates::Json solver_options{
       {"near_mm", registration.near_radius_mm},
       {"min_near", registration.min_near_samples},
       {"position_sigma_mm", registration.position_sigma_mm},
@@ -233,8 +233,14 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"fade_mm", table.fade_mm},
       {"holdout_every", calibration_options.holdout_every},
       {"noise", NoiseToJson(noise)},
-      {"regions",
-       options.Has("regions") ? options.json().at("regions") : estimates::Json::array()}});
+      {"regions", options.Has("regions") ? options.json().at("regions") : estimates::Json::array()},
+      {"near_distortion_length_mm", registration.near_distortion.correlation_length_mm},
+      {"max_solve_seconds", calibration_options.max_solve_seconds}};
+  if (!calibration_options.near_distortion_from_table) {  // given: a re-solve declares the same
+    solver_options["near_distortion_mm"] = registration.near_distortion.position_mm;
+    solver_options["near_distortion_deg"] = options.Number("near_distortion_deg", 0.0);  // as given
+  }
+  record.solver_options = ToStorageJson(solver_options);
   record.sample_count = static_cast<std::int64_t>(samples.size());
   record.rms_mm = verdict.checks.front().value;  // the figure that decided activation
   ApplyStatus(record, verdict);

@@ -147,6 +147,41 @@ TEST_F(SolveTest, TheWorkbenchsNoiseModelIsUsedAndRecordedAndAJobOverridesItKeyB
             0u);
 }
 
+// A re-solve from a result's stored options declares what the first solve was given: the
+// near-source distortion (when given, not measured from the table) and the deadline.
+TEST_F(SolveTest, AGivenNearSourceDistortionAndTheDeadlineAreRecordedForAReSolve) {
+  Record("link", MeasurementKind::kTrackerLink, kTracker,
+         LinkMeasurements(sim::ReportedSamples(sim::SimulateTracker(SmallLink()).samples)));
+  SolveJob job = Job(ResultKind::kTracker, {"link"});
+  job.options_json = R"({"near_distortion_mm": 0.3, "near_distortion_deg": 0.02, )"
+                     R"("near_distortion_length_mm": 120, "max_solve_seconds": 900})";
+  const SolveOutcome given = Run(job);
+  ASSERT_FALSE(given.results.empty()) << given.message;
+  const storage::Json& stored = given.results[0].solver_options;
+  EXPECT_EQ(stored.at("near_distortion_mm"), 0.3);
+  EXPECT_EQ(stored.at("near_distortion_deg"), 0.02);
+  EXPECT_EQ(stored.at("near_distortion_length_mm"), 120.0);
+  EXPECT_EQ(stored.at("max_solve_seconds"), 900.0);
+  job.options_json = stored.dump();
+  const SolveOutcome again = Run(job);
+  ASSERT_FALSE(again.results.empty()) << again.message;
+  EXPECT_EQ(again.results[0].solver_options, stored);
+  // The same estimate (less the table's build time, which is the machine's).
+  auto estimate = [](const SolveOutcome& outcome) {
+    storage::Json e = outcome.results[0].estimate;
+    e.at("fit").erase("build_ms");
+    return e;
+  };
+  EXPECT_EQ(estimate(again), estimate(given));
+
+  // Measured from the table (the default), the figures are the table's: a re-solve measures
+  // them again, so none is recorded as given.
+  const SolveOutcome measured = Run(Job(ResultKind::kTracker, {"link"}));
+  ASSERT_FALSE(measured.results.empty()) << measured.message;
+  EXPECT_FALSE(measured.results[0].solver_options.contains("near_distortion_mm"));
+  EXPECT_EQ(measured.results[0].solver_options.at("max_solve_seconds"), 600.0);
+}
+
 class NoiseModelFileTest : public SolveTest {
  protected:
   std::string Write(const std::string& text) {
