@@ -237,6 +237,18 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
   std::vector<std::string> connection_args = {"--domain", std::to_string(domain), "--partition",
                                               partition,  "--timeout-s",          "60"};
   if (!pki.empty()) connection_args.insert(connection_args.end(), {"--security", app_identity});
+  // One simulated workbench gives every stage's raw readings (its files in DIR/workbench, as
+  // `colocate workbench simulate` writes them) and the truth they are checked against; the
+  // server evaluates the profiles' predicted colocation error over its viewing geometry.
+  sim::WorkbenchSimOptions workbench_options;
+  workbench_options.seed = seed;
+  workbench_options.users = kDemoUsers;
+  workbench_options.applications = kDemoApplications;
+  const sim::SimulatedWorkbench simulated = sim::SimulateWorkbench(workbench_options);
+  const std::filesystem::path files_dir = dir / "workbench";
+  sim::WriteWorkbenchFiles(simulated, workbench_options, files_dir.string());
+  std::cout << "simulated workbench: raw files of every stage, TRUTH.json and VIEWING.json in "
+            << files_dir << "\n";
   std::vector<std::string> server_argv = {args.Get("server", SiblingProgram("colocate-server")),
                                           "--db",
                                           db_path,
@@ -245,7 +257,9 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
                                           "--partition",
                                           partition,
                                           "--workbench",
-                                          workbench};
+                                          workbench,
+                                          "--viewing-geometry",
+                                          (files_dir / "VIEWING.json").string()};
   if (!pki.empty()) server_argv.insert(server_argv.end(), {"--security", server_identity});
   ChildProcess server(server_argv, server_log);
   std::string ready;
@@ -275,17 +289,6 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
     recorder_options.server_timeout = std::chrono::seconds(60);
     client::Recorder recorder(connection, recorder_options);
     client::SolveClient solver(connection);
-    // One simulated workbench gives every stage's raw readings (its files in DIR/workbench, as
-    // `colocate workbench simulate` writes them) and the truth they are checked against.
-    sim::WorkbenchSimOptions workbench_options;
-    workbench_options.seed = seed;
-    workbench_options.users = kDemoUsers;
-    workbench_options.applications = kDemoApplications;
-    const sim::SimulatedWorkbench simulated = sim::SimulateWorkbench(workbench_options);
-    const std::filesystem::path files_dir = dir / "workbench";
-    sim::WriteWorkbenchFiles(simulated, workbench_options, files_dir.string());
-    std::cout << "simulated workbench: raw files of every stage and TRUTH.json in " << files_dir
-              << "\n";
     DemoContext context{connection,
                         recorder,
                         solver,

@@ -179,6 +179,23 @@ void WriteWorkbenchFiles(const SimulatedWorkbench& wb, const WorkbenchSimOptions
     world.WriteFile(path("WORLD-" + app.name + ".csv"));
   }
   io::WriteJsonFile(path("TRUTH.json"), WorkbenchTruthToJson(wb, options));
+  io::WriteJsonFile(path("VIEWING.json"), ViewingGeometryToJson(wb, options));
+}
+
+estimates::Json ViewingGeometryToJson(const SimulatedWorkbench& wb,
+                                      const WorkbenchSimOptions& options) {
+  Eigen::Vector3d p_head_eyes_mm = Eigen::Vector3d::Zero();
+  for (const SimulatedEyeUser& user : wb.users) {
+    p_head_eyes_mm += 0.5 * (user.p_head_left_eye + user.p_head_right_eye);
+  }
+  if (!wb.users.empty()) p_head_eyes_mm /= static_cast<double>(wb.users.size());
+  const HeldOutViewing& v = options.held_out;
+  auto array = [](const Eigen::Vector3d& p) { return estimates::Json{p.x(), p.y(), p.z()}; };
+  return estimates::Json{{"p_screen_head_mm", array(v.p_screen_head_receiver_mm + p_head_eyes_mm)},
+                         {"head_half_extent_mm", array(v.head_half_extent_mm)},
+                         {"head_tilt_deg", v.head_tilt_deg},
+                         {"p_screen_tip_mm", array(v.p_screen_tip_mm)},
+                         {"tip_half_extent_mm", array(v.tip_half_extent_mm)}};
 }
 
 }  // namespace colocate::sim

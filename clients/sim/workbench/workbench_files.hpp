@@ -14,6 +14,14 @@ namespace colocate::sim {
 estimates::Json WorkbenchTruthToJson(const SimulatedWorkbench& workbench,
                                      const WorkbenchSimOptions& options);
 
+// VIEWING.json: the held-out frames' viewing geometry in the form `colocate-server
+// --viewing-geometry` reads (server/publish/viewing_geometry.hpp), so that the profiles'
+// predicted colocation error is evaluated where the demo measures it: the tips' box, and the
+// eyes' midpoint (the head receiver's box moved by the users' mean true eye midpoint, in the
+// receiver frame of an untilted head).
+estimates::Json ViewingGeometryToJson(const SimulatedWorkbench& workbench,
+                                      const WorkbenchSimOptions& options);
+
 // Writes every file into `dir` (created if missing; each file atomically). Throws
 // std::runtime_error naming the file that cannot be written.
 void WriteWorkbenchFiles(const SimulatedWorkbench& workbench, const WorkbenchSimOptions& options,

@@ -98,7 +98,12 @@ SimulatedWorkbench SimulateWorkbench(const WorkbenchSimOptions& options) {
                         tries < 20 * options.readings_per_user;
          ++tries) {
       // A tip in the workspace in front of the user, the head where users sit.
-      const Eigen::Vector3d p_screen_tip(200.0 * u(rng), 140.0 * u(rng), 130.0 + 100.0 * u(rng));
+      // (The order the three draws of one Vector3d constructor are made in is the compiler's,
+      // as it always was here; GCC's gives the figures the READMEs quote.)
+      const HeldOutViewing& v = options.held_out;
+      const Eigen::Vector3d p_screen_tip =
+          v.p_screen_tip_mm +
+          Eigen::Vector3d(u(rng), u(rng), u(rng)).cwiseProduct(v.tip_half_extent_mm);
       const auto psi = wb.phantom.Reach(wb.truth.X_phantom_screen * p_screen_tip,
                                         wb.truth.X_phantom_screen.linear().col(2), rng);
       if (!psi) continue;
@@ -106,11 +111,12 @@ SimulatedWorkbench SimulateWorkbench(const WorkbenchSimOptions& options) {
       r.psi_rad = wb.phantom.DeviceReadings(*psi);
       Eigen::Isometry3d X_screen_head = Eigen::Isometry3d::Identity();
       X_screen_head.linear() =
-          (Eigen::AngleAxisd(calib::DegToRad(10.0) * u(rng), Eigen::Vector3d::UnitX()) *
-           Eigen::AngleAxisd(calib::DegToRad(10.0) * u(rng), Eigen::Vector3d::UnitY()))
+          (Eigen::AngleAxisd(calib::DegToRad(v.head_tilt_deg) * u(rng), Eigen::Vector3d::UnitX()) *
+           Eigen::AngleAxisd(calib::DegToRad(v.head_tilt_deg) * u(rng), Eigen::Vector3d::UnitY()))
               .matrix();
       X_screen_head.translation() =
-          Eigen::Vector3d(60.0 * u(rng), -150.0 + 60.0 * u(rng), 620.0 + 60.0 * u(rng));
+          v.p_screen_head_receiver_mm +
+          Eigen::Vector3d(u(rng), u(rng), u(rng)).cwiseProduct(v.head_half_extent_mm);
       r.X_transmitter_head_measured =
           RawReading(wb.truth, X_transmitter_screen * X_screen_head, rng);
       r.X_screen_head = X_screen_head;

@@ -16,6 +16,17 @@
 // tracker reports); nothing is pre-composed with the truth or with any calibration.
 namespace colocate::sim {
 
+// Where the held-out frames put the head receiver and the PHANToM tip (truth, screen frame, the
+// screen z = 0): uniform within the half extents of the centres, the head turned up to
+// head_tilt_deg about x and y; a tip the arm cannot reach is drawn again.
+struct HeldOutViewing {
+  Eigen::Vector3d p_screen_head_receiver_mm{0.0, -150.0, 620.0};
+  Eigen::Vector3d head_half_extent_mm{60.0, 60.0, 60.0};
+  double head_tilt_deg = 10.0;
+  Eigen::Vector3d p_screen_tip_mm{0.0, 0.0, 130.0};
+  Eigen::Vector3d tip_half_extent_mm{200.0, 140.0, 100.0};
+};
+
 struct WorkbenchSimOptions {
   std::uint32_t seed = 1;
   std::vector<std::string> users = {"alice", "bob"};
@@ -25,6 +36,7 @@ struct WorkbenchSimOptions {
   // Held-out readings per user for the colocation error: random true tips in the workspace,
   // random true head poses.
   int readings_per_user = 1000;
+  HeldOutViewing held_out;
   // The tracker's distortion. The far field is weak by default: the correction table covers only
   // where the arm carries the receiver (the interaction region), not head level, so head
   // readings pass through it uncorrected (see clients/sim/workbench/README.md).

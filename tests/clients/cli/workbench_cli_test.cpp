@@ -37,6 +37,38 @@ TEST_F(WorkbenchCliTest, SimulateWritesEveryStageInRawFormWithTheTruth) {
     for (const auto& c : columns) EXPECT_TRUE(table.HasColumn(c)) << file << " " << c;
   }
   EXPECT_EQ(io::CsvTable::ReadFile(Path("wb/READINGS-alice.csv")).row_count(), 40u);
+  // VIEWING.json (for colocate-server --viewing-geometry) describes where the held-out frames
+  // are: every true tip inside its tips' box, the true eyes' midpoints about its head centre
+  // (within the box, widened by the 10 degree tilt over the eyes' ~50 mm from the receiver).
+  const nlohmann::json viewing = nlohmann::json::parse(Read("wb/VIEWING.json"));
+  auto vector = [&](const char* key) {
+    const auto& a = viewing.at(key);
+    return Eigen::Vector3d(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>());
+  };
+  const Eigen::Vector3d tip_centre = vector("p_screen_tip_mm");
+  const Eigen::Vector3d tip_half = vector("tip_half_extent_mm");
+  const Eigen::Vector3d head_centre = vector("p_screen_head_mm");
+  const Eigen::Vector3d head_half = vector("head_half_extent_mm");
+  EXPECT_EQ(viewing.at("head_tilt_deg"), 10.0);
+  for (const char* user : {"alice", "bob"}) {
+    const io::CsvTable t = io::CsvTable::ReadFile(Path(std::string("wb/READINGS-") + user +
+                                                       "-TRUTH.csv"));
+    Eigen::Vector3d mean_eyes = Eigen::Vector3d::Zero();
+    for (std::size_t r = 0; r < t.row_count(); ++r) {
+      auto at = [&](const std::string& prefix) {
+        return Eigen::Vector3d(t.Number(r, prefix + "x_mm"), t.Number(r, prefix + "y_mm"),
+                               t.Number(r, prefix + "z_mm"));
+      };
+      const Eigen::Vector3d tip = at("tip_");
+      EXPECT_TRUE(((tip - tip_centre).cwiseAbs() - tip_half).maxCoeff() <= 1e-9)
+          << user << " row " << r << ": tip " << tip.transpose();
+      const Eigen::Vector3d eyes = 0.5 * (at("left_eye_") + at("right_eye_"));
+      EXPECT_TRUE(((eyes - head_centre).cwiseAbs() - head_half).maxCoeff() <= 15.0)
+          << user << " row " << r << ": eyes " << eyes.transpose();
+      mean_eyes += eyes / static_cast<double>(t.row_count());
+    }
+    EXPECT_LT((mean_eyes - head_centre).norm(), 30.0) << user << ": " << mean_eyes.transpose();
+  }
   // Deterministic: the same seed writes the same files.
   ASSERT_EQ(Run("workbench simulate --seed 3 --out wb2 --readings 40", &out), 0) << out;
   EXPECT_EQ(Read("wb/LINK.csv"), Read("wb2/LINK.csv"));
