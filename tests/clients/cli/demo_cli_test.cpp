@@ -247,22 +247,43 @@ TEST_F(DemoCliTest, SimulatedSerialDevicesAcquireEveryDeviceStage) {
 }
 
 // The profile's predicted colocation error against what the demo measures against the truth
-// (issue 12: the profile carries the predicted colocation error for that user). Each user's
-// measured RMS is one draw of the calibration errors (each user has one pair of calibrated
-// eyes), so the check is statistical: over the users of four seeds, the mean of
-// measured^2 / predicted^2 (1 for a prediction that is right on average) lies in [0.5, 2]: a
-// mean of eight such ratios has a standard error of about 0.25. Measured: 0.74 over these four
-// seeds, 0.62 over seeds 1-7 (14 users); the prediction is somewhat conservative.
+// (issue 12: the profile carries the predicted colocation error for that user; the demo's server
+// evaluates it over the held-out frames' viewing geometry, VIEWING.json). Each user's measured
+// RMS is one draw of the calibration errors (each user has one pair of calibrated eyes), so the
+// check is statistical: over the users of the seeds, the mean of measured^2 / predicted^2 (the
+// normalised error squared: 1 for a prediction that is right on average) lies in [0.5, 2] for
+// the four seeds a test run can afford (a mean of eight ratios has a standard error of about
+// 0.3), and in the issue's [0.7, 1.4] with COLOCATE_DEMO_SEEDS=25 or more (50 users, standard
+// error about 0.1; some 5 minutes, beyond the hang watchdog's default 300 s):
+//   COLOCATE_DEMO_SEEDS=25 COLOCATE_TEST_HANG_S=1800 ctest --test-dir build
+//     -R TheProfilesPredictedColocation --timeout 1800 -V   (one command line)
+// Measured: 1.11 over seeds 1-4, 0.89 over seeds 1-25 (50 users), 0.86 over seeds 1-30. (Before
+// the demo gave its server VIEWING.json the prediction was evaluated over the default geometry,
+// tips 130-230 mm from the screen where the demo's are 30-230 mm: 0.56 over 22 users.)
+int DemoSeeds() {
+  const char* text = std::getenv("COLOCATE_DEMO_SEEDS");
+  if (text == nullptr || *text == '\0') return 4;
+  char* end = nullptr;
+  const long seeds = std::strtol(text, &end, 10);
+  if (*end != '\0' || seeds < 1 || seeds > 1000) {
+    ADD_FAILURE() << "COLOCATE_DEMO_SEEDS must be an integer 1..1000, got '" << text << "'";
+    return 4;
+  }
+  return static_cast<int>(seeds);
+}
+
 TEST_F(DemoCliTest, TheProfilesPredictedColocationErrorIsWhatTheUserGets) {
+  const int seeds = DemoSeeds();
   double sum = 0.0;
   int users = 0;
-  for (int seed = 1; seed <= 4; ++seed) {
+  for (int seed = 1; seed <= seeds; ++seed) {
     const std::string dir = "p" + std::to_string(seed);
     const std::string command = "cd '" + dir_ + "' && '" COLOCATE_BINARY "' demo --dir " + dir +
                                 " --seed " + std::to_string(seed) + " --domain " +
                                 std::to_string(Domain()) + " --json > " + dir + ".json 2> " + dir +
                                 ".txt";
     ASSERT_EQ(std::system(command.c_str()), 0) << Read(dir + ".txt");
+    std::filesystem::remove_all(std::filesystem::path(dir_) / dir);  // a demo's files: ~4 MB
     const nlohmann::json demo = nlohmann::json::parse(Read(dir + ".json"));
     std::map<std::string, std::map<std::string, nlohmann::json>> rows;
     for (const auto& row : demo.at("colocation")) rows[row.at("user")][row.at("chain")] = row;
@@ -285,11 +306,13 @@ TEST_F(DemoCliTest, TheProfilesPredictedColocationErrorIsWhatTheUserGets) {
       ++users;
     }
   }
-  ASSERT_EQ(users, 8);
+  ASSERT_EQ(users, 2 * seeds);
   const double mean = sum / users;
-  std::printf("mean measured^2 / predicted^2 over %d users: %.2f\n", users, mean);
-  EXPECT_GT(mean, 0.5) << "the prediction is too pessimistic";
-  EXPECT_LT(mean, 2.0) << "the prediction is too optimistic";
+  const bool issue_bound = users >= 50;
+  std::printf("mean measured^2 / predicted^2 over %d users: %.2f (bound [%.1f, %.1f])\n", users,
+              mean, issue_bound ? 0.7 : 0.5, issue_bound ? 1.4 : 2.0);
+  EXPECT_GT(mean, issue_bound ? 0.7 : 0.5) << "the prediction is too pessimistic";
+  EXPECT_LT(mean, issue_bound ? 1.4 : 2.0) << "the prediction is too optimistic";
 }
 
 TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
