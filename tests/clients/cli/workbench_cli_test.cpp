@@ -51,8 +51,8 @@ TEST_F(WorkbenchCliTest, SimulateWritesEveryStageInRawFormWithTheTruth) {
   const Eigen::Vector3d head_half = vector("head_half_extent_mm");
   EXPECT_EQ(viewing.at("head_tilt_deg"), 10.0);
   for (const char* user : {"alice", "bob"}) {
-    const io::CsvTable t = io::CsvTable::ReadFile(Path(std::string("wb/READINGS-") + user +
-                                                       "-TRUTH.csv"));
+    const io::CsvTable t =
+        io::CsvTable::ReadFile(Path(std::string("wb/READINGS-") + user + "-TRUTH.csv"));
     Eigen::Vector3d mean_eyes = Eigen::Vector3d::Zero();
     for (std::size_t r = 0; r < t.row_count(); ++r) {
       auto at = [&](const std::string& prefix) {
