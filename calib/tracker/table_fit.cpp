@@ -169,6 +169,8 @@ bool TableFitOptions::IsValid(std::string* error) const {
       !c::NonNegative(smoothing, "smoothing", error) ||
       !c::NonNegative(min_node_support, "min_node_support", error) ||
       !c::Positive(ridge, "ridge", error) ||
+      !c::NonNegative(declared_range_error.at_1m_mm, "declared_range_error.at_1m_mm", error) ||
+      !c::Within(declared_range_error.exponent, 0.0, 8.0, "declared_range_error.exponent", error) ||
       !c::AtLeast(static_cast<long>(std::min<std::size_t>(max_nodes, 1L << 40)), 8, "max_nodes",
                   error)) {
     return false;
@@ -353,7 +355,9 @@ CorrectionTable FitCorrectionTable(const std::vector<DistortionSample>& samples,
       at.push_back(node_position(k));
       magnitude.push_back(field.row(static_cast<Eigen::Index>(k)).head<3>().norm());
     }
-    range = FitRangeErrorModel(at, magnitude, 2.0 * base_error);
+    range = options.declared_range_error.Valid()
+                ? options.declared_range_error
+                : FitRangeErrorModel(at, magnitude, 2.0 * base_error);
     for (const Eigen::Vector3d& p : at) {
       range_ref2 += std::pow(p.norm(), 2.0 * (range.exponent - 2.0)) / double(at.size());
     }

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "calib/tracker/correction_table.hpp"
+#include "calib/tracker/range_error.hpp"
 
 namespace colocate::calib {
 
@@ -48,6 +49,12 @@ struct TableFitOptions {
   // samples' RMS correction is the uncorrected level everywhere (the earlier, fixed far error,
   // too small where the distortion keeps growing beyond the data).
   bool grow_error_with_range = true;
+  // The range model the workbench declares (its far field surveyed, or the tracker's data sheet
+  // for its room): when Valid() it is used instead of the one fitted to the samples, which can
+  // hold no far-field signal when they all lie near the source (calib/tracker/README.md, "Head
+  // level"). Default none (at_1m_mm 0); at_1m_mm finite and >= 0, exponent within [0, 8].
+  // Applies with grow_error_with_range.
+  RangeErrorModel declared_range_error;
   // Beyond the first layer around the fit the fill holds the field nearly flat, so the error
   // there also grows with the distortion's range gradient (n R / r) times the distance beyond
   // one spacing; this factor multiplies that term. Default 1; 0 leaves it out (what
