@@ -75,6 +75,12 @@ int RunCalibrate(const std::vector<std::string>& argv) {
        "the same for the orientation (per-axis RMS; default 0, or none with the table's figure)"},
       {"near-distortion-length-mm", "L",
        "the distance over which that distortion decorrelates (default 150)"},
+      {"far-field-at-1m-mm", "MM",
+       "the workbench's declared far field: the RMS position error at 1 m from the transmitter "
+       "(with --far-field-exponent; default none: the range model fitted to the samples, which "
+       "near the source hold no far-field signal), used for readings beyond the table"},
+      {"far-field-exponent", "N",
+       "how that error grows with the range r, as (r / 1 m)^N, 0..8 (a dipole tracker: 4)"},
       {"tracker-position-mm", "MM",
        "declared tracker position noise per axis: weighs the registration's residuals and is "
        "what their chi-square test is against (default 0.76)"},
@@ -143,6 +149,18 @@ int RunCalibrate(const std::vector<std::string>& argv) {
   near.correlation_length_mm = args.Number("near-distortion-length-mm", near.correlation_length_mm);
   if (!(near.correlation_length_mm > 0)) {
     throw UsageError("--near-distortion-length-mm must be a positive number of mm");
+  }
+  if (args.Has("far-field-at-1m-mm") != args.Has("far-field-exponent")) {
+    throw UsageError("--far-field-at-1m-mm and --far-field-exponent go together");
+  }
+  if (args.Has("far-field-at-1m-mm")) {
+    options.table.declared_range_error = {args.Number("far-field-at-1m-mm", 0.0),
+                                          args.Number("far-field-exponent", 0.0)};
+    if (!(options.table.declared_range_error.at_1m_mm > 0)) {
+      throw UsageError("--far-field-at-1m-mm must be a positive number of mm");
+    }
+    const double n = options.table.declared_range_error.exponent;
+    if (!(n >= 0 && n <= 8)) throw UsageError("--far-field-exponent must be a number in [0, 8]");
   }
   calib::TrackerAcceptanceLimits limits;
   limits.max_position_rms_mm = args.Number("max-position-rms-mm", limits.max_position_rms_mm);

@@ -55,7 +55,11 @@ std::vector<calib::Box3> ParseRegions(const JobOptions& options) {
 // samples declared for the registration's covariance, calib::NearSourceDistortion: per-axis RMS
 // position and rotation, correlation length 150 mm; not given, the table's correction at those
 // samples, position only; either given, as given, 0 and 0 declaring none), max_solve_seconds
-// (600: the whole solve's budget, cross-validation included; a failed solve past it).
+// (600: the whole solve's budget, cross-validation included; a failed solve past it),
+// far_field_at_1m_mm and far_field_exponent (the workbench's declared far field, the RMS
+// position error at 1 m from the transmitter and its growth with range, used instead of the one
+// fitted to the samples for readings beyond the table: calib::TableFitOptions::
+// declared_range_error; both or neither, exponent 0..8; default none).
 // Activation: the held-out samples' corrected position RMS (every third sample held out of a
 // second table fit, corrected by it) <= tracker_fit_rms_mm, their orientation RMS <=
 // tracker_orientation_rms_deg, and the registration's residuals consistent with the declared
@@ -69,7 +73,7 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"near_mm", "min_near", "spacing_mm", "smoothing", "min_support", "regions",
        "position_sigma_mm", "orientation_sigma_deg", "holdout_every", "margin_mm", "fade_mm",
        "near_distortion_mm", "near_distortion_deg", "near_distortion_length_mm", "noise",
-       "max_solve_seconds"});
+       "max_solve_seconds", "far_field_at_1m_mm", "far_field_exponent"});
   calib::NoiseModel noise = ParseNoise(job, options);
   if ((!options.Has("position_sigma_mm") && !(noise.tracker_position_mm > 0.0)) ||
       (!options.Has("orientation_sigma_deg") && !(noise.tracker_orientation_rad > 0.0))) {
@@ -128,6 +132,18 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
   table.margin_mm = options.Number("margin_mm", table.margin_mm);
   if (table.margin_mm < 0.0) options.Fail("margin_mm", "expected a number >= 0");
   table.fade_mm = options.Positive("fade_mm", table.fade_mm);
+  if (options.Has("far_field_at_1m_mm") != options.Has("far_field_exponent")) {
+    options.Fail(options.Has("far_field_at_1m_mm") ? "far_field_exponent" : "far_field_at_1m_mm",
+                 "expected with the other: a far field is its size at 1 m and its exponent");
+  }
+  if (options.Has("far_field_at_1m_mm")) {
+    table.declared_range_error.at_1m_mm = options.Positive("far_field_at_1m_mm", 0.0);
+    table.declared_range_error.exponent = options.Number("far_field_exponent", 0.0);
+    if (!(table.declared_range_error.exponent >= 0.0 &&
+          table.declared_range_error.exponent <= 8.0)) {
+      options.Fail("far_field_exponent", "expected a number in [0, 8]");
+    }
+  }
   // The stored form takes up to ~260 bytes a node (a full-precision one; zeros take less) (six
   // corrections, support, flag, predicted error); a table that could not be stored is refused
   // before it is fitted (minutes and gigabytes otherwise).
@@ -236,6 +252,10 @@ SolveOutcome SolveTracker(const ResolvedJob& job) {
       {"regions", options.Has("regions") ? options.json().at("regions") : estimates::Json::array()},
       {"near_distortion_length_mm", registration.near_distortion.correlation_length_mm},
       {"max_solve_seconds", calibration_options.max_solve_seconds}};
+  if (table.declared_range_error.Valid()) {
+    solver_options["far_field_at_1m_mm"] = table.declared_range_error.at_1m_mm;
+    solver_options["far_field_exponent"] = table.declared_range_error.exponent;
+  }
   if (!calibration_options.near_distortion_from_table) {  // given: a re-solve declares the same
     solver_options["near_distortion_mm"] = registration.near_distortion.position_mm;
     solver_options["near_distortion_deg"] = options.Number("near_distortion_deg", 0.0);  // as given

@@ -61,6 +61,22 @@ TEST_F(TrackerCliTest, SimulateCalibrateCorrectEndToEnd) {
   EXPECT_NE(out.find("--near-distortion-length-mm must be a positive number of mm"),
             std::string::npos)
       << out;
+  // A declared far field is the table's range model for readings beyond it; half of one is a
+  // usage error.
+  ASSERT_EQ(Run("tracker calibrate --samples LINK.csv --near-mm 280 --far-field-at-1m-mm 5 "
+                "--far-field-exponent 4 --out FAR.json",
+                &out),
+            0)
+      << out;
+  const colocate::io::Json far = colocate::io::ReadJsonFile(Path("FAR.json"));
+  EXPECT_EQ(far["table"]["range_error"]["at_1m_mm"], 5.0) << far["table"].dump().substr(0, 300);
+  EXPECT_EQ(far["table"]["range_error"]["exponent"], 4.0);
+  EXPECT_EQ(Run("tracker calibrate --samples LINK.csv --far-field-exponent 4 --out X.json", &out),
+            2)
+      << out;
+  EXPECT_NE(out.find("--far-field-at-1m-mm and --far-field-exponent go together"),
+            std::string::npos)
+      << out;
 
   // HELD.csv carries stylus columns too; correct uses only tracker_* and ignores the rest.
   ASSERT_EQ(Run("tracker correct --calibration TRACKER.json --poses HELD.csv --frame phantom "

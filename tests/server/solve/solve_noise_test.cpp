@@ -182,6 +182,32 @@ TEST_F(SolveTest, AGivenNearSourceDistortionAndTheDeadlineAreRecordedForAReSolve
   EXPECT_EQ(measured.results[0].solver_options.at("max_solve_seconds"), 600.0);
 }
 
+// A workbench's declared far field (its survey or data sheet) replaces the range model fitted
+// to the link's samples, is stored in the table a head reading is predicted by, and is recorded
+// for a re-solve; half of one is refused naming the missing key.
+TEST_F(SolveTest, ADeclaredFarFieldIsUsedRecordedAndRefusedWhenHalfGiven) {
+  Record("link", MeasurementKind::kTrackerLink, kTracker,
+         LinkMeasurements(sim::ReportedSamples(sim::SimulateTracker(SmallLink()).samples)));
+  SolveJob job = Job(ResultKind::kTracker, {"link"});
+  job.options_json = R"({"far_field_at_1m_mm": 5, "far_field_exponent": 4})";
+  const SolveOutcome declared = Run(job);
+  ASSERT_FALSE(declared.results.empty()) << declared.message;
+  const storage::Json& range = declared.results[0].estimate.at("table").at("range_error");
+  EXPECT_EQ(range.at("at_1m_mm"), 5.0);
+  EXPECT_EQ(range.at("exponent"), 4.0);
+  EXPECT_EQ(declared.results[0].solver_options.at("far_field_at_1m_mm"), 5.0);
+  EXPECT_EQ(declared.results[0].solver_options.at("far_field_exponent"), 4.0);
+
+  job.options_json = R"({"far_field_at_1m_mm": 5})";
+  const SolveOutcome half = Run(job);
+  EXPECT_EQ(half.status, SolveStatus::kInvalidArgument) << half.message;
+  EXPECT_NE(half.message.find("far_field_exponent"), std::string::npos) << half.message;
+  job.options_json = R"({"far_field_at_1m_mm": 5, "far_field_exponent": 9})";
+  const SolveOutcome steep = Run(job);
+  EXPECT_EQ(steep.status, SolveStatus::kInvalidArgument) << steep.message;
+  EXPECT_NE(steep.message.find("far_field_exponent"), std::string::npos) << steep.message;
+}
+
 class NoiseModelFileTest : public SolveTest {
  protected:
   std::string Write(const std::string& text) {
