@@ -117,6 +117,8 @@ int Run(const std::vector<std::string>& argv) {
             << (options.participant.security_identity_dir.empty()
                     ? std::string(", no DDS-Security")
                     : ", DDS-Security identity " + options.participant.security_identity_dir)
+            << ", viewing geometry "
+            << (args.Has("viewing-geometry") ? args.Get("viewing-geometry", "") : "default")
             << std::endl;
   int signal_number = 0;
   sigwait(&stop_signals, &signal_number);

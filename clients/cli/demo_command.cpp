@@ -272,6 +272,7 @@ int RunDemoCommand(const std::vector<std::string>& argv) {
                              (tail.empty() ? "its log " + server_log + " is empty"
                                            : "the end of its log " + server_log + ":\n" + tail));
   }
+  std::cout << ready << "\n";
   std::cout << "server: pid " << server.pid() << ", DDS domain " << domain << " partition '"
             << partition << "', loopback only"
             << (pki.empty() ? std::string() : ", DDS-Security identities of " + pki) << "; log "

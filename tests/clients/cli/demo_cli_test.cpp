@@ -324,6 +324,10 @@ TEST_F(DemoCliTest, CalibratesEveryStageAndStoresItInAFreshDatabase) {
         "[colocation]", "Profiles", "Calibration history"}) {
     EXPECT_NE(out.find(stage), std::string::npos) << stage << "\n" << out;
   }
+  // The server predicts the profiles' colocation error where the held-out frames are (the
+  // simulated workbench's VIEWING.json), not over the default geometry.
+  EXPECT_NE(out.find("viewing geometry " + Path("out/workbench/VIEWING.json")), std::string::npos)
+      << out;
   // The end product, per user: the published chain puts the tip where the user sees it far
   // better than the uncalibrated one (nominal: tens of mm).
   auto rms_after = [&](const std::string& label, std::size_t from) {
