@@ -22,9 +22,10 @@ struct PointCells {
   bool Exact() const { return cell_mm == 0.0; }
 };
 
-// The smallest edge (from the points' extent, grown by 25% steps) whose occupied cells number at
-// most max_cells; max_cells < 1 is taken as 1. Non-finite points are the caller's to refuse
-// (throws std::invalid_argument naming the point).
+// The first edge, from a quarter of extent / cbrt(max_cells) (the extent: the points' bounding
+// box's largest side) grown in 25% steps, whose occupied cells number at most max_cells; so
+// between about half and all of max_cells are occupied. max_cells < 1 is taken as 1. Throws
+// std::invalid_argument naming the first non-finite point.
 PointCells GroupIntoCells(const std::vector<Eigen::Vector3d>& p_mm, std::size_t max_cells);
 
 }  // namespace colocate::calib

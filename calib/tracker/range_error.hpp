@@ -11,7 +11,8 @@ namespace colocate::calib {
 // nearby metal and the source's own field model both grow steeply with range, so beyond the data
 // the raw error keeps growing at the rate the samples show, where a fixed "uncorrected level"
 // (their RMS) would not. Fitted to the table's own fitted correction (noise averaged out), a pure
-// function of the calibration data. at_1m_mm 0: no model (too few or too close points).
+// function of the calibration data, unless the workbench declares one
+// (TableFitOptions::declared_range_error). at_1m_mm 0: no model (too few or too close points).
 struct RangeErrorModel {
   double at_1m_mm = 0.0;
   double exponent = 0.0;
