@@ -3,12 +3,37 @@
 #include <Eigen/LU>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "calib/geometry/rotation.hpp"
 #include "calib/phantom/base_pose.hpp"
 #include "calib/phantom/forward_kinematics.hpp"
 
 namespace colocate::sim {
+
+// Written from the DHH convention as the paper states it, one homogeneous transform per row
+// multiplied in order, and independent of calib's analytic chain.
+Eigen::Isometry3d TrueFramePose(const calib::DhhParameters& table, const calib::JointAngles& psi,
+                                int frame) {
+  using calib::DhhEntry;
+  if (frame < 0 || frame >= calib::kDhhRowCount) {
+    throw std::invalid_argument("TrueFramePose: frame must be 0.." +
+                                std::to_string(calib::kDhhRowCount - 1) + ", is " +
+                                std::to_string(frame));
+  }
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  for (int row = 0; row <= frame; ++row) {
+    const double joint = (row >= 1 && row <= 6) ? psi[row - 1] : 0.0;
+    const auto at = [&](DhhEntry entry) { return table[calib::DhhIndex(row, entry)]; };
+    X = X * Eigen::AngleAxisd(at(DhhEntry::kGamma) + joint, Eigen::Vector3d::UnitZ()) *
+        Eigen::Translation3d(at(DhhEntry::kA), 0.0, at(DhhEntry::kD)) *
+        Eigen::AngleAxisd(at(DhhEntry::kAlpha), Eigen::Vector3d::UnitX()) *
+        Eigen::AngleAxisd(at(DhhEntry::kBeta), Eigen::Vector3d::UnitY());
+  }
+  return X;
+}
+
 namespace {
 
 using calib::DegToRad;
@@ -63,24 +88,6 @@ bool WithinLimits(const JointAngles& psi) {
     if (psi[j] < kPsiMin[j] || psi[j] > kPsiMax[j]) return false;
   }
   return true;
-}
-
-// The simulated arm's own forward model, written from the DHH convention as the paper states it
-// (one homogeneous transform per row, Rot_z(gamma + psi) Trans_z(d) Trans_x(a) Rot_x(alpha)
-// Rot_y(beta), multiplied in order) and independent of calib's analytic chain, which is under
-// test: a convention error there cannot hide in the truth (issue 13). Frame 0 is row 0 (the
-// base), frame 7 the probe tip.
-Eigen::Isometry3d TrueFramePose(const DhhParameters& table, const JointAngles& psi, int frame) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  for (int row = 0; row <= frame; ++row) {
-    const double joint = (row >= 1 && row <= 6) ? psi[row - 1] : 0.0;
-    const auto at = [&](DhhEntry entry) { return table[DhhIndex(row, entry)]; };
-    X = X * Eigen::AngleAxisd(at(DhhEntry::kGamma) + joint, Eigen::Vector3d::UnitZ()) *
-        Eigen::Translation3d(at(DhhEntry::kA), 0.0, at(DhhEntry::kD)) *
-        Eigen::AngleAxisd(at(DhhEntry::kAlpha), Eigen::Vector3d::UnitX()) *
-        Eigen::AngleAxisd(at(DhhEntry::kBeta), Eigen::Vector3d::UnitY());
-  }
-  return X;
 }
 
 Eigen::Vector3d TrueTip(const DhhParameters& table, const JointAngles& psi) {

@@ -51,6 +51,14 @@ struct PhantomSimulatorOptions {
   calib::Joint3Convention joint3 = calib::Joint3Convention::kRelative;
 };
 
+// The simulated arm's own forward model: X_grid1_frame of frame `frame` (0..7; 0 the base row,
+// 7 the probe tip) for joint angles psi in the table convention (psi3 relative). One homogeneous
+// transform per row, Rot_z(gamma + psi) Trans_z(d) Trans_x(a) Rot_x(alpha) Rot_y(beta), as the
+// paper states the DHH convention, and independent of calib's analytic chain, which is under
+// test: a convention error there cannot hide in a simulated truth (issue 13).
+Eigen::Isometry3d TrueFramePose(const calib::DhhParameters& table, const calib::JointAngles& psi,
+                                int frame);
+
 // A simulated data set with its truth.
 struct SimulatedPhantomData {
   calib::PhantomModel model;     // what the user starts from (nominal rows, rough base)

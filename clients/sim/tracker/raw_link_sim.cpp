@@ -33,7 +33,7 @@ RawLinkSimulation SimulateRawLink(const PhantomSimulator& phantom,
     if (!psi) continue;
     SimulatedRawLinkSample s;
     s.psi_rad = phantom.DeviceReadings(*psi);
-    s.X_phantom_stylus_true = calib::FramePose(truth, *psi, 7);
+    s.X_phantom_stylus_true = TrueFramePose(truth, *psi, 7);
     s.X_transmitter_receiver_true =
         X_transmitter_phantom * s.X_phantom_stylus_true * sim.truth.X_stylus_receiver;
     const Eigen::Isometry3d distorted = field.Distort(s.X_transmitter_receiver_true);

@@ -12,9 +12,8 @@
 // The hotspot and view stages as a workbench produces them: tracker readings as the tracker
 // reports them (distorted, noisy, transmitter frame) and the PHANToM's joint readings; nothing is
 // pre-composed into one frame. The truth comes from the simulated devices' true parameters (the
-// PHANToM's true table via PhantomSimulator::Reach and calib::FramePose, whose kinematics is
-// pinned by independent numbers in tests/calib/phantom; the tracker's distortion field), never
-// from the calibration under test.
+// PHANToM's true table via PhantomSimulator::Reach and sim::TrueFramePose, the simulator's own
+// forward model; the tracker's distortion field), never from the calibration under test.
 namespace colocate::sim {
 
 // One consistent workbench the stages share: the devices' true placement.

@@ -11,7 +11,7 @@ colocate_add_test(phantom_calibration_test phantom_calibration_test.cpp)
 target_link_libraries(phantom_calibration_test PRIVATE colocate_calib_phantom colocate_sim_phantom)
 # The DH-Hayati row convention against an independent chain and hand-computed points.
 colocate_add_test(dhh_convention_test dhh_convention_test.cpp)
-target_link_libraries(dhh_convention_test PRIVATE colocate_calib_phantom)
+target_link_libraries(dhh_convention_test PRIVATE colocate_calib_phantom colocate_sim_phantom)
 # Acceptance by statistics and plausibility, and the believability of the tip uncertainty.
 colocate_add_test(acceptance_test acceptance_test.cpp)
 target_link_libraries(acceptance_test PRIVATE colocate_calib_phantom colocate_sim_phantom)

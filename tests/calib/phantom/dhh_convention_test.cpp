@@ -19,12 +19,14 @@
 #include <array>
 #include <cmath>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "calib/phantom/dhh_table.hpp"
 #include "calib/phantom/forward_kinematics.hpp"
 #include "calib/phantom/phantom_model.hpp"
+#include "clients/sim/phantom/phantom_simulator.hpp"
 
 namespace colocate::calib {
 namespace {
@@ -347,6 +349,26 @@ TEST(DhhConventionTest, EveryFramePoseMatchesTheIndependentChain) {
       }
     }
   }
+}
+
+// The simulators' truth (the raw link's stylus poses) comes from sim::TrueFramePose, the
+// simulated arm's own forward model: it follows the same convention, pinned by the same numbers,
+// and refuses a frame outside the table.
+TEST(DhhConventionTest, TheSimulatorsForwardModelMatchesTheIndependentChain) {
+  for (const auto& [name, rows] : Tables()) {
+    const DhhParameters table = ToTable(rows);
+    const std::vector<Readings> configs = Configurations();
+    for (std::size_t k = 0; k < configs.size(); ++k) {
+      for (int frame = 0; frame <= 7; ++frame) {
+        const Eigen::Matrix4d expected = ReferenceFramePose(rows, configs[k], frame);
+        const Eigen::Isometry3d X = sim::TrueFramePose(table, CodeJoints(configs[k]), frame);
+        EXPECT_NEAR((X.matrix() - expected).norm(), 0.0, 1e-9)
+            << Describe(name, k) << ", frame " << frame;
+      }
+    }
+  }
+  EXPECT_THROW(sim::TrueFramePose(DhhParameters{}, JointAngles{}, 8), std::invalid_argument);
+  EXPECT_THROW(sim::TrueFramePose(DhhParameters{}, JointAngles{}, -1), std::invalid_argument);
 }
 
 TEST(DhhConventionTest, AnalyticJacobianIsTheDerivativeOfTheIndependentChain) {
