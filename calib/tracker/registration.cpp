@@ -499,7 +499,26 @@ void DeclareStylusPoseUncertainty(const std::vector<LinkSample>& samples,
   }
   const Eigen::Matrix<double, 12, 12> H_inverse = reg->covariance_white / reg->variance_factor;
   const Eigen::Matrix<double, 12, Eigen::Dynamic> M = -H_inverse * B;
-  reg->covariance_stylus_pose = M * stylus.parameter_covariance * M.transpose();
+  // X_stylus_receiver is the receiver in the stylus frame of the table the poses came from, and
+  // that frame moves with the table's error: by the mean body twist of the poses, (R_n^T dr_n,
+  // R_n^T dt_n) per unit dp. The receiver's pose in it moves by (-w, t_sr x w - v) for a twist
+  // (w, v); what the estimate's error against it is, is M's lower rows less that.
+  Eigen::Matrix<double, 6, Eigen::Dynamic> twist =
+      Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, K);
+  for (std::size_t n = 0; n < count; ++n) {
+    const Eigen::Matrix3d Rt =
+        samples.at(reg->near_indices[n]).X_phantom_stylus.linear().transpose();
+    twist.topRows<3>() += Rt * stylus.jacobians[n].topRows<3>() / static_cast<double>(count);
+    twist.bottomRows<3>() += Rt * stylus.jacobians[n].bottomRows<3>() / static_cast<double>(count);
+  }
+  const Eigen::Vector3d t_sr = reg->X_stylus_receiver.translation();
+  Eigen::Matrix<double, 6, Eigen::Dynamic> frame_motion(6, K);
+  frame_motion.topRows<3>() = -twist.topRows<3>();
+  frame_motion.bottomRows<3>() = Skew(t_sr) * twist.topRows<3>() - twist.bottomRows<3>();
+  Eigen::Matrix<double, 12, Eigen::Dynamic> against_frame = M;
+  against_frame.bottomRows<6>() -= frame_motion;
+  reg->covariance_stylus_pose =
+      against_frame * stylus.parameter_covariance * against_frame.transpose();
   // What the stylus error leaves in each residual after the fit: the weighted residual moves by
   // (G_n - J_n H^-1 B) dp, the registration taking up what the poses share (a common error of
   // the stylus frame's orientation is taken up by X_stylus_receiver whole). Back in mm and rad.

@@ -180,8 +180,13 @@ struct StylusPoseUncertainty {
 // Sets reg->covariance_stylus_pose to what `stylus` does to the estimate (the estimate moves by
 // -H^-1 sum_i J_i^T (d r_i / d s_i) S_i dp, H = J^T J of the weighted residuals) and the
 // covariance (and standard deviations) to the sum of the three parts. The estimate is unchanged.
+// X_stylus_receiver's part is against the stylus frame of the table the poses came from (the
+// frame it is composed with), which moves with dp by the poses' mean body twist: a tip-only
+// PHANToM calibration leaves that frame turned degrees from the device's (3.9 degrees RMS over
+// 50 chained workbenches), a turn the receiver's pose in it absorbs and no use of the link sees.
 // Slightly conservative: the part of the table's error that varies from pose to pose is in the
-// variance factor too (NEES/6 0.79 over 50 chained workbenches).
+// variance factor too (NEES/6 0.79 for X_phantom_transmitter and 0.74 for X_stylus_receiver in
+// that frame, over 50 chained workbenches).
 // Throws std::invalid_argument naming the field for a Jacobian count other than the near-source
 // samples', sizes that do not match the covariance, or non-finite values.
 void DeclareStylusPoseUncertainty(const std::vector<LinkSample>& samples,

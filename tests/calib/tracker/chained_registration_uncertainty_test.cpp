@@ -6,7 +6,11 @@
 // the estimate to the truth) in [0.7, 1.4] with the stylus poses' declared uncertainty
 // (DeclareStylusPoseUncertainty, the table's covariance carried by StylusPoseJacobian, as
 // server/solve/solve_tracker.cpp composes it); without it, the test shows how far too small the
-// rest is. The registration's residual test (TestRegistrationResiduals) against the simulator's
+// rest is. X_stylus_receiver is the receiver in the calibrated table's stylus frame, which
+// differs from the true arm's by a turn that tip positions cannot see: its truth here is the
+// true receiver's pose in that frame (the simulator's own forward model at the calibrated
+// table), averaged over the near-source poses, and it too must be as uncertain as its covariance
+// says. The registration's residual test (TestRegistrationResiduals) against the simulator's
 // tracker noise passes with the same term in each residual's variance. The truth here is the
 // simulator's own (its true table and link), never the code under
 // test.
@@ -38,7 +42,14 @@ using testing::NeesPerDof;
 using testing::Perturbation;
 
 struct Figures {
-  double declared = 0.0;      // mean NEES / 6 with the stylus poses' term
+  double declared = 0.0;  // mean NEES / 6 with the stylus poses' term
+  // X_stylus_receiver against its truth in the calibrated table's stylus frame: mean NEES / 6
+  // with the stylus poses' term, its RMS rotation error and the predicted one; and the RMS turn
+  // between that frame and the true arm's (which X_stylus_receiver absorbs).
+  double stylus_receiver = 0.0;
+  double stylus_receiver_rotation_deg = 0.0;
+  double stylus_receiver_predicted_rotation_deg = 0.0;
+  double frame_turn_deg = 0.0;
   double undeclared = 0.0;    // without it (white noise and near-source distortion)
   double rotation_deg = 0.0;  // RMS rotation error of X_phantom_transmitter
   double predicted_rotation_deg = 0.0;
@@ -51,6 +62,36 @@ struct Figures {
   int runs = 0;
 };
 
+// The true receiver's pose in the stylus frame of `table` (the simulated arm's own forward
+// model), averaged over the near-source poses (rotations by the mean rotation vector about the
+// first). `turn_sq` receives the mean squared turn between that frame and the true arm's.
+Eigen::Isometry3d ReceiverInTableFrame(const sim::RawLinkSimulation& link,
+                                       const std::vector<std::size_t>& near_indices,
+                                       const DhhParameters& table, double* turn_sq) {
+  std::vector<Eigen::Isometry3d> poses;
+  *turn_sq = 0.0;
+  for (const std::size_t i : near_indices) {
+    const sim::SimulatedRawLinkSample& s = link.samples[i];
+    const Eigen::Isometry3d X_table_stylus = sim::TrueFramePose(table, s.psi_rad, 7);
+    poses.push_back(X_table_stylus.inverse() * s.X_phantom_stylus_true *
+                    link.truth.X_stylus_receiver);
+    *turn_sq +=
+        std::pow(RotationAngleBetween(X_table_stylus.linear(), s.X_phantom_stylus_true.linear()),
+                 2) /
+        static_cast<double>(near_indices.size());
+  }
+  Eigen::Vector3d rotation = Eigen::Vector3d::Zero(), translation = Eigen::Vector3d::Zero();
+  for (const Eigen::Isometry3d& X : poses) {
+    rotation += LogRotation(X.linear() * poses.front().linear().transpose()) /
+                static_cast<double>(poses.size());
+    translation += X.translation() / static_cast<double>(poses.size());
+  }
+  Eigen::Isometry3d mean = Eigen::Isometry3d::Identity();
+  mean.linear() = ExpRotation(rotation) * poses.front().linear();
+  mean.translation() = translation;
+  return mean;
+}
+
 // The simulator's tracker noise as a declared model: per axis, its 3D RMS / sqrt(3).
 NoiseModel SimulatedNoise(const sim::RawLinkSimOptions& link) {
   NoiseModel noise;
@@ -62,9 +103,13 @@ NoiseModel SimulatedNoise(const sim::RawLinkSimOptions& link) {
 Figures Measure() {
   Figures f;
   double rotation_sq = 0.0, predicted_rotation_sq = 0.0;
+  double sr_rotation_sq = 0.0, sr_predicted_rotation_sq = 0.0, turn_sq = 0.0;
+  double sr_translation_sq = 0.0, sr_predicted_translation_sq = 0.0;
   for (int seed = 1; seed <= kRuns; ++seed) {
     sim::PhantomSimulatorOptions phantom_options;
     phantom_options.seed = static_cast<std::uint32_t>(seed);
+    // The readings are then the table's joint angles, as sim::TrueFramePose takes them.
+    EXPECT_EQ(phantom_options.joint3, Joint3Convention::kRelative);
     const sim::PhantomSimulator phantom(phantom_options);
     const std::optional<testing::CalibratedTable> table =
         testing::CalibrateFromGrids(phantom, seed);
@@ -104,6 +149,18 @@ Figures Measure() {
     const Matrix6 C = cal.registration.covariance.topLeftCorner<6, 6>();
     f.declared += NeesPerDof(e, C) / kRuns;
     rotation_sq += e.head<3>().squaredNorm() / kRuns;
+    double seed_turn_sq = 0.0;
+    const Eigen::Isometry3d X_stylus_receiver_in_table =
+        ReceiverInTableFrame(link, cal.registration.near_indices, calibrated.table, &seed_turn_sq);
+    const Vector6 e_sr =
+        Perturbation(cal.registration.X_stylus_receiver, X_stylus_receiver_in_table);
+    const Matrix6 C_sr = cal.registration.covariance.block<6, 6>(6, 6);
+    f.stylus_receiver += NeesPerDof(e_sr, C_sr) / kRuns;
+    sr_rotation_sq += e_sr.head<3>().squaredNorm() / kRuns;
+    sr_predicted_rotation_sq += C_sr.topLeftCorner<3, 3>().trace() / kRuns;
+    sr_translation_sq += e_sr.tail<3>().squaredNorm() / kRuns;
+    sr_predicted_translation_sq += C_sr.bottomRightCorner<3, 3>().trace() / kRuns;
+    turn_sq += seed_turn_sq / kRuns;
     predicted_rotation_sq += C.topLeftCorner<3, 3>().trace() / kRuns;
   }
   f.chi2_declared /= f.runs;
@@ -112,6 +169,15 @@ Figures Measure() {
       "registration residuals against the simulated noise: mean chi2/dof %.2f with the stylus "
       "poses' term (%d of %d runs consistent), %.2f without\n",
       f.chi2_declared, f.consistent, f.runs, f.chi2_undeclared);
+  f.stylus_receiver_rotation_deg = RadToDeg(std::sqrt(sr_rotation_sq));
+  f.stylus_receiver_predicted_rotation_deg = RadToDeg(std::sqrt(sr_predicted_rotation_sq));
+  f.frame_turn_deg = RadToDeg(std::sqrt(turn_sq));
+  std::printf(
+      "X_stylus_receiver in the calibrated table's stylus frame: mean NEES/6 %.2f; rotation "
+      "error rms %.3f deg, predicted %.3f deg; translation error rms %.3f mm, predicted %.3f mm; "
+      "that frame is turned %.2f deg rms from the true arm's\n",
+      f.stylus_receiver, f.stylus_receiver_rotation_deg, f.stylus_receiver_predicted_rotation_deg,
+      std::sqrt(sr_translation_sq), std::sqrt(sr_predicted_translation_sq), f.frame_turn_deg);
   f.rotation_deg = RadToDeg(std::sqrt(rotation_sq));
   f.predicted_rotation_deg = RadToDeg(std::sqrt(predicted_rotation_sq));
   std::printf(
@@ -128,6 +194,11 @@ TEST(ChainedRegistrationUncertaintyTest, TheCalibratedTablesErrorIsInTheRegistra
   EXPECT_LE(f.declared, 1.4);
   // What the declared term is there for: without it the covariance is far too small.
   EXPECT_GT(f.undeclared, 1.4);
+  // The link's other half, in the frame it is used in. The turn it absorbs is there (degrees),
+  // or this would not test the frame's motion with the table's error.
+  EXPECT_GE(f.stylus_receiver, 0.7);
+  EXPECT_LE(f.stylus_receiver, 1.4);
+  EXPECT_GT(f.frame_turn_deg, 1.0);
   // And the residual test: with the table's share in each residual's variance a right chained
   // registration passes (0.001 significance; the effective dof allow for the shared errors);
   // without it the residuals look twice as large as the noise model allows, and a right
