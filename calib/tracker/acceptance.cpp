@@ -60,6 +60,9 @@ ResidualTest TestRegistrationResiduals(const Registration& registration, const N
                                 " near-source residuals, at least 3 needed");
   }
   const NearSourceDistortion& near = registration.near_distortion;
+  if (!near.IsValid(&why)) {
+    throw std::invalid_argument("registration residual test: near_distortion: " + why);
+  }
   // Per block (0 position, 1 rotation): the white noise's and the distortion's variance per axis.
   const double white[2] = {noise.tracker_position_mm * noise.tracker_position_mm,
                            noise.tracker_orientation_rad * noise.tracker_orientation_rad};

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 #include <tuple>
+#include <utility>
 
 namespace colocate::calib {
 namespace {
@@ -53,12 +54,23 @@ PointCells GroupIntoCells(const std::vector<Eigen::Vector3d>& p_mm, std::size_t 
     hi = hi.cwiseMax(p);
   }
   const double extent = std::max((hi - lo).maxCoeff(), 1e-9);
+  if (!std::isfinite(extent)) {
+    // Finite points can still span more than a double holds (+-1e308).
+    throw std::invalid_argument("GroupIntoCells: the points span more than a double holds");
+  }
   // A quarter of the edge that would divide the extent's cube into max_cells: the points seldom
-  // fill their bounding cube (the near-source samples lie in a shell).
+  // fill their bounding cube (the near-source samples lie in a shell). Each point's cell index
+  // is then at most 4 cbrt(max_cells) along each axis, well inside a long long.
   double cell_mm = 0.25 * extent / std::cbrt(static_cast<double>(max_cells));
-  while (Occupied(p_mm, lo, cell_mm, nullptr) > max_cells) cell_mm *= 1.25;
+  for (;;) {
+    PointCells trial = out;
+    if (Occupied(p_mm, lo, cell_mm, &trial) <= max_cells) {
+      out = std::move(trial);
+      break;
+    }
+    cell_mm *= 1.25;
+  }
   out.cell_mm = cell_mm;
-  Occupied(p_mm, lo, cell_mm, &out);
   std::vector<double> count(out.centroid_mm.size(), 0.0);
   for (std::size_t i = 0; i < p_mm.size(); ++i) {
     out.centroid_mm[out.cell_of[i]] += p_mm[i];

@@ -266,6 +266,13 @@ std::string Registration::ToString() const {
       << near_radius_mm << " mm of the transmitter), " << iterations << " iterations\n";
   pose("X_phantom_transmitter", X_phantom_transmitter, std_dev_phantom_transmitter);
   pose("X_stylus_receiver", X_stylus_receiver, std_dev_stylus_receiver);
+  if (near_distortion_cell_mm > near_distortion.correlation_length_mm) {
+    out << "  note: the near-source field's pair sums were taken over cells of "
+        << near_distortion_cell_mm << " mm, wider than its correlation length ("
+        << near_distortion.correlation_length_mm
+        << " mm): its share of the covariance is conservative; raise max_kernel_cells ("
+        << near_distortion.max_kernel_cells << ") for a closer one\n";
+  }
   out << "  residuals at the closed-form guess: " << initial_residuals.ToString() << "\n";
   out << "  residuals after the fit:            " << residuals.ToString() << "\n";
   return out.str();
@@ -429,6 +436,7 @@ void DeclareNearSourceDistortion(const std::vector<LinkSample>& samples,
     throw std::invalid_argument("registration: near_distortion: " + why);
   }
   reg->covariance_near_distortion.setZero();
+  reg->near_distortion_cell_mm = 0.0;
   reg->near_distortion = distortion;
   reg->near_distortion_source = distortion.Declared() ? source : std::string();
   if (distortion.Declared() && reg->variance_factor > 0.0) {
@@ -457,6 +465,7 @@ void DeclareNearSourceDistortion(const std::vector<LinkSample>& samples,
     const double l2 = distortion.correlation_length_mm * distortion.correlation_length_mm;
     const PointCells cells =
         GroupIntoCells(p, static_cast<std::size_t>(distortion.max_kernel_cells));
+    reg->near_distortion_cell_mm = cells.cell_mm;
     std::vector<Eigen::Matrix<double, 6, 12>> B(cells.centroid_mm.size(),
                                                 Eigen::Matrix<double, 6, 12>::Zero());
     for (std::size_t i = 0; i < A.size(); ++i) B[cells.cell_of[i]] += A[i];

@@ -106,6 +106,12 @@ struct Registration {
   // where its figures came from ("given", or what CalibrateTracker measured them from).
   NearSourceDistortion near_distortion;
   std::string near_distortion_source;
+  // The edge of the cells of samples the field's pair sums were taken over (point_cells.hpp):
+  // 0 when exact (at most max_kernel_cells near-source samples). Measured on 3,000 near-source
+  // samples against the exact sums: with cells up to 0.9 correlation lengths wide the field's
+  // standard deviations within 8% and the covariance's within 2%; 2.2 lengths wide, 10% and
+  // 6.5%. Wider than one length ToString says the field's share is conservative.
+  double near_distortion_cell_mm = 0.0;
   HandEyeResult initial;  // the closed-form guess the solver started from
   double near_radius_mm = 0.0;
   std::vector<std::size_t> near_indices;  // indices of the near-source samples used

@@ -69,6 +69,16 @@ TEST(PointCellsTest, ANonFinitePointAndTooSmallALimitAreRefused) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("point 17"), std::string::npos) << e.what();
   }
+  // Finite points spanning more than a double holds.
+  std::vector<Eigen::Vector3d> wide = RandomPoints(200, 4);
+  wide[0].x() = -1.5e308;
+  wide[1].x() = 1.5e308;
+  try {
+    GroupIntoCells(wide, 100);
+    ADD_FAILURE() << "points 3e308 apart were grouped";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("span more than a double"), std::string::npos) << e.what();
+  }
   NearSourceDistortion distortion;
   distortion.max_kernel_cells = 99;
   std::string why;
@@ -129,8 +139,52 @@ TEST(PointCellsTest, TheCellsCovarianceAndDofAgreeWithTheExactOnes) {
   std::printf("%zu near-source samples: effective dof %d exact, %d from 500 cells\n",
               link.registration.near_indices.size(), exact_test.dof, estimated_test.dof);
   EXPECT_NEAR(static_cast<double>(estimated_test.dof) / exact_test.dof, 1.0, 0.05);  // 1.2%
-  EXPECT_NEAR(estimated_test.chi2_per_dof, exact_test.chi2_per_dof, 1e-9);  // the chi2 is exact
+  // The threshold the cells decide (through the dof), to within a tenth of its distance from 1.
+  EXPECT_NEAR(estimated_test.critical_per_dof - 1.0, exact_test.critical_per_dof - 1.0,
+              0.1 * (exact_test.critical_per_dof - 1.0));
   EXPECT_EQ(estimated_test.consistent, exact_test.consistent);
+  // Exact sums say so; 500 cells narrower than the default 150 mm correlation length need no
+  // note.
+  EXPECT_EQ(exact.near_distortion_cell_mm, 0.0);
+  EXPECT_GT(estimated.near_distortion_cell_mm, 0.0);
+  EXPECT_LT(estimated.near_distortion_cell_mm, 150.0);
+  EXPECT_EQ(estimated.ToString().find("conservative"), std::string::npos);
+}
+
+// A field correlated over a short length, summed over cells wider than it: the registration
+// records the cells' edge and its report says the field's share is conservative.
+TEST(PointCellsTest, CellsCoarseForTheCorrelationLengthAreReported) {
+  const LargeLink link = SimulateLargeLink();
+  NearSourceDistortion field;
+  field.position_mm = 0.2;
+  field.correlation_length_mm = 20.0;
+  field.max_kernel_cells = 100;
+  Registration registration = link.registration;
+  DeclareNearSourceDistortion(link.samples, link.options, field, "given", &registration);
+  EXPECT_GT(registration.near_distortion_cell_mm, 20.0);
+  const std::string report = registration.ToString();
+  EXPECT_NE(report.find("wider than its correlation length (20.000 mm)"), std::string::npos)
+      << report;
+  // Declared again exactly, the note goes.
+  field.max_kernel_cells = 100'000;
+  DeclareNearSourceDistortion(link.samples, link.options, field, "given", &registration);
+  EXPECT_EQ(registration.near_distortion_cell_mm, 0.0);
+  EXPECT_EQ(registration.ToString().find("conservative"), std::string::npos);
+}
+
+// The residual test refuses a registration whose recorded field is not a valid one (a
+// max_kernel_cells the options would refuse), naming it, rather than summing with it.
+TEST(PointCellsTest, TheResidualTestRefusesAnInvalidRecordedField) {
+  const LargeLink link = SimulateLargeLink();
+  Registration registration = link.registration;
+  registration.near_distortion.max_kernel_cells = 0;
+  try {
+    TestRegistrationResiduals(registration, NoiseModel{});
+    ADD_FAILURE() << "max_kernel_cells 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("near_distortion: max_kernel_cells"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
