@@ -10,6 +10,7 @@ add_library(colocate_calib_tracker
   polynomial_correction.cpp
   range_error.cpp
   registration.cpp
+  registration_report.cpp
   table_fill.cpp
   table_fit.cpp
   tracker_calibration.cpp

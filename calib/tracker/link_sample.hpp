@@ -28,4 +28,13 @@ std::vector<LinkSample> ValidatedLinkSamples(const std::vector<LinkSample>& samp
 // Builds a pose from a translation (mm) and a unit quaternion.
 Eigen::Isometry3d MakePose(const Eigen::Vector3d& translation_mm, const Eigen::Quaterniond& q);
 
+// Link samples whose stylus positions spread less than this (mm) are too still to compare units.
+inline constexpr double kMinUnitCheckSpreadMm = 50.0;
+
+// Refuses, naming the likely mistake, link samples whose tracker positions spread about 25.4
+// times less than the stylus positions ("tracker positions look like inches (the Fastrak's
+// default unit)") or otherwise far apart from them ("... look like different units").
+// Throws std::invalid_argument.
+void RefuseLikelyUnitMistakes(const std::vector<LinkSample>& samples);
+
 }  // namespace colocate::calib

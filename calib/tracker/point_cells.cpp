@@ -13,6 +13,8 @@ namespace {
 
 using CellKey = std::tuple<long long, long long, long long>;
 
+constexpr double kMaxCoordinateMm = 1e12;
+
 // Cells of edge cell_mm from origin_mm: the number of occupied ones, and (when fill) the
 // grouping.
 std::size_t Occupied(const std::vector<Eigen::Vector3d>& p_mm, const Eigen::Vector3d& origin_mm,
@@ -42,6 +44,13 @@ PointCells GroupIntoCells(const std::vector<Eigen::Vector3d>& p_mm, std::size_t 
     if (!p_mm[i].allFinite()) {
       throw std::invalid_argument("GroupIntoCells: point " + std::to_string(i) + " is not finite");
     }
+    // Far beyond any workspace, and what keeps the extent, the cells' edge and the centroids'
+    // sums finite.
+    if (p_mm[i].cwiseAbs().maxCoeff() > kMaxCoordinateMm) {
+      throw std::invalid_argument("GroupIntoCells: point " + std::to_string(i) + " lies " +
+                                  std::to_string(p_mm[i].cwiseAbs().maxCoeff()) +
+                                  " mm along an axis from the origin, beyond 1e12 mm");
+    }
     out.cell_of[i] = i;
   }
   if (p_mm.size() <= max_cells) {
@@ -54,10 +63,6 @@ PointCells GroupIntoCells(const std::vector<Eigen::Vector3d>& p_mm, std::size_t 
     hi = hi.cwiseMax(p);
   }
   const double extent = std::max((hi - lo).maxCoeff(), 1e-9);
-  if (!std::isfinite(extent)) {
-    // Finite points can still span more than a double holds (+-1e308).
-    throw std::invalid_argument("GroupIntoCells: the points span more than a double holds");
-  }
   // A quarter of the edge that would divide the extent's cube into max_cells: the points seldom
   // fill their bounding cube (the near-source samples lie in a shell). Each point's cell index
   // is then at most 4 cbrt(max_cells) along each axis, well inside a long long.

@@ -25,11 +25,12 @@ struct PointCells {
 // The first edge, from a quarter of extent / cbrt(max_cells) (the extent: the points' bounding
 // box's largest side) grown in 25% steps, whose occupied cells number at most max_cells; so
 // between about half and all of max_cells are occupied. max_cells < 1 is taken as 1. Throws
-// std::invalid_argument naming the first non-finite point, or for points spanning more than a
-// double holds. A kernel of length L is then taken at most cell_mm * sqrt(3) from where each
-// point is: with cell_mm above L the in-cell pairs count nearly in full where they are less
-// correlated, and a covariance so summed is conservative (callers report cell_mm; the
-// measured agreement is in Registration::near_distortion_cell_mm).
+// std::invalid_argument naming the first non-finite point, or one more than 1e12 mm from the
+// origin along an axis. A kernel of length L is then taken at most cell_mm * sqrt(3) from where
+// each point is, and the points of one cell add before the kernel (so their terms may cancel where
+// the exact sum would not): with cell_mm above L the sum is an approximation whose direction is
+// not known (callers report cell_mm; the measured agreement is in
+// Registration::near_distortion_cell_mm).
 PointCells GroupIntoCells(const std::vector<Eigen::Vector3d>& p_mm, std::size_t max_cells);
 
 }  // namespace colocate::calib

@@ -229,96 +229,10 @@ void RefuseLikelyQuaternionOrder(const std::vector<LinkSample>& near, double giv
 
 }  // namespace
 
-void PoseErrorStats::Add(double position_error_mm, double angle_rad) {
-  position_.Add(position_error_mm);
-  angle_.Add(angle_rad);
-  count = static_cast<std::size_t>(position_.count());
-  position_max_mm = position_.Max();
-  orientation_max_rad = angle_.Max();
-}
-
-void PoseErrorStats::Finish() {
-  position_rms_mm = position_.Rms();
-  orientation_rms_rad = angle_.Rms();
-}
-
-std::string PoseErrorStats::ToString() const {
-  std::ostringstream out;
-  out.precision(3);
-  out << std::fixed << "n=" << count << "  position rms " << position_rms_mm << " max "
-      << position_max_mm << " mm,  orientation rms " << RadToDeg(orientation_rms_rad) << " max "
-      << RadToDeg(orientation_max_rad) << " deg";
-  return out.str();
-}
-
-std::string Registration::ToString() const {
-  std::ostringstream out;
-  out.precision(3);
-  out << std::fixed;
-  auto pose = [&](const char* name, const Eigen::Isometry3d& X,
-                  const Eigen::Matrix<double, 6, 1>& sd) {
-    const Eigen::Vector3d w = LogRotation(X.linear());
-    out << "  " << name << ": translation_mm [" << X.translation().transpose() << "] (sd "
-        << sd.tail<3>().transpose() << "), rotation_vector_deg [" << (w * RadToDeg(1.0)).transpose()
-        << "] (sd " << (sd.head<3>() * RadToDeg(1.0)).transpose() << ")\n";
-  };
-  out << "registration from " << near_indices.size() << " near-source samples (within "
-      << near_radius_mm << " mm of the transmitter), " << iterations << " iterations\n";
-  pose("X_phantom_transmitter", X_phantom_transmitter, std_dev_phantom_transmitter);
-  pose("X_stylus_receiver", X_stylus_receiver, std_dev_stylus_receiver);
-  if (near_distortion_cell_mm > near_distortion.correlation_length_mm) {
-    out << "  note: the near-source field's pair sums were taken over cells of "
-        << near_distortion_cell_mm << " mm, wider than its correlation length ("
-        << near_distortion.correlation_length_mm
-        << " mm): its share of the covariance is conservative; raise max_kernel_cells ("
-        << near_distortion.max_kernel_cells << ") for a closer one\n";
-  }
-  out << "  residuals at the closed-form guess: " << initial_residuals.ToString() << "\n";
-  out << "  residuals after the fit:            " << residuals.ToString() << "\n";
-  return out.str();
-}
-
 Eigen::Isometry3d ReceiverPoseFromStylus(const Eigen::Isometry3d& X_phantom_transmitter,
                                          const Eigen::Isometry3d& X_stylus_receiver,
                                          const Eigen::Isometry3d& X_phantom_stylus) {
   return X_phantom_transmitter.inverse() * X_phantom_stylus * X_stylus_receiver;
-}
-
-void RefuseLikelyUnitMistakes(const std::vector<LinkSample>& samples) {
-  // The receiver rides on the stylus: over a calibration run both move through the same region
-  // (up to the link's length), so their positions spread alike. A tracker spread 25 times
-  // smaller is a tracker reporting inches; 1000 times, metres.
-  if (samples.size() < 2) return;
-  Eigen::Vector3d stylus_mean = Eigen::Vector3d::Zero(), tracker_mean = Eigen::Vector3d::Zero();
-  for (const LinkSample& s : samples) {
-    stylus_mean += s.X_phantom_stylus.translation();
-    tracker_mean += s.X_transmitter_receiver_measured.translation();
-  }
-  stylus_mean /= static_cast<double>(samples.size());
-  tracker_mean /= static_cast<double>(samples.size());
-  ErrorAccumulator stylus_spread, tracker_spread;
-  for (const LinkSample& s : samples) {
-    stylus_spread.Add((s.X_phantom_stylus.translation() - stylus_mean).norm());
-    tracker_spread.Add((s.X_transmitter_receiver_measured.translation() - tracker_mean).norm());
-  }
-  if (stylus_spread.Rms() < kMinUnitCheckSpreadMm) return;  // too little motion to tell
-  const double ratio = tracker_spread.Rms() / stylus_spread.Rms();
-  if (ratio >= 0.2 && ratio <= 5.0) return;
-  char text[320];
-  if (ratio < 0.2 && std::abs(ratio * 25.4 - 1.0) < 0.5) {
-    std::snprintf(text, sizeof text,
-                  "tracker positions look like inches (the Fastrak's default unit): they spread "
-                  "%.3g as far as the stylus positions (1/25.4 = 0.0394); convert them to mm "
-                  "(x 25.4)",
-                  ratio);
-  } else {
-    std::snprintf(text, sizeof text,
-                  "tracker and stylus positions look like different units: the tracker positions "
-                  "spread %.3g times as far as the stylus positions (about 1 for mm on both "
-                  "sides)",
-                  ratio);
-  }
-  throw std::invalid_argument(text);
 }
 
 Registration RegisterTracker(const std::vector<LinkSample>& given,

@@ -110,7 +110,8 @@ struct Registration {
   // 0 when exact (at most max_kernel_cells near-source samples). Measured on 3,000 near-source
   // samples against the exact sums: with cells up to 0.9 correlation lengths wide the field's
   // standard deviations within 8% and the covariance's within 2%; 2.2 lengths wide, 10% and
-  // 6.5%. Wider than one length ToString says the field's share is conservative.
+  // 6.5% (in either direction: a cell's samples add before the kernel). Wider than one length
+  // ToString says the field's share is approximate.
   double near_distortion_cell_mm = 0.0;
   HandEyeResult initial;  // the closed-form guess the solver started from
   double near_radius_mm = 0.0;
@@ -144,15 +145,6 @@ struct Registration {
 Eigen::Isometry3d ReceiverPoseFromStylus(const Eigen::Isometry3d& X_phantom_transmitter,
                                          const Eigen::Isometry3d& X_stylus_receiver,
                                          const Eigen::Isometry3d& X_phantom_stylus);
-
-// Link samples whose stylus positions spread less than this (mm) are too still to compare units.
-inline constexpr double kMinUnitCheckSpreadMm = 50.0;
-
-// Refuses, naming the likely mistake, link samples whose tracker positions spread about 25.4
-// times less than the stylus positions ("tracker positions look like inches (the Fastrak's
-// default unit)") or otherwise far apart from them ("... look like different units").
-// Throws std::invalid_argument.
-void RefuseLikelyUnitMistakes(const std::vector<LinkSample>& samples);
 
 // Registers the tracker: selects the near-source samples, solves the closed form
 // (SolveLinkClosedForm) and refines both poses by weighted nonlinear least squares (Ceres,

@@ -9,10 +9,12 @@
 
 #include "calib/geometry/error_metrics.hpp"
 #include "calib/geometry/rotation.hpp"
+#include "calib/phantom/phantom_model.hpp"
 #include "clients/cli/demo_stages.hpp"
 #include "clients/cli/phantom_report.hpp"
 #include "clients/lib/apply.hpp"
 #include "clients/lib/device_state_subscription.hpp"
+#include "clients/sim/phantom/phantom_simulator.hpp"
 #include "clients/sim/tracker/raw_link_sim.hpp"
 
 namespace colocate::cli {
@@ -134,12 +136,32 @@ void RunTrackerStage(DemoContext& context) {
                       wb.truth.X_phantom_transmitter.translation())
                          .norm(),
                      0, 2)
-            << " mm, X_stylus_receiver "
-            << Fixed((device->tracker_registration->X_stylus_receiver.translation() -
-                      wb.link.truth.X_stylus_receiver.translation())
-                         .norm(),
-                     0, 2)
-            << " mm\n";
+            << " mm";
+  // X_stylus_receiver is the receiver in the calibrated table's stylus frame, which tip
+  // positions leave turned from the true arm's: what says whether it is right is the receiver
+  // on the calibrated arm (that frame at each link pose, the simulated arm's own forward model
+  // at the published table) against the true receiver.
+  if (device->phantom) {
+    calib::ErrorAccumulator on_arm;
+    double turn_sq = 0.0;
+    for (const sim::SimulatedRawLinkSample& s : wb.link.samples) {
+      const Eigen::Isometry3d X_phantom_stylus = sim::TrueFramePose(
+          device->phantom->table, calib::ToTableJointAngles(s.psi_rad, device->phantom->joint3), 7);
+      on_arm.Add(
+          ((X_phantom_stylus * device->tracker_registration->X_stylus_receiver).translation() -
+           (s.X_phantom_stylus_true * wb.link.truth.X_stylus_receiver).translation())
+              .norm());
+      turn_sq += std::pow(
+          calib::RotationAngleBetween(X_phantom_stylus.linear(), s.X_phantom_stylus_true.linear()),
+          2);
+    }
+    std::cout << ", the receiver on the calibrated arm " << Fixed(on_arm.Rms(), 0, 2)
+              << " mm RMS over the link's poses (X_stylus_receiver is in the calibrated table's "
+                 "stylus frame, turned "
+              << Fixed(calib::RadToDeg(std::sqrt(turn_sq / wb.link.samples.size())), 0, 2)
+              << " deg from the true arm's)";
+  }
+  std::cout << "\n";
 
   // Held-out readings of the same workbench: registered only against corrected.
   sim::RawLinkSimOptions heldout_options = wb.link_options;

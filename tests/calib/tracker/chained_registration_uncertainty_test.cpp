@@ -62,17 +62,18 @@ struct Figures {
   int runs = 0;
 };
 
-// The true receiver's pose in the stylus frame of `table` (the simulated arm's own forward
+// The true receiver's pose in the stylus frame of `model`'s table (the simulated arm's own forward
 // model), averaged over the near-source poses (rotations by the mean rotation vector about the
 // first). `turn_sq` receives the mean squared turn between that frame and the true arm's.
 Eigen::Isometry3d ReceiverInTableFrame(const sim::RawLinkSimulation& link,
                                        const std::vector<std::size_t>& near_indices,
-                                       const DhhParameters& table, double* turn_sq) {
+                                       const PhantomModel& model, double* turn_sq) {
   std::vector<Eigen::Isometry3d> poses;
   *turn_sq = 0.0;
   for (const std::size_t i : near_indices) {
     const sim::SimulatedRawLinkSample& s = link.samples[i];
-    const Eigen::Isometry3d X_table_stylus = sim::TrueFramePose(table, s.psi_rad, 7);
+    const Eigen::Isometry3d X_table_stylus =
+        sim::TrueFramePose(model.table, ToTableJointAngles(s.psi_rad, model.joint3), 7);
     poses.push_back(X_table_stylus.inverse() * s.X_phantom_stylus_true *
                     link.truth.X_stylus_receiver);
     *turn_sq +=
@@ -108,8 +109,6 @@ Figures Measure() {
   for (int seed = 1; seed <= kRuns; ++seed) {
     sim::PhantomSimulatorOptions phantom_options;
     phantom_options.seed = static_cast<std::uint32_t>(seed);
-    // The readings are then the table's joint angles, as sim::TrueFramePose takes them.
-    EXPECT_EQ(phantom_options.joint3, Joint3Convention::kRelative);
     const sim::PhantomSimulator phantom(phantom_options);
     const std::optional<testing::CalibratedTable> table =
         testing::CalibrateFromGrids(phantom, seed);
@@ -151,7 +150,7 @@ Figures Measure() {
     rotation_sq += e.head<3>().squaredNorm() / kRuns;
     double seed_turn_sq = 0.0;
     const Eigen::Isometry3d X_stylus_receiver_in_table =
-        ReceiverInTableFrame(link, cal.registration.near_indices, calibrated.table, &seed_turn_sq);
+        ReceiverInTableFrame(link, cal.registration.near_indices, calibrated, &seed_turn_sq);
     const Vector6 e_sr =
         Perturbation(cal.registration.X_stylus_receiver, X_stylus_receiver_in_table);
     const Matrix6 C_sr = cal.registration.covariance.block<6, 6>(6, 6);
@@ -190,6 +189,7 @@ Figures Measure() {
 
 TEST(ChainedRegistrationUncertaintyTest, TheCalibratedTablesErrorIsInTheRegistrationsCovariance) {
   const Figures f = Measure();
+  ASSERT_EQ(f.runs, kRuns);  // the means are over kRuns
   EXPECT_GE(f.declared, 0.7);
   EXPECT_LE(f.declared, 1.4);
   // What the declared term is there for: without it the covariance is far too small.
@@ -207,6 +207,41 @@ TEST(ChainedRegistrationUncertaintyTest, TheCalibratedTablesErrorIsInTheRegistra
   EXPECT_LE(f.chi2_declared, 1.4);
   EXPECT_GE(f.consistent, f.runs - 2);
   EXPECT_GT(f.chi2_undeclared, 1.4);
+}
+
+// The frame's own motion, exactly: a table error that turns and shifts the stylus frame alike at
+// every pose (6 parameters, a constant body twist, S_n = diag(R_n, R_n)) is no error of the
+// receiver in that frame, nor of X_phantom_transmitter, and leaves no residual: the
+// registration takes it all up (X_stylus_receiver -> E^-1 X_stylus_receiver). Counted as the
+// receiver's error, its 0.01 rad and 0.5 mm would be in X_stylus_receiver's covariance whole.
+TEST(ChainedRegistrationUncertaintyTest, AStylusFrameMovedAlikeAtEveryPoseIsNoErrorOfTheLink) {
+  const sim::PhantomSimulator phantom{sim::PhantomSimulatorOptions{}};
+  const sim::RawLinkSimulation link = sim::SimulateRawLink(phantom, sim::PhantomSimulatorOptions{});
+  std::vector<LinkSample> samples;
+  for (const auto& s : link.samples) {
+    samples.push_back({s.X_phantom_stylus_true, s.X_transmitter_receiver_measured});
+  }
+  Registration registration = RegisterTracker(samples);
+  StylusPoseUncertainty stylus;
+  Vector6 prior_sd;
+  prior_sd << 0.01, 0.01, 0.01, 0.5, 0.5, 0.5;  // rad, then mm
+  stylus.parameter_covariance = prior_sd.array().square().matrix().asDiagonal();
+  for (const std::size_t i : registration.near_indices) {
+    const Eigen::Matrix3d R = samples[i].X_phantom_stylus.linear();
+    Eigen::Matrix<double, 6, Eigen::Dynamic> S = Eigen::Matrix<double, 6, 6>::Zero();
+    S.topLeftCorner<3, 3>() = R;
+    S.bottomRightCorner<3, 3>() = R;
+    stylus.jacobians.push_back(S);
+  }
+  DeclareStylusPoseUncertainty(samples, {}, stylus, &registration);
+  const Eigen::Matrix<double, 12, 1> sd =
+      registration.covariance_stylus_pose.diagonal().cwiseSqrt();
+  for (int k = 0; k < 12; ++k) {
+    EXPECT_LT(sd[k], 1e-3 * prior_sd[k % 6]) << "parameter " << k << ": " << sd[k];
+  }
+  for (const auto& r : registration.sample_residuals) {
+    EXPECT_LT(r.stylus_jacobian.cwiseAbs().maxCoeff(), 1e-3) << "sample " << r.sample_index;
+  }
 }
 
 // Sizes that do not match are refused naming the field, before anything changes.

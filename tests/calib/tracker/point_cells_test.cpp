@@ -69,15 +69,26 @@ TEST(PointCellsTest, ANonFinitePointAndTooSmallALimitAreRefused) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("point 17"), std::string::npos) << e.what();
   }
-  // Finite points spanning more than a double holds.
-  std::vector<Eigen::Vector3d> wide = RandomPoints(200, 4);
-  wide[0].x() = -1.5e308;
-  wide[1].x() = 1.5e308;
-  try {
-    GroupIntoCells(wide, 100);
-    ADD_FAILURE() << "points 3e308 apart were grouped";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("span more than a double"), std::string::npos) << e.what();
+  // Finite points whose span (or sums) a double cannot hold, and one merely absurdly far.
+  {
+    std::vector<Eigen::Vector3d> wide = RandomPoints(200, 4);
+    wide[3].x() = -1.5e308;
+    wide[4].x() = 1.5e308;
+    try {
+      GroupIntoCells(wide, 100);
+      ADD_FAILURE() << "points 3e308 apart were grouped";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("point 3 lies"), std::string::npos) << e.what();
+    }
+    wide = RandomPoints(200, 4);
+    wide[5].z() = 1e13;
+    try {
+      GroupIntoCells(wide, 100);
+      ADD_FAILURE() << "a point 1e13 mm away was grouped";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("point 5 lies"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("beyond 1e12 mm"), std::string::npos) << e.what();
+    }
   }
   NearSourceDistortion distortion;
   distortion.max_kernel_cells = 99;
@@ -148,11 +159,11 @@ TEST(PointCellsTest, TheCellsCovarianceAndDofAgreeWithTheExactOnes) {
   EXPECT_EQ(exact.near_distortion_cell_mm, 0.0);
   EXPECT_GT(estimated.near_distortion_cell_mm, 0.0);
   EXPECT_LT(estimated.near_distortion_cell_mm, 150.0);
-  EXPECT_EQ(estimated.ToString().find("conservative"), std::string::npos);
+  EXPECT_EQ(estimated.ToString().find("approximate"), std::string::npos);
 }
 
 // A field correlated over a short length, summed over cells wider than it: the registration
-// records the cells' edge and its report says the field's share is conservative.
+// records the cells' edge and its report says the field's share is approximate.
 TEST(PointCellsTest, CellsCoarseForTheCorrelationLengthAreReported) {
   const LargeLink link = SimulateLargeLink();
   NearSourceDistortion field;
@@ -169,7 +180,7 @@ TEST(PointCellsTest, CellsCoarseForTheCorrelationLengthAreReported) {
   field.max_kernel_cells = 100'000;
   DeclareNearSourceDistortion(link.samples, link.options, field, "given", &registration);
   EXPECT_EQ(registration.near_distortion_cell_mm, 0.0);
-  EXPECT_EQ(registration.ToString().find("conservative"), std::string::npos);
+  EXPECT_EQ(registration.ToString().find("approximate"), std::string::npos);
 }
 
 // The residual test refuses a registration whose recorded field is not a valid one (a
