@@ -209,18 +209,24 @@ TEST(ChainedRegistrationUncertaintyTest, TheCalibratedTablesErrorIsInTheRegistra
   EXPECT_GT(f.chi2_undeclared, 1.4);
 }
 
-// The frame's own motion, exactly: a table error that turns and shifts the stylus frame alike at
-// every pose (6 parameters, a constant body twist, S_n = diag(R_n, R_n)) is no error of the
-// receiver in that frame, nor of X_phantom_transmitter, and leaves no residual: the
-// registration takes it all up (X_stylus_receiver -> E^-1 X_stylus_receiver). Counted as the
-// receiver's error, its 0.01 rad and 0.5 mm would be in X_stylus_receiver's covariance whole.
-TEST(ChainedRegistrationUncertaintyTest, AStylusFrameMovedAlikeAtEveryPoseIsNoErrorOfTheLink) {
+// The default simulated link, on the true arm's stylus poses (no table error of its own).
+std::vector<LinkSample> DefaultLinkOnTrueStylusPoses() {
   const sim::PhantomSimulator phantom{sim::PhantomSimulatorOptions{}};
   const sim::RawLinkSimulation link = sim::SimulateRawLink(phantom, sim::PhantomSimulatorOptions{});
   std::vector<LinkSample> samples;
   for (const auto& s : link.samples) {
     samples.push_back({s.X_phantom_stylus_true, s.X_transmitter_receiver_measured});
   }
+  return samples;
+}
+
+// The frame's own motion, exactly: a table error that turns and shifts the stylus frame alike at
+// every pose (6 parameters, a constant body twist, S_n = diag(R_n, R_n)) is no error of the
+// receiver in that frame, nor of X_phantom_transmitter, and leaves no residual: the
+// registration takes it all up (X_stylus_receiver -> E^-1 X_stylus_receiver). Counted as the
+// receiver's error, its 0.01 rad and 0.5 mm would be in X_stylus_receiver's covariance whole.
+TEST(ChainedRegistrationUncertaintyTest, AStylusFrameMovedAlikeAtEveryPoseIsNoErrorOfTheLink) {
+  const std::vector<LinkSample> samples = DefaultLinkOnTrueStylusPoses();
   Registration registration = RegisterTracker(samples);
   StylusPoseUncertainty stylus;
   Vector6 prior_sd;
@@ -246,12 +252,7 @@ TEST(ChainedRegistrationUncertaintyTest, AStylusFrameMovedAlikeAtEveryPoseIsNoEr
 
 // Sizes that do not match are refused naming the field, before anything changes.
 TEST(ChainedRegistrationUncertaintyTest, MismatchedSizesAreRefusedNamingTheField) {
-  const sim::PhantomSimulator phantom{sim::PhantomSimulatorOptions{}};
-  const sim::RawLinkSimulation link = sim::SimulateRawLink(phantom, sim::PhantomSimulatorOptions{});
-  std::vector<LinkSample> samples;
-  for (const auto& s : link.samples) {
-    samples.push_back({s.X_phantom_stylus_true, s.X_transmitter_receiver_measured});
-  }
+  const std::vector<LinkSample> samples = DefaultLinkOnTrueStylusPoses();
   // The registration alone: the refusal needs no correction table (whose fit takes minutes
   // under the sanitizers).
   Registration registration = RegisterTracker(samples);
