@@ -109,7 +109,7 @@ struct Registration {
   // The edge of the cells of samples the field's pair sums were taken over (point_cells.hpp):
   // 0 when exact (at most max_kernel_cells near-source samples). Measured on 3,000 near-source
   // samples against the exact sums: with cells up to 0.9 correlation lengths wide the field's
-  // standard deviations within 8% and the covariance's within 2%; 2.2 lengths wide, 10% and
+  // standard deviations within 8% and the covariance's within 2%; 2.2 lengths wide, 10.3% and
   // 6.5% (in either direction: a cell's samples add before the kernel). Wider than one length
   // ToString says the field's share is approximate.
   double near_distortion_cell_mm = 0.0;
