@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "calib/geometry/rotation.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
 #include "clients/sim/workbench/workbench_sim.hpp"
 
@@ -18,12 +19,6 @@ namespace colocate::calib {
 namespace {
 
 constexpr int kSeeds = 7;
-
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
 
 // Over kSeeds workbenches: head readings' observed error against the table's prediction, and
 // the registration's share of it against its covariance.
