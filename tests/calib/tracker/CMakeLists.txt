@@ -30,7 +30,7 @@ target_link_libraries(tracker_head_level_error_test PRIVATE colocate_calib_track
 colocate_add_test(tracker_chained_registration_uncertainty_test
   chained_registration_uncertainty_test.cpp)
 target_link_libraries(tracker_chained_registration_uncertainty_test PRIVATE colocate_calib_tracker
-  colocate_calib_phantom colocate_sim_raw_link colocate_sim_phantom)
+  colocate_calib_phantom colocate_sim_raw_link colocate_sim_phantom colocate_acquire)
 # Issue 12: the registration's residuals against the declared tracker noise.
 colocate_add_test(registration_residual_test registration_residual_test.cpp)
 target_link_libraries(registration_residual_test PRIVATE colocate_calib_tracker colocate_sim_tracker)

@@ -26,6 +26,7 @@
 #include "calib/phantom/phantom_model.hpp"
 #include "calib/tracker/acceptance.hpp"
 #include "calib/tracker/tracker_calibration.hpp"
+#include "clients/acquire/stillness.hpp"
 #include "clients/sim/phantom/phantom_simulator.hpp"
 #include "clients/sim/tracker/raw_link_sim.hpp"
 #include "tests/calib/phantom/calibrated_table.hpp"
@@ -63,8 +64,9 @@ struct Figures {
 };
 
 // The true receiver's pose in the stylus frame of `model`'s table (the simulated arm's own forward
-// model), averaged over the near-source poses (rotations by the mean rotation vector about the
-// first). `turn_sq` receives the mean squared turn between that frame and the true arm's.
+// model), averaged over the near-source poses (MeanPose: the mean position and the normalised
+// sum of the quaternions). `turn_sq` receives the mean squared turn between that frame and the true
+// arm's.
 Eigen::Isometry3d ReceiverInTableFrame(const sim::RawLinkSimulation& link,
                                        const std::vector<std::size_t>& near_indices,
                                        const PhantomModel& model, double* turn_sq) {
@@ -81,16 +83,7 @@ Eigen::Isometry3d ReceiverInTableFrame(const sim::RawLinkSimulation& link,
                  2) /
         static_cast<double>(near_indices.size());
   }
-  Eigen::Vector3d rotation = Eigen::Vector3d::Zero(), translation = Eigen::Vector3d::Zero();
-  for (const Eigen::Isometry3d& X : poses) {
-    rotation += LogRotation(X.linear() * poses.front().linear().transpose()) /
-                static_cast<double>(poses.size());
-    translation += X.translation() / static_cast<double>(poses.size());
-  }
-  Eigen::Isometry3d mean = Eigen::Isometry3d::Identity();
-  mean.linear() = ExpRotation(rotation) * poses.front().linear();
-  mean.translation() = translation;
-  return mean;
+  return acquire::MeanPose(poses);
 }
 
 // The simulator's tracker noise as a declared model: per axis, its 3D RMS / sqrt(3).
